@@ -1,0 +1,1 @@
+"""The ``frictiondamper`` command line: one module per subcommand, each thin over the library."""

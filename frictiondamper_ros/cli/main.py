@@ -1,0 +1,48 @@
+"""Entry point of the ``frictiondamper`` command.
+
+Each subcommand lives in ``frictiondamper_ros.cli.<name>`` and exposes ``add_parser(subparsers)``, which registers
+its sub-parser and sets ``func`` (Namespace -> exit status).
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+from collections.abc import Sequence
+
+from frictiondamper_ros import __version__
+
+#: Subcommand modules, in the order ``--help`` lists them.
+SUBCOMMANDS: tuple[str, ...] = ()
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="frictiondamper",
+        description="Ring-damper friction dissipation for railway-wheel squeal: evaluate, optimise, draw, "
+        "simulate and replay.",
+    )
+    parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
+    subparsers = parser.add_subparsers(dest="command", metavar="COMMAND")
+    for name in SUBCOMMANDS:
+        importlib.import_module(f"frictiondamper_ros.cli.{name}").add_parser(subparsers)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if getattr(args, "func", None) is None:
+        parser.print_help(sys.stderr)
+        return 2
+    try:
+        return int(args.func(args))
+    except KeyboardInterrupt:
+        return 130
+    except BrokenPipeError:  # e.g. `frictiondamper ... | head`
+        return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

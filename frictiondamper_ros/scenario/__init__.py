@@ -1,0 +1,1 @@
+"""Squeal scenario simulator: synthetic wheel-vibration recordings with ground truth."""

@@ -1,0 +1,1 @@
+"""Signal processing: squeal tone estimation, detection and streaming windows. No ROS import."""
