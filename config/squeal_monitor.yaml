@@ -1,0 +1,29 @@
+# Parameters of the squeal_monitor node (ROS 2 parameter-file format):
+#   ros2 run frictiondamper_ros squeal_monitor --ros-args --params-file config/squeal_monitor.yaml
+# SI units throughout (REP-103). `ros2 param describe /squeal_monitor <name>` prints each one's description and range.
+squeal_monitor:
+  ros__parameters:
+    sample_rate: 51200.0            # [Hz] sample rate of the vibration stream (a change resets the stream)
+    measured_quantity: acceleration # acceleration [m/s^2] | velocity [m/s] | displacement [m]
+    channel: 0                      # channel index when the Float32MultiArray layout carries several channels
+    window_size: 4096               # [samples] analysis window (80 ms at 51.2 kHz, 12.5 Hz resolution)
+    hop: 2048                       # [samples] between consecutive windows (50 % overlap: 25 windows/s)
+    max_chunk_size: 65536           # [samples] larger chunks are rejected as bad input
+    gap_tolerance: 0.010            # [s] chunk-time jump beyond the samples' duration that counts as a gap
+    band:
+      min_frequency: 400.0          # [Hz] lower edge of the squeal search band
+      max_frequency: 10000.0        # [Hz] upper edge (clipped below Nyquist)
+    max_tones: 2                    # wheel modes reported per window (1 or 2)
+    detection:
+      on_threshold: 15.0            # [dB] tonality at or above which a window counts as squealing
+      off_threshold: 10.0           # [dB] tonality below which a window counts as quiet (hysteresis)
+      on_windows: 2                 # consecutive squealing windows to declare squeal
+      off_windows: 3                # consecutive quiet windows to end it
+    # A steel ring damper in the groove under the rim of a ~0.9 m freight/metro wheel, pressed by its own preload.
+    damper:
+      mass: 2.0                     # [kg] ring's modal mass
+      natural_frequency: 800.0      # [Hz] ring bending mode with the wheel mode's nodal diameters
+      damping_ratio: 0.01           # [-] internal damping of a steel ring
+      static_friction_coefficient: 0.5   # [-] dry steel on steel
+      dynamic_friction_coefficient: 0.35 # [-] gamma = 0.7 (paper, Appendix A)
+      normal_force: 1500.0          # [N] contact force between ring and wheel
