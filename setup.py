@@ -52,6 +52,7 @@ setup(
     entry_points={
         "console_scripts": [
             "frictiondamper = frictiondamper_ros.cli.main:main",
+            "squeal_monitor = frictiondamper_ros.node:main",
         ],
     },
 )

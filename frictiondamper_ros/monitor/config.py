@@ -1,0 +1,250 @@
+"""Configuration of the squeal monitor: one table of parameters, validated in one place.
+
+The table :data:`PARAMETERS` is the single source of the node's ROS parameters (names, defaults, descriptions with
+units, ranges); :class:`MonitorConfig` is the validated configuration the ROS-free pipeline runs on. The node's
+parameter callback and offline replay both go through :meth:`MonitorConfig.from_parameters`, so a value accepted
+live is accepted offline and the other way round.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from frictiondamper_ros.physics.dimensional import Damper
+
+Value = bool | int | float | str
+
+QUANTITIES = ("acceleration", "velocity", "displacement")
+
+
+@dataclass(frozen=True)
+class ParameterSpec:
+    """One parameter: name, default, description (with units), inclusive range or choices, live-changeable or not."""
+
+    name: str
+    default: Value
+    description: str
+    minimum: float | None = None
+    maximum: float | None = None
+    choices: tuple[str, ...] = ()
+    read_only: bool = False
+
+    @property
+    def kind(self) -> type:
+        return type(self.default)
+
+    def check(self, value: Any) -> Value:
+        """Return ``value`` converted to this parameter's type, or raise ValueError naming the parameter."""
+        if self.kind is float and isinstance(value, int) and not isinstance(value, bool):
+            value = float(value)
+        if not isinstance(value, self.kind) or (self.kind is int and isinstance(value, bool)):
+            raise ValueError(f"{self.name} must be of type {self.kind.__name__}, got {value!r}")
+        if self.kind is float and not math.isfinite(value):
+            raise ValueError(f"{self.name} must be a finite number, got {value!r}")
+        if self.choices and value not in self.choices:
+            raise ValueError(f"{self.name} must be one of {', '.join(self.choices)}, got {value!r}")
+        low = -math.inf if self.minimum is None else self.minimum
+        high = math.inf if self.maximum is None else self.maximum
+        if self.kind in (int, float) and not low <= value <= high:
+            raise ValueError(f"{self.name} must be in [{low:g}, {high:g}], got {value!r}")
+        return value
+
+
+PARAMETERS: tuple[ParameterSpec, ...] = (
+    ParameterSpec("sample_rate", 51200.0, "Sample rate of the vibration stream [Hz]; a change restarts the stream.",
+                  1000.0, 1.0e6),
+    ParameterSpec("measured_quantity", "acceleration",
+                  "What the samples measure: acceleration [m/s^2], velocity [m/s] or displacement [m].",
+                  choices=QUANTITIES),
+    ParameterSpec("channel", 0, "Channel index to analyse when the Float32MultiArray layout has a channel dimension.",
+                  0, 1023),
+    ParameterSpec("window_size", 4096, "Samples per analysis window [samples].", 256, 1 << 20),
+    ParameterSpec("hop", 2048, "Samples between the starts of consecutive windows [samples].", 1, 1 << 20),
+    ParameterSpec("max_chunk_size", 65536, "Largest accepted chunk [samples]; larger chunks are rejected.",
+                  1, 1 << 24),
+    ParameterSpec("gap_tolerance", 0.010,
+                  "Chunk-time jump beyond the samples' own duration that counts as a gap and restarts the "
+                  "stream [s].", 0.0, 10.0),
+    ParameterSpec("sample_rate_tolerance", 0.05,
+                  "Relative mismatch between the configured and the observed sample rate (from chunk times over "
+                  "at least 1 s) above which windows are rejected [-]; 0 disables the check.", 0.0, 1.0),
+    ParameterSpec("band.min_frequency", 400.0, "Lower edge of the squeal search band [Hz].", 1.0, 1.0e5),
+    ParameterSpec("band.max_frequency", 10000.0, "Upper edge of the squeal search band [Hz] (clipped below Nyquist).",
+                  1.0, 1.0e6),
+    ParameterSpec("max_tones", 2, "Wheel modes reported per window [-].", 1, 2),
+    ParameterSpec("detection.on_threshold", 15.0,
+                  "Tonality at or above which a window counts as squealing [dB].", -20.0, 100.0),
+    ParameterSpec("detection.off_threshold", 10.0,
+                  "Tonality below which a window counts as quiet [dB]; must not exceed on_threshold.", -20.0, 100.0),
+    ParameterSpec("detection.on_windows", 2, "Consecutive squealing windows that declare squeal [-].", 1, 100),
+    ParameterSpec("detection.off_windows", 3, "Consecutive quiet windows that end squeal [-].", 1, 100),
+    ParameterSpec("damper.mass", 2.0, "Modal mass of the ring damper [kg].", 0.0, 1.0e4),
+    ParameterSpec("damper.natural_frequency", 800.0,
+                  "Natural frequency of the ring mode coupled to the wheel mode [Hz]; 0 for a free ring.",
+                  0.0, 1.0e5),
+    ParameterSpec("damper.damping_ratio", 0.01, "Viscous damping ratio of the ring [-], below 1.", 0.0, 1.0),
+    ParameterSpec("damper.static_friction_coefficient", 0.5, "Static friction coefficient ring/wheel [-].",
+                  0.0, 10.0),
+    ParameterSpec("damper.dynamic_friction_coefficient", 0.35,
+                  "Dynamic friction coefficient ring/wheel [-]; must not exceed the static one.", 0.0, 10.0),
+    ParameterSpec("damper.normal_force", 1500.0, "Normal force pressing the ring against the wheel [N].",
+                  0.0, 1.0e7),
+    ParameterSpec("queue_depth", 50, "Depth of the vibration subscription's queue [chunks].", 1, 10000,
+                  read_only=True),
+)
+
+SPECS: dict[str, ParameterSpec] = {spec.name: spec for spec in PARAMETERS}
+
+
+@dataclass(frozen=True)
+class MonitorConfig:
+    """Validated configuration of :class:`~frictiondamper_ros.monitor.pipeline.MonitorPipeline` (SI units)."""
+
+    sample_rate: float = 51200.0
+    measured_quantity: str = "acceleration"
+    channel: int = 0
+    window_size: int = 4096
+    hop: int = 2048
+    max_chunk_size: int = 65536
+    gap_tolerance: float = 0.010
+    sample_rate_tolerance: float = 0.05
+    band: tuple[float, float] = (400.0, 10000.0)
+    max_tones: int = 2
+    on_threshold: float = 15.0
+    off_threshold: float = 10.0
+    on_windows: int = 2
+    off_windows: int = 3
+    damper: Damper = field(default_factory=lambda: Damper(2.0, 800.0, 0.01, 0.5, 0.35))
+    normal_force: float = 1500.0
+    queue_depth: int = 50
+
+    @classmethod
+    def from_parameters(cls, values: Mapping[str, Value] | None = None) -> MonitorConfig:
+        """Build from flat ROS-style names (``"damper.mass"``); missing names take their defaults.
+
+        Raises
+        ------
+        ValueError
+            Naming the parameter, or the rule between parameters, that the values break.
+        """
+        values = dict(values or {})
+        unknown = sorted(set(values) - set(SPECS))
+        if unknown:
+            raise ValueError(f"unknown parameter(s): {', '.join(unknown)}")
+        p = {name: spec.check(values.get(name, spec.default)) for name, spec in SPECS.items()}
+        if p["band.min_frequency"] >= p["band.max_frequency"]:
+            raise ValueError("band.min_frequency must be below band.max_frequency")
+        if p["band.min_frequency"] >= p["sample_rate"] / 2:
+            raise ValueError("band.min_frequency must be below the Nyquist frequency sample_rate / 2")
+        if p["detection.off_threshold"] > p["detection.on_threshold"]:
+            raise ValueError("detection.off_threshold must not exceed detection.on_threshold")
+        if p["damper.dynamic_friction_coefficient"] > p["damper.static_friction_coefficient"]:
+            raise ValueError(
+                "damper.dynamic_friction_coefficient must not exceed damper.static_friction_coefficient"
+            )
+        if p["window_size"] > p["max_chunk_size"] * 64:
+            raise ValueError("window_size must not exceed 64 * max_chunk_size")
+        try:
+            damper = Damper(
+                mass=p["damper.mass"],
+                natural_frequency=p["damper.natural_frequency"],
+                damping_ratio=p["damper.damping_ratio"],
+                static_friction_coefficient=p["damper.static_friction_coefficient"],
+                dynamic_friction_coefficient=p["damper.dynamic_friction_coefficient"],
+            )
+        except ValueError as error:
+            raise ValueError(f"damper.{error}") from None
+        if p["damper.normal_force"] <= 0.0:
+            raise ValueError(f"damper.normal_force must be in (0, inf) N, got {p['damper.normal_force']!r}")
+        return cls(
+            sample_rate=p["sample_rate"],
+            measured_quantity=p["measured_quantity"],
+            channel=p["channel"],
+            window_size=p["window_size"],
+            hop=p["hop"],
+            max_chunk_size=p["max_chunk_size"],
+            gap_tolerance=p["gap_tolerance"],
+            sample_rate_tolerance=p["sample_rate_tolerance"],
+            band=(p["band.min_frequency"], p["band.max_frequency"]),
+            max_tones=p["max_tones"],
+            on_threshold=p["detection.on_threshold"],
+            off_threshold=p["detection.off_threshold"],
+            on_windows=p["detection.on_windows"],
+            off_windows=p["detection.off_windows"],
+            damper=damper,
+            normal_force=p["damper.normal_force"],
+            queue_depth=p["queue_depth"],
+        )
+
+    def to_parameters(self) -> dict[str, Value]:
+        """The flat ROS-style parameter values of this configuration (inverse of :meth:`from_parameters`)."""
+        d = self.damper
+        return {
+            "sample_rate": self.sample_rate,
+            "measured_quantity": self.measured_quantity,
+            "channel": self.channel,
+            "window_size": self.window_size,
+            "hop": self.hop,
+            "max_chunk_size": self.max_chunk_size,
+            "gap_tolerance": self.gap_tolerance,
+            "sample_rate_tolerance": self.sample_rate_tolerance,
+            "band.min_frequency": self.band[0],
+            "band.max_frequency": self.band[1],
+            "max_tones": self.max_tones,
+            "detection.on_threshold": self.on_threshold,
+            "detection.off_threshold": self.off_threshold,
+            "detection.on_windows": self.on_windows,
+            "detection.off_windows": self.off_windows,
+            "damper.mass": d.mass,
+            "damper.natural_frequency": d.natural_frequency,
+            "damper.damping_ratio": d.damping_ratio,
+            "damper.static_friction_coefficient": d.static_friction_coefficient,
+            "damper.dynamic_friction_coefficient": d.dynamic_friction_coefficient,
+            "damper.normal_force": self.normal_force,
+            "queue_depth": self.queue_depth,
+        }
+
+    def stream_settings(self) -> tuple:
+        """The settings a stream of samples is tied to: when they change, buffered samples are discarded."""
+        return (self.sample_rate, self.measured_quantity, self.channel, self.window_size, self.hop, self.band,
+                self.max_tones)
+
+
+def flatten_parameters(tree: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
+    """Flatten nested YAML mappings into ROS's dotted parameter names."""
+    flat: dict[str, Any] = {}
+    for key, value in tree.items():
+        name = f"{prefix}{key}"
+        if isinstance(value, Mapping):
+            flat.update(flatten_parameters(value, prefix=f"{name}."))
+        else:
+            flat[name] = value
+    return flat
+
+
+def load_parameter_file(path: str | Path, node_name: str = "squeal_monitor") -> dict[str, Any]:
+    """Read a ROS 2 parameter file (``node: ros__parameters: ...``) into flat parameter values.
+
+    Accepts the node's own section, a ``/**`` wildcard section, or both (the node's own wins), like rcl does.
+    """
+    path = Path(path)
+    try:
+        document = yaml.safe_load(path.read_text())
+    except (OSError, yaml.YAMLError) as error:
+        raise ValueError(f"{path}: cannot read parameter file: {error}") from None
+    if not isinstance(document, Mapping):
+        raise ValueError(f"{path}: not a ROS 2 parameter file (expected a mapping of node names)")
+    values: dict[str, Any] = {}
+    for section in ("/**", node_name, f"/{node_name}"):
+        body = document.get(section)
+        if isinstance(body, Mapping) and isinstance(body.get("ros__parameters"), Mapping):
+            values.update(flatten_parameters(body["ros__parameters"]))
+    if not values:
+        raise ValueError(f"{path}: no 'ros__parameters' for node {node_name!r}")
+    return values

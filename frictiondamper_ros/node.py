@@ -1,0 +1,147 @@
+"""The ``squeal_monitor`` node: a thin rclpy adapter around :class:`~frictiondamper_ros.monitor.MonitorPipeline`.
+
+Subscribes
+    ``vibration`` (std_msgs/Float32MultiArray): consecutive samples of one sensor, any chunk length.
+Publishes, once per analysed window with squeal (std_msgs/Float64, SI units)
+    ``squeal/frequency`` [Hz], ``squeal/amplitude`` [m, base displacement amplitude], ``damper/energy_per_cycle``
+    [J], ``damper/power`` [W], ``damper/optimal_normal_force`` [N], ``damper/max_power`` [W], and
+    ``damper/regime`` (std_msgs/String).
+Publishes, for every window and every rejected chunk
+    ``/diagnostics`` (diagnostic_msgs/DiagnosticArray): OK without squeal, WARN with squeal, ERROR on bad input.
+Parameters
+    See :data:`frictiondamper_ros.monitor.config.PARAMETERS` (``ros2 param describe`` shows units and ranges).
+"""
+
+from __future__ import annotations
+
+import sys
+
+import numpy as np
+import rclpy
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, SetParametersResult
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+from std_msgs.msg import Float32MultiArray, Float64, String
+
+from frictiondamper_ros.monitor import PARAMETERS, Level, MonitorConfig, MonitorPipeline, MonitorResult, ParameterSpec
+
+NODE_NAME = "squeal_monitor"
+#: Seconds between repeats of the same kind of log message.
+LOG_THROTTLE = 5.0
+
+_NUMERIC_TOPICS = {
+    "squeal/frequency": lambda r: r.tone.frequency,
+    "squeal/amplitude": lambda r: r.tone.displacement_amplitude,
+    "damper/energy_per_cycle": lambda r: r.prediction.energy_per_cycle,
+    "damper/power": lambda r: r.prediction.power,
+    "damper/optimal_normal_force": lambda r: r.prediction.optimal_normal_force,
+    "damper/max_power": lambda r: r.prediction.max_power,
+}
+
+
+def descriptor(spec: ParameterSpec) -> ParameterDescriptor:
+    """The ROS parameter descriptor of one entry of the parameter table (ranges with step 0: continuous)."""
+    result = ParameterDescriptor(name=spec.name, description=spec.description, read_only=spec.read_only)
+    if spec.choices:
+        result.additional_constraints = "one of: " + ", ".join(spec.choices)
+    if spec.kind is float and spec.minimum is not None:
+        result.floating_point_range = [FloatingPointRange(from_value=float(spec.minimum),
+                                                          to_value=float(spec.maximum), step=0.0)]
+    elif spec.kind is int and spec.minimum is not None:
+        result.integer_range = [IntegerRange(from_value=int(spec.minimum), to_value=int(spec.maximum), step=0)]
+    return result
+
+
+class SquealMonitor(Node):
+    """Live squeal estimation and ring-damper prediction (see the module docstring for the interface)."""
+
+    def __init__(self, **kwargs) -> None:
+        super().__init__(NODE_NAME, **kwargs)
+        for spec in PARAMETERS:
+            self.declare_parameter(spec.name, spec.default, descriptor(spec))
+        # Raises ValueError (node does not start) when a parameter file breaks a rule between parameters.
+        self._pipeline = MonitorPipeline(MonitorConfig.from_parameters(self._parameter_values()))
+        self.add_on_set_parameters_callback(self._validate_parameters)
+        self.add_post_set_parameters_callback(self._apply_parameters)
+
+        self._numeric = {name: self.create_publisher(Float64, name, 10) for name in _NUMERIC_TOPICS}
+        self._regime = self.create_publisher(String, "damper/regime", 10)
+        self._diagnostics = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
+        # Best effort matches both reliable and best-effort publishers.
+        qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=self._pipeline.config.queue_depth,
+                         reliability=ReliabilityPolicy.BEST_EFFORT)
+        self._subscription = self.create_subscription(Float32MultiArray, "vibration", self._on_chunk, qos)
+        self._hardware_id = self._subscription.topic_name
+        self.get_logger().info(
+            f"listening on {self._hardware_id} at {self._pipeline.config.sample_rate:g} Hz "
+            f"({self._pipeline.config.measured_quantity})"
+        )
+
+    # -- parameters -------------------------------------------------------------------------------------------
+    def _parameter_values(self, changes: list[Parameter] | None = None) -> dict:
+        values = {spec.name: self.get_parameter(spec.name).value for spec in PARAMETERS}
+        for parameter in changes or ():
+            values[parameter.name] = parameter.value
+        return values
+
+    def _validate_parameters(self, changes: list[Parameter]) -> SetParametersResult:
+        """Accept a set of changes only if the whole resulting configuration is valid."""
+        try:
+            MonitorConfig.from_parameters(self._parameter_values(changes))
+        except ValueError as error:
+            return SetParametersResult(successful=False, reason=str(error))
+        return SetParametersResult(successful=True)
+
+    def _apply_parameters(self, _changes: list[Parameter]) -> None:
+        result = self._pipeline.reconfigure(MonitorConfig.from_parameters(self._parameter_values()))
+        self.get_logger().info("parameters applied")
+        if result is not None:
+            self._publish(result)
+
+    # -- data -------------------------------------------------------------------------------------------------
+    def _on_chunk(self, message: Float32MultiArray, info: dict) -> None:
+        stamp_ns = info.get("source_timestamp") or info.get("received_timestamp") or self.get_clock().now().nanoseconds
+        try:
+            data = np.frombuffer(message.data, dtype=np.float32)
+            dims = [(d.label, d.size, d.stride) for d in message.layout.dim]
+            results = self._pipeline.process_chunk(data, int(stamp_ns), dims, message.layout.data_offset)
+        except Exception as error:  # the node must keep running whatever arrives
+            self.get_logger().error(f"chunk dropped: {error!r}", throttle_duration_sec=LOG_THROTTLE)
+            return
+        for result in results:
+            self._publish(result)
+
+    def _publish(self, result: MonitorResult) -> None:
+        if result.publishable:
+            for name, value in _NUMERIC_TOPICS.items():
+                self._numeric[name].publish(Float64(data=float(value(result))))
+            self._regime.publish(String(data=result.prediction.regime))
+        status = DiagnosticStatus(level=bytes([int(result.level)]), name=f"{NODE_NAME}: squeal",
+                                  message=result.message, hardware_id=self._hardware_id,
+                                  values=[KeyValue(key=k, value=v) for k, v in result.key_values()])
+        array = DiagnosticArray(status=[status])
+        array.header.stamp.sec, array.header.stamp.nanosec = divmod(result.stamp_ns, 1_000_000_000)
+        self._diagnostics.publish(array)
+        if result.level == Level.ERROR:
+            self.get_logger().warn(result.message, throttle_duration_sec=LOG_THROTTLE)
+
+
+def main(args: list[str] | None = None) -> int:
+    """Run the node until SIGINT/SIGTERM; returns 0 on a clean shutdown."""
+    try:
+        with rclpy.init(args=args):
+            node = SquealMonitor()
+            rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except ValueError as error:  # invalid parameters at start-up
+        print(f"{NODE_NAME}: {error}", file=sys.stderr)
+        return 2
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
