@@ -155,5 +155,6 @@ def test_colcon_build_installs_entry_points_and_share(tmp_path):
     )
     assert Path(where.stdout.strip()).is_relative_to(prefix)  # the colcon install, not the checkout
     script = prefix / "lib" / PACKAGE / "frictiondamper"
-    run = subprocess.run([str(script), "--version"], env=env, cwd=tmp_path, capture_output=True, text=True, check=True, timeout=60)
+    run = subprocess.run([str(script), "--version"], env=env, cwd=tmp_path, capture_output=True, text=True,
+                         check=True, timeout=60)
     assert run.stdout.strip() == f"frictiondamper {_manifest().version}"
