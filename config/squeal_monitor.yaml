@@ -9,6 +9,7 @@ squeal_monitor:
     window_size: 4096               # [samples] analysis window (80 ms at 51.2 kHz, 12.5 Hz resolution)
     hop: 2048                       # [samples] between consecutive windows (50 % overlap: 25 windows/s)
     max_chunk_size: 65536           # [samples] larger chunks are rejected as bad input
+    queue_depth: 50                 # [chunks] subscription queue (read-only: fixed at start-up)
     gap_tolerance: 0.010            # [s] chunk-time jump beyond the samples' duration that counts as a gap
     band:
       min_frequency: 400.0          # [Hz] lower edge of the squeal search band

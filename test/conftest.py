@@ -1,9 +1,39 @@
 """Test-wide set-up: keep DDS on loopback with a domain of this process's own, before rclpy is imported."""
 
 import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
 
 os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
 # A domain per test process so parallel runs (developers, CI) never see each other's topics. Domain IDs 0..101 are
 # safe with Fast DDS's default port mapping; 1..100 here.
 os.environ.setdefault("ROS_DOMAIN_ID", str(1 + os.getpid() % 100))
 os.environ.setdefault("RCUTILS_LOGGING_BUFFERED_STREAM", "1")
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+@pytest.fixture(scope="session")
+def colcon_install(tmp_path_factory) -> Path:
+    """`colcon build` of this package into a temporary workspace, once per session; returns the install prefix."""
+    colcon = shutil.which("colcon") or str(Path(sys.prefix) / "bin" / "colcon")
+    if not Path(colcon).exists():
+        pytest.skip("colcon is part of the test extra")
+    workspace = tmp_path_factory.mktemp("colcon")
+    subprocess.run(
+        [colcon, "--log-base", str(workspace / "log"), "build", "--paths", str(ROOT),
+         "--build-base", str(workspace / "build"), "--install-base", str(workspace / "install")],
+        cwd=workspace, check=True, capture_output=True, text=True, timeout=300,
+    )
+    return workspace / "install" / "frictiondamper_ros"
+
+
+@pytest.fixture(scope="session")
+def installed_env(colcon_install) -> dict[str, str]:
+    """Environment in which the colcon-installed package shadows the checkout (as `source install/setup.bash`)."""
+    site_packages = next((colcon_install / "lib").glob("python3*/site-packages"))
+    return {**os.environ, "PYTHONPATH": str(site_packages)}

@@ -3,17 +3,13 @@
 from __future__ import annotations
 
 import ast
-import os
 import re
 import runpy
-import shutil
 import subprocess
 import sys
 from importlib.metadata import version as installed_version
 from pathlib import Path
 from unittest import mock
-
-import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 PACKAGE = "frictiondamper_ros"
@@ -130,16 +126,8 @@ def test_readme_shows_the_ci_test_command():
     assert f"\n{ci_lines[0]}\n" in (ROOT / "README.md").read_text()
 
 
-@pytest.mark.skipif(shutil.which("colcon") is None and not (Path(sys.prefix) / "bin" / "colcon").exists(),
-                    reason="colcon is part of the test extra")
-def test_colcon_build_installs_entry_points_and_share(tmp_path):
-    colcon = shutil.which("colcon") or str(Path(sys.prefix) / "bin" / "colcon")
-    subprocess.run(
-        [colcon, "--log-base", str(tmp_path / "log"), "build", "--paths", str(ROOT),
-         "--build-base", str(tmp_path / "build"), "--install-base", str(tmp_path / "install")],
-        cwd=tmp_path, check=True, capture_output=True, text=True, timeout=300,
-    )
-    prefix = tmp_path / "install" / PACKAGE
+def test_colcon_build_installs_entry_points_and_share(colcon_install, installed_env, tmp_path):
+    prefix = colcon_install
     share = prefix / "share" / PACKAGE
     assert (share / "package.xml").is_file()
     assert (prefix / "share" / "ament_index" / "resource_index" / "packages" / PACKAGE).is_file()
@@ -147,14 +135,13 @@ def test_colcon_build_installs_entry_points_and_share(tmp_path):
         assert (share / "config" / config.name).read_bytes() == config.read_bytes()
     for bag_file in (p for p in (ROOT / "bags").rglob("*") if p.is_file()):
         assert (share / bag_file.relative_to(ROOT)).is_file()
-    site_packages = next((prefix / "lib").glob("python3*/site-packages"))
-    env = {**os.environ, "PYTHONPATH": str(site_packages)}
     where = subprocess.run(
         [sys.executable, "-c", f"import {PACKAGE}; print({PACKAGE}.__file__)"],
-        env=env, cwd=tmp_path, capture_output=True, text=True, check=True,
+        env=installed_env, cwd=tmp_path, capture_output=True, text=True, check=True,
     )
     assert Path(where.stdout.strip()).is_relative_to(prefix)  # the colcon install, not the checkout
-    script = prefix / "lib" / PACKAGE / "frictiondamper"
-    run = subprocess.run([str(script), "--version"], env=env, cwd=tmp_path, capture_output=True, text=True,
-                         check=True, timeout=60)
+    for executable in ("frictiondamper", "squeal_monitor"):
+        assert (prefix / "lib" / PACKAGE / executable).is_file(), executable  # where `ros2 run` looks
+    run = subprocess.run([str(prefix / "lib" / PACKAGE / "frictiondamper"), "--version"], env=installed_env,
+                         cwd=tmp_path, capture_output=True, text=True, check=True, timeout=60)
     assert run.stdout.strip() == f"frictiondamper {_manifest().version}"
