@@ -24,7 +24,6 @@ DECLARED_IMPORTS = {
     "zstandard": ("zstandard", "python3-zstandard"),
     "matplotlib": ("matplotlib", "python3-matplotlib"),
     "rclpy": ("ros-jazzy-rclpy[fastrtps]", "rclpy"),
-    "rosidl_runtime_py": ("ros-jazzy-rclpy[fastrtps]", "rosidl_runtime_py"),
     "ament_index_python": ("ros-jazzy-rclpy[fastrtps]", "ament_index_python"),
     "std_msgs": ("ros-jazzy-common-interfaces", "std_msgs"),
     "diagnostic_msgs": ("ros-jazzy-common-interfaces", "diagnostic_msgs"),
