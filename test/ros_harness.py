@@ -1,0 +1,110 @@
+"""Helpers for tests that talk to the squeal_monitor node over loopback DDS (conftest sets the environment)."""
+
+from __future__ import annotations
+
+import threading
+import time
+from collections import defaultdict
+from collections.abc import Callable
+
+import numpy as np
+import rclpy
+from diagnostic_msgs.msg import DiagnosticArray
+from rclpy.context import Context
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+from std_msgs.msg import Float32MultiArray, Float64, String
+
+from frictiondamper_ros.node import _NUMERIC_TOPICS
+
+OUTPUT_TOPICS = (*_NUMERIC_TOPICS, "damper/regime")
+
+
+def tone_chunks(frequency: float, amplitude: float, sample_rate: float, n_chunks: int, chunk: int = 1024,
+                noise_std: float = 0.0, seed: int = 0) -> list[np.ndarray]:
+    """Consecutive float32 chunks of amplitude·sin(2π f t) plus white noise."""
+    rng = np.random.default_rng(seed)
+    t = np.arange(n_chunks * chunk) / sample_rate
+    signal = amplitude * np.sin(2 * np.pi * frequency * t + 0.3) + noise_std * rng.standard_normal(t.size)
+    return list(signal.astype(np.float32).reshape(n_chunks, chunk))
+
+
+class Probe(Node):
+    """Publishes chunks on ``vibration`` and records everything the monitor publishes."""
+
+    def __init__(self, context: Context, *, reliable: bool = True) -> None:
+        super().__init__("probe", context=context)
+        qos = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE if reliable
+                         else ReliabilityPolicy.BEST_EFFORT)
+        self.vibration = self.create_publisher(Float32MultiArray, "vibration", qos)
+        self.received: dict[str, list] = defaultdict(list)
+        self._lock = threading.Lock()
+        for name in OUTPUT_TOPICS:
+            kind = String if name == "damper/regime" else Float64
+            self.create_subscription(kind, name, self._recorder(name), 1000)
+        self.create_subscription(DiagnosticArray, "/diagnostics", self._recorder("/diagnostics"), 1000)
+
+    def _recorder(self, name: str) -> Callable:
+        def record(message) -> None:
+            with self._lock:
+                self.received[name].append(message)
+        return record
+
+    def publish(self, samples: np.ndarray, layout=None) -> None:
+        message = Float32MultiArray()
+        message.data = np.asarray(samples, dtype=np.float32).tobytes()
+        if layout is not None:
+            message.layout = layout
+        self.vibration.publish(message)
+
+    def count(self, name: str) -> int:
+        with self._lock:
+            return len(self.received[name])
+
+    def values(self, name: str) -> list:
+        with self._lock:
+            return list(self.received[name])
+
+    def clear(self) -> None:
+        with self._lock:
+            self.received.clear()
+
+    def diagnostics(self) -> list:
+        """(level, message, {key: value}) of every /diagnostics status received."""
+        return [(status.level[0] if isinstance(status.level, bytes) else int(status.level), status.message,
+                 {kv.key: kv.value for kv in status.values})
+                for array in self.values("/diagnostics") for status in array.status]
+
+
+class Spinner:
+    """Spins nodes of one context in a background thread."""
+
+    def __init__(self, context: Context, *nodes: Node) -> None:
+        self.executor = SingleThreadedExecutor(context=context)
+        for node in nodes:
+            self.executor.add_node(node)
+        self._thread = threading.Thread(target=self._spin, daemon=True)
+        self._running = True
+        self._thread.start()
+
+    def _spin(self) -> None:
+        while self._running and rclpy.ok(context=self.executor.context):
+            try:
+                self.executor.spin_once(timeout_sec=0.05)
+            except Exception:  # context shut down under us
+                break
+
+    def stop(self) -> None:
+        self._running = False
+        self._thread.join(timeout=5)
+        self.executor.shutdown()
+
+
+def wait_for(condition: Callable[[], bool], timeout: float = 10.0, interval: float = 0.02) -> bool:
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if condition():
+            return True
+        time.sleep(interval)
+    return condition()

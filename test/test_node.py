@@ -1,0 +1,255 @@
+"""The squeal_monitor node in-process over loopback DDS: outputs against the physics core, parameters, bad input."""
+
+from __future__ import annotations
+
+import math
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+import rclpy
+from rcl_interfaces.msg import Parameter as ParameterMsg
+from rcl_interfaces.msg import ParameterType, ParameterValue
+from rcl_interfaces.srv import (
+    DescribeParameters,
+    GetParameters,
+    ListParameters,
+    SetParameters,
+    SetParametersAtomically,
+)
+from rclpy.parameter import Parameter
+from std_msgs.msg import MultiArrayDimension, MultiArrayLayout
+
+from frictiondamper_ros.monitor import PARAMETERS, MonitorConfig, load_parameter_file
+from frictiondamper_ros.node import SquealMonitor
+from frictiondamper_ros.physics.dimensional import Excitation, predict
+
+from ros_harness import OUTPUT_TOPICS, Probe, Spinner, tone_chunks, wait_for
+
+SAMPLE_RATE = 51200.0
+FREQUENCY = 3150.0  # Hz, between FFT bins of a 4096 window
+ACCELERATION = 400.0  # m/s², a loud squeal
+CONFIG_FILE = Path(__file__).resolve().parents[1] / "config" / "squeal_monitor.yaml"
+
+# The tests publish faster than real time: the timing checks (gaps, observed sample rate) are exercised by the
+# ROS-free pipeline tests with exact times, and by test_gap_is_reported below.
+RELAXED = [Parameter("sample_rate_tolerance", value=0.0), Parameter("gap_tolerance", value=10.0)]
+
+
+@pytest.fixture
+def ros():
+    """A fresh context with the monitor and a probe spinning in the background."""
+    context = rclpy.Context()
+    rclpy.init(context=context)
+    nodes = {}
+
+    def start(overrides=RELAXED, reliable=True):
+        monitor = SquealMonitor(context=context, parameter_overrides=overrides)
+        probe = Probe(context, reliable=reliable)
+        nodes["spinner"] = Spinner(context, monitor, probe)
+        nodes["monitor"], nodes["probe"] = monitor, probe
+        assert wait_for(lambda: probe.vibration.get_subscription_count() > 0)
+        return monitor, probe
+
+    yield start
+    if "spinner" in nodes:
+        nodes["spinner"].stop()
+        nodes["monitor"].destroy_node()
+        nodes["probe"].destroy_node()
+    context.try_shutdown()
+
+
+def _windows_expected(n_chunks, chunk=1024, window=4096, hop=2048):
+    return (n_chunks * chunk - window) // hop + 1
+
+
+def _publish_all(probe, chunks, pause=0.002):
+    for chunk in chunks:
+        probe.publish(chunk)
+        time.sleep(pause)  # let a best-effort subscription keep up on a loaded machine
+
+
+@pytest.mark.parametrize("reliable", [True, False], ids=["reliable", "best_effort"])
+def test_outputs_match_physics_on_the_true_tone(ros, reliable):
+    monitor, probe = ros(reliable=reliable)
+    chunks = tone_chunks(FREQUENCY, ACCELERATION, SAMPLE_RATE, 40, noise_std=2.0, seed=3)
+    _publish_all(probe, chunks)
+    windows = _windows_expected(len(chunks))
+    assert wait_for(lambda: probe.count("/diagnostics") >= windows)
+    # Squeal needs on_windows consecutive tonal windows before numbers are published.
+    squeal_windows = windows - (monitor.get_parameter("detection.on_windows").value - 1)
+    assert wait_for(lambda: all(probe.count(name) == squeal_windows for name in OUTPUT_TOPICS), timeout=5)
+
+    config = MonitorConfig.from_parameters()
+    true_x0 = ACCELERATION / (2 * math.pi * FREQUENCY) ** 2
+    truth = predict(config.damper, Excitation(FREQUENCY, true_x0), config.normal_force)
+    levels = [level for level, _, _ in probe.diagnostics()]
+    assert levels.count(1) == squeal_windows and 2 not in levels
+    last = probe.diagnostics()[-1][2]
+    sigma_f = float(last["mode0.frequency_std [Hz]"])
+    sigma_x = float(last["mode0.displacement_amplitude_std [m]"])
+    # 5 σ: the check must hold for every window of the run, and the estimator is within ~1× the CRLB.
+    for value in probe.values("squeal/frequency"):
+        assert abs(value.data - FREQUENCY) <= 5 * sigma_f
+    for value in probe.values("squeal/amplitude"):
+        assert abs(value.data - true_x0) <= 5 * sigma_x
+    for name, attribute in [("damper/power", "power"), ("damper/energy_per_cycle", "energy_per_cycle"),
+                            ("damper/optimal_normal_force", "optimal_normal_force"),
+                            ("damper/max_power", "max_power")]:
+        unit = {"power": "W", "energy_per_cycle": "J", "optimal_normal_force": "N", "max_power": "W"}[attribute]
+        sigma = float(last[f"{attribute}_std [{unit}]"])
+        expected = getattr(truth, attribute)
+        for value in probe.values(name):
+            assert abs(value.data - expected) <= 5 * sigma + 1e-9 * abs(expected), name
+    assert {m.data for m in probe.values("damper/regime")} == {truth.regime}
+
+
+def test_quiet_input_publishes_only_ok_diagnostics(ros):
+    _, probe = ros()
+    rng = np.random.default_rng(5)
+    _publish_all(probe, list(rng.normal(0, 1.0, (12, 1024)).astype(np.float32)))
+    assert wait_for(lambda: probe.count("/diagnostics") >= _windows_expected(12))
+    time.sleep(0.2)
+    assert all(probe.count(name) == 0 for name in OUTPUT_TOPICS)
+    assert {level for level, _, _ in probe.diagnostics()} == {0}
+
+
+def test_diagnostics_stamp_is_the_window_end(ros):
+    _, probe = ros()
+    before = time.time_ns()
+    _publish_all(probe, tone_chunks(FREQUENCY, ACCELERATION, SAMPLE_RATE, 4))
+    assert wait_for(lambda: probe.count("/diagnostics") >= 1)
+    stamp = probe.values("/diagnostics")[0].header.stamp
+    stamp_ns = stamp.sec * 1_000_000_000 + stamp.nanosec
+    assert before - 1e9 < stamp_ns < time.time_ns()  # source time of the chunk completing the first window
+
+
+@pytest.mark.parametrize(
+    ("payload", "layout", "match"),
+    [
+        (np.zeros(0, np.float32), None, "empty chunk"),
+        (np.full(1024, np.nan, np.float32), None, "non-finite"),
+        (np.r_[np.zeros(1000), np.inf, np.zeros(23)].astype(np.float32), None, "non-finite"),
+        (np.zeros(70000, np.float32), None, "exceeds max_chunk_size"),
+        (np.zeros(1024, np.float32),
+         MultiArrayLayout(dim=[MultiArrayDimension(label="a", size=2, stride=1024),
+                               MultiArrayDimension(label="b", size=512, stride=512)]), "wrong layout"),
+    ],
+    ids=["empty", "nan", "inf", "too_large", "layout"],
+)
+def test_bad_chunks_are_reported_and_the_node_recovers(ros, payload, layout, match):
+    _, probe = ros()
+    probe.publish(payload, layout)
+    assert wait_for(lambda: any(match in message for _, message, _ in probe.diagnostics()))
+    assert [level for level, message, _ in probe.diagnostics() if match in message] == [2]
+    assert all(probe.count(name) == 0 for name in OUTPUT_TOPICS)
+    _publish_all(probe, tone_chunks(FREQUENCY, ACCELERATION, SAMPLE_RATE, 8))
+    assert wait_for(lambda: probe.count("damper/power") >= 1)  # good data again: numbers again
+
+
+def test_gap_is_reported(ros):
+    _, probe = ros(overrides=[Parameter("sample_rate_tolerance", value=0.0), Parameter("gap_tolerance", value=0.2)])
+    chunks = tone_chunks(FREQUENCY, ACCELERATION, SAMPLE_RATE, 10)
+    _publish_all(probe, chunks[:5])
+    time.sleep(0.6)
+    _publish_all(probe, chunks[5:])
+    assert wait_for(lambda: any("gap of" in message for _, message, _ in probe.diagnostics()))
+    assert int(probe.diagnostics()[-1][2]["gaps"]) == 1
+
+
+def test_two_channel_layout_picks_the_configured_channel(ros):
+    _, probe = ros(overrides=[*RELAXED, Parameter("channel", value=1)])
+    tone = tone_chunks(FREQUENCY, ACCELERATION, SAMPLE_RATE, 8)
+    layout = MultiArrayLayout(dim=[MultiArrayDimension(label="channels", size=2, stride=2048),
+                                   MultiArrayDimension(label="samples", size=1024, stride=1024)])
+    for chunk in tone:
+        probe.publish(np.concatenate([np.zeros_like(chunk), chunk]), layout)  # channel 0 silent
+        time.sleep(0.002)
+    assert wait_for(lambda: probe.count("squeal/frequency") >= 1)
+    assert abs(probe.values("squeal/frequency")[-1].data - FREQUENCY) < 1.0
+
+
+# -- parameters through the rcl_interfaces services (what `ros2 param` calls) ---------------------------------
+def _call(probe, service_type, name, request):
+    client = probe.create_client(service_type, f"/squeal_monitor/{name}")
+    assert client.wait_for_service(timeout_sec=10)
+    future = client.call_async(request)
+    assert wait_for(future.done, timeout=10)
+    probe.destroy_client(client)
+    return future.result()
+
+
+def _value(value) -> ParameterValue:
+    return Parameter("x", value=value).to_parameter_msg().value
+
+
+def _set(probe, atomically=False, **values):
+    parameters = [ParameterMsg(name=name.replace("__", "."), value=_value(v)) for name, v in values.items()]
+    if atomically:
+        return [_call(probe, SetParametersAtomically, "set_parameters_atomically",
+                      SetParametersAtomically.Request(parameters=parameters)).result]
+    return _call(probe, SetParameters, "set_parameters", SetParameters.Request(parameters=parameters)).results
+
+
+def test_list_describe_get(ros):
+    _, probe = ros()
+    listed = _call(probe, ListParameters, "list_parameters", ListParameters.Request()).result.names
+    assert {spec.name for spec in PARAMETERS} <= set(listed)
+    names = [spec.name for spec in PARAMETERS]
+    descriptors = _call(probe, DescribeParameters, "describe_parameters",
+                        DescribeParameters.Request(names=names)).descriptors
+    for spec, described in zip(PARAMETERS, descriptors, strict=True):
+        assert described.description == spec.description and described.read_only == spec.read_only
+        if spec.kind is float and spec.minimum is not None:
+            (interval,) = described.floating_point_range
+            assert (interval.from_value, interval.to_value, interval.step) == (spec.minimum, spec.maximum, 0.0)
+            assert described.type == ParameterType.PARAMETER_DOUBLE
+        if spec.kind is int:
+            (interval,) = described.integer_range
+            assert (interval.from_value, interval.to_value, interval.step) == (spec.minimum, spec.maximum, 0)
+    values = _call(probe, GetParameters, "get_parameters", GetParameters.Request(names=["damper.mass"])).values
+    assert values[0].double_value == MonitorConfig().damper.mass
+
+
+def test_set_is_validated_as_a_whole(ros):
+    monitor, probe = ros()
+    (result,) = _set(probe, damper__dynamic_friction_coefficient=0.9)
+    assert not result.successful and "must not exceed damper.static_friction_coefficient" in result.reason
+    (result,) = _set(probe, damper__damping_ratio=1.0)
+    assert not result.successful and "damping_ratio" in result.reason
+    (result,) = _set(probe, queue_depth=10)
+    assert not result.successful  # read-only: the subscription's queue cannot change live
+    (result,) = _set(probe, damper__mass="heavy")
+    assert not result.successful
+    # Atomically: the pair is valid together although the first change alone would not be.
+    (result,) = _set(probe, atomically=True, damper__static_friction_coefficient=0.2,
+                     damper__dynamic_friction_coefficient=0.15)
+    assert result.successful, result.reason
+    assert monitor.get_parameter("damper.static_friction_coefficient").value == 0.2
+    assert monitor._pipeline.config.damper.dynamic_friction_coefficient == 0.15
+
+
+def test_change_is_applied_at_once_on_the_last_estimate(ros):
+    monitor, probe = ros()
+    _publish_all(probe, tone_chunks(FREQUENCY, ACCELERATION, SAMPLE_RATE, 8))
+    assert wait_for(lambda: probe.count("damper/power") >= 2)
+    time.sleep(0.2)
+    before = probe.count("damper/power")
+    (result,) = _set(probe, damper__normal_force=700.0)
+    assert result.successful
+    assert wait_for(lambda: probe.count("damper/power") == before + 1)  # no new chunk was sent
+    last = probe.diagnostics()[-1][2]
+    tone_frequency = float(last["mode0.frequency [Hz]"])
+    tone_x0 = float(last["mode0.displacement_amplitude [m]"])
+    expected = predict(monitor._pipeline.config.damper, Excitation(tone_frequency, tone_x0), 700.0)
+    assert probe.values("damper/power")[-1].data == pytest.approx(expected.power, rel=1e-6)
+
+
+def test_load_parameter_file_like_ros2_param_load(ros):
+    monitor, probe = ros(overrides=[*RELAXED, Parameter("damper.normal_force", value=999.0)])
+    values = load_parameter_file(CONFIG_FILE)
+    results = _set(probe, **{name.replace(".", "__"): value for name, value in values.items()
+                             if name != "queue_depth"})
+    assert all(r.successful for r in results), [r.reason for r in results]
+    assert monitor.get_parameter("damper.normal_force").value == values["damper.normal_force"]

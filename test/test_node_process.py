@@ -1,0 +1,82 @@
+"""The colcon-installed squeal_monitor executable, as `ros2 run` starts it: parameters file, outputs, signals."""
+
+from __future__ import annotations
+
+import math
+import signal
+import subprocess
+import time
+from pathlib import Path
+
+import pytest
+import rclpy
+from ros_harness import Probe, Spinner, tone_chunks, wait_for
+
+from frictiondamper_ros.monitor import MonitorConfig, load_parameter_file
+from frictiondamper_ros.physics.dimensional import Excitation, predict
+
+ROOT = Path(__file__).resolve().parents[1]
+CONFIG_FILE = ROOT / "config" / "squeal_monitor.yaml"
+
+
+def _start(colcon_install, installed_env):
+    executable = colcon_install / "lib" / "frictiondamper_ros" / "squeal_monitor"
+    # The tests publish faster than real time, so the timing checks are relaxed on the command line.
+    return subprocess.Popen(
+        [str(executable), "--ros-args", "--params-file", str(CONFIG_FILE),
+         "-p", "sample_rate_tolerance:=0.0", "-p", "gap_tolerance:=10.0"],
+        env=installed_env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+    )
+
+
+@pytest.fixture
+def probe():
+    context = rclpy.Context()
+    rclpy.init(context=context)
+    node = Probe(context)
+    spinner = Spinner(context, node)
+    yield node
+    spinner.stop()
+    node.destroy_node()
+    context.try_shutdown()
+
+
+@pytest.mark.parametrize("stop_signal", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
+def test_installed_executable_runs_and_stops_cleanly(colcon_install, installed_env, probe, stop_signal):
+    process = _start(colcon_install, installed_env)
+    try:
+        assert wait_for(lambda: probe.vibration.get_subscription_count() > 0, timeout=20), "node did not start"
+        frequency, acceleration = 2750.0, 300.0
+        for chunk in tone_chunks(frequency, acceleration, 51200.0, 24, noise_std=1.0, seed=11):
+            probe.publish(chunk)
+            time.sleep(0.003)
+        assert wait_for(lambda: probe.count("damper/optimal_normal_force") >= 3, timeout=15)
+        config = MonitorConfig.from_parameters(load_parameter_file(CONFIG_FILE))
+        truth = predict(config.damper, Excitation(frequency, acceleration / (2 * math.pi * frequency) ** 2),
+                        config.normal_force)
+        last = probe.diagnostics()[-1][2]
+        sigma = float(last["optimal_normal_force_std [N]"])
+        assert abs(probe.values("damper/optimal_normal_force")[-1].data - truth.optimal_normal_force) <= (
+            5 * sigma + 1e-9 * truth.optimal_normal_force)
+        assert abs(probe.values("squeal/frequency")[-1].data - frequency) <= 5 * float(last["mode0.frequency_std [Hz]"])
+    finally:
+        process.send_signal(stop_signal)
+        try:
+            _, stderr = process.communicate(timeout=20)
+        except subprocess.TimeoutExpired:
+            process.kill()
+            raise
+    assert process.returncode == 0, stderr
+    assert "Traceback" not in stderr
+
+
+def test_invalid_parameter_file_fails_with_a_message(colcon_install, installed_env, tmp_path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(CONFIG_FILE.read_text().replace("dynamic_friction_coefficient: 0.35",
+                                                   "dynamic_friction_coefficient: 0.9"))
+    executable = colcon_install / "lib" / "frictiondamper_ros" / "squeal_monitor"
+    run = subprocess.run([str(executable), "--ros-args", "--params-file", str(bad)], env=installed_env,
+                         capture_output=True, text=True, timeout=30)
+    assert run.returncode == 2
+    assert "must not exceed damper.static_friction_coefficient" in run.stderr
+    assert "Traceback" not in run.stderr
