@@ -18,7 +18,7 @@ import sys
 
 import numpy as np
 import rclpy
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from diagnostic_msgs.msg import DiagnosticArray
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, SetParametersResult
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
@@ -26,20 +26,11 @@ from rclpy.parameter import Parameter
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from std_msgs.msg import Float32MultiArray, Float64, String
 
+from frictiondamper_ros.messages import DIAGNOSTICS_TOPIC, NODE_NAME, NUMERIC_TOPICS, REGIME_TOPIC, output_messages
 from frictiondamper_ros.monitor import PARAMETERS, Level, MonitorConfig, MonitorPipeline, MonitorResult, ParameterSpec
 
-NODE_NAME = "squeal_monitor"
 #: Seconds between repeats of the same kind of log message.
 LOG_THROTTLE = 5.0
-
-_NUMERIC_TOPICS = {
-    "squeal/frequency": lambda r: r.tone.frequency,
-    "squeal/amplitude": lambda r: r.tone.displacement_amplitude,
-    "damper/energy_per_cycle": lambda r: r.prediction.energy_per_cycle,
-    "damper/power": lambda r: r.prediction.power,
-    "damper/optimal_normal_force": lambda r: r.prediction.optimal_normal_force,
-    "damper/max_power": lambda r: r.prediction.max_power,
-}
 
 
 def descriptor(spec: ParameterSpec) -> ParameterDescriptor:
@@ -67,9 +58,9 @@ class SquealMonitor(Node):
         self.add_on_set_parameters_callback(self._validate_parameters)
         self.add_post_set_parameters_callback(self._apply_parameters)
 
-        self._numeric = {name: self.create_publisher(Float64, name, 10) for name in _NUMERIC_TOPICS}
-        self._regime = self.create_publisher(String, "damper/regime", 10)
-        self._diagnostics = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
+        self._publishers = {name: self.create_publisher(Float64, name, 10) for name in NUMERIC_TOPICS}
+        self._publishers[REGIME_TOPIC] = self.create_publisher(String, REGIME_TOPIC, 10)
+        self._publishers[DIAGNOSTICS_TOPIC] = self.create_publisher(DiagnosticArray, DIAGNOSTICS_TOPIC, 10)
         # Best effort matches both reliable and best-effort publishers.
         qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=self._pipeline.config.queue_depth,
                          reliability=ReliabilityPolicy.BEST_EFFORT)
@@ -115,16 +106,8 @@ class SquealMonitor(Node):
             self._publish(result)
 
     def _publish(self, result: MonitorResult) -> None:
-        if result.publishable:
-            for name, value in _NUMERIC_TOPICS.items():
-                self._numeric[name].publish(Float64(data=float(value(result))))
-            self._regime.publish(String(data=result.prediction.regime))
-        status = DiagnosticStatus(level=bytes([int(result.level)]), name=f"{NODE_NAME}: squeal",
-                                  message=result.message, hardware_id=self._hardware_id,
-                                  values=[KeyValue(key=k, value=v) for k, v in result.key_values()])
-        array = DiagnosticArray(status=[status])
-        array.header.stamp.sec, array.header.stamp.nanosec = divmod(result.stamp_ns, 1_000_000_000)
-        self._diagnostics.publish(array)
+        for topic, message in output_messages(result, self._hardware_id):
+            self._publishers[topic].publish(message)
         if result.level == Level.ERROR:
             self.get_logger().warn(result.message, throttle_duration_sec=LOG_THROTTLE)
 

@@ -16,9 +16,9 @@ from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from std_msgs.msg import Float32MultiArray, Float64, String
 
-from frictiondamper_ros.node import _NUMERIC_TOPICS
+from frictiondamper_ros.messages import NUMERIC_TOPICS, REGIME_TOPIC
 
-OUTPUT_TOPICS = (*_NUMERIC_TOPICS, "damper/regime")
+OUTPUT_TOPICS = (*NUMERIC_TOPICS, REGIME_TOPIC)
 
 
 def tone_chunks(frequency: float, amplitude: float, sample_rate: float, n_chunks: int, chunk: int = 1024,
