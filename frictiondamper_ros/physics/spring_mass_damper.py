@@ -1,0 +1,569 @@
+"""Spring-mass-damper on a moving base: the closed forms of Sec. 4 and Appendix B of López et al. (2004).
+
+Non-dimensional form (errata box of the paper): τ = ω0 t, x = x2 / X0, base x0 = sin τ, r = ωn / ω0, ζ the damping
+ratio. While slipping x'' + 2ζ r x' + r² x = f_d · sign(cos τ − x'); while sticking x' = cos τ, which holds as long as
+the friction the stick needs, F_req = −sin τ + 2ζ r cos τ + r² x, satisfies |F_req| ≤ f_s. Symbols:
+
+- ``f_s``, ``f_d = γ f_s``  normalized static and dynamic friction forces, Eq. (A.1) (f_r of Eq. (2) when γ = 1).
+- ``B(r, ζ)``, ``C(r, ζ)``  Eqs. (B.12), (B.13): f_r = B cos τ1 in continuous sliding (32), threshold B/√(1 + C²) (38).
+- ``e_d``  energy per cycle normalized by m ω0² X0², e_d = f_d ∮ |cos τ − x'| dτ, Eqs. (33), (34).
+- ``tau1``, ``tau2``  start and end of the slip phase of the half cycle in which the block moves faster than the base
+  (friction −f_d); the other half cycle is the mirror image: τ3 = τ1 + π, τ4 = τ2 + π, x(τ + π) = −x(τ).
+
+The slip solution (26) is written with the propagator functions g0 = Φ11, g1 = Φ12 of e^{At} (A of (B.1) with the
+errata's −ωn²) and h = ∫ g1 = (1 − g0)/r², evaluated so that every expression stays exact as r → 0, where it
+reduces continuously to the mass on a moving base (:mod:`.moving_base`).
+
+References
+----------
+I. López, J. M. Busturia, H. Nijmeijer, "Energy dissipation of a friction damper", J. Sound Vib. 278 (2004) 539–561.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from frictiondamper_ros.physics import moving_base
+from frictiondamper_ros.physics.parameters import require_in_range
+
+#: Closed forms are used for r below this bound (the paper's range ωn/ω0 < 1); beyond it the motion can have more
+#: than two lock-ups per cycle and only the simulator is trusted.
+MAX_CLOSED_FORM_RATIO = 1.0
+
+
+_CHECK_FRACTIONS = np.arange(1, 64) / 64.0
+
+
+class ClosedFormError(ArithmeticError):
+    """The closed-form solution does not exist or failed its validity checks at this operating point."""
+
+
+def _check_ratio(r: float) -> float:
+    return require_in_range("ratio", r, 0.0, MAX_CLOSED_FORM_RATIO, high_inclusive=False)
+
+
+def _check_zeta(zeta: float) -> float:
+    return require_in_range("damping_ratio", zeta, 0.0, 1.0, high_inclusive=False)
+
+
+def _check_gamma(gamma: float) -> float:
+    return require_in_range("gamma", gamma, 0.0, 1.0, low_inclusive=False)
+
+
+def propagator(r: float, zeta: float, t: float) -> tuple[float, float, float]:
+    """Slip-phase propagator functions (g0, g1, h) at elapsed time t, Eq. (26).
+
+    g0 = e^{−ζrt}(cos ωd t + ζr sin(ωd t)/ωd), g1 = e^{−ζrt} sin(ωd t)/ωd (ωd = r√(1 − ζ²)) and
+    h = ∫₀ᵗ g1 = (1 − g0)/r². The slip solution under a constant force F from (x1, v1) is
+    x = g0 x1 + g1 v1 + F h, x' = −r² g1 x1 + (g0 − 2ζr g1) v1 + F g1. h uses its Taylor series when (r t)² < 1e-2,
+    where the closed form would cancel.
+    """
+    a = zeta * r
+    omega_d = r * math.sqrt(1.0 - zeta * zeta)
+    decay = math.exp(-a * t)
+    sinc = math.sin(omega_d * t) / omega_d if omega_d * t > 1e-300 else t
+    g0 = decay * (math.cos(omega_d * t) + a * sinc)
+    g1 = decay * sinc
+    rt2 = (r * t) ** 2
+    if rt2 >= 1e-2:
+        h = (1.0 - g0) / (r * r)
+    else:
+        # g1 solves g'' + 2a g' + r² g = 0, g(0) = 0, g'(0) = 1: Taylor coefficients by recurrence, h = ∫ g1.
+        b_prev, b_cur = 0.0, 1.0  # b_{n-1}, b_n with n = 1
+        h = 0.0
+        power = t * t  # t^{n+1}
+        for n in range(1, 16):
+            h += b_cur * power / (n + 1)
+            b_next = -(2.0 * a * n * b_cur + r * r * b_prev) / ((n + 1) * n)
+            b_prev, b_cur = b_cur, b_next
+            power *= t
+    return g0, g1, h
+
+
+def _half_cycle_constants(r: float, zeta: float) -> tuple[float, float]:
+    """B of Eq. (B.12) and q = x1 / f_r of the continuous-sliding solution (so that C = B(1 + r² q) + 2ζr)."""
+    g0, g1, h = propagator(r, zeta, math.pi)
+    a = zeta * r
+    b = ((g0 + 1.0) * (g0 - 2.0 * a * g1 + 1.0) + r * r * g1 * g1) / (2.0 * g1)
+    q = (h - g1 / b) / (g0 + 1.0)
+    return b, q
+
+
+def B(r: float, zeta: float = 0.0) -> float:
+    """B(r, ζ) of Eq. (B.12): f_r = B cos ω0 t1 in continuous sliding, Eq. (32); B(0, ζ) = 2/π (Eq. 9)."""
+    return _half_cycle_constants(_check_ratio(r), _check_zeta(zeta))[0]
+
+
+def C(r: float, zeta: float = 0.0) -> float:
+    """C(r, ζ) of Eq. (B.13), entering the threshold (38): f_r,th = B / √(1 + C²); C(0, ζ) = 2/π."""
+    r, zeta = _check_ratio(r), _check_zeta(zeta)
+    b, q = _half_cycle_constants(r, zeta)
+    return b * (1.0 + r * r * q) + 2.0 * zeta * r
+
+
+def full_stick_threshold(r: float, zeta: float = 0.0) -> float:
+    """Friction at and above which a block at rest on the base never slips: √((1 − r²)² + (2ζr)²).
+
+    The amplitude of F_req along the stuck motion x = sin τ; equals 1 for r = 0 (Eq. 2). Valid for every r ≥ 0.
+    """
+    r = require_in_range("ratio", r, 0.0, math.inf)
+    zeta = _check_zeta(zeta)
+    return math.hypot(1.0 - r * r, 2.0 * zeta * r)
+
+
+def friction_threshold(r: float, zeta: float = 0.0) -> float:
+    """Onset of continuous sliding for γ = 1, Eq. (38): f_r,th = B / √(1 + C²); Eq. (8) ≈ 0.5370 at r = 0."""
+    return sliding_threshold(1.0, r, zeta)
+
+
+def sliding_threshold(gamma: float, r: float, zeta: float = 0.0) -> float:
+    """Upper end f_s2 of continuous sliding under static arrest, Eq. (A.8) generalized to r > 0.
+
+    The sliding solution with f_d = γ f_s passes its friction reversal (τ1, x1 = q f_d) only while the friction the
+    stick would need there exceeds f_s: sin τ1 − 2ζr cos τ1 − r² x1 > f_s with cos τ1 = f_d / B. Solving for the
+    equality gives f_s2 = 1 / √(γ²/B² + (1 + γκ)²), κ = C/B − 1 = r² q + 2ζr/B. For γ = 1 this is Eq. (38), for
+    r = 0 Eq. (A.8).
+    """
+    gamma, r, zeta = _check_gamma(gamma), _check_ratio(r), _check_zeta(zeta)
+    b, q = _half_cycle_constants(r, zeta)
+    kappa = r * r * q + 2.0 * zeta * r / b
+    return 1.0 / math.sqrt((gamma / b) ** 2 + (1.0 + gamma * kappa) ** 2)
+
+
+@dataclass(frozen=True)
+class SlidingSolution:
+    """The continuous-sliding periodic solution, Eqs. (31), (32), (34).
+
+    Attributes
+    ----------
+    f_d : float
+        Normalized (dynamic) friction force during the slip.
+    tau1 : float
+        Friction reversal ω0 t1 in (0, π/2) (relative velocity cos τ − x' turns negative); τ2 = τ1 + π, Eq. (31).
+    x1 : float
+        Block displacement x2(t1) / X0 at the reversal; x(τ1 + π) = −x1.
+    e_d : float
+        Normalized energy per cycle, Eq. (34): e_d = 4 f_d (sin τ1 − x1).
+    arrest_force : float
+        |F_req| at the reversal: the friction a stick would need there. Sliding passes the reversal only while this
+        exceeds the friction available at zero relative velocity (f_s under static arrest, f_d under dynamic).
+    """
+
+    f_d: float
+    tau1: float
+    x1: float
+    e_d: float
+    arrest_force: float
+
+
+def sliding_solution(f_d: float, r: float, zeta: float = 0.0) -> SlidingSolution:
+    """Continuous sliding with friction f_d: τ1 from Eq. (32), e_d from Eq. (34).
+
+    Parameters
+    ----------
+    f_d : float
+        Normalized friction force while slipping (f_r for γ = 1, γ f_s otherwise); in (0, B(r, ζ)).
+    r, zeta : float
+        Frequency ratio ωn/ω0 in [0, 1) and damping ratio in [0, 1).
+
+    Returns
+    -------
+    SlidingSolution
+        Exists as a steady state while ``arrest_force`` exceeds the friction available at the reversal; under
+        Coulomb friction (γ = 1) that is f_d < f_r,th of Eq. (38).
+    """
+    r, zeta = _check_ratio(r), _check_zeta(zeta)
+    b, q = _half_cycle_constants(r, zeta)
+    f_d = require_in_range("friction", f_d, 0.0, b, low_inclusive=False, high_inclusive=False)
+    cos1 = f_d / b
+    tau1 = math.acos(cos1)
+    sin1 = math.sqrt(1.0 - cos1 * cos1)
+    x1 = q * f_d
+    arrest = sin1 - 2.0 * zeta * r * cos1 - r * r * x1
+    return SlidingSolution(f_d=f_d, tau1=tau1, x1=x1, e_d=4.0 * f_d * (sin1 - x1), arrest_force=arrest)
+
+
+def sliding_energy_from_angle(tau1: float, r: float, zeta: float = 0.0) -> float:
+    """e_d of continuous sliding as a function of the reversal angle τ1, Eq. (34) (Eq. 21 at r = 0).
+
+    e_d = 2B sin 2τ1 − 4B² q cos² τ1, equivalent to the printed form of (34).
+    """
+    b, q = _half_cycle_constants(_check_ratio(r), _check_zeta(zeta))
+    return 2.0 * b * math.sin(2.0 * tau1) - 4.0 * b * b * q * math.cos(tau1) ** 2
+
+
+def optimum_angle(r: float, zeta: float = 0.0) -> float:
+    """Reversal angle ω0 t1 maximizing Eq. (34), Eq. (35), as the root of tan 2θ in (0, π/2) (errata: atan2).
+
+    2θ = atan2(1, −B q); θ = π/4 at ζ = 0 for every r < 1 and at r = 0.
+    """
+    b, q = _half_cycle_constants(_check_ratio(r), _check_zeta(zeta))
+    return 0.5 * math.atan2(1.0, -b * q)
+
+
+@dataclass(frozen=True)
+class SlidingOptimum:
+    """Maximum of the continuous-sliding dissipation, Eqs. (34), (35).
+
+    Attributes
+    ----------
+    f_d : float
+        Friction maximizing e_d in continuous sliding, f = B cos θ (Eq. 23 at r = 0, Eq. 36 at ζ = 0).
+    e_d : float
+        The maximum, 2B(√(1 + B²q²) − Bq) (Eq. 24 at r = 0, Eq. 37 at ζ = 0).
+    tau1 : float
+        The optimum reversal angle θ of Eq. (35).
+    threshold : float
+        f_r,th of Eq. (38): the optimum is a real steady state only if f_d < threshold (Fig. 7).
+    """
+
+    f_d: float
+    e_d: float
+    tau1: float
+    threshold: float
+
+    @property
+    def in_sliding(self) -> bool:
+        """True when the optimum of (34) lies in continuous sliding (below the threshold, Fig. 7)."""
+        return self.f_d < self.threshold
+
+
+def sliding_optimum(r: float, zeta: float = 0.0) -> SlidingOptimum:
+    """Closed-form optimum of continuous sliding, Eqs. (35) into (32) and (34)."""
+    r, zeta = _check_ratio(r), _check_zeta(zeta)
+    b, q = _half_cycle_constants(r, zeta)
+    theta = 0.5 * math.atan2(1.0, -b * q)
+    bq = b * q
+    e_max = 2.0 * b * (math.hypot(1.0, bq) - bq)
+    return SlidingOptimum(f_d=b * math.cos(theta), e_d=e_max, tau1=theta, threshold=friction_threshold(r, zeta))
+
+
+def undamped_optimum_friction(r: float) -> float:
+    """Eq. (36): optimum friction for ζ → 0, r (1 + cos rπ) / (√2 sin rπ); √2/π at r = 0."""
+    r = _check_ratio(r)
+    if r == 0.0:
+        return moving_base.OPTIMUM_FRICTION
+    return r * (1.0 + math.cos(r * math.pi)) / (math.sqrt(2.0) * math.sin(r * math.pi))
+
+
+def undamped_max_energy(r: float) -> float:
+    """Eq. (37): maximum e_d for ζ → 0, 2r (1 + cos rπ) / sin rπ; 4/π at r = 0."""
+    r = _check_ratio(r)
+    if r == 0.0:
+        return moving_base.MAX_ENERGY
+    return 2.0 * r * (1.0 + math.cos(r * math.pi)) / math.sin(r * math.pi)
+
+
+# --------------------------------------------------------------------------------------------------------------------
+# Stick-slip: boundary conditions (27)-(30) solved by Newton's method on the closed-form slip solution (26).
+
+
+@dataclass(frozen=True)
+class StickSlipSolution:
+    """The symmetric stick-slip periodic solution with two lock-ups per cycle, Eqs. (26)–(30).
+
+    Attributes
+    ----------
+    f_s, gamma : float
+        Static friction and γ; the block breaks away at F_req = −f_s and slips under −f_d = −γ f_s.
+    tau1, tau2 : float
+        Breakaway and arrest instants ω0 t1 < ω0 t2 ≤ ω0 t1 + π of the first half cycle.
+    x1, x2 : float
+        Block displacement at τ1 and τ2.
+    e_d : float
+        Normalized energy per cycle, e_d = 2 f_d [x2 − x1 − (sin τ2 − sin τ1)] (Eq. 33).
+    arrest_force : float
+        |F_req(τ2)|, the friction the stick needs at the arrest: ≤ f_d means the block re-sticks under either arrest
+        law (f_s ≥ f_s1); between f_d and f_s only static friction holds it (the lower branch of Fig. 9).
+    """
+
+    f_s: float
+    gamma: float
+    tau1: float
+    tau2: float
+    x1: float
+    x2: float
+    e_d: float
+    arrest_force: float
+
+
+def _slip_end(f_d: float, r: float, zeta: float, tau1: float, x1: float, t: float) -> tuple[float, float, float]:
+    """Displacement change Δx, velocity and acceleration at τ1 + t of the slip under −f_d started stuck at τ1."""
+    g0, g1, h = propagator(r, zeta, t)
+    a = zeta * r
+    v1 = math.cos(tau1)
+    dx = -r * r * h * x1 + g1 * v1 - f_d * h
+    y = -r * r * g1 * x1 + (g0 - 2.0 * a * g1) * v1 - f_d * g1
+    acc = -f_d - 2.0 * a * y - r * r * (x1 + dx)
+    return dx, y, acc
+
+
+def _stick_slip_residual(
+    unknowns: tuple[float, float, float], f_s: float, f_d: float, r: float, zeta: float
+) -> tuple[tuple[float, float, float], list[list[float]]]:
+    """Residuals of (30), (28), (29) and their analytic Jacobian in the unknowns (τ1, τ2, x1)."""
+    tau1, tau2, x1 = unknowns
+    a = zeta * r
+    t = tau2 - tau1
+    g0, g1, h = propagator(r, zeta, t)
+    s1, c1, s2, c2 = math.sin(tau1), math.cos(tau1), math.sin(tau2), math.cos(tau2)
+    dx = -r * r * h * x1 + g1 * c1 - f_d * h
+    x2 = x1 + dx
+    y2 = -r * r * g1 * x1 + (g0 - 2.0 * a * g1) * c1 - f_d * g1
+    acc2 = -f_d - 2.0 * a * y2 - r * r * x2
+    e1 = s1 - 2.0 * zeta * r * c1 - r * r * x1 - f_s  # (30): breakaway, F_req(τ1) = −f_s
+    # (28): zero relative velocity at τ2, divided by t² to remove the trivial root t = 0 (a double root when γ = 1)
+    w = y2 - c2
+    e2 = w / (t * t)
+    d_dt = (acc2 + s2) / (t * t) - 2.0 * w / (t * t * t)
+    e3 = x2 + x1 - s1 - s2  # (29): symmetry of the relative displacement
+    jac = [
+        [c1 + 2.0 * zeta * r * s1, 0.0, -r * r],
+        [(-acc2 - (g0 - 2.0 * a * g1) * s1) / (t * t) + 2.0 * w / (t * t * t), d_dt, -r * r * g1 / (t * t)],
+        [-y2 - g1 * s1 - c1, y2 - c2, g0 + 1.0],
+    ]
+    return (e1, e2, e3), jac
+
+
+def _det3(m: list[list[float]]) -> float:
+    (a, b, c), (d, e, f), (g, h, i) = m
+    return a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g)
+
+
+def _solve3(m: list[list[float]], rhs: tuple[float, float, float]) -> tuple[float, float, float]:
+    """Cramer's rule for a 3 × 3 system (faster than numpy for one small solve)."""
+    det = _det3(m)
+    if det == 0.0 or not math.isfinite(det):
+        raise ClosedFormError("singular Jacobian in the stick-slip Newton solve")
+    out = []
+    for k in range(3):
+        mk = [[rhs[i] if j == k else m[i][j] for j in range(3)] for i in range(3)]
+        out.append(_det3(mk) / det)
+    return out[0], out[1], out[2]
+
+
+def _moving_base_seed(f_s: float, gamma: float) -> tuple[float, float, float]:
+    """(τ1, τ2, x1) of the r = 0 solution, x1 taken from the symmetry condition (29) (neutral at r = 0)."""
+    f_d = gamma * f_s
+    tau1 = math.asin(min(f_s, 1.0 - 1e-12))
+    tau2 = moving_base.arrest_instant(min(f_s, 1.0 - 1e-12), gamma)
+    t = tau2 - tau1
+    dx = math.cos(tau1) * t - 0.5 * f_d * t * t
+    return tau1, tau2, 0.5 * (math.sin(tau1) + math.sin(tau2) - dx)
+
+
+def _blended_seed(f_s: float, gamma: float, r: float, zeta: float) -> tuple[float, float, float]:
+    """(τ1, τ2, x1) interpolated between the two ends of the stick-slip range.
+
+    At f_s2 the stick phase vanishes (τ2 = τ1 + π, the sliding solution); at full stick the slip vanishes at the
+    minimum of F_req along x = sin τ. The slip length is interpolated as π √(1 − u) (exact to a few per cent at
+    r = 0) and τ1 is taken from the breakaway condition (30) for the interpolated x1.
+    """
+    f_lo = sliding_threshold(gamma, r, zeta)
+    f_hi = full_stick_threshold(r, zeta)
+    b, q = _half_cycle_constants(r, zeta)
+    u = min(max((f_s - f_lo) / (f_hi - f_lo), 0.0), 1.0)
+    f_d_lo = gamma * f_lo
+    tau_lo = math.acos(min(f_d_lo / b, 1.0))
+    tau_hi = -0.5 * math.pi - math.atan2(2.0 * zeta * r, r * r - 1.0)
+    tau_hi += 2.0 * math.pi * round((tau_lo - tau_hi) / (2.0 * math.pi))
+    x1 = (1.0 - u) * q * f_d_lo + u * math.sin(tau_hi)
+    span = math.pi * math.sqrt(1.0 - u)
+    return _polish_seed(_breakaway_for(f_s, r, zeta, x1, tau_lo), span, x1, f_s, gamma * f_s, r, zeta)
+
+
+def _breakaway_for(f_s: float, r: float, zeta: float, x1: float, near: float) -> float:
+    """τ1 solving the breakaway condition (30), sin τ1 − 2ζr cos τ1 = f_s + r² x1, nearest ``near``.
+
+    Of the two roots per period the one where F_req falls through −f_s along the stick,
+    dF_req/dτ = (r² − 1) cos τ − 2ζr sin τ < 0, is preferred.
+    """
+    psi = math.atan(2.0 * zeta * r)
+    base = math.asin(min(max((f_s + r * r * x1) / math.sqrt(1.0 + (2.0 * zeta * r) ** 2), -1.0), 1.0))
+    best = None
+    for root in (psi + base, psi + math.pi - base):
+        root += 2.0 * math.pi * round((near - root) / (2.0 * math.pi))
+        falling = (r * r - 1.0) * math.cos(root) - 2.0 * zeta * r * math.sin(root) < 0.0
+        key = (not falling, abs(root - near))
+        if best is None or key < best[0]:
+            best = (key, root)
+    return best[1]
+
+
+def _polish_seed(
+    tau1: float, span: float, x1: float, f_s: float, f_d: float, r: float, zeta: float, sweeps: int = 4
+) -> tuple[float, float, float]:
+    """A few block Gauss-Seidel sweeps: x1 from the (linear) symmetry condition (29), τ1 from (30), slip length
+    from one Newton step on (28). Brings a rough seed into Newton's basin of attraction."""
+    for _ in range(sweeps):
+        g0, g1, h = propagator(r, zeta, span)
+        if abs(g0 + 1.0) > 1e-3:
+            x1 = (math.sin(tau1) + math.sin(tau1 + span) + f_d * h - g1 * math.cos(tau1)) / (g0 + 1.0)
+        tau1 = _breakaway_for(f_s, r, zeta, x1, tau1)
+        _, y, acc = _slip_end(f_d, r, zeta, tau1, x1, span)
+        w = (y - math.cos(tau1 + span)) / span**2  # (28) without its trivial root, as in the Newton residual
+        slope = (acc + math.sin(tau1 + span)) / span**2 - 2.0 * w / span
+        if slope != 0.0:
+            span = min(max(span - w / slope, 0.5 * span), math.pi)
+    return tau1, tau1 + span, x1
+
+
+def _continuation(
+    f_s: float, gamma: float, r: float, zeta: float, steps: int = 24
+) -> tuple[tuple[float, float, float], float, float]:
+    """Newton continuation in f_s from just above f_s2 (where the solution is the sliding one) up to f_s."""
+    f_lo = sliding_threshold(gamma, r, zeta)
+    b, q = _half_cycle_constants(r, zeta)
+    f_d_lo = gamma * f_lo
+    tau_lo = math.acos(min(f_d_lo / b, 1.0))
+    u: tuple[float, float, float] = (tau_lo, tau_lo + math.pi, q * f_d_lo)
+    x2 = arrest = math.nan
+    for k in range(1, steps + 1):
+        f_k = f_lo + (f_s - f_lo) * (k / steps) ** 2  # finer steps near f_s2, where τ2 − τ1 moves fastest
+        u = _newton(u, f_k, gamma * f_k, r, zeta)
+        x2, arrest = _check_stick_slip(u, f_k, gamma * f_k, r, zeta)
+    return u, x2, arrest
+
+
+def _newton(
+    seed: tuple[float, float, float], f_s: float, f_d: float, r: float, zeta: float, max_iter: int = 40
+) -> tuple[float, float, float]:
+    """Damped Newton iteration on (27)–(30); raises ClosedFormError when it does not converge."""
+    u = seed
+    res, jac = _stick_slip_residual(u, f_s, f_d, r, zeta)
+    norm = max(abs(v) for v in res)
+    for _ in range(max_iter):
+        if norm < 1e-13:
+            return u
+        step = _solve3(jac, res)
+        lam = 1.0
+        while True:
+            trial = (u[0] - lam * step[0], u[1] - lam * step[1], u[2] - lam * step[2])
+            if trial[1] > trial[0]:
+                res_t, jac_t = _stick_slip_residual(trial, f_s, f_d, r, zeta)
+                norm_t = max(abs(v) for v in res_t)
+                if norm_t < norm or norm_t < 1e-13:
+                    break
+            lam *= 0.5
+            if lam < 1e-6:
+                raise ClosedFormError("stick-slip Newton solve stalled")
+        u, res, jac, norm = trial, res_t, jac_t, norm_t
+    if norm < 1e-12:
+        return u
+    raise ClosedFormError(f"stick-slip Newton solve did not converge (residual {norm:.1e})")
+
+
+def _check_stick_slip(
+    u: tuple[float, float, float], f_s: float, f_d: float, r: float, zeta: float
+) -> tuple[float, float]:
+    """Validity of a Newton root: slip without an earlier zero of the relative velocity, stick held on [τ2, τ1 + π].
+
+    Returns (x2, |F_req(τ2)|); raises ClosedFormError if the root is not the physical stick-slip solution.
+    """
+    tau1, tau2, x1 = u
+    span = tau2 - tau1
+    tol = 1e-9
+    if not (0.0 < span <= math.pi + tol):
+        raise ClosedFormError("stick-slip root has a slip phase outside (0, π]")
+    # Relative velocity cos τ − x' must stay negative inside the slip (block faster than the base): sampled at
+    # 64 interior points (an earlier zero would have to hide between samples 1/64 of the slip apart).
+    t = _CHECK_FRACTIONS * span
+    a = zeta * r
+    omega_d = r * math.sqrt(1.0 - zeta * zeta)
+    decay = np.exp(-a * t)
+    sinc = np.sin(omega_d * t) / omega_d if omega_d > 0.0 else t
+    g0 = decay * (np.cos(omega_d * t) + a * sinc)
+    g1 = decay * sinc
+    y = -r * r * g1 * x1 + (g0 - 2.0 * a * g1) * math.cos(tau1) - f_d * g1
+    if np.any(np.cos(tau1 + t) - y >= 0.0):
+        raise ClosedFormError("relative velocity changes sign inside the slip phase")
+    dx, _, _ = _slip_end(f_d, r, zeta, tau1, x1, span)
+    x2 = x1 + dx
+    # Stick on [τ2, τ1 + π]: F_req(τ) = (r² − 1) sin τ + 2ζr cos τ + r² (x2 − sin τ2) must keep |F_req| ≤ f_s.
+    offset = r * r * (x2 - math.sin(tau2))
+    p, qc = r * r - 1.0, 2.0 * zeta * r
+
+    def f_req(tau: float) -> float:
+        return p * math.sin(tau) + qc * math.cos(tau) + offset
+
+    arrest = abs(f_req(tau2))
+    worst = max(arrest, abs(f_req(tau1 + math.pi)))
+    phase = math.atan2(p, qc)  # f_req = R cos(τ − phase) + offset: extremes at τ = phase + kπ
+    for k in range(-2, 5):
+        tau = phase + k * math.pi
+        if tau2 < tau < tau1 + math.pi:
+            worst = max(worst, abs(f_req(tau)))
+    if worst > f_s * (1.0 + 1e-9) + 1e-12:
+        raise ClosedFormError("the stick phase would break before the next half cycle")
+    return x2, arrest
+
+
+def stick_slip_solution(
+    f_s: float,
+    gamma: float,
+    r: float,
+    zeta: float = 0.0,
+    *,
+    seed: tuple[float, float, float] | None = None,
+) -> StickSlipSolution:
+    """Stick-slip periodic solution: Eqs. (27)–(30) with the slip solution (26), solved by Newton's method.
+
+    Seeded with the r = 0 solution (Eqs. 2, 4); when that fails, by continuation in r from 0. At r = 0 the
+    closed form of :mod:`.moving_base` is used directly.
+
+    Parameters
+    ----------
+    f_s : float
+        Normalized static friction force, f_s2(γ, r, ζ) ≤ f_s < √((1 − r²)² + (2ζr)²).
+    gamma : float
+        μd / μs in (0, 1]; the block slips under f_d = γ f_s.
+    r, zeta : float
+        Frequency ratio in [0, 1), damping ratio in [0, 1).
+    seed : tuple, optional
+        Starting (τ1, τ2, x1), e.g. a neighbouring solution's.
+
+    Returns
+    -------
+    StickSlipSolution
+
+    Raises
+    ------
+    ClosedFormError
+        If no valid stick-slip solution with two lock-ups per cycle is found.
+    """
+    gamma, r, zeta = _check_gamma(gamma), _check_ratio(r), _check_zeta(zeta)
+    f_s = require_in_range("friction", f_s, 0.0, 1.0, low_inclusive=False, high_inclusive=False)
+    f_d = gamma * f_s
+    if r == 0.0:
+        tau1 = math.asin(f_s)
+        tau2 = moving_base.arrest_instant(f_s, gamma)
+        if tau2 > tau1 + math.pi * (1.0 + 1e-12):
+            raise ClosedFormError("no stick phase: the block slides continuously below f_s2")
+        e_d = moving_base.energy_from_instants(f_d, tau1, tau2)
+        t = tau2 - tau1
+        dx = math.cos(tau1) * t - 0.5 * f_d * t * t
+        x1 = 0.5 * (math.sin(tau1) + math.sin(tau2) - dx)
+        return StickSlipSolution(f_s, gamma, tau1, tau2, x1, x1 + dx, e_d, abs(math.sin(tau2)))
+    u = None
+    errors: list[str] = []
+    starts = [lambda: seed] if seed is not None else []
+    starts += [lambda: _blended_seed(f_s, gamma, r, zeta), lambda: _moving_base_seed(f_s, gamma)]
+    for start in starts:  # seeds built lazily: the first usually converges
+        try:
+            u = _newton(start(), f_s, f_d, r, zeta)
+            x2, arrest = _check_stick_slip(u, f_s, f_d, r, zeta)
+            break
+        except ClosedFormError as exc:
+            errors.append(str(exc))
+            u = None
+    if u is None:  # continuation in f_s from the onset of continuous sliding, where the solution is known
+        try:
+            u, x2, arrest = _continuation(f_s, gamma, r, zeta)
+        except ClosedFormError as exc:
+            raise ClosedFormError(f"stick-slip solution not found: {'; '.join([*errors, str(exc)])}") from None
+    tau1, tau2, x1 = u
+    e_d = 2.0 * f_d * (x2 - x1 - (math.sin(tau2) - math.sin(tau1)))
+    return StickSlipSolution(f_s, gamma, tau1, tau2, x1, x2, e_d, arrest)
