@@ -1,0 +1,799 @@
+"""Squeal tone estimation at the Cramér–Rao bound, from one window of wheel-vibration samples.
+
+Method, per window of N samples (time index centred, m = n − (N − 1)/2, so the Fisher information of frequency and
+phase decouples and the cosine and sine columns are orthogonal):
+
+1. Candidate search on the Hann-windowed spectrum (one ``rfft``) in the search band, clipped below Nyquist; coarse
+   frequency from the exact 3-bin Hann interpolation of the magnitudes.
+2. Refinement by the real-signal least-squares fit of ``a·cos(ωm) + b·sin(ωm) + d`` (the maximum-likelihood
+   estimator in white Gaussian noise). The linear parameters are eliminated in closed form (variable projection),
+   so the fit maximises J(ω) = C(ω)²/P(ω) + S(ω)²/Q(ω), with C, S the correlations of the mean-removed window with
+   cos(ωm), sin(ωm) and P, Q their exact (mean-removed) energies from the Dirichlet kernel
+   D(θ) = Σ cos(θm) = sin(Nθ/2)/sin(θ/2). Newton's method on J needs C, S and their first two derivatives, which
+   come from the six moments Z_p = Σ u^p x_m e^{jωm} (u = 2m/N) evaluated once at the coarse frequency and carried
+   to nearby frequencies by their Taylor series, so a tone costs one pass over the samples. Because the model is the
+   real tone itself (its negative-frequency image included exactly through D(ω ± ω_k)), there is no image bias at
+   any SNR, unlike complex-exponential interpolators.
+3. Further modes: the Hann spectrum of the fitted tones is computed in closed form and subtracted; the largest
+   significant peak of the residual (cell-averaging CFAR) that is neither a harmonic of a fitted mode nor within a
+   main lobe of one is fitted in turn with the others subtracted (block coordinate descent, a few sweeps), and the
+   linear amplitudes of all modes are finally solved jointly.
+4. Noise σ from the residual: broadband from the time-domain residual energy, locally (for each tone's SNR, CRLB
+   and tonality) from the residual Hann spectrum around the tone, so harmonics and coloured noise elsewhere do not
+   inflate the uncertainties.
+
+Uncertainties are the Cramér–Rao bounds at the measured SNR η = A²/(2σ²) (Rife & Boorstyn 1974; Kay 1993, §3.7):
+var(ω̂) = 12 / (η N (N² − 1)) [rad²/sample²] and var(Â) = 2σ²/N, which the estimator attains (see
+``benchmarks/bench_estimator.py``).
+
+Tonality: the tone-to-noise ratio in the spirit of ECMA-418-1, TNR = 10·log10(tone power / noise power in the
+critical band around the tone), the critical bandwidth Δf_c = 25 + 75 (1 + 1.4 (f/kHz)²)^0.69 Hz (Zwicker and
+Terhardt 1980), widened to at least ``MIN_NOISE_BINS`` frequency bins so a noise-only window scores about 0 dB or
+less whatever the window length. ECMA-418-1 calls a tone prominent above about 8 dB (1 kHz and up).
+
+References
+----------
+D. C. Rife and R. R. Boorstyn, "Single-tone parameter estimation from discrete-time observations", IEEE Trans.
+Inf. Theory 20 (1974) 591–598. S. M. Kay, Fundamentals of Statistical Signal Processing, Vol. I: Estimation Theory,
+Prentice Hall 1993, §3.7 and §7. ECMA-418-1, Psychoacoustic metrics for ITT equipment — Part 1: Prominent discrete
+tones (2nd ed.), Ecma International 2022.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Literal, get_args
+
+import numpy as np
+
+Quantity = Literal["acceleration", "velocity", "displacement"]
+QUANTITIES: tuple[str, ...] = get_args(Quantity)
+#: Power of ω dividing the measured amplitude to give the displacement amplitude X0 = a/ω², v/ω or x.
+_DISPLACEMENT_ORDER = {"acceleration": 2, "velocity": 1, "displacement": 0}
+
+#: Shortest window the estimator analyses [samples].
+MIN_WINDOW = 64
+#: Narrowest analysable search band after clipping [bins].
+MIN_BAND_BINS = 4
+#: Lowest noise bandwidth used for the tone-to-noise ratio [bins] (see module docstring).
+MIN_NOISE_BINS = 8
+
+_EDGE_BINS = 3  # bins kept clear of DC and Nyquist
+_LOBE = 2  # Hann main-lobe half-width [bins]
+_GUARD = 3  # guard half-width excluded around a cell from its noise reference [bins]
+_REFERENCE = 24  # half-width of the noise reference window [bins]
+_MODEL = 16  # half-width over which a fitted tone's Hann spectrum is subtracted [bins]; leakage beyond < −84 dB
+_MOMENTS = 6  # moments u^0 .. u^5 kept for the Taylor continuation
+_REACH = 0.4  # |δω|·N/2 [rad] beyond which the moments are evaluated afresh (Taylor remainder < 1e-6)
+_NEWTON_STEPS = 8
+_SWEEPS = 4
+
+
+@dataclass(frozen=True)
+class Tone:
+    """One tonal component (a wheel mode) of a window.
+
+    Attributes
+    ----------
+    frequency : float
+        Frequency [Hz].
+    amplitude : float
+        Peak amplitude in the measured quantity [m/s², m/s or m].
+    displacement_amplitude : float
+        Displacement amplitude X0 [m]: a/ω², v/ω or x with ω = 2π·frequency.
+    phase : float
+        Phase φ [rad] in (−π, π] of ``amplitude·cos(2π f t + φ)`` at the window's first sample.
+    snr : float
+        Per-sample SNR η = A²/(2σ²) [-] (linear), σ the local noise level at the tone (``noise_std``).
+    frequency_std, amplitude_std : float
+        1-σ Cramér–Rao bounds at the measured SNR [Hz] and [measured quantity].
+    displacement_amplitude_std : float
+        1-σ of X0 [m], propagated from the amplitude and (through ω) the frequency uncertainties.
+    harmonics : tuple of float
+        Frequencies [Hz] of significant peaks at integer multiples k·f (k ≥ 2, within the search band).
+    noise_std : float
+        Local noise σ at the tone's frequency, as the σ of equivalent white noise [measured quantity].
+    tonality : float
+        Tone-to-noise ratio of this tone [dB] (the module docstring defines it).
+    """
+
+    frequency: float
+    amplitude: float
+    displacement_amplitude: float
+    phase: float
+    snr: float
+    frequency_std: float
+    amplitude_std: float
+    displacement_amplitude_std: float
+    harmonics: tuple[float, ...] = ()
+    noise_std: float = math.nan
+    tonality: float = math.nan
+
+    @property
+    def snr_db(self) -> float:
+        """Per-sample SNR η in dB."""
+        return 10.0 * math.log10(self.snr) if self.snr > 0.0 else -math.inf
+
+
+@dataclass(frozen=True)
+class ToneAnalysis:
+    """The analysis of one window.
+
+    Attributes
+    ----------
+    tones : tuple of Tone
+        Wheel modes, largest amplitude first, at most ``max_tones``; harmonics are not modes. Empty when the window
+        is invalid or holds no tone above the detection threshold.
+    noise_std : float
+        Broadband noise σ [measured quantity]: RMS of the residual after fitting the modes (NaN when invalid).
+    tonality : float
+        Tone-to-noise ratio of the strongest tonal candidate [dB] (module docstring); computed even when that
+        candidate is below the tone detection threshold; NaN when the window is invalid.
+    valid : bool
+        False when the window cannot be analysed (``reason`` says why).
+    reason : str or None
+        Why the window is invalid, or notes on a valid one (unresolved modes, no tone above threshold).
+    unresolved : bool
+        True when a second mode closer than the resolution was detected next to a reported one: that tone is then
+        a blend of the two and should not be taken for a single mode.
+    sample_rate : float
+        Sample rate [Hz].
+    window_size : int
+        Samples in the window.
+    """
+
+    tones: tuple[Tone, ...]
+    noise_std: float
+    tonality: float
+    valid: bool
+    reason: str | None
+    unresolved: bool
+    sample_rate: float
+    window_size: int
+
+    @classmethod
+    def invalid(cls, reason: str, sample_rate: float, window_size: int) -> ToneAnalysis:
+        """The result for a window that cannot be analysed: no tones, NaN numbers, the reason."""
+        return cls((), math.nan, math.nan, False, reason, False, sample_rate, window_size)
+
+
+def critical_bandwidth(frequency: float) -> float:
+    """Critical bandwidth Δf_c [Hz] at ``frequency`` [Hz] (Zwicker & Terhardt 1980, as used by ECMA-418-1)."""
+    khz = frequency / 1000.0
+    return 25.0 + 75.0 * (1.0 + 1.4 * khz * khz) ** 0.69
+
+
+def _dirichlet(theta: float, n: int) -> tuple[float, float, float]:
+    """D(θ) = Σ_m cos(θ m) over the N centred indices, with D'(θ) and D''(θ); θ must not be a multiple of 2π."""
+    s = math.sin(0.5 * theta)
+    co = math.cos(0.5 * theta)
+    sn = math.sin(0.5 * n * theta)
+    cn = math.cos(0.5 * n * theta)
+    d0 = sn / s
+    v = n * cn * s - sn * co
+    d1 = v / (2.0 * s * s)
+    d2 = sn * (1.0 - n * n) / (4.0 * s) - v * co / (2.0 * s * s * s)
+    return d0, d1, d2
+
+
+def _dirichlet_array(theta: np.ndarray, n: int) -> np.ndarray:
+    """D(θ) for an array, equal to N where sin(θ/2) = 0 (θ = 0 in use)."""
+    s = np.sin(0.5 * theta)
+    return np.divide(np.sin((0.5 * n) * theta), s, out=np.full_like(theta, float(n)), where=s != 0.0)
+
+
+def _require_positive_finite(name: str, value: float) -> float:
+    try:
+        number = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a finite number > 0, got {value!r}") from None
+    if not (math.isfinite(number) and number > 0.0):
+        raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
+    return number
+
+
+def _require_int(name: str, value: int, low: int, high: float = math.inf) -> int:
+    if isinstance(value, bool) or not isinstance(value, int | np.integer) or not low <= value <= high:
+        interval = f"[{low}, {high:g}]" if math.isfinite(high) else f"[{low}, inf)"
+        raise ValueError(f"{name} must be an integer in {interval}, got {value!r}")
+    return int(value)
+
+
+def _longest_run(mask: np.ndarray) -> int:
+    """Length of the longest run of True in a boolean array."""
+    edges = np.diff(np.concatenate(([0], mask.view(np.int8), [0])))
+    starts = np.flatnonzero(edges == 1)
+    if starts.size == 0:
+        return 0
+    return int((np.flatnonzero(edges == -1) - starts).max())
+
+
+class _Plan:
+    """Everything that depends only on the window length: window, index powers, band bins, CFAR indices."""
+
+    def __init__(self, n: int, sample_rate: float, band: tuple[float, float]) -> None:
+        self.n = n
+        self.half = 0.5 * n
+        self.centre = 0.5 * (n - 1)
+        self.bin_width = sample_rate / n
+        index = np.arange(n, dtype=np.float64)
+        self.window = 0.5 - 0.5 * np.cos(2.0 * math.pi * index / n)  # periodic Hann: 3 taps in the DFT domain
+        self.window_power = float(self.window @ self.window)  # Σ w² = 3N/8
+        u = (index - self.centre) / self.half
+        self.powers = np.vander(u, _MOMENTS, increasing=True).T.copy()  # (6, N): u^0 .. u^5
+        # e^{jωm} = e^{jω(qL − c)} · e^{jωr} for n = qL + r: two short exponentials and one outer product.
+        block = 1 << max(4, math.ceil(math.log2(math.sqrt(n))))
+        blocks = -(-n // block)
+        self.block_offsets = np.arange(blocks, dtype=np.float64) * block - self.centre
+        self.block_steps = np.arange(block, dtype=np.float64)
+
+        nyquist_bin = n // 2
+        k_lo = max(math.ceil(band[0] / self.bin_width - 1e-9), _EDGE_BINS)
+        k_hi = min(math.floor(band[1] / self.bin_width + 1e-9), nyquist_bin - _EDGE_BINS)
+        self.k_lo, self.k_hi = k_lo, k_hi
+        self.usable = k_hi - k_lo + 1 >= MIN_BAND_BINS
+        # Extended region: the band plus noise references, within [1, N/2 − 1].
+        self.e_lo = max(1, k_lo - _REFERENCE)
+        self.e_hi = min(nyquist_bin - 1, k_hi + _REFERENCE)
+        self.s_lo = k_lo - self.e_lo  # search range, as indices into the extended region
+        self.s_hi = k_hi - self.e_lo
+        size = self.e_hi - self.e_lo + 1
+        self.size = size
+        # Bins e_lo − 1 .. e_hi + 1 (Hann taps need one neighbour each side): frequency and DFT phase factor.
+        bins = np.arange(self.e_lo - 1, self.e_hi + 2, dtype=np.float64)
+        self.bin_omega = 2.0 * math.pi * bins / n
+        self.bin_phase = np.exp(-1j * self.bin_omega * self.centre)
+        # Cell-averaging CFAR: mean power over |i − k| ≤ REFERENCE minus |i − k| ≤ GUARD, clipped to the region.
+        i = np.arange(size)
+        self.cfar_hi = np.minimum(size, i + _REFERENCE + 1)
+        self.cfar_lo = np.maximum(0, i - _REFERENCE)
+        self.cfar_ghi = np.minimum(size, i + _GUARD + 1)
+        self.cfar_glo = np.maximum(0, i - _GUARD)
+        self.cfar_count = ((self.cfar_hi - self.cfar_lo) - (self.cfar_ghi - self.cfar_glo)).astype(np.float64)
+
+    def basis(self, omega: float) -> np.ndarray:
+        """e^{jωm} for the N centred indices (complex, contiguous)."""
+        outer = np.exp((1j * omega) * self.block_offsets)[:, None] * np.exp((1j * omega) * self.block_steps)
+        return outer.ravel()[: self.n]
+
+
+class _Moments:
+    """The moments Z_p = Σ u^p x_m e^{jω_e m} of the mean-removed window at ω_e, and their Taylor continuation."""
+
+    __slots__ = ("half", "omega", "z")
+
+    def __init__(self, plan: _Plan, samples: np.ndarray, omega: float) -> None:
+        weighted = plan.basis(omega) * samples
+        z = plan.powers @ weighted.view(np.float64).reshape(plan.n, 2)
+        self.z = [complex(re, im) for re, im in z.tolist()]
+        self.omega = omega
+        self.half = plan.half
+
+    def at(self, omega: float) -> tuple[float, float, float, float, float, float]:
+        """(C0, S0, C1, S1, C2, S2) at ``omega``: Σ m^p x_m cos(ωm) and Σ m^p x_m sin(ωm), p = 0, 1, 2."""
+        z0, z1, z2, z3, z4, z5 = self.z
+        h = self.half
+        t = 1j * (omega - self.omega) * h
+        a0 = z0 + t * (z1 + t / 2 * (z2 + t / 3 * (z3 + t / 4 * (z4 + t / 5 * z5))))
+        a1 = z1 + t * (z2 + t / 2 * (z3 + t / 3 * (z4 + t / 4 * z5)))
+        a2 = z2 + t * (z3 + t / 2 * (z4 + t / 3 * z5))
+        h2 = h * h
+        return a0.real, a0.imag, h * a1.real, h * a1.imag, h2 * a2.real, h2 * a2.imag
+
+
+@dataclass
+class _Fit:
+    """A tone being fitted: frequency [rad/sample], linear coefficients, and the moments used."""
+
+    omega: float
+    a: float
+    b: float
+    moments: _Moments
+    seed: float
+    wandered: bool = False
+
+
+class ToneEstimator:
+    """Estimate the squeal tone(s) of windows of wheel-vibration samples (see the module docstring for the method).
+
+    Parameters
+    ----------
+    sample_rate : float
+        Sample rate [Hz], > 0.
+    quantity : {"acceleration", "velocity", "displacement"}
+        What the samples measure, in m/s², m/s or m; sets the conversion to the displacement amplitude X0.
+    band : (float, float)
+        Search band [Hz] for the wheel modes; its upper edge is clipped to 3 bins below Nyquist and its lower edge
+        to 3 bins above DC.
+    max_tones : int
+        Most wheel modes reported per window, ≥ 1.
+    window_size : int or None
+        Window length [samples], ≥ ``MIN_WINDOW``, which lets everything be precomputed; then shorter windows are
+        invalid ("too short") and longer ones a ValueError. None accepts any length (plans are cached per length).
+    clip_level : float or None
+        Saturation level of the sensor [measured quantity], > 0: a run of ``clip_run`` samples with
+        |x| ≥ clip_level makes the window invalid. Independently of it, a run of ``clip_run`` samples at the
+        window's own maximum or minimum value (far from the mean) is treated as saturation.
+    clip_run : int
+        Run length [samples] that counts as saturation, ≥ 2.
+    detection_threshold : float
+        Lowest coherent SNR η·N [dB] at which a component is reported as a tone (default 15 dB: a noise-only window
+        exceeds it about once in 10³–10⁴ windows).
+    peak_threshold : float
+        Lowest ratio [dB] of a residual spectral peak to its local (CFAR) noise mean for it to be a further mode
+        candidate or a harmonic.
+    max_harmonics : int
+        Highest harmonic order checked, ≥ 1 (1 disables harmonic detection).
+
+    Notes
+    -----
+    ``analyse`` allocates its work arrays per call, so one estimator may serve several threads.
+    """
+
+    def __init__(
+        self,
+        sample_rate: float,
+        *,
+        quantity: Quantity = "acceleration",
+        band: tuple[float, float] = (400.0, 10_000.0),
+        max_tones: int = 2,
+        window_size: int | None = None,
+        clip_level: float | None = None,
+        clip_run: int = 3,
+        detection_threshold: float = 15.0,
+        peak_threshold: float = 14.0,
+        max_harmonics: int = 10,
+    ) -> None:
+        self.sample_rate = _require_positive_finite("sample_rate", sample_rate)
+        if quantity not in QUANTITIES:
+            raise ValueError(f"quantity must be one of {', '.join(QUANTITIES)}, got {quantity!r}")
+        self.quantity: Quantity = quantity
+        self._order = _DISPLACEMENT_ORDER[quantity]
+        try:
+            low, high = (float(edge) for edge in band)
+        except (TypeError, ValueError):
+            raise ValueError(f"band must be a pair (low, high) of frequencies [Hz], got {band!r}") from None
+        nyquist = 0.5 * self.sample_rate
+        if not (math.isfinite(low) and math.isfinite(high) and 0.0 <= low < high):
+            raise ValueError(f"band must satisfy 0 <= low < high (finite, Hz), got {band!r}")
+        if low >= nyquist:
+            raise ValueError(f"band low edge must be below Nyquist = sample_rate / 2 = {nyquist:g} Hz, got {low:g}")
+        self.band = (low, min(high, nyquist))
+        self.max_tones = _require_int("max_tones", max_tones, 1)
+        self.window_size = None if window_size is None else _require_int("window_size", window_size, MIN_WINDOW)
+        self.clip_level = None if clip_level is None else _require_positive_finite("clip_level", clip_level)
+        self.clip_run = _require_int("clip_run", clip_run, 2)
+        self.max_harmonics = _require_int("max_harmonics", max_harmonics, 1)
+        for name, value in (("detection_threshold", detection_threshold), ("peak_threshold", peak_threshold)):
+            if not math.isfinite(float(value)):
+                raise ValueError(f"{name} must be a finite number [dB], got {value!r}")
+        self.detection_threshold = float(detection_threshold)
+        self.peak_threshold = float(peak_threshold)
+        self._min_coherent_snr = 10.0 ** (self.detection_threshold / 10.0)
+        self._min_peak_ratio = 10.0 ** (self.peak_threshold / 10.0)
+        self._plans: dict[int, _Plan] = {}
+        if self.window_size is not None:
+            plan = self._plan(self.window_size)
+            if not plan.usable:
+                raise ValueError(
+                    f"band {self.band[0]:g}–{self.band[1]:g} Hz spans fewer than {MIN_BAND_BINS} usable bins of "
+                    f"{plan.bin_width:g} Hz with window_size = {self.window_size} at sample_rate = "
+                    f"{self.sample_rate:g} Hz: widen the band or lengthen the window"
+                )
+
+    def _plan(self, n: int) -> _Plan:
+        plan = self._plans.get(n)
+        if plan is None:
+            if len(self._plans) >= 8:
+                self._plans.pop(next(iter(self._plans)))
+            plan = self._plans[n] = _Plan(n, self.sample_rate, self.band)
+        return plan
+
+    # -- input checks -----------------------------------------------------------------------------------------
+    def _as_samples(self, samples: np.ndarray) -> np.ndarray:
+        x = np.asarray(samples)
+        if x.dtype not in (np.float32, np.float64):
+            raise ValueError(f"samples must be a float32 or float64 array, got dtype {x.dtype}")
+        if x.ndim != 1:
+            raise ValueError(f"samples must be one-dimensional, got shape {x.shape}")
+        if self.window_size is not None and x.size > self.window_size:
+            raise ValueError(f"samples must hold window_size = {self.window_size} samples, got {x.size}")
+        return x
+
+    def _invalid(self, reason: str, n: int) -> ToneAnalysis:
+        return ToneAnalysis.invalid(reason, self.sample_rate, n)
+
+    def _saturation(self, x: np.ndarray, top: float, bottom: float) -> str | None:
+        """Why the window looks clipped, or None. Cheap unless a candidate run exists."""
+        run = self.clip_run
+        if self.clip_level is not None:
+            level = self.clip_level * (1.0 - 1e-6)  # float32 rounding of the rail value
+            mask = np.abs(x) >= level
+            if np.count_nonzero(mask) >= run:
+                longest = _longest_run(mask)
+                if longest >= run:
+                    return f"clipped: {longest} consecutive samples at |x| >= clip_level = {self.clip_level:g}"
+        for value in (top, bottom):
+            if np.count_nonzero(x == value) >= run:
+                longest = _longest_run(x == value)
+                if longest >= run:
+                    # An extreme only counts as a rail if it is far from the bulk (a lone impulse on zeros is not).
+                    mean = float(np.mean(x, dtype=np.float64))
+                    spread = float(np.std(x, dtype=np.float64))
+                    if abs(value - mean) >= 0.5 * spread:
+                        return f"saturated: {longest} consecutive samples at the window's extreme value {value:g}"
+        return None
+
+    # -- analysis ---------------------------------------------------------------------------------------------
+    def analyse(self, samples: np.ndarray) -> ToneAnalysis:
+        """Analyse one window.
+
+        Parameters
+        ----------
+        samples : ndarray
+            1-D float32 or float64 samples in the measured quantity, oldest first.
+
+        Returns
+        -------
+        ToneAnalysis
+            Invalid (``valid=False``, no tones, a ``reason``) for NaN/Inf, constant or all-zero, saturated and too
+            short windows.
+
+        Raises
+        ------
+        ValueError
+            For a non-float dtype, a non-1-D array, or more samples than ``window_size``.
+        """
+        x = self._as_samples(samples)
+        n = x.size
+        required = self.window_size or MIN_WINDOW
+        if n < required:
+            return self._invalid(f"too short: {n} samples, need {required}", n)
+        plan = self._plan(n)
+        if not plan.usable:
+            return self._invalid(
+                f"too short for the band: {n} samples give fewer than {MIN_BAND_BINS} bins in "
+                f"{self.band[0]:g}–{self.band[1]:g} Hz", n)
+        top = float(x.max())
+        bottom = float(x.min())
+        if not math.isfinite(top - bottom):
+            bad = int(np.count_nonzero(~np.isfinite(x)))
+            return self._invalid(f"non-finite samples: {bad} NaN/Inf", n)
+        if top == bottom:
+            return self._invalid("all-zero window" if top == 0.0 else f"constant window (value {top:g})", n)
+        reason = self._saturation(x, top, bottom)
+        if reason is not None:
+            return self._invalid(reason, n)
+        mean = float(x.sum(dtype=np.float64)) / n
+        xt = np.subtract(x, mean, dtype=np.float64)
+        energy = float(xt @ xt)
+        if not (math.isfinite(energy) and energy > 0.0):
+            return self._invalid("constant window" if energy == 0.0 else "samples too large (energy overflows)", n)
+        return self._analyse(plan, xt, energy)
+
+    def _analyse(self, plan: _Plan, xt: np.ndarray, energy: float) -> ToneAnalysis:
+        n = plan.n
+        spectrum = np.fft.rfft(xt * plan.window)[plan.e_lo : plan.e_hi + 1]
+        power = spectrum.real**2 + spectrum.imag**2
+        s_lo, s_hi = plan.s_lo, plan.s_hi
+        peak = s_lo + int(np.argmax(power[s_lo : s_hi + 1]))
+        fits = [self._fit(plan, xt, self._seed(plan, power, peak), [])]
+
+        residual = spectrum.copy()
+        self._subtract(plan, residual, fits)
+        unresolved = False
+        for _ in range(self.max_tones - 1):
+            candidate = self._next_candidate(plan, power, residual, fits)
+            if candidate is None:
+                break
+            fits.append(self._fit(plan, xt, self._seed(plan, np.abs(residual) ** 2, candidate), fits))
+            self._sweep(plan, xt, fits)
+            if self._collapsed(plan, fits):  # the candidate was the skirt of a blend, not a separate mode
+                fits.pop()
+                unresolved = True
+                self._sweep(plan, xt, fits)
+                residual = spectrum.copy()
+                self._subtract(plan, residual, fits)
+                break
+            self._joint_amplitudes(plan, fits)
+            residual = spectrum.copy()
+            self._subtract(plan, residual, fits)
+        fitted = self._joint_amplitudes(plan, fits)
+        dof = n - 1 - 3 * len(fits)
+        noise_var = max(energy - fitted, 0.0) / dof
+        residual_power = residual.real**2 + residual.imag**2
+        noise_ref = self._cfar(plan, residual_power)
+        floor = 1e-32 * energy / n  # float64 rounding: keeps σ and the SNR finite for noiseless windows
+
+        tones: list[Tone] = []
+        best_tonality = -math.inf
+        notes: list[str] = []
+        for fit in fits:
+            index = round(fit.omega / (2.0 * math.pi) * n) - plan.e_lo
+            index = min(max(index, 0), plan.size - 1)
+            local_var = max(noise_ref[index] / plan.window_power, floor)
+            amplitude = math.hypot(fit.a, fit.b)
+            eta = amplitude * amplitude / (2.0 * local_var)
+            frequency = fit.omega * self.sample_rate / (2.0 * math.pi)
+            tonality = self._tonality(plan, eta, frequency)
+            best_tonality = max(best_tonality, tonality)
+            if eta * n < self._min_coherent_snr:
+                continue
+            if fit.wandered or self._lobe_mismatch(plan, residual_power, noise_ref, index, fit):
+                unresolved = True
+            harmonics = self._harmonics(plan, residual_power, noise_ref, fit)
+            tones.append(self._tone(plan, fit, amplitude, local_var, eta, frequency, tonality, harmonics))
+        tones.sort(key=lambda tone: -tone.amplitude)
+        if unresolved:
+            notes.append("unresolved: a second mode closer than the resolution "
+                         f"({plan.bin_width:.3g} Hz) blends into a reported tone")
+        if not tones:
+            notes.append("no tone above the detection threshold")
+        return ToneAnalysis(
+            tones=tuple(tones[: self.max_tones]),
+            noise_std=math.sqrt(max(noise_var, floor)),
+            tonality=best_tonality,
+            valid=True,
+            reason="; ".join(notes) if notes else None,
+            unresolved=unresolved and bool(tones),
+            sample_rate=self.sample_rate,
+            window_size=n,
+        )
+
+    # -- pieces -----------------------------------------------------------------------------------------------
+    @staticmethod
+    def _seed(plan: _Plan, power: np.ndarray, index: int) -> float:
+        """Coarse frequency [rad/sample] at a peak of a Hann power spectrum: exact 3-bin Hann interpolation."""
+        lo = math.sqrt(power[index - 1]) if index > 0 else 0.0
+        mid = math.sqrt(power[index])
+        hi = math.sqrt(power[index + 1]) if index + 1 < power.size else 0.0
+        denominator = lo + 2.0 * mid + hi
+        offset = 2.0 * (hi - lo) / denominator if denominator > 0.0 else 0.0
+        offset = min(max(offset, -0.5), 0.5)
+        return 2.0 * math.pi * (plan.e_lo + index + offset) / plan.n
+
+    def _fit(self, plan: _Plan, xt: np.ndarray, seed: float, others: list[_Fit]) -> _Fit:
+        fit = _Fit(seed, 0.0, 0.0, _Moments(plan, xt, seed), seed)
+        self._newton(plan, xt, fit, others)
+        return fit
+
+    def _newton(self, plan: _Plan, xt: np.ndarray, fit: _Fit, others: list[_Fit]) -> None:
+        """Maximise the concentrated LS objective J(ω) of ``fit`` with ``others`` held fixed; set ω, a, b."""
+        n = plan.n
+        bin_omega = 2.0 * math.pi / n
+        lo = 2.0 * math.pi * (plan.k_lo - 0.5) / n
+        hi = 2.0 * math.pi * (plan.k_hi + 0.5) / n
+        omega = fit.omega
+        for _ in range(_NEWTON_STEPS):
+            c, s, cd, sd, cdd, sdd, p, q, pd, qd, pdd, qdd = self._objective_terms(plan, fit.moments, omega, others)
+            j1 = 2.0 * c * cd / p - c * c * pd / (p * p) + 2.0 * s * sd / q - s * s * qd / (q * q)
+            j2 = (2.0 * (cd * cd + c * cdd) / p - 4.0 * c * cd * pd / (p * p) - c * c * pdd / (p * p)
+                  + 2.0 * c * c * pd * pd / (p * p * p)
+                  + 2.0 * (sd * sd + s * sdd) / q - 4.0 * s * sd * qd / (q * q) - s * s * qdd / (q * q)
+                  + 2.0 * s * s * qd * qd / (q * q * q))
+            step = -j1 / j2 if j2 < 0.0 else math.copysign(0.1 * bin_omega, j1)
+            step = min(max(step, -0.25 * bin_omega), 0.25 * bin_omega)
+            omega = min(max(omega + step, lo), hi)
+            if abs(omega - fit.moments.omega) * plan.half > _REACH:
+                fit.moments = _Moments(plan, xt, omega)
+            if abs(step) * plan.half < 1e-11:
+                break
+        fit.omega = omega
+        fit.wandered = abs(omega - fit.seed) > 1.5 * bin_omega
+        c, s, _, _, _, _, p, q, _, _, _, _ = self._objective_terms(plan, fit.moments, omega, others)
+        fit.a = c / p
+        fit.b = s / q
+
+    @staticmethod
+    def _objective_terms(plan: _Plan, moments: _Moments, omega: float, others: list[_Fit]):
+        """C, S of the residual (others subtracted) and their derivatives, with P, Q and theirs, at ω."""
+        n = plan.n
+        c0, s0, c1, s1, c2, s2 = moments.at(omega)
+        dw, dw1, dw2 = _dirichlet(omega, n)
+        for other in others:
+            a, b, w = other.a, other.b, other.omega
+            mu = a * _dirichlet(w, n)[0] / n  # the other tone's mean over the window, removed with the DC
+            dm, dm1, dm2 = _dirichlet(omega - w, n)
+            dp, dp1, dp2 = _dirichlet(omega + w, n)
+            c0 -= 0.5 * a * (dm + dp) - mu * dw
+            c1 -= 0.5 * b * (dm1 - dp1)
+            c2 -= -0.5 * a * (dm2 + dp2) + mu * dw2
+            s0 -= 0.5 * b * (dm - dp)
+            s1 -= -0.5 * a * (dp1 + dm1) + mu * dw1
+            s2 -= 0.5 * b * (dp2 - dm2)
+        d2w, d2w1, d2w2 = _dirichlet(2.0 * omega, n)
+        p = 0.5 * n + 0.5 * d2w - dw * dw / n
+        q = 0.5 * n - 0.5 * d2w
+        pd = d2w1 - 2.0 * dw * dw1 / n
+        qd = -d2w1
+        pdd = 2.0 * d2w2 - 2.0 * (dw1 * dw1 + dw * dw2) / n
+        qdd = -2.0 * d2w2
+        return c0, s0, -s1, c1, -c2, -s2, p, q, pd, qd, pdd, qdd
+
+    def _sweep(self, plan: _Plan, xt: np.ndarray, fits: list[_Fit]) -> None:
+        """Block coordinate descent: refit each tone with the others subtracted until the frequencies settle."""
+        for _ in range(_SWEEPS):
+            change = 0.0
+            for i, fit in enumerate(fits):
+                before = fit.omega
+                self._newton(plan, xt, fit, fits[:i] + fits[i + 1 :])
+                change = max(change, abs(fit.omega - before))
+            if change * plan.half < 1e-9:
+                break
+
+    @staticmethod
+    def _collapsed(plan: _Plan, fits: list[_Fit]) -> bool:
+        """True when the newest fit ended within two bins of another (no longer a separate mode)."""
+        newest = fits[-1].omega
+        return any(abs(f.omega - newest) < 2.0 * 2.0 * math.pi / plan.n for f in fits[:-1])
+
+    @staticmethod
+    def _joint_amplitudes(plan: _Plan, fits: list[_Fit]) -> float:
+        """Solve the linear coefficients of all tones jointly at their frequencies; return the fitted energy."""
+        n = plan.n
+        k = len(fits)
+        if k == 1:
+            fit = fits[0]
+            c, s = fit.moments.at(fit.omega)[:2]
+            d0 = _dirichlet(fit.omega, n)[0]
+            d2 = _dirichlet(2.0 * fit.omega, n)[0]
+            fit.a = c / (0.5 * n + 0.5 * d2 - d0 * d0 / n)
+            fit.b = s / (0.5 * n - 0.5 * d2)
+            return fit.a * c + fit.b * s
+        gram_c = np.empty((k, k))
+        gram_s = np.empty((k, k))
+        yc = np.empty(k)
+        ys = np.empty(k)
+        mean = [_dirichlet(f.omega, n)[0] for f in fits]
+        for i, fi in enumerate(fits):
+            yc[i], ys[i] = fi.moments.at(fi.omega)[:2]
+            for j in range(i, k):
+                wj = fits[j].omega
+                dm = _dirichlet(fi.omega - wj, n)[0] if i != j else float(n)
+                dp = _dirichlet(fi.omega + wj, n)[0]
+                gram_c[i, j] = gram_c[j, i] = 0.5 * (dm + dp) - mean[i] * mean[j] / n
+                gram_s[i, j] = gram_s[j, i] = 0.5 * (dm - dp)
+        a = np.linalg.solve(gram_c, yc)
+        b = np.linalg.solve(gram_s, ys)
+        for fit, ai, bi in zip(fits, a.tolist(), b.tolist(), strict=True):
+            fit.a, fit.b = ai, bi
+        return float(a @ yc + b @ ys)
+
+    @staticmethod
+    def _subtract(plan: _Plan, spectrum: np.ndarray, fits: list[_Fit]) -> None:
+        """Subtract the exact Hann spectrum of each fitted tone within ±_MODEL bins of it (in place)."""
+        n = plan.n
+        for fit in fits:
+            centre = round(fit.omega / (2.0 * math.pi) * n) - plan.e_lo
+            i0 = max(0, centre - _MODEL)
+            i1 = min(plan.size - 1, centre + _MODEL)
+            if i1 < i0:
+                continue
+            wk = plan.bin_omega[i0 : i1 + 3]  # bins e_lo + i0 − 1 .. e_lo + i1 + 1
+            rect = 0.5 * plan.bin_phase[i0 : i1 + 3] * (
+                complex(fit.a, -fit.b) * _dirichlet_array(fit.omega - wk, n)
+                + complex(fit.a, fit.b) * _dirichlet_array(fit.omega + wk, n)
+            )
+            spectrum[i0 : i1 + 1] -= 0.5 * rect[1:-1] - 0.25 * (rect[:-2] + rect[2:])
+
+    @staticmethod
+    def _cfar(plan: _Plan, power: np.ndarray) -> np.ndarray:
+        """Local noise mean per bin: average over the reference window minus the guard cells."""
+        total = np.concatenate(([0.0], np.cumsum(power)))
+        return ((total[plan.cfar_hi] - total[plan.cfar_lo]) - (total[plan.cfar_ghi] - total[plan.cfar_glo])) / (
+            plan.cfar_count
+        )
+
+    def _next_candidate(self, plan: _Plan, power: np.ndarray, residual: np.ndarray, fits: list[_Fit]) -> int | None:
+        """Index of the strongest significant residual peak that may be a further mode, or None."""
+        residual_power = residual.real**2 + residual.imag**2
+        ratio = residual_power / np.maximum(self._cfar(plan, residual_power), 1e-300)
+        s_lo, s_hi = plan.s_lo, plan.s_hi
+        # Only local maxima of the measured spectrum can be separate modes (a mis-fit leaves no new maximum).
+        interior = ratio[s_lo : s_hi + 1].copy()
+        region = power[max(s_lo - 1, 0) : s_hi + 2]
+        offset = s_lo - max(s_lo - 1, 0)
+        here = region[offset : offset + interior.size]
+        left = region[offset - 1 : offset - 1 + interior.size] if offset else np.concatenate(([0.0], here[:-1]))
+        right_part = region[offset + 1 : offset + 1 + interior.size]
+        right = right_part if right_part.size == interior.size else np.concatenate((right_part, [0.0]))
+        interior[(here < left) | (here < right)] = 0.0
+        for fit in fits:
+            centre = round(fit.omega / (2.0 * math.pi) * plan.n) - plan.e_lo - s_lo
+            interior[max(0, centre - _GUARD) : max(0, centre + _GUARD + 1)] = 0.0
+            for order in range(2, self.max_harmonics + 1):
+                target = order * fit.omega / (2.0 * math.pi) * plan.n - plan.e_lo - s_lo
+                if target > interior.size + 1:
+                    break
+                t = round(target)
+                interior[max(0, t - _LOBE) : max(0, t + _LOBE + 1)] = 0.0
+        best = int(np.argmax(interior))
+        if interior[best] < self._min_peak_ratio:
+            return None
+        return s_lo + best
+
+    def _lobe_mismatch(
+        self, plan: _Plan, residual_power: np.ndarray, noise_ref: np.ndarray, index: int, fit: _Fit
+    ) -> bool:
+        """True when the residual in the tone's main lobe is far above noise: a second, unresolved mode."""
+        i0 = max(0, index - _LOBE)
+        i1 = min(plan.size, index + _LOBE + 1)
+        lobe = float(residual_power[i0:i1].sum())
+        expected = noise_ref[index] * (i1 - i0)
+        tone_power = (math.hypot(fit.a, fit.b) * plan.n / 4.0) ** 2  # Hann peak-bin power of the tone
+        return lobe > _UNRESOLVED_RATIO * expected and lobe > _UNRESOLVED_FLOOR * tone_power
+
+    def _harmonics(
+        self, plan: _Plan, residual_power: np.ndarray, noise_ref: np.ndarray, fit: _Fit
+    ) -> tuple[float, ...]:
+        """Frequencies [Hz] of significant residual peaks at k·f (k = 2 .. max_harmonics) inside the band."""
+        n = plan.n
+        fundamental_bins = fit.omega / (2.0 * math.pi) * n
+        found: list[float] = []
+        for order in range(2, self.max_harmonics + 1):
+            target = order * fundamental_bins - plan.e_lo
+            if target > plan.s_hi + 0.5:
+                break
+            t = round(target)
+            i0, i1 = max(t - 1, 1), min(t + 1, plan.size - 2)
+            if i1 < i0:
+                continue
+            index = i0 + int(np.argmax(residual_power[i0 : i1 + 1]))
+            if residual_power[index] < self._min_peak_ratio * noise_ref[index]:
+                continue
+            estimate = self._seed(plan, residual_power, index) / (2.0 * math.pi) * n - plan.e_lo
+            if abs(estimate - target) <= 0.5:
+                found.append((estimate + plan.e_lo) * plan.bin_width)
+        return tuple(found)
+
+    def _tonality(self, plan: _Plan, eta: float, frequency: float) -> float:
+        """Tone-to-noise ratio [dB]: tone power over the noise power in the (widened) critical band."""
+        bandwidth = max(critical_bandwidth(frequency), MIN_NOISE_BINS * plan.bin_width)
+        return 10.0 * math.log10(eta * self.sample_rate / (2.0 * bandwidth))
+
+    def _tone(
+        self, plan: _Plan, fit: _Fit, amplitude: float, local_var: float, eta: float, frequency: float,
+        tonality: float, harmonics: tuple[float, ...],
+    ) -> Tone:
+        n = plan.n
+        omega_std = math.sqrt(12.0 / (eta * n * (n * n - 1.0)))  # rad/sample
+        frequency_std = omega_std * self.sample_rate / (2.0 * math.pi)
+        amplitude_std = math.sqrt(2.0 * local_var / n)
+        angular = 2.0 * math.pi * frequency
+        order = self._order
+        displacement = amplitude / angular**order
+        relative = math.hypot(amplitude_std / amplitude, order * frequency_std / frequency)
+        phase = math.atan2(-fit.b, fit.a) - fit.omega * plan.centre
+        phase = math.remainder(phase, 2.0 * math.pi)
+        if phase <= -math.pi:
+            phase += 2.0 * math.pi
+        return Tone(
+            frequency=frequency,
+            amplitude=amplitude,
+            displacement_amplitude=displacement,
+            phase=phase,
+            snr=eta,
+            frequency_std=frequency_std,
+            amplitude_std=amplitude_std,
+            displacement_amplitude_std=displacement * relative,
+            harmonics=harmonics,
+            noise_std=math.sqrt(local_var),
+            tonality=tonality,
+        )
+
+
+_UNRESOLVED_RATIO = 10.0  # main-lobe residual over its noise expectation
+_UNRESOLVED_FLOOR = 1e-3  # and over the tone's own peak-bin power (−30 dB): below, a blend is harmless
+
+
+def estimate_tones(
+    samples: np.ndarray,
+    sample_rate: float,
+    *,
+    quantity: Quantity = "acceleration",
+    band: tuple[float, float] = (400.0, 10_000.0),
+    max_tones: int = 2,
+) -> ToneAnalysis:
+    """Analyse one window with a one-off :class:`ToneEstimator` (same parameters and result)."""
+    return ToneEstimator(sample_rate, quantity=quantity, band=band, max_tones=max_tones).analyse(samples)
