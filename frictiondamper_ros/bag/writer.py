@@ -1,0 +1,328 @@
+"""Write rosbag2-compatible MCAP bags (what ``ros2 bag record -s mcap`` writes, ``ros2 bag play`` reads).
+
+A bag is a directory ``NAME/`` holding ``NAME_0.mcap`` and ``metadata.yaml``. The MCAP file has profile ``ros2``;
+one schema per type (name ``pkg/msg/Type``, encoding ``ros2msg``, the full definition text of
+:mod:`frictiondamper_ros.bag.schema`); one channel per topic (message encoding ``cdr``, metadata
+``offered_qos_profiles`` and ``topic_type_hash``); messages with log time = receive time and publish time =
+source time; zstd-compressed chunks with message indexes, chunk indexes and statistics (the ``mcap`` library's
+defaults); a ``rosbag2`` metadata record holding the serialized bag metadata, as rosbag2 Jazzy writes it.
+
+Differences from rosbag2, on purpose: chunks are zstd-compressed (rosbag2's default is uncompressed) and the
+message ``sequence`` field is 0. Nothing here reads the wall clock: the same calls give the same bytes.
+
+Every finished chunk goes straight to the operating system (no user-space buffer), so a process killed in the
+middle of a recording leaves a file whose finished chunks can be read with ``BagReader(path, recover=True)``.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+from pathlib import Path
+from types import TracebackType
+from typing import Any
+
+from mcap.writer import CompressionType, Writer
+
+from frictiondamper_ros import __version__
+from frictiondamper_ros.bag import _yaml
+from frictiondamper_ros.bag.qos import QosProfile, dump_qos_profiles
+from frictiondamper_ros.bag.schema import message_definition, type_description_hash
+from frictiondamper_ros.bag.typesupport import normalize_type_name, type_name_of
+
+__all__ = ["METADATA_VERSION", "BagWriter", "BagWriterError", "normalize_topic_name"]
+
+#: rosbag2 metadata version of Jazzy.
+METADATA_VERSION = 9
+_NEVER = 2**63 - 1  # rosbag2's starting_time of a bag without messages (time_point::max())
+DEFAULT_CHUNK_SIZE = 1024 * 1024
+
+
+class BagWriterError(RuntimeError):
+    """The bag cannot be written as asked (existing bag, unknown topic, closed writer)."""
+
+
+def normalize_topic_name(topic: str) -> str:
+    """Fully qualified topic name as rosbag2 stores it (``vibration`` -> ``/vibration``)."""
+    if not isinstance(topic, str) or not topic.strip("/"):
+        raise ValueError(f"topic must be a non-empty ROS topic name, got {topic!r}")
+    return topic if topic.startswith("/") else "/" + topic
+
+
+class _UnbufferedSink:
+    """File sink passing every write straight to the OS (the mcap writer writes whole records/chunks)."""
+
+    def __init__(self, path: Path) -> None:
+        self._file = open(path, "xb", buffering=0)  # noqa: SIM115 - closed in close()
+
+    def write(self, data: bytes | bytearray | memoryview) -> int:
+        view = memoryview(data)
+        while view:
+            written = self._file.write(view)
+            view = view[written:]
+        return len(data)
+
+    def tell(self) -> int:
+        return self._file.tell()
+
+    def flush(self) -> None:
+        pass
+
+    def close(self) -> None:
+        self._file.close()
+
+
+@dataclass
+class _Topic:
+    name: str
+    type_name: str
+    channel_id: int
+    qos: tuple[QosProfile, ...]
+    type_hash: str
+    message_count: int = 0
+
+
+class BagWriter:
+    """Context manager writing one rosbag2 MCAP bag directory.
+
+    Parameters
+    ----------
+    path : str or Path
+        Bag directory to create; the data file is ``<path>/<dirname>_0.mcap``.
+    overwrite : bool
+        Replace the ``.mcap`` files and ``metadata.yaml`` of an existing bag there (other files, such as a
+        scenario description, are kept). Without it an existing bag is an error.
+    chunk_size : int
+        Uncompressed chunk size [bytes] (mcap default 1 MiB). A killed recording loses at most one chunk.
+    compression : {"zstd", "lz4", "none"}
+        Chunk compression.
+    ros_distro : str
+        Written to metadata (rosbag2 writes ``$ROS_DISTRO``); fixed by default so that output is reproducible.
+    custom_data : dict of str to str, optional
+        metadata.yaml ``custom_data``.
+
+    Examples
+    --------
+    >>> with BagWriter("bags/demo") as bag:                        # doctest: +SKIP
+    ...     bag.add_topic("/value", "std_msgs/msg/Float64")
+    ...     bag.write("/value", Float64(data=1.0), log_time_ns=1_700_000_000_000_000_000)
+    """
+
+    def __init__(
+        self,
+        path: str | os.PathLike[str],
+        *,
+        overwrite: bool = False,
+        chunk_size: int = DEFAULT_CHUNK_SIZE,
+        compression: str = "zstd",
+        ros_distro: str = "jazzy",
+        custom_data: dict[str, str] | None = None,
+    ) -> None:
+        if chunk_size < 1:
+            raise ValueError(f"chunk_size must be >= 1 byte, got {chunk_size}")
+        compressions = {"zstd": CompressionType.ZSTD, "lz4": CompressionType.LZ4, "none": CompressionType.NONE}
+        if compression not in compressions:
+            raise ValueError(f"compression must be one of zstd, lz4, none, got {compression!r}")
+        self.path = Path(path)
+        if not self.path.name or self.path.name in (".", ".."):
+            raise ValueError(f"path must name a bag directory, got {str(path)!r}")
+        self.file_name = f"{self.path.name}_0.mcap"
+        self.file_path = self.path / self.file_name
+        self._prepare_directory(overwrite)
+        self._ros_distro = ros_distro
+        self._custom_data = dict(custom_data) if custom_data else None
+        self._sink = _UnbufferedSink(self.file_path)
+        self._writer = Writer(self._sink, chunk_size=chunk_size, compression=compressions[compression])  # type: ignore[arg-type]
+        self._writer.start(profile="ros2", library=f"frictiondamper_ros {__version__}")
+        self._schemas: dict[str, int] = {}
+        self._topics: dict[str, _Topic] = {}
+        self._start_ns = _NEVER
+        self._end_ns = 0
+        self._message_count = 0
+        self._closed = False
+
+    def _prepare_directory(self, overwrite: bool) -> None:
+        if self.path.exists() and not self.path.is_dir():
+            raise BagWriterError(f"{self.path}: exists and is not a directory")
+        existing = sorted(self.path.glob("*.mcap")) + [p for p in [self.path / "metadata.yaml"] if p.exists()]
+        if existing and not overwrite:
+            raise BagWriterError(f"{self.path}: a bag already exists there (use overwrite=True / --overwrite)")
+        self.path.mkdir(parents=True, exist_ok=True)
+        for stale in existing:
+            stale.unlink()
+
+    # -- topics -------------------------------------------------------------------------------------------------
+    def add_topic(
+        self,
+        name: str,
+        type_name: str,
+        qos: QosProfile | list[QosProfile] | tuple[QosProfile, ...] | None = None,
+        *,
+        type_hash: str | None = None,
+    ) -> int:
+        """Register a topic and return its MCAP channel id (the same id again for the same name and type).
+
+        Parameters
+        ----------
+        name : str
+            Topic name; stored fully qualified (``vibration`` -> ``/vibration``).
+        type_name : str
+            ``pkg/msg/Type``; its definition must be installed (``share/<pkg>/msg``).
+        qos : QosProfile or sequence of QosProfile, optional
+            The offered profiles to record; by default one :class:`QosProfile` (what rosbag2 records for a
+            default publisher).
+        type_hash : str, optional
+            ``RIHS01_...``; by default read from the installed type description.
+        """
+        self._check_open()
+        topic = normalize_topic_name(name)
+        type_name = normalize_type_name(type_name)
+        if topic in self._topics:
+            known = self._topics[topic]
+            if known.type_name != type_name:
+                raise BagWriterError(f"topic {topic} already has type {known.type_name}, not {type_name}")
+            return known.channel_id
+        if qos is None:
+            profiles: tuple[QosProfile, ...] = (QosProfile(),)
+        elif isinstance(qos, QosProfile):
+            profiles = (qos,)
+        else:
+            profiles = tuple(qos)
+        if type_name not in self._schemas:
+            definition = message_definition(type_name)
+            self._schemas[type_name] = self._writer.register_schema(
+                name=type_name, encoding=definition.encoding, data=definition.text.encode("utf-8")
+            )
+        digest = type_description_hash(type_name) if type_hash is None else type_hash
+        channel_id = self._writer.register_channel(
+            topic=topic,
+            message_encoding="cdr",
+            schema_id=self._schemas[type_name],
+            metadata={"offered_qos_profiles": dump_qos_profiles(profiles), "topic_type_hash": digest},
+        )
+        self._topics[topic] = _Topic(topic, type_name, channel_id, profiles, digest)
+        return channel_id
+
+    @property
+    def topics(self) -> dict[str, str]:
+        """Registered topics: name -> type name."""
+        return {name: topic.type_name for name, topic in self._topics.items()}
+
+    # -- messages -----------------------------------------------------------------------------------------------
+    def write(
+        self,
+        topic: str,
+        message: Any,
+        log_time_ns: int,
+        publish_time_ns: int | None = None,
+    ) -> None:
+        """Append one message.
+
+        Parameters
+        ----------
+        topic : str
+            A registered topic.
+        message : bytes or ROS message
+            CDR bytes (as ``rclpy.serialization.serialize_message`` gives) or a message of the topic's type.
+        log_time_ns : int
+            Receive time [ns since the epoch].
+        publish_time_ns : int, optional
+            Source (publish) time [ns]; defaults to ``log_time_ns``.
+        """
+        self._check_open()
+        name = normalize_topic_name(topic)
+        entry = self._topics.get(name)
+        if entry is None:
+            raise BagWriterError(f"unknown topic {name}: call add_topic first")
+        if isinstance(message, bytes | bytearray | memoryview):
+            data = bytes(message)
+        else:
+            actual = type_name_of(message)
+            if actual != entry.type_name:
+                raise TypeError(f"topic {name} has type {entry.type_name}, got a {actual}")
+            from rclpy.serialization import serialize_message
+
+            data = serialize_message(message)
+        publish = log_time_ns if publish_time_ns is None else publish_time_ns
+        for label, value in (("log_time_ns", log_time_ns), ("publish_time_ns", publish)):
+            if not isinstance(value, int) or isinstance(value, bool) or not 0 <= value < 2**64:
+                raise ValueError(f"{label} must be an integer in [0, 2**64), got {value!r}")
+        self._writer.add_message(entry.channel_id, log_time=log_time_ns, data=data, publish_time=publish)
+        entry.message_count += 1
+        self._message_count += 1
+        self._start_ns = min(self._start_ns, log_time_ns)
+        self._end_ns = max(self._end_ns, log_time_ns)
+
+    # -- closing ------------------------------------------------------------------------------------------------
+    @property
+    def closed(self) -> bool:
+        return self._closed
+
+    @property
+    def message_count(self) -> int:
+        return self._message_count
+
+    def _check_open(self) -> None:
+        if self._closed:
+            raise BagWriterError(f"{self.file_path}: writer is closed")
+
+    def metadata(self) -> dict[str, Any]:
+        """The ``rosbag2_bagfile_information`` mapping (as in metadata.yaml) for what was written so far."""
+        duration = self._end_ns - self._start_ns if self._message_count else 0
+        return {
+            "version": METADATA_VERSION,
+            "storage_identifier": "mcap",
+            "duration": {"nanoseconds": duration},
+            "starting_time": {"nanoseconds_since_epoch": self._start_ns},
+            "message_count": self._message_count,
+            "topics_with_message_count": [
+                {
+                    "topic_metadata": {
+                        "name": topic.name,
+                        "type": topic.type_name,
+                        "serialization_format": "cdr",
+                        "offered_qos_profiles": [profile.to_dict() for profile in topic.qos],
+                        "type_description_hash": topic.type_hash,
+                    },
+                    "message_count": topic.message_count,
+                }
+                for topic in self._topics.values()
+            ],
+            "compression_format": "",
+            "compression_mode": "",
+            "relative_file_paths": [self.file_name],
+            "files": [
+                {
+                    "path": self.file_name,
+                    "starting_time": {"nanoseconds_since_epoch": self._start_ns},
+                    "duration": {"nanoseconds": duration},
+                    "message_count": self._message_count,
+                }
+            ],
+            "custom_data": self._custom_data,
+            "ros_distro": self._ros_distro,
+        }
+
+    def close(self) -> None:
+        """Finish the MCAP file (summary, indexes, statistics, footer) and write ``metadata.yaml``. Idempotent."""
+        if self._closed:
+            return
+        self._closed = True
+        metadata = self.metadata()
+        try:
+            self._writer.add_metadata("rosbag2", {"serialized_metadata": _yaml.dump(metadata)})
+            self._writer.finish()
+        finally:
+            self._sink.close()
+        text = _yaml.dump({"rosbag2_bagfile_information": metadata})
+        temporary = self.path / "metadata.yaml.tmp"
+        temporary.write_text(text, encoding="utf-8")
+        temporary.replace(self.path / "metadata.yaml")
+
+    def __enter__(self) -> BagWriter:
+        return self
+
+    def __exit__(
+        self, exc_type: type[BaseException] | None, exc: BaseException | None, traceback: TracebackType | None
+    ) -> None:
+        self.close()
