@@ -102,6 +102,8 @@ def saltation_matrix(
 def saltation_matrix_between(point: OperatingPoint, before: Segment, after: Segment) -> np.ndarray:
     """Saltation matrix of the event joining two consecutive segments (kind deduced from the segments)."""
     tau, x, v = before.tau_end, before.x_end, before.v_end
+    if before.kind == after.kind and before.direction == after.direction:
+        return np.eye(2)  # no event: one phase cut in two (e.g. at a period boundary)
     if before.kind == "slip" and after.kind == "stick":
         return saltation_matrix(point, "slip-stick", tau, x, v, before.direction)
     if before.kind == "stick" and after.kind == "slip":

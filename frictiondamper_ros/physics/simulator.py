@@ -32,6 +32,7 @@ I. López, J. M. Busturia, H. Nijmeijer, "Energy dissipation of a friction dampe
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from typing import Literal
@@ -50,6 +51,7 @@ __all__ = [
     "one_period_map",
     "periodic_orbit",
     "simulate",
+    "stuck_force_amplitude",
 ]
 
 ArrestRule = Literal["static", "dynamic"]
@@ -74,15 +76,16 @@ _BRENT_XTOL = 1e-15
 # ----------------------------------------------------------------------------------------------------------------
 
 
-class _Coefficients:
-    """Per-operating-point constants of the slip ODE x'' + c x' + k x = F (c = 2ζr, k = r², a = ζr, ω_d)."""
+class _Dynamics:
+    """Constants of the slip ODE x'' + c x' + k x = F that depend on (r, ζ) only: c = 2ζr, k = r², a = ζr, ω_d,
+    the series of the basis functions, and the basis on the scan grid (cached per chunk)."""
 
     __slots__ = (
-        "G1_poly", "a", "c", "f_d", "f_s", "g_poly", "gp_poly", "k", "r", "rho", "series_matrix", "step", "wd", "zeta"
+        "G1_poly", "a", "c", "chunk", "g_poly", "gp_poly", "grids", "k", "r", "rho", "series_matrix", "step", "wd",
+        "zeta",
     )
 
-    def __init__(self, point: OperatingPoint) -> None:
-        r, zeta = point.r, point.zeta
+    def __init__(self, r: float, zeta: float) -> None:
         self.r = r
         self.zeta = zeta
         self.k = r * r
@@ -90,9 +93,9 @@ class _Coefficients:
         self.a = zeta * r
         self.wd = r * math.sqrt(1.0 - zeta * zeta)
         self.rho = zeta / math.sqrt(1.0 - zeta * zeta)
-        self.f_s = point.f_s
-        self.f_d = point.f_d
         self.step = TWO_PI / max(1.0, self.wd, r) / _STEPS_PER_PERIOD
+        self.chunk = math.ceil(math.pi / self.step) + 1
+        self.grids: dict[int, tuple[np.ndarray, np.ndarray]] = {}
         # Taylor coefficients of the impulse response g (g'' + c g' + k g = 0, g(0) = 0, g'(0) = 1):
         # d_n = g^(n)(0), d_{n+2} = −c d_{n+1} − k d_n. Polynomials (highest power first, for Horner).
         n = _SERIES_TERMS + 2
@@ -112,6 +115,48 @@ class _Coefficients:
             matrix[i, 1] = d[i + 1] / fact[i]
             matrix[i, 2] = d[i - 1] / fact[i] if i >= 1 else 0.0
         self.series_matrix = matrix
+
+
+@functools.lru_cache(maxsize=512)
+def _dynamics(r: float, zeta: float) -> _Dynamics:
+    return _Dynamics(r, zeta)
+
+
+class _Coefficients:
+    """Per-operating-point constants: the (r, ζ) dynamics plus f_s and f_d = γ f_s."""
+
+    __slots__ = (
+        "G1_poly", "a", "c", "chunk", "dyn", "f_d", "f_s", "g_poly", "gp_poly", "k", "r", "rho", "series_matrix",
+        "step", "wd", "zeta",
+    )
+
+    def __init__(self, point: OperatingPoint) -> None:
+        dyn = _dynamics(point.r, point.zeta)
+        self.dyn = dyn
+        self.r, self.zeta, self.k, self.c, self.a, self.wd, self.rho = (
+            dyn.r, dyn.zeta, dyn.k, dyn.c, dyn.a, dyn.wd, dyn.rho
+        )
+        self.step, self.chunk = dyn.step, dyn.chunk
+        self.g_poly, self.gp_poly, self.G1_poly, self.series_matrix = (
+            dyn.g_poly, dyn.gp_poly, dyn.G1_poly, dyn.series_matrix
+        )
+        self.f_s = point.f_s
+        self.f_d = point.f_d
+
+
+def _scan_grid(co: _Coefficients, m: int) -> tuple[np.ndarray, np.ndarray]:
+    """Chunk m of the slip scan grid, t_j = (m·chunk + j)·step for j = 0..chunk, and the matrix B whose columns are
+    [cos t, sin t, 1, P, g, G1, g'] at those t (so u and u' of any slip phase are B @ weights)."""
+    grids = co.dyn.grids
+    cached = grids.get(m)
+    if cached is not None:
+        return cached
+    t = (m * co.chunk + np.arange(co.chunk + 1)) * co.step
+    p, g, gp, G1 = _basis_vec(co, t)
+    B = np.column_stack([np.cos(t), np.sin(t), np.ones_like(t), p, g, G1, gp])
+    if len(grids) < 64:
+        grids[m] = (t, B)
+    return t, B
 
 
 def _horner(poly: list[float], t: float) -> float:
@@ -341,12 +386,15 @@ class Trajectory:
 # ----------------------------------------------------------------------------------------------------------------
 
 
-def _stick_end(co: _Coefficients, tau_s: float, x_s: float, tau_limit: float) -> tuple[float, int]:
+def _stick_end(
+    co: _Coefficients, tau_s: float, x_s: float, tau_limit: float, skip_current: bool = False
+) -> tuple[float, int]:
     """End of a stick phase started at (tau_s, x_s): first τ where F_req crosses ±f_s outward.
 
     F_req(τ) = (r² − 1) sin τ + 2ζr cos τ + r² (x_s − sin τ_s) = R sin(τ + φ) + C. Returns (τ_b, s) with the
     break-away direction s = ±1, or (tau_limit, 0) when the block stays stuck up to tau_limit. A tangential touch of
-    ±f_s is not a break-away (the stick force stays admissible).
+    ±f_s is not a break-away (the stick force stays admissible). ``skip_current`` ignores a crossing at tau_s itself
+    (used after a degenerate, zero-length break-away: the block stays stuck through a grazing touch).
     """
     f_s = co.f_s
     alpha = co.k - 1.0
@@ -355,7 +403,9 @@ def _stick_end(co: _Coefficients, tau_s: float, x_s: float, tau_limit: float) ->
     force0 = alpha * math.sin(tau_s) + beta * math.cos(tau_s) + C
     dforce0 = alpha * math.cos(tau_s) - beta * math.sin(tau_s)
     scale = 1e-14 * (1.0 + abs(C))
-    if force0 > f_s + scale or (force0 >= f_s - scale and dforce0 > 0.0):
+    if skip_current:
+        pass
+    elif force0 > f_s + scale or (force0 >= f_s - scale and dforce0 > 0.0):
         return tau_s, 1
     if force0 < -f_s - scale or (force0 <= -f_s + scale and dforce0 < 0.0):
         return tau_s, -1
@@ -372,6 +422,8 @@ def _stick_end(co: _Coefficients, tau_s: float, x_s: float, tau_limit: float) ->
             continue
         theta_star = math.asin(w) if s > 0 else math.pi - math.asin(w)
         delta = (theta_star - theta_s) % TWO_PI
+        if skip_current and (delta < 1e-9 or delta > TWO_PI - 1e-9):
+            delta = TWO_PI if delta < 1e-9 else delta + TWO_PI
         if delta < best:
             best, best_s = delta, s
     if best_s == 0 or tau_s + best >= tau_limit:
@@ -419,23 +471,41 @@ def _slip_end(
         x, v = _slip_state(co, t, x0, v0, force)
         return s * (-math.sin(tau_s + t) - (force - k * x - c * v))
 
+    def su_and_derivative(t: float) -> tuple[float, float]:
+        x, v = _slip_state(co, t, x0, v0, force)
+        tau = tau_s + t
+        return s * (math.cos(tau) - v), s * (-math.sin(tau) - (force - k * x - c * v))
+
     t_max = tau_limit - tau_s
     if t_max <= 0.0:
         return None
-    h = co.step
-    n = math.ceil(math.pi / h) + 1
-    t_lo = 0.0
-    first_chunk = True
-    while t_lo < t_max:
-        t = t_lo + h * np.arange(n + 1)
-        if t[-1] >= t_max:
-            t = np.append(t[t < t_max], t_max)
-        p, g, gp, G1 = _basis_vec(co, t)
-        x = x0 * p + v0 * g + force * G1
-        v = -k * x0 * g + v0 * gp + force * g
-        tau = tau_s + t
-        u = s * (np.cos(tau) - v)
-        du = s * (-np.sin(tau) - (force - k * x - c * v))
+    cs, sn = math.cos(tau_s), math.sin(tau_s)
+    weights = np.array(
+        [
+            [s * cs, -s * sn],
+            [-s * sn, -s * cs],
+            [0.0, -s * force],
+            [0.0, s * k * x0],
+            [s * (k * x0 - force), s * (k * v0 - c * k * x0 + c * force)],
+            [0.0, s * k * force],
+            [-s * v0, s * c * v0],
+        ]
+    )
+    m = 0
+    while True:
+        t, B = _scan_grid(co, m)
+        U = B @ weights
+        if t[-1] < t_max:
+            u, du = U[:, 0], U[:, 1]
+            last_chunk = False
+        else:
+            nv = int(np.searchsorted(t, t_max))
+            t = np.append(t[:nv], t_max)
+            end_u, end_du = su_and_derivative(t_max)
+            u = np.append(U[:nv, 0], end_u)
+            du = np.append(U[:nv, 1], end_du)
+            last_chunk = True
+        first_chunk = m == 0
         if first_chunk and from_zero:
             u[0] = 0.0
         nonpositive = np.flatnonzero(u[1:] <= 0.0)
@@ -447,27 +517,47 @@ def _slip_end(
             a_t, b_t = float(t[i]), float(t[i + 1])
             t_min = brentq(sdu, a_t, b_t, xtol=_BRENT_XTOL)
             if su(t_min) <= 0.0:
-                return tau_s + _bracketed_root(su, a_t, t_min)
+                return tau_s + _bracketed_root(su_and_derivative, a_t, t_min, float(u[i]), su(t_min))
         if j < len(t):
             a_t, b_t = float(t[j - 1]), float(t[j])
+            fa = float(u[j - 1])
             if j == 1 and first_chunk and from_zero:
                 a_t = _positive_start(su, sdu, b_t)
                 if a_t is None:
                     return tau_s  # degenerate (grazing) slip: no positive relative velocity at all
-            return tau_s + _bracketed_root(su, a_t, b_t)
-        t_lo = float(t[-1])
-        first_chunk = False
-    return None
+                fa = su(a_t)
+            return tau_s + _bracketed_root(su_and_derivative, a_t, b_t, fa, float(u[j]))
+        if last_chunk:
+            return None
+        m += 1
 
 
-def _bracketed_root(fun, a: float, b: float) -> float:
-    fb = fun(b)
+def _bracketed_root(fun, a: float, b: float, fa: float, fb: float) -> float:
+    """Root of a smooth function in [a, b] with fa > 0 ≥ fb: Newton steps (``fun`` returns value and derivative),
+    falling back to bisection whenever a step leaves the bracket; converged to a few ulps of t."""
     if fb == 0.0:
         return b
-    fa = fun(a)
     if fa <= 0.0:
         return a
-    return brentq(fun, a, b, xtol=_BRENT_XTOL)
+    t = b - fb * (b - a) / (fb - fa)  # regula falsi start
+    if not a < t < b:
+        t = 0.5 * (a + b)
+    for _ in range(100):
+        f, df = fun(t)
+        if f == 0.0:
+            return t
+        if f > 0.0:
+            a = t
+        else:
+            b = t
+        step = f / df if df != 0.0 else math.inf
+        t_new = t - step
+        if not a < t_new < b:
+            t_new = 0.5 * (a + b)
+        if abs(t_new - t) <= 4e-16 * abs(t) + 1e-300 or b - a <= 4e-16 * abs(b):
+            return t_new
+        t = t_new
+    return t
 
 
 def _positive_start(su, sdu, b: float) -> float | None:
@@ -523,16 +613,24 @@ def _propagate(
         else:
             direction = 1 if u > 0 else -1
     zero_length = 0
+    skip = False
     while tau < tau_end:
         if len(segments) >= max_segments:
             raise RuntimeError(
                 f"more than {max_segments} stick/slip phases before tau = {tau_end:g} (accumulating events)"
             )
         if stuck:
-            tau_b, s = _stick_end(co, tau, x, tau_end)
+            tau_b, s = _stick_end(co, tau, x, tau_end, skip)
+            skip = False
             x_b = x + math.sin(tau_b) - math.sin(tau)
             if tau_b > tau:
-                segments.append(Segment("stick", 0, tau, tau_b, x, math.cos(tau), x_b, math.cos(tau_b)))
+                start_tau, start_x = tau, x
+                if segments and segments[-1].kind == "stick" and segments[-1].tau_end == tau:
+                    merged = segments.pop()  # continuation of a stick through a grazing touch
+                    start_tau, start_x = merged.tau_start, merged.x_start
+                segments.append(
+                    Segment("stick", 0, start_tau, tau_b, start_x, math.cos(start_tau), x_b, math.cos(tau_b))
+                )
             if s == 0:
                 return segments
             tau, x, v = tau_b, x_b, math.cos(tau_b)
@@ -541,24 +639,43 @@ def _propagate(
         tau_e = _slip_end(co, tau, x, v, direction, from_zero, tau_end)
         if tau_e is None:
             x_e, v_e = _slip_state(co, tau_end - tau, x, v, direction * co.f_d)
-            segments.append(Segment("slip", direction, tau, tau_end, x, v, x_e, v_e))
+            _append_slip(co, segments, Segment("slip", direction, tau, tau_end, x, v, x_e, v_e))
             return segments
-        x_e, _ = _slip_state(co, tau_e - tau, x, v, direction * co.f_d)
-        v_e = math.cos(tau_e)
-        if tau_e - tau < _TINY:
+        if from_zero and tau_e - tau < _TINY:
+            # Degenerate (grazing) slip that ends as soon as it starts: the block stays stuck through the touch.
             zero_length += 1
             if zero_length > 3:
                 raise RuntimeError(f"degenerate grazing contact at tau = {tau:.15g}: zero-length slip phases")
-        else:
-            zero_length = 0
-        segments.append(Segment("slip", direction, tau, tau_e, x, v, x_e, v_e))
+            stuck, skip = True, True
+            continue
+        zero_length = 0
+        x_e, _ = _slip_state(co, tau_e - tau, x, v, direction * co.f_d)
+        v_e = math.cos(tau_e)
+        _append_slip(co, segments, Segment("slip", direction, tau, tau_e, x, v, x_e, v_e))
         tau, x, v = tau_e, x_e, v_e
         outcome = _arrest_outcome(co, arrest, tau, x)
         if outcome == 0:
             stuck = True
         else:
+            # outcome == direction only when u touches zero without crossing (F_req = s f_d up to rounding): the
+            # slip goes on in the same direction and the two pieces are merged into one phase.
             direction, from_zero = outcome, True
     return segments
+
+
+def _append_slip(co: _Coefficients, segments: list[Segment], seg: Segment) -> None:
+    """Append a slip phase, merging it with a preceding slip phase of the same direction (a touch of u = 0)."""
+    if segments:
+        prev = segments[-1]
+        if prev.kind == "slip" and prev.direction == seg.direction and prev.tau_end == seg.tau_start:
+            segments.pop()
+            x_e, v_e = _slip_state(
+                co, seg.tau_end - prev.tau_start, prev.x_start, prev.v_start, seg.direction * co.f_d
+            )
+            if seg.tau_end != seg.tau_start and seg.v_end == math.cos(seg.tau_end):
+                v_e = seg.v_end  # keep the exact zero of relative velocity at an event
+            seg = Segment("slip", seg.direction, prev.tau_start, seg.tau_end, prev.x_start, prev.v_start, x_e, v_e)
+    segments.append(seg)
 
 
 # ----------------------------------------------------------------------------------------------------------------
@@ -929,8 +1046,8 @@ def periodic_orbit(
     if warm and abs(math.cos(tau0) - v) > _ZERO_VELOCITY:
         result = _newton(co, point, arrest, tau0, x, v, 1, tol, max_iter=8)
         if result is not None:
-            orbit = _build_orbit(co, point, arrest, tau0, result, 1)
-            if orbit.stable:
+            orbit = _accept(co, point, arrest, tau0, result, 1)
+            if orbit is not None:
                 return orbit
 
     # Transient, one base period at a time, keeping the stroboscopic states.
@@ -939,6 +1056,7 @@ def periodic_orbit(
     period_segments: list[list[Segment]] = []
     threshold = 0.05
     max_segments = _max_segments(1, co)
+    creep_excess = math.inf
     for k in range(1, max_transient_periods + 1):
         segments = _propagate(co, arrest, tau, x, v, bool(stuck), tau + TWO_PI, max_segments)
         period_segments.append(segments)
@@ -948,6 +1066,15 @@ def periodic_orbit(
         history.append((x, v))
         if len(segments) == 1 and segments[0].kind == "stick":
             return _stuck_orbit(co, point, arrest, segments[0].tau_start, segments[0].x_start)
+        creep = _creep_direction(co, segments)
+        if creep and stuck:
+            excess = _stuck_excess(co, tau, x)
+            if excess < 0.05 * co.f_s and excess < creep_excess:
+                if creep_excess < math.inf:
+                    return _edge_stuck_orbit(co, point, arrest, tau, creep)
+                creep_excess = excess
+                continue
+        creep_excess = math.inf
         if k < 2:
             continue
         scale = 1.0 + abs(x) + abs(v)
@@ -963,6 +1090,44 @@ def periodic_orbit(
         f"no stable periodic orbit of period <= {max_period} base periods found after {max_transient_periods} "
         f"periods at {point} (arrest={arrest!r}): the steady state may be quasi-periodic or chaotic"
     )
+
+
+def stuck_force_amplitude(point: OperatingPoint) -> float:
+    """Amplitude R = sqrt((1 − r²)² + (2ζr)²) of the friction force a stuck block needs (errata box, Eq. 2).
+
+    On a stuck orbit F_req(τ) = R sin(τ + φ) + C with a constant spring offset C = r² (x − sin τ), so stuck orbits
+    exist iff R ≤ f_s, for every offset |C| ≤ f_s − R (a continuum when r > 0). For r = 0, R = 1: stuck iff f_s ≥ 1.
+    Near r = 1 with little damping R is small, so stuck orbits coexist with the stick-slip motion of the paper for
+    f_s ≥ R and the initial state selects one of them.
+    """
+    _check_point(point)
+    return math.hypot(1.0 - point.r**2, 2.0 * point.zeta * point.r)
+
+
+def _stuck_excess(co: _Coefficients, tau: float, x: float) -> float:
+    """max_τ |F_req| − f_s on the stuck orbit through (tau, x): R + |C| − f_s (≤ 0: the stick holds forever)."""
+    return math.hypot(co.k - 1.0, co.c) + abs(co.k * (x - math.sin(tau))) - co.f_s
+
+
+def _creep_direction(co: _Coefficients, segments: list[Segment] | tuple[Segment, ...]) -> int:
+    """±1 when a stretch with lock-ups has all its slips in one direction (γ = 1 creep toward the edge of the stuck
+    family: each slip moves the spring offset C the same way, so it never repeats), else 0."""
+    if co.f_d != co.f_s or co.r == 0.0:
+        return 0
+    directions = {s.direction for s in segments if s.kind == "slip"}
+    if len(directions) != 1 or not any(s.kind == "stick" for s in segments):
+        return 0
+    return directions.pop()
+
+
+def _edge_stuck_orbit(
+    co: _Coefficients, point: OperatingPoint, arrest: str, tau: float, direction: int
+) -> PeriodicOrbit:
+    """Limit of a γ = 1 creep: the stuck orbit on the edge of the stuck family, C = s (f_s − R), where F_req touches
+    s f_s once per period. The slips shrink to zero (algebraically, not exponentially) and so does e_d."""
+    R = math.hypot(co.k - 1.0, co.c)
+    offset = direction * (co.f_s - R) / co.k
+    return _stuck_orbit(co, point, arrest, tau, math.sin(tau) + offset)
 
 
 def _shoot(
@@ -993,5 +1158,24 @@ def _shoot(
                 if refined is not None:
                     result, p = refined, q
                     break
+    return _accept(co, point, arrest, tau_s, result, p)
+
+
+def _accept(
+    co: _Coefficients,
+    point: OperatingPoint,
+    arrest: str,
+    tau_s: float,
+    result: tuple[float, float, list[Segment], np.ndarray, float],
+    p: int,
+) -> PeriodicOrbit | None:
+    """The orbit of a converged Newton result if it is a genuine stable orbit (a creep limit becomes stuck)."""
+    creep = _creep_direction(co, result[2])
+    if creep and _stuck_force_below(co):
+        return _edge_stuck_orbit(co, point, arrest, tau_s, creep)
     orbit = _build_orbit(co, point, arrest, tau_s, result, p)
     return orbit if orbit.stable else None
+
+
+def _stuck_force_below(co: _Coefficients) -> bool:
+    return math.hypot(co.k - 1.0, co.c) < co.f_s
