@@ -37,7 +37,8 @@ try:  # the zstd errors the mcap library lets through when a compressed chunk is
     from zstandard import ZstdError as _ZstdError
 except ImportError:  # pragma: no cover - zstandard is a dependency
     _ZstdError = ValueError  # type: ignore[assignment,misc]
-_RECORD_ERRORS = (McapError, struct.error, ValueError, UnicodeDecodeError, KeyError, MemoryError, _ZstdError,
+_RECORD_ERRORS = (McapError, struct.error, ValueError, UnicodeDecodeError, KeyError, IndexError, OverflowError,
+                  MemoryError, OSError, _ZstdError,
                   zlib.error)
 
 
