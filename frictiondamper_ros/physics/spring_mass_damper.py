@@ -25,13 +25,14 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.optimize import brentq
 
 from frictiondamper_ros.physics import moving_base
 from frictiondamper_ros.physics.parameters import require_in_range
 
-#: Closed forms are used for r below this bound (the paper's range ωn/ω0 < 1); beyond it the motion can have more
-#: than two lock-ups per cycle and only the simulator is trusted.
-MAX_CLOSED_FORM_RATIO = 1.0
+#: The paper's range ωn/ω0 < 1, where its thresholds (38), (A.8) and the undamped forms (36), (37) hold. The
+#: periodic-solution functions (sliding, stick-slip) accept any r ≥ 0 and check the solution they return.
+PAPER_MAX_RATIO = 1.0
 
 
 _CHECK_FRACTIONS = np.arange(1, 64) / 64.0
@@ -42,7 +43,11 @@ class ClosedFormError(ArithmeticError):
 
 
 def _check_ratio(r: float) -> float:
-    return require_in_range("ratio", r, 0.0, MAX_CLOSED_FORM_RATIO, high_inclusive=False)
+    return require_in_range("ratio", r, 0.0, math.inf)
+
+
+def _check_paper_ratio(r: float) -> float:
+    return require_in_range("ratio", r, 0.0, PAPER_MAX_RATIO, high_inclusive=False)
 
 
 def _check_zeta(zeta: float) -> float:
@@ -84,10 +89,17 @@ def propagator(r: float, zeta: float, t: float) -> tuple[float, float, float]:
 
 
 def _half_cycle_constants(r: float, zeta: float) -> tuple[float, float]:
-    """B of Eq. (B.12) and q = x1 / f_r of the continuous-sliding solution (so that C = B(1 + r² q) + 2ζr)."""
+    """B of Eq. (B.12) and q = x1 / f_r of the continuous-sliding solution (so that C = B(1 + r² q) + 2ζr).
+
+    Derived from the half-cycle symmetry x(τ1 + π) = −x1, x'(τ1 + π) = −cos τ1 of the slip solution (26); equals the
+    printed (B.12) for r < 1. Raises ClosedFormError where the symmetric solution is degenerate (ωd = 1, 2, …).
+    """
     g0, g1, h = propagator(r, zeta, math.pi)
     a = zeta * r
-    b = ((g0 + 1.0) * (g0 - 2.0 * a * g1 + 1.0) + r * r * g1 * g1) / (2.0 * g1)
+    numerator = (g0 + 1.0) * (g0 - 2.0 * a * g1 + 1.0) + r * r * g1 * g1
+    if g1 == 0.0 or numerator == 0.0 or g0 == -1.0:
+        raise ClosedFormError("no symmetric continuous-sliding solution at this frequency ratio (ωd/ω0 integer)")
+    b = numerator / (2.0 * g1)
     q = (h - g1 / b) / (g0 + 1.0)
     return b, q
 
@@ -115,19 +127,22 @@ def full_stick_threshold(r: float, zeta: float = 0.0) -> float:
 
 
 def friction_threshold(r: float, zeta: float = 0.0) -> float:
-    """Onset of continuous sliding for γ = 1, Eq. (38): f_r,th = B / √(1 + C²); Eq. (8) ≈ 0.5370 at r = 0."""
+    """Onset of continuous sliding for γ = 1, Eq. (38): f_r,th = B / √(1 + C²); Eq. (8) ≈ 0.5370 at r = 0.
+
+    Paper's range r < 1 only (ValueError otherwise).
+    """
     return sliding_threshold(1.0, r, zeta)
 
 
 def sliding_threshold(gamma: float, r: float, zeta: float = 0.0) -> float:
-    """Upper end f_s2 of continuous sliding under static arrest, Eq. (A.8) generalized to r > 0.
+    """Upper end f_s2 of continuous sliding under static arrest, Eq. (A.8) generalized to r > 0 (r < 1).
 
     The sliding solution with f_d = γ f_s passes its friction reversal (τ1, x1 = q f_d) only while the friction the
     stick would need there exceeds f_s: sin τ1 − 2ζr cos τ1 − r² x1 > f_s with cos τ1 = f_d / B. Solving for the
     equality gives f_s2 = 1 / √(γ²/B² + (1 + γκ)²), κ = C/B − 1 = r² q + 2ζr/B. For γ = 1 this is Eq. (38), for
     r = 0 Eq. (A.8).
     """
-    gamma, r, zeta = _check_gamma(gamma), _check_ratio(r), _check_zeta(zeta)
+    gamma, r, zeta = _check_gamma(gamma), _check_paper_ratio(r), _check_zeta(zeta)
     b, q = _half_cycle_constants(r, zeta)
     kappa = r * r * q + 2.0 * zeta * r / b
     return 1.0 / math.sqrt((gamma / b) ** 2 + (1.0 + gamma * kappa) ** 2)
@@ -142,14 +157,15 @@ class SlidingSolution:
     f_d : float
         Normalized (dynamic) friction force during the slip.
     tau1 : float
-        Friction reversal ω0 t1 in (0, π/2) (relative velocity cos τ − x' turns negative); τ2 = τ1 + π, Eq. (31).
+        Friction reversal ω0 t1 (relative velocity cos τ − x' turns negative), cos τ1 = f_d / B; in (0, π/2) for
+        r < 1. τ2 = τ1 + π, Eq. (31).
     x1 : float
         Block displacement x2(t1) / X0 at the reversal; x(τ1 + π) = −x1.
     e_d : float
         Normalized energy per cycle, Eq. (34): e_d = 4 f_d (sin τ1 − x1).
     arrest_force : float
-        |F_req| at the reversal: the friction a stick would need there. Sliding passes the reversal only while this
-        exceeds the friction available at zero relative velocity (f_s under static arrest, f_d under dynamic).
+        |F_req| at the reversal: the friction a stick would need there (> f_d, or the solution would not exist).
+        Under static arrest sliding passes the reversal only while this exceeds f_s (f_s < f_s2).
     """
 
     f_d: float
@@ -159,30 +175,57 @@ class SlidingSolution:
     arrest_force: float
 
 
+def _check_half_cycle(f_d: float, r: float, zeta: float, tau1: float, x1: float, span: float) -> None:
+    """Raise ClosedFormError unless cos τ − x' < 0 at 63 interior points of the slip (τ1, τ1 + span)."""
+    t = _CHECK_FRACTIONS * span
+    a = zeta * r
+    omega_d = r * math.sqrt(1.0 - zeta * zeta)
+    decay = np.exp(-a * t)
+    sinc = np.sin(omega_d * t) / omega_d if omega_d > 0.0 else t
+    g0 = decay * (np.cos(omega_d * t) + a * sinc)
+    g1 = decay * sinc
+    y = -r * r * g1 * x1 + (g0 - 2.0 * a * g1) * math.cos(tau1) - f_d * g1
+    if np.any(np.cos(tau1 + t) - y >= 0.0):
+        raise ClosedFormError("relative velocity changes sign inside the slip phase")
+
+
 def sliding_solution(f_d: float, r: float, zeta: float = 0.0) -> SlidingSolution:
     """Continuous sliding with friction f_d: τ1 from Eq. (32), e_d from Eq. (34).
 
     Parameters
     ----------
     f_d : float
-        Normalized friction force while slipping (f_r for γ = 1, γ f_s otherwise); in (0, B(r, ζ)).
+        Normalized friction force while slipping (f_r for γ = 1, γ f_s otherwise); > 0.
     r, zeta : float
-        Frequency ratio ωn/ω0 in [0, 1) and damping ratio in [0, 1).
+        Frequency ratio ωn/ω0 ≥ 0 and damping ratio in [0, 1).
 
     Returns
     -------
     SlidingSolution
-        Exists as a steady state while ``arrest_force`` exceeds the friction available at the reversal; under
-        Coulomb friction (γ = 1) that is f_d < f_r,th of Eq. (38).
+        Under Coulomb friction (γ = 1) a steady state for f_d < f_r,th of Eq. (38); with γ < 1 under static
+        arrest only while ``arrest_force`` > f_s.
+
+    Raises
+    ------
+    ClosedFormError
+        If no symmetric sliding solution with one friction reversal per half cycle exists (|f_d| ≥ |B|, the
+        reversal would stick even with dynamic friction, or the relative velocity vanishes inside the half cycle;
+        the last is checked at 63 points for r > 0 and is what limits the solution for r ≥ 1).
     """
     r, zeta = _check_ratio(r), _check_zeta(zeta)
+    f_d = require_in_range("friction", f_d, 0.0, math.inf, low_inclusive=False)
     b, q = _half_cycle_constants(r, zeta)
-    f_d = require_in_range("friction", f_d, 0.0, b, low_inclusive=False, high_inclusive=False)
     cos1 = f_d / b
+    if abs(cos1) >= 1.0:
+        raise ClosedFormError("no continuous sliding: f_d ≥ |B(r, ζ)| (Eq. 32)")
     tau1 = math.acos(cos1)
     sin1 = math.sqrt(1.0 - cos1 * cos1)
     x1 = q * f_d
     arrest = sin1 - 2.0 * zeta * r * cos1 - r * r * x1
+    if arrest <= f_d:
+        raise ClosedFormError("no continuous sliding: the friction reversal would stick (beyond Eq. 38)")
+    if r > 0.0:
+        _check_half_cycle(f_d, r, zeta, tau1, x1, math.pi)
     return SlidingSolution(f_d=f_d, tau1=tau1, x1=x1, e_d=4.0 * f_d * (sin1 - x1), arrest_force=arrest)
 
 
@@ -196,12 +239,12 @@ def sliding_energy_from_angle(tau1: float, r: float, zeta: float = 0.0) -> float
 
 
 def optimum_angle(r: float, zeta: float = 0.0) -> float:
-    """Reversal angle ω0 t1 maximizing Eq. (34), Eq. (35), as the root of tan 2θ in (0, π/2) (errata: atan2).
+    """Reversal angle ω0 t1 maximizing Eq. (34), Eq. (35), taken with atan2 (errata) on the branch with f_r > 0.
 
-    2θ = atan2(1, −B q); θ = π/4 at ζ = 0 for every r < 1 and at r = 0.
+    2θ = atan2(2B, −2B² q) in (0, 2π): the root of tan 2θ in (0, π/2) for B > 0 (every r < 1), θ = π/4 at ζ = 0.
     """
     b, q = _half_cycle_constants(_check_ratio(r), _check_zeta(zeta))
-    return 0.5 * math.atan2(1.0, -b * q)
+    return 0.5 * (math.atan2(2.0 * b, -2.0 * b * b * q) % (2.0 * math.pi))
 
 
 @dataclass(frozen=True)
@@ -213,37 +256,38 @@ class SlidingOptimum:
     f_d : float
         Friction maximizing e_d in continuous sliding, f = B cos θ (Eq. 23 at r = 0, Eq. 36 at ζ = 0).
     e_d : float
-        The maximum, 2B(√(1 + B²q²) − Bq) (Eq. 24 at r = 0, Eq. 37 at ζ = 0).
+        The maximum, 2|B|√(1 + B²q²) − 2B²q (Eq. 24 at r = 0, Eq. 37 at ζ = 0).
     tau1 : float
         The optimum reversal angle θ of Eq. (35).
-    threshold : float
-        f_r,th of Eq. (38): the optimum is a real steady state only if f_d < threshold (Fig. 7).
+    in_sliding : bool
+        Whether the sliding solution at ``f_d`` exists (γ = 1): below the threshold of Eq. (38) for r < 1 (Fig. 7).
+        When False the optimum is not a steady state and must be sought in stick-slip.
     """
 
     f_d: float
     e_d: float
     tau1: float
-    threshold: float
-
-    @property
-    def in_sliding(self) -> bool:
-        """True when the optimum of (34) lies in continuous sliding (below the threshold, Fig. 7)."""
-        return self.f_d < self.threshold
+    in_sliding: bool
 
 
 def sliding_optimum(r: float, zeta: float = 0.0) -> SlidingOptimum:
     """Closed-form optimum of continuous sliding, Eqs. (35) into (32) and (34)."""
     r, zeta = _check_ratio(r), _check_zeta(zeta)
     b, q = _half_cycle_constants(r, zeta)
-    theta = 0.5 * math.atan2(1.0, -b * q)
+    theta = 0.5 * (math.atan2(2.0 * b, -2.0 * b * b * q) % (2.0 * math.pi))
     bq = b * q
-    e_max = 2.0 * b * (math.hypot(1.0, bq) - bq)
-    return SlidingOptimum(f_d=b * math.cos(theta), e_d=e_max, tau1=theta, threshold=friction_threshold(r, zeta))
+    e_max = 2.0 * abs(b) * math.hypot(1.0, bq) - 2.0 * b * bq
+    f_opt = b * math.cos(theta)
+    try:
+        in_sliding = f_opt > 0.0 and sliding_solution(f_opt, r, zeta) is not None
+    except ClosedFormError:
+        in_sliding = False
+    return SlidingOptimum(f_d=f_opt, e_d=e_max, tau1=theta, in_sliding=in_sliding)
 
 
 def undamped_optimum_friction(r: float) -> float:
     """Eq. (36): optimum friction for ζ → 0, r (1 + cos rπ) / (√2 sin rπ); √2/π at r = 0."""
-    r = _check_ratio(r)
+    r = _check_paper_ratio(r)
     if r == 0.0:
         return moving_base.OPTIMUM_FRICTION
     return r * (1.0 + math.cos(r * math.pi)) / (math.sqrt(2.0) * math.sin(r * math.pi))
@@ -251,7 +295,7 @@ def undamped_optimum_friction(r: float) -> float:
 
 def undamped_max_energy(r: float) -> float:
     """Eq. (37): maximum e_d for ζ → 0, 2r (1 + cos rπ) / sin rπ; 4/π at r = 0."""
-    r = _check_ratio(r)
+    r = _check_paper_ratio(r)
     if r == 0.0:
         return moving_base.MAX_ENERGY
     return 2.0 * r * (1.0 + math.cos(r * math.pi)) / math.sin(r * math.pi)
@@ -468,18 +512,8 @@ def _check_stick_slip(
     tol = 1e-9
     if not (0.0 < span <= math.pi + tol):
         raise ClosedFormError("stick-slip root has a slip phase outside (0, π]")
-    # Relative velocity cos τ − x' must stay negative inside the slip (block faster than the base): sampled at
-    # 64 interior points (an earlier zero would have to hide between samples 1/64 of the slip apart).
-    t = _CHECK_FRACTIONS * span
-    a = zeta * r
-    omega_d = r * math.sqrt(1.0 - zeta * zeta)
-    decay = np.exp(-a * t)
-    sinc = np.sin(omega_d * t) / omega_d if omega_d > 0.0 else t
-    g0 = decay * (np.cos(omega_d * t) + a * sinc)
-    g1 = decay * sinc
-    y = -r * r * g1 * x1 + (g0 - 2.0 * a * g1) * math.cos(tau1) - f_d * g1
-    if np.any(np.cos(tau1 + t) - y >= 0.0):
-        raise ClosedFormError("relative velocity changes sign inside the slip phase")
+    # Relative velocity cos τ − x' must stay negative inside the slip (block faster than the base).
+    _check_half_cycle(f_d, r, zeta, tau1, x1, span)
     dx, _, _ = _slip_end(f_d, r, zeta, tau1, x1, span)
     x2 = x1 + dx
     # Stick on [τ2, τ1 + π]: F_req(τ) = (r² − 1) sin τ + 2ζr cos τ + r² (x2 − sin τ2) must keep |F_req| ≤ f_s.
@@ -521,7 +555,8 @@ def stick_slip_solution(
     gamma : float
         μd / μs in (0, 1]; the block slips under f_d = γ f_s.
     r, zeta : float
-        Frequency ratio in [0, 1), damping ratio in [0, 1).
+        Frequency ratio in [0, 1) (the paper's range: beyond it more lock-ups per cycle occur and the solution
+        reached from rest need not be this symmetric one), damping ratio in [0, 1).
     seed : tuple, optional
         Starting (τ1, τ2, x1), e.g. a neighbouring solution's.
 
@@ -534,7 +569,7 @@ def stick_slip_solution(
     ClosedFormError
         If no valid stick-slip solution with two lock-ups per cycle is found.
     """
-    gamma, r, zeta = _check_gamma(gamma), _check_ratio(r), _check_zeta(zeta)
+    gamma, r, zeta = _check_gamma(gamma), _check_paper_ratio(r), _check_zeta(zeta)
     f_s = require_in_range("friction", f_s, 0.0, 1.0, low_inclusive=False, high_inclusive=False)
     f_d = gamma * f_s
     if r == 0.0:
@@ -567,3 +602,46 @@ def stick_slip_solution(
     tau1, tau2, x1 = u
     e_d = 2.0 * f_d * (x2 - x1 - (math.sin(tau2) - math.sin(tau1)))
     return StickSlipSolution(f_s, gamma, tau1, tau2, x1, x2, e_d, arrest)
+
+
+def stick_slip_threshold(gamma: float, r: float, zeta: float = 0.0) -> float | None:
+    """Lower end f_s1 of unambiguous stick-slip, Eq. (A.5) generalized to r > 0 (r < 1), by root finding.
+
+    f_s1 is where the stick-slip solution re-sticks exactly at the dynamic friction, |F_req(τ2)| = γ f_s (A.4).
+    Above it (up to full stick) the block re-sticks under either arrest law. The root of
+    |F_req(τ2)| − γ f_s is bracketed between f_s2 (where |F_req(τ2)| = f_s2 > γ f_s2) and full stick, and found by
+    Brent's method on warm-started stick-slip solutions. Returns f_s2 (= Eq. 38) for γ = 1 and None when no
+    stick-slip region exists (γ below γ_min ≈ 0.44 at r = 0, Eq. A.6).
+    """
+    gamma, r, zeta = _check_gamma(gamma), _check_paper_ratio(r), _check_zeta(zeta)
+    if gamma == 1.0:
+        return friction_threshold(r, zeta)
+    if r == 0.0:
+        return moving_base.stick_slip_threshold(gamma)
+    f_lo = sliding_threshold(gamma, r, zeta)
+    f_hi = min(full_stick_threshold(r, zeta), 1.0)
+    if f_lo >= f_hi:
+        return None
+    seed: list[tuple[float, float, float] | None] = [None]
+
+    def excess(f_s: float) -> float:
+        sol = stick_slip_solution(f_s, gamma, r, zeta, seed=seed[0])
+        seed[0] = (sol.tau1, sol.tau2, sol.x1)
+        return sol.arrest_force - gamma * f_s
+
+    top = f_hi
+    for shrink in (1e-9, 1e-6, 1e-4, 1e-2):
+        top = f_hi - shrink * (f_hi - f_lo)
+        try:
+            upper = excess(top)
+            break
+        except ClosedFormError:
+            continue
+    else:
+        raise ClosedFormError("stick-slip solution not found near full stick")
+    if upper >= 0.0:
+        return None
+    bottom = f_lo + 1e-6 * (f_hi - f_lo)
+    if excess(bottom) <= 0.0:
+        raise ClosedFormError("f_s1 bracket: the arrest force is below f_d already at f_s2")
+    return brentq(excess, bottom, top, xtol=1e-14, rtol=8.9e-16)

@@ -1,0 +1,631 @@
+"""Public non-dimensional API of the ring-damper model: one operating point in, regime, e_d and stability out.
+
+Symbols (López, Busturia & Nijmeijer 2004; errata box): τ = ω0 t; ``f_s`` normalized static friction
+μs N / (m ω0² X0) and ``gamma`` = μd/μs (Eq. A.1); ``r`` = ωn/ω0; ``zeta`` the damping ratio; ``e_d`` the energy per
+cycle normalized by m ω0² X0² (Eqs. 20, 33). The damper slips under f_d = γ f_s and sticks while the friction the
+stick needs, F_req = −sin τ + 2ζr cos τ + r² x, satisfies |F_req| ≤ f_s.
+
+Regimes are those of the steady state reached from rest (the damper stuck to the wheel when squeal starts):
+
+- ``"stuck"``: f_s ≥ √((1 − r²)² + (2ζr)²) (= 1 at r = 0, Eq. 2): no relative motion, e_d = 0;
+- ``"sliding"``: continuous sliding, below ``friction_threshold`` (Eq. 8 / 38, f_s2 of Eq. A.8 when γ < 1);
+- ``"stick-slip"``: two lock-ups per cycle for r < 1 (more are possible for r ≥ 1);
+- ``"uncertain"`` (γ < 1 only, Appendix A): the outcome depends on the friction law at the instants of zero relative
+  velocity where f_d < |F_req| ≤ f_s. Static arrest (stiction re-established there, classical Coulomb) gives the
+  stick-slip branch, the lower curve of Fig. 9; dynamic arrest (only f_d available) slides through, giving the
+  continuous-sliding branch, the upper curve. For r < 1 this is the band f_s2 < f_s < f_s1 (Eqs. A.5, A.8). Both
+  branches are returned (``sliding``, ``stick_slip``); the top-level numbers are the stick-slip (static) branch's,
+  the lower, conservative value.
+
+Where the paper's closed forms hold (r < 1) they are used: Eqs. (22)/(34) for sliding, the boundary conditions
+(27)–(30) solved by Newton's method on the closed-form slip solution (26) for stick-slip (microseconds to tens of
+microseconds). Elsewhere (r ≥ 1 except validated continuous sliding, or a failed Newton solve) the exact
+simulator's Newton shooting (:func:`.simulator.periodic_orbit`) is used. Floquet multipliers come from the monodromy
+matrix built from the switching instants with the saltation matrices of Appendix B (Eqs. 12, 13, 15, B.3).
+
+References
+----------
+I. López, J. M. Busturia, H. Nijmeijer, "Energy dissipation of a friction damper", J. Sound Vib. 278 (2004) 539–561.
+"""
+
+from __future__ import annotations
+
+import cmath
+import functools
+import itertools
+import math
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+from scipy.optimize import minimize_scalar
+
+from frictiondamper_ros.physics import moving_base
+from frictiondamper_ros.physics import spring_mass_damper as smd
+from frictiondamper_ros.physics.parameters import OperatingPoint, require_in_range
+from frictiondamper_ros.physics.simulator import PeriodicOrbit, PeriodicOrbitNotFoundError, Segment, periodic_orbit
+
+__all__ = [
+    "REGIMES",
+    "BranchOptimum",
+    "Evaluation",
+    "Optimum",
+    "evaluate",
+    "optimum",
+    "orbit_segments",
+]
+
+Regime = Literal["stuck", "stick-slip", "sliding", "uncertain"]
+#: The regimes :func:`evaluate` reports.
+REGIMES: tuple[str, ...] = ("stuck", "stick-slip", "sliding", "uncertain")
+
+TWO_PI = 2.0 * math.pi
+#: Closed forms are used below this frequency ratio for stick-slip (the paper's range, Sec. 2.1).
+_PAPER_MAX_RATIO = smd.PAPER_MAX_RATIO
+#: A stick-slip arrest with |F_req(τ2)| within this relative margin of f_d counts as unambiguous (roundoff).
+_ARREST_MARGIN = 1e-12
+
+
+@dataclass(frozen=True, eq=False)
+class Evaluation:
+    """Steady state of the damper at one operating point.
+
+    Attributes
+    ----------
+    point : OperatingPoint
+        The operating point (f_s, γ, r, ζ).
+    regime : {"stuck", "stick-slip", "sliding", "uncertain"}
+        See the module docstring.
+    e_d : float
+        Energy dissipated per cycle normalized by m ω0² X0², Eqs. (20), (22), (33), (34).
+    tau1, tau2 : float or None
+        Start and end of the slip phase in which the block moves faster than the base (friction −f_d), in [0, 2π)
+        and (τ1, τ1 + π]: break-away and re-stick in stick-slip (Eqs. 2, 4, 27–30), the two friction reversals in
+        continuous sliding (τ2 = τ1 + π, Eq. 31). None when stuck.
+    switching_instants : tuple of float
+        Every event of one orbit period from τ1 on (for the paper's orbits τ1, τ2, τ3 = τ1 + π, τ4 = τ2 + π, Eq. 5;
+        τ1, τ1 + π in sliding).
+    x1, x2 : float or None
+        Block displacement x2/X0 at τ1 and τ2 (x2 = −x1 in sliding).
+    friction_threshold : float or None
+        Onset of continuous sliding: below it the damper slides continuously under either arrest law. Eq. (8) at
+        r = 0, Eq. (38) for r < 1, f_s2 of Eq. (A.8) (generalized to r > 0) when γ < 1. None for r ≥ 1 (no closed
+        form; see :func:`regime_boundaries`).
+    stick_slip_threshold : float or None
+        f_s1 of Eq. (A.5) (generalized to r > 0 numerically): from it up to full stick the damper is in stick-slip
+        under either arrest law; equals ``friction_threshold`` when γ = 1. None when no such region exists
+        (γ ≲ 0.44, Eq. A.6), for r ≥ 1, or when not computed (``evaluate(..., stick_slip_threshold=False)``).
+    full_stick_threshold : float
+        f_s at and above which a damper at rest never slips: √((1 − r²)² + (2ζr)²).
+    floquet_multipliers : numpy.ndarray
+        The two eigenvalues (complex) of the monodromy matrix, largest modulus first (Eqs. 12–18, Appendix B).
+    stable : bool
+        All multipliers inside the unit circle, except the neutral position mode of r = 0 and of a stuck damper
+        (multiplier exactly 1, Eqs. 14, 17), which is allowed.
+    lockups_per_period : int
+        Slip-to-stick transitions per orbit period (2 in the paper's stick-slip, 0 in sliding and when stuck).
+    orbit_periods : int
+        Period of the orbit in base periods (1 except for sub-harmonic motion, possible for r ≥ 1).
+    method : {"closed form", "shooting"}
+        How the result was computed.
+    arrest : {"either", "static", "dynamic"}
+        The arrest law the result holds for ("either" outside the uncertain band).
+    sliding, stick_slip : Evaluation or None
+        For ``regime == "uncertain"``: the dynamic-arrest (continuous sliding) and static-arrest (stick-slip)
+        branches.
+    """
+
+    point: OperatingPoint
+    regime: str
+    e_d: float
+    tau1: float | None
+    tau2: float | None
+    switching_instants: tuple[float, ...]
+    x1: float | None
+    x2: float | None
+    friction_threshold: float | None
+    stick_slip_threshold: float | None
+    full_stick_threshold: float
+    floquet_multipliers: np.ndarray
+    stable: bool
+    lockups_per_period: int
+    orbit_periods: int
+    method: str
+    arrest: str
+    sliding: Evaluation | None = None
+    stick_slip: Evaluation | None = None
+
+
+@dataclass(frozen=True)
+class _Thresholds:
+    friction: float | None
+    stick_slip: float | None
+    full_stick: float
+
+
+# --------------------------------------------------------------------------------------------------------------------
+# Monodromy matrix of the closed-form orbits (pure Python: the same formulas as floquet.py, ~10x faster for 2x2).
+
+
+def _matmul(a: tuple, b: tuple) -> tuple:
+    (a11, a12), (a21, a22) = a
+    (b11, b12), (b21, b22) = b
+    return ((a11 * b11 + a12 * b21, a11 * b12 + a12 * b22), (a21 * b11 + a22 * b21, a21 * b12 + a22 * b22))
+
+
+def _transition(point: OperatingPoint, segment: Segment) -> tuple:
+    """Phase transition matrix: e^{AΔτ} in slip (Eqs. B.1 as corrected, B.2), [[1, Δτ], [0, 1]] in stick (B.6)."""
+    dt = segment.tau_end - segment.tau_start
+    if segment.kind == "stick":
+        return ((1.0, dt), (0.0, 1.0))
+    g0, g1, _ = smd.propagator(point.r, point.zeta, dt)
+    return ((g0, g1), (-point.r * point.r * g1, g0 - 2.0 * point.zeta * point.r * g1))
+
+
+def _saltation(point: OperatingPoint, before: Segment, after: Segment) -> tuple:
+    """Saltation matrix (Eq. B.3) of the event between two segments; see :mod:`.floquet` for the three kinds."""
+    tau, x, v = before.tau_end, before.x_end, before.v_end
+    k, c, f_d = point.r * point.r, 2.0 * point.zeta * point.r, point.f_d
+    if before.kind == "slip" and after.kind == "stick":
+        return ((1.0, 0.0), (0.0, 0.0))  # S1 of Eq. (13): the velocity perturbation is lost at the lock-up
+    if before.kind == "stick":  # break-away: h = F_req − s f_s, n = (r², 2ζr), ∂h/∂τ = −cos τ
+        jump = after.direction * f_d - k * x - c * v + math.sin(tau)
+        denominator = k * v - c * math.sin(tau) - math.cos(tau)
+        return ((1.0, 0.0), (jump * k / denominator, 1.0 + jump * c / denominator))
+    s = before.direction  # friction reversal: S = diag(1, α), Eqs. (16), (B.11)
+    acc = s * f_d - k * x - c * v
+    return ((1.0, 0.0), (0.0, 1.0 - 2.0 * s * f_d / (acc + math.sin(tau))))
+
+
+def _monodromy(point: OperatingPoint, segments: tuple[Segment, ...]) -> tuple:
+    m = _transition(point, segments[0])
+    for before, after in itertools.pairwise(segments):
+        m = _matmul(_saltation(point, before, after), m)
+        m = _matmul(_transition(point, after), m)
+    return m
+
+
+def _eigenvalues(m: tuple) -> np.ndarray:
+    (a, b), (c, d) = m
+    half_trace = 0.5 * (a + d)
+    root = cmath.sqrt(half_trace * half_trace - (a * d - b * c))
+    values = sorted((half_trace + root, half_trace - root), key=abs, reverse=True)
+    return np.array(values, dtype=complex)
+
+
+def _stable(multipliers: np.ndarray, neutral: bool) -> bool:
+    moduli = np.abs(multipliers)
+    if neutral:
+        return bool(moduli[0] <= 1.0 + 1e-9 and moduli[1] < 1.0)
+    return bool(np.all(moduli < 1.0))
+
+
+def orbit_segments(evaluation: Evaluation) -> tuple[Segment, ...]:
+    """One period of a closed-form orbit as simulator :class:`~.simulator.Segment` objects.
+
+    The period starts in the middle of the slip phase [τ1, τ2] (the section of Sec. 2.2), so that
+    ``floquet.monodromy_matrix(point, orbit_segments(e))`` reproduces ``e.floquet_multipliers``.
+    """
+    if evaluation.method != "closed form" or evaluation.regime not in ("sliding", "stick-slip"):
+        raise ValueError("orbit_segments needs a closed-form sliding or stick-slip evaluation")
+    p = evaluation.point
+    if evaluation.regime == "sliding":
+        return _sliding_segments(p, evaluation.tau1, evaluation.x1)
+    return _stick_slip_segments(p, evaluation.tau1, evaluation.tau2, evaluation.x1, evaluation.x2)
+
+
+def _slip_state(point: OperatingPoint, tau1: float, x1: float, v1: float, force: float, t: float):
+    g0, g1, h = smd.propagator(point.r, point.zeta, t)
+    k, a = point.r * point.r, point.zeta * point.r
+    return g0 * x1 + g1 * v1 + force * h, -k * g1 * x1 + (g0 - 2.0 * a * g1) * v1 + force * g1
+
+
+def _sliding_segments(point: OperatingPoint, tau1: float, x1: float) -> tuple[Segment, ...]:
+    c1 = math.cos(tau1)
+    f_d = point.f_d
+    tm = tau1 + 0.5 * math.pi
+    xm, vm = _slip_state(point, tau1, x1, c1, -f_d, 0.5 * math.pi)
+    return (
+        Segment("slip", -1, tm, tau1 + math.pi, xm, vm, -x1, -c1),
+        Segment("slip", 1, tau1 + math.pi, tau1 + TWO_PI, -x1, -c1, x1, c1),
+        Segment("slip", -1, tau1 + TWO_PI, tm + TWO_PI, x1, c1, xm, vm),
+    )
+
+
+def _stick_slip_segments(point: OperatingPoint, tau1: float, tau2: float, x1: float, x2: float):
+    c1, c2 = math.cos(tau1), math.cos(tau2)
+    tm = 0.5 * (tau1 + tau2)
+    xm, vm = _slip_state(point, tau1, x1, c1, -point.f_d, tm - tau1)
+    return (
+        Segment("slip", -1, tm, tau2, xm, vm, x2, c2),
+        Segment("stick", 0, tau2, tau1 + math.pi, x2, c2, -x1, -c1),
+        Segment("slip", 1, tau1 + math.pi, tau2 + math.pi, -x1, -c1, -x2, -c2),
+        Segment("stick", 0, tau2 + math.pi, tau1 + TWO_PI, -x2, -c2, x1, c1),
+        Segment("slip", -1, tau1 + TWO_PI, tm + TWO_PI, x1, c1, xm, vm),
+    )
+
+
+# --------------------------------------------------------------------------------------------------------------------
+# Evaluations from closed forms and from the simulator
+
+
+def _normalize(tau1: float, tau2: float) -> tuple[float, float]:
+    shift = TWO_PI * math.floor(tau1 / TWO_PI)
+    return tau1 - shift, tau2 - shift
+
+
+def _sliding_evaluation(point: OperatingPoint, sol: smd.SlidingSolution, th: _Thresholds, arrest: str) -> Evaluation:
+    tau1 = sol.tau1
+    multipliers = _eigenvalues(_monodromy(point, _sliding_segments(point, tau1, sol.x1)))
+    return Evaluation(
+        point=point, regime="sliding", e_d=sol.e_d, tau1=tau1, tau2=tau1 + math.pi,
+        switching_instants=(tau1, tau1 + math.pi), x1=sol.x1, x2=-sol.x1, friction_threshold=th.friction,
+        stick_slip_threshold=th.stick_slip,
+        full_stick_threshold=th.full_stick, floquet_multipliers=multipliers,
+        stable=_stable(multipliers, point.r == 0.0), lockups_per_period=0, orbit_periods=1, method="closed form",
+        arrest=arrest,
+    )
+
+
+def _stick_slip_evaluation(
+    point: OperatingPoint, sol: smd.StickSlipSolution, th: _Thresholds, arrest: str
+) -> Evaluation:
+    tau1, tau2 = _normalize(sol.tau1, sol.tau2)
+    multipliers = _eigenvalues(_monodromy(point, _stick_slip_segments(point, tau1, tau2, sol.x1, sol.x2)))
+    return Evaluation(
+        point=point, regime="stick-slip", e_d=sol.e_d, tau1=tau1, tau2=tau2,
+        switching_instants=(tau1, tau2, tau1 + math.pi, tau2 + math.pi), x1=sol.x1, x2=sol.x2,
+        friction_threshold=th.friction,
+        stick_slip_threshold=th.stick_slip, full_stick_threshold=th.full_stick, floquet_multipliers=multipliers,
+        stable=_stable(multipliers, point.r == 0.0), lockups_per_period=2, orbit_periods=1, method="closed form",
+        arrest=arrest,
+    )
+
+
+def _stuck_evaluation(point: OperatingPoint, th: _Thresholds) -> Evaluation:
+    # A velocity perturbation re-sticks at once (S1 of Eq. 13); the position is neutral while the stick holds.
+    return Evaluation(
+        point=point, regime="stuck", e_d=0.0, tau1=None, tau2=None, switching_instants=(), x1=None, x2=None,
+        friction_threshold=th.friction, stick_slip_threshold=th.stick_slip, full_stick_threshold=th.full_stick,
+        floquet_multipliers=np.array([1.0 + 0j, 0.0 + 0j]), stable=True, lockups_per_period=0, orbit_periods=1,
+        method="closed form", arrest="either",
+    )
+
+
+def _orbit_evaluation(orbit: PeriodicOrbit, th: _Thresholds, arrest: str) -> Evaluation:
+    """Evaluation from a shooting result; τ1 is the start of the first slip with friction −f_d."""
+    segments = orbit.segments
+    tau1 = tau2 = x1 = x2 = None
+    # The first slip with friction −f_d that starts at an event (not the section cut), else the first one.
+    candidates = [s for s in segments if s.kind == "slip" and s.direction == -1]
+    whole = [s for s in candidates if s.tau_start > orbit.tau_section]
+    if candidates:
+        seg = (whole or candidates)[0]
+        tau1, tau2, x1, x2 = seg.tau_start, seg.tau_end, seg.x_start, seg.x_end
+    events: tuple[float, ...] = ()
+    if tau1 is not None:
+        span = TWO_PI * orbit.periods
+        raw = sorted({round((s.tau_end - tau1) % span, 13) for s in segments[:-1]} | {0.0})
+        tau1, tau2 = _normalize(tau1, tau2)
+        events = tuple(tau1 + t for t in raw)
+    return Evaluation(
+        point=orbit.point, regime=orbit.regime, e_d=float(orbit.e_d), tau1=tau1, tau2=tau2, switching_instants=events,
+        x1=x1, x2=x2,
+        friction_threshold=th.friction, stick_slip_threshold=th.stick_slip, full_stick_threshold=th.full_stick,
+        floquet_multipliers=np.asarray(orbit.floquet_multipliers, dtype=complex), stable=bool(orbit.stable),
+        lockups_per_period=int(orbit.lockups_per_period), orbit_periods=int(orbit.periods), method="shooting",
+        arrest=arrest,
+    )
+
+
+def _uncertain(stick: Evaluation, slide: Evaluation) -> Evaluation:
+    return Evaluation(
+        point=stick.point, regime="uncertain", e_d=stick.e_d, tau1=stick.tau1, tau2=stick.tau2,
+        switching_instants=stick.switching_instants, x1=stick.x1, x2=stick.x2,
+        friction_threshold=stick.friction_threshold,
+        stick_slip_threshold=stick.stick_slip_threshold, full_stick_threshold=stick.full_stick_threshold,
+        floquet_multipliers=stick.floquet_multipliers, stable=stick.stable,
+        lockups_per_period=stick.lockups_per_period, orbit_periods=stick.orbit_periods,
+        method=stick.method if stick.method == slide.method else "closed form + shooting", arrest="static",
+        sliding=slide, stick_slip=stick,
+    )
+
+
+@functools.lru_cache(maxsize=4096)
+def _stick_slip_threshold_cached(gamma: float, r: float, zeta: float) -> float | None:
+    try:
+        return smd.stick_slip_threshold(gamma, r, zeta)
+    except smd.ClosedFormError:
+        return None
+
+
+def _thresholds(point: OperatingPoint, with_fs1: bool) -> _Thresholds:
+    full = smd.full_stick_threshold(point.r, point.zeta)
+    if point.r >= _PAPER_MAX_RATIO:
+        return _Thresholds(None, None, full)
+    if point.r == 0.0:
+        f_s2 = moving_base.sliding_threshold(point.gamma)
+    else:
+        f_s2 = smd.sliding_threshold(point.gamma, point.r, point.zeta)
+    if point.gamma == 1.0:
+        f_s1 = f_s2
+    elif with_fs1:
+        f_s1 = _stick_slip_threshold_cached(point.gamma, point.r, point.zeta)
+    else:
+        f_s1 = None
+    return _Thresholds(f_s2, f_s1, full)
+
+
+def _shooting(point: OperatingPoint, th: _Thresholds) -> Evaluation:
+    static = periodic_orbit(point, arrest="static")
+    if point.gamma == 1.0:
+        return _orbit_evaluation(static, th, "either")
+    dynamic = periodic_orbit(point, arrest="dynamic")
+    same = static.regime == dynamic.regime and abs(static.e_d - dynamic.e_d) <= 1e-9 * (1.0 + static.e_d)
+    if same:
+        return _orbit_evaluation(static, th, "either")
+    return _uncertain(_orbit_evaluation(static, th, "static"), _orbit_evaluation(dynamic, th, "dynamic"))
+
+
+def _closed_form(point: OperatingPoint, th: _Thresholds) -> Evaluation:
+    f_s, gamma, r, zeta = point.f_s, point.gamma, point.r, point.zeta
+    f_d = point.f_d
+    if r < _PAPER_MAX_RATIO:
+        if f_s < th.friction:  # continuous sliding under either arrest law
+            return _sliding_evaluation(point, smd.sliding_solution(f_d, r, zeta), th, "either")
+        sol = smd.stick_slip_solution(f_s, gamma, r, zeta)
+        if gamma == 1.0 or sol.arrest_force <= f_d * (1.0 + _ARREST_MARGIN):
+            return _stick_slip_evaluation(point, sol, th, "either")
+        stick = _stick_slip_evaluation(point, sol, th, "static")
+        try:
+            slide = _sliding_evaluation(point, smd.sliding_solution(f_d, r, zeta), th, "dynamic")
+        except smd.ClosedFormError:
+            slide = _orbit_evaluation(periodic_orbit(point, arrest="dynamic"), th, "dynamic")
+        return _uncertain(stick, slide)
+    # r ≥ 1: the symmetric continuous-sliding solution, where it exists and passes its reversals under static
+    # friction, is the steady state the simulator reaches (checked in test_physics_model.py); anything else shoots.
+    sol = smd.sliding_solution(f_d, r, zeta)
+    if sol.arrest_force <= f_s:
+        raise smd.ClosedFormError("the sliding reversal sticks under static friction")
+    return _sliding_evaluation(point, sol, th, "either")
+
+
+def evaluate(point: OperatingPoint, *, stick_slip_threshold: bool = True) -> Evaluation:
+    """Regime, energy per cycle, switching instants, thresholds and Floquet multipliers at one operating point.
+
+    Parameters
+    ----------
+    point : OperatingPoint
+        Non-dimensional operating point (f_s, γ, r, ζ).
+    stick_slip_threshold : bool
+        Compute f_s1 (γ < 1, 0 < r < 1: a root search of ~1 ms, cached per (γ, r, ζ)). Pass False when only e_d and
+        the regime are needed.
+
+    Returns
+    -------
+    Evaluation
+        ``method`` says whether closed forms or shooting produced it.
+
+    Raises
+    ------
+    PeriodicOrbitNotFoundError
+        Only off the paper's range, when the shooting finds no periodic steady state (quasi-periodic motion).
+    """
+    if not isinstance(point, OperatingPoint):
+        raise ValueError(f"point must be an OperatingPoint, got {type(point).__name__}")
+    th = _thresholds(point, stick_slip_threshold)
+    if point.f_s >= th.full_stick:
+        return _stuck_evaluation(point, th)
+    try:
+        return _closed_form(point, th)
+    except smd.ClosedFormError:
+        return _shooting(point, th)
+
+
+# --------------------------------------------------------------------------------------------------------------------
+# Optimum friction
+
+
+@dataclass(frozen=True)
+class BranchOptimum:
+    """Optimum of one branch of the e_d(f_s) curve (Fig. 9 for γ < 1).
+
+    Attributes
+    ----------
+    friction_opt : float
+        Normalized static friction f_s of maximum dissipation.
+    e_d_max : float
+        The maximum normalized energy per cycle.
+    regime : str
+        Regime at the optimum ("sliding" or "stick-slip").
+    method : str
+        "closed form (Eq. …)" or "numerical (…)".
+    """
+
+    friction_opt: float
+    e_d_max: float
+    regime: str
+    method: str
+
+
+@dataclass(frozen=True)
+class Optimum:
+    """Friction maximizing the dissipation for given (γ, r, ζ), Eqs. (23), (24), (35)–(37), (A.9), Figs. 7–9.
+
+    Attributes
+    ----------
+    gamma, r, zeta : float
+        The damper's friction ratio, frequency ratio and damping ratio.
+    friction_opt : float
+        The design value of the normalized static friction f_s (the conservative one when ``ambiguous``).
+    e_d_max : float
+        The normalized energy per cycle at ``friction_opt``.
+    regime : str
+        Regime at the optimum.
+    method : str
+        "closed form (Eqs. 23, 24)" (r = 0), "closed form (Eq. 35)", "closed form (Eq. A.9)", "numerical
+        (stick-slip)" (bounded search on the closed-form stick-slip solutions) or "numerical (shooting)" (r ≥ 1).
+    ambiguous : bool
+        True when γ < 1 and the continuous-sliding optimum lies in the uncertain band (γ < 2/π at r = 0, Eq. A.10):
+        the two branches then have different optima.
+    sliding_branch, stick_slip_branch : BranchOptimum or None
+        When ambiguous: the optimum of the continuous-sliding branch (dynamic arrest, Eq. 24/35 with f_d = γ f_s)
+        and of the stick-slip branch (static arrest; at f_s2 with e_d of Eq. A.9 for r = 0).
+    design_branch : str
+        Which branch ``friction_opt`` follows: "unique", or "stick-slip" when ambiguous — conservative because the
+        static-arrest curve lies below the dynamic one everywhere, so its maximum is achieved whichever law holds.
+    """
+
+    gamma: float
+    r: float
+    zeta: float
+    friction_opt: float
+    e_d_max: float
+    regime: str
+    method: str
+    ambiguous: bool = False
+    sliding_branch: BranchOptimum | None = None
+    stick_slip_branch: BranchOptimum | None = None
+    design_branch: str = "unique"
+
+
+def _static_energy(f_s: float, gamma: float, r: float, zeta: float, seed: list) -> float:
+    """e_d of the static-arrest steady state at f_s ≥ f_s2 (stick-slip), warm-starting Newton from ``seed``."""
+    try:
+        sol = smd.stick_slip_solution(f_s, gamma, r, zeta, seed=seed[0])
+        seed[0] = (sol.tau1, sol.tau2, sol.x1)
+        return sol.e_d
+    except smd.ClosedFormError:
+        return periodic_orbit(OperatingPoint(f_s, gamma, r, zeta), arrest="static").e_d
+
+
+def _stick_slip_optimum(gamma: float, r: float, zeta: float) -> BranchOptimum:
+    """Maximum over [f_s2, full stick) of the stick-slip e_d (static arrest), by bounded Brent search."""
+    if r == 0.0:
+        f_lo, f_hi = moving_base.sliding_threshold(gamma), 1.0
+        e_lo = moving_base.energy_at_sliding_threshold(gamma)
+    else:
+        f_lo = smd.sliding_threshold(gamma, r, zeta)
+        f_hi = min(smd.full_stick_threshold(r, zeta), 1.0)
+        e_lo = smd.sliding_solution(gamma * f_lo, r, zeta).e_d  # both branches meet at f_s2
+    if f_lo >= f_hi:
+        raise smd.ClosedFormError("no stick-slip range")
+    seed: list = [None]
+    width = f_hi - f_lo
+    result = minimize_scalar(
+        lambda f: -_static_energy(f, gamma, r, zeta, seed),
+        bounds=(f_lo + 1e-9 * width, f_hi - 1e-6 * width),
+        method="bounded",
+        options={"xatol": 1e-10 * max(1.0, f_hi)},
+    )
+    f_best, e_best = float(result.x), float(-result.fun)
+    if e_lo >= e_best:
+        method = "closed form (Eq. A.9)" if r == 0.0 else "closed form (f_s2, Eq. A.8 generalized)"
+        return BranchOptimum(f_lo, e_lo, "stick-slip", method)
+    return BranchOptimum(f_best, e_best, "stick-slip", "numerical (stick-slip)")
+
+
+def _shooting_optimum(gamma: float, r: float, zeta: float) -> BranchOptimum:
+    """r ≥ 1: scan f_s over (0, full stick) (static arrest), then refine the best bracket by bounded Brent.
+
+    Continuous sliding is taken in closed form where it holds; other points by shooting, warm-started from the
+    previous orbit (continuation along the scan). The optimum found is re-computed from rest; if the damper started
+    at rest settles elsewhere (coexisting orbits), the whole search is repeated with every orbit from rest.
+    """
+    f_hi = smd.full_stick_threshold(r, zeta)
+    grid = np.linspace(0.0, f_hi, 41)[1:-1]
+
+    def search(warm: bool) -> tuple[float, float]:
+        previous: list[PeriodicOrbit | None] = [None]
+
+        def energy(f: float) -> float:
+            try:  # continuous sliding in closed form where it holds (validated against the simulator)
+                sol = smd.sliding_solution(gamma * f, r, zeta)
+                if sol.arrest_force > f:
+                    return sol.e_d
+            except smd.ClosedFormError:
+                pass
+            point = OperatingPoint(f, gamma, r, zeta)
+            last = previous[0] if warm else None
+            try:
+                if last is not None and last.regime != "stuck":
+                    orbit = periodic_orbit(point, arrest="static", x0=last.x_section, v0=last.v_section,
+                                           tau0=last.tau_section)
+                else:
+                    orbit = periodic_orbit(point, arrest="static")
+            except PeriodicOrbitNotFoundError:
+                return -math.inf
+            previous[0] = orbit
+            return orbit.e_d
+
+        values = [energy(float(f)) for f in grid]
+        best = int(np.argmax(values))
+        lo = float(grid[best - 1]) if best > 0 else 0.5 * float(grid[0])
+        hi = float(grid[best + 1]) if best + 1 < len(grid) else 0.5 * (float(grid[-1]) + f_hi)
+        result = minimize_scalar(lambda f: -energy(f), bounds=(lo, hi), method="bounded",
+                                 options={"xatol": 1e-8 * f_hi})
+        if -result.fun >= values[best]:
+            return float(result.x), float(-result.fun)
+        return float(grid[best]), float(values[best])
+
+    f_best, e_best = search(warm=True)
+    from_rest = periodic_orbit(OperatingPoint(f_best, gamma, r, zeta), arrest="static")
+    if abs(from_rest.e_d - e_best) > 1e-9 * (1.0 + e_best):
+        f_best, e_best = search(warm=False)
+        from_rest = periodic_orbit(OperatingPoint(f_best, gamma, r, zeta), arrest="static")
+    return BranchOptimum(f_best, from_rest.e_d, from_rest.regime, "numerical (shooting)")
+
+
+@functools.lru_cache(maxsize=4096)
+def _optimum_cached(gamma: float, r: float, zeta: float) -> Optimum:
+    if r >= _PAPER_MAX_RATIO:
+        try:
+            so: smd.SlidingOptimum | None = smd.sliding_optimum(r, zeta)
+        except smd.ClosedFormError:
+            so = None
+        branch = _shooting_optimum(gamma, r, zeta)
+        if so is not None and so.in_sliding and so.e_d >= branch.e_d_max * (1.0 - 1e-9):
+            f_opt = so.f_d / gamma
+            try:
+                if smd.sliding_solution(so.f_d, r, zeta).arrest_force > f_opt:
+                    branch = BranchOptimum(f_opt, so.e_d, "sliding", "closed form (Eq. 35)")
+            except smd.ClosedFormError:
+                pass
+        return Optimum(gamma, r, zeta, branch.friction_opt, branch.e_d_max, branch.regime, branch.method)
+    so = smd.sliding_optimum(r, zeta)
+    sliding_method = "closed form (Eqs. 23, 24)" if r == 0.0 else "closed form (Eq. 35)"
+    f_s2 = moving_base.sliding_threshold(gamma) if r == 0.0 else smd.sliding_threshold(gamma, r, zeta)
+    if so.in_sliding and so.f_d / gamma < f_s2:
+        return Optimum(gamma, r, zeta, so.f_d / gamma, so.e_d, "sliding", sliding_method)
+    stick = _stick_slip_optimum(gamma, r, zeta)
+    if gamma == 1.0 or not so.in_sliding:
+        return Optimum(gamma, r, zeta, stick.friction_opt, stick.e_d_max, stick.regime, stick.method)
+    slide = BranchOptimum(so.f_d / gamma, so.e_d, "sliding", sliding_method + " with f_d = γ f_s")
+    return Optimum(
+        gamma, r, zeta, stick.friction_opt, stick.e_d_max, stick.regime, stick.method, ambiguous=True,
+        sliding_branch=slide, stick_slip_branch=stick, design_branch="stick-slip",
+    )
+
+
+def optimum(gamma: float = 1.0, r: float = 0.0, zeta: float = 0.0) -> Optimum:
+    """Normalized friction of maximum dissipation and the maximum, for a damper (γ, r, ζ).
+
+    Closed form where the optimum lies in continuous sliding: Eqs. (23), (24) at r = 0, (35) into (32), (34) for
+    r < 1 (Eqs. 36, 37 at ζ = 0), with f_d = γ f_s. Numerical where it does not: a bounded Brent search over the
+    closed-form stick-slip solutions (ζ ≳ 0.5 near r = 1, Figs. 7, 8; γ < 2/π, Eq. A.10, where for r = 0 the
+    stick-slip branch peaks at f_s2 with e_d of Eq. A.9); for r ≥ 1 a scan and refinement with the simulator
+    (tens of milliseconds, cached per (γ, r, ζ)).
+
+    Parameters
+    ----------
+    gamma : float
+        μd / μs in (0, 1].
+    r : float
+        Frequency ratio ωn/ω0 ≥ 0.
+    zeta : float
+        Damping ratio in [0, 1).
+    """
+    gamma = require_in_range("gamma", gamma, 0.0, 1.0, low_inclusive=False)
+    r = require_in_range("ratio", r, 0.0, math.inf)
+    zeta = require_in_range("damping_ratio", zeta, 0.0, 1.0, high_inclusive=False)
+    return _optimum_cached(gamma, r, zeta)
