@@ -1,0 +1,41 @@
+"""``frictiondamper simulate SCENARIO.yaml -o BAG [--seed N]``: write a synthetic squeal recording."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from frictiondamper_ros.bag.writer import BagWriterError
+
+
+def add_parser(subparsers: argparse._SubParsersAction) -> None:
+    parser = subparsers.add_parser(
+        "simulate",
+        help="synthesize a squeal recording (rosbag2 MCAP bag with ground truth) from a scenario",
+        description="Synthesize wheel axial acceleration chunks on /vibration and ground-truth topics "
+        "(/truth/...) from a scenario YAML file into a bag directory. The same scenario and seed give the "
+        "same bytes.",
+    )
+    parser.add_argument("scenario", metavar="SCENARIO.yaml", help="scenario file")
+    parser.add_argument("-o", "--output", required=True, metavar="BAG", help="bag directory to write")
+    parser.add_argument("--seed", type=int, default=None, help="random seed (default: the scenario's)")
+    parser.add_argument("--overwrite", action="store_true",
+                        help="replace the bag files in BAG (other files, e.g. scenario.yaml, are kept)")
+    parser.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from frictiondamper_ros.scenario import load_scenario, synthesize, write_bag
+
+    try:
+        scenario = load_scenario(args.scenario)
+        if args.seed is not None and args.seed < 0:
+            raise ValueError(f"--seed must be >= 0, got {args.seed}")
+        summary = write_bag(synthesize(scenario, args.seed), args.output, overwrite=args.overwrite)
+    except (ValueError, BagWriterError) as error:
+        print(f"frictiondamper simulate: {error}", file=sys.stderr)
+        return 1
+    print(f"{summary.path}: {summary.duration_s:.3f} s, {summary.chunks_written} chunks "
+          f"({summary.chunks_dropped} dropped), {summary.message_count} messages, "
+          f"{summary.size_bytes / 1e6:.2f} MB")
+    return 0

@@ -1,0 +1,343 @@
+"""Squeal scenarios: a small YAML file describing, segment by segment, what a wheel accelerometer sees.
+
+Example (``bags/curve_squeal/scenario.yaml``)::
+
+    name: curve_squeal
+    start_time: 2026-03-02T08:15:00Z   # time of the first sample: ISO 8601 (UTC) or seconds since the epoch
+    seed: 1                            # default seed (``frictiondamper simulate --seed`` overrides it)
+    sample_rate: 51200.0               # Hz
+    chunk_samples: 1024                # samples per Float32MultiArray message
+    squeal_threshold: 20.0             # m/s², fundamental amplitude from which a mode is squeal in truth
+    rolling_noise: {rms: 3.0, corner_frequency: 1500.0, order: 2}   # broadband, low-pass coloured [m/s², Hz]
+    sensor_noise_rms: 0.3              # m/s², white
+    modes:
+      - {name: axial_0_3, harmonics: [0.12, 0.04]}   # 2nd, 3rd ... harmonic amplitude / fundamental
+    segments:
+      - duration: 1.5                  # s; no mode listed: rolling without squeal
+      - duration: 0.4
+        modes:
+          axial_0_3: {frequency: 3215.0, amplitude: [5.0, 400.0], growth: exponential}
+      - duration: 2.5
+        modes:
+          axial_0_3: {frequency: [3215.0, 3240.0], amplitude: 400.0,
+                      modulation_depth: 0.15, modulation_frequency: 1.3}
+      - duration: 0.2
+        dropout: true                  # the sensor link loses these chunks (no messages)
+
+A value given as ``[start, end]`` ramps over the segment (linearly, or geometrically with ``growth:
+exponential``); a single number holds. A segment may override ``rolling_noise_rms`` (also a ramp). The
+amplitude of a mode is that of its fundamental, ``A(t) = ramp(t) * (1 + m sin(2π f_m (t - t_segment)))`` with
+modulation depth ``m`` and frequency ``f_m``. A mode not listed in a segment is silent there.
+"""
+
+from __future__ import annotations
+
+import calendar
+import datetime
+import decimal
+import math
+import os
+import re
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+__all__ = ["Mode", "ModeSegment", "Ramp", "RollingNoise", "Scenario", "Segment", "load_scenario", "parse_scenario"]
+
+_NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_]*$")
+
+
+@dataclass(frozen=True)
+class Ramp:
+    """A value over a segment: ``start`` at its beginning, ``end`` at its end.
+
+    ``growth="linear"`` interpolates linearly, ``"exponential"`` geometrically (both ends > 0).
+    """
+
+    start: float
+    end: float
+    growth: str = "linear"
+
+    def at(self, fraction: Any) -> Any:
+        """Value at ``fraction`` in [0, 1] of the segment (scalar or numpy array)."""
+        if self.start == self.end:
+            return self.start + 0.0 * fraction
+        if self.growth == "exponential":
+            return self.start * (self.end / self.start) ** fraction
+        return self.start + (self.end - self.start) * fraction
+
+
+@dataclass(frozen=True)
+class ModeSegment:
+    """A mode within one segment: frequency [Hz], fundamental amplitude [m/s²] and its modulation."""
+
+    frequency: Ramp
+    amplitude: Ramp
+    modulation_depth: float = 0.0
+    modulation_frequency: float = 0.0
+
+
+@dataclass(frozen=True)
+class Segment:
+    """A stretch of the scenario [s]; ``rolling_noise_rms`` None keeps the scenario's level."""
+
+    duration: float
+    modes: Mapping[str, ModeSegment]
+    rolling_noise_rms: Ramp | None = None
+    dropout: bool = False
+
+
+@dataclass(frozen=True)
+class Mode:
+    """A squeal mode: a name (ROS name token) and harmonic amplitudes relative to the fundamental (2nd, 3rd...)."""
+
+    name: str
+    harmonics: tuple[float, ...] = ()
+
+
+@dataclass(frozen=True)
+class RollingNoise:
+    """Broadband rolling noise: RMS [m/s²] after a Butterworth low-pass of ``order`` at ``corner_frequency`` [Hz]."""
+
+    rms: float
+    corner_frequency: float
+    order: int = 2
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A whole scenario (see the module docstring for the file format)."""
+
+    name: str
+    start_time_ns: int
+    sample_rate: float
+    chunk_samples: int
+    seed: int
+    squeal_threshold: float
+    rolling_noise: RollingNoise
+    sensor_noise_rms: float
+    modes: tuple[Mode, ...]
+    segments: tuple[Segment, ...]
+    description: str = ""
+    topic: str = "vibration"
+    layout_label: str = "samples"
+
+    @property
+    def duration(self) -> float:
+        """Total duration of the segments [s]."""
+        return math.fsum(segment.duration for segment in self.segments)
+
+
+class _Fields:
+    """Reads a mapping, naming the path of each field in errors."""
+
+    def __init__(self, node: Any, where: str, source: str) -> None:
+        if not isinstance(node, Mapping):
+            raise ValueError(f"{source}: {where or 'the scenario'} must be a mapping, got {type(node).__name__}")
+        self.node, self.where, self.source = node, where, source
+        self.used: set[str] = set()
+
+    def path(self, key: str) -> str:
+        return f"{self.where}.{key}" if self.where else key
+
+    def fail(self, key: str, expectation: str, value: Any) -> ValueError:
+        return ValueError(f"{self.source}: {self.path(key)} must be {expectation}, got {value!r}")
+
+    def get(self, key: str, default: Any = ...) -> Any:
+        self.used.add(key)
+        if key not in self.node:
+            if default is ...:
+                raise ValueError(f"{self.source}: {self.path(key)} is missing")
+            return default
+        return self.node[key]
+
+    def number(self, key: str, default: Any = ..., *, low: float | None = None, high: float | None = None,
+               low_open: bool = False, high_open: bool = False) -> float:
+        value = self.get(key, default)
+        return self.check(key, value, low, high, low_open, high_open)
+
+    def check(self, key: str, value: Any, low: float | None, high: float | None, low_open: bool = False,
+              high_open: bool = False) -> float:
+        left = "(" if low_open else "["
+        right = ")" if high_open else "]"
+        expectation = f"a number in {left}{'-inf' if low is None else low}, {'inf' if high is None else high}{right}"
+        if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
+            raise self.fail(key, expectation, value)
+        if low is not None and (value < low or (low_open and value == low)):
+            raise self.fail(key, expectation, value)
+        if high is not None and (value > high or (high_open and value == high)):
+            raise self.fail(key, expectation, value)
+        return float(value)
+
+    def ramp(self, key: str, growth: str, default: Any = ..., **bounds: Any) -> Ramp | None:
+        value = self.get(key, default)
+        if value is None:
+            return None
+        if isinstance(value, Sequence) and not isinstance(value, str):
+            if len(value) != 2:
+                raise self.fail(key, "a number or a [start, end] pair", value)
+            start, end = (self.check(key, v, **bounds) for v in value)
+        else:
+            start = end = self.check(key, value, **bounds)
+        if growth == "exponential" and (start <= 0 or end <= 0):
+            raise self.fail(key, "> 0 at both ends with growth: exponential", value)
+        return Ramp(start, end, growth)
+
+    def finish(self) -> None:
+        unknown = sorted(set(self.node) - self.used)
+        if unknown:
+            raise ValueError(f"{self.source}: unknown field(s) {', '.join(self.path(str(k)) for k in unknown)}")
+
+
+def _start_time_ns(fields: _Fields) -> int:
+    value = fields.get("start_time")
+    if isinstance(value, str):
+        try:
+            value = datetime.datetime.fromisoformat(value.replace("Z", "+00:00"))
+        except ValueError:
+            raise fields.fail("start_time", "an ISO 8601 time or seconds since the epoch", value) from None
+    if isinstance(value, datetime.date) and not isinstance(value, datetime.datetime):
+        value = datetime.datetime(value.year, value.month, value.day)
+    if isinstance(value, datetime.datetime):
+        if value.tzinfo is not None:
+            value = value.astimezone(datetime.UTC).replace(tzinfo=None)
+        seconds = calendar.timegm(value.timetuple())
+        nanoseconds = seconds * 1_000_000_000 + value.microsecond * 1000
+    elif isinstance(value, int) and not isinstance(value, bool):
+        nanoseconds = value * 1_000_000_000
+    elif isinstance(value, float) and math.isfinite(value):
+        nanoseconds = round(decimal.Decimal(repr(value)) * 1_000_000_000)  # as written, not as binary
+    else:
+        raise fields.fail("start_time", "an ISO 8601 time or seconds since the epoch", value)
+    if not 0 <= nanoseconds < 2**63:
+        raise fields.fail("start_time", "after 1970 and before 2262", value)
+    return nanoseconds
+
+
+def parse_scenario(node: Any, source: str = "scenario") -> Scenario:
+    """Validate a scenario mapping (as loaded from YAML) into a :class:`Scenario`.
+
+    Raises
+    ------
+    ValueError
+        One line naming the file, the field and its valid range.
+    """
+    top = _Fields(node, "", source)
+    name = top.get("name")
+    if not isinstance(name, str) or not name:
+        raise top.fail("name", "a non-empty string", name)
+    sample_rate = top.number("sample_rate", 51200.0, low=1000.0, high=1e7)
+    nyquist = sample_rate / 2
+    chunk_samples = top.get("chunk_samples", 1024)
+    if isinstance(chunk_samples, bool) or not isinstance(chunk_samples, int) or not 16 <= chunk_samples <= 2**20:
+        raise top.fail("chunk_samples", "an integer in [16, 1048576]", chunk_samples)
+    seed = top.get("seed", 0)
+    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+        raise top.fail("seed", "an integer >= 0", seed)
+    rolling = _Fields(top.get("rolling_noise"), "rolling_noise", source)
+    order = rolling.get("order", 2)
+    if isinstance(order, bool) or not isinstance(order, int) or not 1 <= order <= 8:
+        raise rolling.fail("order", "an integer in [1, 8]", order)
+    rolling_noise = RollingNoise(
+        rms=rolling.number("rms", low=0.0),
+        corner_frequency=rolling.number("corner_frequency", low=1.0, high=nyquist, high_open=True),
+        order=order,
+    )
+    rolling.finish()
+    modes = []
+    raw_modes = top.get("modes", [])
+    if not isinstance(raw_modes, list):
+        raise top.fail("modes", "a list", raw_modes)
+    for i, raw in enumerate(raw_modes):
+        fields = _Fields(raw, f"modes[{i}]", source)
+        mode_name = fields.get("name")
+        if not isinstance(mode_name, str) or not _NAME.match(mode_name):
+            raise fields.fail("name", "a name of letters, digits and _ starting with a letter", mode_name)
+        harmonics = fields.get("harmonics", [])
+        if not isinstance(harmonics, list):
+            raise fields.fail("harmonics", "a list of relative amplitudes", harmonics)
+        modes.append(Mode(mode_name, tuple(fields.check(f"harmonics[{k}]", h, 0.0, 1.0)
+                                           for k, h in enumerate(harmonics))))
+        fields.finish()
+    names = [mode.name for mode in modes]
+    if len(set(names)) != len(names):
+        raise top.fail("modes", "modes with distinct names", names)
+    segments = []
+    raw_segments = top.get("segments")
+    if not isinstance(raw_segments, list) or not raw_segments:
+        raise top.fail("segments", "a non-empty list", raw_segments)
+    for i, raw in enumerate(raw_segments):
+        fields = _Fields(raw, f"segments[{i}]", source)
+        duration = fields.number("duration", low=0.0, low_open=True, high=3600.0)
+        dropout = fields.get("dropout", False)
+        if not isinstance(dropout, bool):
+            raise fields.fail("dropout", "true or false", dropout)
+        level = fields.ramp("rolling_noise_rms", "linear", None, low=0.0, high=None)
+        raw_segment_modes = fields.get("modes", {}) or {}
+        segment_fields = _Fields(raw_segment_modes, fields.path("modes"), source)
+        segment_modes = {}
+        for mode_name in raw_segment_modes:
+            if mode_name not in names:
+                raise ValueError(f"{source}: {segment_fields.path(str(mode_name))} is not a mode listed in modes")
+            mode = _Fields(segment_fields.get(mode_name), segment_fields.path(mode_name), source)
+            growth = mode.get("growth", "linear")
+            if growth not in ("linear", "exponential"):
+                raise mode.fail("growth", "linear or exponential", growth)
+            frequency = mode.ramp("frequency", "linear", low=0.0, high=nyquist, low_open=True, high_open=True)
+            amplitude = mode.ramp("amplitude", growth, low=0.0, high=1e5)
+            assert frequency is not None and amplitude is not None
+            segment_modes[mode_name] = ModeSegment(
+                frequency=frequency,
+                amplitude=amplitude,
+                modulation_depth=mode.number("modulation_depth", 0.0, low=0.0, high=1.0, high_open=True),
+                modulation_frequency=mode.number("modulation_frequency", 0.0, low=0.0, high=nyquist),
+            )
+            mode.finish()
+        fields.finish()
+        segments.append(Segment(duration, segment_modes, level, dropout))
+    description = top.get("description", "")
+    topic = top.get("topic", "vibration")
+    layout_label = top.get("layout_label", "samples")
+    for key, value in (("description", description), ("topic", topic), ("layout_label", layout_label)):
+        if not isinstance(value, str):
+            raise top.fail(key, "a string", value)
+    scenario = Scenario(
+        name=name,
+        start_time_ns=_start_time_ns(top),
+        sample_rate=sample_rate,
+        chunk_samples=chunk_samples,
+        seed=seed,
+        squeal_threshold=top.number("squeal_threshold", low=0.0, low_open=True),
+        rolling_noise=rolling_noise,
+        sensor_noise_rms=top.number("sensor_noise_rms", 0.0, low=0.0),
+        modes=tuple(modes),
+        segments=tuple(segments),
+        description=description.strip(),
+        topic=topic,
+        layout_label=layout_label,
+    )
+    top.finish()
+    if scenario.duration * sample_rate < chunk_samples:
+        raise ValueError(f"{source}: segments last {scenario.duration} s, less than one chunk")
+    return scenario
+
+
+def load_scenario(path: str | os.PathLike[str]) -> Scenario:
+    """Read and validate a scenario YAML file.
+
+    Raises
+    ------
+    ValueError
+        If the file does not parse or a field is invalid (one line naming the file and the field).
+    """
+    path = Path(path)
+    try:
+        node = yaml.safe_load(path.read_text(encoding="utf-8"))
+    except OSError as error:
+        raise ValueError(f"{path}: cannot read ({error.strerror or error})") from error
+    except yaml.YAMLError as error:
+        raise ValueError(f"{path}: not valid YAML ({error})") from error
+    return parse_scenario(node, str(path))
