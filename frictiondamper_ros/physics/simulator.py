@@ -69,6 +69,8 @@ _ZERO_VELOCITY = 1e-14
 #: Stick/slip phases shorter than this in τ count as zero length (degenerate grazing guard).
 _TINY = 1e-13
 _BRENT_XTOL = 1e-15
+#: Below this frequency ratio the Newton shooting treats the position as a nearly neutral coordinate.
+_SOFT_SPRING = 0.1
 
 
 # ----------------------------------------------------------------------------------------------------------------
@@ -815,7 +817,9 @@ class PeriodicOrbit:
         position is a rigid-body coordinate with multiplier exactly 1, and a stuck orbit can sit at any admissible
         position (multiplier 1). In those cases the largest multiplier may be ≤ 1 + 1e-9 and the others must be < 1.
     neutral_mode : bool
-        Whether such a neutral (multiplier 1) position mode exists.
+        Whether such a neutral (multiplier 1) position mode exists: r = 0, a stuck orbit, or a spring so soft
+        (r ≲ 1e-4) that its multiplier 1 − O(r²) is within 1e-9 of 1 (then the position is only weakly determined
+        and ``x_section`` is one of a near-continuum of states; e_d and v are not affected).
     tau_section, x_section, v_section : float
         Section instant and the periodic state there.
     residual : float
@@ -896,6 +900,10 @@ def _newton(
     tau_end = tau_s + TWO_PI * periods
     max_segments = _max_segments(periods, co)
     rigid = co.r == 0.0
+    # A soft spring (small r) makes x nearly neutral (multiplier 1 − O(r²)): the x-row of M − I is tiny, so a full
+    # Newton step from a state whose velocity is not yet periodic throws x far away. Converge v at fixed x first,
+    # then take full steps with x changes capped at 1 + |x|.
+    soft = co.r < _SOFT_SPRING
     best = None
     for _ in range(max_iter):
         segments = _propagate(co, arrest, tau_s, x, v, False, tau_end, max_segments)
@@ -910,7 +918,7 @@ def _newton(
             return x, v, segments, M, residual
         if not np.all(np.isfinite(M)):
             return None
-        if rigid:
+        if rigid or (soft and abs(rv) > 1e-9 * max(1.0, abs(v))):
             # r = 0: x is a rigid-body coordinate (multiplier 1); solve the velocity equation only.
             denominator = M[1, 1] - 1.0
             if denominator == 0.0:
@@ -923,6 +931,9 @@ def _newton(
                 dx, dv = np.linalg.solve(J, [-rx, -rv])
             except np.linalg.LinAlgError:
                 (dx, dv), *_ = np.linalg.lstsq(J, np.array([-rx, -rv]), rcond=None)
+            if soft:
+                cap = 1.0 + abs(x)
+                dx = max(-cap, min(cap, float(dx)))
         if not (math.isfinite(dx) and math.isfinite(dv)):
             return None
         x += float(dx)
@@ -958,7 +969,9 @@ def _build_orbit(
     x, v, segments, M, residual = result
     regime, lockups = _classify(segments)
     multipliers = floquet_multipliers(M)
-    neutral = co.r == 0.0
+    # r = 0: exact rigid-body mode. A very soft spring (r < 0.1 and |λ| within 1e-9 of 1, i.e. r ≲ 1e-4) leaves a
+    # mode that is neutral to working precision and is treated the same way.
+    neutral = co.r == 0.0 or (co.r < _SOFT_SPRING and abs(abs(multipliers[0]) - 1.0) <= 1e-9)
     return PeriodicOrbit(
         point=point,
         arrest=arrest,
@@ -989,6 +1002,7 @@ def periodic_orbit(
     tol: float = 1e-12,
     max_period: int = 8,
     max_transient_periods: int = 600,
+    follow_transient: bool = False,
 ) -> PeriodicOrbit:
     """Periodic steady state reached from an initial state, refined by Newton shooting, with Floquet analysis.
 
@@ -1012,6 +1026,9 @@ def periodic_orbit(
         Largest orbit period (in base periods) searched for.
     max_transient_periods : int
         Longest transient simulated before giving up.
+    follow_transient : bool
+        Skip the warm-start Newton short-cut: return the orbit the motion from the initial state settles to (where
+        several orbits coexist, Newton from a guess may converge to another one than the transient reaches).
 
     Returns
     -------
@@ -1037,7 +1054,7 @@ def periodic_orbit(
     if stuck is not None and not isinstance(stuck, bool | np.bool_):
         raise ValueError(f"stuck must be a bool or None, got {stuck!r}")
     co = _Coefficients(point)
-    warm = x0 is not None and v0 is not None and not stuck
+    warm = x0 is not None and v0 is not None and not stuck and not follow_transient
     x = 0.0 if x0 is None else require_finite("x0", x0)
     if stuck is None:
         stuck = v0 is None
@@ -1169,7 +1186,13 @@ def _accept(
     result: tuple[float, float, list[Segment], np.ndarray, float],
     p: int,
 ) -> PeriodicOrbit | None:
-    """The orbit of a converged Newton result if it is a genuine stable orbit (a creep limit becomes stuck)."""
+    """The orbit of a converged Newton result if it is a genuine stable orbit (a creep limit becomes stuck).
+
+    The section must lie inside a slip phase (Sec. 2.2): a state with zero relative velocity may have stuck at
+    once, and the map is not differentiable there."""
+    segments = result[2]
+    if segments[0].kind != "slip" or segments[-1].kind != "slip":
+        return None
     creep = _creep_direction(co, result[2])
     if creep and _stuck_force_below(co):
         return _edge_stuck_orbit(co, point, arrest, tau_s, creep)
