@@ -1,0 +1,112 @@
+"""``frictiondamper optimum``: friction (normal force) of maximum dissipation of the friction damper.
+
+Non-dimensional form::
+
+    frictiondamper optimum [--gamma G] [--ratio R] [--damping-ratio Z] [--json]
+
+Dimensional (SI) form, or with ``--config FILE`` for the damper::
+
+    frictiondamper optimum --mass KG --natural-frequency HZ --damping-ratio Z --friction-coefficient MU
+        [--dynamic-friction-coefficient MU_D] --frequency HZ
+        (--displacement-amplitude M | --velocity-amplitude M_S | --acceleration-amplitude M_S2) [--json]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+from typing import Any
+
+from frictiondamper_ros.cli.evaluate import (
+    InputError,
+    add_common_arguments,
+    damper_and_excitation,
+    is_dimensional,
+    load_config,
+    number,
+    print_table,
+    run_guarded,
+)
+
+
+def add_parser(subparsers: argparse._SubParsersAction) -> None:
+    parser = subparsers.add_parser(
+        "optimum",
+        help="friction / normal force of maximum energy dissipation",
+        description="Optimum friction of the damper of López, Busturia & Nijmeijer (2004): closed form where it "
+        "lies in continuous sliding (Eqs. 23, 35), numerical otherwise; for mu_d < mu_s both branches of "
+        "Appendix A and the conservative design value.",
+    )
+    add_common_arguments(parser, normal_force=False)
+    parser.set_defaults(func=lambda args: run_guarded("optimum", _run, args))
+
+
+def _branch(branch) -> dict[str, Any] | None:
+    if branch is None:
+        return None
+    return {"friction_opt": branch.friction_opt, "e_d_max": branch.e_d_max, "regime": branch.regime,
+            "method": branch.method}
+
+
+def _run(args: argparse.Namespace) -> int:
+    from frictiondamper_ros.physics.model import optimum
+
+    load_config(args)
+    dimensional = is_dimensional(args)
+    if dimensional:
+        if args.gamma is not None or args.ratio is not None:
+            raise InputError("--gamma and --ratio are derived from the SI flags; give the friction coefficients "
+                             "and --natural-frequency instead")
+        from frictiondamper_ros.physics.dimensional import optimal
+
+        damper, excitation = damper_and_excitation(args)
+        best = optimal(damper, excitation)
+        opt = best.nondimensional
+    else:
+        gamma = number(args, "gamma", 0.0, 1.0, high_inclusive=True, default=1.0)
+        r = number(args, "ratio", 0.0, math.inf, low_inclusive=True, default=0.0)
+        zeta = number(args, "damping_ratio", 0.0, 1.0, low_inclusive=True, default=0.0)
+        opt = optimum(gamma, r, zeta)
+    result: dict[str, Any] = {
+        "friction_opt": opt.friction_opt,
+        "e_d_max": opt.e_d_max,
+        "regime": opt.regime,
+        "method": opt.method,
+        "ambiguous": opt.ambiguous,
+        "design_branch": opt.design_branch,
+        "sliding_branch": _branch(opt.sliding_branch),
+        "stick_slip_branch": _branch(opt.stick_slip_branch),
+        "gamma": opt.gamma,
+        "r": opt.r,
+        "zeta": opt.zeta,
+    }
+    if dimensional:
+        result.update({
+            "optimal_normal_force": best.optimal_normal_force,
+            "max_energy_per_cycle": best.max_energy_per_cycle,
+            "max_power": best.max_power,
+            "sliding_branch_normal_force": best.sliding_branch_normal_force,
+            "sliding_branch_max_power": best.sliding_branch_max_power,
+            "frequency": excitation.frequency,
+            "displacement_amplitude": excitation.displacement_amplitude,
+        })
+    if args.json:
+        print(json.dumps(result, allow_nan=False))
+        return 0
+    rows: list[tuple[str, Any, str]] = [
+        ("friction_opt", result["friction_opt"], "(f_s = mu_s N / m w0^2 X0)"),
+        ("e_d_max", result["e_d_max"], "(E / m w0^2 X0^2)"),
+        ("regime", result["regime"], ""), ("method", result["method"], ""),
+        ("gamma", result["gamma"], ""), ("r", result["r"], ""), ("zeta", result["zeta"], ""),
+        ("ambiguous", result["ambiguous"], ""), ("design_branch", result["design_branch"], ""),
+    ]
+    if opt.ambiguous:
+        rows += [("sliding branch friction_opt", opt.sliding_branch.friction_opt, ""),
+                 ("sliding branch e_d_max", opt.sliding_branch.e_d_max, "")]
+    if dimensional:
+        rows += [("optimal_normal_force", result["optimal_normal_force"], "N"),
+                 ("max_energy_per_cycle", result["max_energy_per_cycle"], "J"),
+                 ("max_power", result["max_power"], "W")]
+    print_table(rows)
+    return 0
