@@ -41,6 +41,7 @@ MONODROMY_POINTS = [
     OperatingPoint(0.5, gamma=0.7, r=0.97, zeta=0.5),  # r close to 1, γ < 1
     OperatingPoint(0.8, r=1.5, zeta=0.05),  # r ≥ 1
     OperatingPoint(0.2, r=5.0, zeta=0.0),  # four lock-ups per cycle
+    OperatingPoint(0.9, gamma=0.5, r=4.6, zeta=0.01),  # period-5 sub-harmonic orbit
 ]
 
 

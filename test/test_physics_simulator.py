@@ -325,6 +325,27 @@ def test_several_lockups_per_cycle_at_high_frequency_ratio() -> None:
     np.testing.assert_allclose(reference.energy_per_period, orbit.e_d, rtol=1e-8)
 
 
+def test_subharmonic_orbit_is_detected_with_its_period() -> None:
+    # r = 4.6, ζ = 0.01, γ = 0.5, f_s = 0.9: from rest the motion settles on an orbit of period 5 base periods
+    # (4 lock-ups in those 5 periods). The brute force, started on the orbit, repeats the same five energies.
+    point = OperatingPoint(0.9, gamma=0.5, r=4.6, zeta=0.01)
+    orbit = periodic_orbit(point, x0=0.0, v0=0.0, stuck=False)
+    assert orbit.periods == 5
+    assert orbit.lockups_per_period == 4
+    assert orbit.stable
+    reference = reference_simulate(point, x0=orbit.x_section, v0=orbit.v_section, tau0=orbit.tau_section, periods=10)
+    energy = reference.energy_per_period
+    np.testing.assert_allclose(energy[5:], energy[:5], rtol=1e-8)
+    assert np.ptp(energy[:5]) > 1e-3  # not period 1
+    assert orbit.e_d == pytest.approx(float(np.mean(energy[:5])), rel=1e-8)
+    np.testing.assert_allclose(reference.boundary_states[5], [orbit.x_section, orbit.v_section], atol=1e-8)
+    # The long transient from rest settles on it: its periods (windows from τ = 0, not from the section) repeat
+    # with period 5, and five consecutive ones dissipate 5 e_d.
+    late = simulate(point, x0=0.0, v0=0.0, periods=200).energy_per_period()[-10:]
+    np.testing.assert_allclose(late[5:], late[:5], rtol=1e-8)
+    assert float(np.mean(late[5:])) == pytest.approx(orbit.e_d, rel=1e-8)
+
+
 def test_undamped_integer_resonance_is_reported_not_faked() -> None:
     # r = 2, ζ = 0: the free oscillation has period π, the slip map has a neutral direction and the transient does
     # not settle to an isolated stable orbit; the search must say so rather than return a made-up orbit.

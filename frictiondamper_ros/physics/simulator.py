@@ -14,13 +14,15 @@ cos τ, v = x' = dx/dτ, relative velocity u = cos τ − v):
   ``"dynamic"`` slides through (only a block that is already at rest has static friction). In the "uncertain" band
   f_s2 < f_s < f_s1 of Appendix A (Eqs. A.5, A.8) the rules give different periodic orbits: "static" the
   stick-slip branch of Fig. 9 (lower curve), "dynamic" the continuous-sliding branch (upper curve).
+  A zero of u that is only touched (F_req = s f_d, u returns to the side it came from) does not end the phase.
 - energy dissipated per base period, normalized by m ω0² X0² (Eqs. 19, 20): e_d = f_d ∮ |u| dτ.
 
 Between events the equations are linear with constant coefficients and a constant (slip) or sinusoidal (stick)
 forcing, so each phase is evaluated in closed form (exponentials and sines, with a power series where r·Δτ is
 small so that r → 0, the free mass x'' = ±f_d, needs no division by r). Slip ends at the first zero of u, found by
 scanning the analytic solution with a step of 1/24 of the fastest period (base or damped natural), also detecting
-dips of |u| between scan points through the sign changes of u', then :func:`scipy.optimize.brentq` to ~1e-15.
+dips of |u| between scan points through the sign changes of u' (located with :func:`scipy.optimize.brentq`), then
+refined by bracketed Newton iterations (bisection whenever a step leaves the bracket) to a few ulps of τ.
 Stick ends where F_req = ±f_s, a sinusoid plus a constant, solved with arcsin and polished by Newton. The energy
 of a slip phase is exact: u keeps its sign inside a phase, so ∫|u| dτ = |Δ(sin τ − x)|.
 
@@ -1011,6 +1013,18 @@ def periodic_orbit(
     slip phase, with the 2×2 Jacobian from the monodromy matrix (saltation matrices, Appendix B), converge the state
     to ``tol``. A warm start (``x0`` and ``v0`` given, slipping, ``stuck`` not true) first tries Newton directly at
     the section ``tau0`` with period 1 — pass the ``tau_section``, ``x_section``, ``v_section`` of a nearby orbit.
+    Only stable orbits are returned.
+
+    Coexisting steady states are selected by the initial state, as the physics does:
+
+    - under ``arrest="dynamic"`` the stick-slip and continuous-sliding orbits of Appendix A for
+      f_s1 ≤ f_s < 0.5370/γ (r = 0);
+    - for r > 0 a whole family of stuck orbits exists when f_s ≥ R = sqrt((1 − r²)² + (2ζr)²)
+      (:func:`stuck_force_amplitude`; R < 1 near r = 1 with little damping), next to any stick-slip orbit. The
+      default start (stuck at x = 0) stays stuck there.
+    - with γ = 1 and such a family, a slipping start may creep toward its edge, one ever smaller slip per period
+      in the same direction (algebraic, not exponential, convergence); the limit, the stuck orbit on the edge
+      (|C| = f_s − R), is returned.
 
     Parameters
     ----------
@@ -1039,7 +1053,8 @@ def periodic_orbit(
     ValueError
         Bad arguments.
     PeriodicOrbitNotFoundError
-        No stable periodic orbit of period ≤ max_period was found within the transient budget.
+        No stable periodic orbit of period ≤ max_period was found within the transient budget: the motion is
+        quasi-periodic, chaotic, or neutral (e.g. undamped r = 2, 4 where the free oscillation period divides 2π).
     """
     _check_point(point)
     _check_arrest(arrest)
