@@ -1,0 +1,114 @@
+"""Drawing of :class:`~frictiondamper_ros.charts.figures.FigureData` as PNG, headless.
+
+matplotlib is an optional dependency (the ``plot`` extra) and is imported only inside :func:`render`, through
+its object-oriented API and the Agg canvas (no pyplot, no GUI backend, no global state). A PNG is exactly
+``FigureData.size × DPI`` pixels (no tight bounding box).
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+from frictiondamper_ros.charts.figures import DPI, FigureData
+
+#: The message shown when matplotlib is not installed.
+MISSING_MATPLOTLIB = "matplotlib is needed for drawing: pip install 'frictiondamper_ros[plot]'"
+
+#: Colour cycle (matplotlib's tab10, colour-blind friendlier than the old default); index -1 is black.
+PALETTE = (
+    "#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22", "#17becf",
+)
+
+
+class MatplotlibMissingError(ImportError):
+    """matplotlib cannot be imported; the message says how to install it."""
+
+
+def require_matplotlib() -> None:
+    """Raise :class:`MatplotlibMissingError` (with :data:`MISSING_MATPLOTLIB`) unless matplotlib imports."""
+    try:
+        import matplotlib  # noqa: F401
+        from matplotlib.backends.backend_agg import FigureCanvasAgg  # noqa: F401
+        from matplotlib.figure import Figure  # noqa: F401
+    except ImportError:
+        raise MatplotlibMissingError(MISSING_MATPLOTLIB) from None
+
+
+def _color(index: int) -> str:
+    return "black" if index < 0 else PALETTE[index % len(PALETTE)]
+
+
+def render(figure: FigureData, path: str | Path) -> Path:
+    """Draw ``figure`` into the PNG file ``path`` (``figure.pixel_size`` pixels at :data:`DPI`).
+
+    Raises
+    ------
+    MatplotlibMissingError
+        matplotlib is not installed.
+    """
+    require_matplotlib()
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    path = Path(path)
+    rows, columns = figure.layout
+    fig = Figure(figsize=figure.size, dpi=DPI, layout="constrained")
+    FigureCanvasAgg(fig)
+    axes = fig.subplots(rows, columns, squeeze=False).ravel()
+    if len(axes) < len(figure.panels):
+        raise ValueError(f"{figure.key}: layout {figure.layout} has fewer axes than the {len(figure.panels)} panels")
+    for curve in figure.curves:
+        ax = axes[curve.panel]
+        ax.plot(curve.x, curve.y, linestyle=curve.line or "none", marker=curve.marker or None,
+                color=_color(curve.color), markersize=5 if curve.line else 6, linewidth=1.8,
+                label=curve.label if curve.legend else "_nolegend_",
+                markerfacecolor="none" if curve.marker and not curve.line else None)
+    for marker in figure.markers:
+        ax = axes[marker.panel]
+        color = _color(marker.color)
+        if marker.kind == "vline":
+            ax.axvline(marker.x, color=color, linestyle="--", linewidth=1.4, label=marker.label)
+        elif marker.kind == "hline":
+            ax.axhline(marker.y, color=color, linestyle=":", linewidth=1.2, label=marker.label)
+        elif marker.kind == "point":
+            if not (math.isfinite(marker.x) and math.isfinite(marker.y)):
+                continue
+            ax.plot([marker.x], [marker.y], linestyle="none", marker=marker.symbol, color=color,
+                    markersize=11 if marker.symbol == "*" else 8, label=marker.label, zorder=5)
+            if marker.annotate:
+                ax.annotate(marker.label, (marker.x, marker.y), xytext=(6, 6), textcoords="offset points",
+                            fontsize=8)
+        else:
+            raise ValueError(f"{figure.key}: unknown marker kind {marker.kind!r}")
+    shared: dict[str, object] = {}
+    for ax, panel in zip(axes, figure.panels, strict=False):
+        ax.set_title(panel.title, fontsize=11)
+        ax.set_xlabel(panel.x_label)
+        ax.set_ylabel(panel.y_label)
+        if panel.x_limits is not None:
+            ax.set_xlim(*panel.x_limits)
+        if panel.y_limits is not None:
+            ax.set_ylim(*panel.y_limits)
+        ax.grid(True, alpha=0.3)
+        handles, labels = ax.get_legend_handles_labels()
+        unique = {}
+        for handle, label in zip(handles, labels, strict=True):
+            unique.setdefault(label, handle)
+        if figure.legend == "figure":
+            for label, handle in unique.items():
+                shared.setdefault(label, handle)
+        elif unique and panel.legend_location == "outside":
+            ax.legend(list(unique.values()), list(unique.keys()), loc="center left", bbox_to_anchor=(1.02, 0.5),
+                      fontsize=8)
+        elif unique:
+            ax.legend(list(unique.values()), list(unique.keys()), loc=panel.legend_location, fontsize=7.5,
+                      framealpha=0.85)
+    for ax in axes[len(figure.panels):]:
+        ax.set_visible(False)
+    if shared:
+        fig.legend(list(shared.values()), list(shared.keys()), loc="outside lower center",
+                   ncols=min(len(shared), 5), fontsize=9)
+    fig.suptitle(figure.title, fontsize=12)
+    fig.savefig(path, dpi=DPI, format="png")
+    return path

@@ -1,0 +1,158 @@
+"""``frictiondamper curves``: the paper's figures and the dimensional design map as PNG and CSV.
+
+Examples
+--------
+frictiondamper curves --all --out charts/
+frictiondamper curves --figure 5 --figure 8 --out docs/figures
+frictiondamper curves --map --config config/squeal_monitor.yaml --frequency 2000 --acceleration-amplitude 50 \
+    --out charts/
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+FIGURE_NUMBERS = (4, 5, 7, 8, 9, 10)
+
+
+def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
+    parser = subparsers.add_parser(
+        "curves",
+        help="draw the paper's figures and the dimensional design map (PNG + CSV)",
+        description="Write each chart as DIR/<name>.png and DIR/<name>.csv (the plotted numbers, full precision), "
+        "all computed by the physics core. Paper figures: 4 (transient of the half and full cycle), 5 (e_d vs f_r, "
+        "r = 0), 7 (threshold-to-optimum friction ratio), 8 (maximum e_d vs ωn/ω0), 9 (static ≠ dynamic friction, "
+        "both branches), 10 (Floquet multipliers). --map: power of a given damper versus normal force and versus "
+        "ring natural frequency at one squeal frequency and amplitude.",
+    )
+    which = parser.add_argument_group("what to draw")
+    which.add_argument("--figure", type=int, action="append", choices=FIGURE_NUMBERS, metavar="N",
+                       help="paper figure number, one of 4, 5, 7, 8, 9, 10 (repeatable)")
+    which.add_argument("--all", action="store_true", help="all the paper's figures")
+    which.add_argument("--map", action="store_true", help="the dimensional design map (needs --frequency and an "
+                       "amplitude)")
+    parser.add_argument("--out", type=Path, required=True, metavar="DIR", help="output directory (created)")
+    parser.add_argument("--csv-only", action="store_true", help="write the CSVs only (no matplotlib needed)")
+    parser.add_argument("--coarse", action="store_true", help="low resolution, for a quick preview")
+    design = parser.add_argument_group(
+        "design map: damper (from --config, each flag overriding it) and excitation (the squeal)")
+    design.add_argument("--config", type=Path, metavar="YAML",
+                        help="ROS 2 parameter file of squeal_monitor (damper.* parameters), e.g. "
+                        "config/squeal_monitor.yaml; default: the node's parameter defaults")
+    design.add_argument("--mass", type=float, metavar="KG", help="ring modal mass [kg]")
+    design.add_argument("--natural-frequency", type=float, metavar="HZ", help="ring natural frequency [Hz]")
+    design.add_argument("--damping-ratio", type=float, metavar="Z", help="ring damping ratio [-]")
+    design.add_argument("--friction-coefficient", type=float, metavar="MU", help="static friction coefficient [-]")
+    design.add_argument("--dynamic-friction-coefficient", type=float, metavar="MU_D",
+                        help="dynamic friction coefficient [-] (default: the static one when --friction-coefficient "
+                        "is given, else the configuration's)")
+    design.add_argument("--normal-force", type=float, metavar="N", help="normal force [N]")
+    design.add_argument("--frequency", type=float, metavar="HZ", help="squeal (wheel mode) frequency [Hz]")
+    amplitude = design.add_mutually_exclusive_group()
+    amplitude.add_argument("--displacement-amplitude", type=float, metavar="M", help="wheel displacement "
+                           "amplitude [m]")
+    amplitude.add_argument("--velocity-amplitude", type=float, metavar="M_S", help="wheel velocity amplitude [m/s]")
+    amplitude.add_argument("--acceleration-amplitude", type=float, metavar="M_S2",
+                           help="wheel acceleration amplitude [m/s²]")
+    parser.set_defaults(func=run)
+    return parser
+
+
+def _error(message: str) -> int:
+    print(f"frictiondamper curves: error: {message}", file=sys.stderr)
+    return 2
+
+
+def write_outputs(figures, out: Path, *, csv_only: bool) -> list[Path]:
+    """Write each FigureData's CSV (and PNG unless ``csv_only``) into ``out``; returns the paths written."""
+    from frictiondamper_ros.charts.drawing import render
+    from frictiondamper_ros.charts.figures import write_csv
+
+    out.mkdir(parents=True, exist_ok=True)
+    written = []
+    for figure in figures:
+        written.append(write_csv(figure, out / f"{figure.key}.csv"))
+        if not csv_only:
+            written.append(render(figure, out / f"{figure.key}.png"))
+        for note in figure.notes:
+            print(f"note: {figure.key}: {note}", file=sys.stderr)
+    return written
+
+
+def run(args: argparse.Namespace) -> int:
+    from frictiondamper_ros.charts.drawing import MatplotlibMissingError, require_matplotlib
+
+    numbers = sorted(set(FIGURE_NUMBERS if args.all else (args.figure or ())))
+    if not numbers and not args.map:
+        return _error("nothing to draw: give --figure N, --all or --map")
+    if not args.csv_only:
+        try:
+            require_matplotlib()
+        except MatplotlibMissingError as error:
+            print(f"frictiondamper curves: {error} (or use --csv-only for the CSVs)", file=sys.stderr)
+            return 2
+    from frictiondamper_ros.charts import figures as charts
+
+    builders = [(f"Fig. {n}", lambda n=n: (charts.paper_figure(n, coarse=args.coarse),)) for n in numbers]
+    if args.map:
+        try:
+            design = design_from_arguments(args)
+        except ValueError as error:
+            return _error(str(error))
+        builders.append(("design map", lambda: charts.design_map(*design, coarse=args.coarse)))
+    for name, build in builders:
+        start = time.perf_counter()
+        try:
+            figures = build()
+            paths = write_outputs(figures, args.out, csv_only=args.csv_only)
+        except ValueError as error:
+            return _error(f"{name}: {error}")
+        except OSError as error:
+            return _error(f"cannot write {args.out}: {error}")
+        pixels = ", ".join(f"{f.pixel_size[0]}×{f.pixel_size[1]} px" for f in figures)
+        sizes = "" if args.csv_only else f" ({pixels})"
+        print(f"{name}: {', '.join(str(p) for p in paths)}{sizes} in {time.perf_counter() - start:.1f} s")
+    return 0
+
+
+def design_from_arguments(args: argparse.Namespace):
+    """(damper, excitation, normal_force) from --config and the flags; ValueError naming a missing/bad one."""
+    from frictiondamper_ros.monitor.config import MonitorConfig, load_parameter_file
+    from frictiondamper_ros.physics.dimensional import Excitation
+
+    values = load_parameter_file(args.config) if args.config is not None else {}
+    overrides = {
+        "damper.mass": args.mass,
+        "damper.natural_frequency": args.natural_frequency,
+        "damper.damping_ratio": args.damping_ratio,
+        "damper.static_friction_coefficient": args.friction_coefficient,
+        "damper.normal_force": args.normal_force,
+    }
+    if args.dynamic_friction_coefficient is not None:
+        overrides["damper.dynamic_friction_coefficient"] = args.dynamic_friction_coefficient
+    elif args.friction_coefficient is not None:
+        overrides["damper.dynamic_friction_coefficient"] = args.friction_coefficient
+    values.update({name: value for name, value in overrides.items() if value is not None})
+    config = MonitorConfig.from_parameters(values)
+    if args.frequency is None:
+        raise ValueError("--frequency (the squeal frequency [Hz]) is required for --map")
+    amplitudes = {
+        "displacement": args.displacement_amplitude,
+        "velocity": args.velocity_amplitude,
+        "acceleration": args.acceleration_amplitude,
+    }
+    given = {kind: value for kind, value in amplitudes.items() if value is not None}
+    if not given:
+        raise ValueError("one of --displacement-amplitude, --velocity-amplitude, --acceleration-amplitude is "
+                         "required for --map")
+    (kind, value), = given.items()
+    if kind == "displacement":
+        excitation = Excitation(args.frequency, value)
+    elif kind == "velocity":
+        excitation = Excitation.from_velocity_amplitude(args.frequency, value)
+    else:
+        excitation = Excitation.from_acceleration_amplitude(args.frequency, value)
+    return config.damper, excitation, config.normal_force
