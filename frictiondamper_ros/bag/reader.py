@@ -144,7 +144,7 @@ def _scan(stream: IO[bytes], size: int, path: Path) -> Iterator[Schema | Channel
         except StopIteration:
             return
         except _RECORD_ERRORS as error:
-            if offset >= size or isinstance(error, EndOfFile):
+            if offset >= size or isinstance(error, EndOfFile) or stream.tell() >= size:  # ran out of file
                 yield _Damage(offset, f"truncated at {_size_text(size)} (no footer)", True)
             else:
                 yield _Damage(offset, f"corrupted record at byte {offset} ({error or type(error).__name__})", True)

@@ -1,0 +1,165 @@
+"""Record ROS 2 topics into a rosbag2 MCAP bag, for users without rosbag2.
+
+Subscriptions are raw (the CDR bytes arrive without being deserialized) and the bytes go straight into a
+:class:`~frictiondamper_ros.bag.writer.BagWriter`: log time = the node clock when the callback runs, publish
+time = the DDS source timestamp. Topics are subscribed as soon as they appear on the graph (their type and the
+publishers' QoS are discovered there), so the recorder can start before the publishers. The QoS requested
+follows rosbag2 (reliable only if every publisher is, transient-local only if every one is), with a deeper
+history (100) because a Python callback can fall behind for a moment.
+
+:meth:`Recorder.close` finishes the file (indexes, statistics, metadata.yaml); the CLI calls it on SIGINT and
+SIGTERM. A recorder killed outright leaves every finished chunk on disk, readable with ``recover=True``.
+"""
+
+from __future__ import annotations
+
+import logging
+import os
+from collections.abc import Iterable
+from dataclasses import dataclass
+from typing import Any
+
+from frictiondamper_ros.bag.qos import QosProfile, adapt_request_to_offers
+from frictiondamper_ros.bag.typesupport import UnknownMessageTypeError, message_class, normalize_type_name
+from frictiondamper_ros.bag.writer import DEFAULT_CHUNK_SIZE, BagWriter, normalize_topic_name
+
+__all__ = ["RecordSummary", "Recorder"]
+
+_LOG = logging.getLogger(__name__)
+QOS_DEPTH = 100
+
+
+@dataclass(frozen=True)
+class RecordSummary:
+    """What a recording holds: bag directory, messages per topic, and the requested topics never seen."""
+
+    path: str
+    per_topic: dict[str, int]
+    never_seen: tuple[str, ...]
+
+    @property
+    def message_count(self) -> int:
+        return sum(self.per_topic.values())
+
+
+class Recorder:
+    """Subscribe to topics on ``node`` and write what arrives to a bag.
+
+    Parameters
+    ----------
+    node : rclpy.node.Node
+        Node that owns the subscriptions; spin it (any executor) to record.
+    output : str or Path
+        Bag directory to create.
+    topics : iterable of str
+        Topics to record (``vibration`` and ``/vibration`` are the same).
+    all_topics : bool
+        Also record every other topic that appears on the graph.
+    overwrite : bool
+        Replace an existing bag in ``output``.
+    chunk_size : int
+        MCAP chunk size [bytes]; a killed recording loses at most the chunk being filled.
+    discovery_period : float
+        How often the graph is polled for new topics [s].
+    """
+
+    def __init__(
+        self,
+        node: Any,
+        output: str | os.PathLike[str],
+        topics: Iterable[str] = (),
+        *,
+        all_topics: bool = False,
+        overwrite: bool = False,
+        chunk_size: int = DEFAULT_CHUNK_SIZE,
+        discovery_period: float = 0.1,
+    ) -> None:
+        self.node = node
+        self.requested = tuple(dict.fromkeys(normalize_topic_name(t) for t in topics))
+        if not self.requested and not all_topics:
+            raise ValueError("topics must name at least one topic (or set all_topics)")
+        if not discovery_period > 0:
+            raise ValueError(f"discovery_period must be > 0 s, got {discovery_period}")
+        self.all_topics = all_topics
+        self.writer = BagWriter(output, overwrite=overwrite, chunk_size=chunk_size,
+                                ros_distro=os.environ.get("ROS_DISTRO", "jazzy"))
+        self._subscriptions: dict[str, Any] = {}
+        self._unrecordable: set[str] = set()
+        self._counts: dict[str, int] = {}
+        self._clock = node.get_clock()
+        self._closed = False
+        self._waiting_logged: set[str] = set()
+        self.discover()
+        self._timer = node.create_timer(discovery_period, self.discover)
+
+    @property
+    def message_count(self) -> int:
+        """Messages recorded so far."""
+        return sum(self._counts.values())
+
+    @property
+    def subscribed(self) -> tuple[str, ...]:
+        """Topics subscribed so far."""
+        return tuple(self._subscriptions)
+
+    def discover(self) -> None:
+        """Subscribe to requested (or, with ``all_topics``, any) topics that have appeared on the graph."""
+        if self._closed:
+            return
+        graph = dict(self.node.get_topic_names_and_types())
+        candidates = list(self.requested)
+        if self.all_topics:
+            candidates += [name for name in graph if name not in candidates]
+        for name in candidates:
+            if name in self._subscriptions or name in self._unrecordable:
+                continue
+            types = graph.get(name)
+            if not types:
+                if name not in self._waiting_logged:
+                    self._waiting_logged.add(name)
+                    _LOG.info("waiting for topic %s to appear", name)
+                continue
+            self._subscribe(name, types)
+
+    def _subscribe(self, name: str, types: list[str]) -> None:
+        if len(types) > 1:
+            _LOG.warning("topic %s has several types (%s); recording %s", name, ", ".join(types), types[0])
+        type_name = normalize_type_name(types[0])
+        try:
+            cls = message_class(type_name)
+        except (UnknownMessageTypeError, ValueError) as error:
+            _LOG.warning("not recording %s: %s", name, error)
+            self._unrecordable.add(name)
+            return
+        endpoints = [e for e in self.node.get_publishers_info_by_topic(name) if e.node_name != self.node.get_name()
+                     or e.node_namespace != self.node.get_namespace()]
+        offered = tuple(QosProfile.from_rclpy(e.qos_profile) for e in endpoints)
+        type_hash = ""
+        for endpoint in endpoints:
+            digest = getattr(endpoint, "topic_type_hash", None)
+            if digest is not None and getattr(digest, "version", -1) == 1:
+                type_hash = f"RIHS01_{bytes(digest.value).hex()}"
+                break
+        self.writer.add_topic(name, type_name, offered, type_hash=type_hash or None)
+        request = adapt_request_to_offers(offered, depth=QOS_DEPTH).to_rclpy()
+        self._counts[name] = 0
+
+        def on_message(data: bytes, info: dict[str, Any], topic: str = name) -> None:
+            if self._closed:
+                return
+            self.writer.write(topic, data, self._clock.now().nanoseconds, int(info["source_timestamp"]))
+            self._counts[topic] += 1
+
+        self._subscriptions[name] = self.node.create_subscription(cls, name, on_message, request, raw=True)
+        _LOG.info("recording %s (%s)", name, type_name)
+
+    def close(self) -> RecordSummary:
+        """Stop recording, finish the bag and return what it holds. Idempotent."""
+        if not self._closed:
+            self._closed = True
+            self.node.destroy_timer(self._timer)
+            for subscription in self._subscriptions.values():
+                self.node.destroy_subscription(subscription)
+            self.writer.close()
+        never = tuple(name for name in self.requested if name not in self._subscriptions)
+        return RecordSummary(str(self.writer.path), dict(self._counts), never)
