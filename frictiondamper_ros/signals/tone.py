@@ -46,6 +46,9 @@ from dataclasses import dataclass
 from typing import Literal, get_args
 
 import numpy as np
+import scipy.fft
+
+_rfft = scipy.fft.rfft
 
 Quantity = Literal["acceleration", "velocity", "displacement"]
 QUANTITIES: tuple[str, ...] = get_args(Quantity)
@@ -220,13 +223,22 @@ class _Plan:
         index = np.arange(n, dtype=np.float64)
         self.window = 0.5 - 0.5 * np.cos(2.0 * math.pi * index / n)  # periodic Hann: 3 taps in the DFT domain
         self.window_power = float(self.window @ self.window)  # Σ w² = 3N/8
-        u = (index - self.centre) / self.half
-        self.powers = np.vander(u, _MOMENTS, increasing=True).T.copy()  # (6, N): u^0 .. u^5
-        # e^{jωm} = e^{jω(qL − c)} · e^{jωr} for n = qL + r: two short exponentials and one outer product.
-        block = 1 << max(4, math.ceil(math.log2(math.sqrt(n))))
+        # Moments by blocks, n = qL + r: u = α_q + β_r with α_q = (qL − c)/h, β_r = r/h, and e^{jωm} = a_q·b_r,
+        # so Z_p = Σ_{i+j=p} C(p, i) Σ_q a_q α_q^i Σ_r x[q, r] b_r β_r^j: one real matrix product over the samples.
+        block = 1 << max(3, math.ceil(math.log2(math.sqrt(n))))
         blocks = -(-n // block)
+        self.block = block
+        self.blocks = blocks
         self.block_offsets = np.arange(blocks, dtype=np.float64) * block - self.centre
         self.block_steps = np.arange(block, dtype=np.float64)
+        self.block_indices = np.concatenate((self.block_offsets, self.block_steps))
+        self.alpha_powers = np.vander(self.block_offsets / self.half, _MOMENTS, increasing=True)  # (Q, 6)
+        self.beta_powers = np.vander(self.block_steps / self.half, _MOMENTS, increasing=True)  # (L, 6)
+        combine = np.zeros((_MOMENTS, _MOMENTS, _MOMENTS), dtype=np.complex128)
+        for i in range(_MOMENTS):
+            for j in range(_MOMENTS - i):
+                combine[i, j, i + j] = math.comb(i + j, i)
+        self.combine = combine.reshape(_MOMENTS * _MOMENTS, _MOMENTS)  # G.ravel() @ combine = Z
 
         nyquist_bin = n // 2
         k_lo = max(math.ceil(band[0] / self.bin_width - 1e-9), _EDGE_BINS)
@@ -244,18 +256,30 @@ class _Plan:
         bins = np.arange(self.e_lo - 1, self.e_hi + 2, dtype=np.float64)
         self.bin_omega = 2.0 * math.pi * bins / n
         self.bin_phase = np.exp(-1j * self.bin_omega * self.centre)
-        # Cell-averaging CFAR: mean power over |i − k| ≤ REFERENCE minus |i − k| ≤ GUARD, clipped to the region.
-        i = np.arange(size)
-        self.cfar_hi = np.minimum(size, i + _REFERENCE + 1)
-        self.cfar_lo = np.maximum(0, i - _REFERENCE)
-        self.cfar_ghi = np.minimum(size, i + _GUARD + 1)
-        self.cfar_glo = np.maximum(0, i - _GUARD)
-        self.cfar_count = ((self.cfar_hi - self.cfar_lo) - (self.cfar_ghi - self.cfar_glo)).astype(np.float64)
+        self.bin_sign_phase = np.where(bins % 2 == 0, 1.0, -1.0) * self.bin_phase
+        self.half_angles = np.stack((-0.5 * self.bin_omega, 0.5 * self.bin_omega))  # sin((ω ∓ ω_k)/2) arguments − ω/2
+        self.bins_per_radian = n / (2.0 * math.pi)
+        self.bin_omega_step = 2.0 * math.pi / n
+        self.omega_lo = 2.0 * math.pi * (k_lo - 0.5) / n
+        self.omega_hi = 2.0 * math.pi * (k_hi + 0.5) / n
+        # Cell-averaging CFAR over the search range: mean power over |i − k| ≤ REFERENCE minus |i − k| ≤ GUARD,
+        # windows clipped to the extended region (sums by slices of a cumulative sum padded with its end values).
+        i = np.arange(self.s_lo, self.s_hi + 1)
+        count = (np.minimum(size, i + _REFERENCE + 1) - np.maximum(0, i - _REFERENCE)) - (
+            np.minimum(size, i + _GUARD + 1) - np.maximum(0, i - _GUARD))
+        self.cfar_scale = 1.0 / count
+        self.cfar_slices = tuple(
+            slice(_REFERENCE + 1 + self.s_lo + shift, _REFERENCE + 1 + self.s_hi + 1 + shift)
+            for shift in (_REFERENCE, -_REFERENCE - 1, _GUARD, -_GUARD - 1)
+        )
 
-    def basis(self, omega: float) -> np.ndarray:
-        """e^{jωm} for the N centred indices (complex, contiguous)."""
-        outer = np.exp((1j * omega) * self.block_offsets)[:, None] * np.exp((1j * omega) * self.block_steps)
-        return outer.ravel()[: self.n]
+    def blocked(self, samples: np.ndarray) -> np.ndarray:
+        """The samples as a (Q, L) array of blocks, zero-padded at the end when L does not divide N."""
+        if self.blocks * self.block == self.n:
+            return samples.reshape(self.blocks, self.block)
+        padded = np.zeros(self.blocks * self.block)
+        padded[: self.n] = samples
+        return padded.reshape(self.blocks, self.block)
 
 
 class _Moments:
@@ -263,10 +287,13 @@ class _Moments:
 
     __slots__ = ("half", "omega", "z")
 
-    def __init__(self, plan: _Plan, samples: np.ndarray, omega: float) -> None:
-        weighted = plan.basis(omega) * samples
-        z = plan.powers @ weighted.view(np.float64).reshape(plan.n, 2)
-        self.z = [complex(re, im) for re, im in z.tolist()]
+    def __init__(self, plan: _Plan, blocks: np.ndarray, omega: float) -> None:
+        phases = np.exp((1j * omega) * plan.block_indices)
+        steps = phases[plan.blocks :, None] * plan.beta_powers  # (L, 6): b_r β_r^j
+        inner = (blocks @ steps.view(np.float64)).view(np.complex128)  # (Q, 6): Σ_r x[q, r] b_r β_r^j
+        outer = phases[: plan.blocks, None] * plan.alpha_powers  # (Q, 6): a_q α_q^i
+        self.z = (outer.T @ inner).ravel() @ plan.combine
+        self.z = self.z.tolist()
         self.omega = omega
         self.half = plan.half
 
@@ -292,6 +319,8 @@ class _Fit:
     moments: _Moments
     seed: float
     wandered: bool = False
+    energy: float = 0.0  # fitted energy a·C + b·S
+    dirichlet: float = 0.0  # D(ω): N × the tone's mean over the window per unit cosine amplitude
 
 
 class ToneEstimator:
@@ -372,6 +401,7 @@ class ToneEstimator:
         self.peak_threshold = float(peak_threshold)
         self._min_coherent_snr = 10.0 ** (self.detection_threshold / 10.0)
         self._min_peak_ratio = 10.0 ** (self.peak_threshold / 10.0)
+        self._hertz_per_radian = self.sample_rate / (2.0 * math.pi)
         self._plans: dict[int, _Plan] = {}
         if self.window_size is not None:
             plan = self._plan(self.window_size)
@@ -404,8 +434,15 @@ class ToneEstimator:
     def _invalid(self, reason: str, n: int) -> ToneAnalysis:
         return ToneAnalysis.invalid(reason, self.sample_rate, n)
 
-    def _saturation(self, x: np.ndarray, top: float, bottom: float) -> str | None:
-        """Why the window looks clipped, or None. Cheap unless a candidate run exists."""
+    def _screen(self, x: np.ndarray) -> str | None:
+        """Why the window cannot be analysed (non-finite, constant, saturated), or None."""
+        top = float(np.maximum.reduce(x))
+        bottom = float(np.minimum.reduce(x))
+        if not math.isfinite(top - bottom):
+            bad = int(np.count_nonzero(~np.isfinite(x)))
+            return f"non-finite samples: {bad} NaN/Inf"
+        if top == bottom:
+            return "all-zero window" if top == 0.0 else f"constant window (value {top:g})"
         run = self.clip_run
         if self.clip_level is not None:
             level = self.clip_level * (1.0 - 1e-6)  # float32 rounding of the rail value
@@ -455,88 +492,91 @@ class ToneEstimator:
             return self._invalid(
                 f"too short for the band: {n} samples give fewer than {MIN_BAND_BINS} bins in "
                 f"{self.band[0]:g}–{self.band[1]:g} Hz", n)
-        top = float(x.max())
-        bottom = float(x.min())
-        if not math.isfinite(top - bottom):
-            bad = int(np.count_nonzero(~np.isfinite(x)))
-            return self._invalid(f"non-finite samples: {bad} NaN/Inf", n)
-        if top == bottom:
-            return self._invalid("all-zero window" if top == 0.0 else f"constant window (value {top:g})", n)
-        reason = self._saturation(x, top, bottom)
-        if reason is not None:
-            return self._invalid(reason, n)
-        mean = float(x.sum(dtype=np.float64)) / n
+        # Saturation needs equal consecutive samples: without any (the usual case for real, noisy data) only the
+        # energy has to be checked, which NaN and Inf make non-finite.
+        if self.clip_level is not None or np.count_nonzero(x[1:] == x[:-1]):
+            reason = self._screen(x)
+            if reason is not None:
+                return self._invalid(reason, n)
+        mean = float(np.add.reduce(x, dtype=np.float64)) / n
+        if not math.isfinite(mean):
+            return self._invalid(self._screen(x) or "samples too large (sum overflows)", n)
         xt = np.subtract(x, mean, dtype=np.float64)
         energy = float(xt @ xt)
         if not (math.isfinite(energy) and energy > 0.0):
-            return self._invalid("constant window" if energy == 0.0 else "samples too large (energy overflows)", n)
+            reason = self._screen(x) or ("constant window" if energy == 0.0 else "samples too large (energy overflows)")
+            return self._invalid(reason, n)
         return self._analyse(plan, xt, energy)
 
     def _analyse(self, plan: _Plan, xt: np.ndarray, energy: float) -> ToneAnalysis:
         n = plan.n
-        spectrum = np.fft.rfft(xt * plan.window)[plan.e_lo : plan.e_hi + 1]
-        power = spectrum.real**2 + spectrum.imag**2
-        s_lo, s_hi = plan.s_lo, plan.s_hi
-        peak = s_lo + int(np.argmax(power[s_lo : s_hi + 1]))
-        fits = [self._fit(plan, xt, self._seed(plan, power, peak), [])]
-
-        residual = spectrum.copy()
-        self._subtract(plan, residual, fits)
+        spectrum = _rfft(xt * plan.window)[plan.e_lo : plan.e_hi + 1]
+        squares = spectrum.view(np.float64) ** 2
+        power = squares[0::2] + squares[1::2]
+        s_lo = plan.s_lo
+        peak = s_lo + int(power[s_lo : plan.s_hi + 1].argmax())
+        blocks = plan.blocked(xt)
+        fits = [self._fit(plan, blocks, self._seed(plan, power, peak), [])]
+        residual_power, noise_ref = self._residual(plan, spectrum, power, fits)
         unresolved = False
         for _ in range(self.max_tones - 1):
-            candidate = self._next_candidate(plan, power, residual, fits)
+            candidate = self._next_candidate(plan, power, residual_power, noise_ref, fits)
             if candidate is None:
                 break
-            fits.append(self._fit(plan, xt, self._seed(plan, np.abs(residual) ** 2, candidate), fits))
-            self._sweep(plan, xt, fits)
-            if self._collapsed(plan, fits):  # the candidate was the skirt of a blend, not a separate mode
+            fits.append(self._fit(plan, blocks, self._seed(plan, residual_power, candidate), fits))
+            self._sweep(plan, blocks, fits)
+            collapsed = self._collapsed(plan, fits)
+            if collapsed:  # the candidate was the skirt of a blend, not a separate mode
                 fits.pop()
                 unresolved = True
-                self._sweep(plan, xt, fits)
-                residual = spectrum.copy()
-                self._subtract(plan, residual, fits)
-                break
+                self._sweep(plan, blocks, fits)
             self._joint_amplitudes(plan, fits)
-            residual = spectrum.copy()
-            self._subtract(plan, residual, fits)
-        fitted = self._joint_amplitudes(plan, fits)
-        dof = n - 1 - 3 * len(fits)
-        noise_var = max(energy - fitted, 0.0) / dof
-        residual_power = residual.real**2 + residual.imag**2
-        noise_ref = self._cfar(plan, residual_power)
+            residual_power, noise_ref = self._residual(plan, spectrum, power, fits)
+            if collapsed:
+                break
+        fitted = sum(fit.energy for fit in fits)
+        noise_var = max(energy - fitted, 0.0) / (n - 1 - 3 * len(fits))
         floor = 1e-32 * energy / n  # float64 rounding: keeps σ and the SNR finite for noiseless windows
 
         tones: list[Tone] = []
         best_tonality = -math.inf
-        notes: list[str] = []
         for fit in fits:
-            index = round(fit.omega / (2.0 * math.pi) * n) - plan.e_lo
-            index = min(max(index, 0), plan.size - 1)
-            local_var = max(noise_ref[index] / plan.window_power, floor)
-            amplitude = math.hypot(fit.a, fit.b)
+            index = min(max(round(fit.omega * plan.bins_per_radian) - plan.e_lo, plan.s_lo), plan.s_hi)
+            local_var = max(float(noise_ref[index - plan.s_lo]) / plan.window_power, floor)
+            amplitude = math.sqrt(fit.a * fit.a + fit.b * fit.b)
             eta = amplitude * amplitude / (2.0 * local_var)
-            frequency = fit.omega * self.sample_rate / (2.0 * math.pi)
-            tonality = self._tonality(plan, eta, frequency)
-            best_tonality = max(best_tonality, tonality)
-            if eta * n < self._min_coherent_snr:
+            # The Hann main lobe must hold the power the fitted tone predicts (Σ over 5 bins of the Hann kernel² is
+            # 1.5 whatever the offset): a transient that the rectangular fit turns into a "tone" but the Hann
+            # window hardly sees (e.g. an impulse at the window's edge) is no evidence of a tone.
+            lobe = sum(power[index - _LOBE : index + _LOBE + 1].tolist())
+            evidence = eta * min(1.0, lobe / (1.5 * (0.25 * amplitude * n) ** 2))
+            frequency = fit.omega * self._hertz_per_radian
+            bandwidth = max(critical_bandwidth(frequency), MIN_NOISE_BINS * plan.bin_width)
+            tonality = 10.0 * math.log10(max(evidence, 1e-300) * self.sample_rate / (2.0 * bandwidth))
+            if tonality > best_tonality:
+                best_tonality = tonality
+            if evidence * n < self._min_coherent_snr:
                 continue
-            if fit.wandered or self._lobe_mismatch(plan, residual_power, noise_ref, index, fit):
+            if fit.wandered or self._lobe_mismatch(plan, residual_power, noise_ref, index, amplitude):
                 unresolved = True
-            harmonics = self._harmonics(plan, residual_power, noise_ref, fit)
+            harmonics = self._harmonics(plan, residual_power, noise_ref, fit.omega)
             tones.append(self._tone(plan, fit, amplitude, local_var, eta, frequency, tonality, harmonics))
-        tones.sort(key=lambda tone: -tone.amplitude)
-        if unresolved:
-            notes.append("unresolved: a second mode closer than the resolution "
-                         f"({plan.bin_width:.3g} Hz) blends into a reported tone")
+        if len(tones) > 1:
+            tones.sort(key=lambda tone: -tone.amplitude)
+        reason = None
         if not tones:
-            notes.append("no tone above the detection threshold")
+            reason = "no tone above the detection threshold"
+            unresolved = False
+        elif unresolved:
+            reason = (f"unresolved: a second mode closer than the resolution ({plan.bin_width:.3g} Hz) blends into "
+                      "a reported tone")
         return ToneAnalysis(
-            tones=tuple(tones[: self.max_tones]),
+            tones=tuple(tones),
             noise_std=math.sqrt(max(noise_var, floor)),
             tonality=best_tonality,
             valid=True,
-            reason="; ".join(notes) if notes else None,
-            unresolved=unresolved and bool(tones),
+            reason=reason,
+            unresolved=unresolved,
             sample_rate=self.sample_rate,
             window_size=n,
         )
@@ -544,213 +584,239 @@ class ToneEstimator:
     # -- pieces -----------------------------------------------------------------------------------------------
     @staticmethod
     def _seed(plan: _Plan, power: np.ndarray, index: int) -> float:
-        """Coarse frequency [rad/sample] at a peak of a Hann power spectrum: exact 3-bin Hann interpolation."""
+        """Coarse frequency [rad/sample] at a peak of a Hann power spectrum: exact 3-bin Hann interpolation.
+
+        For a complex exponential the Hann magnitudes at the peak bin and its neighbours give the offset exactly,
+        δ = 2(|H₊| − |H₋|)/(|H₋| + 2|H₀| + |H₊|); the image and noise leave an error that the fit removes.
+        """
         lo = math.sqrt(power[index - 1]) if index > 0 else 0.0
         mid = math.sqrt(power[index])
         hi = math.sqrt(power[index + 1]) if index + 1 < power.size else 0.0
         denominator = lo + 2.0 * mid + hi
         offset = 2.0 * (hi - lo) / denominator if denominator > 0.0 else 0.0
         offset = min(max(offset, -0.5), 0.5)
-        return 2.0 * math.pi * (plan.e_lo + index + offset) / plan.n
+        return (plan.e_lo + index + offset) / plan.bins_per_radian
 
-    def _fit(self, plan: _Plan, xt: np.ndarray, seed: float, others: list[_Fit]) -> _Fit:
-        fit = _Fit(seed, 0.0, 0.0, _Moments(plan, xt, seed), seed)
-        self._newton(plan, xt, fit, others)
+    def _fit(self, plan: _Plan, blocks: np.ndarray, seed: float, others: list[_Fit]) -> _Fit:
+        fit = _Fit(seed, 0.0, 0.0, _Moments(plan, blocks, seed), seed)
+        self._newton(plan, blocks, fit, others)
         return fit
 
-    def _newton(self, plan: _Plan, xt: np.ndarray, fit: _Fit, others: list[_Fit]) -> None:
-        """Maximise the concentrated LS objective J(ω) of ``fit`` with ``others`` held fixed; set ω, a, b."""
+    @staticmethod
+    def _newton(plan: _Plan, blocks: np.ndarray, fit: _Fit, others: list[_Fit]) -> None:
+        """Maximise the concentrated LS objective J(ω) of ``fit`` with ``others`` held fixed; set ω, a, b, energy.
+
+        Newton's method from the coarse frequency; it stops once a step is below 10⁻³ bin (the quadratic
+        convergence leaves ~10⁻⁶ bin) and carries C, S to the last step by their Taylor series.
+        """
         n = plan.n
-        bin_omega = 2.0 * math.pi / n
-        lo = 2.0 * math.pi * (plan.k_lo - 0.5) / n
-        hi = 2.0 * math.pi * (plan.k_hi + 0.5) / n
+        bin_omega = plan.bin_omega_step
+        lo, hi = plan.omega_lo, plan.omega_hi
+        tolerance = 1e-3 * bin_omega
+        limit = 0.25 * bin_omega
         omega = fit.omega
+        moments = fit.moments
         for _ in range(_NEWTON_STEPS):
-            c, s, cd, sd, cdd, sdd, p, q, pd, qd, pdd, qdd = self._objective_terms(plan, fit.moments, omega, others)
-            j1 = 2.0 * c * cd / p - c * c * pd / (p * p) + 2.0 * s * sd / q - s * s * qd / (q * q)
-            j2 = (2.0 * (cd * cd + c * cdd) / p - 4.0 * c * cd * pd / (p * p) - c * c * pdd / (p * p)
-                  + 2.0 * c * c * pd * pd / (p * p * p)
-                  + 2.0 * (sd * sd + s * sdd) / q - 4.0 * s * sd * qd / (q * q) - s * s * qdd / (q * q)
-                  + 2.0 * s * s * qd * qd / (q * q * q))
+            c0, s0, c1, s1, c2, s2 = moments.at(omega)
+            dw, dw1, dw2 = _dirichlet(omega, n)
+            for other in others:
+                a, b, w = other.a, other.b, other.omega
+                mu = a * other.dirichlet / n  # the other tone's mean over the window, removed with the DC
+                dm, dm1, dm2 = _dirichlet(omega - w, n)
+                dp, dp1, dp2 = _dirichlet(omega + w, n)
+                c0 -= 0.5 * a * (dm + dp) - mu * dw
+                c1 -= 0.5 * b * (dm1 - dp1)
+                c2 -= -0.5 * a * (dm2 + dp2) + mu * dw2
+                s0 -= 0.5 * b * (dm - dp)
+                s1 -= -0.5 * a * (dp1 + dm1) + mu * dw1
+                s2 -= 0.5 * b * (dp2 - dm2)
+            d2w, d2w1, d2w2 = _dirichlet(2.0 * omega, n)
+            # C = c0, C' = −s1, C'' = −c2; S = s0, S' = c1, S'' = −s2; P = Σ c̃², Q = Σ s² and derivatives.
+            c, cd, cdd, s, sd, sdd = c0, -s1, -c2, s0, c1, -s2
+            p = 0.5 * n + 0.5 * d2w - dw * dw / n
+            q = 0.5 * n - 0.5 * d2w
+            pd = d2w1 - 2.0 * dw * dw1 / n
+            qd = -d2w1
+            pdd = 2.0 * d2w2 - 2.0 * (dw1 * dw1 + dw * dw2) / n
+            qdd = -2.0 * d2w2
+            cp, sq = c / p, s / q
+            j1 = cp * (2.0 * cd - cp * pd) + sq * (2.0 * sd - sq * qd)
+            j2 = (2.0 * (cd * cd + c * cdd) / p - cp * (4.0 * cd * pd + c * pdd) / p + 2.0 * cp * cp * pd * pd / p
+                  + 2.0 * (sd * sd + s * sdd) / q - sq * (4.0 * sd * qd + s * qdd) / q + 2.0 * sq * sq * qd * qd / q)
             step = -j1 / j2 if j2 < 0.0 else math.copysign(0.1 * bin_omega, j1)
-            step = min(max(step, -0.25 * bin_omega), 0.25 * bin_omega)
-            omega = min(max(omega + step, lo), hi)
-            if abs(omega - fit.moments.omega) * plan.half > _REACH:
-                fit.moments = _Moments(plan, xt, omega)
-            if abs(step) * plan.half < 1e-11:
+            step = min(max(step, -limit), limit)
+            if abs(step) < tolerance or not lo <= omega + step <= hi:
+                if not lo <= omega + step <= hi:
+                    step = min(max(omega + step, lo), hi) - omega
+                c += step * (cd + 0.5 * step * cdd)
+                s += step * (sd + 0.5 * step * sdd)
+                p += step * pd
+                q += step * qd
+                omega += step
                 break
+            omega += step
+            if abs(omega - moments.omega) * plan.half > _REACH:
+                moments = fit.moments = _Moments(plan, blocks, omega)
         fit.omega = omega
         fit.wandered = abs(omega - fit.seed) > 1.5 * bin_omega
-        c, s, _, _, _, _, p, q, _, _, _, _ = self._objective_terms(plan, fit.moments, omega, others)
         fit.a = c / p
         fit.b = s / q
+        fit.energy = fit.a * c + fit.b * s
+        fit.dirichlet = _dirichlet(omega, n)[0]
 
-    @staticmethod
-    def _objective_terms(plan: _Plan, moments: _Moments, omega: float, others: list[_Fit]):
-        """C, S of the residual (others subtracted) and their derivatives, with P, Q and theirs, at ω."""
-        n = plan.n
-        c0, s0, c1, s1, c2, s2 = moments.at(omega)
-        dw, dw1, dw2 = _dirichlet(omega, n)
-        for other in others:
-            a, b, w = other.a, other.b, other.omega
-            mu = a * _dirichlet(w, n)[0] / n  # the other tone's mean over the window, removed with the DC
-            dm, dm1, dm2 = _dirichlet(omega - w, n)
-            dp, dp1, dp2 = _dirichlet(omega + w, n)
-            c0 -= 0.5 * a * (dm + dp) - mu * dw
-            c1 -= 0.5 * b * (dm1 - dp1)
-            c2 -= -0.5 * a * (dm2 + dp2) + mu * dw2
-            s0 -= 0.5 * b * (dm - dp)
-            s1 -= -0.5 * a * (dp1 + dm1) + mu * dw1
-            s2 -= 0.5 * b * (dp2 - dm2)
-        d2w, d2w1, d2w2 = _dirichlet(2.0 * omega, n)
-        p = 0.5 * n + 0.5 * d2w - dw * dw / n
-        q = 0.5 * n - 0.5 * d2w
-        pd = d2w1 - 2.0 * dw * dw1 / n
-        qd = -d2w1
-        pdd = 2.0 * d2w2 - 2.0 * (dw1 * dw1 + dw * dw2) / n
-        qdd = -2.0 * d2w2
-        return c0, s0, -s1, c1, -c2, -s2, p, q, pd, qd, pdd, qdd
-
-    def _sweep(self, plan: _Plan, xt: np.ndarray, fits: list[_Fit]) -> None:
+    def _sweep(self, plan: _Plan, blocks: np.ndarray, fits: list[_Fit]) -> None:
         """Block coordinate descent: refit each tone with the others subtracted until the frequencies settle."""
         for _ in range(_SWEEPS):
             change = 0.0
             for i, fit in enumerate(fits):
                 before = fit.omega
-                self._newton(plan, xt, fit, fits[:i] + fits[i + 1 :])
+                self._newton(plan, blocks, fit, fits[:i] + fits[i + 1 :])
                 change = max(change, abs(fit.omega - before))
-            if change * plan.half < 1e-9:
+            if change < 1e-4 * plan.bin_omega_step:
                 break
 
     @staticmethod
     def _collapsed(plan: _Plan, fits: list[_Fit]) -> bool:
         """True when the newest fit ended within two bins of another (no longer a separate mode)."""
         newest = fits[-1].omega
-        return any(abs(f.omega - newest) < 2.0 * 2.0 * math.pi / plan.n for f in fits[:-1])
+        return any(abs(f.omega - newest) < 2.0 * plan.bin_omega_step for f in fits[:-1])
 
     @staticmethod
-    def _joint_amplitudes(plan: _Plan, fits: list[_Fit]) -> float:
-        """Solve the linear coefficients of all tones jointly at their frequencies; return the fitted energy."""
+    def _joint_amplitudes(plan: _Plan, fits: list[_Fit]) -> None:
+        """Solve the linear coefficients of all tones jointly at their frequencies (sets a, b, energy)."""
         n = plan.n
         k = len(fits)
         if k == 1:
-            fit = fits[0]
-            c, s = fit.moments.at(fit.omega)[:2]
-            d0 = _dirichlet(fit.omega, n)[0]
-            d2 = _dirichlet(2.0 * fit.omega, n)[0]
-            fit.a = c / (0.5 * n + 0.5 * d2 - d0 * d0 / n)
-            fit.b = s / (0.5 * n - 0.5 * d2)
-            return fit.a * c + fit.b * s
+            return  # the single-tone Newton result is already the least-squares solution
         gram_c = np.empty((k, k))
         gram_s = np.empty((k, k))
         yc = np.empty(k)
         ys = np.empty(k)
-        mean = [_dirichlet(f.omega, n)[0] for f in fits]
         for i, fi in enumerate(fits):
             yc[i], ys[i] = fi.moments.at(fi.omega)[:2]
             for j in range(i, k):
-                wj = fits[j].omega
-                dm = _dirichlet(fi.omega - wj, n)[0] if i != j else float(n)
-                dp = _dirichlet(fi.omega + wj, n)[0]
-                gram_c[i, j] = gram_c[j, i] = 0.5 * (dm + dp) - mean[i] * mean[j] / n
+                fj = fits[j]
+                dm = _dirichlet(fi.omega - fj.omega, n)[0] if i != j else float(n)
+                dp = _dirichlet(fi.omega + fj.omega, n)[0]
+                gram_c[i, j] = gram_c[j, i] = 0.5 * (dm + dp) - fi.dirichlet * fj.dirichlet / n
                 gram_s[i, j] = gram_s[j, i] = 0.5 * (dm - dp)
         a = np.linalg.solve(gram_c, yc)
         b = np.linalg.solve(gram_s, ys)
-        for fit, ai, bi in zip(fits, a.tolist(), b.tolist(), strict=True):
-            fit.a, fit.b = ai, bi
-        return float(a @ yc + b @ ys)
+        for i, fit in enumerate(fits):
+            fit.a, fit.b = float(a[i]), float(b[i])
+            fit.energy = fit.a * yc[i] + fit.b * ys[i]
 
     @staticmethod
-    def _subtract(plan: _Plan, spectrum: np.ndarray, fits: list[_Fit]) -> None:
-        """Subtract the exact Hann spectrum of each fitted tone within ±_MODEL bins of it (in place)."""
+    def _residual(
+        plan: _Plan, spectrum: np.ndarray, power: np.ndarray, fits: list[_Fit]
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Power of the Hann spectrum minus the exact spectra of the fitted tones (±_MODEL bins), and CFAR means.
+
+        Returns the residual power over the extended region and the noise mean per search-range cell.
+        """
         n = plan.n
+        reference = _REFERENCE
+        padded = np.zeros(plan.size + 2 * reference + 1)  # zeros either side make the CFAR sums clip themselves
+        residual_power = padded[reference + 1 : reference + 1 + plan.size]
+        residual_power[:] = power
+        residual = spectrum.copy() if len(fits) > 1 else spectrum
         for fit in fits:
-            centre = round(fit.omega / (2.0 * math.pi) * n) - plan.e_lo
+            omega = fit.omega
+            offset = omega * plan.bins_per_radian
+            centre = round(offset) - plan.e_lo
             i0 = max(0, centre - _MODEL)
             i1 = min(plan.size - 1, centre + _MODEL)
             if i1 < i0:
                 continue
-            wk = plan.bin_omega[i0 : i1 + 3]  # bins e_lo + i0 − 1 .. e_lo + i1 + 1
-            rect = 0.5 * plan.bin_phase[i0 : i1 + 3] * (
-                complex(fit.a, -fit.b) * _dirichlet_array(fit.omega - wk, n)
-                + complex(fit.a, fit.b) * _dirichlet_array(fit.omega + wk, n)
-            )
-            spectrum[i0 : i1 + 1] -= 0.5 * rect[1:-1] - 0.25 * (rect[:-2] + rect[2:])
+            if abs(offset - round(offset)) > 1e-6:
+                # D(ω ∓ ω_k) = (−1)^k sin(Nω/2) / sin((ω ∓ ω_k)/2): one shared numerator.
+                scale = 0.5 * math.sin(0.5 * n * omega)
+                coefficients = np.array([complex(scale * fit.a, -scale * fit.b), complex(scale * fit.a, scale * fit.b)])
+                rect = (coefficients @ (1.0 / np.sin(plan.half_angles[:, i0 : i1 + 3] + 0.5 * omega))) * (
+                    plan.bin_sign_phase[i0 : i1 + 3])
+            else:  # on a bin: the general form copes with sin(0) = 0
+                wk = plan.bin_omega[i0 : i1 + 3]
+                rect = 0.5 * plan.bin_phase[i0 : i1 + 3] * (
+                    complex(fit.a, -fit.b) * _dirichlet_array(omega - wk, n)
+                    + complex(fit.a, fit.b) * _dirichlet_array(omega + wk, n)
+                )
+            # Hann taps (−¼, ½, −¼) on the rectangular spectrum: bins e_lo + i0 .. e_lo + i1.
+            region = residual[i0 : i1 + 1] - (0.5 * rect[1:-1] - 0.25 * (rect[:-2] + rect[2:]))
+            if residual is not spectrum:
+                residual[i0 : i1 + 1] = region
+            residual_power[i0 : i1 + 1] = region.real**2 + region.imag**2
+        total = np.add.accumulate(padded)
+        hi, lo, ghi, glo = plan.cfar_slices
+        noise = (total[hi] - total[lo]) - (total[ghi] - total[glo])
+        noise *= plan.cfar_scale
+        np.maximum(noise, 1e-300, out=noise)
+        return residual_power, noise
+
+    def _next_candidate(
+        self, plan: _Plan, power: np.ndarray, residual_power: np.ndarray, noise: np.ndarray, fits: list[_Fit]
+    ) -> int | None:
+        """Index of the strongest significant residual peak that may be a further mode, or None.
+
+        Excluded: the main lobes of fitted tones, their harmonics, and bins that are not local maxima of the
+        measured spectrum (a mis-fit blend leaves residual skirts, not new maxima).
+        """
+        s_lo, s_hi = plan.s_lo, plan.s_hi
+        ratio = residual_power[s_lo : s_hi + 1] / noise
+        top = ratio.size
+        for fit in fits:
+            centre = round(fit.omega * plan.bins_per_radian) - plan.e_lo - s_lo
+            ratio[max(0, centre - _GUARD) : max(0, centre + _GUARD + 1)] = 0.0
+            for order in range(2, self.max_harmonics + 1):
+                t = round(order * fit.omega * plan.bins_per_radian) - plan.e_lo - s_lo
+                if t - _LOBE >= top:
+                    break
+                ratio[max(0, t - _LOBE) : max(0, t + _LOBE + 1)] = 0.0
+        for _ in range(4):
+            best = int(ratio.argmax())
+            if ratio[best] < self._min_peak_ratio:
+                return None
+            index = s_lo + best
+            if power[index] >= power[index - 1] and power[index] >= power[index + 1]:
+                return index
+            ratio[best] = 0.0
+        return None
 
     @staticmethod
-    def _cfar(plan: _Plan, power: np.ndarray) -> np.ndarray:
-        """Local noise mean per bin: average over the reference window minus the guard cells."""
-        total = np.concatenate(([0.0], np.cumsum(power)))
-        return ((total[plan.cfar_hi] - total[plan.cfar_lo]) - (total[plan.cfar_ghi] - total[plan.cfar_glo])) / (
-            plan.cfar_count
-        )
-
-    def _next_candidate(self, plan: _Plan, power: np.ndarray, residual: np.ndarray, fits: list[_Fit]) -> int | None:
-        """Index of the strongest significant residual peak that may be a further mode, or None."""
-        residual_power = residual.real**2 + residual.imag**2
-        ratio = residual_power / np.maximum(self._cfar(plan, residual_power), 1e-300)
-        s_lo, s_hi = plan.s_lo, plan.s_hi
-        # Only local maxima of the measured spectrum can be separate modes (a mis-fit leaves no new maximum).
-        interior = ratio[s_lo : s_hi + 1].copy()
-        region = power[max(s_lo - 1, 0) : s_hi + 2]
-        offset = s_lo - max(s_lo - 1, 0)
-        here = region[offset : offset + interior.size]
-        left = region[offset - 1 : offset - 1 + interior.size] if offset else np.concatenate(([0.0], here[:-1]))
-        right_part = region[offset + 1 : offset + 1 + interior.size]
-        right = right_part if right_part.size == interior.size else np.concatenate((right_part, [0.0]))
-        interior[(here < left) | (here < right)] = 0.0
-        for fit in fits:
-            centre = round(fit.omega / (2.0 * math.pi) * plan.n) - plan.e_lo - s_lo
-            interior[max(0, centre - _GUARD) : max(0, centre + _GUARD + 1)] = 0.0
-            for order in range(2, self.max_harmonics + 1):
-                target = order * fit.omega / (2.0 * math.pi) * plan.n - plan.e_lo - s_lo
-                if target > interior.size + 1:
-                    break
-                t = round(target)
-                interior[max(0, t - _LOBE) : max(0, t + _LOBE + 1)] = 0.0
-        best = int(np.argmax(interior))
-        if interior[best] < self._min_peak_ratio:
-            return None
-        return s_lo + best
-
     def _lobe_mismatch(
-        self, plan: _Plan, residual_power: np.ndarray, noise_ref: np.ndarray, index: int, fit: _Fit
+        plan: _Plan, residual_power: np.ndarray, noise: np.ndarray, index: int, amplitude: float
     ) -> bool:
         """True when the residual in the tone's main lobe is far above noise: a second, unresolved mode."""
         i0 = max(0, index - _LOBE)
         i1 = min(plan.size, index + _LOBE + 1)
-        lobe = float(residual_power[i0:i1].sum())
-        expected = noise_ref[index] * (i1 - i0)
-        tone_power = (math.hypot(fit.a, fit.b) * plan.n / 4.0) ** 2  # Hann peak-bin power of the tone
+        lobe = sum(residual_power[i0:i1].tolist())
+        expected = float(noise[index - plan.s_lo]) * (i1 - i0)
+        tone_power = (amplitude * plan.n / 4.0) ** 2  # Hann peak-bin power of the tone
         return lobe > _UNRESOLVED_RATIO * expected and lobe > _UNRESOLVED_FLOOR * tone_power
 
-    def _harmonics(
-        self, plan: _Plan, residual_power: np.ndarray, noise_ref: np.ndarray, fit: _Fit
-    ) -> tuple[float, ...]:
-        """Frequencies [Hz] of significant residual peaks at k·f (k = 2 .. max_harmonics) inside the band."""
-        n = plan.n
-        fundamental_bins = fit.omega / (2.0 * math.pi) * n
-        found: list[float] = []
-        for order in range(2, self.max_harmonics + 1):
-            target = order * fundamental_bins - plan.e_lo
-            if target > plan.s_hi + 0.5:
-                break
-            t = round(target)
-            i0, i1 = max(t - 1, 1), min(t + 1, plan.size - 2)
-            if i1 < i0:
-                continue
-            index = i0 + int(np.argmax(residual_power[i0 : i1 + 1]))
-            if residual_power[index] < self._min_peak_ratio * noise_ref[index]:
-                continue
-            estimate = self._seed(plan, residual_power, index) / (2.0 * math.pi) * n - plan.e_lo
-            if abs(estimate - target) <= 0.5:
-                found.append((estimate + plan.e_lo) * plan.bin_width)
-        return tuple(found)
+    def _harmonics(self, plan: _Plan, residual_power: np.ndarray, noise: np.ndarray, omega: float) -> tuple[float, ...]:
+        """Frequencies [Hz] of significant residual peaks at k·f (k = 2 .. max_harmonics) inside the search band.
 
-    def _tonality(self, plan: _Plan, eta: float, frequency: float) -> float:
-        """Tone-to-noise ratio [dB]: tone power over the noise power in the (widened) critical band."""
-        bandwidth = max(critical_bandwidth(frequency), MIN_NOISE_BINS * plan.bin_width)
-        return 10.0 * math.log10(eta * self.sample_rate / (2.0 * bandwidth))
+        The largest of the 3 bins nearest k·f must stand ``peak_threshold`` above its CFAR noise mean, and its
+        interpolated frequency lie within half a bin of k·f.
+        """
+        fundamental = omega * plan.bins_per_radian
+        found = []
+        threshold = self._min_peak_ratio
+        for order in range(2, self.max_harmonics + 1):
+            target = order * fundamental - plan.e_lo
+            t = round(target)
+            if t > plan.s_hi:
+                break
+            left, centre, right = residual_power[t - 1 : t + 2].tolist()
+            index = t if centre >= left and centre >= right else (t - 1 if left > right else t + 1)
+            if not plan.s_lo <= index <= plan.s_hi:
+                continue
+            if residual_power[index] < threshold * noise[index - plan.s_lo]:
+                continue
+            estimate = self._seed(plan, residual_power, index) * plan.bins_per_radian
+            if abs(estimate - plan.e_lo - target) <= 0.5:
+                found.append(estimate * plan.bin_width)
+        return tuple(found)
 
     def _tone(
         self, plan: _Plan, fit: _Fit, amplitude: float, local_var: float, eta: float, frequency: float,
