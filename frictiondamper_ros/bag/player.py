@@ -174,21 +174,28 @@ class BagPlayer:
             time.sleep(0.01)
         return False
 
-    def _read_ahead(self, out: queue.Queue[Any]) -> None:
+    def _read_ahead(self, out: queue.Queue[Any], done: threading.Event) -> None:
+        """Fill ``out`` with the messages of every pass, an ``_END`` after each; exceptions are handed over."""
         try:
-            for message in self.reader.messages(topics=list(self.publishers), start=self.window_start_ns,
-                                                deserialize=False):
-                while not self._stop.is_set():
-                    try:
-                        out.put(message, timeout=0.1)
-                        break
-                    except queue.Full:
-                        continue
-                if self._stop.is_set():
+            while not done.is_set():
+                for message in self.reader.messages(topics=list(self.publishers), start=self.window_start_ns,
+                                                    deserialize=False):
+                    if not self._put(out, message, done):
+                        return
+                if not self._put(out, _END, done) or not self.loop:
                     return
-            out.put(_END)
         except BaseException as error:  # handed to the playing thread
-            out.put(error)
+            self._put(out, error, done)
+
+    @staticmethod
+    def _put(out: queue.Queue[Any], item: Any, done: threading.Event) -> bool:
+        while not done.is_set():
+            try:
+                out.put(item, timeout=0.1)
+                return True
+            except queue.Full:
+                continue
+        return False
 
     def play(self, progress: Callable[[PlaybackProgress], None] | None = None) -> PlaybackResult:
         """Publish the messages at their recorded times; return when done (or stopped).
@@ -204,61 +211,59 @@ class BagPlayer:
         published = 0
         if self.window_start_ns is None or not self.publishers:
             return PlaybackResult(0, per_topic, 1, self.skipped_topics)
+        buffer: queue.Queue[Any] = queue.Queue(maxsize=4096)
+        done = threading.Event()
+        thread = threading.Thread(target=self._read_ahead, args=(buffer, done), daemon=True, name="bag-read-ahead")
         switch_interval = sys.getswitchinterval()
         # The read-ahead thread must not hold the GIL for long when a publication is due.
         sys.setswitchinterval(min(switch_interval, 0.0002))
-        wall_offset = time.time_ns() - time.monotonic_ns()
-        t0 = time.monotonic_ns()
-        last_progress = 0
+        thread.start()
         try:
-            while not self._stop.is_set():
-                buffer: queue.Queue[Any] = queue.Queue(maxsize=4096)
-                thread = threading.Thread(target=self._read_ahead, args=(buffer,), daemon=True,
-                                          name="bag-read-ahead")
-                thread.start()
-                last_scheduled = t0
-                while True:
-                    item = buffer.get()
-                    if item is _END:
-                        break
-                    if isinstance(item, BaseException):
-                        raise item
-                    message: BagMessage = item
-                    scheduled = t0 + round((message.log_time_ns - self.window_start_ns) / self.rate)
-                    if not self._sleep_until(scheduled):
-                        break
-                    self.publishers[message.topic].publish(message.data)
-                    now = time.monotonic_ns()
-                    last_scheduled = scheduled
-                    published += 1
-                    per_topic[message.topic] += 1
-                    if self.record_timing:
-                        timings.append(PublishTiming(message.topic, message.log_time_ns, scheduled + wall_offset,
-                                                     now + wall_offset))
-                    if progress is not None and now - last_progress > 100_000_000:
-                        last_progress = now
-                        progress(PlaybackProgress(message.log_time_ns,
-                                                  (message.log_time_ns - self.window_start_ns) / 1e9,
-                                                  self.window_duration_ns / 1e9, loops))
-                self._stop_thread(thread)
-                if self._stop.is_set():
+            item = self._next(buffer)  # the clock starts once the first message is at hand
+            wall_offset = time.time_ns() - time.monotonic_ns()
+            t0 = last_scheduled = time.monotonic_ns()
+            last_progress = 0
+            while item is not None:
+                if item is _END:
+                    loops += 1
+                    t0 = last_scheduled  # the next pass starts right after the last message, as ros2 bag play
+                    item = self._next(buffer) if self.loop else None
+                    continue
+                message: BagMessage = item
+                scheduled = t0 + round((message.log_time_ns - self.window_start_ns) / self.rate)
+                if not self._sleep_until(scheduled):
                     break
-                loops += 1
-                if not self.loop:
-                    break
-                t0 = last_scheduled
+                self.publishers[message.topic].publish(message.data)
+                now = time.monotonic_ns()
+                last_scheduled = scheduled
+                published += 1
+                per_topic[message.topic] += 1
+                if self.record_timing:
+                    timings.append(PublishTiming(message.topic, message.log_time_ns, scheduled + wall_offset,
+                                                 now + wall_offset))
+                if progress is not None and now - last_progress > 100_000_000:
+                    last_progress = now
+                    progress(PlaybackProgress(message.log_time_ns, (message.log_time_ns - self.window_start_ns) / 1e9,
+                                              self.window_duration_ns / 1e9, loops))
+                item = self._next(buffer)
         finally:
+            done.set()
+            thread.join()
             sys.setswitchinterval(switch_interval)
         return PlaybackResult(published, per_topic, loops, self.skipped_topics, tuple(timings),
                               interrupted=self._stop.is_set())
 
-    def _stop_thread(self, thread: threading.Thread) -> None:
-        if thread.is_alive():
-            stopped = self._stop.is_set()
-            self._stop.set()
-            thread.join()
-            if not stopped:
-                self._stop.clear()
+    def _next(self, buffer: queue.Queue[Any]) -> Any:
+        """The next message or ``_END`` from the read-ahead thread; None when stopped."""
+        while not self._stop.is_set():
+            try:
+                item = buffer.get(timeout=0.1)
+            except queue.Empty:
+                continue
+            if isinstance(item, BaseException):
+                raise item
+            return item
+        return None
 
     def _sleep_until(self, deadline_ns: int) -> bool:
         """Sleep, then spin, until the monotonic clock reaches ``deadline_ns``; False if stopped meanwhile."""

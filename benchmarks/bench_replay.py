@@ -1,0 +1,194 @@
+"""Replay benchmarks: DDS replay timing error, and offline replay speed as a multiple of real time.
+
+Run: ``.venv/bin/python benchmarks/bench_replay.py [--bag bags/curve_squeal] [--rate 1] [--repeat 1]``
+
+DDS timing: the bag is played with :class:`~frictiondamper_ros.bag.player.BagPlayer` into a subscriber in
+another process over loopback. For every ``/vibration`` message, against its scheduled wall-clock time:
+
+- publish: when ``Publisher.publish`` returned in the player;
+- rmw: the subscriber middleware's ``received_timestamp`` (DDS delivery, no Python executor);
+- callback: when the subscriber's Python callback ran (what a Python node sees).
+
+Target: p99 <= 1 ms (printed as the ratio p99 / 1 ms, below 1 is met). ``baseline`` is a loop that only waits
+for the same schedule (no bag, no DDS): the lateness the operating system imposes on any Python process right now.
+The machine is shared, so treat one run as indicative and compare the player with the baseline.
+
+Offline: :func:`bench_offline_replay` times ``frictiondamper_ros.replay.replay_offline`` (bag duration / wall
+time, target >= 100x).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+os.environ.setdefault("ROS_DOMAIN_ID", str(30 + os.getpid() % 70))
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+TARGET_P99_MS = 1.0
+TARGET_OFFLINE_SPEED = 100.0
+
+
+def run_subscriber(output: str, topic: str, count: int, timeout: float) -> int:
+    """Subscriber process: record (callback wall ns, rmw received ns) for ``count`` messages on ``topic``."""
+    import rclpy
+    from rclpy.qos import QoSProfile
+    from std_msgs.msg import Float32MultiArray
+
+    from frictiondamper_ros.bag.typesupport import message_class
+
+    rclpy.init()
+    node = rclpy.create_node("bench_replay_subscriber")
+    arrivals: list[tuple[int, int]] = []
+
+    def callback(data: bytes, info: dict) -> None:
+        arrivals.append((time.time_ns(), int(info["received_timestamp"])))
+
+    cls = message_class(sys.argv[sys.argv.index("--type") + 1]) if "--type" in sys.argv else Float32MultiArray
+    node.create_subscription(cls, topic, callback, QoSProfile(depth=1000), raw=True)
+    print("ready", flush=True)
+    deadline = time.monotonic() + timeout
+    while len(arrivals) < count and time.monotonic() < deadline:
+        rclpy.spin_once(node, timeout_sec=0.1)
+    Path(output).write_text(json.dumps(arrivals))
+    node.destroy_node()
+    rclpy.shutdown()
+    return 0
+
+
+def percentiles(values_ns: np.ndarray) -> str:
+    ms = values_ns / 1e6
+    p50, p99 = np.percentile(ms, [50, 99])
+    return (f"p50 {p50:7.3f} ms  p99 {p99:7.3f} ms  max {ms.max():7.3f} ms  "
+            f"p99/target {p99 / TARGET_P99_MS:6.2f}")
+
+
+def bench_dds_replay(bag: Path, rate: float, topic: str = "/vibration") -> dict[str, np.ndarray]:
+    """Play ``bag`` over DDS into a subscriber process; return lateness arrays [ns] for ``topic``."""
+    import rclpy
+
+    from frictiondamper_ros.bag.player import BagPlayer
+    from frictiondamper_ros.bag.reader import BagReader
+
+    reader = BagReader(bag)
+    info = reader.topics[topic]
+    with tempfile.TemporaryDirectory() as scratch:
+        output = Path(scratch) / "arrivals.json"
+        subscriber = subprocess.Popen(
+            [sys.executable, __file__, "--subscriber", str(output), "--topic", topic, "--count",
+             str(info.message_count), "--type", info.type_name],
+            stdout=subprocess.PIPE, text=True, env=os.environ.copy())
+        assert subscriber.stdout is not None
+        assert subscriber.stdout.readline().strip() == "ready"
+        rclpy.init()
+        node = rclpy.create_node("bench_replay_player")
+        try:
+            player = BagPlayer(reader, node, rate=rate, record_timing=True)
+            if not player.wait_for_subscribers(30.0, topics=[topic]):
+                raise RuntimeError("the subscriber process never matched")
+            result = player.play()
+        finally:
+            node.destroy_node()
+            rclpy.shutdown()
+        subscriber.wait(timeout=60)
+        arrivals = np.array(json.loads(output.read_text()), dtype=np.int64).reshape(-1, 2)
+    timings = [t for t in result.timings if t.topic == topic]
+    if len(arrivals) != len(timings):
+        raise RuntimeError(f"{len(arrivals)} of {len(timings)} messages arrived")
+    scheduled = np.array([t.scheduled_ns for t in timings], dtype=np.int64)
+    published = np.array([t.published_ns for t in timings], dtype=np.int64)
+    return {"publish": published - scheduled, "rmw": arrivals[:, 1] - scheduled,
+            "callback": arrivals[:, 0] - scheduled}
+
+
+def sleep_baseline(bag: Path, rate: float, topic: str = "/vibration") -> np.ndarray:
+    """Lateness [ns] of waking up on the same schedule with the player's wait, publishing nothing.
+
+    This is what the operating system allows on this machine right now; the player cannot do better.
+    """
+    import threading
+
+    from frictiondamper_ros.bag.reader import BagReader
+
+    times = np.array([m.log_time_ns for m in BagReader(bag).messages(topics=topic, deserialize=False)])
+    offsets = np.round((times - times[0]) / rate).astype(np.int64)
+    event = threading.Event()
+    lateness = np.empty(offsets.size, dtype=np.int64)
+    t0 = time.monotonic_ns()
+    for i, offset in enumerate(offsets):
+        deadline = t0 + int(offset)
+        while (remaining := deadline - time.monotonic_ns()) > 0:
+            if remaining > 300_000:
+                event.wait((remaining - 300_000) / 1e9)
+        lateness[i] = time.monotonic_ns() - deadline
+    return lateness
+
+
+def bench_offline_replay(bag: Path, repeat: int = 3) -> float | None:
+    """Offline replay speed of ``bag`` as a multiple of real time (best of ``repeat``), or None if unavailable.
+
+    Times ``frictiondamper_ros.replay.replay_offline(bag, output)`` end to end (reading the input bag, the
+    pipeline, writing the output bag).
+    """
+    try:
+        from frictiondamper_ros.replay import replay_offline
+    except ImportError as error:
+        print(f"offline replay: not available ({error})")
+        return None
+    from frictiondamper_ros.bag.reader import BagReader
+
+    duration = BagReader(bag).duration_ns / 1e9
+    best = float("inf")
+    for _ in range(repeat):
+        with tempfile.TemporaryDirectory() as scratch:
+            start = time.perf_counter()
+            replay_offline(bag, Path(scratch) / "out")
+            best = min(best, time.perf_counter() - start)
+    speed = duration / best
+    print(f"offline replay of {bag.name}: {duration:.2f} s of recording in {best:.3f} s = {speed:.0f}x real time "
+          f"(target {TARGET_OFFLINE_SPEED:.0f}x: ratio {speed / TARGET_OFFLINE_SPEED:.2f})")
+    return speed
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--bag", type=Path, default=ROOT / "bags" / "curve_squeal")
+    parser.add_argument("--rate", type=float, default=1.0)
+    parser.add_argument("--repeat", type=int, default=1, help="DDS replay runs")
+    parser.add_argument("--skip-offline", action="store_true")
+    parser.add_argument("--subscriber", help=argparse.SUPPRESS)
+    parser.add_argument("--topic", default="/vibration", help=argparse.SUPPRESS)
+    parser.add_argument("--count", type=int, default=0, help=argparse.SUPPRESS)
+    parser.add_argument("--type", help=argparse.SUPPRESS)
+    args = parser.parse_args()
+    if args.subscriber:
+        return run_subscriber(args.subscriber, args.topic, args.count, timeout=120.0)
+    print(f"DDS replay of {args.bag.name} at rate {args.rate} (ROS_DOMAIN_ID {os.environ['ROS_DOMAIN_ID']}, "
+          f"{os.cpu_count()} CPUs), lateness vs schedule of {args.topic}:")
+    collected: dict[str, list[np.ndarray]] = {}
+    for run in range(args.repeat):
+        collected.setdefault("baseline", []).append(sleep_baseline(args.bag, args.rate, args.topic))
+        lateness = bench_dds_replay(args.bag, args.rate, args.topic)
+        for key, values in lateness.items():
+            collected.setdefault(key, []).append(values)
+        if args.repeat > 1:
+            print(f"  run {run + 1}: callback {percentiles(lateness['callback'])}")
+    for key in ("baseline", "publish", "rmw", "callback"):
+        values = np.concatenate(collected[key])
+        print(f"  {key:8s} ({values.size} msgs) {percentiles(values)}")
+    if not args.skip_offline:
+        bench_offline_replay(args.bag)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
