@@ -58,9 +58,9 @@ class SquealMonitor(Node):
         self.add_on_set_parameters_callback(self._validate_parameters)
         self.add_post_set_parameters_callback(self._apply_parameters)
 
-        self._publishers = {name: self.create_publisher(Float64, name, 10) for name in NUMERIC_TOPICS}
-        self._publishers[REGIME_TOPIC] = self.create_publisher(String, REGIME_TOPIC, 10)
-        self._publishers[DIAGNOSTICS_TOPIC] = self.create_publisher(DiagnosticArray, DIAGNOSTICS_TOPIC, 10)
+        self._outputs = {name: self.create_publisher(Float64, name, 10) for name in NUMERIC_TOPICS}
+        self._outputs[REGIME_TOPIC] = self.create_publisher(String, REGIME_TOPIC, 10)
+        self._outputs[DIAGNOSTICS_TOPIC] = self.create_publisher(DiagnosticArray, DIAGNOSTICS_TOPIC, 10)
         # Best effort matches both reliable and best-effort publishers.
         qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=self._pipeline.config.queue_depth,
                          reliability=ReliabilityPolicy.BEST_EFFORT)
@@ -107,22 +107,27 @@ class SquealMonitor(Node):
 
     def _publish(self, result: MonitorResult) -> None:
         for topic, message in output_messages(result, self._hardware_id):
-            self._publishers[topic].publish(message)
+            self._outputs[topic].publish(message)
         if result.level == Level.ERROR:
             self.get_logger().warn(result.message, throttle_duration_sec=LOG_THROTTLE)
 
 
 def main(args: list[str] | None = None) -> int:
-    """Run the node until SIGINT/SIGTERM; returns 0 on a clean shutdown."""
+    """Run the node until SIGINT/SIGTERM; returns 0 on a clean shutdown, 2 on invalid parameters."""
+    rclpy.init(args=args)
+    node = None
     try:
-        with rclpy.init(args=args):
-            node = SquealMonitor()
-            rclpy.spin(node)
+        node = SquealMonitor()
+        rclpy.spin(node)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
-    except ValueError as error:  # invalid parameters at start-up
+    except ValueError as error:  # a parameter file that breaks a rule between parameters
         print(f"{NODE_NAME}: {error}", file=sys.stderr)
         return 2
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
     return 0
 
 

@@ -58,6 +58,23 @@ class Probe(Node):
             message.layout = layout
         self.vibration.publish(message)
 
+    def warm_up(self, sample_rate: float = 51200.0, timeout: float = 20.0) -> bool:
+        """Publish quiet chunks until the monitor answers on /diagnostics, so discovery is complete both ways.
+
+        Returns once an answer came and then a second passed (a gap: the monitor restarts its stream if its
+        gap_tolerance is below a second), with the records cleared.
+        """
+        rng = np.random.default_rng(99)
+        deadline = time.monotonic() + timeout
+        while self.count("/diagnostics") == 0 and time.monotonic() < deadline:
+            for _ in range(4):
+                self.publish(rng.normal(0.0, 1.0, 1024))
+            wait_for(lambda: self.count("/diagnostics") > 0, timeout=0.3)
+        answered = self.count("/diagnostics") > 0
+        time.sleep(1.0)
+        self.clear()
+        return answered
+
     def count(self, name: str) -> int:
         with self._lock:
             return len(self.received[name])

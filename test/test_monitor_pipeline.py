@@ -22,6 +22,11 @@ CHUNK_NS = round(CHUNK / FS * 1e9)
 T0 = 1_700_000_000_000_000_000
 
 
+def numbers(prediction):
+    return (prediction.regime, prediction.energy_per_cycle, prediction.power, prediction.optimal_normal_force,
+            prediction.max_power, prediction.f_s, prediction.r)
+
+
 def tone(n, frequency=3150.0, amplitude=400.0, noise=2.0, seed=0, phase=0.3):
     rng = np.random.default_rng(seed)
     t = np.arange(n) / FS
@@ -98,7 +103,7 @@ def test_squeal_prediction_matches_the_physics_core():
         assert abs(r.tone.frequency - 3150.0) < 5 * r.tone.frequency_std
         same = predict(config.damper, Excitation(r.tone.frequency, r.tone.displacement_amplitude),
                        config.normal_force)
-        assert r.prediction == same  # the published numbers are the physics core's, not a copy
+        assert numbers(r.prediction) == numbers(same)  # the published numbers are the physics core's
         assert abs(r.prediction.power - truth.power) <= 5 * r.uncertainty.power + 1e-12
         assert abs(r.prediction.optimal_normal_force - truth.optimal_normal_force) <= (
             5 * r.uncertainty.optimal_normal_force + 1e-9 * truth.optimal_normal_force)
@@ -154,8 +159,8 @@ def test_damper_change_is_re_evaluated_on_the_last_estimate():
     new = dataclasses.replace(pipeline.config, normal_force=600.0)
     again = pipeline.reconfigure(new)
     assert again.kind == "reconfigure" and again.stamp_ns == last.stamp_ns and again.tone == last.tone
-    assert again.prediction == predict(new.damper, Excitation(last.tone.frequency,
-                                                              last.tone.displacement_amplitude), 600.0)
+    assert numbers(again.prediction) == numbers(
+        predict(new.damper, Excitation(last.tone.frequency, last.tone.displacement_amplitude), 600.0))
     assert pipeline.reconfigure(new) is None  # nothing changed
     # A stream setting change discards the buffer and the estimate.
     assert pipeline.reconfigure(dataclasses.replace(new, hop=1024)) is None

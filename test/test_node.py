@@ -49,7 +49,9 @@ def ros():
         probe = Probe(context, reliable=reliable)
         nodes["spinner"] = Spinner(context, monitor, probe)
         nodes["monitor"], nodes["probe"] = monitor, probe
+        # Both directions of discovery: the probe sees the subscription and the monitor sees the publisher.
         assert wait_for(lambda: probe.vibration.get_subscription_count() > 0)
+        assert wait_for(lambda: monitor._subscription.get_publisher_count() > 0)
         return monitor, probe
 
     yield start

@@ -10,10 +10,11 @@ from pathlib import Path
 
 import pytest
 import rclpy
-from ros_harness import Probe, Spinner, tone_chunks, wait_for
 
 from frictiondamper_ros.monitor import MonitorConfig, load_parameter_file
 from frictiondamper_ros.physics.dimensional import Excitation, predict
+
+from ros_harness import Probe, Spinner, tone_chunks, wait_for
 
 ROOT = Path(__file__).resolve().parents[1]
 CONFIG_FILE = ROOT / "config" / "squeal_monitor.yaml"
@@ -21,10 +22,11 @@ CONFIG_FILE = ROOT / "config" / "squeal_monitor.yaml"
 
 def _start(colcon_install, installed_env):
     executable = colcon_install / "lib" / "frictiondamper_ros" / "squeal_monitor"
-    # The tests publish faster than real time, so the timing checks are relaxed on the command line.
+    # The test publishes faster than real time, so the sample-rate check is off; a gap of 0.5 s restarts the stream
+    # after the warm-up.
     return subprocess.Popen(
         [str(executable), "--ros-args", "--params-file", str(CONFIG_FILE),
-         "-p", "sample_rate_tolerance:=0.0", "-p", "gap_tolerance:=10.0"],
+         "-p", "sample_rate_tolerance:=0.0", "-p", "gap_tolerance:=0.5"],
         env=installed_env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
     )
 
@@ -46,15 +48,16 @@ def test_installed_executable_runs_and_stops_cleanly(colcon_install, installed_e
     process = _start(colcon_install, installed_env)
     try:
         assert wait_for(lambda: probe.vibration.get_subscription_count() > 0, timeout=20), "node did not start"
+        assert probe.warm_up(), "node does not answer"
         frequency, acceleration = 2750.0, 300.0
-        for chunk in tone_chunks(frequency, acceleration, 51200.0, 24, noise_std=1.0, seed=11):
+        for chunk in tone_chunks(frequency, acceleration, 51200.0, 40, noise_std=1.0, seed=11):
             probe.publish(chunk)
-            time.sleep(0.003)
+            time.sleep(0.01)  # twice real time: a loaded CI machine keeps up
         assert wait_for(lambda: probe.count("damper/optimal_normal_force") >= 3, timeout=15)
         config = MonitorConfig.from_parameters(load_parameter_file(CONFIG_FILE))
         truth = predict(config.damper, Excitation(frequency, acceleration / (2 * math.pi * frequency) ** 2),
                         config.normal_force)
-        last = probe.diagnostics()[-1][2]
+        last = next(values for level, _, values in reversed(probe.diagnostics()) if level == 1)
         sigma = float(last["optimal_normal_force_std [N]"])
         assert abs(probe.values("damper/optimal_normal_force")[-1].data - truth.optimal_normal_force) <= (
             5 * sigma + 1e-9 * truth.optimal_normal_force)

@@ -113,9 +113,12 @@ class MonitorResult:
                 ("power [W]", f"{p.power:.9g}"),
                 ("optimal_normal_force [N]", f"{p.optimal_normal_force:.9g}"),
                 ("max_power [W]", f"{p.max_power:.9g}"),
-                ("sliding_onset_normal_force [N]", f"{p.sliding_onset_normal_force:.9g}"),
                 ("full_stick_normal_force [N]", f"{p.full_stick_normal_force:.9g}"),
             ]
+            optional = [("sliding_onset_normal_force [N]", p.sliding_onset_normal_force),
+                        ("sliding_branch_energy_per_cycle [J]", p.sliding_energy_per_cycle),
+                        ("sliding_branch_power [W]", p.sliding_power)]
+            items += [(key, f"{value:.9g}") for key, value in optional if value is not None]
         u = self.uncertainty
         if u is not None:
             items += [
@@ -149,6 +152,7 @@ class MonitorPipeline:
         self.counters = Counters()
         self._config = config or MonitorConfig()
         self._last_squeal: MonitorResult | None = None
+        self._notes: list[str] = []  # events (gaps) to report with the next window
         self._build_stream()
         self._detector = self._new_detector()
 
@@ -258,7 +262,6 @@ class MonitorPipeline:
             return self._reject_chunk(chunk_time_ns, f"chunk has {bad} non-finite sample(s) (NaN/Inf)")
 
         duration_ns = samples.size * NANOSECONDS / c.sample_rate
-        notes = []
         if self._last_chunk_ns is not None:
             if chunk_time_ns < self._last_chunk_ns:
                 self.counters.chunks_rejected += 1
@@ -271,7 +274,7 @@ class MonitorPipeline:
             if jump_ns > c.gap_tolerance * NANOSECONDS:
                 self.counters.gaps += 1
                 self._restart_stream()
-                notes.append(f"gap of {jump_ns / 1e6:.1f} ms before this chunk: stream restarted")
+                self._notes.append(f"gap of {jump_ns / 1e6:.1f} ms in the stream: restarted")
         self._check_rate(samples.size, chunk_time_ns)
         self._last_chunk_ns = chunk_time_ns
         self.counters.samples_received += samples.size
@@ -281,8 +284,8 @@ class MonitorPipeline:
         received = self._buffer.samples_received
         for window in windows:
             stamp_ns = chunk_time_ns - round((received - window.end_index) * NANOSECONDS / c.sample_rate)
-            results.append(self._analyse(window.samples, stamp_ns, notes))
-            notes = []
+            results.append(self._analyse(window.samples, stamp_ns, self._notes))
+            self._notes = []
         return results
 
     def _check_rate(self, n_samples: int, chunk_time_ns: int) -> None:
