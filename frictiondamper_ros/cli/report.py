@@ -1,0 +1,80 @@
+"""``frictiondamper report OUTPUT_BAG --out DIR``: charts of a replay's (or a live recording's) monitor output.
+
+Reads the squeal_monitor ``/diagnostics`` of an output bag (:func:`frictiondamper_ros.replay.read_diagnostics`) and
+writes ``report_timeseries`` (squeal frequency, amplitude, predicted power, optimal normal force versus time) and
+``report_operating_points`` (each squeal window's (f_s, e_d) on the e_d(f_s) curve of the physics core at the run's
+r, ζ, γ), each as PNG and CSV, plus ``report_windows.csv`` (one row per window, the node's numbers).
+
+Example
+-------
+frictiondamper replay bags/curve_squeal --offline -o /tmp/out && frictiondamper report /tmp/out --out /tmp/report
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+
+def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
+    parser = subparsers.add_parser(
+        "report",
+        help="chart a monitor output bag: time series and operating points on the e_d curve (PNG + CSV)",
+        description="From the /diagnostics of an output bag (written by `frictiondamper replay --offline -o` or "
+        "recorded from the live node), write DIR/report_timeseries.{png,csv} (squeal frequency, amplitude, "
+        "predicted power and optimal normal force versus time), DIR/report_operating_points.{png,csv} (the squeal "
+        "windows' normalized friction and energy on the e_d(f_s) curve at the run's r, ζ, γ) and "
+        "DIR/report_windows.csv (one row per window).",
+    )
+    parser.add_argument("bag", metavar="OUTPUT_BAG", type=Path, help="output bag directory or .mcap file")
+    parser.add_argument("--out", type=Path, required=True, metavar="DIR", help="output directory (created)")
+    parser.add_argument("--csv-only", action="store_true", help="write the CSVs only (no matplotlib needed)")
+    parser.set_defaults(func=run)
+    return parser
+
+
+def _error(message: str) -> int:
+    print(f"frictiondamper report: error: {message}", file=sys.stderr)
+    return 2
+
+
+def run(args: argparse.Namespace) -> int:
+    from frictiondamper_ros.charts.drawing import MatplotlibMissingError, require_matplotlib
+
+    if not args.csv_only:
+        try:
+            require_matplotlib()
+        except MatplotlibMissingError as error:
+            print(f"frictiondamper report: {error} (or use --csv-only for the CSVs)", file=sys.stderr)
+            return 2
+    from frictiondamper_ros.bag.reader import BagError
+    from frictiondamper_ros.charts.figures import report_operating_points, report_timeseries
+    from frictiondamper_ros.cli.curves import write_outputs
+    from frictiondamper_ros.replay import read_diagnostics, summarise, write_csv
+
+    start = time.perf_counter()
+    try:
+        records = read_diagnostics(args.bag)
+    except (BagError, OSError, ValueError) as error:
+        return _error(f"cannot read {args.bag}: {error}")
+    if not records:
+        return _error(f"{args.bag}: no squeal_monitor status on /diagnostics (not a monitor output bag?)")
+    name = args.bag.name or str(args.bag)
+    figures = [report_timeseries(records, title=name)]
+    points = report_operating_points(records, title=name)
+    if points is None:
+        print("note: no squeal window with a damper prediction: no operating-point chart", file=sys.stderr)
+    else:
+        figures.append(points)
+    try:
+        paths = write_outputs(figures, args.out, csv_only=args.csv_only)
+        windows_csv = args.out / "report_windows.csv"
+        write_csv(records, windows_csv)
+    except (OSError, ValueError) as error:
+        return _error(f"cannot write {args.out}: {error}")
+    print(summarise(records).format())
+    print(f"wrote {', '.join(str(p) for p in [*paths, windows_csv])} in {time.perf_counter() - start:.1f} s")
+    return 0
+
