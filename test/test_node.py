@@ -9,6 +9,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 import rclpy
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 from rcl_interfaces.msg import Parameter as ParameterMsg
 from rcl_interfaces.msg import ParameterType, ParameterValue
 from rcl_interfaces.srv import (
@@ -19,7 +21,7 @@ from rcl_interfaces.srv import (
     SetParametersAtomically,
 )
 from rclpy.parameter import Parameter
-from std_msgs.msg import MultiArrayDimension, MultiArrayLayout
+from std_msgs.msg import Float32MultiArray, MultiArrayDimension, MultiArrayLayout
 
 from frictiondamper_ros.monitor import PARAMETERS, MonitorConfig, load_parameter_file
 from frictiondamper_ros.node import SquealMonitor
@@ -255,3 +257,46 @@ def test_load_parameter_file_like_ros2_param_load(ros):
                              if name != "queue_depth"})
     assert all(r.successful for r in results), [r.reason for r in results]
     assert monitor.get_parameter("damper.normal_force").value == values["damper.normal_force"]
+
+
+# -- fuzz of the chunk callback: no exception reaches the catch-all, no unfounded number is published -----------
+finite_or_not = st.floats(width=32, allow_nan=True, allow_infinity=True)
+payloads = st.one_of(
+    st.lists(finite_or_not, max_size=2500),
+    st.integers(0, 9000).map(lambda n: list(tone_chunks(FREQUENCY, ACCELERATION, SAMPLE_RATE, 1, chunk=n)[0])
+                             if n else []),
+)
+layouts = st.lists(st.builds(MultiArrayDimension, label=st.sampled_from(["samples", "channels", "x"]),
+                             size=st.integers(0, 4000), stride=st.integers(0, 4000)), max_size=3)
+
+
+@pytest.fixture(scope="module")
+def bare_monitor():
+    context = rclpy.Context()
+    rclpy.init(context=context)
+    monitor = SquealMonitor(context=context, parameter_overrides=RELAXED)
+    yield monitor
+    monitor.destroy_node()
+    context.try_shutdown()
+
+
+@settings(max_examples=200, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(chunks=st.lists(st.tuples(payloads, layouts, st.integers(0, 5), st.integers(-10**8, 10**8)),
+                       min_size=1, max_size=6))
+def test_fuzz_chunk_callback(bare_monitor, chunks, monkeypatch):
+    published = []
+    monkeypatch.setattr(bare_monitor, "_publish", published.append)
+    caught = []
+    monkeypatch.setattr(bare_monitor.get_logger(), "error", lambda *a, **k: caught.append(a))
+    now = 1_800_000_000_000_000_000
+    for data, dims, offset, jitter in chunks:
+        now += 20_000_000 + jitter
+        message = Float32MultiArray(layout=MultiArrayLayout(dim=dims, data_offset=offset))
+        message.data = np.asarray(data, dtype=np.float32).tobytes()
+        bare_monitor._on_chunk(message, {"source_timestamp": now, "received_timestamp": now})
+    assert not caught, caught  # every bad input is handled by the pipeline, not by the catch-all
+    for result in published:
+        if result.publishable:
+            numbers = (result.tone.frequency, result.tone.displacement_amplitude, result.prediction.power,
+                       result.prediction.energy_per_cycle, result.prediction.optimal_normal_force)
+            assert all(math.isfinite(v) and v >= 0 for v in numbers)
