@@ -26,6 +26,7 @@ from std_msgs.msg import Float64, String
 from frictiondamper_ros.bag.player import BagPlayer
 from frictiondamper_ros.bag.writer import BagWriter
 
+ROOT = Path(__file__).resolve().parents[1]
 T0 = 1_772_439_300_000_000_000
 A_TOPIC, B_TOPIC = "/play/a", "/play/b"
 
@@ -239,3 +240,13 @@ def test_cli_damaged_bag_needs_recover(bag, tmp_path):
     assert played.returncode == 0, played.stderr
     assert "published" in played.stderr
     assert run_cli(str(bag), "--rate", "-1").returncode == 2
+
+
+def test_cli_offline_replay_writes_outputs(tmp_path):
+    # Only the command-line wiring; what the pipeline finds is tested with the pipeline.
+    assert run_cli(str(ROOT / "bags" / "rolling_no_squeal"), "--offline").returncode == 2  # needs -o
+    out, table = tmp_path / "out", tmp_path / "summary.csv"
+    done = run_cli(str(ROOT / "bags" / "rolling_no_squeal"), "--offline", "-o", str(out), "--csv", str(table))
+    assert done.returncode == 0, done.stderr
+    assert "windows analysed" in done.stdout
+    assert (out / "metadata.yaml").is_file() and table.read_text().startswith("stamp [s],")

@@ -36,7 +36,10 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     offline.add_argument("--offline", action="store_true",
                          help="feed the monitoring pipeline directly, as fast as possible, instead of DDS")
     offline.add_argument("-o", "--output", metavar="BAG", help="(--offline) bag directory for the outputs")
-    offline.add_argument("--config", metavar="YAML", help="(--offline) monitor parameters file")
+    offline.add_argument("--config", metavar="YAML",
+                         help="(--offline) ROS 2 parameter file for squeal_monitor (default: its defaults)")
+    offline.add_argument("--csv", metavar="CSV", help="(--offline) also write the per-window summary there")
+    offline.add_argument("--overwrite", action="store_true", help="(--offline) replace an existing output bag")
     parser.set_defaults(func=run)
 
 
@@ -104,11 +107,32 @@ def run(args: argparse.Namespace) -> int:
 
 def _run_offline(args: argparse.Namespace) -> int:
     try:
-        from frictiondamper_ros.replay import replay_offline  # type: ignore[import-not-found]
+        from frictiondamper_ros.replay import replay_offline
     except ModuleNotFoundError as error:
         if error.name != "frictiondamper_ros.replay":
             raise
         print("frictiondamper replay: offline replay needs frictiondamper_ros.replay", file=sys.stderr)
         return 2
-    result = replay_offline(Path(args.bag), None if args.output is None else Path(args.output), args.config)
-    return result if isinstance(result, int) else 0
+    from frictiondamper_ros.bag.reader import BagError
+    from frictiondamper_ros.bag.writer import BagWriterError
+    from frictiondamper_ros.monitor import MonitorConfig, load_parameter_file
+
+    if args.output is None:
+        print("frictiondamper replay: --offline needs -o/--output BAG for the outputs", file=sys.stderr)
+        return 2
+    try:
+        config = MonitorConfig.from_parameters(load_parameter_file(args.config) if args.config else None)
+    except ValueError as error:
+        print(f"frictiondamper replay: {error}", file=sys.stderr)
+        return 2
+    try:
+        summary = replay_offline(Path(args.bag), Path(args.output), config, csv_path=args.csv,
+                                 recover=args.recover, overwrite=args.overwrite)
+    except (BagError, BagWriterError) as error:
+        print(f"frictiondamper replay: {error}", file=sys.stderr)
+        return 1
+    if not args.quiet:
+        from frictiondamper_ros.bag.reader import BagReader
+
+        print(summary.format(origin_ns=BagReader(args.bag, recover=args.recover).start_time_ns))  # bag-relative
+    return 0
