@@ -1,0 +1,174 @@
+"""``frictiondamper demo``: the whole loop over loopback DDS on a bundled recording.
+
+Starts the ``squeal_monitor`` node (a subprocess, with the default parameter file), records its outputs, replays a
+bag's ``/vibration`` into it at the recorded pace, then prints what it found (squeal intervals, frequency,
+predicted power, optimal normal force) next to the bag's ground truth.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import signal
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+from pathlib import Path
+
+PACKAGE = "frictiondamper_ros"
+
+
+def _share_path(relative: str) -> Path:
+    """``relative`` in the source checkout, else in the installed share directory."""
+    candidates = [Path(__file__).resolve().parents[2] / relative, Path(sys.prefix) / "share" / PACKAGE / relative]
+    try:
+        from ament_index_python.packages import get_package_share_directory
+
+        candidates.append(Path(get_package_share_directory(PACKAGE)) / relative)
+    except Exception:  # no ament index (pip install): the other candidates
+        pass
+    for candidate in candidates:
+        if candidate.exists():
+            return candidate
+    return candidates[0]
+
+
+def add_parser(subparsers: argparse._SubParsersAction) -> None:
+    parser = subparsers.add_parser(
+        "demo",
+        help="run the node on a bundled recording over loopback DDS and summarise what it found",
+        description="Start squeal_monitor, record its outputs, replay a bag's /vibration into it over loopback "
+        "DDS and print the squeal intervals, frequency, predicted power and optimal normal force it reported, "
+        "with the bag's ground truth.",
+    )
+    parser.add_argument("--bag", default=str(_share_path("bags/curve_squeal")), help="recording to replay "
+                        "(default: the bundled curve_squeal)")
+    parser.add_argument("--config", default=str(_share_path("config/squeal_monitor.yaml")),
+                        help="node parameter file (default: the bundled one)")
+    parser.add_argument("-o", "--output", help="keep the recorded outputs in this bag directory")
+    parser.add_argument("--rate", type=float, default=1.0, help="replay speed factor (default 1)")
+    parser.set_defaults(func=run)
+
+
+def _truth_intervals(bag: str) -> list[tuple[int, int, float, float]]:
+    """(start, end [ns], min and max frequency [Hz]) of the runs of /truth/squeal true, if the bag has truth."""
+    from frictiondamper_ros.bag.reader import BagReader
+
+    reader = BagReader(bag)
+    if "/truth/squeal" not in reader.topics or "/truth/frequency" not in reader.topics:
+        return []
+    frequency = {m.log_time_ns: m.message.data for m in reader.messages(topics="/truth/frequency")}
+    runs: list[tuple[int, int, float, float]] = []
+    current: list[int] = []
+    for item in [*reader.messages(topics="/truth/squeal"), None]:
+        if item is not None and item.message.data:
+            current.append(item.log_time_ns)
+            continue
+        if current:
+            values = [frequency[t] for t in current if math.isfinite(frequency.get(t, math.nan))]
+            runs.append((current[0], current[-1], min(values, default=math.nan), max(values, default=math.nan)))
+            current = []
+    return runs
+
+
+def run(args: argparse.Namespace) -> int:
+    if not args.rate > 0:
+        print(f"frictiondamper demo: --rate must be > 0, got {args.rate}", file=sys.stderr)
+        return 2
+    os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    os.environ.setdefault("ROS_DOMAIN_ID", str(30 + os.getpid() % 70))
+    from frictiondamper_ros.bag.reader import BagError, BagReader
+
+    try:
+        reader = BagReader(args.bag)
+    except BagError as error:
+        print(f"frictiondamper demo: {error}", file=sys.stderr)
+        return 1
+    if not Path(args.config).is_file():
+        print(f"frictiondamper demo: no parameter file {args.config}", file=sys.stderr)
+        return 2
+    with tempfile.TemporaryDirectory() as scratch:
+        output = Path(args.output) if args.output else Path(scratch) / "outputs"
+        code = _run_loop(args, reader, output)
+        if code == 0:
+            _report(args, reader, output)
+    return code
+
+
+def _run_loop(args: argparse.Namespace, reader, output: Path) -> int:
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+
+    from frictiondamper_ros.bag.player import BagPlayer
+    from frictiondamper_ros.bag.record import Recorder
+    from frictiondamper_ros.messages import OUTPUT_TYPES
+
+    node_process = subprocess.Popen([sys.executable, "-m", "frictiondamper_ros.node", "--ros-args", "--params-file",
+                                     str(args.config)], stdin=subprocess.DEVNULL)
+    context = rclpy.Context()
+    rclpy.init(context=context)
+    node = rclpy.create_node("frictiondamper_demo", context=context, start_parameter_services=False)
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(node)
+    spinning = threading.Event()
+    spinning.set()
+
+    def spin() -> None:
+        while spinning.is_set():
+            executor.spin_once(timeout_sec=0.05)
+
+    recorder = Recorder(node, output, list(OUTPUT_TYPES), overwrite=True)
+    spinner = threading.Thread(target=spin, daemon=True)
+    spinner.start()
+    try:
+        print(f"replaying {args.bag} into squeal_monitor (ROS_DOMAIN_ID {os.environ['ROS_DOMAIN_ID']}) ...",
+              file=sys.stderr)
+        player = BagPlayer(reader, node, rate=args.rate, topics=["/vibration"], record_timing=True)
+        deadline = time.monotonic() + 60.0
+        while (len(recorder.subscribed) < len(OUTPUT_TYPES) or
+               not player.wait_for_subscribers(0.1, topics=["/vibration"])):
+            if node_process.poll() is not None:
+                print(f"frictiondamper demo: squeal_monitor exited with {node_process.returncode}", file=sys.stderr)
+                return 1
+            if time.monotonic() > deadline:
+                print("frictiondamper demo: squeal_monitor did not come up within 60 s", file=sys.stderr)
+                return 1
+        result = player.play()
+        args.origin_ns = (result.timings[0].scheduled_ns - round((result.timings[0].log_time_ns
+                                                                   - reader.start_time_ns) / args.rate)
+                          if result.timings else 0)
+        time.sleep(0.5)  # the last windows' outputs
+    finally:
+        if node_process.poll() is None:
+            node_process.send_signal(signal.SIGINT)
+            try:
+                node_process.wait(timeout=30)
+            except subprocess.TimeoutExpired:
+                node_process.kill()
+        spinning.clear()
+        spinner.join()
+        recorder.close()
+        executor.shutdown(timeout_sec=0)
+        node.destroy_node()
+        rclpy.try_shutdown(context=context)
+    return 0
+
+
+def _report(args: argparse.Namespace, reader, output: Path) -> None:
+    from frictiondamper_ros.replay import read_diagnostics, summarise
+
+    summary = summarise(read_diagnostics(output))
+    scale = "" if args.rate == 1 else f"; replayed at rate {args.rate}, so these are wall-clock seconds"
+    print(f"squeal_monitor found (times from the start of the recording{scale}):")
+    print(summary.format(origin_ns=args.origin_ns))
+    truth = _truth_intervals(args.bag)
+    if truth:
+        start = reader.start_time_ns
+        print("ground truth in the bag:")
+        for first, last, low, high in truth:
+            print(f"squeal {(first - start) / 1e9:7.3f} s .. {(last - start) / 1e9:7.3f} s: {low:8.1f}-{high:.1f} Hz")
+    if args.output:
+        print(f"outputs recorded in {output}")
