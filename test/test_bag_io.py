@@ -228,8 +228,10 @@ def test_bagreader_reads_back_bytes_times_and_messages(tmp_path):
     read = list(reader.messages())
     assert [(m.topic, m.log_time_ns, m.publish_time_ns) for m in read] == [
         (topic, log_time, publish_time) for topic, _, log_time, publish_time in messages]
-    for item, (_, expected, _, _) in zip(read, messages, strict=True):
-        assert item.data == serialize_message(expected) or item.type_name.endswith("Bool")
+    with open(bag / "round_trip_0.mcap", "rb") as stream:  # the stored bytes, through the mcap library itself
+        stored = [m.data for _, _, m in make_reader(stream).iter_messages(log_time_order=False)]
+    for item, data, (_, expected, _, _) in zip(read, stored, messages, strict=True):
+        assert item.data == data
         assert_same_message(item.message, expected)
     assert {name: info.message_count for name, info in reader.topics.items()} == {"/vibration": 40,
                                                                                   "/truth/frequency": 40,
@@ -300,8 +302,15 @@ def test_empty_bag_metadata_is_like_rosbag2(tmp_path):
 
 
 def test_same_writes_give_the_same_bytes(tmp_path):
-    write_sample_bag(tmp_path / "a" / "bag")
-    write_sample_bag(tmp_path / "b" / "bag")
+    # The same bytes written twice give the same files. (Messages are serialized once: serialize_message leaves
+    # CDR alignment padding uninitialised, e.g. after DiagnosticStatus.level, so its output can differ.)
+    payloads = [(topic, serialize_message(message), log, publish) for topic, message, log, publish in sample_messages()]
+    for name in ("a", "b"):
+        with BagWriter(tmp_path / name / "bag") as bag:
+            for topic, type_name in TYPES.items():
+                bag.add_topic(topic, type_name)
+            for topic, data, log_time, publish_time in payloads:
+                bag.write(topic, data, log_time, publish_time)
     for name in ("bag_0.mcap", "metadata.yaml"):
         assert (tmp_path / "a" / "bag" / name).read_bytes() == (tmp_path / "b" / "bag" / name).read_bytes()
 

@@ -8,7 +8,10 @@ source time; zstd-compressed chunks with message indexes, chunk indexes and stat
 defaults); a ``rosbag2`` metadata record holding the serialized bag metadata, as rosbag2 Jazzy writes it.
 
 Differences from rosbag2, on purpose: chunks are zstd-compressed (rosbag2's default is uncompressed) and the
-message ``sequence`` field is 0. Nothing here reads the wall clock: the same calls give the same bytes.
+message ``sequence`` field is 0. Nothing here reads the wall clock: the same calls with the same message bytes
+give the same file. (``rclpy.serialization.serialize_message`` leaves CDR alignment padding uninitialised, so a
+message object serialized twice can give different bytes; the simulator encodes its messages itself for that
+reason.)
 
 Every finished chunk goes straight to the operating system (no user-space buffer), so a process killed in the
 middle of a recording leaves a file whose finished chunks can be read with ``BagReader(path, recover=True)``.
