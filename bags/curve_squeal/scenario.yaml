@@ -9,7 +9,7 @@ start_time: 2026-03-02T08:15:00Z
 seed: 1
 sample_rate: 51200.0
 chunk_samples: 1024
-squeal_threshold: 20.0
+squeal_threshold: 5.0   # m/s²: a tone this strong stands ~15 dB over the rolling noise in its critical band (the detector's default on-threshold)
 rolling_noise: {rms: 3.0, corner_frequency: 1500.0, order: 2}
 sensor_noise_rms: 0.3
 modes:
