@@ -10,7 +10,7 @@ squeal_monitor:
     hop: 2048                       # [samples] between consecutive windows (50 % overlap: 25 windows/s)
     max_chunk_size: 65536           # [samples] larger chunks are rejected as bad input
     queue_depth: 50                 # [chunks] subscription queue (read-only: fixed at start-up)
-    gap_tolerance: 0.010            # [s] chunk-time jump beyond the samples' duration that counts as a gap
+    gap_tolerance: 0.05             # [s] chunk-time jump beyond the samples' duration that counts as a gap (dropouts of 3+ chunks; below that, scheduling jitter)
     sample_rate_tolerance: 0.05     # [-] observed-vs-configured sample rate mismatch that rejects windows (0: off)
     band:
       min_frequency: 400.0          # [Hz] lower edge of the squeal search band

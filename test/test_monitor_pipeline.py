@@ -113,7 +113,7 @@ def test_gap_restarts_the_stream_and_no_window_spans_it():
     pipeline = MonitorPipeline()
     samples = tone(20 * CHUNK)
     first = feed(pipeline, samples[: 10 * CHUNK])
-    gap_ns = 50_000_000  # 50 ms of missing chunks
+    gap_ns = 100_000_000  # 100 ms of missing chunks (5 chunks), above the 50 ms default tolerance
     second = feed(pipeline, samples[10 * CHUNK:], start_ns=T0 + 10 * CHUNK_NS + gap_ns)
     assert pipeline.counters.gaps == 1
     assert "gap of" in second[0].message

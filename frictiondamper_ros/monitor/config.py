@@ -68,7 +68,7 @@ PARAMETERS: tuple[ParameterSpec, ...] = (
     ParameterSpec("hop", 2048, "Samples between the starts of consecutive windows [samples].", 1, 1 << 20),
     ParameterSpec("max_chunk_size", 65536, "Largest accepted chunk [samples]; larger chunks are rejected.",
                   1, 1 << 24),
-    ParameterSpec("gap_tolerance", 0.010,
+    ParameterSpec("gap_tolerance", 0.05,
                   "Chunk-time jump beyond the samples' own duration that counts as a gap and restarts the "
                   "stream [s].", 0.0, 10.0),
     ParameterSpec("sample_rate_tolerance", 0.05,
@@ -112,7 +112,7 @@ class MonitorConfig:
     window_size: int = 4096
     hop: int = 2048
     max_chunk_size: int = 65536
-    gap_tolerance: float = 0.010
+    gap_tolerance: float = 0.05
     sample_rate_tolerance: float = 0.05
     band: tuple[float, float] = (400.0, 10000.0)
     max_tones: int = 2
