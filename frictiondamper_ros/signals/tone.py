@@ -245,9 +245,10 @@ class _Plan:
         k_hi = min(math.floor(band[1] / self.bin_width + 1e-9), nyquist_bin - _EDGE_BINS)
         self.k_lo, self.k_hi = k_lo, k_hi
         self.usable = k_hi - k_lo + 1 >= MIN_BAND_BINS
-        # Extended region: the band plus noise references, within [1, N/2 − 1].
-        self.e_lo = max(1, k_lo - _REFERENCE)
-        self.e_hi = min(nyquist_bin - 1, k_hi + _REFERENCE)
+        # Analysed region: every bin but DC and Nyquist (harmonics beyond the band are fitted too); the search band
+        # for modes is a part of it.
+        self.e_lo = 1
+        self.e_hi = nyquist_bin - 1
         self.s_lo = k_lo - self.e_lo  # search range, as indices into the extended region
         self.s_hi = k_hi - self.e_lo
         size = self.e_hi - self.e_lo + 1
@@ -262,14 +263,16 @@ class _Plan:
         self.bin_omega_step = 2.0 * math.pi / n
         self.omega_lo = 2.0 * math.pi * (k_lo - 0.5) / n
         self.omega_hi = 2.0 * math.pi * (k_hi + 0.5) / n
-        # Cell-averaging CFAR over the search range: mean power over |i − k| ≤ REFERENCE minus |i − k| ≤ GUARD,
-        # windows clipped to the extended region (sums by slices of a cumulative sum padded with its end values).
-        i = np.arange(self.s_lo, self.s_hi + 1)
+        self.edge_lo = 2.0 * math.pi * (_EDGE_BINS - 0.5) / n  # bounds for harmonics outside the band
+        self.edge_hi = 2.0 * math.pi * (nyquist_bin - _EDGE_BINS + 0.5) / n
+        # Cell-averaging CFAR over the region: mean power over |i − k| ≤ REFERENCE minus |i − k| ≤ GUARD, windows
+        # clipped to the region (sums by slices of a cumulative sum of the power padded with zeros).
+        i = np.arange(size)
         count = (np.minimum(size, i + _REFERENCE + 1) - np.maximum(0, i - _REFERENCE)) - (
             np.minimum(size, i + _GUARD + 1) - np.maximum(0, i - _GUARD))
         self.cfar_scale = 1.0 / count
         self.cfar_slices = tuple(
-            slice(_REFERENCE + 1 + self.s_lo + shift, _REFERENCE + 1 + self.s_hi + 1 + shift)
+            slice(_REFERENCE + 1 + shift, _REFERENCE + 1 + size + shift)
             for shift in (_REFERENCE, -_REFERENCE - 1, _GUARD, -_GUARD - 1)
         )
 
@@ -318,9 +321,12 @@ class _Fit:
     b: float
     moments: _Moments
     seed: float
+    lo: float  # bounds of ω [rad/sample]
+    hi: float
     wandered: bool = False
     energy: float = 0.0  # fitted energy a·C + b·S
     dirichlet: float = 0.0  # D(ω): N × the tone's mean over the window per unit cosine amplitude
+    parent: _Fit | None = None  # for a harmonic: the mode it belongs to
 
 
 class ToneEstimator:
@@ -516,33 +522,51 @@ class ToneEstimator:
         s_lo = plan.s_lo
         peak = s_lo + int(power[s_lo : plan.s_hi + 1].argmax())
         blocks = plan.blocked(xt)
-        fits = [self._fit(plan, blocks, self._seed(plan, power, peak), [])]
-        residual_power, noise_ref = self._residual(plan, spectrum, power, fits)
+        modes = [self._fit(plan, blocks, self._seed(plan, power, peak), [], plan.omega_lo, plan.omega_hi)]
+        residual_power, noise = self._residual(plan, spectrum, power, modes)
         unresolved = False
         for _ in range(self.max_tones - 1):
-            candidate = self._next_candidate(plan, power, residual_power, noise_ref, fits)
+            candidate = self._next_candidate(plan, power, residual_power, noise, modes)
             if candidate is None:
                 break
-            fits.append(self._fit(plan, blocks, self._seed(plan, residual_power, candidate), fits))
-            self._sweep(plan, blocks, fits)
-            collapsed = self._collapsed(plan, fits)
+            seed = self._seed(plan, residual_power, candidate)
+            modes.append(self._fit(plan, blocks, seed, modes, plan.omega_lo, plan.omega_hi))
+            self._sweep(plan, blocks, modes)
+            collapsed = self._collapsed(plan, modes)
             if collapsed:  # the candidate was the skirt of a blend, not a separate mode
-                fits.pop()
+                modes.pop()
                 unresolved = True
-                self._sweep(plan, blocks, fits)
-            self._joint_amplitudes(plan, fits)
-            residual_power, noise_ref = self._residual(plan, spectrum, power, fits)
+                self._sweep(plan, blocks, modes)
+            self._joint_amplitudes(plan, modes)
+            residual_power, noise = self._residual(plan, spectrum, power, modes)
             if collapsed:
                 break
-        fitted = sum(fit.energy for fit in fits)
+        # Other strong components leak into the modes' rectangular fit (a bias ∝ amplitude ratio / distance in bins,
+        # tens of CRLB σ at high SNR for a harmonic at −18 dB): fit the significant harmonics, and any other peak
+        # whose leakage matters, jointly with the modes. They are not reported as modes.
+        extras = self._harmonic_fits(plan, blocks, residual_power, noise, modes) if self.max_harmonics > 1 else []
+        if extras:
+            residual_power, noise = self._residual(plan, spectrum, power, modes + extras)
+        for _ in range(_MAX_NUISANCE):
+            nuisance = self._nuisance(plan, blocks, power, residual_power, noise, modes, extras)
+            if nuisance is None:
+                break
+            extras.append(nuisance)
+            residual_power, noise = self._residual(plan, spectrum, power, modes + extras)
+        fits = modes + extras
+        if extras:
+            self._sweep(plan, blocks, extras + modes, sweeps=2)
+            self._joint_amplitudes(plan, fits)
+            residual_power, noise = self._residual(plan, spectrum, power, fits)
+        fitted = sum(fit.energy for fit in fits) if len(fits) > 1 else fits[0].energy
         noise_var = max(energy - fitted, 0.0) / (n - 1 - 3 * len(fits))
         floor = 1e-32 * energy / n  # float64 rounding: keeps σ and the SNR finite for noiseless windows
 
         tones: list[Tone] = []
         best_tonality = -math.inf
-        for fit in fits:
+        for fit in modes:
             index = min(max(round(fit.omega * plan.bins_per_radian) - plan.e_lo, plan.s_lo), plan.s_hi)
-            local_var = max(float(noise_ref[index - plan.s_lo]) / plan.window_power, floor)
+            local_var = max(float(noise[index]) / plan.window_power, floor)
             amplitude = math.sqrt(fit.a * fit.a + fit.b * fit.b)
             eta = amplitude * amplitude / (2.0 * local_var)
             # The Hann main lobe must hold the power the fitted tone predicts (Σ over 5 bins of the Hann kernel² is
@@ -557,9 +581,9 @@ class ToneEstimator:
                 best_tonality = tonality
             if evidence * n < self._min_coherent_snr:
                 continue
-            if fit.wandered or self._lobe_mismatch(plan, residual_power, noise_ref, index, amplitude):
+            if fit.wandered or self._lobe_mismatch(plan, residual_power, noise, index, amplitude):
                 unresolved = True
-            harmonics = self._harmonics(plan, residual_power, noise_ref, fit.omega)
+            harmonics = tuple(h.omega * self._hertz_per_radian for h in fits if h.parent is fit)
             tones.append(self._tone(plan, fit, amplitude, local_var, eta, frequency, tonality, harmonics))
         if len(tones) > 1:
             tones.sort(key=lambda tone: -tone.amplitude)
@@ -597,8 +621,11 @@ class ToneEstimator:
         offset = min(max(offset, -0.5), 0.5)
         return (plan.e_lo + index + offset) / plan.bins_per_radian
 
-    def _fit(self, plan: _Plan, blocks: np.ndarray, seed: float, others: list[_Fit]) -> _Fit:
-        fit = _Fit(seed, 0.0, 0.0, _Moments(plan, blocks, seed), seed)
+    def _fit(
+        self, plan: _Plan, blocks: np.ndarray, seed: float, others: list[_Fit], lo: float, hi: float,
+        parent: _Fit | None = None,
+    ) -> _Fit:
+        fit = _Fit(seed, 0.0, 0.0, _Moments(plan, blocks, seed), seed, lo, hi, parent=parent)
         self._newton(plan, blocks, fit, others)
         return fit
 
@@ -611,7 +638,7 @@ class ToneEstimator:
         """
         n = plan.n
         bin_omega = plan.bin_omega_step
-        lo, hi = plan.omega_lo, plan.omega_hi
+        lo, hi = fit.lo, fit.hi
         tolerance = 1e-3 * bin_omega
         limit = 0.25 * bin_omega
         omega = fit.omega
@@ -664,9 +691,9 @@ class ToneEstimator:
         fit.energy = fit.a * c + fit.b * s
         fit.dirichlet = _dirichlet(omega, n)[0]
 
-    def _sweep(self, plan: _Plan, blocks: np.ndarray, fits: list[_Fit]) -> None:
+    def _sweep(self, plan: _Plan, blocks: np.ndarray, fits: list[_Fit], sweeps: int = _SWEEPS) -> None:
         """Block coordinate descent: refit each tone with the others subtracted until the frequencies settle."""
-        for _ in range(_SWEEPS):
+        for _ in range(sweeps):
             change = 0.0
             for i, fit in enumerate(fits):
                 before = fit.omega
@@ -680,6 +707,62 @@ class ToneEstimator:
         """True when the newest fit ended within two bins of another (no longer a separate mode)."""
         newest = fits[-1].omega
         return any(abs(f.omega - newest) < 2.0 * plan.bin_omega_step for f in fits[:-1])
+
+    def _nuisance(
+        self, plan: _Plan, blocks: np.ndarray, power: np.ndarray, residual_power: np.ndarray, noise: np.ndarray,
+        modes: list[_Fit], extras: list[_Fit],
+    ) -> _Fit | None:
+        """Fit the strongest significant peak anywhere whose leakage would bias the dominant mode, or None.
+
+        Leakage of a component r times the mode's amplitude, Δ bins away, shifts the mode's rectangular fit by about
+        r/(πΔ) bin; it is fitted when that exceeds a fifth of the mode's CRLB σ (in bins).
+        """
+        fits = modes + extras
+        index = self._next_candidate(plan, power, residual_power, noise, fits, (_EDGE_BINS - 1, plan.size - _EDGE_BINS))
+        if index is None:
+            return None
+        mode = modes[0]
+        mode_index = round(mode.omega * plan.bins_per_radian) - plan.e_lo
+        amplitude2 = mode.a * mode.a + mode.b * mode.b
+        coherent_snr = amplitude2 * plan.window_power / (2.0 * max(float(noise[mode_index]), 1e-300)) * plan.n
+        sigma_bins = math.sqrt(12.0 / max(coherent_snr, 1e-300)) / (2.0 * math.pi)
+        ratio = math.sqrt(residual_power[index] / (amplitude2 * (0.25 * plan.n) ** 2))
+        if ratio / (math.pi * max(abs(index - mode_index), 1)) < 0.2 * sigma_bins:
+            return None
+        seed = self._seed(plan, residual_power, index)
+        step = plan.bin_omega_step
+        lo, hi = max(seed - step, plan.edge_lo), min(seed + step, plan.edge_hi)
+        return self._fit(plan, blocks, seed, fits, lo, hi)
+
+    def _harmonic_fits(
+        self, plan: _Plan, blocks: np.ndarray, residual_power: np.ndarray, noise: np.ndarray, modes: list[_Fit]
+    ) -> list[_Fit]:
+        """Fit the significant harmonics k·f (k = 2 .. max_harmonics, below Nyquist) of each mode.
+
+        The largest of the 3 bins nearest k·f must stand ``peak_threshold`` above its CFAR noise mean and its
+        interpolated frequency lie within half a bin of k·f; it is then fitted with the modes subtracted.
+        """
+        found: list[_Fit] = []
+        threshold = self._min_peak_ratio
+        top = plan.size - 1 - _EDGE_BINS
+        step = plan.bin_omega_step
+        for mode in modes:
+            fundamental = mode.omega * plan.bins_per_radian
+            for order in range(2, self.max_harmonics + 1):
+                target = order * fundamental - plan.e_lo
+                t = round(target)
+                if t > top:
+                    break
+                left, centre, right = residual_power[t - 1 : t + 2].tolist()
+                index = t if centre >= left and centre >= right else (t - 1 if left > right else t + 1)
+                if residual_power[index] < threshold * noise[index]:
+                    continue
+                seed = self._seed(plan, residual_power, index)
+                if abs(seed * plan.bins_per_radian - plan.e_lo - target) > 0.5:
+                    continue
+                lo, hi = max(seed - step, plan.edge_lo), min(seed + step, plan.edge_hi)
+                found.append(self._fit(plan, blocks, seed, modes, lo, hi, parent=mode))
+        return found
 
     @staticmethod
     def _joint_amplitudes(plan: _Plan, fits: list[_Fit]) -> None:
@@ -753,15 +836,16 @@ class ToneEstimator:
         return residual_power, noise
 
     def _next_candidate(
-        self, plan: _Plan, power: np.ndarray, residual_power: np.ndarray, noise: np.ndarray, fits: list[_Fit]
+        self, plan: _Plan, power: np.ndarray, residual_power: np.ndarray, noise: np.ndarray, fits: list[_Fit],
+        region: tuple[int, int] | None = None,
     ) -> int | None:
-        """Index of the strongest significant residual peak that may be a further mode, or None.
+        """Index of the strongest significant residual peak in ``region`` (default: the search band), or None.
 
         Excluded: the main lobes of fitted tones, their harmonics, and bins that are not local maxima of the
         measured spectrum (a mis-fit blend leaves residual skirts, not new maxima).
         """
-        s_lo, s_hi = plan.s_lo, plan.s_hi
-        ratio = residual_power[s_lo : s_hi + 1] / noise
+        s_lo, s_hi = region or (plan.s_lo, plan.s_hi)
+        ratio = residual_power[s_lo : s_hi + 1] / noise[s_lo : s_hi + 1]
         top = ratio.size
         for fit in fits:
             centre = round(fit.omega * plan.bins_per_radian) - plan.e_lo - s_lo
@@ -771,14 +855,17 @@ class ToneEstimator:
                 if t - _LOBE >= top:
                     break
                 ratio[max(0, t - _LOBE) : max(0, t + _LOBE + 1)] = 0.0
+        # The strongest (by power) significant peak: CFAR ratios of coloured noise would favour a harmonic in a quiet
+        # part of the spectrum over its louder fundamental.
+        score = np.where(ratio >= self._min_peak_ratio, residual_power[s_lo : s_hi + 1], 0.0)
         for _ in range(4):
-            best = int(ratio.argmax())
-            if ratio[best] < self._min_peak_ratio:
+            best = int(score.argmax())
+            if score[best] <= 0.0:
                 return None
             index = s_lo + best
             if power[index] >= power[index - 1] and power[index] >= power[index + 1]:
                 return index
-            ratio[best] = 0.0
+            score[best] = 0.0
         return None
 
     @staticmethod
@@ -789,34 +876,9 @@ class ToneEstimator:
         i0 = max(0, index - _LOBE)
         i1 = min(plan.size, index + _LOBE + 1)
         lobe = sum(residual_power[i0:i1].tolist())
-        expected = float(noise[index - plan.s_lo]) * (i1 - i0)
+        expected = float(noise[index]) * (i1 - i0)
         tone_power = (amplitude * plan.n / 4.0) ** 2  # Hann peak-bin power of the tone
         return lobe > _UNRESOLVED_RATIO * expected and lobe > _UNRESOLVED_FLOOR * tone_power
-
-    def _harmonics(self, plan: _Plan, residual_power: np.ndarray, noise: np.ndarray, omega: float) -> tuple[float, ...]:
-        """Frequencies [Hz] of significant residual peaks at k·f (k = 2 .. max_harmonics) inside the search band.
-
-        The largest of the 3 bins nearest k·f must stand ``peak_threshold`` above its CFAR noise mean, and its
-        interpolated frequency lie within half a bin of k·f.
-        """
-        fundamental = omega * plan.bins_per_radian
-        found = []
-        threshold = self._min_peak_ratio
-        for order in range(2, self.max_harmonics + 1):
-            target = order * fundamental - plan.e_lo
-            t = round(target)
-            if t > plan.s_hi:
-                break
-            left, centre, right = residual_power[t - 1 : t + 2].tolist()
-            index = t if centre >= left and centre >= right else (t - 1 if left > right else t + 1)
-            if not plan.s_lo <= index <= plan.s_hi:
-                continue
-            if residual_power[index] < threshold * noise[index - plan.s_lo]:
-                continue
-            estimate = self._seed(plan, residual_power, index) * plan.bins_per_radian
-            if abs(estimate - plan.e_lo - target) <= 0.5:
-                found.append(estimate * plan.bin_width)
-        return tuple(found)
 
     def _tone(
         self, plan: _Plan, fit: _Fit, amplitude: float, local_var: float, eta: float, frequency: float,
@@ -849,8 +911,9 @@ class ToneEstimator:
         )
 
 
+_MAX_NUISANCE = 3  # further components fitted (not reported) when their leakage matters
 _UNRESOLVED_RATIO = 10.0  # main-lobe residual over its noise expectation
-_UNRESOLVED_FLOOR = 1e-3  # and over the tone's own peak-bin power (−30 dB): below, a blend is harmless
+_UNRESOLVED_FLOOR = 1e-2  # and over the tone's peak-bin power (−20 dB): slow AM/FM leaves less, a second mode more
 
 
 def estimate_tones(

@@ -1,0 +1,282 @@
+"""Squeal tone estimator: accuracy at the Cramér–Rao bound, modes, harmonics, and bad input."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from frictiondamper_ros.signals import ToneAnalysis, ToneEstimator, critical_bandwidth, estimate_tones
+from frictiondamper_ros.signals.tone import _dirichlet
+
+FS = 51200.0
+
+
+def tones(n, components, noise=0.0, seed=0, offset=0.0):
+    """Sum of a·cos(2π f t + φ) for (f, a, φ) in components, plus white noise of σ = noise and a DC offset."""
+    t = np.arange(n) / FS
+    x = np.full(n, offset)
+    for frequency, amplitude, phase in components:
+        x += amplitude * np.cos(2 * np.pi * frequency * t + phase)
+    if noise:
+        x += noise * np.random.default_rng(seed).standard_normal(n)
+    return x
+
+
+def crlb(n, eta):
+    """√CRLB of frequency [Hz] and of amplitude per unit amplitude, real tone in white noise (Kay 1993, §3.7)."""
+    return math.sqrt(12.0 / (eta * n * (n * n - 1.0))) * FS / (2 * math.pi), math.sqrt(1.0 / (eta * n))
+
+
+def test_dirichlet_kernel_and_derivatives_match_the_sums():
+    n = 512
+    m = np.arange(n) - (n - 1) / 2
+    for theta in (0.05, 1.3, 3.0, -0.7, 6.2):
+        closed = _dirichlet(theta, n)
+        direct = (np.cos(theta * m).sum(), -(m * np.sin(theta * m)).sum(), -(m * m * np.cos(theta * m)).sum())
+        scale = (n, n * n, n**3)
+        assert np.allclose(np.array(closed) / scale, np.array(direct) / scale, rtol=0, atol=1e-12)
+
+
+@pytest.mark.parametrize(("frequency", "quantity", "order"),
+                         [(3159.4, "acceleration", 2), (790.5, "velocity", 1), (9881.2, "displacement", 0)])
+def test_clean_off_bin_tone_is_exact(frequency, quantity, order):
+    n = 2048
+    x = tones(n, [(frequency, 2.5, 0.7)], offset=0.3)
+    analysis = ToneEstimator(FS, quantity=quantity, window_size=n).analyse(x)
+    assert analysis.valid and analysis.reason is None and not analysis.unresolved
+    (tone,) = analysis.tones
+    # Noiseless: the least-squares fit of the exact real-tone model recovers the tone to rounding.
+    assert tone.frequency == pytest.approx(frequency, abs=1e-8)
+    assert tone.amplitude == pytest.approx(2.5, rel=1e-12)
+    assert tone.phase == pytest.approx(0.7, abs=1e-9)
+    assert tone.displacement_amplitude == pytest.approx(2.5 / (2 * math.pi * frequency) ** order, rel=1e-12)
+    assert tone.harmonics == ()
+    # A naive FFT peak-pick is off by the bin quantisation and the scalloping loss (fails this test).
+    spectrum = np.abs(np.fft.rfft(x))
+    peak = int(np.argmax(spectrum[1:])) + 1
+    assert abs(peak * FS / n - frequency) > 5.0  # 0.25 … 0.38 bin of 25 Hz
+    assert abs(2 * spectrum[peak] / n - 2.5) > 0.05 * 2.5
+
+
+def test_frequency_and_amplitude_at_the_cramer_rao_bound():
+    n, eta = 2048, 10.0  # per-sample SNR 10 dB: η·N = 43 dB
+    rng = np.random.default_rng(7)
+    estimator = ToneEstimator(FS, window_size=n)
+    sigma = math.sqrt(1.0 / (2 * eta))
+    errors, amplitude_errors, naive, reported = [], [], [], []
+    for _ in range(200):
+        frequency = (rng.integers(20, 380) + rng.random()) * FS / n
+        x = tones(n, [(frequency, 1.0, rng.uniform(-np.pi, np.pi))]) + sigma * rng.standard_normal(n)
+        (tone,) = estimator.analyse(x).tones
+        errors.append(tone.frequency - frequency)
+        amplitude_errors.append(tone.amplitude - 1.0)
+        reported.append(tone.frequency_std)
+        spectrum = np.abs(np.fft.rfft(x * np.hanning(n)))
+        k = int(np.argmax(spectrum[20:400])) + 20
+        lo, mid, hi = spectrum[k - 1 : k + 2]
+        naive.append((k + 2 * (hi - lo) / (lo + 2 * mid + hi)) * FS / n - frequency)  # Hann + 3-bin interpolation
+    bound_f, bound_a = crlb(n, eta)
+    # 200 trials estimate an RMSE to ±5 % (1/√(2·200)): an efficient estimator passes 1.3× by > 5σ, while
+    # Hann + 3-bin interpolation (≈ 1.8× the bound, asserted below) fails it.
+    assert np.sqrt(np.mean(np.square(errors))) <= 1.3 * bound_f
+    assert np.sqrt(np.mean(np.square(amplitude_errors))) <= 1.3 * bound_a
+    assert np.sqrt(np.mean(np.square(naive))) > 1.5 * bound_f
+    assert abs(np.mean(errors)) < 0.3 * bound_f  # no bias (the mean of 200 has σ = bound/14)
+    # The reported 1-σ is the bound at the measured SNR: within 10 % of the true bound on average.
+    assert np.mean(reported) == pytest.approx(bound_f, rel=0.1)
+
+
+def test_snr_noise_and_uncertainties_are_reported():
+    n, sigma = 4096, 0.05
+    x = tones(n, [(2000.3, 1.0, 0.0)], noise=sigma, seed=3)
+    analysis = ToneEstimator(FS, quantity="acceleration", window_size=n).analyse(x)
+    (tone,) = analysis.tones
+    eta = 1.0 / (2 * sigma**2)
+    # σ from about 40 Hann bins around the tone: ±25 % covers its sampling spread by more than 3σ.
+    assert tone.noise_std == pytest.approx(sigma, rel=0.25)
+    assert analysis.noise_std == pytest.approx(sigma, rel=0.05)  # broadband residual: N samples, ±2 %
+    assert tone.snr == pytest.approx(eta, rel=0.6) and tone.snr_db == pytest.approx(10 * math.log10(tone.snr))
+    bound_f, bound_a = crlb(n, tone.snr)
+    assert tone.frequency_std == pytest.approx(bound_f, rel=1e-12)
+    assert tone.amplitude_std == pytest.approx(bound_a * tone.amplitude, rel=1e-12)
+    omega = 2 * math.pi * tone.frequency
+    expected = tone.displacement_amplitude * math.hypot(tone.amplitude_std / tone.amplitude,
+                                                        2 * tone.frequency_std / tone.frequency)
+    assert tone.displacement_amplitude == pytest.approx(tone.amplitude / omega**2)
+    assert tone.displacement_amplitude_std == pytest.approx(expected)
+    bandwidth = max(critical_bandwidth(tone.frequency), 8 * FS / n)
+    assert analysis.tonality == pytest.approx(tone.tonality)
+    assert tone.tonality == pytest.approx(10 * math.log10(tone.snr * FS / (2 * bandwidth)), abs=0.05)
+
+
+def test_float32_input_gives_the_same_tone():
+    n = 2048
+    x = tones(n, [(4321.0, 3.0, 1.0)], noise=0.01, seed=1)
+    estimator = ToneEstimator(FS, window_size=n)
+    a64 = estimator.analyse(x).tones[0]
+    a32 = estimator.analyse(x.astype(np.float32)).tones[0]
+    # float32 rounding (6e-8 relative) is far below the noise (σ/A = 3e-3).
+    assert a32.frequency == pytest.approx(a64.frequency, abs=0.1 * a64.frequency_std)
+    assert a32.amplitude == pytest.approx(a64.amplitude, abs=0.1 * a64.amplitude_std)
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_no_tone_in_broadband_noise(seed):
+    n = 4096
+    rng = np.random.default_rng(seed)
+    white = rng.standard_normal(n)
+    coloured = np.cumsum(rng.standard_normal(n))  # red noise: strong low-frequency content
+    estimator = ToneEstimator(FS, window_size=n)
+    for x in (white, coloured - coloured.mean()):
+        analysis = estimator.analyse(x)
+        assert analysis.valid and analysis.tones == ()
+        # Noise-only tonality is about 0 dB or less; the detection thresholds sit at 10 dB and above.
+        assert analysis.tonality < 5.0
+
+
+def test_silence_and_single_impulses_are_not_tones():
+    n = 2048
+    estimator = ToneEstimator(FS, window_size=n)
+    silence = estimator.analyse(np.zeros(n))
+    assert not silence.valid and silence.tones == () and "zero" in silence.reason
+    for position in (0, 1, 700, n - 1):
+        impulse = np.zeros(n)
+        impulse[position] = 5.0
+        analysis = estimator.analyse(impulse)
+        assert analysis.tones == () and not analysis.unresolved
+        assert not analysis.tonality >= 5.0  # low or NaN, never a squeal
+
+
+def test_harmonics_are_recognised_not_reported_as_modes():
+    n = 4096
+    f = 1234.5
+    x = tones(n, [(f, 1.0, 0.2), (2 * f, 0.2, 1.0), (3 * f, 0.1, -2.0)], noise=1e-3, seed=2)
+    analysis = ToneEstimator(FS, window_size=n, max_tones=2).analyse(x)
+    (tone,) = analysis.tones
+    assert tone.frequency == pytest.approx(f, abs=5 * tone.frequency_std)
+    assert len(tone.harmonics) == 2
+    # Harmonic frequencies come from the 3-bin interpolation: well within a tenth of a bin (1.25 Hz).
+    assert tone.harmonics == pytest.approx([2 * f, 3 * f], abs=0.1)
+
+
+def test_two_close_modes_are_reported_unresolved():
+    n = 4096
+    bin_width = FS / n
+    f = 3000.0
+    for separation, ratio in ((0.5, 1.0), (0.8, 0.6), (1.2, 0.5)):
+        x = tones(n, [(f, 1.0, 0.0), (f + separation * bin_width, ratio, 1.0)], noise=1e-3, seed=4)
+        analysis = ToneEstimator(FS, window_size=n).analyse(x)
+        assert analysis.unresolved, separation
+        assert "unresolved" in analysis.reason
+        assert len(analysis.tones) == 1  # one blended tone, never a wrong pair
+
+
+def test_two_separated_modes_are_both_reported():
+    n = 4096
+    bin_width = FS / n
+    components = [(2500.0, 1.0, 0.3), (2500.0 + 6.4 * bin_width, 0.3, -1.0)]
+    x = tones(n, components, noise=1e-3, seed=5)
+    analysis = ToneEstimator(FS, window_size=n, max_tones=2).analyse(x)
+    assert not analysis.unresolved
+    first, second = analysis.tones
+    for tone, (frequency, amplitude, _) in zip((first, second), components, strict=True):
+        assert tone.frequency == pytest.approx(frequency, abs=5 * tone.frequency_std)
+        assert tone.amplitude == pytest.approx(amplitude, abs=5 * tone.amplitude_std)
+    assert len(ToneEstimator(FS, window_size=n, max_tones=1).analyse(x).tones) == 1
+
+
+def test_second_tone_twenty_db_weaker_does_not_bias_the_primary():
+    n = 2048
+    bin_width = FS / n
+    rng = np.random.default_rng(11)
+    estimator = ToneEstimator(FS, window_size=n)
+    eta = 1000.0  # 30 dB: the second tone (10 dB per sample) is detected and fitted jointly
+    sigma = math.sqrt(1.0 / (2 * eta))
+    errors = []
+    for _ in range(100):
+        f1 = (rng.integers(40, 300) + rng.random()) * bin_width
+        f2 = f1 + rng.choice([-1, 1]) * (5 + 10 * rng.random()) * bin_width
+        x = tones(n, [(f1, 1.0, rng.uniform(-3, 3)), (f2, 0.1, rng.uniform(-3, 3))]) + sigma * rng.standard_normal(n)
+        errors.append(estimator.analyse(x).tones[0].frequency - f1)
+    # 100 trials: RMSE known to ±7 %; the joint fit stays at the bound (1.3× leaves > 4σ).
+    assert np.sqrt(np.mean(np.square(errors))) <= 1.3 * crlb(n, eta)[0]
+
+
+def test_estimate_tones_matches_the_estimator():
+    n = 1024
+    x = tones(n, [(5000.5, 1.0, 0.0)], noise=0.01, seed=6)
+    assert estimate_tones(x, FS) == ToneEstimator(FS).analyse(x)
+
+
+# -- bad input ----------------------------------------------------------------------------------------------
+@pytest.mark.parametrize(
+    ("samples", "reason"),
+    [
+        (np.r_[np.nan, np.ones(2047)], "non-finite"),
+        (np.r_[np.random.default_rng(0).standard_normal(2047), np.inf], "non-finite"),
+        (np.r_[-np.inf, np.random.default_rng(0).standard_normal(2047)], "non-finite"),
+        (np.zeros(2048), "all-zero"),
+        (np.full(2048, 9.81), "constant"),
+        (np.clip(3 * np.sin(np.arange(2048) * 0.2), -2.0, 2.0), "saturated"),
+        (np.clip(3 * np.sin(np.arange(2048) * 0.2), -5.0, 2.0), "saturated"),  # one rail only
+        (np.ones(100), "too short"),
+    ],
+)
+def test_bad_windows_are_invalid_with_a_reason(samples, reason):
+    estimator = ToneEstimator(FS, window_size=2048)
+    analysis = estimator.analyse(samples)
+    assert isinstance(analysis, ToneAnalysis)
+    assert not analysis.valid and analysis.tones == () and reason in analysis.reason
+    assert math.isnan(analysis.tonality) and math.isnan(analysis.noise_std)
+
+
+def test_clip_level_marks_runs_at_the_rail():
+    x = np.clip(tones(2048, [(1000.0, 3.0, 0.0)], noise=0.01), -2.5, 2.5).astype(np.float32)
+    analysis = ToneEstimator(FS, clip_level=2.5).analyse(x)
+    assert not analysis.valid and "clip_level" in analysis.reason
+    assert ToneEstimator(FS, clip_level=10.0).analyse(tones(2048, [(1000.0, 3.0, 0.0)], noise=0.01)).valid
+
+
+def test_window_shorter_than_the_minimum_or_the_band():
+    assert "too short" in ToneEstimator(FS).analyse(np.random.default_rng(0).standard_normal(32)).reason
+    narrow = ToneEstimator(FS, band=(1000.0, 1100.0))  # 100 Hz band: 4 bins need N ≥ 2048
+    assert "too short for the band" in narrow.analyse(np.random.default_rng(0).standard_normal(256)).reason
+
+
+@pytest.mark.parametrize(
+    ("samples", "match"),
+    [
+        (np.ones(2048, dtype=np.int16), "float32 or float64"),
+        (np.ones(2048, dtype=np.complex128), "float32 or float64"),
+        (np.ones((2, 1024)), "one-dimensional"),
+        (np.ones(4096), "window_size = 2048"),
+    ],
+)
+def test_wrong_arrays_raise(samples, match):
+    with pytest.raises(ValueError, match=match):
+        ToneEstimator(FS, window_size=2048).analyse(samples)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        ({"sample_rate": 0.0}, "sample_rate must be a finite number > 0"),
+        ({"sample_rate": float("nan")}, "sample_rate"),
+        ({"quantity": "jerk"}, "quantity must be one of acceleration, velocity, displacement"),
+        ({"band": (5000.0, 400.0)}, "band must satisfy"),
+        ({"band": (30000.0, 40000.0)}, "below Nyquist"),
+        ({"band": "wide"}, "band must be a pair"),
+        ({"max_tones": 0}, r"max_tones must be an integer in \[1"),
+        ({"window_size": 32}, r"window_size must be an integer in \[64"),
+        ({"window_size": 256, "band": (1000.0, 1100.0)}, "fewer than 4 usable bins"),
+        ({"clip_level": -1.0}, "clip_level"),
+        ({"clip_run": 1}, "clip_run"),
+        ({"detection_threshold": float("inf")}, "detection_threshold"),
+    ],
+)
+def test_bad_parameters_raise(kwargs, match):
+    arguments = {"sample_rate": FS, **kwargs}
+    with pytest.raises(ValueError, match=match):
+        ToneEstimator(arguments.pop("sample_rate"), **arguments)
