@@ -8,6 +8,7 @@ from __future__ import annotations
 import argparse
 import sys
 import time
+from typing import Any
 
 from frictiondamper_ros.bag.writer import DEFAULT_CHUNK_SIZE, BagWriterError
 
@@ -32,7 +33,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     parser.set_defaults(func=run)
 
 
-def _drain(executor, recorder, quiet_period: float = 0.2, limit: float = 2.0) -> None:
+def _drain(executor: Any, recorder: Any, quiet_period: float = 0.2, limit: float = 2.0) -> None:
     """Take what DDS already delivered: spin until no message arrived for ``quiet_period`` s (at most ``limit``)."""
     end = time.monotonic() + limit
     count, still_since = recorder.message_count, time.monotonic()
