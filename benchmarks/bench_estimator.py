@@ -1,0 +1,172 @@
+"""Squeal tone estimator against the Cramér–Rao bound, and its cost.
+
+Monte Carlo over frequencies between bins (uniform fractional offset), random phase and per-sample SNR
+η = A²/(2σ²) from −10 dB to +40 dB, for N = 2048 and 4096 at 51.2 kHz. For each cell it prints the frequency and
+amplitude RMSE and bias as multiples of √CRLB (Kay 1993, §3.7: var(ω̂) ≥ 12/(η N (N²−1)), var(Â) ≥ 2σ²/N), the
+outlier rate (no tone reported, or a frequency error above one bin; RMSE and bias are over the other trials), and
+for reference the RMSE of Hann + 3-bin interpolation. Then the case of a second tone 20 dB weaker, 5 to 20 bins
+away, and the cost per window as a multiple of one ``numpy.fft.rfft`` of the same length, with the real-time factor
+at 51.2 kHz.
+
+Targets (issue 4): RMSE ≤ 1.05 √CRLB wherever η·N ≥ 20 dB with ≤ 1 % outliers; ≤ 1.1 with the second tone;
+≤ 5 rfft-equivalents per window; ≥ 200× real time.
+
+Run: ``.venv/bin/python benchmarks/bench_estimator.py [--trials 3000] [--seed 1]`` (about a minute by default).
+A Monte Carlo ratio from T trials has a standard error of about 1/√(2T) (1.3 % at 3000).
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import time
+
+import numpy as np
+
+from frictiondamper_ros.signals import ToneEstimator
+
+FS = 51200.0
+SIZES = (2048, 4096)
+SNRS_DB = (-10, -5, 0, 5, 10, 20, 30, 40)
+BATCH = 250
+
+
+def bounds(n: int, eta: float) -> tuple[float, float]:
+    """√CRLB of frequency [Hz] and amplitude (unit amplitude) for a real tone in white noise."""
+    sigma2 = 1.0 / (2.0 * eta)
+    return math.sqrt(12.0 / (eta * n * (n * n - 1.0))) * FS / (2.0 * math.pi), math.sqrt(2.0 * sigma2 / n)
+
+
+def draw(rng: np.random.Generator, n: int, count: int, estimator: ToneEstimator, second: bool):
+    """Random tones between bins inside the band (and optionally a second tone 20 dB weaker, 5–20 bins away)."""
+    plan = estimator._plan(n)
+    low, high = plan.k_lo + 25, plan.k_hi - 25
+    bins = rng.integers(low, high, count) + rng.random(count)
+    phases = rng.uniform(-np.pi, np.pi, count)
+    t = np.arange(n)
+    x = np.cos(2.0 * np.pi * bins[:, None] * t / n + phases[:, None])
+    if second:
+        offset = rng.choice([-1.0, 1.0], count) * rng.uniform(5.0, 20.0, count)
+        x += 0.1 * np.cos(2.0 * np.pi * (bins + offset)[:, None] * t / n + rng.uniform(-np.pi, np.pi, count)[:, None])
+    return bins * FS / n, x
+
+
+def hann_interpolation(x: np.ndarray, n: int, lo: int, hi: int) -> np.ndarray:
+    """Frequencies [Hz] by the Hann-window 3-bin interpolation (the reference the issue quotes at ≈ 1.8×)."""
+    spectrum = np.abs(np.fft.rfft(x * np.hanning(n + 1)[:-1], axis=1))
+    k = lo + np.argmax(spectrum[:, lo : hi + 1], axis=1)
+    rows = np.arange(x.shape[0])
+    left, mid, right = spectrum[rows, k - 1], spectrum[rows, k], spectrum[rows, k + 1]
+    return (k + 2.0 * (right - left) / (left + 2.0 * mid + right)) * FS / n
+
+
+def monte_carlo(n: int, eta_db: float, trials: int, rng: np.random.Generator, *, second: bool = False) -> dict:
+    estimator = ToneEstimator(FS, window_size=n)
+    plan = estimator._plan(n)
+    eta = 10.0 ** (eta_db / 10.0)
+    sigma = math.sqrt(1.0 / (2.0 * eta))
+    freq_errors, amp_errors, reference = [], [], []
+    outliers = 0
+    for start in range(0, trials, BATCH):
+        count = min(BATCH, trials - start)
+        truth, clean = draw(rng, n, count, estimator, second)
+        noisy = clean + sigma * rng.standard_normal(clean.shape)
+        reference.append(hann_interpolation(noisy, n, plan.k_lo, plan.k_hi) - truth)
+        for frequency, x in zip(truth, noisy, strict=True):
+            tones = estimator.analyse(x).tones
+            if not tones or abs(tones[0].frequency - frequency) > FS / n:
+                outliers += 1
+                continue
+            freq_errors.append(tones[0].frequency - frequency)
+            amp_errors.append(tones[0].amplitude - 1.0)
+    bound_f, bound_a = bounds(n, eta)
+    f = np.array(freq_errors)
+    a = np.array(amp_errors)
+    ref = np.concatenate(reference)
+    ref = ref[np.abs(ref) <= FS / n]
+    return {
+        "n": n, "eta_db": eta_db, "eta_n_db": eta_db + 10.0 * math.log10(n),
+        "f_rmse": math.sqrt(np.mean(f**2)) / bound_f, "f_bias": np.mean(f) / bound_f,
+        "a_rmse": math.sqrt(np.mean(a**2)) / bound_a, "a_bias": np.mean(a) / bound_a,
+        "outliers": outliers / trials, "hann": math.sqrt(np.mean(ref**2)) / bound_f,
+    }
+
+
+def cost(n: int, repeats: int = 7, windows: int = 300) -> tuple[float, float]:
+    """Seconds per analysed window and per numpy rfft, best of ``repeats`` interleaved passes over the same windows."""
+    rng = np.random.default_rng(123)
+    estimator = ToneEstimator(FS, window_size=n)
+    t = np.arange(n) / FS
+    xs = [np.cos(2 * np.pi * rng.uniform(600.0, 9500.0) * t + rng.uniform(-3, 3))
+          + 10 ** rng.uniform(-2.5, 0.5) * rng.standard_normal(n) for _ in range(windows)]
+    best_analyse = best_fft = math.inf
+    for _ in range(repeats):
+        start = time.perf_counter()
+        for x in xs:
+            np.fft.rfft(x)
+        best_fft = min(best_fft, time.perf_counter() - start)
+        start = time.perf_counter()
+        for x in xs:
+            estimator.analyse(x)
+        best_analyse = min(best_analyse, time.perf_counter() - start)
+    return best_analyse / windows, best_fft / windows
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--trials", type=int, default=3000, help="Monte Carlo trials per cell (default 3000)")
+    parser.add_argument("--seed", type=int, default=1)
+    args = parser.parse_args()
+    rng = np.random.default_rng(args.seed)
+    failures = []
+
+    error = 1 / math.sqrt(2 * args.trials)
+    print(f"Single tone in white noise, {args.trials} trials per cell (ratios to √CRLB; ±{error:.1%} Monte Carlo "
+          "error)")
+    header = f"{'N':>5} {'η dB':>5} {'ηN dB':>6} | {'f RMSE':>6} {'f bias':>7} | {'A RMSE':>6} {'A bias':>7} | " \
+             f"{'outl.':>6} | {'Hann3':>6}"
+    print(header)
+    print("-" * len(header))
+    for n in SIZES:
+        for eta_db in SNRS_DB:
+            r = monte_carlo(n, eta_db, args.trials, rng)
+            in_target = r["eta_n_db"] >= 20.0
+            ok = r["f_rmse"] <= 1.05 and r["a_rmse"] <= 1.05 and r["outliers"] <= 0.01
+            if in_target and not ok:
+                failures.append(f"N={n} η={eta_db} dB")
+            print(f"{n:>5} {eta_db:>5} {r['eta_n_db']:>6.1f} | {r['f_rmse']:>6.3f} {r['f_bias']:>+7.3f} | "
+                  f"{r['a_rmse']:>6.3f} {r['a_bias']:>+7.3f} | {r['outliers']:>6.2%} | {r['hann']:>6.2f}"
+                  + ("" if ok or not in_target else "  <- above target"))
+    print()
+    print("Second tone 20 dB weaker, 5-20 bins away (primary's ratios to its √CRLB; target <= 1.1)")
+    print(header)
+    print("-" * len(header))
+    for n in SIZES:
+        for eta_db in (0, 10, 20, 30, 40):
+            r = monte_carlo(n, eta_db, args.trials // 2, rng, second=True)
+            ok = r["f_rmse"] <= 1.1 and r["a_rmse"] <= 1.1 and r["outliers"] <= 0.01
+            if not ok:
+                failures.append(f"second tone N={n} η={eta_db} dB")
+            print(f"{n:>5} {eta_db:>5} {r['eta_n_db']:>6.1f} | {r['f_rmse']:>6.3f} {r['f_bias']:>+7.3f} | "
+                  f"{r['a_rmse']:>6.3f} {r['a_bias']:>+7.3f} | {r['outliers']:>6.2%} | {r['hann']:>6.2f}"
+                  + ("" if ok else "  <- above target"))
+    print()
+    print("Cost per window (best of 7 interleaved passes over 300 windows; one core)")
+    for n in SIZES:
+        per_window, per_fft = cost(n)
+        ratio = per_window / per_fft
+        realtime = n / FS / per_window
+        print(f"  N={n}: {per_window * 1e6:7.1f} us/window = {ratio:4.2f} rfft-equivalents "
+              f"(rfft {per_fft * 1e6:.1f} us); {realtime:6.0f}x real time at hop = N, "
+              f"{realtime / 2:6.0f}x at hop = N/2")
+        if ratio > 5.0:
+            failures.append(f"cost N={n}: {ratio:.2f} rfft-equivalents")
+        if realtime / 2 < 200.0:
+            failures.append(f"real time N={n}: {realtime / 2:.0f}x at hop = N/2")
+    print()
+    print("targets met" if not failures else "above target: " + "; ".join(failures))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
