@@ -403,7 +403,7 @@ def figure7(points: int = 100, damping_ratios: Sequence[float] = FIGURE7_DAMPING
         key="fig7",
         title="Fig. 7 — threshold friction over the friction of maximum dissipation (Eqs. 38 / 35)",
         panels=(Panel("γ = 1", R_LABEL, "friction ratio f_r,th / f_r,opt", x_limits=(0.0, 1.0),
-                      legend_location="lower left"),),
+                      legend_location="upper left"),),
         curves=tuple(curves),
         markers=markers,
         x_name="r",
@@ -872,27 +872,35 @@ def report_operating_points(records: Sequence, points: int = 201, max_groups: in
     if not predicted:
         return None
     origin = min(r.stamp_ns for r in records)
-    groups: dict[float, list] = {}
-    for record in predicted:
-        groups.setdefault(round(_value(record, "frequency_ratio"), 2), []).append(record)
-    chosen = sorted(groups.values(), key=len, reverse=True)[:max_groups]
+    # One group per squealing mode: sorted by r, a new group where r jumps by more than 2 %.
+    groups: list[list] = []
+    for record in sorted(predicted, key=lambda g: _value(g, "frequency_ratio")):
+        r = _value(record, "frequency_ratio")
+        if groups and r <= 1.02 * _value(groups[-1][-1], "frequency_ratio") + 1e-3:
+            groups[-1].append(record)
+        else:
+            groups.append([record])
+    chosen = [sorted(g, key=lambda item: item.stamp_ns) for g in sorted(groups, key=len, reverse=True)[:max_groups]]
     curves: list[Curve] = []
     markers: list[Marker] = []
     notes = []
     if len(groups) > max_groups:
         notes.append(f"{len(groups) - max_groups} smaller groups of windows (other frequency ratios) not drawn")
-    f_top = 0.0
-    for index, group in enumerate(chosen):
+    # The curves span 0 … 1.2 × full stick (f_s beyond it dissipates nothing); windows further out (a stuck damper at
+    # a small amplitude has a large f_s) stay in the CSV but outside the drawn range, and are counted in the legend.
+    setups = []
+    for group in chosen:
         r = float(np.median([_value(g, "frequency_ratio") for g in group]))
         zeta = float(np.median([_value(g, "damping_ratio") for g in group]))
         gamma = float(np.median([_value(g, "friction_ratio") for g in group]))
-        f_points = np.array([_value(g, "normalized_friction") for g in group])
-        e_points = np.array([_value(g, "normalized_energy") for g in group])
         best = optimum(gamma, r, zeta)
         full_stick = _evaluate_grid(np.array([best.friction_opt]), gamma, r, zeta)[0].full_stick_threshold
-        top = 1.05 * max(float(np.nanmax(f_points)), full_stick)
-        f_top = max(f_top, top)
-        frictions = np.linspace(0.0, top, points)[1:]
+        setups.append((group, r, zeta, gamma, best, full_stick))
+    f_top = 1.2 * max(max(s[5], s[4].friction_opt) for s in setups)
+    for index, (group, r, zeta, gamma, best, _) in enumerate(setups):
+        f_points = np.array([_value(g, "normalized_friction") for g in group])
+        e_points = np.array([_value(g, "normalized_energy") for g in group])
+        frictions = np.linspace(0.0, f_top, points)[1:]
         results = _evaluate_grid(frictions, gamma, r, zeta)
         lower = np.array([e.e_d for e in results])
         upper = np.array([e.sliding.e_d if e.sliding is not None else np.nan for e in results])
@@ -902,7 +910,9 @@ def report_operating_points(records: Sequence, points: int = 201, max_groups: in
         if np.isfinite(upper).any():
             curves.append(Curve(f"uncertain band, sliding branch at {label}", frictions, upper, color=index,
                                 line="--", extra=tuple(e.regime for e in results)))
-        curves.append(Curve(f"squeal windows at {label} ({len(group)})", f_points, e_points, color=index, line="",
+        outside = int(np.sum(f_points > f_top))
+        count = f"{len(group)} windows" + (f", {outside} beyond f_s = {f_top:.3g}" if outside else "")
+        curves.append(Curve(f"squeal windows at {label} ({count})", f_points, e_points, color=index, line="",
                             marker="o",
                             extra=tuple(f"t = {(g.stamp_ns - origin) / 1e9:.3f} s, {g.values.get('regime', '')}"
                                         for g in group)))

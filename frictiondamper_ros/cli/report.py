@@ -74,7 +74,8 @@ def run(args: argparse.Namespace) -> int:
         write_csv(records, windows_csv)
     except (OSError, ValueError) as error:
         return _error(f"cannot write {args.out}: {error}")
-    print(summarise(records).format())
+    windows = [r for r in records if r.values.get("kind", "window") == "window"] or records
+    print(summarise(records).format(origin_ns=windows[0].stamp_ns))  # times as on the charts' axis
     print(f"wrote {', '.join(str(p) for p in [*paths, windows_csv])} in {time.perf_counter() - start:.1f} s")
     return 0
 
