@@ -4,7 +4,7 @@ Method, per window of N samples (time index centred, m = n − (N − 1)/2, so t
 phase decouples and the cosine and sine columns are orthogonal):
 
 1. Candidate search on the Hann-windowed spectrum (one ``rfft``) in the search band, clipped below Nyquist; coarse
-   frequency from the exact 3-bin Hann interpolation of the magnitudes.
+   frequency from the 3-bin Hann interpolation of the magnitudes.
 2. Refinement by the real-signal least-squares fit of ``a·cos(ωm) + b·sin(ωm) + d`` (the maximum-likelihood
    estimator in white Gaussian noise). The linear parameters are eliminated in closed form (variable projection),
    so the fit maximises J(ω) = C(ω)²/P(ω) + S(ω)²/Q(ω), with C, S the correlations of the mean-removed window with
@@ -14,17 +14,23 @@ phase decouples and the cosine and sine columns are orthogonal):
    to nearby frequencies by their Taylor series, so a tone costs one pass over the samples. Because the model is the
    real tone itself (its negative-frequency image included exactly through D(ω ± ω_k)), there is no image bias at
    any SNR, unlike complex-exponential interpolators.
-3. Further modes: the Hann spectrum of the fitted tones is computed in closed form and subtracted; the largest
-   significant peak of the residual (cell-averaging CFAR) that is neither a harmonic of a fitted mode nor within a
-   main lobe of one is fitted in turn with the others subtracted (block coordinate descent, a few sweeps), and the
-   linear amplitudes of all modes are finally solved jointly.
+3. Further components: the Hann spectrum of the fitted tones is computed in closed form and subtracted; residual
+   peaks standing ``peak_threshold`` above a cell-averaging CFAR noise mean are, strongest first: further modes
+   (in the band, local maxima of the measured spectrum, not harmonics; up to ``max_tones``), harmonics k·f of a mode
+   (anywhere below Nyquist), or other peaks whose rectangular leakage r/(πΔ) [bins] onto a mode would exceed a
+   fifth of its CRLB σ. All are fitted with the others subtracted (block coordinate descent, a few sweeps) and the
+   linear amplitudes solved jointly: a harmonic at −18 dB, left out, biases the mode by tens of σ at high SNR.
+   Only modes are reported; harmonics are listed with their mode. Two modes closer than about two bins cannot be
+   separated: a residual in the main lobe far above noise (and above −20 dB of the tone) marks them unresolved.
 4. Noise σ from the residual: broadband from the time-domain residual energy, locally (for each tone's SNR, CRLB
-   and tonality) from the residual Hann spectrum around the tone, so harmonics and coloured noise elsewhere do not
-   inflate the uncertainties.
+   and tonality) from the residual Hann spectrum 4 … 24 bins around the tone, so harmonics and coloured noise
+   elsewhere do not inflate the uncertainties.
 
 Uncertainties are the Cramér–Rao bounds at the measured SNR η = A²/(2σ²) (Rife & Boorstyn 1974; Kay 1993, §3.7):
-var(ω̂) = 12 / (η N (N² − 1)) [rad²/sample²] and var(Â) = 2σ²/N, which the estimator attains (see
-``benchmarks/bench_estimator.py``).
+var(ω̂) = 12 / (η N (N² − 1)) [rad²/sample²] and var(Â) = 2σ²/N, which the estimator attains in white noise (see
+``benchmarks/bench_estimator.py``). They describe a stationary tone: amplitude modulation, drift or growth within
+the window make the estimate the window's energy-weighted mean, which can differ from the value at the window's
+centre by more than these bounds at high SNR.
 
 Tonality: the tone-to-noise ratio in the spirit of ECMA-418-1, TNR = 10·log10(tone power / noise power in the
 critical band around the tone), the critical bandwidth Δf_c = 25 + 75 (1 + 1.4 (f/kHz)²)^0.69 Hz (Zwicker and
@@ -265,16 +271,13 @@ class _Plan:
         self.omega_hi = 2.0 * math.pi * (k_hi + 0.5) / n
         self.edge_lo = 2.0 * math.pi * (_EDGE_BINS - 0.5) / n  # bounds for harmonics outside the band
         self.edge_hi = 2.0 * math.pi * (nyquist_bin - _EDGE_BINS + 0.5) / n
-        # Cell-averaging CFAR over the region: mean power over |i − k| ≤ REFERENCE minus |i − k| ≤ GUARD, windows
-        # clipped to the region (sums by slices of a cumulative sum of the power padded with zeros).
-        i = np.arange(size)
-        count = (np.minimum(size, i + _REFERENCE + 1) - np.maximum(0, i - _REFERENCE)) - (
-            np.minimum(size, i + _GUARD + 1) - np.maximum(0, i - _GUARD))
-        self.cfar_scale = 1.0 / count
-        self.cfar_slices = tuple(
-            slice(_REFERENCE + 1 + shift, _REFERENCE + 1 + size + shift)
-            for shift in (_REFERENCE, -_REFERENCE - 1, _GUARD, -_GUARD - 1)
-        )
+        # Significance by a cell-averaging CFAR on blocks of _BLOCK bins: a block's noise mean is the mean power of
+        # the blocks 2 and 3 away on either side (bins 8 … 31 away; clipped at the ends of the region).
+        self.cfar_blocks = -(-size // _BLOCK)
+        b = np.arange(self.cfar_blocks)
+        count = (np.minimum(self.cfar_blocks, b + 4) - np.maximum(0, b - 3)) - (
+            np.minimum(self.cfar_blocks, b + 2) - np.maximum(0, b - 1))
+        self.cfar_scale = 1.0 / (_BLOCK * np.maximum(count, 1))
 
     def blocked(self, samples: np.ndarray) -> np.ndarray:
         """The samples as a (Q, L) array of blocks, zero-padded at the end when L does not divide N."""
@@ -523,10 +526,10 @@ class ToneEstimator:
         peak = s_lo + int(power[s_lo : plan.s_hi + 1].argmax())
         blocks = plan.blocked(xt)
         modes = [self._fit(plan, blocks, self._seed(plan, power, peak), [], plan.omega_lo, plan.omega_hi)]
-        residual_power, noise = self._residual(plan, spectrum, power, modes)
+        residual_power, peaks = self._residual(plan, spectrum, power, modes)
         unresolved = False
-        for _ in range(self.max_tones - 1):
-            candidate = self._next_candidate(plan, power, residual_power, noise, modes)
+        while peaks and len(modes) < self.max_tones:
+            candidate = self._next_mode(plan, power, residual_power, peaks, modes)
             if candidate is None:
                 break
             seed = self._seed(plan, residual_power, candidate)
@@ -538,26 +541,21 @@ class ToneEstimator:
                 unresolved = True
                 self._sweep(plan, blocks, modes)
             self._joint_amplitudes(plan, modes)
-            residual_power, noise = self._residual(plan, spectrum, power, modes)
+            residual_power, peaks = self._residual(plan, spectrum, power, modes)
             if collapsed:
                 break
         # Other strong components leak into the modes' rectangular fit (a bias ∝ amplitude ratio / distance in bins,
         # tens of CRLB σ at high SNR for a harmonic at −18 dB): fit the significant harmonics, and any other peak
         # whose leakage matters, jointly with the modes. They are not reported as modes.
-        extras = self._harmonic_fits(plan, blocks, residual_power, noise, modes) if self.max_harmonics > 1 else []
-        if extras:
-            residual_power, noise = self._residual(plan, spectrum, power, modes + extras)
-        for _ in range(_MAX_NUISANCE):
-            nuisance = self._nuisance(plan, blocks, power, residual_power, noise, modes, extras)
-            if nuisance is None:
-                break
-            extras.append(nuisance)
-            residual_power, noise = self._residual(plan, spectrum, power, modes + extras)
-        fits = modes + extras
-        if extras:
-            self._sweep(plan, blocks, extras + modes, sweeps=2)
-            self._joint_amplitudes(plan, fits)
-            residual_power, noise = self._residual(plan, spectrum, power, fits)
+        fits = modes
+        extras: list[_Fit] = []
+        if peaks:
+            extras = self._extras(plan, blocks, residual_power, peaks, modes)
+            if extras:
+                fits = modes + extras
+                self._sweep(plan, blocks, extras + modes, sweeps=2)
+                self._joint_amplitudes(plan, fits)
+                residual_power, _ = self._residual(plan, spectrum, power, fits)
         fitted = sum(fit.energy for fit in fits) if len(fits) > 1 else fits[0].energy
         noise_var = max(energy - fitted, 0.0) / (n - 1 - 3 * len(fits))
         floor = 1e-32 * energy / n  # float64 rounding: keeps σ and the SNR finite for noiseless windows
@@ -566,25 +564,34 @@ class ToneEstimator:
         best_tonality = -math.inf
         for fit in modes:
             index = min(max(round(fit.omega * plan.bins_per_radian) - plan.e_lo, plan.s_lo), plan.s_hi)
-            local_var = max(float(noise[index]) / plan.window_power, floor)
-            amplitude = math.sqrt(fit.a * fit.a + fit.b * fit.b)
-            eta = amplitude * amplitude / (2.0 * local_var)
+            local_noise = self._local_noise(residual_power, index)
+            local_var = max(local_noise / plan.window_power, floor)
+            amplitude2 = fit.a * fit.a + fit.b * fit.b
+            eta = amplitude2 / (2.0 * local_var)
             # The Hann main lobe must hold the power the fitted tone predicts (Σ over 5 bins of the Hann kernel² is
             # 1.5 whatever the offset): a transient that the rectangular fit turns into a "tone" but the Hann
             # window hardly sees (e.g. an impulse at the window's edge) is no evidence of a tone.
+            tone_power = 0.0625 * amplitude2 * n * n  # Hann peak-bin power (A·N/4)²
             lobe = sum(power[index - _LOBE : index + _LOBE + 1].tolist())
-            evidence = eta * min(1.0, lobe / (1.5 * (0.25 * amplitude * n) ** 2))
+            evidence = eta * min(1.0, lobe / (1.5 * tone_power)) if tone_power > 0.0 else 0.0
             frequency = fit.omega * self._hertz_per_radian
-            bandwidth = max(critical_bandwidth(frequency), MIN_NOISE_BINS * plan.bin_width)
+            khz = 1e-3 * frequency
+            bandwidth = max(25.0 + 75.0 * (1.0 + 1.4 * khz * khz) ** 0.69, MIN_NOISE_BINS * plan.bin_width)
             tonality = 10.0 * math.log10(max(evidence, 1e-300) * self.sample_rate / (2.0 * bandwidth))
             if tonality > best_tonality:
                 best_tonality = tonality
             if evidence * n < self._min_coherent_snr:
                 continue
-            if fit.wandered or self._lobe_mismatch(plan, residual_power, noise, index, amplitude):
+            if fit.wandered:
                 unresolved = True
-            harmonics = tuple(h.omega * self._hertz_per_radian for h in fits if h.parent is fit)
-            tones.append(self._tone(plan, fit, amplitude, local_var, eta, frequency, tonality, harmonics))
+            else:
+                # A second mode inside the main lobe leaves residual there far above noise (unresolved).
+                residual_lobe = sum(residual_power[index - _LOBE : index + _LOBE + 1].tolist())
+                if residual_lobe > _UNRESOLVED_RATIO * (2 * _LOBE + 1) * local_noise and (
+                        residual_lobe > _UNRESOLVED_FLOOR * tone_power):
+                    unresolved = True
+            harmonics = tuple(h.omega * self._hertz_per_radian for h in fits if h.parent is fit) if extras else ()
+            tones.append(self._tone(plan, fit, math.sqrt(amplitude2), local_var, eta, frequency, tonality, harmonics))
         if len(tones) > 1:
             tones.sort(key=lambda tone: -tone.amplitude)
         reason = None
@@ -708,61 +715,53 @@ class ToneEstimator:
         newest = fits[-1].omega
         return any(abs(f.omega - newest) < 2.0 * plan.bin_omega_step for f in fits[:-1])
 
-    def _nuisance(
-        self, plan: _Plan, blocks: np.ndarray, power: np.ndarray, residual_power: np.ndarray, noise: np.ndarray,
-        modes: list[_Fit], extras: list[_Fit],
-    ) -> _Fit | None:
-        """Fit the strongest significant peak anywhere whose leakage would bias the dominant mode, or None.
-
-        Leakage of a component r times the mode's amplitude, Δ bins away, shifts the mode's rectangular fit by about
-        r/(πΔ) bin; it is fitted when that exceeds a fifth of the mode's CRLB σ (in bins).
-        """
-        fits = modes + extras
-        index = self._next_candidate(plan, power, residual_power, noise, fits, (_EDGE_BINS - 1, plan.size - _EDGE_BINS))
-        if index is None:
-            return None
-        mode = modes[0]
-        mode_index = round(mode.omega * plan.bins_per_radian) - plan.e_lo
-        amplitude2 = mode.a * mode.a + mode.b * mode.b
-        coherent_snr = amplitude2 * plan.window_power / (2.0 * max(float(noise[mode_index]), 1e-300)) * plan.n
-        sigma_bins = math.sqrt(12.0 / max(coherent_snr, 1e-300)) / (2.0 * math.pi)
-        ratio = math.sqrt(residual_power[index] / (amplitude2 * (0.25 * plan.n) ** 2))
-        if ratio / (math.pi * max(abs(index - mode_index), 1)) < 0.2 * sigma_bins:
-            return None
-        seed = self._seed(plan, residual_power, index)
-        step = plan.bin_omega_step
-        lo, hi = max(seed - step, plan.edge_lo), min(seed + step, plan.edge_hi)
-        return self._fit(plan, blocks, seed, fits, lo, hi)
-
-    def _harmonic_fits(
-        self, plan: _Plan, blocks: np.ndarray, residual_power: np.ndarray, noise: np.ndarray, modes: list[_Fit]
+    def _extras(
+        self, plan: _Plan, blocks: np.ndarray, residual_power: np.ndarray, peaks: list[int], modes: list[_Fit]
     ) -> list[_Fit]:
-        """Fit the significant harmonics k·f (k = 2 .. max_harmonics, below Nyquist) of each mode.
+        """Fit the significant residual peaks that are harmonics of a mode, or whose leakage would bias one.
 
-        The largest of the 3 bins nearest k·f must stand ``peak_threshold`` above its CFAR noise mean and its
-        interpolated frequency lie within half a bin of k·f; it is then fitted with the modes subtracted.
+        A peak within half a bin of k·f (k = 2 .. max_harmonics) of a mode is its harmonic. Another peak r times a
+        mode's amplitude, Δ bins away, shifts the mode's rectangular fit by about r/(πΔ) bin: it is fitted when that
+        exceeds a fifth of the mode's CRLB σ (in bins), the strongest influence first, at most ``_MAX_NUISANCE``.
         """
-        found: list[_Fit] = []
-        threshold = self._min_peak_ratio
-        top = plan.size - 1 - _EDGE_BINS
+        extras: list[_Fit] = []
         step = plan.bin_omega_step
-        for mode in modes:
-            fundamental = mode.omega * plan.bins_per_radian
-            for order in range(2, self.max_harmonics + 1):
-                target = order * fundamental - plan.e_lo
-                t = round(target)
-                if t > top:
+        centres = [mode.omega * plan.bins_per_radian - plan.e_lo for mode in modes]
+        influence_scale = []
+        for mode, centre in zip(modes, centres, strict=True):
+            amplitude2 = mode.a * mode.a + mode.b * mode.b
+            coherent_snr = amplitude2 * plan.window_power * plan.n / (
+                2.0 * self._local_noise(residual_power, round(centre)))
+            sigma_bins = math.sqrt(12.0 / max(coherent_snr, 1e-300)) / (2.0 * math.pi)
+            influence_scale.append(1.0 / (0.2 * sigma_bins * math.pi * 0.25 * plan.n * math.sqrt(amplitude2) + 1e-300))
+        nuisance: list[tuple[float, int]] = []
+        fundamentals = [mode.omega * plan.bins_per_radian for mode in modes]  # absolute bins
+        for index in peaks:
+            value = residual_power[index]
+            if not (value >= residual_power[index - 1] and value >= residual_power[index + 1]):
+                continue
+            seed = self._seed(plan, residual_power, index)
+            position = seed * plan.bins_per_radian
+            parent = None
+            for mode, fundamental in zip(modes, fundamentals, strict=True):
+                order = round(position / fundamental)
+                if 2 <= order <= self.max_harmonics and abs(position - order * fundamental) <= 0.5:
+                    parent = mode
                     break
-                left, centre, right = residual_power[t - 1 : t + 2].tolist()
-                index = t if centre >= left and centre >= right else (t - 1 if left > right else t + 1)
-                if residual_power[index] < threshold * noise[index]:
-                    continue
-                seed = self._seed(plan, residual_power, index)
-                if abs(seed * plan.bins_per_radian - plan.e_lo - target) > 0.5:
-                    continue
+            if parent is not None:
                 lo, hi = max(seed - step, plan.edge_lo), min(seed + step, plan.edge_hi)
-                found.append(self._fit(plan, blocks, seed, modes, lo, hi, parent=mode))
-        return found
+                extras.append(self._fit(plan, blocks, seed, modes, lo, hi, parent=parent))
+                continue
+            amplitude = math.sqrt(float(value))
+            influence = max(amplitude * scale / max(abs(index - centre), 1.0)
+                            for scale, centre in zip(influence_scale, centres, strict=True))
+            if influence >= 1.0:
+                nuisance.append((influence, index))
+        for _, index in sorted(nuisance, reverse=True)[:_MAX_NUISANCE]:
+            seed = self._seed(plan, residual_power, index)
+            lo, hi = max(seed - step, plan.edge_lo), min(seed + step, plan.edge_hi)
+            extras.append(self._fit(plan, blocks, seed, modes + extras, lo, hi))
+        return extras
 
     @staticmethod
     def _joint_amplitudes(plan: _Plan, fits: list[_Fit]) -> None:
@@ -789,34 +788,37 @@ class ToneEstimator:
             fit.a, fit.b = float(a[i]), float(b[i])
             fit.energy = fit.a * yc[i] + fit.b * ys[i]
 
-    @staticmethod
     def _residual(
-        plan: _Plan, spectrum: np.ndarray, power: np.ndarray, fits: list[_Fit]
-    ) -> tuple[np.ndarray, np.ndarray]:
-        """Power of the Hann spectrum minus the exact spectra of the fitted tones (±_MODEL bins), and CFAR means.
+        self, plan: _Plan, spectrum: np.ndarray, power: np.ndarray, fits: list[_Fit]
+    ) -> tuple[np.ndarray, list[int]]:
+        """The Hann spectrum's power with the exact spectra of the fitted tones subtracted (±_MODEL bins).
 
-        Returns the residual power over the extended region and the noise mean per search-range cell.
+        Returns the residual power over the region and the bins whose residual stands ``peak_threshold`` above the
+        noise mean of their block (CFAR), away from the fitted tones' main lobes.
         """
         n = plan.n
-        reference = _REFERENCE
-        padded = np.zeros(plan.size + 2 * reference + 1)  # zeros either side make the CFAR sums clip themselves
-        residual_power = padded[reference + 1 : reference + 1 + plan.size]
-        residual_power[:] = power
+        threshold = self._min_peak_ratio
+        size = plan.size
+        padded = np.empty(plan.cfar_blocks * _BLOCK)
+        padded[size:] = 0.0
+        residual_power = padded[:size]
+        np.add(power, 1e-300, out=residual_power)  # > 0, so every noise mean is
         residual = spectrum.copy() if len(fits) > 1 else spectrum
         for fit in fits:
             omega = fit.omega
             offset = omega * plan.bins_per_radian
             centre = round(offset) - plan.e_lo
             i0 = max(0, centre - _MODEL)
-            i1 = min(plan.size - 1, centre + _MODEL)
+            i1 = min(size - 1, centre + _MODEL)
             if i1 < i0:
                 continue
             if abs(offset - round(offset)) > 1e-6:
                 # D(ω ∓ ω_k) = (−1)^k sin(Nω/2) / sin((ω ∓ ω_k)/2): one shared numerator.
                 scale = 0.5 * math.sin(0.5 * n * omega)
                 coefficients = np.array([complex(scale * fit.a, -scale * fit.b), complex(scale * fit.a, scale * fit.b)])
-                rect = (coefficients @ (1.0 / np.sin(plan.half_angles[:, i0 : i1 + 3] + 0.5 * omega))) * (
-                    plan.bin_sign_phase[i0 : i1 + 3])
+                inverse = np.sin(plan.half_angles[:, i0 : i1 + 3] + 0.5 * omega)
+                np.divide(1.0, inverse, out=inverse)
+                rect = (coefficients @ inverse) * plan.bin_sign_phase[i0 : i1 + 3]
             else:  # on a bin: the general form copes with sin(0) = 0
                 wk = plan.bin_omega[i0 : i1 + 3]
                 rect = 0.5 * plan.bin_phase[i0 : i1 + 3] * (
@@ -824,61 +826,65 @@ class ToneEstimator:
                     + complex(fit.a, fit.b) * _dirichlet_array(omega + wk, n)
                 )
             # Hann taps (−¼, ½, −¼) on the rectangular spectrum: bins e_lo + i0 .. e_lo + i1.
-            region = residual[i0 : i1 + 1] - (0.5 * rect[1:-1] - 0.25 * (rect[:-2] + rect[2:]))
+            if rect.size == _HANN_TAPS.shape[0]:
+                region = residual[i0 : i1 + 1] - rect @ _HANN_TAPS
+            else:  # clipped at an end of the region
+                region = residual[i0 : i1 + 1] - (0.5 * rect[1:-1] - 0.25 * (rect[:-2] + rect[2:]))
             if residual is not spectrum:
                 residual[i0 : i1 + 1] = region
-            residual_power[i0 : i1 + 1] = region.real**2 + region.imag**2
-        total = np.add.accumulate(padded)
-        hi, lo, ghi, glo = plan.cfar_slices
-        noise = (total[hi] - total[lo]) - (total[ghi] - total[glo])
-        noise *= plan.cfar_scale
-        np.maximum(noise, 1e-300, out=noise)
-        return residual_power, noise
-
-    def _next_candidate(
-        self, plan: _Plan, power: np.ndarray, residual_power: np.ndarray, noise: np.ndarray, fits: list[_Fit],
-        region: tuple[int, int] | None = None,
-    ) -> int | None:
-        """Index of the strongest significant residual peak in ``region`` (default: the search band), or None.
-
-        Excluded: the main lobes of fitted tones, their harmonics, and bins that are not local maxima of the
-        measured spectrum (a mis-fit blend leaves residual skirts, not new maxima).
-        """
-        s_lo, s_hi = region or (plan.s_lo, plan.s_hi)
-        ratio = residual_power[s_lo : s_hi + 1] / noise[s_lo : s_hi + 1]
-        top = ratio.size
-        for fit in fits:
-            centre = round(fit.omega * plan.bins_per_radian) - plan.e_lo - s_lo
-            ratio[max(0, centre - _GUARD) : max(0, centre + _GUARD + 1)] = 0.0
-            for order in range(2, self.max_harmonics + 1):
-                t = round(order * fit.omega * plan.bins_per_radian) - plan.e_lo - s_lo
-                if t - _LOBE >= top:
-                    break
-                ratio[max(0, t - _LOBE) : max(0, t + _LOBE + 1)] = 0.0
-        # The strongest (by power) significant peak: CFAR ratios of coloured noise would favour a harmonic in a quiet
-        # part of the spectrum over its louder fundamental.
-        score = np.where(ratio >= self._min_peak_ratio, residual_power[s_lo : s_hi + 1], 0.0)
-        for _ in range(4):
-            best = int(score.argmax())
-            if score[best] <= 0.0:
-                return None
-            index = s_lo + best
-            if power[index] >= power[index - 1] and power[index] >= power[index + 1]:
-                return index
-            score[best] = 0.0
-        return None
+            squares = region.view(np.float64) ** 2
+            residual_power[i0 : i1 + 1] = squares[0::2] + squares[1::2]
+        cells = padded.reshape(plan.cfar_blocks, _BLOCK)
+        total = np.zeros(plan.cfar_blocks + 7)
+        np.add.accumulate(np.add.reduce(cells, axis=1), out=total[4 : 4 + plan.cfar_blocks])
+        total[4 + plan.cfar_blocks :] = total[3 + plan.cfar_blocks]
+        m = plan.cfar_blocks  # total[4 + j] = Σ blocks[:j + 1]; block b: (blocks b−3 … b+3) − (blocks b−1 … b+1)
+        noise = ((total[7 : 7 + m] - total[:m]) - (total[5 : 5 + m] - total[2 : 2 + m])) * plan.cfar_scale
+        excess = np.maximum.reduce(cells, axis=1) - threshold * noise
+        if excess[excess.argmax()] <= 0.0:  # the usual case: nothing stands out
+            return residual_power, []
+        lobes = [round(fit.omega * plan.bins_per_radian) - plan.e_lo for fit in fits]
+        peaks = []
+        for block in np.flatnonzero(excess > 0.0).tolist():
+            level = threshold * float(noise[block])
+            start = block * _BLOCK
+            for offset, value in enumerate(padded[start : start + _BLOCK].tolist()):
+                index = start + offset
+                if value >= level and _EDGE_BINS - 1 <= index <= size - _EDGE_BINS and all(
+                        abs(index - lobe) > _GUARD for lobe in lobes):
+                    peaks.append(index)
+        return residual_power, peaks
 
     @staticmethod
-    def _lobe_mismatch(
-        plan: _Plan, residual_power: np.ndarray, noise: np.ndarray, index: int, amplitude: float
-    ) -> bool:
-        """True when the residual in the tone's main lobe is far above noise: a second, unresolved mode."""
-        i0 = max(0, index - _LOBE)
-        i1 = min(plan.size, index + _LOBE + 1)
-        lobe = sum(residual_power[i0:i1].tolist())
-        expected = float(noise[index]) * (i1 - i0)
-        tone_power = (amplitude * plan.n / 4.0) ** 2  # Hann peak-bin power of the tone
-        return lobe > _UNRESOLVED_RATIO * expected and lobe > _UNRESOLVED_FLOOR * tone_power
+    def _local_noise(residual_power: np.ndarray, index: int) -> float:
+        """Mean residual power over 3 < |k − index| ≤ _REFERENCE bins (clipped at the region's ends)."""
+        left = residual_power[max(0, index - _REFERENCE) : max(0, index - _GUARD)]
+        right = residual_power[index + _GUARD + 1 : index + _REFERENCE + 1]
+        return (float(np.add.reduce(left)) + float(np.add.reduce(right))) / max(left.size + right.size, 1)
+
+    def _next_mode(
+        self, plan: _Plan, power: np.ndarray, residual_power: np.ndarray, peaks: list[int], modes: list[_Fit]
+    ) -> int | None:
+        """The strongest significant peak in the search band that may be a further mode, or None.
+
+        By power, not by CFAR ratio (coloured rolling noise would favour a harmonic in a quiet part of the spectrum
+        over its louder fundamental); excluded are harmonics of the modes and bins that are not local maxima of the
+        measured spectrum (a mis-fit blend leaves residual skirts, not new maxima).
+        """
+        fundamentals = [mode.omega * plan.bins_per_radian for mode in modes]  # absolute bins
+        best, best_power = None, 0.0
+        for index in peaks:
+            if not plan.s_lo <= index <= plan.s_hi:
+                continue
+            value = float(residual_power[index])
+            if value <= best_power or not (power[index] >= power[index - 1] and power[index] >= power[index + 1]):
+                continue
+            position = index + plan.e_lo
+            if any(2 <= round(position / f) <= self.max_harmonics and abs(position - round(position / f) * f) <= 2.5
+                   for f in fundamentals):
+                continue
+            best, best_power = index, value
+        return best
 
     def _tone(
         self, plan: _Plan, fit: _Fit, amplitude: float, local_var: float, eta: float, frequency: float,
@@ -911,6 +917,9 @@ class ToneEstimator:
         )
 
 
+_HANN_TAPS = (np.eye(2 * _MODEL + 3, 2 * _MODEL + 1, -1) * 0.5 - 0.25 * (np.eye(2 * _MODEL + 3, 2 * _MODEL + 1)
+              + np.eye(2 * _MODEL + 3, 2 * _MODEL + 1, -2))).astype(np.complex128)  # rect (L + 2) @ taps = Hann (L)
+_BLOCK = 8  # bins per CFAR block
 _MAX_NUISANCE = 3  # further components fitted (not reported) when their leakage matters
 _UNRESOLVED_RATIO = 10.0  # main-lobe residual over its noise expectation
 _UNRESOLVED_FLOOR = 1e-2  # and over the tone's peak-bin power (−20 dB): slow AM/FM leaves less, a second mode more
