@@ -206,10 +206,21 @@ def test_fig8_maximum_equals_optimum_and_marks_the_numerical_range(all_charts):
     for zeta in charts.FIGURE8_DAMPING:
         r, _, chosen = curve_points(rows, "r", "e_d_max", f"ζ = {zeta:g}")
         numerical = [x for x in rows if x["kind"] == "curve" and x["curve"].startswith(f"ζ = {zeta:g}, optimum")]
-        values = {float(x["r"]): float(x["e_d_max"]) for x in [*chosen, *numerical] if x["e_d_max"]}
-        assert len(values) == r.size, f"ζ = {zeta:g}: gaps where optimum() failed"
-        for x, value in values.items():
-            assert value == pytest.approx(optimum(1.0, x, zeta).e_d_max, rel=EXACT)
+        values = {float(x["r"]): (float(x["e_d_max"]), x["regime_method"]) for x in [*chosen, *numerical]
+                  if x["e_d_max"]}
+        assert len(values) == r.size, f"ζ = {zeta:g}: gaps in the curve"
+        for x, (value, method) in values.items():
+            if "optimum() raised" not in method:
+                assert value == pytest.approx(optimum(1.0, x, zeta).e_d_max, rel=EXACT)
+                continue
+            # The charts' stand-in where optimum() raised: a maximum of evaluate() over the stick-slip range, so
+            # no sampled stick-slip point exceeds it (1e-9: Brent's bracket on a smooth maximum), and a 40-point
+            # sample of that smooth maximum comes within 1 % of it.
+            low, high = smd.friction_threshold(x, zeta), min(smd.full_stick_threshold(x, zeta), 1.0)
+            grid = np.linspace(low, high, 42)[1:-1]
+            sampled = max(evaluate(OperatingPoint(f, 1.0, x, zeta)).e_d for f in grid)
+            assert sampled <= value * (1 + 1e-9) and value < sampled * 1.01, (zeta, x)
+        values = {x: v for x, (v, _) in values.items()}
         assert values[0.0] == pytest.approx(4 / math.pi, rel=EXACT)  # Eq. (24)
     squares = [r for r in rows if r["curve"].startswith("start of the numerical optimum")]
     # Paper, Fig. 8: squares on the curves of ζ = 0.7 and 0.9 only (of the damping ratios drawn).

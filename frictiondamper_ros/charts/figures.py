@@ -419,6 +419,31 @@ def figure7(points: int = 100, damping_ratios: Sequence[float] = FIGURE7_DAMPING
 FIGURE8_DAMPING = (0.0, 0.1, 0.2, 0.3, 0.5, 0.7, 0.9)
 
 
+def _stick_slip_maximum(r: float, zeta: float) -> tuple[float, float]:
+    """(f_s, e_d) of the largest stick-slip dissipation for γ = 1, by a bounded Brent search on
+    :func:`~frictiondamper_ros.physics.model.evaluate` over [f_r,th (Eq. 38), min(full stick, 1)).
+
+    Only used where :func:`~frictiondamper_ros.physics.model.optimum` raises (reported in the figure's notes), so
+    that Fig. 8 has no gaps; every e_d it sees is the physics core's.
+    """
+    from scipy.optimize import minimize_scalar
+
+    from frictiondamper_ros.physics import spring_mass_damper
+    from frictiondamper_ros.physics.model import evaluate
+    from frictiondamper_ros.physics.parameters import OperatingPoint
+
+    low = spring_mass_damper.friction_threshold(r, zeta)
+    high = min(spring_mass_damper.full_stick_threshold(r, zeta), 1.0)
+    width = high - low
+
+    def energy(f: float) -> float:
+        return evaluate(OperatingPoint(f, 1.0, r, zeta), stick_slip_threshold=False).e_d
+
+    result = minimize_scalar(lambda f: -energy(f), bounds=(low + 1e-9 * width, high - 1e-6 * width),
+                             method="bounded", options={"xatol": 1e-10})
+    return float(result.x), float(-result.fun)
+
+
 def figure8(points: int = 100, damping_ratios: Sequence[float] = FIGURE8_DAMPING) -> FigureData:
     """Fig. 8: maximum e_d over the friction versus r for several ζ (γ = 1), from
     :func:`~frictiondamper_ros.physics.model.optimum`.
@@ -443,13 +468,15 @@ def figure8(points: int = 100, damping_ratios: Sequence[float] = FIGURE8_DAMPING
             try:
                 best = optimum(1.0, float(ri), float(zeta))
             except (ArithmeticError, RuntimeError) as error:  # ClosedFormError, PeriodicOrbitNotFoundError
-                methods.append(f"failed: {type(error).__name__}")
-                failed.append(f"{ri:.3g}")
+                failed.append(f"{ri:.3g} ({type(error).__name__})")
+                _, e_max[k] = _stick_slip_maximum(float(ri), float(zeta))
+                methods.append("stick-slip, numerical (charts: bounded search on evaluate(), optimum() raised)")
                 continue
             e_max[k] = best.e_d_max
             methods.append(f"{best.regime}, {best.method}")
         if failed:
-            notes.append(f"ζ = {zeta:g}: optimum() failed at r = {', '.join(failed)} (gaps in the curve)")
+            notes.append(f"ζ = {zeta:g}: optimum() raised at r = {', '.join(failed)}; a bounded search on evaluate() "
+                         "stands in there")
         numerical = np.array([m.split(", ", 1)[-1].startswith("numerical") for m in methods])
         closed = np.where(~numerical, e_max, np.nan)
         curves.append(Curve(f"ζ = {zeta:g}", r, closed, color=index, extra=tuple(methods)))
