@@ -23,7 +23,7 @@ phase decouples and the cosine and sine columns are orthogonal):
    Only modes are reported; harmonics are listed with their mode. Two modes closer than about two bins cannot be
    separated: a residual in the main lobe far above noise (and above −20 dB of the tone) marks them unresolved.
 4. Noise σ from the residual: broadband from the time-domain residual energy, locally (for each tone's SNR, CRLB
-   and tonality) from the residual Hann spectrum 4 … 24 bins around the tone, so harmonics and coloured noise
+   and tonality) from the residual Hann spectrum 8 … 31 bins around the tone, so harmonics and coloured noise
    elsewhere do not inflate the uncertainties.
 
 Uncertainties are the Cramér–Rao bounds at the measured SNR η = A²/(2σ²) (Rife & Boorstyn 1974; Kay 1993, §3.7):
@@ -70,8 +70,7 @@ MIN_NOISE_BINS = 8
 
 _EDGE_BINS = 3  # bins kept clear of DC and Nyquist
 _LOBE = 2  # Hann main-lobe half-width [bins]
-_GUARD = 3  # guard half-width excluded around a cell from its noise reference [bins]
-_REFERENCE = 24  # half-width of the noise reference window [bins]
+_GUARD = 3  # half-width around a fitted tone within which no further peak is sought [bins]
 _MODEL = 16  # half-width over which a fitted tone's Hann spectrum is subtracted [bins]; leakage beyond < −84 dB
 _MOMENTS = 6  # moments u^0 .. u^5 kept for the Taylor continuation
 _REACH = 0.4  # |δω|·N/2 [rad] beyond which the moments are evaluated afresh (Taylor remainder < 1e-6)
@@ -221,7 +220,7 @@ def _longest_run(mask: np.ndarray) -> int:
 class _Plan:
     """Everything that depends only on the window length: window, index powers, band bins, CFAR indices."""
 
-    def __init__(self, n: int, sample_rate: float, band: tuple[float, float]) -> None:
+    def __init__(self, n: int, sample_rate: float, band: tuple[float, float], peak_ratio: float) -> None:
         self.n = n
         self.half = 0.5 * n
         self.centre = 0.5 * (n - 1)
@@ -273,11 +272,11 @@ class _Plan:
         self.edge_hi = 2.0 * math.pi * (nyquist_bin - _EDGE_BINS + 0.5) / n
         # Significance by a cell-averaging CFAR on blocks of _BLOCK bins: a block's noise mean is the mean power of
         # the blocks 2 and 3 away on either side (bins 8 … 31 away; clipped at the ends of the region).
-        self.cfar_blocks = -(-size // _BLOCK)
+        self.cfar_blocks = size // _BLOCK
         b = np.arange(self.cfar_blocks)
         count = (np.minimum(self.cfar_blocks, b + 4) - np.maximum(0, b - 3)) - (
             np.minimum(self.cfar_blocks, b + 2) - np.maximum(0, b - 1))
-        self.cfar_scale = 1.0 / (_BLOCK * np.maximum(count, 1))
+        self.cfar_scale = peak_ratio / (_BLOCK * np.maximum(count, 1))  # block sums → threshold × noise mean
 
     def blocked(self, samples: np.ndarray) -> np.ndarray:
         """The samples as a (Q, L) array of blocks, zero-padded at the end when L does not divide N."""
@@ -426,7 +425,7 @@ class ToneEstimator:
         if plan is None:
             if len(self._plans) >= 8:
                 self._plans.pop(next(iter(self._plans)))
-            plan = self._plans[n] = _Plan(n, self.sample_rate, self.band)
+            plan = self._plans[n] = _Plan(n, self.sample_rate, self.band, self._min_peak_ratio)
         return plan
 
     # -- input checks -----------------------------------------------------------------------------------------
@@ -526,7 +525,7 @@ class ToneEstimator:
         peak = s_lo + int(power[s_lo : plan.s_hi + 1].argmax())
         blocks = plan.blocked(xt)
         modes = [self._fit(plan, blocks, self._seed(plan, power, peak), [], plan.omega_lo, plan.omega_hi)]
-        residual_power, peaks = self._residual(plan, spectrum, power, modes)
+        residual_power, noise, peaks = self._residual(plan, spectrum, power, modes)
         unresolved = False
         while peaks and len(modes) < self.max_tones:
             candidate = self._next_mode(plan, power, residual_power, peaks, modes)
@@ -541,7 +540,7 @@ class ToneEstimator:
                 unresolved = True
                 self._sweep(plan, blocks, modes)
             self._joint_amplitudes(plan, modes)
-            residual_power, peaks = self._residual(plan, spectrum, power, modes)
+            residual_power, noise, peaks = self._residual(plan, spectrum, power, modes)
             if collapsed:
                 break
         # Other strong components leak into the modes' rectangular fit (a bias ∝ amplitude ratio / distance in bins,
@@ -550,12 +549,12 @@ class ToneEstimator:
         fits = modes
         extras: list[_Fit] = []
         if peaks:
-            extras = self._extras(plan, blocks, residual_power, peaks, modes)
+            extras = self._extras(plan, blocks, residual_power, noise, peaks, modes)
             if extras:
                 fits = modes + extras
                 self._sweep(plan, blocks, extras + modes, sweeps=2)
                 self._joint_amplitudes(plan, fits)
-                residual_power, _ = self._residual(plan, spectrum, power, fits)
+                residual_power, noise, _ = self._residual(plan, spectrum, power, fits)
         fitted = sum(fit.energy for fit in fits) if len(fits) > 1 else fits[0].energy
         noise_var = max(energy - fitted, 0.0) / (n - 1 - 3 * len(fits))
         floor = 1e-32 * energy / n  # float64 rounding: keeps σ and the SNR finite for noiseless windows
@@ -564,7 +563,7 @@ class ToneEstimator:
         best_tonality = -math.inf
         for fit in modes:
             index = min(max(round(fit.omega * plan.bins_per_radian) - plan.e_lo, plan.s_lo), plan.s_hi)
-            local_noise = self._local_noise(residual_power, index)
+            local_noise = noise[min(index // _BLOCK, len(noise) - 1)]
             local_var = max(local_noise / plan.window_power, floor)
             amplitude2 = fit.a * fit.a + fit.b * fit.b
             eta = amplitude2 / (2.0 * local_var)
@@ -716,7 +715,8 @@ class ToneEstimator:
         return any(abs(f.omega - newest) < 2.0 * plan.bin_omega_step for f in fits[:-1])
 
     def _extras(
-        self, plan: _Plan, blocks: np.ndarray, residual_power: np.ndarray, peaks: list[int], modes: list[_Fit]
+        self, plan: _Plan, blocks: np.ndarray, residual_power: np.ndarray, noise: list[float], peaks: list[int],
+        modes: list[_Fit],
     ) -> list[_Fit]:
         """Fit the significant residual peaks that are harmonics of a mode, or whose leakage would bias one.
 
@@ -731,7 +731,7 @@ class ToneEstimator:
         for mode, centre in zip(modes, centres, strict=True):
             amplitude2 = mode.a * mode.a + mode.b * mode.b
             coherent_snr = amplitude2 * plan.window_power * plan.n / (
-                2.0 * self._local_noise(residual_power, round(centre)))
+                2.0 * noise[min(round(centre) // _BLOCK, len(noise) - 1)])
             sigma_bins = math.sqrt(12.0 / max(coherent_snr, 1e-300)) / (2.0 * math.pi)
             influence_scale.append(1.0 / (0.2 * sigma_bins * math.pi * 0.25 * plan.n * math.sqrt(amplitude2) + 1e-300))
         nuisance: list[tuple[float, int]] = []
@@ -790,19 +790,16 @@ class ToneEstimator:
 
     def _residual(
         self, plan: _Plan, spectrum: np.ndarray, power: np.ndarray, fits: list[_Fit]
-    ) -> tuple[np.ndarray, list[int]]:
+    ) -> tuple[np.ndarray, list[float], list[int]]:
         """The Hann spectrum's power with the exact spectra of the fitted tones subtracted (±_MODEL bins).
 
-        Returns the residual power over the region and the bins whose residual stands ``peak_threshold`` above the
-        noise mean of their block (CFAR), away from the fitted tones' main lobes.
+        Returns the residual power over the region, the CFAR noise mean per block of _BLOCK bins (from the blocks 2
+        and 3 away on either side), and the bins whose residual stands ``peak_threshold`` above the noise mean of
+        their block, away from the fitted tones' main lobes.
         """
         n = plan.n
-        threshold = self._min_peak_ratio
         size = plan.size
-        padded = np.empty(plan.cfar_blocks * _BLOCK)
-        padded[size:] = 0.0
-        residual_power = padded[:size]
-        np.add(power, 1e-300, out=residual_power)  # > 0, so every noise mean is
+        residual_power = power + 1e-300  # > 0, so every noise mean is
         residual = spectrum.copy() if len(fits) > 1 else spectrum
         for fit in fits:
             omega = fit.omega
@@ -834,33 +831,21 @@ class ToneEstimator:
                 residual[i0 : i1 + 1] = region
             squares = region.view(np.float64) ** 2
             residual_power[i0 : i1 + 1] = squares[0::2] + squares[1::2]
-        cells = padded.reshape(plan.cfar_blocks, _BLOCK)
-        total = np.zeros(plan.cfar_blocks + 7)
-        np.add.accumulate(np.add.reduce(cells, axis=1), out=total[4 : 4 + plan.cfar_blocks])
-        total[4 + plan.cfar_blocks :] = total[3 + plan.cfar_blocks]
-        m = plan.cfar_blocks  # total[4 + j] = Σ blocks[:j + 1]; block b: (blocks b−3 … b+3) − (blocks b−1 … b+1)
-        noise = ((total[7 : 7 + m] - total[:m]) - (total[5 : 5 + m] - total[2 : 2 + m])) * plan.cfar_scale
-        excess = np.maximum.reduce(cells, axis=1) - threshold * noise
+        m = plan.cfar_blocks  # the last size mod _BLOCK bins (at Nyquist, never peaks) are left out
+        total = np.zeros(m + 7)  # total[4 + j] = Σ blocks[:j + 1]; block b: (blocks b−3 … b+3) − (blocks b−1 … b+1)
+        np.add.accumulate(residual_power[: m * _BLOCK].reshape(m, _BLOCK) @ _ONES, out=total[4 : 4 + m])
+        total[4 + m :] = total[3 + m]
+        level = ((total[7 : 7 + m] - total[:m]) - (total[5 : 5 + m] - total[2 : 2 + m])) * plan.cfar_scale
+        excess = residual_power[: m * _BLOCK] - np.repeat(level, _BLOCK)  # level: threshold × noise mean
+        excess[: _EDGE_BINS - 1] = 0.0  # next to DC: the window's mean leaks there
+        # Noise mean per block (bins 8 … 31 away from any bin of the block), for the tones' SNR.
+        noise = (level * (1.0 / self._min_peak_ratio)).tolist()
         if excess[excess.argmax()] <= 0.0:  # the usual case: nothing stands out
-            return residual_power, []
+            return residual_power, noise, []
         lobes = [round(fit.omega * plan.bins_per_radian) - plan.e_lo for fit in fits]
-        peaks = []
-        for block in np.flatnonzero(excess > 0.0).tolist():
-            level = threshold * float(noise[block])
-            start = block * _BLOCK
-            for offset, value in enumerate(padded[start : start + _BLOCK].tolist()):
-                index = start + offset
-                if value >= level and _EDGE_BINS - 1 <= index <= size - _EDGE_BINS and all(
-                        abs(index - lobe) > _GUARD for lobe in lobes):
-                    peaks.append(index)
-        return residual_power, peaks
-
-    @staticmethod
-    def _local_noise(residual_power: np.ndarray, index: int) -> float:
-        """Mean residual power over 3 < |k − index| ≤ _REFERENCE bins (clipped at the region's ends)."""
-        left = residual_power[max(0, index - _REFERENCE) : max(0, index - _GUARD)]
-        right = residual_power[index + _GUARD + 1 : index + _REFERENCE + 1]
-        return (float(np.add.reduce(left)) + float(np.add.reduce(right))) / max(left.size + right.size, 1)
+        peaks = [index for index in np.flatnonzero(excess > 0.0).tolist()
+                 if _EDGE_BINS - 1 <= index <= size - _EDGE_BINS and all(abs(index - lobe) > _GUARD for lobe in lobes)]
+        return residual_power, noise, peaks
 
     def _next_mode(
         self, plan: _Plan, power: np.ndarray, residual_power: np.ndarray, peaks: list[int], modes: list[_Fit]
@@ -920,6 +905,7 @@ class ToneEstimator:
 _HANN_TAPS = (np.eye(2 * _MODEL + 3, 2 * _MODEL + 1, -1) * 0.5 - 0.25 * (np.eye(2 * _MODEL + 3, 2 * _MODEL + 1)
               + np.eye(2 * _MODEL + 3, 2 * _MODEL + 1, -2))).astype(np.complex128)  # rect (L + 2) @ taps = Hann (L)
 _BLOCK = 8  # bins per CFAR block
+_ONES = np.ones(_BLOCK)
 _MAX_NUISANCE = 3  # further components fitted (not reported) when their leakage matters
 _UNRESOLVED_RATIO = 10.0  # main-lobe residual over its noise expectation
 _UNRESOLVED_FLOOR = 1e-2  # and over the tone's peak-bin power (−20 dB): slow AM/FM leaves less, a second mode more
