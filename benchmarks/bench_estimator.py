@@ -92,8 +92,11 @@ def monte_carlo(n: int, eta_db: float, trials: int, rng: np.random.Generator, *,
     }
 
 
-def cost(n: int, repeats: int = 7, windows: int = 300) -> tuple[float, float]:
-    """Seconds per analysed window and per numpy rfft, best of ``repeats`` interleaved passes over the same windows."""
+def cost(n: int, repeats: int = 25, windows: int = 60) -> tuple[float, float]:
+    """CPU seconds per analysed window and per numpy rfft: best of ``repeats`` interleaved passes over the same windows.
+
+    Thread CPU time (``time.thread_time``), so other processes on a shared machine do not inflate it.
+    """
     rng = np.random.default_rng(123)
     estimator = ToneEstimator(FS, window_size=n)
     t = np.arange(n) / FS
@@ -101,14 +104,14 @@ def cost(n: int, repeats: int = 7, windows: int = 300) -> tuple[float, float]:
           + 10 ** rng.uniform(-2.5, 0.5) * rng.standard_normal(n) for _ in range(windows)]
     best_analyse = best_fft = math.inf
     for _ in range(repeats):
-        start = time.perf_counter()
+        start = time.thread_time()
         for x in xs:
             np.fft.rfft(x)
-        best_fft = min(best_fft, time.perf_counter() - start)
-        start = time.perf_counter()
+        best_fft = min(best_fft, time.thread_time() - start)
+        start = time.thread_time()
         for x in xs:
             estimator.analyse(x)
-        best_analyse = min(best_analyse, time.perf_counter() - start)
+        best_analyse = min(best_analyse, time.thread_time() - start)
     return best_analyse / windows, best_fft / windows
 
 
@@ -151,7 +154,7 @@ def main() -> int:
                   f"{r['a_rmse']:>6.3f} {r['a_bias']:>+7.3f} | {r['outliers']:>6.2%} | {r['hann']:>6.2f}"
                   + ("" if ok else "  <- above target"))
     print()
-    print("Cost per window (best of 7 interleaved passes over 300 windows; one core)")
+    print("Cost per window (CPU time of one thread, best of 25 interleaved passes over 60 windows at mixed SNR)")
     for n in SIZES:
         per_window, per_fft = cost(n)
         ratio = per_window / per_fft
