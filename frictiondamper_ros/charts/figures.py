@@ -488,7 +488,7 @@ def figure8(points: int = 100, damping_ratios: Sequence[float] = FIGURE8_DAMPING
             curves.append(Curve(f"ζ = {zeta:g}, optimum in stick-slip (numerical)", r[lo:], part[lo:],
                                 color=index, line="--", extra=tuple(methods[lo:]), legend=False))
             markers.append(Marker("start of the numerical optimum (stick-slip)", "point", x=float(r[first]),
-                                  y=float(e_max[first]), color=index, symbol="s"))
+                                  y=float(e_max[first]), color=-1, symbol="s"))
     reference = optimum(1.0, 0.0, 0.0)
     markers.append(Marker(f"4/π = {reference.e_d_max:.4f} (Eq. 24, r = 0)", "hline", y=reference.e_d_max,
                           color=-1))
