@@ -453,3 +453,28 @@ def test_random_damage_gives_bag_errors_only(chunked_bag, tmp_path):
                 message = str(error)
             assert not message or "fuzz.mcap" in message
             assert not (message and recover) or damaged[:8] != data[:8] or "deserialize" in message
+
+
+@pytest.mark.parametrize("shuffle", [False, True])
+def test_messages_come_in_log_time_order(tmp_path, shuffle):
+    # In order (chunks follow each other: read chunk by chunk) and shuffled (chunks overlap in time: merged by the
+    # mcap library); either way log-time order, ties in write order, nothing lost.
+    import random
+
+    times = [T0 + 1000 * (i // 3) for i in range(600)]  # three messages per timestamp
+    order = list(range(600))
+    if shuffle:
+        random.Random(3).shuffle(order)
+    with BagWriter(tmp_path / "order", chunk_size=2048) as bag:
+        bag.add_topic("/x", "std_msgs/msg/Float64")
+        bag.add_topic("/y", "std_msgs/msg/Float64")
+        for i in order:
+            bag.write("/x" if i % 2 else "/y", serialize_message(Float64(data=float(i))), times[i])
+    read = list(BagReader(tmp_path / "order").messages())
+    assert [m.log_time_ns for m in read] == sorted(times)
+    assert sorted(m.message.data for m in read) == [float(i) for i in range(600)]
+    if not shuffle:
+        assert [m.message.data for m in read] == [float(i) for i in range(600)]
+    only_x = list(BagReader(tmp_path / "order").messages(topics=["/x"], start=T0 + 50_000, end=T0 + 100_000))
+    assert [m.log_time_ns for m in only_x] == sorted(t for i, t in enumerate(times)
+                                                     if i % 2 and T0 + 50_000 <= t < T0 + 100_000)

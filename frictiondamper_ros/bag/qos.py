@@ -185,7 +185,7 @@ def parse_qos_profiles(data: str | Sequence[Any] | None) -> tuple[QosProfile, ..
     """
     if data is None or data == "":
         return ()
-    node = yaml.safe_load(data) if isinstance(data, str) else data
+    node = yaml.load(data, Loader=getattr(yaml, "CSafeLoader", yaml.SafeLoader)) if isinstance(data, str) else data
     if node is None:
         return ()
     if not isinstance(node, list) or not all(isinstance(item, Mapping) for item in node):

@@ -9,19 +9,21 @@ with a warning, and reading stops where the file stops making sense.
 
 from __future__ import annotations
 
+import itertools
 import logging
 import os
 import struct
 import zlib
 from collections.abc import Iterable, Iterator
 from dataclasses import dataclass, field
+from operator import itemgetter
 from pathlib import Path
 from typing import IO, Any
 
 import yaml
 from mcap.exceptions import EndOfFile, McapError
 from mcap.reader import SeekingReader
-from mcap.records import Channel, Chunk, DataEnd, Footer, Message, Schema
+from mcap.records import Channel, Chunk, ChunkIndex, DataEnd, Footer, Message, Schema
 from mcap.stream_reader import MAGIC_SIZE, StreamReader, breakup_chunk
 
 from frictiondamper_ros.bag.qos import QosProfile, parse_qos_profiles
@@ -31,6 +33,7 @@ from frictiondamper_ros.bag.writer import normalize_topic_name
 __all__ = ["BagError", "BagMessage", "BagReader", "TopicInfo"]
 
 _LOG = logging.getLogger(__name__)
+_YAML_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)  # libyaml when available: metadata.yaml is long
 _MAGIC = b"\x89MCAP0\r\n"
 
 try:  # the zstd errors the mcap library lets through when a compressed chunk is damaged
@@ -126,6 +129,7 @@ class _FileIndex:
     end_ns: int | None
     indexed: bool  # complete summary: read in log-time order through the indexes
     damage: list[_Damage]
+    chunks: list[ChunkIndex] = field(default_factory=list)
 
     @property
     def message_count(self) -> int:
@@ -162,6 +166,60 @@ def _scan(stream: IO[bytes], size: int, path: Path) -> Iterator[Schema | Channel
             continue
 
 
+_MESSAGE_OPCODE = 0x05
+_CHUNK_OPCODE = 0x06
+_MESSAGE_HEADER = struct.Struct("<HIQQ")  # channel id, sequence, log time, publish time
+_RECORD_HEADER = struct.Struct("<BQ")  # opcode, length
+
+
+def _read_chunk(stream: IO[bytes], chunk: ChunkIndex) -> bytes:
+    """Decompressed, CRC-checked records of the chunk at ``chunk`` (raises ValueError if damaged)."""
+    stream.seek(chunk.chunk_start_offset)
+    raw = stream.read(chunk.chunk_length)
+    if len(raw) != chunk.chunk_length or raw[0] != _CHUNK_OPCODE:
+        raise ValueError(f"no chunk record at byte {chunk.chunk_start_offset}")
+    size, crc, name_length = struct.unpack_from("<QII", raw, 25)
+    start = 41 + name_length
+    compression = raw[41:start].decode("utf-8")
+    (length,) = struct.unpack_from("<Q", raw, start)
+    data = raw[start + 8:start + 8 + length]
+    if compression == "zstd":
+        import zstandard
+
+        data = zstandard.decompress(data, size)
+    elif compression == "lz4":
+        import lz4.frame  # type: ignore[import-not-found]
+
+        data = lz4.frame.decompress(data)
+    elif compression:
+        raise ValueError(f"unsupported chunk compression {compression!r}")
+    if len(data) != size:
+        raise ValueError(f"chunk of {len(data)} bytes, {size} announced")
+    if crc and zlib.crc32(data) != crc:
+        raise ValueError(f"CRC mismatch (expected {crc:#010x}, calculated {zlib.crc32(data):#010x})")
+    return data
+
+
+def _chunk_messages(data: bytes, wanted: set[int], start: int | None, end: int | None
+                    ) -> list[tuple[int, int, int, bytes]]:
+    """(log time, channel id, publish time, payload) of the wanted messages of a chunk, in log-time order."""
+    view = memoryview(data)
+    out = []
+    position, total = 0, len(data)
+    while position < total:
+        opcode, length = _RECORD_HEADER.unpack_from(view, position)
+        body = position + 9
+        if opcode == _MESSAGE_OPCODE:
+            channel_id, _sequence, log_time, publish_time = _MESSAGE_HEADER.unpack_from(view, body)
+            if channel_id in wanted and (start is None or log_time >= start) and (end is None or log_time < end):
+                out.append((log_time, channel_id, publish_time, bytes(view[body + 22:body + length])))
+        position = body + length
+    if position != total:
+        raise ValueError("records overrun the chunk")
+    out.sort(key=itemgetter(0))  # stable: equal log times keep file order
+    return out
+
+
 def _index_file(path: Path, recover: bool) -> _FileIndex:
     try:
         size = path.stat().st_size
@@ -193,7 +251,7 @@ def _index_file(path: Path, recover: bool) -> _FileIndex:
             return _FileIndex(
                 path, size, dict(summary.schemas), dict(summary.channels), dict(stats.channel_message_counts),
                 stats.message_start_time if stats.message_count else None,
-                stats.message_end_time if stats.message_count else None, True, [],
+                stats.message_end_time if stats.message_count else None, True, [], list(summary.chunk_indexes),
             )
         # No usable summary: index by scanning what is there.
         schemas: dict[int, Schema] = {}
@@ -227,6 +285,12 @@ def _index_file(path: Path, recover: bool) -> _FileIndex:
         return _FileIndex(path, size, schemas, channels, counts, start, end, False, damage)
 
 
+def _sequential(chunks: list[ChunkIndex]) -> bool:
+    """Whether the chunks' time ranges follow each other (touching allowed) once sorted by start time."""
+    ordered = sorted(chunks, key=lambda c: (c.message_start_time, c.chunk_start_offset))
+    return all(b.message_start_time >= a.message_end_time for a, b in itertools.pairwise(ordered))
+
+
 def _bag_files(path: Path) -> tuple[list[Path], dict[str, Any] | None]:
     if path.is_file():
         return [path], None
@@ -236,7 +300,7 @@ def _bag_files(path: Path) -> tuple[list[Path], dict[str, Any] | None]:
     metadata_path = path / "metadata.yaml"
     if metadata_path.is_file():
         try:
-            loaded = yaml.safe_load(metadata_path.read_text(encoding="utf-8"))
+            loaded = yaml.load(metadata_path.read_text(encoding="utf-8"), Loader=_YAML_LOADER)
             metadata = loaded.get("rosbag2_bagfile_information") if isinstance(loaded, dict) else None
         except (yaml.YAMLError, OSError, UnicodeDecodeError) as error:
             _LOG.warning("%s: unreadable (%s); using the .mcap files in the directory", metadata_path, error)
@@ -394,7 +458,7 @@ class BagReader:
         if deserialize:
             from rclpy.serialization import deserialize_message
         for index in self._files:
-            for schema, channel, record in self._iterate_file(index, wanted, start, end):
+            for schema, channel, log_time, publish_time, data in self._iterate_file(index, wanted, start, end):
                 type_name = schema.name if schema is not None else ""
                 message = None
                 if deserialize_message is not None:
@@ -402,23 +466,42 @@ class BagReader:
                     if cls is None:
                         continue
                     try:
-                        message = deserialize_message(record.data, cls)
+                        message = deserialize_message(data, cls)
                     except Exception as error:  # the C extension raises plain exceptions on bad CDR
                         raise BagError(
-                            f"{index.path}: message on {channel.topic} at log time {record.log_time} does not "
+                            f"{index.path}: message on {channel.topic} at log time {log_time} does not "
                             f"deserialize as {type_name} ({error})"
                         ) from error
-                yield BagMessage(channel.topic, type_name, record.log_time, record.publish_time, record.data,
-                                 message)
+                yield BagMessage(channel.topic, type_name, log_time, publish_time, data, message)
 
     def _iterate_file(
         self, index: _FileIndex, wanted: set[str] | None, start: int | None, end: int | None
-    ) -> Iterator[tuple[Schema | None, Channel, Message]]:
+    ) -> Iterator[tuple[Schema | None, Channel, int, int, bytes]]:
         try:
             stream = open(index.path, "rb")  # noqa: SIM115 - closed below
         except OSError as error:
             raise BagError(f"{index.path}: cannot open ({error.strerror or error})") from error
         with stream:
+            if index.indexed and not self.recover and _sequential(index.chunks):
+                # Chunks that follow each other in time (what recorders write): chunk by chunk, no global merge.
+                wanted_ids = {cid for cid, ch in index.channels.items() if wanted is None or ch.topic in wanted}
+                for chunk in sorted(index.chunks, key=lambda c: (c.message_start_time, c.chunk_start_offset)):
+                    if (end is not None and chunk.message_start_time >= end) or (
+                            start is not None and chunk.message_end_time < start):
+                        continue
+                    if chunk.message_index_offsets and not wanted_ids.intersection(chunk.message_index_offsets):
+                        continue
+                    try:
+                        records = _chunk_messages(_read_chunk(stream, chunk), wanted_ids, start, end)
+                    except _RECORD_ERRORS as error:
+                        raise BagError(
+                            f"{index.path}: corrupted chunk at byte {chunk.chunk_start_offset} ({error}); the intact "
+                            f"part is readable with recover=True"
+                        ) from error
+                    for log_time, channel_id, publish_time, data in records:
+                        channel = index.channels[channel_id]
+                        yield index.schemas.get(channel.schema_id), channel, log_time, publish_time, data
+                return
             if index.indexed and not self.recover:
                 reader = SeekingReader(stream, validate_crcs=True, record_size_limit=max(index.size, 1))
                 iterator = reader.iter_messages(topics=wanted, starting_at=start, ending_before=end)
@@ -432,7 +515,8 @@ class BagReader:
                             f"{index.path}: corrupted chunk ({error or type(error).__name__}); the intact part is "
                             f"readable with recover=True"
                         ) from error
-                    yield item
+                    schema, channel, record = item
+                    yield schema, channel, record.log_time, record.publish_time, record.data
             schemas = dict(index.schemas)
             channels = dict(index.channels)
             for item in _scan(stream, index.size, index.path):
@@ -453,7 +537,7 @@ class BagReader:
                         continue
                     if (start is not None and item.log_time < start) or (end is not None and item.log_time >= end):
                         continue
-                    yield schemas.get(channel.schema_id), channel, item
+                    yield schemas.get(channel.schema_id), channel, item.log_time, item.publish_time, item.data
 
     def verify(self) -> None:
         """Read every chunk and check its CRC; raise :class:`BagError` on the first damage found."""
