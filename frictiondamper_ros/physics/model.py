@@ -10,12 +10,20 @@ Regimes are those of the steady state reached from rest (the damper stuck to the
 - ``"stuck"``: f_s ≥ √((1 − r²)² + (2ζr)²) (= 1 at r = 0, Eq. 2): no relative motion, e_d = 0;
 - ``"sliding"``: continuous sliding, below ``friction_threshold`` (Eq. 8 / 38, f_s2 of Eq. A.8 when γ < 1);
 - ``"stick-slip"``: two lock-ups per cycle for r < 1 (more are possible for r ≥ 1);
-- ``"uncertain"`` (γ < 1 only, Appendix A): the outcome depends on the friction law at the instants of zero relative
-  velocity where f_d < |F_req| ≤ f_s. Static arrest (stiction re-established there, classical Coulomb) gives the
-  stick-slip branch, the lower curve of Fig. 9; dynamic arrest (only f_d available) slides through, giving the
-  continuous-sliding branch, the upper curve. For r < 1 this is the band f_s2 < f_s < f_s1 (Eqs. A.5, A.8). Both
-  branches are returned (``sliding``, ``stick_slip``); the top-level numbers are the stick-slip (static) branch's,
-  the lower, conservative value.
+- ``"uncertain"`` (γ < 1 only, Appendix A): both a stick-slip and a continuous-sliding steady state exist, and
+  which one the damper settles in depends on the friction law at the instants of zero relative velocity where
+  f_d < |F_req| ≤ f_s. Static arrest (stiction re-established there, classical Coulomb) gives the stick-slip branch,
+  the lower curve of Fig. 9; dynamic arrest (only f_d available) lets a sliding damper slide through, giving the
+  continuous-sliding branch, the upper curve. Both branches are returned (``sliding``, ``stick_slip``); the
+  top-level numbers are the stick-slip (static) branch's, the lower, conservative value.
+
+  The paper's band is f_s2 < f_s < f_s1 (Eqs. A.5, A.8): there the stick-slip orbit exists only under static
+  arrest. But the sliding branch exists under dynamic arrest for every f_d = γ f_s below the threshold of Eq. (38),
+  i.e. up to f_s = f_r,th / γ > f_s1 (0.7672 against f_s1 = 0.7557 for γ = 0.7, r = 0), where it coexists with the
+  stick-slip orbit (which re-sticks under either law above f_s1): a damper at rest settles in stick-slip, one
+  already sliding keeps sliding, and for r > 0 even the transient from rest can end in sliding (checked against the
+  simulator in the tests). So "uncertain" is reported on f_s2 < f_s < min(f_r,th / γ, full stick), and f_s1 is
+  given as ``stick_slip_threshold``.
 
 Where the paper's closed forms hold (r < 1) they are used: Eqs. (22)/(34) for sliding, the boundary conditions
 (27)–(30) solved by Newton's method on the closed-form slip solution (26) for stick-slip (microseconds to tens of
@@ -92,9 +100,12 @@ class Evaluation:
         r = 0, Eq. (38) for r < 1, f_s2 of Eq. (A.8) (generalized to r > 0) when γ < 1. None for r ≥ 1 (no closed
         form; see :func:`regime_boundaries`).
     stick_slip_threshold : float or None
-        f_s1 of Eq. (A.5) (generalized to r > 0 numerically): from it up to full stick the damper is in stick-slip
-        under either arrest law; equals ``friction_threshold`` when γ = 1. None when no such region exists
+        f_s1 of Eq. (A.5) (generalized to r > 0 numerically): from it up to full stick the stick-slip orbit
+        re-sticks under either arrest law; equals ``friction_threshold`` when γ = 1. None when no such region exists
         (γ ≲ 0.44, Eq. A.6), for r ≥ 1, or when not computed (``evaluate(..., stick_slip_threshold=False)``).
+    sliding_branch_threshold : float or None
+        f_r,th / γ (Eq. 38 applied to f_d): continuous sliding under dynamic arrest exists below it. The uncertain
+        band is (friction_threshold, min(sliding_branch_threshold, full_stick_threshold)). None for r ≥ 1.
     full_stick_threshold : float
         f_s at and above which a damper at rest never slips: √((1 − r²)² + (2ζr)²).
     floquet_multipliers : numpy.ndarray
@@ -125,6 +136,7 @@ class Evaluation:
     x2: float | None
     friction_threshold: float | None
     stick_slip_threshold: float | None
+    sliding_branch_threshold: float | None
     full_stick_threshold: float
     floquet_multipliers: np.ndarray
     stable: bool
@@ -140,6 +152,7 @@ class Evaluation:
 class _Thresholds:
     friction: float | None
     stick_slip: float | None
+    sliding_branch: float | None
     full_stick: float
 
 
@@ -254,14 +267,18 @@ def _normalize(tau1: float, tau2: float) -> tuple[float, float]:
     return tau1 - shift, tau2 - shift
 
 
+def _fields(th: _Thresholds) -> dict[str, float | None]:
+    return {"friction_threshold": th.friction, "stick_slip_threshold": th.stick_slip,
+            "sliding_branch_threshold": th.sliding_branch, "full_stick_threshold": th.full_stick}
+
+
 def _sliding_evaluation(point: OperatingPoint, sol: smd.SlidingSolution, th: _Thresholds, arrest: str) -> Evaluation:
     tau1 = sol.tau1
     multipliers = _eigenvalues(_monodromy(point, _sliding_segments(point, tau1, sol.x1)))
     return Evaluation(
         point=point, regime="sliding", e_d=sol.e_d, tau1=tau1, tau2=tau1 + math.pi,
-        switching_instants=(tau1, tau1 + math.pi), x1=sol.x1, x2=-sol.x1, friction_threshold=th.friction,
-        stick_slip_threshold=th.stick_slip,
-        full_stick_threshold=th.full_stick, floquet_multipliers=multipliers,
+        switching_instants=(tau1, tau1 + math.pi), x1=sol.x1, x2=-sol.x1, **_fields(th),
+        floquet_multipliers=multipliers,
         stable=_stable(multipliers, point.r == 0.0), lockups_per_period=0, orbit_periods=1, method="closed form",
         arrest=arrest,
     )
@@ -275,8 +292,7 @@ def _stick_slip_evaluation(
     return Evaluation(
         point=point, regime="stick-slip", e_d=sol.e_d, tau1=tau1, tau2=tau2,
         switching_instants=(tau1, tau2, tau1 + math.pi, tau2 + math.pi), x1=sol.x1, x2=sol.x2,
-        friction_threshold=th.friction,
-        stick_slip_threshold=th.stick_slip, full_stick_threshold=th.full_stick, floquet_multipliers=multipliers,
+        **_fields(th), floquet_multipliers=multipliers,
         stable=_stable(multipliers, point.r == 0.0), lockups_per_period=2, orbit_periods=1, method="closed form",
         arrest=arrest,
     )
@@ -286,8 +302,8 @@ def _stuck_evaluation(point: OperatingPoint, th: _Thresholds) -> Evaluation:
     # A velocity perturbation re-sticks at once (S1 of Eq. 13); the position is neutral while the stick holds.
     return Evaluation(
         point=point, regime="stuck", e_d=0.0, tau1=None, tau2=None, switching_instants=(), x1=None, x2=None,
-        friction_threshold=th.friction, stick_slip_threshold=th.stick_slip, full_stick_threshold=th.full_stick,
-        floquet_multipliers=np.array([1.0 + 0j, 0.0 + 0j]), stable=True, lockups_per_period=0, orbit_periods=1,
+        **_fields(th), floquet_multipliers=np.array([1.0 + 0j, 0.0 + 0j]), stable=True, lockups_per_period=0,
+        orbit_periods=1,
         method="closed form", arrest="either",
     )
 
@@ -311,8 +327,8 @@ def _orbit_evaluation(orbit: PeriodicOrbit, th: _Thresholds, arrest: str) -> Eva
     return Evaluation(
         point=orbit.point, regime=orbit.regime, e_d=float(orbit.e_d), tau1=tau1, tau2=tau2, switching_instants=events,
         x1=x1, x2=x2,
-        friction_threshold=th.friction, stick_slip_threshold=th.stick_slip, full_stick_threshold=th.full_stick,
-        floquet_multipliers=np.asarray(orbit.floquet_multipliers, dtype=complex), stable=bool(orbit.stable),
+        **_fields(th), floquet_multipliers=np.asarray(orbit.floquet_multipliers, dtype=complex),
+        stable=bool(orbit.stable),
         lockups_per_period=int(orbit.lockups_per_period), orbit_periods=int(orbit.periods), method="shooting",
         arrest=arrest,
     )
@@ -323,7 +339,8 @@ def _uncertain(stick: Evaluation, slide: Evaluation) -> Evaluation:
         point=stick.point, regime="uncertain", e_d=stick.e_d, tau1=stick.tau1, tau2=stick.tau2,
         switching_instants=stick.switching_instants, x1=stick.x1, x2=stick.x2,
         friction_threshold=stick.friction_threshold,
-        stick_slip_threshold=stick.stick_slip_threshold, full_stick_threshold=stick.full_stick_threshold,
+        stick_slip_threshold=stick.stick_slip_threshold, sliding_branch_threshold=stick.sliding_branch_threshold,
+        full_stick_threshold=stick.full_stick_threshold,
         floquet_multipliers=stick.floquet_multipliers, stable=stick.stable,
         lockups_per_period=stick.lockups_per_period, orbit_periods=stick.orbit_periods,
         method=stick.method if stick.method == slide.method else "closed form + shooting", arrest="static",
@@ -342,18 +359,20 @@ def _stick_slip_threshold_cached(gamma: float, r: float, zeta: float) -> float |
 def _thresholds(point: OperatingPoint, with_fs1: bool) -> _Thresholds:
     full = smd.full_stick_threshold(point.r, point.zeta)
     if point.r >= _PAPER_MAX_RATIO:
-        return _Thresholds(None, None, full)
+        return _Thresholds(None, None, None, full)
     if point.r == 0.0:
         f_s2 = moving_base.sliding_threshold(point.gamma)
+        f_th = moving_base.FRICTION_THRESHOLD
     else:
         f_s2 = smd.sliding_threshold(point.gamma, point.r, point.zeta)
+        f_th = f_s2 if point.gamma == 1.0 else smd.friction_threshold(point.r, point.zeta)
     if point.gamma == 1.0:
         f_s1 = f_s2
     elif with_fs1:
         f_s1 = _stick_slip_threshold_cached(point.gamma, point.r, point.zeta)
     else:
         f_s1 = None
-    return _Thresholds(f_s2, f_s1, full)
+    return _Thresholds(f_s2, f_s1, f_th / point.gamma, full)
 
 
 def _shooting(point: OperatingPoint, th: _Thresholds) -> Evaluation:
@@ -374,12 +393,15 @@ def _closed_form(point: OperatingPoint, th: _Thresholds) -> Evaluation:
         if f_s < th.friction:  # continuous sliding under either arrest law
             return _sliding_evaluation(point, smd.sliding_solution(f_d, r, zeta), th, "either")
         sol = smd.stick_slip_solution(f_s, gamma, r, zeta)
-        if gamma == 1.0 or sol.arrest_force <= f_d * (1.0 + _ARREST_MARGIN):
+        unambiguous = sol.arrest_force <= f_d * (1.0 + _ARREST_MARGIN)  # re-sticks under either law (f_s ≥ f_s1)
+        if gamma == 1.0:
             return _stick_slip_evaluation(point, sol, th, "either")
-        stick = _stick_slip_evaluation(point, sol, th, "static")
-        try:
+        stick = _stick_slip_evaluation(point, sol, th, "either" if unambiguous else "static")
+        try:  # continuous sliding under f_d passes its reversals under dynamic arrest while f_d < Eq. (38)
             slide = _sliding_evaluation(point, smd.sliding_solution(f_d, r, zeta), th, "dynamic")
         except smd.ClosedFormError:
+            if unambiguous:
+                return stick
             slide = _orbit_evaluation(periodic_orbit(point, arrest="dynamic"), th, "dynamic")
         return _uncertain(stick, slide)
     # r ≥ 1: the symmetric continuous-sliding solution, where it exists and passes its reversals under static
@@ -507,7 +529,8 @@ def _stick_slip_optimum(gamma: float, r: float, zeta: float) -> BranchOptimum:
     else:
         f_lo = smd.sliding_threshold(gamma, r, zeta)
         f_hi = min(smd.full_stick_threshold(r, zeta), 1.0)
-        e_lo = smd.sliding_solution(gamma * f_lo, r, zeta).e_d  # both branches meet at f_s2
+        # Both branches meet at f_s2, the end of the sliding range (just inside it, away from roundoff).
+        e_lo = smd.sliding_solution(gamma * f_lo * (1.0 - 1e-13), r, zeta).e_d
     if f_lo >= f_hi:
         raise smd.ClosedFormError("no stick-slip range")
     seed: list = [None]
