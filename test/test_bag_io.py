@@ -478,3 +478,21 @@ def test_messages_come_in_log_time_order(tmp_path, shuffle):
     only_x = list(BagReader(tmp_path / "order").messages(topics=["/x"], start=T0 + 50_000, end=T0 + 100_000))
     assert [m.log_time_ns for m in only_x] == sorted(t for i, t in enumerate(times)
                                                      if i % 2 and T0 + 50_000 <= t < T0 + 100_000)
+
+
+@pytest.mark.parametrize("dims", [[], [("samples", 5, 5)], [("chan", 2, 6), ("samples", 3, 1)], [("é", 0, 0)]])
+def test_float32_multi_array_decoder_agrees_with_rclpy(dims):
+    from frictiondamper_ros.bag.cdr import decode_float32_multi_array
+
+    message = Float32MultiArray()
+    message.layout.dim = [MultiArrayDimension(label=label, size=size, stride=stride) for label, size, stride in dims]
+    message.layout.data_offset = 1
+    message.data = array.array("f", [1.5, -2.0, 3.25, 0.0, 7.0, 8.5])
+    payload = serialize_message(message)
+    decoded = decode_float32_multi_array(payload)
+    assert decoded.dims == tuple(dims) and decoded.data_offset == 1
+    assert decoded.data.tolist() == list(message.data)
+    with pytest.raises(ValueError, match=r"truncated|fewer than"):
+        decode_float32_multi_array(payload[:-4])
+    with pytest.raises(ValueError, match="little-endian CDR"):
+        decode_float32_multi_array(b"\x00\x00" + payload[2:])

@@ -12,8 +12,9 @@ import pytest
 from rclpy.serialization import deserialize_message, serialize_message
 from std_msgs.msg import Bool, Float32MultiArray, Float64, MultiArrayDimension
 
+from frictiondamper_ros.bag import cdr
 from frictiondamper_ros.bag.reader import BagReader
-from frictiondamper_ros.scenario import cdr, load_scenario, parse_scenario, synthesize, write_bag
+from frictiondamper_ros.scenario import load_scenario, parse_scenario, synthesize, write_bag
 from frictiondamper_ros.scenario.simulator import sample_time_ns
 
 ROOT = Path(__file__).resolve().parents[1]

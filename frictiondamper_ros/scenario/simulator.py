@@ -42,8 +42,8 @@ from pathlib import Path
 import numpy as np
 from scipy import signal
 
+from frictiondamper_ros.bag import cdr
 from frictiondamper_ros.bag.writer import BagWriter
-from frictiondamper_ros.scenario import cdr
 from frictiondamper_ros.scenario.spec import Scenario
 
 __all__ = ["ChunkTruth", "SimulationSummary", "Synthesis", "mode_states", "synthesize", "write_bag"]
