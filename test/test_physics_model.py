@@ -1,0 +1,259 @@
+"""The public non-dimensional API (evaluate, optimum) against the exact simulator.
+
+Floquet multipliers are checked three ways: the closed-form orbit's monodromy (model) against P1's
+``floquet.monodromy_matrix`` on the same switching instants, and both against central finite differences of the
+simulator's one-period map (the Jacobian of the stroboscopic map is the monodromy matrix, Eq. 11).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from frictiondamper_ros.physics import moving_base as mb
+from frictiondamper_ros.physics import spring_mass_damper as smd
+from frictiondamper_ros.physics.floquet import floquet_multipliers, monodromy_matrix
+from frictiondamper_ros.physics.model import REGIMES, evaluate, optimum, orbit_segments
+from frictiondamper_ros.physics.parameters import OperatingPoint
+from frictiondamper_ros.physics.simulator import one_period_map, periodic_orbit
+
+P = OperatingPoint
+
+
+def finite_difference_monodromy(point: OperatingPoint, tau0: float, x: float, v: float, arrest: str = "static",
+                                h: float = 1e-7) -> np.ndarray:
+    """Central differences of the one-period map at a slipping state (error O(h²) ≈ 1e-12 plus roundoff/h)."""
+    J = np.zeros((2, 2))
+    for k, (dx, dv) in enumerate(((h, 0.0), (0.0, h))):
+        plus = np.array(one_period_map(point, x + dx, v + dv, tau0, arrest=arrest))
+        minus = np.array(one_period_map(point, x - dx, v - dv, tau0, arrest=arrest))
+        J[:, k] = (plus - minus) / (2 * h)
+    return J
+
+
+def sorted_multipliers(values) -> np.ndarray:
+    values = np.asarray(values, dtype=complex)
+    return values[np.lexsort((values.imag, values.real, -np.abs(values)))]
+
+
+FLOQUET_POINTS = [
+    P(0.3),  # sliding, r = 0: multipliers 1 and α² (Eq. 17)
+    P(0.7),  # stick-slip, r = 0: 1 and 0 (Eq. 14)
+    P(0.3, 1.0, 0.5, 0.1),  # sliding, complex pair
+    P(0.7, 1.0, 0.5, 0.1),  # stick-slip
+    P(0.17, 1.0, 0.9, 0.0),  # undamped stick-slip (B.8, B.9)
+    P(0.7, 0.7, 0.3, 0.1),  # uncertain: both branches
+    P(0.8, 0.7, 0.5, 0.3),  # stick-slip with γ < 1 (break-away saltation ≠ I)
+    P(0.4, 1.0, 0.95, 0.7),  # sliding near r = 1, heavy damping
+]
+
+
+@pytest.mark.parametrize("point", FLOQUET_POINTS, ids=str)
+def test_floquet_multipliers_three_ways(point):
+    result = evaluate(point)
+    branches = [result.sliding, result.stick_slip] if result.regime == "uncertain" else [result]
+    for branch in branches:
+        assert branch.method == "closed form"
+        segments = orbit_segments(branch)
+        theirs = floquet_multipliers(monodromy_matrix(point, segments))
+        assert np.allclose(sorted_multipliers(branch.floquet_multipliers), sorted_multipliers(theirs), atol=1e-10)
+        fd = finite_difference_monodromy(point, segments[0].tau_start, segments[0].x_start, segments[0].v_start,
+                                         arrest="static" if branch.regime == "stick-slip" else "dynamic")
+        # FD with h = 1e-7 on an exact map: ~1e-8 absolute.
+        assert np.allclose(sorted_multipliers(branch.floquet_multipliers), sorted_multipliers(floquet_multipliers(fd)),
+                           atol=1e-6)
+        assert branch.stable == bool(np.all(np.abs(branch.floquet_multipliers) < 1 + 1e-9))
+
+
+def test_floquet_analytic_forms_14_17_b9():
+    # (14): stick-slip on a moving base, Φ_T = [[1, Δt1], [0, 0]], multipliers 1 and 0 (errata: the FIRST is 1).
+    assert np.allclose(sorted_multipliers(evaluate(P(0.7)).floquet_multipliers), [1.0, 0.0], atol=1e-12)
+    # (17): sliding on a moving base, multipliers 1 and α² with α of (B.11).
+    for f in (0.1, 0.3, 0.5):
+        alpha = mb.alpha_sliding(f)
+        assert 0.0 < alpha < 1.0
+        assert np.allclose(sorted_multipliers(evaluate(P(f)).floquet_multipliers), [1.0, alpha**2], atol=1e-12)
+    # (B.9): undamped stick-slip, λ1 = cos²(ωn Δt_slip), λ2 = 0 (the paper leaves it unchecked).
+    for point in (P(0.17, 1.0, 0.9, 0.0), P(0.6, 1.0, 0.5, 0.0), P(0.7, 1.0, 0.2, 0.0)):
+        e = evaluate(point)
+        assert e.regime == "stick-slip"
+        lam = math.cos(point.r * (e.tau2 - e.tau1)) ** 2
+        fd = finite_difference_monodromy(point, *_mid_slip_state(e))
+        assert np.allclose(sorted_multipliers(floquet_multipliers(fd)), [lam, 0.0], atol=1e-6)
+
+
+def _mid_slip_state(e):
+    segment = orbit_segments(e)[0]
+    return segment.tau_start, segment.x_start, segment.v_start
+
+
+# --------------------------------------------------------------------------------------------------------------------
+# Regimes and values of evaluate()
+
+
+@pytest.mark.parametrize(
+    "point",
+    [P(0.2), P(0.6), P(1.0), P(3.0), P(0.5, 0.7), P(0.7, 0.7), P(0.74, 0.7), P(0.8, 0.7), P(0.95, 0.3),
+     P(0.3, 1.0, 0.5, 0.1), P(0.6, 1.0, 0.5, 0.1), P(0.76, 1.0, 0.5, 0.0), P(0.6, 0.7, 0.3, 0.1),
+     P(0.69, 0.7, 0.3, 0.1), P(0.75, 0.7, 0.3, 0.1), P(0.45, 1.0, 0.95, 0.7), P(0.8, 1.0, 0.95, 0.7)],
+    ids=str,
+)
+def test_evaluate_matches_simulator(point):
+    result = evaluate(point)
+    assert result.regime in REGIMES
+    assert result.method == "closed form"
+    static = periodic_orbit(point, arrest="static")
+    # The top-level numbers are the damper-at-rest, static-arrest steady state.
+    assert result.e_d == pytest.approx(static.e_d, rel=1e-9, abs=1e-12)
+    if result.regime == "uncertain":
+        assert static.regime == "stick-slip"
+        assert result.stick_slip.e_d == pytest.approx(static.e_d, rel=1e-9)
+        assert result.sliding.regime == "sliding"
+        assert result.friction_threshold < point.f_s < result.sliding_branch_threshold
+        # The sliding branch is the dynamic-arrest orbit (reached by Newton shooting from a sliding state).
+        segment = orbit_segments(result.sliding)[0]
+        dynamic = periodic_orbit(point, arrest="dynamic", x0=segment.x_start, v0=segment.v_start,
+                                 tau0=segment.tau_start)
+        assert dynamic.regime == "sliding"
+        assert result.sliding.e_d == pytest.approx(dynamic.e_d, rel=1e-9)
+        assert result.sliding.e_d > result.stick_slip.e_d  # the upper curve of Fig. 9
+    else:
+        assert result.regime == static.regime
+        assert result.lockups_per_period == static.lockups_per_period
+    if result.regime in ("stick-slip", "uncertain"):
+        breakaways = sorted(s.tau_start % (2 * math.pi) for s in static.segments
+                            if s.kind == "slip" and s.direction == -1 and s.tau_start > static.tau_section)
+        assert min(abs(t - result.tau1) for t in breakaways) < 1e-8
+
+
+def test_uncertain_band_limits_for_gamma_0_7():
+    f_s2, f_s1 = mb.sliding_threshold(0.7), mb.stick_slip_threshold(0.7)
+    f_up = mb.FRICTION_THRESHOLD / 0.7
+    assert evaluate(P(f_s2 * 0.999, 0.7)).regime == "sliding"
+    for f in (f_s2 * 1.001, 0.5 * (f_s1 + f_s2), f_s1 * 1.001, f_up * 0.999):
+        e = evaluate(P(f, 0.7))
+        assert e.regime == "uncertain"
+        assert e.stick_slip.arrest == ("static" if f < f_s1 else "either")
+    assert evaluate(P(f_up * 1.001, 0.7)).regime == "stick-slip"
+    e = evaluate(P(0.7, 0.7))
+    assert (e.friction_threshold, e.stick_slip_threshold) == pytest.approx((f_s2, f_s1))
+    assert e.sliding_branch_threshold == pytest.approx(f_up)
+
+
+def test_evaluate_r_to_zero_is_continuous():
+    for point in (P(0.3), P(0.7), P(0.7, 0.7), P(0.9, 0.5)):
+        at_zero = evaluate(point)
+        for r in (1e-9, 1e-6):
+            near = evaluate(P(point.f_s, point.gamma, r, 0.4))
+            assert near.regime == at_zero.regime
+            assert near.e_d == pytest.approx(at_zero.e_d, abs=10 * r)
+            assert near.tau1 == pytest.approx(at_zero.tau1, abs=1e-4)  # τ1 moves like r (2ζr cos τ1 term)
+
+
+@pytest.mark.parametrize(
+    "point",
+    [P(0.3, 1.0, 1.2, 0.01), P(0.5, 0.7, 1.25, 0.01), P(0.1, 1.0, 1.5, 0.01), P(0.2, 1.0, 2.5, 0.05),
+     P(0.7, 1.0, 1.3, 0.05), P(1.0, 1.0, 1.6, 0.1), P(0.3, 0.4, 1.4, 0.02), P(0.2, 1.0, 1.0, 0.0)],
+    ids=str,
+)
+def test_evaluate_beyond_the_paper_r_at_least_1(point):
+    result = evaluate(point)
+    static = periodic_orbit(point, arrest="static")
+    assert result.e_d == pytest.approx(static.e_d, rel=1e-9, abs=1e-12)
+    if result.regime != "uncertain":
+        assert result.regime == static.regime
+    assert result.friction_threshold is None
+    assert result.full_stick_threshold == pytest.approx(math.hypot(1 - point.r**2, 2 * point.zeta * point.r))
+    assert result.method == ("closed form" if result.regime in ("sliding", "stuck") else "shooting")
+
+
+def test_sliding_closed_form_beyond_r_1_agrees_with_simulator_where_valid():
+    """The symmetric sliding solution is used for r ≥ 1 only where its checks pass: there it is the simulator's."""
+    rng = np.random.default_rng(7)
+    used = 0
+    for _ in range(60):
+        r, zeta, f = float(rng.uniform(1.0, 3.0)), float(rng.uniform(0.0, 0.95)), float(rng.uniform(0.02, 0.99))
+        try:
+            sol = smd.sliding_solution(f, r, zeta)
+        except smd.ClosedFormError:
+            continue
+        if sol.arrest_force <= f:
+            continue
+        used += 1
+        orbit = periodic_orbit(P(f, 1.0, r, zeta))
+        assert orbit.regime == "sliding"
+        assert orbit.e_d == pytest.approx(sol.e_d, rel=1e-9)
+    assert used >= 15
+
+
+def test_evaluate_rejects_bad_input():
+    with pytest.raises(ValueError, match="point must be an OperatingPoint"):
+        evaluate((0.3, 1.0, 0.0, 0.0))
+    for kwargs, message in (({"f_s": -1}, r"friction must be in \(0, inf\)"),
+                            ({"f_s": 0.3, "zeta": 1.0}, r"damping_ratio must be in \[0, 1\)"),
+                            ({"f_s": 0.3, "r": -0.1}, r"ratio must be in \[0, inf\)"),
+                            ({"f_s": 0.3, "gamma": 1.2}, r"gamma must be in \(0, 1\]")):
+        with pytest.raises(ValueError, match=message):
+            OperatingPoint(**kwargs)
+
+
+# --------------------------------------------------------------------------------------------------------------------
+# optimum()
+
+
+def test_optimum_closed_forms():
+    opt = optimum()
+    assert (opt.friction_opt, opt.e_d_max) == pytest.approx((math.sqrt(2) / math.pi, 4 / math.pi), rel=1e-14)
+    assert (opt.regime, opt.method, opt.ambiguous) == ("sliding", "closed form (Eqs. 23, 24)", False)
+    opt = optimum(0.7)  # γ > 2/π: Eq. (23) with f_d, unique (Appendix A, Fig. 9a)
+    assert opt.friction_opt == pytest.approx(math.sqrt(2) / math.pi / 0.7)
+    assert not opt.ambiguous
+    opt = optimum(1.0, 0.5, 0.1)
+    assert opt.method == "closed form (Eq. 35)"
+    assert opt.friction_opt == pytest.approx(smd.sliding_optimum(0.5, 0.1).f_d)
+    assert optimum(1.0, 0.6, 0.0).e_d_max == pytest.approx(smd.undamped_max_energy(0.6), rel=1e-12)  # Eq. (37)
+
+
+@pytest.mark.parametrize(("gamma", "r", "zeta"), [(0.5, 0.0, 0.0), (0.6, 0.0, 0.0), (0.5, 0.5, 0.1)])
+def test_optimum_ambiguous_below_2_over_pi_reports_both_branches(gamma, r, zeta):
+    opt = optimum(gamma, r, zeta)
+    assert opt.ambiguous
+    assert opt.design_branch == "stick-slip"
+    assert (opt.friction_opt, opt.e_d_max) == (opt.stick_slip_branch.friction_opt, opt.stick_slip_branch.e_d_max)
+    slide, stick = opt.sliding_branch, opt.stick_slip_branch
+    assert slide.e_d_max > stick.e_d_max
+    if r == 0.0:
+        assert slide.e_d_max == pytest.approx(4 / math.pi)  # Eq. (24) with f_d
+        assert stick.friction_opt == pytest.approx(mb.sliding_threshold(gamma))  # f_s2, Eq. (A.8)
+        assert stick.e_d_max == pytest.approx(mb.energy_at_sliding_threshold(gamma))  # Eq. (A.9)
+        assert stick.method == "closed form (Eq. A.9)"
+    # Both against the simulator: the sliding optimum under dynamic arrest, the design value under either law.
+    segment_state = smd.sliding_solution(gamma * slide.friction_opt, r, zeta)
+    dynamic = periodic_orbit(P(slide.friction_opt, gamma, r, zeta), arrest="dynamic", x0=segment_state.x1,
+                             v0=math.cos(segment_state.tau1) - 1e-9, tau0=segment_state.tau1)
+    assert dynamic.e_d == pytest.approx(slide.e_d_max, rel=1e-9)
+    for arrest in ("static", "dynamic"):
+        assert periodic_orbit(P(stick.friction_opt, gamma, r, zeta), arrest=arrest).e_d == pytest.approx(
+            stick.e_d_max, rel=1e-7)
+    # The conservative value is the maximum of the static-arrest curve: a scan of the simulator does not beat it.
+    scan = [periodic_orbit(P(f, gamma, r, zeta)).e_d for f in np.linspace(0.05, 0.999, 40)]
+    assert max(scan) <= stick.e_d_max * (1 + 1e-9)
+
+
+def test_optimum_beyond_r_1_by_shooting_against_a_simulator_scan():
+    opt = optimum(1.0, 1.5, 0.1)
+    assert opt.method == "numerical (shooting)"
+    grid = np.linspace(0.02, smd.full_stick_threshold(1.5, 0.1) * 0.999, 60)
+    scan = [periodic_orbit(P(float(f), 1.0, 1.5, 0.1)).e_d for f in grid]
+    assert max(scan) <= opt.e_d_max * (1 + 1e-9)
+    assert opt.e_d_max - max(scan) < 0.02 * opt.e_d_max  # the scan's resolution
+    assert periodic_orbit(P(opt.friction_opt, 1.0, 1.5, 0.1)).e_d == pytest.approx(opt.e_d_max, rel=1e-9)
+
+
+def test_optimum_rejects_bad_input():
+    for args, message in (((0.0,), "gamma must be in"), ((1.0, -1.0), "ratio must be in"),
+                          ((1.0, 0.5, 1.0), "damping_ratio must be in"), ((math.nan,), "gamma must be")):
+        with pytest.raises(ValueError, match=message):
+            optimum(*args)
