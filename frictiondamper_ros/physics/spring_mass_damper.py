@@ -372,21 +372,19 @@ def _stick_slip_residual(
     return (e1, e2, e3), jac
 
 
-def _det3(m: list[list[float]]) -> float:
-    (a, b, c), (d, e, f), (g, h, i) = m
-    return a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g)
-
-
 def _solve3(m: list[list[float]], rhs: tuple[float, float, float]) -> tuple[float, float, float]:
     """Cramer's rule for a 3 × 3 system (faster than numpy for one small solve)."""
-    det = _det3(m)
+    (a, b, c), (d, e, f), (g, h, i) = m
+    r0, r1, r2 = rhs
+    ei_fh, fg_di, dh_eg = e * i - f * h, f * g - d * i, d * h - e * g
+    det = a * ei_fh + b * fg_di + c * dh_eg
     if det == 0.0 or not math.isfinite(det):
         raise ClosedFormError("singular Jacobian in the stick-slip Newton solve")
-    out = []
-    for k in range(3):
-        mk = [[rhs[i] if j == k else m[i][j] for j in range(3)] for i in range(3)]
-        out.append(_det3(mk) / det)
-    return out[0], out[1], out[2]
+    # Columns replaced by the right-hand side, expanded along that column.
+    x0 = r0 * ei_fh + b * (f * r2 - r1 * i) + c * (r1 * h - e * r2)
+    x1 = a * (r1 * i - f * r2) + r0 * fg_di + c * (d * r2 - r1 * g)
+    x2 = a * (e * r2 - r1 * h) + b * (r1 * g - d * r2) + r0 * dh_eg
+    return x0 / det, x1 / det, x2 / det
 
 
 def _moving_base_seed(f_s: float, gamma: float) -> tuple[float, float, float]:
@@ -438,7 +436,7 @@ def _breakaway_for(f_s: float, r: float, zeta: float, x1: float, near: float) ->
 
 
 def _polish_seed(
-    tau1: float, span: float, x1: float, f_s: float, f_d: float, r: float, zeta: float, sweeps: int = 4
+    tau1: float, span: float, x1: float, f_s: float, f_d: float, r: float, zeta: float, sweeps: int = 2
 ) -> tuple[float, float, float]:
     """A few block Gauss-Seidel sweeps: x1 from the (linear) symmetry condition (29), τ1 from (30), slip length
     from one Newton step on (28). Brings a rough seed into Newton's basin of attraction."""

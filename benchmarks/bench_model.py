@@ -1,0 +1,133 @@
+"""Benchmark of the physics model (issue 3): evaluate() and optimum() against brute-force integration.
+
+For each operating point: the median time of ``evaluate`` (closed forms where they hold, shooting elsewhere) and of
+the brute-force baseline, :func:`frictiondamper_ros.physics.reference.reference_steady_state` (scipy ``solve_ivp``
+DOP853 with event location, rtol = atol = 1e-12, run until consecutive periods agree to 1e-11, i.e. e_d to ~1e-9),
+the agreement of the two e_d and the speed ratio. Then the time per optimum search (cache bypassed) against a
+brute-force optimum: bounded Brent on the brute-force e_d(f_s).
+
+Run: ``.venv/bin/python benchmarks/bench_model.py [--quick]``. Targets: every evaluation ≥ 1000× faster than brute
+force; optimum search ≤ 5 ms (closed form and the numerical stick-slip search; r ≥ 1 is reported as well).
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import time
+
+from scipy.optimize import minimize_scalar
+
+from frictiondamper_ros.physics import dimensional, model
+from frictiondamper_ros.physics.dimensional import Damper, Excitation, predict
+from frictiondamper_ros.physics.parameters import OperatingPoint
+from frictiondamper_ros.physics.reference import reference_steady_state
+
+P = OperatingPoint
+
+EVALUATIONS = [
+    ("sliding, r = 0", P(0.3)),
+    ("stick-slip, r = 0", P(0.7)),
+    ("sliding, r = 0.5", P(0.3, 1.0, 0.5, 0.1)),
+    ("stick-slip, r = 0.5", P(0.7, 1.0, 0.5, 0.1)),
+    ("stick-slip, r = 0.95 zeta = 0.7", P(0.8, 1.0, 0.95, 0.7)),
+    ("gamma < 1 stick-slip", P(0.8, 0.7, 0.5, 0.3)),
+    ("gamma < 1 uncertain (both branches)", P(0.7, 0.7, 0.3, 0.1)),
+    ("r >= 1 sliding", P(0.3, 1.0, 1.2, 0.01)),
+    ("r >= 1 stick-slip (shooting)", P(0.7, 1.0, 1.3, 0.05)),
+]
+
+OPTIMA = [
+    ("closed form, r = 0", (1.0, 0.0, 0.0)),
+    ("closed form (Eq. 35)", (1.0, 0.5, 0.1)),
+    ("numerical stick-slip, r = 0.95 zeta = 0.7", (1.0, 0.95, 0.7)),
+    ("gamma = 0.5 < 2/pi, r = 0 (ambiguous)", (0.5, 0.0, 0.0)),
+    ("gamma = 0.5, r = 0.5 (ambiguous, numerical)", (0.5, 0.5, 0.1)),
+    ("r >= 1 (shooting scan)", (1.0, 1.5, 0.1)),
+]
+
+
+def median_time(fn, repeats: int, inner: int = 1) -> float:
+    samples = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        for _ in range(inner):
+            fn()
+        samples.append((time.perf_counter() - start) / inner)
+    return statistics.median(samples)
+
+
+def brute_force_optimum(gamma: float, r: float, zeta: float, low: float, high: float) -> tuple[float, float]:
+    result = minimize_scalar(lambda f: -reference_steady_state(P(f, gamma, r, zeta)), bounds=(low, high),
+                             method="bounded", options={"xatol": 1e-6})
+    return float(result.x), float(-result.fun)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="fewer repeats, no brute-force optimum")
+    args = parser.parse_args()
+    repeats = 3 if args.quick else 7
+
+    print("evaluate() vs brute force (solve_ivp DOP853 + events, rtol = atol = 1e-12), median times")
+    print(f"{'case':40s} {'regime':11s} {'method':12s} {'evaluate':>11s} {'brute':>10s} {'ratio':>9s} {'|de_d|':>8s}")
+    ratios = []
+    for name, point in EVALUATIONS:
+        result = model.evaluate(point)  # warm the f_s1 cache like a repeated operating point would
+        t_fast = median_time(lambda point=point: model.evaluate(point), repeats, inner=20)
+        t_cold = median_time(lambda point=point: model.evaluate(point, stick_slip_threshold=False), repeats, 20)
+        brute = []
+        e_ref = None
+        for _ in range(max(1, repeats // 3)):
+            start = time.perf_counter()
+            e_ref = reference_steady_state(point)
+            brute.append(time.perf_counter() - start)
+        t_brute = statistics.median(brute)
+        t_eval = max(t_fast, t_cold)
+        ratios.append(t_brute / t_eval)
+        print(f"{name:40s} {result.regime:11s} {result.method:12s} {t_eval * 1e6:9.1f}us {t_brute * 1e3:8.1f}ms "
+              f"{t_brute / t_eval:8.0f}x {abs(result.e_d - e_ref):8.1e}")
+    print(f"minimum speed ratio {min(ratios):.0f}x (target >= 1000x)")
+
+    print("\noptimum() search (cache bypassed), median times")
+    search = model._optimum_cached.__wrapped__  # the uncached search
+    for name, (gamma, r, zeta) in OPTIMA:
+        opt = search(gamma, r, zeta)
+        t_opt = median_time(lambda g=gamma, r=r, z=zeta: search(g, r, z), repeats if r < 1 else 3)
+        flag = "" if r >= 1.0 or t_opt <= 5e-3 else "  (above the 5 ms target)"
+        print(f"{name:46s} f_opt={opt.friction_opt:.6f} e_d_max={opt.e_d_max:.6f} {opt.method:40s} "
+              f"{t_opt * 1e3:7.2f} ms{flag}")
+    if not args.quick:
+        print("\nbrute-force optimum (bounded Brent on the solve_ivp e_d, xatol 1e-6) for comparison")
+        for name, (gamma, r, zeta), bounds in (
+            ("closed form (Eq. 35)", (1.0, 0.5, 0.1), (0.2, 0.42)),
+            ("numerical stick-slip, r = 0.95 zeta = 0.7", (1.0, 0.95, 0.7), (0.4, 0.8)),
+        ):
+            start = time.perf_counter()
+            f_b, e_b = brute_force_optimum(gamma, r, zeta, *bounds)
+            t_b = time.perf_counter() - start
+            t_opt = median_time(lambda g=gamma, r=r, z=zeta: search(g, r, z), repeats)
+            opt = search(gamma, r, zeta)
+            print(f"{name:46s} brute f_opt={f_b:.6f} e_d_max={e_b:.9f} in {t_b:6.1f} s; model e_d_max="
+                  f"{opt.e_d_max:.9f}: ratio {t_b / t_opt:.0f}x")
+
+    print("\npredict() (SI, the ROS node's call; optimum cached per (gamma, r, zeta) after the first call)")
+    ring = Damper(2.0, 800.0, 0.01, 0.5, 0.35)
+    for frequency in (2000.0, 1000.0, 700.0):
+        excitation = Excitation.from_acceleration_amplitude(frequency, 300.0)
+        predict(ring, excitation, 300.0)
+        t_pred = median_time(lambda e=excitation: predict(ring, e, 300.0), repeats, inner=20)
+
+        def fresh(e=excitation) -> None:  # a new (γ, r, ζ): both optimum caches emptied first
+            model._optimum_cached.cache_clear()
+            dimensional._optimum.cache_clear()
+            predict(ring, e, 300.0)
+
+        t_new = median_time(fresh, 3)
+        result = predict(ring, excitation, 300.0)
+        print(f"  {frequency:6.0f} Hz (r = {result.r:.2f}, {result.regime:10s}): {t_pred * 1e6:8.1f} us cached, "
+              f"{t_new * 1e3:7.2f} ms with a new optimum search")
+
+
+if __name__ == "__main__":
+    main()
