@@ -15,7 +15,7 @@ import pytest
 from frictiondamper_ros.physics import moving_base as mb
 from frictiondamper_ros.physics import spring_mass_damper as smd
 from frictiondamper_ros.physics.floquet import floquet_multipliers, monodromy_matrix
-from frictiondamper_ros.physics.model import REGIMES, evaluate, optimum, orbit_segments
+from frictiondamper_ros.physics.model import REGIMES, evaluate, optimum, orbit_segments, regime_boundaries
 from frictiondamper_ros.physics.parameters import OperatingPoint
 from frictiondamper_ros.physics.simulator import one_period_map, periodic_orbit
 
@@ -257,3 +257,14 @@ def test_optimum_rejects_bad_input():
                           ((1.0, 0.5, 1.0), "damping_ratio must be in"), ((math.nan,), "gamma must be")):
         with pytest.raises(ValueError, match=message):
             optimum(*args)
+
+
+def test_regime_boundaries_closed_form_and_numerical():
+    b = regime_boundaries(1.0, 0.5, 0.1)
+    assert (b.sliding_onset, b.method) == (smd.friction_threshold(0.5, 0.1), "closed form")
+    for gamma, r, zeta in ((1.0, 1.5, 0.1), (0.7, 1.3, 0.05)):
+        b = regime_boundaries(gamma, r, zeta)
+        assert b.method == "numerical (bisection on the simulator)"
+        assert periodic_orbit(P(b.sliding_onset * (1 - 1e-6), gamma, r, zeta)).regime == "sliding"
+        assert periodic_orbit(P(b.sliding_onset * (1 + 1e-6), gamma, r, zeta)).regime != "sliding"
+        assert b.full_stick == pytest.approx(math.hypot(1 - r * r, 2 * zeta * r))

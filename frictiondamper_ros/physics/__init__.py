@@ -8,7 +8,8 @@ Non-dimensional core (the paper's symbols f_s, γ, r, ζ, e_d; see :mod:`.parame
   "uncertain" band of Appendix A with both branches), e_d, switching instants, thresholds, Floquet multipliers.
   Closed forms where they hold (:mod:`.moving_base` Secs. 2–3, :mod:`.spring_mass_damper` Sec. 4 / App. B),
   shooting on the exact simulator elsewhere.
-- :func:`optimum` (γ, r, ζ → :class:`Optimum`): friction of maximum dissipation, Eqs. (23), (35)–(37), (A.9).
+- :func:`optimum` (γ, r, ζ → :class:`Optimum`): friction of maximum dissipation, Eqs. (23), (35)–(37), (A.9);
+  :func:`regime_boundaries`: onset of sliding and of full stick (numerically for r ≥ 1).
 - :mod:`.simulator` (:func:`simulate`, :func:`periodic_orbit`), :mod:`.floquet`: the exact event-driven simulator,
   shooting and monodromy matrices; :mod:`.reference`: brute-force solve_ivp baseline for tests and benchmarks.
 - :mod:`.two_mass`: the two-mass system of Fig. 6 / Eq. (25).
@@ -25,7 +26,15 @@ from frictiondamper_ros.physics.dimensional import (
     optimal,
     predict,
 )
-from frictiondamper_ros.physics.model import BranchOptimum, Evaluation, Optimum, evaluate, optimum
+from frictiondamper_ros.physics.model import (
+    BranchOptimum,
+    Evaluation,
+    Optimum,
+    RegimeBoundaries,
+    evaluate,
+    optimum,
+    regime_boundaries,
+)
 from frictiondamper_ros.physics.parameters import OperatingPoint
 from frictiondamper_ros.physics.simulator import PeriodicOrbit, Trajectory, periodic_orbit, simulate
 from frictiondamper_ros.physics.two_mass import TwoMassPrediction, predict_two_mass
@@ -40,6 +49,7 @@ __all__ = [
     "OperatingPoint",
     "Optimum",
     "PeriodicOrbit",
+    "RegimeBoundaries",
     "Trajectory",
     "TwoMassPrediction",
     "evaluate",
@@ -48,5 +58,6 @@ __all__ = [
     "periodic_orbit",
     "predict",
     "predict_two_mass",
+    "regime_boundaries",
     "simulate",
 ]

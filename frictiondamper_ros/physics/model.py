@@ -58,9 +58,11 @@ __all__ = [
     "BranchOptimum",
     "Evaluation",
     "Optimum",
+    "RegimeBoundaries",
     "evaluate",
     "optimum",
     "orbit_segments",
+    "regime_boundaries",
 ]
 
 Regime = Literal["stuck", "stick-slip", "sliding", "uncertain"]
@@ -98,7 +100,7 @@ class Evaluation:
     friction_threshold : float or None
         Onset of continuous sliding: below it the damper slides continuously under either arrest law. Eq. (8) at
         r = 0, Eq. (38) for r < 1, f_s2 of Eq. (A.8) (generalized to r > 0) when γ < 1. None for r ≥ 1 (no closed
-        form; see :func:`regime_boundaries`).
+        form; :func:`regime_boundaries` finds it numerically).
     stick_slip_threshold : float or None
         f_s1 of Eq. (A.5) (generalized to r > 0 numerically): from it up to full stick the stick-slip orbit
         re-sticks under either arrest law; equals ``friction_threshold`` when γ = 1. None when no such region exists
@@ -442,6 +444,64 @@ def evaluate(point: OperatingPoint, *, stick_slip_threshold: bool = True) -> Eva
         return _closed_form(point, th)
     except smd.ClosedFormError:
         return _shooting(point, th)
+
+
+@dataclass(frozen=True)
+class RegimeBoundaries:
+    """Regime boundaries in f_s for a damper (γ, r, ζ), from closed forms or from the simulator.
+
+    Attributes
+    ----------
+    sliding_onset : float
+        f_s below which a damper at rest settles in continuous sliding (static arrest): Eq. (38) / (A.8) for r < 1.
+    full_stick : float
+        √((1 − r²)² + (2ζr)²): at and above it a damper at rest never slips.
+    method : str
+        "closed form" or "numerical (bisection on the simulator)".
+    """
+
+    sliding_onset: float
+    full_stick: float
+    method: str
+
+
+@functools.lru_cache(maxsize=256)
+def _regime_boundaries(gamma: float, r: float, zeta: float) -> RegimeBoundaries:
+    full = smd.full_stick_threshold(r, zeta)
+    if r < _PAPER_MAX_RATIO:
+        onset = moving_base.sliding_threshold(gamma) if r == 0.0 else smd.sliding_threshold(gamma, r, zeta)
+        return RegimeBoundaries(min(onset, full), full, "closed form")
+
+    def sliding(f: float) -> bool:
+        try:
+            return periodic_orbit(OperatingPoint(f, gamma, r, zeta), arrest="static").regime == "sliding"
+        except PeriodicOrbitNotFoundError:
+            return False
+
+    low, high = 0.0, full
+    if not sliding(1e-6 * full):
+        return RegimeBoundaries(0.0, full, "numerical (bisection on the simulator)")
+    low = 1e-6 * full
+    while high - low > 1e-10 * full:
+        mid = 0.5 * (low + high)
+        if sliding(mid):
+            low = mid
+        else:
+            high = mid
+    return RegimeBoundaries(low, full, "numerical (bisection on the simulator)")
+
+
+def regime_boundaries(gamma: float = 1.0, r: float = 0.0, zeta: float = 0.0) -> RegimeBoundaries:
+    """Onset of continuous sliding and of full stick in f_s (the thresholds of Eqs. 8, 38, A.8 generalized).
+
+    Closed form for r < 1. For r ≥ 1 the onset of sliding is found by bisection (to 1e-10 relative) on the regime
+    of the simulator's steady state from rest, assuming a single sliding/non-sliding boundary (as the simulations
+    show for r ≤ 3); about 35 shootings, tens of milliseconds, cached per (γ, r, ζ).
+    """
+    gamma = require_in_range("gamma", gamma, 0.0, 1.0, low_inclusive=False)
+    r = require_in_range("ratio", r, 0.0, math.inf)
+    zeta = require_in_range("damping_ratio", zeta, 0.0, 1.0, high_inclusive=False)
+    return _regime_boundaries(gamma, r, zeta)
 
 
 # --------------------------------------------------------------------------------------------------------------------
