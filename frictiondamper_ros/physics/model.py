@@ -552,7 +552,9 @@ class Optimum:
         the two branches then have different optima.
     sliding_branch, stick_slip_branch : BranchOptimum or None
         When ambiguous: the optimum of the continuous-sliding branch (dynamic arrest, Eq. 24/35 with f_d = γ f_s)
-        and of the stick-slip branch (static arrest; at f_s2 with e_d of Eq. A.9 for r = 0).
+        and of the stick-slip branch (static arrest; at f_s2 with e_d of Eq. A.9 for r = 0). For small γ
+        (≲ 0.45 at r = 0) the sliding-branch optimum lies at or above full stick: only a damper that is already
+        sliding (under dynamic arrest) can reach it; one starting at rest stays stuck there.
     design_branch : str
         Which branch ``friction_opt`` follows: "unique", or "stick-slip" when ambiguous — conservative because the
         static-arrest curve lies below the dynamic one everywhere, so its maximum is achieved whichever law holds.
