@@ -58,6 +58,20 @@ class Bench(Node):
                 self.arrivals.append((stamp, now))
 
 
+def warm_up(bench: Bench) -> None:
+    """Publish quiet chunks until the node answers (discovery complete both ways), then leave a gap of 1 s."""
+    quiet = Float32MultiArray()
+    quiet.data = np.zeros(CHUNK, np.float32).tobytes()
+    deadline = time.monotonic() + 30
+    while not bench.arrivals and time.monotonic() < deadline:
+        for _ in range(4):
+            bench.publisher.publish(quiet)
+        wait_until(lambda: bool(bench.arrivals), 0.3)
+    time.sleep(1.0)
+    with bench.lock:
+        bench.arrivals.clear()
+
+
 def cpu_seconds(pid: int) -> float:
     fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
     return (int(fields[11]) + int(fields[12])) / CLOCK_TICK
@@ -121,7 +135,7 @@ def main() -> int:
     node = start_node([])
     try:
         assert wait_until(lambda: bench.publisher.get_subscription_count() > 0, 30), "node did not start"
-        time.sleep(0.5)
+        warm_up(bench)
         chunks = signal_chunks(int(args.seconds / CHUNK_SECONDS))
         cpu0, wall0 = cpu_seconds(node.pid), time.perf_counter()
         run_stream(bench, chunks, 1.0)
@@ -143,7 +157,7 @@ def main() -> int:
     best = 0.0
     try:
         assert wait_until(lambda: bench.publisher.get_subscription_count() > 0, 30), "node did not start"
-        time.sleep(0.5)
+        warm_up(bench)
         chunks = signal_chunks(args.rate_chunks, seed=2)
         for speed in (5, 10, 20, 30, 40, 60, 80, 120, 160):
             with bench.lock:
