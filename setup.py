@@ -31,7 +31,7 @@ setup(
     python_requires=">=3.10",
     # Only what pip must bring on a machine without ROS. rclpy and the message packages come from the ROS
     # distribution (rosdep keys in package.xml); standalone installs take them from the `ros` extra.
-    install_requires=["numpy>=1.24", "scipy>=1.10", "PyYAML>=6", "mcap>=1.1", "zstandard>=0.21"],
+    install_requires=["numpy>=1.24", "scipy>=1.10", "PyYAML>=6", "mcap>=1.1", "zstandard>=0.21", "lz4>=4"],
     extras_require={
         "ros": ["ros-jazzy-rclpy[fastrtps]>=7.1", "ros-jazzy-common-interfaces>=5.3"],
         "plot": ["matplotlib>=3.7"],

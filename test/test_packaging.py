@@ -22,6 +22,7 @@ DECLARED_IMPORTS = {
     "yaml": ("PyYAML", "python3-yaml"),
     "mcap": ("mcap", "python3-mcap"),
     "zstandard": ("zstandard", "python3-zstandard"),
+    "lz4": ("lz4", "python3-lz4"),
     "matplotlib": ("matplotlib", "python3-matplotlib"),
     "rclpy": ("ros-jazzy-rclpy[fastrtps]", "rclpy"),
     "ament_index_python": ("ros-jazzy-rclpy[fastrtps]", "ament_index_python"),
