@@ -14,12 +14,11 @@ from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
 
-import numpy as np
-
-from frictiondamper_ros.bag.reader import BagReader
+from frictiondamper_ros.bag.cdr import decode_float32_multi_array
+from frictiondamper_ros.bag.reader import BagError, BagReader
 from frictiondamper_ros.bag.writer import BagWriter
 from frictiondamper_ros.messages import DIAGNOSTICS_TOPIC, OUTPUT_TYPES, output_messages
-from frictiondamper_ros.monitor import MonitorConfig, MonitorPipeline
+from frictiondamper_ros.monitor import MonitorConfig, MonitorPipeline, MonitorResult
 
 VIBRATION_TOPIC = "vibration"
 
@@ -170,11 +169,9 @@ def write_csv(records: list[DiagnosticRecord], path: str | Path) -> None:
             writer.writerow(row)
 
 
-def chunk_arrays(message) -> tuple[np.ndarray, list[tuple[str, int, int]], int]:
-    """The flat samples and layout of a Float32MultiArray, without copying the samples."""
-    data = np.frombuffer(message.data, dtype=np.float32) if len(message.data) else np.zeros(0, np.float32)
-    dims = [(d.label, d.size, d.stride) for d in message.layout.dim]
-    return data, dims, message.layout.data_offset
+def record_of(result: MonitorResult) -> DiagnosticRecord:
+    """The ``/diagnostics`` record of a result, as :func:`read_diagnostics` would read it back."""
+    return DiagnosticRecord(result.stamp_ns, int(result.level), result.message, dict(result.key_values()))
 
 
 def replay_offline(bag_path: str | Path, output_path: str | Path, config: MonitorConfig | None = None, *,
@@ -198,24 +195,28 @@ def replay_offline(bag_path: str | Path, output_path: str | Path, config: Monito
     Returns
     -------
     ReplaySummary
-        Read back from the output bag, exactly as for a live recording.
+        The same summary :func:`summarise` gives for the output bag (and for a live recording).
 
     Notes
     -----
     A chunk's time is its recorded publish (source) time, the instant of its last sample, the same clock the node
-    takes from the DDS source timestamp.
+    takes from the DDS source timestamp. Chunks are decoded straight from their CDR bytes, without copies.
     """
     pipeline = MonitorPipeline(config or MonitorConfig())
     hardware_id = "/" + topic.lstrip("/")  # as the node names the resolved topic it listens to
+    records: list[DiagnosticRecord] = []
     with BagReader(bag_path, recover=recover) as reader, BagWriter(output_path, overwrite=overwrite) as writer:
         for name, type_name in OUTPUT_TYPES.items():
             writer.add_topic(name, type_name)
-        for item in reader.messages(topics=[topic]):
-            data, dims, offset = chunk_arrays(item.message)
-            for result in pipeline.process_chunk(data, item.publish_time_ns, dims, offset):
+        for item in reader.messages(topics=[topic], deserialize=False):
+            try:
+                chunk = decode_float32_multi_array(item.data)
+            except ValueError as error:
+                raise BagError(f"{bag_path}: message at {item.log_time_ns} ns on {item.topic}: {error}") from None
+            for result in pipeline.process_chunk(chunk.data, item.publish_time_ns, chunk.dims, chunk.data_offset):
                 for name, message in output_messages(result, hardware_id):
                     writer.write(name, message, result.stamp_ns, result.stamp_ns)
-    records = read_diagnostics(output_path)
+                records.append(record_of(result))
     if csv_path is not None:
         write_csv(records, csv_path)
     return summarise(records)
