@@ -142,6 +142,35 @@ def test_uncertain_band_limits_for_gamma_0_7():
     assert e.sliding_branch_threshold == pytest.approx(f_up)
 
 
+@pytest.mark.parametrize(
+    "point",
+    [P(1.2, 1.0, 0.99, 0.9), P(1.0, 1.0, 0.9, 0.7), P(1.25, 1.0, 0.9, 0.7), P(1.05, 0.7, 0.6, 0.9),
+     P(1.2, 0.7, 0.99, 0.9), P(1.5, 0.5, 0.95, 0.95), P(1.8, 1.0, 0.99, 0.95), P(1.0, 0.3, 0.8, 0.95)],
+    ids=str,
+)
+def test_evaluate_stick_slip_from_f_s_1_up_to_full_stick(point):
+    """r > 0: full stick is √((1 − r²)² + (2ζr)²), above 1 for a damped damper near r = 1; below it the damper
+    slips even when f_s ≥ 1."""
+    full = smd.full_stick_threshold(point.r, point.zeta)
+    assert 1.0 <= point.f_s < full
+    result = evaluate(point)
+    assert result.method == "closed form"
+    assert result.full_stick_threshold == pytest.approx(full)
+    static = periodic_orbit(point, arrest="static")
+    assert static.regime == "stick-slip"
+    # Both exact to ~1e-12 (e_d is small near full stick: abs 1e-12).
+    assert result.e_d == pytest.approx(static.e_d, rel=1e-9, abs=1e-12)
+    if result.regime == "uncertain":
+        assert result.sliding.e_d == pytest.approx(periodic_orbit(point, arrest="dynamic", x0=result.sliding.x1,
+                                                                  v0=math.cos(result.sliding.tau1) - 1e-9,
+                                                                  tau0=result.sliding.tau1).e_d, rel=1e-9)
+    else:
+        assert result.regime == "stick-slip"
+    breakaways = sorted(s.tau_start % (2 * math.pi) for s in static.segments
+                        if s.kind == "slip" and s.direction == -1 and s.tau_start > static.tau_section)
+    assert min(abs(t - result.tau1) for t in breakaways) < 1e-8
+
+
 def test_evaluate_r_to_zero_is_continuous():
     for point in (P(0.3), P(0.7), P(0.7, 0.7), P(0.9, 0.5)):
         at_zero = evaluate(point)

@@ -549,7 +549,8 @@ def stick_slip_solution(
     Parameters
     ----------
     f_s : float
-        Normalized static friction force, f_s2(γ, r, ζ) ≤ f_s < √((1 − r²)² + (2ζr)²).
+        Normalized static friction force, f_s2(γ, r, ζ) ≤ f_s < √((1 − r²)² + (2ζr)²) (full stick, > 1 for a
+        damped damper near r = 1; ValueError outside (0, full stick)).
     gamma : float
         μd / μs in (0, 1]; the block slips under f_d = γ f_s.
     r, zeta : float
@@ -568,7 +569,9 @@ def stick_slip_solution(
         If no valid stick-slip solution with two lock-ups per cycle is found.
     """
     gamma, r, zeta = _check_gamma(gamma), _check_paper_ratio(r), _check_zeta(zeta)
-    f_s = require_in_range("friction", f_s, 0.0, 1.0, low_inclusive=False, high_inclusive=False)
+    # Up to full stick, which exceeds 1 for a damped damper near r = 1 (√((1 − r²)² + (2ζr)²)).
+    f_s = require_in_range("friction", f_s, 0.0, full_stick_threshold(r, zeta), low_inclusive=False,
+                           high_inclusive=False)
     f_d = gamma * f_s
     if r == 0.0:
         tau1 = math.asin(f_s)
@@ -617,7 +620,7 @@ def stick_slip_threshold(gamma: float, r: float, zeta: float = 0.0) -> float | N
     if r == 0.0:
         return moving_base.stick_slip_threshold(gamma)
     f_lo = sliding_threshold(gamma, r, zeta)
-    f_hi = min(full_stick_threshold(r, zeta), 1.0)
+    f_hi = full_stick_threshold(r, zeta)  # > 1 for a damped damper near r = 1
     if f_lo >= f_hi:
         return None
     seed: list[tuple[float, float, float] | None] = [None]
