@@ -89,6 +89,28 @@ def test_optimal_normal_force_maximizes_power():
         assert predict(RING, excitation, best.optimal_normal_force * factor).power < best.max_power
 
 
+@pytest.mark.parametrize(("gamma", "ratio", "zeta", "f_s"),
+                         [(1.0, 0.99, 0.9, 1.2), (0.7, 0.99, 0.9, 1.2), (0.7, 0.6, 0.9, 1.05), (0.5, 0.95, 0.95, 1.5)])
+def test_predict_above_f_s_1_for_a_damped_ring_near_resonance(gamma, ratio, zeta, f_s):
+    """A heavily damped ring just above the squeal frequency: full stick is at f_s = √((1 − r²)² + (2ζr)²) > 1, so
+    a normal force with f_s ≥ 1 still slips, and the optimal force may lie there."""
+    damper = Damper(2.0, 800.0, zeta, 0.5, 0.5 * gamma)
+    excitation = Excitation(800.0 / ratio, 1e-5)
+    w = excitation.angular_frequency
+    scale_n, scale_e = 2.0 * w**2 * 1e-5 / 0.5, 2.0 * w**2 * 1e-10  # N per unit f_s, J per unit e_d
+    prediction = predict(damper, excitation, f_s * scale_n)
+    orbit = periodic_orbit(OperatingPoint(f_s, gamma, ratio, zeta))
+    assert orbit.regime == "stick-slip"
+    assert prediction.energy_per_cycle == pytest.approx(orbit.e_d * scale_e, rel=1e-9)
+    assert prediction.full_stick_normal_force == pytest.approx(math.hypot(1 - ratio**2, 2 * zeta * ratio) * scale_n)
+    # The optimal force: the simulator there gives max_power, and no force on a scan up to full stick beats it.
+    best = optimal(damper, excitation)
+    at = periodic_orbit(OperatingPoint(best.optimal_normal_force / scale_n, gamma, ratio, zeta))
+    assert at.e_d * scale_e * excitation.frequency == pytest.approx(best.max_power, rel=1e-9)
+    forces = np.linspace(0.0, prediction.full_stick_normal_force, 41)[1:] * (1 - 1e-9)
+    assert max(predict(damper, excitation, float(n)).power for n in forces) <= best.max_power * (1 + 1e-9)
+
+
 def test_sliding_onset_and_full_stick_normal_forces():
     damper = Damper(2.0, 800.0, 0.01, 0.5)  # γ = 1
     excitation = Excitation(2000.0, 2e-6)

@@ -281,6 +281,40 @@ def test_optimum_beyond_r_1_by_shooting_against_a_simulator_scan():
     assert periodic_orbit(P(opt.friction_opt, 1.0, 1.5, 0.1)).e_d == pytest.approx(opt.e_d_max, rel=1e-9)
 
 
+# The issue's domain γ ∈ [0.3, 1], r ∈ [0, 1), ζ ∈ [0, 0.95], with its corners: γ = 0.3 with little damping, where
+# f_s2 exceeds full stick (sliding up to full stick); ζ ≥ 0.7 near r = 1, where full stick exceeds 1 and the optimum
+# is in stick-slip (Figs. 7, 8); γ < 1 there, where it can sit at the edge of full stick.
+OPTIMUM_GRID = [(gamma, r, zeta) for gamma in (0.3, 0.5, 0.7, 1.0) for zeta in (0.0, 0.5, 0.7, 0.9, 0.95)
+                for r in (0.0, 0.6, 0.9, 0.99)]
+
+
+@pytest.mark.parametrize(("gamma", "r", "zeta"), OPTIMUM_GRID)
+def test_optimum_over_the_paper_domain_is_attained_and_beats_a_simulator_scan(gamma, r, zeta):
+    opt = optimum(gamma, r, zeta)
+    full = smd.full_stick_threshold(r, zeta)
+    assert 0.0 < opt.friction_opt < full
+    # Attained: the simulator's steady state from rest at friction_opt (both exact to ~1e-12; 1e-9 is a real error).
+    assert periodic_orbit(P(opt.friction_opt, gamma, r, zeta)).e_d == pytest.approx(opt.e_d_max, rel=1e-9)
+    # Not beaten by a brute-force scan over (0, full stick) of the simulator (coarse) or of evaluate() (fine; the
+    # closed forms are checked against the simulator elsewhere). The last point is 1e-9 below full stick, like an
+    # optimum at the edge; 1e-9 relative covers the two computations of the same orbit.
+    frictions = np.linspace(0.0, full, 26)[1:] * (1.0 - 1e-9)
+    assert max(periodic_orbit(P(float(f), gamma, r, zeta)).e_d for f in frictions) <= opt.e_d_max * (1 + 1e-9)
+    frictions = np.linspace(0.0, full, 201)[1:] * (1.0 - 1e-9)
+    scan = [evaluate(P(float(f), gamma, r, zeta), stick_slip_threshold=False).e_d for f in frictions]
+    assert max(scan) <= opt.e_d_max * (1 + 1e-9)
+
+
+@pytest.mark.parametrize("zeta", [0.7, 0.9])
+def test_optimum_never_raises_near_r_1_with_high_damping(zeta):
+    """The optimum in stick-slip starts at f_s2, where the sliding closed form is exactly on its existence limit."""
+    for r in np.linspace(0.9, 0.999, 23):
+        for gamma in (1.0, 0.7):
+            opt = optimum(gamma, float(r), zeta)
+            assert periodic_orbit(P(opt.friction_opt, gamma, float(r), zeta)).e_d == pytest.approx(opt.e_d_max,
+                                                                                                    rel=1e-9)
+
+
 def test_optimum_rejects_bad_input():
     for args, message in (((0.0,), "gamma must be in"), ((1.0, -1.0), "ratio must be in"),
                           ((1.0, 0.5, 1.0), "damping_ratio must be in"), ((math.nan,), "gamma must be")):
