@@ -148,31 +148,49 @@ def test_fig9_band_limits_and_both_branches(all_charts):
         a9 = marker_row(rows, "e_d(f_s2)", panel)
         assert float(a9["f_s"]) == f_s2
         assert float(a9["e_d"]) == pytest.approx(4 * gamma / (1 + math.pi**2 * gamma**2 / 4), rel=EXACT)  # (A.9)
-        # Both branches over the band, upper (sliding, dynamic arrest) above lower (stick-slip, static arrest).
+        # Both branches over the model's whole uncertain band f_s2 ≤ f_s < min(f_r,th / γ, full stick), which
+        # extends past the paper's f_s1: upper (sliding, dynamic arrest) above lower (stick-slip, static arrest).
+        model = evaluate(OperatingPoint(0.5, gamma))
+        band_top = min(model.sliding_branch_threshold, model.full_stick_threshold)
+        assert band_top == pytest.approx(min(moving_base.FRICTION_THRESHOLD / gamma, 1.0), rel=EXACT)
+        assert f_s2 < f_s1 < band_top  # γ = 0.7: 0.6728 < 0.7557 < 0.7672; γ = 0.5: 0.7864 < 0.9680 < 1
         f_up, e_up, up_rows = curve_points(rows, "f_s", "e_d", "uncertain band, upper: continuous sliding "
                                            "(dynamic arrest)", panel)
         f_lo, e_lo, lo_rows = curve_points(rows, "f_s", "e_d", "uncertain band, lower: stick-slip (static arrest)",
                                            panel)
         np.testing.assert_array_equal(f_up, f_lo)
-        assert f_up.min() >= f_s2 and f_up.max() < f_s1 and f_up.size >= 5
-        assert np.all(e_up > e_lo)
+        assert f_up.min() == f_s2 and f_up.max() < band_top
+        assert f_s1 in f_up  # both branches drawn on either side of f_s1, at least 5 points each
+        assert np.sum(f_up < f_s1) >= 5 and np.sum(f_up > f_s1) >= 5
+        assert np.all(e_up[1:] > e_lo[1:]) and e_up[0] == pytest.approx(e_lo[0], rel=1e-9)  # they meet at f_s2
         assert {r["regime"] for r in up_rows} == {"uncertain: sliding"}
         assert {r["regime"] for r in lo_rows} == {"uncertain: stick-slip"}
         for x, upper, lower in zip(f_up, e_up, e_lo, strict=True):
             result = evaluate(OperatingPoint(x, gamma))
             assert result.regime == "uncertain"
             assert (upper, lower) == pytest.approx((result.sliding.e_d, result.stick_slip.e_d), rel=EXACT)
-        # Below f_s2 only sliding, above f_s1 only stick-slip.
+        # Below f_s2 only sliding, from the end of the band only stick-slip.
         f_sl, _, _ = curve_points(rows, "f_s", "e_d", "continuous sliding", panel)
         f_st, _, _ = curve_points(rows, "f_s", "e_d", "stick-slip", panel)
-        assert f_sl.max() < f_s2 and f_st.min() >= f_s1
-        # The exact simulator from rest: static arrest on the lower branch in the band, dynamic on the upper one.
-        for arrest, branch in (("static", "stick_slip"), ("dynamic", "sliding")):
+        assert f_sl.max() < f_s2 and f_st.min() >= band_top
+        # The exact simulator from rest: static arrest on the lower branch in the band; dynamic arrest on the upper
+        # one below f_s1, on the lower one above it (the stick-slip orbit re-sticks under either law there).
+        for arrest in ("static", "dynamic"):
             f_sim, e_sim, _ = curve_points(rows, "f_s", "e_d", f"exact simulator from rest, {arrest} arrest", panel)
             for x, e in zip(f_sim, e_sim, strict=True):
                 result = evaluate(OperatingPoint(x, gamma))
-                expected = getattr(result, branch).e_d if result.regime == "uncertain" else result.e_d
+                if result.regime != "uncertain":
+                    expected = result.e_d
+                else:
+                    expected = (result.sliding if arrest == "dynamic" and x < f_s1 else result.stick_slip).e_d
                 assert e == pytest.approx(expected, rel=1e-9), (gamma, arrest, x)
+        # Past f_s1 the simulator started on the sliding orbit (dynamic arrest) stays on the upper branch.
+        f_sim, e_sim, sim_rows = curve_points(rows, "f_s", "e_d",
+                                              "exact simulator, dynamic arrest, started on the sliding orbit", panel)
+        assert np.all((f_s1 < f_sim) & (f_sim < band_top)) and f_sim.size >= 1
+        assert {r["regime"] for r in sim_rows} == {"sliding"}
+        for x, e in zip(f_sim, e_sim, strict=True):
+            assert e == pytest.approx(evaluate(OperatingPoint(x, gamma)).sliding.e_d, rel=1e-9)
     # γ = 0.7: the maximum is in continuous sliding (below f_s2); γ = 0.5: the sliding optimum is in the band (A.10).
     opt_07 = float(marker_row(rows, "sliding optimum", "γ = μd/μs = 0.7")["f_s"])
     opt_05 = float(marker_row(rows, "sliding optimum", "γ = μd/μs = 0.5")["f_s"])

@@ -516,16 +516,20 @@ FIGURE9_GAMMAS = (0.7, 0.5)
 
 
 def figure9(points: int = 301, gammas: Sequence[float] = FIGURE9_GAMMAS, simulator_points: int = 8) -> FigureData:
-    """Fig. 9: e_d versus f_s for r = 0 and μd/μs = γ, with both branches in the uncertain band f_s2 < f_s < f_s1.
+    """Fig. 9: e_d versus f_s for r = 0 and μd/μs = γ, with both branches over the uncertain band.
 
     The curves are :func:`~frictiondamper_ros.physics.model.evaluate` split by the regime it reports: continuous
-    sliding (Eq. 22 with f_d = γ f_s) below f_s2 (Eq. A.8); in the "uncertain" band up to f_s1 (Eq. A.5) its two
-    branches, continuous sliding (dynamic arrest, the upper curve) and stick-slip (static arrest, the lower curve);
-    stick-slip (Eqs. A.2, A.3, 20) from f_s1 to full stick at f_s = 1. Marked: f_s2, f_s1, e_d at f_s2 (Eq. A.9),
-    the sliding optimum f_s = f_r,opt / γ with e_d = 4/π (Eqs. 23, 24), and the periodic orbits reached from rest by
-    the exact simulator under each arrest rule. Dotted: the continuous-sliding orbit still exists past f_s1 under
-    dynamic arrest while f_d = γ f_s < f_r,th (Eq. 8) — a coexisting orbit that a damper starting from rest does
-    not reach (the exact simulator, started on it, stays there: open markers).
+    sliding (Eq. 22 with f_d = γ f_s) below f_s2 (Eq. A.8); in the "uncertain" band f_s2 < f_s < min(f_r,th / γ,
+    1) (``friction_threshold`` to ``sliding_branch_threshold`` or full stick) its two branches, continuous sliding
+    (dynamic arrest, the upper curve, which exists while f_d = γ f_s < f_r,th of Eq. 8) and stick-slip (static
+    arrest, the lower curve); stick-slip (Eqs. A.2, A.3, 20) from the band's end to full stick at f_s = 1.
+
+    The paper's band ends at f_s1 (Eq. A.5), marked: below it the stick-slip orbit needs static arrest and a damper
+    at rest under dynamic arrest slides; above it the stick-slip orbit re-sticks under either law, so a damper at
+    rest settles in stick-slip while one already sliding keeps sliding (the exact simulator, started on the sliding
+    orbit, stays there: open markers). Also marked: e_d at f_s2 (Eq. A.9), the sliding optimum f_s = f_r,opt / γ
+    with e_d = 4/π (Eqs. 23, 24), and the periodic orbits reached from rest by the exact simulator under each arrest
+    rule.
     """
     from frictiondamper_ros.physics import moving_base, spring_mass_damper
     from frictiondamper_ros.physics.parameters import OperatingPoint
@@ -538,10 +542,14 @@ def figure9(points: int = 301, gammas: Sequence[float] = FIGURE9_GAMMAS, simulat
     for panel, gamma in enumerate(gammas):
         first = _evaluate_grid(np.array([0.5]), gamma)[0]
         f_s2, f_s1 = first.friction_threshold, first.stick_slip_threshold
-        band_top = 1.0 if f_s1 is None else f_s1
+        band_top = min(first.sliding_branch_threshold, first.full_stick_threshold)
         n = max(points // 3, 5)
+        if f_s1 is None or f_s1 >= band_top:
+            in_band = np.linspace(f_s2, band_top, n)
+        else:  # both sides of the paper's f_s1 sampled (the part past it is narrow: 0.7557 to 0.7672 at γ = 0.7)
+            in_band = np.concatenate([np.linspace(f_s2, f_s1, n), np.linspace(f_s1, band_top, max(n // 2, 7))])
         frictions = np.unique(np.concatenate([
-            np.linspace(0.0, f_s2, n)[1:], np.linspace(f_s2, band_top, n), _clustered(band_top, 1.0 - 1e-6, n),
+            np.linspace(0.0, f_s2, n)[1:], in_band, _clustered(band_top, 1.0 - 1e-6, n),
         ]))
         results = _evaluate_grid(frictions, gamma)
         sliding = [(f, e) for f, e in zip(frictions, results, strict=True) if e.regime == "sliding"]
@@ -552,22 +560,17 @@ def figure9(points: int = 301, gammas: Sequence[float] = FIGURE9_GAMMAS, simulat
                   panel=panel, color=0, extra=("sliding",) * len(sliding)),
             Curve("uncertain band, upper: continuous sliding (dynamic arrest)", np.array([f for f, _ in band]),
                   np.array([e.sliding.e_d for _, e in band]), panel=panel, color=0, line="--",
-                  extra=(f"uncertain: {band[0][1].sliding.regime}",) * len(band) if band else ()),
+                  extra=tuple(f"uncertain: {e.sliding.regime}" for _, e in band)),
             Curve("uncertain band, lower: stick-slip (static arrest)", np.array([f for f, _ in band]),
                   np.array([e.stick_slip.e_d for _, e in band]), panel=panel, color=1, line="--",
-                  extra=(f"uncertain: {band[0][1].stick_slip.regime}",) * len(band) if band else ()),
+                  extra=tuple(f"uncertain: {e.stick_slip.regime}" for _, e in band)),
             Curve("stick-slip", np.array([f for f, _ in stick]), np.array([e.e_d for _, e in stick]), panel=panel,
                   color=1, extra=tuple(e.regime for _, e in stick)),
         ]
-        # The coexisting sliding orbit past f_s1 (dynamic arrest), while f_d < f_r,th.
-        continued_top = min(1.0 - 1e-6, moving_base.FRICTION_THRESHOLD / gamma * (1.0 - 1e-9))
-        if continued_top > band_top:
-            cont_f = np.linspace(band_top, continued_top, max(n // 4, 3))
-            cont = [spring_mass_damper.sliding_solution(gamma * f, 0.0, 0.0) for f in cont_f]
-            curves.append(Curve("coexisting sliding orbit past f_s1 (dynamic arrest, not reached from rest)",
-                                cont_f, np.array([c.e_d for c in cont]), panel=panel, color=0, line=":",
-                                extra=("sliding",) * cont_f.size))
-            sim_f = cont_f[1:-1:max(1, (cont_f.size - 2) // 2)][:2]
+        # Past f_s1 the sliding branch is reached only by a damper already sliding: the exact simulator, started on
+        # the sliding orbit under dynamic arrest, stays on it.
+        if f_s1 is not None and band_top > f_s1:
+            sim_f = np.linspace(f_s1, band_top, 4)[1:-1]
             orbits = []
             for f in sim_f:
                 start = spring_mass_damper.sliding_solution(gamma * f, 0.0, 0.0)
@@ -593,6 +596,9 @@ def figure9(points: int = 301, gammas: Sequence[float] = FIGURE9_GAMMAS, simulat
         ]
         if f_s1 is not None:
             markers.append(Marker(f"f_s1 = {f_s1:.4f} (Eq. A.5)", "vline", x=f_s1, panel=panel, color=4))
+        if band_top < first.full_stick_threshold:
+            markers.append(Marker(f"end of the sliding branch f_s = f_r,th / γ = {band_top:.4f} (Eq. 8)", "vline",
+                                  x=band_top, panel=panel, color=0))
         stuck = _evaluate_grid(np.array([1.0]), gamma)[0]
         markers.append(Marker(f"full stick, f_s ≥ 1: e_d = {stuck.e_d:g} ({stuck.regime})", "point", x=1.0,
                               y=stuck.e_d, panel=panel, color=-1, symbol="s"))
@@ -600,7 +606,7 @@ def figure9(points: int = 301, gammas: Sequence[float] = FIGURE9_GAMMAS, simulat
                             y_limits=(0.0, 1.4), legend_location="outside"))
     return FigureData(
         key="fig9",
-        title="Fig. 9 — static ≠ dynamic friction (r = 0): two branches in the uncertain band f_s2 < f_s < f_s1",
+        title="Fig. 9 — static ≠ dynamic friction (r = 0): two branches in the uncertain band from f_s2",
         panels=tuple(panels),
         curves=tuple(curves),
         markers=tuple(markers),
