@@ -47,6 +47,7 @@ tones (2nd ed.), Ecma International 2022.
 
 from __future__ import annotations
 
+import cmath
 import math
 from dataclasses import dataclass
 from typing import Literal, get_args
@@ -54,7 +55,14 @@ from typing import Literal, get_args
 import numpy as np
 import scipy.fft
 
-_rfft = scipy.fft.rfft
+try:  # pocketfft's entry point behind scipy.fft.rfft, without the dispatch and argument checks (~3 µs a call)
+    from scipy.fft._pocketfft.pypocketfft import r2c as _r2c
+
+    def _rfft(x: np.ndarray) -> np.ndarray:
+        """Unnormalised rfft of a 1-D float64 array (scipy.fft.rfft)."""
+        return _r2c(x, (0,), True, 0, None, 1)
+except ImportError:  # pragma: no cover - a scipy without that module
+    _rfft = scipy.fft.rfft
 
 Quantity = Literal["acceleration", "velocity", "displacement"]
 QUANTITIES: tuple[str, ...] = get_args(Quantity)
@@ -228,22 +236,23 @@ class _Plan:
         index = np.arange(n, dtype=np.float64)
         self.window = 0.5 - 0.5 * np.cos(2.0 * math.pi * index / n)  # periodic Hann: 3 taps in the DFT domain
         self.window_power = float(self.window @ self.window)  # Σ w² = 3N/8
-        # Moments by blocks, n = qL + r: u = α_q + β_r with α_q = (qL − c)/h, β_r = r/h, and e^{jωm} = a_q·b_r,
-        # so Z_p = Σ_{i+j=p} C(p, i) Σ_q a_q α_q^i Σ_r x[q, r] b_r β_r^j: one real matrix product over the samples.
+        # Moments by blocks, n = qL + r: u = α_q + β_r with α_q = (qL − c)/h, β_r = r/h, and e^{jωm} = a_q·b_r, so
+        # Z_p = Σ_q a_q Σ_j V[q, j, p] Y[q, j] with Y[q, j] = Σ_r x[q, r] b_r β_r^j and V[q, j, p] = C(p, j) α_q^(p−j):
+        # one real matrix product over the samples and one over the blocks (complex ones are several times slower).
         block = 1 << max(3, math.ceil(math.log2(math.sqrt(n))))
         blocks = -(-n // block)
         self.block = block
         self.blocks = blocks
-        self.block_offsets = np.arange(blocks, dtype=np.float64) * block - self.centre
-        self.block_steps = np.arange(block, dtype=np.float64)
-        self.block_indices = np.concatenate((self.block_offsets, self.block_steps))
-        self.alpha_powers = np.vander(self.block_offsets / self.half, _MOMENTS, increasing=True)  # (Q, 6)
-        self.beta_powers = np.vander(self.block_steps / self.half, _MOMENTS, increasing=True)  # (L, 6)
-        combine = np.zeros((_MOMENTS, _MOMENTS, _MOMENTS), dtype=np.complex128)
+        offsets = np.arange(blocks, dtype=np.float64) * block - self.centre
+        steps = np.arange(block, dtype=np.float64)
+        self.phase_indices = 1j * np.concatenate((offsets, steps))  # e^{jω·} of these: a_q, then b_r
+        self.beta_powers = np.vander(steps / self.half, _MOMENTS, increasing=True).astype(np.complex128)  # (L, 6)
+        alpha_powers = np.vander(offsets / self.half, _MOMENTS, increasing=True)  # (Q, 6)
+        weights = np.zeros((blocks, _MOMENTS, _MOMENTS))
         for i in range(_MOMENTS):
             for j in range(_MOMENTS - i):
-                combine[i, j, i + j] = math.comb(i + j, i)
-        self.combine = combine.reshape(_MOMENTS * _MOMENTS, _MOMENTS)  # G.ravel() @ combine = Z
+                weights[:, j, i + j] = math.comb(i + j, i) * alpha_powers[:, i]
+        self.moment_weights = np.ascontiguousarray(weights.reshape(blocks * _MOMENTS, _MOMENTS).T)  # (6, 6Q)
 
         nyquist_bin = n // 2
         k_lo = max(math.ceil(band[0] / self.bin_width - 1e-9), _EDGE_BINS)
@@ -276,7 +285,10 @@ class _Plan:
         b = np.arange(self.cfar_blocks)
         count = (np.minimum(self.cfar_blocks, b + 4) - np.maximum(0, b - 3)) - (
             np.minimum(self.cfar_blocks, b + 2) - np.maximum(0, b - 1))
-        self.cfar_scale = peak_ratio / (_BLOCK * np.maximum(count, 1))  # block sums → threshold × noise mean
+        self.cfar_scale = 1.0 / (_BLOCK * np.maximum(count, 1))  # sums of those blocks → noise mean
+        # Hann taps on the rectangular spectrum of a tone, with the bins' DFT phase e^{jπk/N} (relative to the first
+        # bin of a model slice; the slice's own phase goes into the tone's coefficients).
+        self.hann_taps = _HANN_TAPS * np.exp(1j * math.pi / n * np.arange(_HANN_TAPS.shape[0]))[:, None]
 
     def blocked(self, samples: np.ndarray) -> np.ndarray:
         """The samples as a (Q, L) array of blocks, zero-padded at the end when L does not divide N."""
@@ -293,12 +305,11 @@ class _Moments:
     __slots__ = ("half", "omega", "z")
 
     def __init__(self, plan: _Plan, blocks: np.ndarray, omega: float) -> None:
-        phases = np.exp((1j * omega) * plan.block_indices)
-        steps = phases[plan.blocks :, None] * plan.beta_powers  # (L, 6): b_r β_r^j
-        inner = (blocks @ steps.view(np.float64)).view(np.complex128)  # (Q, 6): Σ_r x[q, r] b_r β_r^j
-        outer = phases[: plan.blocks, None] * plan.alpha_powers  # (Q, 6): a_q α_q^i
-        self.z = (outer.T @ inner).ravel() @ plan.combine
-        self.z = self.z.tolist()
+        q = plan.blocks
+        phases = np.exp(omega * plan.phase_indices)
+        inner = (blocks @ (phases[q:, None] * plan.beta_powers).view(np.float64)).view(np.complex128)  # (Q, 6): Y
+        inner *= phases[:q, None]
+        self.z = (plan.moment_weights @ inner.view(np.float64).reshape(-1, 2)).view(np.complex128).ravel().tolist()
         self.omega = omega
         self.half = plan.half
 
@@ -314,7 +325,7 @@ class _Moments:
         return a0.real, a0.imag, h * a1.real, h * a1.imag, h2 * a2.real, h2 * a2.imag
 
 
-@dataclass
+@dataclass(slots=True)
 class _Fit:
     """A tone being fitted: frequency [rad/sample], linear coefficients, and the moments used."""
 
@@ -563,7 +574,7 @@ class ToneEstimator:
         best_tonality = -math.inf
         for fit in modes:
             index = min(max(round(fit.omega * plan.bins_per_radian) - plan.e_lo, plan.s_lo), plan.s_hi)
-            local_noise = noise[min(index // _BLOCK, len(noise) - 1)]
+            local_noise = float(noise[min(index // _BLOCK, noise.size - 1)])
             local_var = max(local_noise / plan.window_power, floor)
             amplitude2 = fit.a * fit.a + fit.b * fit.b
             eta = amplitude2 / (2.0 * local_var)
@@ -643,15 +654,40 @@ class ToneEstimator:
         convergence leaves ~10⁻⁶ bin) and carries C, S to the last step by their Taylor series.
         """
         n = plan.n
+        half_n = 0.5 * n
+        two_over_n = 2.0 / n
+        curvature = 1.0 - n * n
         bin_omega = plan.bin_omega_step
         lo, hi = fit.lo, fit.hi
         tolerance = 1e-3 * bin_omega
         limit = 0.25 * bin_omega
         omega = fit.omega
         moments = fit.moments
+        h = plan.half
+        h2 = h * h
+        sin, cos = math.sin, math.cos
         for _ in range(_NEWTON_STEPS):
-            c0, s0, c1, s1, c2, s2 = moments.at(omega)
-            dw, dw1, dw2 = _dirichlet(omega, n)
+            # C, S and derivatives at ω by the moments' Taylor series (_Moments.at, inlined).
+            z0, z1, z2, z3, z4, z5 = moments.z
+            if omega == moments.omega:  # at the expansion point (the first step from the seed)
+                a0, a1, a2 = z0, z1, z2
+            else:
+                t = 1j * (omega - moments.omega) * h
+                a0 = z0 + t * (z1 + t / 2 * (z2 + t / 3 * (z3 + t / 4 * (z4 + t / 5 * z5))))
+                a1 = z1 + t * (z2 + t / 2 * (z3 + t / 3 * (z4 + t / 4 * z5)))
+                a2 = z2 + t * (z3 + t / 2 * (z4 + t / 3 * z5))
+            c0, s0, c1, s1, c2, s2 = a0.real, a0.imag, h * a1.real, h * a1.imag, h2 * a2.real, h2 * a2.imag
+            # D(ω) and D(2ω) with their derivatives (_dirichlet, inlined) from the sines and cosines of ω/2, Nω/2.
+            sh, ch, sn, cn = sin(0.5 * omega), cos(0.5 * omega), sin(half_n * omega), cos(half_n * omega)
+            v = n * cn * sh - sn * ch
+            dw = sn / sh
+            dw1 = v / (2.0 * sh * sh)
+            dw2 = sn * curvature / (4.0 * sh) - v * ch / (2.0 * sh * sh * sh)
+            sh, ch, sn, cn = 2.0 * sh * ch, ch * ch - sh * sh, 2.0 * sn * cn, cn * cn - sn * sn  # at 2ω
+            v = n * cn * sh - sn * ch
+            d2w = sn / sh
+            d2w1 = v / (2.0 * sh * sh)
+            d2w2 = sn * curvature / (4.0 * sh) - v * ch / (2.0 * sh * sh * sh)
             for other in others:
                 a, b, w = other.a, other.b, other.omega
                 mu = a * other.dirichlet / n  # the other tone's mean over the window, removed with the DC
@@ -663,23 +699,23 @@ class ToneEstimator:
                 s0 -= 0.5 * b * (dm - dp)
                 s1 -= -0.5 * a * (dp1 + dm1) + mu * dw1
                 s2 -= 0.5 * b * (dp2 - dm2)
-            d2w, d2w1, d2w2 = _dirichlet(2.0 * omega, n)
             # C = c0, C' = −s1, C'' = −c2; S = s0, S' = c1, S'' = −s2; P = Σ c̃², Q = Σ s² and derivatives.
             c, cd, cdd, s, sd, sdd = c0, -s1, -c2, s0, c1, -s2
-            p = 0.5 * n + 0.5 * d2w - dw * dw / n
-            q = 0.5 * n - 0.5 * d2w
-            pd = d2w1 - 2.0 * dw * dw1 / n
+            p = half_n + 0.5 * d2w - dw * dw / n
+            q = half_n - 0.5 * d2w
+            pd = d2w1 - two_over_n * dw * dw1
             qd = -d2w1
-            pdd = 2.0 * d2w2 - 2.0 * (dw1 * dw1 + dw * dw2) / n
+            pdd = 2.0 * d2w2 - two_over_n * (dw1 * dw1 + dw * dw2)
             qdd = -2.0 * d2w2
             cp, sq = c / p, s / q
             j1 = cp * (2.0 * cd - cp * pd) + sq * (2.0 * sd - sq * qd)
-            j2 = (2.0 * (cd * cd + c * cdd) / p - cp * (4.0 * cd * pd + c * pdd) / p + 2.0 * cp * cp * pd * pd / p
-                  + 2.0 * (sd * sd + s * sdd) / q - sq * (4.0 * sd * qd + s * qdd) / q + 2.0 * sq * sq * qd * qd / q)
+            j2 = ((2.0 * (cd * cd + c * cdd) - cp * (4.0 * cd * pd + c * pdd) + 2.0 * cp * cp * pd * pd) / p
+                  + (2.0 * (sd * sd + s * sdd) - sq * (4.0 * sd * qd + s * qdd) + 2.0 * sq * sq * qd * qd) / q)
             step = -j1 / j2 if j2 < 0.0 else math.copysign(0.1 * bin_omega, j1)
             step = min(max(step, -limit), limit)
-            if abs(step) < tolerance or not lo <= omega + step <= hi:
-                if not lo <= omega + step <= hi:
+            inside = lo <= omega + step <= hi
+            if not inside or abs(step) < tolerance:
+                if not inside:
                     step = min(max(omega + step, lo), hi) - omega
                 c += step * (cd + 0.5 * step * cdd)
                 s += step * (sd + 0.5 * step * sdd)
@@ -688,14 +724,14 @@ class ToneEstimator:
                 omega += step
                 break
             omega += step
-            if abs(omega - moments.omega) * plan.half > _REACH:
+            if abs(omega - moments.omega) * h > _REACH:
                 moments = fit.moments = _Moments(plan, blocks, omega)
         fit.omega = omega
         fit.wandered = abs(omega - fit.seed) > 1.5 * bin_omega
         fit.a = c / p
         fit.b = s / q
         fit.energy = fit.a * c + fit.b * s
-        fit.dirichlet = _dirichlet(omega, n)[0]
+        fit.dirichlet = sin(half_n * omega) / sin(0.5 * omega)
 
     def _sweep(self, plan: _Plan, blocks: np.ndarray, fits: list[_Fit], sweeps: int = _SWEEPS) -> None:
         """Block coordinate descent: refit each tone with the others subtracted until the frequencies settle."""
@@ -715,7 +751,7 @@ class ToneEstimator:
         return any(abs(f.omega - newest) < 2.0 * plan.bin_omega_step for f in fits[:-1])
 
     def _extras(
-        self, plan: _Plan, blocks: np.ndarray, residual_power: np.ndarray, noise: list[float], peaks: list[int],
+        self, plan: _Plan, blocks: np.ndarray, residual_power: np.ndarray, noise: np.ndarray, peaks: list[int],
         modes: list[_Fit],
     ) -> list[_Fit]:
         """Fit the significant residual peaks that are harmonics of a mode, or whose leakage would bias one.
@@ -731,7 +767,7 @@ class ToneEstimator:
         for mode, centre in zip(modes, centres, strict=True):
             amplitude2 = mode.a * mode.a + mode.b * mode.b
             coherent_snr = amplitude2 * plan.window_power * plan.n / (
-                2.0 * noise[min(round(centre) // _BLOCK, len(noise) - 1)])
+                2.0 * float(noise[min(round(centre) // _BLOCK, noise.size - 1)]))
             sigma_bins = math.sqrt(12.0 / max(coherent_snr, 1e-300)) / (2.0 * math.pi)
             influence_scale.append(1.0 / (0.2 * sigma_bins * math.pi * 0.25 * plan.n * math.sqrt(amplitude2) + 1e-300))
         nuisance: list[tuple[float, int]] = []
@@ -790,7 +826,7 @@ class ToneEstimator:
 
     def _residual(
         self, plan: _Plan, spectrum: np.ndarray, power: np.ndarray, fits: list[_Fit]
-    ) -> tuple[np.ndarray, list[float], list[int]]:
+    ) -> tuple[np.ndarray, np.ndarray, list[int]]:
         """The Hann spectrum's power with the exact spectra of the fitted tones subtracted (±_MODEL bins).
 
         Returns the residual power over the region, the CFAR noise mean per block of _BLOCK bins (from the blocks 2
@@ -804,47 +840,52 @@ class ToneEstimator:
         for fit in fits:
             omega = fit.omega
             offset = omega * plan.bins_per_radian
-            centre = round(offset) - plan.e_lo
+            nearest = round(offset)
+            centre = nearest - plan.e_lo
             i0 = max(0, centre - _MODEL)
             i1 = min(size - 1, centre + _MODEL)
             if i1 < i0:
                 continue
-            if abs(offset - round(offset)) > 1e-6:
-                # D(ω ∓ ω_k) = (−1)^k sin(Nω/2) / sin((ω ∓ ω_k)/2): one shared numerator.
-                scale = 0.5 * math.sin(0.5 * n * omega)
-                coefficients = np.array([complex(scale * fit.a, -scale * fit.b), complex(scale * fit.a, scale * fit.b)])
+            if abs(offset - nearest) > 1e-6 and i1 - i0 == 2 * _MODEL:  # the usual case
+                # D(ω ∓ ω_k) = (−1)^k sin(Nω/2) / sin((ω ∓ ω_k)/2): one shared numerator; the bin phase
+                # (−1)^k e^{−jω_k (N−1)/2} = e^{jπk/N} is e^{jπ i0/N} (here) times the phase in plan.hann_taps.
+                scale = 0.5 * math.sin(0.5 * n * omega) * cmath.exp(1j * math.pi * i0 / n)
+                coefficients = np.array((scale * complex(fit.a, -fit.b), scale * complex(fit.a, fit.b)))
                 inverse = np.sin(plan.half_angles[:, i0 : i1 + 3] + 0.5 * omega)
                 np.divide(1.0, inverse, out=inverse)
-                rect = (coefficients @ inverse) * plan.bin_sign_phase[i0 : i1 + 3]
-            else:  # on a bin: the general form copes with sin(0) = 0
-                wk = plan.bin_omega[i0 : i1 + 3]
-                rect = 0.5 * plan.bin_phase[i0 : i1 + 3] * (
-                    complex(fit.a, -fit.b) * _dirichlet_array(omega - wk, n)
-                    + complex(fit.a, fit.b) * _dirichlet_array(omega + wk, n)
-                )
-            # Hann taps (−¼, ½, −¼) on the rectangular spectrum: bins e_lo + i0 .. e_lo + i1.
-            if rect.size == _HANN_TAPS.shape[0]:
-                region = residual[i0 : i1 + 1] - rect @ _HANN_TAPS
-            else:  # clipped at an end of the region
+                region = residual[i0 : i1 + 1] - (coefficients @ inverse) @ plan.hann_taps
+            else:
+                if abs(offset - nearest) > 1e-6:
+                    scale = 0.5 * math.sin(0.5 * n * omega)
+                    coefficients = np.array((complex(scale * fit.a, -scale * fit.b),
+                                             complex(scale * fit.a, scale * fit.b)))
+                    inverse = np.sin(plan.half_angles[:, i0 : i1 + 3] + 0.5 * omega)
+                    np.divide(1.0, inverse, out=inverse)
+                    rect = (coefficients @ inverse) * plan.bin_sign_phase[i0 : i1 + 3]
+                else:  # on a bin: the general form copes with sin(0) = 0
+                    wk = plan.bin_omega[i0 : i1 + 3]
+                    rect = 0.5 * plan.bin_phase[i0 : i1 + 3] * (
+                        complex(fit.a, -fit.b) * _dirichlet_array(omega - wk, n)
+                        + complex(fit.a, fit.b) * _dirichlet_array(omega + wk, n)
+                    )
+                # Hann taps (−¼, ½, −¼) on the rectangular spectrum: bins e_lo + i0 .. e_lo + i1.
                 region = residual[i0 : i1 + 1] - (0.5 * rect[1:-1] - 0.25 * (rect[:-2] + rect[2:]))
             if residual is not spectrum:
                 residual[i0 : i1 + 1] = region
             squares = region.view(np.float64) ** 2
-            residual_power[i0 : i1 + 1] = squares[0::2] + squares[1::2]
+            np.add(squares[0::2], squares[1::2], out=residual_power[i0 : i1 + 1])
+        # CFAR: a block's noise mean is the mean power of the blocks 2 and 3 away on either side.
         m = plan.cfar_blocks  # the last size mod _BLOCK bins (at Nyquist, never peaks) are left out
-        total = np.zeros(m + 7)  # total[4 + j] = Σ blocks[:j + 1]; block b: (blocks b−3 … b+3) − (blocks b−1 … b+1)
-        np.add.accumulate(residual_power[: m * _BLOCK].reshape(m, _BLOCK) @ _ONES, out=total[4 : 4 + m])
-        total[4 + m :] = total[3 + m]
-        level = ((total[7 : 7 + m] - total[:m]) - (total[5 : 5 + m] - total[2 : 2 + m])) * plan.cfar_scale
-        excess = residual_power[: m * _BLOCK] - np.repeat(level, _BLOCK)  # level: threshold × noise mean
-        excess[: _EDGE_BINS - 1] = 0.0  # next to DC: the window's mean leaks there
-        # Noise mean per block (bins 8 … 31 away from any bin of the block), for the tones' SNR.
-        noise = (level * (1.0 / self._min_peak_ratio)).tolist()
-        if excess[excess.argmax()] <= 0.0:  # the usual case: nothing stands out
+        cells = residual_power[: m * _BLOCK].reshape(m, _BLOCK)
+        noise = np.convolve(cells @ _ONES, _CFAR_KERNEL)[3 : 3 + m]
+        noise *= plan.cfar_scale
+        excess = cells > noise[:, None] * self._min_peak_ratio
+        excess[0, : _EDGE_BINS - 1] = False  # next to DC: the window's mean leaks there
+        if not excess.any():  # the usual case: nothing stands out
             return residual_power, noise, []
         lobes = [round(fit.omega * plan.bins_per_radian) - plan.e_lo for fit in fits]
-        peaks = [index for index in np.flatnonzero(excess > 0.0).tolist()
-                 if _EDGE_BINS - 1 <= index <= size - _EDGE_BINS and all(abs(index - lobe) > _GUARD for lobe in lobes)]
+        peaks = [index for index in np.flatnonzero(excess).tolist()
+                 if index <= size - _EDGE_BINS and all(abs(index - lobe) > _GUARD for lobe in lobes)]
         return residual_power, noise, peaks
 
     def _next_mode(
@@ -906,6 +947,7 @@ _HANN_TAPS = (np.eye(2 * _MODEL + 3, 2 * _MODEL + 1, -1) * 0.5 - 0.25 * (np.eye(
               + np.eye(2 * _MODEL + 3, 2 * _MODEL + 1, -2))).astype(np.complex128)  # rect (L + 2) @ taps = Hann (L)
 _BLOCK = 8  # bins per CFAR block
 _ONES = np.ones(_BLOCK)
+_CFAR_KERNEL = np.array([1.0, 1.0, 0.0, 0.0, 0.0, 1.0, 1.0])  # blocks b−3, b−2, b+2, b+3 (full convolution)
 _MAX_NUISANCE = 3  # further components fitted (not reported) when their leakage matters
 _UNRESOLVED_RATIO = 10.0  # main-lobe residual over its noise expectation
 _UNRESOLVED_FLOOR = 1e-2  # and over the tone's peak-bin power (−20 dB): slow AM/FM leaves less, a second mode more
