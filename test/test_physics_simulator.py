@@ -87,6 +87,32 @@ def test_transient_matches_brute_force_integration(point: OperatingPoint, arrest
     assert len(trajectory.lockup_instants()) == reference.lockups
 
 
+def test_random_states_match_brute_force_integration() -> None:
+    # 24 seeded random operating points and initial states (stuck or slipping, either arrest rule, r up to 6,
+    # f_s above 1 too), 3 periods each. Same tolerance argument as above. Caught missed brief excursions of the
+    # event functions (which is why the reference caps its step).
+    rng = np.random.default_rng(20040539)
+    for _ in range(24):
+        point = OperatingPoint(
+            float(rng.uniform(0.02, 1.2)),
+            gamma=float(rng.choice([1.0, rng.uniform(0.3, 1.0)])),
+            r=float(rng.choice([0.0, rng.uniform(0.0, 1.0), rng.uniform(1.0, 6.0)])),
+            zeta=float(rng.choice([0.0, rng.uniform(0.0, 0.95)])),
+        )
+        start = {
+            "x0": float(rng.normal()),
+            "v0": float(2.0 * rng.normal()),
+            "tau0": float(rng.uniform(0.0, 7.0)),
+            "stuck": bool(rng.random() < 0.3),
+            "arrest": str(rng.choice(["static", "dynamic"])),
+        }
+        trajectory = simulate(point, periods=3, **start)
+        reference = reference_simulate(point, periods=3, **start)
+        np.testing.assert_allclose(
+            trajectory.energy_per_period(), reference.energy_per_period, rtol=1e-7, atol=1e-10, err_msg=str(start)
+        )
+
+
 @pytest.mark.parametrize(
     "point",
     [OperatingPoint(0.45), OperatingPoint(0.8, r=1.5, zeta=0.05), OperatingPoint(0.62, gamma=0.8, r=0.7, zeta=0.3)],
