@@ -98,7 +98,8 @@ class SquealMonitor(Node):
         try:
             data = np.frombuffer(message.data, dtype=np.float32)
             dims = [(d.label, d.size, d.stride) for d in message.layout.dim]
-            results = self._pipeline.process_chunk(data, int(stamp_ns), dims, message.layout.data_offset)
+            results = self._pipeline.process_chunk(data, int(stamp_ns), dims, message.layout.data_offset,
+                                                   info.get("publication_sequence_number") or None)
         except Exception as error:  # the node must keep running whatever arrives
             self.get_logger().error(f"chunk dropped: {error!r}", throttle_duration_sec=LOG_THROTTLE)
             return

@@ -30,6 +30,7 @@ class Truth:
     displacement_amplitude: np.ndarray  # its X0 [m]
     mode_amplitudes: np.ndarray  # (chunks, modes) acceleration amplitudes [m/s²]
     start_ns: int
+    chunk_end_ns: np.ndarray  # log (= publish) times of the /vibration chunks: their last samples
 
     def intervals(self) -> list[tuple[int, int]]:
         """(first, last) chunk centres of each run of squealing chunks."""
@@ -50,6 +51,7 @@ def load_truth(bag: str | Path) -> Truth:
     columns: dict[str, dict[int, float]] = {}
     with BagReader(bag) as reader:
         start_ns = reader.start_time_ns
+        chunk_end_ns = np.array([m.log_time_ns for m in reader.messages(topics=["/vibration"], deserialize=False)])
         for item in reader.messages(topics=[t for t in reader.topics if t.startswith("/truth/")]):
             columns.setdefault(item.topic, {})[item.publish_time_ns] = float(item.message.data)
     centres = np.array(sorted(columns["/truth/frequency"]))
@@ -61,7 +63,30 @@ def load_truth(bag: str | Path) -> Truth:
     return Truth(centre_ns=centres, squeal=column("/truth/squeal").astype(bool),
                  frequency=column("/truth/frequency"), displacement_amplitude=column("/truth/displacement_amplitude"),
                  mode_amplitudes=np.stack([column(t) for t in mode_topics], axis=1) if mode_topics
-                 else np.zeros((centres.size, 0)), start_ns=start_ns)
+                 else np.zeros((centres.size, 0)), start_ns=start_ns, chunk_end_ns=chunk_end_ns)
+
+
+def on_recording_clock(records: list[DiagnosticRecord], truth: Truth,
+                       reference: list[DiagnosticRecord]) -> list[DiagnosticRecord]:
+    """Records of a live replay restamped on the recording's clock, and matched with the offline replay's.
+
+    The node stamps a window with the DDS source time of the chunk completing it, which on a loaded machine trails
+    the recording's schedule by tens of ms. It also reports that chunk's publication sequence number: the player
+    publishes the bag's chunks in order from 1, so sequence number k is the bag's k-th chunk, exactly. A record
+    whose numbers are those of the offline window ending at the same chunk is marked ``"matches_offline"``.
+    """
+    offline = {r.stamp_ns: r for r in reference if r.values.get("kind") == "window"}
+    restamped = []
+    for record in records:
+        values = dict(record.values)
+        stamp = int(truth.chunk_end_ns[int(values["sequence_number"]) - 1])
+        twin = offline.get(stamp)
+        if twin is not None and values.get("kind") == "window" and all(
+                values.get(key) == twin.values.get(key)
+                for key in ("mode0.frequency [Hz]", "mode0.amplitude", "tonality [dB]")):
+            values["matches_offline"] = "true"
+        restamped.append(DiagnosticRecord(stamp, record.level, record.message, values))
+    return restamped
 
 
 def check_intervals(records: list[DiagnosticRecord], truth: Truth, config: MonitorConfig, offset_ns: int = 0) -> None:
@@ -112,7 +137,7 @@ def check_estimates(records: list[DiagnosticRecord], truth: Truth, config: Monit
         sigma_f = record.number("mode0.frequency_std [Hz]")
         sigma_x = record.number("mode0.displacement_amplitude_std [m]")
         assert abs(record.number("mode0.frequency [Hz]") - frequency) <= K_SIGMA * sigma_f + 0.05, (
-            record.stamp_ns, record.number("mode0.frequency [Hz]"), frequency, sigma_f)
+            record.stamp_ns, record.number("mode0.frequency [Hz]"), frequency, sigma_f, record.values)
         # Amplitude: CRLB plus the residual of averaging a 10-15 % modulation over 4 chunks (second order, < 0.1 %).
         assert abs(record.number("mode0.displacement_amplitude [m]") - x0) <= K_SIGMA * sigma_x + 2e-3 * x0, (
             record.stamp_ns, record.number("mode0.displacement_amplitude [m]"), x0, sigma_x)

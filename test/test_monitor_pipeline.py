@@ -200,3 +200,22 @@ def test_fuzz_process_chunk(sequence):
                 assert all(math.isfinite(v) and v >= 0 for v in
                            (p.energy_per_cycle, p.power, p.optimal_normal_force, p.max_power))
                 assert math.isfinite(result.tone.frequency) and result.tone.displacement_amplitude > 0
+
+
+def test_lost_chunk_is_found_by_its_sequence_number_whatever_the_times():
+    # A chunk lost in transport: the publisher's sequence numbers skip one, while the chunk times (jittery source
+    # timestamps) hide the 20 ms hole under the gap tolerance.
+    pipeline = MonitorPipeline()
+    samples = tone(30 * CHUNK)
+    results = []
+    for k in [*range(12), *range(13, 30)]:
+        results += pipeline.process_chunk(samples[k * CHUNK:(k + 1) * CHUNK], T0 + (k + 1) * CHUNK_NS,
+                                          sequence_number=100 + k)
+    assert pipeline.counters.chunks_lost == 1
+    assert pipeline.counters.gaps == 0
+    after = [r for r in results if r.stamp_ns > T0 + 13 * CHUNK_NS]
+    assert "1 chunk(s) lost in transport" in after[0].message
+    # No window spans the hole: the first one after it ends window_size samples after the chunk that followed it.
+    assert after[0].stamp_ns == T0 + 17 * CHUNK_NS
+    counters = dict(after[0].key_values())
+    assert (counters["dropped_chunks"], counters["rejected_chunks"], counters["lost_chunks"]) == ("1", "0", "1")

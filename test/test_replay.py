@@ -6,10 +6,13 @@ import csv
 
 import pytest
 
-from frictiondamper_ros.monitor import MonitorConfig
+from frictiondamper_ros.live_replay import replay_live
+from frictiondamper_ros.monitor import MonitorConfig, load_parameter_file
 from frictiondamper_ros.replay import read_diagnostics, replay_offline
 
-from replay_checks import BAGS, ROOT, check_estimates, check_intervals, load_truth
+from replay_checks import BAGS, ROOT, check_estimates, check_intervals, load_truth, on_recording_clock
+
+CONFIG_FILE = ROOT / "config" / "squeal_monitor.yaml"
 
 
 @pytest.mark.parametrize("name", BAGS)
@@ -31,3 +34,28 @@ def test_offline_replay_matches_ground_truth(name, tmp_path):
 def test_offline_replay_reports_the_dropout_as_a_gap(tmp_path):
     summary = replay_offline(ROOT / "bags" / "two_modes_drift", tmp_path / "out")
     assert summary.gaps == 1
+
+
+@pytest.mark.parametrize("name", BAGS)
+def test_dds_replay_into_the_node_matches_ground_truth(name, tmp_path):
+    # The node as users run it (its own process, the bundled parameter file), the bag played over loopback DDS at
+    # the recorded pace, the outputs recorded. Gap tolerance 0.15 s: scheduling hiccups of a loaded CI machine are
+    # not dropouts, while the recordings' real dropout (0.2 s) still is one.
+    config = MonitorConfig.from_parameters({**load_parameter_file(CONFIG_FILE), "gap_tolerance": 0.15})
+    live = replay_live(ROOT / "bags" / name, tmp_path / "out", CONFIG_FILE,
+                       node_arguments=["-p", "gap_tolerance:=0.15"])
+    assert live.node_returncode == 0
+    truth = load_truth(ROOT / "bags" / name)
+    assert live.messages_published == truth.chunk_end_ns.size
+    replay_offline(ROOT / "bags" / name, tmp_path / "offline", config)
+    offline = read_diagnostics(tmp_path / "offline")
+    records = on_recording_clock(read_diagnostics(tmp_path / "out"), truth, offline)
+    windows = [r for r in records if r.values.get("kind") == "window"]
+    # Same chunks, same pipeline: until the live stream first restarts (a scheduling hiccup taken for a gap, which
+    # shifts the windows after it), every live window is bit-identical to the offline one ending at the same chunk.
+    unbroken = [r for r in windows if r.values["stream_restarts"] == "0" and r.values["gaps"] == "0"]
+    assert unbroken
+    assert all(r.values.get("matches_offline") == "true" for r in unbroken)
+    check_intervals(records, truth, config)
+    checked = check_estimates(records, truth, config)
+    assert (checked > 20) == bool(truth.intervals()), checked

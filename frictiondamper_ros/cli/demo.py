@@ -10,12 +10,8 @@ from __future__ import annotations
 import argparse
 import math
 import os
-import signal
-import subprocess
 import sys
 import tempfile
-import threading
-import time
 from pathlib import Path
 
 PACKAGE = "frictiondamper_ros"
@@ -78,10 +74,10 @@ def run(args: argparse.Namespace) -> int:
     if not args.rate > 0:
         print(f"frictiondamper demo: --rate must be > 0, got {args.rate}", file=sys.stderr)
         return 2
-    os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
-    os.environ.setdefault("ROS_DOMAIN_ID", str(30 + os.getpid() % 70))
     from frictiondamper_ros.bag.reader import BagError, BagReader
+    from frictiondamper_ros.live_replay import NodeStartError, ensure_loopback_domain, replay_live
 
+    ensure_loopback_domain()
     try:
         reader = BagReader(args.bag)
     except BagError as error:
@@ -92,68 +88,17 @@ def run(args: argparse.Namespace) -> int:
         return 2
     with tempfile.TemporaryDirectory() as scratch:
         output = Path(args.output) if args.output else Path(scratch) / "outputs"
-        code = _run_loop(args, reader, output)
-        if code == 0:
-            _report(args, reader, output)
-    return code
-
-
-def _run_loop(args: argparse.Namespace, reader, output: Path) -> int:
-    import rclpy
-    from rclpy.executors import SingleThreadedExecutor
-
-    from frictiondamper_ros.bag.player import BagPlayer
-    from frictiondamper_ros.bag.record import Recorder
-    from frictiondamper_ros.messages import OUTPUT_TYPES
-
-    node_process = subprocess.Popen([sys.executable, "-m", "frictiondamper_ros.node", "--ros-args", "--params-file",
-                                     str(args.config)], stdin=subprocess.DEVNULL)
-    context = rclpy.Context()
-    rclpy.init(context=context)
-    node = rclpy.create_node("frictiondamper_demo", context=context, start_parameter_services=False)
-    executor = SingleThreadedExecutor(context=context)
-    executor.add_node(node)
-    spinning = threading.Event()
-    spinning.set()
-
-    def spin() -> None:
-        while spinning.is_set():
-            executor.spin_once(timeout_sec=0.05)
-
-    recorder = Recorder(node, output, list(OUTPUT_TYPES), overwrite=True)
-    spinner = threading.Thread(target=spin, daemon=True)
-    spinner.start()
-    try:
         print(f"replaying {args.bag} into squeal_monitor (ROS_DOMAIN_ID {os.environ['ROS_DOMAIN_ID']}) ...",
               file=sys.stderr)
-        player = BagPlayer(reader, node, rate=args.rate, topics=["/vibration"], record_timing=True)
-        deadline = time.monotonic() + 60.0
-        while (len(recorder.subscribed) < len(OUTPUT_TYPES) or
-               not player.wait_for_subscribers(0.1, topics=["/vibration"])):
-            if node_process.poll() is not None:
-                print(f"frictiondamper demo: squeal_monitor exited with {node_process.returncode}", file=sys.stderr)
-                return 1
-            if time.monotonic() > deadline:
-                print("frictiondamper demo: squeal_monitor did not come up within 60 s", file=sys.stderr)
-                return 1
-        result = player.play()
-        args.origin_ns = (result.timings[0].scheduled_ns - round((result.timings[0].log_time_ns
-                                                                   - reader.start_time_ns) / args.rate)
-                          if result.timings else 0)
-        time.sleep(0.5)  # the last windows' outputs
-    finally:
-        if node_process.poll() is None:
-            node_process.send_signal(signal.SIGINT)
-            try:
-                node_process.wait(timeout=30)
-            except subprocess.TimeoutExpired:
-                node_process.kill()
-        spinning.clear()
-        spinner.join()
-        recorder.close()
-        executor.shutdown(timeout_sec=0)
-        node.destroy_node()
-        rclpy.try_shutdown(context=context)
+        try:
+            live = replay_live(args.bag, output, args.config, rate=args.rate)
+        except NodeStartError as error:
+            print(f"frictiondamper demo: {error}", file=sys.stderr)
+            return 1
+        # Wall-clock time at which the recording's first instant would have been played.
+        args.origin_ns = live.first_log_time_ns + live.offset_ns - round(
+            (live.first_log_time_ns - reader.start_time_ns) / args.rate)
+        _report(args, reader, output)
     return 0
 
 

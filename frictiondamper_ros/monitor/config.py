@@ -72,8 +72,8 @@ PARAMETERS: tuple[ParameterSpec, ...] = (
                   "Chunk-time jump beyond the samples' own duration that counts as a gap and restarts the "
                   "stream [s].", 0.0, 10.0),
     ParameterSpec("sample_rate_tolerance", 0.05,
-                  "Relative mismatch between the configured and the observed sample rate (from chunk times over "
-                  "at least 1 s) above which windows are rejected [-]; 0 disables the check.", 0.0, 1.0),
+                  "Relative mismatch between the configured and the observed sample rate (median over the last "
+                  "64 chunk intervals) above which windows are rejected [-]; 0 disables the check.", 0.0, 1.0),
     ParameterSpec("band.min_frequency", 400.0, "Lower edge of the squeal search band [Hz].", 1.0, 1.0e5),
     ParameterSpec("band.max_frequency", 10000.0, "Upper edge of the squeal search band [Hz] (clipped below Nyquist).",
                   1.0, 1.0e6),

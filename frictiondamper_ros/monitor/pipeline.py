@@ -10,8 +10,10 @@ completes it and the sample rate.
 
 from __future__ import annotations
 
+import collections
 import enum
 import math
+import statistics
 from dataclasses import dataclass, field, replace
 from typing import Literal
 
@@ -23,8 +25,11 @@ from frictiondamper_ros.physics.dimensional import DamperPrediction, Excitation,
 from frictiondamper_ros.signals import SquealDetector, StreamBuffer, Tone, ToneAnalysis, ToneEstimator
 
 NANOSECONDS = 1_000_000_000
-#: Stream length over which the observed sample rate is compared with the configured one [s].
-RATE_CHECK_SPAN = 1.0
+#: Chunk intervals whose median gives the observed sample rate (robust to a late or early chunk, unlike a ratio of
+#: elapsed time to samples, which one 60 ms scheduling hiccup shifts by 6 % over a second).
+RATE_CHECK_INTERVALS = 64
+#: Intervals needed before the check speaks.
+RATE_CHECK_MINIMUM = 32
 
 
 class Level(enum.IntEnum):
@@ -40,7 +45,8 @@ class Counters:
     """Running counts since the pipeline was created."""
 
     chunks_received: int = 0
-    chunks_rejected: int = 0
+    chunks_rejected: int = 0  # received but unusable (bad layout, NaN, too large, time going backwards)
+    chunks_lost: int = 0  # never received: publication sequence numbers skipped in transport
     samples_received: int = 0
     gaps: int = 0
     stream_restarts: int = 0
@@ -76,6 +82,7 @@ class MonitorResult:
     prediction: DamperPrediction | None = None  # only with squeal and a valid model state
     uncertainty: PredictionUncertainty | None = None
     counters: Counters = field(default_factory=Counters)
+    sequence_number: int | None = None  # publisher's sequence number of the chunk completing the window, if known
 
     @property
     def publishable(self) -> bool:
@@ -128,9 +135,13 @@ class MonitorResult:
                 ("max_power_std [W]", f"{u.max_power:.3g}"),
             ]
         c = self.counters
+        if self.sequence_number is not None:
+            items.append(("sequence_number", str(self.sequence_number)))
         items += [
             ("chunks_received", str(c.chunks_received)),
-            ("dropped_chunks", str(c.chunks_rejected)),
+            ("dropped_chunks", str(c.chunks_rejected + c.chunks_lost)),
+            ("rejected_chunks", str(c.chunks_rejected)),
+            ("lost_chunks", str(c.chunks_lost)),
             ("gaps", str(c.gaps)),
             ("stream_restarts", str(c.stream_restarts)),
             ("windows_analysed", str(c.windows_analysed)),
@@ -153,6 +164,7 @@ class MonitorPipeline:
         self._config = config or MonitorConfig()
         self._last_squeal: MonitorResult | None = None
         self._notes: list[str] = []  # events (gaps) to report with the next window
+        self._last_sequence: int | None = None
         self._build_stream()
         self._detector = self._new_detector()
 
@@ -182,8 +194,7 @@ class MonitorPipeline:
         """Forget buffered samples (after a gap, a rejected chunk or a stream-settings change)."""
         self._buffer.reset()
         self._last_chunk_ns: int | None = None
-        self._rate_anchor_ns: int | None = None
-        self._rate_samples = 0
+        self._seconds_per_sample: collections.deque[float] = collections.deque(maxlen=RATE_CHECK_INTERVALS)
         self._rate_mismatch: str | None = None
         if count:
             self.counters.stream_restarts += 1
@@ -227,6 +238,7 @@ class MonitorPipeline:
         chunk_time_ns: int,
         dims: tuple[Dimension, ...] | list[Dimension] = (),
         data_offset: int = 0,
+        sequence_number: int | None = None,
     ) -> list[MonitorResult]:
         """Feed one chunk of consecutive samples; return a result for each window it completes.
 
@@ -238,12 +250,16 @@ class MonitorPipeline:
             Time of the chunk's last sample [ns] (source timestamp, or receive time as a fallback).
         dims, data_offset
             The message's layout (see :func:`~frictiondamper_ros.monitor.layout.select_channel`).
+        sequence_number : int, optional
+            The publisher's sequence number of the chunk (DDS ``publication_sequence_number``): a skipped number is
+            a chunk lost in transport, which restarts the stream however well the chunk times hide it.
 
         A chunk that cannot be used (empty, wrong layout, too large, non-finite samples, time going backwards)
         yields one ERROR result of kind ``"chunk"`` and restarts the stream, so no window spans the bad data.
         """
         c = self._config
         self.counters.chunks_received += 1
+        self._check_sequence(sequence_number)
         data = np.asarray(data)
         if data.ndim != 1 or not np.issubdtype(data.dtype, np.number):
             return self._reject_chunk(chunk_time_ns, f"chunk is not a flat numeric array (shape {data.shape})")
@@ -275,7 +291,8 @@ class MonitorPipeline:
                 self.counters.gaps += 1
                 self._restart_stream()
                 self._notes.append(f"gap of {jump_ns / 1e6:.1f} ms in the stream: restarted")
-        self._check_rate(samples.size, chunk_time_ns)
+            else:
+                self._check_rate(samples.size, chunk_time_ns - self._last_chunk_ns)
         self._last_chunk_ns = chunk_time_ns
         self.counters.samples_received += samples.size
 
@@ -284,23 +301,32 @@ class MonitorPipeline:
         received = self._buffer.samples_received
         for window in windows:
             stamp_ns = chunk_time_ns - round((received - window.end_index) * NANOSECONDS / c.sample_rate)
-            results.append(self._analyse(window.samples, stamp_ns, self._notes))
+            results.append(replace(self._analyse(window.samples, stamp_ns, self._notes),
+                                   sequence_number=sequence_number))
             self._notes = []
         return results
 
-    def _check_rate(self, n_samples: int, chunk_time_ns: int) -> None:
-        """Compare the configured sample rate with the rate the chunk times show, over RATE_CHECK_SPAN."""
+    def _check_sequence(self, sequence_number: int | None) -> None:
+        last, self._last_sequence = self._last_sequence, sequence_number
+        if sequence_number is None or last is None:
+            return
+        if sequence_number > last + 1:
+            self.counters.chunks_lost += sequence_number - last - 1
+            self._restart_stream()
+            self._notes.append(f"{sequence_number - last - 1} chunk(s) lost in transport: stream restarted")
+        elif sequence_number <= last:
+            self._restart_stream()
+            self._notes.append("publisher restarted or changed: stream restarted")
+
+    def _check_rate(self, n_samples: int, interval_ns: int) -> None:
+        """Compare the configured sample rate with the median rate of the last chunk intervals."""
         tolerance = self._config.sample_rate_tolerance
-        if tolerance <= 0.0:
+        if tolerance <= 0.0 or interval_ns <= 0:
             return
-        if self._rate_anchor_ns is None:
-            self._rate_anchor_ns, self._rate_samples = chunk_time_ns, 0
+        self._seconds_per_sample.append(interval_ns / NANOSECONDS / n_samples)
+        if len(self._seconds_per_sample) < RATE_CHECK_MINIMUM:
             return
-        self._rate_samples += n_samples
-        elapsed = (chunk_time_ns - self._rate_anchor_ns) / NANOSECONDS
-        if elapsed < RATE_CHECK_SPAN:
-            return
-        observed = self._rate_samples / elapsed
+        observed = 1.0 / statistics.median(self._seconds_per_sample)
         configured = self._config.sample_rate
         if abs(observed / configured - 1.0) > tolerance:
             self._rate_mismatch = (
@@ -309,8 +335,6 @@ class MonitorPipeline:
             )
         else:
             self._rate_mismatch = None
-        # Slide the anchor so the check follows a rate change within about one span.
-        self._rate_anchor_ns, self._rate_samples = chunk_time_ns, 0
 
     def _analyse(self, samples: np.ndarray, stamp_ns: int, notes: list[str]) -> MonitorResult:
         self.counters.windows_analysed += 1

@@ -1,0 +1,149 @@
+"""Live replay: a recording played over loopback DDS into a running ``squeal_monitor``, its outputs recorded.
+
+This is the path users take with ``ros2 run frictiondamper_ros squeal_monitor`` and ``ros2 bag play``; the demo
+and the DDS replay tests go through it. The node runs as its own process (``python -m frictiondamper_ros.node``)
+with a parameter file; the player and the recorder share one rclpy node in this process.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import threading
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+from frictiondamper_ros.messages import OUTPUT_TYPES
+
+VIBRATION_TOPIC = "/vibration"
+
+
+@dataclass(frozen=True)
+class LiveReplay:
+    """Outcome of :func:`replay_live`.
+
+    Attributes
+    ----------
+    output : Path
+        The bag of the node's outputs (``/diagnostics`` and the numeric topics).
+    offset_ns : int
+        Wall-clock time of playback minus recorded log time, at rate 1: subtract it from an output stamp to get
+        the recording's clock (the node stamps windows with the DDS source time of the chunk completing them).
+    first_log_time_ns : int
+        Recorded log time of the first chunk played.
+    messages_published : int
+        Vibration chunks the player published.
+    timings : tuple of PublishTiming
+        Per chunk: recorded log time, scheduled and actual publication time (wall clock).
+    node_returncode : int
+        Exit status of the node after SIGINT (0 for a clean shutdown).
+    """
+
+    output: Path
+    offset_ns: int
+    first_log_time_ns: int
+    messages_published: int
+    timings: tuple
+    node_returncode: int
+
+
+class NodeStartError(RuntimeError):
+    """The squeal_monitor process exited or did not come up."""
+
+
+def ensure_loopback_domain() -> None:
+    """Keep DDS on loopback, in a domain of this process's own unless one is set, before rclpy starts."""
+    os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    os.environ.setdefault("ROS_DOMAIN_ID", str(30 + os.getpid() % 70))
+
+
+def replay_live(bag: str | Path, output: str | Path, parameter_file: str | Path, *, rate: float = 1.0,
+                node_arguments: Sequence[str] = (), start_timeout: float = 60.0, settle: float = 0.5) -> LiveReplay:
+    """Start squeal_monitor, record its outputs, play ``bag``'s ``/vibration`` into it, and stop it.
+
+    Parameters
+    ----------
+    bag : path
+        Recording with ``/vibration`` chunks (bag directory or ``.mcap`` file).
+    output : path
+        Bag directory for the node's outputs (overwritten).
+    parameter_file : path
+        ROS 2 parameter file for the node (``--ros-args --params-file``).
+    rate : float
+        Playback speed factor.
+    node_arguments : sequence of str
+        Further ``--ros-args`` for the node, e.g. ``["-p", "gap_tolerance:=0.1"]``.
+    start_timeout : float
+        Seconds to wait for the node and the recorder to be connected.
+    settle : float
+        Seconds to keep recording after the last chunk, for the last windows' outputs.
+
+    Raises
+    ------
+    NodeStartError
+        If the node exits early or is not connected within ``start_timeout``.
+    """
+    ensure_loopback_domain()
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+
+    from frictiondamper_ros.bag.player import BagPlayer
+    from frictiondamper_ros.bag.reader import BagReader
+    from frictiondamper_ros.bag.record import Recorder
+
+    output = Path(output)
+    node_process = subprocess.Popen(
+        [sys.executable, "-m", "frictiondamper_ros.node", "--ros-args", "--params-file", str(parameter_file),
+         *node_arguments],
+        stdin=subprocess.DEVNULL,
+    )
+    context = rclpy.Context()
+    rclpy.init(context=context)
+    node = rclpy.create_node("frictiondamper_replay", context=context, start_parameter_services=False)
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(node)
+    spinning = threading.Event()
+    spinning.set()
+
+    def spin() -> None:
+        while spinning.is_set():
+            executor.spin_once(timeout_sec=0.05)
+
+    recorder = Recorder(node, output, list(OUTPUT_TYPES), overwrite=True)
+    spinner = threading.Thread(target=spin, daemon=True)
+    spinner.start()
+    try:
+        reader = BagReader(bag)
+        player = BagPlayer(reader, node, rate=rate, topics=[VIBRATION_TOPIC], record_timing=True)
+        deadline = time.monotonic() + start_timeout
+        while (len(recorder.subscribed) < len(OUTPUT_TYPES)
+               or not player.wait_for_subscribers(0.1, topics=[VIBRATION_TOPIC])):
+            if node_process.poll() is not None:
+                raise NodeStartError(f"squeal_monitor exited with status {node_process.returncode}")
+            if time.monotonic() > deadline:
+                raise NodeStartError(f"squeal_monitor was not connected within {start_timeout:g} s")
+        result = player.play()
+        first = result.timings[0] if result.timings else None
+        offset_ns = first.scheduled_ns - first.log_time_ns if first is not None else 0
+        first_log_ns = first.log_time_ns if first is not None else 0
+        time.sleep(settle)
+    finally:
+        if node_process.poll() is None:
+            node_process.send_signal(signal.SIGINT)
+            try:
+                node_process.wait(timeout=30)
+            except subprocess.TimeoutExpired:
+                node_process.kill()
+                node_process.wait()
+        spinning.clear()
+        spinner.join()
+        recorder.close()
+        executor.shutdown(timeout_sec=0)
+        node.destroy_node()
+        rclpy.try_shutdown(context=context)
+    return LiveReplay(output, offset_ns, first_log_ns, result.messages_published, result.timings,
+                      node_process.returncode)
