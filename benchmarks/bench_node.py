@@ -178,9 +178,10 @@ def main() -> int:
         node.terminate()
         node.wait(10)
     print(f"highest sustained input rate without drops: {best:.1f}x real time (target >= 20x)")
+    rclpy.try_shutdown()  # ends executor.spin in the spinner thread
+    spinner.join(timeout=5)
     executor.shutdown()
     bench.destroy_node()
-    rclpy.try_shutdown()
     return 0
 
 
