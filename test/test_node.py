@@ -300,3 +300,20 @@ def test_fuzz_chunk_callback(bare_monitor, chunks, monkeypatch):
             numbers = (result.tone.frequency, result.tone.displacement_amplitude, result.prediction.power,
                        result.prediction.energy_per_cycle, result.prediction.optimal_normal_force)
             assert all(math.isfinite(v) and v >= 0 for v in numbers)
+
+
+def test_sample_rate_change_mid_stream(ros):
+    # The sensor is switched to 25.6 kHz: the parameter change restarts the stream, and the tone measured in the
+    # new samples is right for the new rate (same tone, half as many samples per second).
+    monitor, probe = ros()
+    _publish_all(probe, tone_chunks(FREQUENCY, ACCELERATION, SAMPLE_RATE, 8))
+    assert wait_for(lambda: probe.count("squeal/frequency") >= 2)
+    (result,) = _set(probe, sample_rate=25600.0)
+    assert result.successful, result.reason
+    restarts = monitor._pipeline.counters.stream_restarts
+    probe.clear()
+    _publish_all(probe, tone_chunks(FREQUENCY, ACCELERATION, 25600.0, 10))
+    assert wait_for(lambda: probe.count("squeal/frequency") >= 2)
+    assert abs(probe.values("squeal/frequency")[-1].data - FREQUENCY) < 0.5
+    assert monitor._pipeline.counters.stream_restarts == restarts
+    assert monitor._pipeline.config.sample_rate == 25600.0
