@@ -4,10 +4,12 @@ For each operating point: the median time of ``evaluate`` (closed forms where th
 the brute-force baseline, :func:`frictiondamper_ros.physics.reference.reference_steady_state` (scipy ``solve_ivp``
 DOP853 with event location, rtol = atol = 1e-12, run until consecutive periods agree to 1e-11, i.e. e_d to ~1e-9),
 the agreement of the two e_d and the speed ratio. Then the time per optimum search (cache bypassed) against a
-brute-force optimum: bounded Brent on the brute-force e_d(f_s).
+brute-force optimum: bounded Brent on the brute-force e_d(f_s); and ``predict`` (the node's call) per analysis
+window. Times are thread CPU time (``time.thread_time``), so other processes on a shared machine do not inflate
+them (wall time is the same on an idle machine).
 
 Run: ``.venv/bin/python benchmarks/bench_model.py [--quick]``. Targets: every evaluation ≥ 1000× faster than brute
-force; optimum search ≤ 5 ms (closed form and the numerical stick-slip search; r ≥ 1 is reported as well).
+force; optimum search ≤ 5 ms.
 """
 
 from __future__ import annotations
@@ -31,29 +33,41 @@ EVALUATIONS = [
     ("sliding, r = 0.5", P(0.3, 1.0, 0.5, 0.1)),
     ("stick-slip, r = 0.5", P(0.7, 1.0, 0.5, 0.1)),
     ("stick-slip, r = 0.95 zeta = 0.7", P(0.8, 1.0, 0.95, 0.7)),
+    ("stick-slip, f_s = 1.2 > 1, r = 0.99 zeta = 0.9", P(1.2, 1.0, 0.99, 0.9)),
     ("gamma < 1 stick-slip", P(0.8, 0.7, 0.5, 0.3)),
     ("gamma < 1 uncertain (both branches)", P(0.7, 0.7, 0.3, 0.1)),
     ("r >= 1 sliding", P(0.3, 1.0, 1.2, 0.01)),
     ("r >= 1 stick-slip (shooting)", P(0.7, 1.0, 1.3, 0.05)),
+    ("r >= 1 stick-slip gamma < 1 (two shootings)", P(0.9, 0.7, 1.2, 0.5)),
 ]
 
 OPTIMA = [
     ("closed form, r = 0", (1.0, 0.0, 0.0)),
     ("closed form (Eq. 35)", (1.0, 0.5, 0.1)),
     ("numerical stick-slip, r = 0.95 zeta = 0.7", (1.0, 0.95, 0.7)),
+    ("numerical stick-slip, r = 0.9 zeta = 0.7", (1.0, 0.9, 0.7)),
+    ("stick-slip above f_s = 1, gamma = 0.5 r = 0.9 zeta = 0.9", (0.5, 0.9, 0.9)),
+    ("sliding up to full stick, gamma = 0.3 r = 0.6", (0.3, 0.6, 0.0)),
     ("gamma = 0.5 < 2/pi, r = 0 (ambiguous)", (0.5, 0.0, 0.0)),
     ("gamma = 0.5, r = 0.5 (ambiguous, numerical)", (0.5, 0.5, 0.1)),
-    ("r >= 1 (shooting scan)", (1.0, 1.5, 0.1)),
+    ("r >= 1: r = 1.5 zeta = 0.1", (1.0, 1.5, 0.1)),
+    ("r >= 1: r = 3 zeta = 0.1", (1.0, 3.0, 0.1)),
+    ("r >= 1: gamma = 0.6 r = 2 zeta = 0.5", (0.6, 2.0, 0.5)),
+    ("r >= 1: config ring at 700 Hz (0.7, 1.14, 0.01)", (0.7, 800.0 / 700.0, 0.01)),
+    ("r >= 1: config ring at 533 Hz (0.7, 1.5, 0.01)", (0.7, 1.5, 0.01)),
+    ("r >= 1: config ring at 400 Hz (0.7, 2, 0.01)", (0.7, 2.0, 0.01)),
+    ("r = 5.5 (beyond the fast search: shootings)", (1.0, 5.5, 0.05)),
 ]
 
 
 def median_time(fn, repeats: int, inner: int = 1) -> float:
+    """Median over ``repeats`` of the thread CPU time per call (mean of ``inner`` calls)."""
     samples = []
     for _ in range(repeats):
-        start = time.perf_counter()
+        start = time.thread_time()
         for _ in range(inner):
             fn()
-        samples.append((time.perf_counter() - start) / inner)
+        samples.append((time.thread_time() - start) / inner)
     return statistics.median(samples)
 
 
@@ -70,7 +84,7 @@ def main() -> None:
     repeats = 3 if args.quick else 7
 
     print("evaluate() vs brute force (solve_ivp DOP853 + events, rtol = atol = 1e-12), median times")
-    print(f"{'case':40s} {'regime':11s} {'method':12s} {'evaluate':>11s} {'brute':>10s} {'ratio':>9s} {'|de_d|':>8s}")
+    print(f"{'case':48s} {'regime':11s} {'method':12s} {'evaluate':>11s} {'brute':>10s} {'ratio':>9s} {'|de_d|':>8s}")
     ratios = []
     for name, point in EVALUATIONS:
         result = model.evaluate(point)  # warm the f_s1 cache like a repeated operating point would
@@ -79,54 +93,62 @@ def main() -> None:
         brute = []
         e_ref = None
         for _ in range(max(1, repeats // 3)):
-            start = time.perf_counter()
+            start = time.thread_time()
             e_ref = reference_steady_state(point)
-            brute.append(time.perf_counter() - start)
+            brute.append(time.thread_time() - start)
         t_brute = statistics.median(brute)
         t_eval = max(t_fast, t_cold)
         ratios.append(t_brute / t_eval)
-        print(f"{name:40s} {result.regime:11s} {result.method:12s} {t_eval * 1e6:9.1f}us {t_brute * 1e3:8.1f}ms "
+        print(f"{name:48s} {result.regime:11s} {result.method:12s} {t_eval * 1e6:9.1f}us {t_brute * 1e3:8.1f}ms "
               f"{t_brute / t_eval:8.0f}x {abs(result.e_d - e_ref):8.1e}")
     print(f"minimum speed ratio {min(ratios):.0f}x (target >= 1000x)")
 
     print("\noptimum() search (cache bypassed), median times")
     search = model._optimum_cached.__wrapped__  # the uncached search
+    slowest = 0.0
     for name, (gamma, r, zeta) in OPTIMA:
         opt = search(gamma, r, zeta)
         t_opt = median_time(lambda g=gamma, r=r, z=zeta: search(g, r, z), repeats if r < 1 else 3)
-        flag = "" if r >= 1.0 or t_opt <= 5e-3 else "  (above the 5 ms target)"
-        print(f"{name:46s} f_opt={opt.friction_opt:.6f} e_d_max={opt.e_d_max:.6f} {opt.method:40s} "
+        slowest = max(slowest, t_opt) if r <= 4.0 else slowest
+        flag = "" if t_opt <= 5e-3 else "  (above the 5 ms target)"
+        print(f"{name:58s} f_opt={opt.friction_opt:9.6f} e_d_max={opt.e_d_max:9.6f} {opt.method:48s} "
               f"{t_opt * 1e3:7.2f} ms{flag}")
+    print(f"slowest optimum search for r <= 4: {slowest * 1e3:.2f} ms (target <= 5 ms)")
     if not args.quick:
         print("\nbrute-force optimum (bounded Brent on the solve_ivp e_d, xatol 1e-6) for comparison")
         for name, (gamma, r, zeta), bounds in (
             ("closed form (Eq. 35)", (1.0, 0.5, 0.1), (0.2, 0.42)),
             ("numerical stick-slip, r = 0.95 zeta = 0.7", (1.0, 0.95, 0.7), (0.4, 0.8)),
+            ("r >= 1: r = 1.5 zeta = 0.1", (1.0, 1.5, 0.1), (0.6, 1.0)),
         ):
-            start = time.perf_counter()
+            start = time.thread_time()
             f_b, e_b = brute_force_optimum(gamma, r, zeta, *bounds)
-            t_b = time.perf_counter() - start
+            t_b = time.thread_time() - start
             t_opt = median_time(lambda g=gamma, r=r, z=zeta: search(g, r, z), repeats)
             opt = search(gamma, r, zeta)
             print(f"{name:46s} brute f_opt={f_b:.6f} e_d_max={e_b:.9f} in {t_b:6.1f} s; model e_d_max="
                   f"{opt.e_d_max:.9f}: ratio {t_b / t_opt:.0f}x")
 
     print("\npredict() (SI, the ROS node's call; optimum cached per (gamma, r, zeta) after the first call)")
+    print("  per analysis window the monitor calls predict three times (its uncertainty propagation by finite")
+    print("  differences): at the tone, at frequency + sigma (a new r) and at amplitude + sigma (the tone's r)")
     ring = Damper(2.0, 800.0, 0.01, 0.5, 0.35)
-    for frequency in (2000.0, 1000.0, 700.0):
+    for frequency in (2000.0, 1000.0, 700.0, 533.0, 400.0):
         excitation = Excitation.from_acceleration_amplitude(frequency, 300.0)
         predict(ring, excitation, 300.0)
         t_pred = median_time(lambda e=excitation: predict(ring, e, 300.0), repeats, inner=20)
 
-        def fresh(e=excitation) -> None:  # a new (γ, r, ζ): both optimum caches emptied first
+        def window(f=frequency) -> None:  # new (γ, r, ζ) as in a new window: both optimum caches emptied first
             model._optimum_cached.cache_clear()
             dimensional._optimum.cache_clear()
-            predict(ring, e, 300.0)
+            predict(ring, Excitation.from_acceleration_amplitude(f, 300.0), 300.0)
+            predict(ring, Excitation.from_acceleration_amplitude(f * (1 + 1e-4), 300.0), 300.0)
+            predict(ring, Excitation.from_acceleration_amplitude(f, 300.0 * (1 + 1e-2)), 300.0)
 
-        t_new = median_time(fresh, 3)
+        t_window = median_time(window, 3)
         result = predict(ring, excitation, 300.0)
         print(f"  {frequency:6.0f} Hz (r = {result.r:.2f}, {result.regime:10s}): {t_pred * 1e6:8.1f} us cached, "
-              f"{t_new * 1e3:7.2f} ms with a new optimum search")
+              f"{t_window * 1e3:7.2f} ms per analysis window (three calls, two new optimum searches)")
 
 
 if __name__ == "__main__":

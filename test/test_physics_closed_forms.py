@@ -345,6 +345,29 @@ def test_r_to_zero_limit_is_continuous_with_the_moving_base(r, zeta):
     assert_energy(smd.stick_slip_solution(0.8, 0.7, r, zeta).e_d, simulated(0.8, 0.7, r, zeta).e_d)
 
 
+@pytest.mark.parametrize(("f_s", "gamma", "r", "zeta"),
+                         [(0.8, 1.0, 1.5, 0.1), (0.9, 0.7, 1.2, 0.5), (1.2, 0.6, 1.5, 0.01), (4.0, 1.0, 3.0, 0.1),
+                          (1.0, 1.0, 1.05, 0.9)])
+def test_symmetric_stick_slip_beyond_r_1_is_the_simulated_orbit(f_s, gamma, r, zeta):
+    """Eqs. (27)–(30) hold for r ≥ 1 too; there the solution is found by continuation from the static limit of
+    continuous sliding (or from a seed). At these points it is the orbit the simulator reaches from rest."""
+    orbit = simulated(f_s, gamma, r, zeta)
+    assert (orbit.regime, orbit.lockups_per_period, orbit.periods) == ("stick-slip", 2, 1)
+    segments = orbit.segments  # a whole slip phase (stick before and after it), mirrored if it slips forward
+    slip = next(s for b, s, a in zip(segments, segments[1:], segments[2:], strict=False)
+                if b.kind == "stick" and s.kind == "slip" and a.kind == "stick")
+    shift, sign = (0.0, 1.0) if slip.direction == -1 else (math.pi, -1.0)
+    breakaway = (slip.tau_start - shift, slip.tau_end - shift, sign * slip.x_start)
+    for seed in (None, breakaway):
+        sol = smd.stick_slip_solution(f_s, gamma, r, zeta, seed=seed)
+        assert_energy(sol.e_d, orbit.e_d)
+        assert math.cos(sol.tau1 - breakaway[0]) == pytest.approx(1.0, abs=1e-12)  # the same instant mod 2π
+        assert sol.tau2 - sol.tau1 == pytest.approx(breakaway[1] - breakaway[0], abs=1e-9)
+        assert sol.x1 == pytest.approx(breakaway[2], abs=1e-9)
+    with pytest.raises(ValueError, match=r"friction must be in \(0, "):
+        smd.stick_slip_solution(smd.full_stick_threshold(r, zeta), gamma, r, zeta)
+
+
 def test_propagator_series_and_closed_form_agree_at_the_switch():
     # h = ∫ g1 switches from its Taylor series to (1 − g0)/r² at (r t)² = 1e-2: both sides must agree.
     for zeta in (0.0, 0.4, 0.9):

@@ -273,7 +273,7 @@ def test_optimum_ambiguous_below_2_over_pi_reports_both_branches(gamma, r, zeta)
 
 def test_optimum_beyond_r_1_by_shooting_against_a_simulator_scan():
     opt = optimum(1.0, 1.5, 0.1)
-    assert opt.method == "numerical (shooting)"
+    assert opt.method == "numerical (closed forms, confirmed by shooting)"
     grid = np.linspace(0.02, smd.full_stick_threshold(1.5, 0.1) * 0.999, 60)
     scan = [periodic_orbit(P(float(f), 1.0, 1.5, 0.1)).e_d for f in grid]
     assert max(scan) <= opt.e_d_max * (1 + 1e-9)
@@ -313,6 +313,28 @@ def test_optimum_never_raises_near_r_1_with_high_damping(zeta):
             opt = optimum(gamma, float(r), zeta)
             assert periodic_orbit(P(opt.friction_opt, gamma, float(r), zeta)).e_d == pytest.approx(opt.e_d_max,
                                                                                                     rel=1e-9)
+
+
+@pytest.mark.parametrize(
+    ("gamma", "r", "zeta"),
+    [(0.7, 1.14, 0.01),  # config/squeal_monitor.yaml's ring at 700 Hz: sliding, Eq. (35)
+     (0.7, 1.5, 0.01), (0.6, 1.5, 0.01),  # γ < 1, little damping: e_d rises up to full stick
+     (0.7, 1.8, 0.01),  # asymmetric orbits with one lock-up per period below the optimum (shooting there)
+     (1.0, 1.05, 0.9), (0.3, 1.5, 0.5), (1.0, 2.0, 0.1), (0.6, 2.0, 0.5), (1.0, 3.0, 0.1), (1.0, 3.8, 0.3),
+     (0.446, 1.132, 0.037),  # the sliding optimum (Eq. 35) with f_d = γ f_s lies beyond full stick
+     (1.0, 5.5, 0.01)],  # beyond the fast search's range (coexisting orbits): shootings only
+    ids=str,
+)
+def test_optimum_beyond_r_1_is_attained_and_beats_a_simulator_scan(gamma, r, zeta):
+    opt = optimum(gamma, r, zeta)
+    full = smd.full_stick_threshold(r, zeta)
+    assert 0.0 < opt.friction_opt < full
+    # Attained from rest (the simulator is exact to ~1e-12; 1e-9 is a real difference).
+    assert periodic_orbit(P(opt.friction_opt, gamma, r, zeta)).e_d == pytest.approx(opt.e_d_max, rel=1e-9)
+    # A brute-force scan of the simulator from rest over (0, full stick) does not beat it (same 1e-9 margin; the
+    # last point is 1e-9 below full stick like an optimum at the edge).
+    frictions = np.linspace(0.0, full, 41)[1:] * (1.0 - 1e-9)
+    assert max(periodic_orbit(P(float(f), gamma, r, zeta)).e_d for f in frictions) <= opt.e_d_max * (1 + 1e-9)
 
 
 def test_optimum_rejects_bad_input():

@@ -294,7 +294,7 @@ def predict(damper: Damper, excitation: Excitation, normal_force: float) -> Damp
     Notes
     -----
     Closed forms for natural_frequency < frequency (tens of microseconds; the f_s1 root search of Appendix A is
-    skipped); shooting otherwise (milliseconds, tens for the optimum, which is cached per (γ, r, ζ)).
+    skipped); shooting otherwise (about a millisecond, a few for the optimum, which is cached per (γ, r, ζ)).
     """
     if not isinstance(damper, Damper):
         raise ValueError(f"damper must be a Damper, got {type(damper).__name__}")

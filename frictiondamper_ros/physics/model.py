@@ -547,7 +547,8 @@ class Optimum:
     method : str
         "closed form (Eqs. 23, 24)" (r = 0), "closed form (Eq. 35)", "closed form (Eq. A.9)", "closed form (f_s2,
         Eq. A.8 generalized)", "numerical (stick-slip)" (bounded search on the closed-form stick-slip solutions),
-        "closed form (Eq. 34, just below full stick)" or "numerical (shooting)" (r ≥ 1). Where e_d(f_s) rises up
+        "closed form (Eq. 34, just below full stick)"; for r ≥ 1 "numerical (closed forms)", "numerical (closed
+        forms, confirmed by shooting)" or "numerical (shooting)" (see :func:`optimum`). Where e_d(f_s) rises up
         to full stick (γ < 1: the damper breaks away at f_s but slips under γ f_s; or f_s2 ≥ full stick — γ < 1
         with little damping, e.g. γ = 0.3, ζ = 0 from r ≈ 0.35, γ ≤ 0.78 near r = 1 — continuous sliding up
         to there), the supremum is not attained — at full stick a damper at rest never
@@ -671,6 +672,118 @@ def _paper_range_optimum(gamma: float, r: float, zeta: float) -> Optimum:
     )
 
 
+def _orbit_seed(orbit: PeriodicOrbit) -> tuple[float, float, float] | None:
+    """(τ1, τ2, x1) of a symmetric-looking stick-slip orbit (period 2π, two lock-ups), a Newton seed, else None."""
+    if orbit.regime != "stick-slip" or orbit.periods != 1 or orbit.lockups_per_period != 2:
+        return None
+    segments = orbit.segments
+    for before, seg, after in zip(segments, segments[1:], segments[2:], strict=False):
+        if before.kind == "stick" and seg.kind == "slip" and after.kind == "stick":  # a whole slip phase
+            if seg.direction == -1:
+                return seg.tau_start, seg.tau_end, seg.x_start
+            return seg.tau_start - math.pi, seg.tau_end - math.pi, -seg.x_start  # its mirror image, Eq. (5)
+    return None
+
+
+_NO_THRESHOLDS = _Thresholds(None, None, None, math.inf)
+
+
+class _StaticCurve:
+    """e_d(f_s) of the static-arrest steady state of a damper at rest, for r ≥ 1, fast where closed forms hold.
+
+    Continuous sliding in closed form where it exists and passes its reversals under static friction (the steady
+    state the simulator reaches from rest, :func:`_closed_form`). Stick-slip by Newton's method on the symmetric
+    two-lock-up boundary conditions (27)–(30), continued from the last solution (or from a simulator orbit) and kept
+    only when valid and stable: tens of microseconds instead of a millisecond of shooting. That orbit is *a* steady
+    state; whether it is the one reached from rest is not known here, so a result found on it must be confirmed by
+    the simulator from rest (``methods`` records which method produced each value). Elsewhere (no seed yet,
+    Newton failed, other orbits) the simulator's shooting from rest, which also provides the next seed. (A warm
+    start from the previous orbit was tried: it is no faster than from rest there.)
+    """
+
+    def __init__(self, gamma: float, r: float, zeta: float) -> None:
+        self.gamma, self.r, self.zeta = gamma, r, zeta
+        self.seed: tuple[float, float, float] | None = None
+        self.tried_continuation = False
+        self.methods: dict[float, str] = {}  # "sliding", "stick-slip" or "shooting" per f_s evaluated
+
+    def __call__(self, f_s: float) -> float:
+        e_d, self.methods[f_s] = self._energy(f_s)
+        return e_d
+
+    def _energy(self, f_s: float) -> tuple[float, str]:
+        gamma, r, zeta = self.gamma, self.r, self.zeta
+        try:
+            sliding = smd.sliding_solution(gamma * f_s, r, zeta)
+            if sliding.arrest_force > f_s:
+                return sliding.e_d, "sliding"
+        except smd.ClosedFormError:
+            pass
+        point = OperatingPoint(f_s, gamma, r, zeta)
+        if self.seed is not None or not self.tried_continuation:
+            self.tried_continuation = self.tried_continuation or self.seed is None
+            try:  # from the last solution, else by continuation from the static limit of continuous sliding
+                sol = smd.stick_slip_solution(f_s, gamma, r, zeta, seed=self.seed)
+                if _stick_slip_evaluation(point, sol, _NO_THRESHOLDS, "static").stable:
+                    self.seed = (sol.tau1, sol.tau2, sol.x1)
+                    return sol.e_d, "stick-slip"
+            except smd.ClosedFormError:
+                pass
+        try:
+            orbit = periodic_orbit(point, arrest="static")
+        except PeriodicOrbitNotFoundError:
+            return -math.inf, "shooting"
+        self.seed = _orbit_seed(orbit) or self.seed
+        return orbit.e_d, "shooting"
+
+
+#: Scan of (0, full stick) that brackets the r ≥ 1 optimum before the Brent refinement.
+_SCAN_POINTS = 16
+#: Up to this r the symmetric stick-slip orbit found by continuation has been the one reached from rest wherever
+#: tested (random samples against simulator scans, r ≤ 4.5); beyond it (r ≳ 5.4 with little damping) other
+#: orbits with more lock-ups coexist and give more, so there the optimum is searched with shootings only.
+_FAST_MAX_RATIO = 4.0
+
+
+def _fast_beyond_paper_optimum(gamma: float, r: float, zeta: float) -> BranchOptimum | None:
+    """r ≥ 1: the maximum of :class:`_StaticCurve` by a scan of (0, full stick) and a bounded Brent refinement,
+    confirmed by the simulator from rest; None when the confirmation fails (the caller falls back to shooting)."""
+    full = smd.full_stick_threshold(r, zeta)
+    if full == 0.0 or r > _FAST_MAX_RATIO:
+        return None
+    curve = _StaticCurve(gamma, r, zeta)
+    top = full * (1.0 - _BELOW_FULL_STICK)
+    grid = full * np.arange(1, _SCAN_POINTS) / _SCAN_POINTS
+    values = []
+    for f in grid:
+        values.append(curve(float(f)))
+    best = int(np.argmax(values))
+    if not math.isfinite(values[best]):
+        return None
+    candidates = [(values[best], float(grid[best]))]
+    rising = False
+    if best + 1 == len(grid):  # γ < 1: e_d may rise up to full stick (break-away at f_s, slip under γ f_s)
+        e_top = curve(top)
+        rising = e_top >= max(values[best], curve(top - 1e-6 * full))
+        candidates.append((e_top, top))
+    if not rising:
+        lo = float(grid[best - 1]) if best > 0 else 0.5 * float(grid[0])
+        hi = float(grid[best + 1]) if best + 1 < len(grid) else top
+        # e_d is quadratic at the maximum: 1e-6 of full stick in f_s is ~1e-12 relative in e_d.
+        result = minimize_scalar(lambda f: -curve(f), bounds=(lo, hi), method="bounded",
+                                 options={"xatol": 1e-6 * full})
+        candidates.append((float(-result.fun), float(result.x)))
+    e_best, f_best = max(candidates)
+    method = curve.methods[f_best]
+    if method == "sliding":  # the closed form is the steady state from rest
+        return BranchOptimum(f_best, e_best, "sliding", "numerical (closed forms)")
+    orbit = periodic_orbit(OperatingPoint(f_best, gamma, r, zeta), arrest="static")
+    if abs(orbit.e_d - e_best) > 1e-9 * (1.0 + e_best):  # not the orbit from rest (cannot happen for shooting)
+        return None
+    method = "numerical (closed forms, confirmed by shooting)" if method == "stick-slip" else "numerical (shooting)"
+    return BranchOptimum(f_best, orbit.e_d, orbit.regime, method)
+
+
 def _shooting_optimum(gamma: float, r: float, zeta: float) -> BranchOptimum:
     """r ≥ 1: scan f_s over (0, full stick) (static arrest), then refine the best bracket by bounded Brent.
 
@@ -729,8 +842,9 @@ def _optimum_cached(gamma: float, r: float, zeta: float) -> Optimum:
             so: smd.SlidingOptimum | None = smd.sliding_optimum(r, zeta)
         except smd.ClosedFormError:
             so = None
-        branch = _shooting_optimum(gamma, r, zeta)
-        if so is not None and so.in_sliding and so.e_d >= branch.e_d_max * (1.0 - 1e-9):
+        branch = _fast_beyond_paper_optimum(gamma, r, zeta) or _shooting_optimum(gamma, r, zeta)
+        full = smd.full_stick_threshold(r, zeta)
+        if so is not None and so.in_sliding and so.f_d / gamma < full and so.e_d >= branch.e_d_max * (1.0 - 1e-9):
             f_opt = so.f_d / gamma
             try:
                 if smd.sliding_solution(so.f_d, r, zeta).arrest_force > f_opt:
@@ -750,8 +864,14 @@ def optimum(gamma: float = 1.0, r: float = 0.0, zeta: float = 0.0) -> Optimum:
     optimum lies in continuous sliding: Eqs. (23), (24) at r = 0, (35) into (32), (34) for r < 1 (Eqs. 36, 37 at
     ζ = 0), with f_d = γ f_s. Numerical where it does not: a bounded Brent search over the closed-form stick-slip
     solutions (ζ ≳ 0.5 near r = 1, Figs. 7, 8; γ < 2/π, Eq. A.10, where for r = 0 the stick-slip branch peaks at
-    f_s2 with e_d of Eq. A.9); for r ≥ 1 a scan and refinement with the simulator (tens of milliseconds, cached
-    per (γ, r, ζ)).
+    f_s2 with e_d of Eq. A.9).
+
+    For r ≥ 1 (beyond the paper) a scan of (0, full stick) and a bounded Brent refinement on continuous sliding in
+    closed form where it holds and on the symmetric two-lock-up stick-slip orbit (Newton on Eqs. 27–30, continued
+    from the static limit of sliding), with the simulator's shooting from rest wherever that orbit is not found;
+    the result, if on the stick-slip closed form, is confirmed by shooting from rest (a millisecond or a few in
+    all; where the confirmation fails, and for r > 4 where other orbits with more lock-ups coexist, a scan by
+    shooting alone, tens of milliseconds). Cached per (γ, r, ζ).
 
     Parameters
     ----------

@@ -143,6 +143,12 @@ def sliding_threshold(gamma: float, r: float, zeta: float = 0.0) -> float:
     r = 0 Eq. (A.8).
     """
     gamma, r, zeta = _check_gamma(gamma), _check_paper_ratio(r), _check_zeta(zeta)
+    return _static_sliding_limit(gamma, r, zeta)
+
+
+def _static_sliding_limit(gamma: float, r: float, zeta: float) -> float:
+    """The formula of :func:`sliding_threshold` for any r ≥ 0 (for r ≥ 1 the sliding solution may end earlier,
+    where its relative velocity touches zero inside the half cycle)."""
     b, q = _half_cycle_constants(r, zeta)
     kappa = r * r * q + 2.0 * zeta * r / b
     return 1.0 / math.sqrt((gamma / b) ** 2 + (1.0 + gamma * kappa) ** 2)
@@ -454,11 +460,15 @@ def _polish_seed(
 
 
 def _continuation(
-    f_s: float, gamma: float, r: float, zeta: float, steps: int = 24
+    f_s: float, gamma: float, r: float, zeta: float, steps: int = 24, check_steps: bool = True
 ) -> tuple[tuple[float, float, float], float, float]:
-    """Newton continuation in f_s from just above f_s2 (where the solution is the sliding one) up to f_s."""
-    f_lo = sliding_threshold(gamma, r, zeta)
+    """Newton continuation in f_s from just above f_s2 (where the solution is the sliding one) up to f_s.
+
+    Every step's root is validated unless ``check_steps`` is False (then only the last one is)."""
+    f_lo = _static_sliding_limit(gamma, r, zeta)
     b, q = _half_cycle_constants(r, zeta)
+    if not 0.0 < f_lo < f_s:
+        raise ClosedFormError("no continuation start: f_s is not above the static limit of continuous sliding")
     f_d_lo = gamma * f_lo
     tau_lo = math.acos(min(f_d_lo / b, 1.0))
     u: tuple[float, float, float] = (tau_lo, tau_lo + math.pi, q * f_d_lo)
@@ -466,7 +476,8 @@ def _continuation(
     for k in range(1, steps + 1):
         f_k = f_lo + (f_s - f_lo) * (k / steps) ** 2  # finer steps near f_s2, where τ2 − τ1 moves fastest
         u = _newton(u, f_k, gamma * f_k, r, zeta)
-        x2, arrest = _check_stick_slip(u, f_k, gamma * f_k, r, zeta)
+        if check_steps or k == steps:
+            x2, arrest = _check_stick_slip(u, f_k, gamma * f_k, r, zeta)
     return u, x2, arrest
 
 
@@ -543,8 +554,9 @@ def stick_slip_solution(
 ) -> StickSlipSolution:
     """Stick-slip periodic solution: Eqs. (27)–(30) with the slip solution (26), solved by Newton's method.
 
-    Seeded with the r = 0 solution (Eqs. 2, 4); when that fails, by continuation in r from 0. At r = 0 the
-    closed form of :mod:`.moving_base` is used directly.
+    Seeded with ``seed``, a blend of the two ends of the stick-slip range, or the r = 0 solution (Eqs. 2, 4); when
+    those fail, by continuation in f_s from f_s2, where the solution is the sliding one. At r = 0 the closed form
+    of :mod:`.moving_base` is used directly.
 
     Parameters
     ----------
@@ -554,8 +566,11 @@ def stick_slip_solution(
     gamma : float
         μd / μs in (0, 1]; the block slips under f_d = γ f_s.
     r, zeta : float
-        Frequency ratio in [0, 1) (the paper's range: beyond it more lock-ups per cycle occur and the solution
-        reached from rest need not be this symmetric one), damping ratio in [0, 1).
+        Frequency ratio ≥ 0 and damping ratio in [0, 1). For r ≥ 1 (beyond the paper: more lock-ups per cycle
+        are possible and the motion reached from rest need not be this symmetric orbit) Newton's method starts
+        from ``seed`` (e.g. a simulator orbit's or a neighbouring solution's), else by continuation from the
+        static limit of continuous sliding (the formula of :func:`sliding_threshold`); the result is the
+        symmetric two-lock-up orbit it converges to, validated as for r < 1 but not checked for stability.
     seed : tuple, optional
         Starting (τ1, τ2, x1), e.g. a neighbouring solution's.
 
@@ -568,7 +583,7 @@ def stick_slip_solution(
     ClosedFormError
         If no valid stick-slip solution with two lock-ups per cycle is found.
     """
-    gamma, r, zeta = _check_gamma(gamma), _check_paper_ratio(r), _check_zeta(zeta)
+    gamma, r, zeta = _check_gamma(gamma), _check_ratio(r), _check_zeta(zeta)
     # Up to full stick, which exceeds 1 for a damped damper near r = 1 (√((1 − r²)² + (2ζr)²)).
     f_s = require_in_range("friction", f_s, 0.0, full_stick_threshold(r, zeta), low_inclusive=False,
                            high_inclusive=False)
@@ -586,7 +601,8 @@ def stick_slip_solution(
     u = None
     errors: list[str] = []
     starts = [lambda: seed] if seed is not None else []
-    starts += [lambda: _blended_seed(f_s, gamma, r, zeta), lambda: _moving_base_seed(f_s, gamma)]
+    if r < PAPER_MAX_RATIO:
+        starts += [lambda: _blended_seed(f_s, gamma, r, zeta), lambda: _moving_base_seed(f_s, gamma)]
     for start in starts:  # seeds built lazily: the first usually converges
         try:
             u = _newton(start(), f_s, f_d, r, zeta)
@@ -597,7 +613,8 @@ def stick_slip_solution(
             u = None
     if u is None:  # continuation in f_s from the onset of continuous sliding, where the solution is known
         try:
-            u, x2, arrest = _continuation(f_s, gamma, r, zeta)
+            u, x2, arrest = (_continuation(f_s, gamma, r, zeta) if r < PAPER_MAX_RATIO
+                             else _continuation(f_s, gamma, r, zeta, steps=8, check_steps=False))
         except ClosedFormError as exc:
             raise ClosedFormError(f"stick-slip solution not found: {'; '.join([*errors, str(exc)])}") from None
     tau1, tau2, x1 = u
