@@ -777,7 +777,10 @@ def _fast_beyond_paper_optimum(gamma: float, r: float, zeta: float) -> BranchOpt
     method = curve.methods[f_best]
     if method == "sliding":  # the closed form is the steady state from rest
         return BranchOptimum(f_best, e_best, "sliding", "numerical (closed forms)")
-    orbit = periodic_orbit(OperatingPoint(f_best, gamma, r, zeta), arrest="static")
+    try:
+        orbit = periodic_orbit(OperatingPoint(f_best, gamma, r, zeta), arrest="static")
+    except PeriodicOrbitNotFoundError:
+        return None
     if abs(orbit.e_d - e_best) > 1e-9 * (1.0 + e_best):  # not the orbit from rest (cannot happen for shooting)
         return None
     method = "numerical (closed forms, confirmed by shooting)" if method == "stick-slip" else "numerical (shooting)"
