@@ -564,6 +564,8 @@ class Optimum:
     design_branch : str
         Which branch ``friction_opt`` follows: "unique", or "stick-slip" when ambiguous — conservative because the
         static-arrest curve lies below the dynamic one everywhere, so its maximum is achieved whichever law holds.
+        "stick-slip" names that static-arrest branch (a damper starting at rest); where f_s2 ≥ full stick it slides
+        up to full stick, and ``stick_slip_branch.regime`` is "sliding".
     """
 
     gamma: float
