@@ -25,6 +25,8 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+from frictiondamper_ros.physics.parameters import interval_text, require_in_range
+
 #: Damper keys of the ROS parameter file and the flags they fill.
 CONFIG_KEYS: dict[str, str] = {
     "mass": "mass",
@@ -53,22 +55,16 @@ def number(args: argparse.Namespace, name: str, low: float, high: float, *, low_
            high_inclusive: bool = False, unit: str = "", default: float | None = None) -> float:
     """The float value of ``--name`` in the given interval, else InputError naming the flag and the interval."""
     raw = getattr(args, name, None)
-    opening = "[" if low_inclusive and math.isfinite(low) else "("
-    closing = "]" if high_inclusive and math.isfinite(high) else ")"
-    interval = f"{opening}{low:g}, {high:g}{closing}" + (f" {unit}" if unit else "")
     if raw is None:
         if default is not None:
             return default
+        interval = interval_text(low, high, low_inclusive=low_inclusive, high_inclusive=high_inclusive, unit=unit)
         raise InputError(f"{flag(name)} is required: a number in {interval}")
     try:
-        value = float(raw)
-    except (TypeError, ValueError):
-        raise InputError(f"{flag(name)} must be a number in {interval}, got {raw!r}") from None
-    above = value >= low if low_inclusive else value > low
-    below = value <= high if high_inclusive else value < high
-    if not (math.isfinite(value) and above and below):
-        raise InputError(f"{flag(name)} must be in {interval}, got {raw!r}")
-    return value
+        return require_in_range(flag(name), raw, low, high, low_inclusive=low_inclusive,
+                                high_inclusive=high_inclusive, unit=unit)
+    except ValueError as error:
+        raise InputError(str(error)) from None
 
 
 def add_common_arguments(parser: argparse.ArgumentParser, *, normal_force: bool) -> None:

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from frictiondamper_ros.physics.model import Evaluation, Optimum, evaluate, optimum
-from frictiondamper_ros.physics.parameters import OperatingPoint
+from frictiondamper_ros.physics.parameters import OperatingPoint, require_in_range
 
 __all__ = ["Damper", "DamperOptimum", "DamperPrediction", "Excitation", "optimal", "predict", "require_si"]
 
@@ -33,22 +33,9 @@ def require_si(
     low_inclusive: bool = False,
     high_inclusive: bool = False,
 ) -> float:
-    """Return ``value`` as a float if finite and in the interval, else raise ValueError in the project's format.
-
-    The message names the parameter, the interval and the unit, e.g. ``"mass must be in (0, inf) kg, got -1"``.
-    """
-    opening = "[" if low_inclusive and math.isfinite(low) else "("
-    closing = "]" if high_inclusive and math.isfinite(high) else ")"
-    interval = f"{opening}{low:g}, {high:g}{closing}" + (f" {unit}" if unit else "")
-    try:
-        number = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a number in {interval}, got {value!r}") from None
-    above = number >= low if low_inclusive else number > low
-    below = number <= high if high_inclusive else number < high
-    if not (math.isfinite(number) and above and below):
-        raise ValueError(f"{name} must be in {interval}, got {value!r}")
-    return number
+    """:func:`~frictiondamper_ros.physics.parameters.require_in_range` with open bounds by default and a unit."""
+    return require_in_range(name, value, low, high, low_inclusive=low_inclusive, high_inclusive=high_inclusive,
+                            unit=unit)
 
 
 @dataclass(frozen=True)

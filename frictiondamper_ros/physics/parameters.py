@@ -28,6 +28,13 @@ def require_finite(name: str, value: float) -> float:
     return number
 
 
+def interval_text(low: float, high: float, *, low_inclusive: bool, high_inclusive: bool, unit: str = "") -> str:
+    """``"[0, 1)"``-style text of an interval (an infinite end is always open), followed by the unit if any."""
+    opening = "[" if low_inclusive and math.isfinite(low) else "("
+    closing = "]" if high_inclusive and math.isfinite(high) else ")"
+    return f"{opening}{low:g}, {high:g}{closing}" + (f" {unit}" if unit else "")
+
+
 def require_in_range(
     name: str,
     value: float,
@@ -36,18 +43,22 @@ def require_in_range(
     *,
     low_inclusive: bool = True,
     high_inclusive: bool = True,
+    unit: str = "",
 ) -> float:
-    """Return ``value`` as a float if it lies in the interval, else raise ValueError naming the valid range.
+    """Return ``value`` as a float if it is finite and lies in the interval, else raise ValueError naming both.
 
-    The message has the form ``"zeta must be in [0, 1), got 1.2"``; ``inf`` bounds print as ``inf``.
+    The one validation message of the project: ``"damping_ratio must be in [0, 1), got 1.2"``, with the unit after
+    the interval where there is one (``"mass must be in (0, inf) kg, got -1"``), and ``"must be a number in ..."``
+    for a value that is not a number at all.
     """
-    number = require_finite(name, value)
+    interval = interval_text(low, high, low_inclusive=low_inclusive, high_inclusive=high_inclusive, unit=unit)
+    try:
+        number = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a number in {interval}, got {value!r}") from None
     above = number >= low if low_inclusive else number > low
     below = number <= high if high_inclusive else number < high
-    if not (above and below):
-        opening = "[" if low_inclusive and math.isfinite(low) else "("
-        closing = "]" if high_inclusive and math.isfinite(high) else ")"
-        interval = f"{opening}{low:g}, {high:g}{closing}"
+    if not (math.isfinite(number) and above and below):
         raise ValueError(f"{name} must be in {interval}, got {value!r}")
     return number
 
