@@ -502,3 +502,14 @@ def test_warm_start_is_fast_path_and_agrees() -> None:
 def test_input_validation(call, message: str) -> None:
     with pytest.raises(ValueError, match=message):
         call()
+
+
+def test_undamped_resonance_gives_the_bounded_orbit_not_a_runaway_newton_state():
+    # r = 2, ζ = 0: Newton once "converged" to a state of order 1e12 (residual small only relative to it) and
+    # reported e_d = 2e13. The bounded sliding orbit is the one the closed form of Sec. 4 gives.
+    from frictiondamper_ros.physics.model import evaluate
+
+    point = OperatingPoint(0.225, 1.0, 2.0, 0.0)
+    orbit = periodic_orbit(point)
+    assert max(abs(orbit.x_section), abs(orbit.v_section)) < 10.0
+    assert orbit.e_d == pytest.approx(evaluate(point).e_d, rel=1e-9)

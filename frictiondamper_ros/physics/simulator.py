@@ -784,6 +784,12 @@ def one_period_map(
     return last.x_end, last.v_end
 
 
+#: Largest |x| or |x'| (in units of the base amplitude X0 and velocity ω0 X0) of an accepted periodic orbit. An
+#: undamped damper driven at a resonance (ζ = 0, an odd harmonic of the friction square wave at r) has no bounded
+#: steady state; Newton then lands on states of order 1e12 whose residual is small only relative to their size.
+MAX_ORBIT_STATE = 1e6
+
+
 class PeriodicOrbitNotFoundError(RuntimeError):
     """No periodic steady state (of up to the allowed number of base periods) was found: the motion may be
     quasi-periodic or chaotic, or the transient too slow. Not an input error."""
@@ -1208,6 +1214,8 @@ def _accept(
     segments = result[2]
     if segments[0].kind != "slip" or segments[-1].kind != "slip":
         return None
+    if max(abs(result[0]), abs(result[1])) > MAX_ORBIT_STATE:
+        return None  # Newton "converged" far out on an undamped resonance: no bounded orbit there
     creep = _creep_direction(co, result[2])
     if creep and _stuck_force_below(co):
         return _edge_stuck_orbit(co, point, arrest, tau_s, creep)
