@@ -858,12 +858,18 @@ def report_timeseries(records: Sequence, title: str = "") -> FigureData:
         (3, "continuous sliding below", "sliding_onset_normal_force [N]", 1, ":"),
         (3, "full stick above", "full_stick_normal_force [N]", 7, ":"),
     )
+    # Where windows are missing (a dropout, a rejected stretch) the lines break instead of bridging the hole.
+    step = float(np.median(np.diff(t))) if t.size > 2 else math.inf
+    holes = np.flatnonzero(np.diff(t) > 1.5 * step) + 1
+    t_broken = np.insert(t, holes, np.nan)
+    regimes_broken = tuple(np.insert(np.array(regimes, dtype=object), holes, "").tolist())
     curves = []
     for panel, label, key, color, line in spec:
         y = series(key)
         if np.isfinite(y).any():
-            curves.append(Curve(f"{label} [{key.rsplit('[', 1)[-1]}", t, y, panel=panel, color=color, line=line,
-                                marker="." if line == "-" else "", extra=regimes))
+            curves.append(Curve(f"{label} [{key.rsplit('[', 1)[-1]}", t_broken, np.insert(y, holes, np.nan),
+                                panel=panel, color=color, line=line, marker="." if line == "-" else "",
+                                extra=regimes_broken))
     x_label = "time since the first window t [s]"
     panels = (
         Panel("squeal frequency", x_label, "frequency f [Hz]", legend_location="outside"),
