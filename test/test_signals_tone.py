@@ -280,3 +280,26 @@ def test_bad_parameters_raise(kwargs, match):
     arguments = {"sample_rate": FS, **kwargs}
     with pytest.raises(ValueError, match=match):
         ToneEstimator(arguments.pop("sample_rate"), **arguments)
+
+
+def test_threads_sharing_an_estimator_get_the_results_of_one_thread():
+    # The work arrays are per thread: concurrent windows must not see each other's intermediate results.
+    import threading
+
+    n = 2048
+    estimator = ToneEstimator(FS, window_size=n)
+    windows = [tones(n, [(800.0 + 97.3 * k, 1.0, 0.1 * k), (2.1 * (800.0 + 97.3 * k), 0.2, 0.0)], noise=0.01, seed=k)
+               for k in range(8)]
+    expected = [estimator.analyse(x) for x in windows]
+    results: dict[int, list[ToneAnalysis]] = {}
+
+    def worker(index):
+        results[index] = [estimator.analyse(x) for _ in range(20) for x in windows]
+
+    threads = [threading.Thread(target=worker, args=(i,)) for i in range(3)]
+    for thread in threads:
+        thread.start()
+    for thread in threads:
+        thread.join()
+    for got in results.values():
+        assert got == expected * 20

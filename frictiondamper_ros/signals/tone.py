@@ -49,6 +49,7 @@ from __future__ import annotations
 
 import cmath
 import math
+import threading
 from dataclasses import dataclass
 from typing import Literal, get_args
 
@@ -58,11 +59,14 @@ import scipy.fft
 try:  # pocketfft's entry point behind scipy.fft.rfft, without the dispatch and argument checks (~3 µs a call)
     from scipy.fft._pocketfft.pypocketfft import r2c as _r2c
 
-    def _rfft(x: np.ndarray) -> np.ndarray:
-        """Unnormalised rfft of a 1-D float64 array (scipy.fft.rfft)."""
-        return _r2c(x, (0,), True, 0, None, 1)
+    def _rfft(x: np.ndarray, out: np.ndarray) -> None:
+        """Unnormalised rfft of a 1-D float64 array (scipy.fft.rfft) into ``out`` (complex128, N//2 + 1)."""
+        _r2c(x, (0,), True, 0, out, 1)
 except ImportError:  # pragma: no cover - a scipy without that module
-    _rfft = scipy.fft.rfft
+
+    def _rfft(x: np.ndarray, out: np.ndarray) -> None:
+        """Unnormalised rfft of a 1-D float64 array (scipy.fft.rfft) into ``out`` (complex128, N//2 + 1)."""
+        out[...] = scipy.fft.rfft(x)
 
 Quantity = Literal["acceleration", "velocity", "displacement"]
 QUANTITIES: tuple[str, ...] = get_args(Quantity)
@@ -236,6 +240,7 @@ class _Plan:
         index = np.arange(n, dtype=np.float64)
         self.window = 0.5 - 0.5 * np.cos(2.0 * math.pi * index / n)  # periodic Hann: 3 taps in the DFT domain
         self.window_power = float(self.window @ self.window)  # Σ w² = 3N/8
+        self.ones = np.ones(n)
         # Moments by blocks, n = qL + r: u = α_q + β_r with α_q = (qL − c)/h, β_r = r/h, and e^{jωm} = a_q·b_r, so
         # Z_p = Σ_q a_q Σ_j V[q, j, p] Y[q, j] with Y[q, j] = Σ_r x[q, r] b_r β_r^j and V[q, j, p] = C(p, j) α_q^(p−j):
         # one real matrix product over the samples and one over the blocks (complex ones are several times slower).
@@ -245,7 +250,7 @@ class _Plan:
         self.blocks = blocks
         offsets = np.arange(blocks, dtype=np.float64) * block - self.centre
         steps = np.arange(block, dtype=np.float64)
-        self.phase_indices = 1j * np.concatenate((offsets, steps))  # e^{jω·} of these: a_q, then b_r
+        self.phase_indices = 1j * np.concatenate((offsets, steps))[:, None]  # e^{jω·} of these: a_q, then b_r
         self.beta_powers = np.vander(steps / self.half, _MOMENTS, increasing=True).astype(np.complex128)  # (L, 6)
         alpha_powers = np.vander(offsets / self.half, _MOMENTS, increasing=True)  # (Q, 6)
         weights = np.zeros((blocks, _MOMENTS, _MOMENTS))
@@ -285,18 +290,72 @@ class _Plan:
         b = np.arange(self.cfar_blocks)
         count = (np.minimum(self.cfar_blocks, b + 4) - np.maximum(0, b - 3)) - (
             np.minimum(self.cfar_blocks, b + 2) - np.maximum(0, b - 1))
-        self.cfar_scale = 1.0 / (_BLOCK * np.maximum(count, 1))  # sums of those blocks → noise mean
+        self.cfar_scale = peak_ratio / (_BLOCK * np.maximum(count, 1))  # sums of those blocks → threshold
         # Hann taps on the rectangular spectrum of a tone, with the bins' DFT phase e^{jπk/N} (relative to the first
         # bin of a model slice; the slice's own phase goes into the tone's coefficients).
         self.hann_taps = _HANN_TAPS * np.exp(1j * math.pi / n * np.arange(_HANN_TAPS.shape[0]))[:, None]
 
-    def blocked(self, samples: np.ndarray) -> np.ndarray:
-        """The samples as a (Q, L) array of blocks, zero-padded at the end when L does not divide N."""
-        if self.blocks * self.block == self.n:
-            return samples.reshape(self.blocks, self.block)
-        padded = np.zeros(self.blocks * self.block)
-        padded[: self.n] = samples
-        return padded.reshape(self.blocks, self.block)
+        self.hann_taps_floats = self.hann_taps.view(np.float64)  # (L + 2, 2L): real and imaginary parts
+        self._local = threading.local()
+
+    def work(self) -> _Work:
+        """This thread's work arrays for the plan (created on first use)."""
+        work = getattr(self._local, "work", None)
+        if work is None:
+            work = self._local.work = _Work(self)
+        return work
+
+
+class _Work:
+    """One thread's work arrays for a plan, and the views into them that the analysis uses.
+
+    Allocated once, so that a window costs no array allocations or view constructions on the usual path: at
+    N = 2048 numpy's per-call overhead, not arithmetic, dominates the cost.
+    """
+
+    def __init__(self, plan: _Plan) -> None:
+        n, q, length, size, m = plan.n, plan.blocks, plan.block, plan.size, plan.cfar_blocks
+        self.padded = np.zeros(q * length)  # the mean-removed window, zero-padded to whole blocks
+        self.xt = self.padded[:n]
+        self.blocks = self.padded.reshape(q, length)  # (Q, L)
+        self.windowed = np.empty(n)
+        self.spectrum_full = np.empty(n // 2 + 1, dtype=np.complex128)
+        self.spectrum = self.spectrum_full[plan.e_lo : plan.e_hi + 1]  # the analysed region
+        self.spectrum_floats = self.spectrum.view(np.float64)
+        self.squares = np.empty(2 * size)
+        self.squares_re, self.squares_im = self.squares[0::2], self.squares[1::2]
+        self.power = np.empty(size)
+        self.band = self.power[plan.s_lo : plan.s_hi + 1]
+        self.residual_power = np.empty(size)
+        self.cells = self.residual_power[: m * _BLOCK].reshape(m, _BLOCK)  # CFAR blocks
+        padded_sums = np.zeros(m + 6)  # block sums with three empty blocks at each end
+        self.sums = padded_sums[3 : 3 + m]
+        self.neighbourhoods = np.lib.stride_tricks.sliding_window_view(padded_sums, 7)  # (m, 7): blocks b−3 … b+3
+        self.level = np.empty(m)
+        self.level_column = self.level[:, None]
+        self.excess = np.empty((m, _BLOCK), dtype=bool)
+        self.excess_dc = self.excess[0, : _EDGE_BINS - 1]
+        # Moments.
+        self.phases = np.empty((q + length, 1), dtype=np.complex128)
+        self.phases_a, self.phases_b = self.phases[:q], self.phases[q:]
+        self.steps = np.empty((length, _MOMENTS), dtype=np.complex128)
+        self.steps_floats = self.steps.view(np.float64)
+        self.inner = np.empty((q, 2 * _MOMENTS))
+        self.inner_complex = self.inner.view(np.complex128)
+        self.inner_pairs = self.inner.reshape(-1, 2)
+        self.moments = np.empty((_MOMENTS, 2))
+        self.moments_complex = self.moments.view(np.complex128)[:, 0]
+        # A tone's Hann spectrum over ±_MODEL bins.
+        width = 2 * _MODEL + 1
+        self.coefficients = np.empty(2, dtype=np.complex128)
+        self.inverse = np.empty((2, width + 2))
+        self.kernel = np.empty((2, 2 * width))
+        self.kernel_complex = self.kernel.view(np.complex128)
+        self.model = np.empty(width, dtype=np.complex128)
+        self.region = np.empty(width, dtype=np.complex128)
+        self.region_floats = self.region.view(np.float64)
+        self.region_squares = np.empty(2 * width)
+        self.region_re, self.region_im = self.region_squares[0::2], self.region_squares[1::2]
 
 
 class _Moments:
@@ -304,12 +363,15 @@ class _Moments:
 
     __slots__ = ("half", "omega", "z")
 
-    def __init__(self, plan: _Plan, blocks: np.ndarray, omega: float) -> None:
-        q = plan.blocks
-        phases = np.exp(omega * plan.phase_indices)
-        inner = (blocks @ (phases[q:, None] * plan.beta_powers).view(np.float64)).view(np.complex128)  # (Q, 6): Y
-        inner *= phases[:q, None]
-        self.z = (plan.moment_weights @ inner.view(np.float64).reshape(-1, 2)).view(np.complex128).ravel().tolist()
+    def __init__(self, plan: _Plan, work: _Work, omega: float) -> None:
+        phases = work.phases
+        np.multiply(plan.phase_indices, omega, out=phases)
+        np.exp(phases, out=phases)  # a_q, then b_r
+        np.multiply(work.phases_b, plan.beta_powers, out=work.steps)  # b_r β_r^j
+        np.dot(work.blocks, work.steps_floats, out=work.inner)  # Y[q, j]
+        np.multiply(work.inner_complex, work.phases_a, out=work.inner_complex)  # a_q Y[q, j]
+        np.dot(plan.moment_weights, work.inner_pairs, out=work.moments)
+        self.z = work.moments_complex.tolist()
         self.omega = omega
         self.half = plan.half
 
@@ -376,7 +438,8 @@ class ToneEstimator:
 
     Notes
     -----
-    ``analyse`` allocates its work arrays per call, so one estimator may serve several threads.
+    ``analyse`` keeps its work arrays per thread (allocated on a thread's first window of a given length), so one
+    estimator may serve several threads.
     """
 
     def __init__(
@@ -420,6 +483,7 @@ class ToneEstimator:
         self.peak_threshold = float(peak_threshold)
         self._min_coherent_snr = 10.0 ** (self.detection_threshold / 10.0)
         self._min_peak_ratio = 10.0 ** (self.peak_threshold / 10.0)
+        self._inverse_peak_ratio = 1.0 / self._min_peak_ratio
         self._hertz_per_radian = self.sample_rate / (2.0 * math.pi)
         self._plans: dict[int, _Plan] = {}
         if self.window_size is not None:
@@ -501,7 +565,10 @@ class ToneEstimator:
         ValueError
             For a non-float dtype, a non-1-D array, or more samples than ``window_size``.
         """
-        x = self._as_samples(samples)
+        x = samples
+        if type(x) is not np.ndarray or x.ndim != 1 or x.dtype not in _FLOATS or (
+                self.window_size is not None and x.size > self.window_size):
+            x = self._as_samples(samples)
         n = x.size
         required = self.window_size or MIN_WINDOW
         if n < required:
@@ -517,41 +584,43 @@ class ToneEstimator:
             reason = self._screen(x)
             if reason is not None:
                 return self._invalid(reason, n)
-        mean = float(np.add.reduce(x, dtype=np.float64)) / n
+        mean = (float(np.dot(x, plan.ones)) if x.dtype == np.float64 else float(np.add.reduce(x, dtype=np.float64))) / n
         if not math.isfinite(mean):
             return self._invalid(self._screen(x) or "samples too large (sum overflows)", n)
-        xt = np.subtract(x, mean, dtype=np.float64)
-        energy = float(xt @ xt)
+        work = plan.work()
+        xt = work.xt
+        np.subtract(x, mean, out=xt, dtype=np.float64)
+        energy = float(np.dot(xt, xt))
         if not (math.isfinite(energy) and energy > 0.0):
             reason = self._screen(x) or ("constant window" if energy == 0.0 else "samples too large (energy overflows)")
             return self._invalid(reason, n)
-        return self._analyse(plan, xt, energy)
+        return self._analyse(plan, work, energy)
 
-    def _analyse(self, plan: _Plan, xt: np.ndarray, energy: float) -> ToneAnalysis:
+    def _analyse(self, plan: _Plan, work: _Work, energy: float) -> ToneAnalysis:
         n = plan.n
-        spectrum = _rfft(xt * plan.window)[plan.e_lo : plan.e_hi + 1]
-        squares = spectrum.view(np.float64) ** 2
-        power = squares[0::2] + squares[1::2]
-        s_lo = plan.s_lo
-        peak = s_lo + int(power[s_lo : plan.s_hi + 1].argmax())
-        blocks = plan.blocked(xt)
-        modes = [self._fit(plan, blocks, self._seed(plan, power, peak), [], plan.omega_lo, plan.omega_hi)]
-        residual_power, noise, peaks = self._residual(plan, spectrum, power, modes)
+        np.multiply(work.xt, plan.window, out=work.windowed)
+        _rfft(work.windowed, work.spectrum_full)
+        power = work.power
+        np.multiply(work.spectrum_floats, work.spectrum_floats, out=work.squares)
+        np.add(work.squares_re, work.squares_im, out=power)
+        peak = plan.s_lo + int(work.band.argmax())
+        modes = [self._fit(plan, work, self._seed(plan, power, peak), [], plan.omega_lo, plan.omega_hi)]
+        residual_power, level, peaks = self._residual(plan, work, power, modes)
         unresolved = False
         while peaks and len(modes) < self.max_tones:
             candidate = self._next_mode(plan, power, residual_power, peaks, modes)
             if candidate is None:
                 break
             seed = self._seed(plan, residual_power, candidate)
-            modes.append(self._fit(plan, blocks, seed, modes, plan.omega_lo, plan.omega_hi))
-            self._sweep(plan, blocks, modes)
+            modes.append(self._fit(plan, work, seed, modes, plan.omega_lo, plan.omega_hi))
+            self._sweep(plan, work, modes)
             collapsed = self._collapsed(plan, modes)
             if collapsed:  # the candidate was the skirt of a blend, not a separate mode
                 modes.pop()
                 unresolved = True
-                self._sweep(plan, blocks, modes)
+                self._sweep(plan, work, modes)
             self._joint_amplitudes(plan, modes)
-            residual_power, noise, peaks = self._residual(plan, spectrum, power, modes)
+            residual_power, level, peaks = self._residual(plan, work, power, modes)
             if collapsed:
                 break
         # Other strong components leak into the modes' rectangular fit (a bias ∝ amplitude ratio / distance in bins,
@@ -560,12 +629,12 @@ class ToneEstimator:
         fits = modes
         extras: list[_Fit] = []
         if peaks:
-            extras = self._extras(plan, blocks, residual_power, noise, peaks, modes)
+            extras = self._extras(plan, work, residual_power, level, peaks, modes)
             if extras:
                 fits = modes + extras
-                self._sweep(plan, blocks, extras + modes, sweeps=2)
+                self._sweep(plan, work, extras + modes, sweeps=2)
                 self._joint_amplitudes(plan, fits)
-                residual_power, noise, _ = self._residual(plan, spectrum, power, fits)
+                residual_power, level, _ = self._residual(plan, work, power, fits)
         fitted = sum(fit.energy for fit in fits) if len(fits) > 1 else fits[0].energy
         noise_var = max(energy - fitted, 0.0) / (n - 1 - 3 * len(fits))
         floor = 1e-32 * energy / n  # float64 rounding: keeps σ and the SNR finite for noiseless windows
@@ -574,7 +643,7 @@ class ToneEstimator:
         best_tonality = -math.inf
         for fit in modes:
             index = min(max(round(fit.omega * plan.bins_per_radian) - plan.e_lo, plan.s_lo), plan.s_hi)
-            local_noise = float(noise[min(index // _BLOCK, noise.size - 1)])
+            local_noise = float(level[min(index // _BLOCK, level.size - 1)]) * self._inverse_peak_ratio
             local_var = max(local_noise / plan.window_power, floor)
             amplitude2 = fit.a * fit.a + fit.b * fit.b
             eta = amplitude2 / (2.0 * local_var)
@@ -639,15 +708,15 @@ class ToneEstimator:
         return (plan.e_lo + index + offset) / plan.bins_per_radian
 
     def _fit(
-        self, plan: _Plan, blocks: np.ndarray, seed: float, others: list[_Fit], lo: float, hi: float,
+        self, plan: _Plan, work: _Work, seed: float, others: list[_Fit], lo: float, hi: float,
         parent: _Fit | None = None,
     ) -> _Fit:
-        fit = _Fit(seed, 0.0, 0.0, _Moments(plan, blocks, seed), seed, lo, hi, parent=parent)
-        self._newton(plan, blocks, fit, others)
+        fit = _Fit(seed, 0.0, 0.0, _Moments(plan, work, seed), seed, lo, hi, parent=parent)
+        self._newton(plan, work, fit, others)
         return fit
 
     @staticmethod
-    def _newton(plan: _Plan, blocks: np.ndarray, fit: _Fit, others: list[_Fit]) -> None:
+    def _newton(plan: _Plan, work: _Work, fit: _Fit, others: list[_Fit]) -> None:
         """Maximise the concentrated LS objective J(ω) of ``fit`` with ``others`` held fixed; set ω, a, b, energy.
 
         Newton's method from the coarse frequency; it stops once a step is below 10⁻³ bin (the quadratic
@@ -725,7 +794,7 @@ class ToneEstimator:
                 break
             omega += step
             if abs(omega - moments.omega) * h > _REACH:
-                moments = fit.moments = _Moments(plan, blocks, omega)
+                moments = fit.moments = _Moments(plan, work, omega)
         fit.omega = omega
         fit.wandered = abs(omega - fit.seed) > 1.5 * bin_omega
         fit.a = c / p
@@ -733,13 +802,13 @@ class ToneEstimator:
         fit.energy = fit.a * c + fit.b * s
         fit.dirichlet = sin(half_n * omega) / sin(0.5 * omega)
 
-    def _sweep(self, plan: _Plan, blocks: np.ndarray, fits: list[_Fit], sweeps: int = _SWEEPS) -> None:
+    def _sweep(self, plan: _Plan, work: _Work, fits: list[_Fit], sweeps: int = _SWEEPS) -> None:
         """Block coordinate descent: refit each tone with the others subtracted until the frequencies settle."""
         for _ in range(sweeps):
             change = 0.0
             for i, fit in enumerate(fits):
                 before = fit.omega
-                self._newton(plan, blocks, fit, fits[:i] + fits[i + 1 :])
+                self._newton(plan, work, fit, fits[:i] + fits[i + 1 :])
                 change = max(change, abs(fit.omega - before))
             if change < 1e-4 * plan.bin_omega_step:
                 break
@@ -751,7 +820,7 @@ class ToneEstimator:
         return any(abs(f.omega - newest) < 2.0 * plan.bin_omega_step for f in fits[:-1])
 
     def _extras(
-        self, plan: _Plan, blocks: np.ndarray, residual_power: np.ndarray, noise: np.ndarray, peaks: list[int],
+        self, plan: _Plan, work: _Work, residual_power: np.ndarray, level: np.ndarray, peaks: list[int],
         modes: list[_Fit],
     ) -> list[_Fit]:
         """Fit the significant residual peaks that are harmonics of a mode, or whose leakage would bias one.
@@ -767,7 +836,7 @@ class ToneEstimator:
         for mode, centre in zip(modes, centres, strict=True):
             amplitude2 = mode.a * mode.a + mode.b * mode.b
             coherent_snr = amplitude2 * plan.window_power * plan.n / (
-                2.0 * float(noise[min(round(centre) // _BLOCK, noise.size - 1)]))
+                2.0 * float(level[min(round(centre) // _BLOCK, level.size - 1)]) * self._inverse_peak_ratio)
             sigma_bins = math.sqrt(12.0 / max(coherent_snr, 1e-300)) / (2.0 * math.pi)
             influence_scale.append(1.0 / (0.2 * sigma_bins * math.pi * 0.25 * plan.n * math.sqrt(amplitude2) + 1e-300))
         nuisance: list[tuple[float, int]] = []
@@ -786,7 +855,7 @@ class ToneEstimator:
                     break
             if parent is not None:
                 lo, hi = max(seed - step, plan.edge_lo), min(seed + step, plan.edge_hi)
-                extras.append(self._fit(plan, blocks, seed, modes, lo, hi, parent=parent))
+                extras.append(self._fit(plan, work, seed, modes, lo, hi, parent=parent))
                 continue
             amplitude = math.sqrt(float(value))
             influence = max(amplitude * scale / max(abs(index - centre), 1.0)
@@ -796,7 +865,7 @@ class ToneEstimator:
         for _, index in sorted(nuisance, reverse=True)[:_MAX_NUISANCE]:
             seed = self._seed(plan, residual_power, index)
             lo, hi = max(seed - step, plan.edge_lo), min(seed + step, plan.edge_hi)
-            extras.append(self._fit(plan, blocks, seed, modes + extras, lo, hi))
+            extras.append(self._fit(plan, work, seed, modes + extras, lo, hi))
         return extras
 
     @staticmethod
@@ -825,17 +894,19 @@ class ToneEstimator:
             fit.energy = fit.a * yc[i] + fit.b * ys[i]
 
     def _residual(
-        self, plan: _Plan, spectrum: np.ndarray, power: np.ndarray, fits: list[_Fit]
+        self, plan: _Plan, work: _Work, power: np.ndarray, fits: list[_Fit]
     ) -> tuple[np.ndarray, np.ndarray, list[int]]:
         """The Hann spectrum's power with the exact spectra of the fitted tones subtracted (±_MODEL bins).
 
-        Returns the residual power over the region, the CFAR noise mean per block of _BLOCK bins (from the blocks 2
-        and 3 away on either side), and the bins whose residual stands ``peak_threshold`` above the noise mean of
-        their block, away from the fitted tones' main lobes.
+        Returns the residual power over the region, the CFAR threshold per block of _BLOCK bins (``peak_threshold``
+        times the noise mean of the blocks 2 and 3 away on either side), and the bins whose residual exceeds the
+        threshold of their block, away from the fitted tones' main lobes.
         """
         n = plan.n
         size = plan.size
-        residual_power = power + 1e-300  # > 0, so every noise mean is
+        residual_power = work.residual_power
+        np.add(power, 1e-300, out=residual_power)  # > 0, so every noise mean is
+        spectrum = work.spectrum
         residual = spectrum.copy() if len(fits) > 1 else spectrum
         for fit in fits:
             omega = fit.omega
@@ -850,43 +921,56 @@ class ToneEstimator:
                 # D(ω ∓ ω_k) = (−1)^k sin(Nω/2) / sin((ω ∓ ω_k)/2): one shared numerator; the bin phase
                 # (−1)^k e^{−jω_k (N−1)/2} = e^{jπk/N} is e^{jπ i0/N} (here) times the phase in plan.hann_taps.
                 scale = 0.5 * math.sin(0.5 * n * omega) * cmath.exp(1j * math.pi * i0 / n)
-                coefficients = np.array((scale * complex(fit.a, -fit.b), scale * complex(fit.a, fit.b)))
+                coefficients = work.coefficients
+                coefficients[0] = scale * complex(fit.a, -fit.b)
+                coefficients[1] = scale * complex(fit.a, fit.b)
+                inverse = work.inverse
+                np.add(plan.half_angles[:, i0 : i1 + 3], 0.5 * omega, out=inverse)
+                np.sin(inverse, out=inverse)
+                np.divide(1.0, inverse, out=inverse)
+                np.dot(inverse, plan.hann_taps_floats, out=work.kernel)  # Hann spectra of e^{±jωm}, per coefficient
+                np.dot(coefficients, work.kernel_complex, out=work.model)
+                region = work.region
+                np.subtract(residual[i0 : i1 + 1], work.model, out=region)
+                if residual is not spectrum:
+                    residual[i0 : i1 + 1] = region
+                np.multiply(work.region_floats, work.region_floats, out=work.region_squares)
+                np.add(work.region_re, work.region_im, out=residual_power[i0 : i1 + 1])
+                continue
+            # Clipped at an end of the region, or on a bin.
+            if abs(offset - nearest) > 1e-6:
+                scale = 0.5 * math.sin(0.5 * n * omega)
+                coefficients = np.array((complex(scale * fit.a, -scale * fit.b), complex(scale * fit.a, scale * fit.b)))
                 inverse = np.sin(plan.half_angles[:, i0 : i1 + 3] + 0.5 * omega)
                 np.divide(1.0, inverse, out=inverse)
-                region = residual[i0 : i1 + 1] - (coefficients @ inverse) @ plan.hann_taps
-            else:
-                if abs(offset - nearest) > 1e-6:
-                    scale = 0.5 * math.sin(0.5 * n * omega)
-                    coefficients = np.array((complex(scale * fit.a, -scale * fit.b),
-                                             complex(scale * fit.a, scale * fit.b)))
-                    inverse = np.sin(plan.half_angles[:, i0 : i1 + 3] + 0.5 * omega)
-                    np.divide(1.0, inverse, out=inverse)
-                    rect = (coefficients @ inverse) * plan.bin_sign_phase[i0 : i1 + 3]
-                else:  # on a bin: the general form copes with sin(0) = 0
-                    wk = plan.bin_omega[i0 : i1 + 3]
-                    rect = 0.5 * plan.bin_phase[i0 : i1 + 3] * (
-                        complex(fit.a, -fit.b) * _dirichlet_array(omega - wk, n)
-                        + complex(fit.a, fit.b) * _dirichlet_array(omega + wk, n)
-                    )
-                # Hann taps (−¼, ½, −¼) on the rectangular spectrum: bins e_lo + i0 .. e_lo + i1.
-                region = residual[i0 : i1 + 1] - (0.5 * rect[1:-1] - 0.25 * (rect[:-2] + rect[2:]))
+                rect = (coefficients @ inverse) * plan.bin_sign_phase[i0 : i1 + 3]
+            else:  # on a bin: the general form copes with sin(0) = 0
+                wk = plan.bin_omega[i0 : i1 + 3]
+                rect = 0.5 * plan.bin_phase[i0 : i1 + 3] * (
+                    complex(fit.a, -fit.b) * _dirichlet_array(omega - wk, n)
+                    + complex(fit.a, fit.b) * _dirichlet_array(omega + wk, n)
+                )
+            # Hann taps (−¼, ½, −¼) on the rectangular spectrum: bins e_lo + i0 .. e_lo + i1.
+            region = residual[i0 : i1 + 1] - (0.5 * rect[1:-1] - 0.25 * (rect[:-2] + rect[2:]))
             if residual is not spectrum:
                 residual[i0 : i1 + 1] = region
             squares = region.view(np.float64) ** 2
             np.add(squares[0::2], squares[1::2], out=residual_power[i0 : i1 + 1])
         # CFAR: a block's noise mean is the mean power of the blocks 2 and 3 away on either side.
-        m = plan.cfar_blocks  # the last size mod _BLOCK bins (at Nyquist, never peaks) are left out
-        cells = residual_power[: m * _BLOCK].reshape(m, _BLOCK)
-        noise = np.convolve(cells @ _ONES, _CFAR_KERNEL)[3 : 3 + m]
-        noise *= plan.cfar_scale
-        excess = cells > noise[:, None] * self._min_peak_ratio
+        cells = work.cells
+        np.dot(cells, _ONES, out=work.sums)
+        level = work.level  # threshold × noise mean, per block
+        np.dot(work.neighbourhoods, _CFAR_KERNEL, out=level)
+        np.multiply(level, plan.cfar_scale, out=level)
+        excess = work.excess
+        np.greater(cells, work.level_column, out=excess)
         excess[0, : _EDGE_BINS - 1] = False  # next to DC: the window's mean leaks there
-        if not excess.any():  # the usual case: nothing stands out
-            return residual_power, noise, []
+        if not np.count_nonzero(excess):  # the usual case: nothing stands out
+            return residual_power, level, []
         lobes = [round(fit.omega * plan.bins_per_radian) - plan.e_lo for fit in fits]
         peaks = [index for index in np.flatnonzero(excess).tolist()
                  if index <= size - _EDGE_BINS and all(abs(index - lobe) > _GUARD for lobe in lobes)]
-        return residual_power, noise, peaks
+        return residual_power, level, peaks
 
     def _next_mode(
         self, plan: _Plan, power: np.ndarray, residual_power: np.ndarray, peaks: list[int], modes: list[_Fit]
@@ -943,11 +1027,12 @@ class ToneEstimator:
         )
 
 
+_FLOATS = (np.dtype(np.float64), np.dtype(np.float32))
 _HANN_TAPS = (np.eye(2 * _MODEL + 3, 2 * _MODEL + 1, -1) * 0.5 - 0.25 * (np.eye(2 * _MODEL + 3, 2 * _MODEL + 1)
               + np.eye(2 * _MODEL + 3, 2 * _MODEL + 1, -2))).astype(np.complex128)  # rect (L + 2) @ taps = Hann (L)
 _BLOCK = 8  # bins per CFAR block
 _ONES = np.ones(_BLOCK)
-_CFAR_KERNEL = np.array([1.0, 1.0, 0.0, 0.0, 0.0, 1.0, 1.0])  # blocks b−3, b−2, b+2, b+3 (full convolution)
+_CFAR_KERNEL = np.array([1.0, 1.0, 0.0, 0.0, 0.0, 1.0, 1.0])  # of blocks b−3 … b+3: b−3, b−2, b+2, b+3
 _MAX_NUISANCE = 3  # further components fitted (not reported) when their leakage matters
 _UNRESOLVED_RATIO = 10.0  # main-lobe residual over its noise expectation
 _UNRESOLVED_FLOOR = 1e-2  # and over the tone's peak-bin power (−20 dB): slow AM/FM leaves less, a second mode more
