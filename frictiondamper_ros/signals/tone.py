@@ -47,7 +47,6 @@ tones (2nd ed.), Ecma International 2022.
 
 from __future__ import annotations
 
-import cmath
 import math
 import threading
 from dataclasses import dataclass
@@ -178,6 +177,14 @@ class ToneAnalysis:
         return cls((), math.nan, math.nan, False, reason, False, sample_rate, window_size)
 
 
+def _frozen(cls: type, values: tuple) -> object:
+    """An instance of the frozen dataclass ``cls`` with ``values`` for its fields in order, as ``cls(*values)``
+    makes it but without the per-field ``object.__setattr__`` of a frozen ``__init__`` (a microsecond a Tone)."""
+    instance = object.__new__(cls)
+    instance.__dict__.update(zip(cls.__dataclass_fields__, values, strict=True))
+    return instance
+
+
 def critical_bandwidth(frequency: float) -> float:
     """Critical bandwidth Δf_c [Hz] at ``frequency`` [Hz] (Zwicker & Terhardt 1980, as used by ECMA-418-1)."""
     khz = frequency / 1000.0
@@ -278,8 +285,15 @@ class _Plan:
         self.bin_phase = np.exp(-1j * self.bin_omega * self.centre)
         self.bin_sign_phase = np.where(bins % 2 == 0, 1.0, -1.0) * self.bin_phase
         self.half_angles = np.stack((-0.5 * self.bin_omega, 0.5 * self.bin_omega))  # sin((ω ∓ ω_k)/2) arguments − ω/2
+        # sin and cos of those angles, so that sin((ω ∓ ω_k)/2) = (sin, cos) · (cos ω/2, sin ω/2): one product.
+        self.half_trig = np.stack((np.sin(self.half_angles.T), np.cos(self.half_angles.T)), axis=-1)  # (bins, 2, 2)
+        self.slice_phase = np.exp(1j * math.pi / n * np.arange(size)).tolist()  # e^{jπ i0/N}
         self.bins_per_radian = n / (2.0 * math.pi)
+        self.min_noise_bandwidth = MIN_NOISE_BINS * self.bin_width
         self.bin_omega_step = 2.0 * math.pi / n
+        # n, N/2, 2/N, 1 − N², Newton's tolerance (10⁻³ bin) and step limit (¼ bin) [rad/sample], (N/2)².
+        self.newton_constants = (n, 0.5 * n, 2.0 / n, 1.0 - n * n, 1e-3 * self.bin_omega_step,
+                                 0.25 * self.bin_omega_step, 0.25 * n * n)
         self.omega_lo = 2.0 * math.pi * (k_lo - 0.5) / n
         self.omega_hi = 2.0 * math.pi * (k_hi + 0.5) / n
         self.edge_lo = 2.0 * math.pi * (_EDGE_BINS - 0.5) / n  # bounds for harmonics outside the band
@@ -330,7 +344,9 @@ class _Work:
         self.cells = self.residual_power[: m * _BLOCK].reshape(m, _BLOCK)  # CFAR blocks
         padded_sums = np.zeros(m + 6)  # block sums with three empty blocks at each end
         self.sums = padded_sums[3 : 3 + m]
-        self.neighbourhoods = np.lib.stride_tricks.sliding_window_view(padded_sums, 7)  # (m, 7): blocks b−3 … b+3
+        self.pairs = np.empty(m + 5)  # blocks b−3 + b−2, …
+        self.pairs_left, self.pairs_right = padded_sums[:-1], padded_sums[1:]
+        self.pairs_low, self.pairs_high = self.pairs[:m], self.pairs[5:]
         self.level = np.empty(m)
         self.level_column = self.level[:, None]
         self.excess = np.empty((m, _BLOCK), dtype=bool)
@@ -348,7 +364,9 @@ class _Work:
         # A tone's Hann spectrum over ±_MODEL bins.
         width = 2 * _MODEL + 1
         self.coefficients = np.empty(2, dtype=np.complex128)
-        self.inverse = np.empty((2, width + 2))
+        self.half_phase = np.empty(2)
+        self.inverse = np.empty((width + 2, 2))
+        self.inverse_rows = self.inverse.T
         self.kernel = np.empty((2, 2 * width))
         self.kernel_complex = self.kernel.view(np.complex128)
         self.model = np.empty(width, dtype=np.complex128)
@@ -485,6 +503,7 @@ class ToneEstimator:
         self._min_peak_ratio = 10.0 ** (self.peak_threshold / 10.0)
         self._inverse_peak_ratio = 1.0 / self._min_peak_ratio
         self._hertz_per_radian = self.sample_rate / (2.0 * math.pi)
+        self._half_sample_rate = 0.5 * self.sample_rate
         self._plans: dict[int, _Plan] = {}
         if self.window_size is not None:
             plan = self._plan(self.window_size)
@@ -641,9 +660,11 @@ class ToneEstimator:
 
         tones: list[Tone] = []
         best_tonality = -math.inf
+        last_block = level.size - 1
         for fit in modes:
-            index = min(max(round(fit.omega * plan.bins_per_radian) - plan.e_lo, plan.s_lo), plan.s_hi)
-            local_noise = float(level[min(index // _BLOCK, level.size - 1)]) * self._inverse_peak_ratio
+            index = round(fit.omega * plan.bins_per_radian) - plan.e_lo
+            index = plan.s_lo if index < plan.s_lo else plan.s_hi if index > plan.s_hi else index
+            local_noise = level.item(min(index // _BLOCK, last_block)) * self._inverse_peak_ratio
             local_var = max(local_noise / plan.window_power, floor)
             amplitude2 = fit.a * fit.a + fit.b * fit.b
             eta = amplitude2 / (2.0 * local_var)
@@ -655,8 +676,8 @@ class ToneEstimator:
             evidence = eta * min(1.0, lobe / (1.5 * tone_power)) if tone_power > 0.0 else 0.0
             frequency = fit.omega * self._hertz_per_radian
             khz = 1e-3 * frequency
-            bandwidth = max(25.0 + 75.0 * (1.0 + 1.4 * khz * khz) ** 0.69, MIN_NOISE_BINS * plan.bin_width)
-            tonality = 10.0 * math.log10(max(evidence, 1e-300) * self.sample_rate / (2.0 * bandwidth))
+            bandwidth = max(25.0 + 75.0 * (1.0 + 1.4 * khz * khz) ** 0.69, plan.min_noise_bandwidth)
+            tonality = 10.0 * math.log10(max(evidence, 1e-300) * self._half_sample_rate / bandwidth)
             if tonality > best_tonality:
                 best_tonality = tonality
             if evidence * n < self._min_coherent_snr:
@@ -680,16 +701,8 @@ class ToneEstimator:
         elif unresolved:
             reason = (f"unresolved: a second mode closer than the resolution ({plan.bin_width:.3g} Hz) blends into "
                       "a reported tone")
-        return ToneAnalysis(
-            tones=tuple(tones),
-            noise_std=math.sqrt(max(noise_var, floor)),
-            tonality=best_tonality,
-            valid=True,
-            reason=reason,
-            unresolved=unresolved,
-            sample_rate=self.sample_rate,
-            window_size=n,
-        )
+        return _frozen(ToneAnalysis, (tuple(tones), math.sqrt(max(noise_var, floor)), best_tonality, True, reason,
+                                      unresolved, self.sample_rate, n))
 
     # -- pieces -----------------------------------------------------------------------------------------------
     @staticmethod
@@ -699,9 +712,13 @@ class ToneEstimator:
         For a complex exponential the Hann magnitudes at the peak bin and its neighbours give the offset exactly,
         δ = 2(|H₊| − |H₋|)/(|H₋| + 2|H₀| + |H₊|); the image and noise leave an error that the fit removes.
         """
-        lo = math.sqrt(power[index - 1]) if index > 0 else 0.0
-        mid = math.sqrt(power[index])
-        hi = math.sqrt(power[index + 1]) if index + 1 < power.size else 0.0
+        if 0 < index < power.size - 1:
+            lo, mid, hi = power[index - 1 : index + 2].tolist()
+            lo, mid, hi = math.sqrt(lo), math.sqrt(mid), math.sqrt(hi)
+        else:
+            lo = math.sqrt(power[index - 1]) if index > 0 else 0.0
+            mid = math.sqrt(power[index])
+            hi = math.sqrt(power[index + 1]) if index + 1 < power.size else 0.0
         denominator = lo + 2.0 * mid + hi
         offset = 2.0 * (hi - lo) / denominator if denominator > 0.0 else 0.0
         offset = min(max(offset, -0.5), 0.5)
@@ -711,7 +728,7 @@ class ToneEstimator:
         self, plan: _Plan, work: _Work, seed: float, others: list[_Fit], lo: float, hi: float,
         parent: _Fit | None = None,
     ) -> _Fit:
-        fit = _Fit(seed, 0.0, 0.0, _Moments(plan, work, seed), seed, lo, hi, parent=parent)
+        fit = _Fit(seed, 0.0, 0.0, _Moments(plan, work, seed), seed, lo, hi, False, 0.0, 0.0, parent)
         self._newton(plan, work, fit, others)
         return fit
 
@@ -722,18 +739,11 @@ class ToneEstimator:
         Newton's method from the coarse frequency; it stops once a step is below 10⁻³ bin (the quadratic
         convergence leaves ~10⁻⁶ bin) and carries C, S to the last step by their Taylor series.
         """
-        n = plan.n
-        half_n = 0.5 * n
-        two_over_n = 2.0 / n
-        curvature = 1.0 - n * n
-        bin_omega = plan.bin_omega_step
+        n, half_n, two_over_n, curvature, tolerance, limit, h2 = plan.newton_constants
+        h = half_n
         lo, hi = fit.lo, fit.hi
-        tolerance = 1e-3 * bin_omega
-        limit = 0.25 * bin_omega
         omega = fit.omega
         moments = fit.moments
-        h = plan.half
-        h2 = h * h
         sin, cos = math.sin, math.cos
         for _ in range(_NEWTON_STEPS):
             # C, S and derivatives at ω by the moments' Taylor series (_Moments.at, inlined).
@@ -780,8 +790,11 @@ class ToneEstimator:
             j1 = cp * (2.0 * cd - cp * pd) + sq * (2.0 * sd - sq * qd)
             j2 = ((2.0 * (cd * cd + c * cdd) - cp * (4.0 * cd * pd + c * pdd) + 2.0 * cp * cp * pd * pd) / p
                   + (2.0 * (sd * sd + s * sdd) - sq * (4.0 * sd * qd + s * qdd) + 2.0 * sq * sq * qd * qd) / q)
-            step = -j1 / j2 if j2 < 0.0 else math.copysign(0.1 * bin_omega, j1)
-            step = min(max(step, -limit), limit)
+            step = -j1 / j2 if j2 < 0.0 else math.copysign(0.4 * limit, j1)  # 0.1 bin uphill
+            if step > limit:
+                step = limit
+            elif step < -limit:
+                step = -limit
             inside = lo <= omega + step <= hi
             if not inside or abs(step) < tolerance:
                 if not inside:
@@ -796,7 +809,7 @@ class ToneEstimator:
             if abs(omega - moments.omega) * h > _REACH:
                 moments = fit.moments = _Moments(plan, work, omega)
         fit.omega = omega
-        fit.wandered = abs(omega - fit.seed) > 1.5 * bin_omega
+        fit.wandered = abs(omega - fit.seed) > 6.0 * limit  # 1.5 bins
         fit.a = c / p
         fit.b = s / q
         fit.energy = fit.a * c + fit.b * s
@@ -920,15 +933,17 @@ class ToneEstimator:
             if abs(offset - nearest) > 1e-6 and i1 - i0 == 2 * _MODEL:  # the usual case
                 # D(ω ∓ ω_k) = (−1)^k sin(Nω/2) / sin((ω ∓ ω_k)/2): one shared numerator; the bin phase
                 # (−1)^k e^{−jω_k (N−1)/2} = e^{jπk/N} is e^{jπ i0/N} (here) times the phase in plan.hann_taps.
-                scale = 0.5 * math.sin(0.5 * n * omega) * cmath.exp(1j * math.pi * i0 / n)
+                scale = 0.5 * math.sin(0.5 * n * omega) * plan.slice_phase[i0]
                 coefficients = work.coefficients
                 coefficients[0] = scale * complex(fit.a, -fit.b)
                 coefficients[1] = scale * complex(fit.a, fit.b)
+                half_phase = work.half_phase
+                half_phase[0] = math.cos(0.5 * omega)
+                half_phase[1] = math.sin(0.5 * omega)
                 inverse = work.inverse
-                np.add(plan.half_angles[:, i0 : i1 + 3], 0.5 * omega, out=inverse)
-                np.sin(inverse, out=inverse)
+                np.dot(plan.half_trig[i0 : i1 + 3], half_phase, out=inverse)  # sin((ω ∓ ω_k)/2)
                 np.divide(1.0, inverse, out=inverse)
-                np.dot(inverse, plan.hann_taps_floats, out=work.kernel)  # Hann spectra of e^{±jωm}, per coefficient
+                np.dot(work.inverse_rows, plan.hann_taps_floats, out=work.kernel)  # Hann spectra of e^{±jωm}
                 np.dot(coefficients, work.kernel_complex, out=work.model)
                 region = work.region
                 np.subtract(residual[i0 : i1 + 1], work.model, out=region)
@@ -960,7 +975,8 @@ class ToneEstimator:
         cells = work.cells
         np.dot(cells, _ONES, out=work.sums)
         level = work.level  # threshold × noise mean, per block
-        np.dot(work.neighbourhoods, _CFAR_KERNEL, out=level)
+        np.add(work.pairs_left, work.pairs_right, out=work.pairs)  # blocks b−3 + b−2, …, b+2 + b+3
+        np.add(work.pairs_low, work.pairs_high, out=level)
         np.multiply(level, plan.cfar_scale, out=level)
         excess = work.excess
         np.greater(cells, work.level_column, out=excess)
@@ -1001,8 +1017,7 @@ class ToneEstimator:
         tonality: float, harmonics: tuple[float, ...],
     ) -> Tone:
         n = plan.n
-        omega_std = math.sqrt(12.0 / (eta * n * (n * n - 1.0)))  # rad/sample
-        frequency_std = omega_std * self.sample_rate / (2.0 * math.pi)
+        frequency_std = math.sqrt(12.0 / (eta * n * (n * n - 1.0))) * self._hertz_per_radian  # ω: rad/sample
         amplitude_std = math.sqrt(2.0 * local_var / n)
         angular = 2.0 * math.pi * frequency
         order = self._order
@@ -1012,19 +1027,8 @@ class ToneEstimator:
         phase = math.remainder(phase, 2.0 * math.pi)
         if phase <= -math.pi:
             phase += 2.0 * math.pi
-        return Tone(
-            frequency=frequency,
-            amplitude=amplitude,
-            displacement_amplitude=displacement,
-            phase=phase,
-            snr=eta,
-            frequency_std=frequency_std,
-            amplitude_std=amplitude_std,
-            displacement_amplitude_std=displacement * relative,
-            harmonics=harmonics,
-            noise_std=math.sqrt(local_var),
-            tonality=tonality,
-        )
+        return _frozen(Tone, (frequency, amplitude, displacement, phase, eta, frequency_std, amplitude_std,
+                              displacement * relative, harmonics, math.sqrt(local_var), tonality))
 
 
 _FLOATS = (np.dtype(np.float64), np.dtype(np.float32))
@@ -1032,7 +1036,6 @@ _HANN_TAPS = (np.eye(2 * _MODEL + 3, 2 * _MODEL + 1, -1) * 0.5 - 0.25 * (np.eye(
               + np.eye(2 * _MODEL + 3, 2 * _MODEL + 1, -2))).astype(np.complex128)  # rect (L + 2) @ taps = Hann (L)
 _BLOCK = 8  # bins per CFAR block
 _ONES = np.ones(_BLOCK)
-_CFAR_KERNEL = np.array([1.0, 1.0, 0.0, 0.0, 0.0, 1.0, 1.0])  # of blocks b−3 … b+3: b−3, b−2, b+2, b+3
 _MAX_NUISANCE = 3  # further components fitted (not reported) when their leakage matters
 _UNRESOLVED_RATIO = 10.0  # main-lobe residual over its noise expectation
 _UNRESOLVED_FLOOR = 1e-2  # and over the tone's peak-bin power (−20 dB): slow AM/FM leaves less, a second mode more
