@@ -177,12 +177,7 @@ class ToneAnalysis:
         return cls((), math.nan, math.nan, False, reason, False, sample_rate, window_size)
 
 
-def _frozen(cls: type, values: tuple) -> object:
-    """An instance of the frozen dataclass ``cls`` with ``values`` for its fields in order, as ``cls(*values)``
-    makes it but without the per-field ``object.__setattr__`` of a frozen ``__init__`` (a microsecond a Tone)."""
-    instance = object.__new__(cls)
-    instance.__dict__.update(zip(cls.__dataclass_fields__, values, strict=True))
-    return instance
+_new = object.__new__  # results are built as object.__new__(cls) + __dict__.update(fields): a microsecond a Tone
 
 
 def critical_bandwidth(frequency: float) -> float:
@@ -331,6 +326,8 @@ class _Work:
         n, q, length, size, m = plan.n, plan.blocks, plan.block, plan.size, plan.cfar_blocks
         self.padded = np.zeros(q * length)  # the mean-removed window, zero-padded to whole blocks
         self.xt = self.padded[:n]
+        self.xt_next, self.xt_previous = self.xt[1:], self.xt[:-1]
+        self.equal = np.empty(n - 1, dtype=bool)
         self.blocks = self.padded.reshape(q, length)  # (Q, L)
         self.windowed = np.empty(n)
         self.spectrum_full = np.empty(n // 2 + 1, dtype=np.complex128)
@@ -338,9 +335,9 @@ class _Work:
         self.spectrum_floats = self.spectrum.view(np.float64)
         self.squares = np.empty(2 * size)
         self.squares_re, self.squares_im = self.squares[0::2], self.squares[1::2]
-        self.power = np.empty(size)
-        self.band = self.power[plan.s_lo : plan.s_hi + 1]
-        self.residual_power = np.empty(size)
+        self.residual_power = np.empty(size)  # first the measured power, then what the fitted tones leave of it
+        self.band = self.residual_power[plan.s_lo : plan.s_hi + 1]
+        self.power = np.empty(size)  # the measured power, when the residual has overwritten it
         self.cells = self.residual_power[: m * _BLOCK].reshape(m, _BLOCK)  # CFAR blocks
         padded_sums = np.zeros(m + 6)  # block sums with three empty blocks at each end
         self.sums = padded_sums[3 : 3 + m]
@@ -505,8 +502,9 @@ class ToneEstimator:
         self._hertz_per_radian = self.sample_rate / (2.0 * math.pi)
         self._half_sample_rate = 0.5 * self.sample_rate
         self._plans: dict[int, _Plan] = {}
+        self._fixed_plan: _Plan | None = None
         if self.window_size is not None:
-            plan = self._plan(self.window_size)
+            plan = self._fixed_plan = self._plan(self.window_size)
             if not plan.usable:
                 raise ValueError(
                     f"band {self.band[0]:g}–{self.band[1]:g} Hz spans fewer than {MIN_BAND_BINS} usable bins of "
@@ -592,23 +590,24 @@ class ToneEstimator:
         required = self.window_size or MIN_WINDOW
         if n < required:
             return self._invalid(f"too short: {n} samples, need {required}", n)
-        plan = self._plan(n)
+        plan = self._fixed_plan if n == self.window_size else self._plan(n)
         if not plan.usable:
             return self._invalid(
                 f"too short for the band: {n} samples give fewer than {MIN_BAND_BINS} bins in "
                 f"{self.band[0]:g}–{self.band[1]:g} Hz", n)
-        # Saturation needs equal consecutive samples: without any (the usual case for real, noisy data) only the
-        # energy has to be checked, which NaN and Inf make non-finite.
-        if self.clip_level is not None or np.count_nonzero(x[1:] == x[:-1]):
-            reason = self._screen(x)
-            if reason is not None:
-                return self._invalid(reason, n)
         mean = (float(np.dot(x, plan.ones)) if x.dtype == np.float64 else float(np.add.reduce(x, dtype=np.float64))) / n
         if not math.isfinite(mean):
             return self._invalid(self._screen(x) or "samples too large (sum overflows)", n)
         work = plan.work()
         xt = work.xt
         np.subtract(x, mean, out=xt, dtype=np.float64)
+        # Saturation needs equal consecutive samples: without any (the usual case for real, noisy data) only the
+        # energy has to be checked, which NaN and Inf make non-finite. (Equal samples stay equal without the mean;
+        # the converse can fail by rounding, which only costs the exact screen.)
+        if self.clip_level is not None or np.count_nonzero(np.equal(work.xt_next, work.xt_previous, out=work.equal)):
+            reason = self._screen(x)
+            if reason is not None:
+                return self._invalid(reason, n)
         energy = float(np.dot(xt, xt))
         if not (math.isfinite(energy) and energy > 0.0):
             reason = self._screen(x) or ("constant window" if energy == 0.0 else "samples too large (energy overflows)")
@@ -619,12 +618,18 @@ class ToneEstimator:
         n = plan.n
         np.multiply(work.xt, plan.window, out=work.windowed)
         _rfft(work.windowed, work.spectrum_full)
+        squares = work.squares
+        np.multiply(work.spectrum_floats, work.spectrum_floats, out=squares)
+        np.add(work.squares_re, work.squares_im, out=work.residual_power)  # measured power, until _residual
+        seed = self._seed(plan, work.residual_power, plan.s_lo + int(work.band.argmax()))
+        mode = _Fit(seed, 0.0, 0.0, _Moments(plan, work, seed), seed, plan.omega_lo, plan.omega_hi, False, 0.0, 0.0,
+                    None)
+        self._newton(plan, work, mode, ())
+        modes = [mode]
+        residual_power, level, peaks = self._residual(plan, work, modes, measured=True)
         power = work.power
-        np.multiply(work.spectrum_floats, work.spectrum_floats, out=work.squares)
-        np.add(work.squares_re, work.squares_im, out=power)
-        peak = plan.s_lo + int(work.band.argmax())
-        modes = [self._fit(plan, work, self._seed(plan, power, peak), [], plan.omega_lo, plan.omega_hi)]
-        residual_power, level, peaks = self._residual(plan, work, power, modes)
+        if peaks:  # the measured power is needed again
+            np.add(work.squares_re, work.squares_im, out=power)
         unresolved = False
         while peaks and len(modes) < self.max_tones:
             candidate = self._next_mode(plan, power, residual_power, peaks, modes)
@@ -639,7 +644,7 @@ class ToneEstimator:
                 unresolved = True
                 self._sweep(plan, work, modes)
             self._joint_amplitudes(plan, modes)
-            residual_power, level, peaks = self._residual(plan, work, power, modes)
+            residual_power, level, peaks = self._residual(plan, work, modes)
             if collapsed:
                 break
         # Other strong components leak into the modes' rectangular fit (a bias ∝ amplitude ratio / distance in bins,
@@ -653,7 +658,7 @@ class ToneEstimator:
                 fits = modes + extras
                 self._sweep(plan, work, extras + modes, sweeps=2)
                 self._joint_amplitudes(plan, fits)
-                residual_power, level, _ = self._residual(plan, work, power, fits)
+                residual_power, level, _ = self._residual(plan, work, fits)
         fitted = sum(fit.energy for fit in fits) if len(fits) > 1 else fits[0].energy
         noise_var = max(energy - fitted, 0.0) / (n - 1 - 3 * len(fits))
         floor = 1e-32 * energy / n  # float64 rounding: keeps σ and the SNR finite for noiseless windows
@@ -672,7 +677,7 @@ class ToneEstimator:
             # 1.5 whatever the offset): a transient that the rectangular fit turns into a "tone" but the Hann
             # window hardly sees (e.g. an impulse at the window's edge) is no evidence of a tone.
             tone_power = 0.0625 * amplitude2 * n * n  # Hann peak-bin power (A·N/4)²
-            lobe = sum(power[index - _LOBE : index + _LOBE + 1].tolist())
+            lobe = sum(squares[2 * (index - _LOBE) : 2 * (index + _LOBE + 1)].tolist())  # measured power
             evidence = eta * min(1.0, lobe / (1.5 * tone_power)) if tone_power > 0.0 else 0.0
             frequency = fit.omega * self._hertz_per_radian
             khz = 1e-3 * frequency
@@ -701,8 +706,11 @@ class ToneEstimator:
         elif unresolved:
             reason = (f"unresolved: a second mode closer than the resolution ({plan.bin_width:.3g} Hz) blends into "
                       "a reported tone")
-        return _frozen(ToneAnalysis, (tuple(tones), math.sqrt(max(noise_var, floor)), best_tonality, True, reason,
-                                      unresolved, self.sample_rate, n))
+        analysis = _new(ToneAnalysis)  # ToneAnalysis(...), as for Tone in _tone
+        analysis.__dict__.update(
+            tones=tuple(tones), noise_std=math.sqrt(max(noise_var, floor)), tonality=best_tonality, valid=True,
+            reason=reason, unresolved=unresolved, sample_rate=self.sample_rate, window_size=n)
+        return analysis
 
     # -- pieces -----------------------------------------------------------------------------------------------
     @staticmethod
@@ -848,8 +856,8 @@ class ToneEstimator:
         influence_scale = []
         for mode, centre in zip(modes, centres, strict=True):
             amplitude2 = mode.a * mode.a + mode.b * mode.b
-            coherent_snr = amplitude2 * plan.window_power * plan.n / (
-                2.0 * float(level[min(round(centre) // _BLOCK, level.size - 1)]) * self._inverse_peak_ratio)
+            coherent_snr = amplitude2 * plan.window_power * plan.n / max(
+                2.0 * float(level[min(round(centre) // _BLOCK, level.size - 1)]) * self._inverse_peak_ratio, 1e-300)
             sigma_bins = math.sqrt(12.0 / max(coherent_snr, 1e-300)) / (2.0 * math.pi)
             influence_scale.append(1.0 / (0.2 * sigma_bins * math.pi * 0.25 * plan.n * math.sqrt(amplitude2) + 1e-300))
         nuisance: list[tuple[float, int]] = []
@@ -907,9 +915,11 @@ class ToneEstimator:
             fit.energy = fit.a * yc[i] + fit.b * ys[i]
 
     def _residual(
-        self, plan: _Plan, work: _Work, power: np.ndarray, fits: list[_Fit]
+        self, plan: _Plan, work: _Work, fits: list[_Fit], measured: bool = False
     ) -> tuple[np.ndarray, np.ndarray, list[int]]:
         """The Hann spectrum's power with the exact spectra of the fitted tones subtracted (±_MODEL bins).
+
+        Works in ``work.residual_power``, which holds the measured power on entry if ``measured``.
 
         Returns the residual power over the region, the CFAR threshold per block of _BLOCK bins (``peak_threshold``
         times the noise mean of the blocks 2 and 3 away on either side), and the bins whose residual exceeds the
@@ -918,7 +928,8 @@ class ToneEstimator:
         n = plan.n
         size = plan.size
         residual_power = work.residual_power
-        np.add(power, 1e-300, out=residual_power)  # > 0, so every noise mean is
+        if not measured:
+            np.add(work.squares_re, work.squares_im, out=residual_power)
         spectrum = work.spectrum
         residual = spectrum.copy() if len(fits) > 1 else spectrum
         for fit in fits:
@@ -1027,8 +1038,13 @@ class ToneEstimator:
         phase = math.remainder(phase, 2.0 * math.pi)
         if phase <= -math.pi:
             phase += 2.0 * math.pi
-        return _frozen(Tone, (frequency, amplitude, displacement, phase, eta, frequency_std, amplitude_std,
-                              displacement * relative, harmonics, math.sqrt(local_var), tonality))
+        tone = _new(Tone)  # Tone(...) without the per-field object.__setattr__ of a frozen __init__
+        tone.__dict__.update(
+            frequency=frequency, amplitude=amplitude, displacement_amplitude=displacement, phase=phase, snr=eta,
+            frequency_std=frequency_std, amplitude_std=amplitude_std,
+            displacement_amplitude_std=displacement * relative, harmonics=harmonics, noise_std=math.sqrt(local_var),
+            tonality=tonality)
+        return tone
 
 
 _FLOATS = (np.dtype(np.float64), np.dtype(np.float32))
