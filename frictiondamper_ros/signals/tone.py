@@ -86,6 +86,7 @@ _MODEL = 16  # half-width over which a fitted tone's Hann spectrum is subtracted
 _MOMENTS = 6  # moments u^0 .. u^5 kept for the Taylor continuation
 _REACH = 0.4  # |δω|·N/2 [rad] beyond which the moments are evaluated afresh (Taylor remainder < 1e-6)
 _NEWTON_STEPS = 8
+_THIRD = 1.0 / 3.0
 _SWEEPS = 4
 
 
@@ -280,8 +281,9 @@ class _Plan:
         self.bin_phase = np.exp(-1j * self.bin_omega * self.centre)
         self.bin_sign_phase = np.where(bins % 2 == 0, 1.0, -1.0) * self.bin_phase
         self.half_angles = np.stack((-0.5 * self.bin_omega, 0.5 * self.bin_omega))  # sin((ω ∓ ω_k)/2) arguments − ω/2
-        # sin and cos of those angles, so that sin((ω ∓ ω_k)/2) = (sin, cos) · (cos ω/2, sin ω/2): one product.
-        self.half_trig = np.stack((np.sin(self.half_angles.T), np.cos(self.half_angles.T)), axis=-1)  # (bins, 2, 2)
+        # sin and cos of those angles, so that sin((ω ∓ ω_k)/2) = (sin, cos) · (cos ω/2, sin ω/2): row 2k + t holds
+        # angle t at bin k, so a slice of bins is one matrix-vector product.
+        self.half_trig = np.stack((np.sin(self.half_angles.T), np.cos(self.half_angles.T)), axis=-1).reshape(-1, 2)
         self.slice_phase = np.exp(1j * math.pi / n * np.arange(size)).tolist()  # e^{jπ i0/N}
         self.bins_per_radian = n / (2.0 * math.pi)
         self.min_noise_bandwidth = MIN_NOISE_BINS * self.bin_width
@@ -363,6 +365,7 @@ class _Work:
         self.coefficients = np.empty(2, dtype=np.complex128)
         self.half_phase = np.empty(2)
         self.inverse = np.empty((width + 2, 2))
+        self.inverse_flat = self.inverse.reshape(-1)
         self.inverse_rows = self.inverse.T
         self.kernel = np.empty((2, 2 * width))
         self.kernel_complex = self.kernel.view(np.complex128)
@@ -759,10 +762,11 @@ class ToneEstimator:
             if omega == moments.omega:  # at the expansion point (the first step from the seed)
                 a0, a1, a2 = z0, z1, z2
             else:
-                t = 1j * (omega - moments.omega) * h
-                a0 = z0 + t * (z1 + t / 2 * (z2 + t / 3 * (z3 + t / 4 * (z4 + t / 5 * z5))))
-                a1 = z1 + t * (z2 + t / 2 * (z3 + t / 3 * (z4 + t / 4 * z5)))
-                a2 = z2 + t * (z3 + t / 2 * (z4 + t / 3 * z5))
+                t = 1j * h * (omega - moments.omega)
+                t2, t3, t4 = 0.5 * t, _THIRD * t, 0.25 * t
+                a0 = z0 + t * (z1 + t2 * (z2 + t3 * (z3 + t4 * (z4 + 0.2 * t * z5))))
+                a1 = z1 + t * (z2 + t2 * (z3 + t3 * (z4 + t4 * z5)))
+                a2 = z2 + t * (z3 + t2 * (z4 + t3 * z5))
             c0, s0, c1, s1, c2, s2 = a0.real, a0.imag, h * a1.real, h * a1.imag, h2 * a2.real, h2 * a2.imag
             # D(ω) and D(2ω) with their derivatives (_dirichlet, inlined) from the sines and cosines of ω/2, Nω/2.
             sh, ch, sn, cn = sin(0.5 * omega), cos(0.5 * omega), sin(half_n * omega), cos(half_n * omega)
@@ -952,7 +956,7 @@ class ToneEstimator:
                 half_phase[0] = math.cos(0.5 * omega)
                 half_phase[1] = math.sin(0.5 * omega)
                 inverse = work.inverse
-                np.dot(plan.half_trig[i0 : i1 + 3], half_phase, out=inverse)  # sin((ω ∓ ω_k)/2)
+                np.dot(plan.half_trig[2 * i0 : 2 * i1 + 6], half_phase, out=work.inverse_flat)  # sin((ω ∓ ω_k)/2)
                 np.divide(1.0, inverse, out=inverse)
                 np.dot(work.inverse_rows, plan.hann_taps_floats, out=work.kernel)  # Hann spectra of e^{±jωm}
                 np.dot(coefficients, work.kernel_complex, out=work.model)
