@@ -624,7 +624,13 @@ class ToneEstimator:
         squares = work.squares
         np.multiply(work.spectrum_floats, work.spectrum_floats, out=squares)
         np.add(work.squares_re, work.squares_im, out=work.residual_power)  # measured power, until _residual
-        seed = self._seed(plan, work.residual_power, plan.s_lo + int(work.band.argmax()))
+        peak = plan.s_lo + int(work.band.argmax())  # 2 <= peak <= size - 3: _seed's 3-bin interpolation, inlined
+        lo, mid, hi = work.residual_power[peak - 1 : peak + 2].tolist()
+        lo, mid, hi = math.sqrt(lo), math.sqrt(mid), math.sqrt(hi)
+        denominator = lo + 2.0 * mid + hi
+        offset = 2.0 * (hi - lo) / denominator if denominator > 0.0 else 0.0
+        offset = -0.5 if offset < -0.5 else 0.5 if offset > 0.5 else offset
+        seed = (plan.e_lo + peak + offset) / plan.bins_per_radian
         mode = _Fit(seed, 0.0, 0.0, _Moments(plan, work, seed), seed, plan.omega_lo, plan.omega_hi, False, 0.0, 0.0,
                     None)
         self._newton(plan, work, mode, ())
@@ -699,7 +705,23 @@ class ToneEstimator:
                         residual_lobe > _UNRESOLVED_FLOOR * tone_power):
                     unresolved = True
             harmonics = tuple(h.omega * self._hertz_per_radian for h in fits if h.parent is fit) if extras else ()
-            tones.append(self._tone(plan, fit, math.sqrt(amplitude2), local_var, eta, frequency, tonality, harmonics))
+            # Uncertainties: the Cramér–Rao bounds at the measured SNR (module docstring); ω in rad/sample.
+            amplitude = math.sqrt(amplitude2)
+            frequency_std = math.sqrt(12.0 / (eta * n * (n * n - 1.0))) * self._hertz_per_radian
+            amplitude_std = math.sqrt(2.0 * local_var / n)
+            order = self._order
+            displacement = amplitude / (2.0 * math.pi * frequency) ** order
+            relative = math.hypot(amplitude_std / amplitude, order * frequency_std / frequency)
+            phase = math.remainder(math.atan2(-fit.b, fit.a) - fit.omega * plan.centre, 2.0 * math.pi)
+            if phase <= -math.pi:
+                phase += 2.0 * math.pi
+            tone = _new(Tone)  # Tone(...) without the per-field object.__setattr__ of a frozen __init__
+            tone.__dict__.update(
+                frequency=frequency, amplitude=amplitude, displacement_amplitude=displacement, phase=phase, snr=eta,
+                frequency_std=frequency_std, amplitude_std=amplitude_std,
+                displacement_amplitude_std=displacement * relative, harmonics=harmonics,
+                noise_std=math.sqrt(local_var), tonality=tonality)
+            tones.append(tone)
         if len(tones) > 1:
             tones.sort(key=lambda tone: -tone.amplitude)
         reason = None
@@ -709,7 +731,7 @@ class ToneEstimator:
         elif unresolved:
             reason = (f"unresolved: a second mode closer than the resolution ({plan.bin_width:.3g} Hz) blends into "
                       "a reported tone")
-        analysis = _new(ToneAnalysis)  # ToneAnalysis(...), as for Tone in _tone
+        analysis = _new(ToneAnalysis)  # ToneAnalysis(...), as for Tone above
         analysis.__dict__.update(
             tones=tuple(tones), noise_std=math.sqrt(max(noise_var, floor)), tonality=best_tonality, valid=True,
             reason=reason, unresolved=unresolved, sample_rate=self.sample_rate, window_size=n)
@@ -1026,29 +1048,6 @@ class ToneEstimator:
                 continue
             best, best_power = index, value
         return best
-
-    def _tone(
-        self, plan: _Plan, fit: _Fit, amplitude: float, local_var: float, eta: float, frequency: float,
-        tonality: float, harmonics: tuple[float, ...],
-    ) -> Tone:
-        n = plan.n
-        frequency_std = math.sqrt(12.0 / (eta * n * (n * n - 1.0))) * self._hertz_per_radian  # ω: rad/sample
-        amplitude_std = math.sqrt(2.0 * local_var / n)
-        angular = 2.0 * math.pi * frequency
-        order = self._order
-        displacement = amplitude / angular**order
-        relative = math.hypot(amplitude_std / amplitude, order * frequency_std / frequency)
-        phase = math.atan2(-fit.b, fit.a) - fit.omega * plan.centre
-        phase = math.remainder(phase, 2.0 * math.pi)
-        if phase <= -math.pi:
-            phase += 2.0 * math.pi
-        tone = _new(Tone)  # Tone(...) without the per-field object.__setattr__ of a frozen __init__
-        tone.__dict__.update(
-            frequency=frequency, amplitude=amplitude, displacement_amplitude=displacement, phase=phase, snr=eta,
-            frequency_std=frequency_std, amplitude_std=amplitude_std,
-            displacement_amplitude_std=displacement * relative, harmonics=harmonics, noise_std=math.sqrt(local_var),
-            tonality=tonality)
-        return tone
 
 
 _FLOATS = (np.dtype(np.float64), np.dtype(np.float32))
