@@ -250,8 +250,20 @@ class BagPlayer:
             done.set()
             thread.join()
             sys.setswitchinterval(switch_interval)
+        if not self._stop.is_set():
+            self._wait_for_acknowledgements()
         return PlaybackResult(published, per_topic, loops, self.skipped_topics, tuple(timings),
                               interrupted=self._stop.is_set())
+
+    def _wait_for_acknowledgements(self, timeout: float = 5.0) -> None:
+        """Let reliable subscribers acknowledge the last messages: a process that exits right after publishing
+        would otherwise take messages still in flight (or awaiting a resend) with it."""
+        from rclpy.duration import Duration
+
+        deadline = time.monotonic() + timeout
+        for publisher in self.publishers.values():
+            remaining = max(0.0, deadline - time.monotonic())
+            publisher.wait_for_all_acked(Duration(nanoseconds=int(remaining * 1e9)))
 
     def _next(self, buffer: queue.Queue[Any]) -> Any:
         """The next message or ``_END`` from the read-ahead thread; None when stopped."""
