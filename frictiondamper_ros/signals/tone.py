@@ -1017,8 +1017,10 @@ class ToneEstimator:
         np.multiply(level, plan.cfar_scale, out=level)
         excess = work.excess
         np.greater(cells, work.level_column, out=excess)
-        excess[0, : _EDGE_BINS - 1] = False  # next to DC: the window's mean leaks there
         if not np.count_nonzero(excess):  # the usual case: nothing stands out
+            return residual_power, level, []
+        excess[0, : _EDGE_BINS - 1] = False  # next to DC: the window's mean leaks there
+        if not np.count_nonzero(excess):
             return residual_power, level, []
         lobes = [round(fit.omega * plan.bins_per_radian) - plan.e_lo for fit in fits]
         peaks = [index for index in np.flatnonzero(excess).tolist()
