@@ -200,7 +200,8 @@ def _basis_vec(co: _Coefficients, t: np.ndarray) -> tuple[np.ndarray, np.ndarray
     p = ecs + co.rho * esn
     g = esn / co.wd
     gp = ecs - co.rho * esn
-    G1 = (1.0 - p) / co.k
+    with np.errstate(divide="ignore", invalid="ignore"):  # k = r² underflows for tiny r: the series below applies
+        G1 = (1.0 - p) / co.k
     small = t < _SERIES_LIMIT / co.r
     if small.any():
         values = np.vander(t[small], _SERIES_TERMS + 2, increasing=True) @ co.series_matrix
