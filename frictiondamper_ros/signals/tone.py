@@ -383,12 +383,12 @@ class _Moments:
 
     def __init__(self, plan: _Plan, work: _Work, omega: float) -> None:
         phases = work.phases
-        np.multiply(plan.phase_indices, omega, out=phases)
-        np.exp(phases, out=phases)  # a_q, then b_r
-        np.multiply(work.phases_b, plan.beta_powers, out=work.steps)  # b_r β_r^j
-        np.dot(work.blocks, work.steps_floats, out=work.inner)  # Y[q, j]
-        np.multiply(work.inner_complex, work.phases_a, out=work.inner_complex)  # a_q Y[q, j]
-        np.dot(plan.moment_weights, work.inner_pairs, out=work.moments)
+        np.multiply(plan.phase_indices, omega, phases)
+        np.exp(phases, phases)  # a_q, then b_r
+        np.multiply(work.phases_b, plan.beta_powers, work.steps)  # b_r β_r^j
+        np.dot(work.blocks, work.steps_floats, work.inner)  # Y[q, j]
+        np.multiply(work.inner_complex, work.phases_a, work.inner_complex)  # a_q Y[q, j]
+        np.dot(plan.moment_weights, work.inner_pairs, work.moments)
         self.z = work.moments_complex.tolist()
         self.omega = omega
         self.half = plan.half
@@ -598,16 +598,20 @@ class ToneEstimator:
             return self._invalid(
                 f"too short for the band: {n} samples give fewer than {MIN_BAND_BINS} bins in "
                 f"{self.band[0]:g}–{self.band[1]:g} Hz", n)
-        mean = (float(np.dot(x, plan.ones)) if x.dtype == np.float64 else float(np.add.reduce(x, dtype=np.float64))) / n
+        double = x.dtype == np.float64
+        mean = (float(np.dot(x, plan.ones)) if double else float(np.add.reduce(x, dtype=np.float64))) / n
         if not math.isfinite(mean):
             return self._invalid(self._screen(x) or "samples too large (sum overflows)", n)
         work = plan.work()
         xt = work.xt
-        np.subtract(x, mean, out=xt, dtype=np.float64)
+        if double:
+            np.subtract(x, mean, xt)
+        else:  # in float64, not float32 (a Python float does not promote)
+            np.subtract(x, mean, out=xt, dtype=np.float64)
         # Saturation needs equal consecutive samples: without any (the usual case for real, noisy data) only the
         # energy has to be checked, which NaN and Inf make non-finite. (Equal samples stay equal without the mean;
         # the converse can fail by rounding, which only costs the exact screen.)
-        if self.clip_level is not None or np.count_nonzero(np.equal(work.xt_next, work.xt_previous, out=work.equal)):
+        if self.clip_level is not None or np.count_nonzero(np.equal(work.xt_next, work.xt_previous, work.equal)):
             reason = self._screen(x)
             if reason is not None:
                 return self._invalid(reason, n)
@@ -619,11 +623,11 @@ class ToneEstimator:
 
     def _analyse(self, plan: _Plan, work: _Work, energy: float) -> ToneAnalysis:
         n = plan.n
-        np.multiply(work.xt, plan.window, out=work.windowed)
+        np.multiply(work.xt, plan.window, work.windowed)
         _rfft(work.windowed, work.spectrum_full)
         squares = work.squares
-        np.multiply(work.spectrum_floats, work.spectrum_floats, out=squares)
-        np.add(work.squares_re, work.squares_im, out=work.residual_power)  # measured power, until _residual
+        np.multiply(work.spectrum_floats, work.spectrum_floats, squares)
+        np.add(work.squares_re, work.squares_im, work.residual_power)  # measured power, until _residual
         peak = plan.s_lo + int(work.band.argmax())  # 2 <= peak <= size - 3: _seed's 3-bin interpolation, inlined
         lo, mid, hi = work.residual_power[peak - 1 : peak + 2].tolist()
         lo, mid, hi = math.sqrt(lo), math.sqrt(mid), math.sqrt(hi)
@@ -638,7 +642,7 @@ class ToneEstimator:
         residual_power, level, peaks = self._residual(plan, work, modes, measured=True)
         power = work.power
         if peaks:  # the measured power is needed again
-            np.add(work.squares_re, work.squares_im, out=power)
+            np.add(work.squares_re, work.squares_im, power)
         unresolved = False
         while peaks and len(modes) < self.max_tones:
             candidate = self._next_mode(plan, power, residual_power, peaks, modes)
@@ -955,7 +959,7 @@ class ToneEstimator:
         size = plan.size
         residual_power = work.residual_power
         if not measured:
-            np.add(work.squares_re, work.squares_im, out=residual_power)
+            np.add(work.squares_re, work.squares_im, residual_power)
         spectrum = work.spectrum
         residual = spectrum.copy() if len(fits) > 1 else spectrum
         for fit in fits:
@@ -978,23 +982,23 @@ class ToneEstimator:
                 half_phase[0] = math.cos(0.5 * omega)
                 half_phase[1] = math.sin(0.5 * omega)
                 inverse = work.inverse
-                np.dot(plan.half_trig[2 * i0 : 2 * i1 + 6], half_phase, out=work.inverse_flat)  # sin((ω ∓ ω_k)/2)
-                np.divide(1.0, inverse, out=inverse)
-                np.dot(work.inverse_rows, plan.hann_taps_floats, out=work.kernel)  # Hann spectra of e^{±jωm}
-                np.dot(coefficients, work.kernel_complex, out=work.model)
+                np.dot(plan.half_trig[2 * i0 : 2 * i1 + 6], half_phase, work.inverse_flat)  # sin((ω ∓ ω_k)/2)
+                np.divide(1.0, inverse, inverse)
+                np.dot(work.inverse_rows, plan.hann_taps_floats, work.kernel)  # Hann spectra of e^{±jωm}
+                np.dot(coefficients, work.kernel_complex, work.model)
                 region = work.region
-                np.subtract(residual[i0 : i1 + 1], work.model, out=region)
+                np.subtract(residual[i0 : i1 + 1], work.model, region)
                 if residual is not spectrum:
                     residual[i0 : i1 + 1] = region
-                np.multiply(work.region_floats, work.region_floats, out=work.region_squares)
-                np.add(work.region_re, work.region_im, out=residual_power[i0 : i1 + 1])
+                np.multiply(work.region_floats, work.region_floats, work.region_squares)
+                np.add(work.region_re, work.region_im, residual_power[i0 : i1 + 1])
                 continue
             # Clipped at an end of the region, or on a bin.
             if abs(offset - nearest) > 1e-6:
                 scale = 0.5 * math.sin(0.5 * n * omega)
                 coefficients = np.array((complex(scale * fit.a, -scale * fit.b), complex(scale * fit.a, scale * fit.b)))
                 inverse = np.sin(plan.half_angles[:, i0 : i1 + 3] + 0.5 * omega)
-                np.divide(1.0, inverse, out=inverse)
+                np.divide(1.0, inverse, inverse)
                 rect = (coefficients @ inverse) * plan.bin_sign_phase[i0 : i1 + 3]
             else:  # on a bin: the general form copes with sin(0) = 0
                 wk = plan.bin_omega[i0 : i1 + 3]
@@ -1007,16 +1011,16 @@ class ToneEstimator:
             if residual is not spectrum:
                 residual[i0 : i1 + 1] = region
             squares = region.view(np.float64) ** 2
-            np.add(squares[0::2], squares[1::2], out=residual_power[i0 : i1 + 1])
+            np.add(squares[0::2], squares[1::2], residual_power[i0 : i1 + 1])
         # CFAR: a block's noise mean is the mean power of the blocks 2 and 3 away on either side.
         cells = work.cells
-        np.dot(cells, _ONES, out=work.sums)
+        np.dot(cells, _ONES, work.sums)
         level = work.level  # threshold × noise mean, per block
-        np.add(work.pairs_left, work.pairs_right, out=work.pairs)  # blocks b−3 + b−2, …, b+2 + b+3
-        np.add(work.pairs_low, work.pairs_high, out=level)
-        np.multiply(level, plan.cfar_scale, out=level)
+        np.add(work.pairs_left, work.pairs_right, work.pairs)  # blocks b−3 + b−2, …, b+2 + b+3
+        np.add(work.pairs_low, work.pairs_high, level)
+        np.multiply(level, plan.cfar_scale, level)
         excess = work.excess
-        np.greater(cells, work.level_column, out=excess)
+        np.greater(cells, work.level_column, excess)
         if not np.count_nonzero(excess):  # the usual case: nothing stands out
             return residual_power, level, []
         excess[0, : _EDGE_BINS - 1] = False  # next to DC: the window's mean leaks there
