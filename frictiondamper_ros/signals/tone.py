@@ -86,6 +86,7 @@ _MODEL = 16  # half-width over which a fitted tone's Hann spectrum is subtracted
 _MOMENTS = 6  # moments u^0 .. u^5 kept for the Taylor continuation
 _REACH = 0.4  # |δω|·N/2 [rad] beyond which the moments are evaluated afresh (Taylor remainder < 1e-6)
 _NEWTON_STEPS = 8
+_NEWTON_TOLERANCE = 1e-3  # [bins]; a step below ten times this is followed by one chord step, then done
 _THIRD = 1.0 / 3.0
 _SWEEPS = 4
 
@@ -288,8 +289,8 @@ class _Plan:
         self.bins_per_radian = n / (2.0 * math.pi)
         self.min_noise_bandwidth = MIN_NOISE_BINS * self.bin_width
         self.bin_omega_step = 2.0 * math.pi / n
-        # n, N/2, 2/N, 1 − N², Newton's tolerance (10⁻³ bin) and step limit (¼ bin) [rad/sample], (N/2)².
-        self.newton_constants = (n, 0.5 * n, 2.0 / n, 1.0 - n * n, 1e-3 * self.bin_omega_step,
+        # n, N/2, 2/N, 1 − N², Newton's tolerance and step limit (¼ bin) [rad/sample], (N/2)².
+        self.newton_constants = (n, 0.5 * n, 2.0 / n, 1.0 - n * n, _NEWTON_TOLERANCE * self.bin_omega_step,
                                  0.25 * self.bin_omega_step, 0.25 * n * n)
         self.omega_lo = 2.0 * math.pi * (k_lo - 0.5) / n
         self.omega_hi = 2.0 * math.pi * (k_hi + 0.5) / n
@@ -679,23 +680,39 @@ class ToneEstimator:
         tones: list[Tone] = []
         best_tonality = -math.inf
         last_block = level.size - 1
+        s_lo, s_hi = plan.s_lo, plan.s_hi
+        hertz = self._hertz_per_radian
         for fit in modes:
-            index = round(fit.omega * plan.bins_per_radian) - plan.e_lo
-            index = plan.s_lo if index < plan.s_lo else plan.s_hi if index > plan.s_hi else index
-            local_noise = level.item(min(index // _BLOCK, last_block)) * self._inverse_peak_ratio
-            local_var = max(local_noise / plan.window_power, floor)
-            amplitude2 = fit.a * fit.a + fit.b * fit.b
+            omega, a, b = fit.omega, fit.a, fit.b
+            index = round(omega * plan.bins_per_radian) - plan.e_lo
+            if index < s_lo:
+                index = s_lo
+            elif index > s_hi:
+                index = s_hi
+            block = index // _BLOCK
+            local_noise = level.item(block if block < last_block else last_block) * self._inverse_peak_ratio
+            local_var = local_noise / plan.window_power
+            if local_var < floor:
+                local_var = floor
+            amplitude2 = a * a + b * b
             eta = amplitude2 / (2.0 * local_var)
             # The Hann main lobe must hold the power the fitted tone predicts (Σ over 5 bins of the Hann kernel² is
             # 1.5 whatever the offset): a transient that the rectangular fit turns into a "tone" but the Hann
             # window hardly sees (e.g. an impulse at the window's edge) is no evidence of a tone.
             tone_power = 0.0625 * amplitude2 * n * n  # Hann peak-bin power (A·N/4)²
             lobe = sum(squares[2 * (index - _LOBE) : 2 * (index + _LOBE + 1)].tolist())  # measured power
-            evidence = eta * min(1.0, lobe / (1.5 * tone_power)) if tone_power > 0.0 else 0.0
-            frequency = fit.omega * self._hertz_per_radian
+            if tone_power > 0.0:
+                share = lobe / (1.5 * tone_power)
+                evidence = eta * share if share < 1.0 else eta
+            else:
+                evidence = 0.0
+            frequency = omega * hertz
             khz = 1e-3 * frequency
-            bandwidth = max(25.0 + 75.0 * (1.0 + 1.4 * khz * khz) ** 0.69, plan.min_noise_bandwidth)
-            tonality = 10.0 * math.log10(max(evidence, 1e-300) * self._half_sample_rate / bandwidth)
+            bandwidth = 25.0 + 75.0 * (1.0 + 1.4 * khz * khz) ** 0.69
+            if bandwidth < plan.min_noise_bandwidth:
+                bandwidth = plan.min_noise_bandwidth
+            tonality = 10.0 * math.log10(
+                (1e-300 if evidence < 1e-300 else evidence) * self._half_sample_rate / bandwidth)
             if tonality > best_tonality:
                 best_tonality = tonality
             if evidence * n < self._min_coherent_snr:
@@ -708,15 +725,15 @@ class ToneEstimator:
                 if residual_lobe > _UNRESOLVED_RATIO * (2 * _LOBE + 1) * local_noise and (
                         residual_lobe > _UNRESOLVED_FLOOR * tone_power):
                     unresolved = True
-            harmonics = tuple(h.omega * self._hertz_per_radian for h in fits if h.parent is fit) if extras else ()
+            harmonics = tuple(h.omega * hertz for h in fits if h.parent is fit) if extras else ()
             # Uncertainties: the Cramér–Rao bounds at the measured SNR (module docstring); ω in rad/sample.
             amplitude = math.sqrt(amplitude2)
-            frequency_std = math.sqrt(12.0 / (eta * n * (n * n - 1.0))) * self._hertz_per_radian
+            frequency_std = math.sqrt(12.0 / (eta * n * (n * n - 1.0))) * hertz
             amplitude_std = math.sqrt(2.0 * local_var / n)
             order = self._order
             displacement = amplitude / (2.0 * math.pi * frequency) ** order
             relative = math.hypot(amplitude_std / amplitude, order * frequency_std / frequency)
-            phase = math.remainder(math.atan2(-fit.b, fit.a) - fit.omega * plan.centre, 2.0 * math.pi)
+            phase = math.remainder(math.atan2(-b, a) - omega * plan.centre, 2.0 * math.pi)
             if phase <= -math.pi:
                 phase += 2.0 * math.pi
             tone = _new(Tone)  # Tone(...) without the per-field object.__setattr__ of a frozen __init__
@@ -774,7 +791,10 @@ class ToneEstimator:
         """Maximise the concentrated LS objective J(ω) of ``fit`` with ``others`` held fixed; set ω, a, b, energy.
 
         Newton's method from the coarse frequency; it stops once a step is below 10⁻³ bin (the quadratic
-        convergence leaves ~10⁻⁶ bin) and carries C, S to the last step by their Taylor series.
+        convergence leaves ~10⁻⁶ bin) and carries C, S to the last step by their Taylor series. After a step below
+        10⁻² bin (most windows below ~30 dB SNR), one chord step (J' anew, the J'' of that step: no second
+        derivatives) ends it; it leaves ~κ²·step³ with κ = J'''/2J'' below 1 per bin, ~10⁻⁶ bin again, for half the
+        work of a Newton step.
         """
         n, half_n, two_over_n, curvature, tolerance, limit, h2 = plan.newton_constants
         h = half_n
@@ -782,9 +802,38 @@ class ToneEstimator:
         omega = fit.omega
         moments = fit.moments
         sin, cos = math.sin, math.cos
+        chord, j2 = False, -1.0
+        chord_limit = 10.0 * tolerance
         for _ in range(_NEWTON_STEPS):
-            # C, S and derivatives at ω by the moments' Taylor series (_Moments.at, inlined).
             z0, z1, z2, z3, z4, z5 = moments.z
+            if chord:
+                # The chord step: J' at ω, J'' of the last step (the second derivatives are not needed).
+                t = 1j * h * (omega - moments.omega)
+                t2, t3, t4 = 0.5 * t, _THIRD * t, 0.25 * t
+                a0 = z0 + t * (z1 + t2 * (z2 + t3 * (z3 + t4 * (z4 + 0.2 * t * z5))))
+                a1 = z1 + t * (z2 + t2 * (z3 + t3 * (z4 + t4 * z5)))
+                c, s, cd, sd = a0.real, a0.imag, -h * a1.imag, h * a1.real
+                sh, ch, sn, cn = sin(0.5 * omega), cos(0.5 * omega), sin(half_n * omega), cos(half_n * omega)
+                dw = sn / sh
+                dw1 = (n * cn * sh - sn * ch) / (2.0 * sh * sh)
+                sh, ch, sn, cn = 2.0 * sh * ch, ch * ch - sh * sh, 2.0 * sn * cn, cn * cn - sn * sn  # at 2ω
+                d2w = sn / sh
+                d2w1 = (n * cn * sh - sn * ch) / (2.0 * sh * sh)
+                p = half_n + 0.5 * d2w - dw * dw / n
+                q = half_n - 0.5 * d2w
+                pd = d2w1 - two_over_n * dw * dw1
+                qd = -d2w1
+                cp, sq = c / p, s / q
+                step = -(cp * (2.0 * cd - cp * pd) + sq * (2.0 * sd - sq * qd)) / j2
+                step = min(max(step, -limit), limit)
+                step = min(max(omega + step, lo), hi) - omega
+                c += step * cd
+                s += step * sd
+                p += step * pd
+                q += step * qd
+                omega += step
+                break
+            # C, S and derivatives at ω by the moments' Taylor series (_Moments.at, inlined).
             if omega == moments.omega:  # at the expansion point (the first step from the seed)
                 a0, a1, a2 = z0, z1, z2
             else:
@@ -843,6 +892,8 @@ class ToneEstimator:
                 q += step * qd
                 omega += step
                 break
+            # A step below 10⁻² bin leaves κ·step² ≲ 10⁻⁴ bin (κ < 1/bin): one chord step then leaves ~κ²·step³.
+            chord = j2 < 0.0 and not others and abs(step) < chord_limit
             omega += step
             if abs(omega - moments.omega) * h > _REACH:
                 moments = fit.moments = _Moments(plan, work, omega)
