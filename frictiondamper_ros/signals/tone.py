@@ -363,8 +363,9 @@ class _Work:
         self.moments_complex = self.moments.view(np.complex128)[:, 0]
         # A tone's Hann spectrum over ±_MODEL bins.
         width = 2 * _MODEL + 1
-        self.coefficients = np.empty(2, dtype=np.complex128)
-        self.half_phase = np.empty(2)
+        self.parameters = np.empty(6)
+        self.half_phase = self.parameters[:2]
+        self.coefficients = self.parameters[2:].view(np.complex128)
         self.inverse = np.empty((width + 2, 2))
         self.inverse_flat = self.inverse.reshape(-1)
         self.inverse_rows = self.inverse.T
@@ -1026,17 +1027,15 @@ class ToneEstimator:
                 # D(ω ∓ ω_k) = (−1)^k sin(Nω/2) / sin((ω ∓ ω_k)/2): one shared numerator; the bin phase
                 # (−1)^k e^{−jω_k (N−1)/2} = e^{jπk/N} is e^{jπ i0/N} (here) times the phase in plan.hann_taps.
                 scale = 0.5 * math.sin(0.5 * n * omega) * plan.slice_phase[i0]
-                coefficients = work.coefficients
-                coefficients[0] = scale * complex(fit.a, -fit.b)
-                coefficients[1] = scale * complex(fit.a, fit.b)
-                half_phase = work.half_phase
-                half_phase[0] = math.cos(0.5 * omega)
-                half_phase[1] = math.sin(0.5 * omega)
+                minus, plus = scale * complex(fit.a, -fit.b), scale * complex(fit.a, fit.b)
+                # (cos ω/2, sin ω/2) and the two coefficients, in one assignment
+                work.parameters[:] = (math.cos(0.5 * omega), math.sin(0.5 * omega), minus.real, minus.imag,
+                                      plus.real, plus.imag)
                 inverse = work.inverse
-                np.dot(plan.half_trig[2 * i0 : 2 * i1 + 6], half_phase, work.inverse_flat)  # sin((ω ∓ ω_k)/2)
+                np.dot(plan.half_trig[2 * i0 : 2 * i1 + 6], work.half_phase, work.inverse_flat)  # sin((ω ∓ ω_k)/2)
                 np.divide(1.0, inverse, inverse)
                 np.dot(work.inverse_rows, plan.hann_taps_floats, work.kernel)  # Hann spectra of e^{±jωm}
-                np.dot(coefficients, work.kernel_complex, work.model)
+                np.dot(work.coefficients, work.kernel_complex, work.model)
                 region = work.region
                 np.subtract(residual[i0 : i1 + 1], work.model, region)
                 if residual is not spectrum:
