@@ -51,14 +51,15 @@ def require_in_range(
     the interval where there is one (``"mass must be in (0, inf) kg, got -1"``), and ``"must be a number in ..."``
     for a value that is not a number at all.
     """
-    interval = interval_text(low, high, low_inclusive=low_inclusive, high_inclusive=high_inclusive, unit=unit)
     try:
         number = float(value)
     except (TypeError, ValueError):
+        interval = interval_text(low, high, low_inclusive=low_inclusive, high_inclusive=high_inclusive, unit=unit)
         raise ValueError(f"{name} must be a number in {interval}, got {value!r}") from None
     above = number >= low if low_inclusive else number > low
     below = number <= high if high_inclusive else number < high
-    if not (math.isfinite(number) and above and below):
+    if not (above and below and math.isfinite(number)):
+        interval = interval_text(low, high, low_inclusive=low_inclusive, high_inclusive=high_inclusive, unit=unit)
         raise ValueError(f"{name} must be in {interval}, got {value!r}")
     return number
 
