@@ -179,6 +179,7 @@ class ToneAnalysis:
         return cls((), math.nan, math.nan, False, reason, False, sample_rate, window_size)
 
 
+# ndarray.dot rather than np.dot, which goes through numpy's Python-level __array_function__ dispatch first.
 _new = object.__new__  # results are built as object.__new__(cls) + __dict__.update(fields): a microsecond a Tone
 
 
@@ -388,9 +389,9 @@ class _Moments:
         np.multiply(plan.phase_indices, omega, phases)
         np.exp(phases, phases)  # a_q, then b_r
         np.multiply(work.phases_b, plan.beta_powers, work.steps)  # b_r β_r^j
-        np.dot(work.blocks, work.steps_floats, work.inner)  # Y[q, j]
+        work.blocks.dot(work.steps_floats, work.inner)  # Y[q, j]
         np.multiply(work.inner_complex, work.phases_a, work.inner_complex)  # a_q Y[q, j]
-        np.dot(plan.moment_weights, work.inner_pairs, work.moments)
+        plan.moment_weights.dot(work.inner_pairs, work.moments)
         self.z = work.moments_complex.tolist()
         self.omega = omega
         self.half = plan.half
@@ -588,20 +589,25 @@ class ToneEstimator:
             For a non-float dtype, a non-1-D array, or more samples than ``window_size``.
         """
         x = samples
-        if type(x) is not np.ndarray or x.ndim != 1 or x.dtype not in _FLOATS or (
-                self.window_size is not None and x.size > self.window_size):
-            x = self._as_samples(samples)
-        n = x.size
-        required = self.window_size or MIN_WINDOW
-        if n < required:
-            return self._invalid(f"too short: {n} samples, need {required}", n)
-        plan = self._fixed_plan if n == self.window_size else self._plan(n)
-        if not plan.usable:
-            return self._invalid(
-                f"too short for the band: {n} samples give fewer than {MIN_BAND_BINS} bins in "
-                f"{self.band[0]:g}–{self.band[1]:g} Hz", n)
-        double = x.dtype == np.float64
-        mean = (float(np.dot(x, plan.ones)) if double else float(np.add.reduce(x, dtype=np.float64))) / n
+        if type(x) is np.ndarray and x.dtype is _FLOAT64 and x.ndim == 1 and x.size == self.window_size:
+            n = x.size  # the usual window: a float64 array of window_size samples, whose plan is usable
+            plan = self._fixed_plan
+            double = True
+        else:
+            if type(x) is not np.ndarray or x.ndim != 1 or x.dtype not in _FLOATS or (
+                    self.window_size is not None and x.size > self.window_size):
+                x = self._as_samples(samples)
+            n = x.size
+            required = self.window_size or MIN_WINDOW
+            if n < required:
+                return self._invalid(f"too short: {n} samples, need {required}", n)
+            plan = self._fixed_plan if n == self.window_size else self._plan(n)
+            if not plan.usable:
+                return self._invalid(
+                    f"too short for the band: {n} samples give fewer than {MIN_BAND_BINS} bins in "
+                    f"{self.band[0]:g}–{self.band[1]:g} Hz", n)
+            double = x.dtype == np.float64
+        mean = (x.dot(plan.ones) if double else float(np.add.reduce(x, dtype=np.float64))) / n
         if not math.isfinite(mean):
             return self._invalid(self._screen(x) or "samples too large (sum overflows)", n)
         work = plan.work()
@@ -617,7 +623,7 @@ class ToneEstimator:
             reason = self._screen(x)
             if reason is not None:
                 return self._invalid(reason, n)
-        energy = float(np.dot(xt, xt))
+        energy = float(xt.dot(xt))
         if not (math.isfinite(energy) and energy > 0.0):
             reason = self._screen(x) or ("constant window" if energy == 0.0 else "samples too large (energy overflows)")
             return self._invalid(reason, n)
@@ -1032,10 +1038,10 @@ class ToneEstimator:
                 work.parameters[:] = (math.cos(0.5 * omega), math.sin(0.5 * omega), minus.real, minus.imag,
                                       plus.real, plus.imag)
                 inverse = work.inverse
-                np.dot(plan.half_trig[2 * i0 : 2 * i1 + 6], work.half_phase, work.inverse_flat)  # sin((ω ∓ ω_k)/2)
+                plan.half_trig[2 * i0 : 2 * i1 + 6].dot(work.half_phase, work.inverse_flat)  # sin((ω ∓ ω_k)/2)
                 np.divide(1.0, inverse, inverse)
-                np.dot(work.inverse_rows, plan.hann_taps_floats, work.kernel)  # Hann spectra of e^{±jωm}
-                np.dot(work.coefficients, work.kernel_complex, work.model)
+                work.inverse_rows.dot(plan.hann_taps_floats, work.kernel)  # Hann spectra of e^{±jωm}
+                work.coefficients.dot(work.kernel_complex, work.model)
                 region = work.region
                 np.subtract(residual[i0 : i1 + 1], work.model, region)
                 if residual is not spectrum:
@@ -1064,7 +1070,7 @@ class ToneEstimator:
             np.add(squares[0::2], squares[1::2], residual_power[i0 : i1 + 1])
         # CFAR: a block's noise mean is the mean power of the blocks 2 and 3 away on either side.
         cells = work.cells
-        np.dot(cells, _ONES, work.sums)
+        cells.dot(_ONES, work.sums)
         level = work.level  # threshold × noise mean, per block
         np.add(work.pairs_left, work.pairs_right, work.pairs)  # blocks b−3 + b−2, …, b+2 + b+3
         np.add(work.pairs_low, work.pairs_high, level)
@@ -1107,6 +1113,7 @@ class ToneEstimator:
 
 
 _FLOATS = (np.dtype(np.float64), np.dtype(np.float32))
+_FLOAT64 = _FLOATS[0]
 _HANN_TAPS = (np.eye(2 * _MODEL + 3, 2 * _MODEL + 1, -1) * 0.5 - 0.25 * (np.eye(2 * _MODEL + 3, 2 * _MODEL + 1)
               + np.eye(2 * _MODEL + 3, 2 * _MODEL + 1, -2))).astype(np.complex128)  # rect (L + 2) @ taps = Hann (L)
 _BLOCK = 8  # bins per CFAR block
