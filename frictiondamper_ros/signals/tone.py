@@ -832,8 +832,12 @@ class ToneEstimator:
                 qd = -d2w1
                 cp, sq = c / p, s / q
                 step = -(cp * (2.0 * cd - cp * pd) + sq * (2.0 * sd - sq * qd)) / j2
-                step = min(max(step, -limit), limit)
-                step = min(max(omega + step, lo), hi) - omega
+                if step > limit:
+                    step = limit
+                elif step < -limit:
+                    step = -limit
+                if not lo <= omega + step <= hi:
+                    step = min(max(omega + step, lo), hi) - omega
                 c += step * cd
                 s += step * sd
                 p += step * pd
@@ -1025,11 +1029,9 @@ class ToneEstimator:
             offset = omega * plan.bins_per_radian
             nearest = round(offset)
             centre = nearest - plan.e_lo
-            i0 = max(0, centre - _MODEL)
-            i1 = min(size - 1, centre + _MODEL)
-            if i1 < i0:
-                continue
-            if abs(offset - nearest) > 1e-6 and i1 - i0 == 2 * _MODEL:  # the usual case
+            i0 = centre - _MODEL
+            i1 = centre + _MODEL
+            if i0 >= 0 and i1 < size and abs(offset - nearest) > 1e-6:  # the usual case
                 # D(ω ∓ ω_k) = (−1)^k sin(Nω/2) / sin((ω ∓ ω_k)/2): one shared numerator; the bin phase
                 # (−1)^k e^{−jω_k (N−1)/2} = e^{jπk/N} is e^{jπ i0/N} (here) times the phase in plan.hann_taps.
                 scale = 0.5 * math.sin(0.5 * n * omega) * plan.slice_phase[i0]
@@ -1050,6 +1052,10 @@ class ToneEstimator:
                 np.add(work.region_re, work.region_im, residual_power[i0 : i1 + 1])
                 continue
             # Clipped at an end of the region, or on a bin.
+            i0 = max(0, i0)
+            i1 = min(size - 1, i1)
+            if i1 < i0:
+                continue
             if abs(offset - nearest) > 1e-6:
                 scale = 0.5 * math.sin(0.5 * n * omega)
                 coefficients = np.array((complex(scale * fit.a, -scale * fit.b), complex(scale * fit.a, scale * fit.b)))
