@@ -303,3 +303,34 @@ def test_threads_sharing_an_estimator_get_the_results_of_one_thread():
         thread.join()
     for got in results.values():
         assert got == expected * 20
+
+
+def test_small_linear_solve_matches_numpy():
+    # The joint amplitudes use a Python elimination for their few unknowns; it must agree with LAPACK.
+    from frictiondamper_ros.signals.tone import _solve
+
+    rng = np.random.default_rng(3)
+    for k in range(1, 7):
+        for _ in range(20):
+            matrix = rng.standard_normal((k, k)) + k * np.eye(k)
+            rhs = rng.standard_normal(k)
+            x = _solve(matrix.tolist(), rhs.tolist())
+            assert np.allclose(x, np.linalg.solve(matrix, rhs), rtol=1e-12, atol=1e-12)
+    with pytest.raises(np.linalg.LinAlgError):
+        _solve([[1.0, 2.0], [2.0, 4.0]], [1.0, 1.0])
+
+
+def test_results_are_ordinary_frozen_dataclasses():
+    # Results are built without the dataclass __init__ (speed): they must equal, field for field, what it builds.
+    import dataclasses
+
+    x = tones(2048, [(1234.5, 1.0, 0.2), (2469.0, 0.2, 1.0)], noise=1e-3, seed=2)
+    analysis = ToneEstimator(FS, window_size=2048).analyse(x)
+    (tone,) = analysis.tones
+    assert tone.harmonics
+    for result in (analysis, tone):
+        cls = type(result)
+        assert set(vars(result)) == {field.name for field in dataclasses.fields(cls)}
+        assert cls(**vars(result)) == result and hash(cls(**vars(result))) == hash(result)
+        with pytest.raises(dataclasses.FrozenInstanceError):
+            result.tonality = 0.0

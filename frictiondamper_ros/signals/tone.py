@@ -202,6 +202,32 @@ def _dirichlet(theta: float, n: int) -> tuple[float, float, float]:
     return d0, d1, d2
 
 
+def _solve(matrix: list[list[float]], rhs: list[float]) -> list[float]:
+    """x with matrix·x = rhs for a few unknowns: Gaussian elimination with partial pivoting in Python floats
+    (np.linalg.solve costs ~10 µs a call at these sizes). Modifies its arguments."""
+    k = len(rhs)
+    for col in range(k):
+        pivot = max(range(col, k), key=lambda row: abs(matrix[row][col]))
+        if matrix[pivot][col] == 0.0:
+            raise np.linalg.LinAlgError("Singular matrix")
+        if pivot != col:
+            matrix[col], matrix[pivot] = matrix[pivot], matrix[col]
+            rhs[col], rhs[pivot] = rhs[pivot], rhs[col]
+        head, value = matrix[col], rhs[col]
+        for row in range(col + 1, k):
+            factor = matrix[row][col] / head[col]
+            if factor:
+                line = matrix[row]
+                for c in range(col, k):
+                    line[c] -= factor * head[c]
+                rhs[row] -= factor * value
+    x = [0.0] * k
+    for row in range(k - 1, -1, -1):
+        line = matrix[row]
+        x[row] = (rhs[row] - sum(line[c] * x[c] for c in range(row + 1, k))) / line[row]
+    return x
+
+
 def _dirichlet_array(theta: np.ndarray, n: int) -> np.ndarray:
     """D(θ) for an array, equal to N where sin(θ/2) = 0 (θ = 0 in use)."""
     s = np.sin(0.5 * theta)
@@ -988,22 +1014,25 @@ class ToneEstimator:
         k = len(fits)
         if k == 1:
             return  # the single-tone Newton result is already the least-squares solution
-        gram_c = np.empty((k, k))
-        gram_s = np.empty((k, k))
-        yc = np.empty(k)
-        ys = np.empty(k)
+        gram_c = [[0.0] * k for _ in range(k)]
+        gram_s = [[0.0] * k for _ in range(k)]
+        yc = [0.0] * k
+        ys = [0.0] * k
+        half_n = 0.5 * n
         for i, fi in enumerate(fits):
             yc[i], ys[i] = fi.moments.at(fi.omega)[:2]
             for j in range(i, k):
                 fj = fits[j]
-                dm = _dirichlet(fi.omega - fj.omega, n)[0] if i != j else float(n)
-                dp = _dirichlet(fi.omega + fj.omega, n)[0]
-                gram_c[i, j] = gram_c[j, i] = 0.5 * (dm + dp) - fi.dirichlet * fj.dirichlet / n
-                gram_s[i, j] = gram_s[j, i] = 0.5 * (dm - dp)
-        a = np.linalg.solve(gram_c, yc)
-        b = np.linalg.solve(gram_s, ys)
+                theta = fi.omega - fj.omega
+                dm = math.sin(half_n * theta) / math.sin(0.5 * theta) if i != j else float(n)  # D(ω_i − ω_j)
+                theta = fi.omega + fj.omega
+                dp = math.sin(half_n * theta) / math.sin(0.5 * theta)  # D(ω_i + ω_j)
+                gram_c[i][j] = gram_c[j][i] = 0.5 * (dm + dp) - fi.dirichlet * fj.dirichlet / n
+                gram_s[i][j] = gram_s[j][i] = 0.5 * (dm - dp)
+        a = _solve(gram_c, yc.copy())
+        b = _solve(gram_s, ys.copy())
         for i, fit in enumerate(fits):
-            fit.a, fit.b = float(a[i]), float(b[i])
+            fit.a, fit.b = a[i], b[i]
             fit.energy = fit.a * yc[i] + fit.b * ys[i]
 
     def _residual(
