@@ -5,14 +5,22 @@ Monte Carlo over frequencies between bins (uniform fractional offset), random ph
 amplitude RMSE and bias as multiples of √CRLB (Kay 1993, §3.7: var(ω̂) ≥ 12/(η N (N²−1)), var(Â) ≥ 2σ²/N), the
 outlier rate (no tone reported, or a frequency error above one bin; RMSE and bias are over the other trials), and
 for reference the RMSE of Hann + 3-bin interpolation. Then the case of a second tone 20 dB weaker, 5 to 20 bins
-away, and the cost per window as a multiple of one ``numpy.fft.rfft`` of the same length, with the real-time factor
-at 51.2 kHz.
+away, and the cost.
+
+Cost: CPU time of this thread (``time.thread_time``, so other processes on a shared machine do not count) per
+analysed window, as a multiple of one ``numpy.fft.rfft`` of the same window timed the same way in the same run: each
+pass times the rfft of every window, then the analysis of every window; the figure is the median over the passes
+of the per-window means (no best-of). The windows are one tone between 600 Hz and 9.5 kHz at per-sample SNR from
+−13 to +47 dB. The same for windows that also hold a harmonic (−18 dB) or a second mode, which take the joint-fit
+path, for information. Real time: the signals chain the monitor pipeline runs (``StreamBuffer`` in 1024-sample
+chunks, ``ToneEstimator.analyse``, ``SquealDetector``) over a stream at 51.2 kHz with the pipeline's default window
+4096 and hop 2048 (and 2048 / 1024), as stream seconds per CPU second, for a squeal tone and for one with a harmonic.
 
 Targets (issue 4): RMSE ≤ 1.05 √CRLB wherever η·N ≥ 20 dB with ≤ 1 % outliers; ≤ 1.1 with the second tone;
 ≤ 5 rfft-equivalents per window; ≥ 200× real time.
 
-Run: ``.venv/bin/python benchmarks/bench_estimator.py [--trials 3000] [--seed 1]`` (about a minute by default).
-A Monte Carlo ratio from T trials has a standard error of about 1/√(2T) (1.3 % at 3000).
+Run: ``.venv/bin/python benchmarks/bench_estimator.py [--trials 3000] [--seed 1] [--passes 41]`` (about half a
+minute by default). A Monte Carlo ratio from T trials has a standard error of about 1/√(2T) (1.3 % at 3000).
 """
 
 from __future__ import annotations
@@ -23,7 +31,7 @@ import time
 
 import numpy as np
 
-from frictiondamper_ros.signals import ToneEstimator
+from frictiondamper_ros.signals import SquealDetector, StreamBuffer, ToneEstimator
 
 FS = 51200.0
 SIZES = (2048, 4096)
@@ -92,33 +100,78 @@ def monte_carlo(n: int, eta_db: float, trials: int, rng: np.random.Generator, *,
     }
 
 
-def cost(n: int, repeats: int = 25, windows: int = 60) -> tuple[float, float]:
-    """CPU seconds per analysed window and per numpy rfft: best of ``repeats`` interleaved passes over the same windows.
-
-    Thread CPU time (``time.thread_time``), so other processes on a shared machine do not inflate it.
-    """
+def cost_windows(n: int, kind: str = "tone", count: int = 60) -> list[np.ndarray]:
+    """Windows for the cost: one tone at mixed SNR ("tone"), plus a harmonic ("harmonic") or a second mode ("two")."""
     rng = np.random.default_rng(123)
-    estimator = ToneEstimator(FS, window_size=n)
     t = np.arange(n) / FS
-    xs = [np.cos(2 * np.pi * rng.uniform(600.0, 9500.0) * t + rng.uniform(-3, 3))
-          + 10 ** rng.uniform(-2.5, 0.5) * rng.standard_normal(n) for _ in range(windows)]
-    best_analyse = best_fft = math.inf
-    for _ in range(repeats):
+    windows = []
+    for _ in range(count):
+        frequency = rng.uniform(600.0, 9500.0)
+        x = np.cos(2 * np.pi * frequency * t + rng.uniform(-3, 3))
+        x += 10 ** rng.uniform(-2.5, 0.5) * rng.standard_normal(n)
+        if kind == "harmonic":
+            x += 0.125 * np.cos(2 * np.pi * 2 * frequency * t + rng.uniform(-3, 3))
+        elif kind == "two":
+            x += 0.3 * np.cos(2 * np.pi * (frequency + rng.choice([-1, 1]) * rng.uniform(6, 30) * FS / n) * t)
+        windows.append(x)
+    return windows
+
+
+def cost(n: int, passes: int, kind: str = "tone") -> tuple[float, float, float, float]:
+    """CPU seconds per window of the analysis and of numpy's rfft (medians over interleaved passes), and the 10 % and
+    90 % quantiles of the per-pass ratio."""
+    estimator = ToneEstimator(FS, window_size=n)
+    xs = cost_windows(n, kind)
+    for x in xs:  # plans, work arrays and caches
+        estimator.analyse(x)
+        np.fft.rfft(x)
+    analyse_times, fft_times = [], []
+    for _ in range(passes):
         start = time.thread_time()
         for x in xs:
             np.fft.rfft(x)
-        best_fft = min(best_fft, time.thread_time() - start)
+        fft_times.append((time.thread_time() - start) / len(xs))
         start = time.thread_time()
         for x in xs:
             estimator.analyse(x)
-        best_analyse = min(best_analyse, time.thread_time() - start)
-    return best_analyse / windows, best_fft / windows
+        analyse_times.append((time.thread_time() - start) / len(xs))
+    ratios = np.array(analyse_times) / np.array(fft_times)
+    return (float(np.median(analyse_times)), float(np.median(fft_times)), float(np.quantile(ratios, 0.1)),
+            float(np.quantile(ratios, 0.9)))
+
+
+def real_time(n: int, hop: int, harmonic: bool, seconds: float = 10.0, runs: int = 5,
+              chunk: int = 1024) -> tuple[float, float, float]:
+    """Stream seconds per CPU second of StreamBuffer + ToneEstimator + SquealDetector, as in the monitor pipeline, over
+    a squeal that comes and goes (half of each second) over white noise: a tone near 3.2 kHz drifting by ±0.2 % (and
+    a −18 dB second harmonic if ``harmonic``, which takes the joint-fit path). Median, lowest and highest of ``runs``
+    runs: a run's total CPU time includes whatever the hypervisor steals from this virtual CPU."""
+    rng = np.random.default_rng(7)
+    total = int(seconds * FS) // chunk * chunk
+    t = np.arange(total) / FS
+    phase = 2 * np.pi * 3200.0 * (t - 0.002 / (2 * np.pi * 0.7) * np.cos(2 * np.pi * 0.7 * t))
+    squeal = 2.0 * np.cos(phase) + (0.25 * np.cos(2 * phase + 0.5) if harmonic else 0.0)
+    stream = 0.05 * rng.standard_normal(total) + (np.sin(np.pi * t) > 0) * squeal
+    chunks = np.split(stream, total // chunk)
+    factors = []
+    for _ in range(runs):
+        estimator = ToneEstimator(FS, window_size=n)
+        buffer = StreamBuffer(n, hop)
+        detector = SquealDetector(on_threshold=15.0, off_threshold=10.0)
+        estimator.analyse(stream[:n])
+        start = time.thread_time()
+        for piece in chunks:
+            for window in buffer.push(piece):
+                detector.update(estimator.analyse(window.samples))
+        factors.append(total / FS / (time.thread_time() - start))
+    return float(np.median(factors)), min(factors), max(factors)
 
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--trials", type=int, default=3000, help="Monte Carlo trials per cell (default 3000)")
     parser.add_argument("--seed", type=int, default=1)
+    parser.add_argument("--passes", type=int, default=41, help="timing passes per cost figure (default 41)")
     args = parser.parse_args()
     rng = np.random.default_rng(args.seed)
     failures = []
@@ -154,18 +207,27 @@ def main() -> int:
                   f"{r['a_rmse']:>6.3f} {r['a_bias']:>+7.3f} | {r['outliers']:>6.2%} | {r['hann']:>6.2f}"
                   + ("" if ok else "  <- above target"))
     print()
-    print("Cost per window (CPU time of one thread, best of 25 interleaved passes over 60 windows at mixed SNR)")
-    for n in SIZES:
-        per_window, per_fft = cost(n)
-        ratio = per_window / per_fft
-        realtime = n / FS / per_window
-        print(f"  N={n}: {per_window * 1e6:7.1f} us/window = {ratio:4.2f} rfft-equivalents "
-              f"(rfft {per_fft * 1e6:.1f} us); {realtime:6.0f}x real time at hop = N, "
-              f"{realtime / 2:6.0f}x at hop = N/2")
-        if ratio > 5.0:
-            failures.append(f"cost N={n}: {ratio:.2f} rfft-equivalents")
-        if realtime / 2 < 200.0:
-            failures.append(f"real time N={n}: {realtime / 2:.0f}x at hop = N/2")
+    print(f"Cost per window: CPU time of this thread, median of {args.passes} interleaved passes over 60 windows, "
+          "as a multiple of numpy.fft.rfft of the same windows in the same passes (10-90 % of the per-pass ratio)")
+    for kind, label in (("tone", "one tone (target)"), ("harmonic", "with a -18 dB harmonic"),
+                        ("two", "with a second mode")):
+        for n in SIZES:
+            per_window, per_fft, low, high = cost(n, args.passes, kind)
+            ratio = per_window / per_fft
+            print(f"  {label:23s} N={n}: {per_window * 1e6:6.1f} us/window, rfft {per_fft * 1e6:5.1f} us: "
+                  f"{ratio:4.2f} rfft-equivalents ({low:.2f}-{high:.2f})")
+            if kind == "tone" and ratio > 5.0:
+                failures.append(f"cost N={n}: {ratio:.2f} rfft-equivalents")
+    print("Real time at 51.2 kHz (StreamBuffer + ToneEstimator + SquealDetector, 1024-sample chunks, CPU time; "
+          "squeal half the time; median of 5 runs of 10 s, lowest-highest)")
+    for n, hop in ((4096, 2048), (2048, 1024)):
+        for harmonic in (False, True):
+            factor, low, high = real_time(n, hop, harmonic)
+            target = " (pipeline default; target >= 200x)" if (n, hop) == (4096, 2048) else ""
+            label = "squeal with a -18 dB harmonic" if harmonic else "squeal tone"
+            print(f"  window {n}, hop {hop}, {label:29s}: {factor:5.0f}x real time ({low:.0f}-{high:.0f}){target}")
+            if (n, hop) == (4096, 2048) and factor < 200.0:
+                failures.append(f"real time window {n} hop {hop} ({label}): {factor:.0f}x")
     print()
     print("targets met" if not failures else "above target: " + "; ".join(failures))
     return 0
