@@ -15,6 +15,7 @@ Run: ``.venv/bin/python benchmarks/bench_node.py [--seconds 20]``. The node runs
 from __future__ import annotations
 
 import argparse
+import contextlib
 import os
 import subprocess
 import sys
@@ -28,7 +29,7 @@ os.environ.setdefault("ROS_DOMAIN_ID", str(101 - os.getpid() % 40))
 import numpy as np
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
-from rclpy.executors import SingleThreadedExecutor
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from std_msgs.msg import Float32MultiArray
@@ -128,7 +129,11 @@ def main() -> int:
     bench = Bench()
     executor = SingleThreadedExecutor()
     executor.add_node(bench)
-    spinner = threading.Thread(target=executor.spin, daemon=True)
+    def spin() -> None:
+        with contextlib.suppress(ExternalShutdownException):  # rclpy.try_shutdown() at the end
+            executor.spin()
+
+    spinner = threading.Thread(target=spin, daemon=True)
     spinner.start()
 
     # 1. Real time: latency and CPU share, with the node's default timing checks on.
