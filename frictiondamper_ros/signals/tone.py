@@ -206,6 +206,12 @@ def _solve(matrix: list[list[float]], rhs: list[float]) -> list[float]:
     """x with matrix·x = rhs for a few unknowns: Gaussian elimination with partial pivoting in Python floats
     (np.linalg.solve costs ~10 µs a call at these sizes). Modifies its arguments."""
     k = len(rhs)
+    if k == 2:  # Cramer's rule
+        (a, b), (c, d) = matrix
+        determinant = a * d - b * c
+        if determinant == 0.0:
+            raise np.linalg.LinAlgError("Singular matrix")
+        return [(rhs[0] * d - b * rhs[1]) / determinant, (a * rhs[1] - c * rhs[0]) / determinant]
     for col in range(k):
         pivot = max(range(col, k), key=lambda row: abs(matrix[row][col]))
         if matrix[pivot][col] == 0.0:
@@ -421,6 +427,13 @@ class _Moments:
         self.z = work.moments_complex.tolist()
         self.omega = omega
         self.half = plan.half
+
+    def correlations(self, omega: float) -> tuple[float, float]:
+        """(C0, S0) at ``omega``: Σ x_m cos(ωm) and Σ x_m sin(ωm)."""
+        z0, z1, z2, z3, z4, z5 = self.z
+        t = 1j * (omega - self.omega) * self.half
+        a0 = z0 + t * (z1 + t / 2 * (z2 + t / 3 * (z3 + t / 4 * (z4 + t / 5 * z5))))
+        return a0.real, a0.imag
 
     def at(self, omega: float) -> tuple[float, float, float, float, float, float]:
         """(C0, S0, C1, S1, C2, S2) at ``omega``: Σ m^p x_m cos(ωm) and Σ m^p x_m sin(ωm), p = 0, 1, 2."""
@@ -837,6 +850,10 @@ class ToneEstimator:
         sin, cos = math.sin, math.cos
         chord, j2 = False, -1.0
         chord_limit = 10.0 * tolerance
+        # The other tones (held fixed): coefficients, mean over the window (removed with the DC), and the sines and
+        # cosines of w/2 and Nw/2.
+        terms = [(o.a, o.b, o.a * o.dirichlet / n, sin(0.5 * o.omega), cos(0.5 * o.omega), sin(half_n * o.omega),
+                  cos(half_n * o.omega)) for o in others]
         for _ in range(_NEWTON_STEPS):
             z0, z1, z2, z3, z4, z5 = moments.z
             if chord:
@@ -881,21 +898,30 @@ class ToneEstimator:
                 a2 = z2 + t * (z3 + t2 * (z4 + t3 * z5))
             c0, s0, c1, s1, c2, s2 = a0.real, a0.imag, h * a1.real, h * a1.imag, h2 * a2.real, h2 * a2.imag
             # D(ω) and D(2ω) with their derivatives (_dirichlet, inlined) from the sines and cosines of ω/2, Nω/2.
-            sh, ch, sn, cn = sin(0.5 * omega), cos(0.5 * omega), sin(half_n * omega), cos(half_n * omega)
-            v = n * cn * sh - sn * ch
-            dw = sn / sh
-            dw1 = v / (2.0 * sh * sh)
-            dw2 = sn * curvature / (4.0 * sh) - v * ch / (2.0 * sh * sh * sh)
-            sh, ch, sn, cn = 2.0 * sh * ch, ch * ch - sh * sh, 2.0 * sn * cn, cn * cn - sn * sn  # at 2ω
+            sh0, ch0, sn0, cn0 = sin(0.5 * omega), cos(0.5 * omega), sin(half_n * omega), cos(half_n * omega)
+            v = n * cn0 * sh0 - sn0 * ch0
+            dw = sn0 / sh0
+            dw1 = v / (2.0 * sh0 * sh0)
+            dw2 = sn0 * curvature / (4.0 * sh0) - v * ch0 / (2.0 * sh0 * sh0 * sh0)
+            sh, ch, sn, cn = 2.0 * sh0 * ch0, ch0 * ch0 - sh0 * sh0, 2.0 * sn0 * cn0, cn0 * cn0 - sn0 * sn0  # at 2ω
             v = n * cn * sh - sn * ch
             d2w = sn / sh
             d2w1 = v / (2.0 * sh * sh)
             d2w2 = sn * curvature / (4.0 * sh) - v * ch / (2.0 * sh * sh * sh)
-            for other in others:
-                a, b, w = other.a, other.b, other.omega
-                mu = a * other.dirichlet / n  # the other tone's mean over the window, removed with the DC
-                dm, dm1, dm2 = _dirichlet(omega - w, n)
-                dp, dp1, dp2 = _dirichlet(omega + w, n)
+            for a, b, mu, shw, chw, snw, cnw in terms:
+                # D(ω ∓ w) with derivatives, the half-angle sines and cosines by angle addition.
+                sh, ch = sh0 * chw - ch0 * shw, ch0 * chw + sh0 * shw
+                sn, cn = sn0 * cnw - cn0 * snw, cn0 * cnw + sn0 * snw
+                v = n * cn * sh - sn * ch
+                dm = sn / sh
+                dm1 = v / (2.0 * sh * sh)
+                dm2 = sn * curvature / (4.0 * sh) - v * ch / (2.0 * sh * sh * sh)
+                sh, ch = sh0 * chw + ch0 * shw, ch0 * chw - sh0 * shw
+                sn, cn = sn0 * cnw + cn0 * snw, cn0 * cnw - sn0 * snw
+                v = n * cn * sh - sn * ch
+                dp = sn / sh
+                dp1 = v / (2.0 * sh * sh)
+                dp2 = sn * curvature / (4.0 * sh) - v * ch / (2.0 * sh * sh * sh)
                 c0 -= 0.5 * a * (dm + dp) - mu * dw
                 c1 -= 0.5 * b * (dm1 - dp1)
                 c2 -= -0.5 * a * (dm2 + dp2) + mu * dw2
@@ -1020,7 +1046,7 @@ class ToneEstimator:
         ys = [0.0] * k
         half_n = 0.5 * n
         for i, fi in enumerate(fits):
-            yc[i], ys[i] = fi.moments.at(fi.omega)[:2]
+            yc[i], ys[i] = fi.moments.correlations(fi.omega)
             for j in range(i, k):
                 fj = fits[j]
                 theta = fi.omega - fj.omega
@@ -1117,10 +1143,11 @@ class ToneEstimator:
         excess[0, : _EDGE_BINS - 1] = False  # next to DC: the window's mean leaks there
         if not np.count_nonzero(excess):
             return residual_power, level, []
-        lobes = [round(fit.omega * plan.bins_per_radian) - plan.e_lo for fit in fits]
-        peaks = [index for index in np.flatnonzero(excess).tolist()
-                 if index <= size - _EDGE_BINS and all(abs(index - lobe) > _GUARD for lobe in lobes)]
-        return residual_power, level, peaks
+        excess.ravel()[size - _EDGE_BINS + 1 :] = False  # next to Nyquist
+        for fit in fits:  # the fitted tones' main lobes
+            lobe = round(fit.omega * plan.bins_per_radian) - plan.e_lo
+            excess.ravel()[max(lobe - _GUARD, 0) : lobe + _GUARD + 1] = False
+        return residual_power, level, np.flatnonzero(excess).tolist()
 
     def _next_mode(
         self, plan: _Plan, power: np.ndarray, residual_power: np.ndarray, peaks: list[int], modes: list[_Fit]
