@@ -26,6 +26,12 @@ phase decouples and the cosine and sine columns are orthogonal):
    and tonality) from the residual Hann spectrum 8 … 31 bins around the tone, so harmonics and coloured noise
    elsewhere do not inflate the uncertainties.
 
+Cost (``benchmarks/bench_estimator.py``): a window with one tone and nothing else standing out costs about five
+numpy rffts of the same length at N = 2048 and three and a half at 4096: one rfft, one pass of block moments,
+usually one Newton step (plus a chord step below ~30 dB SNR) in Python floats, the tone's Hann spectrum over ±16 bins
+and the block CFAR, all in preallocated per-thread work arrays (numpy's per-call overhead, not arithmetic, is most of
+it at N = 2048). A harmonic or a second mode adds the joint fit, about as much again.
+
 Uncertainties are the Cramér–Rao bounds at the measured SNR η = A²/(2σ²) (Rife & Boorstyn 1974; Kay 1993, §3.7):
 var(ω̂) = 12 / (η N (N² − 1)) [rad²/sample²] and var(Â) = 2σ²/N, which the estimator attains in white noise (see
 ``benchmarks/bench_estimator.py``). They describe a stationary tone: amplitude modulation, drift or growth within
@@ -47,6 +53,7 @@ tones (2nd ed.), Ecma International 2022.
 
 from __future__ import annotations
 
+import itertools
 import math
 import threading
 from dataclasses import dataclass
@@ -179,7 +186,6 @@ class ToneAnalysis:
         return cls((), math.nan, math.nan, False, reason, False, sample_rate, window_size)
 
 
-# ndarray.dot rather than np.dot, which goes through numpy's Python-level __array_function__ dispatch first.
 _new = object.__new__  # results are built as object.__new__(cls) + __dict__.update(fields): a microsecond a Tone
 
 
@@ -190,7 +196,10 @@ def critical_bandwidth(frequency: float) -> float:
 
 
 def _dirichlet(theta: float, n: int) -> tuple[float, float, float]:
-    """D(θ) = Σ_m cos(θ m) over the N centred indices, with D'(θ) and D''(θ); θ must not be a multiple of 2π."""
+    """D(θ) = Σ_m cos(θ m) over the N centred indices, with D'(θ) and D''(θ); θ must not be a multiple of 2π.
+
+    The reference for the same formulas inlined in ``ToneEstimator._newton`` (with the sines and cosines shared).
+    """
     s = math.sin(0.5 * theta)
     co = math.cos(0.5 * theta)
     sn = math.sin(0.5 * n * theta)
@@ -355,7 +364,9 @@ class _Work:
     """One thread's work arrays for a plan, and the views into them that the analysis uses.
 
     Allocated once, so that a window costs no array allocations or view constructions on the usual path: at
-    N = 2048 numpy's per-call overhead, not arithmetic, dominates the cost.
+    N = 2048 numpy's per-call overhead, not arithmetic, dominates the cost. For the same reason the analysis calls
+    ufuncs with ``out`` positional and ``ndarray.dot`` rather than ``np.dot`` (which first goes through numpy's
+    Python-level ``__array_function__`` dispatch).
     """
 
     def __init__(self, plan: _Plan) -> None:
@@ -1078,7 +1089,11 @@ class ToneEstimator:
         if not measured:
             np.add(work.squares_re, work.squares_im, residual_power)
         spectrum = work.spectrum
-        residual = spectrum.copy() if len(fits) > 1 else spectrum
+        residual = spectrum  # each tone's model is subtracted from it; a copy when their regions overlap
+        if len(fits) > 1:
+            centres = sorted(round(fit.omega * plan.bins_per_radian) for fit in fits)
+            if any(high - low <= 2 * _MODEL for low, high in itertools.pairwise(centres)):
+                residual = spectrum.copy()
         for fit in fits:
             omega = fit.omega
             offset = omega * plan.bins_per_radian
