@@ -471,7 +471,6 @@ class _Fit:
     hi: float
     wandered: bool = False
     energy: float = 0.0  # fitted energy a·C + b·S
-    dirichlet: float = 0.0  # D(ω): N × the tone's mean over the window per unit cosine amplitude
     parent: _Fit | None = None  # for a harmonic: the mode it belongs to
 
 
@@ -693,8 +692,7 @@ class ToneEstimator:
         offset = 2.0 * (hi - lo) / denominator if denominator > 0.0 else 0.0
         offset = -0.5 if offset < -0.5 else 0.5 if offset > 0.5 else offset
         seed = (plan.e_lo + peak + offset) / plan.bins_per_radian
-        mode = _Fit(seed, 0.0, 0.0, _Moments(plan, work, seed), seed, plan.omega_lo, plan.omega_hi, False, 0.0, 0.0,
-                    None)
+        mode = _Fit(seed, 0.0, 0.0, _Moments(plan, work, seed), seed, plan.omega_lo, plan.omega_hi, False, 0.0, None)
         self._newton(plan, work, mode, ())
         modes = [mode]
         residual_power, level, peaks = self._residual(plan, work, modes, measured=True)
@@ -839,7 +837,7 @@ class ToneEstimator:
         self, plan: _Plan, work: _Work, seed: float, others: list[_Fit], lo: float, hi: float,
         parent: _Fit | None = None,
     ) -> _Fit:
-        fit = _Fit(seed, 0.0, 0.0, _Moments(plan, work, seed), seed, lo, hi, False, 0.0, 0.0, parent)
+        fit = _Fit(seed, 0.0, 0.0, _Moments(plan, work, seed), seed, lo, hi, False, 0.0, parent)
         self._newton(plan, work, fit, others)
         return fit
 
@@ -861,10 +859,12 @@ class ToneEstimator:
         sin, cos = math.sin, math.cos
         chord, j2 = False, -1.0
         chord_limit = 10.0 * tolerance
-        # The other tones (held fixed): coefficients, mean over the window (removed with the DC), and the sines and
-        # cosines of w/2 and Nw/2.
-        terms = [(o.a, o.b, o.a * o.dirichlet / n, sin(0.5 * o.omega), cos(0.5 * o.omega), sin(half_n * o.omega),
-                  cos(half_n * o.omega)) for o in others]
+        # The other tones (held fixed): coefficients, mean over the window (a·D(w)/N, removed with the DC), and the
+        # sines and cosines of w/2 and Nw/2.
+        terms = []
+        for o in others:
+            shw, snw = sin(0.5 * o.omega), sin(half_n * o.omega)
+            terms.append((o.a, o.b, o.a * (snw / shw) / n, shw, cos(0.5 * o.omega), snw, cos(half_n * o.omega)))
         for _ in range(_NEWTON_STEPS):
             z0, z1, z2, z3, z4, z5 = moments.z
             if chord:
@@ -976,7 +976,6 @@ class ToneEstimator:
         fit.a = c / p
         fit.b = s / q
         fit.energy = fit.a * c + fit.b * s
-        fit.dirichlet = sin(half_n * omega) / sin(0.5 * omega)
 
     def _sweep(self, plan: _Plan, work: _Work, fits: list[_Fit], sweeps: int = _SWEEPS) -> None:
         """Block coordinate descent: refit each tone with the others subtracted until the frequencies settle."""
@@ -1056,6 +1055,7 @@ class ToneEstimator:
         yc = [0.0] * k
         ys = [0.0] * k
         half_n = 0.5 * n
+        means = [math.sin(half_n * fit.omega) / math.sin(0.5 * fit.omega) for fit in fits]  # D(ω_i) = N × mean/a
         for i, fi in enumerate(fits):
             yc[i], ys[i] = fi.moments.correlations(fi.omega)
             for j in range(i, k):
@@ -1064,7 +1064,7 @@ class ToneEstimator:
                 dm = math.sin(half_n * theta) / math.sin(0.5 * theta) if i != j else float(n)  # D(ω_i − ω_j)
                 theta = fi.omega + fj.omega
                 dp = math.sin(half_n * theta) / math.sin(0.5 * theta)  # D(ω_i + ω_j)
-                gram_c[i][j] = gram_c[j][i] = 0.5 * (dm + dp) - fi.dirichlet * fj.dirichlet / n
+                gram_c[i][j] = gram_c[j][i] = 0.5 * (dm + dp) - means[i] * means[j] / n
                 gram_s[i][j] = gram_s[j][i] = 0.5 * (dm - dp)
         a = _solve(gram_c, yc.copy())
         b = _solve(gram_s, ys.copy())
