@@ -334,3 +334,21 @@ def test_results_are_ordinary_frozen_dataclasses():
         assert cls(**vars(result)) == result and hash(cls(**vars(result))) == hash(result)
         with pytest.raises(dataclasses.FrozenInstanceError):
             result.tonality = 0.0
+
+
+@pytest.mark.parametrize("n", [100, 2048, 3000])  # 3000 and 100: blocks zero-padded at the end
+def test_block_moments_match_the_direct_sums(n):
+    # Z_p = Σ u^p x_m e^{jωm}, u = 2m/N, m centred: the block decomposition (two real products) against the sums.
+    from frictiondamper_ros.signals.tone import _Moments
+
+    estimator = ToneEstimator(FS)
+    plan = estimator._plan(n)
+    work = plan.work()
+    x = np.random.default_rng(n).standard_normal(n)
+    work.xt[:] = x - x.mean()
+    m = np.arange(n) - (n - 1) / 2
+    for omega in (0.05, 0.7, 2.9):
+        z = np.array(_Moments(plan, work, omega).z)
+        direct = np.array([np.sum((2 * m / n) ** p * work.xt * np.exp(1j * omega * m)) for p in range(6)])
+        # Rounding of sums of N terms of size ~1: well below 1e-9 of the largest moment.
+        assert np.allclose(z, direct, rtol=0, atol=1e-9 * np.abs(direct).max())

@@ -348,7 +348,6 @@ class _Plan:
         # Hann taps on the rectangular spectrum of a tone, with the bins' DFT phase e^{jπk/N} (relative to the first
         # bin of a model slice; the slice's own phase goes into the tone's coefficients).
         self.hann_taps = _HANN_TAPS * np.exp(1j * math.pi / n * np.arange(_HANN_TAPS.shape[0]))[:, None]
-
         self.hann_taps_floats = self.hann_taps.view(np.float64)  # (L + 2, 2L): real and imaginary parts
         self._local = threading.local()
 
@@ -394,7 +393,6 @@ class _Work:
         self.level = np.empty(m)
         self.level_column = self.level[:, None]
         self.excess = np.empty((m, _BLOCK), dtype=bool)
-        self.excess_dc = self.excess[0, : _EDGE_BINS - 1]
         # Moments.
         self.phases = np.empty((q + length, 1), dtype=np.complex128)
         self.phases_a, self.phases_b = self.phases[:q], self.phases[q:]
@@ -423,7 +421,8 @@ class _Work:
 
 
 class _Moments:
-    """The moments Z_p = Σ u^p x_m e^{jω_e m} of the mean-removed window at ω_e, and their Taylor continuation."""
+    """The moments Z_p = Σ u^p x_m e^{jω_e m} of the mean-removed window at ω_e (their Taylor continuation to nearby
+    ω is inlined in ``ToneEstimator._newton``)."""
 
     __slots__ = ("half", "omega", "z")
 
@@ -445,17 +444,6 @@ class _Moments:
         t = 1j * (omega - self.omega) * self.half
         a0 = z0 + t * (z1 + t / 2 * (z2 + t / 3 * (z3 + t / 4 * (z4 + t / 5 * z5))))
         return a0.real, a0.imag
-
-    def at(self, omega: float) -> tuple[float, float, float, float, float, float]:
-        """(C0, S0, C1, S1, C2, S2) at ``omega``: Σ m^p x_m cos(ωm) and Σ m^p x_m sin(ωm), p = 0, 1, 2."""
-        z0, z1, z2, z3, z4, z5 = self.z
-        h = self.half
-        t = 1j * (omega - self.omega) * h
-        a0 = z0 + t * (z1 + t / 2 * (z2 + t / 3 * (z3 + t / 4 * (z4 + t / 5 * z5))))
-        a1 = z1 + t * (z2 + t / 2 * (z3 + t / 3 * (z4 + t / 4 * z5)))
-        a2 = z2 + t * (z3 + t / 2 * (z4 + t / 3 * z5))
-        h2 = h * h
-        return a0.real, a0.imag, h * a1.real, h * a1.imag, h2 * a2.real, h2 * a2.imag
 
 
 @dataclass(slots=True)
