@@ -280,12 +280,7 @@ class MonitorPipeline:
         duration_ns = samples.size * NANOSECONDS / c.sample_rate
         if self._last_chunk_ns is not None:
             if chunk_time_ns < self._last_chunk_ns:
-                self.counters.chunks_rejected += 1
-                self._restart_stream()
-                self._detector.reset()
-                return [MonitorResult("chunk", chunk_time_ns, Level.ERROR,
-                                      "chunk time went backwards: stream restarted",
-                                      counters=self.counters.snapshot())]
+                return self._reject_chunk(chunk_time_ns, "chunk time went backwards: stream restarted")
             jump_ns = chunk_time_ns - self._last_chunk_ns - duration_ns
             if jump_ns > c.gap_tolerance * NANOSECONDS:
                 self.counters.gaps += 1
