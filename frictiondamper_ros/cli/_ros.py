@@ -27,6 +27,9 @@ def ros_node(name: str, on_stop: Callable[[], None]) -> Iterator[tuple[Any, thre
 
     Yields the node and an event set by the signals. rclpy is shut down on exit.
     """
+    from frictiondamper_ros.live_replay import ensure_loopback_domain
+
+    ensure_loopback_domain()  # before rclpy starts: DDS on loopback, a domain of our own, unless the user set them
     import rclpy
     from rclpy.signals import SignalHandlerOptions
 
