@@ -1,16 +1,16 @@
-"""Conversion of monitor results to ROS messages, shared by the live node and offline replay.
+"""Monitor results as serialized ROS messages, shared by the live node and offline replay.
 
 A window with squeal becomes the six ``std_msgs/Float64`` outputs and ``damper/regime``; every result becomes one
-``diagnostic_msgs/DiagnosticArray`` stamped with the window's end.
+``diagnostic_msgs/DiagnosticArray`` stamped with the window's end. The messages are encoded straight to CDR
+(:mod:`frictiondamper_ros.bag.cdr`): the node publishes these bytes and offline replay writes them to a bag, so an
+offline output bag holds byte for byte what the node publishes.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
 
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-from std_msgs.msg import Float64, String
-
+from frictiondamper_ros.bag import cdr
 from frictiondamper_ros.monitor import MonitorResult
 
 NODE_NAME = "squeal_monitor"
@@ -35,21 +35,18 @@ OUTPUT_TYPES: dict[str, str] = {
 }
 
 
-def diagnostics_message(result: MonitorResult, hardware_id: str) -> DiagnosticArray:
+def diagnostics_payload(result: MonitorResult, hardware_id: str) -> bytes:
     """One DiagnosticArray with one status: OK (no squeal), WARN (squeal) or ERROR (bad input / model state)."""
-    status = DiagnosticStatus(level=bytes([int(result.level)]), name=f"{NODE_NAME}: squeal", message=result.message,
-                              hardware_id=hardware_id,
-                              values=[KeyValue(key=key, value=value) for key, value in result.key_values()])
-    array = DiagnosticArray(status=[status])
-    array.header.stamp.sec, array.header.stamp.nanosec = divmod(result.stamp_ns, 1_000_000_000)
-    return array
+    status = cdr.DiagnosticStatusFields(int(result.level), f"{NODE_NAME}: squeal", result.message, hardware_id,
+                                        result.key_values())
+    return cdr.diagnostic_array(result.stamp_ns, [status])
 
 
-def output_messages(result: MonitorResult, hardware_id: str) -> list[tuple[str, object]]:
-    """(topic, message) pairs for one result: the numbers only when publishable, diagnostics always, in order."""
-    messages: list[tuple[str, object]] = []
+def output_payloads(result: MonitorResult, hardware_id: str) -> list[tuple[str, bytes]]:
+    """(topic, CDR bytes) for one result: the numbers only when publishable, diagnostics always, in that order."""
+    payloads: list[tuple[str, bytes]] = []
     if result.publishable:
-        messages += [(name, Float64(data=float(read(result)))) for name, read in NUMERIC_TOPICS.items()]
-        messages.append((REGIME_TOPIC, String(data=result.prediction.regime)))
-    messages.append((DIAGNOSTICS_TOPIC, diagnostics_message(result, hardware_id)))
-    return messages
+        payloads += [(name, cdr.float64(float(read(result)))) for name, read in NUMERIC_TOPICS.items()]
+        payloads.append((REGIME_TOPIC, cdr.string(result.prediction.regime)))
+    payloads.append((DIAGNOSTICS_TOPIC, diagnostics_payload(result, hardware_id)))
+    return payloads

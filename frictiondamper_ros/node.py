@@ -26,7 +26,7 @@ from rclpy.parameter import Parameter
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from std_msgs.msg import Float32MultiArray, Float64, String
 
-from frictiondamper_ros.messages import DIAGNOSTICS_TOPIC, NODE_NAME, NUMERIC_TOPICS, REGIME_TOPIC, output_messages
+from frictiondamper_ros.messages import DIAGNOSTICS_TOPIC, NODE_NAME, NUMERIC_TOPICS, REGIME_TOPIC, output_payloads
 from frictiondamper_ros.monitor import PARAMETERS, Level, MonitorConfig, MonitorPipeline, MonitorResult, ParameterSpec
 
 #: Seconds between repeats of the same kind of log message.
@@ -107,8 +107,8 @@ class SquealMonitor(Node):
             self._publish(result)
 
     def _publish(self, result: MonitorResult) -> None:
-        for topic, message in output_messages(result, self._hardware_id):
-            self._outputs[topic].publish(message)
+        for topic, payload in output_payloads(result, self._hardware_id):
+            self._outputs[topic].publish(payload)  # CDR bytes: rclpy publishes them as they are
         if result.level == Level.ERROR:
             self.get_logger().warn(result.message, throttle_duration_sec=LOG_THROTTLE)
 

@@ -17,7 +17,7 @@ from pathlib import Path
 from frictiondamper_ros.bag.cdr import decode_float32_multi_array
 from frictiondamper_ros.bag.reader import BagError, BagReader
 from frictiondamper_ros.bag.writer import BagWriter
-from frictiondamper_ros.messages import DIAGNOSTICS_TOPIC, OUTPUT_TYPES, output_messages
+from frictiondamper_ros.messages import DIAGNOSTICS_TOPIC, OUTPUT_TYPES, output_payloads
 from frictiondamper_ros.monitor import MonitorConfig, MonitorPipeline, MonitorResult
 
 VIBRATION_TOPIC = "vibration"
@@ -214,8 +214,8 @@ def replay_offline(bag_path: str | Path, output_path: str | Path, config: Monito
             except ValueError as error:
                 raise BagError(f"{bag_path}: message at {item.log_time_ns} ns on {item.topic}: {error}") from None
             for result in pipeline.process_chunk(chunk.data, item.publish_time_ns, chunk.dims, chunk.data_offset):
-                for name, message in output_messages(result, hardware_id):
-                    writer.write(name, message, result.stamp_ns, result.stamp_ns)
+                for name, payload in output_payloads(result, hardware_id):
+                    writer.write(name, payload, result.stamp_ns, result.stamp_ns)
                 records.append(record_of(result))
     if csv_path is not None:
         write_csv(records, csv_path)

@@ -1,5 +1,9 @@
-"""CDR (XCDR1, little-endian) encoders for the few std_msgs types the simulator writes, and a zero-copy decoder
-for ``std_msgs/msg/Float32MultiArray`` (the vibration chunks), ~20x faster than ``deserialize_message``.
+"""CDR (XCDR1, little-endian) encoders for the message types this package writes, and a zero-copy decoder for
+``std_msgs/msg/Float32MultiArray`` (the vibration chunks), ~20x faster than ``deserialize_message``.
+
+The encoders cover the simulator's ``std_msgs`` and the node's outputs (``Float64``, ``String``,
+``diagnostic_msgs/DiagnosticArray``); the node publishes these bytes and offline replay writes them, without
+building message objects (a DiagnosticArray of 40 key/values costs ~30 µs to build and serialize in rclpy).
 
 ``rclpy.serialization.serialize_message`` leaves alignment padding uninitialised (a Bool comes out as
 ``00 01 00 00 01 ?? ?? ??``), so its bytes can differ from run to run. These encoders give the same bytes as
@@ -11,6 +15,7 @@ reproducible byte for byte; test_scenario.py checks them against ``serialize_mes
 from __future__ import annotations
 
 import struct
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -37,6 +42,59 @@ def float32_multi_array(data: np.ndarray, label: str) -> bytes:
 def float64(value: float) -> bytes:
     """``std_msgs/msg/Float64``."""
     return _ENCAPSULATION + struct.pack("<d", value)
+
+
+def string(value: str) -> bytes:
+    """``std_msgs/msg/String``."""
+    buffer = bytearray(_ENCAPSULATION)
+    _append_string(buffer, value)
+    return bytes(buffer)
+
+
+def _append_string(buffer: bytearray, value: str) -> None:
+    """A CDR string (uint32 length with the NUL, UTF-8, NUL), aligned to 4 relative to the body."""
+    text = value.encode("utf-8")
+    buffer += b"\x00" * (-(len(buffer) - 4) % 4)
+    buffer += struct.pack("<I", len(text) + 1)
+    buffer += text
+    buffer += b"\x00"
+
+
+@dataclass(frozen=True)
+class DiagnosticStatusFields:
+    """The fields of one ``diagnostic_msgs/msg/DiagnosticStatus`` (``level`` 0 OK, 1 WARN, 2 ERROR, 3 STALE)."""
+
+    level: int
+    name: str
+    message: str
+    hardware_id: str
+    values: Sequence[tuple[str, str]]
+
+
+def diagnostic_array(stamp_ns: int, statuses: Iterable[DiagnosticStatusFields], frame_id: str = "") -> bytes:
+    """``diagnostic_msgs/msg/DiagnosticArray`` with ``header.stamp`` = ``stamp_ns`` [ns since the epoch]."""
+    sec, nanosec = divmod(int(stamp_ns), 1_000_000_000)
+    if not -(2**31) <= sec < 2**31:
+        raise ValueError(f"stamp_ns must fit a builtin_interfaces/Time (int32 seconds), got {stamp_ns}")
+    buffer = bytearray(_ENCAPSULATION)
+    buffer += struct.pack("<iI", sec, nanosec)
+    _append_string(buffer, frame_id)
+    statuses = list(statuses)
+    buffer += b"\x00" * (-(len(buffer) - 4) % 4)
+    buffer += struct.pack("<I", len(statuses))
+    for status in statuses:
+        if not 0 <= status.level <= 255:
+            raise ValueError(f"level must be a byte in [0, 255], got {status.level}")
+        buffer.append(status.level)
+        _append_string(buffer, status.name)
+        _append_string(buffer, status.message)
+        _append_string(buffer, status.hardware_id)
+        buffer += b"\x00" * (-(len(buffer) - 4) % 4)
+        buffer += struct.pack("<I", len(status.values))
+        for key, value in status.values:
+            _append_string(buffer, key)
+            _append_string(buffer, value)
+    return bytes(buffer)
 
 
 def boolean(value: bool) -> bytes:
