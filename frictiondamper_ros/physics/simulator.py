@@ -34,6 +34,7 @@ I. López, J. M. Busturia, H. Nijmeijer, "Energy dissipation of a friction dampe
 
 from __future__ import annotations
 
+import bisect
 import functools
 import math
 from dataclasses import dataclass
@@ -99,7 +100,7 @@ class _Dynamics:
         self.rho = zeta / math.sqrt(1.0 - zeta * zeta)
         self.step = TWO_PI / max(1.0, self.wd, r) / _STEPS_PER_PERIOD
         self.chunk = math.ceil(math.pi / self.step) + 1
-        self.grids: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+        self.grids: dict[int, tuple[list[float], np.ndarray]] = {}
         # Taylor coefficients of the impulse response g (g'' + c g' + k g = 0, g(0) = 0, g'(0) = 1):
         # d_n = g^(n)(0), d_{n+2} = −c d_{n+1} − k d_n. Polynomials (highest power first, for Horner).
         n = _SERIES_TERMS + 2
@@ -148,9 +149,10 @@ class _Coefficients:
         self.f_d = point.f_d
 
 
-def _scan_grid(co: _Coefficients, m: int) -> tuple[np.ndarray, np.ndarray]:
-    """Chunk m of the slip scan grid, t_j = (m·chunk + j)·step for j = 0..chunk, and the matrix B whose columns are
-    [cos t, sin t, 1, P, g, G1, g'] at those t (so u and u' of any slip phase are B @ weights)."""
+def _scan_grid(co: _Coefficients, m: int) -> tuple[list[float], np.ndarray]:
+    """Chunk m of the slip scan grid, t_j = (m·chunk + j)·step for j = 0..chunk (a list: the scan walks it in
+    Python), and the matrix B whose columns are [cos t, sin t, 1, P, g, G1, g'] at those t (so u and u' of any slip
+    phase are B @ weights)."""
     grids = co.dyn.grids
     cached = grids.get(m)
     if cached is not None:
@@ -158,9 +160,10 @@ def _scan_grid(co: _Coefficients, m: int) -> tuple[np.ndarray, np.ndarray]:
     t = (m * co.chunk + np.arange(co.chunk + 1)) * co.step
     p, g, gp, G1 = _basis_vec(co, t)
     B = np.column_stack([np.cos(t), np.sin(t), np.ones_like(t), p, g, G1, gp])
+    points = t.tolist()
     if len(grids) < 64:
-        grids[m] = (t, B)
-    return t, B
+        grids[m] = (points, B)
+    return points, B
 
 
 def _horner(poly: list[float], t: float) -> float:
@@ -496,42 +499,41 @@ def _slip_end(
             [-s * v0, s * c * v0],
         ]
     )
+    # The scan walks the grid in Python: a chunk has ~20 points, for which numpy's per-call overhead (searchsorted,
+    # append, flatnonzero, masks: ~10 µs a slip phase) exceeds the work.
     m = 0
     while True:
         t, B = _scan_grid(co, m)
-        U = B @ weights
-        if t[-1] < t_max:
-            u, du = U[:, 0], U[:, 1]
-            last_chunk = False
-        else:
-            nv = int(np.searchsorted(t, t_max))
-            t = np.append(t[:nv], t_max)
-            end_u, end_du = su_and_derivative(t_max)
-            u = np.append(U[:nv, 0], end_u)
-            du = np.append(U[:nv, 1], end_du)
-            last_chunk = True
+        rows = (B @ weights).tolist()  # (s·u, s·u') at the grid points
+        last_chunk = t[-1] >= t_max
+        if last_chunk:
+            nv = bisect.bisect_left(t, t_max)
+            t = [*t[:nv], t_max]
+            rows = [*rows[:nv], list(su_and_derivative(t_max))]
         first_chunk = m == 0
         if first_chunk and from_zero:
-            u[0] = 0.0
-        nonpositive = np.flatnonzero(u[1:] <= 0.0)
-        j = int(nonpositive[0]) + 1 if nonpositive.size else len(t)
-        # Local minima of s·u strictly inside intervals before the first sign change: possible double zero.
+            rows[0][0] = 0.0
+        # Local minima of s·u strictly inside intervals before the first sign change (a possible double zero),
+        # then the first sign change, in the order of t.
         lo_index = 1 if (first_chunk and from_zero) else 0
-        dips = np.flatnonzero((du[lo_index : j - 1] < 0.0) & (du[lo_index + 1 : j] > 0.0)) + lo_index
-        for i in dips:
-            a_t, b_t = float(t[i]), float(t[i + 1])
-            t_min = brentq(sdu, a_t, b_t, xtol=_BRENT_XTOL)
-            if su(t_min) <= 0.0:
-                return tau_s + _bracketed_root(su_and_derivative, a_t, t_min, float(u[i]), su(t_min))
-        if j < len(t):
-            a_t, b_t = float(t[j - 1]), float(t[j])
-            fa = float(u[j - 1])
-            if j == 1 and first_chunk and from_zero:
-                a_t = _positive_start(su, sdu, b_t)
-                if a_t is None:
-                    return tau_s  # degenerate (grazing) slip: no positive relative velocity at all
-                fa = su(a_t)
-            return tau_s + _bracketed_root(su_and_derivative, a_t, b_t, fa, float(u[j]))
+        n = len(t)
+        for j in range(1, n):
+            u_j, du_j = rows[j]
+            if u_j <= 0.0:
+                a_t, b_t = t[j - 1], t[j]
+                fa = rows[j - 1][0]
+                if j == 1 and first_chunk and from_zero:
+                    a_t = _positive_start(su, sdu, b_t)
+                    if a_t is None:
+                        return tau_s  # degenerate (grazing) slip: no positive relative velocity at all
+                    fa = su(a_t)
+                return tau_s + _bracketed_root(su_and_derivative, a_t, b_t, fa, u_j)
+            i = j - 1
+            if i >= lo_index and rows[i][1] < 0.0 < du_j:
+                a_t, b_t = t[i], t[j]
+                t_min = brentq(sdu, a_t, b_t, xtol=_BRENT_XTOL)
+                if su(t_min) <= 0.0:
+                    return tau_s + _bracketed_root(su_and_derivative, a_t, t_min, rows[i][0], su(t_min))
         if last_chunk:
             return None
         m += 1
@@ -539,7 +541,11 @@ def _slip_end(
 
 def _bracketed_root(fun, a: float, b: float, fa: float, fb: float) -> float:
     """Root of a smooth function in [a, b] with fa > 0 ≥ fb: Newton steps (``fun`` returns value and derivative),
-    falling back to bisection whenever a step leaves the bracket; converged to a few ulps of t."""
+    falling back to bisection whenever a step leaves the bracket; converged to a few ulps of t.
+
+    (Stopping once |f| reaches its rounding level would save ~8 evaluations on some roots, but moves event times by
+    ~1e-14 and that flips the computed stability of marginal orbits such as the undamped r = 2 sliding orbit, whose
+    position multiplier is 1 to rounding; so the iteration runs to the ulp level as before.)"""
     if fb == 0.0:
         return b
     if fa <= 0.0:
