@@ -17,7 +17,7 @@ from frictiondamper_ros.physics import spring_mass_damper as smd
 from frictiondamper_ros.physics.floquet import floquet_multipliers, monodromy_matrix
 from frictiondamper_ros.physics.model import REGIMES, evaluate, optimum, orbit_segments, regime_boundaries
 from frictiondamper_ros.physics.parameters import OperatingPoint
-from frictiondamper_ros.physics.simulator import one_period_map, periodic_orbit
+from frictiondamper_ros.physics.simulator import TWO_PI, one_period_map, periodic_orbit
 
 P = OperatingPoint
 
@@ -195,7 +195,47 @@ def test_evaluate_beyond_the_paper_r_at_least_1(point):
         assert result.regime == static.regime
     assert result.friction_threshold is None
     assert result.full_stick_threshold == pytest.approx(math.hypot(1 - point.r**2, 2 * point.zeta * point.r))
-    assert result.method == ("closed form" if result.regime in ("sliding", "stuck") else "shooting")
+    # Stick-slip: "closed form" when the transient from rest reaches the symmetric two-lock-up orbit (then it is
+    # the shooting orbit above, to 1e-9), else shooting.
+    assert result.method in (("closed form",) if result.regime in ("sliding", "stuck") else ("closed form", "shooting"))
+
+
+def test_symmetric_orbit_from_rest_beyond_r_1_is_the_shooting_orbit():
+    """r ≥ 1 stick-slip by a short transient from rest and the symmetric closed form (model._symmetric_orbit_from_rest)
+    against the simulator's Newton shooting from rest under both arrest laws, on random points.
+
+    e_d to 1e-9 relative (both are converged periodic orbits: the closed form's Newton stops at residual 1e-13 and
+    shooting at 1e-12 in the state, so they agree to ~1e-12; 1e-9 leaves room for ill-conditioned points of
+    tiny e_d), the switching instants to 1e-8, the multipliers to 1e-7 (differences of those instants)."""
+    from frictiondamper_ros.physics import model
+
+    rng = np.random.default_rng(11)
+    used = either = 0
+    for _ in range(60):
+        r, zeta = float(rng.uniform(1.0, 4.5)), float(rng.uniform(0.0, 0.9))
+        gamma = 1.0 if rng.uniform() < 0.5 else float(rng.uniform(0.3, 1.0))
+        full = math.hypot(1.0 - r * r, 2.0 * zeta * r)
+        point = P(float(rng.uniform(0.05, 0.999)) * full, gamma, r, zeta)
+        fast = model._symmetric_orbit_from_rest(point, model._thresholds(point, False))
+        if fast is None:
+            continue
+        used += 1
+        for branch in ((fast,) if fast.regime != "uncertain" else (fast.stick_slip,)):
+            static = periodic_orbit(point, arrest="static")
+            assert static.regime == "stick-slip" and static.periods == 1 and static.lockups_per_period == 2
+            assert branch.e_d == pytest.approx(static.e_d, rel=1e-9, abs=1e-13), point
+            events = static.switching_instants()
+            for t in branch.switching_instants:
+                assert min(abs((t - e + math.pi) % TWO_PI - math.pi) for e in events) < 1e-8, point
+            assert np.allclose(sorted(abs(branch.floquet_multipliers)), sorted(abs(static.floquet_multipliers)),
+                               atol=1e-7), point
+        if fast.arrest == "either":
+            either += 1
+            if gamma < 1.0:  # "either": the dynamic-arrest motion from rest settles on the same orbit
+                dynamic = periodic_orbit(point, arrest="dynamic")
+                assert dynamic.regime == "stick-slip"
+                assert dynamic.e_d == pytest.approx(fast.e_d, rel=1e-9, abs=1e-13), point
+    assert used >= 25 and either >= 20
 
 
 def test_sliding_closed_form_beyond_r_1_agrees_with_simulator_where_valid():

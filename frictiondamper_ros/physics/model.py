@@ -27,8 +27,10 @@ Regimes are those of the steady state reached from rest (the damper stuck to the
 
 Where the paper's closed forms hold (r < 1) they are used: Eqs. (22)/(34) for sliding, the boundary conditions
 (27)–(30) solved by Newton's method on the closed-form slip solution (26) for stick-slip (microseconds to tens of
-microseconds). Elsewhere (r ≥ 1 except validated continuous sliding, or a failed Newton solve) the exact
-simulator's Newton shooting (:func:`.simulator.periodic_orbit`) is used. Floquet multipliers come from the monodromy
+microseconds). For r ≥ 1 stick-slip, a transient from rest of one to a few base periods by the exact simulator,
+and where it reaches the symmetric two-lock-up orbit, that orbit from the same boundary conditions (Newton seeded
+with the transient). Elsewhere (other orbits, or a failed Newton solve) the exact simulator's Newton shooting
+(:func:`.simulator.periodic_orbit`) is used. Floquet multipliers come from the monodromy
 matrix built from the switching instants with the saltation matrices of Appendix B (Eqs. 12, 13, 15, B.3).
 
 References
@@ -39,6 +41,7 @@ I. López, J. M. Busturia, H. Nijmeijer, "Energy dissipation of a friction dampe
 from __future__ import annotations
 
 import cmath
+import dataclasses
 import functools
 import itertools
 import math
@@ -51,7 +54,13 @@ from scipy.optimize import minimize_scalar
 from frictiondamper_ros.physics import moving_base
 from frictiondamper_ros.physics import spring_mass_damper as smd
 from frictiondamper_ros.physics.parameters import OperatingPoint, require_in_range
-from frictiondamper_ros.physics.simulator import PeriodicOrbit, PeriodicOrbitNotFoundError, Segment, periodic_orbit
+from frictiondamper_ros.physics.simulator import (
+    PeriodicOrbit,
+    PeriodicOrbitNotFoundError,
+    Segment,
+    periodic_orbit,
+    simulate,
+)
 
 __all__ = [
     "REGIMES",
@@ -378,14 +387,102 @@ def _thresholds(point: OperatingPoint, with_fs1: bool) -> _Thresholds:
 
 
 def _shooting(point: OperatingPoint, th: _Thresholds) -> Evaluation:
+    if point.r >= _PAPER_MAX_RATIO:
+        fast = _symmetric_orbit_from_rest(point, th)
+        if fast is not None:
+            return fast
     static = periodic_orbit(point, arrest="static")
     if point.gamma == 1.0:
         return _orbit_evaluation(static, th, "either")
+    return _with_dynamic_branch(point, th, _orbit_evaluation(static, th, "static"))
+
+
+def _with_dynamic_branch(point: OperatingPoint, th: _Thresholds, static: Evaluation) -> Evaluation:
+    """γ < 1: the static-arrest result ``static`` combined with the dynamic-arrest steady state from rest (shooting):
+    one result under either law when they agree, else "uncertain" with both branches."""
     dynamic = periodic_orbit(point, arrest="dynamic")
     same = static.regime == dynamic.regime and abs(static.e_d - dynamic.e_d) <= 1e-9 * (1.0 + static.e_d)
     if same:
-        return _orbit_evaluation(static, th, "either")
-    return _uncertain(_orbit_evaluation(static, th, "static"), _orbit_evaluation(dynamic, th, "dynamic"))
+        return dataclasses.replace(static, arrest="either")
+    return _uncertain(static, _orbit_evaluation(dynamic, th, "dynamic"))
+
+
+#: Base periods of the transient from rest simulated, at most, before the symmetric orbit is solved for (r ≥ 1).
+_FROM_REST_PERIODS = 4
+#: The transient's stroboscopic state must lie this close (max-norm, relative to 1 + |x| + |v|) to the symmetric
+#: orbit's: the trigger of :func:`.simulator.periodic_orbit`, which starts Newton shooting once two consecutive
+#: stroboscopic states agree this well.
+_FROM_REST_CLOSENESS = 0.05
+
+
+def _orbit_state(point: OperatingPoint, sol: smd.StickSlipSolution, tau: float) -> tuple[float, float, int]:
+    """(x, v, s) of the symmetric stick-slip orbit at τ (s the slip direction, 0 while stuck), by the half-wave
+    symmetry x(τ + π) = −x(τ) (Eq. 5) from the slip (26) on [τ1, τ2] and the stick x = x2 + sin τ − sin τ2."""
+    phase = (tau - sol.tau1) % TWO_PI
+    sign = 1.0
+    if phase >= math.pi:
+        phase -= math.pi
+        sign = -1.0
+    if phase <= sol.tau2 - sol.tau1:
+        x, v = _slip_state(point, sol.tau1, sol.x1, math.cos(sol.tau1), -point.f_d, phase)
+        return sign * x, sign * v, -int(sign)
+    at = sol.tau1 + phase
+    return sign * (sol.x2 + math.sin(at) - math.sin(sol.tau2)), sign * math.cos(at), 0
+
+
+def _symmetric_orbit_from_rest(point: OperatingPoint, th: _Thresholds) -> Evaluation | None:
+    """r ≥ 1 stick-slip without Newton shooting: a few base periods of the exact transient from rest, then the
+    symmetric two-lock-up orbit (boundary conditions 27–30, Newton seeded with the transient's last slip phase).
+
+    Accepted only when that orbit is valid (:func:`.spring_mass_damper.stick_slip_solution`) and stable, and the
+    transient has reached it: its stroboscopic state within ``_FROM_REST_CLOSENESS`` of the orbit's, in the same
+    phase (stuck, or slipping the same way), with two lock-ups in its last period. That is the test on which
+    :func:`.simulator.periodic_orbit` hands a transient over to Newton shooting, made against the orbit itself;
+    the result is the orbit that shooting from rest converges to (checked against it in the tests), computed in a
+    fraction of the time. For γ < 1 the result holds under either arrest law when no arrest of the transient or of
+    the orbit fell in the band f_d < |F_req| ≤ f_s where the laws differ (the dynamic-arrest motion from rest is
+    then the same); otherwise the dynamic-arrest branch is shot from rest. None when any condition fails (the
+    caller shoots).
+    """
+    f_s, f_d, gamma, r, zeta = point.f_s, point.f_d, point.gamma, point.r, point.zeta
+    k, c = r * r, 2.0 * zeta * r
+    limit = f_d * (1.0 + _ARREST_MARGIN)
+    ambiguous = False
+    tau, x, v, stuck = 0.0, 0.0, 1.0, True
+    for _ in range(_FROM_REST_PERIODS):
+        segments = simulate(point, x0=x, v0=v, tau0=tau, stuck=stuck, periods=1.0, arrest="static").segments
+        lockups = 0
+        seed = None
+        for before, after in itertools.pairwise(segments):
+            if before.kind == "slip" and after.kind == "stick":
+                lockups += 1
+                force = -math.sin(before.tau_end) + c * math.cos(before.tau_end) + k * before.x_end
+                ambiguous = ambiguous or abs(force) > limit
+        for before, seg, after in zip(segments, segments[1:], segments[2:], strict=False):
+            if before.kind == "stick" and seg.kind == "slip" and after.kind == "stick":  # a whole slip phase
+                if seg.direction == -1:
+                    seed = (seg.tau_start, seg.tau_end, seg.x_start)
+                else:  # its mirror image, Eq. (5)
+                    seed = (seg.tau_start - math.pi, seg.tau_end - math.pi, -seg.x_start)
+        last = segments[-1]
+        tau, x, v, stuck = last.tau_end, last.x_end, last.v_end, last.kind == "stick"
+        if lockups != 2 or seed is None:
+            continue
+        try:
+            sol = smd.stick_slip_solution(f_s, gamma, r, zeta, seed=seed)
+        except smd.ClosedFormError:
+            continue
+        x_o, v_o, s_o = _orbit_state(point, sol, tau)
+        if (0 if stuck else last.direction) != s_o:
+            continue
+        if max(abs(x - x_o), abs(v - v_o)) > _FROM_REST_CLOSENESS * (1.0 + abs(x) + abs(v)):
+            continue
+        unambiguous = gamma == 1.0 or (not ambiguous and sol.arrest_force <= limit)
+        result = _stick_slip_evaluation(point, sol, th, "either" if unambiguous else "static")
+        if not result.stable:
+            return None
+        return result if unambiguous else _with_dynamic_branch(point, th, result)
+    return None
 
 
 def _closed_form(point: OperatingPoint, th: _Thresholds) -> Evaluation:
