@@ -513,3 +513,17 @@ def test_undamped_resonance_gives_the_bounded_orbit_not_a_runaway_newton_state()
     orbit = periodic_orbit(point)
     assert max(abs(orbit.x_section), abs(orbit.v_section)) < 10.0
     assert orbit.e_d == pytest.approx(evaluate(point).e_d, rel=1e-9)
+
+
+def test_transient_period_events_agree_with_the_ulp_refined_simulation():
+    """_transient_period stops refining slip ends at |u| ≤ 1e-15 (1 + |x| + |v|); with |u'| ≳ 1e-2 at these events
+    the event times move by ≲ 1e-12 (the 1e-11 bound leaves a factor 10), the phase sequence not at all."""
+    from frictiondamper_ros.physics.simulator import _transient_period
+
+    for point in (OperatingPoint(0.7, 1.0, 1.3, 0.05), OperatingPoint(0.9, 0.7, 1.2, 0.5),
+                  OperatingPoint(0.5, 1.0, 3.0, 0.1), OperatingPoint(0.3, 0.6, 0.5, 0.2)):
+        exact = simulate(point, stuck=True, periods=1.0).segments
+        coarse = _transient_period(point, 0.0, 0.0, 1.0, True)
+        assert [(s.kind, s.direction) for s in coarse] == [(s.kind, s.direction) for s in exact]
+        for a, b in zip(coarse, exact, strict=True):
+            assert abs(a.tau_end - b.tau_end) < 1e-11 and abs(a.x_end - b.x_end) < 1e-11

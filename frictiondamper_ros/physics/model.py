@@ -58,8 +58,8 @@ from frictiondamper_ros.physics.simulator import (
     PeriodicOrbit,
     PeriodicOrbitNotFoundError,
     Segment,
+    _transient_period,
     periodic_orbit,
-    simulate,
 )
 
 __all__ = [
@@ -450,7 +450,7 @@ def _symmetric_orbit_from_rest(point: OperatingPoint, th: _Thresholds) -> Evalua
     ambiguous = False
     tau, x, v, stuck = 0.0, 0.0, 1.0, True
     for _ in range(_FROM_REST_PERIODS):
-        segments = simulate(point, x0=x, v0=v, tau0=tau, stuck=stuck, periods=1.0, arrest="static").segments
+        segments = _transient_period(point, tau, x, v, stuck)
         lockups = 0
         seed = None
         for before, after in itertools.pairwise(segments):

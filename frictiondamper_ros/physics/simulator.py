@@ -461,14 +461,17 @@ def _slip_end(
     s: int,
     from_zero: bool,
     tau_limit: float,
+    noise: float = 0.0,
 ) -> float | None:
     """First τ > tau_s (≤ tau_limit) where the relative velocity u = cos τ − v of a slip phase returns to zero.
 
     ``s`` is the slip direction (u has the sign of s inside the phase); ``from_zero`` says the phase starts at
     u = 0 (after a break-away or a reversal), so the start itself is not a root. Returns None when there is no zero
-    before ``tau_limit``.
+    before ``tau_limit``. ``noise`` > 0 (relative to 1 + |x0| + |v0|) ends the root refinement at that level of u
+    (:func:`_bracketed_root`).
     """
     force = s * co.f_d
+    noise *= 1.0 + abs(x0) + abs(v0)
     k, c = co.k, co.c
 
     def su(t: float) -> float:
@@ -527,25 +530,27 @@ def _slip_end(
                     if a_t is None:
                         return tau_s  # degenerate (grazing) slip: no positive relative velocity at all
                     fa = su(a_t)
-                return tau_s + _bracketed_root(su_and_derivative, a_t, b_t, fa, u_j)
+                return tau_s + _bracketed_root(su_and_derivative, a_t, b_t, fa, u_j, noise)
             i = j - 1
             if i >= lo_index and rows[i][1] < 0.0 < du_j:
                 a_t, b_t = t[i], t[j]
                 t_min = brentq(sdu, a_t, b_t, xtol=_BRENT_XTOL)
                 if su(t_min) <= 0.0:
-                    return tau_s + _bracketed_root(su_and_derivative, a_t, t_min, rows[i][0], su(t_min))
+                    return tau_s + _bracketed_root(su_and_derivative, a_t, t_min, rows[i][0], su(t_min), noise)
         if last_chunk:
             return None
         m += 1
 
 
-def _bracketed_root(fun, a: float, b: float, fa: float, fb: float) -> float:
+def _bracketed_root(fun, a: float, b: float, fa: float, fb: float, noise: float = 0.0) -> float:
     """Root of a smooth function in [a, b] with fa > 0 ≥ fb: Newton steps (``fun`` returns value and derivative),
-    falling back to bisection whenever a step leaves the bracket; converged to a few ulps of t.
+    falling back to bisection whenever a step leaves the bracket; converged to a few ulps of t, or, with ``noise``
+    > 0, once |f| ≤ noise.
 
-    (Stopping once |f| reaches its rounding level would save ~8 evaluations on some roots, but moves event times by
-    ~1e-14 and that flips the computed stability of marginal orbits such as the undamped r = 2 sliding orbit, whose
-    position multiplier is 1 to rounding; so the iteration runs to the ulp level as before.)"""
+    Near its root f is rounding noise and the last iterations only bisect the noise band (~6 of ~11 evaluations),
+    moving t by ~1e-14. Stopping there by default would flip the computed stability of marginal orbits (the
+    undamped r = 2 sliding orbit, whose position multiplier is 1 to rounding), so only callers that need event
+    times to ~1e-13, not ulps, pass ``noise`` (:func:`_transient_period`)."""
     if fb == 0.0:
         return b
     if fa <= 0.0:
@@ -555,7 +560,7 @@ def _bracketed_root(fun, a: float, b: float, fa: float, fb: float) -> float:
         t = 0.5 * (a + b)
     for _ in range(100):
         f, df = fun(t)
-        if f == 0.0:
+        if f == 0.0 or abs(f) <= noise:
             return t
         if f > 0.0:
             a = t
@@ -607,8 +612,9 @@ def _propagate(
     stuck: bool,
     tau_end: float,
     max_segments: int,
+    noise: float = 0.0,
 ) -> list[Segment]:
-    """Phases from state (x, v, stuck) at tau up to tau_end."""
+    """Phases from state (x, v, stuck) at tau up to tau_end (``noise``: see :func:`_slip_end`)."""
     segments: list[Segment] = []
     direction = 0
     from_zero = False
@@ -647,7 +653,7 @@ def _propagate(
             tau, x, v = tau_b, x_b, math.cos(tau_b)
             stuck, direction, from_zero = False, s, True
             continue
-        tau_e = _slip_end(co, tau, x, v, direction, from_zero, tau_end)
+        tau_e = _slip_end(co, tau, x, v, direction, from_zero, tau_end, noise)
         if tau_e is None:
             x_e, v_e = _slip_state(co, tau_end - tau, x, v, direction * co.f_d)
             _append_slip(co, segments, Segment("slip", direction, tau, tau_end, x, v, x_e, v_e))
@@ -762,6 +768,16 @@ def simulate(
     tau_end = tau0 + TWO_PI * periods
     segments = _propagate(co, arrest, tau0, x0, v0, bool(stuck), tau_end, _max_segments(periods, co))
     return Trajectory(point, arrest, tuple(segments), tau0, tau_end)
+
+
+def _transient_period(
+    point: OperatingPoint, tau: float, x: float, v: float, stuck: bool, arrest: str = "static"
+) -> list[Segment]:
+    """One base period of motion from (x, v, stuck) at tau, with slip ends refined to u ~ 1e-15 (1 + |x| + |v|)
+    rather than to ulps of τ (event times to ~1e-13: half the root-finding work). For a transient whose events
+    seed and check a periodic solution computed otherwise (:mod:`.model`), not for orbits or Floquet analysis."""
+    co = _Coefficients(point)
+    return _propagate(co, arrest, tau, x, v, stuck, tau + TWO_PI, _max_segments(1, co), 1e-15)
 
 
 def one_period_map(
