@@ -2,11 +2,17 @@
 
 For each operating point: the median time of ``evaluate`` (closed forms where they hold, shooting elsewhere) and of
 the brute-force baseline, :func:`frictiondamper_ros.physics.reference.reference_steady_state` (scipy ``solve_ivp``
-DOP853 with event location, rtol = atol = 1e-12, run until consecutive periods agree to 1e-11, i.e. e_d to ~1e-9),
+DOP853 with event location, rtol = atol = 1e-9, run until consecutive periods agree to 1e-11),
 the agreement of the two e_d and the speed ratio. Then the time per optimum search (cache bypassed) against a
 brute-force optimum: bounded Brent on the brute-force e_d(f_s); and ``predict`` (the node's call) per analysis
 window. Times are thread CPU time (``time.thread_time``), so other processes on a shared machine do not inflate
 them (wall time is the same on an idle machine).
+
+Baseline tolerances: the step of the baseline is capped at 1/64 of the fastest period (so that events are not
+stepped over), and with that cap rtol = atol anywhere from 1e-12 to 1e-8 gives the same e_d, within ~1e-13 of the
+exact simulator on every case below, in the same time (measured); 1e-9 is used. The settling test (consecutive
+periods within 1e-11) is what limits the slowly converging case (multiplier 0.91): it leaves 3e-11 there
+(absolute; e_d = 4e-5 there), 1e-9 would leave 3.5e-9. The |de_d| column shows the agreement reached.
 
 Run: ``.venv/bin/python benchmarks/bench_model.py [--quick]``. Targets: every evaluation ≥ 1000× faster than brute
 force; optimum search ≤ 5 ms.
@@ -26,6 +32,8 @@ from frictiondamper_ros.physics.parameters import OperatingPoint
 from frictiondamper_ros.physics.reference import reference_steady_state
 
 P = OperatingPoint
+#: solve_ivp tolerances of the baseline (see the module docstring for why these, not tighter ones).
+BRUTE_RTOL = BRUTE_ATOL = 1e-9
 
 EVALUATIONS = [
     ("sliding, r = 0", P(0.3)),
@@ -72,7 +80,8 @@ def median_time(fn, repeats: int, inner: int = 1) -> float:
 
 
 def brute_force_optimum(gamma: float, r: float, zeta: float, low: float, high: float) -> tuple[float, float]:
-    result = minimize_scalar(lambda f: -reference_steady_state(P(f, gamma, r, zeta)), bounds=(low, high),
+    result = minimize_scalar(lambda f: -reference_steady_state(P(f, gamma, r, zeta), rtol=BRUTE_RTOL,
+                                                                atol=BRUTE_ATOL), bounds=(low, high),
                              method="bounded", options={"xatol": 1e-6})
     return float(result.x), float(-result.fun)
 
@@ -83,7 +92,8 @@ def main() -> None:
     args = parser.parse_args()
     repeats = 3 if args.quick else 7
 
-    print("evaluate() vs brute force (solve_ivp DOP853 + events, rtol = atol = 1e-12), median times")
+    print(f"evaluate() vs brute force (solve_ivp DOP853 + events, rtol = {BRUTE_RTOL:g}, atol = {BRUTE_ATOL:g}), "
+          "median times")
     print(f"{'case':48s} {'regime':11s} {'method':12s} {'evaluate':>11s} {'brute':>10s} {'ratio':>9s} {'|de_d|':>8s}")
     ratios = []
     for name, point in EVALUATIONS:
@@ -94,7 +104,7 @@ def main() -> None:
         e_ref = None
         for _ in range(max(1, repeats // 3)):
             start = time.thread_time()
-            e_ref = reference_steady_state(point)
+            e_ref = reference_steady_state(point, rtol=BRUTE_RTOL, atol=BRUTE_ATOL)
             brute.append(time.thread_time() - start)
         t_brute = statistics.median(brute)
         t_eval = max(t_fast, t_cold)
@@ -105,15 +115,16 @@ def main() -> None:
 
     print("\noptimum() search (cache bypassed), median times")
     search = model._optimum_cached.__wrapped__  # the uncached search
-    slowest = 0.0
+    slowest, slowest_name = 0.0, ""
     for name, (gamma, r, zeta) in OPTIMA:
         opt = search(gamma, r, zeta)
         t_opt = median_time(lambda g=gamma, r=r, z=zeta: search(g, r, z), repeats if r < 1 else 3)
-        slowest = max(slowest, t_opt) if r <= 4.0 else slowest
+        if t_opt > slowest:
+            slowest, slowest_name = t_opt, name
         flag = "" if t_opt <= 5e-3 else "  (above the 5 ms target)"
         print(f"{name:58s} f_opt={opt.friction_opt:9.6f} e_d_max={opt.e_d_max:9.6f} {opt.method:48s} "
               f"{t_opt * 1e3:7.2f} ms{flag}")
-    print(f"slowest optimum search for r <= 4: {slowest * 1e3:.2f} ms (target <= 5 ms)")
+    print(f"slowest optimum search (all cases): {slowest * 1e3:.2f} ms, {slowest_name} (target <= 5 ms)")
     if not args.quick:
         print("\nbrute-force optimum (bounded Brent on the solve_ivp e_d, xatol 1e-6) for comparison")
         for name, (gamma, r, zeta), bounds in (

@@ -17,7 +17,10 @@ function are not stepped over; a slip that keeps ending where it starts (grazing
 Accuracy: with rtol = atol = 1e-12 (the defaults here) the local error control of DOP853 keeps the global error of
 the state over tens of periods at the 1e-10 level, and events are located on the 7th-order dense output to about
 the same accuracy, so e_d over a period agrees with the exact value to ~1e-9 relative or better (the tests ask for
-1e-7, observed 1e-11).
+1e-7, observed 1e-11). With the step cap the tolerances hardly matter: on the cases of benchmarks/bench_model.py
+rtol = atol = 1e-8, 1e-9, 1e-10 and 1e-12 all give the steady e_d within ~1e-13 of the exact simulator, in the same
+time (the cap, not the error control, sets the step), so the benchmark uses 1e-9. What limits the steady e_d of a
+slowly converging orbit is the settling test of :func:`reference_steady_state` (``tol``).
 """
 
 from __future__ import annotations
