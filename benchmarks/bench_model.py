@@ -21,13 +21,15 @@ force; optimum search ≤ 5 ms.
 from __future__ import annotations
 
 import argparse
+import math
 import statistics
 import time
 
 from scipy.optimize import minimize_scalar
 
 from frictiondamper_ros.physics import dimensional, model
-from frictiondamper_ros.physics.dimensional import Damper, Excitation, predict
+from frictiondamper_ros.physics import spring_mass_damper as smd
+from frictiondamper_ros.physics.dimensional import Damper, Excitation, predict, predict_with_uncertainty
 from frictiondamper_ros.physics.parameters import OperatingPoint
 from frictiondamper_ros.physics.reference import reference_steady_state
 
@@ -89,8 +91,12 @@ def brute_force_optimum(gamma: float, r: float, zeta: float, low: float, high: f
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="fewer repeats, no brute-force optimum")
+    parser.add_argument("--uncertainty-only", action="store_true", help="only the predict_with_uncertainty section")
     args = parser.parse_args()
     repeats = 3 if args.quick else 7
+    if args.uncertainty_only:
+        bench_uncertainty(repeats)
+        return
 
     print(f"evaluate() vs brute force (solve_ivp DOP853 + events, rtol = {BRUTE_RTOL:g}, atol = {BRUTE_ATOL:g}), "
           "median times")
@@ -160,6 +166,45 @@ def main() -> None:
         result = predict(ring, excitation, 300.0)
         print(f"  {frequency:6.0f} Hz (r = {result.r:.2f}, {result.regime:10s}): {t_pred * 1e6:8.1f} us cached, "
               f"{t_window * 1e3:7.2f} ms per analysis window (three calls, two new optimum searches)")
+
+    bench_uncertainty(repeats)
+
+
+def bench_uncertainty(repeats: int) -> None:
+    print("\npredict_with_uncertainty() per analysis window (the monitor's default damper, N = 1500 N,")
+    print("  sigma_f = 0.05 Hz, sigma_X = 0.2 % of X0; every cache emptied first, as for a new tone), against the")
+    print("  former three predict() calls with forward differences; |dsigma|: largest relative difference of a sigma")
+    ring, force = Damper(2.0, 800.0, 0.01, 0.5, 0.35), 1500.0
+    worst_new = 0.0
+    for frequency, f_s in ((3000.0, 0.3), (3000.0, 0.55), (5000.0, 0.7), (3000.0, 0.7), (2000.0, 0.62),
+                           (3000.0, 0.8), (5000.0, 0.95), (2000.0, 0.9), (4000.0, 40.0)):
+        w = 2.0 * math.pi * frequency
+        excitation = Excitation(frequency, ring.static_friction_coefficient * force / (ring.mass * w * w * f_s))
+        sigma_f, sigma_x = 0.05, 2e-3 * excitation.displacement_amplitude
+
+        def clear() -> None:
+            model._optimum_cached.cache_clear()
+            dimensional._optimum.cache_clear()
+            smd._half_cycle_constants.cache_clear()
+
+        def old(e=excitation, s_f=sigma_f, s_x=sigma_x):
+            clear()
+            base = predict(ring, e, force)
+            return dimensional._secant_uncertainty(ring, e, force, base, s_f, s_x)
+
+        def new(e=excitation, s_f=sigma_f, s_x=sigma_x):
+            clear()
+            return predict_with_uncertainty(ring, e, force, s_f, s_x)
+
+        t_old = median_time(old, repeats, inner=10)
+        t_new = median_time(new, repeats, inner=10)
+        worst_new = max(worst_new, t_new)
+        prediction, u_new = new()
+        u_old = old()
+        diff = max(abs(a - b) / b for a, b in zip(vars(u_new).values(), vars(u_old).values(), strict=True) if b > 0)
+        print(f"  {frequency:6.0f} Hz f_s = {f_s:5.2f} ({prediction.regime:10s}): old {t_old * 1e6:7.1f} us, "
+              f"new {t_new * 1e6:6.1f} us, ratio {t_old / t_new:4.1f}x, |dsigma| {diff:.1e}")
+    print(f"  slowest predict_with_uncertainty window: {worst_new * 1e6:.1f} us (target <= 60 us)")
 
 
 if __name__ == "__main__":

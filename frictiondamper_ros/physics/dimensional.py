@@ -17,10 +17,21 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from frictiondamper_ros.physics import spring_mass_damper as smd
 from frictiondamper_ros.physics.model import Evaluation, Optimum, evaluate, optimum
 from frictiondamper_ros.physics.parameters import OperatingPoint, require_in_range
 
-__all__ = ["Damper", "DamperOptimum", "DamperPrediction", "Excitation", "optimal", "predict", "require_si"]
+__all__ = [
+    "Damper",
+    "DamperOptimum",
+    "DamperPrediction",
+    "Excitation",
+    "PredictionUncertainty",
+    "optimal",
+    "predict",
+    "predict_with_uncertainty",
+    "require_si",
+]
 
 
 def require_si(
@@ -314,3 +325,160 @@ def predict(damper: Damper, excitation: Excitation, normal_force: float) -> Damp
         method=result.method,
         evaluation=result,
     )
+
+
+@dataclass(frozen=True)
+class PredictionUncertainty:
+    """1-σ uncertainties of a prediction propagated to first order from the excitation's frequency and displacement
+    amplitude uncertainties (independent).
+
+    Attributes
+    ----------
+    energy_per_cycle : float
+        [J]
+    power : float
+        [W]
+    optimal_normal_force : float
+        [N]
+    max_power : float
+        [W]
+    """
+
+    energy_per_cycle: float
+    power: float
+    optimal_normal_force: float
+    max_power: float
+
+
+#: Optimum methods whose f_opt(r), e_max(r) are the closed forms of Eq. (35) into (32), (34) (Eqs. 23, 24 at r = 0).
+_SLIDING_OPTIMUM_METHODS = ("closed form (Eq. 35)", "closed form (Eqs. 23, 24)")
+
+
+def _energy_gradient(result: Evaluation) -> tuple[float, float] | None:
+    """(∂e_d/∂f_s, ∂e_d/∂r) of the top-level e_d where it is a closed form of r < 1, else None."""
+    p = result.point
+    if result.regime == "stuck":
+        return 0.0, 0.0
+    if result.method != "closed form" or p.r >= smd.PAPER_MAX_RATIO:
+        return None
+    branch = result.stick_slip if result.regime == "uncertain" else result
+    if branch is None or branch.method != "closed form":
+        return None
+    if branch.regime == "sliding":
+        return smd.sliding_energy_gradient(p.f_d, p.gamma, p.r, p.zeta)
+    if branch.regime == "stick-slip":
+        return smd.stick_slip_energy_gradient(p.f_s, p.gamma, p.r, p.zeta, branch.tau1, branch.tau2, branch.x1)
+    return None
+
+
+def _sliding_optimum_slope(gamma: float, r: float, zeta: float) -> tuple[float, float] | None:
+    """(d f_opt/dr, d e_max/dr) of the closed-form sliding optimum, Eq. (35) into (32), (34), with f_s = f_d / γ;
+    None unless B > 0 (every r < 1)."""
+    b, q, db, dq = smd.half_cycle_constants_slope(r, zeta)
+    if b <= 0.0:
+        return None
+    # f_d = B cos θ, tan 2θ = −1/(Bq) (Eq. 35), e_max = 2|B|√(1 + B²q²) − 2B²q; differentiated through B and q.
+    bq = b * q
+    root = math.hypot(1.0, bq)
+    theta = 0.5 * (math.atan2(2.0 * b, -2.0 * b * bq) % (2.0 * math.pi))
+    d_bq = db * q + b * dq
+    d_theta = 0.5 * d_bq / (1.0 + bq * bq)  # 2θ = atan2(1, −Bq) for B > 0: d(2θ) = d(Bq) / (1 + (Bq)²)
+    d_f = (db * math.cos(theta) - b * math.sin(theta) * d_theta) / gamma
+    d_e = 2.0 * (db * root + b * bq * d_bq / root) - 2.0 * (db * bq + b * d_bq)
+    return d_f, d_e
+
+
+def _secant_uncertainty(damper: Damper, excitation: Excitation, normal_force: float, base: DamperPrediction,
+                        frequency_std: float, displacement_amplitude_std: float) -> PredictionUncertainty:
+    """Forward differences of :func:`predict` with steps max(σ, 1e-9 × value), the contributions in quadrature."""
+    f, x0 = excitation.frequency, excitation.displacement_amplitude
+    values = (base.energy_per_cycle, base.power, base.optimal_normal_force, base.max_power)
+    variance = [0.0, 0.0, 0.0, 0.0]
+    for frequency, amplitude, sigma in ((f + max(frequency_std, 1e-9 * f), x0, frequency_std),
+                                        (f, x0 + max(displacement_amplitude_std, 1e-9 * x0),
+                                         displacement_amplitude_std)):
+        if sigma <= 0.0:
+            continue
+        step = (frequency - f) + (amplitude - x0)
+        shifted = predict(damper, Excitation(frequency, amplitude), normal_force)
+        moved = (shifted.energy_per_cycle, shifted.power, shifted.optimal_normal_force, shifted.max_power)
+        for i in range(4):
+            variance[i] += ((moved[i] - values[i]) / step * sigma) ** 2
+    return PredictionUncertainty(*(math.sqrt(v) for v in variance))
+
+
+def predict_with_uncertainty(
+    damper: Damper,
+    excitation: Excitation,
+    normal_force: float,
+    frequency_std: float,
+    displacement_amplitude_std: float,
+) -> tuple[DamperPrediction, PredictionUncertainty]:
+    """:func:`predict` and the first-order propagation of the excitation's 1-σ uncertainties to its outputs.
+
+    σ_Q = √((∂Q/∂f σ_f)² + (∂Q/∂X0 σ_X)²) for Q = energy_per_cycle, power, optimal_normal_force, max_power (f and
+    X0 independent; a zero σ contributes zero). With E = e_d m ω0² X0², f_s ∝ 1/(f² X0) and r = fn/f, the
+    derivatives are exact scalings plus the non-dimensional slopes ∂e_d/∂f_s, ∂e_d/∂r (analytic for sliding,
+    Eq. 34; implicit function theorem on Eqs. 27–30 for stick-slip and the stick-slip branch of "uncertain"; zero
+    when stuck) and d f_opt/dr, d e_max/dr of the closed-form sliding optimum (Eq. 35); optimal_normal_force ∝ X0
+    and max_power ∝ X0² at fixed f. Where these do not apply (natural_frequency ≥ frequency, shooting results)
+    the energy and power σ, and where the optimum is not that closed form the optimum's frequency slope, are
+    forward differences of :func:`predict` / the optimum with step max(σ, 1e-9 × value), as the monitor used to do.
+
+    Parameters
+    ----------
+    damper, excitation, normal_force
+        As for :func:`predict` ([N] for the normal force).
+    frequency_std : float
+        1-σ uncertainty of excitation.frequency [Hz], in [0, inf).
+    displacement_amplitude_std : float
+        1-σ uncertainty of excitation.displacement_amplitude [m], in [0, inf).
+
+    Returns
+    -------
+    (DamperPrediction, PredictionUncertainty)
+        The prediction is the one :func:`predict` returns; the uncertainties are in J, W, N, W.
+    """
+    sigma_f = require_si("frequency_std", frequency_std, 0.0, math.inf, "Hz", low_inclusive=True)
+    sigma_x = require_si("displacement_amplitude_std", displacement_amplitude_std, 0.0, math.inf, "m",
+                         low_inclusive=True)
+    prediction = predict(damper, excitation, normal_force)
+    if sigma_f == 0.0 and sigma_x == 0.0:
+        return prediction, PredictionUncertainty(0.0, 0.0, 0.0, 0.0)
+    gradient = _energy_gradient(prediction.evaluation)
+    if gradient is None:
+        return prediction, _secant_uncertainty(damper, excitation, normal_force, prediction, sigma_f, sigma_x)
+    e_fs, e_r = gradient
+    f, x0 = excitation.frequency, excitation.displacement_amplitude
+    scale_n, scale_e, r, _ = _scales(damper, excitation)
+    e_d, f_s = prediction.e_d, prediction.f_s
+    energy, force, max_power = prediction.energy_per_cycle, prediction.optimal_normal_force, prediction.max_power
+    # Displacement amplitude at fixed f (r fixed, f_s ∝ 1/X0): E = e_d S_E with S_E ∝ X0².
+    de_dx = scale_e / x0 * (2.0 * e_d - f_s * e_fs)
+    amplitude = (de_dx, de_dx * f, force / x0, 2.0 * max_power / x0)
+    # Frequency at fixed X0 (f_s ∝ f⁻², r ∝ f⁻¹, S_E ∝ f², S_N ∝ f²).
+    de_df = scale_e / f * (2.0 * e_d - 2.0 * f_s * e_fs - r * e_r)
+    frequency = (de_df, energy + f * de_df, 0.0, 0.0)
+    if sigma_f > 0.0:
+        opt = _optimum(prediction.gamma, r, prediction.zeta)
+        slope = (_sliding_optimum_slope(opt.gamma, r, opt.zeta)
+                 if opt.method in _SLIDING_OPTIMUM_METHODS and not opt.ambiguous else None)
+        if slope is not None:
+            fo_r, em_r = slope
+            dn_df = scale_n / f * (2.0 * opt.friction_opt - r * fo_r)
+            dp_df = scale_e * (3.0 * opt.e_d_max - r * em_r)
+        else:  # forward difference of the optimum at the shifted frequency, as predict would give it
+            step = max(sigma_f, 1e-9 * f)
+            shifted = Excitation(f + step, x0)
+            scale_n2, scale_e2, r2, f2 = _scales(damper, shifted)
+            opt2 = _optimum(prediction.gamma, r2, prediction.zeta)
+            step = f2 - f
+            dn_df = (opt2.friction_opt * scale_n2 - force) / step
+            dp_df = (opt2.e_d_max * scale_e2 * f2 - max_power) / step
+        frequency = (frequency[0], frequency[1], dn_df, dp_df)
+    variance = [0.0, 0.0, 0.0, 0.0]
+    for slopes, sigma in ((frequency, sigma_f), (amplitude, sigma_x)):
+        if sigma > 0.0:  # a zero σ contributes zero (never 0 × a non-finite slope)
+            for i in range(4):
+                variance[i] += (slopes[i] * sigma) ** 2
+    return prediction, PredictionUncertainty(*(math.sqrt(v) for v in variance))
