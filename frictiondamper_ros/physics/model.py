@@ -209,6 +209,55 @@ def _monodromy(point: OperatingPoint, segments: tuple[Segment, ...]) -> tuple:
     return m
 
 
+def _slip_transition(point: OperatingPoint, dt: float) -> tuple:
+    g0, g1, _ = smd.propagator(point.r, point.zeta, dt)
+    return ((g0, g1), (-point.r * point.r * g1, g0 - 2.0 * point.zeta * point.r * g1))
+
+
+def _reversal(point: OperatingPoint, s: int, tau: float, x: float, v: float) -> tuple:
+    """Saltation of a friction reversal from direction s at (τ, x, v): as :func:`_saltation` (Eqs. 16, B.11)."""
+    f_d = point.f_d
+    acc = s * f_d - point.r * point.r * x - 2.0 * point.zeta * point.r * v
+    return ((1.0, 0.0), (0.0, 1.0 - 2.0 * s * f_d / (acc + math.sin(tau))))
+
+
+def _breakaway(point: OperatingPoint, direction: int, tau: float, x: float, v: float) -> tuple:
+    """Saltation of a break-away into ``direction`` at (τ, x, v): as :func:`_saltation`."""
+    k, c = point.r * point.r, 2.0 * point.zeta * point.r
+    jump = direction * point.f_d - k * x - c * v + math.sin(tau)
+    denominator = k * v - c * math.sin(tau) - math.cos(tau)
+    return ((1.0, 0.0), (jump * k / denominator, 1.0 + jump * c / denominator))
+
+
+_LOCKUP = ((1.0, 0.0), (0.0, 0.0))  # S1 of Eq. (13)
+
+
+def _sliding_monodromy(point: OperatingPoint, tau1: float, x1: float) -> tuple:
+    """:func:`_monodromy` of :func:`_sliding_segments` without building the segments (same products)."""
+    c1 = math.cos(tau1)
+    quarter = _slip_transition(point, 0.5 * math.pi)
+    m = _matmul(_reversal(point, -1, tau1 + math.pi, -x1, -c1), quarter)
+    m = _matmul(_slip_transition(point, math.pi), m)
+    m = _matmul(_reversal(point, 1, tau1 + TWO_PI, x1, c1), m)
+    return _matmul(quarter, m)
+
+
+def _stick_slip_monodromy(point: OperatingPoint, tau1: float, tau2: float, x1: float) -> tuple:
+    """:func:`_monodromy` of :func:`_stick_slip_segments` without building the segments (same products)."""
+    c1 = math.cos(tau1)
+    span = tau2 - tau1
+    half = _slip_transition(point, tau2 - 0.5 * (tau1 + tau2))
+    stick = ((1.0, tau1 + math.pi - tau2), (0.0, 1.0))
+    m = _matmul(_LOCKUP, half)
+    m = _matmul(stick, m)
+    m = _matmul(_breakaway(point, 1, tau1 + math.pi, -x1, -c1), m)
+    m = _matmul(_slip_transition(point, span), m)
+    m = _matmul(_LOCKUP, m)
+    m = _matmul(((1.0, tau1 + TWO_PI - (tau2 + math.pi)), (0.0, 1.0)), m)
+    m = _matmul(_breakaway(point, -1, tau1 + TWO_PI, x1, c1), m)
+    return _matmul(_slip_transition(point, 0.5 * (tau1 + tau2) + TWO_PI - (tau1 + TWO_PI)), m)
+
+
 def _eigenvalues(m: tuple) -> np.ndarray:
     (a, b), (c, d) = m
     half_trace = 0.5 * (a + d)
@@ -285,7 +334,7 @@ def _fields(th: _Thresholds) -> dict[str, float | None]:
 
 def _sliding_evaluation(point: OperatingPoint, sol: smd.SlidingSolution, th: _Thresholds, arrest: str) -> Evaluation:
     tau1 = sol.tau1
-    multipliers = _eigenvalues(_monodromy(point, _sliding_segments(point, tau1, sol.x1)))
+    multipliers = _eigenvalues(_sliding_monodromy(point, tau1, sol.x1))
     return Evaluation(
         point=point, regime="sliding", e_d=sol.e_d, tau1=tau1, tau2=tau1 + math.pi,
         switching_instants=(tau1, tau1 + math.pi), x1=sol.x1, x2=-sol.x1, **_fields(th),
@@ -299,7 +348,7 @@ def _stick_slip_evaluation(
     point: OperatingPoint, sol: smd.StickSlipSolution, th: _Thresholds, arrest: str
 ) -> Evaluation:
     tau1, tau2 = _normalize(sol.tau1, sol.tau2)
-    multipliers = _eigenvalues(_monodromy(point, _stick_slip_segments(point, tau1, tau2, sol.x1, sol.x2)))
+    multipliers = _eigenvalues(_stick_slip_monodromy(point, tau1, tau2, sol.x1))
     return Evaluation(
         point=point, regime="stick-slip", e_d=sol.e_d, tau1=tau1, tau2=tau2,
         switching_instants=(tau1, tau2, tau1 + math.pi, tau2 + math.pi), x1=sol.x1, x2=sol.x2,
