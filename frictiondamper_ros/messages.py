@@ -35,18 +35,23 @@ OUTPUT_TYPES: dict[str, str] = {
 }
 
 
-def diagnostics_payload(result: MonitorResult, hardware_id: str) -> bytes:
-    """One DiagnosticArray with one status: OK (no squeal), WARN (squeal) or ERROR (bad input / model state)."""
+def diagnostics_payload(result: MonitorResult, hardware_id: str,
+                        key_values: list[tuple[str, str]] | None = None) -> bytes:
+    """One DiagnosticArray with one status: OK (no squeal), WARN (squeal) or ERROR (bad input / model state).
+
+    ``key_values`` are ``result.key_values()`` when the caller has them already.
+    """
     status = cdr.DiagnosticStatusFields(int(result.level), f"{NODE_NAME}: squeal", result.message, hardware_id,
-                                        result.key_values())
+                                        result.key_values() if key_values is None else key_values)
     return cdr.diagnostic_array(result.stamp_ns, [status])
 
 
-def output_payloads(result: MonitorResult, hardware_id: str) -> list[tuple[str, bytes]]:
+def output_payloads(result: MonitorResult, hardware_id: str,
+                    key_values: list[tuple[str, str]] | None = None) -> list[tuple[str, bytes]]:
     """(topic, CDR bytes) for one result: the numbers only when publishable, diagnostics always, in that order."""
     payloads: list[tuple[str, bytes]] = []
     if result.publishable:
         payloads += [(name, cdr.float64(float(read(result)))) for name, read in NUMERIC_TOPICS.items()]
         payloads.append((REGIME_TOPIC, cdr.string(result.prediction.regime)))
-    payloads.append((DIAGNOSTICS_TOPIC, diagnostics_payload(result, hardware_id)))
+    payloads.append((DIAGNOSTICS_TOPIC, diagnostics_payload(result, hardware_id, key_values)))
     return payloads

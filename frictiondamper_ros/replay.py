@@ -18,7 +18,7 @@ from frictiondamper_ros.bag.cdr import decode_float32_multi_array
 from frictiondamper_ros.bag.reader import BagError, BagReader
 from frictiondamper_ros.bag.writer import BagWriter
 from frictiondamper_ros.messages import DIAGNOSTICS_TOPIC, OUTPUT_TYPES, output_payloads
-from frictiondamper_ros.monitor import MonitorConfig, MonitorPipeline, MonitorResult
+from frictiondamper_ros.monitor import MonitorConfig, MonitorPipeline
 
 VIBRATION_TOPIC = "vibration"
 
@@ -169,11 +169,6 @@ def write_csv(records: list[DiagnosticRecord], path: str | Path) -> None:
             writer.writerow(row)
 
 
-def record_of(result: MonitorResult) -> DiagnosticRecord:
-    """The ``/diagnostics`` record of a result, as :func:`read_diagnostics` would read it back."""
-    return DiagnosticRecord(result.stamp_ns, int(result.level), result.message, dict(result.key_values()))
-
-
 def replay_offline(bag_path: str | Path, output_path: str | Path, config: MonitorConfig | None = None, *,
                    topic: str = VIBRATION_TOPIC, csv_path: str | Path | None = None,
                    recover: bool = False, overwrite: bool = False) -> ReplaySummary:
@@ -214,9 +209,10 @@ def replay_offline(bag_path: str | Path, output_path: str | Path, config: Monito
             except ValueError as error:
                 raise BagError(f"{bag_path}: message at {item.log_time_ns} ns on {item.topic}: {error}") from None
             for result in pipeline.process_chunk(chunk.data, item.publish_time_ns, chunk.dims, chunk.data_offset):
-                for name, payload in output_payloads(result, hardware_id):
+                values = result.key_values()
+                for name, payload in output_payloads(result, hardware_id, values):
                     writer.write(name, payload, result.stamp_ns, result.stamp_ns)
-                records.append(record_of(result))
+                records.append(DiagnosticRecord(result.stamp_ns, int(result.level), result.message, dict(values)))
     if csv_path is not None:
         write_csv(records, csv_path)
     return summarise(records)

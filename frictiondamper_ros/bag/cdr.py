@@ -46,18 +46,9 @@ def float64(value: float) -> bytes:
 
 def string(value: str) -> bytes:
     """``std_msgs/msg/String``."""
-    buffer = bytearray(_ENCAPSULATION)
-    _append_string(buffer, value)
-    return bytes(buffer)
-
-
-def _append_string(buffer: bytearray, value: str) -> None:
-    """A CDR string (uint32 length with the NUL, UTF-8, NUL), aligned to 4 relative to the body."""
-    text = value.encode("utf-8")
-    buffer += b"\x00" * (-(len(buffer) - 4) % 4)
-    buffer += struct.pack("<I", len(text) + 1)
-    buffer += text
-    buffer += b"\x00"
+    parts = [_ENCAPSULATION]
+    _strings(parts, 0, (value,))
+    return b"".join(parts)
 
 
 @dataclass(frozen=True)
@@ -76,25 +67,37 @@ def diagnostic_array(stamp_ns: int, statuses: Iterable[DiagnosticStatusFields], 
     sec, nanosec = divmod(int(stamp_ns), 1_000_000_000)
     if not -(2**31) <= sec < 2**31:
         raise ValueError(f"stamp_ns must fit a builtin_interfaces/Time (int32 seconds), got {stamp_ns}")
-    buffer = bytearray(_ENCAPSULATION)
-    buffer += struct.pack("<iI", sec, nanosec)
-    _append_string(buffer, frame_id)
     statuses = list(statuses)
-    buffer += b"\x00" * (-(len(buffer) - 4) % 4)
-    buffer += struct.pack("<I", len(statuses))
+    parts = [_ENCAPSULATION, struct.pack("<iI", sec, nanosec)]
+    position = _strings(parts, 8, (frame_id,))  # offsets relative to the body, after the encapsulation
+    parts.append(_PADDING[-position % 4])
+    position += -position % 4
+    parts.append(struct.pack("<I", len(statuses)))
+    position += 4
     for status in statuses:
         if not 0 <= status.level <= 255:
             raise ValueError(f"level must be a byte in [0, 255], got {status.level}")
-        buffer.append(status.level)
-        _append_string(buffer, status.name)
-        _append_string(buffer, status.message)
-        _append_string(buffer, status.hardware_id)
-        buffer += b"\x00" * (-(len(buffer) - 4) % 4)
-        buffer += struct.pack("<I", len(status.values))
-        for key, value in status.values:
-            _append_string(buffer, key)
-            _append_string(buffer, value)
-    return bytes(buffer)
+        parts.append(bytes((status.level,)))
+        position = _strings(parts, position + 1, (status.name, status.message, status.hardware_id))
+        parts.append(_PADDING[-position % 4])
+        position += -position % 4
+        parts.append(struct.pack("<I", len(status.values)))
+        position = _strings(parts, position + 4, [text for pair in status.values for text in pair])
+    return b"".join(parts)
+
+
+_PADDING = (b"", b"\x00", b"\x00\x00", b"\x00\x00\x00")
+
+
+def _strings(parts: list[bytes], position: int, texts: Iterable[str]) -> int:
+    """Append CDR strings to ``parts`` from body offset ``position``; return the offset after them."""
+    padding, pack = _PADDING, struct.Struct("<I").pack
+    for text in texts:
+        data = text.encode("utf-8")
+        pad = -position % 4
+        parts += (padding[pad], pack(len(data) + 1), data, b"\x00")
+        position += pad + 5 + len(data)
+    return position
 
 
 def boolean(value: bool) -> bytes:

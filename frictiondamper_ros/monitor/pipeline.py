@@ -21,7 +21,12 @@ import numpy as np
 
 from frictiondamper_ros.monitor.config import MonitorConfig
 from frictiondamper_ros.monitor.layout import Dimension, LayoutError, select_channel
-from frictiondamper_ros.physics.dimensional import DamperPrediction, Excitation, predict
+from frictiondamper_ros.physics.dimensional import (
+    DamperPrediction,
+    Excitation,
+    PredictionUncertainty,
+    predict_with_uncertainty,
+)
 from frictiondamper_ros.signals import SquealDetector, StreamBuffer, Tone, ToneAnalysis, ToneEstimator
 
 NANOSECONDS = 1_000_000_000
@@ -59,13 +64,19 @@ class Counters:
 
 
 @dataclass(frozen=True)
-class PredictionUncertainty:
-    """1-σ uncertainties of a prediction propagated from the tone's frequency and amplitude uncertainties."""
+class IngestedWindow:
+    """A window the stream completed: its samples (oldest first) and the time of its last sample [ns]."""
 
-    energy_per_cycle: float  # J
-    power: float  # W
-    optimal_normal_force: float  # N
-    max_power: float  # W
+    samples: np.ndarray
+    stamp_ns: int
+
+
+@dataclass(frozen=True)
+class Ingested:
+    """What one chunk did to the stream: a rejection (ERROR result of kind "chunk"), or the windows it completed."""
+
+    rejection: MonitorResult | None
+    windows: tuple[IngestedWindow, ...]
 
 
 @dataclass(frozen=True)
@@ -226,11 +237,11 @@ class MonitorPipeline:
         return result
 
     # -- streaming --------------------------------------------------------------------------------------------
-    def _reject_chunk(self, stamp_ns: int, message: str) -> list[MonitorResult]:
+    def _reject_chunk(self, stamp_ns: int, message: str) -> Ingested:
         self.counters.chunks_rejected += 1
         self._restart_stream()
         self._detector.reset()
-        return [MonitorResult("chunk", stamp_ns, Level.ERROR, message, counters=self.counters.snapshot())]
+        return Ingested(MonitorResult("chunk", stamp_ns, Level.ERROR, message, counters=self.counters.snapshot()), ())
 
     def process_chunk(
         self,
@@ -256,6 +267,30 @@ class MonitorPipeline:
 
         A chunk that cannot be used (empty, wrong layout, too large, non-finite samples, time going backwards)
         yields one ERROR result of kind ``"chunk"`` and restarts the stream, so no window spans the bad data.
+        """
+        ingested = self.ingest(data, chunk_time_ns, dims, data_offset, sequence_number)
+        if ingested.rejection is not None:
+            return [ingested.rejection]
+        results = []
+        for window in ingested.windows:
+            results.append(replace(self._analyse(window.samples, window.stamp_ns, self._notes),
+                                   sequence_number=sequence_number))
+            self._notes = []
+        return results
+
+    def ingest(
+        self,
+        data: np.ndarray,
+        chunk_time_ns: int,
+        dims: tuple[Dimension, ...] | list[Dimension] = (),
+        data_offset: int = 0,
+        sequence_number: int | None = None,
+    ) -> Ingested:
+        """The stream stage of :meth:`process_chunk` alone: checks, gaps, buffering; the windows it completes.
+
+        Which windows a stream yields depends on the chunks alone, never on their analysis, so a second pipeline
+        that only ingests the same chunks yields the same windows (offline replay analyses them ahead in parallel,
+        :mod:`frictiondamper_ros.replay`).
         """
         c = self._config
         self.counters.chunks_received += 1
@@ -291,15 +326,12 @@ class MonitorPipeline:
         self._last_chunk_ns = chunk_time_ns
         self.counters.samples_received += samples.size
 
-        results = []
         windows = self._buffer.push(samples)
         received = self._buffer.samples_received
-        for window in windows:
-            stamp_ns = chunk_time_ns - round((received - window.end_index) * NANOSECONDS / c.sample_rate)
-            results.append(replace(self._analyse(window.samples, stamp_ns, self._notes),
-                                   sequence_number=sequence_number))
-            self._notes = []
-        return results
+        return Ingested(None, tuple(
+            IngestedWindow(window.samples,
+                           chunk_time_ns - round((received - window.end_index) * NANOSECONDS / c.sample_rate))
+            for window in windows))
 
     def _check_sequence(self, sequence_number: int | None) -> None:
         last, self._last_sequence = self._last_sequence, sequence_number
@@ -331,9 +363,20 @@ class MonitorPipeline:
         else:
             self._rate_mismatch = None
 
+    # -- the two pure stages: functions of a window's samples and of a tone (and the configuration) alone ----------
+    def analyse_window(self, samples: np.ndarray) -> ToneAnalysis:
+        """The tone estimate of one window (a subclass may take it from elsewhere, e.g. computed in parallel)."""
+        return self._estimator.analyse(samples)
+
+    def predict_tone(self, tone: Tone) -> tuple[DamperPrediction, PredictionUncertainty]:
+        """The damper's prediction for a wheel mode and its propagated uncertainty (may raise ValueError)."""
+        c = self._config
+        return predict_with_uncertainty(c.damper, Excitation(tone.frequency, tone.displacement_amplitude),
+                                        c.normal_force, tone.frequency_std, tone.displacement_amplitude_std)
+
     def _analyse(self, samples: np.ndarray, stamp_ns: int, notes: list[str]) -> MonitorResult:
         self.counters.windows_analysed += 1
-        analysis = self._estimator.analyse(samples)
+        analysis = self.analyse_window(samples)
         prefix = "; ".join(notes) + ("; " if notes else "")
         if self._rate_mismatch is not None:
             self.counters.windows_rejected += 1
@@ -359,10 +402,8 @@ class MonitorPipeline:
     # -- model ------------------------------------------------------------------------------------------------
     def _evaluate(self, tone: Tone, analysis: ToneAnalysis | None, stamp_ns: int, *,
                   kind: Literal["window", "reconfigure"], prefix: str = "") -> MonitorResult:
-        c = self._config
         try:
-            prediction = predict(c.damper, Excitation(tone.frequency, tone.displacement_amplitude), c.normal_force)
-            uncertainty = self._propagate(tone, prediction)
+            prediction, uncertainty = self.predict_tone(tone)
         except (ValueError, ArithmeticError) as error:
             return MonitorResult(kind, stamp_ns, Level.ERROR, prefix + f"squeal, but no valid model state: {error}",
                                  squeal=True, analysis=analysis, tone=tone, counters=self.counters.snapshot())
@@ -376,24 +417,3 @@ class MonitorPipeline:
                    f"optimum {prediction.optimal_normal_force:.4g} N")
         return MonitorResult(kind, stamp_ns, Level.WARN, prefix + message, squeal=True, analysis=analysis, tone=tone,
                              prediction=prediction, uncertainty=uncertainty, counters=self.counters.snapshot())
-
-    def _propagate(self, tone: Tone, prediction: DamperPrediction) -> PredictionUncertainty:
-        """First-order propagation of the tone's 1-σ frequency and displacement uncertainties (independent)."""
-        c = self._config
-        outputs = ("energy_per_cycle", "power", "optimal_normal_force", "max_power")
-        base = np.array([getattr(prediction, name) for name in outputs])
-        variance = np.zeros(len(outputs))
-        for frequency, amplitude, sigma in (
-            (tone.frequency + max(tone.frequency_std, 1e-9 * tone.frequency), tone.displacement_amplitude,
-             tone.frequency_std),
-            (tone.frequency, tone.displacement_amplitude + max(tone.displacement_amplitude_std,
-                                                               1e-9 * tone.displacement_amplitude),
-             tone.displacement_amplitude_std),
-        ):
-            if sigma <= 0.0:
-                continue
-            step = (frequency - tone.frequency) + (amplitude - tone.displacement_amplitude)
-            shifted = predict(c.damper, Excitation(frequency, amplitude), c.normal_force)
-            slope = (np.array([getattr(shifted, name) for name in outputs]) - base) / step
-            variance += (slope * sigma) ** 2
-        return PredictionUncertainty(*np.sqrt(variance).tolist())
