@@ -47,8 +47,8 @@ EVALUATIONS = [
     ("gamma < 1 stick-slip", P(0.8, 0.7, 0.5, 0.3)),
     ("gamma < 1 uncertain (both branches)", P(0.7, 0.7, 0.3, 0.1)),
     ("r >= 1 sliding", P(0.3, 1.0, 1.2, 0.01)),
-    ("r >= 1 stick-slip (shooting)", P(0.7, 1.0, 1.3, 0.05)),
-    ("r >= 1 stick-slip gamma < 1 (two shootings)", P(0.9, 0.7, 1.2, 0.5)),
+    ("r >= 1 stick-slip (transient + closed form)", P(0.7, 1.0, 1.3, 0.05)),
+    ("r >= 1 stick-slip gamma < 1 (transient + c.f.)", P(0.9, 0.7, 1.2, 0.5)),
 ]
 
 OPTIMA = [
@@ -66,7 +66,7 @@ OPTIMA = [
     ("r >= 1: config ring at 700 Hz (0.7, 1.14, 0.01)", (0.7, 800.0 / 700.0, 0.01)),
     ("r >= 1: config ring at 533 Hz (0.7, 1.5, 0.01)", (0.7, 1.5, 0.01)),
     ("r >= 1: config ring at 400 Hz (0.7, 2, 0.01)", (0.7, 2.0, 0.01)),
-    ("r = 5.5 (beyond the fast search: shootings)", (1.0, 5.5, 0.05)),
+    ("r = 5.5 (from-rest scan: coexisting orbits)", (1.0, 5.5, 0.05)),
 ]
 
 
@@ -128,7 +128,7 @@ def main() -> None:
         if t_opt > slowest:
             slowest, slowest_name = t_opt, name
         flag = "" if t_opt <= 5e-3 else "  (above the 5 ms target)"
-        print(f"{name:58s} f_opt={opt.friction_opt:9.6f} e_d_max={opt.e_d_max:9.6f} {opt.method:48s} "
+        print(f"{name:58s} f_opt={opt.friction_opt:9.6f} e_d_max={opt.e_d_max:9.6f} {opt.method:64s} "
               f"{t_opt * 1e3:7.2f} ms{flag}")
     print(f"slowest optimum search (all cases): {slowest * 1e3:.2f} ms, {slowest_name} (target <= 5 ms)")
     if not args.quick:

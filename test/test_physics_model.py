@@ -313,7 +313,7 @@ def test_optimum_ambiguous_below_2_over_pi_reports_both_branches(gamma, r, zeta)
 
 def test_optimum_beyond_r_1_by_shooting_against_a_simulator_scan():
     opt = optimum(1.0, 1.5, 0.1)
-    assert opt.method == "numerical (closed forms, confirmed by shooting)"
+    assert opt.method == "numerical (closed forms, confirmed by the transient from rest)"
     grid = np.linspace(0.02, smd.full_stick_threshold(1.5, 0.1) * 0.999, 60)
     scan = [periodic_orbit(P(float(f), 1.0, 1.5, 0.1)).e_d for f in grid]
     assert max(scan) <= opt.e_d_max * (1 + 1e-9)
@@ -393,3 +393,25 @@ def test_regime_boundaries_closed_form_and_numerical():
         assert periodic_orbit(P(b.sliding_onset * (1 - 1e-6), gamma, r, zeta)).regime == "sliding"
         assert periodic_orbit(P(b.sliding_onset * (1 + 1e-6), gamma, r, zeta)).regime != "sliding"
         assert b.full_stick == pytest.approx(math.hypot(1 - r * r, 2 * zeta * r))
+
+
+@pytest.mark.parametrize(("gamma", "r", "zeta"), [(1.0, 1.5, 0.1), (0.7, 2.0, 0.01), (1.0, 4.5, 0.05),
+                                                  (1.0, 5.5, 0.05), (1.0, 6.0, 0.2), (0.7, 5.5, 0.05)], ids=str)
+def test_optimum_beyond_r_1_against_the_scan_by_shootings(gamma, r, zeta):
+    """The r ≥ 1 search (continuation confirmed from rest, or the from-rest scan beyond r = 4) against the former
+    search by shootings alone (model._shooting_optimum: 39 shootings and a Brent refinement to 1e-8 of full stick).
+
+    It never finds less: e_d_max ≥ the shooting search's to 1e-9 (both exact periodic orbits to ~1e-12). Where both
+    find the same maximum, f_opt agrees to 1e-5 of full stick: the new refinement stops at 1e-6 of full stick, and
+    e_d is quadratic there, so f_s within a few xatol gives e_d equal to ~1e-11. Where it finds more (the shooting
+    search continued a warm-started orbit along its scan, and misses the from-rest maximum at the edge of full
+    stick for (0.7, 5.5, 0.05)), the value is the steady state from rest at f_opt."""
+    from frictiondamper_ros.physics import model
+
+    new = model._optimum_cached.__wrapped__(gamma, r, zeta)
+    old = model._shooting_optimum(gamma, r, zeta)
+    full = smd.full_stick_threshold(r, zeta)
+    assert new.e_d_max >= old.e_d_max * (1.0 - 1e-9)
+    if new.e_d_max <= old.e_d_max * (1.0 + 1e-9):
+        assert abs(new.friction_opt - old.friction_opt) <= 1e-5 * full
+    assert periodic_orbit(P(new.friction_opt, gamma, r, zeta)).e_d == pytest.approx(new.e_d_max, rel=1e-9)

@@ -479,7 +479,7 @@ def _orbit_state(point: OperatingPoint, sol: smd.StickSlipSolution, tau: float) 
     return sign * (sol.x2 + math.sin(at) - math.sin(sol.tau2)), sign * math.cos(at), 0
 
 
-def _symmetric_orbit_from_rest(point: OperatingPoint, th: _Thresholds) -> Evaluation | None:
+def _symmetric_orbit_from_rest(point: OperatingPoint, th: _Thresholds, static_only: bool = False) -> Evaluation | None:
     """r ≥ 1 stick-slip without Newton shooting: a few base periods of the exact transient from rest, then the
     symmetric two-lock-up orbit (boundary conditions 27–30, Newton seeded with the transient's last slip phase).
 
@@ -490,8 +490,8 @@ def _symmetric_orbit_from_rest(point: OperatingPoint, th: _Thresholds) -> Evalua
     the result is the orbit that shooting from rest converges to (checked against it in the tests), computed in a
     fraction of the time. For γ < 1 the result holds under either arrest law when no arrest of the transient or of
     the orbit fell in the band f_d < |F_req| ≤ f_s where the laws differ (the dynamic-arrest motion from rest is
-    then the same); otherwise the dynamic-arrest branch is shot from rest. None when any condition fails (the
-    caller shoots).
+    then the same); otherwise the dynamic-arrest branch is shot from rest (not with ``static_only``: then the
+    static-arrest result alone). None when any condition fails (the caller shoots).
     """
     f_s, f_d, gamma, r, zeta = point.f_s, point.f_d, point.gamma, point.r, point.zeta
     k, c = r * r, 2.0 * zeta * r
@@ -530,7 +530,7 @@ def _symmetric_orbit_from_rest(point: OperatingPoint, th: _Thresholds) -> Evalua
         result = _stick_slip_evaluation(point, sol, th, "either" if unambiguous else "static")
         if not result.stable:
             return None
-        return result if unambiguous else _with_dynamic_branch(point, th, result)
+        return result if unambiguous or static_only else _with_dynamic_branch(point, th, result)
     return None
 
 
@@ -694,7 +694,8 @@ class Optimum:
         "closed form (Eqs. 23, 24)" (r = 0), "closed form (Eq. 35)", "closed form (Eq. A.9)", "closed form (f_s2,
         Eq. A.8 generalized)", "numerical (stick-slip)" (bounded search on the closed-form stick-slip solutions),
         "closed form (Eq. 34, just below full stick)"; for r ≥ 1 "numerical (closed forms)", "numerical (closed
-        forms, confirmed by shooting)" or "numerical (shooting)" (see :func:`optimum`). Where e_d(f_s) rises up
+        forms, confirmed by the transient from rest)" (or "… by shooting"), "numerical (closed forms, from the
+        transient from rest)" or "numerical (shooting)" (see :func:`optimum`). Where e_d(f_s) rises up
         to full stick (γ < 1: the damper breaks away at f_s but slips under γ f_s; or f_s2 ≥ full stick — γ < 1
         with little damping, e.g. γ = 0.3, ζ = 0 from r ≈ 0.35, γ ≤ 0.78 near r = 1 — continuous sliding up
         to there), the supremum is not attained — at full stick a damper at rest never
@@ -889,13 +890,14 @@ class _StaticCurve:
 _SCAN_POINTS = 16
 #: Up to this r the symmetric stick-slip orbit found by continuation has been the one reached from rest wherever
 #: tested (random samples against simulator scans, r ≤ 4.5); beyond it (r ≳ 5.4 with little damping) other
-#: orbits with more lock-ups coexist and give more, so there the optimum is searched with shootings only.
+#: orbits with more lock-ups coexist and give more, so there the optimum is searched on the steady state from rest
+#: at every point (:func:`_from_rest_optimum`).
 _FAST_MAX_RATIO = 4.0
 
 
 def _fast_beyond_paper_optimum(gamma: float, r: float, zeta: float) -> BranchOptimum | None:
     """r ≥ 1: the maximum of :class:`_StaticCurve` by a scan of (0, full stick) and a bounded Brent refinement,
-    confirmed by the simulator from rest; None when the confirmation fails (the caller falls back to shooting)."""
+    confirmed from rest; None when the confirmation fails (the caller falls back to :func:`_from_rest_optimum`)."""
     full = smd.full_stick_threshold(r, zeta)
     if full == 0.0 or r > _FAST_MAX_RATIO:
         return None
@@ -925,18 +927,91 @@ def _fast_beyond_paper_optimum(gamma: float, r: float, zeta: float) -> BranchOpt
     method = curve.methods[f_best]
     if method == "sliding":  # the closed form is the steady state from rest
         return BranchOptimum(f_best, e_best, "sliding", "numerical (closed forms)")
+    e_rest, regime, confirmation = _from_rest_energy(f_best, gamma, r, zeta, sliding=False)
+    if abs(e_rest - e_best) > 1e-9 * (1.0 + e_best):  # not the orbit from rest (cannot happen for shooting)
+        return None
+    if method == "shooting":
+        return BranchOptimum(f_best, e_rest, regime, "numerical (shooting)")
+    how = "shooting" if confirmation == "shooting" else "the transient from rest"
+    return BranchOptimum(f_best, e_rest, regime, f"numerical (closed forms, confirmed by {how})")
+
+
+def _from_rest_energy(f_s: float, gamma: float, r: float, zeta: float, sliding: bool = True) -> tuple[float, str, str]:
+    """(e_d, regime, method) of the static-arrest steady state of a damper at rest, r ≥ 1: the top-level e_d of
+    :func:`evaluate` without its extra fields and thresholds.
+
+    Continuous sliding in closed form where it holds (with ``sliding``), else the symmetric two-lock-up orbit
+    reached by the transient from rest (:func:`_symmetric_orbit_from_rest`, ~0.2 ms), else the simulator's shooting
+    from rest (~1 ms); -inf when that finds no stable periodic orbit. ``method`` is "sliding", "from rest" or
+    "shooting".
+    """
+    if sliding:
+        try:
+            sol = smd.sliding_solution(gamma * f_s, r, zeta)
+            if sol.arrest_force > f_s:
+                return sol.e_d, "sliding", "sliding"
+        except smd.ClosedFormError:
+            pass
+    point = OperatingPoint(f_s, gamma, r, zeta)
+    fast = _symmetric_orbit_from_rest(point, _NO_THRESHOLDS, static_only=True)
+    if fast is not None:
+        return fast.e_d, fast.regime, "from rest"
     try:
-        orbit = periodic_orbit(OperatingPoint(f_best, gamma, r, zeta), arrest="static")
+        orbit = periodic_orbit(point, arrest="static")
     except PeriodicOrbitNotFoundError:
+        return -math.inf, "stick-slip", "shooting"
+    return orbit.e_d, orbit.regime, "shooting"
+
+
+def _from_rest_optimum(gamma: float, r: float, zeta: float) -> BranchOptimum | None:
+    """r ≥ 1 where coexisting orbits make continuation unsafe (r > ``_FAST_MAX_RATIO``, or the fast search's
+    confirmation failed): the maximum of the from-rest e_d(f_s) (:func:`_from_rest_energy` at every point, so every
+    value is that of a damper starting at rest) by a scan of (0, full stick) and a bounded Brent refinement of the
+    best bracket. None when no point has a periodic steady state (the caller shoots).
+
+    The same scan and refinement as :func:`_fast_beyond_paper_optimum`; e_d is quadratic at the maximum, so the
+    refinement to 1e-6 of full stick in f_s leaves ~1e-12 relative in e_d.
+    """
+    full = smd.full_stick_threshold(r, zeta)
+    if full == 0.0:
         return None
-    if abs(orbit.e_d - e_best) > 1e-9 * (1.0 + e_best):  # not the orbit from rest (cannot happen for shooting)
+    values: dict[float, tuple[float, str, str]] = {}
+
+    def energy(f: float) -> float:
+        if f not in values:
+            values[f] = _from_rest_energy(f, gamma, r, zeta)
+        return values[f][0]
+
+    top = full * (1.0 - _BELOW_FULL_STICK)
+    grid = [full * k / _SCAN_POINTS for k in range(1, _SCAN_POINTS)]
+    scan = [energy(f) for f in grid]
+    best = max(range(len(grid)), key=scan.__getitem__)
+    if not math.isfinite(scan[best]):
         return None
-    method = "numerical (closed forms, confirmed by shooting)" if method == "stick-slip" else "numerical (shooting)"
-    return BranchOptimum(f_best, orbit.e_d, orbit.regime, method)
+    candidates = [(scan[best], grid[best])]
+    rising = False
+    if best + 1 == len(grid):  # γ < 1: e_d may rise up to full stick
+        e_top = energy(top)
+        rising = e_top >= max(scan[best], energy(top - 1e-6 * full))
+        candidates.append((e_top, top))
+    if not rising:
+        lo = grid[best - 1] if best > 0 else 0.5 * grid[0]
+        hi = grid[best + 1] if best + 1 < len(grid) else top
+        result = minimize_scalar(lambda f: -energy(float(f)), bounds=(lo, hi), method="bounded",
+                                 options={"xatol": 1e-6 * full})
+        candidates.append((float(-result.fun), float(result.x)))
+    e_best, f_best = max(candidates)
+    _, regime, method = values[f_best]
+    if method == "sliding":
+        return BranchOptimum(f_best, e_best, "sliding", "numerical (closed forms)")
+    if method == "from rest":
+        return BranchOptimum(f_best, e_best, regime, "numerical (closed forms, from the transient from rest)")
+    return BranchOptimum(f_best, e_best, regime, "numerical (shooting)")
 
 
 def _shooting_optimum(gamma: float, r: float, zeta: float) -> BranchOptimum:
-    """r ≥ 1: scan f_s over (0, full stick) (static arrest), then refine the best bracket by bounded Brent.
+    """r ≥ 1: scan f_s over (0, full stick) (static arrest), then refine the best bracket by bounded Brent (the last
+    resort after :func:`_from_rest_optimum`, and the slow reference the tests compare it with).
 
     Continuous sliding is taken in closed form where it holds; other points by shooting, warm-started from the
     previous orbit (continuation along the scan). The optimum found is re-computed from rest; if the damper started
@@ -993,7 +1068,8 @@ def _optimum_cached(gamma: float, r: float, zeta: float) -> Optimum:
             so: smd.SlidingOptimum | None = smd.sliding_optimum(r, zeta)
         except smd.ClosedFormError:
             so = None
-        branch = _fast_beyond_paper_optimum(gamma, r, zeta) or _shooting_optimum(gamma, r, zeta)
+        branch = (_fast_beyond_paper_optimum(gamma, r, zeta) or _from_rest_optimum(gamma, r, zeta)
+                  or _shooting_optimum(gamma, r, zeta))
         full = smd.full_stick_threshold(r, zeta)
         if so is not None and so.in_sliding and so.f_d / gamma < full and so.e_d >= branch.e_d_max * (1.0 - 1e-9):
             f_opt = so.f_d / gamma
@@ -1020,9 +1096,11 @@ def optimum(gamma: float = 1.0, r: float = 0.0, zeta: float = 0.0) -> Optimum:
     For r ≥ 1 (beyond the paper) a scan of (0, full stick) and a bounded Brent refinement on continuous sliding in
     closed form where it holds and on the symmetric two-lock-up stick-slip orbit (Newton on Eqs. 27–30, continued
     from the static limit of sliding), with the simulator's shooting from rest wherever that orbit is not found;
-    the result, if on the stick-slip closed form, is confirmed by shooting from rest (a millisecond or a few in
-    all; where the confirmation fails, and for r > 4 where other orbits with more lock-ups coexist, a scan by
-    shooting alone, tens of milliseconds). Cached per (γ, r, ζ).
+    the result, if on the stick-slip closed form, is confirmed from rest (the transient from rest reaches that
+    orbit, else shooting from rest; a millisecond or a few in all). Where the confirmation fails, and for r > 4
+    where other orbits with more lock-ups coexist, the same scan and refinement on the steady state from rest at
+    every point (closed forms after a short transient where the transient reaches the symmetric orbit, shooting
+    elsewhere: a few milliseconds, tens where the optimum lies among multi-lock-up orbits). Cached per (γ, r, ζ).
 
     Parameters
     ----------
