@@ -458,6 +458,10 @@ def _with_dynamic_branch(point: OperatingPoint, th: _Thresholds, static: Evaluat
 
 #: Base periods of the transient from rest simulated, at most, before the symmetric orbit is solved for (r ≥ 1).
 _FROM_REST_PERIODS = 4
+#: Base periods of the transient without two lock-ups after which the symmetric orbit is given up (the caller
+#: shoots, which is exact, so an early give-up costs time but never changes a result): beyond r ≈ 4 orbits with
+#: four lock-ups per period coexist, and their transients do not turn into two-lock-up ones.
+_FROM_REST_MISSES = 2
 #: The transient's stroboscopic state must lie this close (max-norm, relative to 1 + |x| + |v|) to the symmetric
 #: orbit's: the trigger of :func:`.simulator.periodic_orbit`, which starts Newton shooting once two consecutive
 #: stroboscopic states agree this well.
@@ -498,6 +502,7 @@ def _symmetric_orbit_from_rest(point: OperatingPoint, th: _Thresholds, static_on
     limit = f_d * (1.0 + _ARREST_MARGIN)
     ambiguous = False
     tau, x, v, stuck = 0.0, 0.0, 1.0, True
+    misses = 0
     for _ in range(_FROM_REST_PERIODS):
         segments = _transient_period(point, tau, x, v, stuck)
         lockups = 0
@@ -516,6 +521,9 @@ def _symmetric_orbit_from_rest(point: OperatingPoint, th: _Thresholds, static_on
         last = segments[-1]
         tau, x, v, stuck = last.tau_end, last.x_end, last.v_end, last.kind == "stick"
         if lockups != 2 or seed is None:
+            misses += 1
+            if misses == _FROM_REST_MISSES:  # another kind of orbit (more lock-ups): leave it to shooting now
+                return None
             continue
         try:
             sol = smd.stick_slip_solution(f_s, gamma, r, zeta, seed=seed)
