@@ -10,7 +10,7 @@ from __future__ import annotations
 import csv
 import math
 import statistics
-from collections.abc import Iterable
+from collections.abc import Iterable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -18,7 +18,8 @@ from frictiondamper_ros.bag.cdr import decode_float32_multi_array
 from frictiondamper_ros.bag.reader import BagError, BagReader
 from frictiondamper_ros.bag.writer import BagWriter
 from frictiondamper_ros.messages import DIAGNOSTICS_TOPIC, OUTPUT_TYPES, output_payloads
-from frictiondamper_ros.monitor import MonitorConfig, MonitorPipeline
+from frictiondamper_ros.monitor import MonitorConfig
+from frictiondamper_ros.prefetch import Chunk, PrefetchingPipeline, cpus_available
 
 VIBRATION_TOPIC = "vibration"
 
@@ -169,9 +170,24 @@ def write_csv(records: list[DiagnosticRecord], path: str | Path) -> None:
             writer.writerow(row)
 
 
+def vibration_chunks(bag_path: str | Path, topic: str = VIBRATION_TOPIC, *, recover: bool = False) -> Iterator[Chunk]:
+    """The ``Float32MultiArray`` chunks on ``topic`` as the pipeline takes them: (samples, time [ns], dims, offset).
+
+    A chunk's time is its recorded publish (source) time, the instant of its last sample, the same clock the node
+    takes from the DDS source timestamp. Chunks are decoded straight from their CDR bytes, without copies.
+    """
+    with BagReader(bag_path, recover=recover) as reader:
+        for item in reader.messages(topics=[topic], deserialize=False):
+            try:
+                chunk = decode_float32_multi_array(item.data)
+            except ValueError as error:
+                raise BagError(f"{bag_path}: message at {item.log_time_ns} ns on {item.topic}: {error}") from None
+            yield chunk.data, item.publish_time_ns, chunk.dims, chunk.data_offset
+
+
 def replay_offline(bag_path: str | Path, output_path: str | Path, config: MonitorConfig | None = None, *,
                    topic: str = VIBRATION_TOPIC, csv_path: str | Path | None = None,
-                   recover: bool = False, overwrite: bool = False) -> ReplaySummary:
+                   recover: bool = False, overwrite: bool = False, parallel: bool | None = None) -> ReplaySummary:
     """Run a bag's vibration chunks through :class:`MonitorPipeline` and write the outputs to a new bag.
 
     Parameters
@@ -186,6 +202,9 @@ def replay_offline(bag_path: str | Path, output_path: str | Path, config: Monito
         Also write the per-window CSV summary there.
     recover : bool
         Read the intact part of a damaged input instead of failing.
+    parallel : bool, optional
+        Analyse windows in a second process as well (:mod:`frictiondamper_ros.prefetch`; the output is the same
+        byte for byte). Default: when more than one CPU is available.
 
     Returns
     -------
@@ -194,21 +213,23 @@ def replay_offline(bag_path: str | Path, output_path: str | Path, config: Monito
 
     Notes
     -----
-    A chunk's time is its recorded publish (source) time, the instant of its last sample, the same clock the node
-    takes from the DDS source timestamp. Chunks are decoded straight from their CDR bytes, without copies.
+    Chunks are taken as :func:`vibration_chunks` gives them.
     """
-    pipeline = MonitorPipeline(config or MonitorConfig())
+    config = config or MonitorConfig()
+    if parallel is None:
+        parallel = cpus_available() > 1
     hardware_id = "/" + topic.lstrip("/")  # as the node names the resolved topic it listens to
     records: list[DiagnosticRecord] = []
-    with BagReader(bag_path, recover=recover) as reader, BagWriter(output_path, overwrite=overwrite) as writer:
+
+    def chunks() -> Iterator[Chunk]:
+        return vibration_chunks(bag_path, topic, recover=recover)
+
+    with PrefetchingPipeline(config, chunks, parallel) as pipeline, \
+            BagWriter(output_path, overwrite=overwrite) as writer:
         for name, type_name in OUTPUT_TYPES.items():
             writer.add_topic(name, type_name)
-        for item in reader.messages(topics=[topic], deserialize=False):
-            try:
-                chunk = decode_float32_multi_array(item.data)
-            except ValueError as error:
-                raise BagError(f"{bag_path}: message at {item.log_time_ns} ns on {item.topic}: {error}") from None
-            for result in pipeline.process_chunk(chunk.data, item.publish_time_ns, chunk.dims, chunk.data_offset):
+        for data, time_ns, dims, data_offset in chunks():
+            for result in pipeline.process_chunk(data, time_ns, dims, data_offset):
                 values = result.key_values()
                 for name, payload in output_payloads(result, hardware_id, values):
                     writer.write(name, payload, result.stamp_ns, result.stamp_ns)

@@ -40,6 +40,9 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
                          help="(--offline) ROS 2 parameter file for squeal_monitor (default: its defaults)")
     offline.add_argument("--csv", metavar="CSV", help="(--offline) also write the per-window summary there")
     offline.add_argument("--overwrite", action="store_true", help="(--offline) replace an existing output bag")
+    offline.add_argument("--single-process", action="store_true",
+                         help="(--offline) analyse in this process only (default: a second process helps when "
+                              "more than one CPU is available; the outputs are the same)")
     parser.set_defaults(func=run)
 
 
@@ -127,7 +130,8 @@ def _run_offline(args: argparse.Namespace) -> int:
         return 2
     try:
         summary = replay_offline(Path(args.bag), Path(args.output), config, csv_path=args.csv,
-                                 recover=args.recover, overwrite=args.overwrite)
+                                 recover=args.recover, overwrite=args.overwrite,
+                                 parallel=False if args.single_process else None)
     except (BagError, BagWriterError) as error:
         print(f"frictiondamper replay: {error}", file=sys.stderr)
         return 1
