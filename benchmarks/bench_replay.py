@@ -14,7 +14,7 @@ for the same schedule (no bag, no DDS): the lateness the operating system impose
 The machine is shared, so treat one run as indicative and compare the player with the baseline.
 
 Offline: :func:`bench_offline_replay` times ``frictiondamper_ros.replay.replay_offline`` (bag duration / wall
-time, target >= 100x).
+time, target >= 100x), in one process and with its second analysis process (``--offline-only``: every bundled bag).
 """
 
 from __future__ import annotations
@@ -133,11 +133,11 @@ def sleep_baseline(bag: Path, rate: float, topic: str = "/vibration") -> np.ndar
     return lateness
 
 
-def bench_offline_replay(bag: Path, repeat: int = 3) -> float | None:
-    """Offline replay speed of ``bag`` as a multiple of real time (best of ``repeat``), or None if unavailable.
+def bench_offline_replay(bag: Path, repeat: int = 5) -> dict[str, float] | None:
+    """Offline replay speed of ``bag`` as a multiple of real time (best of ``repeat``), in one process and in two.
 
-    Times ``frictiondamper_ros.replay.replay_offline(bag, output)`` end to end (reading the input bag, the
-    pipeline, writing the output bag).
+    Times ``frictiondamper_ros.replay.replay_offline(bag, output, parallel=...)`` end to end (reading the input bag,
+    the pipeline, writing the output bag); None if offline replay is unavailable.
     """
     try:
         from frictiondamper_ros.replay import replay_offline
@@ -147,16 +147,19 @@ def bench_offline_replay(bag: Path, repeat: int = 3) -> float | None:
     from frictiondamper_ros.bag.reader import BagReader
 
     duration = BagReader(bag).duration_ns / 1e9
-    best = float("inf")
-    for _ in range(repeat):
-        with tempfile.TemporaryDirectory() as scratch:
-            start = time.perf_counter()
-            replay_offline(bag, Path(scratch) / "out")
-            best = min(best, time.perf_counter() - start)
-    speed = duration / best
-    print(f"offline replay of {bag.name}: {duration:.2f} s of recording in {best:.3f} s = {speed:.0f}x real time "
-          f"(target {TARGET_OFFLINE_SPEED:.0f}x: ratio {speed / TARGET_OFFLINE_SPEED:.2f})")
-    return speed
+    speeds = {}
+    for label, parallel in (("one process", False), ("two processes", True)):
+        best = float("inf")
+        for _ in range(repeat):
+            with tempfile.TemporaryDirectory() as scratch:
+                start = time.perf_counter()
+                replay_offline(bag, Path(scratch) / "out", parallel=parallel)
+                best = min(best, time.perf_counter() - start)
+        speeds[label] = duration / best
+        print(f"offline replay of {bag.name} ({label}): {duration:.2f} s of recording in {best:.3f} s = "
+              f"{speeds[label]:.0f}x real time (target {TARGET_OFFLINE_SPEED:.0f}x: ratio "
+              f"{speeds[label] / TARGET_OFFLINE_SPEED:.2f})")
+    return speeds
 
 
 def main() -> int:
@@ -165,6 +168,7 @@ def main() -> int:
     parser.add_argument("--rate", type=float, default=1.0)
     parser.add_argument("--repeat", type=int, default=1, help="DDS replay runs")
     parser.add_argument("--skip-offline", action="store_true")
+    parser.add_argument("--offline-only", action="store_true", help="only the offline replay, of every bundled bag")
     parser.add_argument("--subscriber", help=argparse.SUPPRESS)
     parser.add_argument("--topic", default="/vibration", help=argparse.SUPPRESS)
     parser.add_argument("--count", type=int, default=0, help=argparse.SUPPRESS)
@@ -172,6 +176,10 @@ def main() -> int:
     args = parser.parse_args()
     if args.subscriber:
         return run_subscriber(args.subscriber, args.topic, args.count, timeout=120.0)
+    if args.offline_only:
+        for bag in sorted(path for path in (ROOT / "bags").iterdir() if (path / "metadata.yaml").exists()):
+            bench_offline_replay(bag)
+        return 0
     print(f"DDS replay of {args.bag.name} at rate {args.rate} (ROS_DOMAIN_ID {os.environ['ROS_DOMAIN_ID']}, "
           f"{os.cpu_count()} CPUs), lateness vs schedule of {args.topic}:")
     collected: dict[str, list[np.ndarray]] = {}
