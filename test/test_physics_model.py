@@ -238,6 +238,33 @@ def test_symmetric_orbit_from_rest_beyond_r_1_is_the_shooting_orbit():
     assert used >= 25 and either >= 20
 
 
+def test_lockup_orbit_from_rest_is_the_shooting_orbit():
+    """Symmetric stick-slip orbits with more lock-ups per period (r ≳ 4), by a transient from rest and Newton on the
+    half-period lock-up map (model._lockup_orbit), against the simulator's Newton shooting from rest on random
+    points (static arrest): the same orbit (lock-ups per period, period 2π), e_d to 1e-9 relative (both converged
+    periodic orbits, 1e-13 and 1e-12 in the state; they agree to ~1e-12), the nonzero Floquet multiplier (M'² from
+    the monodromy product over a half period) to 1e-8 against shooting's 2-D monodromy."""
+    from frictiondamper_ros.physics import model
+
+    rng = np.random.default_rng(23)
+    used = {}
+    for _ in range(150):
+        r, zeta = float(rng.uniform(4.0, 6.5)), float(rng.uniform(0.0, 0.1))
+        gamma = 1.0 if rng.uniform() < 0.5 else float(rng.uniform(0.3, 1.0))
+        full = math.hypot(1.0 - r * r, 2.0 * zeta * r)
+        point = P(float(rng.uniform(0.05, 0.999)) * full, gamma, r, zeta)
+        fast = model._symmetric_orbit_from_rest(point, model._NO_THRESHOLDS, static_only=True, lockup_orbits=True)
+        if not isinstance(fast, model._LockupOrbit):
+            continue
+        used[fast.lockups] = used.get(fast.lockups, 0) + 1
+        static = periodic_orbit(point, arrest="static")
+        assert static.regime == "stick-slip" and static.periods == 1, point
+        assert static.lockups_per_period == 2 * fast.lockups, point
+        assert fast.e_d == pytest.approx(static.e_d, rel=1e-9), point
+        assert fast.multiplier == pytest.approx(abs(static.floquet_multipliers[0]), abs=1e-8), point
+    assert used.get(2, 0) >= 10, used
+
+
 def test_sliding_closed_form_beyond_r_1_agrees_with_simulator_where_valid():
     """The symmetric sliding solution is used for r ≥ 1 only where its checks pass: there it is the simulator's."""
     rng = np.random.default_rng(7)

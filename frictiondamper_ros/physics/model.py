@@ -29,7 +29,9 @@ Where the paper's closed forms hold (r < 1) they are used: Eqs. (22)/(34) for sl
 (27)–(30) solved by Newton's method on the closed-form slip solution (26) for stick-slip (microseconds to tens of
 microseconds). For r ≥ 1 stick-slip, a transient from rest of one to a few base periods by the exact simulator,
 and where it reaches the symmetric two-lock-up orbit, that orbit from the same boundary conditions (Newton seeded
-with the transient). Elsewhere (other orbits, or a failed Newton solve) the exact simulator's Newton shooting
+with the transient; for the optimum search also symmetric orbits with more lock-ups per period, r ≳ 4, by
+Newton on the half-period lock-up map). Elsewhere (other orbits, or a failed Newton solve) the exact simulator's
+Newton shooting
 (:func:`.simulator.periodic_orbit`) is used. Floquet multipliers come from the monodromy
 matrix built from the switching instants with the saltation matrices of Appendix B (Eqs. 12, 13, 15, B.3).
 
@@ -58,6 +60,10 @@ from frictiondamper_ros.physics.simulator import (
     PeriodicOrbit,
     PeriodicOrbitNotFoundError,
     Segment,
+    _Coefficients,
+    _max_segments,
+    _propagate,
+    _segment_energy,
     _transient_period,
     periodic_orbit,
 )
@@ -483,7 +489,8 @@ def _orbit_state(point: OperatingPoint, sol: smd.StickSlipSolution, tau: float) 
     return sign * (sol.x2 + math.sin(at) - math.sin(sol.tau2)), sign * math.cos(at), 0
 
 
-def _symmetric_orbit_from_rest(point: OperatingPoint, th: _Thresholds, static_only: bool = False) -> Evaluation | None:
+def _symmetric_orbit_from_rest(point: OperatingPoint, th: _Thresholds, static_only: bool = False,
+                               lockup_orbits: bool = False) -> Evaluation | _LockupOrbit | None:
     """r ≥ 1 stick-slip without Newton shooting: a few base periods of the exact transient from rest, then the
     symmetric two-lock-up orbit (boundary conditions 27–30, Newton seeded with the transient's last slip phase).
 
@@ -495,7 +502,10 @@ def _symmetric_orbit_from_rest(point: OperatingPoint, th: _Thresholds, static_on
     fraction of the time. For γ < 1 the result holds under either arrest law when no arrest of the transient or of
     the orbit fell in the band f_d < |F_req| ≤ f_s where the laws differ (the dynamic-arrest motion from rest is
     then the same); otherwise the dynamic-arrest branch is shot from rest (not with ``static_only``: then the
-    static-arrest result alone). None when any condition fails (the caller shoots).
+    static-arrest result alone). With ``lockup_orbits`` (static arrest only), a period of the transient without
+    two lock-ups hands its last complete stick phase to :func:`_lockup_orbit` (any number of lock-ups per half
+    period), accepted under the same closeness test; the result is then a :class:`_LockupOrbit`. None when any
+    condition fails (the caller shoots).
     """
     f_s, f_d, gamma, r, zeta = point.f_s, point.f_d, point.gamma, point.r, point.zeta
     k, c = r * r, 2.0 * zeta * r
@@ -519,6 +529,10 @@ def _symmetric_orbit_from_rest(point: OperatingPoint, th: _Thresholds, static_on
                 else:  # its mirror image, Eq. (5)
                     seed = (seg.tau_start - math.pi, seg.tau_end - math.pi, -seg.x_start)
         last = segments[-1]
+        if lockup_orbits and (lockups != 2 or seed is None):
+            orbit = _lockup_orbit_after(point, segments)
+            if orbit is not None:
+                return orbit
         tau, x, v, stuck = last.tau_end, last.x_end, last.v_end, last.kind == "stick"
         if lockups != 2 or seed is None:
             misses += 1
@@ -540,6 +554,111 @@ def _symmetric_orbit_from_rest(point: OperatingPoint, th: _Thresholds, static_on
             return None
         return result if unambiguous or static_only else _with_dynamic_branch(point, th, result)
     return None
+
+
+#: Base periods of the transient from rest simulated, at most, before the symmetric multi-lock-up orbit is solved
+#: for (:func:`_lockup_orbit_from_rest`).
+_LOCKUP_PERIODS = 4
+#: Newton iterations on the half-period lock-up map, at most (from a transient 1e-4 away: three evaluations).
+_LOCKUP_ITERATIONS = 10
+#: Largest λ of an accepted lock-up orbit (closer to 1 the transient may not settle on it: shooting decides).
+_LOCKUP_MAX_MULTIPLIER = 0.99
+
+
+@dataclass(frozen=True)
+class _LockupOrbit:
+    """A symmetric stick-slip orbit (x(τ + π) = −x(τ), Eq. 5) with ``lockups`` lock-ups per half period, as a fixed
+    point of the half-period lock-up map (:func:`_lockup_orbit`).
+
+    ``tau`` is an instant of one of its stick phases and ``c`` that stick's constant C = r² (x − sin τ) (while stuck
+    x' = cos τ, so x − sin τ is constant: the state is one number); ``hold`` is less than the time from the lock-up
+    ending the half period to the next break-away. ``multiplier`` is the nonzero Floquet multiplier λ = M'(C)²
+    (the other is 0: a lock-up loses the velocity perturbation, Eq. 13)."""
+
+    tau: float
+    c: float
+    hold: float
+    lockups: int
+    e_d: float
+    multiplier: float
+
+    regime = "stick-slip"
+
+
+def _lockup_map(co: _Coefficients, point: OperatingPoint, tau: float, c: float,
+                hold: float) -> tuple[float, float, int, float] | None:
+    """Half-period lock-up map M: stuck at ``tau`` with stick constant ``c``, the exact motion (static arrest) up to
+    τ + π + ``hold``. Returns (M(c), M'(c), lock-ups on the way, half-period energy), M(c) the stick constant of the
+    stick phase entered by the last lock-up, or None unless the motion starts stuck and ends in a stick entered
+    within ``hold`` of τ + π (the mirror image of the starting stick).
+
+    M'(c) is the (x, x) entry of the monodromy product over these segments (transition and saltation matrices,
+    Appendix B): a stuck start has no velocity perturbation, and at the fixed end time δC' = r² δx."""
+    x = c / co.k + math.sin(tau)
+    segments = _propagate(co, "static", tau, x, math.cos(tau), True, tau + math.pi + hold, _max_segments(1, co),
+                          1e-15)
+    first, last = segments[0], segments[-1]
+    if first.kind != "stick" or first.tau_start != tau or last.kind != "stick" or len(segments) < 3:
+        return None
+    if abs(last.tau_start - (tau + math.pi)) >= hold:
+        return None
+    lockups = sum(1 for s in segments[1:] if s.kind == "stick")
+    energy = sum(_segment_energy(co.f_d, s) for s in segments)
+    derivative = _monodromy(point, tuple(segments))[0][0]
+    return co.k * (last.x_start - math.sin(last.tau_start)), derivative, lockups, energy
+
+
+def _lockup_orbit(point: OperatingPoint, tau: float, c: float, hold: float,
+                  lockups: int | None = None) -> _LockupOrbit | None:
+    """The symmetric stick-slip orbit whose half-period lock-up map M has the fixed point M(C) = −C near ``c``
+    (stuck at ``tau``), by Newton's method on C + M(C) with M' from the monodromy product (:func:`_lockup_map`).
+
+    Any number of lock-ups per half period (``lockups`` if given, else whatever the first map evaluation finds):
+    the four-lock-up orbits of r ≳ 4 are found in three half periods instead of Newton shooting on the full 2-D
+    map. The fixed point is the orbit of a stick phase with that C: the block breaks away at the same instant
+    whenever it locked up, so starting stuck at ``tau`` (inside the stick) gives the same motion. Converged when the
+    residual is at the rounding level of the events (1e-13 of 1 + |x| in x = C/r² + sin τ), inside shooting's
+    1e-12. The Floquet multipliers are λ = M'(C)² (the full-period map is M applied twice with the sign flip of
+    Eq. 5) and 0. None when the map changes its lock-up count, Newton does not converge, or the orbit is not
+    clearly stable (λ > ``_LOCKUP_MAX_MULTIPLIER``)."""
+    co = _Coefficients(point)
+    if co.k == 0.0 or not hold > 0.0:
+        return None
+    for _ in range(_LOCKUP_ITERATIONS):
+        step = _lockup_map(co, point, tau, c, hold)
+        if step is None or (lockups is not None and step[2] != lockups):
+            return None
+        m, slope, lockups, energy = step
+        residual = c + m
+        if abs(residual) <= 1e-13 * co.k * (1.0 + abs(c / co.k + math.sin(tau))):
+            multiplier = slope * slope
+            if not multiplier <= _LOCKUP_MAX_MULTIPLIER:
+                return None
+            return _LockupOrbit(tau, c, hold, lockups, 2.0 * energy, multiplier)
+        if not math.isfinite(residual) or slope == -1.0:
+            return None
+        c -= residual / (1.0 + slope)
+    return None
+
+
+def _lockup_orbit_after(point: OperatingPoint, segments: list[Segment]) -> _LockupOrbit | None:
+    """The symmetric lock-up orbit (:func:`_lockup_orbit`) seeded at the last complete stick phase of one period
+    of a transient from rest, accepted when the transient's stick constant there lies within
+    ``_FROM_REST_CLOSENESS`` (in x, relative to 1 + |x| + |v|) of the orbit's: the hand-over test of
+    :func:`.simulator.periodic_orbit`, made against the orbit itself, so that the orbit is the one shooting from
+    rest converges to (checked against it in the tests). None otherwise."""
+    seed = None
+    for before, after in itertools.pairwise(segments[:-1]):
+        if before.kind == "slip" and after.kind == "stick":  # a lock-up, and the whole stick phase after it
+            seed = after
+    if seed is None:
+        return None
+    k = point.r * point.r
+    c = k * (seed.x_start - math.sin(seed.tau_start))
+    orbit = _lockup_orbit(point, seed.tau_start, c, 0.5 * seed.duration)
+    if orbit is None or abs(orbit.c - c) > _FROM_REST_CLOSENESS * k * (1.0 + abs(seed.x_start) + abs(seed.v_start)):
+        return None
+    return orbit
 
 
 def _closed_form(point: OperatingPoint, th: _Thresholds) -> Evaluation:
@@ -703,7 +822,8 @@ class Optimum:
         Eq. A.8 generalized)", "numerical (stick-slip)" (bounded search on the closed-form stick-slip solutions),
         "closed form (Eq. 34, just below full stick)"; for r ≥ 1 "numerical (closed forms)", "numerical (closed
         forms, confirmed by the transient from rest)" (or "… by shooting"), "numerical (closed forms, from the
-        transient from rest)" or "numerical (shooting)" (see :func:`optimum`). Where e_d(f_s) rises up
+        transient from rest)", "numerical (lock-up map, from the transient from rest)" (symmetric orbits with four
+        or more lock-ups per period, r ≳ 4) or "numerical (shooting)" (see :func:`optimum`). Where e_d(f_s) rises up
         to full stick (γ < 1: the damper breaks away at f_s but slips under γ f_s; or f_s2 ≥ full stick — γ < 1
         with little damping, e.g. γ = 0.3, ζ = 0 from r ≈ 0.35, γ ≤ 0.78 near r = 1 — continuous sliding up
         to there), the supremum is not attained — at full stick a damper at rest never
@@ -949,9 +1069,10 @@ def _from_rest_energy(f_s: float, gamma: float, r: float, zeta: float, sliding: 
     :func:`evaluate` without its extra fields and thresholds.
 
     Continuous sliding in closed form where it holds (with ``sliding``), else the symmetric two-lock-up orbit
-    reached by the transient from rest (:func:`_symmetric_orbit_from_rest`, ~0.2 ms), else the simulator's shooting
-    from rest (~1 ms); -inf when that finds no stable periodic orbit. ``method`` is "sliding", "from rest" or
-    "shooting".
+    reached by the transient from rest (:func:`_symmetric_orbit_from_rest`, ~0.2 ms), else the symmetric orbit
+    with more lock-ups it reaches (:func:`_lockup_orbit`, ~0.3 ms at r = 5.5), else the simulator's shooting from
+    rest (~1 ms); -inf when that finds no stable periodic orbit. ``method`` is "sliding", "from rest", "lock-up
+    map" or "shooting".
     """
     if sliding:
         try:
@@ -961,7 +1082,9 @@ def _from_rest_energy(f_s: float, gamma: float, r: float, zeta: float, sliding: 
         except smd.ClosedFormError:
             pass
     point = OperatingPoint(f_s, gamma, r, zeta)
-    fast = _symmetric_orbit_from_rest(point, _NO_THRESHOLDS, static_only=True)
+    fast = _symmetric_orbit_from_rest(point, _NO_THRESHOLDS, static_only=True, lockup_orbits=True)
+    if isinstance(fast, _LockupOrbit):
+        return fast.e_d, fast.regime, "lock-up map"
     if fast is not None:
         return fast.e_d, fast.regime, "from rest"
     try:
@@ -1014,6 +1137,8 @@ def _from_rest_optimum(gamma: float, r: float, zeta: float) -> BranchOptimum | N
         return BranchOptimum(f_best, e_best, "sliding", "numerical (closed forms)")
     if method == "from rest":
         return BranchOptimum(f_best, e_best, regime, "numerical (closed forms, from the transient from rest)")
+    if method == "lock-up map":
+        return BranchOptimum(f_best, e_best, regime, "numerical (lock-up map, from the transient from rest)")
     return BranchOptimum(f_best, e_best, regime, "numerical (shooting)")
 
 
