@@ -265,6 +265,23 @@ def test_lockup_orbit_from_rest_is_the_shooting_orbit():
     assert used.get(2, 0) >= 10, used
 
 
+@pytest.mark.parametrize(("gamma", "r", "zeta"), [(1.0, 5.5, 0.05), (1.0, 5.5, 0.01), (1.0, 6.0, 0.05),
+                                                  (0.7, 6.0, 0.1)], ids=str)
+def test_from_rest_optimum_continued_along_brent_is_the_from_rest_search(gamma, r, zeta):
+    """Where the optimum lies among four-lock-up orbits, the Brent refinement continues the lock-up orbit from
+    point to point (confirmed from rest at the optimum) instead of solving from rest at every point: the same
+    maximum as the search from rest at every point, e_d_max to 1e-12 relative (both are converged orbits, ~1e-13)
+    and f_opt to 1e-5 of full stick (both refine to 1e-6 of it; e_d is quadratic there, so the last Brent steps
+    follow rounding-level differences of e_d)."""
+    from frictiondamper_ros.physics import model
+
+    continued = model._from_rest_optimum(gamma, r, zeta)
+    from_rest = model._from_rest_optimum(gamma, r, zeta, continued=False)
+    assert continued.method == from_rest.method == "numerical (lock-up map, from the transient from rest)"
+    assert continued.e_d_max == pytest.approx(from_rest.e_d_max, rel=1e-12)
+    assert abs(continued.friction_opt - from_rest.friction_opt) <= 1e-5 * smd.full_stick_threshold(r, zeta)
+
+
 def test_sliding_closed_form_beyond_r_1_agrees_with_simulator_where_valid():
     """The symmetric sliding solution is used for r ≥ 1 only where its checks pass: there it is the simulator's."""
     rng = np.random.default_rng(7)

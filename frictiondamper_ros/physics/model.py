@@ -503,7 +503,7 @@ def _symmetric_orbit_from_rest(point: OperatingPoint, th: _Thresholds, static_on
     the orbit fell in the band f_d < |F_req| ≤ f_s where the laws differ (the dynamic-arrest motion from rest is
     then the same); otherwise the dynamic-arrest branch is shot from rest (not with ``static_only``: then the
     static-arrest result alone). With ``lockup_orbits`` (static arrest only), a period of the transient without
-    two lock-ups hands its last complete stick phase to :func:`_lockup_orbit` (any number of lock-ups per half
+    two lock-ups hands its longest complete stick phase to :func:`_lockup_orbit` (any number of lock-ups per half
     period), accepted under the same closeness test; the result is then a :class:`_LockupOrbit`. None when any
     condition fails (the caller shoots).
     """
@@ -608,8 +608,8 @@ def _lockup_map(co: _Coefficients, point: OperatingPoint, tau: float, c: float,
     return co.k * (last.x_start - math.sin(last.tau_start)), derivative, lockups, energy
 
 
-def _lockup_orbit(point: OperatingPoint, tau: float, c: float, hold: float,
-                  lockups: int | None = None) -> _LockupOrbit | None:
+def _lockup_orbit(point: OperatingPoint, tau: float, c: float, hold: float, lockups: int | None = None,
+                  within: float = math.inf) -> _LockupOrbit | None:
     """The symmetric stick-slip orbit whose half-period lock-up map M has the fixed point M(C) = −C near ``c``
     (stuck at ``tau``), by Newton's method on C + M(C) with M' from the monodromy product (:func:`_lockup_map`).
 
@@ -620,7 +620,8 @@ def _lockup_orbit(point: OperatingPoint, tau: float, c: float, hold: float,
     residual is at the rounding level of the events (1e-13 of 1 + |x| in x = C/r² + sin τ), inside shooting's
     1e-12. The Floquet multipliers are λ = M'(C)² (the full-period map is M applied twice with the sign flip of
     Eq. 5) and 0. None when the map changes its lock-up count, Newton does not converge, or the orbit is not
-    clearly stable (λ > ``_LOCKUP_MAX_MULTIPLIER``)."""
+    clearly stable (λ > ``_LOCKUP_MAX_MULTIPLIER``), or when the first Newton step exceeds ``within`` (the
+    caller needs a fixed point within that distance of ``c``)."""
     co = _Coefficients(point)
     if co.k == 0.0 or not hold > 0.0:
         return None
@@ -637,26 +638,33 @@ def _lockup_orbit(point: OperatingPoint, tau: float, c: float, hold: float,
             return _LockupOrbit(tau, c, hold, lockups, 2.0 * energy, multiplier)
         if not math.isfinite(residual) or slope == -1.0:
             return None
-        c -= residual / (1.0 + slope)
+        step_c = residual / (1.0 + slope)
+        if abs(step_c) > within:
+            return None
+        within = math.inf
+        c -= step_c
     return None
 
 
 def _lockup_orbit_after(point: OperatingPoint, segments: list[Segment]) -> _LockupOrbit | None:
-    """The symmetric lock-up orbit (:func:`_lockup_orbit`) seeded at the last complete stick phase of one period
+    """The symmetric lock-up orbit (:func:`_lockup_orbit`) seeded at the longest complete stick phase of one period
     of a transient from rest, accepted when the transient's stick constant there lies within
     ``_FROM_REST_CLOSENESS`` (in x, relative to 1 + |x| + |v|) of the orbit's: the hand-over test of
     :func:`.simulator.periodic_orbit`, made against the orbit itself, so that the orbit is the one shooting from
     rest converges to (checked against it in the tests). None otherwise."""
     seed = None
     for before, after in itertools.pairwise(segments[:-1]):
-        if before.kind == "slip" and after.kind == "stick":  # a lock-up, and the whole stick phase after it
+        # A lock-up and the whole stick phase after it: the longest (the widest margin ``hold``, and the same stick
+        # of the orbit at nearby f_s, whose constants the optimum search extrapolates).
+        if before.kind == "slip" and after.kind == "stick" and (seed is None or after.duration > seed.duration):
             seed = after
     if seed is None:
         return None
     k = point.r * point.r
     c = k * (seed.x_start - math.sin(seed.tau_start))
-    orbit = _lockup_orbit(point, seed.tau_start, c, 0.5 * seed.duration)
-    if orbit is None or abs(orbit.c - c) > _FROM_REST_CLOSENESS * k * (1.0 + abs(seed.x_start) + abs(seed.v_start)):
+    closeness = _FROM_REST_CLOSENESS * k * (1.0 + abs(seed.x_start) + abs(seed.v_start))
+    orbit = _lockup_orbit(point, seed.tau_start, c, 0.5 * seed.duration, within=closeness)
+    if orbit is None or abs(orbit.c - c) > closeness:
         return None
     return orbit
 
@@ -1081,20 +1089,52 @@ def _from_rest_energy(f_s: float, gamma: float, r: float, zeta: float, sliding: 
                 return sol.e_d, "sliding", "sliding"
         except smd.ClosedFormError:
             pass
+    e_d, regime, method, _ = _from_rest(f_s, gamma, r, zeta)
+    return e_d, regime, method
+
+
+def _from_rest(f_s: float, gamma: float, r: float, zeta: float) -> tuple[float, str, str, _LockupOrbit | None]:
+    """:func:`_from_rest_energy` without the sliding closed form, also returning the lock-up orbit (a seed)."""
     point = OperatingPoint(f_s, gamma, r, zeta)
     fast = _symmetric_orbit_from_rest(point, _NO_THRESHOLDS, static_only=True, lockup_orbits=True)
     if isinstance(fast, _LockupOrbit):
-        return fast.e_d, fast.regime, "lock-up map"
+        return fast.e_d, fast.regime, "lock-up map", fast
     if fast is not None:
-        return fast.e_d, fast.regime, "from rest"
+        return fast.e_d, fast.regime, "from rest", None
     try:
         orbit = periodic_orbit(point, arrest="static")
     except PeriodicOrbitNotFoundError:
-        return -math.inf, "stick-slip", "shooting"
-    return orbit.e_d, orbit.regime, "shooting"
+        return -math.inf, "stick-slip", "shooting", None
+    return orbit.e_d, orbit.regime, "shooting", None
 
 
-def _from_rest_optimum(gamma: float, r: float, zeta: float) -> BranchOptimum | None:
+def _first_period_reaches(point: OperatingPoint, orbit: _LockupOrbit) -> bool:
+    """Whether :func:`_from_rest` would return ``orbit`` from the first period of the transient from rest, without
+    its Newton solve: that period has other than two lock-ups (so :func:`_symmetric_orbit_from_rest` hands it to
+    :func:`_lockup_orbit_after`), and its longest complete stick phase is the same stick of ``orbit`` (or its
+    mirror image) with its constant within the hand-over closeness of the orbit's (the Newton solve from there
+    would start within that distance of this fixed point). False says nothing (the caller solves from rest)."""
+    segments = _transient_period(point, 0.0, 0.0, 1.0, True)
+    lockups = sum(1 for a, b in itertools.pairwise(segments) if a.kind == "slip" and b.kind == "stick")
+    seed = None
+    for before, after in itertools.pairwise(segments[:-1]):
+        if before.kind == "slip" and after.kind == "stick" and (seed is None or after.duration > seed.duration):
+            seed = after
+    if lockups == 2 or seed is None:
+        return False
+    k = point.r * point.r
+    c = k * (seed.x_start - math.sin(seed.tau_start))
+    shift = (seed.tau_start - orbit.tau) % TWO_PI
+    if min(shift, TWO_PI - shift) < orbit.hold:
+        c_orbit = orbit.c
+    elif abs(shift - math.pi) < orbit.hold:
+        c_orbit = -orbit.c
+    else:
+        return False
+    return abs(c_orbit - c) <= _FROM_REST_CLOSENESS * k * (1.0 + abs(seed.x_start) + abs(seed.v_start))
+
+
+def _from_rest_optimum(gamma: float, r: float, zeta: float, continued: bool = True) -> BranchOptimum | None:
     """r ≥ 1 where coexisting orbits make continuation unsafe (r > ``_FAST_MAX_RATIO``, or the fast search's
     confirmation failed): the maximum of the from-rest e_d(f_s) (:func:`_from_rest_energy` at every point, so every
     value is that of a damper starting at rest) by a scan of (0, full stick) and a bounded Brent refinement of the
@@ -1102,16 +1142,65 @@ def _from_rest_optimum(gamma: float, r: float, zeta: float) -> BranchOptimum | N
 
     The same scan and refinement as :func:`_fast_beyond_paper_optimum`; e_d is quadratic at the maximum, so the
     refinement to 1e-6 of full stick in f_s leaves ~1e-12 relative in e_d.
+
+    With ``continued``, a Brent point next to a lock-up orbit (within a grid step: :func:`_lockup_orbit`, r ≳ 4)
+    takes the orbit continued from it (Newton on the lock-up map seeded with the neighbour's stick constant: two
+    or three half periods instead of a transient and four), and the optimum found is confirmed from rest; when that
+    fails, the search is repeated from rest at every point.
     """
     full = smd.full_stick_threshold(r, zeta)
     if full == 0.0:
         return None
     values: dict[float, tuple[float, str, str]] = {}
+    orbits: dict[float, _LockupOrbit] = {}
+    step = full / _SCAN_POINTS
 
     def energy(f: float) -> float:
         if f not in values:
-            values[f] = _from_rest_energy(f, gamma, r, zeta)
+            try:
+                sol = smd.sliding_solution(gamma * f, r, zeta)
+                if sol.arrest_force > f:
+                    values[f] = (sol.e_d, "sliding", "sliding")
+                    return sol.e_d
+            except smd.ClosedFormError:
+                pass
+            e_d, regime, method, orbit = _from_rest(f, gamma, r, zeta)
+            values[f] = (e_d, regime, method)
+            if orbit is not None:
+                orbits[f] = orbit
         return values[f][0]
+
+    def refined_energy(f: float) -> float:
+        if f in values or not continued or not orbits:
+            return energy(f)
+        near = sorted(orbits, key=lambda g: abs(g - f))
+        if abs(near[0] - f) <= step:
+            seed = orbits[near[0]]
+            # C is constant along a stick phase (and −C on its mirror image half a period later, Eq. 5), so the
+            # neighbours' constants of the same stick interpolate in f_s (Lagrange, up to three within two steps).
+            known = []
+            for g in near[:3]:
+                o = orbits[g]
+                shift = (o.tau - seed.tau) % TWO_PI
+                if o.lockups != seed.lockups or abs(g - f) > 2.0 * step:
+                    continue
+                if min(shift, TWO_PI - shift) < min(o.hold, seed.hold):
+                    known.append((g, o.c))
+                elif abs(shift - math.pi) < min(o.hold, seed.hold):
+                    known.append((g, -o.c))
+            c = 0.0
+            for i, (g_i, c_i) in enumerate(known):
+                weight = 1.0
+                for j, (g_j, _) in enumerate(known):
+                    if j != i:
+                        weight *= (f - g_j) / (g_i - g_j)
+                c += weight * c_i
+            orbit = _lockup_orbit(OperatingPoint(f, gamma, r, zeta), seed.tau, c, seed.hold, seed.lockups)
+            if orbit is not None:
+                orbits[f] = orbit
+                values[f] = (orbit.e_d, orbit.regime, "continued")
+                return orbit.e_d
+        return energy(f)
 
     top = full * (1.0 - _BELOW_FULL_STICK)
     grid = [full * k / _SCAN_POINTS for k in range(1, _SCAN_POINTS)]
@@ -1128,11 +1217,19 @@ def _from_rest_optimum(gamma: float, r: float, zeta: float) -> BranchOptimum | N
     if not rising:
         lo = grid[best - 1] if best > 0 else 0.5 * grid[0]
         hi = grid[best + 1] if best + 1 < len(grid) else top
-        result = minimize_scalar(lambda f: -energy(float(f)), bounds=(lo, hi), method="bounded",
+        result = minimize_scalar(lambda f: -refined_energy(float(f)), bounds=(lo, hi), method="bounded",
                                  options={"xatol": 1e-6 * full})
         candidates.append((float(-result.fun), float(result.x)))
     e_best, f_best = max(candidates)
     _, regime, method = values[f_best]
+    if method == "continued":  # confirm from rest: the orbit continued along Brent's points is the one from rest
+        if _first_period_reaches(OperatingPoint(f_best, gamma, r, zeta), orbits[f_best]):
+            method = "lock-up map"
+        else:
+            e_rest, regime, method, _ = _from_rest(f_best, gamma, r, zeta)
+            if abs(e_rest - e_best) > 1e-9 * (1.0 + e_best):
+                return _from_rest_optimum(gamma, r, zeta, continued=False)
+            e_best = e_rest
     if method == "sliding":
         return BranchOptimum(f_best, e_best, "sliding", "numerical (closed forms)")
     if method == "from rest":
