@@ -527,3 +527,23 @@ def test_transient_period_events_agree_with_the_ulp_refined_simulation():
         assert [(s.kind, s.direction) for s in coarse] == [(s.kind, s.direction) for s in exact]
         for a, b in zip(coarse, exact, strict=True):
             assert abs(a.tau_end - b.tau_end) < 1e-11 and abs(a.x_end - b.x_end) < 1e-11
+
+
+def test_transient_period_up_to_a_lockup_is_the_prefix_of_the_period():
+    """With max_lockups = 2 the transient stops at its second lock-up: the same phases as the whole period up to
+    there (same arithmetic, so equal), then a zero-length stick at the lock-up state (x, v = cos τ)."""
+    from frictiondamper_ros.physics.simulator import _transient_period
+
+    for point in (OperatingPoint(0.7, 1.0, 1.3, 0.05), OperatingPoint(0.9, 0.7, 1.2, 0.5),
+                  OperatingPoint(12.3, 1.0, 5.5, 0.05)):
+        whole = _transient_period(point, 0.0, 0.0, 1.0, True)
+        short = _transient_period(point, 0.0, 0.0, 1.0, True, max_lockups=2)
+        ends = [i for i, (a, b) in enumerate(itertools.pairwise(whole))
+                if a.kind == "slip" and b.kind == "stick"]
+        assert len(ends) >= 2
+        cut = ends[1] + 1
+        assert short[:cut] == whole[:cut]
+        mark = short[cut]
+        assert len(short) == cut + 1 and mark.kind == "stick" and mark.duration == 0.0
+        assert mark.tau_start == whole[cut].tau_start and mark.x_start == whole[cut].x_start
+        assert mark.v_start == pytest.approx(math.cos(mark.tau_start), abs=1e-15)

@@ -496,7 +496,9 @@ def _symmetric_orbit_from_rest(point: OperatingPoint, th: _Thresholds, static_on
 
     Accepted only when that orbit is valid (:func:`.spring_mass_damper.stick_slip_solution`) and stable, and the
     transient has reached it: its stroboscopic state within ``_FROM_REST_CLOSENESS`` of the orbit's, in the same
-    phase (stuck, or slipping the same way), with two lock-ups in its last period. That is the test on which
+    phase (stuck, or slipping the same way), with two lock-ups in its last period (the first period is simulated
+    only up to its second lock-up, compared with the orbit's lock-up: the state at the same event, within the same
+    closeness in x, v and τ, which skips the rest of the period). That is the test on which
     :func:`.simulator.periodic_orbit` hands a transient over to Newton shooting, made against the orbit itself;
     the result is the orbit that shooting from rest converges to (checked against it in the tests), computed in a
     fraction of the time. For γ < 1 the result holds under either arrest law when no arrest of the transient or of
@@ -513,8 +515,9 @@ def _symmetric_orbit_from_rest(point: OperatingPoint, th: _Thresholds, static_on
     ambiguous = False
     tau, x, v, stuck = 0.0, 0.0, 1.0, True
     misses = 0
-    for _ in range(_FROM_REST_PERIODS):
-        segments = _transient_period(point, tau, x, v, stuck)
+    for period in range(_FROM_REST_PERIODS):
+        # The first period only up to its second lock-up (not for lock-up orbits, whose transients need longer).
+        segments = _transient_period(point, tau, x, v, stuck, max_lockups=0 if lockup_orbits or period else 2)
         lockups = 0
         seed = None
         for before, after in itertools.pairwise(segments):
@@ -543,9 +546,17 @@ def _symmetric_orbit_from_rest(point: OperatingPoint, th: _Thresholds, static_on
             sol = smd.stick_slip_solution(f_s, gamma, r, zeta, seed=seed)
         except smd.ClosedFormError:
             continue
-        x_o, v_o, s_o = _orbit_state(point, sol, tau)
-        if (0 if stuck else last.direction) != s_o:
-            continue
+        if last.duration == 0.0:  # ended at a lock-up: compare with the orbit's lock-up (τ2, x2) or its mirror
+            sign = 1.0 if abs((tau - sol.tau2 + math.pi) % TWO_PI - math.pi) <= 0.5 * math.pi else -1.0
+            tau_o = sol.tau2 + (0.0 if sign > 0.0 else math.pi)
+            shift = (tau - tau_o + math.pi) % TWO_PI - math.pi
+            x_o, v_o = sign * sol.x2, math.cos(tau - shift)
+            if abs(shift) > _FROM_REST_CLOSENESS:
+                continue
+        else:
+            x_o, v_o, s_o = _orbit_state(point, sol, tau)
+            if (0 if stuck else last.direction) != s_o:
+                continue
         if max(abs(x - x_o), abs(v - v_o)) > _FROM_REST_CLOSENESS * (1.0 + abs(x) + abs(v)):
             continue
         unambiguous = gamma == 1.0 or (not ambiguous and sol.arrest_force <= limit)

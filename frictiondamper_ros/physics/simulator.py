@@ -613,9 +613,12 @@ def _propagate(
     tau_end: float,
     max_segments: int,
     noise: float = 0.0,
+    max_lockups: int = 0,
 ) -> list[Segment]:
-    """Phases from state (x, v, stuck) at tau up to tau_end (``noise``: see :func:`_slip_end`)."""
+    """Phases from state (x, v, stuck) at tau up to tau_end (``noise``: see :func:`_slip_end`), or, with
+    ``max_lockups`` > 0, up to that many lock-ups (slip → stick), marked by a last stick segment of zero length."""
     segments: list[Segment] = []
+    lockups = 0
     direction = 0
     from_zero = False
     if stuck:
@@ -673,6 +676,10 @@ def _propagate(
         outcome = _arrest_outcome(co, arrest, tau, x)
         if outcome == 0:
             stuck = True
+            lockups += 1
+            if lockups == max_lockups:
+                segments.append(Segment("stick", 0, tau, tau, x, v, x, v))
+                return segments
         else:
             # outcome == direction only when u touches zero without crossing (F_req = s f_d up to rounding): the
             # slip goes on in the same direction and the two pieces are merged into one phase.
@@ -771,13 +778,15 @@ def simulate(
 
 
 def _transient_period(
-    point: OperatingPoint, tau: float, x: float, v: float, stuck: bool, arrest: str = "static"
+    point: OperatingPoint, tau: float, x: float, v: float, stuck: bool, arrest: str = "static",
+    max_lockups: int = 0,
 ) -> list[Segment]:
     """One base period of motion from (x, v, stuck) at tau, with slip ends refined to u ~ 1e-15 (1 + |x| + |v|)
     rather than to ulps of τ (event times to ~1e-13: half the root-finding work). For a transient whose events
-    seed and check a periodic solution computed otherwise (:mod:`.model`), not for orbits or Floquet analysis."""
+    seed and check a periodic solution computed otherwise (:mod:`.model`), not for orbits or Floquet analysis.
+    ``max_lockups`` > 0 ends it earlier, at that lock-up (:func:`_propagate`)."""
     co = _Coefficients(point)
-    return _propagate(co, arrest, tau, x, v, stuck, tau + TWO_PI, _max_segments(1, co), 1e-15)
+    return _propagate(co, arrest, tau, x, v, stuck, tau + TWO_PI, _max_segments(1, co), 1e-15, max_lockups)
 
 
 def one_period_map(
