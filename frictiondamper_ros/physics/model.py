@@ -567,9 +567,6 @@ def _symmetric_orbit_from_rest(point: OperatingPoint, th: _Thresholds, static_on
     return None
 
 
-#: Base periods of the transient from rest simulated, at most, before the symmetric multi-lock-up orbit is solved
-#: for (:func:`_lockup_orbit_from_rest`).
-_LOCKUP_PERIODS = 4
 #: Newton iterations on the half-period lock-up map, at most (from a transient 1e-4 away: three evaluations).
 _LOCKUP_ITERATIONS = 10
 #: Largest λ of an accepted lock-up orbit (closer to 1 the transient may not settle on it: shooting decides).
