@@ -567,7 +567,7 @@ def _symmetric_orbit_from_rest(point: OperatingPoint, th: _Thresholds, static_on
     return None
 
 
-#: Newton iterations on the half-period lock-up map, at most (from a transient 1e-4 away: three evaluations).
+#: Newton iterations on the half-period lock-up map, at most (from the first transient period: about four).
 _LOCKUP_ITERATIONS = 10
 #: Largest λ of an accepted lock-up orbit (closer to 1 the transient may not settle on it: shooting decides).
 _LOCKUP_MAX_MULTIPLIER = 0.99
