@@ -49,6 +49,8 @@ def _checksum(samples: np.ndarray) -> int:
     return zlib.crc32(np.ascontiguousarray(samples[::16]))
 
 
+#: Seconds the main process waits for an awaited worker message before giving the worker up.
+WORKER_TIMEOUT = 10.0
 #: Windows per block: the worker holds at most one block of windows (32 KB each at 4096 samples).
 BLOCK = 512
 _FRONT, _BLOCK, _BACK = 0, 1, 2  # shared state: main's next window, the worker's block, its lowest claimed window
@@ -174,8 +176,19 @@ class PrefetchingPipeline(MonitorPipeline):
                 self._state[_FRONT] = _NONE  # every window is the main process's: the worker stops at its next
 
     def _drain(self, wait: bool = False) -> None:
-        """Move whatever the worker has sent into ``_ready`` (if ``wait``, wait until something arrives)."""
-        ready = multiprocessing.connection.wait(self._connections) if wait else list(self._connections)
+        """Move whatever the worker has sent into ``_ready`` (if ``wait``, wait until something arrives).
+
+        A worker silent for :data:`WORKER_TIMEOUT` while awaited is given up (killed; the main process computes).
+        """
+        if wait:
+            ready = multiprocessing.connection.wait(self._connections, WORKER_TIMEOUT)
+            if not ready:
+                warnings.warn(f"offline analysis worker silent for {WORKER_TIMEOUT:g} s: given up, the main "
+                              "process computes its windows", RuntimeWarning, stacklevel=2)
+                self._abandon()
+                return
+        else:
+            ready = list(self._connections)
         for connection in ready:
             while connection.poll():
                 try:
@@ -191,6 +204,14 @@ class PrefetchingPipeline(MonitorPipeline):
                     break
                 number, checksum, analysis, prediction = message
                 self._ready[number] = (checksum, analysis, prediction)
+
+    def _abandon(self) -> None:
+        self._stop_worker()
+        for connection in self._connections:
+            connection.close()
+        self._connections.clear()
+        if self._process is not None and self._process.is_alive():
+            self._process.kill()
 
     def reconfigure(self, config: MonitorConfig):
         """As :meth:`MonitorPipeline.reconfigure`; the worker's results (made for the old one) are no longer used."""

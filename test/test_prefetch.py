@@ -83,3 +83,22 @@ def test_cli_offline_replay_in_one_process_or_two(tmp_path):
     assert main(["replay", str(BAG), "--offline", "-o", str(tmp_path / "one"), "--single-process", "-q"]) == 0
     assert main(["replay", str(BAG), "--offline", "-o", str(tmp_path / "two"), "-q"]) == 0
     assert messages(tmp_path / "one") == messages(tmp_path / "two")
+
+
+def test_a_silent_worker_is_given_up(monkeypatch):
+    from frictiondamper_ros import prefetch
+
+    monkeypatch.setattr(prefetch, "WORKER_TIMEOUT", 0.5)
+
+    def hanging():
+        time.sleep(60)  # a worker stuck before its first window
+        yield from vibration_chunks(BAG)
+
+    plain = results(MonitorPipeline(MonitorConfig()))
+    start = time.monotonic()
+    with (pytest.warns(RuntimeWarning, match="silent for 0.5 s"),
+          PrefetchingPipeline(MonitorConfig(), hanging, parallel=True) as pipeline):
+        prefetched = results(pipeline)
+    assert time.monotonic() - start < 30
+    assert prefetched == plain
+    assert pipeline.windows_from_worker == 0
