@@ -86,8 +86,8 @@ class _Dynamics:
     the series of the basis functions, and the basis on the scan grid (cached per chunk)."""
 
     __slots__ = (
-        "G1_poly", "a", "c", "chunk", "g_poly", "gp_poly", "grids", "k", "r", "rho", "series_matrix", "step", "wd",
-        "zeta",
+        "G1_poly", "R", "a", "c", "chunk", "g_poly", "gp_poly", "grids", "k", "phi", "r", "rho", "series_matrix",
+        "step", "wd", "zeta",
     )
 
     def __init__(self, r: float, zeta: float) -> None:
@@ -98,6 +98,9 @@ class _Dynamics:
         self.a = zeta * r
         self.wd = r * math.sqrt(1.0 - zeta * zeta)
         self.rho = zeta / math.sqrt(1.0 - zeta * zeta)
+        # Stick force F_req = (r² − 1) sin τ + 2ζr cos τ + C = R sin(τ + φ) + C (:func:`_stick_end`).
+        self.R = math.hypot(self.k - 1.0, self.c)
+        self.phi = math.atan2(self.c, self.k - 1.0)
         self.step = TWO_PI / max(1.0, self.wd, r) / _STEPS_PER_PERIOD
         self.chunk = math.ceil(math.pi / self.step) + 1
         self.grids: dict[int, tuple[list[float], np.ndarray]] = {}
@@ -131,15 +134,15 @@ class _Coefficients:
     """Per-operating-point constants: the (r, ζ) dynamics plus f_s and f_d = γ f_s."""
 
     __slots__ = (
-        "G1_poly", "a", "c", "chunk", "dyn", "f_d", "f_s", "g_poly", "gp_poly", "k", "r", "rho", "series_matrix",
-        "step", "wd", "zeta",
+        "G1_poly", "R", "a", "c", "chunk", "dyn", "f_d", "f_s", "g_poly", "gp_poly", "k", "phi", "r", "rho",
+        "series_matrix", "step", "wd", "zeta",
     )
 
     def __init__(self, point: OperatingPoint) -> None:
         dyn = _dynamics(point.r, point.zeta)
         self.dyn = dyn
-        self.r, self.zeta, self.k, self.c, self.a, self.wd, self.rho = (
-            dyn.r, dyn.zeta, dyn.k, dyn.c, dyn.a, dyn.wd, dyn.rho
+        self.r, self.zeta, self.k, self.c, self.a, self.wd, self.rho, self.R, self.phi = (
+            dyn.r, dyn.zeta, dyn.k, dyn.c, dyn.a, dyn.wd, dyn.rho, dyn.R, dyn.phi
         )
         self.step, self.chunk = dyn.step, dyn.chunk
         self.g_poly, self.gp_poly, self.G1_poly, self.series_matrix = (
@@ -417,11 +420,10 @@ def _stick_end(
         return tau_s, 1
     if force0 < -f_s - scale or (force0 <= -f_s + scale and dforce0 < 0.0):
         return tau_s, -1
-    R = math.hypot(alpha, beta)
+    R = co.R  # math.hypot(alpha, beta), per (r, ζ)
     if R == 0.0:
         return tau_limit, 0
-    phi = math.atan2(beta, alpha)
-    theta_s = tau_s + phi
+    theta_s = tau_s + co.phi  # φ = atan2(beta, alpha)
     best = math.inf
     best_s = 0
     for s in (1, -1):
@@ -470,61 +472,78 @@ def _slip_end(
     before ``tau_limit``. ``noise`` > 0 (relative to 1 + |x0| + |v0|) ends the root refinement at that level of u
     (:func:`_bracketed_root`).
     """
-    force = s * co.f_d
-    noise *= 1.0 + abs(x0) + abs(v0)
-    k, c = co.k, co.c
-
-    def su(t: float) -> float:
-        _, v = _slip_state(co, t, x0, v0, force)
-        return s * (math.cos(tau_s + t) - v)
-
-    def sdu(t: float) -> float:
-        x, v = _slip_state(co, t, x0, v0, force)
-        return s * (-math.sin(tau_s + t) - (force - k * x - c * v))
-
-    def su_and_derivative(t: float) -> tuple[float, float]:
-        x, v = _slip_state(co, t, x0, v0, force)
-        tau = tau_s + t
-        return s * (math.cos(tau) - v), s * (-math.sin(tau) - (force - k * x - c * v))
-
     t_max = tau_limit - tau_s
     if t_max <= 0.0:
         return None
-    cs, sn = math.cos(tau_s), math.sin(tau_s)
+    force = s * co.f_d
+    noise *= 1.0 + abs(x0) + abs(v0)
+    k, c, r, a, wd, rho = co.k, co.c, co.r, co.a, co.wd, co.rho
+    minus_kx0 = -k * x0
+    exp, sin, cos = math.exp, math.sin, math.cos
+
+    def state(t: float) -> tuple[float, float]:
+        # _slip_state with _basis inlined (the same operations in the same order: the same floats), for speed.
+        if r * t < _SERIES_LIMIT:
+            g = _horner(co.g_poly, t)
+            gp = _horner(co.gp_poly, t)
+            return x0 * (gp + c * g) + v0 * g + force * _horner(co.G1_poly, t), minus_kx0 * g + v0 * gp + force * g
+        e = exp(-a * t)
+        sn = sin(wd * t)
+        cs = cos(wd * t)
+        p = e * (cs + rho * sn)
+        g = e * sn / wd
+        return x0 * p + v0 * g + force * ((1.0 - p) / k), minus_kx0 * g + v0 * (e * (cs - rho * sn)) + force * g
+
+    def su(t: float) -> float:
+        return s * (cos(tau_s + t) - state(t)[1])
+
+    def sdu(t: float) -> float:
+        x, v = state(t)
+        return s * (-sin(tau_s + t) - (force - k * x - c * v))
+
+    def su_and_derivative(t: float) -> tuple[float, float]:
+        x, v = state(t)
+        tau = tau_s + t
+        return s * (cos(tau) - v), s * (-sin(tau) - (force - k * x - c * v))
+
+    cs, sn = cos(tau_s), sin(tau_s)
     weights = np.array(
         [
-            [s * cs, -s * sn],
-            [-s * sn, -s * cs],
-            [0.0, -s * force],
-            [0.0, s * k * x0],
-            [s * (k * x0 - force), s * (k * v0 - c * k * x0 + c * force)],
-            [0.0, s * k * force],
-            [-s * v0, s * c * v0],
+            s * cs, -s * sn,
+            -s * sn, -s * cs,
+            0.0, -s * force,
+            0.0, s * k * x0,
+            s * (k * x0 - force), s * (k * v0 - c * k * x0 + c * force),
+            0.0, s * k * force,
+            -s * v0, s * c * v0,
         ]
-    )
+    ).reshape(7, 2)
     # The scan walks the grid in Python: a chunk has ~20 points, for which numpy's per-call overhead (searchsorted,
-    # append, flatnonzero, masks: ~10 µs a slip phase) exceeds the work.
+    # append, flatnonzero, masks: ~10 µs a slip phase) exceeds the work. The (s·u, s·u') columns come out as two
+    # flat lists (one tolist of the transposed product: fewer Python objects than a list of rows).
     m = 0
     while True:
         t, B = _scan_grid(co, m)
-        rows = (B @ weights).tolist()  # (s·u, s·u') at the grid points
+        values, slopes = (B @ weights).T.tolist()  # s·u and s·u' at the grid points
         last_chunk = t[-1] >= t_max
         if last_chunk:
             nv = bisect.bisect_left(t, t_max)
             t = [*t[:nv], t_max]
-            rows = [*rows[:nv], list(su_and_derivative(t_max))]
+            end_value, end_slope = su_and_derivative(t_max)
+            values = [*values[:nv], end_value]
+            slopes = [*slopes[:nv], end_slope]
         first_chunk = m == 0
         if first_chunk and from_zero:
-            rows[0][0] = 0.0
+            values[0] = 0.0
         # Local minima of s·u strictly inside intervals before the first sign change (a possible double zero),
         # then the first sign change, in the order of t.
         lo_index = 1 if (first_chunk and from_zero) else 0
         n = len(t)
         for j in range(1, n):
-            u_j, du_j = rows[j]
+            u_j = values[j]
             if u_j <= 0.0:
                 a_t, b_t = t[j - 1], t[j]
-                fa = rows[j - 1][0]
+                fa = values[j - 1]
                 if j == 1 and first_chunk and from_zero:
                     a_t = _positive_start(su, sdu, b_t)
                     if a_t is None:
@@ -532,11 +551,11 @@ def _slip_end(
                     fa = su(a_t)
                 return tau_s + _bracketed_root(su_and_derivative, a_t, b_t, fa, u_j, noise)
             i = j - 1
-            if i >= lo_index and rows[i][1] < 0.0 < du_j:
+            if i >= lo_index and slopes[i] < 0.0 < slopes[j]:
                 a_t, b_t = t[i], t[j]
                 t_min = brentq(sdu, a_t, b_t, xtol=_BRENT_XTOL)
                 if su(t_min) <= 0.0:
-                    return tau_s + _bracketed_root(su_and_derivative, a_t, t_min, rows[i][0], su(t_min), noise)
+                    return tau_s + _bracketed_root(su_and_derivative, a_t, t_min, values[i], su(t_min), noise)
         if last_chunk:
             return None
         m += 1
