@@ -273,10 +273,10 @@ def _eigenvalues(m: tuple) -> np.ndarray:
 
 
 def _stable(multipliers: np.ndarray, neutral: bool) -> bool:
-    moduli = np.abs(multipliers)
+    first, second = abs(complex(multipliers[0])), abs(complex(multipliers[1]))  # two values: no numpy calls
     if neutral:
-        return bool(moduli[0] <= 1.0 + 1e-9 and moduli[1] < 1.0)
-    return bool(np.all(moduli < 1.0))
+        return first <= 1.0 + 1e-9 and second < 1.0
+    return first < 1.0 and second < 1.0
 
 
 def orbit_segments(evaluation: Evaluation) -> tuple[Segment, ...]:

@@ -267,6 +267,21 @@ class Segment:
         return self.tau_end - self.tau_start
 
 
+_new_object = object.__new__
+
+
+def _segment(
+    kind: str, direction: int, tau_start: float, tau_end: float, x_start: float, v_start: float, x_end: float,
+    v_end: float,
+) -> Segment:
+    """``Segment(...)`` without the frozen dataclass ``__init__`` (eight ``object.__setattr__`` calls, ~1 µs: a
+    tenth of an event's cost), for the simulator's inner loop. The same instance: fields in the instance dict."""
+    seg = _new_object(Segment)
+    seg.__dict__.update(kind=kind, direction=direction, tau_start=tau_start, tau_end=tau_end, x_start=x_start,
+                        v_start=v_start, x_end=x_end, v_end=v_end)
+    return seg
+
+
 def _segment_energy(f_d: float, seg: Segment) -> float:
     """f_d ∫|u| dτ over a slip segment: u keeps its sign inside, so it is f_d |Δ(sin τ − x)| (Eq. 19)."""
     if seg.kind != "slip":
@@ -611,7 +626,7 @@ def _positive_start(su, sdu, b: float) -> float | None:
 
 def _arrest_outcome(co: _Coefficients, arrest: str, tau: float, x: float) -> int:
     """Outcome at a zero of relative velocity while not stuck: 0 = stick, ±1 = slip in that direction (App. A)."""
-    F = _required_friction(co, tau, x)
+    F = -math.sin(tau) + co.c * math.cos(tau) + co.k * x  # _required_friction, inlined
     magnitude = abs(F)
     if magnitude <= co.f_d:
         return 0
@@ -668,7 +683,7 @@ def _propagate(
                     merged = segments.pop()  # continuation of a stick through a grazing touch
                     start_tau, start_x = merged.tau_start, merged.x_start
                 segments.append(
-                    Segment("stick", 0, start_tau, tau_b, start_x, math.cos(start_tau), x_b, math.cos(tau_b))
+                    _segment("stick", 0, start_tau, tau_b, start_x, math.cos(start_tau), x_b, math.cos(tau_b))
                 )
             if s == 0:
                 return segments
@@ -678,7 +693,7 @@ def _propagate(
         tau_e = _slip_end(co, tau, x, v, direction, from_zero, tau_end, noise)
         if tau_e is None:
             x_e, v_e = _slip_state(co, tau_end - tau, x, v, direction * co.f_d)
-            _append_slip(co, segments, Segment("slip", direction, tau, tau_end, x, v, x_e, v_e))
+            _append_slip(co, segments, _segment("slip", direction, tau, tau_end, x, v, x_e, v_e))
             return segments
         if from_zero and tau_e - tau < _TINY:
             # Degenerate (grazing) slip that ends as soon as it starts: the block stays stuck through the touch.
@@ -690,14 +705,14 @@ def _propagate(
         zero_length = 0
         x_e, _ = _slip_state(co, tau_e - tau, x, v, direction * co.f_d)
         v_e = math.cos(tau_e)
-        _append_slip(co, segments, Segment("slip", direction, tau, tau_e, x, v, x_e, v_e))
+        _append_slip(co, segments, _segment("slip", direction, tau, tau_e, x, v, x_e, v_e))
         tau, x, v = tau_e, x_e, v_e
         outcome = _arrest_outcome(co, arrest, tau, x)
         if outcome == 0:
             stuck = True
             lockups += 1
             if lockups == max_lockups:
-                segments.append(Segment("stick", 0, tau, tau, x, v, x, v))
+                segments.append(_segment("stick", 0, tau, tau, x, v, x, v))
                 return segments
         else:
             # outcome == direction only when u touches zero without crossing (F_req = s f_d up to rounding): the
@@ -717,7 +732,7 @@ def _append_slip(co: _Coefficients, segments: list[Segment], seg: Segment) -> No
             )
             if seg.tau_end != seg.tau_start and seg.v_end == math.cos(seg.tau_end):
                 v_e = seg.v_end  # keep the exact zero of relative velocity at an event
-            seg = Segment("slip", seg.direction, prev.tau_start, seg.tau_end, prev.x_start, prev.v_start, x_e, v_e)
+            seg = _segment("slip", seg.direction, prev.tau_start, seg.tau_end, prev.x_start, prev.v_start, x_e, v_e)
     segments.append(seg)
 
 

@@ -500,7 +500,7 @@ def _newton(
     """Damped Newton iteration on (27)–(30); raises ClosedFormError when it does not converge."""
     u = seed
     res, jac = _stick_slip_residual(u, f_s, f_d, r, zeta)
-    norm = max(abs(v) for v in res)
+    norm = max(abs(res[0]), abs(res[1]), abs(res[2]))
     for _ in range(max_iter):
         if norm < 1e-13:
             return u
@@ -510,7 +510,7 @@ def _newton(
             trial = (u[0] - lam * step[0], u[1] - lam * step[1], u[2] - lam * step[2])
             if trial[1] > trial[0]:
                 res_t, jac_t = _stick_slip_residual(trial, f_s, f_d, r, zeta)
-                norm_t = max(abs(v) for v in res_t)
+                norm_t = max(abs(res_t[0]), abs(res_t[1]), abs(res_t[2]))
                 if norm_t < norm or norm_t < 1e-13:
                     break
             lam *= 0.5
