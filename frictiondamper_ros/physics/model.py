@@ -1030,7 +1030,10 @@ class _StaticCurve:
         return orbit.e_d, "shooting"
 
 
-#: Scan of (0, full stick) that brackets the r ≥ 1 optimum before the Brent refinement.
+#: Scan of (0, full stick) that brackets the r ≥ 1 optimum before the Brent refinement. The from-rest scan
+#: (:func:`_from_rest_optimum`) solves only every other point, the last one and the neighbours of local maxima:
+#: on 680 random points (γ in [0.4, 1], r in (4, 6] and 80 in [1, 4], ζ in [0.005, 0.3]) the same f_opt and
+#: e_d_max, bit for bit, as with every point.
 _SCAN_POINTS = 16
 #: Up to this r the symmetric stick-slip orbit found by continuation has been the one reached from rest wherever
 #: tested (random samples against simulator scans, r ≤ 4.5); beyond it (r ≳ 5.4 with little damping) other
@@ -1212,8 +1215,23 @@ def _from_rest_optimum(gamma: float, r: float, zeta: float, continued: bool = Tr
 
     top = full * (1.0 - _BELOW_FULL_STICK)
     grid = [full * k / _SCAN_POINTS for k in range(1, _SCAN_POINTS)]
-    scan = [energy(f) for f in grid]
-    best = max(range(len(grid)), key=scan.__getitem__)
+    # Every other point (k even) and the last one (γ < 1: e_d may rise up to full stick), then the neighbours of
+    # every local maximum among those: the bracket is the whole scan's unless its best point is a spike narrower
+    # than two grid steps between two points that are not local maxima (validated against the whole scan, see
+    # _SCAN_POINTS). About 11 from-rest solves instead of 15.
+    n = len(grid)
+    scan = [-math.inf] * n
+    known = [*range(1, n, 2), n - 1]
+    for i in known:
+        scan[i] = energy(grid[i])
+    coarse = [-math.inf, *(scan[i] for i in known), -math.inf]  # padded: coarse[m + 1] is known[m]'s value
+    peaks = [i for m, i in enumerate(known)
+             if math.isfinite(coarse[m + 1]) and coarse[m + 1] >= max(coarse[m], coarse[m + 2])]
+    for i in peaks:
+        for j in (i - 1, i + 1):
+            if 0 <= j < n and scan[j] == -math.inf and j not in known:
+                scan[j] = energy(grid[j])
+    best = max(range(n), key=scan.__getitem__)
     if not math.isfinite(scan[best]):
         return None
     candidates = [(scan[best], grid[best])]
