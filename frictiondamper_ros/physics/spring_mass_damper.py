@@ -369,24 +369,28 @@ def _stick_slip_residual(
 ) -> tuple[tuple[float, float, float], list[list[float]]]:
     """Residuals of (30), (28), (29) and their analytic Jacobian in the unknowns (τ1, τ2, x1)."""
     tau1, tau2, x1 = unknowns
-    a = zeta * r
+    k = r * r  # products regrouped only where the floats stay the same: −r·r = −(r·r), 2(ζr) = (2ζ)r exactly
+    c = 2.0 * zeta * r
     t = tau2 - tau1
+    tt = t * t
     g0, g1, h = propagator(r, zeta, t)
     s1, c1, s2, c2 = math.sin(tau1), math.cos(tau1), math.sin(tau2), math.cos(tau2)
-    dx = -r * r * h * x1 + g1 * c1 - f_d * h
+    dx = -k * h * x1 + g1 * c1 - f_d * h
     x2 = x1 + dx
-    y2 = -r * r * g1 * x1 + (g0 - 2.0 * a * g1) * c1 - f_d * g1
-    acc2 = -f_d - 2.0 * a * y2 - r * r * x2
-    e1 = s1 - 2.0 * zeta * r * c1 - r * r * x1 - f_s  # (30): breakaway, F_req(τ1) = −f_s
+    gv = g0 - c * g1
+    y2 = -k * g1 * x1 + gv * c1 - f_d * g1
+    acc2 = -f_d - c * y2 - k * x2
+    e1 = s1 - c * c1 - k * x1 - f_s  # (30): breakaway, F_req(τ1) = −f_s
     # (28): zero relative velocity at τ2, divided by t² to remove the trivial root t = 0 (a double root when γ = 1)
     w = y2 - c2
-    e2 = w / (t * t)
-    d_dt = (acc2 + s2) / (t * t) - 2.0 * w / (t * t * t)
+    e2 = w / tt
+    w_ttt = 2.0 * w / (tt * t)
+    d_dt = (acc2 + s2) / tt - w_ttt
     e3 = x2 + x1 - s1 - s2  # (29): symmetry of the relative displacement
     jac = [
-        [c1 + 2.0 * zeta * r * s1, 0.0, -r * r],
-        [(-acc2 - (g0 - 2.0 * a * g1) * s1) / (t * t) + 2.0 * w / (t * t * t), d_dt, -r * r * g1 / (t * t)],
-        [-y2 - g1 * s1 - c1, y2 - c2, g0 + 1.0],
+        [c1 + c * s1, 0.0, -k],
+        [(-acc2 - gv * s1) / tt + w_ttt, d_dt, -k * g1 / tt],
+        [-y2 - g1 * s1 - c1, w, g0 + 1.0],
     ]
     return (e1, e2, e3), jac
 
