@@ -459,3 +459,24 @@ def test_optimum_beyond_r_1_against_the_scan_by_shootings(gamma, r, zeta):
     if new.e_d_max <= old.e_d_max * (1.0 + 1e-9):
         assert abs(new.friction_opt - old.friction_opt) <= 1e-5 * full
     assert periodic_orbit(P(new.friction_opt, gamma, r, zeta)).e_d == pytest.approx(new.e_d_max, rel=1e-9)
+
+
+@pytest.mark.parametrize("point", [P(0.3, 1.0, 0.5, 0.1), P(0.7, 1.0, 0.5, 0.1), P(0.7, 0.7, 0.3, 0.1),
+                                   P(2.0, 1.0, 0.5), P(0.9, 0.7, 1.2, 0.5), P(0.3, 1.0, 1.2, 0.01)], ids=str)
+def test_evaluation_results_have_every_field(point):
+    """Results are built without the dataclass __init__ (model._evaluation): rebuilding one through it
+    (dataclasses.replace reads every field) gives the same values, and an unknown or missing field is refused."""
+    import dataclasses
+
+    from frictiondamper_ros.physics import model
+
+    result = evaluate(point)
+    rebuilt = dataclasses.replace(result)
+    for field in dataclasses.fields(result):
+        assert getattr(rebuilt, field.name) is getattr(result, field.name)
+    fields = {f.name: getattr(result, f.name) for f in dataclasses.fields(result)}
+    with pytest.raises(TypeError):
+        model._evaluation(**fields, e_dd=1.0)
+    del fields["e_d"]
+    with pytest.raises(TypeError):
+        model._evaluation(**fields)

@@ -165,6 +165,23 @@ class Evaluation:
     stick_slip: Evaluation | None = None
 
 
+def _evaluation(**fields) -> Evaluation:
+    """``Evaluation(**fields)`` without the frozen dataclass ``__init__`` (21 ``object.__setattr__`` calls, ~4 µs
+    of a ~100 µs evaluation): the same instance, fields in the instance dict, ``sliding``/``stick_slip`` None
+    unless given. Every other field must be passed, and no unknown one (else TypeError, as from the class)."""
+    if not _EVALUATION_REQUIRED <= fields.keys() <= _EVALUATION_FIELDS:
+        raise TypeError(f"Evaluation fields missing or unknown: {sorted(_EVALUATION_FIELDS ^ fields.keys())}")
+    evaluation = object.__new__(Evaluation)
+    values = evaluation.__dict__
+    values["sliding"] = values["stick_slip"] = None
+    values.update(fields)
+    return evaluation
+
+
+_EVALUATION_FIELDS = frozenset(f.name for f in dataclasses.fields(Evaluation))
+_EVALUATION_REQUIRED = _EVALUATION_FIELDS - {"sliding", "stick_slip"}
+
+
 @dataclass(frozen=True)
 class _Thresholds:
     friction: float | None
@@ -341,7 +358,7 @@ def _fields(th: _Thresholds) -> dict[str, float | None]:
 def _sliding_evaluation(point: OperatingPoint, sol: smd.SlidingSolution, th: _Thresholds, arrest: str) -> Evaluation:
     tau1 = sol.tau1
     multipliers = _eigenvalues(_sliding_monodromy(point, tau1, sol.x1))
-    return Evaluation(
+    return _evaluation(
         point=point, regime="sliding", e_d=sol.e_d, tau1=tau1, tau2=tau1 + math.pi,
         switching_instants=(tau1, tau1 + math.pi), x1=sol.x1, x2=-sol.x1, **_fields(th),
         floquet_multipliers=multipliers,
@@ -355,7 +372,7 @@ def _stick_slip_evaluation(
 ) -> Evaluation:
     tau1, tau2 = _normalize(sol.tau1, sol.tau2)
     multipliers = _eigenvalues(_stick_slip_monodromy(point, tau1, tau2, sol.x1))
-    return Evaluation(
+    return _evaluation(
         point=point, regime="stick-slip", e_d=sol.e_d, tau1=tau1, tau2=tau2,
         switching_instants=(tau1, tau2, tau1 + math.pi, tau2 + math.pi), x1=sol.x1, x2=sol.x2,
         **_fields(th), floquet_multipliers=multipliers,
@@ -366,7 +383,7 @@ def _stick_slip_evaluation(
 
 def _stuck_evaluation(point: OperatingPoint, th: _Thresholds) -> Evaluation:
     # A velocity perturbation re-sticks at once (S1 of Eq. 13); the position is neutral while the stick holds.
-    return Evaluation(
+    return _evaluation(
         point=point, regime="stuck", e_d=0.0, tau1=None, tau2=None, switching_instants=(), x1=None, x2=None,
         **_fields(th), floquet_multipliers=np.array([1.0 + 0j, 0.0 + 0j]), stable=True, lockups_per_period=0,
         orbit_periods=1,
@@ -390,7 +407,7 @@ def _orbit_evaluation(orbit: PeriodicOrbit, th: _Thresholds, arrest: str) -> Eva
         raw = sorted({round((s.tau_end - tau1) % span, 13) for s in segments[:-1]} | {0.0})
         tau1, tau2 = _normalize(tau1, tau2)
         events = tuple(tau1 + t for t in raw)
-    return Evaluation(
+    return _evaluation(
         point=orbit.point, regime=orbit.regime, e_d=float(orbit.e_d), tau1=tau1, tau2=tau2, switching_instants=events,
         x1=x1, x2=x2,
         **_fields(th), floquet_multipliers=np.asarray(orbit.floquet_multipliers, dtype=complex),
@@ -401,7 +418,7 @@ def _orbit_evaluation(orbit: PeriodicOrbit, th: _Thresholds, arrest: str) -> Eva
 
 
 def _uncertain(stick: Evaluation, slide: Evaluation) -> Evaluation:
-    return Evaluation(
+    return _evaluation(
         point=stick.point, regime="uncertain", e_d=stick.e_d, tau1=stick.tau1, tau2=stick.tau2,
         switching_instants=stick.switching_instants, x1=stick.x1, x2=stick.x2,
         friction_threshold=stick.friction_threshold,

@@ -125,8 +125,9 @@ def full_stick_threshold(r: float, zeta: float = 0.0) -> float:
 
     The amplitude of F_req along the stuck motion x = sin τ; equals 1 for r = 0 (Eq. 2). Valid for every r ≥ 0.
     """
-    r = require_in_range("ratio", r, 0.0, math.inf)
-    zeta = _check_zeta(zeta)
+    if not (type(r) is float and type(zeta) is float and 0.0 <= r < math.inf and 0.0 <= zeta < 1.0):
+        r = require_in_range("ratio", r, 0.0, math.inf)  # (the checks above inline, the hot path of the optimum)
+        zeta = _check_zeta(zeta)
     return math.hypot(1.0 - r * r, 2.0 * zeta * r)
 
 
@@ -231,8 +232,10 @@ def sliding_solution(f_d: float, r: float, zeta: float = 0.0) -> SlidingSolution
         reversal would stick even with dynamic friction, or the relative velocity vanishes inside the half cycle;
         the last is checked at 63 points for r > 0 and is what limits the solution for r ≥ 1).
     """
-    r, zeta = _check_ratio(r), _check_zeta(zeta)
-    f_d = require_in_range("friction", f_d, 0.0, math.inf, low_inclusive=False)
+    if not (type(f_d) is float and type(r) is float and type(zeta) is float and 0.0 < f_d < math.inf
+            and 0.0 <= r < math.inf and 0.0 <= zeta < 1.0):  # the checks below, inline for plain valid floats
+        r, zeta = _check_ratio(r), _check_zeta(zeta)
+        f_d = require_in_range("friction", f_d, 0.0, math.inf, low_inclusive=False)
     b, q = _half_cycle_constants(r, zeta)
     cos1 = f_d / b
     if abs(cos1) >= 1.0:
@@ -600,10 +603,13 @@ def stick_slip_solution(
     ClosedFormError
         If no valid stick-slip solution with two lock-ups per cycle is found.
     """
-    gamma, r, zeta = _check_gamma(gamma), _check_ratio(r), _check_zeta(zeta)
-    # Up to full stick, which exceeds 1 for a damped damper near r = 1 (√((1 − r²)² + (2ζr)²)).
-    f_s = require_in_range("friction", f_s, 0.0, full_stick_threshold(r, zeta), low_inclusive=False,
-                           high_inclusive=False)
+    if not (type(f_s) is float and type(gamma) is float and type(r) is float and type(zeta) is float
+            and 0.0 < gamma <= 1.0 and 0.0 <= r < math.inf and 0.0 <= zeta < 1.0
+            and 0.0 < f_s < math.hypot(1.0 - r * r, 2.0 * zeta * r)):  # the checks below, inline for valid floats
+        gamma, r, zeta = _check_gamma(gamma), _check_ratio(r), _check_zeta(zeta)
+        # Up to full stick, which exceeds 1 for a damped damper near r = 1 (√((1 − r²)² + (2ζr)²)).
+        f_s = require_in_range("friction", f_s, 0.0, full_stick_threshold(r, zeta), low_inclusive=False,
+                               high_inclusive=False)
     f_d = gamma * f_s
     if r == 0.0:
         tau1 = math.asin(f_s)
