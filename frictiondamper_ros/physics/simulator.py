@@ -592,6 +592,7 @@ def _bracketed_root(fun, a: float, b: float, fa: float, fb: float, noise: float 
     t = b - fb * (b - a) / (fb - fa)  # regula falsi start
     if not a < t < b:
         t = 0.5 * (a + b)
+    t_old = df_old = math.nan
     for _ in range(100):
         f, df = fun(t)
         if f == 0.0 or abs(f) <= noise:
@@ -604,8 +605,13 @@ def _bracketed_root(fun, a: float, b: float, fa: float, fb: float, noise: float 
         t_new = t - step
         if not a < t_new < b:
             t_new = 0.5 * (a + b)
+        elif noise > 0.0 and abs((df - df_old) * step * step) <= 0.1 * noise * abs(t - t_old):
+            # Quadratic regime: |f(t_new)| ≈ |f''| step² / 2 (f'' from the last two derivatives) is below the noise
+            # level, where the next evaluation would stop at t_new: skip that evaluation.
+            return t_new
         if abs(t_new - t) <= 4e-16 * abs(t) + 1e-300 or b - a <= 4e-16 * abs(b):
             return t_new
+        t_old, df_old = t, df
         t = t_new
     return t
 
