@@ -225,11 +225,35 @@ def _saltation(point: OperatingPoint, before: Segment, after: Segment) -> tuple:
 
 
 def _monodromy(point: OperatingPoint, segments: tuple[Segment, ...]) -> tuple:
-    m = _transition(point, segments[0])
+    """Product of the transition and saltation matrices over ``segments`` (Eqs. 12, B.3): :func:`_transition` and
+    :func:`_saltation` multiplied out with their zero and unit entries dropped (the same floats but for the sign of
+    an exact zero), for the lock-up map's Newton solve, which takes it at every iteration."""
+    r, zeta, f_d = point.r, point.zeta, point.f_d
+    k, c = r * r, 2.0 * zeta * r
+    (a11, a12), (a21, a22) = _transition(point, segments[0])
     for before, after in itertools.pairwise(segments):
-        m = _matmul(_saltation(point, before, after), m)
-        m = _matmul(_transition(point, after), m)
-    return m
+        if before.kind == "slip":
+            if after.kind == "stick":  # S1 of Eq. (13): the velocity perturbation is lost at the lock-up
+                a21 = a22 = 0.0
+            else:  # friction reversal: S = diag(1, α), Eqs. (16), (B.11)
+                s = before.direction
+                tau = before.tau_end
+                alpha = 1.0 - 2.0 * s * f_d / ((s * f_d - k * before.x_end - c * before.v_end) + math.sin(tau))
+                a21, a22 = alpha * a21, alpha * a22
+        else:  # break-away: S = [[1, 0], [jump k / d, 1 + jump c / d]]
+            tau, x, v = before.tau_end, before.x_end, before.v_end
+            jump = after.direction * f_d - k * x - c * v + math.sin(tau)
+            denominator = k * v - c * math.sin(tau) - math.cos(tau)
+            p, q = jump * k / denominator, 1.0 + jump * c / denominator
+            a21, a22 = p * a11 + q * a21, p * a12 + q * a22
+        dt = after.tau_end - after.tau_start
+        if after.kind == "stick":
+            a11, a12 = a11 + dt * a21, a12 + dt * a22
+        else:
+            g0, g1, _ = smd.propagator(r, zeta, dt)
+            t21, t22 = -k * g1, g0 - c * g1
+            a11, a12, a21, a22 = g0 * a11 + g1 * a21, g0 * a12 + g1 * a22, t21 * a11 + t22 * a21, t21 * a12 + t22 * a22
+    return (a11, a12), (a21, a22)
 
 
 def _slip_transition(point: OperatingPoint, dt: float) -> tuple:
