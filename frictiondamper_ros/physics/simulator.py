@@ -102,7 +102,9 @@ class _Dynamics:
         self.R = math.hypot(self.k - 1.0, self.c)
         self.phi = math.atan2(self.c, self.k - 1.0)
         self.step = TWO_PI / max(1.0, self.wd, r) / _STEPS_PER_PERIOD
-        self.chunk = math.ceil(math.pi / self.step) + 1
+        # Scan chunk: half a base period of grid points, at most 32 (at large r most slip phases end within 32
+        # points, and the products and lists of a longer chunk would mostly go unused).
+        self.chunk = min(math.ceil(math.pi / self.step) + 1, 32)
         self.grids: dict[int, tuple[list[float], np.ndarray]] = {}
         # Taylor coefficients of the impulse response g (g'' + c g' + k g = 0, g(0) = 0, g'(0) = 1):
         # d_n = g^(n)(0), d_{n+2} = −c d_{n+1} − k d_n. Polynomials (highest power first, for Horner).
