@@ -290,19 +290,26 @@ def _sliding_monodromy(point: OperatingPoint, tau1: float, x1: float) -> tuple:
 
 
 def _stick_slip_monodromy(point: OperatingPoint, tau1: float, tau2: float, x1: float) -> tuple:
-    """:func:`_monodromy` of :func:`_stick_slip_segments` without building the segments (same products)."""
+    """:func:`_monodromy` of :func:`_stick_slip_segments` without building the segments, multiplied out: each
+    lock-up (S1 of Eq. 13) zeroes the velocity row, so only first rows are carried through the stick and the
+    break-away (the same floats as the 2×2 products up to the sign of an exact zero)."""
+    r, zeta, f_d = point.r, point.zeta, point.f_d
+    k, c = r * r, 2.0 * zeta * r
+
+    def gain(direction: int, tau: float, x: float, v: float) -> float:  # S[1][0] of :func:`_breakaway`
+        jump = direction * f_d - k * x - c * v + math.sin(tau)
+        return jump * k / (k * v - c * math.sin(tau) - math.cos(tau))
+
     c1 = math.cos(tau1)
-    span = tau2 - tau1
-    half = _slip_transition(point, tau2 - 0.5 * (tau1 + tau2))
-    stick = ((1.0, tau1 + math.pi - tau2), (0.0, 1.0))
-    m = _matmul(_LOCKUP, half)
-    m = _matmul(stick, m)
-    m = _matmul(_breakaway(point, 1, tau1 + math.pi, -x1, -c1), m)
-    m = _matmul(_slip_transition(point, span), m)
-    m = _matmul(_LOCKUP, m)
-    m = _matmul(((1.0, tau1 + TWO_PI - (tau2 + math.pi)), (0.0, 1.0)), m)
-    m = _matmul(_breakaway(point, -1, tau1 + TWO_PI, x1, c1), m)
-    return _matmul(_slip_transition(point, 0.5 * (tau1 + tau2) + TWO_PI - (tau1 + TWO_PI)), m)
+    h11, h12, _ = smd.propagator(r, zeta, tau2 - 0.5 * (tau1 + tau2))  # first row of the half slip's transition
+    p1 = gain(1, tau1 + math.pi, -x1, -c1)  # lock-up, stick, break-away: rows (h11, h12), (p1 h11, p1 h12)
+    g0, g1, _ = smd.propagator(r, zeta, tau2 - tau1)
+    n11, n12 = g0 * h11 + g1 * (p1 * h11), g0 * h12 + g1 * (p1 * h12)  # the slip; its second row is locked up
+    p2 = gain(-1, tau1 + TWO_PI, x1, c1)  # stick, break-away: rows (n11, n12), (p2 n11, p2 n12)
+    m21, m22 = p2 * n11, p2 * n12
+    g0, g1, _ = smd.propagator(r, zeta, 0.5 * (tau1 + tau2) + TWO_PI - (tau1 + TWO_PI))
+    t21, t22 = -k * g1, g0 - c * g1
+    return ((g0 * n11 + g1 * m21, g0 * n12 + g1 * m22), (t21 * n11 + t22 * m21, t21 * n12 + t22 * m22))
 
 
 def _eigenvalues(m: tuple) -> np.ndarray:
