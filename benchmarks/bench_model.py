@@ -147,8 +147,8 @@ def main() -> None:
                   f"{opt.e_d_max:.9f}: ratio {t_b / t_opt:.0f}x")
 
     print("\npredict() (SI, the ROS node's call; optimum cached per (gamma, r, zeta) after the first call)")
-    print("  per analysis window the monitor calls predict three times (its uncertainty propagation by finite")
-    print("  differences): at the tone, at frequency + sigma (a new r) and at amplitude + sigma (the tone's r)")
+    print("  the former per-window scheme of the monitor (it now calls predict_with_uncertainty, below): three calls,")
+    print("  at the tone, at frequency + sigma (a new r) and at amplitude + sigma (the tone's r), forward differences")
     ring = Damper(2.0, 800.0, 0.01, 0.5, 0.35)
     for frequency in (2000.0, 1000.0, 700.0, 533.0, 400.0):
         excitation = Excitation.from_acceleration_amplitude(frequency, 300.0)
