@@ -213,7 +213,7 @@ def main() -> int:
     chunks = signal_chunks(int(args.seconds / CHUNK_SECONDS))
     echo = start_echo()
     try:
-        baseline, _ = real_time_latency(bench, echo, chunks)
+        baseline, echo_cpu = real_time_latency(bench, echo, chunks)
     finally:
         stop(echo)
     with bench.lock:
@@ -231,10 +231,13 @@ def main() -> int:
     print(f"    echo baseline: p50 {b50:.2f} ms, p99 {b99:.2f} ms, max {baseline.max():.2f} ms")
     print(f"    squeal_monitor: p50 {p50:.2f} ms, p99 {p99:.2f} ms, max {latencies.max():.2f} ms "
           f"(target p99 <= 10 ms; {p99 / b99:.2f}x the baseline's p99, +{p50 - b50:.2f} ms at p50)")
-    print(f"  node CPU: {100 * cpu_share:.1f} % of one core (target <= 10 %)")
+    print(f"  node CPU: {100 * cpu_share:.1f} % of one core (target <= 10 %; the echo baseline: "
+          f"{100 * echo_cpu:.1f} %)")
 
-    # 2. Faster than real time: the node must keep every window (timing checks off: chunks arrive early).
-    node = start_node(["-p", "sample_rate_tolerance:=0.0", "-p", "queue_depth:=200"])
+    # 2. Faster than real time: the node must keep every window (timing checks off: chunks arrive early). Gap
+    # tolerance 0.5 s: a stall of this probe's publishing loop (70 ms and more on a busy 2-core VM) is not a loss
+    # of the node's, while the 1 s pause between steps still restarts the stream.
+    node = start_node(["-p", "sample_rate_tolerance:=0.0", "-p", "queue_depth:=200", "-p", "gap_tolerance:=0.5"])
     best = 0.0
     try:
         assert wait_until(lambda: bench.publisher.get_subscription_count() > 0, 30), "node did not start"

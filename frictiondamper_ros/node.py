@@ -20,6 +20,7 @@ import numpy as np
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, SetParametersResult
+from rclpy.event_handler import PublisherEventCallbacks
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -58,9 +59,14 @@ class SquealMonitor(Node):
         self.add_on_set_parameters_callback(self._validate_parameters)
         self.add_post_set_parameters_callback(self._apply_parameters)
 
-        self._outputs = {name: self.create_publisher(Float64, name, 10) for name in NUMERIC_TOPICS}
-        self._outputs[REGIME_TOPIC] = self.create_publisher(String, REGIME_TOPIC, 10)
-        self._outputs[DIAGNOSTICS_TOPIC] = self.create_publisher(DiagnosticArray, DIAGNOSTICS_TOPIC, 10)
+        # Without rclpy's default QoS-event handlers (a warning when a subscriber requests incompatible QoS): each is
+        # one more entity in every wait of the executor, and the 16 of the outputs cost ~5 % of a core at 50 chunks/s.
+        quiet = PublisherEventCallbacks(use_default_callbacks=False)
+        self._outputs = {name: self.create_publisher(Float64, name, 10, event_callbacks=quiet)
+                         for name in NUMERIC_TOPICS}
+        self._outputs[REGIME_TOPIC] = self.create_publisher(String, REGIME_TOPIC, 10, event_callbacks=quiet)
+        self._outputs[DIAGNOSTICS_TOPIC] = self.create_publisher(DiagnosticArray, DIAGNOSTICS_TOPIC, 10,
+                                                                 event_callbacks=quiet)
         # Best effort matches both reliable and best-effort publishers.
         qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=self._pipeline.config.queue_depth,
                          reliability=ReliabilityPolicy.BEST_EFFORT)
