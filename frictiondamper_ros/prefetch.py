@@ -145,12 +145,20 @@ class PrefetchingPipeline(MonitorPipeline):
             # them writes to every page they are on, which copy-on-write then copies in both processes.
             gc.freeze()
             self._frozen = True
-            self._lock = context.Lock()
-            self._state = context.RawArray("q", [0, 0, _NONE])
-            receiver, sender = context.Pipe(duplex=False)
-            self._process = context.Process(target=_work, daemon=True, name="frictiondamper-prefetch",
-                                            args=(self.config, self._chunks, self._state, self._lock, sender))
-            self._process.start()
+            try:
+                self._lock = context.Lock()
+                self._state = context.RawArray("q", [0, 0, _NONE])
+                receiver, sender = context.Pipe(duplex=False)
+                self._process = context.Process(target=_work, daemon=True, name="frictiondamper-prefetch",
+                                                args=(self.config, self._chunks, self._state, self._lock, sender))
+                self._process.start()
+            except OSError as error:  # no process to be had (limits): one process does it all
+                warnings.warn(f"offline analysis worker not started ({error}); analysing in one process",
+                              RuntimeWarning, stacklevel=2)
+                self._state = self._process = None
+                gc.unfreeze()
+                self._frozen = False
+                return self
             sender.close()
             self._connections.append(receiver)
         return self
