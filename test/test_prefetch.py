@@ -102,3 +102,16 @@ def test_a_silent_worker_is_given_up(monkeypatch):
     assert time.monotonic() - start < 30
     assert prefetched == plain
     assert pipeline.windows_from_worker == 0
+
+
+@pytest.mark.parametrize("block", [1, 16, 37])
+def test_recordings_longer_than_a_block(block, monkeypatch):
+    # 149 windows in blocks of `block`: the worker moves on block by block and meets the main process in each.
+    from frictiondamper_ros import prefetch
+
+    monkeypatch.setattr(prefetch, "BLOCK", block)
+    plain = results(MonitorPipeline(MonitorConfig()))
+    with PrefetchingPipeline(MonitorConfig(), lambda: vibration_chunks(BAG), parallel=True) as pipeline:
+        prefetched = results(pipeline, delay=0.001)
+    assert prefetched == plain
+    assert pipeline.windows_from_worker > 0
