@@ -9,9 +9,9 @@ from pathlib import Path
 import numpy as np
 
 from frictiondamper_ros.bag.reader import BagReader
-from frictiondamper_ros.monitor import MonitorConfig
+from frictiondamper_ros.monitor import MonitorConfig, MonitorPipeline
 from frictiondamper_ros.physics.dimensional import Excitation, predict
-from frictiondamper_ros.replay import DiagnosticRecord
+from frictiondamper_ros.replay import DiagnosticRecord, vibration_chunks
 
 ROOT = Path(__file__).resolve().parents[1]
 BAGS = sorted(p.name for p in (ROOT / "bags").iterdir() if p.is_dir())
@@ -64,6 +64,24 @@ def load_truth(bag: str | Path) -> Truth:
                  frequency=column("/truth/frequency"), displacement_amplitude=column("/truth/displacement_amplitude"),
                  mode_amplitudes=np.stack([column(t) for t in mode_topics], axis=1) if mode_topics
                  else np.zeros((centres.size, 0)), start_ns=start_ns, chunk_end_ns=chunk_end_ns)
+
+
+def offline_records(bag: str | Path, config: MonitorConfig, skip_chunks: int = 0) -> list[DiagnosticRecord]:
+    """The records an offline replay of ``bag`` gives when its first ``skip_chunks`` chunks are left out."""
+    pipeline = MonitorPipeline(config)
+    records = []
+    for index, chunk in enumerate(vibration_chunks(bag)):
+        if index >= skip_chunks:
+            records += [DiagnosticRecord(r.stamp_ns, int(r.level), r.message, dict(r.key_values()))
+                        for r in pipeline.process_chunk(*chunk)]
+    return records
+
+
+def chunks_missed_at_start(records: list[DiagnosticRecord]) -> int:
+    """Chunks published before a live node received its first one (a subscription still matching when the player
+    started): the first window's publication sequence number minus the chunks the node had received by then."""
+    first = next(r for r in records if r.values.get("kind") == "window")
+    return int(first.values["sequence_number"]) - int(first.values["chunks_received"])
 
 
 def on_recording_clock(records: list[DiagnosticRecord], truth: Truth,

@@ -10,7 +10,16 @@ from frictiondamper_ros.live_replay import replay_live
 from frictiondamper_ros.monitor import MonitorConfig, load_parameter_file
 from frictiondamper_ros.replay import read_diagnostics, replay_offline
 
-from replay_checks import BAGS, ROOT, check_estimates, check_intervals, load_truth, on_recording_clock
+from replay_checks import (
+    BAGS,
+    ROOT,
+    check_estimates,
+    check_intervals,
+    chunks_missed_at_start,
+    load_truth,
+    offline_records,
+    on_recording_clock,
+)
 
 CONFIG_FILE = ROOT / "config" / "squeal_monitor.yaml"
 
@@ -47,9 +56,13 @@ def test_dds_replay_into_the_node_matches_ground_truth(name, tmp_path):
     assert live.node_returncode == 0
     truth = load_truth(ROOT / "bags" / name)
     assert live.messages_published == truth.chunk_end_ns.size
-    replay_offline(ROOT / "bags" / name, tmp_path / "offline", config)
-    offline = read_diagnostics(tmp_path / "offline")
-    records = on_recording_clock(read_diagnostics(tmp_path / "out"), truth, offline)
+    live_records = read_diagnostics(tmp_path / "out")
+    # The node may miss the first chunk(s) while its subscription still matches the player (best effort): its
+    # windows then start later, and the offline reference leaves the same chunks out.
+    missed = chunks_missed_at_start(live_records)
+    assert 0 <= missed <= 5, missed
+    offline = offline_records(ROOT / "bags" / name, config, skip_chunks=missed)
+    records = on_recording_clock(live_records, truth, offline)
     windows = [r for r in records if r.values.get("kind") == "window"]
     # Same chunks, same pipeline: until the live stream first restarts (a scheduling hiccup taken for a gap, which
     # shifts the windows after it), every live window is bit-identical to the offline one ending at the same chunk.
@@ -59,3 +72,26 @@ def test_dds_replay_into_the_node_matches_ground_truth(name, tmp_path):
     check_intervals(records, truth, config)
     checked = check_estimates(records, truth, config)
     assert (checked > 20) == bool(truth.intervals()), checked
+
+
+def test_a_node_that_missed_the_first_chunks_is_compared_with_the_same_chunks_offline():
+    # As a live node that subscribed late: chunks from the second on, with the player's sequence numbers (one chunk
+    # is half a hop: the windows end at other chunks than the whole recording's).
+    from frictiondamper_ros.monitor import MonitorPipeline
+    from frictiondamper_ros.replay import DiagnosticRecord, vibration_chunks
+
+    bag, config = ROOT / "bags" / "curve_squeal", MonitorConfig()
+    pipeline = MonitorPipeline(config)
+    late = []
+    for sequence, chunk in enumerate(vibration_chunks(bag), start=1):
+        if sequence > 1:
+            late += [DiagnosticRecord(r.stamp_ns, int(r.level), r.message, dict(r.key_values()))
+                     for r in pipeline.process_chunk(*chunk, sequence_number=sequence)]
+    assert chunks_missed_at_start(late) == 1
+    reference = offline_records(bag, config, skip_chunks=1)
+    matched = on_recording_clock(late, load_truth(bag), reference)
+    windows = [r for r in matched if r.values.get("kind") == "window"]
+    assert len(windows) > 100 and all(r.values.get("matches_offline") == "true" for r in windows)
+    # Compared with the whole recording instead, no window has a twin: the windows end at other chunks.
+    unmatched = on_recording_clock(late, load_truth(bag), offline_records(bag, config))
+    assert not any(r.values.get("matches_offline") == "true" for r in unmatched)
