@@ -289,8 +289,8 @@ class MonitorPipeline:
         """The stream stage of :meth:`process_chunk` alone: checks, gaps, buffering; the windows it completes.
 
         Which windows a stream yields depends on the chunks alone, never on their analysis, so a second pipeline
-        that only ingests the same chunks yields the same windows (offline replay analyses them ahead in parallel,
-        :mod:`frictiondamper_ros.replay`).
+        that only ingests the same chunks yields the same windows (offline replay analyses them in a second process,
+        :mod:`frictiondamper_ros.prefetch`).
         """
         c = self._config
         self.counters.chunks_received += 1
