@@ -61,7 +61,8 @@ def _work(config: MonitorConfig, chunks: Callable[[], Iterable[Chunk]], state, l
     """Worker: from the back of each block, claim a window the main process has not reached, analyse it (and
     predict for its tone), send it; where the two meet, go on to the next block.
 
-    The last message is None, or the text of the error that stopped the worker early.
+    The last message is None, or the text of the error that stopped the worker early. An error of ``chunks`` itself
+    (e.g. a damaged recording) just ends the worker's stream: the main process meets it too and reports it.
     """
     last = None
     try:
@@ -74,7 +75,7 @@ def _work(config: MonitorConfig, chunks: Callable[[], Iterable[Chunk]], state, l
             while len(pending) < BLOCK and not exhausted:
                 try:
                     data, time_ns, dims, data_offset = next(stream)
-                except StopIteration:
+                except Exception:  # the end, or a damaged recording the main process reads and reports itself
                     exhausted = True
                     break
                 pending += [window.samples for window in pipeline.ingest(data, time_ns, dims, data_offset).windows]

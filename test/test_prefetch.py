@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import time
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -64,15 +65,32 @@ def test_windows_that_do_not_match_are_computed_by_the_main_process():
     assert pipeline.windows_from_worker == 0
 
 
-def test_a_failing_worker_is_reported_and_its_windows_computed():
+def test_a_failing_worker_is_reported_and_its_windows_computed(monkeypatch):
+    from frictiondamper_ros import prefetch
+
+    class Broken(MonitorPipeline):  # the worker's pipeline only: the main one derives from MonitorPipeline itself
+        def analyse_window(self, samples):
+            raise RuntimeError("estimator failed")
+
+    monkeypatch.setattr(prefetch, "MonitorPipeline", Broken)
+    plain = results(MonitorPipeline(MonitorConfig()))
+    with (pytest.warns(RuntimeWarning, match="worker stopped early.*RuntimeError: estimator failed"),
+          PrefetchingPipeline(MonitorConfig(), lambda: vibration_chunks(BAG), parallel=True) as pipeline):
+        prefetched = results(pipeline)
+    assert prefetched == plain
+    assert pipeline.windows_from_worker == 0
+
+
+def test_a_recording_the_worker_cannot_read_ends_it_quietly():
     def broken():
         raise OSError("cannot open the recording")
         yield  # a generator
 
     plain = results(MonitorPipeline(MonitorConfig()))
-    with (pytest.warns(RuntimeWarning, match="worker stopped early.*cannot open the recording"),
-          PrefetchingPipeline(MonitorConfig(), broken, parallel=True) as pipeline):
-        prefetched = results(pipeline)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # no warning: the main process reads (and would report) the same chunks
+        with PrefetchingPipeline(MonitorConfig(), broken, parallel=True) as pipeline:
+            prefetched = results(pipeline)
     assert prefetched == plain
     assert pipeline.windows_from_worker == 0
 
