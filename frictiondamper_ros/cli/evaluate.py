@@ -22,7 +22,6 @@ import json
 import math
 import sys
 from collections.abc import Callable
-from pathlib import Path
 from typing import Any
 
 from frictiondamper_ros.physics.parameters import interval_text, require_in_range
@@ -93,27 +92,21 @@ def add_common_arguments(parser: argparse.ArgumentParser, *, normal_force: bool)
 
 
 def load_config(args: argparse.Namespace) -> None:
-    """Fill unset damper flags from ``--config`` (the ROS parameter YAML)."""
+    """Fill unset damper flags from ``--config`` (the node's ROS parameter file, read as the node reads it)."""
     if getattr(args, "config", None) is None:
         return
-    import yaml
+    from frictiondamper_ros.monitor.config import load_parameter_file
 
-    path = Path(args.config)
     try:
-        document = yaml.safe_load(path.read_text(encoding="utf-8"))
-    except OSError as error:
-        raise InputError(f"--config cannot be read: {path}: {error.strerror or error}") from None
-    except yaml.YAMLError as error:
-        raise InputError(f"--config is not valid YAML: {path}: {str(error).splitlines()[0]}") from None
-    try:
-        damper = document["squeal_monitor"]["ros__parameters"]["damper"]
-    except (KeyError, TypeError):
-        raise InputError(f"--config must contain squeal_monitor: ros__parameters: damper: {{...}}: {path}") from None
-    if not isinstance(damper, dict):
-        raise InputError(f"--config damper section must be a mapping: {path}")
+        values = load_parameter_file(args.config)
+    except ValueError as error:
+        raise InputError(f"--config cannot be read as a squeal_monitor parameter file: {error}") from None
+    if not any(name.startswith("damper.") for name in values):
+        raise InputError(f"--config has no damper parameters (squeal_monitor: ros__parameters: damper: ...): "
+                         f"{args.config}")
     for key, name in CONFIG_KEYS.items():
-        if key in damper and getattr(args, name, None) is None and hasattr(args, name):
-            setattr(args, name, str(damper[key]))
+        if f"damper.{key}" in values and getattr(args, name, None) is None and hasattr(args, name):
+            setattr(args, name, str(values[f"damper.{key}"]))
 
 
 def is_dimensional(args: argparse.Namespace) -> bool:
