@@ -18,7 +18,7 @@ from frictiondamper_ros.bag.cdr import decode_float32_multi_array
 from frictiondamper_ros.bag.reader import BagError, BagReader
 from frictiondamper_ros.bag.writer import BagWriter
 from frictiondamper_ros.messages import DIAGNOSTICS_TOPIC, OUTPUT_TYPES, output_payloads
-from frictiondamper_ros.monitor import MonitorConfig
+from frictiondamper_ros.monitor import MonitorConfig, MonitorResult
 from frictiondamper_ros.prefetch import Chunk, PrefetchingPipeline, cpus_available
 
 VIBRATION_TOPIC = "vibration"
@@ -170,6 +170,13 @@ def write_csv(records: list[DiagnosticRecord], path: str | Path) -> None:
             writer.writerow(row)
 
 
+def record_of(result: MonitorResult, key_values: list[tuple[str, str]] | None = None) -> DiagnosticRecord:
+    """The ``/diagnostics`` record of a result, as :func:`read_diagnostics` reads it back (``key_values``: the
+    result's, when the caller has them already)."""
+    values = result.key_values() if key_values is None else key_values
+    return DiagnosticRecord(result.stamp_ns, int(result.level), result.message, dict(values))
+
+
 def vibration_chunks(bag_path: str | Path, topic: str = VIBRATION_TOPIC, *, recover: bool = False) -> Iterator[Chunk]:
     """The ``Float32MultiArray`` chunks on ``topic`` as the pipeline takes them: (samples, time [ns], dims, offset).
 
@@ -233,7 +240,7 @@ def replay_offline(bag_path: str | Path, output_path: str | Path, config: Monito
                 values = result.key_values()
                 for name, payload in output_payloads(result, hardware_id, values):
                     writer.write(name, payload, result.stamp_ns, result.stamp_ns)
-                records.append(DiagnosticRecord(result.stamp_ns, int(result.level), result.message, dict(values)))
+                records.append(record_of(result, values))
     if csv_path is not None:
         write_csv(records, csv_path)
     return summarise(records)

@@ -11,7 +11,7 @@ import numpy as np
 from frictiondamper_ros.bag.reader import BagReader
 from frictiondamper_ros.monitor import MonitorConfig, MonitorPipeline
 from frictiondamper_ros.physics.dimensional import Excitation, predict
-from frictiondamper_ros.replay import DiagnosticRecord, vibration_chunks
+from frictiondamper_ros.replay import DiagnosticRecord, record_of, vibration_chunks
 
 ROOT = Path(__file__).resolve().parents[1]
 BAGS = sorted(p.name for p in (ROOT / "bags").iterdir() if p.is_dir())
@@ -72,8 +72,7 @@ def offline_records(bag: str | Path, config: MonitorConfig, skip_chunks: int = 0
     records = []
     for index, chunk in enumerate(vibration_chunks(bag)):
         if index >= skip_chunks:
-            records += [DiagnosticRecord(r.stamp_ns, int(r.level), r.message, dict(r.key_values()))
-                        for r in pipeline.process_chunk(*chunk)]
+            records += [record_of(r) for r in pipeline.process_chunk(*chunk)]
     return records
 
 

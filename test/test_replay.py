@@ -78,15 +78,14 @@ def test_a_node_that_missed_the_first_chunks_is_compared_with_the_same_chunks_of
     # As a live node that subscribed late: chunks from the second on, with the player's sequence numbers (one chunk
     # is half a hop: the windows end at other chunks than the whole recording's).
     from frictiondamper_ros.monitor import MonitorPipeline
-    from frictiondamper_ros.replay import DiagnosticRecord, vibration_chunks
+    from frictiondamper_ros.replay import record_of, vibration_chunks
 
     bag, config = ROOT / "bags" / "curve_squeal", MonitorConfig()
     pipeline = MonitorPipeline(config)
     late = []
     for sequence, chunk in enumerate(vibration_chunks(bag), start=1):
         if sequence > 1:
-            late += [DiagnosticRecord(r.stamp_ns, int(r.level), r.message, dict(r.key_values()))
-                     for r in pipeline.process_chunk(*chunk, sequence_number=sequence)]
+            late += [record_of(r) for r in pipeline.process_chunk(*chunk, sequence_number=sequence)]
     assert chunks_missed_at_start(late) == 1
     reference = offline_records(bag, config, skip_chunks=1)
     matched = on_recording_clock(late, load_truth(bag), reference)
