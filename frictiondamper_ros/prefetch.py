@@ -51,15 +51,22 @@ def _checksum(samples: np.ndarray) -> int:
 
 #: Seconds the main process waits for an awaited worker message before giving the worker up.
 WORKER_TIMEOUT = 10.0
-#: Windows per block: the worker holds at most one block of windows (32 KB each at 4096 samples).
-BLOCK = 512
-_FRONT, _BLOCK, _BACK = 0, 1, 2  # shared state: main's next window, the worker's block, its lowest claimed window
+#: Windows per block. Small blocks keep both processes busy to the end: once they meet in a block, the worker goes
+#: on to the back of the next while the main process writes the outputs of the rest of this one (16: ~5 % faster
+#: than one block for the whole recording, ``benchmarks/bench_replay.py``). The worker holds one block of windows.
+BLOCK = 16
+# Shared state: main's next window, the worker's block, its lowest claimed window, and the batches it has sent.
+_FRONT, _BLOCK, _BACK, _SENT = 0, 1, 2, 3
 _NONE = 1 << 62  # _BACK before the worker has claimed a window of its block; _FRONT once the main process stops
 
 
 def _work(config: MonitorConfig, chunks: Callable[[], Iterable[Chunk]], state, lock, connection: Connection) -> None:
     """Worker: from the back of each block, claim a window the main process has not reached, analyse it (and
-    predict for its tone), send it; where the two meet, go on to the next block.
+    predict for its tone); where the two meet, send the block's results in one message and go on to the next block.
+
+    The main process needs none of a block's results before the last one analysed (the lowest window claimed), so
+    one message per block costs it no waiting, and one pickle of several results, which shares their class
+    references and field names, is cheaper than one per window.
 
     The last message is None, or the text of the error that stopped the worker early. An error of ``chunks`` itself
     (e.g. a damaged recording) just ends the worker's stream: the main process meets it too and reports it.
@@ -79,6 +86,7 @@ def _work(config: MonitorConfig, chunks: Callable[[], Iterable[Chunk]], state, l
                     exhausted = True
                     break
                 pending += [window.samples for window in pipeline.ingest(data, time_ns, dims, data_offset).windows]
+            batch = []
             for offset in range(min(len(pending), BLOCK) - 1, -1, -1):
                 number = first + offset
                 with lock:
@@ -93,9 +101,12 @@ def _work(config: MonitorConfig, chunks: Callable[[], Iterable[Chunk]], state, l
                         prediction = pipeline.predict_tone(analysis.tones[0])
                     except (ValueError, ArithmeticError):
                         prediction = None  # the main pipeline reports it, computing it itself
-                connection.send((number, _checksum(samples), analysis, prediction))
+                batch.append((number, _checksum(samples), analysis, prediction))
+            if batch:
+                connection.send(batch)
             with lock:
                 state[_BLOCK], state[_BACK] = first // BLOCK + 1, _NONE
+                state[_SENT] += bool(batch)
             del pending[:BLOCK]
             first += BLOCK
             if exhausted and not pending:
@@ -132,6 +143,7 @@ class PrefetchingPipeline(MonitorPipeline):
         self._connections: list[Connection] = []
         self._ready: dict[int, tuple[int, ToneAnalysis, Prediction | None]] = {}
         self._window = -1
+        self._received = 0  # batches received
         self._state = self._lock = None
         self._speculated: tuple[Tone, Prediction] | None = None
         self._valid = True
@@ -148,7 +160,7 @@ class PrefetchingPipeline(MonitorPipeline):
             self._frozen = True
             try:
                 self._lock = context.Lock()
-                self._state = context.RawArray("q", [0, 0, _NONE])
+                self._state = context.RawArray("q", [0, 0, _NONE, 0])
                 receiver, sender = context.Pipe(duplex=False)
                 self._process = context.Process(target=_work, daemon=True, name="frictiondamper-prefetch",
                                                 args=(self.config, self._chunks, self._state, self._lock, sender))
@@ -189,6 +201,8 @@ class PrefetchingPipeline(MonitorPipeline):
 
         A worker silent for :data:`WORKER_TIMEOUT` while awaited is given up (killed; the main process computes).
         """
+        if not wait and self._state[_SENT] == self._received:  # nothing new: no system call
+            return
         if wait:
             ready = multiprocessing.connection.wait(self._connections, WORKER_TIMEOUT)
             if not ready:
@@ -211,8 +225,9 @@ class PrefetchingPipeline(MonitorPipeline):
                     self._connections.remove(connection)
                     connection.close()
                     break
-                number, checksum, analysis, prediction = message
-                self._ready[number] = (checksum, analysis, prediction)
+                self._received += 1
+                for number, checksum, analysis, prediction in message:
+                    self._ready[number] = (checksum, analysis, prediction)
 
     def _abandon(self) -> None:
         self._stop_worker()
