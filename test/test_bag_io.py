@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import array
 import logging
+import shutil
 import sys
 from pathlib import Path
 
@@ -289,6 +290,35 @@ def test_metadata_yaml_parses_and_counts_match(tmp_path):
     with Reader(bag) as reader:
         assert reader.message_count == len(messages)
         assert reader.duration == max(log_times) - min(log_times) + 1  # rosbags counts the end inclusively
+
+
+def test_file_list_is_read_like_the_yaml_parser_reads_it(tmp_path):
+    # The reader takes the file list straight off the lines rosbag2 writes and parses the YAML only otherwise.
+    from frictiondamper_ros.bag.reader import _listed_files
+
+    bag = tmp_path / "meta"
+    write_sample_bag(bag)
+    text = (bag / "metadata.yaml").read_text()
+    for metadata in [bag / "metadata.yaml", *sorted((Path(__file__).parents[1] / "bags").glob("*/metadata.yaml"))]:
+        info = yaml.safe_load(metadata.read_text())["rosbag2_bagfile_information"]
+        assert _listed_files(metadata.read_text()) == (info["storage_identifier"], info["relative_file_paths"])
+    # Two files, listed in flow style with a quoted name: not rosbag2's layout, so the YAML parser reads it.
+    (bag / "meta_0.mcap").rename(bag / "part 1.mcap")
+    shutil.copyfile(bag / "part 1.mcap", bag / "part_2.mcap")
+    flow = text.replace("relative_file_paths:\n    - meta_0.mcap", "relative_file_paths: ['part 1.mcap', part_2.mcap]")
+    assert flow != text and _listed_files(flow) is None
+    (bag / "metadata.yaml").write_text(flow)
+    reader = BagReader(bag)
+    assert [f.name for f in reader.files] == ["part 1.mcap", "part_2.mcap"]
+    assert reader.metadata["relative_file_paths"] == ["part 1.mcap", "part_2.mcap"]
+    assert reader.message_count == 2 * BagReader(bag / "part_2.mcap").message_count
+    # A listed file that is missing is an error either way; another storage plugin is refused.
+    (bag / "part_2.mcap").unlink()
+    with pytest.raises(BagError, match="missing file"):
+        BagReader(bag)
+    (bag / "metadata.yaml").write_text(text.replace("storage_identifier: mcap", "storage_identifier: sqlite3"))
+    with pytest.raises(BagError, match="storage 'sqlite3' is not mcap"):
+        BagReader(bag)
 
 
 def test_empty_bag_metadata_is_like_rosbag2(tmp_path):

@@ -12,6 +12,7 @@ from __future__ import annotations
 import itertools
 import logging
 import os
+import re
 import struct
 import zlib
 from collections.abc import Iterable, Iterator
@@ -291,24 +292,71 @@ def _sequential(chunks: list[ChunkIndex]) -> bool:
     return all(b.message_start_time >= a.message_end_time for a, b in itertools.pairwise(ordered))
 
 
-def _bag_files(path: Path) -> tuple[list[Path], dict[str, Any] | None]:
+_PLAIN_FILE = re.compile(r"[A-Za-z0-9_.][A-Za-z0-9_.\-]*")
+
+
+def _listed_files(text: str) -> tuple[str, list[str]] | None:
+    """(storage identifier, relative file paths) read straight off a metadata.yaml laid out as rosbag2 writes it,
+    or None when the text is laid out otherwise (then the caller parses the YAML).
+
+    rosbag2 (yaml-cpp) writes one ``key: value`` per line and the file list as a block sequence of plain names:
+    reading just those lines saves the ~1 ms a full YAML parse of the topic list costs on every open.
+    """
+    lines = text.splitlines()
+    if not lines or lines[0] != "rosbag2_bagfile_information:":
+        return None
+    starts = [i for i, line in enumerate(lines) if line.strip() == "relative_file_paths:"]
+    storage = [line.strip()[len("storage_identifier:"):].strip() for line in lines
+               if line.startswith("  storage_identifier:")]
+    if len(starts) != 1 or len(storage) != 1 or lines[starts[0]] != "  relative_file_paths:":
+        return None
+    names = []
+    for line in lines[starts[0] + 1:]:
+        if not line.startswith("    "):
+            break
+        item = line[4:]
+        if not item.startswith("- ") or not _PLAIN_FILE.fullmatch(item[2:]):
+            return None
+        names.append(item[2:])
+    if not names or not _PLAIN_FILE.fullmatch(storage[0]):
+        return None
+    return storage[0], names
+
+
+def _read_metadata(metadata_path: Path) -> dict[str, Any] | None:
+    """The ``rosbag2_bagfile_information`` mapping of a metadata.yaml (None, with a warning, when unreadable)."""
+    try:
+        loaded = yaml.load(metadata_path.read_text(encoding="utf-8"), Loader=_YAML_LOADER)
+    except (yaml.YAMLError, OSError, UnicodeDecodeError) as error:
+        _LOG.warning("%s: unreadable (%s); using the .mcap files in the directory", metadata_path, error)
+        return None
+    metadata = loaded.get("rosbag2_bagfile_information") if isinstance(loaded, dict) else None
+    return metadata if isinstance(metadata, dict) else None
+
+
+def _bag_files(path: Path) -> list[Path]:
     if path.is_file():
-        return [path], None
+        return [path]
     if not path.is_dir():
         raise BagError(f"{path}: no such bag (neither a directory nor an .mcap file)")
-    metadata = None
     metadata_path = path / "metadata.yaml"
+    listed = None
     if metadata_path.is_file():
         try:
-            loaded = yaml.load(metadata_path.read_text(encoding="utf-8"), Loader=_YAML_LOADER)
-            metadata = loaded.get("rosbag2_bagfile_information") if isinstance(loaded, dict) else None
-        except (yaml.YAMLError, OSError, UnicodeDecodeError) as error:
-            _LOG.warning("%s: unreadable (%s); using the .mcap files in the directory", metadata_path, error)
+            listed = _listed_files(metadata_path.read_text(encoding="utf-8"))
+        except (OSError, UnicodeDecodeError):
+            listed = None
+        if listed is None:
+            metadata = _read_metadata(metadata_path)
+            if metadata is not None and metadata.get("relative_file_paths"):
+                listed = (str(metadata.get("storage_identifier", "mcap")),
+                          [str(name) for name in metadata["relative_file_paths"]])
     files: list[Path] = []
-    if isinstance(metadata, dict) and metadata.get("relative_file_paths"):
-        if metadata.get("storage_identifier", "mcap") != "mcap":
-            raise BagError(f"{path}: storage {metadata.get('storage_identifier')!r} is not mcap")
-        files = [path / str(name) for name in metadata["relative_file_paths"]]
+    if listed is not None:
+        storage, names = listed
+        if storage != "mcap":
+            raise BagError(f"{path}: storage {storage!r} is not mcap")
+        files = [path / name for name in names]
         missing = [str(file) for file in files if not file.is_file()]
         if missing:
             raise BagError(f"{path}: metadata.yaml lists missing file(s) {', '.join(missing)}")
@@ -316,7 +364,7 @@ def _bag_files(path: Path) -> tuple[list[Path], dict[str, Any] | None]:
         files = sorted(path.glob("*.mcap"))
     if not files:
         raise BagError(f"{path}: no .mcap file in the bag directory")
-    return files, metadata if isinstance(metadata, dict) else None
+    return files
 
 
 class BagReader:
@@ -338,9 +386,18 @@ class BagReader:
     def __init__(self, path: str | os.PathLike[str], *, recover: bool = False) -> None:
         self.path = Path(path)
         self.recover = recover
-        files, self.metadata = _bag_files(self.path)
-        self._files = [_index_file(file, recover) for file in files]
+        self._files = [_index_file(file, recover) for file in _bag_files(self.path)]
         self._classes: dict[str, type | None] = {}
+        self._metadata: dict[str, Any] | bool | None = False  # not read yet
+
+    @property
+    def metadata(self) -> dict[str, Any] | None:
+        """The bag directory's ``metadata.yaml`` (its ``rosbag2_bagfile_information`` mapping), read on first use;
+        None for a single ``.mcap`` file or without a readable metadata.yaml."""
+        if self._metadata is False:
+            metadata_path = self.path / "metadata.yaml"
+            self._metadata = _read_metadata(metadata_path) if self.path.is_dir() and metadata_path.is_file() else None
+        return self._metadata  # type: ignore[return-value]
 
     # -- summary ------------------------------------------------------------------------------------------------
     @property
