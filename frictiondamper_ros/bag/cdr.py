@@ -21,6 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 
 _ENCAPSULATION = b"\x00\x01\x00\x00"  # CDR_LE, options 0
+_UINT32 = struct.Struct("<I").pack
 
 
 def _pad4(length: int) -> bytes:
@@ -82,22 +83,51 @@ def diagnostic_array(stamp_ns: int, statuses: Iterable[DiagnosticStatusFields], 
         parts.append(_PADDING[-position % 4])
         position += -position % 4
         parts.append(struct.pack("<I", len(status.values)))
-        position = _strings(parts, position + 4, [text for pair in status.values for text in pair])
+        position = _key_values(parts, position + 4, status.values)
     return b"".join(parts)
 
 
 _PADDING = (b"", b"\x00", b"\x00\x00", b"\x00\x00\x00")
+_TERMINATED = (b"\x00" * 4, b"\x00" * 3, b"\x00" * 2, b"\x00")  # NUL + padding, by byte length % 4
+_KEYS: dict[str, bytes] = {}  # key -> its padded string (keys repeat in every message; values rarely do)
+_MAX_KEYS = 1024
 
 
 def _strings(parts: list[bytes], position: int, texts: Iterable[str]) -> int:
     """Append CDR strings to ``parts`` from body offset ``position``; return the offset after them."""
-    padding, pack = _PADDING, struct.Struct("<I").pack
+    padding, pack = _PADDING, _UINT32
     for text in texts:
         data = text.encode("utf-8")
         pad = -position % 4
         parts += (padding[pad], pack(len(data) + 1), data, b"\x00")
         position += pad + 5 + len(data)
     return position
+
+
+def _padded(text: str) -> bytes:
+    """A CDR string from an aligned offset: length, bytes, NUL, and zeros up to the next multiple of 4."""
+    data = text.encode("utf-8")
+    return _UINT32(len(data) + 1) + data + _TERMINATED[len(data) % 4]
+
+
+def _key_values(parts: list[bytes], position: int, pairs: Iterable[tuple[str, str]]) -> int:
+    """Append ``diagnostic_msgs/KeyValue`` strings from the aligned body offset ``position``; return the offset
+    after them. Each string is followed by the padding that aligns the next one, except the last (what follows a
+    status needs no alignment), so a string's bytes do not depend on where it lands and keys are encoded once."""
+    keys = _KEYS
+    start = len(parts)
+    for key, value in pairs:
+        encoded = keys.get(key)
+        if encoded is None:
+            encoded = _padded(key)
+            if len(keys) < _MAX_KEYS:
+                keys[key] = encoded
+        parts += (encoded, _padded(value))
+    if len(parts) == start:
+        return position
+    last = parts[-1]
+    parts[-1] = last[: 4 + int.from_bytes(last[:4], "little")]  # the last string without its padding
+    return position + sum(map(len, parts[start:]))
 
 
 def boolean(value: bool) -> bytes:
