@@ -38,7 +38,12 @@ def _looks_numeric(text: str) -> bool:
     return True
 
 
+_SCALARS = (str, int, float, bool, bytes, type(None))
+
+
 def _is_collection(value: object) -> bool:
+    if type(value) in _SCALARS:  # most values: no abstract-base-class checks (metadata has hundreds of them)
+        return False
     return isinstance(value, Mapping) or (isinstance(value, Sequence) and not isinstance(value, str | bytes))
 
 
@@ -64,6 +69,8 @@ def _lines(value: object, indent: int) -> list[str]:
 
 
 def _inline(value: object) -> str:
+    if type(value) in _SCALARS:
+        return _scalar(value)
     if isinstance(value, Mapping):
         return "{}"
     if _is_collection(value):

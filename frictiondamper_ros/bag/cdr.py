@@ -154,6 +154,10 @@ class Float32MultiArrayView:
     data: np.ndarray
 
 
+_ONE_DIMENSION_HEAD = struct.Struct("<II")  # dimension count, label length (with its NUL)
+_ONE_DIMENSION_TAIL = struct.Struct("<IIII")  # size, stride, data_offset, sample count
+
+
 def decode_float32_multi_array(payload: bytes) -> Float32MultiArrayView:
     """Decode CDR bytes of a ``std_msgs/msg/Float32MultiArray`` without copying the samples.
 
@@ -166,6 +170,18 @@ def decode_float32_multi_array(payload: bytes) -> Float32MultiArrayView:
     if len(view) < 16 or bytes(view[:2]) != b"\x00\x01":
         raise ValueError(f"payload must be little-endian CDR (starts 00 01), got {bytes(view[:4])!r}")
     body = view[4:]  # alignment is relative to the body
+    # One dimension with a short label (what drivers and `frictiondamper simulate` publish): one unpack.
+    if len(body) >= 40:
+        dim_count, label_length = _ONE_DIMENSION_HEAD.unpack_from(body)
+        if dim_count == 1 and 0 < label_length <= 16:
+            label_end = 8 + label_length
+            position = label_end + (-label_end % 4)
+            size, stride, data_offset, count = _ONE_DIMENSION_TAIL.unpack_from(body, position)
+            position += 16
+            if body[label_end - 1] == 0 and position + 4 * count <= len(body):
+                label = bytes(body[8:label_end - 1]).decode("utf-8")
+                data = np.frombuffer(body, dtype="<f4", count=count, offset=position)
+                return Float32MultiArrayView(((label, size, stride),), data_offset, data)
     position = 0
 
     def uint32() -> int:

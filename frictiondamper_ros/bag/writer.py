@@ -37,6 +37,7 @@ __all__ = ["METADATA_VERSION", "BagWriter", "BagWriterError", "normalize_topic_n
 
 #: rosbag2 metadata version of Jazzy.
 METADATA_VERSION = 9
+_TIME_LIMIT = 2**64  # MCAP times are uint64 [ns]
 _NEVER = 2**63 - 1  # rosbag2's starting_time of a bag without messages (time_point::max())
 DEFAULT_CHUNK_SIZE = 1024 * 1024
 
@@ -233,11 +234,16 @@ class BagWriter:
             Source (publish) time [ns]; defaults to ``log_time_ns``.
         """
         self._check_open()
-        name = normalize_topic_name(topic)
-        entry = self._topics.get(name)
+        entry = self._topics.get(topic)  # a name as registered (fully qualified) needs no normalising
         if entry is None:
-            raise BagWriterError(f"unknown topic {name}: call add_topic first")
-        if isinstance(message, bytes | bytearray | memoryview):
+            name = normalize_topic_name(topic)
+            entry = self._topics.get(name)
+            if entry is None:
+                raise BagWriterError(f"unknown topic {name}: call add_topic first")
+        name = entry.name
+        if type(message) is bytes:
+            data = message
+        elif isinstance(message, bytes | bytearray | memoryview):
             data = bytes(message)
         else:
             actual = type_name_of(message)
@@ -247,9 +253,11 @@ class BagWriter:
 
             data = serialize_message(message)
         publish = log_time_ns if publish_time_ns is None else publish_time_ns
-        for label, value in (("log_time_ns", log_time_ns), ("publish_time_ns", publish)):
-            if not isinstance(value, int) or isinstance(value, bool) or not 0 <= value < 2**64:
-                raise ValueError(f"{label} must be an integer in [0, 2**64), got {value!r}")
+        if not (type(log_time_ns) is int and type(publish) is int and 0 <= log_time_ns < _TIME_LIMIT
+                and 0 <= publish < _TIME_LIMIT):  # the usual case in one test; the message names the culprit
+            for label, value in (("log_time_ns", log_time_ns), ("publish_time_ns", publish)):
+                if not isinstance(value, int) or isinstance(value, bool) or not 0 <= value < _TIME_LIMIT:
+                    raise ValueError(f"{label} must be an integer in [0, 2**64), got {value!r}")
         self._writer.add_message(entry.channel_id, log_time=log_time_ns, data=data, publish_time=publish)
         entry.message_count += 1
         self._message_count += 1
