@@ -35,6 +35,7 @@ NANOSECONDS = 1_000_000_000
 RATE_CHECK_INTERVALS = 64
 #: Intervals needed before the check speaks.
 RATE_CHECK_MINIMUM = 32
+_NUMERIC_KINDS = frozenset("iufc")  # the dtype kinds of numpy.number (not bool)
 
 
 class Level(enum.IntEnum):
@@ -273,8 +274,8 @@ class MonitorPipeline:
             return [ingested.rejection]
         results = []
         for window in ingested.windows:
-            results.append(replace(self._analyse(window.samples, window.stamp_ns, self._notes),
-                                   sequence_number=sequence_number))
+            result = self._analyse(window.samples, window.stamp_ns, self._notes)
+            results.append(result if sequence_number is None else replace(result, sequence_number=sequence_number))
             self._notes = []
         return results
 
@@ -296,7 +297,7 @@ class MonitorPipeline:
         self.counters.chunks_received += 1
         self._check_sequence(sequence_number)
         data = np.asarray(data)
-        if data.ndim != 1 or not np.issubdtype(data.dtype, np.number):
+        if data.ndim != 1 or data.dtype.kind not in _NUMERIC_KINDS:
             return self._reject_chunk(chunk_time_ns, f"chunk is not a flat numeric array (shape {data.shape})")
         try:
             samples = select_channel(data, dims, data_offset, c.channel)

@@ -80,7 +80,7 @@ class StreamBuffer:
         data = np.asarray(chunk)
         if data.ndim != 1:
             raise ValueError(f"chunk must be one-dimensional, got shape {data.shape}")
-        if not (np.issubdtype(data.dtype, np.floating) or np.issubdtype(data.dtype, np.integer)):
+        if data.dtype.kind not in "fiu":  # floating or integer
             raise ValueError(f"chunk must hold real numbers (float or integer dtype), got {data.dtype}")
         windows: list[Window] = []
         position = 0
