@@ -713,7 +713,7 @@ class ToneEstimator:
             extras = self._extras(plan, work, residual_power, level, peaks, modes)
             if extras:
                 fits = modes + extras
-                self._sweep(plan, work, extras + modes, sweeps=2)
+                self._sweep(plan, work, extras + modes, sweeps=2)  # the extras first: each is fitted with all else held
                 self._joint_amplitudes(plan, fits)
                 residual_power, level, _ = self._residual(plan, work, fits)
         fitted = sum(fit.energy for fit in fits) if len(fits) > 1 else fits[0].energy
@@ -851,6 +851,8 @@ class ToneEstimator:
         # sines and cosines of w/2 and Nw/2.
         terms = []
         for o in others:
+            if o.a == 0.0 and o.b == 0.0:  # not fitted yet: nothing to subtract
+                continue
             shw, snw = sin(0.5 * o.omega), sin(half_n * o.omega)
             terms.append((o.a, o.b, o.a * (snw / shw) / n, shw, cos(0.5 * o.omega), snw, cos(half_n * o.omega)))
         for _ in range(_NEWTON_STEPS):
@@ -986,7 +988,8 @@ class ToneEstimator:
         self, plan: _Plan, work: _Work, residual_power: np.ndarray, level: np.ndarray, peaks: list[int],
         modes: list[_Fit],
     ) -> list[_Fit]:
-        """Fit the significant residual peaks that are harmonics of a mode, or whose leakage would bias one.
+        """The significant residual peaks that are harmonics of a mode, or whose leakage would bias one, as fits
+        seeded by interpolation (amplitude 0: the joint sweep that follows fits each with all the others held).
 
         A peak within half a bin of k·f (k = 2 .. max_harmonics) of a mode is its harmonic. Another peak r times a
         mode's amplitude, Δ bins away, shifts the mode's rectangular fit by about r/(πΔ) bin: it is fitted when that
@@ -1018,7 +1021,7 @@ class ToneEstimator:
                     break
             if parent is not None:
                 lo, hi = max(seed - step, plan.edge_lo), min(seed + step, plan.edge_hi)
-                extras.append(self._fit(plan, work, seed, modes, lo, hi, parent=parent))
+                extras.append(_Fit(seed, 0.0, 0.0, _Moments(plan, work, seed), seed, lo, hi, False, 0.0, parent))
                 continue
             amplitude = math.sqrt(float(value))
             influence = max(amplitude * scale / max(abs(index - centre), 1.0)
@@ -1028,7 +1031,7 @@ class ToneEstimator:
         for _, index in sorted(nuisance, reverse=True)[:_MAX_NUISANCE]:
             seed = self._seed(plan, residual_power, index)
             lo, hi = max(seed - step, plan.edge_lo), min(seed + step, plan.edge_hi)
-            extras.append(self._fit(plan, work, seed, modes + extras, lo, hi))
+            extras.append(_Fit(seed, 0.0, 0.0, _Moments(plan, work, seed), seed, lo, hi, False, 0.0, None))
         return extras
 
     @staticmethod
