@@ -715,7 +715,11 @@ class ToneEstimator:
                 fits = modes + extras
                 self._sweep(plan, work, extras + modes, sweeps=2)  # the extras first: each is fitted with all else held
                 self._joint_amplitudes(plan, fits)
-                residual_power, level, _ = self._residual(plan, work, fits)
+                # From here on only the bins near a mode are read (its main lobe and CFAR cells, ±31 bins): the
+                # fits whose ±_MODEL-bin spectra reach them are enough.
+                reach = _NEAR_MODE * plan.bin_omega_step
+                near = [fit for fit in fits if any(abs(fit.omega - mode.omega) <= reach for mode in modes)]
+                residual_power, level, _ = self._residual(plan, work, near, peaks=False)
         fitted = sum(fit.energy for fit in fits) if len(fits) > 1 else fits[0].energy
         noise_var = max(energy - fitted, 0.0) / (n - 1 - 3 * len(fits))
         floor = 1e-32 * energy / n  # float64 rounding: keeps σ and the SNR finite for noiseless windows
@@ -1064,15 +1068,15 @@ class ToneEstimator:
             fit.energy = fit.a * yc[i] + fit.b * ys[i]
 
     def _residual(
-        self, plan: _Plan, work: _Work, fits: list[_Fit], measured: bool = False
+        self, plan: _Plan, work: _Work, fits: list[_Fit], measured: bool = False, peaks: bool = True
     ) -> tuple[np.ndarray, np.ndarray, list[int]]:
         """The Hann spectrum's power with the exact spectra of the fitted tones subtracted (±_MODEL bins).
 
         Works in ``work.residual_power``, which holds the measured power on entry if ``measured``.
 
         Returns the residual power over the region, the CFAR threshold per block of _BLOCK bins (``peak_threshold``
-        times the noise mean of the blocks 2 and 3 away on either side), and the bins whose residual exceeds the
-        threshold of their block, away from the fitted tones' main lobes.
+        times the noise mean of the blocks 2 and 3 away on either side), and (if ``peaks``) the bins whose residual
+        exceeds the threshold of their block, away from the fitted tones' main lobes.
         """
         n = plan.n
         size = plan.size
@@ -1142,6 +1146,8 @@ class ToneEstimator:
         np.add(work.pairs_left, work.pairs_right, work.pairs)  # blocks b−3 + b−2, …, b+2 + b+3
         np.add(work.pairs_low, work.pairs_high, level)
         np.multiply(level, plan.cfar_scale, level)
+        if not peaks:
+            return residual_power, level, []
         excess = work.excess
         np.greater(cells, work.level_column, excess)
         if not np.count_nonzero(excess):  # the usual case: nothing stands out
@@ -1187,6 +1193,7 @@ _HANN_TAPS = (np.eye(2 * _MODEL + 3, 2 * _MODEL + 1, -1) * 0.5 - 0.25 * (np.eye(
 _BLOCK = 8  # bins per CFAR block
 _ONES = np.ones(_BLOCK)
 _MAX_NUISANCE = 3  # further components fitted (not reported) when their leakage matters
+_NEAR_MODE = 64  # [bins] a fit this close to a mode reaches its lobe and CFAR cells (31 + _MODEL, with margin)
 _UNRESOLVED_RATIO = 10.0  # main-lobe residual over its noise expectation
 _UNRESOLVED_FLOOR = 1e-2  # and over the tone's peak-bin power (−20 dB): slow AM/FM leaves less, a second mode more
 
