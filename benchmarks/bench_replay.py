@@ -14,7 +14,9 @@ for the same schedule (no bag, no DDS): the lateness the operating system impose
 The machine is shared, so treat one run as indicative and compare the player with the baseline.
 
 Offline: :func:`bench_offline_replay` times ``frictiondamper_ros.replay.replay_offline`` (bag duration / wall
-time, target >= 100x), in one process and with its second analysis process (``--offline-only``: every bundled bag).
+time, target >= 100x), in one process and with its second analysis process, taking turns, best of 7
+(``--offline-only``: every bundled bag, then a 60 s recording of the two_modes_drift scenario repeated ten times,
+where the fixed costs of a replay no longer count).
 """
 
 from __future__ import annotations
@@ -133,11 +135,12 @@ def sleep_baseline(bag: Path, rate: float, topic: str = "/vibration") -> np.ndar
     return lateness
 
 
-def bench_offline_replay(bag: Path, repeat: int = 5) -> dict[str, float] | None:
-    """Offline replay speed of ``bag`` as a multiple of real time (best of ``repeat``), in one process and in two.
+def bench_offline_replay(bag: Path, repeat: int = 7) -> dict[str, float] | None:
+    """Offline replay speed of ``bag`` as a multiple of real time, in one process and in two.
 
     Times ``frictiondamper_ros.replay.replay_offline(bag, output, parallel=...)`` end to end (reading the input bag,
-    the pipeline, writing the output bag); None if offline replay is unavailable.
+    the pipeline, writing the output bag). The two configurations take turns, ``repeat`` runs each, and the best run
+    counts: host noise only ever slows a run down. None if offline replay is unavailable.
     """
     try:
         from frictiondamper_ros.replay import replay_offline
@@ -147,19 +150,33 @@ def bench_offline_replay(bag: Path, repeat: int = 5) -> dict[str, float] | None:
     from frictiondamper_ros.bag.reader import BagReader
 
     duration = BagReader(bag).duration_ns / 1e9
-    speeds = {}
-    for label, parallel in (("one process", False), ("two processes", True)):
-        best = float("inf")
-        for _ in range(repeat):
+    configurations = {"one process": False, "two processes": True}
+    best = dict.fromkeys(configurations, float("inf"))
+    for _ in range(repeat):
+        for label, parallel in configurations.items():
             with tempfile.TemporaryDirectory() as scratch:
                 start = time.perf_counter()
                 replay_offline(bag, Path(scratch) / "out", parallel=parallel)
-                best = min(best, time.perf_counter() - start)
-        speeds[label] = duration / best
-        print(f"offline replay of {bag.name} ({label}): {duration:.2f} s of recording in {best:.3f} s = "
-              f"{speeds[label]:.0f}x real time (target {TARGET_OFFLINE_SPEED:.0f}x: ratio "
-              f"{speeds[label] / TARGET_OFFLINE_SPEED:.2f})")
+                best[label] = min(best[label], time.perf_counter() - start)
+    speeds = {label: duration / seconds for label, seconds in best.items()}
+    for label, speed in speeds.items():
+        print(f"offline replay of {bag.name} ({label}): {duration:.2f} s of recording in {best[label]:.3f} s = "
+              f"{speed:.0f}x real time (target {TARGET_OFFLINE_SPEED:.0f}x: ratio {speed / TARGET_OFFLINE_SPEED:.2f})")
     return speeds
+
+
+def long_recording(scratch: Path, name: str = "two_modes_drift", copies: int = 10) -> Path:
+    """A bundled scenario with its segments repeated ``copies`` times, simulated into ``scratch``: a recording long
+    enough that the fixed costs of a replay (opening the bags, starting the worker process, its copy-on-write page
+    faults) no longer count, as for a field recording of a minute or more."""
+    import yaml
+
+    from frictiondamper_ros.scenario import parse_scenario, synthesize, write_bag
+
+    spec = yaml.safe_load((ROOT / "bags" / name / "scenario.yaml").read_text())
+    spec["segments"] = spec["segments"] * copies
+    spec["name"] = f"{name}_x{copies}"
+    return Path(write_bag(synthesize(parse_scenario(spec)), scratch / spec["name"]).path)
 
 
 def main() -> int:
@@ -179,6 +196,8 @@ def main() -> int:
     if args.offline_only:
         for bag in sorted(path for path in (ROOT / "bags").iterdir() if (path / "metadata.yaml").exists()):
             bench_offline_replay(bag)
+        with tempfile.TemporaryDirectory() as scratch:
+            bench_offline_replay(long_recording(Path(scratch)), repeat=3)
         return 0
     print(f"DDS replay of {args.bag.name} at rate {args.rate} (ROS_DOMAIN_ID {os.environ['ROS_DOMAIN_ID']}, "
           f"{os.cpu_count()} CPUs), lateness vs schedule of {args.topic}:")
