@@ -18,7 +18,7 @@ from rclpy.serialization import serialize_message
 from rosbags.highlevel import AnyReader
 from std_msgs.msg import Float32MultiArray, Float64, MultiArrayDimension, String
 
-from frictiondamper_ros.bag import schema
+from frictiondamper_ros.bag import _yaml, schema
 from frictiondamper_ros.bag.qos import (
     DURATION_INFINITE_NS,
     QosProfile,
@@ -269,7 +269,9 @@ def test_mcap_file_is_rosbag2_shaped(tmp_path):
 def test_metadata_yaml_parses_and_counts_match(tmp_path):
     bag = tmp_path / "meta"
     messages = write_sample_bag(bag)
-    info = yaml.safe_load((bag / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
+    text = (bag / "metadata.yaml").read_text()
+    info = yaml.safe_load(text)["rosbag2_bagfile_information"]
+    assert text == _yaml.dump({"rosbag2_bagfile_information": info})  # the writer indents the mcap record's dump
     log_times = [log_time for _, _, log_time, _ in messages]
     assert info["version"] == 9 and info["storage_identifier"] == "mcap"
     assert info["message_count"] == len(messages)

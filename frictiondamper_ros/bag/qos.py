@@ -10,6 +10,7 @@ durations as ``{sec: 9223372036, nsec: 854775807}``.
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, replace
 from typing import Any
@@ -172,6 +173,11 @@ def _duration_ns(node: Any) -> int:
 
 def dump_qos_profiles(profiles: Iterable[QosProfile]) -> str:
     """The ``offered_qos_profiles`` channel-metadata string (yaml-cpp layout, ``[]`` when empty)."""
+    return _dump_profiles(tuple(profiles))
+
+
+@functools.lru_cache(maxsize=64)
+def _dump_profiles(profiles: tuple[QosProfile, ...]) -> str:  # topics of a bag mostly share their profiles
     return _yaml.dump([profile.to_dict() for profile in profiles])
 
 

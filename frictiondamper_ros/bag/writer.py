@@ -319,13 +319,14 @@ class BagWriter:
         if self._closed:
             return
         self._closed = True
-        metadata = self.metadata()
+        serialized = _yaml.dump(self.metadata())
         try:
-            self._writer.add_metadata("rosbag2", {"serialized_metadata": _yaml.dump(metadata)})
+            self._writer.add_metadata("rosbag2", {"serialized_metadata": serialized})
             self._writer.finish()
         finally:
             self._sink.close()
-        text = _yaml.dump({"rosbag2_bagfile_information": metadata})
+        # The same mapping one level down: block YAML only gains two spaces of indent (no second dump).
+        text = "rosbag2_bagfile_information:\n" + "\n".join("  " + line for line in serialized.split("\n"))
         temporary = self.path / "metadata.yaml.tmp"
         temporary.write_text(text, encoding="utf-8")
         temporary.replace(self.path / "metadata.yaml")
