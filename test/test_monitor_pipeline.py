@@ -89,6 +89,18 @@ def test_window_count_and_stamps():
         assert result.stamp_ns == pytest.approx(T0 + end_sample / FS * 1e9, abs=1)
 
 
+
+@pytest.mark.parametrize("samples", [np.ones(1024, complex), np.ones(1024, bool), np.array(["a"] * 1024),
+                                     np.ones((2, 512)), np.array([None] * 1024)])
+def test_chunks_that_are_not_real_samples_are_rejected_not_raised(samples):
+    pipeline = MonitorPipeline()
+    (result,) = pipeline.process_chunk(samples, T0)
+    assert result.kind == "chunk" and result.level == Level.ERROR
+    assert "not a flat array of real numbers" in result.message and str(samples.dtype) in result.message
+    assert pipeline.counters.chunks_rejected == 1
+    results = [r for k in range(8) for r in pipeline.process_chunk(np.zeros(1024, np.int16), T0 + (k + 1) * CHUNK_NS)]
+    assert results and all(r.kind == "window" for r in results)  # the stream goes on
+
 def test_squeal_prediction_matches_the_physics_core():
     pipeline = MonitorPipeline()
     results = feed(pipeline, tone(40 * CHUNK))

@@ -35,7 +35,7 @@ NANOSECONDS = 1_000_000_000
 RATE_CHECK_INTERVALS = 64
 #: Intervals needed before the check speaks.
 RATE_CHECK_MINIMUM = 32
-_NUMERIC_KINDS = frozenset("iufc")  # the dtype kinds of numpy.number (not bool)
+_REAL_KINDS = frozenset("iuf")  # dtype kinds of real numbers: signed, unsigned, floating (not bool, complex)
 
 
 class Level(enum.IntEnum):
@@ -297,8 +297,9 @@ class MonitorPipeline:
         self.counters.chunks_received += 1
         self._check_sequence(sequence_number)
         data = np.asarray(data)
-        if data.ndim != 1 or data.dtype.kind not in _NUMERIC_KINDS:
-            return self._reject_chunk(chunk_time_ns, f"chunk is not a flat numeric array (shape {data.shape})")
+        if data.ndim != 1 or data.dtype.kind not in _REAL_KINDS:
+            return self._reject_chunk(
+                chunk_time_ns, f"chunk is not a flat array of real numbers (shape {data.shape}, dtype {data.dtype})")
         try:
             samples = select_channel(data, dims, data_offset, c.channel)
         except LayoutError as error:
