@@ -361,12 +361,18 @@ def test_writer_refuses_bad_use(tmp_path):
             writer.write("/x", String(data="no"), T0)
         with pytest.raises(ValueError, match="log_time_ns"):
             writer.write("/x", Float64(), -1)
+        for bad in (True, 2**64, np.int64(5), 1.0):
+            with pytest.raises(ValueError, match="publish_time_ns"):
+                writer.write("/x", Float64(), T0, bad)
+        writer.write("x", bytearray(serialize_message(Float64(data=2.0))), T0, T0 + 1)  # name and bytes normalised
         with pytest.raises(BagWriterError, match="already has type"):
             writer.add_topic("/x", "std_msgs/msg/String")
     assert (bag / "scenario.yaml").read_text() == "kept"
     assert sorted(p.name for p in bag.iterdir()) == ["bag_0.mcap", "metadata.yaml", "scenario.yaml"]
     with pytest.raises(BagWriterError, match="closed"):
         writer.write("/x", Float64(), T0)
+    (m,) = BagReader(bag).messages()
+    assert (m.topic, m.log_time_ns, m.publish_time_ns, m.message.data) == ("/x", T0, T0 + 1, 2.0)
 
 
 # -- damage ---------------------------------------------------------------------------------------------------------
