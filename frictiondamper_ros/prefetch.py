@@ -17,13 +17,14 @@ pipeline's, byte for byte (``test_prefetch.py`` checks that on every bundled rec
 
 from __future__ import annotations
 
+import contextlib
 import gc
 import multiprocessing
 import multiprocessing.connection
 import os
 import warnings
 import zlib
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Iterator
 from multiprocessing.connection import Connection
 from types import TracebackType
 
@@ -42,6 +43,29 @@ Prediction = tuple[DamperPrediction, PredictionUncertainty]
 def cpus_available() -> int:
     """The CPUs this process may run on."""
     return len(os.sched_getaffinity(0))
+
+
+#: Windows between two collections of the youngest generation while :func:`collector_paused` is in force.
+COLLECT_EVERY = 1024
+
+
+@contextlib.contextmanager
+def collector_paused() -> Iterator[None]:
+    """Turn the cyclic garbage collector's automatic passes off (a forked worker inherits that).
+
+    The pipeline makes no reference cycles (``test_prefetch.py`` checks that a replay leaves none), so reference
+    counting frees everything and the passes, every 700 allocations, only cost time: 2–6 % of an offline replay of
+    two_modes_drift (two interleaved runs), more in two processes, where a pass also writes to the shared pages of the
+    objects it visits. The replay loops still collect the youngest generation every :data:`COLLECT_EVERY` windows,
+    so that a cycle would not pile up.
+    """
+    enabled = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if enabled:
+            gc.enable()
 
 
 def _checksum(samples: np.ndarray) -> int:
@@ -102,6 +126,8 @@ def _work(config: MonitorConfig, chunks: Callable[[], Iterable[Chunk]], state, l
                     except (ValueError, ArithmeticError):
                         prediction = None  # the main pipeline reports it, computing it itself
                 batch.append((number, _checksum(samples), analysis, prediction))
+                if number % COLLECT_EVERY == 0 and not gc.isenabled():
+                    gc.collect(0)
             if batch:
                 connection.send(batch)
             with lock:

@@ -8,6 +8,7 @@ are read back from an output bag's ``/diagnostics``, whichever path (offline or 
 from __future__ import annotations
 
 import csv
+import gc
 import math
 import statistics
 from collections.abc import Iterable, Iterator
@@ -19,7 +20,7 @@ from frictiondamper_ros.bag.reader import BagError, BagReader
 from frictiondamper_ros.bag.writer import BagWriter
 from frictiondamper_ros.messages import DIAGNOSTICS_TOPIC, OUTPUT_TYPES, output_payloads
 from frictiondamper_ros.monitor import MonitorConfig, MonitorResult
-from frictiondamper_ros.prefetch import Chunk, PrefetchingPipeline, cpus_available
+from frictiondamper_ros.prefetch import COLLECT_EVERY, Chunk, PrefetchingPipeline, collector_paused, cpus_available
 
 VIBRATION_TOPIC = "vibration"
 
@@ -231,7 +232,7 @@ def replay_offline(bag_path: str | Path, output_path: str | Path, config: Monito
     def chunks() -> Iterator[Chunk]:
         return vibration_chunks(bag_path, topic, recover=recover)
 
-    with PrefetchingPipeline(config, chunks, parallel) as pipeline, \
+    with collector_paused(), PrefetchingPipeline(config, chunks, parallel) as pipeline, \
             BagWriter(output_path, overwrite=overwrite) as writer:
         for name, type_name in OUTPUT_TYPES.items():
             writer.add_topic(name, type_name)
@@ -241,6 +242,8 @@ def replay_offline(bag_path: str | Path, output_path: str | Path, config: Monito
                 for name, payload in output_payloads(result, hardware_id, values):
                     writer.write(name, payload, result.stamp_ns, result.stamp_ns)
                 records.append(record_of(result, values))
+                if len(records) % COLLECT_EVERY == 0:
+                    gc.collect(0)
     if csv_path is not None:
         write_csv(records, csv_path)
     return summarise(records)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import gc
 import time
 import warnings
 from pathlib import Path
@@ -11,7 +12,7 @@ import pytest
 
 from frictiondamper_ros.bag.reader import BagReader
 from frictiondamper_ros.monitor import MonitorConfig, MonitorPipeline
-from frictiondamper_ros.prefetch import PrefetchingPipeline
+from frictiondamper_ros.prefetch import PrefetchingPipeline, collector_paused
 from frictiondamper_ros.replay import replay_offline, vibration_chunks
 
 from replay_checks import BAGS, ROOT
@@ -133,3 +134,17 @@ def test_recordings_longer_than_a_block(block, monkeypatch):
         prefetched = results(pipeline, delay=0.001)
     assert prefetched == plain
     assert pipeline.windows_from_worker > 0
+
+
+@pytest.mark.parametrize("parallel", [False, True])
+def test_a_replay_leaves_no_reference_cycles(parallel, tmp_path):
+    # Offline replay turns the collector's automatic passes off: that is free only while nothing makes cycles.
+    bag = ROOT / "bags" / "two_modes_drift"
+    replay_offline(bag, tmp_path / "warm", parallel=parallel)  # first use: lazy imports make their own cycles
+    gc.collect()
+    enabled = gc.isenabled()
+    with collector_paused():
+        assert not gc.isenabled()
+        replay_offline(bag, tmp_path / "out", parallel=parallel)
+        assert gc.collect() == 0
+    assert gc.isenabled() == enabled
