@@ -185,7 +185,7 @@ def vibration_chunks(bag_path: str | Path, topic: str = VIBRATION_TOPIC, *, reco
     takes from the DDS source timestamp. Chunks are decoded straight from their CDR bytes, without copies.
     """
     with BagReader(bag_path, recover=recover) as reader:
-        for item in reader.messages(topics=[topic], deserialize=False):
+        for item in reader.messages(topics=[topic], deserialize=False, views=True):
             try:
                 chunk = decode_float32_multi_array(item.data)
             except ValueError as error:

@@ -173,27 +173,41 @@ _MESSAGE_HEADER = struct.Struct("<HIQQ")  # channel id, sequence, log time, publ
 _RECORD_HEADER = struct.Struct("<BQ")  # opcode, length
 
 
-def _read_chunk(stream: IO[bytes], chunk: ChunkIndex) -> bytes:
-    """Decompressed, CRC-checked records of the chunk at ``chunk`` (raises ValueError if damaged)."""
+def _read_chunk(stream: IO[bytes], chunk: ChunkIndex, scratch: bytearray | None = None) -> bytes:
+    """Decompressed, CRC-checked records of the chunk at ``chunk`` (raises ValueError if damaged).
+
+    ``scratch``, if given, is reused (grown as needed) for the compressed bytes: a fresh buffer for every chunk costs
+    a page fault per 4 kB, which after a fork (offline replay's worker) is a copy-on-write copy.
+    """
     stream.seek(chunk.chunk_start_offset)
-    raw = stream.read(chunk.chunk_length)
-    if len(raw) != chunk.chunk_length or raw[0] != _CHUNK_OPCODE:
+    size_needed = chunk.chunk_length
+    if scratch is None:
+        raw: bytes | memoryview = stream.read(size_needed)
+        got = len(raw)
+    else:
+        if len(scratch) < size_needed:
+            scratch.extend(bytes(size_needed - len(scratch)))
+        raw = memoryview(scratch)[:size_needed]
+        got = stream.readinto(raw)
+    if got != size_needed or raw[0] != _CHUNK_OPCODE:
         raise ValueError(f"no chunk record at byte {chunk.chunk_start_offset}")
     size, crc, name_length = struct.unpack_from("<QII", raw, 25)
     start = 41 + name_length
-    compression = raw[41:start].decode("utf-8")
+    compression = bytes(raw[41:start]).decode("utf-8")
     (length,) = struct.unpack_from("<Q", raw, start)
-    data = raw[start + 8:start + 8 + length]
+    compressed = memoryview(raw)[start + 8:start + 8 + length]  # no copy
     if compression == "zstd":
         import zstandard
 
-        data = zstandard.decompress(data, size)
+        data = zstandard.decompress(compressed, size)
     elif compression == "lz4":
         import lz4.frame  # type: ignore[import-not-found]
 
-        data = lz4.frame.decompress(data)
+        data = lz4.frame.decompress(compressed)
     elif compression:
         raise ValueError(f"unsupported chunk compression {compression!r}")
+    else:
+        data = bytes(compressed)  # the records must outlive the scratch buffer
     if len(data) != size:
         raise ValueError(f"chunk of {len(data)} bytes, {size} announced")
     if crc and zlib.crc32(data) != crc:
@@ -201,10 +215,12 @@ def _read_chunk(stream: IO[bytes], chunk: ChunkIndex) -> bytes:
     return data
 
 
-def _chunk_messages(data: bytes, wanted: set[int], start: int | None, end: int | None
+def _chunk_messages(data: bytes, wanted: set[int], start: int | None, end: int | None, views: bool = False
                     ) -> list[tuple[int, int, int, bytes]]:
-    """(log time, channel id, publish time, payload) of the wanted messages of a chunk, in log-time order."""
+    """(log time, channel id, publish time, payload) of the wanted messages of a chunk, in log-time order; the
+    payloads are copies, or with ``views`` read-only memoryviews into ``data`` (which they keep alive)."""
     view = memoryview(data)
+    copy = memoryview.tobytes if not views else None
     out = []
     position, total = 0, len(data)
     while position < total:
@@ -213,7 +229,8 @@ def _chunk_messages(data: bytes, wanted: set[int], start: int | None, end: int |
         if opcode == _MESSAGE_OPCODE:
             channel_id, _sequence, log_time, publish_time = _MESSAGE_HEADER.unpack_from(view, body)
             if channel_id in wanted and (start is None or log_time >= start) and (end is None or log_time < end):
-                out.append((log_time, channel_id, publish_time, bytes(view[body + 22:body + length])))
+                payload = view[body + 22:body + length]
+                out.append((log_time, channel_id, publish_time, payload if copy is None else copy(payload)))
         position = body + length
     if position != total:
         raise ValueError("records overrun the chunk")
@@ -484,6 +501,7 @@ class BagReader:
         start: int | None = None,
         end: int | None = None,
         deserialize: bool = True,
+        views: bool = False,
     ) -> Iterator[BagMessage]:
         """Iterate over messages.
 
@@ -496,6 +514,9 @@ class BagReader:
         deserialize : bool
             Also deserialize each message (needs rclpy and the message package). Topics whose type cannot be
             imported are skipped with one warning each; with ``deserialize=False`` every topic is yielded.
+        views : bool
+            ``data`` as a read-only memoryview into the decompressed chunk (which it keeps alive) instead of a
+            copy, where the file is read chunk by chunk: for readers that only decode it.
 
         Yields
         ------
@@ -515,7 +536,7 @@ class BagReader:
         if deserialize:
             from rclpy.serialization import deserialize_message
         for index in self._files:
-            for schema, channel, log_time, publish_time, data in self._iterate_file(index, wanted, start, end):
+            for schema, channel, log_time, publish_time, data in self._iterate_file(index, wanted, start, end, views):
                 type_name = schema.name if schema is not None else ""
                 message = None
                 if deserialize_message is not None:
@@ -532,7 +553,7 @@ class BagReader:
                 yield BagMessage(channel.topic, type_name, log_time, publish_time, data, message)
 
     def _iterate_file(
-        self, index: _FileIndex, wanted: set[str] | None, start: int | None, end: int | None
+        self, index: _FileIndex, wanted: set[str] | None, start: int | None, end: int | None, views: bool = False
     ) -> Iterator[tuple[Schema | None, Channel, int, int, bytes]]:
         try:
             stream = open(index.path, "rb")  # noqa: SIM115 - closed below
@@ -542,6 +563,7 @@ class BagReader:
             if index.indexed and not self.recover and _sequential(index.chunks):
                 # Chunks that follow each other in time (what recorders write): chunk by chunk, no global merge.
                 wanted_ids = {cid for cid, ch in index.channels.items() if wanted is None or ch.topic in wanted}
+                scratch = bytearray()
                 for chunk in sorted(index.chunks, key=lambda c: (c.message_start_time, c.chunk_start_offset)):
                     if (end is not None and chunk.message_start_time >= end) or (
                             start is not None and chunk.message_end_time < start):
@@ -549,7 +571,7 @@ class BagReader:
                     if chunk.message_index_offsets and not wanted_ids.intersection(chunk.message_index_offsets):
                         continue
                     try:
-                        records = _chunk_messages(_read_chunk(stream, chunk), wanted_ids, start, end)
+                        records = _chunk_messages(_read_chunk(stream, chunk, scratch), wanted_ids, start, end, views)
                     except _RECORD_ERRORS as error:
                         raise BagError(
                             f"{index.path}: corrupted chunk at byte {chunk.chunk_start_offset} ({error}); the intact "
