@@ -309,6 +309,7 @@ def test_file_list_is_read_like_the_yaml_parser_reads_it(tmp_path):
     shutil.copyfile(bag / "part 1.mcap", bag / "part_2.mcap")
     flow = text.replace("relative_file_paths:\n    - meta_0.mcap", "relative_file_paths: ['part 1.mcap', part_2.mcap]")
     assert flow != text and _listed_files(flow) is None
+    assert _listed_files(text.replace("- meta_0.mcap", "- 1e5")) is None  # YAML reads that as a number
     (bag / "metadata.yaml").write_text(flow)
     reader = BagReader(bag)
     assert [f.name for f in reader.files] == ["part 1.mcap", "part_2.mcap"]

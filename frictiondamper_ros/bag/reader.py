@@ -309,7 +309,8 @@ def _sequential(chunks: list[ChunkIndex]) -> bool:
     return all(b.message_start_time >= a.message_end_time for a, b in itertools.pairwise(ordered))
 
 
-_PLAIN_FILE = re.compile(r"[A-Za-z0-9_.][A-Za-z0-9_.\-]*")
+_PLAIN_FILE = re.compile(r"[A-Za-z0-9_.][A-Za-z0-9_.\-]*\.mcap")  # a plain YAML scalar that can only be a string
+_PLAIN_WORD = re.compile(r"[A-Za-z][A-Za-z0-9_]*")
 
 
 def _listed_files(text: str) -> tuple[str, list[str]] | None:
@@ -335,7 +336,7 @@ def _listed_files(text: str) -> tuple[str, list[str]] | None:
         if not item.startswith("- ") or not _PLAIN_FILE.fullmatch(item[2:]):
             return None
         names.append(item[2:])
-    if not names or not _PLAIN_FILE.fullmatch(storage[0]):
+    if not names or not _PLAIN_WORD.fullmatch(storage[0]):
         return None
     return storage[0], names
 
