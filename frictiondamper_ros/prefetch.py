@@ -54,9 +54,9 @@ def collector_paused() -> Iterator[None]:
     """Turn the cyclic garbage collector's automatic passes off (a forked worker inherits that).
 
     The pipeline makes no reference cycles (``test_prefetch.py`` checks that a replay leaves none), so reference
-    counting frees everything and the passes, every 700 allocations, only cost time: 2–6 % of an offline replay of
-    two_modes_drift (two interleaved runs), more in two processes, where a pass also writes to the shared pages of the
-    objects it visits. The replay loops still collect the youngest generation every :data:`COLLECT_EVERY` windows,
+    counting frees everything and the passes, every 700 allocations, only cost time: 3–6 % of an offline replay of
+    two_modes_drift in two interleaved A/B runs (in two processes a pass also writes to the shared pages of the
+    objects it visits). The replay loops still collect the youngest generation every :data:`COLLECT_EVERY` windows,
     so that a cycle would not pile up.
     """
     enabled = gc.isenabled()
