@@ -56,7 +56,7 @@ def collector_paused() -> Iterator[None]:
     The pipeline makes no reference cycles (``test_prefetch.py`` checks that a replay leaves none), so reference
     counting frees everything and the passes, every 700 allocations, only cost time: 3–6 % of an offline replay of
     two_modes_drift in two interleaved A/B runs (in two processes a pass also writes to the shared pages of the
-    objects it visits). The replay loops still collect the youngest generation every :data:`COLLECT_EVERY` windows,
+    objects it visits). Both processes still collect the youngest generation every :data:`COLLECT_EVERY` windows,
     so that a cycle would not pile up.
     """
     enabled = gc.isenabled()
@@ -66,6 +66,12 @@ def collector_paused() -> Iterator[None]:
     finally:
         if enabled:
             gc.enable()
+
+
+def _collect_young(window: int) -> None:
+    """Every :data:`COLLECT_EVERY` windows, collect the youngest generation if :func:`collector_paused` is on."""
+    if window % COLLECT_EVERY == 0 and not gc.isenabled():
+        gc.collect(0)
 
 
 def _checksum(samples: np.ndarray) -> int:
@@ -126,8 +132,7 @@ def _work(config: MonitorConfig, chunks: Callable[[], Iterable[Chunk]], state, l
                     except (ValueError, ArithmeticError):
                         prediction = None  # the main pipeline reports it, computing it itself
                 batch.append((number, _checksum(samples), analysis, prediction))
-                if number % COLLECT_EVERY == 0 and not gc.isenabled():
-                    gc.collect(0)
+                _collect_young(number)
             if batch:
                 connection.send(batch)
             with lock:
@@ -283,6 +288,7 @@ class PrefetchingPipeline(MonitorPipeline):
         self._window += 1
         self._speculated = None
         number = self._window
+        _collect_young(number)
         if self._connections:
             self._drain()  # also when the window is the main process's: a full pipe would stall the worker
             if self._valid and self._worker_has(number):

@@ -8,7 +8,6 @@ are read back from an output bag's ``/diagnostics``, whichever path (offline or 
 from __future__ import annotations
 
 import csv
-import gc
 import math
 import statistics
 from collections.abc import Iterable, Iterator
@@ -20,7 +19,7 @@ from frictiondamper_ros.bag.reader import BagError, BagReader
 from frictiondamper_ros.bag.writer import BagWriter
 from frictiondamper_ros.messages import DIAGNOSTICS_TOPIC, OUTPUT_TYPES, output_payloads
 from frictiondamper_ros.monitor import MonitorConfig, MonitorResult
-from frictiondamper_ros.prefetch import COLLECT_EVERY, Chunk, PrefetchingPipeline, collector_paused, cpus_available
+from frictiondamper_ros.prefetch import Chunk, PrefetchingPipeline, collector_paused, cpus_available
 
 VIBRATION_TOPIC = "vibration"
 
@@ -242,8 +241,6 @@ def replay_offline(bag_path: str | Path, output_path: str | Path, config: Monito
                 for name, payload in output_payloads(result, hardware_id, values):
                     writer.write(name, payload, result.stamp_ns, result.stamp_ns)
                 records.append(record_of(result, values))
-                if len(records) % COLLECT_EVERY == 0:
-                    gc.collect(0)
     if csv_path is not None:
         write_csv(records, csv_path)
     return summarise(records)
