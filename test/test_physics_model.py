@@ -372,18 +372,23 @@ OPTIMUM_GRID = [(gamma, r, zeta) for gamma in (0.3, 0.5, 0.7, 1.0) for zeta in (
                 for r in (0.0, 0.6, 0.9, 0.99)]
 
 
-@pytest.mark.parametrize(("gamma", "r", "zeta"), OPTIMUM_GRID)
-def test_optimum_over_the_paper_domain_is_attained_and_beats_a_simulator_scan(gamma, r, zeta):
+def assert_optimum_attained_and_unbeaten(gamma: float, r: float, zeta: float, points: int):
+    """optimum() is attained by the simulator's steady state from rest (both exact to ~1e-12; 1e-9 is a real error)
+    and not beaten by a brute-force simulator scan of ``points`` frictions over (0, full stick); the last point is
+    1e-9 below full stick, like an optimum at the edge, and 1e-9 relative covers two computations of one orbit."""
     opt = optimum(gamma, r, zeta)
     full = smd.full_stick_threshold(r, zeta)
     assert 0.0 < opt.friction_opt < full
-    # Attained: the simulator's steady state from rest at friction_opt (both exact to ~1e-12; 1e-9 is a real error).
     assert periodic_orbit(P(opt.friction_opt, gamma, r, zeta)).e_d == pytest.approx(opt.e_d_max, rel=1e-9)
-    # Not beaten by a brute-force scan over (0, full stick) of the simulator (coarse) or of evaluate() (fine; the
-    # closed forms are checked against the simulator elsewhere). The last point is 1e-9 below full stick, like an
-    # optimum at the edge; 1e-9 relative covers the two computations of the same orbit.
-    frictions = np.linspace(0.0, full, 26)[1:] * (1.0 - 1e-9)
+    frictions = np.linspace(0.0, full, points + 1)[1:] * (1.0 - 1e-9)
     assert max(periodic_orbit(P(float(f), gamma, r, zeta)).e_d for f in frictions) <= opt.e_d_max * (1 + 1e-9)
+    return opt, full
+
+
+@pytest.mark.parametrize(("gamma", "r", "zeta"), OPTIMUM_GRID)
+def test_optimum_over_the_paper_domain_is_attained_and_beats_a_simulator_scan(gamma, r, zeta):
+    opt, full = assert_optimum_attained_and_unbeaten(gamma, r, zeta, points=25)
+    # Nor by a fine scan of evaluate() (the closed forms are checked against the simulator elsewhere).
     frictions = np.linspace(0.0, full, 201)[1:] * (1.0 - 1e-9)
     scan = [evaluate(P(float(f), gamma, r, zeta), stick_slip_threshold=False).e_d for f in frictions]
     assert max(scan) <= opt.e_d_max * (1 + 1e-9)
@@ -410,15 +415,7 @@ def test_optimum_never_raises_near_r_1_with_high_damping(zeta):
     ids=str,
 )
 def test_optimum_beyond_r_1_is_attained_and_beats_a_simulator_scan(gamma, r, zeta):
-    opt = optimum(gamma, r, zeta)
-    full = smd.full_stick_threshold(r, zeta)
-    assert 0.0 < opt.friction_opt < full
-    # Attained from rest (the simulator is exact to ~1e-12; 1e-9 is a real difference).
-    assert periodic_orbit(P(opt.friction_opt, gamma, r, zeta)).e_d == pytest.approx(opt.e_d_max, rel=1e-9)
-    # A brute-force scan of the simulator from rest over (0, full stick) does not beat it (same 1e-9 margin; the
-    # last point is 1e-9 below full stick like an optimum at the edge).
-    frictions = np.linspace(0.0, full, 41)[1:] * (1.0 - 1e-9)
-    assert max(periodic_orbit(P(float(f), gamma, r, zeta)).e_d for f in frictions) <= opt.e_d_max * (1 + 1e-9)
+    assert_optimum_attained_and_unbeaten(gamma, r, zeta, points=40)
 
 
 def test_optimum_rejects_bad_input():
