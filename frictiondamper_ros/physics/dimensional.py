@@ -393,7 +393,7 @@ def _secant_uncertainty(damper: Damper, excitation: Excitation, normal_force: fl
     """Forward differences of :func:`predict` with steps max(σ, 1e-9 × value), the contributions in quadrature."""
     f, x0 = excitation.frequency, excitation.displacement_amplitude
     values = (base.energy_per_cycle, base.power, base.optimal_normal_force, base.max_power)
-    variance = [0.0, 0.0, 0.0, 0.0]
+    contributions = []
     for frequency, amplitude, sigma in ((f + max(frequency_std, 1e-9 * f), x0, frequency_std),
                                         (f, x0 + max(displacement_amplitude_std, 1e-9 * x0),
                                          displacement_amplitude_std)):
@@ -402,8 +402,18 @@ def _secant_uncertainty(damper: Damper, excitation: Excitation, normal_force: fl
         step = (frequency - f) + (amplitude - x0)
         shifted = predict(damper, Excitation(frequency, amplitude), normal_force)
         moved = (shifted.energy_per_cycle, shifted.power, shifted.optimal_normal_force, shifted.max_power)
-        for i in range(4):
-            variance[i] += ((moved[i] - values[i]) / step * sigma) ** 2
+        contributions.append(([(m - v) / step for m, v in zip(moved, values, strict=True)], sigma))
+    return _in_quadrature(contributions)
+
+
+def _in_quadrature(contributions) -> PredictionUncertainty:
+    """σ_Q = √Σ (∂Q/∂p · σ_p)² over (slopes of the four outputs, σ_p) pairs; a zero σ contributes zero (never
+    0 × a non-finite slope)."""
+    variance = [0.0, 0.0, 0.0, 0.0]
+    for slopes, sigma in contributions:
+        if sigma > 0.0:
+            for i in range(4):
+                variance[i] += (slopes[i] * sigma) ** 2
     return PredictionUncertainty(*(math.sqrt(v) for v in variance))
 
 
@@ -476,9 +486,4 @@ def predict_with_uncertainty(
             dn_df = (opt2.friction_opt * scale_n2 - force) / step
             dp_df = (opt2.e_d_max * scale_e2 * f2 - max_power) / step
         frequency = (frequency[0], frequency[1], dn_df, dp_df)
-    variance = [0.0, 0.0, 0.0, 0.0]
-    for slopes, sigma in ((frequency, sigma_f), (amplitude, sigma_x)):
-        if sigma > 0.0:  # a zero σ contributes zero (never 0 × a non-finite slope)
-            for i in range(4):
-                variance[i] += (slopes[i] * sigma) ** 2
-    return prediction, PredictionUncertainty(*(math.sqrt(v) for v in variance))
+    return prediction, _in_quadrature(((frequency, sigma_f), (amplitude, sigma_x)))
