@@ -25,7 +25,8 @@ _UINT32 = struct.Struct("<I").pack
 
 
 def _pad4(length: int) -> bytes:
-    return b"\x00" * (-length % 4)
+    """The zeros that align the offset ``length`` to 4."""
+    return _PADDING[-length % 4]
 
 
 def float32_multi_array(data: np.ndarray, label: str) -> bytes:
@@ -71,7 +72,7 @@ def diagnostic_array(stamp_ns: int, statuses: Iterable[DiagnosticStatusFields], 
     statuses = list(statuses)
     parts = [_ENCAPSULATION, struct.pack("<iI", sec, nanosec)]
     position = _strings(parts, 8, (frame_id,))  # offsets relative to the body, after the encapsulation
-    parts.append(_PADDING[-position % 4])
+    parts.append(_pad4(position))
     position += -position % 4
     parts.append(struct.pack("<I", len(statuses)))
     position += 4
@@ -80,7 +81,7 @@ def diagnostic_array(stamp_ns: int, statuses: Iterable[DiagnosticStatusFields], 
             raise ValueError(f"level must be a byte in [0, 255], got {status.level}")
         parts.append(bytes((status.level,)))
         position = _strings(parts, position + 1, (status.name, status.message, status.hardware_id))
-        parts.append(_PADDING[-position % 4])
+        parts.append(_pad4(position))
         position += -position % 4
         parts.append(struct.pack("<I", len(status.values)))
         position = _key_values(parts, position + 4, status.values)
