@@ -173,29 +173,25 @@ _MESSAGE_HEADER = struct.Struct("<HIQQ")  # channel id, sequence, log time, publ
 _RECORD_HEADER = struct.Struct("<BQ")  # opcode, length
 
 
-def _read_chunk(stream: IO[bytes], chunk: ChunkIndex, scratch: bytearray | None = None) -> bytes:
+def _read_chunk(stream: IO[bytes], chunk: ChunkIndex, scratch: bytearray) -> bytes:
     """Decompressed, CRC-checked records of the chunk at ``chunk`` (raises ValueError if damaged).
 
-    ``scratch``, if given, is reused (grown as needed) for the compressed bytes: a fresh buffer for every chunk costs
-    a page fault per 4 kB, which after a fork (offline replay's worker) is a copy-on-write copy.
+    The compressed bytes are read into ``scratch``, which is grown as needed and reused from chunk to chunk, and
+    decompressed from a view of it: no buffer allocated and copied per chunk.
     """
     stream.seek(chunk.chunk_start_offset)
     size_needed = chunk.chunk_length
-    if scratch is None:
-        raw: bytes | memoryview = stream.read(size_needed)
-        got = len(raw)
-    else:
-        if len(scratch) < size_needed:
-            scratch.extend(bytes(size_needed - len(scratch)))
-        raw = memoryview(scratch)[:size_needed]
-        got = stream.readinto(raw)
+    if len(scratch) < size_needed:
+        scratch.extend(bytes(size_needed - len(scratch)))
+    raw = memoryview(scratch)[:size_needed]
+    got = stream.readinto(raw)
     if got != size_needed or raw[0] != _CHUNK_OPCODE:
         raise ValueError(f"no chunk record at byte {chunk.chunk_start_offset}")
     size, crc, name_length = struct.unpack_from("<QII", raw, 25)
     start = 41 + name_length
     compression = bytes(raw[41:start]).decode("utf-8")
     (length,) = struct.unpack_from("<Q", raw, start)
-    compressed = memoryview(raw)[start + 8:start + 8 + length]  # no copy
+    compressed = raw[start + 8:start + 8 + length]  # no copy
     if compression == "zstd":
         import zstandard
 
