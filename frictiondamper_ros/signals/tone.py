@@ -673,13 +673,7 @@ class ToneEstimator:
         squares = work.squares
         np.multiply(work.spectrum_floats, work.spectrum_floats, squares)
         np.add(work.squares_re, work.squares_im, work.residual_power)  # measured power, until _residual
-        peak = plan.s_lo + int(work.band.argmax())  # 2 <= peak <= size - 3: _seed's 3-bin interpolation, inlined
-        lo, mid, hi = work.residual_power[peak - 1 : peak + 2].tolist()
-        lo, mid, hi = math.sqrt(lo), math.sqrt(mid), math.sqrt(hi)
-        denominator = lo + 2.0 * mid + hi
-        offset = 2.0 * (hi - lo) / denominator if denominator > 0.0 else 0.0
-        offset = -0.5 if offset < -0.5 else 0.5 if offset > 0.5 else offset
-        seed = (plan.e_lo + peak + offset) / plan.bins_per_radian
+        seed = self._seed(plan, work.residual_power, plan.s_lo + int(work.band.argmax()))
         mode = _Fit(seed, 0.0, 0.0, _Moments(plan, work, seed), seed, plan.omega_lo, plan.omega_hi, False, 0.0, None)
         self._newton(plan, work, mode, ())
         modes = [mode]
