@@ -43,8 +43,15 @@ def probe():
     context.try_shutdown()
 
 
-@pytest.mark.parametrize("stop_signal", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
-def test_installed_executable_runs_and_stops_cleanly(colcon_install, installed_env, probe, stop_signal):
+#: Seconds a stopped node may take to exit: 5x the 2 s target that benchmarks/bench_shutdown.py measures, for a
+#: loaded CI machine; a hang (rclpy's SIGTERM race, issue 19) is forever.
+EXIT_SECONDS = 10.0
+
+
+@pytest.mark.parametrize("stop_signals", [(signal.SIGINT,), (signal.SIGTERM,), (signal.SIGINT, signal.SIGINT)],
+                         ids=["SIGINT", "SIGTERM", "SIGINTx2"])
+def test_installed_executable_runs_and_stops_cleanly(colcon_install, installed_env, probe, stop_signals):
+    """Data flows until the signal: SIGINT, SIGTERM, or two SIGINTs 20 ms apart (Ctrl-C under ros2 launch)."""
     process = _start(colcon_install, installed_env)
     try:
         assert wait_for(lambda: probe.vibration.get_subscription_count() > 0, timeout=20), "node did not start"
@@ -63,9 +70,12 @@ def test_installed_executable_runs_and_stops_cleanly(colcon_install, installed_e
             5 * sigma + 1e-9 * truth.optimal_normal_force)
         assert abs(probe.values("squeal/frequency")[-1].data - frequency) <= 5 * float(last["mode0.frequency_std [Hz]"])
     finally:
-        process.send_signal(stop_signal)
+        for index, signum in enumerate(stop_signals):
+            if index:
+                time.sleep(0.02)
+            process.send_signal(signum)
         try:
-            _, stderr = process.communicate(timeout=20)
+            _, stderr = process.communicate(timeout=EXIT_SECONDS)
         except subprocess.TimeoutExpired:
             process.kill()
             raise
