@@ -17,11 +17,9 @@ from __future__ import annotations
 import sys
 
 import numpy as np
-import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, SetParametersResult
 from rclpy.event_handler import PublisherEventCallbacks
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -29,6 +27,7 @@ from std_msgs.msg import Float32MultiArray, Float64, String
 
 from frictiondamper_ros.messages import DIAGNOSTICS_TOPIC, NODE_NAME, NUMERIC_TOPICS, REGIME_TOPIC, output_payloads
 from frictiondamper_ros.monitor import PARAMETERS, Level, MonitorConfig, MonitorPipeline, MonitorResult, ParameterSpec
+from frictiondamper_ros.ros.executable import run_node
 
 #: Seconds between repeats of the same kind of log message.
 LOG_THROTTLE = 5.0
@@ -121,21 +120,7 @@ class SquealMonitor(Node):
 
 def main(args: list[str] | None = None) -> int:
     """Run the node until SIGINT/SIGTERM; returns 0 on a clean shutdown, 2 on invalid parameters."""
-    rclpy.init(args=args)
-    node = None
-    try:
-        node = SquealMonitor()
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except ValueError as error:  # a parameter file that breaks a rule between parameters
-        print(f"{NODE_NAME}: {error}", file=sys.stderr)
-        return 2
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return 0
+    return run_node(SquealMonitor, NODE_NAME, args)
 
 
 if __name__ == "__main__":

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import contextlib
 import logging
-import signal
 import sys
 import threading
 from collections.abc import Callable, Iterator
@@ -31,22 +30,15 @@ def ros_node(name: str, on_stop: Callable[[], None]) -> Iterator[tuple[Any, thre
 
     ensure_loopback_domain()  # before rclpy starts: DDS on loopback, a domain of our own, unless the user set them
     import rclpy
-    from rclpy.signals import SignalHandlerOptions
 
-    stop = threading.Event()
+    from frictiondamper_ros.ros.executable import init, stop_on_signals
 
-    def handler(signum: int, frame: object) -> None:
-        stop.set()
-        on_stop()
-
-    previous = {sig: signal.signal(sig, handler) for sig in (signal.SIGINT, signal.SIGTERM)}
-    context = rclpy.Context()
-    rclpy.init(context=context, signal_handler_options=SignalHandlerOptions.NO)
-    node = rclpy.create_node(name, context=context, start_parameter_services=False)
-    try:
-        yield node, stop
-    finally:
-        node.destroy_node()
-        rclpy.try_shutdown(context=context)
-        for sig, old in previous.items():
-            signal.signal(sig, old)
+    with stop_on_signals(on_stop) as stop:
+        context = rclpy.Context()
+        init(context=context)
+        node = rclpy.create_node(name, context=context, start_parameter_services=False)
+        try:
+            yield node, stop
+        finally:
+            node.destroy_node()
+            rclpy.try_shutdown(context=context)

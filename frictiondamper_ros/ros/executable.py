@@ -1,0 +1,101 @@
+"""Start-up, spinning and shutdown shared by every rclpy executable of the package.
+
+Why the package handles SIGINT and SIGTERM itself
+-------------------------------------------------
+rclpy's own handlers (Jazzy, rclpy 7.1) wake a background thread that first triggers the executors' signal guard
+conditions and then calls ``rcl_shutdown()`` on every context, without the contexts' ``on_shutdown`` callbacks that
+would wake an executor. An executor that wakes up on the guard condition *before* the context is shut down sees a
+context that is still valid, finds nothing to do and waits again, with no timeout under ``rclpy.spin``; the
+shutdown then never wakes it. SIGINT still ends such a process, because rclpy chains it to Python's handler, which
+raises ``KeyboardInterrupt`` in the main thread; SIGTERM has no Python handler to chain to and hangs (issue 19:
+4 of 8 bare rclpy nodes, 2 of 12 ``squeal_monitor`` runs). A second SIGINT during clean-up (``ros2 launch``
+forwards one after the terminal's) raised ``KeyboardInterrupt`` inside ``destroy_node``.
+
+So rclpy is initialised with ``SignalHandlerOptions.NO``; SIGINT and SIGTERM only set an event
+(:func:`stop_on_signals`), and :func:`spin_until` waits at most :data:`POLL_SECONDS` at a time, so it notices the
+event, or a context shut down behind its back, within that bound. No exception is ever raised from a signal, so the
+shutdown path cannot be interrupted by a second one.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import signal
+import sys
+import threading
+from collections.abc import Callable, Iterator, Sequence
+
+import rclpy
+from rclpy.executors import Executor, ExternalShutdownException, SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.signals import SignalHandlerOptions
+
+#: Longest wait of the executor before it looks at the stop event again [s]: the shutdown latency it adds.
+POLL_SECONDS = 0.1
+
+#: Signals that ask an executable to stop.
+STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
+
+
+@contextlib.contextmanager
+def stop_on_signals(on_stop: Callable[[], None] | None = None, *, restore: bool = True) -> Iterator[threading.Event]:
+    """Turn SIGINT and SIGTERM into an event (and a call of ``on_stop``) for the duration of the block.
+
+    The handlers only set the event and call ``on_stop``: they never raise, so a signal arriving during clean-up
+    is harmless. The previous handlers are restored on exit unless ``restore`` is false (an executable that is
+    about to end keeps them, so a late second signal cannot raise during interpreter shutdown). Must be entered
+    from the main thread.
+    """
+    stop = threading.Event()
+
+    def handler(_signum: int, _frame: object) -> None:
+        stop.set()
+        if on_stop is not None:
+            on_stop()
+
+    previous = {signum: signal.signal(signum, handler) for signum in STOP_SIGNALS}
+    try:
+        yield stop
+    finally:
+        if restore:
+            for signum, old in previous.items():
+                signal.signal(signum, old)
+
+
+def init(args: Sequence[str] | None = None, context: rclpy.context.Context | None = None) -> None:
+    """``rclpy.init`` without rclpy's signal handlers (see the module docstring)."""
+    rclpy.init(args=args, context=context, signal_handler_options=SignalHandlerOptions.NO)
+
+
+def spin_until(executor: Executor, stop: threading.Event) -> None:
+    """Spin ``executor`` until ``stop`` is set or its context is shut down, waiting at most ``POLL_SECONDS``."""
+    try:
+        while not stop.is_set() and executor.context.ok():
+            executor.spin_once(timeout_sec=POLL_SECONDS)
+    except ExternalShutdownException:  # the context was shut down while the executor waited
+        pass
+
+
+def run_node(make_node: Callable[[], Node], name: str, args: Sequence[str] | None = None) -> int:
+    """The ``main()`` of a node executable: init, make the node, spin until SIGINT/SIGTERM, clean up.
+
+    Returns 0 on a clean shutdown and 2 when ``make_node`` rejects its parameters with ``ValueError`` (the
+    message is printed on one line, prefixed with ``name``).
+    """
+    with stop_on_signals(restore=False) as stop:
+        init(args)
+        node = None
+        executor = SingleThreadedExecutor()
+        try:
+            node = make_node()
+            executor.add_node(node)
+            spin_until(executor, stop)
+        except ValueError as error:  # a parameter file that breaks a rule
+            print(f"{name}: {error}", file=sys.stderr)
+            return 2
+        finally:
+            executor.shutdown()
+            if node is not None:
+                node.destroy_node()
+            rclpy.try_shutdown()
+    return 0

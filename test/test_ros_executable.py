@@ -1,0 +1,74 @@
+"""Signals and spinning of the package's executables (frictiondamper_ros.ros.executable), in this process."""
+
+from __future__ import annotations
+
+import os
+import signal
+import threading
+import time
+
+import pytest
+import rclpy
+from rclpy.executors import SingleThreadedExecutor
+
+from frictiondamper_ros.ros.executable import POLL_SECONDS, init, spin_until, stop_on_signals
+
+
+@pytest.fixture
+def executor():
+    context = rclpy.Context()
+    init(context=context)
+    node = rclpy.create_node("spin_probe", context=context, start_parameter_services=False)
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(node)
+    yield executor
+    executor.shutdown()
+    node.destroy_node()
+    context.try_shutdown()
+
+
+def _spin_in_thread(executor, stop: threading.Event) -> threading.Thread:
+    thread = threading.Thread(target=spin_until, args=(executor, stop), daemon=True)
+    thread.start()
+    time.sleep(5 * POLL_SECONDS)  # the executor is inside its wait now
+    assert thread.is_alive()
+    return thread
+
+
+def test_spin_ends_when_the_context_is_shut_down_behind_its_back(executor):
+    """What rclpy's signal thread does on SIGTERM: rcl_shutdown() with no on_shutdown callback to wake the executor.
+
+    ``rclpy.spin`` waits forever here (it has no timeout); ``spin_until`` notices within its poll interval. The
+    join allows 20 poll intervals: a loaded CI machine can delay the thread that much, a hang is forever.
+    """
+    thread = _spin_in_thread(executor, threading.Event())
+    executor.context.handle.shutdown()  # rcl_shutdown only, as rclpy::shutdown_contexts() does
+    thread.join(timeout=20 * POLL_SECONDS)
+    assert not thread.is_alive(), "spin did not notice the shut-down context"
+
+
+def test_spin_ends_when_stop_is_set(executor):
+    stop = threading.Event()
+    thread = _spin_in_thread(executor, stop)
+    stop.set()
+    thread.join(timeout=20 * POLL_SECONDS)
+    assert not thread.is_alive()
+
+
+@pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
+def test_signals_set_the_event_and_never_raise(signum):
+    calls = []
+    before = signal.getsignal(signum)
+    with stop_on_signals(lambda: calls.append(1)) as stop:
+        os.kill(os.getpid(), signum)
+        os.kill(os.getpid(), signum)  # a second one during "clean-up" is just as harmless
+        time.sleep(0.05)  # Python runs the handler at its next bytecode in the main thread
+        assert stop.is_set()
+    assert calls == [1, 1]
+    assert signal.getsignal(signum) is before
+
+
+def test_init_installs_no_rclpy_signal_handlers(executor):
+    from rclpy.signals import SignalHandlerOptions, get_current_signal_handlers_options
+
+    assert get_current_signal_handlers_options() == SignalHandlerOptions.NO
