@@ -27,6 +27,7 @@ setup(
         ("share/" + package_name, ["package.xml"]),
         *_share_tree("config"),
         *_share_tree("bags"),
+        *_share_tree("launch"),
     ],
     python_requires=">=3.10",
     # Only what pip must bring on a machine without ROS. rclpy and the message packages come from the ROS

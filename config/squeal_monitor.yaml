@@ -1,7 +1,8 @@
-# Parameters of the squeal_monitor node (ROS 2 parameter-file format):
+# Parameters of the squeal_monitor node (ROS 2 parameter-file format; the /** key applies them to a monitor of
+# any name and namespace, e.g. one per wheel under ros2 launch):
 #   ros2 run frictiondamper_ros squeal_monitor --ros-args --params-file config/squeal_monitor.yaml
 # SI units throughout (REP-103). `ros2 param describe /squeal_monitor <name>` prints each one's description and range.
-squeal_monitor:
+/**:                               # every node that loads the file, whatever its name and namespace
   ros__parameters:
     sample_rate: 51200.0            # [Hz] sample rate of the vibration stream (a change resets the stream)
     measured_quantity: acceleration # acceleration [m/s^2] | velocity [m/s] | displacement [m]

@@ -93,3 +93,25 @@ def test_invalid_parameter_file_fails_with_a_message(colcon_install, installed_e
     assert run.returncode == 2
     assert "must not exceed damper.static_friction_coefficient" in run.stderr
     assert "Traceback" not in run.stderr
+
+
+def test_parameter_file_applies_to_a_namespaced_renamed_node(colcon_install, installed_env, probe, tmp_path):
+    """The installed file is keyed ``/**:``, so a monitor under a namespace and another name still takes it."""
+    from rcl_interfaces.srv import GetParameters
+
+    params = tmp_path / "params.yaml"
+    params.write_text(CONFIG_FILE.read_text().replace("sample_rate: 51200.0", "sample_rate: 48000.0"))
+    executable = colcon_install / "lib" / "frictiondamper_ros" / "squeal_monitor"
+    process = subprocess.Popen([str(executable), "--ros-args", "--params-file", str(params),
+                                "-r", "__ns:=/wheel1", "-r", "__node:=left_monitor"],
+                               env=installed_env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        client = probe.create_client(GetParameters, "/wheel1/left_monitor/get_parameters")
+        assert client.wait_for_service(timeout_sec=20), "node did not start"
+        future = client.call_async(GetParameters.Request(names=["sample_rate"]))
+        assert wait_for(future.done, timeout=10)
+        assert future.result().values[0].double_value == 48000.0
+    finally:
+        process.send_signal(signal.SIGINT)
+        _, stderr = process.communicate(timeout=EXIT_SECONDS)
+    assert process.returncode == 0, stderr

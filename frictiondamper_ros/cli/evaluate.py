@@ -11,7 +11,7 @@ Dimensional (SI) form::
         (--displacement-amplitude M | --velocity-amplitude M_S | --acceleration-amplitude M_S2) [--json]
 
 ``--config FILE`` takes the damper (and normal force) from the squeal_monitor ROS parameter file
-(``squeal_monitor: ros__parameters: damper: {...}``); flags given on the command line override it.
+(``/**: ros__parameters: damper: {...}``); flags given on the command line override it.
 Bad input exits with status 2 and one line on stderr naming the parameter and its valid range.
 """
 
@@ -102,7 +102,7 @@ def load_config(args: argparse.Namespace) -> None:
     except ValueError as error:
         raise InputError(f"--config cannot be read as a squeal_monitor parameter file: {error}") from None
     if not any(name.startswith("damper.") for name in values):
-        raise InputError(f"--config has no damper parameters (squeal_monitor: ros__parameters: damper: ...): "
+        raise InputError(f"--config has no damper parameters (/**: ros__parameters: damper: ...): "
                          f"{args.config}")
     for key, name in CONFIG_KEYS.items():
         if f"damper.{key}" in values and getattr(args, name, None) is None and hasattr(args, name):
