@@ -42,6 +42,7 @@ setup(
             "colcon-common-extensions>=0.3",
             "rosbags>=0.10",
             "ruff>=0.6",
+            "import-linter>=2.0",
         ],
     },
     zip_safe=True,
@@ -52,7 +53,7 @@ setup(
     entry_points={
         "console_scripts": [
             "frictiondamper = frictiondamper_ros.cli.main:main",
-            "squeal_monitor = frictiondamper_ros.node:main",
+            "squeal_monitor = frictiondamper_ros.ros.squeal_monitor:main",
         ],
     },
 )

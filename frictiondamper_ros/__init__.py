@@ -1,7 +1,9 @@
 """frictiondamper_ros: railway-wheel squeal monitoring and ring-damper friction dissipation.
 
-Layers (arrows point one way): ``physics`` and ``signals`` are plain Python (no ROS); ``monitor`` joins them
-into one pipeline; ``bag``, ``node`` and ``cli`` adapt it to rosbag2 files, ROS 2 and the command line.
+Layers (arrows point one way, ``.importlinter`` keeps them so): ``physics``, ``signals`` and ``bag`` (rosbag2
+files) are plain Python; ``monitor`` joins physics and signals into one pipeline; ``scenario`` and ``analysis``
+write and analyse recordings offline; ``ros`` (everything that imports rclpy) and ``charts`` adapt them to ROS 2
+and to figures; ``cli`` is the command line over all of them.
 """
 
 from importlib.metadata import PackageNotFoundError, version

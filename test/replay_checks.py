@@ -8,10 +8,11 @@ from pathlib import Path
 
 import numpy as np
 
+from frictiondamper_ros.analysis import DiagnosticRecord, vibration_chunks
+from frictiondamper_ros.analysis.diagnostics import record_of
 from frictiondamper_ros.bag.reader import BagReader
 from frictiondamper_ros.monitor import MonitorConfig, MonitorPipeline
 from frictiondamper_ros.physics.dimensional import Excitation, predict
-from frictiondamper_ros.replay import DiagnosticRecord, record_of, vibration_chunks
 
 ROOT = Path(__file__).resolve().parents[1]
 BAGS = sorted(p.name for p in (ROOT / "bags").iterdir() if p.is_dir())

@@ -16,7 +16,8 @@ from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from std_msgs.msg import Float32MultiArray, Float64, String
 
-from frictiondamper_ros.messages import NUMERIC_TOPICS, REGIME_TOPIC
+from frictiondamper_ros.monitor.outputs import NUMERIC_TOPICS
+from frictiondamper_ros.monitor.topics import REGIME_TOPIC
 
 OUTPUT_TOPICS = (*NUMERIC_TOPICS, REGIME_TOPIC)
 

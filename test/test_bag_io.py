@@ -18,7 +18,7 @@ from rclpy.serialization import serialize_message
 from rosbags.highlevel import AnyReader
 from std_msgs.msg import Float32MultiArray, Float64, MultiArrayDimension, String
 
-from frictiondamper_ros.bag import _yaml, schema
+from frictiondamper_ros.bag import schema, yaml_text
 from frictiondamper_ros.bag.qos import (
     DURATION_INFINITE_NS,
     QosProfile,
@@ -124,17 +124,20 @@ def test_schema_of_unknown_type_raises():
 
 # -- QoS ------------------------------------------------------------------------------------------------------------
 
-def test_qos_profiles_text_is_yaml_cpp_layout():
+def test_qos_profiles_text_reads_and_reads_as_rosbag2s():
     # What rosbag2 Jazzy's serialize_rclcpp_qos_vector (YAML::Dump) gives for one default publisher on the graph.
-    expected = ("- history: unknown\n  depth: 0\n  reliability: reliable\n  durability: volatile\n"
+    rosbag2_text = ("- history: unknown\n  depth: 0\n  reliability: reliable\n  durability: volatile\n"
                 "  deadline:\n    sec: 9223372036\n    nsec: 854775807\n"
                 "  lifespan:\n    sec: 9223372036\n    nsec: 854775807\n"
                 "  liveliness: automatic\n"
                 "  liveliness_lease_duration:\n    sec: 9223372036\n    nsec: 854775807\n"
                 "  avoid_ros_namespace_conventions: false")
-    assert dump_qos_profiles([QosProfile()]) == expected
+    assert parse_qos_profiles(rosbag2_text) == (QosProfile(),)
+    # Ours is PyYAML's block layout: the same YAML document (what yaml-cpp in rosbag2 reads), byte-stable.
+    ours = dump_qos_profiles([QosProfile()])
+    assert yaml.safe_load(ours) == yaml.safe_load(rosbag2_text)
+    assert ours == dump_qos_profiles([QosProfile()]) and parse_qos_profiles(ours) == (QosProfile(),)
     assert dump_qos_profiles([]) == "[]"
-    assert parse_qos_profiles(expected) == (QosProfile(),)
 
 
 def test_qos_parses_legacy_integer_codes_and_foxy_infinity():
@@ -271,7 +274,7 @@ def test_metadata_yaml_parses_and_counts_match(tmp_path):
     messages = write_sample_bag(bag)
     text = (bag / "metadata.yaml").read_text()
     info = yaml.safe_load(text)["rosbag2_bagfile_information"]
-    assert text == _yaml.dump({"rosbag2_bagfile_information": info})  # the writer indents the mcap record's dump
+    assert text == yaml_text.dump({"rosbag2_bagfile_information": info})  # deterministic: exact text
     log_times = [log_time for _, _, log_time, _ in messages]
     assert info["version"] == 9 and info["storage_identifier"] == "mcap"
     assert info["message_count"] == len(messages)
@@ -294,22 +297,19 @@ def test_metadata_yaml_parses_and_counts_match(tmp_path):
         assert reader.duration == max(log_times) - min(log_times) + 1  # rosbags counts the end inclusively
 
 
-def test_file_list_is_read_like_the_yaml_parser_reads_it(tmp_path):
-    # The reader takes the file list straight off the lines rosbag2 writes and parses the YAML only otherwise.
-    from frictiondamper_ros.bag.reader import _listed_files
-
+def test_file_list_is_read_from_the_yaml(tmp_path):
+    # The reader takes the file list from the parsed metadata.yaml, whatever its YAML layout.
     bag = tmp_path / "meta"
     write_sample_bag(bag)
     text = (bag / "metadata.yaml").read_text()
     for metadata in [bag / "metadata.yaml", *sorted((Path(__file__).parents[1] / "bags").glob("*/metadata.yaml"))]:
         info = yaml.safe_load(metadata.read_text())["rosbag2_bagfile_information"]
-        assert _listed_files(metadata.read_text()) == (info["storage_identifier"], info["relative_file_paths"])
+        assert [f.name for f in BagReader(metadata.parent).files] == info["relative_file_paths"]
     # Two files, listed in flow style with a quoted name: not rosbag2's layout, so the YAML parser reads it.
     (bag / "meta_0.mcap").rename(bag / "part 1.mcap")
     shutil.copyfile(bag / "part 1.mcap", bag / "part_2.mcap")
-    flow = text.replace("relative_file_paths:\n    - meta_0.mcap", "relative_file_paths: ['part 1.mcap', part_2.mcap]")
-    assert flow != text and _listed_files(flow) is None
-    assert _listed_files(text.replace("- meta_0.mcap", "- 1e5")) is None  # YAML reads that as a number
+    flow = text.replace("relative_file_paths:\n  - meta_0.mcap", "relative_file_paths: ['part 1.mcap', part_2.mcap]")
+    assert flow != text
     (bag / "metadata.yaml").write_text(flow)
     reader = BagReader(bag)
     assert [f.name for f in reader.files] == ["part 1.mcap", "part_2.mcap"]

@@ -362,7 +362,7 @@ def output_bag(tmp_path_factory) -> Path:
     from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 
     from frictiondamper_ros.bag.writer import BagWriter
-    from frictiondamper_ros.messages import DIAGNOSTICS_TOPIC, NODE_NAME
+    from frictiondamper_ros.monitor.topics import DIAGNOSTICS_TOPIC, NODE_NAME
 
     path = tmp_path_factory.mktemp("bags") / "output"
     with BagWriter(path) as writer:

@@ -145,3 +145,40 @@ def test_colcon_build_installs_entry_points_and_share(colcon_install, installed_
     run = subprocess.run([str(prefix / "lib" / PACKAGE / "frictiondamper"), "--version"], env=installed_env,
                          cwd=tmp_path, capture_output=True, text=True, check=True, timeout=60)
     assert run.stdout.strip() == f"frictiondamper {_manifest().version}"
+
+
+def test_import_contracts_hold():
+    # The layers of DESIGN.md and "only ros/ and cli/ import rclpy", as .importlinter states them.
+    lint = Path(sys.executable).with_name("lint-imports")
+    command = [str(lint)] if lint.is_file() else [sys.executable, "-m", "importlinter.cli"]
+    done = subprocess.run([*command, "--config", str(ROOT / ".importlinter")], cwd=ROOT, capture_output=True,
+                          text=True, timeout=300)
+    assert done.returncode == 0, done.stdout + done.stderr
+    assert "0 broken" in done.stdout
+
+
+def test_offline_analysis_and_the_command_line_start_no_ros(tmp_path):
+    # import-linter sees imports, not what runs: the offline path (reading recordings, analysing one, reading the
+    # outputs back, the CLI's parser) must not load rclpy or a message package at all.
+    script = (
+        "import sys\n"
+        "from frictiondamper_ros.analysis import analyse_recording, read_diagnostics\n"
+        "from frictiondamper_ros.cli.main import build_parser, main\n"
+        "build_parser()\n"
+        f"analyse_recording({str(ROOT / 'bags' / 'curve_squeal')!r}, output={str(tmp_path / 'out')!r})\n"
+        f"assert read_diagnostics({str(tmp_path / 'out')!r})\n"
+        f"assert main(['analyse', {str(ROOT / 'bags' / 'rolling_no_squeal')!r}, '-q']) == 0\n"
+        "loaded = sorted(m for m in sys.modules if m.split('.')[0] in "
+        "('rclpy', 'std_msgs', 'diagnostic_msgs', 'rcl_interfaces', 'rosidl_runtime_py'))\n"
+        "assert not loaded, loaded\n"
+    )
+    subprocess.run([sys.executable, "-c", script], check=True, timeout=120, cwd=tmp_path)
+
+
+def test_node_runs_as_a_module():
+    # `python -m frictiondamper_ros.ros.squeal_monitor` is how live replay starts the node: it reaches the node's
+    # parameter validation (dynamic friction above static) and exits with its status 2, naming the rule.
+    done = subprocess.run([sys.executable, "-m", "frictiondamper_ros.ros.squeal_monitor", "--ros-args", "-p",
+                           "damper.dynamic_friction_coefficient:=0.9"], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 2, done.stderr
+    assert "squeal_monitor: damper.dynamic_friction_coefficient must not exceed" in done.stderr

@@ -48,7 +48,42 @@ def fit_amplitude(samples: np.ndarray, frequency: float, sample_rate: float) -> 
 
 # -- determinism ----------------------------------------------------------------------------------------------------
 
-def test_same_seed_same_bytes_across_processes(tmp_path):
+def assert_same_recording(a: Path, b: Path) -> None:
+    """Two recordings of one scenario hold the same messages: every deterministic byte equal, the samples and the
+    truth numbers equal to within what floating point may differ by between machines.
+
+    The samples are sums of vectorised numpy and scipy math (sin, exp, an IIR filter), which is not bit-identical
+    across CPUs (SIMD paths): a few float64 ulps, at most one float32 ulp (6e-8 relative) once stored. 1e-6 of the
+    recording's peak is ~16 float32 ulps of the peak and still >100x below the sensor noise (0.1-0.3 m/s² RMS),
+    so nothing a test or an estimate can see. Bools, times, layouts, metadata and schemas are compared exactly.
+    """
+    names = (a.name, b.name)
+    metadata = [(bag / "metadata.yaml").read_text().replace(f"{bag.name}_0.mcap", "X_0.mcap") for bag in (a, b)]
+    assert metadata[0] == metadata[1], names
+    ours, theirs = (list(BagReader(bag).messages(deserialize=False)) for bag in (a, b))
+    assert [(m.topic, m.type_name, m.log_time_ns, m.publish_time_ns) for m in ours] == [
+        (m.topic, m.type_name, m.log_time_ns, m.publish_time_ns) for m in theirs], names
+    samples = [[], []]
+    for one, other in zip(ours, theirs, strict=True):
+        if one.type_name == "std_msgs/msg/Float32MultiArray":
+            for side, message in enumerate((one, other)):
+                chunk = cdr.decode_float32_multi_array(message.data)
+                samples[side].append(chunk.data)
+                assert bytes(message.data)[:len(message.data) - chunk.data.nbytes] == bytes(
+                    one.data)[:len(one.data) - chunk.data.nbytes]  # encapsulation, layout, padding: exact
+        elif one.type_name == "std_msgs/msg/Float64":
+            # Truth numbers from the same vectorised math: 1e-12 relative, far from any physical difference.
+            x, y = cdr.decode_float64(one.data), cdr.decode_float64(other.data)
+            assert (math.isnan(x) and math.isnan(y)) or x == pytest.approx(y, rel=1e-12, abs=1e-300), (one.topic, x, y)
+        else:
+            assert bytes(one.data) == bytes(other.data), one.topic
+    if samples[0]:
+        x, y = np.concatenate(samples[0]), np.concatenate(samples[1])
+        peak = float(np.max(np.abs(x)))
+        assert np.max(np.abs(x.astype(float) - y)) <= 1e-6 * peak, names
+
+
+def test_same_seed_same_recording_across_processes(tmp_path):
     scenario_file = tmp_path / "small.yaml"
     import yaml
 
@@ -57,23 +92,22 @@ def test_same_seed_same_bytes_across_processes(tmp_path):
     # Another interpreter through the command line: no hidden state (clock, uninitialised CDR padding) leaks in.
     subprocess.run([sys.executable, "-m", "frictiondamper_ros.cli.main", "simulate", str(scenario_file), "-o",
                     str(tmp_path / "b")], check=True, capture_output=True, timeout=120)
-    for name in ("_0.mcap", "metadata.yaml"):
-        a = (tmp_path / "a" / ("a" + name if name.startswith("_") else name)).read_bytes()
-        b = (tmp_path / "b" / ("b" + name if name.startswith("_") else name)).read_bytes()
-        # The data file's name is recorded (metadata.yaml, the mcap's rosbag2 metadata record): a_0 vs b_0.
-        assert a.replace(b"a_0.mcap", b"X_0.mcap") == b.replace(b"b_0.mcap", b"X_0.mcap")
+    assert_same_recording(tmp_path / "a", tmp_path / "b")
     write_bag(synthesize(load_scenario(scenario_file), seed=5), tmp_path / "c")
-    assert (tmp_path / "c" / "c_0.mcap").read_bytes() != (tmp_path / "a" / "a_0.mcap").read_bytes().replace(
-        b"a_0", b"c_0")
+    other = [cdr.decode_float32_multi_array(m.data).data
+             for m in BagReader(tmp_path / "c").messages(topics="/vibration", deserialize=False)]
+    same = [cdr.decode_float32_multi_array(m.data).data
+            for m in BagReader(tmp_path / "a").messages(topics="/vibration", deserialize=False)]
+    # Another seed, other noise: the samples differ by the noise itself, not by rounding.
+    assert np.std(np.concatenate(other) - np.concatenate(same)) > 0.05
 
 
 @pytest.mark.parametrize("name", BUNDLED)
 def test_bundled_bag_is_what_its_scenario_gives(tmp_path, name):
-    # The committed bag is reproduced byte for byte by the documented regeneration command (bags/README.md).
+    # The committed bag is what the documented regeneration command (bags/README.md) gives, on any machine.
     out = tmp_path / name
     write_bag(synthesize(load_scenario(BAGS / name / "scenario.yaml")), out)
-    assert (out / f"{name}_0.mcap").read_bytes() == (BAGS / name / f"{name}_0.mcap").read_bytes()
-    assert (out / "metadata.yaml").read_bytes() == (BAGS / name / "metadata.yaml").read_bytes()
+    assert_same_recording(out, BAGS / name)
 
 
 # -- truth against the samples --------------------------------------------------------------------------------------

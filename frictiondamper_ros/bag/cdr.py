@@ -1,4 +1,5 @@
-"""CDR (XCDR1, little-endian) encoders for the message types this package writes, and a zero-copy decoder for
+"""CDR (XCDR1, little-endian) encoders for the message types this package writes, decoders for the ones it reads
+back without rclpy (``Float64``, ``Bool``, ``String``, ``DiagnosticArray``), and a zero-copy decoder for
 ``std_msgs/msg/Float32MultiArray`` (the vibration chunks), ~20x faster than ``deserialize_message``.
 
 The encoders cover the simulator's ``std_msgs`` and the node's outputs (``Float64``, ``String``,
@@ -208,3 +209,83 @@ def decode_float32_multi_array(payload: bytes) -> Float32MultiArrayView:
         raise ValueError(f"Float32MultiArray payload holds fewer than the {count} samples it announces")
     data = np.frombuffer(body, dtype="<f4", count=count, offset=position)
     return Float32MultiArrayView(tuple(dims), data_offset, data)
+
+
+class _Cursor:
+    """Reads CDR primitives off a message body, aligning each to its size (offsets relative to the body)."""
+
+    def __init__(self, payload: bytes, type_name: str) -> None:
+        view = memoryview(payload)
+        if len(view) < 4 or bytes(view[:2]) != b"\x00\x01":
+            raise ValueError(f"{type_name} payload must be little-endian CDR (starts 00 01), got {bytes(view[:4])!r}")
+        self.body = view[4:]
+        self.position = 0
+        self.type_name = type_name
+
+    def unpack(self, layout: struct.Struct, align: int) -> tuple:
+        self.position += -self.position % align
+        end = self.position + layout.size
+        if end > len(self.body):
+            raise ValueError(f"{self.type_name} payload is truncated")
+        values = layout.unpack_from(self.body, self.position)
+        self.position = end
+        return values
+
+    def string(self) -> str:
+        (length,) = self.unpack(_UINT32_STRUCT, 4)
+        end = self.position + length
+        if length == 0 or end > len(self.body) or self.body[end - 1] != 0:
+            raise ValueError(f"{self.type_name} payload has a bad string")
+        text = bytes(self.body[self.position:end - 1]).decode("utf-8")
+        self.position = end
+        return text
+
+
+_UINT32_STRUCT = struct.Struct("<I")
+_BYTE = struct.Struct("<B")
+_DOUBLE = struct.Struct("<d")
+_TIME = struct.Struct("<iI")
+
+
+def decode_float64(payload: bytes) -> float:
+    """The ``data`` of a CDR ``std_msgs/msg/Float64``."""
+    return _Cursor(payload, "Float64").unpack(_DOUBLE, 8)[0]
+
+
+def decode_boolean(payload: bytes) -> bool:
+    """The ``data`` of a CDR ``std_msgs/msg/Bool``."""
+    return _Cursor(payload, "Bool").unpack(_BYTE, 1)[0] != 0
+
+
+def decode_string(payload: bytes) -> str:
+    """The ``data`` of a CDR ``std_msgs/msg/String``."""
+    return _Cursor(payload, "String").string()
+
+
+@dataclass(frozen=True)
+class DiagnosticArrayFields:
+    """A decoded ``diagnostic_msgs/msg/DiagnosticArray``: ``header.stamp`` in ns, ``header.frame_id``, statuses."""
+
+    stamp_ns: int
+    frame_id: str
+    statuses: tuple[DiagnosticStatusFields, ...]
+
+
+def decode_diagnostic_array(payload: bytes) -> DiagnosticArrayFields:
+    """Decode CDR bytes of a ``diagnostic_msgs/msg/DiagnosticArray`` (the inverse of :func:`diagnostic_array`).
+
+    Raises
+    ------
+    ValueError
+        If the bytes are not a little-endian CDR DiagnosticArray.
+    """
+    cursor = _Cursor(payload, "DiagnosticArray")
+    sec, nanosec = cursor.unpack(_TIME, 4)
+    frame_id = cursor.string()
+    statuses = []
+    for _ in range(cursor.unpack(_UINT32_STRUCT, 4)[0]):
+        (level,) = cursor.unpack(_BYTE, 1)
+        name, message, hardware_id = cursor.string(), cursor.string(), cursor.string()
+        values = tuple((cursor.string(), cursor.string()) for _ in range(cursor.unpack(_UINT32_STRUCT, 4)[0]))
+        statuses.append(DiagnosticStatusFields(level, name, message, hardware_id, values))
+    return DiagnosticArrayFields(sec * 1_000_000_000 + nanosec, frame_id, tuple(statuses))

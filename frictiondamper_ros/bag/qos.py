@@ -15,9 +15,7 @@ from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, replace
 from typing import Any
 
-import yaml
-
-from frictiondamper_ros.bag import _yaml
+from frictiondamper_ros.bag import yaml_text
 
 __all__ = [
     "DURATION_INFINITE_NS",
@@ -109,44 +107,6 @@ class QosProfile:
             avoid_ros_namespace_conventions=bool(node.get("avoid_ros_namespace_conventions", False)),
         )
 
-    # -- rclpy --------------------------------------------------------------------------------------------------
-    @classmethod
-    def from_rclpy(cls, qos: Any) -> QosProfile:
-        """Convert an ``rclpy.qos.QoSProfile`` (e.g. ``TopicEndpointInfo.qos_profile``)."""
-        return cls(
-            history=qos.history.name.lower(),
-            depth=int(qos.depth),
-            reliability=qos.reliability.name.lower(),
-            durability=qos.durability.name.lower(),
-            deadline_ns=int(qos.deadline.nanoseconds),
-            lifespan_ns=int(qos.lifespan.nanoseconds),
-            liveliness=qos.liveliness.name.lower(),
-            liveliness_lease_duration_ns=int(qos.liveliness_lease_duration.nanoseconds),
-            avoid_ros_namespace_conventions=bool(qos.avoid_ros_namespace_conventions),
-        )
-
-    def to_rclpy(self) -> Any:
-        """Return an ``rclpy.qos.QoSProfile``; ``unknown`` history becomes keep_last with depth >= 1."""
-        from rclpy.duration import Duration
-        from rclpy.qos import DurabilityPolicy, HistoryPolicy, LivelinessPolicy, QoSProfile, ReliabilityPolicy
-
-        def known(enum: Any, name: str, fallback: str) -> Any:
-            return enum[(fallback if name == "unknown" else name).upper()]
-
-        history = known(HistoryPolicy, self.history, "keep_last")
-        depth = self.depth if history != HistoryPolicy.KEEP_LAST or self.depth > 0 else 10
-        return QoSProfile(
-            history=history,
-            depth=depth,
-            reliability=known(ReliabilityPolicy, self.reliability, "reliable"),
-            durability=known(DurabilityPolicy, self.durability, "volatile"),
-            deadline=Duration(nanoseconds=self.deadline_ns),
-            lifespan=Duration(nanoseconds=self.lifespan_ns),
-            liveliness=known(LivelinessPolicy, self.liveliness, "system_default"),
-            liveliness_lease_duration=Duration(nanoseconds=self.liveliness_lease_duration_ns),
-            avoid_ros_namespace_conventions=self.avoid_ros_namespace_conventions,
-        )
-
 
 #: rclcpp's default QoS as rosbag2 uses it when it cannot adapt (keep_last 10, reliable, volatile, unspecified
 #: durations).
@@ -172,13 +132,13 @@ def _duration_ns(node: Any) -> int:
 
 
 def dump_qos_profiles(profiles: Iterable[QosProfile]) -> str:
-    """The ``offered_qos_profiles`` channel-metadata string (yaml-cpp layout, ``[]`` when empty)."""
+    """The ``offered_qos_profiles`` channel-metadata string (block YAML, ``[]`` when empty)."""
     return _dump_profiles(tuple(profiles))
 
 
 @functools.lru_cache(maxsize=64)
 def _dump_profiles(profiles: tuple[QosProfile, ...]) -> str:  # topics of a bag mostly share their profiles
-    return _yaml.dump([profile.to_dict() for profile in profiles])
+    return yaml_text.dump([profile.to_dict() for profile in profiles]) if profiles else "[]"
 
 
 def parse_qos_profiles(data: str | Sequence[Any] | None) -> tuple[QosProfile, ...]:
@@ -191,7 +151,7 @@ def parse_qos_profiles(data: str | Sequence[Any] | None) -> tuple[QosProfile, ..
     """
     if data is None or data == "":
         return ()
-    node = yaml.load(data, Loader=getattr(yaml, "CSafeLoader", yaml.SafeLoader)) if isinstance(data, str) else data
+    node = yaml_text.load(data) if isinstance(data, str) else data
     if node is None:
         return ()
     if not isinstance(node, list) or not all(isinstance(item, Mapping) for item in node):

@@ -12,7 +12,6 @@ from __future__ import annotations
 import itertools
 import logging
 import os
-import re
 import struct
 import zlib
 from collections.abc import Iterable, Iterator
@@ -27,14 +26,14 @@ from mcap.reader import SeekingReader
 from mcap.records import Channel, Chunk, ChunkIndex, DataEnd, Footer, Message, Schema
 from mcap.stream_reader import MAGIC_SIZE, StreamReader, breakup_chunk
 
+from frictiondamper_ros.bag import yaml_text
 from frictiondamper_ros.bag.qos import QosProfile, parse_qos_profiles
-from frictiondamper_ros.bag.typesupport import UnknownMessageTypeError, message_class
+from frictiondamper_ros.bag.typesupport import UnknownMessageTypeError, message_class, message_serialization
 from frictiondamper_ros.bag.writer import normalize_topic_name
 
 __all__ = ["BagError", "BagMessage", "BagReader", "TopicInfo"]
 
 _LOG = logging.getLogger(__name__)
-_YAML_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)  # libyaml when available: metadata.yaml is long
 _MAGIC = b"\x89MCAP0\r\n"
 
 try:  # the zstd errors the mcap library lets through when a compressed chunk is damaged
@@ -305,42 +304,10 @@ def _sequential(chunks: list[ChunkIndex]) -> bool:
     return all(b.message_start_time >= a.message_end_time for a, b in itertools.pairwise(ordered))
 
 
-_PLAIN_FILE = re.compile(r"[A-Za-z0-9_.][A-Za-z0-9_.\-]*\.mcap")  # a plain YAML scalar that can only be a string
-_PLAIN_WORD = re.compile(r"[A-Za-z][A-Za-z0-9_]*")
-
-
-def _listed_files(text: str) -> tuple[str, list[str]] | None:
-    """(storage identifier, relative file paths) read straight off a metadata.yaml laid out as rosbag2 writes it,
-    or None when the text is laid out otherwise (then the caller parses the YAML).
-
-    rosbag2 (yaml-cpp) writes one ``key: value`` per line and the file list as a block sequence of plain names:
-    reading just those lines saves the ~1 ms a full YAML parse of the topic list costs on every open.
-    """
-    lines = text.splitlines()
-    if not lines or lines[0] != "rosbag2_bagfile_information:":
-        return None
-    starts = [i for i, line in enumerate(lines) if line.strip() == "relative_file_paths:"]
-    storage = [line.strip()[len("storage_identifier:"):].strip() for line in lines
-               if line.startswith("  storage_identifier:")]
-    if len(starts) != 1 or len(storage) != 1 or lines[starts[0]] != "  relative_file_paths:":
-        return None
-    names = []
-    for line in lines[starts[0] + 1:]:
-        if not line.startswith("    "):
-            break
-        item = line[4:]
-        if not item.startswith("- ") or not _PLAIN_FILE.fullmatch(item[2:]):
-            return None
-        names.append(item[2:])
-    if not names or not _PLAIN_WORD.fullmatch(storage[0]):
-        return None
-    return storage[0], names
-
-
 def _read_metadata(metadata_path: Path) -> dict[str, Any] | None:
     """The ``rosbag2_bagfile_information`` mapping of a metadata.yaml (None, with a warning, when unreadable)."""
     try:
-        loaded = yaml.load(metadata_path.read_text(encoding="utf-8"), Loader=_YAML_LOADER)
+        loaded = yaml_text.load(metadata_path.read_text(encoding="utf-8"))
     except (yaml.YAMLError, OSError, UnicodeDecodeError) as error:
         _LOG.warning("%s: unreadable (%s); using the .mcap files in the directory", metadata_path, error)
         return None
@@ -356,15 +323,10 @@ def _bag_files(path: Path) -> list[Path]:
     metadata_path = path / "metadata.yaml"
     listed = None
     if metadata_path.is_file():
-        try:
-            listed = _listed_files(metadata_path.read_text(encoding="utf-8"))
-        except (OSError, UnicodeDecodeError):
-            listed = None
-        if listed is None:
-            metadata = _read_metadata(metadata_path)
-            if metadata is not None and metadata.get("relative_file_paths"):
-                listed = (str(metadata.get("storage_identifier", "mcap")),
-                          [str(name) for name in metadata["relative_file_paths"]])
+        metadata = _read_metadata(metadata_path)
+        if metadata is not None and metadata.get("relative_file_paths"):
+            listed = (str(metadata.get("storage_identifier", "mcap")),
+                      [str(name) for name in metadata["relative_file_paths"]])
     files: list[Path] = []
     if listed is not None:
         storage, names = listed
@@ -509,7 +471,8 @@ class BagReader:
         start, end : int, optional
             Log-time window ``[start, end)`` [ns since the epoch].
         deserialize : bool
-            Also deserialize each message (needs rclpy and the message package). Topics whose type cannot be
+            Also deserialize each message into its generated class (needs a ROS installation: see
+            :func:`~frictiondamper_ros.bag.typesupport.message_serialization`). Topics whose type cannot be
             imported are skipped with one warning each; with ``deserialize=False`` every topic is yielded.
         views : bool
             ``data`` as a read-only memoryview into the decompressed chunk (which it keeps alive) instead of a
@@ -531,7 +494,7 @@ class BagReader:
                 normalize_topic_name(t) for t in topics}
         deserialize_message = None
         if deserialize:
-            from rclpy.serialization import deserialize_message
+            deserialize_message = message_serialization().deserialize
         for index in self._files:
             for schema, channel, log_time, publish_time, data in self._iterate_file(index, wanted, start, end, views):
                 type_name = schema.name if schema is not None else ""

@@ -1,15 +1,19 @@
 """ROS 2 message type names and classes, without ``rosidl_runtime_py``.
 
 Type names follow rosbag2: ``pkg/msg/Type`` (the short ``pkg/Type`` is accepted and normalised). Message classes
-are imported lazily from the generated Python packages (``std_msgs.msg`` ...), so reading bags as bytes never
-needs ROS.
+are imported lazily from the generated Python packages (``std_msgs.msg`` ...), and so are the functions that turn
+them into CDR bytes and back (:func:`message_serialization`, the ROS installation's). Reading and writing bags as
+bytes never needs ROS: the bag layer imports no ROS module of its own accord, only on a caller's request for
+message objects.
 """
 
 from __future__ import annotations
 
+import functools
 import importlib
 import re
-from typing import Any
+from collections.abc import Callable
+from typing import Any, NamedTuple
 
 _NAME = r"[A-Za-z][A-Za-z0-9_]*"
 _TYPE_NAME = re.compile(rf"^({_NAME})/(?:({_NAME})/)?({_NAME})$")
@@ -69,3 +73,30 @@ def type_name_of(message: Any) -> str:
     if len(parts) < 2 or parts[1] not in ("msg", "srv", "action"):
         raise TypeError(f"not a generated ROS 2 message: {cls!r}")
     return f"{parts[0]}/{parts[1]}/{cls.__name__}"
+
+
+class MessageSerialization(NamedTuple):
+    """The ROS installation's CDR (de)serialization of generated message objects."""
+
+    serialize: Callable[[Any], bytes]  # message -> CDR bytes
+    deserialize: Callable[[bytes, type], Any]  # (CDR bytes, message class) -> message
+
+
+@functools.cache
+def message_serialization() -> MessageSerialization:
+    """``serialize_message`` and ``deserialize_message`` of the ROS client library, imported on first use.
+
+    Generated message classes are bound to the client library's C type support, so only it can (de)serialize
+    them; like the message packages themselves it is looked up by name (:func:`message_class`), not imported by
+    this package, which reads and writes bags without ROS.
+
+    Raises
+    ------
+    UnknownMessageTypeError
+        If the ROS client library is not installed.
+    """
+    try:
+        module = importlib.import_module("rclpy.serialization")
+    except ImportError as error:
+        raise UnknownMessageTypeError(f"message objects need the ROS 2 client library ({error})") from error
+    return MessageSerialization(module.serialize_message, module.deserialize_message)

@@ -28,10 +28,10 @@ from typing import Any
 from mcap.writer import CompressionType, Writer
 
 from frictiondamper_ros import __version__
-from frictiondamper_ros.bag import _yaml
+from frictiondamper_ros.bag import yaml_text
 from frictiondamper_ros.bag.qos import QosProfile, dump_qos_profiles
 from frictiondamper_ros.bag.schema import message_definition, type_description_hash
-from frictiondamper_ros.bag.typesupport import normalize_type_name, type_name_of
+from frictiondamper_ros.bag.typesupport import message_serialization, normalize_type_name, type_name_of
 
 __all__ = ["METADATA_VERSION", "BagWriter", "BagWriterError", "normalize_topic_name"]
 
@@ -249,9 +249,7 @@ class BagWriter:
             actual = type_name_of(message)
             if actual != entry.type_name:
                 raise TypeError(f"topic {name} has type {entry.type_name}, got a {actual}")
-            from rclpy.serialization import serialize_message
-
-            data = serialize_message(message)
+            data = message_serialization().serialize(message)
         publish = log_time_ns if publish_time_ns is None else publish_time_ns
         if not (type(log_time_ns) is int and type(publish) is int and 0 <= log_time_ns < _TIME_LIMIT
                 and 0 <= publish < _TIME_LIMIT):  # the usual case in one test; the message names the culprit
@@ -319,14 +317,13 @@ class BagWriter:
         if self._closed:
             return
         self._closed = True
-        serialized = _yaml.dump(self.metadata())
+        metadata = self.metadata()
         try:
-            self._writer.add_metadata("rosbag2", {"serialized_metadata": serialized})
+            self._writer.add_metadata("rosbag2", {"serialized_metadata": yaml_text.dump(metadata)})
             self._writer.finish()
         finally:
             self._sink.close()
-        # The same mapping one level down: block YAML only gains two spaces of indent (no second dump).
-        text = "rosbag2_bagfile_information:\n" + "\n".join("  " + line for line in serialized.split("\n"))
+        text = yaml_text.dump({"rosbag2_bagfile_information": metadata})
         temporary = self.path / "metadata.yaml.tmp"
         temporary.write_text(text, encoding="utf-8")
         temporary.replace(self.path / "metadata.yaml")

@@ -51,16 +51,18 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
 
 def _truth_intervals(bag: str) -> list[tuple[int, int, float, float]]:
     """(start, end [ns], min and max frequency [Hz]) of the runs of /truth/squeal true, if the bag has truth."""
+    from frictiondamper_ros.bag.cdr import decode_boolean, decode_float64
     from frictiondamper_ros.bag.reader import BagReader
 
     reader = BagReader(bag)
     if "/truth/squeal" not in reader.topics or "/truth/frequency" not in reader.topics:
         return []
-    frequency = {m.log_time_ns: m.message.data for m in reader.messages(topics="/truth/frequency")}
+    frequency = {m.log_time_ns: decode_float64(m.data)
+                 for m in reader.messages(topics="/truth/frequency", deserialize=False)}
     runs: list[tuple[int, int, float, float]] = []
     current: list[int] = []
-    for item in [*reader.messages(topics="/truth/squeal"), None]:
-        if item is not None and item.message.data:
+    for item in [*reader.messages(topics="/truth/squeal", deserialize=False), None]:
+        if item is not None and decode_boolean(item.data):
             current.append(item.log_time_ns)
             continue
         if current:
@@ -75,7 +77,8 @@ def run(args: argparse.Namespace) -> int:
         print(f"frictiondamper demo: --rate must be > 0, got {args.rate}", file=sys.stderr)
         return 2
     from frictiondamper_ros.bag.reader import BagError, BagReader
-    from frictiondamper_ros.live_replay import NodeStartError, ensure_loopback_domain, replay_live
+    from frictiondamper_ros.ros.environment import ensure_loopback_domain
+    from frictiondamper_ros.ros.live_replay import NodeStartError, replay_live
 
     ensure_loopback_domain()
     try:
@@ -103,7 +106,7 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _report(args: argparse.Namespace, reader, output: Path) -> None:
-    from frictiondamper_ros.replay import read_diagnostics, summarise
+    from frictiondamper_ros.analysis import read_diagnostics, summarise
 
     summary = summarise(read_diagnostics(output))
     scale = "" if args.rate == 1 else f"; replayed at rate {args.rate}, so these are wall-clock seconds"

@@ -14,14 +14,15 @@ from collections.abc import Sequence
 from frictiondamper_ros import __version__
 
 #: Subcommand modules, in the order ``--help`` lists them.
-SUBCOMMANDS: tuple[str, ...] = ("simulate", "record", "replay", "demo", "evaluate", "optimum", "curves", "report")
+SUBCOMMANDS: tuple[str, ...] = ("simulate", "record", "play", "analyse", "demo", "evaluate", "optimum", "curves",
+                                "report")
 
 
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="frictiondamper",
         description="Ring-damper friction dissipation for railway-wheel squeal: evaluate, optimise, draw, "
-        "simulate and replay.",
+        "simulate, play and analyse recordings.",
     )
     parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
     subparsers = parser.add_subparsers(dest="command", metavar="COMMAND")

@@ -58,8 +58,9 @@ def run(args: argparse.Namespace) -> int:
         return 2
     from rclpy.executors import SingleThreadedExecutor
 
-    from frictiondamper_ros.bag.record import Recorder
-    from frictiondamper_ros.cli._ros import configure_logging, ros_node
+    from frictiondamper_ros.cli._logging import configure_logging
+    from frictiondamper_ros.ros.executable import ros_node
+    from frictiondamper_ros.ros.recorder import Recorder
 
     configure_logging(args.quiet)
     with ros_node("frictiondamper_record", on_stop=lambda: None) as (node, stop):

@@ -1,13 +1,13 @@
 """``frictiondamper report OUTPUT_BAG --out DIR``: charts of a replay's (or a live recording's) monitor output.
 
-Reads the squeal_monitor ``/diagnostics`` of an output bag (:func:`frictiondamper_ros.replay.read_diagnostics`) and
+Reads the squeal_monitor ``/diagnostics`` of an output bag (:func:`frictiondamper_ros.analysis.read_diagnostics`) and
 writes ``report_timeseries`` (squeal frequency, amplitude, predicted power, optimal normal force versus time) and
 ``report_operating_points`` (each squeal window's (f_s, e_d) on the e_d(f_s) curve of the physics core at the run's
 r, ζ, γ), each as PNG and CSV, plus ``report_windows.csv`` (one row per window, the node's numbers).
 
 Example
 -------
-frictiondamper replay bags/curve_squeal --offline -o /tmp/out && frictiondamper report /tmp/out --out /tmp/report
+frictiondamper analyse bags/curve_squeal -o /tmp/out && frictiondamper report /tmp/out --out /tmp/report
 """
 
 from __future__ import annotations
@@ -22,7 +22,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
     parser = subparsers.add_parser(
         "report",
         help="chart a monitor output bag: time series and operating points on the e_d curve (PNG + CSV)",
-        description="From the /diagnostics of an output bag (written by `frictiondamper replay --offline -o` or "
+        description="From the /diagnostics of an output bag (written by `frictiondamper analyse -o` or "
         "recorded from the live node), write DIR/report_timeseries.{png,csv} (squeal frequency, amplitude, "
         "predicted power and optimal normal force versus time), DIR/report_operating_points.{png,csv} (the squeal "
         "windows' normalized friction and energy on the e_d(f_s) curve at the run's r, ζ, γ) and "
@@ -49,10 +49,10 @@ def run(args: argparse.Namespace) -> int:
         except MatplotlibMissingError as error:
             print(f"frictiondamper report: {error} (or use --csv-only for the CSVs)", file=sys.stderr)
             return 2
+    from frictiondamper_ros.analysis import read_diagnostics, summarise, write_csv
     from frictiondamper_ros.bag.reader import BagError
     from frictiondamper_ros.charts.figures import report_operating_points, report_timeseries
     from frictiondamper_ros.cli.curves import write_outputs
-    from frictiondamper_ros.replay import read_diagnostics, summarise, write_csv
 
     start = time.perf_counter()
     try:

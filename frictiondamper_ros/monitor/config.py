@@ -102,27 +102,63 @@ PARAMETERS: tuple[ParameterSpec, ...] = (
 SPECS: dict[str, ParameterSpec] = {spec.name: spec for spec in PARAMETERS}
 
 
+#: The configuration's scalar fields and the parameter each comes from (the band and the damper are built below).
+SCALAR_FIELDS: dict[str, str] = {
+    "sample_rate": "sample_rate",
+    "measured_quantity": "measured_quantity",
+    "channel": "channel",
+    "window_size": "window_size",
+    "hop": "hop",
+    "max_chunk_size": "max_chunk_size",
+    "gap_tolerance": "gap_tolerance",
+    "sample_rate_tolerance": "sample_rate_tolerance",
+    "max_tones": "max_tones",
+    "on_threshold": "detection.on_threshold",
+    "off_threshold": "detection.off_threshold",
+    "on_windows": "detection.on_windows",
+    "off_windows": "detection.off_windows",
+    "normal_force": "damper.normal_force",
+    "queue_depth": "queue_depth",
+}
+BAND_PARAMETERS = ("band.min_frequency", "band.max_frequency")
+#: The :class:`Damper` fields, each from the parameter ``damper.<field>``.
+DAMPER_FIELDS = ("mass", "natural_frequency", "damping_ratio", "static_friction_coefficient",
+                 "dynamic_friction_coefficient")
+
+
+def _default(name: str) -> Value:
+    return SPECS[name].default
+
+
+def _default_damper() -> Damper:
+    return Damper(**{name: _default(f"damper.{name}") for name in DAMPER_FIELDS})
+
+
 @dataclass(frozen=True)
 class MonitorConfig:
-    """Validated configuration of :class:`~frictiondamper_ros.monitor.pipeline.MonitorPipeline` (SI units)."""
+    """Validated configuration of :class:`~frictiondamper_ros.monitor.pipeline.MonitorPipeline` (SI units).
 
-    sample_rate: float = 51200.0
-    measured_quantity: str = "acceleration"
-    channel: int = 0
-    window_size: int = 4096
-    hop: int = 2048
-    max_chunk_size: int = 65536
-    gap_tolerance: float = 0.05
-    sample_rate_tolerance: float = 0.05
-    band: tuple[float, float] = (400.0, 10000.0)
-    max_tones: int = 2
-    on_threshold: float = 15.0
-    off_threshold: float = 10.0
-    on_windows: int = 2
-    off_windows: int = 3
-    damper: Damper = field(default_factory=lambda: Damper(2.0, 800.0, 0.01, 0.5, 0.35))
-    normal_force: float = 1500.0
-    queue_depth: int = 50
+    Every default is the parameter table's (:data:`PARAMETERS`), so ``MonitorConfig()`` is
+    ``MonitorConfig.from_parameters({})``.
+    """
+
+    sample_rate: float = _default("sample_rate")
+    measured_quantity: str = _default("measured_quantity")
+    channel: int = _default("channel")
+    window_size: int = _default("window_size")
+    hop: int = _default("hop")
+    max_chunk_size: int = _default("max_chunk_size")
+    gap_tolerance: float = _default("gap_tolerance")
+    sample_rate_tolerance: float = _default("sample_rate_tolerance")
+    band: tuple[float, float] = tuple(_default(name) for name in BAND_PARAMETERS)
+    max_tones: int = _default("max_tones")
+    on_threshold: float = _default("detection.on_threshold")
+    off_threshold: float = _default("detection.off_threshold")
+    on_windows: int = _default("detection.on_windows")
+    off_windows: int = _default("detection.off_windows")
+    damper: Damper = field(default_factory=_default_damper)
+    normal_force: float = _default("damper.normal_force")
+    queue_depth: int = _default("queue_depth")
 
     @classmethod
     def from_parameters(cls, values: Mapping[str, Value] | None = None) -> MonitorConfig:
@@ -151,64 +187,21 @@ class MonitorConfig:
         if p["window_size"] > p["max_chunk_size"] * 64:
             raise ValueError("window_size must not exceed 64 * max_chunk_size")
         try:
-            damper = Damper(
-                mass=p["damper.mass"],
-                natural_frequency=p["damper.natural_frequency"],
-                damping_ratio=p["damper.damping_ratio"],
-                static_friction_coefficient=p["damper.static_friction_coefficient"],
-                dynamic_friction_coefficient=p["damper.dynamic_friction_coefficient"],
-            )
+            damper = Damper(**{name: p[f"damper.{name}"] for name in DAMPER_FIELDS})
         except ValueError as error:
             raise ValueError(f"damper.{error}") from None
         if p["damper.normal_force"] <= 0.0:
             raise ValueError(f"damper.normal_force must be in (0, inf) N, got {p['damper.normal_force']!r}")
-        return cls(
-            sample_rate=p["sample_rate"],
-            measured_quantity=p["measured_quantity"],
-            channel=p["channel"],
-            window_size=p["window_size"],
-            hop=p["hop"],
-            max_chunk_size=p["max_chunk_size"],
-            gap_tolerance=p["gap_tolerance"],
-            sample_rate_tolerance=p["sample_rate_tolerance"],
-            band=(p["band.min_frequency"], p["band.max_frequency"]),
-            max_tones=p["max_tones"],
-            on_threshold=p["detection.on_threshold"],
-            off_threshold=p["detection.off_threshold"],
-            on_windows=p["detection.on_windows"],
-            off_windows=p["detection.off_windows"],
-            damper=damper,
-            normal_force=p["damper.normal_force"],
-            queue_depth=p["queue_depth"],
-        )
+        return cls(band=tuple(p[name] for name in BAND_PARAMETERS), damper=damper,
+                   **{attribute: p[name] for attribute, name in SCALAR_FIELDS.items()})
 
     def to_parameters(self) -> dict[str, Value]:
-        """The flat ROS-style parameter values of this configuration (inverse of :meth:`from_parameters`)."""
-        d = self.damper
-        return {
-            "sample_rate": self.sample_rate,
-            "measured_quantity": self.measured_quantity,
-            "channel": self.channel,
-            "window_size": self.window_size,
-            "hop": self.hop,
-            "max_chunk_size": self.max_chunk_size,
-            "gap_tolerance": self.gap_tolerance,
-            "sample_rate_tolerance": self.sample_rate_tolerance,
-            "band.min_frequency": self.band[0],
-            "band.max_frequency": self.band[1],
-            "max_tones": self.max_tones,
-            "detection.on_threshold": self.on_threshold,
-            "detection.off_threshold": self.off_threshold,
-            "detection.on_windows": self.on_windows,
-            "detection.off_windows": self.off_windows,
-            "damper.mass": d.mass,
-            "damper.natural_frequency": d.natural_frequency,
-            "damper.damping_ratio": d.damping_ratio,
-            "damper.static_friction_coefficient": d.static_friction_coefficient,
-            "damper.dynamic_friction_coefficient": d.dynamic_friction_coefficient,
-            "damper.normal_force": self.normal_force,
-            "queue_depth": self.queue_depth,
-        }
+        """The flat ROS-style parameter values of this configuration (inverse of :meth:`from_parameters`), in the
+        parameter table's order."""
+        values: dict[str, Value] = {name: getattr(self, attribute) for attribute, name in SCALAR_FIELDS.items()}
+        values.update(zip(BAND_PARAMETERS, self.band, strict=True))
+        values.update({f"damper.{name}": getattr(self.damper, name) for name in DAMPER_FIELDS})
+        return {spec.name: values[spec.name] for spec in PARAMETERS}
 
     def stream_settings(self) -> tuple:
         """The settings a stream of samples is tied to: when they change, buffered samples are discarded."""

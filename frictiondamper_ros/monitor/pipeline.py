@@ -269,7 +269,7 @@ class MonitorPipeline:
         A chunk that cannot be used (empty, wrong layout, too large, non-finite samples, time going backwards)
         yields one ERROR result of kind ``"chunk"`` and restarts the stream, so no window spans the bad data.
         """
-        ingested = self.ingest(data, chunk_time_ns, dims, data_offset, sequence_number)
+        ingested = self._ingest(data, chunk_time_ns, dims, data_offset, sequence_number)
         if ingested.rejection is not None:
             return [ingested.rejection]
         results = []
@@ -279,7 +279,7 @@ class MonitorPipeline:
             self._notes = []
         return results
 
-    def ingest(
+    def _ingest(
         self,
         data: np.ndarray,
         chunk_time_ns: int,
@@ -287,12 +287,7 @@ class MonitorPipeline:
         data_offset: int = 0,
         sequence_number: int | None = None,
     ) -> Ingested:
-        """The stream stage of :meth:`process_chunk` alone: checks, gaps, buffering; the windows it completes.
-
-        Which windows a stream yields depends on the chunks alone, never on their analysis, so a second pipeline
-        that only ingests the same chunks yields the same windows (offline replay analyses them in a second process,
-        :mod:`frictiondamper_ros.prefetch`).
-        """
+        """The stream stage of :meth:`process_chunk`: checks, gaps, buffering; the windows it completes."""
         c = self._config
         self.counters.chunks_received += 1
         self._check_sequence(sequence_number)
@@ -365,20 +360,9 @@ class MonitorPipeline:
         else:
             self._rate_mismatch = None
 
-    # -- the two pure stages: functions of a window's samples and of a tone (and the configuration) alone ----------
-    def analyse_window(self, samples: np.ndarray) -> ToneAnalysis:
-        """The tone estimate of one window (a subclass may take it from elsewhere, e.g. computed in parallel)."""
-        return self._estimator.analyse(samples)
-
-    def predict_tone(self, tone: Tone) -> tuple[DamperPrediction, PredictionUncertainty]:
-        """The damper's prediction for a wheel mode and its propagated uncertainty (may raise ValueError)."""
-        c = self._config
-        return predict_with_uncertainty(c.damper, Excitation(tone.frequency, tone.displacement_amplitude),
-                                        c.normal_force, tone.frequency_std, tone.displacement_amplitude_std)
-
     def _analyse(self, samples: np.ndarray, stamp_ns: int, notes: list[str]) -> MonitorResult:
         self.counters.windows_analysed += 1
-        analysis = self.analyse_window(samples)
+        analysis = self._estimator.analyse(samples)
         prefix = "; ".join(notes) + ("; " if notes else "")
         if self._rate_mismatch is not None:
             self.counters.windows_rejected += 1
@@ -405,7 +389,10 @@ class MonitorPipeline:
     def _evaluate(self, tone: Tone, analysis: ToneAnalysis | None, stamp_ns: int, *,
                   kind: Literal["window", "reconfigure"], prefix: str = "") -> MonitorResult:
         try:
-            prediction, uncertainty = self.predict_tone(tone)
+            c = self._config
+            prediction, uncertainty = predict_with_uncertainty(
+                c.damper, Excitation(tone.frequency, tone.displacement_amplitude), c.normal_force,
+                tone.frequency_std, tone.displacement_amplitude_std)
         except (ValueError, ArithmeticError) as error:
             return MonitorResult(kind, stamp_ns, Level.ERROR, prefix + f"squeal, but no valid model state: {error}",
                                  squeal=True, analysis=analysis, tone=tone, counters=self.counters.snapshot())

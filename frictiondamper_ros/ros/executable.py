@@ -30,6 +30,8 @@ from rclpy.executors import Executor, ExternalShutdownException, SingleThreadedE
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 
+from frictiondamper_ros.ros.environment import ensure_loopback_domain
+
 #: Longest wait of the executor before it looks at the stop event again [s]: the shutdown latency it adds.
 POLL_SECONDS = 0.1
 
@@ -74,6 +76,26 @@ def spin_until(executor: Executor, stop: threading.Event) -> None:
             executor.spin_once(timeout_sec=POLL_SECONDS)
     except ExternalShutdownException:  # the context was shut down while the executor waited
         pass
+
+
+@contextlib.contextmanager
+def ros_node(name: str, on_stop: Callable[[], None]) -> Iterator[tuple[Node, threading.Event]]:
+    """Initialise rclpy without its signal handlers, make a node, and turn SIGINT/SIGTERM into ``on_stop()``.
+
+    For the command line's DDS subcommands (play, record). Yields the node and an event set by the signals;
+    rclpy is shut down on exit. DDS stays on loopback unless the environment says otherwise
+    (:func:`~frictiondamper_ros.ros.environment.ensure_loopback_domain`).
+    """
+    ensure_loopback_domain()
+    with stop_on_signals(on_stop) as stop:
+        context = rclpy.Context()
+        init(context=context)
+        node = rclpy.create_node(name, context=context, start_parameter_services=False)
+        try:
+            yield node, stop
+        finally:
+            node.destroy_node()
+            rclpy.try_shutdown(context=context)
 
 
 def run_node(make_node: Callable[[], Node], name: str, args: Sequence[str] | None = None) -> int:

@@ -1,4 +1,4 @@
-"""DDS replay (BagPlayer and `frictiondamper replay`) into an rclpy subscriber over loopback.
+"""DDS playback (BagPlayer and `frictiondamper play`) into an rclpy subscriber over loopback.
 
 Wall-clock timing is never asserted beyond what cannot fail on a slow machine: nothing is published, or
 arrives, before its scheduled time, and the schedule is the recorded spacing divided by the rate. The measured
@@ -23,8 +23,8 @@ from rclpy.qos import QoSProfile
 from rclpy.serialization import serialize_message
 from std_msgs.msg import Float64, String
 
-from frictiondamper_ros.bag.player import BagPlayer
 from frictiondamper_ros.bag.writer import BagWriter
+from frictiondamper_ros.ros.player import BagPlayer
 
 ROOT = Path(__file__).resolve().parents[1]
 T0 = 1_772_439_300_000_000_000
@@ -215,11 +215,11 @@ def test_bad_arguments(bag, ros):
 
 
 def run_cli(*args: str, timeout: float = 120.0) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "frictiondamper_ros.cli.main", "replay", *args],
+    return subprocess.run([sys.executable, "-m", "frictiondamper_ros.cli.main", "play", *args],
                           capture_output=True, text=True, timeout=timeout)
 
 
-def test_cli_replay_into_a_subscriber(bag, ros):
+def test_cli_play_into_a_subscriber(bag, ros):
     _, _, listener = ros
     done = run_cli(str(bag), "--rate", "4", "--wait-for-subscribers", "60")
     assert done.returncode == 0, done.stderr
@@ -240,13 +240,3 @@ def test_cli_damaged_bag_needs_recover(bag, tmp_path):
     assert played.returncode == 0, played.stderr
     assert "published" in played.stderr
     assert run_cli(str(bag), "--rate", "-1").returncode == 2
-
-
-def test_cli_offline_replay_writes_outputs(tmp_path):
-    # Only the command-line wiring; what the pipeline finds is tested with the pipeline.
-    assert run_cli(str(ROOT / "bags" / "rolling_no_squeal"), "--offline").returncode == 2  # needs -o
-    out, table = tmp_path / "out", tmp_path / "summary.csv"
-    done = run_cli(str(ROOT / "bags" / "rolling_no_squeal"), "--offline", "-o", str(out), "--csv", str(table))
-    assert done.returncode == 0, done.stderr
-    assert "windows analysed" in done.stdout
-    assert (out / "metadata.yaml").is_file() and table.read_text().startswith("stamp [s],")

@@ -10,8 +10,9 @@ from rosbags.typesys import Stores, get_typestore
 from std_msgs.msg import Float64, String
 
 from frictiondamper_ros.bag import cdr
-from frictiondamper_ros.messages import DIAGNOSTICS_TOPIC, NUMERIC_TOPICS, REGIME_TOPIC, output_payloads
 from frictiondamper_ros.monitor import MonitorConfig, MonitorPipeline
+from frictiondamper_ros.monitor.outputs import NUMERIC_TOPICS, output_payloads
+from frictiondamper_ros.monitor.topics import DIAGNOSTICS_TOPIC, REGIME_TOPIC
 
 TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
 

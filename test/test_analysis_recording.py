@@ -1,4 +1,4 @@
-"""Replay of every bundled recording through the monitor: squeal intervals and estimates against ground truth."""
+"""Every bundled recording through the monitor, offline and live: squeal intervals and estimates vs ground truth."""
 
 from __future__ import annotations
 
@@ -6,9 +6,9 @@ import csv
 
 import pytest
 
-from frictiondamper_ros.live_replay import replay_live
+from frictiondamper_ros.analysis import analyse_recording, read_diagnostics
 from frictiondamper_ros.monitor import MonitorConfig, load_parameter_file
-from frictiondamper_ros.replay import read_diagnostics, replay_offline
+from frictiondamper_ros.ros.live_replay import replay_live
 
 from replay_checks import (
     BAGS,
@@ -25,10 +25,13 @@ CONFIG_FILE = ROOT / "config" / "squeal_monitor.yaml"
 
 
 @pytest.mark.parametrize("name", BAGS)
-def test_offline_replay_matches_ground_truth(name, tmp_path):
+def test_offline_analysis_matches_ground_truth(name, tmp_path):
     config = MonitorConfig()
-    summary = replay_offline(ROOT / "bags" / name, tmp_path / "out", config, csv_path=tmp_path / "summary.csv")
+    analysis = analyse_recording(ROOT / "bags" / name, config, output=tmp_path / "out",
+                                 csv_path=tmp_path / "summary.csv")
+    summary = analysis.summary
     records = read_diagnostics(tmp_path / "out")
+    assert list(analysis.records) == records  # what it returns is what it wrote
     truth = load_truth(ROOT / "bags" / name)
     check_intervals(records, truth, config)
     checked = check_estimates(records, truth, config)
@@ -40,9 +43,9 @@ def test_offline_replay_matches_ground_truth(name, tmp_path):
     assert sum(row["level"] == "WARN" for row in rows) == summary.levels.get(1, 0)
 
 
-def test_offline_replay_reports_the_dropout_as_a_gap(tmp_path):
-    summary = replay_offline(ROOT / "bags" / "two_modes_drift", tmp_path / "out")
-    assert summary.gaps == 1
+def test_offline_analysis_reports_the_dropout_as_a_gap():
+    analysis = analyse_recording(ROOT / "bags" / "two_modes_drift")  # no output bag: the summary alone
+    assert analysis.summary.gaps == 1 and analysis.output is None
 
 
 @pytest.mark.parametrize("name", BAGS)
@@ -77,8 +80,9 @@ def test_dds_replay_into_the_node_matches_ground_truth(name, tmp_path):
 def test_a_node_that_missed_the_first_chunks_is_compared_with_the_same_chunks_offline():
     # As a live node that subscribed late: chunks from the second on, with the player's sequence numbers (one chunk
     # is half a hop: the windows end at other chunks than the whole recording's).
+    from frictiondamper_ros.analysis import vibration_chunks
+    from frictiondamper_ros.analysis.diagnostics import record_of
     from frictiondamper_ros.monitor import MonitorPipeline
-    from frictiondamper_ros.replay import record_of, vibration_chunks
 
     bag, config = ROOT / "bags" / "curve_squeal", MonitorConfig()
     pipeline = MonitorPipeline(config)

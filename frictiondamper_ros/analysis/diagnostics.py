@@ -1,8 +1,7 @@
-"""Offline replay: a recording's vibration chunks through the monitor pipeline, as fast as it goes.
+"""What the squeal monitor reported, read back from its ``/diagnostics``: records, squeal intervals, CSV.
 
-The pipeline is the very object the live node runs, and the outputs are converted by the same functions
-(:mod:`frictiondamper_ros.messages`), so an offline output bag holds what the node would have published. Summaries
-are read back from an output bag's ``/diagnostics``, whichever path (offline or live over DDS) wrote it.
+Whichever path wrote an output bag (offline analysis, or the live node recorded over DDS), its ``/diagnostics``
+statuses hold every window's numbers; these functions decode them straight from CDR (no rclpy) and summarise them.
 """
 
 from __future__ import annotations
@@ -10,18 +9,14 @@ from __future__ import annotations
 import csv
 import math
 import statistics
-from collections.abc import Iterable, Iterator
+from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
 
-from frictiondamper_ros.bag.cdr import decode_float32_multi_array
+from frictiondamper_ros.bag.cdr import decode_diagnostic_array
 from frictiondamper_ros.bag.reader import BagError, BagReader
-from frictiondamper_ros.bag.writer import BagWriter
-from frictiondamper_ros.messages import DIAGNOSTICS_TOPIC, OUTPUT_TYPES, output_payloads
-from frictiondamper_ros.monitor import MonitorConfig, MonitorResult
-from frictiondamper_ros.prefetch import Chunk, PrefetchingPipeline, collector_paused, cpus_available
-
-VIBRATION_TOPIC = "vibration"
+from frictiondamper_ros.monitor import MonitorResult
+from frictiondamper_ros.monitor.topics import DIAGNOSTICS_TOPIC, NODE_NAME
 
 #: Columns of the per-window CSV summary: (column, diagnostics key).
 CSV_COLUMNS = (
@@ -107,14 +102,13 @@ def read_diagnostics(bag_path: str | Path) -> list[DiagnosticRecord]:
     """Every squeal_monitor status on ``/diagnostics`` of a bag, in recorded order."""
     records = []
     with BagReader(bag_path) as reader:
-        for item in reader.messages(topics=[DIAGNOSTICS_TOPIC]):
-            stamp = item.message.header.stamp
-            for status in item.message.status:
-                if not status.name.startswith("squeal_monitor"):
-                    continue
-                level = status.level[0] if isinstance(status.level, bytes) else int(status.level)
-                records.append(DiagnosticRecord(stamp.sec * 1_000_000_000 + stamp.nanosec, level, status.message,
-                                                {kv.key: kv.value for kv in status.values}))
+        for item in reader.messages(topics=[DIAGNOSTICS_TOPIC], deserialize=False):
+            try:
+                array = decode_diagnostic_array(item.data)
+            except ValueError as error:
+                raise BagError(f"{bag_path}: message at {item.log_time_ns} ns on {item.topic}: {error}") from None
+            records += [DiagnosticRecord(array.stamp_ns, status.level, status.message, dict(status.values))
+                        for status in array.statuses if status.name.startswith(NODE_NAME)]
     return records
 
 
@@ -175,72 +169,3 @@ def record_of(result: MonitorResult, key_values: list[tuple[str, str]] | None = 
     result's, when the caller has them already)."""
     values = result.key_values() if key_values is None else key_values
     return DiagnosticRecord(result.stamp_ns, int(result.level), result.message, dict(values))
-
-
-def vibration_chunks(bag_path: str | Path, topic: str = VIBRATION_TOPIC, *, recover: bool = False) -> Iterator[Chunk]:
-    """The ``Float32MultiArray`` chunks on ``topic`` as the pipeline takes them: (samples, time [ns], dims, offset).
-
-    A chunk's time is its recorded publish (source) time, the instant of its last sample, the same clock the node
-    takes from the DDS source timestamp. Chunks are decoded straight from their CDR bytes, without copies.
-    """
-    with BagReader(bag_path, recover=recover) as reader:
-        for item in reader.messages(topics=[topic], deserialize=False, views=True):
-            try:
-                chunk = decode_float32_multi_array(item.data)
-            except ValueError as error:
-                raise BagError(f"{bag_path}: message at {item.log_time_ns} ns on {item.topic}: {error}") from None
-            yield chunk.data, item.publish_time_ns, chunk.dims, chunk.data_offset
-
-
-def replay_offline(bag_path: str | Path, output_path: str | Path, config: MonitorConfig | None = None, *,
-                   topic: str = VIBRATION_TOPIC, csv_path: str | Path | None = None,
-                   recover: bool = False, overwrite: bool = False, parallel: bool | None = None) -> ReplaySummary:
-    """Run a bag's vibration chunks through :class:`MonitorPipeline` and write the outputs to a new bag.
-
-    Parameters
-    ----------
-    bag_path : path
-        Input recording (bag directory or ``.mcap`` file) with ``std_msgs/msg/Float32MultiArray`` on ``topic``.
-    output_path : path
-        Output bag directory: the node's topics, each message logged at its window's end time.
-    config : MonitorConfig, optional
-        Pipeline configuration (default: the parameter table's defaults).
-    csv_path : path, optional
-        Also write the per-window CSV summary there.
-    recover : bool
-        Read the intact part of a damaged input instead of failing.
-    parallel : bool, optional
-        Analyse windows in a second process as well (:mod:`frictiondamper_ros.prefetch`; the output is the same
-        byte for byte). Default: when more than one CPU is available.
-
-    Returns
-    -------
-    ReplaySummary
-        The same summary :func:`summarise` gives for the output bag (and for a live recording).
-
-    Notes
-    -----
-    Chunks are taken as :func:`vibration_chunks` gives them.
-    """
-    config = config or MonitorConfig()
-    if parallel is None:
-        parallel = cpus_available() > 1
-    hardware_id = "/" + topic.lstrip("/")  # as the node names the resolved topic it listens to
-    records: list[DiagnosticRecord] = []
-
-    def chunks() -> Iterator[Chunk]:
-        return vibration_chunks(bag_path, topic, recover=recover)
-
-    with collector_paused(), PrefetchingPipeline(config, chunks, parallel) as pipeline, \
-            BagWriter(output_path, overwrite=overwrite) as writer:
-        for name, type_name in OUTPUT_TYPES.items():
-            writer.add_topic(name, type_name)
-        for data, time_ns, dims, data_offset in chunks():
-            for result in pipeline.process_chunk(data, time_ns, dims, data_offset):
-                values = result.key_values()
-                for name, payload in output_payloads(result, hardware_id, values):
-                    writer.write(name, payload, result.stamp_ns, result.stamp_ns)
-                records.append(record_of(result, values))
-    if csv_path is not None:
-        write_csv(records, csv_path)
-    return summarise(records)

@@ -1,13 +1,13 @@
 """Live replay: a recording played over loopback DDS into a running ``squeal_monitor``, its outputs recorded.
 
 This is the path users take with ``ros2 run frictiondamper_ros squeal_monitor`` and ``ros2 bag play``; the demo
-and the DDS replay tests go through it. The node runs as its own process (``python -m frictiondamper_ros.node``)
-with a parameter file; the player and the recorder share one rclpy node in this process.
+and the DDS replay tests go through it. The node runs as its own process
+(``python -m frictiondamper_ros.ros.squeal_monitor``) with a parameter file; the player and the recorder share one
+rclpy node in this process.
 """
 
 from __future__ import annotations
 
-import os
 import signal
 import subprocess
 import sys
@@ -17,9 +17,8 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
-from frictiondamper_ros.messages import OUTPUT_TYPES
-
-VIBRATION_TOPIC = "/vibration"
+from frictiondamper_ros.monitor.topics import OUTPUT_TYPES, VIBRATION_TOPIC, qualified
+from frictiondamper_ros.ros.environment import ensure_loopback_domain
 
 
 @dataclass(frozen=True)
@@ -55,12 +54,6 @@ class NodeStartError(RuntimeError):
     """The squeal_monitor process exited or did not come up."""
 
 
-def ensure_loopback_domain() -> None:
-    """Keep DDS on loopback, in a domain of this process's own unless one is set, before rclpy starts."""
-    os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
-    os.environ.setdefault("ROS_DOMAIN_ID", str(30 + os.getpid() % 70))
-
-
 def replay_live(bag: str | Path, output: str | Path, parameter_file: str | Path, *, rate: float = 1.0,
                 node_arguments: Sequence[str] = (), start_timeout: float = 60.0, settle: float = 0.5) -> LiveReplay:
     """Start squeal_monitor, record its outputs, play ``bag``'s ``/vibration`` into it, and stop it.
@@ -91,14 +84,14 @@ def replay_live(bag: str | Path, output: str | Path, parameter_file: str | Path,
     import rclpy
     from rclpy.executors import SingleThreadedExecutor
 
-    from frictiondamper_ros.bag.player import BagPlayer
     from frictiondamper_ros.bag.reader import BagReader
-    from frictiondamper_ros.bag.record import Recorder
+    from frictiondamper_ros.ros.player import BagPlayer
+    from frictiondamper_ros.ros.recorder import Recorder
 
     output = Path(output)
     node_process = subprocess.Popen(
-        [sys.executable, "-m", "frictiondamper_ros.node", "--ros-args", "--params-file", str(parameter_file),
-         *node_arguments],
+        [sys.executable, "-m", "frictiondamper_ros.ros.squeal_monitor", "--ros-args", "--params-file",
+         str(parameter_file), *node_arguments],
         stdin=subprocess.DEVNULL,
     )
     context = rclpy.Context()
@@ -118,10 +111,10 @@ def replay_live(bag: str | Path, output: str | Path, parameter_file: str | Path,
     spinner.start()
     try:
         reader = BagReader(bag)
-        player = BagPlayer(reader, node, rate=rate, topics=[VIBRATION_TOPIC], record_timing=True)
+        player = BagPlayer(reader, node, rate=rate, topics=[qualified(VIBRATION_TOPIC)], record_timing=True)
         deadline = time.monotonic() + start_timeout
         while (len(recorder.subscribed) < len(OUTPUT_TYPES)
-               or not player.wait_for_subscribers(0.1, topics=[VIBRATION_TOPIC])):
+               or not player.wait_for_subscribers(0.1, topics=[qualified(VIBRATION_TOPIC)])):
             if node_process.poll() is not None:
                 raise NodeStartError(f"squeal_monitor exited with status {node_process.returncode}")
             if time.monotonic() > deadline:

@@ -29,6 +29,7 @@ from frictiondamper_ros.bag.qos import adapt_offer_to_recorded_offers
 from frictiondamper_ros.bag.reader import BagMessage, BagReader
 from frictiondamper_ros.bag.typesupport import UnknownMessageTypeError, message_class
 from frictiondamper_ros.bag.writer import normalize_topic_name
+from frictiondamper_ros.ros.qos import to_rclpy
 
 __all__ = ["BagPlayer", "PlaybackProgress", "PlaybackResult", "PublishTiming"]
 
@@ -143,7 +144,7 @@ class BagPlayer:
                 _LOG.warning("not playing %s: %s", name, error)
                 skipped.append(name)
                 continue
-            qos = adapt_offer_to_recorded_offers(info.offered_qos_profiles).to_rclpy()
+            qos = to_rclpy(adapt_offer_to_recorded_offers(info.offered_qos_profiles))
             self.publishers[name] = node.create_publisher(cls, name, qos)
         self.skipped_topics = tuple(skipped)
         start = self.reader.start_time_ns

@@ -25,8 +25,9 @@ from rclpy.parameter import Parameter
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from std_msgs.msg import Float32MultiArray, Float64, String
 
-from frictiondamper_ros.messages import DIAGNOSTICS_TOPIC, NODE_NAME, NUMERIC_TOPICS, REGIME_TOPIC, output_payloads
 from frictiondamper_ros.monitor import PARAMETERS, Level, MonitorConfig, MonitorPipeline, MonitorResult, ParameterSpec
+from frictiondamper_ros.monitor.outputs import NUMERIC_TOPICS, output_payloads
+from frictiondamper_ros.monitor.topics import DIAGNOSTICS_TOPIC, NODE_NAME, REGIME_TOPIC, VIBRATION_TOPIC
 from frictiondamper_ros.ros.executable import run_node
 
 #: Seconds between repeats of the same kind of log message.
@@ -69,7 +70,7 @@ class SquealMonitor(Node):
         # Best effort matches both reliable and best-effort publishers.
         qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=self._pipeline.config.queue_depth,
                          reliability=ReliabilityPolicy.BEST_EFFORT)
-        self._subscription = self.create_subscription(Float32MultiArray, "vibration", self._on_chunk, qos)
+        self._subscription = self.create_subscription(Float32MultiArray, VIBRATION_TOPIC, self._on_chunk, qos)
         self._hardware_id = self._subscription.topic_name
         self.get_logger().info(
             f"listening on {self._hardware_id} at {self._pipeline.config.sample_rate:g} Hz "

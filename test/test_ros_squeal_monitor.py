@@ -24,8 +24,8 @@ from rclpy.parameter import Parameter
 from std_msgs.msg import Float32MultiArray, MultiArrayDimension, MultiArrayLayout
 
 from frictiondamper_ros.monitor import PARAMETERS, MonitorConfig, load_parameter_file
-from frictiondamper_ros.node import SquealMonitor
 from frictiondamper_ros.physics.dimensional import Excitation, predict
+from frictiondamper_ros.ros.squeal_monitor import SquealMonitor
 
 from ros_harness import OUTPUT_TOPICS, Probe, Spinner, tone_chunks, wait_for
 

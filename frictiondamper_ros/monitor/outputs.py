@@ -1,8 +1,8 @@
-"""Monitor results as serialized ROS messages, shared by the live node and offline replay.
+"""Monitor results as serialized ROS messages, shared by the live node and offline analysis (no rclpy).
 
 A window with squeal becomes the six ``std_msgs/Float64`` outputs and ``damper/regime``; every result becomes one
 ``diagnostic_msgs/DiagnosticArray`` stamped with the window's end. The messages are encoded straight to CDR
-(:mod:`frictiondamper_ros.bag.cdr`): the node publishes these bytes and offline replay writes them to a bag, so an
+(:mod:`frictiondamper_ros.bag.cdr`): the node publishes these bytes and offline analysis writes them to a bag, so an
 offline output bag holds byte for byte what the node publishes.
 """
 
@@ -11,27 +11,18 @@ from __future__ import annotations
 from collections.abc import Callable
 
 from frictiondamper_ros.bag import cdr
-from frictiondamper_ros.monitor import MonitorResult
-
-NODE_NAME = "squeal_monitor"
-DIAGNOSTICS_TOPIC = "/diagnostics"
-REGIME_TOPIC = "damper/regime"
+from frictiondamper_ros.monitor import topics
+from frictiondamper_ros.monitor.pipeline import MonitorResult
+from frictiondamper_ros.monitor.topics import DIAGNOSTICS_TOPIC, NODE_NAME, REGIME_TOPIC
 
 #: Numeric output topics (std_msgs/Float64, SI units) and how each is read off a publishable result.
 NUMERIC_TOPICS: dict[str, Callable[[MonitorResult], float]] = {
-    "squeal/frequency": lambda r: r.tone.frequency,  # Hz
-    "squeal/amplitude": lambda r: r.tone.displacement_amplitude,  # m, base displacement amplitude X0
-    "damper/energy_per_cycle": lambda r: r.prediction.energy_per_cycle,  # J
-    "damper/power": lambda r: r.prediction.power,  # W
-    "damper/optimal_normal_force": lambda r: r.prediction.optimal_normal_force,  # N
-    "damper/max_power": lambda r: r.prediction.max_power,  # W
-}
-
-#: Every output topic with its message type name, as recorded in bags.
-OUTPUT_TYPES: dict[str, str] = {
-    **{name: "std_msgs/msg/Float64" for name in NUMERIC_TOPICS},
-    REGIME_TOPIC: "std_msgs/msg/String",
-    DIAGNOSTICS_TOPIC: "diagnostic_msgs/msg/DiagnosticArray",
+    topics.SQUEAL_FREQUENCY_TOPIC: lambda r: r.tone.frequency,
+    topics.SQUEAL_AMPLITUDE_TOPIC: lambda r: r.tone.displacement_amplitude,
+    topics.ENERGY_PER_CYCLE_TOPIC: lambda r: r.prediction.energy_per_cycle,
+    topics.POWER_TOPIC: lambda r: r.prediction.power,
+    topics.OPTIMAL_NORMAL_FORCE_TOPIC: lambda r: r.prediction.optimal_normal_force,
+    topics.MAX_POWER_TOPIC: lambda r: r.prediction.max_power,
 }
 
 

@@ -19,9 +19,10 @@ from collections.abc import Iterable
 from dataclasses import dataclass
 from typing import Any
 
-from frictiondamper_ros.bag.qos import QosProfile, adapt_request_to_offers
+from frictiondamper_ros.bag.qos import adapt_request_to_offers
 from frictiondamper_ros.bag.typesupport import UnknownMessageTypeError, message_class, normalize_type_name
 from frictiondamper_ros.bag.writer import DEFAULT_CHUNK_SIZE, BagWriter, normalize_topic_name
+from frictiondamper_ros.ros.qos import from_rclpy, to_rclpy
 
 __all__ = ["RecordSummary", "Recorder"]
 
@@ -133,7 +134,7 @@ class Recorder:
             return
         endpoints = [e for e in self.node.get_publishers_info_by_topic(name) if e.node_name != self.node.get_name()
                      or e.node_namespace != self.node.get_namespace()]
-        offered = tuple(QosProfile.from_rclpy(e.qos_profile) for e in endpoints)
+        offered = tuple(from_rclpy(e.qos_profile) for e in endpoints)
         type_hash = ""
         for endpoint in endpoints:
             digest = getattr(endpoint, "topic_type_hash", None)
@@ -141,7 +142,7 @@ class Recorder:
                 type_hash = f"RIHS01_{bytes(digest.value).hex()}"
                 break
         self.writer.add_topic(name, type_name, offered, type_hash=type_hash or None)
-        request = adapt_request_to_offers(offered, depth=QOS_DEPTH).to_rclpy()
+        request = to_rclpy(adapt_request_to_offers(offered, depth=QOS_DEPTH))
         self._counts[name] = 0
 
         def on_message(data: bytes, info: dict[str, Any], topic: str = name) -> None:

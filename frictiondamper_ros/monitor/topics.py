@@ -1,0 +1,38 @@
+"""The squeal monitor's node name and topic names, defined once for the node, offline analysis, play and record.
+
+Names are as the node declares them: ``vibration`` and the outputs are relative (a namespace or a remapping moves
+them), ``/diagnostics`` is absolute like every ROS diagnostics publisher's. Bags store the fully qualified names;
+:func:`qualified` gives them.
+"""
+
+from __future__ import annotations
+
+NODE_NAME = "squeal_monitor"
+
+#: Input: consecutive samples of one sensor (std_msgs/Float32MultiArray).
+VIBRATION_TOPIC = "vibration"
+
+SQUEAL_FREQUENCY_TOPIC = "squeal/frequency"  # Hz
+SQUEAL_AMPLITUDE_TOPIC = "squeal/amplitude"  # m, base displacement amplitude X0
+ENERGY_PER_CYCLE_TOPIC = "damper/energy_per_cycle"  # J
+POWER_TOPIC = "damper/power"  # W
+OPTIMAL_NORMAL_FORCE_TOPIC = "damper/optimal_normal_force"  # N
+MAX_POWER_TOPIC = "damper/max_power"  # W
+REGIME_TOPIC = "damper/regime"
+DIAGNOSTICS_TOPIC = "/diagnostics"
+
+#: The numeric outputs (std_msgs/Float64, SI units), in the order they are published.
+NUMERIC_TOPIC_NAMES: tuple[str, ...] = (SQUEAL_FREQUENCY_TOPIC, SQUEAL_AMPLITUDE_TOPIC, ENERGY_PER_CYCLE_TOPIC,
+                                        POWER_TOPIC, OPTIMAL_NORMAL_FORCE_TOPIC, MAX_POWER_TOPIC)
+
+#: Every output topic with its message type name, as recorded in bags.
+OUTPUT_TYPES: dict[str, str] = {
+    **{name: "std_msgs/msg/Float64" for name in NUMERIC_TOPIC_NAMES},
+    REGIME_TOPIC: "std_msgs/msg/String",
+    DIAGNOSTICS_TOPIC: "diagnostic_msgs/msg/DiagnosticArray",
+}
+
+
+def qualified(name: str) -> str:
+    """The fully qualified spelling of a topic name in the root namespace (``vibration`` -> ``/vibration``)."""
+    return "/" + name.lstrip("/")

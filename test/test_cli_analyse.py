@@ -1,0 +1,62 @@
+"""`frictiondamper analyse`: the command-line wiring of offline analysis (what the pipeline finds is tested with it)."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+from frictiondamper_ros.bag.reader import BagReader
+
+ROOT = Path(__file__).resolve().parents[1]
+QUIET, SQUEAL = ROOT / "bags" / "rolling_no_squeal", ROOT / "bags" / "curve_squeal"
+
+
+def run_cli(*args: str, timeout: float = 120.0) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "frictiondamper_ros.cli.main", "analyse", *args],
+                          capture_output=True, text=True, timeout=timeout)
+
+
+def test_outputs_csv_and_summary(tmp_path):
+    out, table = tmp_path / "out", tmp_path / "summary.csv"
+    done = run_cli(str(QUIET), "-o", str(out), "--csv", str(table))
+    assert done.returncode == 0, done.stderr
+    assert "windows analysed" in done.stdout and "no squeal detected" in done.stdout
+    assert (out / "metadata.yaml").is_file() and table.read_text().startswith("stamp [s],")
+    assert run_cli(str(QUIET), "-o", str(out)).returncode == 1  # the output bag exists
+    assert run_cli(str(QUIET), "-o", str(out), "--overwrite").returncode == 0
+
+
+def test_the_same_outputs_as_the_library(tmp_path):
+    # The command is a thin wrapper: the bytes it writes are analyse_recording's.
+    from frictiondamper_ros.analysis import analyse_recording
+
+    analyse_recording(SQUEAL, output=tmp_path / "library")
+    assert run_cli(str(SQUEAL), "-o", str(tmp_path / "cli"), "-q").returncode == 0
+
+    def messages(bag: Path) -> list[tuple[str, int, int, bytes]]:
+        return [(m.topic, m.log_time_ns, m.publish_time_ns, bytes(m.data))
+                for m in BagReader(bag).messages(deserialize=False)]
+
+    assert messages(tmp_path / "library") == messages(tmp_path / "cli")
+
+
+def test_several_recordings_and_json():
+    done = run_cli(str(QUIET), str(SQUEAL), "--json")
+    assert done.returncode == 0, done.stderr
+    summaries = json.loads(done.stdout)
+    assert [Path(s["bag"]).name for s in summaries] == ["rolling_no_squeal", "curve_squeal"]
+    assert summaries[0]["intervals"] == [] and summaries[0]["squeal"] == 0
+    (interval,) = summaries[1]["intervals"]
+    # Bag-relative seconds, SI units (the ground truth is 1.5 s .. 4.72 s at 3215-3240 Hz, see README).
+    assert 1.0 < interval["start"] < interval["end"] < 5.5
+    assert 3200 < interval["frequency"] < 3260 and interval["power"] > 0 and interval["regime"]
+    text = run_cli(str(QUIET), str(SQUEAL))
+    assert text.returncode == 0 and f"{QUIET}:" in text.stdout and f"{SQUEAL}:" in text.stdout
+
+
+def test_bad_use():
+    assert run_cli(str(QUIET), str(SQUEAL), "-o", "/tmp/never").returncode == 2  # one output bag, one recording
+    assert run_cli(str(ROOT / "bags" / "nope")).returncode == 1
+    assert run_cli().returncode == 2  # argparse: BAG is required
