@@ -17,7 +17,7 @@ gets on this machine right now (three wake-ups in series: the node's DDS thread,
 thread); the difference is what the squeal monitor adds.
 
 Run: ``.venv/bin/python benchmarks/bench_node.py [--seconds 20]``. The node runs as its own process
-(``python -m frictiondamper_ros.node``) on a private ROS domain, loopback only.
+(``python -m frictiondamper_ros.ros.squeal_monitor``) on a private ROS domain, loopback only.
 """
 
 from __future__ import annotations
@@ -175,7 +175,7 @@ def stop(process: subprocess.Popen) -> None:
 
 
 def start_node(extra: list[str]) -> subprocess.Popen:
-    command = [sys.executable, "-m", "frictiondamper_ros.node", "--ros-args", "--params-file",
+    command = [sys.executable, "-m", "frictiondamper_ros.ros.squeal_monitor", "--ros-args", "--params-file",
                str(ROOT / "config" / "squeal_monitor.yaml"), *extra]
     return subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
 

@@ -1,8 +1,8 @@
-"""Replay benchmarks: DDS replay timing error, and offline replay speed as a multiple of real time.
+"""Replay benchmarks: DDS playback timing error, and offline analysis speed as a multiple of real time.
 
 Run: ``.venv/bin/python benchmarks/bench_replay.py [--bag bags/curve_squeal] [--rate 1] [--repeat 1]``
 
-DDS timing: the bag is played with :class:`~frictiondamper_ros.bag.player.BagPlayer` into a subscriber in
+DDS timing: the bag is played with :class:`~frictiondamper_ros.ros.player.BagPlayer` into a subscriber in
 another process over loopback. For every ``/vibration`` message, against its scheduled wall-clock time:
 
 - publish: when ``Publisher.publish`` returned in the player;
@@ -13,10 +13,10 @@ Target: p99 <= 1 ms (printed as the ratio p99 / 1 ms, below 1 is met). ``baselin
 for the same schedule (no bag, no DDS): the lateness the operating system imposes on any Python process right now.
 The machine is shared, so treat one run as indicative and compare the player with the baseline.
 
-Offline: :func:`bench_offline_replay` times ``frictiondamper_ros.replay.replay_offline`` (bag duration / wall
-time, target >= 100x), in one process and with its second analysis process, taking turns, best of 7
-(``--offline-only``: every bundled bag, then a 60 s recording of the two_modes_drift scenario repeated ten times,
-where the fixed costs of a replay no longer count).
+Offline: :func:`bench_offline_replay` times ``frictiondamper_ros.analysis.analyse_recording`` with an output bag
+(bag duration / wall time, target >= 100x), in this one process, best of 7 (``--offline-only``: every bundled bag,
+then a 60 s recording of the two_modes_drift scenario repeated ten times, where the fixed costs of an analysis no
+longer count). Parallelism is across recordings, never inside one.
 """
 
 from __future__ import annotations
@@ -78,8 +78,8 @@ def bench_dds_replay(bag: Path, rate: float, topic: str = "/vibration") -> dict[
     """Play ``bag`` over DDS into a subscriber process; return lateness arrays [ns] for ``topic``."""
     import rclpy
 
-    from frictiondamper_ros.bag.player import BagPlayer
     from frictiondamper_ros.bag.reader import BagReader
+    from frictiondamper_ros.ros.player import BagPlayer
 
     reader = BagReader(bag)
     info = reader.topics[topic]
@@ -135,40 +135,32 @@ def sleep_baseline(bag: Path, rate: float, topic: str = "/vibration") -> np.ndar
     return lateness
 
 
-def bench_offline_replay(bag: Path, repeat: int = 7) -> dict[str, float] | None:
-    """Offline replay speed of ``bag`` as a multiple of real time, in one process and in two.
+def bench_offline_replay(bag: Path, repeat: int = 7) -> float:
+    """Offline analysis speed of ``bag`` as a multiple of real time, in this process.
 
-    Times ``frictiondamper_ros.replay.replay_offline(bag, output, parallel=...)`` end to end (reading the input bag,
-    the pipeline, writing the output bag). The two configurations take turns, ``repeat`` runs each, and the best run
-    counts: host noise only ever slows a run down. None if offline replay is unavailable.
+    Times ``frictiondamper_ros.analysis.analyse_recording(bag, output=...)`` end to end (reading the input bag, the
+    pipeline, writing the output bag), ``repeat`` runs; the best run counts: host noise only ever slows a run down.
     """
-    try:
-        from frictiondamper_ros.replay import replay_offline
-    except ImportError as error:
-        print(f"offline replay: not available ({error})")
-        return None
+    from frictiondamper_ros.analysis import analyse_recording
     from frictiondamper_ros.bag.reader import BagReader
 
     duration = BagReader(bag).duration_ns / 1e9
-    configurations = {"one process": False, "two processes": True}
-    best = dict.fromkeys(configurations, float("inf"))
+    best = float("inf")
     for _ in range(repeat):
-        for label, parallel in configurations.items():
-            with tempfile.TemporaryDirectory() as scratch:
-                start = time.perf_counter()
-                replay_offline(bag, Path(scratch) / "out", parallel=parallel)
-                best[label] = min(best[label], time.perf_counter() - start)
-    speeds = {label: duration / seconds for label, seconds in best.items()}
-    for label, speed in speeds.items():
-        print(f"offline replay of {bag.name} ({label}): {duration:.2f} s of recording in {best[label]:.3f} s = "
-              f"{speed:.0f}x real time (target {TARGET_OFFLINE_SPEED:.0f}x: ratio {speed / TARGET_OFFLINE_SPEED:.2f})")
-    return speeds
+        with tempfile.TemporaryDirectory() as scratch:
+            start = time.perf_counter()
+            analyse_recording(bag, output=Path(scratch) / "out")
+            best = min(best, time.perf_counter() - start)
+    speed = duration / best
+    print(f"offline analysis of {bag.name}: {duration:.2f} s of recording in {best:.3f} s = {speed:.0f}x real time "
+          f"(target {TARGET_OFFLINE_SPEED:.0f}x: ratio {speed / TARGET_OFFLINE_SPEED:.2f})")
+    return speed
 
 
 def long_recording(scratch: Path, name: str = "two_modes_drift", copies: int = 10) -> Path:
     """A bundled scenario with its segments repeated ``copies`` times, simulated into ``scratch``: a recording long
-    enough that the fixed costs of a replay (opening the bags, starting the worker process, its copy-on-write page
-    faults) no longer count, as for a field recording of a minute or more."""
+    enough that the fixed costs of an analysis (opening the bags, first calls) no longer count, as for a field
+    recording of a minute or more."""
     import yaml
 
     from frictiondamper_ros.scenario import parse_scenario, synthesize, write_bag
@@ -185,7 +177,7 @@ def main() -> int:
     parser.add_argument("--rate", type=float, default=1.0)
     parser.add_argument("--repeat", type=int, default=1, help="DDS replay runs")
     parser.add_argument("--skip-offline", action="store_true")
-    parser.add_argument("--offline-only", action="store_true", help="only the offline replay, of every bundled bag")
+    parser.add_argument("--offline-only", action="store_true", help="only the offline analysis, of every bundled bag")
     parser.add_argument("--subscriber", help=argparse.SUPPRESS)
     parser.add_argument("--topic", default="/vibration", help=argparse.SUPPRESS)
     parser.add_argument("--count", type=int, default=0, help=argparse.SUPPRESS)
