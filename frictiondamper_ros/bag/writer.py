@@ -317,13 +317,14 @@ class BagWriter:
         if self._closed:
             return
         self._closed = True
-        metadata = self.metadata()
+        serialized = yaml_text.dump(self.metadata())
         try:
-            self._writer.add_metadata("rosbag2", {"serialized_metadata": yaml_text.dump(metadata)})
+            self._writer.add_metadata("rosbag2", {"serialized_metadata": serialized})
             self._writer.finish()
         finally:
             self._sink.close()
-        text = yaml_text.dump({"rosbag2_bagfile_information": metadata})
+        # The same mapping one level down: block YAML only gains two spaces of indent (no second dump, ~1 ms).
+        text = "rosbag2_bagfile_information:\n" + "".join("  " + line for line in serialized.splitlines(True))
         temporary = self.path / "metadata.yaml.tmp"
         temporary.write_text(text, encoding="utf-8")
         temporary.replace(self.path / "metadata.yaml")
