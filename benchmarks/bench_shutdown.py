@@ -10,6 +10,10 @@ subscription matched. A run counts as
 
 Targets (issue 19): 0 hangs and 0 unclean exits of 50 for each kind.
 
+``--bare`` runs, instead of an installed executable, the bare rclpy node of the ROS 2 demos' pattern
+(``rclpy.init()``, a subscription, ``rclpy.spin``, ``except (KeyboardInterrupt, ExternalShutdownException)``,
+``try_shutdown()``): the baseline that shows what rclpy's own signal handling does on this machine.
+
 Run: ``.venv/bin/python benchmarks/bench_shutdown.py [--runs 50] [--source DIR] [--executable squeal_monitor]``.
 ``--source`` is the package checkout to build (default: this one), so the same script measures another commit::
 
@@ -48,6 +52,23 @@ HANG_SECONDS = 2.0
 SAMPLE_RATE = 51200.0
 CHUNK = 1024
 KINDS = {"SIGINT": (signal.SIGINT,), "SIGTERM": (signal.SIGTERM,), "SIGINT x2": (signal.SIGINT, signal.SIGINT)}
+
+
+BARE_NODE = """
+import rclpy
+from rclpy.executors import ExternalShutdownException
+from std_msgs.msg import Float32MultiArray
+rclpy.init()
+node = rclpy.create_node("bare_listener")
+node.create_subscription(Float32MultiArray, "vibration", lambda message: None, 10)
+try:
+    rclpy.spin(node)
+except (KeyboardInterrupt, ExternalShutdownException):
+    pass
+finally:
+    node.destroy_node()
+    rclpy.try_shutdown()
+"""
 
 
 @dataclass
@@ -129,7 +150,11 @@ def one_run(command: list[str], env: dict[str, str], feeder: Feeder, signals: tu
         exit_seconds = None
     while feeder.matched():  # the next run starts with no subscriber left over
         time.sleep(0.02)
-    return Outcome(exit_seconds, process.returncode, "Traceback" in (stderr or ""))
+    outcome = Outcome(exit_seconds, process.returncode, "Traceback" in (stderr or ""))
+    if outcome.unclean:
+        last_line = (stderr or "").strip().splitlines()[-1:] or [""]
+        print(f"  unclean: exit {process.returncode}, {last_line[0][:100]}", flush=True)
+    return outcome
 
 
 def main() -> int:
@@ -137,6 +162,7 @@ def main() -> int:
     parser.add_argument("--runs", type=int, default=50, help="starts per signal kind (default 50)")
     parser.add_argument("--source", type=Path, default=ROOT, help="package checkout to build (default: this one)")
     parser.add_argument("--executable", default="squeal_monitor", help="installed executable (default squeal_monitor)")
+    parser.add_argument("--bare", action="store_true", help="a bare rclpy node instead (the baseline)")
     parser.add_argument("--seed", type=int, default=1)
     args = parser.parse_args()
     with tempfile.TemporaryDirectory() as workspace:
@@ -144,9 +170,12 @@ def main() -> int:
         site_packages = next((install / "lib").glob("python3*/site-packages"))
         env = {**os.environ, "PYTHONPATH": str(site_packages)}
         command = [str(install / "lib" / "frictiondamper_ros" / args.executable)]
+        if args.bare:
+            command = [sys.executable, "-c", BARE_NODE]
         rng = random.Random(args.seed)
         feeder = Feeder()
-        print(f"{args.executable} from {args.source}, {args.runs} runs per kind, hang = no exit {HANG_SECONDS:g} s "
+        what = "bare rclpy node" if args.bare else f"{args.executable} from {args.source}"
+        print(f"{what}, {args.runs} runs per kind, hang = no exit {HANG_SECONDS:g} s "
               f"after the signal")
         print(f"{'signal':<10} {'hangs':>7} {'unclean':>8} {'exit p50 [s]':>13} {'exit max [s]':>13}")
         failures = 0
