@@ -11,6 +11,8 @@
     hop: 2048                       # [samples] between consecutive windows (50 % overlap: 25 windows/s)
     max_chunk_size: 65536           # [samples] larger chunks are rejected as bad input
     queue_depth: 50                 # [chunks] subscription queue (read-only: fixed at start-up)
+    hardware_id: ""                 # sensor or wheel id in the statuses (the launch file sets the wheel name)
+    diagnostics_period: 1.0         # [s] one summary status per period on /diagnostics (per-window records: ~/windows)
     gap_tolerance: 0.05             # [s] chunk-time jump beyond the samples' duration that counts as a gap (dropouts of 3+ chunks; below that, scheduling jitter)
     sample_rate_tolerance: 0.05     # [-] observed-vs-configured sample rate mismatch that rejects windows (0: off)
     band:

@@ -50,17 +50,18 @@ def monitors(context):
     log_level = LaunchConfiguration("log_level").perform(context)
     wheels = wheel_names(LaunchConfiguration("wheels").perform(context))
     namespaces = monitor_namespaces(LaunchConfiguration("namespace").perform(context), wheels)
+    hardware_ids = wheels or [None]  # each wheel's monitor reports its wheel as hardware_id; alone: the file's
     return [
         Node(
             package=PACKAGE,
             executable="squeal_monitor",
             name="squeal_monitor",
             namespace=namespace,
-            parameters=[params_file],
+            parameters=[params_file] if hardware_id is None else [params_file, {"hardware_id": hardware_id}],
             ros_arguments=["--log-level", log_level],
             output="screen",
         )
-        for namespace in namespaces
+        for namespace, hardware_id in zip(namespaces, hardware_ids, strict=True)
     ]
 
 

@@ -20,6 +20,8 @@ from frictiondamper_ros.monitor.outputs import NUMERIC_TOPICS
 from frictiondamper_ros.monitor.topics import REGIME_TOPIC
 
 OUTPUT_TOPICS = (*NUMERIC_TOPICS, REGIME_TOPIC)
+#: The monitor's per-window records (``~/windows`` of a monitor named squeal_monitor in the root namespace).
+WINDOWS = "/squeal_monitor/windows"
 
 
 def tone_chunks(frequency: float, amplitude: float, sample_rate: float, n_chunks: int, chunk: int = 1024,
@@ -34,8 +36,8 @@ def tone_chunks(frequency: float, amplitude: float, sample_rate: float, n_chunks
 class Probe(Node):
     """Publishes chunks on ``vibration`` and records everything the monitor publishes."""
 
-    def __init__(self, context: Context, *, reliable: bool = True) -> None:
-        super().__init__("probe", context=context)
+    def __init__(self, context: Context, *, reliable: bool = True, namespace: str | None = None) -> None:
+        super().__init__("probe", context=context, namespace=namespace)
         qos = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE if reliable
                          else ReliabilityPolicy.BEST_EFFORT)
         self.vibration = self.create_publisher(Float32MultiArray, "vibration", qos)
@@ -44,7 +46,8 @@ class Probe(Node):
         for name in OUTPUT_TOPICS:
             kind = String if name == "damper/regime" else Float64
             self.create_subscription(kind, name, self._recorder(name), 1000)
-        self.create_subscription(DiagnosticArray, "/diagnostics", self._recorder("/diagnostics"), 1000)
+        for name in (WINDOWS, "/diagnostics"):
+            self.create_subscription(DiagnosticArray, name, self._recorder(name), 1000)
 
     def _recorder(self, name: str) -> Callable:
         def record(message) -> None:
@@ -60,18 +63,18 @@ class Probe(Node):
         self.vibration.publish(message)
 
     def warm_up(self, sample_rate: float = 51200.0, timeout: float = 20.0) -> bool:
-        """Publish quiet chunks until the monitor answers on /diagnostics, so discovery is complete both ways.
+        """Publish quiet chunks until the monitor answers with a window record, so discovery is complete both ways.
 
         Returns once an answer came and then a second passed (a gap: the monitor restarts its stream if its
         gap_tolerance is below a second), with the records cleared.
         """
         rng = np.random.default_rng(99)
         deadline = time.monotonic() + timeout
-        while self.count("/diagnostics") == 0 and time.monotonic() < deadline:
+        while self.count(WINDOWS) == 0 and time.monotonic() < deadline:
             for _ in range(4):
                 self.publish(rng.normal(0.0, 1.0, 1024))
-            wait_for(lambda: self.count("/diagnostics") > 0, timeout=0.3)
-        answered = self.count("/diagnostics") > 0
+            wait_for(lambda: self.count(WINDOWS) > 0, timeout=0.3)
+        answered = self.count(WINDOWS) > 0
         time.sleep(1.0)
         self.clear()
         return answered
@@ -88,10 +91,16 @@ class Probe(Node):
         with self._lock:
             self.received.clear()
 
-    def diagnostics(self) -> list:
-        """(level, message, {key: value}) of every /diagnostics status received."""
+    def diagnostics(self, topic: str = WINDOWS) -> list:
+        """(level, message, {key: value}) of every status received on ``topic`` (default: the window records)."""
         return [(status.level[0] if isinstance(status.level, bytes) else int(status.level), status.message,
                  {kv.key: kv.value for kv in status.values})
+                for array in self.values(topic) for status in array.status]
+
+    def statuses(self) -> list:
+        """(name, hardware_id, level, message, {key: value}) of every periodic /diagnostics status received."""
+        return [(status.name, status.hardware_id, status.level[0] if isinstance(status.level, bytes)
+                 else int(status.level), status.message, {kv.key: kv.value for kv in status.values})
                 for array in self.values("/diagnostics") for status in array.status]
 
 

@@ -358,15 +358,16 @@ def window_values(k: int) -> tuple[list[tuple[str, str]], bool]:
 
 @pytest.fixture(scope="module")
 def output_bag(tmp_path_factory) -> Path:
-    """A small output bag: 14 windows' DiagnosticArray on /diagnostics, as the node writes them."""
+    """A small output bag: 14 window records (DiagnosticArray on /squeal_monitor/windows), as the node writes them."""
     from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 
     from frictiondamper_ros.bag.writer import BagWriter
-    from frictiondamper_ros.monitor.topics import DIAGNOSTICS_TOPIC, NODE_NAME
+    from frictiondamper_ros.monitor.topics import NODE_NAME, WINDOWS_TOPIC, qualified
 
     path = tmp_path_factory.mktemp("bags") / "output"
+    windows_topic = qualified(WINDOWS_TOPIC)
     with BagWriter(path) as writer:
-        writer.add_topic(DIAGNOSTICS_TOPIC, "diagnostic_msgs/msg/DiagnosticArray")
+        writer.add_topic(windows_topic, "diagnostic_msgs/msg/DiagnosticArray")
         for k in range(14):
             values, squeal = window_values(k)
             status = DiagnosticStatus(level=bytes([1 if squeal else 0]), name=f"{NODE_NAME}: squeal",
@@ -375,7 +376,7 @@ def output_bag(tmp_path_factory) -> Path:
             array = DiagnosticArray(status=[status])
             stamp = T0 + k * HOP
             array.header.stamp.sec, array.header.stamp.nanosec = divmod(stamp, 1_000_000_000)
-            writer.write(DIAGNOSTICS_TOPIC, array, stamp)
+            writer.write(windows_topic, array, stamp)
     return path
 
 

@@ -111,7 +111,9 @@ def test_one_monitor_per_wheel_in_its_own_namespace(launch_file):
     nodes = _nodes(launch_file, wheels="[front_left, front_right]", namespace="/bogie1",
                    params_file="/tmp/mine.yaml", log_level="debug")
     assert [n["namespace"] for n in nodes] == ["bogie1/front_left", "bogie1/front_right"]
-    assert all(n["executable"] == "squeal_monitor" and n["parameters"] == ["/tmp/mine.yaml"] for n in nodes)
+    assert [n["parameters"] for n in nodes] == [["/tmp/mine.yaml", {"hardware_id": "front_left"}],
+                                                 ["/tmp/mine.yaml", {"hardware_id": "front_right"}]]
+    assert all(n["executable"] == "squeal_monitor" for n in nodes)
     assert all(n["ros_arguments"] == ["--log-level", "debug"] for n in nodes)
     # No remapping: the relative `vibration` resolves in each wheel's namespace (bogie1/front_left/vibration).
     assert all("remappings" not in n for n in nodes)

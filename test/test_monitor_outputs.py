@@ -11,8 +11,8 @@ from std_msgs.msg import Float64, String
 
 from frictiondamper_ros.bag import cdr
 from frictiondamper_ros.monitor import MonitorConfig, MonitorPipeline
-from frictiondamper_ros.monitor.outputs import NUMERIC_TOPICS, output_payloads
-from frictiondamper_ros.monitor.topics import DIAGNOSTICS_TOPIC, REGIME_TOPIC
+from frictiondamper_ros.monitor.outputs import NUMERIC_TOPICS, output_payloads, status_identity
+from frictiondamper_ros.monitor.topics import REGIME_TOPIC, WINDOWS_TOPIC
 
 TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
 
@@ -48,27 +48,27 @@ def test_float64_is_serialize_message_byte_for_byte():
         assert cdr.float64(value) == serialize_message(Float64(data=value))
 
 
-def test_diagnostic_payloads_decode_to_the_results_key_values():
+def test_window_records_decode_to_the_results_key_values():
     for result in squeal_results():
-        payloads = output_payloads(result, "/vibration")
+        payloads = output_payloads(result, status_identity(hardware_id="wheel_3"))
         topics = [topic for topic, _ in payloads]
-        expected_topics = [*NUMERIC_TOPICS, REGIME_TOPIC, DIAGNOSTICS_TOPIC] if result.publishable else [
-            DIAGNOSTICS_TOPIC]
+        expected_topics = [*NUMERIC_TOPICS, REGIME_TOPIC, WINDOWS_TOPIC] if result.publishable else [
+            WINDOWS_TOPIC]
         assert topics == expected_topics
         data = dict(payloads)
-        for decoded in (deserialize_message(data[DIAGNOSTICS_TOPIC], DiagnosticArray),
-                        TYPESTORE.deserialize_cdr(data[DIAGNOSTICS_TOPIC], "diagnostic_msgs/msg/DiagnosticArray")):
+        for decoded in (deserialize_message(data[WINDOWS_TOPIC], DiagnosticArray),
+                        TYPESTORE.deserialize_cdr(data[WINDOWS_TOPIC], "diagnostic_msgs/msg/DiagnosticArray")):
             assert decoded.header.stamp.sec * 1_000_000_000 + decoded.header.stamp.nanosec == result.stamp_ns
             assert decoded.header.frame_id == ""
             (status,) = decoded.status
             level = status.level[0] if isinstance(status.level, bytes) else int(status.level)
             assert level == int(result.level)
             assert (status.name, status.message, status.hardware_id) == (
-                "squeal_monitor: squeal", result.message, "/vibration")
+                "squeal_monitor: squeal", result.message, "wheel_3")
             assert [(kv.key, kv.value) for kv in status.values] == result.key_values()
         # Same length as rclpy's serialization of the decoded message (same layout, padding included).
-        assert len(serialize_message(deserialize_message(data[DIAGNOSTICS_TOPIC], DiagnosticArray))) == len(
-            data[DIAGNOSTICS_TOPIC])
+        assert len(serialize_message(deserialize_message(data[WINDOWS_TOPIC], DiagnosticArray))) == len(
+            data[WINDOWS_TOPIC])
         if result.publishable:
             for topic, read in NUMERIC_TOPICS.items():
                 assert deserialize_message(data[topic], Float64).data == read(result)

@@ -27,7 +27,7 @@ from frictiondamper_ros.monitor import PARAMETERS, MonitorConfig, load_parameter
 from frictiondamper_ros.physics.dimensional import Excitation, predict
 from frictiondamper_ros.ros.squeal_monitor import SquealMonitor
 
-from ros_harness import OUTPUT_TOPICS, Probe, Spinner, tone_chunks, wait_for
+from ros_harness import OUTPUT_TOPICS, WINDOWS, Probe, Spinner, tone_chunks, wait_for
 
 SAMPLE_RATE = 51200.0
 FREQUENCY = 3150.0  # Hz, between FFT bins of a 4096 window
@@ -46,9 +46,9 @@ def ros():
     rclpy.init(context=context)
     nodes = {}
 
-    def start(overrides=RELAXED, reliable=True):
-        monitor = SquealMonitor(context=context, parameter_overrides=overrides)
-        probe = Probe(context, reliable=reliable)
+    def start(overrides=RELAXED, reliable=True, namespace=None):
+        monitor = SquealMonitor(context=context, parameter_overrides=overrides, namespace=namespace)
+        probe = Probe(context, reliable=reliable, namespace=namespace)
         nodes["spinner"] = Spinner(context, monitor, probe)
         nodes["monitor"], nodes["probe"] = monitor, probe
         # Both directions of discovery: the probe sees the subscription and the monitor sees the publisher.
@@ -80,7 +80,7 @@ def test_outputs_match_physics_on_the_true_tone(ros, reliable):
     chunks = tone_chunks(FREQUENCY, ACCELERATION, SAMPLE_RATE, 40, noise_std=2.0, seed=3)
     _publish_all(probe, chunks)
     windows = _windows_expected(len(chunks))
-    assert wait_for(lambda: probe.count("/diagnostics") >= windows)
+    assert wait_for(lambda: probe.count(WINDOWS) >= windows)
     # Squeal needs on_windows consecutive tonal windows before numbers are published.
     squeal_windows = windows - (monitor.get_parameter("detection.on_windows").value - 1)
     assert wait_for(lambda: all(probe.count(name) == squeal_windows for name in OUTPUT_TOPICS), timeout=5)
@@ -113,7 +113,7 @@ def test_quiet_input_publishes_only_ok_diagnostics(ros):
     _, probe = ros()
     rng = np.random.default_rng(5)
     _publish_all(probe, list(rng.normal(0, 1.0, (12, 1024)).astype(np.float32)))
-    assert wait_for(lambda: probe.count("/diagnostics") >= _windows_expected(12))
+    assert wait_for(lambda: probe.count(WINDOWS) >= _windows_expected(12))
     time.sleep(0.2)
     assert all(probe.count(name) == 0 for name in OUTPUT_TOPICS)
     assert {level for level, _, _ in probe.diagnostics()} == {0}
@@ -123,8 +123,8 @@ def test_diagnostics_stamp_is_the_window_end(ros):
     _, probe = ros()
     before = time.time_ns()
     _publish_all(probe, tone_chunks(FREQUENCY, ACCELERATION, SAMPLE_RATE, 4))
-    assert wait_for(lambda: probe.count("/diagnostics") >= 1)
-    stamp = probe.values("/diagnostics")[0].header.stamp
+    assert wait_for(lambda: probe.count(WINDOWS) >= 1)
+    stamp = probe.values(WINDOWS)[0].header.stamp
     stamp_ns = stamp.sec * 1_000_000_000 + stamp.nanosec
     assert before - 1e9 < stamp_ns < time.time_ns()  # source time of the chunk completing the first window
 
@@ -317,3 +317,30 @@ def test_sample_rate_change_mid_stream(ros):
     assert abs(probe.values("squeal/frequency")[-1].data - FREQUENCY) < 0.5
     assert monitor._pipeline.counters.stream_restarts == restarts
     assert monitor._pipeline.config.sample_rate == 25600.0
+
+
+def test_diagnostics_is_one_status_per_period_named_after_the_node(ros):
+    """diagnostic_updater's convention: one status per period, named after the node, with the configured id."""
+    period = 0.2
+    overrides = [*RELAXED, Parameter("diagnostics_period", value=period), Parameter("hardware_id", value="wheel_7")]
+    _, probe = ros(overrides=overrides, namespace="/bogie1")
+    _publish_all(probe, tone_chunks(FREQUENCY, ACCELERATION, SAMPLE_RATE, 60, noise_std=2.0, seed=4), pause=0.01)
+    assert wait_for(lambda: any(level == 1 for _, _, level, _, _ in probe.statuses()))
+    statuses = probe.statuses()
+    assert {(name, hardware_id) for name, hardware_id, *_ in statuses} == {("bogie1/squeal_monitor: squeal",
+                                                                            "wheel_7")}
+    squeal = next(values for _, _, level, _, values in statuses if level == 1)
+    assert float(squeal["frequency [Hz]"]) == pytest.approx(FREQUENCY, abs=2.0)
+    stamps = [a.header.stamp.sec + a.header.stamp.nanosec * 1e-9 for a in probe.values("/diagnostics")]
+    # The timer's period; the median absorbs a loaded machine's late wake-ups.
+    assert np.median(np.diff(stamps)) == pytest.approx(period, rel=0.25)
+
+
+def test_a_silent_sensor_is_an_error_on_diagnostics(ros):
+    overrides = [*RELAXED, Parameter("diagnostics_period", value=0.2)]
+    _, probe = ros(overrides=overrides)
+    _publish_all(probe, tone_chunks(FREQUENCY, ACCELERATION, SAMPLE_RATE, 8, seed=5))
+    assert wait_for(lambda: probe.count(WINDOWS) >= 1)
+    # Nothing more is published: within a few periods the status says the data stopped, with its age.
+    assert wait_for(lambda: any(message.startswith("no data for") and level == 2
+                                for _, _, level, message, _ in probe.statuses()), timeout=5)

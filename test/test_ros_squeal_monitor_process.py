@@ -115,3 +115,20 @@ def test_parameter_file_applies_to_a_namespaced_renamed_node(colcon_install, ins
         process.send_signal(signal.SIGINT)
         _, stderr = process.communicate(timeout=EXIT_SECONDS)
     assert process.returncode == 0, stderr
+
+
+def test_a_subscriber_with_incompatible_qos_gets_a_warning(colcon_install, installed_env, probe):
+    """A transient-local subscriber cannot be served by the volatile outputs: the node says so."""
+    from rclpy.qos import DurabilityPolicy, QoSProfile
+    from std_msgs.msg import Float64
+
+    process = _start(colcon_install, installed_env)
+    try:
+        assert wait_for(lambda: probe.vibration.get_subscription_count() > 0, timeout=20), "node did not start"
+        probe.create_subscription(Float64, "damper/power", lambda message: None,
+                                  QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL))
+        time.sleep(2.0)  # discovery both ways, and the event
+    finally:
+        process.send_signal(signal.SIGINT)
+        _, stderr = process.communicate(timeout=EXIT_SECONDS)
+    assert "on damper/power has incompatible QoS" in stderr and "DURABILITY" in stderr, stderr

@@ -1,7 +1,8 @@
-"""What the squeal monitor reported, read back from its ``/diagnostics``: records, squeal intervals, CSV.
+"""What the squeal monitor reported, read back from its window records: records, squeal intervals, CSV.
 
-Whichever path wrote an output bag (offline analysis, or the live node recorded over DDS), its ``/diagnostics``
-statuses hold every window's numbers; these functions decode them straight from CDR (no rclpy) and summarise them.
+Whichever path wrote an output bag (offline analysis, or the live node recorded over DDS), its ``~/windows`` records
+(``/squeal_monitor/windows`` for a monitor in the root namespace) hold every window's numbers; these functions decode
+them straight from CDR (no rclpy) and summarise them.
 """
 
 from __future__ import annotations
@@ -16,7 +17,7 @@ from pathlib import Path
 from frictiondamper_ros.bag.cdr import decode_diagnostic_array
 from frictiondamper_ros.bag.reader import BagError, BagReader
 from frictiondamper_ros.monitor import MonitorResult
-from frictiondamper_ros.monitor.topics import DIAGNOSTICS_TOPIC, NODE_NAME
+from frictiondamper_ros.monitor.topics import NODE_NAME, WINDOWS_TOPIC, qualified
 
 #: Columns of the per-window CSV summary: (column, diagnostics key).
 CSV_COLUMNS = (
@@ -40,7 +41,7 @@ CSV_COLUMNS = (
 
 @dataclass(frozen=True)
 class DiagnosticRecord:
-    """One ``/diagnostics`` status read back from an output bag."""
+    """One window record (a ``~/windows`` status) read back from an output bag."""
 
     stamp_ns: int
     level: int
@@ -98,11 +99,11 @@ class ReplaySummary:
         return "\n".join(lines)
 
 
-def read_diagnostics(bag_path: str | Path) -> list[DiagnosticRecord]:
-    """Every squeal_monitor status on ``/diagnostics`` of a bag, in recorded order."""
+def read_diagnostics(bag_path: str | Path, topic: str = qualified(WINDOWS_TOPIC)) -> list[DiagnosticRecord]:
+    """Every squeal_monitor window record on ``topic`` of a bag (default ``/squeal_monitor/windows``), in order."""
     records = []
     with BagReader(bag_path) as reader:
-        for item in reader.messages(topics=[DIAGNOSTICS_TOPIC], deserialize=False):
+        for item in reader.messages(topics=[topic], deserialize=False):
             try:
                 array = decode_diagnostic_array(item.data)
             except ValueError as error:
@@ -165,7 +166,7 @@ def write_csv(records: list[DiagnosticRecord], path: str | Path) -> None:
 
 
 def record_of(result: MonitorResult, key_values: list[tuple[str, str]] | None = None) -> DiagnosticRecord:
-    """The ``/diagnostics`` record of a result, as :func:`read_diagnostics` reads it back (``key_values``: the
+    """The window record of a result, as :func:`read_diagnostics` reads it back (``key_values``: the
     result's, when the caller has them already)."""
     values = result.key_values() if key_values is None else key_values
     return DiagnosticRecord(result.stamp_ns, int(result.level), result.message, dict(values))

@@ -21,8 +21,9 @@ from frictiondamper_ros.bag.reader import BagError, BagReader
 from frictiondamper_ros.bag.writer import BagWriter
 from frictiondamper_ros.monitor import MonitorConfig, MonitorPipeline
 from frictiondamper_ros.monitor.layout import Dimension
-from frictiondamper_ros.monitor.outputs import output_payloads
-from frictiondamper_ros.monitor.topics import OUTPUT_TYPES, VIBRATION_TOPIC, qualified
+from frictiondamper_ros.monitor.outputs import StatusIdentity, output_payloads, period_status_payload, status_identity
+from frictiondamper_ros.monitor.status import PeriodicStatus
+from frictiondamper_ros.monitor.topics import DIAGNOSTICS_TOPIC, OUTPUT_TYPES, VIBRATION_TOPIC, qualified
 
 
 class Chunk(NamedTuple):
@@ -81,6 +82,33 @@ def vibration_chunks(bag: BagReader | str | Path, topic: str = VIBRATION_TOPIC, 
         yield Chunk(chunk.data, item.publish_time_ns, chunk.dims, chunk.data_offset)
 
 
+class PeriodWriter:
+    """Writes the ``/diagnostics`` summary of each period of recording time, as the node's timer does live."""
+
+    def __init__(self, writer: BagWriter, identity: StatusIdentity, period_s: float) -> None:
+        self._writer, self._identity, self._period_ns = writer, identity, round(period_s * 1e9)
+        self._status: PeriodicStatus | None = None
+        self._period_end_ns = 0
+
+    def advance(self, now_ns: int) -> PeriodicStatus:
+        """Close every period that ended by ``now_ns``; returns the status collecting the current one."""
+        if self._status is None:
+            self._status, self._period_end_ns = PeriodicStatus(now_ns), now_ns + self._period_ns
+        while now_ns >= self._period_end_ns:
+            self._write(self._period_end_ns)
+            self._period_end_ns += self._period_ns
+        return self._status
+
+    def close(self, now_ns: int) -> None:
+        """Write the last, partial period, ending at ``now_ns``."""
+        if self._status is not None and now_ns > self._period_end_ns - self._period_ns:
+            self._write(now_ns)
+
+    def _write(self, end_ns: int) -> None:
+        status = self._status.close_period(end_ns)
+        self._writer.write(DIAGNOSTICS_TOPIC, period_status_payload(status, self._identity), end_ns, end_ns)
+
+
 def analyse_recording(bag: str | Path, config: MonitorConfig | None = None, *, output: str | Path | None = None,
                       csv_path: str | Path | None = None, topic: str = VIBRATION_TOPIC, recover: bool = False,
                       overwrite: bool = False) -> RecordingAnalysis:
@@ -111,21 +139,29 @@ def analyse_recording(bag: str | Path, config: MonitorConfig | None = None, *, o
     """
     config = config or MonitorConfig()
     pipeline = MonitorPipeline(config)
-    hardware_id = qualified(topic)  # as the node names the resolved topic it listens to
+    identity = status_identity(hardware_id=config.hardware_id)
     records: list[DiagnosticRecord] = []
     with BagReader(bag, recover=recover) as reader:
         writer = BagWriter(output, overwrite=overwrite) if output is not None else None
+        periods = PeriodWriter(writer, identity, config.diagnostics_period) if writer is not None else None
         try:
             if writer is not None:
                 for name, type_name in OUTPUT_TYPES.items():
-                    writer.add_topic(name, type_name)
+                    writer.add_topic(qualified(name), type_name)
+            chunk = None
             for chunk in vibration_chunks(reader, topic):
+                status = periods.advance(chunk.time_ns) if periods is not None else None
                 for result in pipeline.process_chunk(chunk.samples, chunk.time_ns, chunk.dims, chunk.data_offset):
                     values = result.key_values()
                     if writer is not None:
-                        for name, payload in output_payloads(result, hardware_id, values):
-                            writer.write(name, payload, result.stamp_ns, result.stamp_ns)
+                        for name, payload in output_payloads(result, identity, values):
+                            writer.write(qualified(name), payload, result.stamp_ns, result.stamp_ns)
+                        status.add(result, chunk.time_ns)
                     records.append(record_of(result, values))
+                if status is not None:
+                    status.note_data(chunk.time_ns)
+            if periods is not None and chunk is not None:
+                periods.close(chunk.time_ns)
         finally:
             if writer is not None:
                 writer.close()

@@ -1,9 +1,10 @@
 """``frictiondamper report OUTPUT_BAG --out DIR``: charts of a replay's (or a live recording's) monitor output.
 
-Reads the squeal_monitor ``/diagnostics`` of an output bag (:func:`frictiondamper_ros.analysis.read_diagnostics`) and
-writes ``report_timeseries`` (squeal frequency, amplitude, predicted power, optimal normal force versus time) and
-``report_operating_points`` (each squeal window's (f_s, e_d) on the e_d(f_s) curve of the physics core at the run's
-r, ζ, γ), each as PNG and CSV, plus ``report_windows.csv`` (one row per window, the node's numbers).
+Reads the squeal_monitor window records (``~/windows``) of an output bag
+(:func:`frictiondamper_ros.analysis.read_diagnostics`) and writes ``report_timeseries`` (squeal frequency,
+amplitude, predicted power, optimal normal force versus time) and ``report_operating_points`` (each squeal window's
+(f_s, e_d) on the e_d(f_s) curve of the physics core at the run's r, ζ, γ), each as PNG and CSV, plus
+``report_windows.csv`` (one row per window, the node's numbers).
 
 Example
 -------
@@ -60,7 +61,8 @@ def run(args: argparse.Namespace) -> int:
     except (BagError, OSError, ValueError) as error:
         return _error(f"cannot read {args.bag}: {error}")
     if not records:
-        return _error(f"{args.bag}: no squeal_monitor status on /diagnostics (not a monitor output bag?)")
+        return _error(f"{args.bag}: no squeal_monitor window records on /squeal_monitor/windows "
+                      "(not a monitor output bag?)")
     name = args.bag.name or str(args.bag)
     figures = [report_timeseries(records, title=name)]
     points = report_operating_points(records, title=name)

@@ -97,6 +97,10 @@ PARAMETERS: tuple[ParameterSpec, ...] = (
                   0.0, 1.0e7),
     ParameterSpec("queue_depth", 50, "Depth of the vibration subscription's queue [chunks].", 1, 10000,
                   read_only=True),
+    ParameterSpec("hardware_id", "", "Sensor or wheel id reported as the hardware_id of the monitor's statuses."),
+    ParameterSpec("diagnostics_period", 1.0,
+                  "Period of the summary status on /diagnostics [s]; a period without data is an ERROR.",
+                  0.05, 3600.0),
 )
 
 SPECS: dict[str, ParameterSpec] = {spec.name: spec for spec in PARAMETERS}
@@ -119,6 +123,8 @@ SCALAR_FIELDS: dict[str, str] = {
     "off_windows": "detection.off_windows",
     "normal_force": "damper.normal_force",
     "queue_depth": "queue_depth",
+    "hardware_id": "hardware_id",
+    "diagnostics_period": "diagnostics_period",
 }
 BAND_PARAMETERS = ("band.min_frequency", "band.max_frequency")
 #: The :class:`Damper` fields, each from the parameter ``damper.<field>``.
@@ -159,6 +165,8 @@ class MonitorConfig:
     damper: Damper = field(default_factory=_default_damper)
     normal_force: float = _default("damper.normal_force")
     queue_depth: int = _default("queue_depth")
+    hardware_id: str = _default("hardware_id")
+    diagnostics_period: float = _default("diagnostics_period")
 
     @classmethod
     def from_parameters(cls, values: Mapping[str, Value] | None = None) -> MonitorConfig:

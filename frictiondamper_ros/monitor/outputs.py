@@ -1,7 +1,9 @@
 """Monitor results as serialized ROS messages, shared by the live node and offline analysis (no rclpy).
 
 A window with squeal becomes the six ``std_msgs/Float64`` outputs and ``damper/regime``; every result becomes one
-``diagnostic_msgs/DiagnosticArray`` stamped with the window's end. The messages are encoded straight to CDR
+record on ``~/windows`` (a ``diagnostic_msgs/DiagnosticArray`` stamped with the window's end, holding all its numbers
+and their uncertainties), published right after the window's numbers; each period's summary
+(:mod:`frictiondamper_ros.monitor.status`) becomes one ``/diagnostics`` array. The messages are encoded straight to CDR
 (:mod:`frictiondamper_ros.bag.cdr`): the node publishes these bytes and offline analysis writes them to a bag, so an
 offline output bag holds byte for byte what the node publishes.
 """
@@ -9,11 +11,13 @@ offline output bag holds byte for byte what the node publishes.
 from __future__ import annotations
 
 from collections.abc import Callable
+from typing import NamedTuple
 
 from frictiondamper_ros.bag import cdr
 from frictiondamper_ros.monitor import topics
 from frictiondamper_ros.monitor.pipeline import MonitorResult
-from frictiondamper_ros.monitor.topics import DIAGNOSTICS_TOPIC, NODE_NAME, REGIME_TOPIC
+from frictiondamper_ros.monitor.status import PeriodStatus
+from frictiondamper_ros.monitor.topics import NODE_NAME, REGIME_TOPIC, WINDOWS_TOPIC
 
 #: Numeric output topics (std_msgs/Float64, SI units) and how each is read off a publishable result.
 NUMERIC_TOPICS: dict[str, Callable[[MonitorResult], float]] = {
@@ -26,23 +30,46 @@ NUMERIC_TOPICS: dict[str, Callable[[MonitorResult], float]] = {
 }
 
 
-def diagnostics_payload(result: MonitorResult, hardware_id: str,
-                        key_values: list[tuple[str, str]] | None = None) -> bytes:
+class StatusIdentity(NamedTuple):
+    """How a monitor's statuses are named: the status ``name`` and the ``hardware_id`` (sensor or wheel id)."""
+
+    name: str
+    hardware_id: str
+
+
+def status_identity(node_name: str = f"/{NODE_NAME}", hardware_id: str = "") -> StatusIdentity:
+    """The identity of a monitor: the status is named after the node's fully qualified name.
+
+    ``/bogie1/front_left/squeal_monitor`` -> ``bogie1/front_left/squeal_monitor: squeal``.
+    """
+    return StatusIdentity(f"{node_name.lstrip('/')}: squeal", hardware_id)
+
+
+def window_record_payload(result: MonitorResult, identity: StatusIdentity,
+                          key_values: list[tuple[str, str]] | None = None) -> bytes:
     """One DiagnosticArray with one status: OK (no squeal), WARN (squeal) or ERROR (bad input / model state).
 
     ``key_values`` are ``result.key_values()`` when the caller has them already.
     """
-    status = cdr.DiagnosticStatusFields(int(result.level), f"{NODE_NAME}: squeal", result.message, hardware_id,
+    status = cdr.DiagnosticStatusFields(int(result.level), identity.name, result.message, identity.hardware_id,
                                         result.key_values() if key_values is None else key_values)
     return cdr.diagnostic_array(result.stamp_ns, [status])
 
 
-def output_payloads(result: MonitorResult, hardware_id: str,
+def period_status_payload(status: PeriodStatus, identity: StatusIdentity) -> bytes:
+    """The ``/diagnostics`` array of one period's summary status."""
+    fields = cdr.DiagnosticStatusFields(int(status.level), identity.name, status.message, identity.hardware_id,
+                                        list(status.values))
+    return cdr.diagnostic_array(status.stamp_ns, [fields])
+
+
+def output_payloads(result: MonitorResult, identity: StatusIdentity,
                     key_values: list[tuple[str, str]] | None = None) -> list[tuple[str, bytes]]:
-    """(topic, CDR bytes) for one result: the numbers only when publishable, diagnostics always, in that order."""
+    """(topic, CDR bytes) for one result: the numbers only when publishable, the window record always, in that
+    order (so a subscriber matches the numbers to the record that follows them, which carries the stamp)."""
     payloads: list[tuple[str, bytes]] = []
     if result.publishable:
         payloads += [(name, cdr.float64(float(read(result)))) for name, read in NUMERIC_TOPICS.items()]
         payloads.append((REGIME_TOPIC, cdr.string(result.prediction.regime)))
-    payloads.append((DIAGNOSTICS_TOPIC, diagnostics_payload(result, hardware_id, key_values)))
+    payloads.append((WINDOWS_TOPIC, window_record_payload(result, identity, key_values)))
     return payloads

@@ -1,8 +1,8 @@
 """The squeal monitor's node name and topic names, defined once for the node, offline analysis, play and record.
 
 Names are as the node declares them: ``vibration`` and the outputs are relative (a namespace or a remapping moves
-them), ``/diagnostics`` is absolute like every ROS diagnostics publisher's. Bags store the fully qualified names;
-:func:`qualified` gives them.
+them), ``~/windows`` is private (under the node's own name), ``/diagnostics`` is absolute like every ROS diagnostics
+publisher's. Bags store the fully qualified names; :func:`qualified` gives them for a node in the root namespace.
 """
 
 from __future__ import annotations
@@ -19,6 +19,9 @@ POWER_TOPIC = "damper/power"  # W
 OPTIMAL_NORMAL_FORCE_TOPIC = "damper/optimal_normal_force"  # N
 MAX_POWER_TOPIC = "damper/max_power"  # W
 REGIME_TOPIC = "damper/regime"
+#: One record per analysed window and per rejected chunk (diagnostic_msgs/DiagnosticArray, stamp = window end).
+WINDOWS_TOPIC = "~/windows"
+#: One summary status per period (diagnostic_msgs/DiagnosticArray), by the diagnostic_updater convention.
 DIAGNOSTICS_TOPIC = "/diagnostics"
 
 #: The numeric outputs (std_msgs/Float64, SI units), in the order they are published.
@@ -29,10 +32,16 @@ NUMERIC_TOPIC_NAMES: tuple[str, ...] = (SQUEAL_FREQUENCY_TOPIC, SQUEAL_AMPLITUDE
 OUTPUT_TYPES: dict[str, str] = {
     **{name: "std_msgs/msg/Float64" for name in NUMERIC_TOPIC_NAMES},
     REGIME_TOPIC: "std_msgs/msg/String",
+    WINDOWS_TOPIC: "diagnostic_msgs/msg/DiagnosticArray",
     DIAGNOSTICS_TOPIC: "diagnostic_msgs/msg/DiagnosticArray",
 }
 
 
-def qualified(name: str) -> str:
-    """The fully qualified spelling of a topic name in the root namespace (``vibration`` -> ``/vibration``)."""
+def qualified(name: str, node_name: str = NODE_NAME) -> str:
+    """The fully qualified spelling of a topic name for a node in the root namespace.
+
+    ``vibration`` -> ``/vibration``, ``~/windows`` -> ``/squeal_monitor/windows``.
+    """
+    if name.startswith("~"):
+        return f"/{node_name}{name[1:]}"
     return "/" + name.lstrip("/")

@@ -106,7 +106,7 @@ def replay_live(bag: str | Path, output: str | Path, parameter_file: str | Path,
         while spinning.is_set():
             executor.spin_once(timeout_sec=0.05)
 
-    recorder = Recorder(node, output, list(OUTPUT_TYPES), overwrite=True)
+    recorder = Recorder(node, output, [qualified(name) for name in OUTPUT_TYPES], overwrite=True)
     spinner = threading.Thread(target=spin, daemon=True)
     spinner.start()
     try:

@@ -7,7 +7,12 @@ Publishes, once per analysed window with squeal (std_msgs/Float64, SI units)
     [J], ``damper/power`` [W], ``damper/optimal_normal_force`` [N], ``damper/max_power`` [W], and
     ``damper/regime`` (std_msgs/String).
 Publishes, for every window and every rejected chunk
-    ``/diagnostics`` (diagnostic_msgs/DiagnosticArray): OK without squeal, WARN with squeal, ERROR on bad input.
+    ``~/windows`` (diagnostic_msgs/DiagnosticArray, stamp = window end): the window's record, OK without squeal,
+    WARN with squeal, ERROR on bad input, with every number and its uncertainty; it follows the window's numbers.
+Publishes, once per ``diagnostics_period`` (1 s)
+    ``/diagnostics`` (diagnostic_msgs/DiagnosticArray): one status named after the node's fully qualified name,
+    the worst level of the period and a summary (:mod:`frictiondamper_ros.monitor.status`); ERROR "no data for N s"
+    when the sensor fell silent.
 Parameters
     See :data:`frictiondamper_ros.monitor.config.PARAMETERS` (``ros2 param describe`` shows units and ranges).
 """
@@ -19,15 +24,22 @@ import sys
 import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, SetParametersResult
-from rclpy.event_handler import PublisherEventCallbacks
+from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy, qos_policy_name_from_kind
 from std_msgs.msg import Float32MultiArray, Float64, String
 
 from frictiondamper_ros.monitor import PARAMETERS, Level, MonitorConfig, MonitorPipeline, MonitorResult, ParameterSpec
-from frictiondamper_ros.monitor.outputs import NUMERIC_TOPICS, output_payloads
-from frictiondamper_ros.monitor.topics import DIAGNOSTICS_TOPIC, NODE_NAME, REGIME_TOPIC, VIBRATION_TOPIC
+from frictiondamper_ros.monitor.outputs import NUMERIC_TOPICS, output_payloads, period_status_payload, status_identity
+from frictiondamper_ros.monitor.status import PeriodicStatus
+from frictiondamper_ros.monitor.topics import (
+    DIAGNOSTICS_TOPIC,
+    NODE_NAME,
+    REGIME_TOPIC,
+    VIBRATION_TOPIC,
+    WINDOWS_TOPIC,
+)
 from frictiondamper_ros.ros.executable import run_node
 
 #: Seconds between repeats of the same kind of log message.
@@ -59,23 +71,43 @@ class SquealMonitor(Node):
         self.add_on_set_parameters_callback(self._validate_parameters)
         self.add_post_set_parameters_callback(self._apply_parameters)
 
-        # Without rclpy's default QoS-event handlers (a warning when a subscriber requests incompatible QoS): each is
-        # one more entity in every wait of the executor, and the 16 of the outputs cost ~5 % of a core at 50 chunks/s.
-        quiet = PublisherEventCallbacks(use_default_callbacks=False)
-        self._outputs = {name: self.create_publisher(Float64, name, 10, event_callbacks=quiet)
-                         for name in NUMERIC_TOPICS}
-        self._outputs[REGIME_TOPIC] = self.create_publisher(String, REGIME_TOPIC, 10, event_callbacks=quiet)
-        self._outputs[DIAGNOSTICS_TOPIC] = self.create_publisher(DiagnosticArray, DIAGNOSTICS_TOPIC, 10,
-                                                                 event_callbacks=quiet)
+        self._outputs = {name: self._publisher(Float64, name) for name in NUMERIC_TOPICS}
+        self._outputs[REGIME_TOPIC] = self._publisher(String, REGIME_TOPIC)
+        self._outputs[WINDOWS_TOPIC] = self._publisher(DiagnosticArray, WINDOWS_TOPIC)
+        self._outputs[DIAGNOSTICS_TOPIC] = self._publisher(DiagnosticArray, DIAGNOSTICS_TOPIC)
         # Best effort matches both reliable and best-effort publishers.
         qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=self._pipeline.config.queue_depth,
                          reliability=ReliabilityPolicy.BEST_EFFORT)
-        self._subscription = self.create_subscription(Float32MultiArray, VIBRATION_TOPIC, self._on_chunk, qos)
-        self._hardware_id = self._subscription.topic_name
+        warning = self._incompatible_qos_warning(VIBRATION_TOPIC, "publisher")
+        events = SubscriptionEventCallbacks(incompatible_qos=warning, use_default_callbacks=False)
+        self._subscription = self.create_subscription(Float32MultiArray, VIBRATION_TOPIC, self._on_chunk, qos,
+                                                      event_callbacks=events)
+        self._identity = status_identity(self.get_fully_qualified_name(), self._pipeline.config.hardware_id)
+        self._status = PeriodicStatus(self._now_ns())
+        self._status_timer = self.create_timer(self._pipeline.config.diagnostics_period, self._publish_status)
         self.get_logger().info(
-            f"listening on {self._hardware_id} at {self._pipeline.config.sample_rate:g} Hz "
+            f"listening on {self._subscription.topic_name} at {self._pipeline.config.sample_rate:g} Hz "
             f"({self._pipeline.config.measured_quantity})"
         )
+
+    def _publisher(self, message_type: type, topic: str):
+        """A publisher of depth 10 that warns when a subscriber requests QoS it does not offer.
+
+        Only the incompatible-QoS event is registered (not rclpy's default set): each event is one more entity in
+        every wait of the executor.
+        """
+        events = PublisherEventCallbacks(incompatible_qos=self._incompatible_qos_warning(topic, "subscription"),
+                                         use_default_callbacks=False)
+        return self.create_publisher(message_type, topic, 10, event_callbacks=events)
+
+    def _incompatible_qos_warning(self, topic: str, peer: str):
+        def warn(event) -> None:
+            self.get_logger().warn(f"a {peer} on {topic} has incompatible QoS: no messages flow between us "
+                                   f"(last incompatible policy: {qos_policy_name_from_kind(event.last_policy_kind)})")
+        return warn
+
+    def _now_ns(self) -> int:
+        return self.get_clock().now().nanoseconds
 
     # -- parameters -------------------------------------------------------------------------------------------
     def _parameter_values(self, changes: list[Parameter] | None = None) -> dict:
@@ -93,7 +125,13 @@ class SquealMonitor(Node):
         return SetParametersResult(successful=True)
 
     def _apply_parameters(self, _changes: list[Parameter]) -> None:
+        before = self._pipeline.config
         result = self._pipeline.reconfigure(MonitorConfig.from_parameters(self._parameter_values()))
+        config = self._pipeline.config
+        self._identity = self._identity._replace(hardware_id=config.hardware_id)
+        if config.diagnostics_period != before.diagnostics_period:
+            self.destroy_timer(self._status_timer)
+            self._status_timer = self.create_timer(config.diagnostics_period, self._publish_status)
         self.get_logger().info("parameters applied")
         if result is not None:
             self._publish(result)
@@ -109,14 +147,21 @@ class SquealMonitor(Node):
         except Exception as error:  # the node must keep running whatever arrives
             self.get_logger().error(f"chunk dropped: {error!r}", throttle_duration_sec=LOG_THROTTLE)
             return
+        self._status.note_data(self._now_ns())
         for result in results:
             self._publish(result)
 
     def _publish(self, result: MonitorResult) -> None:
-        for topic, payload in output_payloads(result, self._hardware_id):
+        for topic, payload in output_payloads(result, self._identity):
             self._outputs[topic].publish(payload)  # CDR bytes: rclpy publishes them as they are
+        self._status.add(result, self._now_ns())
         if result.level == Level.ERROR:
             self.get_logger().warn(result.message, throttle_duration_sec=LOG_THROTTLE)
+
+    def _publish_status(self) -> None:
+        """The timer's summary of the period on /diagnostics (an ERROR when no data came)."""
+        status = self._status.close_period(self._now_ns())
+        self._outputs[DIAGNOSTICS_TOPIC].publish(period_status_payload(status, self._identity))
 
 
 def main(args: list[str] | None = None) -> int:
