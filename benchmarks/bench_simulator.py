@@ -13,8 +13,9 @@ from __future__ import annotations
 import time
 
 from frictiondamper_ros.physics.parameters import OperatingPoint
+from frictiondamper_ros.physics.periodic_orbits import periodic_orbit
 from frictiondamper_ros.physics.reference import reference_simulate, reference_steady_state
-from frictiondamper_ros.physics.simulator import periodic_orbit, simulate
+from frictiondamper_ros.physics.simulator import simulate
 
 POINTS = {
     "sliding r=0": OperatingPoint(0.3),

@@ -21,7 +21,8 @@ from frictiondamper_ros.physics import moving_base as mb
 from frictiondamper_ros.physics import spring_mass_damper as smd
 from frictiondamper_ros.physics.model import optimum
 from frictiondamper_ros.physics.parameters import OperatingPoint
-from frictiondamper_ros.physics.simulator import periodic_orbit, simulate
+from frictiondamper_ros.physics.periodic_orbits import periodic_orbit
+from frictiondamper_ros.physics.simulator import simulate
 from frictiondamper_ros.physics.two_mass import predict_two_mass, reduced_mass
 
 REL = 1e-7  # acceptance level of the issue; observed agreement is ~1e-11

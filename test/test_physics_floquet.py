@@ -14,8 +14,10 @@ from frictiondamper_ros.physics.floquet import (
     saltation_matrix_between,
     transition_matrix,
 )
+from frictiondamper_ros.physics.kernel import Segment
 from frictiondamper_ros.physics.parameters import OperatingPoint
-from frictiondamper_ros.physics.simulator import PeriodicOrbit, Segment, one_period_map, periodic_orbit
+from frictiondamper_ros.physics.periodic_orbits import PeriodicOrbit, periodic_orbit
+from frictiondamper_ros.physics.simulator import one_period_map
 
 
 def finite_difference_monodromy(orbit: PeriodicOrbit, h: float = 1e-6) -> np.ndarray:

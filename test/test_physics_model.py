@@ -17,7 +17,8 @@ from frictiondamper_ros.physics import spring_mass_damper as smd
 from frictiondamper_ros.physics.floquet import floquet_multipliers, monodromy_matrix
 from frictiondamper_ros.physics.model import REGIMES, evaluate, optimum, orbit_segments, regime_boundaries
 from frictiondamper_ros.physics.parameters import OperatingPoint
-from frictiondamper_ros.physics.simulator import TWO_PI, one_period_map, periodic_orbit
+from frictiondamper_ros.physics.periodic_orbits import periodic_orbit
+from frictiondamper_ros.physics.simulator import TWO_PI, one_period_map
 
 P = OperatingPoint
 
@@ -461,8 +462,8 @@ def test_optimum_beyond_r_1_against_the_scan_by_shootings(gamma, r, zeta):
 @pytest.mark.parametrize("point", [P(0.3, 1.0, 0.5, 0.1), P(0.7, 1.0, 0.5, 0.1), P(0.7, 0.7, 0.3, 0.1),
                                    P(2.0, 1.0, 0.5), P(0.9, 0.7, 1.2, 0.5), P(0.3, 1.0, 1.2, 0.01)], ids=str)
 def test_evaluation_results_have_every_field(point):
-    """Results are built without the dataclass __init__ (model._evaluation): rebuilding one through it
-    (dataclasses.replace reads every field) gives the same values, and an unknown or missing field is refused."""
+    """Every field of a result is set: rebuilding one through the dataclass __init__ (dataclasses.replace reads every
+    field) gives the same values, and an unknown or missing field is refused."""
     import dataclasses
 
     from frictiondamper_ros.physics import model
@@ -473,7 +474,7 @@ def test_evaluation_results_have_every_field(point):
         assert getattr(rebuilt, field.name) is getattr(result, field.name)
     fields = {f.name: getattr(result, f.name) for f in dataclasses.fields(result)}
     with pytest.raises(TypeError):
-        model._evaluation(**fields, e_dd=1.0)
+        model.Evaluation(**fields, e_dd=1.0)
     del fields["e_d"]
     with pytest.raises(TypeError):
-        model._evaluation(**fields)
+        model.Evaluation(**fields)

@@ -14,14 +14,9 @@ import pytest
 from scipy.optimize import brentq, minimize_scalar
 
 from frictiondamper_ros.physics.parameters import OperatingPoint
+from frictiondamper_ros.physics.periodic_orbits import PeriodicOrbitNotFoundError, periodic_orbit, stuck_force_amplitude
 from frictiondamper_ros.physics.reference import reference_simulate, reference_steady_state
-from frictiondamper_ros.physics.simulator import (
-    PeriodicOrbitNotFoundError,
-    one_period_map,
-    periodic_orbit,
-    simulate,
-    stuck_force_amplitude,
-)
+from frictiondamper_ros.physics.simulator import one_period_map, simulate
 
 TWO_PI = 2.0 * math.pi
 THRESHOLD = 1.0 / math.sqrt(1.0 + math.pi**2 / 4.0)  # Eq. (8)
@@ -518,12 +513,12 @@ def test_undamped_resonance_gives_the_bounded_orbit_not_a_runaway_newton_state()
 def test_transient_period_events_agree_with_the_ulp_refined_simulation():
     """_transient_period stops refining slip ends at |u| ≤ 1e-15 (1 + |x| + |v|); with |u'| ≳ 1e-2 at these events
     the event times move by ≲ 1e-12 (the 1e-11 bound leaves a factor 10), the phase sequence not at all."""
-    from frictiondamper_ros.physics.simulator import _transient_period
+    from frictiondamper_ros.physics.simulator import transient_period
 
     for point in (OperatingPoint(0.7, 1.0, 1.3, 0.05), OperatingPoint(0.9, 0.7, 1.2, 0.5),
                   OperatingPoint(0.5, 1.0, 3.0, 0.1), OperatingPoint(0.3, 0.6, 0.5, 0.2)):
         exact = simulate(point, stuck=True, periods=1.0).segments
-        coarse = _transient_period(point, 0.0, 0.0, 1.0, True)
+        coarse = transient_period(point, 0.0, 0.0, 1.0, True)
         assert [(s.kind, s.direction) for s in coarse] == [(s.kind, s.direction) for s in exact]
         for a, b in zip(coarse, exact, strict=True):
             assert abs(a.tau_end - b.tau_end) < 1e-11 and abs(a.x_end - b.x_end) < 1e-11
@@ -532,12 +527,12 @@ def test_transient_period_events_agree_with_the_ulp_refined_simulation():
 def test_transient_period_up_to_a_lockup_is_the_prefix_of_the_period():
     """With max_lockups = 2 the transient stops at its second lock-up: the same phases as the whole period up to
     there (same arithmetic, so equal), then a zero-length stick at the lock-up state (x, v = cos τ)."""
-    from frictiondamper_ros.physics.simulator import _transient_period
+    from frictiondamper_ros.physics.simulator import transient_period
 
     for point in (OperatingPoint(0.7, 1.0, 1.3, 0.05), OperatingPoint(0.9, 0.7, 1.2, 0.5),
                   OperatingPoint(12.3, 1.0, 5.5, 0.05)):
-        whole = _transient_period(point, 0.0, 0.0, 1.0, True)
-        short = _transient_period(point, 0.0, 0.0, 1.0, True, max_lockups=2)
+        whole = transient_period(point, 0.0, 0.0, 1.0, True)
+        short = transient_period(point, 0.0, 0.0, 1.0, True, max_lockups=2)
         ends = [i for i, (a, b) in enumerate(itertools.pairwise(whole))
                 if a.kind == "slip" and b.kind == "stick"]
         assert len(ends) >= 2

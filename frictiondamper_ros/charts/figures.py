@@ -333,7 +333,7 @@ def figure5(points: int = 401, simulator_points: int = 12) -> FigureData:
     """
     from frictiondamper_ros.physics.model import optimum
     from frictiondamper_ros.physics.parameters import OperatingPoint
-    from frictiondamper_ros.physics.simulator import periodic_orbit
+    from frictiondamper_ros.physics.periodic_orbits import periodic_orbit
 
     points = _check_points(points)
     frictions = np.linspace(0.0, 1.0, points)[1:]
@@ -533,7 +533,7 @@ def figure9(points: int = 301, gammas: Sequence[float] = FIGURE9_GAMMAS, simulat
     """
     from frictiondamper_ros.physics import moving_base, spring_mass_damper
     from frictiondamper_ros.physics.parameters import OperatingPoint
-    from frictiondamper_ros.physics.simulator import periodic_orbit
+    from frictiondamper_ros.physics.periodic_orbits import periodic_orbit
 
     points = _check_points(points)
     curves: list[Curve] = []
@@ -639,7 +639,7 @@ def figure10(
     """
     from frictiondamper_ros.physics import spring_mass_damper
     from frictiondamper_ros.physics.parameters import OperatingPoint
-    from frictiondamper_ros.physics.simulator import PeriodicOrbitNotFoundError, periodic_orbit
+    from frictiondamper_ros.physics.periodic_orbits import PeriodicOrbitNotFoundError, periodic_orbit
 
     points = _check_points(points)
     curves: list[Curve] = []

@@ -160,7 +160,7 @@ def print_table(rows: list[tuple[str, Any, str]]) -> None:
 
 def run_guarded(name: str, body: Callable[[argparse.Namespace], int], args: argparse.Namespace) -> int:
     """Run ``body``; bad input → one line on stderr, exit 2; a model failure → one line, exit 1."""
-    from frictiondamper_ros.physics.simulator import PeriodicOrbitNotFoundError
+    from frictiondamper_ros.physics.periodic_orbits import PeriodicOrbitNotFoundError
 
     try:
         return body(args)

@@ -36,7 +36,8 @@ from frictiondamper_ros.physics.model import (
     regime_boundaries,
 )
 from frictiondamper_ros.physics.parameters import OperatingPoint
-from frictiondamper_ros.physics.simulator import PeriodicOrbit, Trajectory, periodic_orbit, simulate
+from frictiondamper_ros.physics.periodic_orbits import PeriodicOrbit, periodic_orbit
+from frictiondamper_ros.physics.simulator import Trajectory, simulate
 from frictiondamper_ros.physics.two_mass import TwoMassPrediction, predict_two_mass
 
 __all__ = [

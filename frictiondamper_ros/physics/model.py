@@ -42,7 +42,6 @@ I. López, J. M. Busturia, H. Nijmeijer, "Energy dissipation of a friction dampe
 
 from __future__ import annotations
 
-import cmath
 import dataclasses
 import functools
 import itertools
@@ -53,19 +52,18 @@ from typing import Literal
 import numpy as np
 from scipy.optimize import minimize_scalar
 
-from frictiondamper_ros.physics import moving_base
+from frictiondamper_ros.physics import kernel, moving_base
 from frictiondamper_ros.physics import spring_mass_damper as smd
+from frictiondamper_ros.physics.kernel import Segment
 from frictiondamper_ros.physics.parameters import OperatingPoint, require_in_range
+from frictiondamper_ros.physics.periodic_orbits import PeriodicOrbit, PeriodicOrbitNotFoundError, periodic_orbit
 from frictiondamper_ros.physics.simulator import (
-    PeriodicOrbit,
-    PeriodicOrbitNotFoundError,
-    Segment,
-    _Coefficients,
-    _max_segments,
-    _propagate,
-    _segment_energy,
-    _transient_period,
-    periodic_orbit,
+    FrictionConstants,
+    friction_constants,
+    propagate,
+    segment_budget,
+    segment_energy,
+    transient_period,
 )
 
 __all__ = [
@@ -165,23 +163,6 @@ class Evaluation:
     stick_slip: Evaluation | None = None
 
 
-def _evaluation(**fields) -> Evaluation:
-    """``Evaluation(**fields)`` without the frozen dataclass ``__init__`` (21 ``object.__setattr__`` calls, ~4 µs
-    of a ~100 µs evaluation): the same instance, fields in the instance dict, ``sliding``/``stick_slip`` None
-    unless given. Every other field must be passed, and no unknown one (else TypeError, as from the class)."""
-    if not _EVALUATION_REQUIRED <= fields.keys() <= _EVALUATION_FIELDS:
-        raise TypeError(f"Evaluation fields missing or unknown: {sorted(_EVALUATION_FIELDS ^ fields.keys())}")
-    evaluation = object.__new__(Evaluation)
-    values = evaluation.__dict__
-    values["sliding"] = values["stick_slip"] = None
-    values.update(fields)
-    return evaluation
-
-
-_EVALUATION_FIELDS = frozenset(f.name for f in dataclasses.fields(Evaluation))
-_EVALUATION_REQUIRED = _EVALUATION_FIELDS - {"sliding", "stick_slip"}
-
-
 @dataclass(frozen=True)
 class _Thresholds:
     friction: float | None
@@ -190,141 +171,10 @@ class _Thresholds:
     full_stick: float
 
 
-# --------------------------------------------------------------------------------------------------------------------
-# Monodromy matrix of the closed-form orbits (pure Python: the same formulas as floquet.py, ~10x faster for 2x2).
-
-
-def _matmul(a: tuple, b: tuple) -> tuple:
-    (a11, a12), (a21, a22) = a
-    (b11, b12), (b21, b22) = b
-    return ((a11 * b11 + a12 * b21, a11 * b12 + a12 * b22), (a21 * b11 + a22 * b21, a21 * b12 + a22 * b22))
-
-
-def _transition(point: OperatingPoint, segment: Segment) -> tuple:
-    """Phase transition matrix: e^{AΔτ} in slip (Eqs. B.1 as corrected, B.2), [[1, Δτ], [0, 1]] in stick (B.6)."""
-    dt = segment.tau_end - segment.tau_start
-    if segment.kind == "stick":
-        return ((1.0, dt), (0.0, 1.0))
-    g0, g1, _ = smd.propagator(point.r, point.zeta, dt)
-    return ((g0, g1), (-point.r * point.r * g1, g0 - 2.0 * point.zeta * point.r * g1))
-
-
-def _saltation(point: OperatingPoint, before: Segment, after: Segment) -> tuple:
-    """Saltation matrix (Eq. B.3) of the event between two segments; see :mod:`.floquet` for the three kinds."""
-    tau, x, v = before.tau_end, before.x_end, before.v_end
-    k, c, f_d = point.r * point.r, 2.0 * point.zeta * point.r, point.f_d
-    if before.kind == "slip" and after.kind == "stick":
-        return ((1.0, 0.0), (0.0, 0.0))  # S1 of Eq. (13): the velocity perturbation is lost at the lock-up
-    if before.kind == "stick":  # break-away: h = F_req − s f_s, n = (r², 2ζr), ∂h/∂τ = −cos τ
-        jump = after.direction * f_d - k * x - c * v + math.sin(tau)
-        denominator = k * v - c * math.sin(tau) - math.cos(tau)
-        return ((1.0, 0.0), (jump * k / denominator, 1.0 + jump * c / denominator))
-    s = before.direction  # friction reversal: S = diag(1, α), Eqs. (16), (B.11)
-    acc = s * f_d - k * x - c * v
-    return ((1.0, 0.0), (0.0, 1.0 - 2.0 * s * f_d / (acc + math.sin(tau))))
-
-
-def _monodromy(point: OperatingPoint, segments: tuple[Segment, ...]) -> tuple:
-    """Product of the transition and saltation matrices over ``segments`` (Eqs. 12, B.3): :func:`_transition` and
-    :func:`_saltation` multiplied out with their zero and unit entries dropped (the same floats but for the sign of
-    an exact zero), for the lock-up map's Newton solve, which takes it at every iteration."""
-    r, zeta, f_d = point.r, point.zeta, point.f_d
-    k, c = r * r, 2.0 * zeta * r
-    (a11, a12), (a21, a22) = _transition(point, segments[0])
-    for before, after in itertools.pairwise(segments):
-        if before.kind == "slip":
-            if after.kind == "stick":  # S1 of Eq. (13): the velocity perturbation is lost at the lock-up
-                a21 = a22 = 0.0
-            else:  # friction reversal: S = diag(1, α), Eqs. (16), (B.11)
-                s = before.direction
-                tau = before.tau_end
-                alpha = 1.0 - 2.0 * s * f_d / ((s * f_d - k * before.x_end - c * before.v_end) + math.sin(tau))
-                a21, a22 = alpha * a21, alpha * a22
-        else:  # break-away: S = [[1, 0], [jump k / d, 1 + jump c / d]]
-            tau, x, v = before.tau_end, before.x_end, before.v_end
-            jump = after.direction * f_d - k * x - c * v + math.sin(tau)
-            denominator = k * v - c * math.sin(tau) - math.cos(tau)
-            p, q = jump * k / denominator, 1.0 + jump * c / denominator
-            a21, a22 = p * a11 + q * a21, p * a12 + q * a22
-        dt = after.tau_end - after.tau_start
-        if after.kind == "stick":
-            a11, a12 = a11 + dt * a21, a12 + dt * a22
-        else:
-            g0, g1, _ = smd.propagator(r, zeta, dt)
-            t21, t22 = -k * g1, g0 - c * g1
-            a11, a12, a21, a22 = g0 * a11 + g1 * a21, g0 * a12 + g1 * a22, t21 * a11 + t22 * a21, t21 * a12 + t22 * a22
-    return (a11, a12), (a21, a22)
-
-
-def _slip_transition(point: OperatingPoint, dt: float) -> tuple:
-    g0, g1, _ = smd.propagator(point.r, point.zeta, dt)
-    return ((g0, g1), (-point.r * point.r * g1, g0 - 2.0 * point.zeta * point.r * g1))
-
-
-def _reversal(point: OperatingPoint, s: int, tau: float, x: float, v: float) -> tuple:
-    """Saltation of a friction reversal from direction s at (τ, x, v): as :func:`_saltation` (Eqs. 16, B.11)."""
-    f_d = point.f_d
-    acc = s * f_d - point.r * point.r * x - 2.0 * point.zeta * point.r * v
-    return ((1.0, 0.0), (0.0, 1.0 - 2.0 * s * f_d / (acc + math.sin(tau))))
-
-
-def _breakaway(point: OperatingPoint, direction: int, tau: float, x: float, v: float) -> tuple:
-    """Saltation of a break-away into ``direction`` at (τ, x, v): as :func:`_saltation`."""
-    k, c = point.r * point.r, 2.0 * point.zeta * point.r
-    jump = direction * point.f_d - k * x - c * v + math.sin(tau)
-    denominator = k * v - c * math.sin(tau) - math.cos(tau)
-    return ((1.0, 0.0), (jump * k / denominator, 1.0 + jump * c / denominator))
-
-
-_LOCKUP = ((1.0, 0.0), (0.0, 0.0))  # S1 of Eq. (13)
-
-
-def _sliding_monodromy(point: OperatingPoint, tau1: float, x1: float) -> tuple:
-    """:func:`_monodromy` of :func:`_sliding_segments` without building the segments (same products)."""
-    c1 = math.cos(tau1)
-    quarter = _slip_transition(point, 0.5 * math.pi)
-    m = _matmul(_reversal(point, -1, tau1 + math.pi, -x1, -c1), quarter)
-    m = _matmul(_slip_transition(point, math.pi), m)
-    m = _matmul(_reversal(point, 1, tau1 + TWO_PI, x1, c1), m)
-    return _matmul(quarter, m)
-
-
-def _stick_slip_monodromy(point: OperatingPoint, tau1: float, tau2: float, x1: float) -> tuple:
-    """:func:`_monodromy` of :func:`_stick_slip_segments` without building the segments, multiplied out: each
-    lock-up (S1 of Eq. 13) zeroes the velocity row, so only first rows are carried through the stick and the
-    break-away (the same floats as the 2×2 products up to the sign of an exact zero)."""
-    r, zeta, f_d = point.r, point.zeta, point.f_d
-    k, c = r * r, 2.0 * zeta * r
-
-    def gain(direction: int, tau: float, x: float, v: float) -> float:  # S[1][0] of :func:`_breakaway`
-        jump = direction * f_d - k * x - c * v + math.sin(tau)
-        return jump * k / (k * v - c * math.sin(tau) - math.cos(tau))
-
-    c1 = math.cos(tau1)
-    h11, h12, _ = smd.propagator(r, zeta, tau2 - 0.5 * (tau1 + tau2))  # first row of the half slip's transition
-    p1 = gain(1, tau1 + math.pi, -x1, -c1)  # lock-up, stick, break-away: rows (h11, h12), (p1 h11, p1 h12)
-    g0, g1, _ = smd.propagator(r, zeta, tau2 - tau1)
-    n11, n12 = g0 * h11 + g1 * (p1 * h11), g0 * h12 + g1 * (p1 * h12)  # the slip; its second row is locked up
-    p2 = gain(-1, tau1 + TWO_PI, x1, c1)  # stick, break-away: rows (n11, n12), (p2 n11, p2 n12)
-    m21, m22 = p2 * n11, p2 * n12
-    g0, g1, _ = smd.propagator(r, zeta, 0.5 * (tau1 + tau2) + TWO_PI - (tau1 + TWO_PI))
-    t21, t22 = -k * g1, g0 - c * g1
-    return ((g0 * n11 + g1 * m21, g0 * n12 + g1 * m22), (t21 * n11 + t22 * m21, t21 * n12 + t22 * m22))
-
-
-def _eigenvalues(m: tuple) -> np.ndarray:
-    (a, b), (c, d) = m
-    half_trace = 0.5 * (a + d)
-    root = cmath.sqrt(half_trace * half_trace - (a * d - b * c))
-    values = sorted((half_trace + root, half_trace - root), key=abs, reverse=True)
-    return np.array(values, dtype=complex)
-
-
-def _stable(multipliers: np.ndarray, neutral: bool) -> bool:
-    first, second = abs(complex(multipliers[0])), abs(complex(multipliers[1]))  # two values: no numpy calls
-    if neutral:
-        return first <= 1.0 + 1e-9 and second < 1.0
-    return first < 1.0 and second < 1.0
+def _closed_form_multipliers(point: OperatingPoint, segments: tuple[Segment, ...]) -> np.ndarray:
+    """Floquet multipliers (Sec. 2.2) of a closed-form orbit from the kernel's monodromy product (Eqs. 12, B.3)."""
+    sc = kernel.slip_constants(point.r, point.zeta)
+    return np.array(kernel.multipliers(kernel.monodromy(sc, point.f_d, segments)))
 
 
 def orbit_segments(evaluation: Evaluation) -> tuple[Segment, ...]:
@@ -341,17 +191,11 @@ def orbit_segments(evaluation: Evaluation) -> tuple[Segment, ...]:
     return _stick_slip_segments(p, evaluation.tau1, evaluation.tau2, evaluation.x1, evaluation.x2)
 
 
-def _slip_state(point: OperatingPoint, tau1: float, x1: float, v1: float, force: float, t: float):
-    g0, g1, h = smd.propagator(point.r, point.zeta, t)
-    k, a = point.r * point.r, point.zeta * point.r
-    return g0 * x1 + g1 * v1 + force * h, -k * g1 * x1 + (g0 - 2.0 * a * g1) * v1 + force * g1
-
-
 def _sliding_segments(point: OperatingPoint, tau1: float, x1: float) -> tuple[Segment, ...]:
     c1 = math.cos(tau1)
     f_d = point.f_d
     tm = tau1 + 0.5 * math.pi
-    xm, vm = _slip_state(point, tau1, x1, c1, -f_d, 0.5 * math.pi)
+    xm, vm = kernel.slip_state(kernel.slip_constants(point.r, point.zeta), 0.5 * math.pi, x1, c1, -f_d)
     return (
         Segment("slip", -1, tm, tau1 + math.pi, xm, vm, -x1, -c1),
         Segment("slip", 1, tau1 + math.pi, tau1 + TWO_PI, -x1, -c1, x1, c1),
@@ -362,7 +206,7 @@ def _sliding_segments(point: OperatingPoint, tau1: float, x1: float) -> tuple[Se
 def _stick_slip_segments(point: OperatingPoint, tau1: float, tau2: float, x1: float, x2: float):
     c1, c2 = math.cos(tau1), math.cos(tau2)
     tm = 0.5 * (tau1 + tau2)
-    xm, vm = _slip_state(point, tau1, x1, c1, -point.f_d, tm - tau1)
+    xm, vm = kernel.slip_state(kernel.slip_constants(point.r, point.zeta), tm - tau1, x1, c1, -point.f_d)
     return (
         Segment("slip", -1, tm, tau2, xm, vm, x2, c2),
         Segment("stick", 0, tau2, tau1 + math.pi, x2, c2, -x1, -c1),
@@ -386,35 +230,37 @@ def _fields(th: _Thresholds) -> dict[str, float | None]:
             "sliding_branch_threshold": th.sliding_branch, "full_stick_threshold": th.full_stick}
 
 
-def _sliding_evaluation(point: OperatingPoint, sol: smd.SlidingSolution, th: _Thresholds, arrest: str) -> Evaluation:
+def _slidingEvaluation(point: OperatingPoint, sol: smd.SlidingSolution, th: _Thresholds, arrest: str) -> Evaluation:
     tau1 = sol.tau1
-    multipliers = _eigenvalues(_sliding_monodromy(point, tau1, sol.x1))
-    return _evaluation(
+    multipliers = _closed_form_multipliers(point, _sliding_segments(point, tau1, sol.x1))
+    return Evaluation(
         point=point, regime="sliding", e_d=sol.e_d, tau1=tau1, tau2=tau1 + math.pi,
         switching_instants=(tau1, tau1 + math.pi), x1=sol.x1, x2=-sol.x1, **_fields(th),
         floquet_multipliers=multipliers,
-        stable=_stable(multipliers, point.r == 0.0), lockups_per_period=0, orbit_periods=1, method="closed form",
+        stable=kernel.is_stable(multipliers, point.r == 0.0), lockups_per_period=0, orbit_periods=1,
+        method="closed form",
         arrest=arrest,
     )
 
 
-def _stick_slip_evaluation(
+def _stick_slipEvaluation(
     point: OperatingPoint, sol: smd.StickSlipSolution, th: _Thresholds, arrest: str
 ) -> Evaluation:
     tau1, tau2 = _normalize(sol.tau1, sol.tau2)
-    multipliers = _eigenvalues(_stick_slip_monodromy(point, tau1, tau2, sol.x1))
-    return _evaluation(
+    multipliers = _closed_form_multipliers(point, _stick_slip_segments(point, tau1, tau2, sol.x1, sol.x2))
+    return Evaluation(
         point=point, regime="stick-slip", e_d=sol.e_d, tau1=tau1, tau2=tau2,
         switching_instants=(tau1, tau2, tau1 + math.pi, tau2 + math.pi), x1=sol.x1, x2=sol.x2,
         **_fields(th), floquet_multipliers=multipliers,
-        stable=_stable(multipliers, point.r == 0.0), lockups_per_period=2, orbit_periods=1, method="closed form",
+        stable=kernel.is_stable(multipliers, point.r == 0.0), lockups_per_period=2, orbit_periods=1,
+        method="closed form",
         arrest=arrest,
     )
 
 
-def _stuck_evaluation(point: OperatingPoint, th: _Thresholds) -> Evaluation:
+def _stuckEvaluation(point: OperatingPoint, th: _Thresholds) -> Evaluation:
     # A velocity perturbation re-sticks at once (S1 of Eq. 13); the position is neutral while the stick holds.
-    return _evaluation(
+    return Evaluation(
         point=point, regime="stuck", e_d=0.0, tau1=None, tau2=None, switching_instants=(), x1=None, x2=None,
         **_fields(th), floquet_multipliers=np.array([1.0 + 0j, 0.0 + 0j]), stable=True, lockups_per_period=0,
         orbit_periods=1,
@@ -422,7 +268,7 @@ def _stuck_evaluation(point: OperatingPoint, th: _Thresholds) -> Evaluation:
     )
 
 
-def _orbit_evaluation(orbit: PeriodicOrbit, th: _Thresholds, arrest: str) -> Evaluation:
+def _orbitEvaluation(orbit: PeriodicOrbit, th: _Thresholds, arrest: str) -> Evaluation:
     """Evaluation from a shooting result; τ1 is the start of the first slip with friction −f_d."""
     segments = orbit.segments
     tau1 = tau2 = x1 = x2 = None
@@ -438,7 +284,7 @@ def _orbit_evaluation(orbit: PeriodicOrbit, th: _Thresholds, arrest: str) -> Eva
         raw = sorted({round((s.tau_end - tau1) % span, 13) for s in segments[:-1]} | {0.0})
         tau1, tau2 = _normalize(tau1, tau2)
         events = tuple(tau1 + t for t in raw)
-    return _evaluation(
+    return Evaluation(
         point=orbit.point, regime=orbit.regime, e_d=float(orbit.e_d), tau1=tau1, tau2=tau2, switching_instants=events,
         x1=x1, x2=x2,
         **_fields(th), floquet_multipliers=np.asarray(orbit.floquet_multipliers, dtype=complex),
@@ -449,7 +295,7 @@ def _orbit_evaluation(orbit: PeriodicOrbit, th: _Thresholds, arrest: str) -> Eva
 
 
 def _uncertain(stick: Evaluation, slide: Evaluation) -> Evaluation:
-    return _evaluation(
+    return Evaluation(
         point=stick.point, regime="uncertain", e_d=stick.e_d, tau1=stick.tau1, tau2=stick.tau2,
         switching_instants=stick.switching_instants, x1=stick.x1, x2=stick.x2,
         friction_threshold=stick.friction_threshold,
@@ -496,8 +342,8 @@ def _shooting(point: OperatingPoint, th: _Thresholds) -> Evaluation:
             return fast
     static = periodic_orbit(point, arrest="static")
     if point.gamma == 1.0:
-        return _orbit_evaluation(static, th, "either")
-    return _with_dynamic_branch(point, th, _orbit_evaluation(static, th, "static"))
+        return _orbitEvaluation(static, th, "either")
+    return _with_dynamic_branch(point, th, _orbitEvaluation(static, th, "static"))
 
 
 def _with_dynamic_branch(point: OperatingPoint, th: _Thresholds, static: Evaluation) -> Evaluation:
@@ -507,7 +353,7 @@ def _with_dynamic_branch(point: OperatingPoint, th: _Thresholds, static: Evaluat
     same = static.regime == dynamic.regime and abs(static.e_d - dynamic.e_d) <= 1e-9 * (1.0 + static.e_d)
     if same:
         return dataclasses.replace(static, arrest="either")
-    return _uncertain(static, _orbit_evaluation(dynamic, th, "dynamic"))
+    return _uncertain(static, _orbitEvaluation(dynamic, th, "dynamic"))
 
 
 #: Base periods of the transient from rest simulated, at most, before the symmetric orbit is solved for (r ≥ 1).
@@ -531,7 +377,8 @@ def _orbit_state(point: OperatingPoint, sol: smd.StickSlipSolution, tau: float) 
         phase -= math.pi
         sign = -1.0
     if phase <= sol.tau2 - sol.tau1:
-        x, v = _slip_state(point, sol.tau1, sol.x1, math.cos(sol.tau1), -point.f_d, phase)
+        sc = kernel.slip_constants(point.r, point.zeta)
+        x, v = kernel.slip_state(sc, phase, sol.x1, math.cos(sol.tau1), -point.f_d)
         return sign * x, sign * v, -int(sign)
     at = sol.tau1 + phase
     return sign * (sol.x2 + math.sin(at) - math.sin(sol.tau2)), sign * math.cos(at), 0
@@ -565,7 +412,7 @@ def _symmetric_orbit_from_rest(point: OperatingPoint, th: _Thresholds, static_on
     misses = 0
     for period in range(_FROM_REST_PERIODS):
         # The first period only up to its second lock-up (not for lock-up orbits, whose transients need longer).
-        segments = _transient_period(point, tau, x, v, stuck, max_lockups=0 if lockup_orbits or period else 2)
+        segments = transient_period(point, tau, x, v, stuck, max_lockups=0 if lockup_orbits or period else 2)
         lockups = 0
         seed = None
         for before, after in itertools.pairwise(segments):
@@ -608,7 +455,7 @@ def _symmetric_orbit_from_rest(point: OperatingPoint, th: _Thresholds, static_on
         if max(abs(x - x_o), abs(v - v_o)) > _FROM_REST_CLOSENESS * (1.0 + abs(x) + abs(v)):
             continue
         unambiguous = gamma == 1.0 or (not ambiguous and sol.arrest_force <= limit)
-        result = _stick_slip_evaluation(point, sol, th, "either" if unambiguous else "static")
+        result = _stick_slipEvaluation(point, sol, th, "either" if unambiguous else "static")
         if not result.stable:
             return None
         return result if unambiguous or static_only else _with_dynamic_branch(point, th, result)
@@ -641,7 +488,7 @@ class _LockupOrbit:
     regime = "stick-slip"
 
 
-def _lockup_map(co: _Coefficients, point: OperatingPoint, tau: float, c: float,
+def _lockup_map(co: FrictionConstants, point: OperatingPoint, tau: float, c: float,
                 hold: float) -> tuple[float, float, int, float] | None:
     """Half-period lock-up map M: stuck at ``tau`` with stick constant ``c``, the exact motion (static arrest) up to
     τ + π + ``hold``. Returns (M(c), M'(c), lock-ups on the way, half-period energy), M(c) the stick constant of the
@@ -650,8 +497,8 @@ def _lockup_map(co: _Coefficients, point: OperatingPoint, tau: float, c: float,
 
     M'(c) is the (x, x) entry of the monodromy product over these segments (transition and saltation matrices,
     Appendix B): a stuck start has no velocity perturbation, and at the fixed end time δC' = r² δx."""
-    x = c / co.k + math.sin(tau)
-    segments = _propagate(co, "static", tau, x, math.cos(tau), True, tau + math.pi + hold, _max_segments(1, co),
+    x = c / co.slip.k + math.sin(tau)
+    segments = propagate(co, "static", tau, x, math.cos(tau), True, tau + math.pi + hold, segment_budget(1, co),
                           1e-15)
     first, last = segments[0], segments[-1]
     if first.kind != "stick" or first.tau_start != tau or last.kind != "stick" or len(segments) < 3:
@@ -659,9 +506,9 @@ def _lockup_map(co: _Coefficients, point: OperatingPoint, tau: float, c: float,
     if abs(last.tau_start - (tau + math.pi)) >= hold:
         return None
     lockups = sum(1 for s in segments[1:] if s.kind == "stick")
-    energy = sum(_segment_energy(co.f_d, s) for s in segments)
-    derivative = _monodromy(point, tuple(segments))[0][0]
-    return co.k * (last.x_start - math.sin(last.tau_start)), derivative, lockups, energy
+    energy = sum(segment_energy(co.f_d, s) for s in segments)
+    derivative = kernel.monodromy(co.slip, co.f_d, segments)[0]
+    return co.slip.k * (last.x_start - math.sin(last.tau_start)), derivative, lockups, energy
 
 
 def _lockup_orbit(point: OperatingPoint, tau: float, c: float, hold: float, lockups: int | None = None,
@@ -678,8 +525,8 @@ def _lockup_orbit(point: OperatingPoint, tau: float, c: float, hold: float, lock
     Eq. 5) and 0. None when the map changes its lock-up count, Newton does not converge, or the orbit is not
     clearly stable (λ > ``_LOCKUP_MAX_MULTIPLIER``), or when the first Newton step exceeds ``within`` (the
     caller needs a fixed point within that distance of ``c``)."""
-    co = _Coefficients(point)
-    if co.k == 0.0 or not hold > 0.0:
+    co = friction_constants(point)
+    if co.slip.k == 0.0 or not hold > 0.0:
         return None
     for _ in range(_LOCKUP_ITERATIONS):
         step = _lockup_map(co, point, tau, c, hold)
@@ -687,7 +534,7 @@ def _lockup_orbit(point: OperatingPoint, tau: float, c: float, hold: float, lock
             return None
         m, slope, lockups, energy = step
         residual = c + m
-        if abs(residual) <= 1e-13 * co.k * (1.0 + abs(c / co.k + math.sin(tau))):
+        if abs(residual) <= 1e-13 * co.slip.k * (1.0 + abs(c / co.slip.k + math.sin(tau))):
             multiplier = slope * slope
             if not multiplier <= _LOCKUP_MAX_MULTIPLIER:
                 return None
@@ -730,25 +577,25 @@ def _closed_form(point: OperatingPoint, th: _Thresholds) -> Evaluation:
     f_d = point.f_d
     if r < _PAPER_MAX_RATIO:
         if f_s < th.friction:  # continuous sliding under either arrest law
-            return _sliding_evaluation(point, smd.sliding_solution(f_d, r, zeta), th, "either")
+            return _slidingEvaluation(point, smd.sliding_solution(f_d, r, zeta), th, "either")
         sol = smd.stick_slip_solution(f_s, gamma, r, zeta)
         unambiguous = sol.arrest_force <= f_d * (1.0 + _ARREST_MARGIN)  # re-sticks under either law (f_s ≥ f_s1)
         if gamma == 1.0:
-            return _stick_slip_evaluation(point, sol, th, "either")
-        stick = _stick_slip_evaluation(point, sol, th, "either" if unambiguous else "static")
+            return _stick_slipEvaluation(point, sol, th, "either")
+        stick = _stick_slipEvaluation(point, sol, th, "either" if unambiguous else "static")
         try:  # continuous sliding under f_d passes its reversals under dynamic arrest while f_d < Eq. (38)
-            slide = _sliding_evaluation(point, smd.sliding_solution(f_d, r, zeta), th, "dynamic")
+            slide = _slidingEvaluation(point, smd.sliding_solution(f_d, r, zeta), th, "dynamic")
         except smd.ClosedFormError:
             if unambiguous:
                 return stick
-            slide = _orbit_evaluation(periodic_orbit(point, arrest="dynamic"), th, "dynamic")
+            slide = _orbitEvaluation(periodic_orbit(point, arrest="dynamic"), th, "dynamic")
         return _uncertain(stick, slide)
     # r ≥ 1: the symmetric continuous-sliding solution, where it exists and passes its reversals under static
     # friction, is the steady state the simulator reaches (checked in test_physics_model.py); anything else shoots.
     sol = smd.sliding_solution(f_d, r, zeta)
     if sol.arrest_force <= f_s:
         raise smd.ClosedFormError("the sliding reversal sticks under static friction")
-    return _sliding_evaluation(point, sol, th, "either")
+    return _slidingEvaluation(point, sol, th, "either")
 
 
 def evaluate(point: OperatingPoint, *, stick_slip_threshold: bool = True) -> Evaluation:
@@ -776,7 +623,7 @@ def evaluate(point: OperatingPoint, *, stick_slip_threshold: bool = True) -> Eva
         raise ValueError(f"point must be an OperatingPoint, got {type(point).__name__}")
     th = _thresholds(point, stick_slip_threshold)
     if point.f_s >= th.full_stick:
-        return _stuck_evaluation(point, th)
+        return _stuckEvaluation(point, th)
     try:
         return _closed_form(point, th)
     except smd.ClosedFormError:
@@ -1065,7 +912,7 @@ class _StaticCurve:
             self.tried_continuation = self.tried_continuation or self.seed is None
             try:  # from the last solution, else by continuation from the static limit of continuous sliding
                 sol = smd.stick_slip_solution(f_s, gamma, r, zeta, seed=self.seed)
-                if _stick_slip_evaluation(point, sol, _NO_THRESHOLDS, "static").stable:
+                if _stick_slipEvaluation(point, sol, _NO_THRESHOLDS, "static").stable:
                     self.seed = (sol.tau1, sol.tau2, sol.x1)
                     return sol.e_d, "stick-slip"
             except smd.ClosedFormError:
@@ -1173,7 +1020,7 @@ def _first_period_reaches(point: OperatingPoint, orbit: _LockupOrbit) -> bool:
     :func:`_lockup_orbit_after`), and its longest complete stick phase is the same stick of ``orbit`` (or its
     mirror image) with its constant within the hand-over closeness of the orbit's (the Newton solve from there
     would start within that distance of this fixed point). False says nothing (the caller solves from rest)."""
-    segments = _transient_period(point, 0.0, 0.0, 1.0, True)
+    segments = transient_period(point, 0.0, 0.0, 1.0, True)
     lockups = sum(1 for a, b in itertools.pairwise(segments) if a.kind == "slip" and b.kind == "stick")
     seed = None
     for before, after in itertools.pairwise(segments[:-1]):

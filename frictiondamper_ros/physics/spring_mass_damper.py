@@ -28,7 +28,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import brentq
 
-from frictiondamper_ros.physics import moving_base
+from frictiondamper_ros.physics import kernel, moving_base
 from frictiondamper_ros.physics.parameters import require_in_range
 
 #: The paper's range ωn/ω0 < 1, where its thresholds (38), (A.8) and the undamped forms (36), (37) hold. The
@@ -60,33 +60,14 @@ def _check_gamma(gamma: float) -> float:
 
 
 def propagator(r: float, zeta: float, t: float) -> tuple[float, float, float]:
-    """Slip-phase propagator functions (g0, g1, h) at elapsed time t, Eq. (26).
+    """Slip-phase propagator functions (g0, g1, h) at elapsed time t, Eq. (26): P, g and G1 of
+    :func:`.kernel.slip_basis` (g0 = Φ11, g1 = Φ12 of e^{At}, h = ∫₀ᵗ g1 = (1 − g0)/r²).
 
-    g0 = e^{−ζrt}(cos ωd t + ζr sin(ωd t)/ωd), g1 = e^{−ζrt} sin(ωd t)/ωd (ωd = r√(1 − ζ²)) and
-    h = ∫₀ᵗ g1 = (1 − g0)/r². The slip solution under a constant force F from (x1, v1) is
-    x = g0 x1 + g1 v1 + F h, x' = −r² g1 x1 + (g0 − 2ζr g1) v1 + F g1. h uses its Taylor series when (r t)² < 1e-2,
-    where the closed form would cancel.
+    The slip solution under a constant force F from (x1, v1) is x = g0 x1 + g1 v1 + F h,
+    x' = −r² g1 x1 + (g0 − 2ζr g1) v1 + F g1.
     """
-    a = zeta * r
-    omega_d = r * math.sqrt(1.0 - zeta * zeta)
-    decay = math.exp(-a * t)
-    sinc = math.sin(omega_d * t) / omega_d if omega_d * t > 1e-300 else t
-    g0 = decay * (math.cos(omega_d * t) + a * sinc)
-    g1 = decay * sinc
-    rt2 = (r * t) ** 2
-    if rt2 >= 1e-2:
-        h = (1.0 - g0) / (r * r)
-    else:
-        # g1 solves g'' + 2a g' + r² g = 0, g(0) = 0, g'(0) = 1: Taylor coefficients by recurrence, h = ∫ g1.
-        b_prev, b_cur = 0.0, 1.0  # b_{n-1}, b_n with n = 1
-        h = 0.0
-        power = t * t  # t^{n+1}
-        for n in range(1, 16):
-            h += b_cur * power / (n + 1)
-            b_next = -(2.0 * a * n * b_cur + r * r * b_prev) / ((n + 1) * n)
-            b_prev, b_cur = b_cur, b_next
-            power *= t
-    return g0, g1, h
+    p, g, _, G1 = kernel.slip_basis(kernel.slip_constants(r, zeta), t)
+    return p, g, G1
 
 
 @functools.lru_cache(maxsize=1024)
