@@ -370,7 +370,7 @@ def test_symmetric_stick_slip_beyond_r_1_is_the_simulated_orbit(f_s, gamma, r, z
 
 
 def test_propagator_series_and_closed_form_agree_at_the_switch():
-    # h = ∫ g1 switches from its Taylor series to (1 − g0)/r² at (r t)² = 1e-2: both sides must agree.
+    # h = ∫ g1 switches from its Taylor series to (1 − g0)/r² at r t = kernel.SERIES_LIMIT = 0.1: both sides agree.
     for zeta in (0.0, 0.4, 0.9):
         for r, t in ((0.1, 0.999999), (0.1, 1.000001), (0.05, 1.9999999), (0.05, 2.0000001)):
             _, _, h = smd.propagator(r, zeta, t)

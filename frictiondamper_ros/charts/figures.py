@@ -20,10 +20,18 @@ from __future__ import annotations
 import csv
 import math
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
+from scipy.optimize import brentq, minimize_scalar
+
+from frictiondamper_ros.physics import moving_base, spring_mass_damper
+from frictiondamper_ros.physics.dimensional import predict
+from frictiondamper_ros.physics.model import evaluate, optimum
+from frictiondamper_ros.physics.parameters import OperatingPoint
+from frictiondamper_ros.physics.periodic_orbits import PeriodicOrbitNotFoundError, periodic_orbit
+from frictiondamper_ros.physics.simulator import simulate
 
 #: Resolution of every PNG [dots per inch]; a figure of ``size`` (w, h) inches is (150 w) × (150 h) pixels.
 DPI = 150
@@ -243,7 +251,6 @@ def _clustered(start: float, end: float, points: int) -> np.ndarray:
 
 def _stop_ratio(threshold: Callable[[float], float], level: float, r_max: float) -> float:
     """Smallest r in [0, r_max] with threshold(r) = level (threshold decreasing through it), else r_max."""
-    from scipy.optimize import brentq
 
     grid = np.linspace(0.0, r_max, 200)
     values = np.array([threshold(r) - level for r in grid])
@@ -270,8 +277,6 @@ def figure4(
     the friction force changes sign (velocity extrema of the block), t_0 = t1. Half cycle j: t_j − t_{j−1}; full
     cycle: t_j − t_{j−2}. Both tend to 1 (period π and 2π, Eq. 7).
     """
-    from frictiondamper_ros.physics.parameters import OperatingPoint
-    from frictiondamper_ros.physics.simulator import simulate
 
     half_cycles = _check_points(half_cycles, minimum=3)
     point = OperatingPoint(friction)
@@ -316,8 +321,6 @@ def figure4(
 
 def _evaluate_grid(frictions: np.ndarray, gamma: float = 1.0, r: float = 0.0, zeta: float = 0.0) -> list:
     """:func:`~frictiondamper_ros.physics.model.evaluate` at each f_s of ``frictions`` (γ, r, ζ fixed)."""
-    from frictiondamper_ros.physics.model import evaluate
-    from frictiondamper_ros.physics.parameters import OperatingPoint
 
     return [evaluate(OperatingPoint(float(f), gamma, r, zeta)) for f in frictions]
 
@@ -331,9 +334,6 @@ def figure5(points: int = 401, simulator_points: int = 12) -> FigureData:
     :func:`~frictiondamper_ros.physics.model.optimum` (Eqs. 23, 24: √2/π ≈ 0.4502, 4/π), and the periodic orbits of
     the exact simulator (Newton shooting on the one-period map) at a few frictions, which must lie on the curve.
     """
-    from frictiondamper_ros.physics.model import optimum
-    from frictiondamper_ros.physics.parameters import OperatingPoint
-    from frictiondamper_ros.physics.periodic_orbits import periodic_orbit
 
     points = _check_points(points)
     frictions = np.linspace(0.0, 1.0, points)[1:]
@@ -387,7 +387,6 @@ def figure7(points: int = 100, damping_ratios: Sequence[float] = FIGURE7_DAMPING
     Below the identity line (ratio 1) the sliding optimum of Eq. (35) lies in stick-slip and is not a real
     steady state: there the optimum must be found numerically (Fig. 8).
     """
-    from frictiondamper_ros.physics import spring_mass_damper
 
     points = _check_points(points)
     r = np.linspace(0.0, R_MAX, points)
@@ -426,11 +425,7 @@ def _stick_slip_maximum(r: float, zeta: float) -> tuple[float, float]:
     Only used where :func:`~frictiondamper_ros.physics.model.optimum` raises (reported in the figure's notes), so
     that Fig. 8 has no gaps; every e_d it sees is the physics core's.
     """
-    from scipy.optimize import minimize_scalar
 
-    from frictiondamper_ros.physics import spring_mass_damper
-    from frictiondamper_ros.physics.model import evaluate
-    from frictiondamper_ros.physics.parameters import OperatingPoint
 
     low = spring_mass_damper.friction_threshold(r, zeta)
     high = min(spring_mass_damper.full_stick_threshold(r, zeta), 1.0)
@@ -453,7 +448,6 @@ def figure8(points: int = 100, damping_ratios: Sequence[float] = FIGURE8_DAMPING
     found numerically (dashed line), the square marking the first numerically computed point of each curve, as in
     the paper.
     """
-    from frictiondamper_ros.physics.model import optimum
 
     points = _check_points(points)
     r = np.linspace(0.0, R_MAX, points)
@@ -531,9 +525,6 @@ def figure9(points: int = 301, gammas: Sequence[float] = FIGURE9_GAMMAS, simulat
     with e_d = 4/π (Eqs. 23, 24), and the periodic orbits reached from rest by the exact simulator under each arrest
     rule.
     """
-    from frictiondamper_ros.physics import moving_base, spring_mass_damper
-    from frictiondamper_ros.physics.parameters import OperatingPoint
-    from frictiondamper_ros.physics.periodic_orbits import periodic_orbit
 
     points = _check_points(points)
     curves: list[Curve] = []
@@ -637,9 +628,6 @@ def figure10(
     r where f_r = f_r,th(r, ζ) (Eq. 38); the abscissae cluster towards that end, where the multipliers change fast.
     At r = 0 they are 1 and α² (Eq. 17).
     """
-    from frictiondamper_ros.physics import spring_mass_damper
-    from frictiondamper_ros.physics.parameters import OperatingPoint
-    from frictiondamper_ros.physics.periodic_orbits import PeriodicOrbitNotFoundError, periodic_orbit
 
     points = _check_points(points)
     curves: list[Curve] = []
@@ -738,9 +726,7 @@ def design_map(damper, excitation, normal_force: float, *, coarse: bool = False,
         force) versus the ring's natural frequency, 0 … 0.99 × squeal frequency (the paper's range ωn/ω0 < 1), the
         design marked.
     """
-    from dataclasses import replace
 
-    from frictiondamper_ros.physics.dimensional import predict
 
     points = _check_points(points if points is not None else (21 if coarse else 161))
     design = predict(damper, excitation, normal_force)
@@ -903,7 +889,6 @@ def report_operating_points(records: Sequence, points: int = 201, max_groups: in
     (:func:`~frictiondamper_ros.physics.model.optimum`) and its windows' points. Returns None without any
     prediction.
     """
-    from frictiondamper_ros.physics.model import optimum
 
     points = _check_points(points)
     needed = ("frequency_ratio", "damping_ratio", "friction_ratio", "normalized_friction", "normalized_energy")
