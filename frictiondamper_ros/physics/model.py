@@ -230,7 +230,7 @@ def _fields(th: _Thresholds) -> dict[str, float | None]:
             "sliding_branch_threshold": th.sliding_branch, "full_stick_threshold": th.full_stick}
 
 
-def _slidingEvaluation(point: OperatingPoint, sol: smd.SlidingSolution, th: _Thresholds, arrest: str) -> Evaluation:
+def _sliding_evaluation(point: OperatingPoint, sol: smd.SlidingSolution, th: _Thresholds, arrest: str) -> Evaluation:
     tau1 = sol.tau1
     multipliers = _closed_form_multipliers(point, _sliding_segments(point, tau1, sol.x1))
     return Evaluation(
@@ -243,7 +243,7 @@ def _slidingEvaluation(point: OperatingPoint, sol: smd.SlidingSolution, th: _Thr
     )
 
 
-def _stick_slipEvaluation(
+def _stick_slip_evaluation(
     point: OperatingPoint, sol: smd.StickSlipSolution, th: _Thresholds, arrest: str
 ) -> Evaluation:
     tau1, tau2 = _normalize(sol.tau1, sol.tau2)
@@ -258,7 +258,7 @@ def _stick_slipEvaluation(
     )
 
 
-def _stuckEvaluation(point: OperatingPoint, th: _Thresholds) -> Evaluation:
+def _stuck_evaluation(point: OperatingPoint, th: _Thresholds) -> Evaluation:
     # A velocity perturbation re-sticks at once (S1 of Eq. 13); the position is neutral while the stick holds.
     return Evaluation(
         point=point, regime="stuck", e_d=0.0, tau1=None, tau2=None, switching_instants=(), x1=None, x2=None,
@@ -268,7 +268,7 @@ def _stuckEvaluation(point: OperatingPoint, th: _Thresholds) -> Evaluation:
     )
 
 
-def _orbitEvaluation(orbit: PeriodicOrbit, th: _Thresholds, arrest: str) -> Evaluation:
+def _orbit_evaluation(orbit: PeriodicOrbit, th: _Thresholds, arrest: str) -> Evaluation:
     """Evaluation from a shooting result; τ1 is the start of the first slip with friction −f_d."""
     segments = orbit.segments
     tau1 = tau2 = x1 = x2 = None
@@ -342,8 +342,8 @@ def _shooting(point: OperatingPoint, th: _Thresholds) -> Evaluation:
             return fast
     static = periodic_orbit(point, arrest="static")
     if point.gamma == 1.0:
-        return _orbitEvaluation(static, th, "either")
-    return _with_dynamic_branch(point, th, _orbitEvaluation(static, th, "static"))
+        return _orbit_evaluation(static, th, "either")
+    return _with_dynamic_branch(point, th, _orbit_evaluation(static, th, "static"))
 
 
 def _with_dynamic_branch(point: OperatingPoint, th: _Thresholds, static: Evaluation) -> Evaluation:
@@ -353,7 +353,7 @@ def _with_dynamic_branch(point: OperatingPoint, th: _Thresholds, static: Evaluat
     same = static.regime == dynamic.regime and abs(static.e_d - dynamic.e_d) <= 1e-9 * (1.0 + static.e_d)
     if same:
         return dataclasses.replace(static, arrest="either")
-    return _uncertain(static, _orbitEvaluation(dynamic, th, "dynamic"))
+    return _uncertain(static, _orbit_evaluation(dynamic, th, "dynamic"))
 
 
 #: Base periods of the transient from rest simulated, at most, before the symmetric orbit is solved for (r ≥ 1).
@@ -455,7 +455,7 @@ def _symmetric_orbit_from_rest(point: OperatingPoint, th: _Thresholds, static_on
         if max(abs(x - x_o), abs(v - v_o)) > _FROM_REST_CLOSENESS * (1.0 + abs(x) + abs(v)):
             continue
         unambiguous = gamma == 1.0 or (not ambiguous and sol.arrest_force <= limit)
-        result = _stick_slipEvaluation(point, sol, th, "either" if unambiguous else "static")
+        result = _stick_slip_evaluation(point, sol, th, "either" if unambiguous else "static")
         if not result.stable:
             return None
         return result if unambiguous or static_only else _with_dynamic_branch(point, th, result)
@@ -577,25 +577,25 @@ def _closed_form(point: OperatingPoint, th: _Thresholds) -> Evaluation:
     f_d = point.f_d
     if r < _PAPER_MAX_RATIO:
         if f_s < th.friction:  # continuous sliding under either arrest law
-            return _slidingEvaluation(point, smd.sliding_solution(f_d, r, zeta), th, "either")
+            return _sliding_evaluation(point, smd.sliding_solution(f_d, r, zeta), th, "either")
         sol = smd.stick_slip_solution(f_s, gamma, r, zeta)
         unambiguous = sol.arrest_force <= f_d * (1.0 + _ARREST_MARGIN)  # re-sticks under either law (f_s ≥ f_s1)
         if gamma == 1.0:
-            return _stick_slipEvaluation(point, sol, th, "either")
-        stick = _stick_slipEvaluation(point, sol, th, "either" if unambiguous else "static")
+            return _stick_slip_evaluation(point, sol, th, "either")
+        stick = _stick_slip_evaluation(point, sol, th, "either" if unambiguous else "static")
         try:  # continuous sliding under f_d passes its reversals under dynamic arrest while f_d < Eq. (38)
-            slide = _slidingEvaluation(point, smd.sliding_solution(f_d, r, zeta), th, "dynamic")
+            slide = _sliding_evaluation(point, smd.sliding_solution(f_d, r, zeta), th, "dynamic")
         except smd.ClosedFormError:
             if unambiguous:
                 return stick
-            slide = _orbitEvaluation(periodic_orbit(point, arrest="dynamic"), th, "dynamic")
+            slide = _orbit_evaluation(periodic_orbit(point, arrest="dynamic"), th, "dynamic")
         return _uncertain(stick, slide)
     # r ≥ 1: the symmetric continuous-sliding solution, where it exists and passes its reversals under static
     # friction, is the steady state the simulator reaches (checked in test_physics_model.py); anything else shoots.
     sol = smd.sliding_solution(f_d, r, zeta)
     if sol.arrest_force <= f_s:
         raise smd.ClosedFormError("the sliding reversal sticks under static friction")
-    return _slidingEvaluation(point, sol, th, "either")
+    return _sliding_evaluation(point, sol, th, "either")
 
 
 def evaluate(point: OperatingPoint, *, stick_slip_threshold: bool = True) -> Evaluation:
@@ -623,7 +623,7 @@ def evaluate(point: OperatingPoint, *, stick_slip_threshold: bool = True) -> Eva
         raise ValueError(f"point must be an OperatingPoint, got {type(point).__name__}")
     th = _thresholds(point, stick_slip_threshold)
     if point.f_s >= th.full_stick:
-        return _stuckEvaluation(point, th)
+        return _stuck_evaluation(point, th)
     try:
         return _closed_form(point, th)
     except smd.ClosedFormError:
@@ -912,7 +912,7 @@ class _StaticCurve:
             self.tried_continuation = self.tried_continuation or self.seed is None
             try:  # from the last solution, else by continuation from the static limit of continuous sliding
                 sol = smd.stick_slip_solution(f_s, gamma, r, zeta, seed=self.seed)
-                if _stick_slipEvaluation(point, sol, _NO_THRESHOLDS, "static").stable:
+                if _stick_slip_evaluation(point, sol, _NO_THRESHOLDS, "static").stable:
                     self.seed = (sol.tau1, sol.tau2, sol.x1)
                     return sol.e_d, "stick-slip"
             except smd.ClosedFormError:
