@@ -44,13 +44,17 @@ __all__ = [
     "required_friction",
     "reversal_saltation",
     "saltation",
+    "sliding_orbit_monodromy",
     "slip_basis",
     "slip_basis_array",
     "slip_constants",
     "slip_field",
     "slip_state",
+    "slip_transition",
     "stick_field",
+    "stick_slip_orbit_monodromy",
     "stick_state",
+    "stick_transition",
     "transition",
 ]
 
@@ -100,14 +104,23 @@ def slip_constants(r: float, zeta: float) -> SlipConstants:
     for _ in range(_SERIES_TERMS + 1):
         d.append(-c * d[-1] - k * d[-2])
     fact = [math.factorial(i) for i in range(_SERIES_TERMS + 2)]
-    g_series = tuple(d[i] / fact[i] for i in range(_SERIES_TERMS, -1, -1))
-    gp_series = tuple(d[i + 1] / fact[i] for i in range(_SERIES_TERMS, -1, -1))
-    G1_series = (*(d[i - 1] / fact[i] for i in range(_SERIES_TERMS + 1, 0, -1)), 0.0)  # ∫₀ᵗ g, with its t⁰ term
+    g_series = _without_leading_zeros(d[i] / fact[i] for i in range(_SERIES_TERMS, -1, -1))
+    gp_series = _without_leading_zeros(d[i + 1] / fact[i] for i in range(_SERIES_TERMS, -1, -1))
+    # ∫₀ᵗ g, with its t⁰ term
+    G1_series = _without_leading_zeros((*(d[i - 1] / fact[i] for i in range(_SERIES_TERMS + 1, 0, -1)), 0.0))
     root = math.sqrt(1.0 - zeta * zeta)
     return SlipConstants(
         r, zeta, k, c, zeta * r, r * root, zeta / root, g_series, gp_series, G1_series,
         math.hypot(k - 1.0, c), math.atan2(c, k - 1.0),
     )
+
+
+def _without_leading_zeros(poly) -> tuple[float, ...]:
+    """``poly`` (highest power first) without its exactly-zero highest terms: the same Horner value, fewer steps
+    (at r = 0 every term above t² vanishes, so g = t, g' = 1, G1 = t²/2 take one to three steps instead of 17)."""
+    poly = tuple(poly)
+    first = next((i for i, coefficient in enumerate(poly) if coefficient != 0.0), len(poly) - 1)
+    return poly[first:]
 
 
 def _series(poly: Sequence[float], t):
@@ -263,14 +276,23 @@ class Segment(NamedTuple):
         return self.tau_end - self.tau_start
 
 
-def transition(sc: SlipConstants, segment: Segment) -> Matrix2:
-    """Transition matrix of one phase: e^{AΔτ} in slip (Eqs. B.1 as corrected, B.2, B.7), [[1, Δτ], [0, 1]] in stick
-    (Eq. B.6)."""
-    dt = segment.tau_end - segment.tau_start
-    if segment.kind == "stick":
-        return 1.0, dt, 0.0, 1.0
+def slip_transition(sc: SlipConstants, dt: float) -> Matrix2:
+    """Transition matrix e^{AΔτ} of a slip phase of length Δτ (Eqs. B.1 as corrected, B.2, B.7)."""
     p, g, gp, _ = slip_basis(sc, dt)
     return p, g, -sc.k * g, gp
+
+
+def stick_transition(dt: float) -> Matrix2:
+    """Transition matrix [[1, Δτ], [0, 1]] of a stick phase of length Δτ (Eq. B.6)."""
+    return 1.0, dt, 0.0, 1.0
+
+
+def transition(sc: SlipConstants, segment: Segment) -> Matrix2:
+    """Transition matrix of one phase: :func:`slip_transition` or :func:`stick_transition`."""
+    dt = segment.tau_end - segment.tau_start
+    if segment.kind == "stick":
+        return stick_transition(dt)
+    return slip_transition(sc, dt)
 
 
 def event_saltation(sc: SlipConstants, f_d: float, before: Segment, after: Segment) -> Matrix2:
@@ -315,6 +337,38 @@ def monodromy(sc: SlipConstants, f_d: float, segments: Sequence[Segment]) -> Mat
     return m
 
 
+def sliding_orbit_monodromy(sc: SlipConstants, f_d: float, tau1: float, x1: float) -> Matrix2:
+    """:func:`monodromy` of the symmetric continuous-sliding orbit (Eq. 31: reversals at τ1 and τ1 + π, x(τ1) = x1,
+    x(τ1 + π) = −x1, v = cos τ there) over one period from the middle of its slip phase with friction −f_d (the
+    section of Sec. 2.2), without building its segments: the same transition and saltation matrices (Eq. 16)."""
+    c1 = math.cos(tau1)
+    quarter = slip_transition(sc, 0.5 * math.pi)
+    m = matmul(reversal_saltation(sc, f_d, -1, tau1 + math.pi, -x1, -c1), quarter)
+    m = matmul(slip_transition(sc, math.pi), m)
+    m = matmul(reversal_saltation(sc, f_d, 1, tau1 + 2.0 * math.pi, x1, c1), m)
+    return matmul(quarter, m)
+
+
+def stick_slip_orbit_monodromy(
+    sc: SlipConstants, f_d: float, tau1: float, tau2: float, x1: float, x2: float
+) -> Matrix2:
+    """:func:`monodromy` of the symmetric two-lock-up stick-slip orbit (Eqs. 27–30: slip with friction −f_d on
+    [τ1, τ2] from x1 to x2, stick to τ1 + π, then the mirror image, Eq. 5) over one period from the middle of
+    [τ1, τ2] (Sec. 2.2), without building its segments: the same transition and saltation matrices (Eqs. 13, B.3)."""
+    c1, c2 = math.cos(tau1), math.cos(tau2)
+    half = slip_transition(sc, 0.5 * (tau2 - tau1))
+    slip = slip_transition(sc, tau2 - tau1)
+    stick = stick_transition(tau1 + math.pi - tau2)
+    m = half
+    for sign in (1.0, -1.0):  # the slip phase ending at τ2 (sign +1), then its mirror image ending at τ2 + π
+        shift = 0.0 if sign > 0.0 else math.pi
+        m = matmul(lockup_saltation(sc, f_d, -int(sign), tau2 + shift, sign * x2, sign * c2), m)
+        m = matmul(stick, m)
+        m = matmul(breakaway_saltation(sc, f_d, int(sign), tau1 + math.pi + shift, -sign * x1, -sign * c1), m)
+        m = matmul(slip if sign > 0.0 else half, m)
+    return m
+
+
 def multipliers(m: Matrix2) -> tuple[complex, complex]:
     """Floquet multipliers (eigenvalues of the monodromy matrix, Sec. 2.2), largest modulus first.
 
@@ -336,7 +390,7 @@ def multipliers(m: Matrix2) -> tuple[complex, complex]:
 def is_stable(values: Sequence[complex], neutral: bool) -> bool:
     """Linear stability of an orbit from its multipliers (Sec. 2.2): all |λ| < 1; with ``neutral`` (r = 0 or stuck
     orbits, where the position is a neutral coordinate) the largest may be 1 (to 1e-9)."""
-    moduli = sorted((abs(complex(value)) for value in values), reverse=True)
+    moduli = sorted([abs(value) for value in values], reverse=True)
     if neutral:
         return moduli[0] <= 1.0 + 1e-9 and all(modulus < 1.0 for modulus in moduli[1:])
-    return all(modulus < 1.0 for modulus in moduli)
+    return moduli[0] < 1.0
