@@ -27,7 +27,8 @@ import time
 
 from scipy.optimize import minimize_scalar
 
-from frictiondamper_ros.physics import dimensional, model
+from frictiondamper_ros.physics import dimensional, friction_optimum, regimes
+from frictiondamper_ros.physics import evaluate as model_evaluate
 from frictiondamper_ros.physics import spring_mass_damper as smd
 from frictiondamper_ros.physics.dimensional import Damper, Excitation, predict, predict_with_uncertainty
 from frictiondamper_ros.physics.parameters import OperatingPoint
@@ -103,9 +104,9 @@ def main() -> None:
     print(f"{'case':48s} {'regime':11s} {'method':12s} {'evaluate':>11s} {'brute':>10s} {'ratio':>9s} {'|de_d|':>8s}")
     ratios = []
     for name, point in EVALUATIONS:
-        result = model.evaluate(point)  # warm the f_s1 cache like a repeated operating point would
-        t_fast = median_time(lambda point=point: model.evaluate(point), repeats, inner=20)
-        t_cold = median_time(lambda point=point: model.evaluate(point, stick_slip_threshold=False), repeats, 20)
+        result = model_evaluate(point)  # warm the f_s1 cache like a repeated operating point would
+        t_fast = median_time(lambda point=point: model_evaluate(point), repeats, inner=20)
+        t_cold = median_time(lambda point=point: model_evaluate(point, stick_slip_threshold=False), repeats, 20)
         brute = []
         e_ref = None
         for _ in range(max(1, repeats // 3)):
@@ -120,7 +121,7 @@ def main() -> None:
     print(f"minimum speed ratio {min(ratios):.0f}x (target >= 1000x)")
 
     print("\noptimum() search (cache bypassed), median times")
-    search = model._optimum_cached.__wrapped__  # the uncached search
+    search = friction_optimum.optimum_search  # the uncached search
     slowest, slowest_name = 0.0, ""
     for name, (gamma, r, zeta) in OPTIMA:
         opt = search(gamma, r, zeta)
@@ -156,7 +157,7 @@ def main() -> None:
         t_pred = median_time(lambda e=excitation: predict(ring, e, 300.0), repeats, inner=20)
 
         def window(f=frequency) -> None:  # new (γ, r, ζ) as in a new window: both optimum caches emptied first
-            model._optimum_cached.cache_clear()
+            friction_optimum._optimum_cached.cache_clear()
             dimensional._optimum.cache_clear()
             predict(ring, Excitation.from_acceleration_amplitude(f, 300.0), 300.0)
             predict(ring, Excitation.from_acceleration_amplitude(f * (1 + 1e-4), 300.0), 300.0)
@@ -183,9 +184,10 @@ def bench_uncertainty(repeats: int) -> None:
         sigma_f, sigma_x = 0.05, 2e-3 * excitation.displacement_amplitude
 
         def clear() -> None:
-            model._optimum_cached.cache_clear()
+            friction_optimum._optimum_cached.cache_clear()
             dimensional._optimum.cache_clear()
             smd._half_cycle_constants.cache_clear()
+            regimes._regime_thresholds.cache_clear()
 
         def old(e=excitation, s_f=sigma_f, s_x=sigma_x):
             clear()

@@ -19,10 +19,9 @@ import pytest
 
 from frictiondamper_ros.charts import figures as charts
 from frictiondamper_ros.cli.main import main
-from frictiondamper_ros.physics import moving_base
+from frictiondamper_ros.physics import evaluate, moving_base, optimum
 from frictiondamper_ros.physics import spring_mass_damper as smd
 from frictiondamper_ros.physics.dimensional import Damper, Excitation, optimal, predict
-from frictiondamper_ros.physics.model import evaluate, optimum
 from frictiondamper_ros.physics.parameters import OperatingPoint
 
 ROOT = Path(__file__).resolve().parents[1]

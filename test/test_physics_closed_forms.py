@@ -18,8 +18,8 @@ from scipy.integrate import solve_ivp
 from scipy.optimize import minimize_scalar
 
 from frictiondamper_ros.physics import moving_base as mb
+from frictiondamper_ros.physics import optimum
 from frictiondamper_ros.physics import spring_mass_damper as smd
-from frictiondamper_ros.physics.model import optimum
 from frictiondamper_ros.physics.parameters import OperatingPoint
 from frictiondamper_ros.physics.periodic_orbits import periodic_orbit
 from frictiondamper_ros.physics.simulator import simulate

@@ -12,10 +12,11 @@ import math
 import numpy as np
 import pytest
 
+from frictiondamper_ros.physics import evaluate, optimum, regime_boundaries
 from frictiondamper_ros.physics import moving_base as mb
 from frictiondamper_ros.physics import spring_mass_damper as smd
+from frictiondamper_ros.physics.evaluation import REGIMES, orbit_segments
 from frictiondamper_ros.physics.floquet import floquet_multipliers, monodromy_matrix
-from frictiondamper_ros.physics.model import REGIMES, evaluate, optimum, orbit_segments, regime_boundaries
 from frictiondamper_ros.physics.parameters import OperatingPoint
 from frictiondamper_ros.physics.periodic_orbits import periodic_orbit
 from frictiondamper_ros.physics.simulator import TWO_PI, one_period_map
@@ -202,13 +203,13 @@ def test_evaluate_beyond_the_paper_r_at_least_1(point):
 
 
 def test_symmetric_orbit_from_rest_beyond_r_1_is_the_shooting_orbit():
-    """r ≥ 1 stick-slip by a short transient from rest and the symmetric closed form (model._symmetric_orbit_from_rest)
+    """r ≥ 1 stick-slip by a short transient from rest and the symmetric closed form (lockup.symmetric_orbit_from_rest)
     against the simulator's Newton shooting from rest under both arrest laws, on random points.
 
     e_d to 1e-9 relative (both are converged periodic orbits: the closed form's Newton stops at residual 1e-13 and
     shooting at 1e-12 in the state, so they agree to ~1e-12; 1e-9 leaves room for ill-conditioned points of
     tiny e_d), the switching instants to 1e-8, the multipliers to 1e-7 (differences of those instants)."""
-    from frictiondamper_ros.physics import model
+    from frictiondamper_ros.physics import lockup, regimes
 
     rng = np.random.default_rng(11)
     used = either = 0
@@ -217,7 +218,7 @@ def test_symmetric_orbit_from_rest_beyond_r_1_is_the_shooting_orbit():
         gamma = 1.0 if rng.uniform() < 0.5 else float(rng.uniform(0.3, 1.0))
         full = math.hypot(1.0 - r * r, 2.0 * zeta * r)
         point = P(float(rng.uniform(0.05, 0.999)) * full, gamma, r, zeta)
-        fast = model._symmetric_orbit_from_rest(point, model._thresholds(point, False))
+        fast = lockup.symmetric_orbit_from_rest(point, regimes.regime_thresholds(point, False))
         if fast is None:
             continue
         used += 1
@@ -241,11 +242,11 @@ def test_symmetric_orbit_from_rest_beyond_r_1_is_the_shooting_orbit():
 
 def test_lockup_orbit_from_rest_is_the_shooting_orbit():
     """Symmetric stick-slip orbits with more lock-ups per period (r ≳ 4), by a transient from rest and Newton on the
-    half-period lock-up map (model._lockup_orbit), against the simulator's Newton shooting from rest on random
+    half-period lock-up map (lockup.lockup_orbit), against the simulator's Newton shooting from rest on random
     points (static arrest): the same orbit (lock-ups per period, period 2π), e_d to 1e-9 relative (both converged
     periodic orbits, 1e-13 and 1e-12 in the state; they agree to ~1e-12), the nonzero Floquet multiplier (M'² from
     the monodromy product over a half period) to 1e-8 against shooting's 2-D monodromy."""
-    from frictiondamper_ros.physics import model
+    from frictiondamper_ros.physics import lockup, regimes
 
     rng = np.random.default_rng(23)
     used = {}
@@ -254,8 +255,8 @@ def test_lockup_orbit_from_rest_is_the_shooting_orbit():
         gamma = 1.0 if rng.uniform() < 0.5 else float(rng.uniform(0.3, 1.0))
         full = math.hypot(1.0 - r * r, 2.0 * zeta * r)
         point = P(float(rng.uniform(0.05, 0.999)) * full, gamma, r, zeta)
-        fast = model._symmetric_orbit_from_rest(point, model._NO_THRESHOLDS, static_only=True, lockup_orbits=True)
-        if not isinstance(fast, model._LockupOrbit):
+        fast = lockup.symmetric_orbit_from_rest(point, regimes.UNKNOWN_THRESHOLDS, static_only=True, lockup_orbits=True)
+        if not isinstance(fast, lockup.LockupOrbit):
             continue
         used[fast.lockups] = used.get(fast.lockups, 0) + 1
         static = periodic_orbit(point, arrest="static")
@@ -274,10 +275,10 @@ def test_from_rest_optimum_continued_along_brent_is_the_from_rest_search(gamma, 
     maximum as the search from rest at every point, e_d_max to 1e-12 relative (both are converged orbits, ~1e-13)
     and f_opt to 1e-5 of full stick (both refine to 1e-6 of it; e_d is quadratic there, so the last Brent steps
     follow rounding-level differences of e_d)."""
-    from frictiondamper_ros.physics import model
+    from frictiondamper_ros.physics import beyond_paper_optimum
 
-    continued = model._from_rest_optimum(gamma, r, zeta)
-    from_rest = model._from_rest_optimum(gamma, r, zeta, continued=False)
+    continued = beyond_paper_optimum.from_rest_optimum(gamma, r, zeta)
+    from_rest = beyond_paper_optimum.from_rest_optimum(gamma, r, zeta, continued=False)
     assert continued.method == from_rest.method == "numerical (lock-up map, from the transient from rest)"
     assert continued.e_d_max == pytest.approx(from_rest.e_d_max, rel=1e-12)
     assert abs(continued.friction_opt - from_rest.friction_opt) <= 1e-5 * smd.full_stick_threshold(r, zeta)
@@ -441,17 +442,18 @@ def test_regime_boundaries_closed_form_and_numerical():
                                                   (1.0, 5.5, 0.05), (1.0, 6.0, 0.2), (0.7, 5.5, 0.05)], ids=str)
 def test_optimum_beyond_r_1_against_the_scan_by_shootings(gamma, r, zeta):
     """The r ≥ 1 search (continuation confirmed from rest, or the from-rest scan beyond r = 4) against the former
-    search by shootings alone (model._shooting_optimum: 39 shootings and a Brent refinement to 1e-8 of full stick).
+    search by shootings alone (beyond_paper_optimum.shooting_optimum: 39 shootings and a Brent refinement to 1e-8 of
+    full stick).
 
     It never finds less: e_d_max ≥ the shooting search's to 1e-9 (both exact periodic orbits to ~1e-12). Where both
     find the same maximum, f_opt agrees to 1e-5 of full stick: the new refinement stops at 1e-6 of full stick, and
     e_d is quadratic there, so f_s within a few xatol gives e_d equal to ~1e-11. Where it finds more (the shooting
     search continued a warm-started orbit along its scan, and misses the from-rest maximum at the edge of full
     stick for (0.7, 5.5, 0.05)), the value is the steady state from rest at f_opt."""
-    from frictiondamper_ros.physics import model
+    from frictiondamper_ros.physics import beyond_paper_optimum, friction_optimum
 
-    new = model._optimum_cached.__wrapped__(gamma, r, zeta)
-    old = model._shooting_optimum(gamma, r, zeta)
+    new = friction_optimum.optimum_search(gamma, r, zeta)
+    old = beyond_paper_optimum.shooting_optimum(gamma, r, zeta)
     full = smd.full_stick_threshold(r, zeta)
     assert new.e_d_max >= old.e_d_max * (1.0 - 1e-9)
     if new.e_d_max <= old.e_d_max * (1.0 + 1e-9):
@@ -466,7 +468,7 @@ def test_evaluation_results_have_every_field(point):
     field) gives the same values, and an unknown or missing field is refused."""
     import dataclasses
 
-    from frictiondamper_ros.physics import model
+    from frictiondamper_ros.physics import Evaluation
 
     result = evaluate(point)
     rebuilt = dataclasses.replace(result)
@@ -474,7 +476,7 @@ def test_evaluation_results_have_every_field(point):
         assert getattr(rebuilt, field.name) is getattr(result, field.name)
     fields = {f.name: getattr(result, f.name) for f in dataclasses.fields(result)}
     with pytest.raises(TypeError):
-        model.Evaluation(**fields, e_dd=1.0)
+        Evaluation(**fields, e_dd=1.0)
     del fields["e_d"]
     with pytest.raises(TypeError):
-        model.Evaluation(**fields)
+        Evaluation(**fields)

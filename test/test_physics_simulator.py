@@ -502,7 +502,7 @@ def test_input_validation(call, message: str) -> None:
 def test_undamped_resonance_gives_the_bounded_orbit_not_a_runaway_newton_state():
     # r = 2, ζ = 0: Newton once "converged" to a state of order 1e12 (residual small only relative to it) and
     # reported e_d = 2e13. The bounded sliding orbit is the one the closed form of Sec. 4 gives.
-    from frictiondamper_ros.physics.model import evaluate
+    from frictiondamper_ros.physics import evaluate
 
     point = OperatingPoint(0.225, 1.0, 2.0, 0.0)
     orbit = periodic_orbit(point)

@@ -26,9 +26,8 @@ from pathlib import Path
 import numpy as np
 from scipy.optimize import brentq, minimize_scalar
 
-from frictiondamper_ros.physics import moving_base, spring_mass_damper
+from frictiondamper_ros.physics import evaluate, moving_base, optimum, spring_mass_damper
 from frictiondamper_ros.physics.dimensional import predict
-from frictiondamper_ros.physics.model import evaluate, optimum
 from frictiondamper_ros.physics.parameters import OperatingPoint
 from frictiondamper_ros.physics.periodic_orbits import PeriodicOrbitNotFoundError, periodic_orbit
 from frictiondamper_ros.physics.simulator import simulate
@@ -320,7 +319,7 @@ def figure4(
 
 
 def _evaluate_grid(frictions: np.ndarray, gamma: float = 1.0, r: float = 0.0, zeta: float = 0.0) -> list:
-    """:func:`~frictiondamper_ros.physics.model.evaluate` at each f_s of ``frictions`` (γ, r, ζ fixed)."""
+    """:func:`~frictiondamper_ros.physics.evaluate` at each f_s of ``frictions`` (γ, r, ζ fixed)."""
 
     return [evaluate(OperatingPoint(float(f), gamma, r, zeta)) for f in frictions]
 
@@ -328,10 +327,10 @@ def _evaluate_grid(frictions: np.ndarray, gamma: float = 1.0, r: float = 0.0, ze
 def figure5(points: int = 401, simulator_points: int = 12) -> FigureData:
     """Fig. 5: e_d versus f_r on (0, 1) for r = 0, γ = 1, with the sliding boundary and the optimum.
 
-    The curve is :func:`~frictiondamper_ros.physics.model.evaluate` (continuous sliding, Eq. 22, below f_r,th of
+    The curve is :func:`~frictiondamper_ros.physics.evaluate` (continuous sliding, Eq. 22, below f_r,th of
     Eq. 8 ≈ 0.5370; stick-slip, Eqs. 2, 4, 20, above it; stuck at f_r = 1), split by the regime it reports. Marked:
     the boundary (``Evaluation.friction_threshold``) and the optimum of
-    :func:`~frictiondamper_ros.physics.model.optimum` (Eqs. 23, 24: √2/π ≈ 0.4502, 4/π), and the periodic orbits of
+    :func:`~frictiondamper_ros.physics.optimum` (Eqs. 23, 24: √2/π ≈ 0.4502, 4/π), and the periodic orbits of
     the exact simulator (Newton shooting on the one-period map) at a few frictions, which must lie on the curve.
     """
 
@@ -420,9 +419,9 @@ FIGURE8_DAMPING = (0.0, 0.1, 0.2, 0.3, 0.5, 0.7, 0.9)
 
 def _stick_slip_maximum(r: float, zeta: float) -> tuple[float, float]:
     """(f_s, e_d) of the largest stick-slip dissipation for γ = 1, by a bounded Brent search on
-    :func:`~frictiondamper_ros.physics.model.evaluate` over [f_r,th (Eq. 38), min(full stick, 1)).
+    :func:`~frictiondamper_ros.physics.evaluate` over [f_r,th (Eq. 38), min(full stick, 1)).
 
-    Only used where :func:`~frictiondamper_ros.physics.model.optimum` raises (reported in the figure's notes), so
+    Only used where :func:`~frictiondamper_ros.physics.optimum` raises (reported in the figure's notes), so
     that Fig. 8 has no gaps; every e_d it sees is the physics core's.
     """
 
@@ -441,7 +440,7 @@ def _stick_slip_maximum(r: float, zeta: float) -> tuple[float, float]:
 
 def figure8(points: int = 100, damping_ratios: Sequence[float] = FIGURE8_DAMPING) -> FigureData:
     """Fig. 8: maximum e_d over the friction versus r for several ζ (γ = 1), from
-    :func:`~frictiondamper_ros.physics.model.optimum`.
+    :func:`~frictiondamper_ros.physics.optimum`.
 
     Where the sliding optimum (Eq. 35 into 34) is a real steady state the maximum is in closed form (solid line);
     where it is not (below the identity line of Fig. 7: ζ ≳ 0.6 near r = 1) the optimum lies in stick-slip and is
@@ -512,7 +511,7 @@ FIGURE9_GAMMAS = (0.7, 0.5)
 def figure9(points: int = 301, gammas: Sequence[float] = FIGURE9_GAMMAS, simulator_points: int = 8) -> FigureData:
     """Fig. 9: e_d versus f_s for r = 0 and μd/μs = γ, with both branches over the uncertain band.
 
-    The curves are :func:`~frictiondamper_ros.physics.model.evaluate` split by the regime it reports: continuous
+    The curves are :func:`~frictiondamper_ros.physics.evaluate` split by the regime it reports: continuous
     sliding (Eq. 22 with f_d = γ f_s) below f_s2 (Eq. A.8); in the "uncertain" band f_s2 < f_s < min(f_r,th / γ,
     1) (``friction_threshold`` to ``sliding_branch_threshold`` or full stick) its two branches, continuous sliding
     (dynamic arrest, the upper curve, which exists while f_d = γ f_s < f_r,th of Eq. 8) and stick-slip (static
@@ -884,9 +883,9 @@ def report_operating_points(records: Sequence, points: int = 201, max_groups: in
     """The squeal windows' operating points (f_s, e_d) on Fig. 5-type curves e_d(f_s) at the run's (r, ζ, γ).
 
     Windows are grouped by their frequency ratio r (to two decimals: one group per squealing wheel mode); each group
-    (the ``max_groups`` largest) gets the curve of :func:`~frictiondamper_ros.physics.model.evaluate` at its median
+    (the ``max_groups`` largest) gets the curve of :func:`~frictiondamper_ros.physics.evaluate` at its median
     r, ζ, γ — both branches where the regime is uncertain — its optimum
-    (:func:`~frictiondamper_ros.physics.model.optimum`) and its windows' points. Returns None without any
+    (:func:`~frictiondamper_ros.physics.optimum`) and its windows' points. Returns None without any
     prediction.
     """
 

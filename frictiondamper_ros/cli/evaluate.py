@@ -188,7 +188,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
 
 
 def evaluation_dict(evaluation) -> dict[str, Any]:
-    """JSON-ready fields of a non-dimensional :class:`~frictiondamper_ros.physics.model.Evaluation`."""
+    """JSON-ready fields of a non-dimensional :class:`~frictiondamper_ros.physics.evaluation.Evaluation`."""
     out: dict[str, Any] = {
         "regime": evaluation.regime,
         "e_d": evaluation.e_d,
@@ -218,7 +218,7 @@ def evaluation_dict(evaluation) -> dict[str, Any]:
 
 
 def _run(args: argparse.Namespace) -> int:
-    from frictiondamper_ros.physics.model import evaluate
+    from frictiondamper_ros.physics import evaluate
     from frictiondamper_ros.physics.parameters import OperatingPoint
 
     load_config(args)

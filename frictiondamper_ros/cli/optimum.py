@@ -50,7 +50,7 @@ def _branch(branch) -> dict[str, Any] | None:
 
 
 def _run(args: argparse.Namespace) -> int:
-    from frictiondamper_ros.physics.model import optimum
+    from frictiondamper_ros.physics import optimum
 
     load_config(args)
     dimensional = is_dimensional(args)

@@ -26,18 +26,14 @@ from frictiondamper_ros.physics.dimensional import (
     optimal,
     predict,
 )
-from frictiondamper_ros.physics.model import (
-    BranchOptimum,
-    Evaluation,
-    Optimum,
-    RegimeBoundaries,
-    evaluate,
-    optimum,
-    regime_boundaries,
-)
+from frictiondamper_ros.physics.evaluation import Evaluation
+from frictiondamper_ros.physics.friction_optimum import optimum
+from frictiondamper_ros.physics.paper_optimum import BranchOptimum, Optimum
 from frictiondamper_ros.physics.parameters import OperatingPoint
 from frictiondamper_ros.physics.periodic_orbits import PeriodicOrbit, periodic_orbit
+from frictiondamper_ros.physics.regimes import RegimeBoundaries, regime_boundaries
 from frictiondamper_ros.physics.simulator import Trajectory, simulate
+from frictiondamper_ros.physics.steady_state import evaluate
 from frictiondamper_ros.physics.two_mass import TwoMassPrediction, predict_two_mass
 
 __all__ = [

@@ -18,8 +18,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from frictiondamper_ros.physics import spring_mass_damper as smd
-from frictiondamper_ros.physics.model import Evaluation, Optimum, evaluate, optimum
+from frictiondamper_ros.physics.evaluation import Evaluation
+from frictiondamper_ros.physics.friction_optimum import optimum
+from frictiondamper_ros.physics.paper_optimum import Optimum
 from frictiondamper_ros.physics.parameters import OperatingPoint, require_in_range
+from frictiondamper_ros.physics.steady_state import evaluate
 
 __all__ = [
     "Damper",

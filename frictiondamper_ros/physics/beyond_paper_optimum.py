@@ -1,0 +1,416 @@
+"""The friction of maximum dissipation beyond the paper's range (r ≥ 1), where no closed form gives the stick-slip
+branch and coexisting orbits make the steady state depend on the initial state.
+
+The objective is the static-arrest e_d of a damper starting at rest, as :func:`.steady_state.evaluate` reports it.
+Three searches, fastest first (each a scan of (0, full stick) and a bounded Brent refinement of the best bracket):
+
+1. :func:`continued_optimum` (r ≤ ``FAST_MAX_RATIO``): continuous sliding in closed form, the symmetric stick-slip
+   orbit by Newton continuation, confirmed from rest at the optimum;
+2. :func:`from_rest_optimum`: the steady state from rest at every point (transient + closed form, lock-up map,
+   shooting), with lock-up orbits continued along Brent's points and confirmed from rest;
+3. :func:`shooting_optimum`: Newton shooting alone (the last resort, and the slow reference of the tests).
+
+References
+----------
+I. López, J. M. Busturia, H. Nijmeijer, "Energy dissipation of a friction damper", J. Sound Vib. 278 (2004) 539–561.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+
+import numpy as np
+from scipy.optimize import minimize_scalar
+
+from frictiondamper_ros.physics import spring_mass_damper as smd
+from frictiondamper_ros.physics.evaluation import stick_slip_evaluation
+from frictiondamper_ros.physics.lockup import (
+    LockupOrbit,
+    first_period_reaches,
+    lockup_orbit,
+    symmetric_orbit_from_rest,
+    whole_slip_seeds,
+)
+from frictiondamper_ros.physics.paper_optimum import BELOW_FULL_STICK, BranchOptimum, Optimum
+from frictiondamper_ros.physics.parameters import OperatingPoint
+from frictiondamper_ros.physics.periodic_orbits import PeriodicOrbit, PeriodicOrbitNotFoundError, periodic_orbit
+from frictiondamper_ros.physics.regimes import UNKNOWN_THRESHOLDS
+
+__all__ = ["FAST_MAX_RATIO", "beyond_paper_optimum", "continued_optimum", "from_rest_optimum", "shooting_optimum"]
+
+TWO_PI = 2.0 * math.pi
+
+#: Scan of (0, full stick) that brackets the r ≥ 1 optimum before the Brent refinement. The from-rest scan
+#: (:func:`from_rest_optimum`) solves only every other point, the last one and the neighbours of local maxima:
+#: on 680 random points (γ in [0.4, 1], r in (4, 6] and 80 in [1, 4], ζ in [0.005, 0.3]) the same f_opt and
+#: e_d_max, bit for bit, as with every point.
+_SCAN_POINTS = 16
+#: Up to this r the symmetric stick-slip orbit found by continuation has been the one reached from rest wherever
+#: tested (random samples against simulator scans, r ≤ 4.5); beyond it (r ≳ 5.4 with little damping) other
+#: orbits with more lock-ups coexist and give more, so there the optimum is searched on the steady state from rest
+#: at every point (:func:`from_rest_optimum`).
+FAST_MAX_RATIO = 4.0
+
+#: The ``method`` of a from-rest optimum, by the method that gave its e_d.
+_FROM_REST_METHODS = {
+    "sliding": "numerical (closed forms)",
+    "from rest": "numerical (closed forms, from the transient from rest)",
+    "lock-up map": "numerical (lock-up map, from the transient from rest)",
+    "shooting": "numerical (shooting)",
+}
+
+
+def _sliding_energy(f_s: float, gamma: float, r: float, zeta: float) -> float | None:
+    """e_d of continuous sliding in closed form (Eq. 34 with f_d = γ f_s) where it exists and passes its reversals
+    under static friction: then it is the steady state the simulator reaches from rest (checked in
+    test_physics_model.py). None elsewhere."""
+    try:
+        sol = smd.sliding_solution(gamma * f_s, r, zeta)
+    except smd.ClosedFormError:
+        return None
+    return sol.e_d if sol.arrest_force > f_s else None
+
+
+def _scan_grid(full: float) -> list[float]:
+    """The interior points k/``_SCAN_POINTS`` of (0, full stick)."""
+    return [full * k / _SCAN_POINTS for k in range(1, _SCAN_POINTS)]
+
+
+def _refined_maximum(energy: Callable[[float], float], refined: Callable[[float], float], grid: Sequence[float],
+                     values: Sequence[float], full: float) -> tuple[float, float] | None:
+    """(e_d, f_s) of the maximum of a scan (``values`` of ``energy`` on ``grid``), refined by bounded Brent on
+    ``refined`` over the bracket of the best point; None when no point has a finite value.
+
+    When the best point is the last one (γ < 1: e_d may rise up to full stick, break-away at f_s but slip under
+    γ f_s), the edge ``BELOW_FULL_STICK`` under full stick is a candidate, and refines nothing if e_d rises there.
+    e_d is quadratic at the maximum: Brent to 1e-6 of full stick in f_s leaves ~1e-12 relative in e_d."""
+    best = max(range(len(grid)), key=values.__getitem__)
+    if not math.isfinite(values[best]):
+        return None
+    top = full * (1.0 - BELOW_FULL_STICK)
+    candidates = [(values[best], grid[best])]
+    rising = False
+    if best + 1 == len(grid):
+        e_top = energy(top)
+        rising = e_top >= max(values[best], energy(top - 1e-6 * full))
+        candidates.append((e_top, top))
+    if not rising:
+        lo = grid[best - 1] if best > 0 else 0.5 * grid[0]
+        hi = grid[best + 1] if best + 1 < len(grid) else top
+        result = minimize_scalar(lambda f: -refined(float(f)), bounds=(lo, hi), method="bounded",
+                                 options={"xatol": 1e-6 * full})
+        candidates.append((float(-result.fun), float(result.x)))
+    return max(candidates)
+
+
+# --------------------------------------------------------------------------------------------------------------------
+# 1. Continuation on the symmetric stick-slip orbit
+
+
+def _orbit_seed(orbit: PeriodicOrbit) -> tuple[float, float, float] | None:
+    """(τ1, τ2, x1) of a symmetric-looking stick-slip orbit (period 2π, two lock-ups), a Newton seed, else None."""
+    if orbit.regime != "stick-slip" or orbit.periods != 1 or orbit.lockups_per_period != 2:
+        return None
+    return next(whole_slip_seeds(orbit.segments), None)
+
+
+class _ContinuedStaticEnergy:
+    """e_d(f_s) of the static-arrest steady state of a damper at rest, for r ≥ 1, fast where closed forms hold.
+
+    Continuous sliding in closed form where it is the steady state from rest (:func:`_sliding_energy`). Stick-slip
+    by Newton's method on the symmetric two-lock-up boundary conditions (27)–(30), continued from the last solution
+    (or from a simulator orbit) and kept only when valid and stable: tens of microseconds instead of a millisecond
+    of shooting. That orbit is *a* steady state; whether it is the one reached from rest is not known here, so a
+    result found on it must be confirmed by the simulator from rest (``methods`` records which method produced each
+    value). Elsewhere (no seed yet, Newton failed, other orbits) the simulator's shooting from rest, which also
+    provides the next seed. (A warm start from the previous orbit was tried: it is no faster than from rest there.)
+    """
+
+    def __init__(self, gamma: float, r: float, zeta: float) -> None:
+        self.gamma, self.r, self.zeta = gamma, r, zeta
+        self.seed: tuple[float, float, float] | None = None
+        self.tried_continuation = False
+        self.methods: dict[float, str] = {}  # "sliding", "stick-slip" or "shooting" per f_s evaluated
+
+    def __call__(self, f_s: float) -> float:
+        e_d, self.methods[f_s] = self._energy(f_s)
+        return e_d
+
+    def _energy(self, f_s: float) -> tuple[float, str]:
+        sliding = _sliding_energy(f_s, self.gamma, self.r, self.zeta)
+        if sliding is not None:
+            return sliding, "sliding"
+        point = OperatingPoint(f_s, self.gamma, self.r, self.zeta)
+        if self.seed is not None or not self.tried_continuation:
+            self.tried_continuation = self.tried_continuation or self.seed is None
+            e_d = self._continued(point)
+            if e_d is not None:
+                return e_d, "stick-slip"
+        try:
+            orbit = periodic_orbit(point, arrest="static")
+        except PeriodicOrbitNotFoundError:
+            return -math.inf, "shooting"
+        self.seed = _orbit_seed(orbit) or self.seed
+        return orbit.e_d, "shooting"
+
+    def _continued(self, point: OperatingPoint) -> float | None:
+        """e_d of the symmetric orbit from the last solution (else from the static limit of sliding), if stable."""
+        try:
+            sol = smd.stick_slip_solution(point.f_s, point.gamma, point.r, point.zeta, seed=self.seed)
+        except smd.ClosedFormError:
+            return None
+        if not stick_slip_evaluation(point, sol, UNKNOWN_THRESHOLDS, "static").stable:
+            return None
+        self.seed = (sol.tau1, sol.tau2, sol.x1)
+        return sol.e_d
+
+
+def continued_optimum(gamma: float, r: float, zeta: float) -> BranchOptimum | None:
+    """r ≥ 1: the maximum of :class:`_ContinuedStaticEnergy` by a scan of (0, full stick) and a bounded Brent
+    refinement, confirmed from rest; None when the confirmation fails or r > ``FAST_MAX_RATIO`` (the caller falls
+    back to :func:`from_rest_optimum`)."""
+    full = smd.full_stick_threshold(r, zeta)
+    if full == 0.0 or r > FAST_MAX_RATIO:
+        return None
+    curve = _ContinuedStaticEnergy(gamma, r, zeta)
+    grid = _scan_grid(full)
+    maximum = _refined_maximum(curve, curve, grid, [curve(f) for f in grid], full)
+    if maximum is None:
+        return None
+    e_best, f_best = maximum
+    method = curve.methods[f_best]
+    if method == "sliding":  # the closed form is the steady state from rest
+        return BranchOptimum(f_best, e_best, "sliding", "numerical (closed forms)")
+    e_rest, regime, confirmation, _ = _from_rest_steady_state(f_best, gamma, r, zeta)
+    if abs(e_rest - e_best) > 1e-9 * (1.0 + e_best):  # not the orbit from rest (cannot happen for shooting)
+        return None
+    if method == "shooting":
+        return BranchOptimum(f_best, e_rest, regime, "numerical (shooting)")
+    how = "shooting" if confirmation == "shooting" else "the transient from rest"
+    return BranchOptimum(f_best, e_rest, regime, f"numerical (closed forms, confirmed by {how})")
+
+
+# --------------------------------------------------------------------------------------------------------------------
+# 2. The steady state from rest at every point
+
+
+def _from_rest_steady_state(f_s: float, gamma: float, r: float,
+                            zeta: float) -> tuple[float, str, str, LockupOrbit | None]:
+    """(e_d, regime, method, lock-up orbit or None) of the static-arrest steady state of a damper at rest, r ≥ 1,
+    without the sliding closed form: the symmetric two-lock-up orbit reached by the transient from rest
+    (:func:`.lockup.symmetric_orbit_from_rest`, ~0.2 ms, method "from rest"), else the symmetric orbit with more
+    lock-ups it reaches (:func:`.lockup.lockup_orbit`, ~0.3 ms at r = 5.5, "lock-up map", returned as a seed),
+    else the simulator's shooting from rest (~1 ms, "shooting"); e_d = -inf when that finds no stable orbit."""
+    point = OperatingPoint(f_s, gamma, r, zeta)
+    fast = symmetric_orbit_from_rest(point, UNKNOWN_THRESHOLDS, static_only=True, lockup_orbits=True)
+    if isinstance(fast, LockupOrbit):
+        return fast.e_d, fast.regime, "lock-up map", fast
+    if fast is not None:
+        return fast.e_d, fast.regime, "from rest", None
+    try:
+        orbit = periodic_orbit(point, arrest="static")
+    except PeriodicOrbitNotFoundError:
+        return -math.inf, "stick-slip", "shooting", None
+    return orbit.e_d, orbit.regime, "shooting", None
+
+
+def _lagrange(points: Sequence[tuple[float, float]], f: float) -> float:
+    """The Lagrange interpolating polynomial through ``points`` (f_i, c_i) at f (0 without points)."""
+    value = 0.0
+    for i, (f_i, c_i) in enumerate(points):
+        weight = 1.0
+        for j, (f_j, _) in enumerate(points):
+            if j != i:
+                weight *= (f - f_j) / (f_i - f_j)
+        value += weight * c_i
+    return value
+
+
+class _FromRestEnergy:
+    """e_d(f_s) of the static-arrest steady state of a damper at rest (r ≥ 1), memoized per f_s in ``values``
+    ((e_d, regime, method)), keeping the lock-up orbits found (``orbits``) as seeds for :meth:`continued`.
+
+    Every value of :meth:`__call__` is that of a damper starting at rest: sliding in closed form where it holds
+    (:func:`_sliding_energy`), else :func:`_from_rest_steady_state`."""
+
+    def __init__(self, gamma: float, r: float, zeta: float, step: float) -> None:
+        self.gamma, self.r, self.zeta, self.step = gamma, r, zeta, step
+        self.values: dict[float, tuple[float, str, str]] = {}
+        self.orbits: dict[float, LockupOrbit] = {}
+
+    def __call__(self, f: float) -> float:
+        if f not in self.values:
+            sliding = _sliding_energy(f, self.gamma, self.r, self.zeta)
+            if sliding is not None:
+                self.values[f] = (sliding, "sliding", "sliding")
+                return sliding
+            e_d, regime, method, orbit = _from_rest_steady_state(f, self.gamma, self.r, self.zeta)
+            self.values[f] = (e_d, regime, method)
+            if orbit is not None:
+                self.orbits[f] = orbit
+        return self.values[f][0]
+
+    def continued(self, f: float) -> float:
+        """e_d at f from the lock-up orbit continued from a neighbour within a grid step (Newton on the lock-up map
+        seeded with the neighbours' interpolated stick constant: two or three half periods instead of a transient
+        and four; method "continued", to be confirmed from rest), else :meth:`__call__`."""
+        if f in self.values or not self.orbits:
+            return self(f)
+        near = sorted(self.orbits, key=lambda g: abs(g - f))
+        if abs(near[0] - f) <= self.step:
+            seed = self.orbits[near[0]]
+            c = _lagrange(self._same_stick_constants(seed, near[:3], f), f)
+            orbit = lockup_orbit(OperatingPoint(f, self.gamma, self.r, self.zeta), seed.tau, c, seed.hold,
+                                 seed.lockups)
+            if orbit is not None:
+                self.orbits[f] = orbit
+                self.values[f] = (orbit.e_d, orbit.regime, "continued")
+                return orbit.e_d
+        return self(f)
+
+    def _same_stick_constants(self, seed: LockupOrbit, near: Sequence[float], f: float) -> list[tuple[float, float]]:
+        """(f_s, C) of the neighbours' orbits within two grid steps of f with the seed's number of lock-ups, C that
+        of the seed's stick phase (constant along a stick, −C on its mirror image half a period later, Eq. 5), so
+        that the constants interpolate in f_s (Lagrange, up to three)."""
+        known = []
+        for g in near:
+            o = self.orbits[g]
+            if o.lockups != seed.lockups or abs(g - f) > 2.0 * self.step:
+                continue
+            c = o.stick_constant_near(seed.tau, min(o.hold, seed.hold))
+            if c is not None:
+                known.append((g, c))
+        return known
+
+
+def _sparse_scan(energy: Callable[[float], float], grid: Sequence[float]) -> list[float]:
+    """``energy`` on every other point of ``grid`` (k odd) and the last one (γ < 1: e_d may rise up to full stick),
+    then on the neighbours of every local maximum among those; -inf where not evaluated. The bracket is the whole
+    scan's unless its best point is a spike narrower than two grid steps between two points that are not local
+    maxima (validated against the whole scan, see ``_SCAN_POINTS``). About 11 from-rest solves instead of 15."""
+    n = len(grid)
+    scan = [-math.inf] * n
+    known = [*range(1, n, 2), n - 1]
+    for i in known:
+        scan[i] = energy(grid[i])
+    coarse = [-math.inf, *(scan[i] for i in known), -math.inf]  # padded: coarse[m + 1] is known[m]'s value
+    peaks = [i for m, i in enumerate(known)
+             if math.isfinite(coarse[m + 1]) and coarse[m + 1] >= max(coarse[m], coarse[m + 2])]
+    for i in peaks:
+        for j in (i - 1, i + 1):
+            if 0 <= j < n and scan[j] == -math.inf and j not in known:
+                scan[j] = energy(grid[j])
+    return scan
+
+
+def from_rest_optimum(gamma: float, r: float, zeta: float, continued: bool = True) -> BranchOptimum | None:
+    """r ≥ 1 where coexisting orbits make continuation unsafe (r > ``FAST_MAX_RATIO``, or the confirmation of
+    :func:`continued_optimum` failed): the maximum of the from-rest e_d(f_s) (:class:`_FromRestEnergy`) by a sparse
+    scan of (0, full stick) (:func:`_sparse_scan`) and a bounded Brent refinement of the best bracket. None when no
+    point has a periodic steady state (the caller shoots).
+
+    With ``continued``, Brent's points next to a lock-up orbit take the orbit continued from it
+    (:meth:`_FromRestEnergy.continued`, r ≳ 4), and the optimum found is confirmed from rest; when that fails, the
+    search is repeated from rest at every point.
+    """
+    full = smd.full_stick_threshold(r, zeta)
+    if full == 0.0:
+        return None
+    curve = _FromRestEnergy(gamma, r, zeta, full / _SCAN_POINTS)
+    grid = _scan_grid(full)
+    maximum = _refined_maximum(curve, curve.continued if continued else curve, grid, _sparse_scan(curve, grid), full)
+    if maximum is None:
+        return None
+    e_best, f_best = maximum
+    _, regime, method = curve.values[f_best]
+    if method == "continued":  # confirm from rest: the orbit continued along Brent's points is the one from rest
+        if first_period_reaches(OperatingPoint(f_best, gamma, r, zeta), curve.orbits[f_best]):
+            method = "lock-up map"
+        else:
+            e_rest, regime, method, _ = _from_rest_steady_state(f_best, gamma, r, zeta)
+            if abs(e_rest - e_best) > 1e-9 * (1.0 + e_best):
+                return from_rest_optimum(gamma, r, zeta, continued=False)
+            e_best = e_rest
+    return BranchOptimum(f_best, e_best, regime, _FROM_REST_METHODS[method])
+
+
+# --------------------------------------------------------------------------------------------------------------------
+# 3. Shooting
+
+
+def _shooting_energy(point: OperatingPoint, previous: list[PeriodicOrbit | None]) -> float:
+    """Static-arrest e_d at ``point`` by closed-form sliding where it holds, else shooting warm-started from
+    ``previous[0]`` (when not None and not stuck), which is then replaced by the orbit found; -inf for none."""
+    sliding = _sliding_energy(point.f_s, point.gamma, point.r, point.zeta)
+    if sliding is not None:
+        return sliding
+    last = previous[0]
+    try:
+        if last is not None and last.regime != "stuck":
+            orbit = periodic_orbit(point, arrest="static", x0=last.x_section, v0=last.v_section,
+                                   tau0=last.tau_section)
+        else:
+            orbit = periodic_orbit(point, arrest="static")
+    except PeriodicOrbitNotFoundError:
+        return -math.inf
+    previous[0] = orbit
+    return orbit.e_d
+
+
+def _shooting_search(gamma: float, r: float, zeta: float, warm: bool) -> tuple[float, float]:
+    """(f_s, e_d) of the maximum of :func:`_shooting_energy` on 39 points of (0, full stick), refined by bounded
+    Brent to 1e-8 of full stick; with ``warm``, each shooting starts from the previous orbit (continuation)."""
+    f_hi = smd.full_stick_threshold(r, zeta)
+    grid = np.linspace(0.0, f_hi, 41)[1:-1]
+    previous: list[PeriodicOrbit | None] = [None]
+
+    def energy(f: float) -> float:
+        if not warm:
+            previous[0] = None
+        return _shooting_energy(OperatingPoint(f, gamma, r, zeta), previous)
+
+    values = [energy(float(f)) for f in grid]
+    best = int(np.argmax(values))
+    lo = float(grid[best - 1]) if best > 0 else 0.5 * float(grid[0])
+    hi = float(grid[best + 1]) if best + 1 < len(grid) else 0.5 * (float(grid[-1]) + f_hi)
+    result = minimize_scalar(lambda f: -energy(f), bounds=(lo, hi), method="bounded", options={"xatol": 1e-8 * f_hi})
+    if -result.fun >= values[best]:
+        return float(result.x), float(-result.fun)
+    return float(grid[best]), float(values[best])
+
+
+def shooting_optimum(gamma: float, r: float, zeta: float) -> BranchOptimum:
+    """r ≥ 1: scan f_s over (0, full stick) (static arrest), then refine the best bracket by bounded Brent (the last
+    resort after :func:`from_rest_optimum`, and the slow reference the tests compare it with).
+
+    Continuous sliding is taken in closed form where it holds; other points by shooting, warm-started from the
+    previous orbit (continuation along the scan). The optimum found is re-computed from rest; if the damper started
+    at rest settles elsewhere (coexisting orbits), the whole search is repeated with every orbit from rest.
+    """
+    f_best, e_best = _shooting_search(gamma, r, zeta, warm=True)
+    from_rest = periodic_orbit(OperatingPoint(f_best, gamma, r, zeta), arrest="static")
+    if abs(from_rest.e_d - e_best) > 1e-9 * (1.0 + e_best):
+        f_best, _ = _shooting_search(gamma, r, zeta, warm=False)
+        from_rest = periodic_orbit(OperatingPoint(f_best, gamma, r, zeta), arrest="static")
+    return BranchOptimum(f_best, from_rest.e_d, from_rest.regime, "numerical (shooting)")
+
+
+def beyond_paper_optimum(gamma: float, r: float, zeta: float) -> Optimum:
+    """r ≥ 1: the best of :func:`continued_optimum`, :func:`from_rest_optimum` and :func:`shooting_optimum` (the
+    first that finds one), unless the continuous-sliding optimum of Eq. (35) lies below full stick, is the steady
+    state from rest there, and dissipates at least as much (to 1e-9 relative)."""
+    try:
+        so: smd.SlidingOptimum | None = smd.sliding_optimum(r, zeta)
+    except smd.ClosedFormError:
+        so = None
+    branch = continued_optimum(gamma, r, zeta) or from_rest_optimum(gamma, r, zeta) or shooting_optimum(gamma, r, zeta)
+    full = smd.full_stick_threshold(r, zeta)
+    if so is not None and so.in_sliding and so.f_d / gamma < full and so.e_d >= branch.e_d_max * (1.0 - 1e-9):
+        f_opt = so.f_d / gamma
+        try:
+            if smd.sliding_solution(so.f_d, r, zeta).arrest_force > f_opt:
+                branch = BranchOptimum(f_opt, so.e_d, "sliding", "closed form (Eq. 35)")
+        except smd.ClosedFormError:
+            pass
+    return Optimum(gamma, r, zeta, branch.friction_opt, branch.e_d_max, branch.regime, branch.method)
