@@ -172,3 +172,40 @@ def test_physics_modules_form_no_cycle_and_import_no_private_name() -> None:
 
     for module in graph:
         visit(module, ())
+
+
+@pytest.mark.parametrize(
+    "point",
+    [OperatingPoint(0.3), OperatingPoint(0.7), OperatingPoint(0.3, r=0.5, zeta=0.1),
+     OperatingPoint(0.7, r=0.5, zeta=0.1), OperatingPoint(0.8, gamma=0.7, r=0.5, zeta=0.3),
+     OperatingPoint(0.3, r=1.2, zeta=0.01),
+     OperatingPoint(0.9, gamma=0.7, r=1.2, zeta=0.5)],
+    ids=str,
+)
+def test_closed_form_orbit_monodromies_against_segments_and_the_simulator(point: OperatingPoint) -> None:
+    # The segment-free monodromies of the symmetric orbits (used by the closed-form evaluations) against the general
+    # product over the orbit's segments, which differs only in how the phase lengths are rounded (1e-12), and
+    # against finite differences (h = 1e-6) of the exact simulator's one-period map from the same section (1e-6,
+    # as in the test above: truncation, rounding and the events moving with the perturbation).
+    from frictiondamper_ros.physics import evaluate
+    from frictiondamper_ros.physics.evaluation import orbit_segments
+
+    e = evaluate(point)
+    assert e.method == "closed form" and e.regime in ("sliding", "stick-slip")
+    sc = kernel.slip_constants(point.r, point.zeta)
+    if e.regime == "sliding":
+        m = kernel.sliding_orbit_monodromy(sc, point.f_d, e.tau1, e.x1)
+    else:
+        m = kernel.stick_slip_orbit_monodromy(sc, point.f_d, e.tau1, e.tau2, e.x1, e.x2)
+    segments = orbit_segments(e)
+    np.testing.assert_allclose(m, kernel.monodromy(sc, point.f_d, segments), rtol=1e-12, atol=1e-12)
+    arrest = "static" if e.regime == "stick-slip" else "dynamic"
+    fd = _finite_difference_map(point, segments[0].tau_start, segments[0].x_start, segments[0].v_start, arrest)
+    np.testing.assert_allclose(np.array(m).reshape(2, 2), fd, atol=1e-6)
+
+
+def test_series_without_leading_zeros_is_the_same_polynomial() -> None:
+    # At r = 0 the Taylor polynomials of the slip basis reduce exactly to g = t, g' = 1, G1 = t²/2 (free mass).
+    sc = kernel.slip_constants(0.0, 0.0)
+    assert (sc.g_series, sc.gp_series, sc.G1_series) == ((1.0, 0.0), (1.0,), (0.5, 0.0, 0.0))
+    assert kernel.slip_basis(sc, 0.3) == (1.0, 0.3, 1.0, 0.5 * 0.3 * 0.3)

@@ -390,7 +390,7 @@ def multipliers(m: Matrix2) -> tuple[complex, complex]:
 def is_stable(values: Sequence[complex], neutral: bool) -> bool:
     """Linear stability of an orbit from its multipliers (Sec. 2.2): all |λ| < 1; with ``neutral`` (r = 0 or stuck
     orbits, where the position is a neutral coordinate) the largest may be 1 (to 1e-9)."""
-    moduli = sorted([abs(value) for value in values], reverse=True)
+    moduli = sorted([abs(complex(value)) for value in values], reverse=True)
     if neutral:
         return moduli[0] <= 1.0 + 1e-9 and all(modulus < 1.0 for modulus in moduli[1:])
     return moduli[0] < 1.0

@@ -321,16 +321,7 @@ def periodic_orbit(
     """
     check_point(point)
     check_arrest(arrest)
-    tau0 = require_finite("tau0", tau0)
-    tol = require_finite("tol", tol)
-    if not 0.0 < tol < 1e-3:
-        raise ValueError(f"tol must be in (0, 0.001), got {tol!r}")
-    if not isinstance(max_period, int | np.integer) or max_period < 1:
-        raise ValueError(f"max_period must be an integer in [1, inf), got {max_period!r}")
-    if not isinstance(max_transient_periods, int | np.integer) or max_transient_periods < 1:
-        raise ValueError(f"max_transient_periods must be an integer in [1, inf), got {max_transient_periods!r}")
-    if stuck is not None and not isinstance(stuck, bool | np.bool_):
-        raise ValueError(f"stuck must be a bool or None, got {stuck!r}")
+    tau0, tol = _checked_shooting_arguments(tau0, tol, max_period, max_transient_periods, stuck)
     co = friction_constants(point)
     warm = x0 is not None and v0 is not None and not stuck and not follow_transient
     x = 0.0 if x0 is None else require_finite("x0", x0)
@@ -344,16 +335,51 @@ def periodic_orbit(
             orbit = _accept(co, point, arrest, tau0, result, 1)
             if orbit is not None:
                 return orbit
+    orbit = _orbit_after_transient(co, point, arrest, (tau0, x, v, bool(stuck)), tol, max_period,
+                                   max_transient_periods)
+    if orbit is None:
+        raise PeriodicOrbitNotFoundError(
+            f"no stable periodic orbit of period <= {max_period} base periods found after {max_transient_periods} "
+            f"periods at {point} (arrest={arrest!r}): the steady state may be quasi-periodic or chaotic"
+        )
+    return orbit
 
-    # Transient, one base period at a time, keeping the stroboscopic states.
-    tau = tau0
+
+def _checked_shooting_arguments(tau0, tol, max_period, max_transient_periods, stuck) -> tuple[float, float]:
+    """(τ0, tol) of :func:`periodic_orbit` checked, with its other numeric arguments; ValueError on bad ones."""
+    tau0 = require_finite("tau0", tau0)
+    tol = require_finite("tol", tol)
+    if not 0.0 < tol < 1e-3:
+        raise ValueError(f"tol must be in (0, 0.001), got {tol!r}")
+    if not isinstance(max_period, int | np.integer) or max_period < 1:
+        raise ValueError(f"max_period must be an integer in [1, inf), got {max_period!r}")
+    if not isinstance(max_transient_periods, int | np.integer) or max_transient_periods < 1:
+        raise ValueError(f"max_transient_periods must be an integer in [1, inf), got {max_transient_periods!r}")
+    if stuck is not None and not isinstance(stuck, bool | np.bool_):
+        raise ValueError(f"stuck must be a bool or None, got {stuck!r}")
+    return tau0, tol
+
+
+def _orbit_after_transient(
+    co: FrictionConstants,
+    point: OperatingPoint,
+    arrest: str,
+    start: tuple[float, float, float, bool],
+    tol: float,
+    max_period: int,
+    max_transient_periods: int,
+) -> PeriodicOrbit | None:
+    """The transient from ``start`` (τ, x, v, stuck), one base period at a time, until it sticks for good, creeps to
+    the edge of the stuck family, or its stroboscopic states repeat with some period p (then Newton shooting on the
+    last p periods, :func:`_shoot`); None when none of that happens within ``max_transient_periods``."""
+    tau, x, v, stuck = start
     history: list[tuple[float, float]] = [(x, v)]
     period_segments: list[list[Segment]] = []
     threshold = 0.05
     max_segments = segment_budget(1, co)
     creep_excess = math.inf
     for k in range(1, max_transient_periods + 1):
-        segments = propagate(co, arrest, tau, x, v, bool(stuck), tau + TWO_PI, max_segments)
+        segments = propagate(co, arrest, tau, x, v, stuck, tau + TWO_PI, max_segments)
         period_segments.append(segments)
         last = segments[-1]
         tau, x, v = last.tau_end, last.x_end, last.v_end
@@ -370,21 +396,25 @@ def periodic_orbit(
                 creep_excess = excess
                 continue
         creep_excess = math.inf
-        if k < 2:
-            continue
-        scale = 1.0 + abs(x) + abs(v)
-        for p in range(1, min(max_period, k - 1) + 1):
-            xp, vp = history[-1 - p]
-            if max(abs(x - xp), abs(v - vp)) < threshold * scale:
-                orbit = _shoot(co, point, arrest, period_segments[-p:], p, tol)
-                if orbit is not None:
-                    return orbit
-                threshold *= 0.1
-                break
-    raise PeriodicOrbitNotFoundError(
-        f"no stable periodic orbit of period <= {max_period} base periods found after {max_transient_periods} "
-        f"periods at {point} (arrest={arrest!r}): the steady state may be quasi-periodic or chaotic"
-    )
+        p = _repeat_period(history, min(max_period, k - 1), threshold)
+        if p is not None:
+            orbit = _shoot(co, point, arrest, period_segments[-p:], p, tol)
+            if orbit is not None:
+                return orbit
+            threshold *= 0.1
+    return None
+
+
+def _repeat_period(history: list[tuple[float, float]], max_period: int, threshold: float) -> int | None:
+    """The smallest p ≤ ``max_period`` with the last stroboscopic state within ``threshold`` (max-norm, relative to
+    1 + |x| + |v|) of the one p periods earlier, else None."""
+    x, v = history[-1]
+    scale = 1.0 + abs(x) + abs(v)
+    for p in range(1, max_period + 1):
+        xp, vp = history[-1 - p]
+        if max(abs(x - xp), abs(v - vp)) < threshold * scale:
+            return p
+    return None
 
 
 def stuck_force_amplitude(point: OperatingPoint) -> float:
