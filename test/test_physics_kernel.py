@@ -184,7 +184,8 @@ def test_physics_modules_form_no_cycle_and_import_no_private_name() -> None:
 )
 def test_closed_form_orbit_monodromies_against_segments_and_the_simulator(point: OperatingPoint) -> None:
     # The segment-free monodromies of the symmetric orbits (used by the closed-form evaluations) against the general
-    # product over the orbit's segments, which differs only in how the phase lengths are rounded (1e-12), and
+    # product over the orbit's segments (they square the half period's product, by the symmetry of Eq. 5: the same
+    # matrices up to rounding of the phase lengths and of the mirrored events, 1e-12), and
     # against finite differences (h = 1e-6) of the exact simulator's one-period map from the same section (1e-6,
     # as in the test above: truncation, rounding and the events moving with the perturbation).
     from frictiondamper_ros.physics import evaluate

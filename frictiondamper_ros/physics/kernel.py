@@ -340,13 +340,15 @@ def monodromy(sc: SlipConstants, f_d: float, segments: Sequence[Segment]) -> Mat
 def sliding_orbit_monodromy(sc: SlipConstants, f_d: float, tau1: float, x1: float) -> Matrix2:
     """:func:`monodromy` of the symmetric continuous-sliding orbit (Eq. 31: reversals at τ1 and τ1 + π, x(τ1) = x1,
     x(τ1 + π) = −x1, v = cos τ there) over one period from the middle of its slip phase with friction −f_d (the
-    section of Sec. 2.2), without building its segments: the same transition and saltation matrices (Eq. 16)."""
-    c1 = math.cos(tau1)
+    section of Sec. 2.2), without building its segments.
+
+    By the half-wave symmetry x(τ + π) = −x(τ) (Eq. 5) and the odd symmetry of both vector fields, the reversal at
+    τ1 + π has the same saltation matrix (Eq. 16) as the one at τ1, so the period's product is the square of the
+    half period's: quarter slip, reversal, quarter slip (the same matrices, ~1e-16 apart from the full product)."""
     quarter = slip_transition(sc, 0.5 * math.pi)
-    m = matmul(reversal_saltation(sc, f_d, -1, tau1 + math.pi, -x1, -c1), quarter)
-    m = matmul(slip_transition(sc, math.pi), m)
-    m = matmul(reversal_saltation(sc, f_d, 1, tau1 + 2.0 * math.pi, x1, c1), m)
-    return matmul(quarter, m)
+    reversal = reversal_saltation(sc, f_d, -1, tau1 + math.pi, -x1, -math.cos(tau1))
+    half = matmul(quarter, matmul(reversal, quarter))
+    return matmul(half, half)
 
 
 def stick_slip_orbit_monodromy(
@@ -354,19 +356,17 @@ def stick_slip_orbit_monodromy(
 ) -> Matrix2:
     """:func:`monodromy` of the symmetric two-lock-up stick-slip orbit (Eqs. 27–30: slip with friction −f_d on
     [τ1, τ2] from x1 to x2, stick to τ1 + π, then the mirror image, Eq. 5) over one period from the middle of
-    [τ1, τ2] (Sec. 2.2), without building its segments: the same transition and saltation matrices (Eqs. 13, B.3)."""
-    c1, c2 = math.cos(tau1), math.cos(tau2)
-    half = slip_transition(sc, 0.5 * (tau2 - tau1))
-    slip = slip_transition(sc, tau2 - tau1)
+    [τ1, τ2] (Sec. 2.2), without building its segments.
+
+    As in :func:`sliding_orbit_monodromy`, the mirror image's lock-up and break-away have the same saltation matrices
+    (Eqs. 13, B.3) as the first half's, so the product is the square of the half period's: half slip, lock-up,
+    stick, break-away, half slip."""
+    half_slip = slip_transition(sc, 0.5 * (tau2 - tau1))
+    lockup = lockup_saltation(sc, f_d, -1, tau2, x2, math.cos(tau2))
+    breakaway = breakaway_saltation(sc, f_d, 1, tau1 + math.pi, -x1, -math.cos(tau1))
     stick = stick_transition(tau1 + math.pi - tau2)
-    m = half
-    for sign in (1.0, -1.0):  # the slip phase ending at τ2 (sign +1), then its mirror image ending at τ2 + π
-        shift = 0.0 if sign > 0.0 else math.pi
-        m = matmul(lockup_saltation(sc, f_d, -int(sign), tau2 + shift, sign * x2, sign * c2), m)
-        m = matmul(stick, m)
-        m = matmul(breakaway_saltation(sc, f_d, int(sign), tau1 + math.pi + shift, -sign * x1, -sign * c1), m)
-        m = matmul(slip if sign > 0.0 else half, m)
-    return m
+    half = matmul(half_slip, matmul(breakaway, matmul(stick, matmul(lockup, half_slip))))
+    return matmul(half, half)
 
 
 def multipliers(m: Matrix2) -> tuple[complex, complex]:
