@@ -13,6 +13,9 @@ Non-dimensional core (the paper's symbols f_s, γ, r, ζ, e_d; see :mod:`.parame
 - :mod:`.simulator` (:func:`simulate`, :func:`periodic_orbit`), :mod:`.floquet`: the exact event-driven simulator,
   shooting and monodromy matrices; :mod:`.reference`: brute-force solve_ivp baseline for tests and benchmarks.
 - :mod:`.two_mass`: the two-mass system of Fig. 6 / Eq. (25).
+- Layout: :mod:`.kernel` (every formula once) under :mod:`.steady_state` (``evaluate``), :mod:`.evaluation`
+  (its result), :mod:`.regimes` (thresholds), :mod:`.lockup` (r ≥ 1 orbits from rest), :mod:`.friction_optimum`
+  (``optimum``) over :mod:`.paper_optimum` (r < 1) and :mod:`.beyond_paper_optimum` (r ≥ 1).
 
 Dimensional layer (SI units): :class:`Damper`, :class:`Excitation`, :func:`predict` → :class:`DamperPrediction`,
 :func:`optimal` → :class:`DamperOptimum`.
