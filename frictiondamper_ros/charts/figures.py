@@ -20,10 +20,17 @@ from __future__ import annotations
 import csv
 import math
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
+from scipy.optimize import brentq, minimize_scalar
+
+from frictiondamper_ros.physics import evaluate, moving_base, optimum, spring_mass_damper
+from frictiondamper_ros.physics.dimensional import predict
+from frictiondamper_ros.physics.parameters import OperatingPoint
+from frictiondamper_ros.physics.periodic_orbits import PeriodicOrbitNotFoundError, periodic_orbit
+from frictiondamper_ros.physics.simulator import simulate
 
 #: Resolution of every PNG [dots per inch]; a figure of ``size`` (w, h) inches is (150 w) × (150 h) pixels.
 DPI = 150
@@ -243,7 +250,6 @@ def _clustered(start: float, end: float, points: int) -> np.ndarray:
 
 def _stop_ratio(threshold: Callable[[float], float], level: float, r_max: float) -> float:
     """Smallest r in [0, r_max] with threshold(r) = level (threshold decreasing through it), else r_max."""
-    from scipy.optimize import brentq
 
     grid = np.linspace(0.0, r_max, 200)
     values = np.array([threshold(r) - level for r in grid])
@@ -270,8 +276,6 @@ def figure4(
     the friction force changes sign (velocity extrema of the block), t_0 = t1. Half cycle j: t_j − t_{j−1}; full
     cycle: t_j − t_{j−2}. Both tend to 1 (period π and 2π, Eq. 7).
     """
-    from frictiondamper_ros.physics.parameters import OperatingPoint
-    from frictiondamper_ros.physics.simulator import simulate
 
     half_cycles = _check_points(half_cycles, minimum=3)
     point = OperatingPoint(friction)
@@ -315,9 +319,7 @@ def figure4(
 
 
 def _evaluate_grid(frictions: np.ndarray, gamma: float = 1.0, r: float = 0.0, zeta: float = 0.0) -> list:
-    """:func:`~frictiondamper_ros.physics.model.evaluate` at each f_s of ``frictions`` (γ, r, ζ fixed)."""
-    from frictiondamper_ros.physics.model import evaluate
-    from frictiondamper_ros.physics.parameters import OperatingPoint
+    """:func:`~frictiondamper_ros.physics.evaluate` at each f_s of ``frictions`` (γ, r, ζ fixed)."""
 
     return [evaluate(OperatingPoint(float(f), gamma, r, zeta)) for f in frictions]
 
@@ -325,15 +327,12 @@ def _evaluate_grid(frictions: np.ndarray, gamma: float = 1.0, r: float = 0.0, ze
 def figure5(points: int = 401, simulator_points: int = 12) -> FigureData:
     """Fig. 5: e_d versus f_r on (0, 1) for r = 0, γ = 1, with the sliding boundary and the optimum.
 
-    The curve is :func:`~frictiondamper_ros.physics.model.evaluate` (continuous sliding, Eq. 22, below f_r,th of
+    The curve is :func:`~frictiondamper_ros.physics.evaluate` (continuous sliding, Eq. 22, below f_r,th of
     Eq. 8 ≈ 0.5370; stick-slip, Eqs. 2, 4, 20, above it; stuck at f_r = 1), split by the regime it reports. Marked:
     the boundary (``Evaluation.friction_threshold``) and the optimum of
-    :func:`~frictiondamper_ros.physics.model.optimum` (Eqs. 23, 24: √2/π ≈ 0.4502, 4/π), and the periodic orbits of
+    :func:`~frictiondamper_ros.physics.optimum` (Eqs. 23, 24: √2/π ≈ 0.4502, 4/π), and the periodic orbits of
     the exact simulator (Newton shooting on the one-period map) at a few frictions, which must lie on the curve.
     """
-    from frictiondamper_ros.physics.model import optimum
-    from frictiondamper_ros.physics.parameters import OperatingPoint
-    from frictiondamper_ros.physics.simulator import periodic_orbit
 
     points = _check_points(points)
     frictions = np.linspace(0.0, 1.0, points)[1:]
@@ -387,7 +386,6 @@ def figure7(points: int = 100, damping_ratios: Sequence[float] = FIGURE7_DAMPING
     Below the identity line (ratio 1) the sliding optimum of Eq. (35) lies in stick-slip and is not a real
     steady state: there the optimum must be found numerically (Fig. 8).
     """
-    from frictiondamper_ros.physics import spring_mass_damper
 
     points = _check_points(points)
     r = np.linspace(0.0, R_MAX, points)
@@ -421,16 +419,12 @@ FIGURE8_DAMPING = (0.0, 0.1, 0.2, 0.3, 0.5, 0.7, 0.9)
 
 def _stick_slip_maximum(r: float, zeta: float) -> tuple[float, float]:
     """(f_s, e_d) of the largest stick-slip dissipation for γ = 1, by a bounded Brent search on
-    :func:`~frictiondamper_ros.physics.model.evaluate` over [f_r,th (Eq. 38), min(full stick, 1)).
+    :func:`~frictiondamper_ros.physics.evaluate` over [f_r,th (Eq. 38), min(full stick, 1)).
 
-    Only used where :func:`~frictiondamper_ros.physics.model.optimum` raises (reported in the figure's notes), so
+    Only used where :func:`~frictiondamper_ros.physics.optimum` raises (reported in the figure's notes), so
     that Fig. 8 has no gaps; every e_d it sees is the physics core's.
     """
-    from scipy.optimize import minimize_scalar
 
-    from frictiondamper_ros.physics import spring_mass_damper
-    from frictiondamper_ros.physics.model import evaluate
-    from frictiondamper_ros.physics.parameters import OperatingPoint
 
     low = spring_mass_damper.friction_threshold(r, zeta)
     high = min(spring_mass_damper.full_stick_threshold(r, zeta), 1.0)
@@ -446,14 +440,13 @@ def _stick_slip_maximum(r: float, zeta: float) -> tuple[float, float]:
 
 def figure8(points: int = 100, damping_ratios: Sequence[float] = FIGURE8_DAMPING) -> FigureData:
     """Fig. 8: maximum e_d over the friction versus r for several ζ (γ = 1), from
-    :func:`~frictiondamper_ros.physics.model.optimum`.
+    :func:`~frictiondamper_ros.physics.optimum`.
 
     Where the sliding optimum (Eq. 35 into 34) is a real steady state the maximum is in closed form (solid line);
     where it is not (below the identity line of Fig. 7: ζ ≳ 0.6 near r = 1) the optimum lies in stick-slip and is
     found numerically (dashed line), the square marking the first numerically computed point of each curve, as in
     the paper.
     """
-    from frictiondamper_ros.physics.model import optimum
 
     points = _check_points(points)
     r = np.linspace(0.0, R_MAX, points)
@@ -518,7 +511,7 @@ FIGURE9_GAMMAS = (0.7, 0.5)
 def figure9(points: int = 301, gammas: Sequence[float] = FIGURE9_GAMMAS, simulator_points: int = 8) -> FigureData:
     """Fig. 9: e_d versus f_s for r = 0 and μd/μs = γ, with both branches over the uncertain band.
 
-    The curves are :func:`~frictiondamper_ros.physics.model.evaluate` split by the regime it reports: continuous
+    The curves are :func:`~frictiondamper_ros.physics.evaluate` split by the regime it reports: continuous
     sliding (Eq. 22 with f_d = γ f_s) below f_s2 (Eq. A.8); in the "uncertain" band f_s2 < f_s < min(f_r,th / γ,
     1) (``friction_threshold`` to ``sliding_branch_threshold`` or full stick) its two branches, continuous sliding
     (dynamic arrest, the upper curve, which exists while f_d = γ f_s < f_r,th of Eq. 8) and stick-slip (static
@@ -531,9 +524,6 @@ def figure9(points: int = 301, gammas: Sequence[float] = FIGURE9_GAMMAS, simulat
     with e_d = 4/π (Eqs. 23, 24), and the periodic orbits reached from rest by the exact simulator under each arrest
     rule.
     """
-    from frictiondamper_ros.physics import moving_base, spring_mass_damper
-    from frictiondamper_ros.physics.parameters import OperatingPoint
-    from frictiondamper_ros.physics.simulator import periodic_orbit
 
     points = _check_points(points)
     curves: list[Curve] = []
@@ -637,9 +627,6 @@ def figure10(
     r where f_r = f_r,th(r, ζ) (Eq. 38); the abscissae cluster towards that end, where the multipliers change fast.
     At r = 0 they are 1 and α² (Eq. 17).
     """
-    from frictiondamper_ros.physics import spring_mass_damper
-    from frictiondamper_ros.physics.parameters import OperatingPoint
-    from frictiondamper_ros.physics.simulator import PeriodicOrbitNotFoundError, periodic_orbit
 
     points = _check_points(points)
     curves: list[Curve] = []
@@ -738,9 +725,7 @@ def design_map(damper, excitation, normal_force: float, *, coarse: bool = False,
         force) versus the ring's natural frequency, 0 … 0.99 × squeal frequency (the paper's range ωn/ω0 < 1), the
         design marked.
     """
-    from dataclasses import replace
 
-    from frictiondamper_ros.physics.dimensional import predict
 
     points = _check_points(points if points is not None else (21 if coarse else 161))
     design = predict(damper, excitation, normal_force)
@@ -898,12 +883,11 @@ def report_operating_points(records: Sequence, points: int = 201, max_groups: in
     """The squeal windows' operating points (f_s, e_d) on Fig. 5-type curves e_d(f_s) at the run's (r, ζ, γ).
 
     Windows are grouped by their frequency ratio r (to two decimals: one group per squealing wheel mode); each group
-    (the ``max_groups`` largest) gets the curve of :func:`~frictiondamper_ros.physics.model.evaluate` at its median
+    (the ``max_groups`` largest) gets the curve of :func:`~frictiondamper_ros.physics.evaluate` at its median
     r, ζ, γ — both branches where the regime is uncertain — its optimum
-    (:func:`~frictiondamper_ros.physics.model.optimum`) and its windows' points. Returns None without any
+    (:func:`~frictiondamper_ros.physics.optimum`) and its windows' points. Returns None without any
     prediction.
     """
-    from frictiondamper_ros.physics.model import optimum
 
     points = _check_points(points)
     needed = ("frequency_ratio", "damping_ratio", "friction_ratio", "normalized_friction", "normalized_energy")
