@@ -1,0 +1,1 @@
+"""Coupled wheel + ring damper (placeholder docstring, completed below)."""
