@@ -8,7 +8,7 @@ propagators of :class:`~.model.Oscillator`, computed once per step length. The c
 u̇ ← u̇ / √(1 + 2κ u̇² t)), a full linear step, another half kick. The scheme is second order in the step and exact
 when v_s = ∞ (and for the driven, moving-base case). Switching: after each step the event function — σ (u̇ − ẏ)
 while slipping, μs N − |F_c| while stuck — is checked for a sign change; an event is located on the sub-step map
-by a bracketed Illinois iteration to :data:`EVENT_TIME_TOLERANCE` of a wheel period, the phase switched, and the
+by a bracketed Newton iteration to :data:`EVENT_TIME_TOLERANCE` of a wheel period, the phase switched, and the
 step finished in the new phase, so samples stay on the grid.
 """
 
@@ -26,7 +26,7 @@ from frictiondamper_ros.physics.parameters import require_in_range
 
 __all__ = ["EVENT_TIME_TOLERANCE", "CoupledSamples", "CoupledSimulator", "CoupledState", "WheelCycle"]
 
-#: Switching instants are located to this fraction of a wheel period (the Illinois iteration's bracket width).
+#: Switching instants are located to this fraction of a wheel period (Newton step or bracket width).
 EVENT_TIME_TOLERANCE = 1e-13
 #: Phase codes of :class:`CoupledState`: the ring sticks to the wheel, or slips with friction sign σ.
 STICK = 0
@@ -284,9 +284,15 @@ class CoupledSimulator:
                  propagators: tuple | None = None) -> tuple[float, float, float, float]:
         """Strang step of length tau [s] in the current phase: half kick, exact linear step, half kick."""
         u, v, y, yd = state
-        wheel, ring, stick = propagators or (self._wheel_osc.propagator(tau), self._ring_osc.propagator(tau),
-                                             self._stick_osc.propagator(tau))
         stuck = self._phase == STICK
+        if propagators is None:
+            wheel = ring = stick = None
+            if stuck:
+                stick = self._stick_osc.propagator(tau)
+            else:
+                wheel, ring = self._wheel_osc.propagator(tau), self._ring_osc.propagator(tau)
+        else:
+            wheel, ring, stick = propagators
         kappa = (self._kappa_stick if stuck else self._kappa_slip) * tau
         a = self._wheel_forcing()
         f11, f12, f21, f22, b1, b2 = stick if stuck else wheel
@@ -301,28 +307,41 @@ class CoupledSimulator:
         ar = self._phase * self._kinetic / self._ring_mass
         return u, v, f11 * y + f12 * yd + b1 * ar, f21 * y + f22 * yd + b2 * ar
 
+    def _event_slope(self, u: float, v: float, y: float, yd: float) -> float:
+        """Time derivative of :meth:`_event_value` along the current phase's vector field [1/s × its unit]."""
+        acc, ring_acc = self._acceleration(u, v, y, yd)
+        if self._phase != STICK:
+            return self._phase * (acc - ring_acc)
+        osc = self._stick_osc
+        jerk = -osc.p * acc - osc.q * v - 3.0 * self._kappa_stick * v * v * acc
+        force = self._ring_mass * acc + self._c * v + self._k * (u + self._offset)
+        return -math.copysign(1.0, force) * (self._ring_mass * jerk + self._c * acc + self._k * v)
+
     def _locate_event(self, start: tuple, tau: float, g_start: float, g_end: float) -> float:
-        """Time in (0, tau] [s] where the event function vanishes on the sub-step map (Illinois iteration)."""
+        """Time in (0, tau] [s] where the event function vanishes on the sub-step map: Newton on the vector field's
+        slope (the sub-step map differs from the flow by O(κ h³), so it converges in two or three iterations),
+        kept inside the bracket [lo, hi] and falling back to regula falsi when it leaves it."""
         lo, hi, g_lo, g_hi = 0.0, tau, g_start, g_end
         tolerance = EVENT_TIME_TOLERANCE * self._period
-        side = 0
-        while hi - lo > tolerance:
-            t = (lo * g_hi - hi * g_lo) / (g_hi - g_lo)
-            if not lo < t < hi:
-                t = 0.5 * (lo + hi)
-            g = self._event_value(*self._substep(start, t))
+        t = lo * g_hi / (g_hi - g_lo) - hi * g_lo / (g_hi - g_lo)
+        for _ in range(60):
+            state = self._substep(start, t)
+            g = self._event_value(*state)
             if g > 0.0:
                 lo, g_lo = t, g
-                if side == -1:
-                    g_hi *= 0.5
-                side = -1
             else:
                 hi, g_hi = t, g
-                if side == 1:
-                    g_lo *= 0.5
-                side = 1
-            if g == 0.0:
-                return t
+            slope = self._event_slope(*state)
+            step = -g / slope if slope != 0.0 else math.inf
+            if hi - lo <= tolerance:
+                return hi
+            t = t + step
+            if abs(step) <= tolerance:
+                return min(max(t, lo), hi)
+            if not lo < t < hi:
+                t = lo * g_hi / (g_hi - g_lo) - hi * g_lo / (g_hi - g_lo)
+                if not lo < t < hi:
+                    t = 0.5 * (lo + hi)
         return hi
 
     def _commit(self, start: tuple, end: tuple, tau: float) -> None:
