@@ -140,3 +140,16 @@ def test_streaming_advance_is_seamless():
 def test_bad_input_names_the_parameter_and_its_range(build, message):
     with pytest.raises(ValueError, match=message):
         build()
+
+
+def test_squeal_cli_json(capsys):
+    import json
+
+    from frictiondamper_ros.cli.main import main
+
+    assert main(["squeal", "--normal-force", "100", "--minimum-force", "100", "--json"]) == 0
+    result = json.loads(capsys.readouterr().out)
+    assert [c["stable"] for c in result["normal_forces"][0]["limit_cycles"]] == [True, False, True]
+    assert result["tracking"]["holds"] is True
+    assert main(["squeal", "--normal-force", "100", "--wheel-mass", "0"]) == 2
+    assert "modal_mass must be in" in capsys.readouterr().err

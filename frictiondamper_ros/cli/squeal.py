@@ -1,0 +1,111 @@
+"""``frictiondamper squeal``: limit cycles of a self-excited wheel mode with a ring damper, and their stability.
+
+Examples
+--------
+frictiondamper squeal --normal-force 1000
+frictiondamper squeal --normal-force 100 --normal-force 1000 --minimum-force 100 --json
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+
+
+def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
+    parser = subparsers.add_parser(
+        "squeal", help="does a normal force stop the squeal? limit cycles of the coupled wheel + ring model",
+        description="Energy balance E_in = E_wheel + E_ring with the paper's closed forms: the limit cycles at each "
+        "normal force (stable / unstable), the residual amplitude from onset, the largest squeal the force still "
+        "catches, and (with --minimum-force) whether tracking N_opt(X) drives the squeal down to that force.")
+    wheel = parser.add_argument_group("wheel mode and self-excitation (default: the reference wheel)")
+    wheel.add_argument("--wheel-mass", type=float, default=20.0, metavar="KG", help="modal mass M [kg]")
+    wheel.add_argument("--wheel-frequency", type=float, default=3200.0, metavar="HZ", help="f_w [Hz]")
+    wheel.add_argument("--wheel-damping-ratio", type=float, default=0.001, metavar="Z", help="ζ_w [-]")
+    wheel.add_argument("--negative-damping-ratio", type=float, default=0.004, metavar="Z",
+                       help="van der Pol ζ_n [-] (net negative damping ζ_n − ζ_w)")
+    wheel.add_argument("--saturation-velocity", type=float, default=0.05, metavar="M_S", help="v_s [m/s]")
+    ring = parser.add_argument_group("ring damper (default: config/squeal_monitor.yaml's ring with ζ = 0)")
+    ring.add_argument("--mass", type=float, default=2.0, metavar="KG", help="ring modal mass m [kg]")
+    ring.add_argument("--natural-frequency", type=float, default=800.0, metavar="HZ", help="ring f_n [Hz]")
+    ring.add_argument("--damping-ratio", type=float, default=0.0, metavar="Z", help="ring ζ [-]")
+    ring.add_argument("--friction-coefficient", type=float, default=0.5, metavar="MU", help="μs [-]")
+    ring.add_argument("--dynamic-friction-coefficient", type=float, default=0.35, metavar="MU_D", help="μd [-]")
+    parser.add_argument("--normal-force", type=float, action="append", required=True, metavar="N",
+                        help="normal force [N] (repeatable)")
+    parser.add_argument("--minimum-force", type=float, metavar="N", help="actuator's minimum force [N]: check the "
+                        "tracking condition m ω e_d,max ≥ π (c_n − c_w)")
+    parser.add_argument("--json", action="store_true", help="print JSON")
+    parser.set_defaults(func=run)
+    return parser
+
+
+def _finite(value: float) -> float | None:
+    return value if math.isfinite(value) else None
+
+
+def _result(args: argparse.Namespace) -> dict:
+    from frictiondamper_ros.physics.coupled import (
+        CoupledSystem,
+        SelfExcitation,
+        Wheel,
+        free_squeal_amplitude,
+        suppression_condition,
+        suppression_point,
+    )
+    from frictiondamper_ros.physics.dimensional import Damper
+
+    wheel = Wheel(args.wheel_mass, args.wheel_frequency, args.wheel_damping_ratio)
+    excitation = SelfExcitation(args.negative_damping_ratio, args.saturation_velocity)
+    damper = Damper(args.mass, args.natural_frequency, args.damping_ratio, args.friction_coefficient,
+                    args.dynamic_friction_coefficient)
+    systems = [CoupledSystem(wheel, excitation, damper, force) for force in args.normal_force]
+    points = []
+    for system in systems:
+        point = suppression_point(system)
+        points.append({
+            "normal_force": point.normal_force,
+            "residual_amplitude": _finite(point.residual_amplitude),
+            "catch_amplitude": _finite(point.catch_amplitude),
+            "saturated_amplitude": point.saturated_amplitude,
+            "limit_cycles": [{"amplitude": c.amplitude, "stable": c.stable, "regime": c.regime, "f_s": c.f_s,
+                              "ring_energy_per_cycle": c.ring_energy_per_cycle} for c in point.cycles],
+        })
+    result = {"free_squeal_amplitude": _finite(free_squeal_amplitude(systems[0])), "normal_forces": points}
+    if args.minimum_force is not None:
+        condition = suppression_condition(systems[0], args.minimum_force)
+        result["tracking"] = {"holds": condition.holds, "ring_capacity": condition.ring_capacity,
+                              "wheel_excess": condition.wheel_excess,
+                              "handover_amplitude": condition.handover_amplitude,
+                              "final_amplitude": _finite(condition.final_amplitude)}
+    return result
+
+
+def _print_text(result: dict) -> None:
+    print(f"bare-wheel squeal amplitude: {result['free_squeal_amplitude']} m")
+    for point in result["normal_forces"]:
+        print(f"N = {point['normal_force']:g} N: residual {point['residual_amplitude']} m, catches squeal up to "
+              f"{point['catch_amplitude'] or 'any'} m")
+        for cycle in point["limit_cycles"]:
+            kind = "stable" if cycle["stable"] else "unstable"
+            print(f"  X = {cycle['amplitude']:.4e} m  {kind:8s} {cycle['regime']:10s} f_s = {cycle['f_s']:.3f}")
+    tracking = result.get("tracking")
+    if tracking:
+        verdict = "holds" if tracking["holds"] else "fails"
+        print(f"tracking N_opt(X): m ω e_d,max = {tracking['ring_capacity']:.4g} N s/m vs π (c_n − c_w) = "
+              f"{tracking['wheel_excess']:.4g} N s/m: {verdict}; squeal ends at {tracking['final_amplitude']} m")
+
+
+def run(args: argparse.Namespace) -> int:
+    try:
+        result = _result(args)
+    except ValueError as error:
+        print(f"frictiondamper squeal: error: {error}", file=sys.stderr)
+        return 2
+    if args.json:
+        print(json.dumps(result, indent=2))
+    else:
+        _print_text(result)
+    return 0
