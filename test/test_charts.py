@@ -296,6 +296,53 @@ def test_design_map_equals_the_dimensional_layer(all_charts):
         assert value == pytest.approx(optimal(changed, excitation).max_power, rel=EXACT)
 
 
+def test_suppression_map_equals_the_energy_balance(tmp_path):
+    """`curves --figure suppression`: X_res, catch and saturated amplitudes are suppression_point's at every N of the
+    CSV; the tracking end point and verdict are suppression_condition's; the simulated X_res lies 0 … 15 % above
+    the prediction (the mass-loading bias of the README); a PNG at its stated size."""
+    from frictiondamper_ros.charts.suppression import suppression_map
+    from frictiondamper_ros.physics.coupled import (
+        REFERENCE_EXCITATION,
+        REFERENCE_RING,
+        REFERENCE_WHEEL,
+        CoupledSystem,
+        free_squeal_amplitude,
+        suppression_condition,
+        suppression_point,
+    )
+
+    assert main(["curves", "--figure", "suppression", "--coarse", "--out", str(tmp_path)]) == 0
+    assert png_size(tmp_path / "suppression.png") == suppression_map(simulated_forces=(), coarse=True).pixel_size
+    header, rows = read_csv(tmp_path / "suppression.csv")
+    assert header == ["panel", "curve", "kind", "normal_force [N]", "amplitude [m]", "regime_or_note"]
+    system = CoupledSystem(REFERENCE_WHEEL, REFERENCE_EXCITATION, REFERENCE_RING, 100.0)
+    x, y = "normal_force [N]", "amplitude [m]"
+    forces, residual, chosen = curve_points(rows, x, y, "X_res(N): squeal from onset settles (balance)")
+    _, catch, _ = curve_points(rows, x, y, "catch amplitude: largest squeal N still catches")
+    _, saturated, _ = curve_points(rows, x, y, "saturated squeal (above the catch amplitude)")
+    nan = math.nan
+    for k, force in enumerate(forces):
+        point = suppression_point(system, force)
+        assert residual[k] == pytest.approx(point.residual_amplitude, rel=EXACT)
+        assert chosen[k]["regime_or_note"] == point.cycles[0].regime
+        expected = point.catch_amplitude if math.isfinite(point.catch_amplitude) else nan
+        assert catch[k] == pytest.approx(expected, rel=EXACT, nan_ok=True)
+        expected = nan if point.saturated_amplitude is None else point.saturated_amplitude
+        assert saturated[k] == pytest.approx(expected, rel=EXACT, nan_ok=True)
+    assert np.isfinite(catch).any() and not np.isfinite(catch).all()  # the fold lies inside the map
+    fold = float(marker_row(rows, "N ≥")[x])
+    assert math.isfinite(suppression_point(system, fold).catch_amplitude)
+    assert not math.isfinite(suppression_point(system, fold * 1.001).catch_amplitude)
+    condition = suppression_condition(system, 100.0)
+    end = marker_row(rows, "tracking ends at X_res(N_min)")
+    assert (float(end[x]), float(end[y])) == pytest.approx((100.0, condition.final_amplitude), rel=EXACT)
+    assert condition.holds and "holds" in end["curve"]
+    assert float(marker_row(rows, "bare-wheel squeal")[y]) == pytest.approx(free_squeal_amplitude(system), rel=EXACT)
+    simulated_force, simulated, _ = curve_points(rows, x, y, "X_res simulated from onset")
+    for force, amplitude in zip(simulated_force, simulated, strict=True):
+        assert 0.0 < amplitude / suppression_point(system, force).residual_amplitude - 1.0 < 0.15
+
+
 # ------------------------------------------------------------------------------------------------------------------
 # Without matplotlib
 

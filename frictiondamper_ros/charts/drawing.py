@@ -86,6 +86,8 @@ def render(figure: FigureData, path: str | Path) -> Path:
         ax.set_title(panel.title, fontsize=11)
         ax.set_xlabel(panel.x_label)
         ax.set_ylabel(panel.y_label)
+        ax.set_xscale(panel.x_scale)
+        ax.set_yscale(panel.y_scale)
         if panel.x_limits is not None:
             ax.set_xlim(*panel.x_limits)
         if panel.y_limits is not None:

@@ -127,6 +127,8 @@ class Panel:
     x_limits: tuple[float, float] | None = None
     y_limits: tuple[float, float] | None = None
     legend_location: str = "best"  # a matplotlib location, or "outside" (right of the axes)
+    x_scale: str = "linear"  # a matplotlib axis scale ("linear", "log")
+    y_scale: str = "linear"
 
 
 @dataclass(frozen=True, eq=False)

@@ -4,6 +4,7 @@ Examples
 --------
 frictiondamper curves --all --out charts/
 frictiondamper curves --figure 5 --figure 8 --out docs/figures
+frictiondamper curves --figure suppression --out docs/figures
 frictiondamper curves --map --config config/squeal_monitor.yaml --frequency 2000 --acceleration-amplitude 50 \
     --out charts/
 """
@@ -16,6 +17,8 @@ import time
 from pathlib import Path
 
 FIGURE_NUMBERS = (4, 5, 7, 8, 9, 10)
+#: Charts of the coupled wheel + ring model, by name.
+COUPLED_FIGURES = ("suppression",)
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
@@ -25,12 +28,15 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
         description="Write each chart as DIR/<name>.png and DIR/<name>.csv (the plotted numbers, full precision), "
         "all computed by the physics core. Paper figures: 4 (transient of the half and full cycle), 5 (e_d vs f_r, "
         "r = 0), 7 (threshold-to-optimum friction ratio), 8 (maximum e_d vs ωn/ω0), 9 (static ≠ dynamic friction, "
-        "both branches), 10 (Floquet multipliers). --map: power of a given damper versus normal force and versus "
-        "ring natural frequency at one squeal frequency and amplitude.",
+        "both branches), 10 (Floquet multipliers). suppression: the coupled wheel + ring model's suppression map "
+        "(residual squeal amplitude, catch limit, saturated squeal versus normal force, and the tracking control). "
+        "--map: power of a given damper versus normal force and versus ring natural frequency at one squeal "
+        "frequency and amplitude.",
     )
     which = parser.add_argument_group("what to draw")
-    which.add_argument("--figure", type=int, action="append", choices=FIGURE_NUMBERS, metavar="N",
-                       help="paper figure number, one of 4, 5, 7, 8, 9, 10 (repeatable)")
+    which.add_argument("--figure", action="append", choices=[*map(str, FIGURE_NUMBERS), *COUPLED_FIGURES],
+                       metavar="N", help="paper figure number, one of 4, 5, 7, 8, 9, 10, or 'suppression' (the "
+                       "coupled model's suppression map, reference wheel) (repeatable)")
     which.add_argument("--all", action="store_true", help="all the paper's figures")
     which.add_argument("--map", action="store_true", help="the dimensional design map (needs --frequency and an "
                        "amplitude)")
@@ -85,8 +91,10 @@ def write_outputs(figures, out: Path, *, csv_only: bool) -> list[Path]:
 def run(args: argparse.Namespace) -> int:
     from frictiondamper_ros.charts.drawing import MatplotlibMissingError, require_matplotlib
 
-    numbers = sorted(set(FIGURE_NUMBERS if args.all else (args.figure or ())))
-    if not numbers and not args.map:
+    chosen = set(args.figure or ())
+    numbers = sorted(set(FIGURE_NUMBERS) if args.all else {int(n) for n in chosen if n.isdigit()})
+    coupled = [name for name in COUPLED_FIGURES if name in chosen]
+    if not numbers and not coupled and not args.map:
         return _error("nothing to draw: give --figure N, --all or --map")
     if not args.csv_only:
         try:
@@ -97,6 +105,10 @@ def run(args: argparse.Namespace) -> int:
     from frictiondamper_ros.charts import figures as charts
 
     builders = [(f"Fig. {n}", lambda n=n: (charts.paper_figure(n, coarse=args.coarse),)) for n in numbers]
+    if coupled:
+        from frictiondamper_ros.charts.suppression import suppression_map
+
+        builders.append(("suppression map", lambda: (suppression_map(coarse=args.coarse),)))
     if args.map:
         try:
             design = design_from_arguments(args)

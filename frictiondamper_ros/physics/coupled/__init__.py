@@ -46,14 +46,18 @@ from frictiondamper_ros.physics.coupled.runs import (
     track_optimal_force,
 )
 from frictiondamper_ros.physics.coupled.simulation import CoupledSamples, CoupledSimulator, CoupledState, WheelCycle
+from frictiondamper_ros.physics.dimensional import Damper
 
 #: The reference wheel of the issue: 3.2 kHz, M/m = 10 with the configuration's 2 kg ring, ζ_w = 0.1 %, net
 #: negative damping 0.3 %, saturating at 50 mm/s (a bare-wheel squeal of ≈ 2.5 µm).
 REFERENCE_WHEEL = Wheel(modal_mass=20.0, natural_frequency=3200.0, damping_ratio=0.001)
 REFERENCE_EXCITATION = SelfExcitation(negative_damping_ratio=0.004, saturation_velocity=0.05)
+#: The ring of the README's coupled results: config/squeal_monitor.yaml's 2 kg, 800 Hz ring with ζ = 0.
+REFERENCE_RING = Damper(2.0, 800.0, 0.0, 0.5, 0.35)
 
 __all__ = [
     "REFERENCE_EXCITATION",
+    "REFERENCE_RING",
     "REFERENCE_WHEEL",
     "CoupledSamples",
     "CoupledSimulator",
