@@ -371,15 +371,17 @@ class CoupledSimulator:
             self._cycles.append(WheelCycle(time, time - t_prev, 0.5 * (extreme - self._last_trough), energy - e_prev))
         self._last_peak = (time, extreme, energy)
 
-    def _run_slipping(self, steps: int, h: float, propagators: tuple) -> int:
-        """Full steps while the ring slips, until one would switch; returns the number taken (the hot loop)."""
+    def _run_slipping(self, steps: int, h: float, propagators: tuple, record: list) -> int:
+        """Full steps while the ring slips, until one would switch; returns the number taken (the hot loop).
+        Every :attr:`_stride` steps the state is appended to ``record`` as (u, u̇, y, ẏ, phase)."""
         (w11, w12, w21, w22, wb1, wb2), (r11, r12, r21, r22, rb1, rb2), _ = propagators
         sigma = self._phase
         a, ar = wb1 * self._wheel_forcing(), rb1 * sigma * self._kinetic / self._ring_mass
         a2, ar2 = wb2 * self._wheel_forcing(), rb2 * sigma * self._kinetic / self._ring_mass
         kappa, work = self._kappa_slip * h, sigma * self._kinetic
         u, v, y, yd = self._u, self._v, self._y, self._yd
-        energy, t0, done = self._energy, self._t, 0
+        energy, t0, done, countdown, stride, append = self._energy, self._t, 0, self._countdown, self._stride, \
+            record.append
         while done < steps:
             u0, v0, y0, yd0 = u, v, y, yd
             if kappa:
@@ -396,18 +398,24 @@ class CoupledSimulator:
                 self._note_extremum((u0, v0, y0, yd0), (u, v, y, yd), h, energy)
             energy += work * ((u - y) - (u0 - y0))
             done += 1
+            countdown -= 1
+            if not countdown:
+                append((u, v, y, yd, sigma))
+                countdown = stride
         self._u, self._v, self._y, self._yd = u, v, y, yd
-        self._t, self._energy = t0 + done * h, energy
+        self._t, self._energy, self._countdown = t0 + done * h, energy, countdown
         return done
 
-    def _run_stuck(self, steps: int, h: float, propagators: tuple) -> int:
-        """Full steps while the ring sticks, until |F_c| would exceed μs N; returns the number taken."""
+    def _run_stuck(self, steps: int, h: float, propagators: tuple, record: list) -> int:
+        """Full steps while the ring sticks, until |F_c| would exceed μs N; returns the number taken (samples as
+        in :meth:`_run_slipping`)."""
         f11, f12, f21, f22, b1, b2 = propagators[2]
         force = self._wheel_forcing()
         a, a2 = b1 * force, b2 * force
         osc, kappa, cubic = self._stick_osc, self._kappa_stick * h, self._kappa_stick
         m, c, k, d, limit = self._ring_mass, self._c, self._k, self._offset, self._static_limit
-        u, v, t0, done = self._u, self._v, self._t, 0
+        u, v, t0, done, countdown, stride, append = self._u, self._v, self._t, 0, self._countdown, self._stride, \
+            record.append
         while done < steps:
             u0, v0 = u, v
             if kappa:
@@ -423,8 +431,12 @@ class CoupledSimulator:
                 self._t = t0 + done * h
                 self._note_extremum((u0, v0, u0 + d, v0), (u, v, u + d, v), h, self._energy)
             done += 1
+            countdown -= 1
+            if not countdown:
+                append((u, v, u + d, v, STICK))
+                countdown = stride
         self._u, self._v, self._y, self._yd = u, v, u + d, v
-        self._t = t0 + done * h
+        self._t, self._countdown = t0 + done * h, countdown
         return done
 
     def _step_with_events(self, h: float, propagators: tuple) -> None:
@@ -447,13 +459,24 @@ class CoupledSimulator:
         raise RuntimeError(f"more than 16 stick/slip switches in one step of {h:.3g} s at t = {self._t:.9g} s: "
                            "increase steps_per_cycle")
 
-    def _advance_steps(self, steps: int, h: float, propagators: tuple) -> None:
+    def _advance_steps(self, steps: int, h: float, propagators: tuple, record: list) -> None:
         while steps > 0:
             run = self._run_stuck if self._phase == STICK else self._run_slipping
-            steps -= run(steps, h, propagators)
+            steps -= run(steps, h, propagators, record)
             if steps > 0:
                 self._step_with_events(h, propagators)
                 steps -= 1
+                self._countdown -= 1
+                if not self._countdown:
+                    record.append((self._u, self._v, self._y, self._yd, self._phase))
+                    self._countdown = self._stride
+
+    def _wheel_accelerations(self, u: np.ndarray, v: np.ndarray, y: np.ndarray, phase: np.ndarray) -> np.ndarray:
+        """ü [m/s²] of sampled states, vectorised (:meth:`_acceleration` of each sample's phase)."""
+        slip, stick = self._wheel_osc, self._stick_osc
+        sliding = -slip.p * v - slip.q * u - phase * self._kinetic * self._reaction - self._kappa_slip * v**3
+        stuck = -stick.p * v - stick.q * u - self._k * (y - u) * self._stick_share - self._kappa_stick * v**3
+        return np.where(phase == STICK, stuck, sliding)
 
     def advance(self, duration: float, sample_rate: float) -> CoupledSamples:
         """Advance by ``duration`` [s] and return the state sampled at ``sample_rate`` [Hz].
@@ -467,13 +490,10 @@ class CoupledSimulator:
         dt = 1.0 / rate
         substeps = max(1, math.ceil(dt * self.system.wheel.natural_frequency * self.steps_per_cycle - 1e-9))
         h = dt / substeps
-        propagators = self._propagator_set(h)
-        columns = np.empty((6, samples))
-        phases = np.empty(samples, dtype=np.int8)
-        energy0 = self._energy
-        for i in range(samples):
-            self._advance_steps(substeps, h, propagators)
-            acc = self._acceleration(self._u, self._v, self._y, self._yd)[0]
-            columns[:, i] = (self._t, self._u, self._v, acc, self._y, self._yd)
-            phases[i] = self._phase
-        return CoupledSamples(*columns, phases, self._energy - energy0)
+        self._stride = self._countdown = substeps
+        energy0, t0, record = self._energy, self._t, []
+        self._advance_steps(samples * substeps, h, self._propagator_set(h), record)
+        u, v, y, yd, phase = np.array(record, dtype=float).reshape(samples, 5).T
+        acc = self._wheel_accelerations(u, v, y, phase)
+        return CoupledSamples(t0 + dt * np.arange(1, samples + 1), u, v, acc, y, yd, phase.astype(np.int8),
+                              self._energy - energy0)
