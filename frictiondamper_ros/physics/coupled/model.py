@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import cached_property
 
 from frictiondamper_ros.physics.dimensional import Damper
 from frictiondamper_ros.physics.parameters import require_in_range
@@ -196,12 +197,17 @@ class Oscillator:
         """p² − 4q: negative for an oscillating (under-damped) phase, 0 for the free mass p = q = 0."""
         return self.p * self.p - 4.0 * self.q if self.q > 0.0 else -1.0
 
+    @cached_property
+    def decay_and_frequency(self) -> tuple[float, float]:
+        """(α, ω_d) = (p/2, √(q − α²)) [1/s, rad/s] of an oscillating phase (computed once)."""
+        alpha = 0.5 * self.p
+        return alpha, math.sqrt(self.q - alpha * alpha)
+
     def propagator(self, t: float) -> tuple[float, float, float, float, float, float]:
         """(φ11, φ12, φ21, φ22, β1, β2): x(t) = φ11 x + φ12 v + β1 a, v(t) = φ21 x + φ22 v + β2 a, exactly."""
         if self.q == 0.0:
             return 1.0, t, 0.0, 1.0, 0.5 * t * t, t
-        alpha = 0.5 * self.p
-        omega_d = math.sqrt(self.q - alpha * alpha)
+        alpha, omega_d = self.decay_and_frequency
         decay = math.exp(-alpha * t)
         cos, sin = decay * math.cos(omega_d * t), decay * math.sin(omega_d * t) / omega_d
         f11, f12 = cos + alpha * sin, sin

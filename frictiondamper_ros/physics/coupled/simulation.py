@@ -116,6 +116,23 @@ def _hermite_stationary(x0: float, d0: float, x1: float, d1: float, tau: float) 
     return d0 / (d0 - d1)
 
 
+def _hermite_root(g0: float, s0: float, g1: float, s1: float, tau: float) -> float:
+    """Time in (0, tau) where the cubic Hermite interpolant of g (values g0 > 0 ≥ g1, slopes s0, s1) vanishes:
+    three Newton iterations from regula falsi on the cubic; regula falsi itself if they leave the interval."""
+    d0, d1, theta = tau * s0, tau * s1, g0 / (g0 - g1)
+    for _ in range(3):
+        t2 = theta * theta
+        value = ((2 * theta - 3) * t2 + 1) * g0 + (t2 - 2 * theta + 1) * theta * d0 + (3 - 2 * theta) * t2 * g1 \
+            + (t2 - theta) * theta * d1
+        slope = 6 * (theta - 1) * theta * (g0 - g1) + (3 * t2 - 4 * theta + 1) * d0 + (3 * t2 - 2 * theta) * d1
+        if slope == 0.0:
+            break
+        theta -= value / slope
+        if not 0.0 < theta < 1.0:
+            return tau * g0 / (g0 - g1)
+    return tau * theta
+
+
 class CoupledSimulator:
     """Wheel + ring, advanced in time by :meth:`advance` (state in, samples and dissipated energy out).
 
@@ -317,13 +334,16 @@ class CoupledSimulator:
         force = self._ring_mass * acc + self._c * v + self._k * (u + self._offset)
         return -math.copysign(1.0, force) * (self._ring_mass * jerk + self._c * acc + self._k * v)
 
-    def _locate_event(self, start: tuple, tau: float, g_start: float, g_end: float) -> float:
-        """Time in (0, tau] [s] where the event function vanishes on the sub-step map: Newton on the vector field's
-        slope (the sub-step map differs from the flow by O(κ h³), so it converges in two or three iterations),
-        kept inside the bracket [lo, hi] and falling back to regula falsi when it leaves it."""
+    def _locate_event(self, start: tuple, end: tuple, tau: float, g_start: float,
+                      g_end: float) -> tuple[float, tuple | None]:
+        """Time in (0, tau] [s], and the state there if already computed, where the event function vanishes on
+        the sub-step map. From the root of its cubic Hermite interpolant over the step (values and vector-field
+        slopes at both ends), Newton on the vector field's slope (the sub-step map differs from the flow by
+        O(κ h³): two or three iterations), kept inside the bracket [lo, hi], regula falsi when it leaves it.
+        Converged (a Newton step ≤ the tolerance), the last iterate and its state are returned."""
         lo, hi, g_lo, g_hi = 0.0, tau, g_start, g_end
         tolerance = EVENT_TIME_TOLERANCE * self._period
-        t = lo * g_hi / (g_hi - g_lo) - hi * g_lo / (g_hi - g_lo)
+        t = _hermite_root(g_start, self._event_slope(*start), g_end, self._event_slope(*end), tau)
         for _ in range(60):
             state = self._substep(start, t)
             g = self._event_value(*state)
@@ -334,15 +354,15 @@ class CoupledSimulator:
             slope = self._event_slope(*state)
             step = -g / slope if slope != 0.0 else math.inf
             if hi - lo <= tolerance:
-                return hi
-            t = t + step
+                return hi, None
             if abs(step) <= tolerance:
-                return min(max(t, lo), hi)
+                return t, state
+            t = t + step
             if not lo < t < hi:
                 t = lo * g_hi / (g_hi - g_lo) - hi * g_lo / (g_hi - g_lo)
                 if not lo < t < hi:
                     t = 0.5 * (lo + hi)
-        return hi
+        return hi, None
 
     def _commit(self, start: tuple, end: tuple, tau: float) -> None:
         """Take the state ``end`` reached from ``start`` over tau [s]: energy, wheel extrema, time."""
@@ -449,8 +469,8 @@ class CoupledSimulator:
             if g_end > 0.0 or remaining <= 1e-12 * h:
                 self._commit(start, end, remaining)
                 return
-            t_event = self._locate_event(start, remaining, self._event_value(*start), g_end)
-            self._commit(start, self._substep(start, t_event), t_event)
+            t_event, state = self._locate_event(start, end, remaining, self._event_value(*start), g_end)
+            self._commit(start, self._substep(start, t_event) if state is None else state, t_event)
             remaining, full = remaining - t_event, False
             if self._phase == STICK:
                 self._leave_contact()
