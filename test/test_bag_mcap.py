@@ -1,0 +1,239 @@
+"""Reading any valid MCAP file right (every `mcap` Writer option), and every damaged one loudly."""
+
+from __future__ import annotations
+
+import itertools
+import json
+import logging
+import random
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+from mcap.reader import make_reader
+from mcap.writer import CompressionType, IndexType, Writer
+
+from frictiondamper_ros.bag.reader import BagError, BagReader
+
+T0 = 1_772_439_300_000_000_000
+FLOAT64 = b"float64 data\n"
+
+#: The Writer options that change the file's layout. Compression only matters when chunked.
+LAYOUTS = [
+    dict(use_chunking=chunked, compression=compression, repeat_channels=channels, repeat_schemas=schemas,
+         use_statistics=statistics, use_summary_offsets=offsets, index_types=index)
+    for chunked, compression in [(False, CompressionType.NONE), (True, CompressionType.NONE),
+                                 (True, CompressionType.ZSTD), (True, CompressionType.LZ4)]
+    for channels, schemas, statistics, offsets in itertools.product([True, False], repeat=4)
+    for index in [IndexType.ALL, IndexType.NONE, IndexType.CHUNK, IndexType.MESSAGE]
+]
+
+
+def layout_id(options: dict) -> str:
+    return ",".join(f"{key}={getattr(value, 'name', value)}" for key, value in options.items())
+
+
+def write_mcap(path: Path, options: dict, *, topics=("/vibration", "relative", "/x"), count: int = 90,
+               shuffled: bool = True, chunk_size: int = 600) -> list[tuple[str, int, int, bytes]]:
+    """An MCAP file written with the given Writer options; messages out of log-time order in the file when
+    ``shuffled`` (with chunks overlapping in time). Returns (topic, log time, publish time, data) in file order."""
+    order = list(range(count))
+    if shuffled:
+        random.Random(5).shuffle(order)
+    written = []
+    with open(path, "wb") as stream:
+        writer = Writer(stream, chunk_size=chunk_size, **options)
+        writer.start(profile="ros2", library="test")
+        schema = writer.register_schema("std_msgs/msg/Float64", "ros2msg", FLOAT64)
+        ids = {topic: writer.register_channel(topic, "cdr", schema, {"offered_qos_profiles": ""}) for topic in topics}
+        writer.register_channel("/silent", "cdr", schema, {})  # a topic without messages
+        for i in order:
+            topic = topics[i % len(topics)]
+            log_time = T0 + 1000 * (i // 2)  # ties: two messages per timestamp
+            data = b"\x00\x01\x00\x00" + i.to_bytes(8, "little")
+            writer.add_message(ids[topic], log_time, data, log_time - 7)
+            written.append((topic, log_time, log_time - 7, data))
+        writer.finish()
+    return written
+
+
+def expected_order(written):
+    return sorted(written, key=lambda m: m[1])  # stable: ties in file order
+
+
+def read_back(reader: BagReader, **kwargs):
+    return [(m.topic, m.log_time_ns, m.publish_time_ns, bytes(m.data))
+            for m in reader.messages(deserialize=False, **kwargs)]
+
+
+@pytest.mark.parametrize("chunking", ["unchunked", "chunked-none", "chunked-zstd", "chunked-lz4"])
+def test_every_writer_layout_reads_back_exactly(tmp_path, chunking):
+    wrong = []
+    layouts = [o for o in LAYOUTS if ("chunked-" + o["compression"].name.lower() if o["use_chunking"]
+                                      else "unchunked") == chunking]
+    for number, options in enumerate(layouts):
+        path = tmp_path / f"{number}.mcap"
+        written = write_mcap(path, options)
+        reader = BagReader(path)
+        got = {
+            "topics": {name: (info.type_name, info.message_count) for name, info in reader.topics.items()},
+            "count": reader.message_count, "start": reader.start_time_ns, "end": reader.end_time_ns,
+            "messages": read_back(reader),
+            "relative": read_back(reader, topics="relative"),
+            "window": read_back(reader, topics=["/x", "vibration"], start=T0 + 10_000, end=T0 + 30_000),
+        }
+        want = {
+            "topics": {"/vibration": ("std_msgs/msg/Float64", 30), "relative": ("std_msgs/msg/Float64", 30),
+                       "/x": ("std_msgs/msg/Float64", 30), "/silent": ("std_msgs/msg/Float64", 0)},
+            "count": 90, "start": T0, "end": T0 + 44_000,
+            "messages": expected_order(written),
+            "relative": [m for m in expected_order(written) if m[0] == "relative"],
+            "window": [m for m in expected_order(written)
+                       if m[0] in ("/x", "/vibration") and T0 + 10_000 <= m[1] < T0 + 30_000],
+        }
+        bad = [key for key in want if got[key] != want[key]]
+        if bad:
+            wrong.append(f"{layout_id(options)}: {', '.join(bad)}")
+    assert not wrong, f"{len(wrong)} of {len(layouts)} layouts read wrong:\n" + "\n".join(wrong)
+
+
+def test_topic_filter_matches_names_as_written(tmp_path):
+    # Both spellings stored: each filter gets exactly its own; only one stored: either spelling finds it.
+    path = tmp_path / "both.mcap"
+    written = write_mcap(path, LAYOUTS[0] | {"use_chunking": True}, topics=("example", "/example", "AAA"))
+    reader = BagReader(path)
+    assert set(reader.topics) == {"example", "/example", "AAA", "/silent"}
+    for name, stored in [("example", "example"), ("/example", "/example"), ("AAA", "AAA"), ("/AAA", "AAA"),
+                         ("silent", "/silent")]:
+        assert read_back(reader, topics=name) == [m for m in expected_order(written) if m[0] == stored], name
+    assert read_back(reader, topics="nothing") == []
+
+
+# -- damage ---------------------------------------------------------------------------------------------------------
+
+def chunked_file(path: Path) -> list:
+    return write_mcap(path, LAYOUTS[0] | {"use_chunking": True, "compression": CompressionType.ZSTD},
+                      count=400, shuffled=False, chunk_size=2000)
+
+
+def flip_bit_in_chunk(path: Path, out: Path, which: int):
+    with open(path, "rb") as stream:
+        chunks = make_reader(stream).get_summary().chunk_indexes
+    victim = chunks[which]
+    data = bytearray(path.read_bytes())
+    data[victim.chunk_start_offset + victim.chunk_length - 20] ^= 0x10  # in the compressed records
+    out.write_bytes(bytes(data))
+    return victim, len(chunks)
+
+
+def test_recover_reports_a_damaged_chunk_of_a_file_with_intact_footer(tmp_path, caplog):
+    written = chunked_file(tmp_path / "clean.mcap")
+    broken = tmp_path / "broken.mcap"
+    victim, _ = flip_bit_in_chunk(tmp_path / "clean.mcap", broken, 3)
+    with caplog.at_level(logging.WARNING):
+        reader = BagReader(broken, recover=True)
+        read = read_back(reader)
+    lost = [m for m in written if victim.message_start_time <= m[1] <= victim.message_end_time]
+    assert read == [m for m in expected_order(written) if m not in lost]
+    (damage,) = reader.damage
+    assert damage.file == broken and damage.kind == "corrupted chunk"
+    assert (damage.start_time_ns, damage.end_time_ns) == (victim.message_start_time, victim.message_end_time)
+    assert damage.messages_lost == len(lost)
+    assert any("broken.mcap" in r.message and "corrupted chunk" in r.message for r in caplog.records)
+    salvage = reader.salvage
+    assert salvage is not None and salvage.messages_read == len(read) and salvage.messages_lost == len(lost)
+    assert salvage.damage == (damage,) and f"{len(lost)} lost" in str(salvage)
+    assert reader.message_count == len(read)
+    # Without recover, the damage is an error when met; the record is kept.
+    strict = BagReader(broken)
+    with pytest.raises(BagError, match=rf"broken\.mcap: corrupted chunk at byte {victim.chunk_start_offset}"):
+        read_back(strict)
+    assert [d.offset for d in strict.damage] == [victim.chunk_start_offset]
+    assert BagReader(tmp_path / "clean.mcap", recover=True).salvage is None
+
+
+def test_a_truncated_file_is_called_truncated_wherever_it_is_cut(tmp_path):
+    # One big chunk (cut inside it) and many small ones: "truncated", never "corrupted".
+    path = tmp_path / "whole.mcap"
+    write_mcap(path, LAYOUTS[0] | {"use_chunking": True}, count=400, shuffled=False, chunk_size=100_000)
+    chunked_file(tmp_path / "small.mcap")
+    cut = tmp_path / "cut.mcap"
+    for source in (path, tmp_path / "small.mcap"):
+        data = source.read_bytes()
+        for keep in (0.1, 0.5, 0.9, 0.999):
+            cut.write_bytes(data[:int(len(data) * keep)])
+            with pytest.raises(BagError, match=r"cut\.mcap: truncated at") as error:
+                BagReader(cut)
+            assert "corrupted" not in str(error.value)
+            reader = BagReader(cut, recover=True)
+            (damage,) = reader.damage
+            assert damage.kind == "truncated" and "truncated" in str(reader.salvage)
+
+
+def test_metadata_warnings_are_said_once(tmp_path, caplog):
+    bag = tmp_path / "bag"
+    bag.mkdir()
+    chunked_file(bag / "bag_0.mcap")
+    with caplog.at_level(logging.WARNING):
+        reader = BagReader(bag)
+        assert reader.metadata is None and reader.metadata is None
+        _ = reader.topics, list(reader.messages(deserialize=False))
+    said = [r.message for r in caplog.records if "metadata.yaml" in r.message]
+    assert len(said) == 1 and "bag_0.mcap" in said[0]
+    (bag / "metadata.yaml").write_text(": not [yaml")
+    caplog.clear()
+    with caplog.at_level(logging.WARNING):
+        reader = BagReader(bag)
+        assert reader.metadata is None and reader.metadata is None
+    assert len([r for r in caplog.records if "metadata.yaml" in r.message]) == 1
+
+
+def test_unknown_metadata_version_is_warned(tmp_path, caplog):
+    from frictiondamper_ros.bag.writer import BagWriter
+
+    with BagWriter(tmp_path / "bag") as bag:
+        bag.add_topic("/x", "std_msgs/msg/Float64")
+    metadata = tmp_path / "bag" / "metadata.yaml"
+    metadata.write_text(metadata.read_text().replace("version: 9", "version: 99"))
+    with caplog.at_level(logging.WARNING):
+        BagReader(tmp_path / "bag")
+    assert any("version 99" in r.message for r in caplog.records)
+
+
+# -- frictiondamper info --------------------------------------------------------------------------------------------
+
+def run_info(*args: str) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "frictiondamper_ros.cli.main", "info", *args],
+                          capture_output=True, text=True, timeout=120)
+
+
+def test_info_of_a_bundled_bag_text_and_json():
+    bag = Path(__file__).resolve().parents[1] / "bags" / "curve_squeal"
+    text = run_info(str(bag))
+    assert text.returncode == 0, text.stderr
+    for expected in ("Files:", "curve_squeal_0.mcap", "Duration:", "Start:", "End:", "Messages:", "/vibration",
+                     "std_msgs/msg/Float32MultiArray", "zstd", "Bag size:", "reliable"):
+        assert expected in text.stdout, expected
+    result = run_info(str(bag), "--json")
+    assert result.returncode == 0, result.stderr
+    info = json.loads(result.stdout)
+    reader = BagReader(bag)
+    assert info["message_count"] == reader.message_count
+    assert (info["start_time_ns"], info["end_time_ns"]) == (reader.start_time_ns, reader.end_time_ns)
+    assert {t["name"]: (t["type"], t["count"]) for t in info["topics"]} == {
+        name: (t.type_name, t.message_count) for name, t in reader.topics.items()}
+
+
+def test_info_of_files_of_any_layout_and_of_damage(tmp_path):
+    path = tmp_path / "plain.mcap"
+    write_mcap(path, LAYOUTS[0] | {"repeat_channels": False, "use_chunking": True})
+    info = json.loads(run_info(str(path), "--json").stdout)
+    assert info["message_count"] == 90 and {t["name"] for t in info["topics"]} >= {"relative", "/x"}
+    data = path.read_bytes()
+    path.write_bytes(data[:len(data) // 2])
+    refused = run_info(str(path))
+    assert refused.returncode == 1 and "truncated" in refused.stderr
+    salvaged = run_info(str(path), "--recover", "--json")
+    assert salvaged.returncode == 0, salvaged.stderr
+    assert json.loads(salvaged.stdout)["damage"][0]["kind"] == "truncated"
