@@ -117,6 +117,18 @@ def chunked_file(path: Path) -> list:
                       count=400, shuffled=False, chunk_size=2000)
 
 
+def chunk_messages(path: Path, index) -> set[tuple[int, bytes]]:
+    """(log time, data) of the messages in the chunk at ``index``, read with the mcap library."""
+    from mcap.data_stream import ReadDataStream
+    from mcap.records import Chunk, Message
+    from mcap.stream_reader import breakup_chunk
+
+    with open(path, "rb") as stream:
+        stream.seek(index.chunk_start_offset + 9)
+        chunk = Chunk.read(ReadDataStream(stream))
+    return {(r.log_time, r.data) for r in breakup_chunk(chunk) if isinstance(r, Message)}
+
+
 def flip_bit_in_chunk(path: Path, out: Path, which: int):
     with open(path, "rb") as stream:
         chunks = make_reader(stream).get_summary().chunk_indexes
@@ -134,7 +146,7 @@ def test_recover_reports_a_damaged_chunk_of_a_file_with_intact_footer(tmp_path, 
     with caplog.at_level(logging.WARNING):
         reader = BagReader(broken, recover=True)
         read = read_back(reader)
-    lost = [m for m in written if victim.message_start_time <= m[1] <= victim.message_end_time]
+    lost = [m for m in written if (m[1], m[3]) in chunk_messages(tmp_path / "clean.mcap", victim)]
     assert read == [m for m in expected_order(written) if m not in lost]
     (damage,) = reader.damage
     assert damage.file == broken and damage.kind == "corrupted chunk"
