@@ -1,49 +1,67 @@
-"""Read rosbag2 MCAP bags (a bag directory or a single ``.mcap`` file), with clear errors for damaged files.
+"""Read rosbag2 MCAP bags (a bag directory or a single ``.mcap`` file) right, and say every damage found.
 
-A complete file is read through its summary (indexes, statistics) in log-time order. A file without a usable
-footer or summary (a recording that was killed, a truncated copy) or with a damaged chunk raises
-:class:`BagError` naming the file and the damage. ``recover=True`` reads the intact part instead: the records are
-scanned sequentially from the start of the file (file order), damaged chunks whose framing is intact are skipped
-with a warning, and reading stops where the file stops making sense.
+Reading is built on the ``mcap`` library's readers, chosen per file:
+
+- **seeking** (:class:`mcap.reader.SeekingReader`) when the summary is usable: statistics with per-channel counts,
+  and every channel and schema the data refers to repeated in it. Nothing but the summary is read on open;
+  messages come chunk by chunk through the chunk indexes, merged in log-time order.
+- **non-seeking** (:class:`mcap.reader.NonSeekingReader`) for a complete file whose summary is missing or
+  partial (no statistics, no repeated channels): the file is scanned once on open for its topics, counts and
+  times, then read sequentially; in log-time order as well (sorted in memory when the file is not in order).
+- **stream** (:class:`mcap.stream_reader.StreamReader`) for ``recover=True``: every record in file order. Each
+  chunk that does not decompress or fails its CRC is skipped and reported; reading stops where the file is
+  truncated or a record is corrupted, or goes on at the next chunk when a readable summary indexes one.
+
+Messages always come out in log-time order per bag (ties in file order), recovered ones included.
+
+Damage is never silent. Without ``recover``, a file that is truncated or damaged where the open scan reads raises
+:class:`BagError` on open; a damaged chunk of a file with an intact summary raises when reading meets it. With
+``recover=True`` every file is scanned on open: :attr:`BagReader.damage` lists each damaged place
+(:class:`Damage`: file, byte offset, kind, the log-time range it covered and the messages lost, when known), each
+is logged as a warning, and :attr:`BagReader.salvage` sums up what was read and lost (also logged once reading
+ends). Topic names are exactly as stored (rosbag2 bags can hold relative names).
 """
 
 from __future__ import annotations
 
-import itertools
+import heapq
 import logging
 import os
 import re
 import struct
 import zlib
 from collections.abc import Iterable, Iterator
-from dataclasses import dataclass, field
-from operator import itemgetter
+from dataclasses import dataclass, field, replace
+from operator import attrgetter
 from pathlib import Path
 from typing import IO, Any
 
 import yaml
 from mcap.exceptions import EndOfFile, McapError
-from mcap.reader import SeekingReader
-from mcap.records import Channel, Chunk, ChunkIndex, DataEnd, Footer, Message, Schema
+from mcap.reader import NonSeekingReader, SeekingReader
+from mcap.records import Channel, Chunk, ChunkIndex, DataEnd, Footer, Header, Message, MessageIndex, Schema
 from mcap.stream_reader import MAGIC_SIZE, StreamReader, breakup_chunk
+from mcap.summary import Summary
 
 from frictiondamper_ros.bag.qos import QosProfile, parse_qos_profiles
 from frictiondamper_ros.bag.typesupport import UnknownMessageTypeError, message_class
-from frictiondamper_ros.bag.writer import normalize_topic_name
+from frictiondamper_ros.bag.writer import METADATA_VERSION
 
-__all__ = ["BagError", "BagMessage", "BagReader", "TopicInfo"]
+__all__ = ["BagError", "BagMessage", "BagReader", "Damage", "FileInfo", "Salvage", "TopicInfo"]
 
 _LOG = logging.getLogger(__name__)
 _YAML_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)  # libyaml when available: metadata.yaml is long
 _MAGIC = b"\x89MCAP0\r\n"
+_RECORD_HEADER = struct.Struct("<BQ")  # opcode, length
+_CHUNK_OPCODE = 0x06
+_CHUNK_TIMES = struct.Struct("<QQ")  # a chunk record's first fields: message start and end time
 
 try:  # the zstd errors the mcap library lets through when a compressed chunk is damaged
     from zstandard import ZstdError as _ZstdError
 except ImportError:  # pragma: no cover - zstandard is a dependency
     _ZstdError = ValueError  # type: ignore[assignment,misc]
 _RECORD_ERRORS = (McapError, struct.error, ValueError, UnicodeDecodeError, KeyError, IndexError, OverflowError,
-                  MemoryError, OSError, _ZstdError,
-                  zlib.error)
+                  MemoryError, OSError, RuntimeError, _ZstdError, zlib.error)
 
 
 class BagError(RuntimeError):
@@ -57,13 +75,13 @@ class TopicInfo:
     Attributes
     ----------
     name : str
-        Fully qualified topic name.
+        Topic name exactly as stored (``/vibration``; rosbag2 bags can also hold relative names).
     type_name : str
-        ``pkg/msg/Type``.
+        ``pkg/msg/Type`` (the schema name; ``""`` for a channel without schema).
     message_count : int
         Messages in the (readable part of the) bag.
     serialization_format : str
-        ``cdr`` for ROS 2.
+        The channel's message encoding: ``cdr`` for ROS 2.
     offered_qos_profiles : tuple of QosProfile
         What the publishers offered while recording.
     type_description_hash : str
@@ -104,6 +122,95 @@ class BagMessage:
     message: Any = field(default=None, repr=False)
 
 
+@dataclass(frozen=True)
+class Damage:
+    """One damaged place of a file.
+
+    Attributes
+    ----------
+    file : Path
+        The ``.mcap`` file.
+    offset : int
+        Byte offset of the damaged record (of the record cut short, for ``truncated``).
+    kind : str
+        ``corrupted chunk`` (skipped, reading went on), ``corrupted record`` (reading stopped there, or went on at
+        the next indexed chunk) or ``truncated`` (the file ends there).
+    description : str
+        What was found, for people.
+    start_time_ns, end_time_ns : int or None
+        Log-time range [ns] of the messages the damaged record held, when its header is readable.
+    messages_lost : int or None
+        Messages lost there, when an index tells (None: unknown).
+    """
+
+    file: Path
+    offset: int
+    kind: str
+    description: str
+    start_time_ns: int | None = None
+    end_time_ns: int | None = None
+    messages_lost: int | None = None
+
+    def __str__(self) -> str:
+        return f"{self.file}: {self.description}"
+
+
+@dataclass(frozen=True)
+class Salvage:
+    """What a ``recover=True`` reading of a damaged bag gives.
+
+    Attributes
+    ----------
+    messages_read : int
+        Messages readable (and read by :meth:`BagReader.messages`).
+    messages_lost : int or None
+        Messages lost, from the statistics or indexes of the damaged files; None when they do not tell.
+    damage : tuple of Damage
+        Every damaged place, file by file, in file order.
+    """
+
+    messages_read: int
+    messages_lost: int | None
+    damage: tuple[Damage, ...]
+
+    def __str__(self) -> str:
+        lost = "an unknown number" if self.messages_lost is None else str(self.messages_lost)
+        places = "; ".join(str(item) for item in self.damage)
+        return f"salvaged {self.messages_read} messages, {lost} lost, in {len(self.damage)} damaged place(s): {places}"
+
+
+@dataclass(frozen=True)
+class FileInfo:
+    """One ``.mcap`` file of a bag, as ``frictiondamper info`` shows it.
+
+    Attributes
+    ----------
+    path : Path
+    size : int
+        [bytes].
+    profile, library : str
+        From the MCAP header (``ros2``, the writing library).
+    compression : tuple of str
+        Chunk compressions found (``zstd``, ``lz4``, ``""`` for none); empty for an unchunked file.
+    chunk_count, message_count : int
+    start_time_ns, end_time_ns : int or None
+        Log-time range [ns]; None without messages.
+    reading : str
+        ``seeking`` (through the summary), ``non-seeking`` (sequentially) or ``recovered`` (damaged, stream).
+    """
+
+    path: Path
+    size: int
+    profile: str
+    library: str
+    compression: tuple[str, ...]
+    chunk_count: int
+    message_count: int
+    start_time_ns: int | None
+    end_time_ns: int | None
+    reading: str
+
+
 def _size_text(size: int) -> str:
     if size >= 1_000_000:
         return f"{size / 1e6:.1f} MB"
@@ -112,197 +219,267 @@ def _size_text(size: int) -> str:
     return f"{size} bytes"
 
 
-@dataclass
-class _Damage:
-    offset: int
-    description: str
-    fatal: bool  # reading cannot go on past it
+def _error_text(error: BaseException) -> str:
+    return str(error) or type(error).__name__
 
 
 @dataclass
 class _FileIndex:
     path: Path
     size: int
+    header: Header
     schemas: dict[int, Schema]
     channels: dict[int, Channel]
     counts: dict[int, int]
     start_ns: int | None
     end_ns: int | None
-    indexed: bool  # complete summary: read in log-time order through the indexes
-    damage: list[_Damage]
-    chunks: list[ChunkIndex] = field(default_factory=list)
+    reading: str  # "seeking", "non-seeking" or "recovered"
+    in_order: bool  # the messages are in log-time order in the file
+    compression: tuple[str, ...]
+    chunk_count: int
+    chunk_starts: tuple[int, ...] = ()  # chunk offsets from a readable summary: where a salvage can go on
+    expected_count: int | None = None  # the statistics' message count, when readable
 
     @property
     def message_count(self) -> int:
         return sum(self.counts.values())
 
+    def info(self) -> FileInfo:
+        return FileInfo(self.path, self.size, self.header.profile, self.header.library, self.compression,
+                        self.chunk_count, self.message_count, self.start_ns, self.end_ns, self.reading)
 
-def _scan(stream: IO[bytes], size: int, path: Path) -> Iterator[Schema | Channel | Message | _Damage]:
-    """Yield the schemas, channels and messages of a file in file order, then a _Damage if it is damaged."""
-    stream.seek(0)
-    reader = StreamReader(stream, skip_magic=False, emit_chunks=True, record_size_limit=max(size, 1))
-    records = reader.records
+
+def _pread(stream: IO[bytes], offset: int, size: int) -> bytes:
+    """``size`` bytes at ``offset`` (fewer at the end of the file), leaving the stream's position alone."""
+    return os.pread(stream.fileno(), size, offset)
+
+
+def _ended_at(path: Path, stream: IO[bytes], offset: int, size: int, complete: bool, error: BaseException | None,
+              data_end: bool) -> Damage:
+    """The Damage where a sequential read stops at the record at ``offset``: truncated (the record runs past the
+    end of a file without closing magic) or corrupted."""
+    head = _pread(stream, offset, _RECORD_HEADER.size + _CHUNK_TIMES.size)
+    runs_past_end = len(head) < _RECORD_HEADER.size or isinstance(error, EndOfFile)
+    start = end = None
+    if len(head) >= _RECORD_HEADER.size:
+        opcode, length = _RECORD_HEADER.unpack_from(head)
+        runs_past_end = runs_past_end or offset + _RECORD_HEADER.size + length > size
+        if opcode == _CHUNK_OPCODE and len(head) == _RECORD_HEADER.size + _CHUNK_TIMES.size:
+            start, end = _CHUNK_TIMES.unpack_from(head, _RECORD_HEADER.size)
+    if runs_past_end and not complete:
+        return Damage(path, offset, "truncated", f"truncated at {_size_text(size)} (no footer)",
+                      start, end, 0 if data_end else None)
+    what = f" ({_error_text(error)})" if error is not None else " (runs past the end of the file)"
+    return Damage(path, offset, "corrupted record", f"corrupted record at byte {offset}{what}")
+
+
+def _scan(stream: IO[bytes], size: int, path: Path, chunk_starts: tuple[int, ...] = ()
+          ) -> Iterator[Header | Schema | Channel | Message | Chunk | Damage]:
+    """Every record of a file in file order, through the mcap StreamReader, with a :class:`Damage` for each damaged
+    place: a chunk that does not decompress or check (skipped; its messages lost counted from the message indexes
+    that follow it), and where a record cannot be read (the end of the reading, unless ``chunk_starts`` holds a
+    later chunk to go on from). A Chunk is yielded before its records."""
+    stream.seek(size - MAGIC_SIZE if size >= 2 * MAGIC_SIZE else 0)
+    complete = size >= 2 * MAGIC_SIZE and stream.read(MAGIC_SIZE) == _MAGIC
+    limit = size - MAGIC_SIZE if complete else size  # where the data of records must end
+    stream.seek(MAGIC_SIZE)
+    records = StreamReader(stream, skip_magic=True, emit_chunks=True, record_size_limit=max(size, 1)).records
+    damaged_chunk: Damage | None = None  # its message indexes follow it
+    data_end = False
     while True:
         offset = stream.tell()
         try:
             record = next(records)
+            if stream.tell() >= limit and not isinstance(record, Footer):
+                length = _RECORD_HEADER.unpack(_pread(stream, offset, _RECORD_HEADER.size))[1]
+                if offset + _RECORD_HEADER.size + length > limit:  # read short: the file ends inside it
+                    raise EndOfFile()
         except StopIteration:
-            return
+            break
         except _RECORD_ERRORS as error:
-            if offset >= size or isinstance(error, EndOfFile) or stream.tell() >= size:  # ran out of file
-                yield _Damage(offset, f"truncated at {_size_text(size)} (no footer)", True)
-            else:
-                yield _Damage(offset, f"corrupted record at byte {offset} ({error or type(error).__name__})", True)
-            return
+            if damaged_chunk is not None:
+                yield damaged_chunk
+                damaged_chunk = None
+            damage = _ended_at(path, stream, offset, size, complete, error, data_end)
+            following = [start for start in chunk_starts if start > offset]
+            if not following:
+                yield damage
+                return
+            yield replace(damage, description=f"{damage.description}; read on from the next indexed chunk")
+            stream.seek(following[0])
+            records = StreamReader(stream, skip_magic=True, emit_chunks=True, record_size_limit=max(size, 1)).records
+            continue
+        if isinstance(record, MessageIndex):
+            if damaged_chunk is not None:
+                damaged_chunk = replace(damaged_chunk,
+                                        messages_lost=(damaged_chunk.messages_lost or 0) + len(record.records))
+            continue
+        if damaged_chunk is not None:
+            yield damaged_chunk
+            damaged_chunk = None
         if isinstance(record, Chunk):
             try:
                 inner = breakup_chunk(record, validate_crc=True)
             except _RECORD_ERRORS as error:
-                yield _Damage(offset, f"corrupted chunk at byte {offset} ({error or type(error).__name__})", False)
+                damaged_chunk = Damage(path, offset, "corrupted chunk",
+                                       f"corrupted chunk at byte {offset} ({_error_text(error)})",
+                                       record.message_start_time, record.message_end_time)
                 continue
-            yield from (item for item in inner if isinstance(item, Schema | Channel | Message))
-        elif isinstance(record, Schema | Channel | Message):
             yield record
-        elif isinstance(record, Footer | DataEnd):
-            continue
+            yield from (item for item in inner if isinstance(item, Schema | Channel | Message))
+        elif isinstance(record, DataEnd):
+            data_end = True
+        elif isinstance(record, Header | Schema | Channel | Message):
+            yield record
+    if damaged_chunk is not None:
+        yield damaged_chunk
 
 
-_MESSAGE_OPCODE = 0x05
-_CHUNK_OPCODE = 0x06
-_MESSAGE_HEADER = struct.Struct("<HIQQ")  # channel id, sequence, log time, publish time
-_RECORD_HEADER = struct.Struct("<BQ")  # opcode, length
+def _read_summary(stream: IO[bytes], size: int) -> tuple[Summary | None, Header | None, str]:
+    """(summary, header, why the summary cannot be used to read the file through it: "" when it can)."""
+    try:
+        stream.seek(0)
+        reader = SeekingReader(stream, validate_crcs=True, record_size_limit=max(size, 1))
+        header = reader.get_header()
+        stream.seek(size - MAGIC_SIZE)
+        if size < 2 * MAGIC_SIZE or stream.read(MAGIC_SIZE) != _MAGIC:
+            return None, header, "no footer"
+        summary = reader.get_summary()
+    except _RECORD_ERRORS:
+        return None, None, "no readable footer and summary"
+    if summary is None:
+        return None, header, "no summary section"
+    stats = summary.statistics
+    if stats is None:
+        return summary, header, "no statistics"
+    if sum(stats.channel_message_counts.values()) != stats.message_count:
+        return summary, header, "no per-channel message counts"
+    referred = {cid for cid, count in stats.channel_message_counts.items() if count}
+    referred.update(cid for index in summary.chunk_indexes for cid in index.message_index_offsets)
+    if not referred <= summary.channels.keys():
+        return summary, header, "channels not repeated in the summary"
+    if any(ch.schema_id and ch.schema_id not in summary.schemas for ch in summary.channels.values()):
+        return summary, header, "schemas not repeated in the summary"
+    if stats.message_count and not summary.chunk_indexes and stats.chunk_count:
+        return summary, header, "no chunk indexes"
+    return summary, header, ""
 
 
-def _read_chunk(stream: IO[bytes], chunk: ChunkIndex, scratch: bytearray) -> bytes:
-    """Decompressed, CRC-checked records of the chunk at ``chunk`` (raises ValueError if damaged).
-
-    The compressed bytes are read into ``scratch``, which is grown as needed and reused from chunk to chunk, and
-    decompressed from a view of it: no buffer allocated and copied per chunk.
-    """
-    stream.seek(chunk.chunk_start_offset)
-    size_needed = chunk.chunk_length
-    if len(scratch) < size_needed:
-        scratch.extend(bytes(size_needed - len(scratch)))
-    raw = memoryview(scratch)[:size_needed]
-    got = stream.readinto(raw)
-    if got != size_needed or raw[0] != _CHUNK_OPCODE:
-        raise ValueError(f"no chunk record at byte {chunk.chunk_start_offset}")
-    size, crc, name_length = struct.unpack_from("<QII", raw, 25)
-    start = 41 + name_length
-    compression = bytes(raw[41:start]).decode("utf-8")
-    (length,) = struct.unpack_from("<Q", raw, start)
-    compressed = raw[start + 8:start + 8 + length]  # no copy
-    if compression == "zstd":
-        import zstandard
-
-        data = zstandard.decompress(compressed, size)
-    elif compression == "lz4":
-        import lz4.frame  # type: ignore[import-not-found]
-
-        data = lz4.frame.decompress(compressed)
-    elif compression:
-        raise ValueError(f"unsupported chunk compression {compression!r}")
-    else:
-        data = bytes(compressed)  # the records must outlive the scratch buffer
-    if len(data) != size:
-        raise ValueError(f"chunk of {len(data)} bytes, {size} announced")
-    if crc and zlib.crc32(data) != crc:
-        raise ValueError(f"CRC mismatch (expected {crc:#010x}, calculated {zlib.crc32(data):#010x})")
-    return data
-
-
-def _chunk_messages(data: bytes, wanted: set[int], start: int | None, end: int | None, views: bool = False
-                    ) -> list[tuple[int, int, int, bytes]]:
-    """(log time, channel id, publish time, payload) of the wanted messages of a chunk, in log-time order; the
-    payloads are copies, or with ``views`` read-only memoryviews into ``data`` (which they keep alive)."""
-    view = memoryview(data)
-    copy = memoryview.tobytes if not views else None
-    out = []
-    position, total = 0, len(data)
-    while position < total:
-        opcode, length = _RECORD_HEADER.unpack_from(view, position)
-        body = position + 9
-        if opcode == _MESSAGE_OPCODE:
-            channel_id, _sequence, log_time, publish_time = _MESSAGE_HEADER.unpack_from(view, body)
-            if channel_id in wanted and (start is None or log_time >= start) and (end is None or log_time < end):
-                payload = view[body + 22:body + length]
-                out.append((log_time, channel_id, publish_time, payload if copy is None else copy(payload)))
-        position = body + length
-    if position != total:
-        raise ValueError("records overrun the chunk")
-    out.sort(key=itemgetter(0))  # stable: equal log times keep file order
-    return out
-
-
-def _index_file(path: Path, recover: bool) -> _FileIndex:
+def _open(path: Path) -> tuple[IO[bytes], int]:
     try:
         size = path.stat().st_size
-        stream = open(path, "rb")  # noqa: SIM115 - closed below
+        stream = open(path, "rb")  # noqa: SIM115 - the caller closes it
     except OSError as error:
         raise BagError(f"{path}: cannot open ({error.strerror or error})") from error
+    head = stream.read(MAGIC_SIZE)
+    if head != _MAGIC:
+        stream.close()
+        what = "empty file" if not head else f"not an MCAP file (starts with {head[:8]!r})"
+        raise BagError(f"{path}: {what}")
+    return stream, size
+
+
+def _index_file(path: Path, recover: bool) -> tuple[_FileIndex, list[Damage]]:
+    """Index one file (from its summary when usable and not recovering, else by a scan) and list its damage.
+
+    Raises BagError for damage found on the way when not ``recover``."""
+    stream, size = _open(path)
     with stream:
-        head = stream.read(MAGIC_SIZE)
-        if head != _MAGIC:
-            what = "empty file" if not head else f"not an MCAP file (starts with {head[:8]!r})"
-            raise BagError(f"{path}: {what}")
-        summary = None
-        problem = ""
-        stream.seek(max(size - MAGIC_SIZE, 0))
-        try:
-            if size < 2 * MAGIC_SIZE or stream.read(MAGIC_SIZE) != _MAGIC:
-                raise McapError("no closing magic")
-            stream.seek(0)
-            summary = SeekingReader(stream, validate_crcs=True, record_size_limit=max(size, 1)).get_summary()
-            if summary is None:
-                problem = "no summary section"
-            elif summary.statistics is None or (summary.statistics.message_count and not summary.chunk_indexes):
-                problem, summary = "summary without statistics or chunk indexes", None
-        except _RECORD_ERRORS:
-            summary, problem = None, "no footer"
-        if summary is not None:
+        summary, header, problem = _read_summary(stream, size)
+        chunk_starts = tuple(sorted(ci.chunk_start_offset for ci in summary.chunk_indexes)) if summary else ()
+        expected = summary.statistics.message_count if summary and summary.statistics else None
+        if summary is not None and not problem and not recover:
             stats = summary.statistics
-            assert stats is not None
+            assert stats is not None and header is not None
             return _FileIndex(
-                path, size, dict(summary.schemas), dict(summary.channels), dict(stats.channel_message_counts),
+                path, size, header, dict(summary.schemas), dict(summary.channels),
+                {cid: stats.channel_message_counts.get(cid, 0) for cid in summary.channels},
                 stats.message_start_time if stats.message_count else None,
-                stats.message_end_time if stats.message_count else None, True, [], list(summary.chunk_indexes),
-            )
-        # No usable summary: index by scanning what is there.
+                stats.message_end_time if stats.message_count else None, "seeking", False,
+                tuple(sorted({ci.compression for ci in summary.chunk_indexes})), stats.chunk_count,
+                chunk_starts, expected,
+            ), []
         schemas: dict[int, Schema] = {}
         channels: dict[int, Channel] = {}
         counts: dict[int, int] = {}
-        start = end = None
-        damage: list[_Damage] = []
-        for item in _scan(stream, size, path):
-            if isinstance(item, _Damage):
-                damage.append(item)
-            elif isinstance(item, Schema):
-                schemas[item.id] = item
+        compression: set[str] = set()
+        chunk_count = 0
+        start = end = last = None
+        in_order = True
+        damage: list[Damage] = []
+        for item in _scan(stream, size, path, chunk_starts):
+            if isinstance(item, Message):
+                counts[item.channel_id] = counts.get(item.channel_id, 0) + 1
+                time = item.log_time
+                in_order = in_order and (last is None or time >= last)
+                last = time
+                start = time if start is None or time < start else start
+                end = time if end is None or time > end else end
             elif isinstance(item, Channel):
                 channels[item.id] = item
                 counts.setdefault(item.id, 0)
+            elif isinstance(item, Schema):
+                schemas[item.id] = item
+            elif isinstance(item, Chunk):
+                chunk_count += 1
+                compression.add(item.compression)
+            elif isinstance(item, Header):
+                header = item
             else:
-                counts[item.channel_id] = counts.get(item.channel_id, 0) + 1
-                start = item.log_time if start is None else min(start, item.log_time)
-                end = item.log_time if end is None else max(end, item.log_time)
+                damage.append(item)
+                chunk_count += item.kind == "corrupted chunk"
         readable = sum(counts.values())
-        if not damage and problem != "no footer":
-            # A file written without a summary is not damaged; it just has to be read sequentially.
-            return _FileIndex(path, size, schemas, channels, counts, start, end, False, [])
-        if not damage:
-            damage.append(_Damage(size, "footer or summary unreadable", False))
-        if not recover:
-            first = damage[0]
-            raise BagError(f"{path}: {first.description}; {readable} messages readable with recover=True")
-        for item in damage:
-            _LOG.warning("%s: %s; reading the intact part (%d messages)", path, item.description, readable)
-        return _FileIndex(path, size, schemas, channels, counts, start, end, False, damage)
+        if damage and not recover:
+            raise BagError(f"{path}: {damage[0].description}; {readable} messages readable with recover=True")
+        if not damage and problem == "no footer":  # cannot be: the scan found no footer either
+            damage.append(Damage(path, size, "truncated", f"truncated at {_size_text(size)} (no footer)"))
+        reading = "recovered" if damage else ("seeking" if not problem else "non-seeking")
+        if reading == "seeking":  # recover=True on an undamaged file: read through the summary after all
+            return _index_file(path, False)[0], []
+        index = _FileIndex(path, size, header or Header("", ""), schemas, channels, counts, start, end, reading,
+                           in_order, tuple(sorted(compression)), chunk_count, chunk_starts, expected)
+        return index, damage
 
 
-def _sequential(chunks: list[ChunkIndex]) -> bool:
-    """Whether the chunks' time ranges follow each other (touching allowed) once sorted by start time."""
-    ordered = sorted(chunks, key=lambda c: (c.message_start_time, c.chunk_start_offset))
-    return all(b.message_start_time >= a.message_end_time for a, b in itertools.pairwise(ordered))
+def _lost(index: _FileIndex, damage: list[Damage]) -> int | None:
+    """Messages of a file lost to its damage: from the statistics when readable, else from the damage records."""
+    if index.expected_count is not None:
+        return max(index.expected_count - index.message_count, 0)
+    counts = [item.messages_lost for item in damage]
+    return None if any(count is None for count in counts) else sum(c for c in counts if c is not None)
+
+
+def _first_damaged_chunk(stream: IO[bytes], chunk_indexes: list[ChunkIndex]) -> tuple[ChunkIndex, str] | None:
+    """The first chunk (in file order) that does not read, decompress or check, with the error."""
+    for chunk_index in sorted(chunk_indexes, key=attrgetter("chunk_start_offset")):
+        stream.seek(chunk_index.chunk_start_offset)
+        try:
+            chunk = next(StreamReader(stream, skip_magic=True, emit_chunks=True,
+                                      record_size_limit=max(chunk_index.chunk_length, 1)).records)
+            if not isinstance(chunk, Chunk):
+                raise McapError(f"no chunk record at byte {chunk_index.chunk_start_offset}")
+            breakup_chunk(chunk, validate_crc=True)
+        except _RECORD_ERRORS as error:
+            return chunk_index, _error_text(error)
+    return None
+
+
+def _indexed_count(stream: IO[bytes], chunk_index: ChunkIndex) -> int | None:
+    """Messages in a chunk according to its message index records (None without them or when unreadable)."""
+    if not chunk_index.message_index_offsets:
+        return None
+    total = 0
+    for offset in chunk_index.message_index_offsets.values():
+        stream.seek(offset)
+        try:
+            record = next(StreamReader(stream, skip_magic=True,
+                                       record_size_limit=max(chunk_index.message_index_length, 1)).records)
+        except _RECORD_ERRORS:
+            return None
+        if not isinstance(record, MessageIndex):
+            return None
+        total += len(record.records)
+    return total
 
 
 _PLAIN_FILE = re.compile(r"[A-Za-z0-9_.][A-Za-z0-9_.\-]*\.mcap")  # a plain YAML scalar that can only be a string
@@ -337,34 +514,61 @@ def _listed_files(text: str) -> tuple[str, list[str]] | None:
     return storage[0], names
 
 
-def _read_metadata(metadata_path: Path) -> dict[str, Any] | None:
+def _read_metadata(metadata_path: Path, text: str | None = None) -> dict[str, Any] | None:
     """The ``rosbag2_bagfile_information`` mapping of a metadata.yaml (None, with a warning, when unreadable)."""
     try:
-        loaded = yaml.load(metadata_path.read_text(encoding="utf-8"), Loader=_YAML_LOADER)
+        loaded = yaml.load(metadata_path.read_text(encoding="utf-8") if text is None else text, Loader=_YAML_LOADER)
     except (yaml.YAMLError, OSError, UnicodeDecodeError) as error:
         _LOG.warning("%s: unreadable (%s); using the .mcap files in the directory", metadata_path, error)
         return None
     metadata = loaded.get("rosbag2_bagfile_information") if isinstance(loaded, dict) else None
-    return metadata if isinstance(metadata, dict) else None
+    if not isinstance(metadata, dict):
+        _LOG.warning("%s: no rosbag2_bagfile_information; using the .mcap files in the directory", metadata_path)
+        return None
+    return metadata
 
 
-def _bag_files(path: Path) -> list[Path]:
+_VERSION_LINE = re.compile(r"^  version: *(\S+) *$", re.MULTILINE)
+
+
+def _check_version(metadata_path: Path, version: object) -> None:
+    if not isinstance(version, int) or isinstance(version, bool) or not 1 <= version <= METADATA_VERSION:
+        _LOG.warning("%s: version %s is not one this reader knows (1 to %d); read as version %d", metadata_path,
+                     version, METADATA_VERSION, METADATA_VERSION)
+
+
+_UNREAD = object()  # metadata.yaml not parsed yet (its file list was read off the text)
+
+
+def _bag_files(path: Path) -> tuple[list[Path], Any]:
+    """The bag's ``.mcap`` files, and its metadata mapping (None when missing or unreadable, which is said here,
+    once; ``_UNREAD`` when only its file list was read)."""
     if path.is_file():
-        return [path]
+        return [path], None
     if not path.is_dir():
         raise BagError(f"{path}: no such bag (neither a directory nor an .mcap file)")
     metadata_path = path / "metadata.yaml"
     listed = None
+    metadata: Any = None
     if metadata_path.is_file():
         try:
-            listed = _listed_files(metadata_path.read_text(encoding="utf-8"))
-        except (OSError, UnicodeDecodeError):
-            listed = None
-        if listed is None:
-            metadata = _read_metadata(metadata_path)
-            if metadata is not None and metadata.get("relative_file_paths"):
-                listed = (str(metadata.get("storage_identifier", "mcap")),
-                          [str(name) for name in metadata["relative_file_paths"]])
+            text = metadata_path.read_text(encoding="utf-8")
+        except (OSError, UnicodeDecodeError) as error:
+            _LOG.warning("%s: unreadable (%s); using the .mcap files in the directory", metadata_path, error)
+            text = None
+        listed = _listed_files(text) if text is not None else None
+        if listed is not None:
+            metadata = _UNREAD
+            version = _VERSION_LINE.search(text or "")
+            _check_version(metadata_path, int(version[1]) if version and version[1].isdigit() else
+                           version[1] if version else None)
+        elif text is not None:
+            metadata = _read_metadata(metadata_path, text)
+            if metadata is not None:
+                _check_version(metadata_path, metadata.get("version"))
+                if metadata.get("relative_file_paths"):
+                    listed = (str(metadata.get("storage_identifier", "mcap")),
+                              [str(name) for name in metadata["relative_file_paths"]])
     files: list[Path] = []
     if listed is not None:
         storage, names = listed
@@ -376,9 +580,25 @@ def _bag_files(path: Path) -> list[Path]:
             raise BagError(f"{path}: metadata.yaml lists missing file(s) {', '.join(missing)}")
     else:
         files = sorted(path.glob("*.mcap"))
+        if files and not metadata_path.exists():
+            _LOG.warning("%s: no metadata.yaml; reading the .mcap files in the directory (%s)", path,
+                         ", ".join(file.name for file in files))
     if not files:
         raise BagError(f"{path}: no .mcap file in the bag directory")
-    return files
+    return files, metadata
+
+
+def _wanted_topics(requested: Iterable[str] | str | None, stored: Iterable[str]) -> set[str] | None:
+    """The stored topic names a filter selects: each name as written when stored, else the same name with or
+    without its leading slash when that one is stored (never both spellings: that would be ambiguous)."""
+    if requested is None:
+        return None
+    names = set(stored)
+    wanted = set()
+    for name in [requested] if isinstance(requested, str) else requested:
+        other = name[1:] if name.startswith("/") else "/" + name
+        wanted.update([name] if name in names else [other] if other in names else [])
+    return wanted
 
 
 class BagReader:
@@ -389,7 +609,8 @@ class BagReader:
     path : str or Path
         A bag directory (``metadata.yaml`` + ``.mcap`` files) or one ``.mcap`` file.
     recover : bool
-        Read the intact part of damaged files instead of raising :class:`BagError`.
+        Scan every file on open and read the intact part of damaged ones instead of raising :class:`BagError`;
+        the damage is in :attr:`damage` and :attr:`salvage` (and logged).
 
     Raises
     ------
@@ -400,18 +621,28 @@ class BagReader:
     def __init__(self, path: str | os.PathLike[str], *, recover: bool = False) -> None:
         self.path = Path(path)
         self.recover = recover
-        self._files = [_index_file(file, recover) for file in _bag_files(self.path)]
+        files, self._metadata = _bag_files(self.path)
+        self._damage: list[Damage] = []
+        self._files = []
+        self._lost: list[int | None] = []
+        for file in files:
+            index, damage = _index_file(file, recover)
+            self._files.append(index)
+            if damage:
+                for item in damage:
+                    _LOG.warning("%s; reading the intact part (%d messages)", item, index.message_count)
+                self._damage.extend(damage)
+                self._lost.append(_lost(index, damage))
         self._classes: dict[str, type | None] = {}
-        self._metadata: dict[str, Any] | bool | None = False  # not read yet
+        self._topics: dict[str, TopicInfo] | None = None
 
     @property
     def metadata(self) -> dict[str, Any] | None:
         """The bag directory's ``metadata.yaml`` (its ``rosbag2_bagfile_information`` mapping), read on first use;
         None for a single ``.mcap`` file or without a readable metadata.yaml."""
-        if self._metadata is False:
-            metadata_path = self.path / "metadata.yaml"
-            self._metadata = _read_metadata(metadata_path) if self.path.is_dir() and metadata_path.is_file() else None
-        return self._metadata  # type: ignore[return-value]
+        if self._metadata is _UNREAD:
+            self._metadata = _read_metadata(self.path / "metadata.yaml")
+        return self._metadata
 
     # -- summary ------------------------------------------------------------------------------------------------
     @property
@@ -420,13 +651,38 @@ class BagReader:
         return tuple(index.path for index in self._files)
 
     @property
+    def file_info(self) -> tuple[FileInfo, ...]:
+        """Per ``.mcap`` file: size, profile, compression, counts, time range and how it is read."""
+        return tuple(index.info() for index in self._files)
+
+    @property
+    def damage(self) -> tuple[Damage, ...]:
+        """Every damaged place found so far: all of them on open with ``recover=True``; otherwise the damaged
+        chunk a reading met (which raised)."""
+        return tuple(self._damage)
+
+    @property
     def damaged(self) -> tuple[str, ...]:
-        """Descriptions of damage found (only with ``recover=True``; otherwise damage raises)."""
-        return tuple(f"{index.path}: {item.description}" for index in self._files for item in index.damage)
+        """:attr:`damage` as text, one line each."""
+        return tuple(str(item) for item in self._damage)
+
+    @property
+    def salvage(self) -> Salvage | None:
+        """What a ``recover=True`` reading gives: messages read and lost, and the damage; None for an undamaged
+        bag."""
+        if not self._damage:
+            return None
+        lost = None if any(count is None for count in self._lost) else sum(c for c in self._lost if c is not None)
+        return Salvage(self.message_count, lost, tuple(self._damage))
 
     @property
     def topics(self) -> dict[str, TopicInfo]:
-        """Topic name -> :class:`TopicInfo`, in channel order."""
+        """Topic name (as stored) -> :class:`TopicInfo`, in channel order."""
+        if self._topics is None:
+            self._topics = self._collect_topics()
+        return dict(self._topics)
+
+    def _collect_topics(self) -> dict[str, TopicInfo]:
         topics: dict[str, TopicInfo] = {}
         for index in self._files:
             for channel_id, channel in index.channels.items():
@@ -434,10 +690,7 @@ class BagReader:
                 count = index.counts.get(channel_id, 0)
                 known = topics.get(channel.topic)
                 if known is not None:
-                    topics[channel.topic] = TopicInfo(
-                        known.name, known.type_name, known.message_count + count, known.serialization_format,
-                        known.offered_qos_profiles, known.type_description_hash,
-                    )
+                    topics[channel.topic] = replace(known, message_count=known.message_count + count)
                     continue
                 try:
                     qos = parse_qos_profiles(channel.metadata.get("offered_qos_profiles"))
@@ -500,128 +753,132 @@ class BagReader:
         deserialize: bool = True,
         views: bool = False,
     ) -> Iterator[BagMessage]:
-        """Iterate over messages.
+        """Iterate over messages, in log-time order (ties in file order).
 
         Parameters
         ----------
         topics : str or iterable of str, optional
-            Only these topics (``vibration`` and ``/vibration`` are the same); all by default.
+            Only these topics, by name as stored; ``vibration`` also selects a stored ``/vibration`` (and
+            ``/AAA`` a stored ``AAA``) when only that spelling is stored. All by default.
         start, end : int, optional
             Log-time window ``[start, end)`` [ns since the epoch].
         deserialize : bool
             Also deserialize each message (needs rclpy and the message package). Topics whose type cannot be
             imported are skipped with one warning each; with ``deserialize=False`` every topic is yielded.
         views : bool
-            ``data`` as a read-only memoryview into the decompressed chunk (which it keeps alive) instead of a
-            copy, where the file is read chunk by chunk: for readers that only decode it.
+            Accepted for compatibility: ``data`` is always ``bytes`` (the mcap readers give each message its own),
+            which the zero-copy decoders read without a further copy.
 
         Yields
         ------
         BagMessage
-            In log-time order for complete files, in file order with ``recover=True`` on a damaged file.
+            In log-time order, over all files of the bag; with ``recover=True``, those of the intact part.
 
         Raises
         ------
         BagError
             When a damaged chunk is met (and ``recover`` is false).
         """
-        wanted = None
-        if topics is not None:
-            wanted = {normalize_topic_name(topics)} if isinstance(topics, str) else {
-                normalize_topic_name(t) for t in topics}
+        del views
+        wanted = _wanted_topics(topics, (ch.topic for index in self._files for ch in index.channels.values()))
         deserialize_message = None
         if deserialize:
             from rclpy.serialization import deserialize_message
-        for index in self._files:
-            for schema, channel, log_time, publish_time, data in self._iterate_file(index, wanted, start, end, views):
-                type_name = schema.name if schema is not None else ""
-                message = None
-                if deserialize_message is not None:
-                    cls = self._class_for(channel.topic, type_name, channel.message_encoding)
-                    if cls is None:
-                        continue
-                    try:
-                        message = deserialize_message(data, cls)
-                    except Exception as error:  # the C extension raises plain exceptions on bad CDR
-                        raise BagError(
-                            f"{index.path}: message on {channel.topic} at log time {log_time} does not "
-                            f"deserialize as {type_name} ({error})"
-                        ) from error
-                yield BagMessage(channel.topic, type_name, log_time, publish_time, data, message)
+        streams = [self._iterate_file(index, wanted, start, end) for index in self._files]
+        merged = streams[0] if len(streams) == 1 else heapq.merge(*streams, key=lambda item: item[2])
+        for schema, channel, log_time, publish_time, data, path in merged:
+            type_name = schema.name if schema is not None else ""
+            message = None
+            if deserialize_message is not None:
+                cls = self._class_for(channel.topic, type_name, channel.message_encoding)
+                if cls is None:
+                    continue
+                try:
+                    message = deserialize_message(data, cls)
+                except Exception as error:  # the C extension raises plain exceptions on bad CDR
+                    raise BagError(
+                        f"{path}: message on {channel.topic} at log time {log_time} does not "
+                        f"deserialize as {type_name} ({error})"
+                    ) from error
+            yield BagMessage(channel.topic, type_name, log_time, publish_time, data, message)
+        if self._damage:
+            _LOG.warning("%s: %s", self.path, self.salvage)
 
-    def _iterate_file(
-        self, index: _FileIndex, wanted: set[str] | None, start: int | None, end: int | None, views: bool = False
-    ) -> Iterator[tuple[Schema | None, Channel, int, int, bytes]]:
-        try:
-            stream = open(index.path, "rb")  # noqa: SIM115 - closed below
-        except OSError as error:
-            raise BagError(f"{index.path}: cannot open ({error.strerror or error})") from error
+    def _iterate_file(self, index: _FileIndex, wanted: set[str] | None, start: int | None, end: int | None
+                      ) -> Iterator[tuple[Schema | None, Channel, int, int, bytes, Path]]:
+        stream, _ = _open(index.path)
         with stream:
-            if index.indexed and not self.recover and _sequential(index.chunks):
-                # Chunks that follow each other in time (what recorders write): chunk by chunk, no global merge.
-                wanted_ids = {cid for cid, ch in index.channels.items() if wanted is None or ch.topic in wanted}
-                scratch = bytearray()
-                for chunk in sorted(index.chunks, key=lambda c: (c.message_start_time, c.chunk_start_offset)):
-                    if (end is not None and chunk.message_start_time >= end) or (
-                            start is not None and chunk.message_end_time < start):
-                        continue
-                    if chunk.message_index_offsets and not wanted_ids.intersection(chunk.message_index_offsets):
-                        continue
-                    try:
-                        records = _chunk_messages(_read_chunk(stream, chunk, scratch), wanted_ids, start, end, views)
-                    except _RECORD_ERRORS as error:
-                        raise BagError(
-                            f"{index.path}: corrupted chunk at byte {chunk.chunk_start_offset} ({error}); the intact "
-                            f"part is readable with recover=True"
-                        ) from error
-                    for log_time, channel_id, publish_time, data in records:
-                        channel = index.channels[channel_id]
-                        yield index.schemas.get(channel.schema_id), channel, log_time, publish_time, data
+            if index.reading == "recovered":
+                records = self._salvaged(stream, index, wanted, start, end)
+                if not index.in_order:
+                    records = iter(sorted(records, key=lambda item: item[2]))
+                yield from records
                 return
-            if index.indexed and not self.recover:
-                reader = SeekingReader(stream, validate_crcs=True, record_size_limit=max(index.size, 1))
-                iterator = reader.iter_messages(topics=wanted, starting_at=start, ending_before=end)
-                while True:
-                    try:
-                        item = next(iterator)
-                    except StopIteration:
-                        return
-                    except _RECORD_ERRORS as error:
-                        raise BagError(
-                            f"{index.path}: corrupted chunk ({error or type(error).__name__}); the intact part is "
-                            f"readable with recover=True"
-                        ) from error
-                    schema, channel, record = item
-                    yield schema, channel, record.log_time, record.publish_time, record.data
-            schemas = dict(index.schemas)
-            channels = dict(index.channels)
-            for item in _scan(stream, index.size, index.path):
-                if isinstance(item, _Damage):
-                    if not self.recover:
-                        raise BagError(f"{index.path}: {item.description}; the intact part is readable with "
-                                       f"recover=True")
-                    continue  # already reported when indexing
-                if isinstance(item, Schema):
-                    schemas[item.id] = item
-                elif isinstance(item, Channel):
-                    channels[item.id] = item
-                else:
-                    channel = channels.get(item.channel_id)
-                    if channel is None:
-                        continue
-                    if wanted is not None and channel.topic not in wanted:
-                        continue
-                    if (start is not None and item.log_time < start) or (end is not None and item.log_time >= end):
-                        continue
-                    yield schemas.get(channel.schema_id), channel, item.log_time, item.publish_time, item.data
+            stream.seek(0)
+            if index.reading == "seeking":
+                reader: SeekingReader | NonSeekingReader = SeekingReader(
+                    stream, validate_crcs=True, record_size_limit=max(index.size, 1))
+                order = True
+            else:
+                reader = NonSeekingReader(stream, validate_crcs=True, record_size_limit=max(index.size, 1))
+                order = not index.in_order  # sorting in memory only what is not in order already
+            iterator = reader.iter_messages(topics=wanted, log_time_order=order, starting_at=start,
+                                            ending_before=end)
+            path = index.path
+            while True:
+                try:
+                    schema, channel, record = next(iterator)
+                except StopIteration:
+                    return
+                except _RECORD_ERRORS as error:
+                    raise self._damaged_on_reading(stream, index, error) from error
+                yield schema, channel, record.log_time, record.publish_time, record.data, path
+
+    def _damaged_on_reading(self, stream: IO[bytes], index: _FileIndex, error: BaseException) -> BagError:
+        """Record the damaged chunk a reading through the summary met; the BagError to raise."""
+        stream.seek(0)
+        summary = SeekingReader(stream, record_size_limit=max(index.size, 1)).get_summary() \
+            if index.reading == "seeking" else None
+        found = _first_damaged_chunk(stream, summary.chunk_indexes) if summary is not None else None
+        if found is None:
+            damage = Damage(index.path, 0, "corrupted record", f"unreadable ({_error_text(error)})")
+        else:
+            chunk_index, text = found
+            offset = chunk_index.chunk_start_offset
+            damage = Damage(index.path, offset, "corrupted chunk", f"corrupted chunk at byte {offset} ({text})",
+                            chunk_index.message_start_time, chunk_index.message_end_time,
+                            _indexed_count(stream, chunk_index))
+        if all((known.file, known.offset) != (damage.file, damage.offset) for known in self._damage):
+            self._damage.append(damage)
+            self._lost.append(damage.messages_lost)
+        return BagError(f"{damage}; the intact part is readable with recover=True")
+
+    def _salvaged(self, stream: IO[bytes], index: _FileIndex, wanted: set[str] | None, start: int | None,
+                  end: int | None) -> Iterator[tuple[Schema | None, Channel, int, int, bytes, Path]]:
+        """The intact messages of a damaged file, in file order (its damage was reported on open)."""
+        schemas: dict[int, Schema] = {}
+        channels: dict[int, Channel] = {}
+        for item in _scan(stream, index.size, index.path, index.chunk_starts):
+            if isinstance(item, Message):
+                channel = channels.get(item.channel_id)
+                if channel is None or (wanted is not None and channel.topic not in wanted):
+                    continue
+                if (start is not None and item.log_time < start) or (end is not None and item.log_time >= end):
+                    continue
+                yield schemas.get(channel.schema_id), channel, item.log_time, item.publish_time, item.data, index.path
+            elif isinstance(item, Channel):
+                channels[item.id] = item
+            elif isinstance(item, Schema):
+                schemas[item.id] = item
 
     def verify(self) -> None:
-        """Read every chunk and check its CRC; raise :class:`BagError` on the first damage found."""
+        """Read every record and check every chunk's CRC; raise :class:`BagError` on the first damage found."""
         for index in self._files:
-            with open(index.path, "rb") as stream:
+            stream, _ = _open(index.path)
+            with stream:
                 for item in _scan(stream, index.size, index.path):
-                    if isinstance(item, _Damage):
-                        raise BagError(f"{index.path}: {item.description}")
+                    if isinstance(item, Damage):
+                        raise BagError(str(item))
 
     def __enter__(self) -> BagReader:
         return self
