@@ -75,27 +75,33 @@ def test_every_writer_layout_reads_back_exactly(tmp_path, chunking):
     for number, options in enumerate(layouts):
         path = tmp_path / f"{number}.mcap"
         written = write_mcap(path, options)
-        reader = BagReader(path)
-        got = {
-            "topics": {name: (info.type_name, info.message_count) for name, info in reader.topics.items()},
-            "count": reader.message_count, "start": reader.start_time_ns, "end": reader.end_time_ns,
-            "messages": read_back(reader),
-            "relative": read_back(reader, topics="relative"),
-            "window": read_back(reader, topics=["/x", "vibration"], start=T0 + 10_000, end=T0 + 30_000),
-        }
-        want = {
-            "topics": {"/vibration": ("std_msgs/msg/Float64", 30), "relative": ("std_msgs/msg/Float64", 30),
-                       "/x": ("std_msgs/msg/Float64", 30), "/silent": ("std_msgs/msg/Float64", 0)},
-            "count": 90, "start": T0, "end": T0 + 44_000,
-            "messages": expected_order(written),
-            "relative": [m for m in expected_order(written) if m[0] == "relative"],
-            "window": [m for m in expected_order(written)
-                       if m[0] in ("/x", "/vibration") and T0 + 10_000 <= m[1] < T0 + 30_000],
-        }
-        bad = [key for key in want if got[key] != want[key]]
-        if bad:
-            wrong.append(f"{layout_id(options)}: {', '.join(bad)}")
-    assert not wrong, f"{len(wrong)} of {len(layouts)} layouts read wrong:\n" + "\n".join(wrong)
+        for recover in (False, True):
+            check_layout(BagReader(path, recover=recover), written, f"{layout_id(options)}, recover={recover}",
+                         wrong)
+    assert not wrong, f"{len(wrong)} of {2 * len(layouts)} layout readings wrong:\n" + "\n".join(wrong)
+
+
+def check_layout(reader: BagReader, written, name: str, wrong: list[str]) -> None:
+    """Append to ``wrong`` what ``reader`` reads otherwise than ``written`` (as write_mcap wrote it)."""
+    got = {
+        "topics": {topic: (info.type_name, info.message_count) for topic, info in reader.topics.items()},
+        "count": reader.message_count, "start": reader.start_time_ns, "end": reader.end_time_ns,
+        "messages": read_back(reader),
+        "relative": read_back(reader, topics="relative"),
+        "window": read_back(reader, topics=["/x", "vibration"], start=T0 + 10_000, end=T0 + 30_000),
+    }
+    want = {
+        "topics": {"/vibration": ("std_msgs/msg/Float64", 30), "relative": ("std_msgs/msg/Float64", 30),
+                   "/x": ("std_msgs/msg/Float64", 30), "/silent": ("std_msgs/msg/Float64", 0)},
+        "count": 90, "start": T0, "end": T0 + 44_000,
+        "messages": expected_order(written),
+        "relative": [m for m in expected_order(written) if m[0] == "relative"],
+        "window": [m for m in expected_order(written)
+                   if m[0] in ("/x", "/vibration") and T0 + 10_000 <= m[1] < T0 + 30_000],
+    }
+    bad = [key for key in want if got[key] != want[key]]
+    if bad or reader.damage:
+        wrong.append(f"{name}: {', '.join(bad)} {reader.damaged}")
 
 
 def test_topic_filter_matches_names_as_written(tmp_path):
@@ -163,6 +169,48 @@ def test_recover_reports_a_damaged_chunk_of_a_file_with_intact_footer(tmp_path, 
         read_back(strict)
     assert [d.offset for d in strict.damage] == [victim.chunk_start_offset]
     assert BagReader(tmp_path / "clean.mcap", recover=True).salvage is None
+
+
+def test_a_damaged_file_without_summary_is_refused_or_salvaged(tmp_path, caplog):
+    # No summary: the scan on open meets the damaged chunk; its message index tells how many are lost.
+    clean = tmp_path / "clean.mcap"
+    written = write_mcap(clean, LAYOUTS[0] | {"use_chunking": True, "use_summary_offsets": False}, count=400,
+                         shuffled=False, chunk_size=2000)
+    with open(clean, "rb") as stream:
+        victim = make_reader(stream).get_summary().chunk_indexes[2]
+    data = bytearray(clean.read_bytes())
+    data[victim.chunk_start_offset + victim.chunk_length - 20] ^= 0x10
+    footer = len(data) - 8 - 29  # the footer record (opcode 0x02, 20 bytes) before the closing magic
+    assert data[footer] == 0x02
+    data[footer + 9:footer + 17] = bytes(8)  # summary_start = 0: "no summary section"
+    broken = tmp_path / "nosummary.mcap"
+    broken.write_bytes(bytes(data))
+    with pytest.raises(BagError, match=r"nosummary\.mcap: corrupted chunk at byte \d+ .*readable with recover"):
+        BagReader(broken)
+    reader = BagReader(broken, recover=True)
+    (damage,) = reader.damage
+    lost = chunk_messages(clean, victim)
+    assert damage.messages_lost == len(lost) and damage.offset == victim.chunk_start_offset
+    assert read_back(reader) == [m for m in expected_order(written) if (m[1], m[3]) not in lost]
+    assert reader.salvage.messages_lost == len(lost)
+
+
+def test_recover_goes_on_at_the_next_indexed_chunk(tmp_path):
+    # A chunk whose record length is damaged stops a sequential reading; the summary's chunk index goes on.
+    clean = tmp_path / "clean.mcap"
+    written = chunked_file(clean)
+    with open(clean, "rb") as stream:
+        victim = make_reader(stream).get_summary().chunk_indexes[4]
+    data = bytearray(clean.read_bytes())
+    data[victim.chunk_start_offset + 8] ^= 0x40  # the length's high byte: the record runs past the end
+    broken = tmp_path / "length.mcap"
+    broken.write_bytes(bytes(data))
+    reader = BagReader(broken, recover=True)
+    (damage,) = reader.damage
+    assert damage.kind == "corrupted record" and "next indexed chunk" in damage.description
+    lost = chunk_messages(clean, victim)
+    assert read_back(reader) == [m for m in expected_order(written) if (m[1], m[3]) not in lost]
+    assert reader.salvage.messages_lost == len(lost)
 
 
 def test_a_truncated_file_is_called_truncated_wherever_it_is_cut(tmp_path):

@@ -14,7 +14,8 @@ from collections.abc import Sequence
 from frictiondamper_ros import __version__
 
 #: Subcommand modules, in the order ``--help`` lists them.
-SUBCOMMANDS: tuple[str, ...] = ("simulate", "record", "replay", "info", "demo", "evaluate", "optimum", "curves", "report")
+SUBCOMMANDS: tuple[str, ...] = ("simulate", "record", "replay", "info", "demo", "evaluate", "optimum", "curves",
+                               "report")
 
 
 def build_parser() -> argparse.ArgumentParser:
