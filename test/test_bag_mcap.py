@@ -213,6 +213,27 @@ def test_recover_goes_on_at_the_next_indexed_chunk(tmp_path):
     assert reader.salvage.messages_lost == len(lost)
 
 
+@pytest.mark.parametrize("repeated", [True, False])
+def test_messages_whose_channel_record_is_lost_are_counted(tmp_path, repeated):
+    # The first chunk holds the channel records: the summary's copies serve, or the messages are lost, said so.
+    clean = tmp_path / "clean.mcap"
+    written = write_mcap(clean, LAYOUTS[0] | {"use_chunking": True, "repeat_channels": repeated}, count=400,
+                         shuffled=False, chunk_size=2000)
+    broken = tmp_path / "first.mcap"
+    victim, _ = flip_bit_in_chunk(clean, broken, 0)
+    reader = BagReader(broken, recover=True)
+    lost = chunk_messages(clean, victim)
+    read = read_back(reader)
+    kept = [m for m in expected_order(written) if (m[1], m[3]) not in lost]
+    if repeated:
+        assert read == kept and [d.kind for d in reader.damage] == ["corrupted chunk"]
+    else:
+        assert read == [] and [d.kind for d in reader.damage] == ["corrupted chunk", "lost channel"]
+        assert reader.damage[1].messages_lost == len(kept)
+    assert reader.salvage.messages_lost == len(written) - len(read)
+    assert reader.message_count == len(read)
+
+
 def test_a_truncated_file_is_called_truncated_wherever_it_is_cut(tmp_path):
     # One big chunk (cut inside it) and many small ones: "truncated", never "corrupted".
     path = tmp_path / "whole.mcap"

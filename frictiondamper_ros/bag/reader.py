@@ -134,7 +134,8 @@ class Damage:
         Byte offset of the damaged record (of the record cut short, for ``truncated``).
     kind : str
         ``corrupted chunk`` (skipped, reading went on), ``corrupted record`` (reading stopped there, or went on at
-        the next indexed chunk) or ``truncated`` (the file ends there).
+        the next indexed chunk), ``truncated`` (the file ends there) or ``lost channel`` (messages skipped because
+        their channel record was in a damaged part; offset 0).
     description : str
         What was found, for people.
     start_time_ns, end_time_ns : int or None
@@ -399,16 +400,21 @@ def _index_file(path: Path, recover: bool) -> tuple[_FileIndex, list[Damage]]:
                 tuple(sorted({ci.compression for ci in summary.chunk_indexes})), stats.chunk_count,
                 chunk_starts, expected,
             ), []
-        schemas: dict[int, Schema] = {}
-        channels: dict[int, Channel] = {}
-        counts: dict[int, int] = {}
+        # A summary's channels and schemas serve for messages whose own records are in a damaged chunk.
+        schemas: dict[int, Schema] = dict(summary.schemas) if summary is not None else {}
+        channels: dict[int, Channel] = dict(summary.channels) if summary is not None else {}
+        counts: dict[int, int] = dict.fromkeys(channels, 0)
         compression: set[str] = set()
         chunk_count = 0
         start = end = last = None
         in_order = True
         damage: list[Damage] = []
+        orphans: dict[int, int] = {}  # messages whose channel record is lost (in a damaged chunk)
         for item in _scan(stream, size, path, chunk_starts):
             if isinstance(item, Message):
+                if item.channel_id not in channels:
+                    orphans[item.channel_id] = orphans.get(item.channel_id, 0) + 1
+                    continue
                 counts[item.channel_id] = counts.get(item.channel_id, 0) + 1
                 time = item.log_time
                 in_order = in_order and (last is None or time >= last)
@@ -428,6 +434,11 @@ def _index_file(path: Path, recover: bool) -> tuple[_FileIndex, list[Damage]]:
             else:
                 damage.append(item)
                 chunk_count += item.kind == "corrupted chunk"
+        if orphans:
+            lost = sum(orphans.values())
+            damage.append(Damage(path, 0, "lost channel", f"{lost} messages of channel(s) "
+                                 f"{', '.join(map(str, sorted(orphans)))} skipped: their channel record is lost",
+                                 messages_lost=lost))
         readable = sum(counts.values())
         if damage and not recover:
             raise BagError(f"{path}: {damage[0].description}; {readable} messages readable with recover=True")
@@ -856,8 +867,7 @@ class BagReader:
     def _salvaged(self, stream: IO[bytes], index: _FileIndex, wanted: set[str] | None, start: int | None,
                   end: int | None) -> Iterator[tuple[Schema | None, Channel, int, int, bytes, Path]]:
         """The intact messages of a damaged file, in file order (its damage was reported on open)."""
-        schemas: dict[int, Schema] = {}
-        channels: dict[int, Channel] = {}
+        schemas, channels = dict(index.schemas), dict(index.channels)
         for item in _scan(stream, index.size, index.path, index.chunk_starts):
             if isinstance(item, Message):
                 channel = channels.get(item.channel_id)
