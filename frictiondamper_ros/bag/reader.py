@@ -792,6 +792,8 @@ class BagReader:
         """
         del views
         wanted = _wanted_topics(topics, (ch.topic for index in self._files for ch in index.channels.values()))
+        if wanted is not None and not wanted:
+            return  # no stored topic by those names: nothing to read
         deserialize_message = None
         if deserialize:
             from rclpy.serialization import deserialize_message
