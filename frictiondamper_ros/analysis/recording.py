@@ -74,7 +74,7 @@ def vibration_chunks(bag: BagReader | str | Path, topic: str = VIBRATION_TOPIC, 
         If a message on ``topic`` is not a CDR Float32MultiArray (or the file is damaged).
     """
     reader = bag if isinstance(bag, BagReader) else BagReader(bag, recover=recover)
-    for item in reader.messages(topics=[topic], deserialize=False, views=True):
+    for item in reader.messages(topics=[topic], deserialize=False):
         try:
             chunk = decode_float32_multi_array(item.data)
         except ValueError as error:
