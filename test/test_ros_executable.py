@@ -72,3 +72,15 @@ def test_init_installs_no_rclpy_signal_handlers(executor):
     from rclpy.signals import SignalHandlerOptions, get_current_signal_handlers_options
 
     assert get_current_signal_handlers_options() == SignalHandlerOptions.NO
+
+
+def test_an_ending_executable_ignores_further_stop_signals():
+    """After run_node's clean-up, a late SIGINT must not kill the process while the interpreter finalizes."""
+    before = {signum: signal.getsignal(signum) for signum in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        with stop_on_signals(ignore_after=True):
+            pass
+        assert all(signal.getsignal(signum) is signal.SIG_IGN for signum in before)
+    finally:
+        for signum, handler in before.items():
+            signal.signal(signum, handler)

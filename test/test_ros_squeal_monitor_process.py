@@ -132,3 +132,27 @@ def test_a_subscriber_with_incompatible_qos_gets_a_warning(colcon_install, insta
         process.send_signal(signal.SIGINT)
         _, stderr = process.communicate(timeout=EXIT_SECONDS)
     assert "on damper/power has incompatible QoS" in stderr and "DURABILITY" in stderr, stderr
+
+
+def test_repeated_sigint_until_exit_still_exits_cleanly(colcon_install, installed_env, probe):
+    """Ctrl-C pressed again and again (or a launch forwarding it late): a SIGINT every 5 ms until the node is gone.
+
+    Some land after the clean-up, while the interpreter finalizes: Python resets the handlers it installed to the
+    default there, so such a SIGINT killed the node (exit -2) unless the executable ignores stop signals by then.
+    """
+    process = _start(colcon_install, installed_env)
+    try:
+        assert wait_for(lambda: probe.vibration.get_subscription_count() > 0, timeout=20), "node did not start"
+        for chunk in tone_chunks(2750.0, 300.0, 51200.0, 20, noise_std=1.0, seed=12):
+            probe.publish(chunk)
+            time.sleep(0.01)
+    finally:
+        deadline = time.monotonic() + EXIT_SECONDS
+        while process.poll() is None and time.monotonic() < deadline:
+            process.send_signal(signal.SIGINT)
+            time.sleep(0.005)
+        if process.poll() is None:
+            process.kill()
+        _, stderr = process.communicate()
+    assert process.returncode == 0, stderr
+    assert "Traceback" not in stderr

@@ -40,13 +40,15 @@ STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
 
 
 @contextlib.contextmanager
-def stop_on_signals(on_stop: Callable[[], None] | None = None, *, restore: bool = True) -> Iterator[threading.Event]:
+def stop_on_signals(on_stop: Callable[[], None] | None = None, *, ignore_after: bool = False
+                    ) -> Iterator[threading.Event]:
     """Turn SIGINT and SIGTERM into an event (and a call of ``on_stop``) for the duration of the block.
 
     The handlers only set the event and call ``on_stop``: they never raise, so a signal arriving during clean-up
-    is harmless. The previous handlers are restored on exit unless ``restore`` is false (an executable that is
-    about to end keeps them, so a late second signal cannot raise during interpreter shutdown). Must be entered
-    from the main thread.
+    is harmless. On exit the previous handlers are restored, or, with ``ignore_after``, both signals are ignored
+    from then on: an executable that is ending must not die of a late signal while the interpreter finalizes, and
+    Python resets the handlers it installed to the default (terminate) there, but leaves an ignored signal ignored.
+    Must be entered from the main thread.
     """
     stop = threading.Event()
 
@@ -59,9 +61,8 @@ def stop_on_signals(on_stop: Callable[[], None] | None = None, *, restore: bool 
     try:
         yield stop
     finally:
-        if restore:
-            for signum, old in previous.items():
-                signal.signal(signum, old)
+        for signum, old in previous.items():
+            signal.signal(signum, signal.SIG_IGN if ignore_after else old)
 
 
 def init(args: Sequence[str] | None = None, context: rclpy.context.Context | None = None) -> None:
@@ -104,7 +105,7 @@ def run_node(make_node: Callable[[], Node], name: str, args: Sequence[str] | Non
     Returns 0 on a clean shutdown and 2 when ``make_node`` rejects its parameters with ``ValueError`` (the
     message is printed on one line, prefixed with ``name``).
     """
-    with stop_on_signals(restore=False) as stop:
+    with stop_on_signals(ignore_after=True) as stop:
         init(args)
         node = None
         executor = SingleThreadedExecutor()
