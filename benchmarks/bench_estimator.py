@@ -47,8 +47,8 @@ def bounds(n: int, eta: float) -> tuple[float, float]:
 
 def draw(rng: np.random.Generator, n: int, count: int, estimator: ToneEstimator, second: bool):
     """Random tones between bins inside the band (and optionally a second tone 20 dB weaker, 5–20 bins away)."""
-    plan = estimator._plan(n)
-    low, high = plan.k_lo + 25, plan.k_hi - 25
+    k_lo, k_hi = estimator.search_bins(n)
+    low, high = k_lo + 25, k_hi - 25
     bins = rng.integers(low, high, count) + rng.random(count)
     phases = rng.uniform(-np.pi, np.pi, count)
     t = np.arange(n)
@@ -70,7 +70,7 @@ def hann_interpolation(x: np.ndarray, n: int, lo: int, hi: int) -> np.ndarray:
 
 def monte_carlo(n: int, eta_db: float, trials: int, rng: np.random.Generator, *, second: bool = False) -> dict:
     estimator = ToneEstimator(FS, window_size=n)
-    plan = estimator._plan(n)
+    k_lo, k_hi = estimator.search_bins(n)
     eta = 10.0 ** (eta_db / 10.0)
     sigma = math.sqrt(1.0 / (2.0 * eta))
     freq_errors, amp_errors, reference = [], [], []
@@ -79,7 +79,7 @@ def monte_carlo(n: int, eta_db: float, trials: int, rng: np.random.Generator, *,
         count = min(BATCH, trials - start)
         truth, clean = draw(rng, n, count, estimator, second)
         noisy = clean + sigma * rng.standard_normal(clean.shape)
-        reference.append(hann_interpolation(noisy, n, plan.k_lo, plan.k_hi) - truth)
+        reference.append(hann_interpolation(noisy, n, k_lo, k_hi) - truth)
         for frequency, x in zip(truth, noisy, strict=True):
             tones = estimator.analyse(x).tones
             if not tones or abs(tones[0].frequency - frequency) > FS / n:

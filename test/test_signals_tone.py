@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from frictiondamper_ros.signals import ToneAnalysis, ToneEstimator, critical_bandwidth, estimate_tones
-from frictiondamper_ros.signals.tone import _dirichlet
+from frictiondamper_ros.signals.tone.tone_fit import dirichlet
 
 FS = 51200.0
 
@@ -33,7 +33,7 @@ def test_dirichlet_kernel_and_derivatives_match_the_sums():
     n = 512
     m = np.arange(n) - (n - 1) / 2
     for theta in (0.05, 1.3, 3.0, -0.7, 6.2):
-        closed = _dirichlet(theta, n)
+        closed = dirichlet(theta, n)
         direct = (np.cos(theta * m).sum(), -(m * np.sin(theta * m)).sum(), -(m * m * np.cos(theta * m)).sum())
         scale = (n, n * n, n**3)
         assert np.allclose(np.array(closed) / scale, np.array(direct) / scale, rtol=0, atol=1e-12)
@@ -307,17 +307,17 @@ def test_threads_sharing_an_estimator_get_the_results_of_one_thread():
 
 def test_small_linear_solve_matches_numpy():
     # The joint amplitudes use a Python elimination for their few unknowns; it must agree with LAPACK.
-    from frictiondamper_ros.signals.tone import _solve
+    from frictiondamper_ros.signals.tone.tone_fit import solve_small
 
     rng = np.random.default_rng(3)
     for k in range(1, 7):
         for _ in range(20):
             matrix = rng.standard_normal((k, k)) + k * np.eye(k)
             rhs = rng.standard_normal(k)
-            x = _solve(matrix.tolist(), rhs.tolist())
+            x = solve_small(matrix.tolist(), rhs.tolist())
             assert np.allclose(x, np.linalg.solve(matrix, rhs), rtol=1e-12, atol=1e-12)
     with pytest.raises(np.linalg.LinAlgError):
-        _solve([[1.0, 2.0], [2.0, 4.0]], [1.0, 1.0])
+        solve_small([[1.0, 2.0], [2.0, 4.0]], [1.0, 1.0])
 
 
 def test_results_are_ordinary_frozen_dataclasses():
@@ -339,16 +339,15 @@ def test_results_are_ordinary_frozen_dataclasses():
 @pytest.mark.parametrize("n", [100, 2048, 3000])  # 3000 and 100: blocks zero-padded at the end
 def test_block_moments_match_the_direct_sums(n):
     # Z_p = Σ u^p x_m e^{jωm}, u = 2m/N, m centred: the block decomposition (two real products) against the sums.
-    from frictiondamper_ros.signals.tone import _Moments
+    from frictiondamper_ros.signals.tone.moments import MomentBasis, MomentBuffers, Moments
 
-    estimator = ToneEstimator(FS)
-    plan = estimator._plan(n)
-    work = plan.work()
+    basis = MomentBasis(n)
+    buffers = MomentBuffers(basis)
     x = np.random.default_rng(n).standard_normal(n)
-    work.xt[:] = x - x.mean()
+    buffers.centred[:] = x - x.mean()
     m = np.arange(n) - (n - 1) / 2
     for omega in (0.05, 0.7, 2.9):
-        z = np.array(_Moments(plan, work, omega).z)
-        direct = np.array([np.sum((2 * m / n) ** p * work.xt * np.exp(1j * omega * m)) for p in range(6)])
+        z = np.array(Moments(basis, buffers, omega).z)
+        direct = np.array([np.sum((2 * m / n) ** p * buffers.centred * np.exp(1j * omega * m)) for p in range(6)])
         # Rounding of sums of N terms of size ~1: well below 1e-9 of the largest moment.
         assert np.allclose(z, direct, rtol=0, atol=1e-9 * np.abs(direct).max())
