@@ -321,7 +321,7 @@ def test_small_linear_solve_matches_numpy():
 
 
 def test_results_are_ordinary_frozen_dataclasses():
-    # Results are built without the dataclass __init__ (speed): they must equal, field for field, what it builds.
+    # Results are ordinary frozen dataclasses: exactly their fields, rebuilt equal and equally hashed, immutable.
     import dataclasses
 
     x = tones(2048, [(1234.5, 1.0, 0.2), (2469.0, 0.2, 1.0)], noise=1e-3, seed=2)

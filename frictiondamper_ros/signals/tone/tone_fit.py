@@ -238,11 +238,19 @@ def refine_frequency(basis: MomentBasis, buffers: MomentBuffers, fit: ToneFit, o
             break
         half = _half_angles(omega, k.half_n)
         d_omega = _dirichlet_from_half_angles(*half, k.n, k.curvature)
-        c, cd, cdd, s, sd, sdd = _without_held_tones(moments.correlation_derivatives(omega), half, d_omega, held, k)
+        if held:
+            c, cd, cdd, s, sd, sdd = _without_held_tones(moments.correlation_derivatives(omega), half, d_omega, held,
+                                                         k)
+        else:  # (C, S, S', −C', −C'', −S'') as they come
+            c, s, sd, cd, cdd, sdd = moments.correlation_derivatives(omega)
+            cd, cdd, sdd = -cd, -cdd, -sdd
         p, pd, pdd, q, qd, qdd = _column_energies(half, d_omega, k)
         j1, j2 = _objective_slope_curvature(c, cd, cdd, s, sd, sdd, p, pd, pdd, q, qd, qdd)
         step = -j1 / j2 if j2 < 0.0 else math.copysign(0.4 * limit, j1)
-        step = min(max(step, -limit), limit)
+        if step > limit:  # at most ¼ bin (comparisons: min/max cost a call each)
+            step = limit
+        elif step < -limit:
+            step = -limit
         inside = fit.lo <= omega + step <= fit.hi
         if not inside or abs(step) < k.tolerance:
             if not inside:
