@@ -21,13 +21,21 @@ Targets (issue 4): RMSE ≤ 1.05 √CRLB wherever η·N ≥ 20 dB with ≤ 1 % o
 
 Run: ``.venv/bin/python benchmarks/bench_estimator.py [--trials 3000] [--seed 1] [--passes 41]`` (about half a
 minute by default). A Monte Carlo ratio from T trials has a standard error of about 1/√(2T) (1.3 % at 3000).
+
+A/B: ``--baseline CHECKOUT [--passes 15]`` only compares the cost per window with the estimator of another checkout
+(a directory holding ``frictiondamper_ros``, e.g. ``/work/base``), both in this process, timed in alternating
+passes over the same windows; it prints the best pass of each in microseconds per window and their ratio (best-of,
+unlike the medians above: on a shared machine the best pass is the one least disturbed).
 """
 
 from __future__ import annotations
 
 import argparse
+import importlib
 import math
+import sys
 import time
+from pathlib import Path
 
 import numpy as np
 
@@ -167,12 +175,73 @@ def real_time(n: int, hop: int, harmonic: bool, seconds: float = 10.0, runs: int
     return float(np.median(factors)), min(factors), max(factors)
 
 
+def load_estimator(checkout: str) -> type:
+    """``ToneEstimator`` of another checkout (the directory that holds its ``frictiondamper_ros``), imported beside
+    this one: its ``frictiondamper_ros`` modules are imported afresh from ``checkout``, then this checkout's are put
+    back (the loaded classes keep their own modules)."""
+    package = Path(checkout).resolve()
+    if not (package / "frictiondamper_ros" / "__init__.py").is_file():
+        raise SystemExit(f"--baseline: no frictiondamper_ros package in {package}")
+
+    def ours(name: str) -> bool:
+        return name == "frictiondamper_ros" or name.startswith("frictiondamper_ros.")
+
+    saved = {name: module for name, module in sys.modules.items() if ours(name)}
+    for name in saved:
+        del sys.modules[name]
+    sys.path.insert(0, str(package))
+    try:
+        return importlib.import_module("frictiondamper_ros.signals").ToneEstimator
+    finally:
+        sys.path.remove(str(package))
+        for name in [name for name in sys.modules if ours(name)]:
+            del sys.modules[name]
+        sys.modules.update(saved)
+
+
+def compare_cost(baseline: type, n: int, passes: int, kind: str = "tone") -> tuple[float, float]:
+    """Best-of-``passes`` CPU seconds per window of ``baseline``'s estimator and of this one, timed alternately in
+    the same passes (so both see the same load), over the same windows."""
+    xs = cost_windows(n, kind)
+    estimators = (baseline(FS, window_size=n), ToneEstimator(FS, window_size=n))
+    for estimator in estimators:  # plans, work arrays and caches
+        for x in xs:
+            estimator.analyse(x)
+    best = [math.inf, math.inf]
+    for _ in range(passes):
+        for i, estimator in enumerate(estimators):
+            start = time.thread_time()
+            for x in xs:
+                estimator.analyse(x)
+            best[i] = min(best[i], (time.thread_time() - start) / len(xs))
+    return best[0], best[1]
+
+
+def main_baseline(checkout: str, passes: int) -> int:
+    """The A/B cost table against another checkout's estimator."""
+    baseline = load_estimator(checkout)
+    print(f"Cost per window, A/B in one process: base {baseline.analyse.__code__.co_filename}, new "
+          f"{ToneEstimator.analyse.__code__.co_filename}; CPU time of this thread, best of {passes} alternating "
+          "passes over 60 windows")
+    for kind, label in (("tone", "one tone"), ("harmonic", "with a -18 dB harmonic"), ("two", "with a second mode")):
+        for n in SIZES:
+            base, new = compare_cost(baseline, n, passes, kind)
+            print(f"  {label:23s} N={n}: base {base * 1e6:6.1f} us, new {new * 1e6:6.1f} us, new/base {new / base:.3f}")
+    return 0
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--trials", type=int, default=3000, help="Monte Carlo trials per cell (default 3000)")
     parser.add_argument("--seed", type=int, default=1)
-    parser.add_argument("--passes", type=int, default=41, help="timing passes per cost figure (default 41)")
+    parser.add_argument("--passes", type=int, help="timing passes per cost figure (default 41; 15 with --baseline)")
+    parser.add_argument("--baseline", metavar="CHECKOUT",
+                        help="only compare the cost with the estimator of another checkout (e.g. /work/base), in "
+                             "this process: best of --passes alternating passes, microseconds per window and ratio")
     args = parser.parse_args()
+    if args.baseline:
+        return main_baseline(args.baseline, args.passes or 15)
+    args.passes = args.passes or 41
     rng = np.random.default_rng(args.seed)
     failures = []
 
