@@ -121,16 +121,6 @@ class Moments:
         a0 = z0 + t * (z1 + t / 2 * (z2 + t / 3 * (z3 + t / 4 * (z4 + t / 5 * z5))))
         return a0.real, a0.imag
 
-    def correlation_slopes(self, omega: float) -> tuple[float, float, float, float]:
-        """(C, C', S, S') at ``omega`` [rad/sample], the derivatives in ω [per rad/sample]."""
-        z0, z1, z2, z3, z4, z5 = self.z
-        h = self.half
-        t = 1j * h * (omega - self.omega)
-        t2, t3, t4 = 0.5 * t, _THIRD * t, 0.25 * t
-        a0 = z0 + t * (z1 + t2 * (z2 + t3 * (z3 + t4 * (z4 + 0.2 * t * z5))))
-        a1 = z1 + t * (z2 + t2 * (z3 + t3 * (z4 + t4 * z5)))
-        return a0.real, -h * a1.imag, a0.imag, h * a1.real
-
     def correlation_derivatives(self, omega: float) -> tuple[float, float, float, float, float, float]:
         """(C, S, S', −C', −C'', −S'') at ``omega`` [rad/sample]: the real and imaginary parts of
         Σ_m m^k x_m e^{jωm} for k = 0, 1, 2, the form the fit subtracts the held tones from."""

@@ -172,89 +172,61 @@ def _without_held_tones(correlations: tuple[float, ...], half: tuple[float, floa
     return c0, -s1, -c2, s0, c1, -s2
 
 
-def _column_energies(half: tuple[float, float, float, float], d_omega: tuple[float, float, float],
-                     k: NewtonConstants) -> tuple[float, float, float, float, float, float]:
-    """(P, P', P'', Q, Q', Q''): the mean-removed energies of cos(ωm) and sin(ωm) [samples] and derivatives."""
-    sh0, ch0, sn0, cn0 = half
-    dw, dw1, dw2 = d_omega
+def _fit_terms(moments: Moments, omega: float, held: list[_HeldTone],
+               k: NewtonConstants) -> tuple[float, float, float, float, float, float, float, float, float, float,
+                                            float, float]:
+    """(C, C', C'', S, S', S'', P, P', P'', Q, Q', Q'') at ``omega``: the correlations of the window, minus the held
+    tones, with cos(ωm) and sin(ωm), the mean-removed energies of those columns [samples], and their derivatives."""
+    n, half_n = k.n, k.half_n
+    half = sh0, ch0, sn0, cn0 = math.sin(0.5 * omega), math.cos(0.5 * omega), math.sin(half_n * omega), math.cos(
+        half_n * omega)
+    d_omega = dw, dw1, dw2 = _dirichlet_from_half_angles(sh0, ch0, sn0, cn0, n, k.curvature)
     d2w, d2w1, d2w2 = _dirichlet_from_half_angles(2.0 * sh0 * ch0, ch0 * ch0 - sh0 * sh0, 2.0 * sn0 * cn0,
-                                                  cn0 * cn0 - sn0 * sn0, k.n, k.curvature)  # D(2ω)
-    p = k.half_n + 0.5 * d2w - dw * dw / k.n
-    pd = d2w1 - k.two_over_n * dw * dw1
-    pdd = 2.0 * d2w2 - k.two_over_n * (dw1 * dw1 + dw * dw2)
-    return p, pd, pdd, k.half_n - 0.5 * d2w, -d2w1, -2.0 * d2w2
-
-
-def _objective_slope_curvature(c: float, cd: float, cdd: float, s: float, sd: float, sdd: float, p: float,
-                               pd: float, pdd: float, q: float, qd: float, qdd: float) -> tuple[float, float]:
-    """J'(ω) and J''(ω) of J = C²/P + S²/Q."""
-    cp, sq = c / p, s / q
-    j1 = cp * (2.0 * cd - cp * pd) + sq * (2.0 * sd - sq * qd)
-    j2 = ((2.0 * (cd * cd + c * cdd) - cp * (4.0 * cd * pd + c * pdd) + 2.0 * cp * cp * pd * pd) / p
-          + (2.0 * (sd * sd + s * sdd) - sq * (4.0 * sd * qd + s * qdd) + 2.0 * sq * sq * qd * qd) / q)
-    return j1, j2
-
-
-def _half_angles(omega: float, half_n: float) -> tuple[float, float, float, float]:
-    """sin ω/2, cos ω/2, sin Nω/2, cos Nω/2."""
-    return math.sin(0.5 * omega), math.cos(0.5 * omega), math.sin(half_n * omega), math.cos(half_n * omega)
-
-
-def _chord_step(fit: ToneFit, moments: Moments, omega: float, j2: float,
-                k: NewtonConstants) -> tuple[float, float, float, float, float]:
-    """The last step of a single-tone fit: J'(ω) anew over the J'' of the previous step (no second derivatives).
-
-    Returns (C, S, P, Q) carried to the new frequency, and that frequency [rad/sample].
-    """
-    c, cd, s, sd = moments.correlation_slopes(omega)
-    half = _half_angles(omega, k.half_n)
-    d_omega = _dirichlet_from_half_angles(*half, k.n, k.curvature)
-    p, pd, _, q, qd, _ = _column_energies(half, d_omega, k)
-    cp, sq = c / p, s / q
-    step = min(max(-(cp * (2.0 * cd - cp * pd) + sq * (2.0 * sd - sq * qd)) / j2, -k.limit), k.limit)
-    if not fit.lo <= omega + step <= fit.hi:
-        step = min(max(omega + step, fit.lo), fit.hi) - omega
-    return c + step * cd, s + step * sd, p + step * pd, q + step * qd, omega + step
+                                                  cn0 * cn0 - sn0 * sn0, n, k.curvature)  # D(2ω)
+    if held:
+        c, cd, cdd, s, sd, sdd = _without_held_tones(moments.correlation_derivatives(omega), half, d_omega, held, k)
+    else:  # (C, S, S', −C', −C'', −S'') as they come
+        c, s, sd, cd, cdd, sdd = moments.correlation_derivatives(omega)
+        cd, cdd, sdd = -cd, -cdd, -sdd
+    two_over_n = k.two_over_n
+    return (c, cd, cdd, s, sd, sdd, half_n + 0.5 * d2w - dw * dw / n, d2w1 - two_over_n * dw * dw1,
+            2.0 * d2w2 - two_over_n * (dw1 * dw1 + dw * dw2), half_n - 0.5 * d2w, -d2w1, -2.0 * d2w2)
 
 
 def refine_frequency(basis: MomentBasis, buffers: MomentBuffers, fit: ToneFit, others: Sequence[ToneFit],
                      k: NewtonConstants) -> None:
-    """Maximise J(ω) of ``fit`` with ``others`` held fixed, by Newton's method from ``fit.omega``.
+    """Maximise J(ω) = C²/P + S²/Q of ``fit`` with ``others`` held fixed, by Newton's method from ``fit.omega``.
 
     It stops once a step is below ``NEWTON_TOLERANCE`` bin (the quadratic convergence leaves ~10⁻⁶ bin) and carries
     C, S to the last step by their Taylor series. After a step below ten times that (most single-tone windows below
-    ~30 dB SNR), one chord step ends it: it leaves ~κ²·step³ with κ = J'''/2J'' below 1 per bin, ~10⁻⁶ bin again,
-    for half the work. Steps are at most ¼ bin (0.1 bin uphill where J'' ≥ 0) and stay within ``fit.lo … fit.hi``.
+    ~30 dB SNR), one chord step ends it (J' anew over the J'' of that step, C and S carried to first order): it
+    leaves ~κ²·step³ with κ = J'''/2J'' below 1 per bin, ~10⁻⁶ bin again. Steps are at most ¼ bin (0.1 bin uphill
+    where J'' ≥ 0) and stay within ``fit.lo … fit.hi``.
 
     Sets ``fit.omega`` [rad/sample], ``a``, ``b``, ``energy``, ``wandered`` (and ``moments`` when re-expanded).
     """
-    held = _held_tones(others, k)
-    omega, moments = fit.omega, fit.moments
-    limit = k.limit
-    chord_curvature = None  # the J'' of a small last step, for the chord step
+    held = _held_tones(others, k) if others else []
+    omega, moments, lo, hi, limit = fit.omega, fit.moments, fit.lo, fit.hi, k.limit
+    chord_curvature = 0.0  # the J'' of a small last step, for the chord step (0: none yet)
     for _ in range(NEWTON_STEPS):
-        if chord_curvature is not None:
-            c, s, p, q, omega = _chord_step(fit, moments, omega, chord_curvature, k)
-            break
-        half = _half_angles(omega, k.half_n)
-        d_omega = _dirichlet_from_half_angles(*half, k.n, k.curvature)
-        if held:
-            c, cd, cdd, s, sd, sdd = _without_held_tones(moments.correlation_derivatives(omega), half, d_omega, held,
-                                                         k)
-        else:  # (C, S, S', −C', −C'', −S'') as they come
-            c, s, sd, cd, cdd, sdd = moments.correlation_derivatives(omega)
-            cd, cdd, sdd = -cd, -cdd, -sdd
-        p, pd, pdd, q, qd, qdd = _column_energies(half, d_omega, k)
-        j1, j2 = _objective_slope_curvature(c, cd, cdd, s, sd, sdd, p, pd, pdd, q, qd, qdd)
-        step = -j1 / j2 if j2 < 0.0 else math.copysign(0.4 * limit, j1)
+        c, cd, cdd, s, sd, sdd, p, pd, pdd, q, qd, qdd = _fit_terms(moments, omega, held, k)
+        cp, sq = c / p, s / q
+        j1 = cp * (2.0 * cd - cp * pd) + sq * (2.0 * sd - sq * qd)  # J'
+        if chord_curvature:
+            step = -j1 / chord_curvature
+            cdd = sdd = 0.0
+        else:
+            j2 = ((2.0 * (cd * cd + c * cdd) - cp * (4.0 * cd * pd + c * pdd) + 2.0 * cp * cp * pd * pd) / p
+                  + (2.0 * (sd * sd + s * sdd) - sq * (4.0 * sd * qd + s * qdd) + 2.0 * sq * sq * qd * qd) / q)
+            step = -j1 / j2 if j2 < 0.0 else math.copysign(0.4 * limit, j1)
         if step > limit:  # at most ¼ bin (comparisons: min/max cost a call each)
             step = limit
         elif step < -limit:
             step = -limit
-        inside = fit.lo <= omega + step <= fit.hi
-        if not inside or abs(step) < k.tolerance:
+        inside = lo <= omega + step <= hi
+        if chord_curvature or not inside or abs(step) < k.tolerance:
             if not inside:
-                step = min(max(omega + step, fit.lo), fit.hi) - omega
+                step = min(max(omega + step, lo), hi) - omega
             c += step * (cd + 0.5 * step * cdd)
             s += step * (sd + 0.5 * step * sdd)
             p += step * pd
