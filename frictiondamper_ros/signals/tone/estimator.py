@@ -16,7 +16,7 @@ import numpy as np
 from frictiondamper_ros.signals.tone import components, tone_fit
 from frictiondamper_ros.signals.tone.moments import MomentBasis, MomentBuffers
 from frictiondamper_ros.signals.tone.report import ReportSettings, report
-from frictiondamper_ros.signals.tone.residual import Residual, ResidualBuffers, ResidualTables, residual_spectrum
+from frictiondamper_ros.signals.tone.residual import ResidualBuffers, ResidualTables, residual_spectrum
 from frictiondamper_ros.signals.tone.results import DISPLACEMENT_ORDER, QUANTITIES, Quantity, ToneAnalysis
 from frictiondamper_ros.signals.tone.screening import (
     checked_samples,
@@ -51,11 +51,11 @@ class _ThreadBuffers(NamedTuple):
 
 
 class _FittedModes(NamedTuple):
-    """The modes of a window, whether one collapsed onto another, and the residual they leave."""
+    """The modes of a window, whether one collapsed onto another, and the peaks of the residual they leave."""
 
     modes: list[ToneFit]
     unresolved: bool
-    residual: Residual
+    peaks: list[int]  #: ``residual_spectrum``'s peaks after the modes
 
 
 class _LengthTables:
@@ -247,7 +247,8 @@ class ToneEstimator:
         # Saturation needs equal consecutive samples: without any (the usual case for real, noisy data) only the
         # energy has to be checked, which NaN and Inf make non-finite. (Equal samples stay equal without the mean;
         # the converse can fail by rounding, which only costs the exact screen.)
-        if self.clip_level is not None or spectrum.has_repeated_samples():
+        if self.clip_level is not None or np.count_nonzero(np.equal(spectrum.centred_next, spectrum.centred_previous,
+                                                                    spectrum.equal)):
             reason = self._screen(x)
             if reason is not None:
                 return reason, 0.0
@@ -264,20 +265,22 @@ class ToneEstimator:
         """Seed and fit the strongest band peak, then further modes from the residual's peaks (each refit jointly)
         until ``max_tones``, no candidate, or a candidate collapsing onto a mode (then ``unresolved``)."""
         grid, basis, newton = tables.grid, tables.basis, tables.newton
-        spectrum, moment_buffers = buffers.spectrum, buffers.moments
-        seed = peak_frequency(grid, spectrum.residual_power, grid.s_lo + int(spectrum.band.argmax()))
+        moment_buffers, spectrum, residual_buffers = buffers
+        residual_power = spectrum.residual_power
+        seed = peak_frequency(grid, residual_power, grid.s_lo + int(spectrum.band.argmax()))
         mode = ToneFit.at_seed(basis, moment_buffers, seed, grid.omega_lo, grid.omega_hi)
         tone_fit.refine_frequency(basis, moment_buffers, mode, (), newton)
         modes = [mode]
-        residual = residual_spectrum(grid, tables.residual, buffers.residual, spectrum, modes, measured=True)
-        power = measured_power(spectrum) if residual.peaks else spectrum.power
+        peaks = residual_spectrum(grid, tables.residual, residual_buffers, spectrum, modes, measured=True)
+        if not peaks:  # the usual case
+            return _FittedModes(modes, False, peaks)
+        power = measured_power(spectrum)
         unresolved = False
-        while residual.peaks and len(modes) < self.max_tones:
-            candidate = components.next_mode_candidate(grid, power, residual.power, residual.peaks, modes,
-                                                       self.max_harmonics)
+        while peaks and len(modes) < self.max_tones:
+            candidate = components.next_mode_candidate(grid, power, residual_power, peaks, modes, self.max_harmonics)
             if candidate is None:
                 break
-            seed = peak_frequency(grid, residual.power, candidate)
+            seed = peak_frequency(grid, residual_power, candidate)
             mode = ToneFit.at_seed(basis, moment_buffers, seed, grid.omega_lo, grid.omega_hi)
             tone_fit.refine_frequency(basis, moment_buffers, mode, modes, newton)
             modes.append(mode)
@@ -288,23 +291,23 @@ class ToneEstimator:
                 unresolved = True
                 tone_fit.sweep(basis, moment_buffers, modes, newton)
             tone_fit.joint_amplitudes(modes, grid.n)
-            residual = residual_spectrum(grid, tables.residual, buffers.residual, spectrum, modes)
+            peaks = residual_spectrum(grid, tables.residual, residual_buffers, spectrum, modes)
             if collapsed:
                 break
-        return _FittedModes(modes, unresolved, residual)
+        return _FittedModes(modes, unresolved, peaks)
 
     def _analyse(self, tables: _LengthTables, buffers: _ThreadBuffers, energy: float) -> ToneAnalysis:
         grid, basis = tables.grid, tables.basis
-        spectrum = buffers.spectrum
+        spectrum, threshold = buffers.spectrum, buffers.residual.threshold
         hann_power_spectrum(grid, spectrum)
-        modes, unresolved, residual = self._fit_modes(tables, buffers)
+        modes, unresolved, peaks = self._fit_modes(tables, buffers)
         # Other strong components leak into the modes' rectangular fit (a bias ∝ amplitude ratio / distance in bins,
         # tens of CRLB σ at high SNR for a harmonic at −18 dB): fit the significant harmonics, and any other peak
         # whose leakage matters, jointly with the modes. They are not reported as modes.
         fits, extras = modes, []
-        if residual.peaks:
-            extras = components.further_components(grid, basis, buffers.moments, residual.power, residual.threshold,
-                                                   residual.peaks, modes, self.max_harmonics,
+        if peaks:
+            extras = components.further_components(grid, basis, buffers.moments, spectrum.residual_power, threshold,
+                                                   peaks, modes, self.max_harmonics,
                                                    self._report_settings.inverse_peak_ratio)
             if extras:
                 fits = modes + extras
@@ -314,11 +317,11 @@ class ToneEstimator:
                 # fits whose ±MODEL_BINS-bin spectra reach them are enough.
                 reach = _NEAR_MODE_BINS * grid.bin_omega_step
                 near = [fit for fit in fits if any(abs(fit.omega - mode.omega) <= reach for mode in modes)]
-                residual = residual_spectrum(grid, tables.residual, buffers.residual, spectrum, near, peaks=False)
+                residual_spectrum(grid, tables.residual, buffers.residual, spectrum, near, peaks=False)
         fitted = sum(fit.energy for fit in fits) if len(fits) > 1 else fits[0].energy
         noise_var = max(energy - fitted, 0.0) / (grid.n - 1 - 3 * len(fits))
         floor = 1e-32 * energy / grid.n  # float64 rounding: keeps σ and the SNR finite for noiseless windows
-        return report(grid, spectrum.squares, residual.power, residual.threshold, modes, extras, noise_var, floor,
+        return report(grid, spectrum.squares, spectrum.residual_power, threshold, modes, extras, noise_var, floor,
                       unresolved, self._report_settings)
 
 

@@ -94,13 +94,15 @@ def report(grid: SpectrumGrid, squares: np.ndarray, residual_power: np.ndarray, 
         index = min(max(round(fit.omega * grid.bins_per_radian) - grid.e_lo, grid.s_lo), grid.s_hi)
         evidence = tone_evidence(grid, squares, threshold, index, fit.a * fit.a + fit.b * fit.b, fit.omega * hertz,
                                  settings.inverse_peak_ratio, 0.5 * settings.sample_rate, floor)
-        best_tonality = max(best_tonality, evidence.tonality)
+        if evidence.tonality > best_tonality:
+            best_tonality = evidence.tonality
         if evidence.evidence * grid.n < settings.min_coherent_snr:
             continue
-        unresolved = _blended(fit, residual_power, index, evidence) or unresolved
-        own = tuple(h.omega * hertz for h in harmonics if h.parent is fit)
+        unresolved = unresolved or _blended(fit, residual_power, index, evidence)
+        own = tuple(h.omega * hertz for h in harmonics if h.parent is fit) if harmonics else ()
         tones.append(_tone(grid, fit, evidence, own, settings))
-    tones.sort(key=lambda tone: -tone.amplitude)
+    if len(tones) > 1:
+        tones.sort(key=lambda tone: -tone.amplitude)
     reason = None
     if not tones:
         reason = "no tone above the detection threshold"

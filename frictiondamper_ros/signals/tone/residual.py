@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import itertools
 import math
-from typing import TYPE_CHECKING, NamedTuple
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -79,8 +79,8 @@ class ResidualBuffers:
         self.pairs = np.empty(blocks + 5)  # blocks b−3 + b−2, …
         self.pairs_left, self.pairs_right = padded_sums[:-1], padded_sums[1:]
         self.pairs_low, self.pairs_high = self.pairs[:blocks], self.pairs[5:]
-        self.level = np.empty(blocks)
-        self.level_column = self.level[:, None]
+        self.threshold = np.empty(blocks)  # ``peak_threshold`` × the CFAR noise mean, per block
+        self.threshold_column = self.threshold[:, None]
         self.excess = np.empty((blocks, CFAR_BLOCK), dtype=bool)
         # (cos ω/2, sin ω/2) and the two complex coefficients of a tone, in one array.
         self.parameters = np.empty(6)
@@ -96,14 +96,6 @@ class ResidualBuffers:
         self.region_floats = self.region.view(np.float64)
         self.region_squares = np.empty(2 * _SPAN)
         self.region_re, self.region_im = self.region_squares[0::2], self.region_squares[1::2]
-
-
-class Residual(NamedTuple):
-    """The Hann power the fitted tones leave, its CFAR threshold, and the bins above it."""
-
-    power: np.ndarray  #: residual power per bin of the analysed region
-    threshold: np.ndarray  #: ``peak_threshold`` × the CFAR noise mean, per block of ``CFAR_BLOCK`` bins
-    peaks: list[int]  #: region indices above their block's threshold, away from the fitted tones' main lobes
 
 
 def dirichlet_array(theta: np.ndarray, n: int) -> np.ndarray:
@@ -156,16 +148,12 @@ def _subtract_clipped(tables: ResidualTables, residual: np.ndarray, residual_pow
     return region
 
 
-def subtract_tone_spectra(grid: SpectrumGrid, tables: ResidualTables, buffers: ResidualBuffers,
-                          spectrum: SpectrumBuffers, fits: Sequence[ToneFit], measured: bool) -> np.ndarray:
-    """The Hann power with the exact spectra of the fitted tones subtracted, ±``MODEL_BINS`` bins around each.
-
-    Works in ``spectrum.residual_power``, which holds the measured power on entry if ``measured``; returns it.
-    """
+def _subtract_tone_spectra(grid: SpectrumGrid, tables: ResidualTables, buffers: ResidualBuffers,
+                           spectrum: SpectrumBuffers, fits: Sequence[ToneFit]) -> None:
+    """Subtract the exact Hann spectra of the fitted tones, ±``MODEL_BINS`` bins around each, from
+    ``spectrum.residual_power`` (which holds the measured power on entry)."""
     n, size = grid.n, grid.size
     residual_power = spectrum.residual_power
-    if not measured:
-        np.add(spectrum.squares_re, spectrum.squares_im, residual_power)
     residual = spectrum.spectrum  # each tone's model is subtracted from it; a copy when their regions overlap
     if len(fits) > 1:
         centres = sorted(round(fit.omega * grid.bins_per_radian) for fit in fits)
@@ -186,26 +174,11 @@ def subtract_tone_spectra(grid: SpectrumGrid, tables: ResidualTables, buffers: R
             region = _subtract_clipped(tables, residual, residual_power, fit, n, i0, i1, on_bin)
         if residual is not spectrum.spectrum:
             residual[i0 : i1 + 1] = region
-    return residual_power
 
 
-def cfar_threshold(tables: ResidualTables, buffers: ResidualBuffers) -> np.ndarray:
-    """``peak_threshold`` × the CFAR noise mean per block of the residual power (``buffers.level``)."""
-    buffers.cells.dot(_ONES, buffers.sums)
-    level = buffers.level
-    np.add(buffers.pairs_left, buffers.pairs_right, buffers.pairs)  # blocks b−3 + b−2, …, b+2 + b+3
-    np.add(buffers.pairs_low, buffers.pairs_high, level)
-    np.multiply(level, tables.cfar_scale, level)
-    return level
-
-
-def significant_peaks(grid: SpectrumGrid, buffers: ResidualBuffers, fits: Sequence[ToneFit]) -> list[int]:
-    """Region indices whose residual power exceeds their block's threshold (``cfar_threshold`` first), except
-    next to DC and Nyquist and within ``GUARD_BINS`` of a fitted tone."""
-    excess = buffers.excess
-    np.greater(buffers.cells, buffers.level_column, excess)
-    if not np.count_nonzero(excess):  # the usual case: nothing stands out
-        return []
+def _peaks_off_the_fits(grid: SpectrumGrid, excess: np.ndarray, fits: Sequence[ToneFit]) -> list[int]:
+    """The region indices set in ``excess`` (bins above their CFAR threshold), except next to DC and Nyquist and
+    within ``GUARD_BINS`` of a fitted tone."""
     excess[0, : EDGE_BINS - 1] = False  # next to DC: the window's mean leaks there
     if not np.count_nonzero(excess):
         return []
@@ -219,8 +192,31 @@ def significant_peaks(grid: SpectrumGrid, buffers: ResidualBuffers, fits: Sequen
 
 def residual_spectrum(grid: SpectrumGrid, tables: ResidualTables, buffers: ResidualBuffers,
                       spectrum: SpectrumBuffers, fits: Sequence[ToneFit], *, measured: bool = False,
-                      peaks: bool = True) -> Residual:
-    """The residual of ``fits`` (``subtract_tone_spectra``), its CFAR threshold and (if ``peaks``) its peaks."""
-    power = subtract_tone_spectra(grid, tables, buffers, spectrum, fits, measured)
-    level = cfar_threshold(tables, buffers)
-    return Residual(power, level, significant_peaks(grid, buffers, fits) if peaks else [])
+                      peaks: bool = True) -> list[int]:
+    """What ``fits`` leave of the Hann power, its CFAR threshold, and (if ``peaks``) the bins that stand out.
+
+    Sets ``spectrum.residual_power`` (the measured power on entry if ``measured``) to the power with each fitted
+    tone's exact Hann spectrum subtracted over ±``MODEL_BINS`` bins, and ``buffers.threshold`` to ``peak_threshold``
+    × the CFAR noise mean per block of ``CFAR_BLOCK`` bins.
+
+    Returns
+    -------
+    list of int
+        The region indices whose residual power exceeds their block's threshold, except next to DC and Nyquist
+        and within ``GUARD_BINS`` of a fitted tone (empty unless ``peaks``).
+    """
+    if not measured:
+        np.add(spectrum.squares_re, spectrum.squares_im, spectrum.residual_power)
+    _subtract_tone_spectra(grid, tables, buffers, spectrum, fits)
+    buffers.cells.dot(_ONES, buffers.sums)  # CFAR: the blocks 2 and 3 away on either side
+    threshold = buffers.threshold
+    np.add(buffers.pairs_left, buffers.pairs_right, buffers.pairs)  # blocks b−3 + b−2, …, b+2 + b+3
+    np.add(buffers.pairs_low, buffers.pairs_high, threshold)
+    np.multiply(threshold, tables.cfar_scale, threshold)
+    if not peaks:
+        return []
+    excess = buffers.excess
+    np.greater(buffers.cells, buffers.threshold_column, excess)
+    if not np.count_nonzero(excess):  # the usual case: nothing stands out
+        return []
+    return _peaks_off_the_fits(grid, excess, fits)

@@ -23,19 +23,6 @@ MIN_NOISE_BINS = 8
 EDGE_BINS = 3
 
 
-def rfft_in_place(x: np.ndarray) -> None:
-    """Unnormalised real FFT of a contiguous 1-D float64 array, in place, in FFTPACK's half-complex order.
-
-    ``x`` becomes X₀, Re X₁, Im X₁, Re X₂, Im X₂, …: bins 1 … (N − 1)//2 are interleaved complex values from
-    ``x[1]`` on. Of the public FFTs, ``scipy.fftpack.rfft`` with ``overwrite_x`` costs least per call here (no
-    backend dispatch, no output array): 11.3 µs against 14.1 (``scipy.fft.rfft``) and 14.9 (``numpy.fft.rfft``
-    with ``out=``) at N = 2048, 19.9 against 24.1 and 25.0 at 4096.
-    """
-    result = scipy.fftpack.rfft(x, overwrite_x=True)
-    if result is not x:  # pragma: no cover - a scipy that does not transform in place
-        x[...] = result
-
-
 class SpectrumGrid:
     """The bins of a window of ``n`` samples at ``sample_rate`` and the search ``band`` on them.
 
@@ -98,7 +85,7 @@ class SpectrumBuffers:
         self.centred = centred
         self.centred_next, self.centred_previous = centred[1:], centred[:-1]
         self.equal = np.empty(n - 1, dtype=bool)
-        self.windowed = np.empty(n)  # the Hann-windowed window, then its spectrum (``rfft_in_place``)
+        self.windowed = np.empty(n)  # the Hann-windowed window, then its spectrum (``hann_power_spectrum``)
         self.spectrum_floats = self.windowed[2 * grid.e_lo - 1 : 2 * grid.e_hi + 1]
         self.spectrum = self.spectrum_floats.view(np.complex128)
         self.squares = np.empty(2 * size)
@@ -106,10 +93,6 @@ class SpectrumBuffers:
         self.residual_power = np.empty(size)
         self.band = self.residual_power[grid.s_lo : grid.s_hi + 1]
         self.power = np.empty(size)
-
-    def has_repeated_samples(self) -> bool:
-        """True when two consecutive samples of the window are equal (a necessary sign of saturation)."""
-        return bool(np.count_nonzero(np.equal(self.centred_next, self.centred_previous, self.equal)))
 
 
 def hann_power_spectrum(grid: SpectrumGrid, buffers: SpectrumBuffers) -> None:
@@ -119,7 +102,11 @@ def hann_power_spectrum(grid: SpectrumGrid, buffers: SpectrumBuffers) -> None:
     measured power |X_k|² [measured quantity² · samples²], until the fitted tones are subtracted).
     """
     np.multiply(buffers.centred, grid.window, buffers.windowed)
-    rfft_in_place(buffers.windowed)
+    # In place, in FFTPACK's half-complex order X₀, Re X₁, Im X₁, Re X₂, …: ``spectrum_floats`` and ``spectrum`` view
+    # bins e_lo … e_hi of it. Of the public FFTs this call costs least here (no backend dispatch, no output array):
+    # 11.3 µs against 14.1 (scipy.fft.rfft) and 14.9 (numpy.fft.rfft with out=) at N = 2048; 19.9, 24.1 and 25.0 at
+    # 4096.
+    scipy.fftpack.rfft(buffers.windowed, overwrite_x=True)
     np.multiply(buffers.spectrum_floats, buffers.spectrum_floats, buffers.squares)
     np.add(buffers.squares_re, buffers.squares_im, buffers.residual_power)
 
