@@ -351,3 +351,17 @@ def test_block_moments_match_the_direct_sums(n):
         direct = np.array([np.sum((2 * m / n) ** p * buffers.centred * np.exp(1j * omega * m)) for p in range(6)])
         # Rounding of sums of N terms of size ~1: well below 1e-9 of the largest moment.
         assert np.allclose(z, direct, rtol=0, atol=1e-9 * np.abs(direct).max())
+
+
+@pytest.mark.parametrize("n", [100, 2048, 3001])  # even and odd: FFTPACK's half-complex order differs at the end
+def test_hann_spectrum_in_place_is_numpys_rfft(n):
+    # hann_power_spectrum transforms its windowed buffer in place (scipy.fftpack); its views must hold the spectrum.
+    from frictiondamper_ros.signals.tone.spectrum import SpectrumBuffers, SpectrumGrid, hann_power_spectrum
+
+    grid = SpectrumGrid(n, FS, (400.0, 10_000.0))
+    buffers = SpectrumBuffers(grid, np.random.default_rng(n).standard_normal(n))
+    hann_power_spectrum(grid, buffers)
+    expected = np.fft.rfft(buffers.centred * grid.window)[grid.e_lo : grid.e_hi + 1]
+    scale = np.abs(expected).max()
+    assert np.allclose(buffers.spectrum / scale, expected / scale, rtol=0, atol=1e-13)
+    assert np.allclose(buffers.residual_power, np.abs(expected) ** 2, rtol=1e-12, atol=1e-12 * scale**2)
