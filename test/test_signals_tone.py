@@ -320,19 +320,18 @@ def test_small_linear_solve_matches_numpy():
         solve_small([[1.0, 2.0], [2.0, 4.0]], [1.0, 1.0])
 
 
-def test_results_are_ordinary_frozen_dataclasses():
-    # Results are ordinary frozen dataclasses: exactly their fields, rebuilt equal and equally hashed, immutable.
-    import dataclasses
-
+def test_results_are_ordinary_named_tuples():
+    # Results are ordinary NamedTuples: exactly their fields, rebuilt equal and equally hashed, immutable.
     x = tones(2048, [(1234.5, 1.0, 0.2), (2469.0, 0.2, 1.0)], noise=1e-3, seed=2)
     analysis = ToneEstimator(FS, window_size=2048).analyse(x)
     (tone,) = analysis.tones
     assert tone.harmonics
     for result in (analysis, tone):
         cls = type(result)
-        assert set(vars(result)) == {field.name for field in dataclasses.fields(cls)}
-        assert cls(**vars(result)) == result and hash(cls(**vars(result))) == hash(result)
-        with pytest.raises(dataclasses.FrozenInstanceError):
+        assert tuple(result._asdict()) == cls._fields
+        assert cls(**result._asdict()) == result and hash(cls(**result._asdict())) == hash(result)
+        assert result._replace(tonality=0.0).tonality == 0.0 and result.tonality != 0.0
+        with pytest.raises(AttributeError):
             result.tonality = 0.0
 
 

@@ -1,10 +1,13 @@
-"""The estimator's results: one ``Tone`` per wheel mode, one ``ToneAnalysis`` per window; the critical bandwidth."""
+"""The estimator's results: one ``Tone`` per wheel mode, one ``ToneAnalysis`` per window; the critical bandwidth.
+
+Both are ``NamedTuple``s (immutable, named fields, ``_asdict``/``_replace``): one is built per window, and a
+NamedTuple costs a fraction of a frozen dataclass's ``__init__`` there.
+"""
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
-from typing import Literal, get_args
+from typing import Literal, NamedTuple, get_args
 
 Quantity = Literal["acceleration", "velocity", "displacement"]
 QUANTITIES: tuple[str, ...] = get_args(Quantity)
@@ -12,8 +15,7 @@ QUANTITIES: tuple[str, ...] = get_args(Quantity)
 DISPLACEMENT_ORDER = {"acceleration": 2, "velocity": 1, "displacement": 0}
 
 
-@dataclass(frozen=True)
-class Tone:
+class Tone(NamedTuple):
     """One tonal component (a wheel mode) of a window.
 
     Attributes
@@ -58,8 +60,7 @@ class Tone:
         return 10.0 * math.log10(self.snr) if self.snr > 0.0 else -math.inf
 
 
-@dataclass(frozen=True)
-class ToneAnalysis:
+class ToneAnalysis(NamedTuple):
     """The analysis of one window.
 
     Attributes
