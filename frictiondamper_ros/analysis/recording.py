@@ -50,6 +50,8 @@ class RecordingAnalysis:
         Every window's (and rejected chunk's) ``/diagnostics`` record, in order.
     output : Path or None
         The output bag, when one was written.
+    end_time_ns : int or None
+        Its last log time [ns since the epoch] (None without messages): with ``start_time_ns``, its duration.
     """
 
     bag: Path
@@ -57,6 +59,7 @@ class RecordingAnalysis:
     summary: ReplaySummary
     records: tuple[DiagnosticRecord, ...]
     output: Path | None
+    end_time_ns: int | None = None
 
 
 def vibration_chunks(bag: BagReader | str | Path, topic: str = VIBRATION_TOPIC, *,
@@ -129,8 +132,8 @@ def analyse_recording(bag: str | Path, config: MonitorConfig | None = None, *, o
         finally:
             if writer is not None:
                 writer.close()
-        start_time_ns = reader.start_time_ns
+        start_time_ns, end_time_ns = reader.start_time_ns, reader.end_time_ns
     if csv_path is not None:
         write_csv(records, csv_path)
     return RecordingAnalysis(Path(bag), start_time_ns, summarise(records), tuple(records),
-                             Path(output) if output is not None else None)
+                             Path(output) if output is not None else None, end_time_ns)

@@ -1,0 +1,283 @@
+"""Fleet analysis: many recordings on a Dask cluster, one task per recording, results as a Parquet dataset.
+
+:func:`analyse_fleet` (the driver) submits :func:`analyse_for_fleet` (the task) once per recording to a
+``dask.distributed`` cluster: by default a :class:`~distributed.LocalCluster` of single-threaded worker processes
+on loopback, one per available CPU, or an existing scheduler whose workers have this package installed and see the
+recordings and the results directory at the same paths. The task is :func:`analyse_recording`, unchanged, in the
+worker's process (parallelism is across recordings, never inside one); its window rows go straight to that
+recording's Parquet file, and only the one-row summary travels back to the driver.
+
+- **Lazy submission**: at most ``2 × worker threads`` tasks are in flight; each finished one is replaced from the
+  list (:class:`distributed.as_completed`), so a hundred thousand recordings never sit in the scheduler at once.
+- **Resumable**: a recording whose windows file holds the same analysis key (:func:`archive.analysis_key`) is
+  skipped, its stored summary reused; ``force`` redoes it.
+- **Fault-tolerant**: a recording that cannot be read is one ``failed`` summary row with its error; a task whose
+  worker dies is retried (``retries``) and then reported as failed; the batch goes on either way.
+- **Atomic**: every file is written under a hidden name and renamed, so an interruption leaves complete files only.
+
+Requires the ``fleet`` extra (``dask[distributed]``, ``pyarrow``, ``tqdm``).
+"""
+
+from __future__ import annotations
+
+import logging
+import os
+import shutil
+import time
+from collections.abc import Callable, Iterator, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from distributed import Client, Future, LocalCluster, as_completed
+
+from frictiondamper_ros import __version__
+from frictiondamper_ros.analysis.archive import Recording, analysis_key, data_digest
+from frictiondamper_ros.analysis.recording import analyse_recording
+from frictiondamper_ros.analysis.results import (
+    BAGS_FOLDER,
+    SUMMARY_FILE,
+    WINDOWS_FOLDER,
+    failure_row,
+    stored_summary,
+    summary_row,
+    summary_table,
+    temporary_sibling,
+    window_table,
+    write_parquet,
+    write_windows,
+)
+from frictiondamper_ros.monitor import MonitorConfig
+from frictiondamper_ros.monitor.topics import VIBRATION_TOPIC
+
+#: Tasks in flight per worker thread: enough to keep every worker busy while the driver handles a result.
+IN_FLIGHT_PER_THREAD = 2
+#: Times the scheduler reruns a task whose worker died before the recording counts as failed.
+TASK_RETRIES = 2
+
+
+@dataclass(frozen=True)
+class FleetSettings:
+    """What every task of one fleet run shares.
+
+    Attributes
+    ----------
+    output : Path
+        The results directory (absolute: workers write there).
+    config : MonitorConfig
+        The pipeline configuration.
+    topic : str
+        The vibration topic.
+    recover : bool
+        Analyse the intact part of damaged recordings.
+    bags : bool
+        Also write each recording's output bag under ``output/bags``.
+    force : bool
+        Redo recordings already analysed with the same key.
+    """
+
+    output: Path
+    config: MonitorConfig = field(default_factory=MonitorConfig)
+    topic: str = VIBRATION_TOPIC
+    recover: bool = False
+    bags: bool = False
+    force: bool = False
+
+    def key(self, data: str) -> str:
+        """The analysis key of a recording whose data digest is ``data``."""
+        return analysis_key(data, self.config.to_parameters(), {"topic": self.topic, "recover": self.recover})
+
+
+def _replace_directory(source: Path, target: Path) -> None:
+    """Move the complete directory ``source`` to ``target``, replacing an older one there."""
+    if target.exists():
+        old = temporary_sibling(target)
+        target.rename(old)
+        source.rename(target)
+        shutil.rmtree(old, ignore_errors=True)
+    else:
+        source.rename(target)
+
+
+def analyse_for_fleet(recording: Recording, settings: FleetSettings) -> dict[str, Any]:
+    """The task: analyse one recording into ``settings.output`` unless already done, and return its summary row.
+
+    Never raises for a bad recording: any error while reading or analysing it becomes a ``failed`` row (and
+    removes an older windows file of the same recording, which would otherwise outlive its recording's data).
+    """
+    start = time.perf_counter()
+    windows_name = f"{WINDOWS_FOLDER}/{recording.identifier}.parquet"
+    windows_path = settings.output / windows_name
+    bag_name = f"{BAGS_FOLDER}/{recording.identifier}" if settings.bags else None
+    bag_path = settings.output / bag_name if bag_name else None
+    identity = {"recording": recording.name, "path": str(recording.path)}
+    key = None
+    temporary_bag = None
+    try:
+        key = settings.key(data_digest(recording))
+        if not settings.force:
+            stored = stored_summary(windows_path, key)
+            if stored is not None and (bag_path is None or (bag_path / "metadata.yaml").is_file()):
+                return {**stored, **identity, "status": "skipped"}
+        temporary_bag = temporary_sibling(bag_path) if bag_path is not None else None
+        analysis = analyse_recording(recording.path, settings.config, output=temporary_bag, topic=settings.topic,
+                                     recover=settings.recover)
+        windows = window_table(analysis.records, recording.name, settings.topic, analysis.start_time_ns or 0)
+        row = summary_row(**identity, key=key, summary=analysis.summary, windows=windows,
+                          start_time_ns=analysis.start_time_ns, end_time_ns=analysis.end_time_ns,
+                          windows_file=windows_name, output_bag=bag_name, analysis_s=time.perf_counter() - start,
+                          version=__version__)
+        if temporary_bag is not None:
+            _replace_directory(temporary_bag, bag_path)
+        write_windows(windows_path, windows, key, row)  # last: its presence says the recording is done
+        return row
+    except Exception as error:  # one recording's failure, whatever it is, is reported in its row, not raised
+        windows_path.unlink(missing_ok=True)
+        return failure_row(**identity, error=f"{type(error).__name__}: {error}", key=key,
+                           analysis_s=time.perf_counter() - start, version=__version__)
+    finally:
+        if temporary_bag is not None and temporary_bag.exists():
+            shutil.rmtree(temporary_bag, ignore_errors=True)
+
+
+@dataclass
+class FleetProgress:
+    """Running totals of a fleet run, handed to the progress callback after each recording."""
+
+    total: int
+    done: int = 0
+    analysed: int = 0
+    skipped: int = 0
+    failed: int = 0
+    recording_seconds: float = 0.0  # of the recordings analysed (not skipped) so far
+    started: float = field(default_factory=time.perf_counter)
+
+    @property
+    def throughput(self) -> float:
+        """Recording-seconds analysed per wall-clock second since the start."""
+        elapsed = time.perf_counter() - self.started
+        return self.recording_seconds / elapsed if elapsed > 0 else 0.0
+
+    def count(self, row: dict[str, Any]) -> None:
+        self.done += 1
+        if row["status"] == "failed":
+            self.failed += 1
+        elif row["status"] == "skipped":
+            self.skipped += 1
+        else:
+            self.analysed += 1
+            self.recording_seconds += row.get("duration_s") or 0.0
+
+
+@dataclass(frozen=True)
+class FleetRun:
+    """What :func:`analyse_fleet` did.
+
+    Attributes
+    ----------
+    rows : list of dict
+        The summary rows, in the recordings' order (only those finished when interrupted).
+    progress : FleetProgress
+        The totals.
+    wall_s : float
+        Wall-clock time of the run, cluster start-up included [s].
+    summary_path : Path
+        ``recordings.parquet``.
+    """
+
+    rows: list[dict[str, Any]]
+    progress: FleetProgress
+    wall_s: float
+    summary_path: Path
+
+
+def available_cpus() -> int:
+    """CPUs this process may run on (its affinity mask where the platform has one)."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # not Linux
+        return os.cpu_count() or 1
+
+
+def _dashboard_address() -> str | None:
+    """Loopback, any free port, when the dashboard can be served (it needs bokeh); otherwise no dashboard."""
+    try:
+        import bokeh  # noqa: F401
+    except ImportError:
+        return None
+    return "127.0.0.1:0"
+
+
+def start_client(*, workers: int | None = None, scheduler: str | None = None) -> Client:
+    """A client of ``scheduler``, or of a new loopback :class:`LocalCluster` of ``workers`` single-threaded worker
+    processes (default one per available CPU). The caller closes it (and its cluster: ``client.cluster``)."""
+    if scheduler is not None:
+        return Client(scheduler)
+    cluster = LocalCluster(n_workers=workers or available_cpus(), threads_per_worker=1, processes=True,
+                           host="127.0.0.1", dashboard_address=_dashboard_address(), silence_logs=logging.ERROR)
+    return Client(cluster)
+
+
+def close_client(client: Client) -> None:
+    """Close a client from :func:`start_client`, and its local cluster if it made one."""
+    cluster = client.cluster
+    client.close()
+    if cluster is not None:
+        cluster.close()
+
+
+def analyse_fleet(recordings: Sequence[Recording], settings: FleetSettings, client: Client, *,
+                  on_progress: Callable[[FleetProgress, dict[str, Any]], None] | None = None) -> FleetRun:
+    """Analyse ``recordings`` on ``client``'s cluster into ``settings.output``; write ``recordings.parquet``.
+
+    Raises
+    ------
+    KeyboardInterrupt
+        After cancelling the tasks in flight and writing the summary of the recordings finished so far (the
+        files already in place are complete; the rest are redone by the next run).
+    """
+    started = time.perf_counter()
+    output = settings.output
+    (output / WINDOWS_FOLDER).mkdir(parents=True, exist_ok=True)
+    if settings.bags:
+        (output / BAGS_FOLDER).mkdir(exist_ok=True)
+    progress = FleetProgress(total=len(recordings))
+    rows: dict[int, dict[str, Any]] = {}
+    threads = sum(client.nthreads().values()) or 1
+    in_flight: dict[Future, int] = {}
+    queue: Iterator[tuple[int, Recording]] = iter(enumerate(recordings))
+    finished = as_completed()
+
+    def submit_next() -> None:
+        item = next(queue, None)
+        if item is not None:
+            index, recording = item
+            future = client.submit(analyse_for_fleet, recording, settings, key=f"analyse-{recording.identifier}-"
+                                   f"{os.urandom(4).hex()}", retries=TASK_RETRIES, pure=False)
+            in_flight[future] = index
+            finished.add(future)
+
+    try:
+        for _ in range(IN_FLIGHT_PER_THREAD * threads):
+            submit_next()
+        for future in finished:
+            index = in_flight.pop(future)
+            recording = recordings[index]
+            try:
+                row = future.result()
+            except Exception as error:  # the task itself never raises: this is its worker dying, or the cluster
+                row = failure_row(recording=recording.name, path=str(recording.path), version=__version__,
+                                  error=f"worker lost ({type(error).__name__}: {error})")
+            future.release()
+            rows[index] = row
+            progress.count(row)
+            if on_progress is not None:
+                on_progress(progress, row)
+            submit_next()
+    except KeyboardInterrupt:
+        client.cancel(list(in_flight))
+        raise
+    finally:
+        ordered = [rows[index] for index in sorted(rows)]
+        summary_path = write_parquet(summary_table(ordered), output / SUMMARY_FILE)
+    return FleetRun(ordered, progress, time.perf_counter() - started, summary_path)
