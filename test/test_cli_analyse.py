@@ -57,6 +57,7 @@ def test_several_recordings_and_json():
 
 
 def test_bad_use():
-    assert run_cli(str(QUIET), str(SQUEAL), "-o", "/tmp/never").returncode == 2  # one output bag, one recording
+    assert run_cli(str(QUIET), str(SQUEAL), "--csv", "/tmp/never.csv").returncode == 2  # one CSV, one recording
+    assert run_cli(str(QUIET), "--force").returncode == 2  # fleet options need -o OUT
     assert run_cli(str(ROOT / "bags" / "nope")).returncode == 1
     assert run_cli().returncode == 2  # argparse: BAG is required

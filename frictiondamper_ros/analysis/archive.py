@@ -89,7 +89,8 @@ def find_recordings(arguments: Iterable[str | os.PathLike[str]], *, exclude: str
     arguments : paths or glob patterns
         A bag directory (with ``metadata.yaml``) or an ``.mcap`` file is one recording; any other directory is
         searched recursively for both (without descending into a bag directory or a hidden folder); a pattern
-        with ``*``, ``?`` or ``[`` that names no existing path is expanded (``**`` recursively).
+        with ``*``, ``?`` or ``[`` that names no existing path is expanded (``**`` recursively) to the folders
+        and ``.mcap`` files it matches.
     exclude : path, optional
         A folder never searched (the results directory, whose output bags are not recordings to analyse).
 
@@ -102,9 +103,10 @@ def find_recordings(arguments: Iterable[str | os.PathLike[str]], *, exclude: str
     found: dict[Path, Recording] = {}
     for argument in arguments:
         text = os.fspath(argument)
-        if not Path(text).exists() and _GLOB_CHARACTERS.search(text):
-            candidates = sorted(glob.glob(text, recursive=True))
-        else:
+        if not Path(text).exists() and _GLOB_CHARACTERS.search(text):  # a pattern matches folders and .mcap files
+            candidates = [match for match in sorted(glob.glob(text, recursive=True))
+                          if Path(match).is_dir() or match.endswith(".mcap")]
+        else:  # a named file is a recording whatever its suffix
             candidates = [text]
         if not candidates or not Path(candidates[0]).exists():
             raise FileNotFoundError(f"{text}: no such recording, folder or matching path")

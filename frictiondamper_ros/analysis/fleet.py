@@ -118,7 +118,7 @@ def analyse_for_fleet(recording: Recording, settings: FleetSettings) -> dict[str
         if not settings.force:
             stored = stored_summary(windows_path, key)
             if stored is not None and (bag_path is None or (bag_path / "metadata.yaml").is_file()):
-                return {**stored, **identity, "status": "skipped"}
+                return {**stored, "path": str(recording.path), "status": "skipped"}  # its windows' recording
         temporary_bag = temporary_sibling(bag_path) if bag_path is not None else None
         analysis = analyse_recording(recording.path, settings.config, output=temporary_bag, topic=settings.topic,
                                      recover=settings.recover)
@@ -199,13 +199,20 @@ def available_cpus() -> int:
         return os.cpu_count() or 1
 
 
-def _dashboard_address() -> str | None:
-    """Loopback, any free port, when the dashboard can be served (it needs bokeh); otherwise no dashboard."""
+def _dashboard_served() -> bool:
+    """Whether this machine can serve Dask's dashboard (it needs bokeh)."""
     try:
         import bokeh  # noqa: F401
     except ImportError:
+        return False
+    return True
+
+
+def dashboard_link(client: Client) -> str | None:
+    """The address of the cluster's dashboard, None when it has none."""
+    if client.cluster is not None and not _dashboard_served():
         return None
-    return "127.0.0.1:0"
+    return client.dashboard_link if "dashboard" in client.scheduler_info().get("services", {}) else None
 
 
 def start_client(*, workers: int | None = None, scheduler: str | None = None) -> Client:
@@ -213,8 +220,9 @@ def start_client(*, workers: int | None = None, scheduler: str | None = None) ->
     processes (default one per available CPU). The caller closes it (and its cluster: ``client.cluster``)."""
     if scheduler is not None:
         return Client(scheduler)
+    dashboard = "127.0.0.1:0" if _dashboard_served() else None  # loopback only, any free port
     cluster = LocalCluster(n_workers=workers or available_cpus(), threads_per_worker=1, processes=True,
-                           host="127.0.0.1", dashboard_address=_dashboard_address(), silence_logs=logging.ERROR)
+                           host="127.0.0.1", dashboard_address=dashboard, silence_logs=logging.ERROR)
     return Client(cluster)
 
 
