@@ -18,6 +18,8 @@ def _share_tree(folder: str) -> list[tuple[str, list[str]]]:
     return sorted(entries.items())
 
 
+FLEET = ["dask[distributed]>=2024.1", "pyarrow>=14", "tqdm>=4.60"]
+
 setup(
     name=package_name,
     version="0.1.0",
@@ -36,7 +38,10 @@ setup(
     extras_require={
         "ros": ["ros-jazzy-rclpy[fastrtps]>=7.1", "ros-jazzy-common-interfaces>=5.3"],
         "plot": ["matplotlib>=3.7"],
+        # Fleet analysis: many recordings on a Dask cluster, results as Parquet (frictiondamper_ros.analysis.fleet).
+        "fleet": FLEET,
         "test": [
+            *FLEET,  # so that CI runs the fleet tests
             "pytest>=7",
             "hypothesis>=6",
             "catkin_pkg>=1.0",

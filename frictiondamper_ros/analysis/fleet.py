@@ -112,14 +112,14 @@ def analyse_for_fleet(recording: Recording, settings: FleetSettings) -> dict[str
     bag_path = settings.output / bag_name if bag_name else None
     identity = {"recording": recording.name, "path": str(recording.path)}
     key = None
-    temporary_bag = None
+    staging = temporary_sibling(bag_path) if bag_path is not None else None  # the bag is written in there first
     try:
         key = settings.key(data_digest(recording))
         if not settings.force:
             stored = stored_summary(windows_path, key)
             if stored is not None and (bag_path is None or (bag_path / "metadata.yaml").is_file()):
                 return {**stored, "path": str(recording.path), "status": "skipped"}  # its windows' recording
-        temporary_bag = temporary_sibling(bag_path) if bag_path is not None else None
+        temporary_bag = staging / bag_path.name if staging is not None else None  # its files named as the bag's
         analysis = analyse_recording(recording.path, settings.config, output=temporary_bag, topic=settings.topic,
                                      recover=settings.recover)
         windows = window_table(analysis.records, recording.name, settings.topic, analysis.start_time_ns or 0)
@@ -136,8 +136,8 @@ def analyse_for_fleet(recording: Recording, settings: FleetSettings) -> dict[str
         return failure_row(**identity, error=f"{type(error).__name__}: {error}", key=key,
                            analysis_s=time.perf_counter() - start, version=__version__)
     finally:
-        if temporary_bag is not None and temporary_bag.exists():
-            shutil.rmtree(temporary_bag, ignore_errors=True)
+        if staging is not None and staging.exists():
+            shutil.rmtree(staging, ignore_errors=True)
 
 
 @dataclass

@@ -1,0 +1,173 @@
+"""Fleet analysis on a local Dask cluster of two worker processes, over an archive the scenario simulator writes.
+
+What the fleet finds must be what analysing each recording alone finds; a corrupt recording is one failed row and
+the rest complete; a second run skips everything, ``force`` redoes it. Skipped when the fleet extra is absent.
+"""
+
+from __future__ import annotations
+
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+pytest.importorskip("distributed")
+pa = pytest.importorskip("pyarrow")
+pq = pytest.importorskip("pyarrow.parquet")
+
+from frictiondamper_ros.analysis import analyse_recording  # noqa: E402
+from frictiondamper_ros.analysis.archive import Recording, data_digest, find_recordings  # noqa: E402
+from frictiondamper_ros.analysis.fleet import FleetSettings, analyse_fleet, close_client, start_client  # noqa: E402
+from frictiondamper_ros.analysis.results import (  # noqa: E402
+    SUMMARY_FILE,
+    SUMMARY_SCHEMA,
+    WINDOW_SCHEMA,
+    window_table,
+    write_parquet,
+)
+from frictiondamper_ros.monitor.topics import VIBRATION_TOPIC  # noqa: E402
+from frictiondamper_ros.scenario.fleet import write_archive  # noqa: E402
+
+DURATION = 1.5  # s per recording: enough for an onset, a steady squeal and a decay
+
+
+@pytest.fixture(scope="module")
+def archive(tmp_path_factory) -> tuple[Path, list, Path]:
+    """Four generated recordings (three squeal), a loose copy of one as a single .mcap, and a truncated file."""
+    folder = tmp_path_factory.mktemp("archive")
+    truth = write_archive(folder, 4, DURATION)
+    source = next(truth[0].path.glob("*.mcap"))
+    shutil.copy(source, folder / "loose.mcap")
+    broken = folder / "train1" / "broken.mcap"
+    broken.parent.mkdir()
+    broken.write_bytes(source.read_bytes()[: source.stat().st_size // 3])
+    return folder, truth, broken
+
+
+@pytest.fixture(scope="module")
+def client():
+    client = start_client(workers=2)
+    yield client
+    close_client(client)
+
+
+def test_find_recordings(archive, tmp_path):
+    folder, truth, broken = archive
+    found = find_recordings([folder])
+    assert [r.path for r in found] == [folder / "loose.mcap", *(t.path for t in truth), broken]
+    # A glob, a bag named twice and a results folder inside the archive: each recording once, the results never.
+    (folder / "results" / "bags" / "old").mkdir(parents=True)
+    (folder / "results" / "bags" / "old" / "metadata.yaml").write_text("")
+    again = find_recordings([str(folder / "train*"), truth[0].path, folder], exclude=folder / "results")
+    assert sorted(r.path for r in again) == sorted(r.path for r in found)
+    assert len({r.identifier for r in again}) == len(again)
+    shutil.rmtree(folder / "results")
+    with pytest.raises(FileNotFoundError, match="nope"):
+        find_recordings([folder / "nope*"])
+
+
+def test_key_follows_the_bytes_not_the_file(archive, tmp_path):
+    _, truth, _ = archive
+    original = Recording(truth[0].path, "a")
+    copy = tmp_path / "copy"
+    shutil.copytree(truth[0].path, copy)  # another path, another date, the same bytes
+    assert data_digest(Recording(copy, "b")) == data_digest(original)
+    mcap = next(copy.glob("*.mcap"))
+    data = bytearray(mcap.read_bytes())
+    data[len(data) // 2] ^= 1
+    mcap.write_bytes(bytes(data))
+    assert data_digest(Recording(copy, "b")) != data_digest(original)
+    settings = FleetSettings(tmp_path)
+    assert settings.key("x") != FleetSettings(tmp_path, topic="/other").key("x")
+
+
+def _windows(out: Path, row: dict) -> pa.Table:
+    return pq.read_table(out / row["windows_file"]).replace_schema_metadata(None)
+
+
+def test_fleet_equals_one_recording_at_a_time_and_resumes(archive, client, tmp_path):
+    folder, truth, broken = archive
+    recordings = find_recordings([folder])
+    out = tmp_path / "out"
+    run = analyse_fleet(recordings, FleetSettings(out, bags=True), client)
+    rows = {row["path"]: row for row in run.rows}
+    assert len(run.rows) == len(recordings) == 6
+    # The corrupt recording is one failed row naming its damage; every other recording completed.
+    failed = rows[str(broken)]
+    assert failed["status"] == "failed" and "broken.mcap" in failed["error"] and failed["windows_file"] is None
+    assert run.progress.failed == 1 and run.progress.analysed == 5
+    for recording in recordings:
+        if recording.path == broken:
+            continue
+        row = rows[str(recording.path)]
+        alone = analyse_recording(recording.path)
+        assert _windows(out, row).equals(window_table(alone.records, recording.name, VIBRATION_TOPIC,
+                                                      alone.start_time_ns))
+        assert row["windows"] == alone.summary.windows and row["squeal_interval_count"] == len(alone.summary.intervals)
+        assert (out / row["output_bag"] / "metadata.yaml").is_file()
+    for item in truth:  # the summary finds the squeal where the simulator put it
+        row = rows[str(item.path)]
+        assert abs(row["duration_s"] - DURATION) < 0.05
+        if item.squeal_frequency is None:
+            assert row["squeal_fraction"] == 0.0 and row["dominant_frequencies_hz"] == []
+        else:
+            assert row["squeal_fraction"] > 0.2 and row["optimal_normal_force_median_n"] > 0
+            assert abs(row["dominant_frequencies_hz"][0] / item.squeal_frequency - 1) < 0.02
+    # The dataset reads without this package: a summary row per recording, the windows as one dataset.
+    summary = pq.read_table(out / SUMMARY_FILE)
+    assert summary.schema.equals(SUMMARY_SCHEMA) and summary.num_rows == 6
+    assert pq.read_table(out / "windows").num_rows == sum(r["windows"] or 0 for r in run.rows)
+    assert not [p for p in out.rglob("*") if p.name.startswith(".")]  # no temporary left
+
+    stamps = {p: p.stat().st_mtime_ns for p in (out / "windows").iterdir()}
+    again = analyse_fleet(recordings, FleetSettings(out, bags=True), client)
+    assert [r["status"] for r in again.rows] == ["failed" if r["status"] == "failed" else "skipped" for r in run.rows]
+    assert {p: p.stat().st_mtime_ns for p in (out / "windows").iterdir()} == stamps  # nothing rewritten
+    assert [r["windows"] for r in again.rows] == [r["windows"] for r in run.rows]
+
+    forced = analyse_fleet(recordings[:2], FleetSettings(out, force=True), client)
+    assert [r["status"] for r in forced.rows] == ["analysed", "analysed"]
+    assert pq.read_table(out / SUMMARY_FILE).num_rows == 2  # the summary is the last run's
+
+
+def test_command_line(archive, tmp_path):
+    folder, _, _ = archive
+    out = tmp_path / "out"
+    command = [sys.executable, "-m", "frictiondamper_ros.cli.main", "analyse", str(folder), "-o", str(out),
+               "--workers", "2"]
+    done = subprocess.run(command, capture_output=True, text=True, timeout=120)
+    assert done.returncode == 1, done.stderr  # one recording failed
+    assert "broken.mcap" in done.stderr and "6 recordings: 5 analysed, 0 skipped, 1 failed" in done.stdout
+    report = subprocess.run([sys.executable, "-m", "frictiondamper_ros.cli.main", "report", str(out), "--out",
+                             str(tmp_path / "report"), "--csv-only"], capture_output=True, text=True, timeout=120)
+    assert report.returncode == 0, report.stderr
+    assert {p.name for p in (tmp_path / "report").iterdir()} >= {"fleet_occurrence.csv", "fleet_distributions.csv",
+                                                                 "fleet_failures.csv"}
+    assert "broken.mcap" in (tmp_path / "report" / "fleet_failures.csv").read_text()
+
+
+def test_without_the_extra_a_clear_message(archive, tmp_path):
+    folder, _, _ = archive
+    script = ("import sys; sys.modules['distributed'] = None\n"
+              "from frictiondamper_ros.cli.main import main\n"
+              f"sys.exit(main(['analyse', {str(folder)!r}, '-o', {str(tmp_path / 'out')!r}, '-q']))\n")
+    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=60)
+    assert done.returncode == 2
+    assert "pip install 'frictiondamper_ros[fleet]'" in done.stderr and "distributed" in done.stderr
+
+
+def test_result_files_are_replaced_whole(tmp_path, monkeypatch):
+    path = tmp_path / "t.parquet"
+    write_parquet(WINDOW_SCHEMA.empty_table(), path)
+
+    def interrupted_write(table, where, **options):
+        Path(where).write_bytes(b"PAR1 half a file")
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(pq, "write_table", interrupted_write)
+    with pytest.raises(KeyboardInterrupt):  # an interrupted write leaves the old file whole and no temporary
+        write_parquet(SUMMARY_SCHEMA.empty_table(), path)
+    monkeypatch.undo()
+    assert [p.name for p in tmp_path.iterdir()] == ["t.parquet"] and pq.read_table(path).schema.equals(WINDOW_SCHEMA)
