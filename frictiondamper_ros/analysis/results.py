@@ -273,6 +273,17 @@ class FleetResults:
     summary: pa.Table
     squeal_windows: pa.Table
 
+    def rows(self) -> list[dict[str, Any]]:
+        """The summary rows as dicts (times as ns integers: Python's datetime has no nanoseconds)."""
+        schema = pa.schema([field.with_type(pa.int64()) if pa.types.is_timestamp(field.type) else field
+                            for field in self.summary.schema])
+        return self.summary.cast(schema).to_pylist()
+
+    def window_columns(self) -> dict[str, np.ndarray]:
+        """The squeal windows' numeric columns as float arrays (NaN where null)."""
+        return {name: self.squeal_windows[name].to_numpy(zero_copy_only=False).astype(float)
+                for name in FLEET_WINDOW_COLUMNS if pa.types.is_floating(WINDOW_SCHEMA.field(name).type)}
+
 
 #: The window columns the fleet report needs.
 FLEET_WINDOW_COLUMNS = ("recording", "time_s", "mode0_frequency_hz", "mode1_frequency_hz", "power_w",

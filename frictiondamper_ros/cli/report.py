@@ -1,9 +1,15 @@
-"""``frictiondamper report OUTPUT_BAG --out DIR``: charts of a replay's (or a live recording's) monitor output.
+"""``frictiondamper report OUTPUT_BAG --out DIR``: charts of a replay's (or a live recording's) monitor output;
+``frictiondamper report RESULTS [--out DIR]``: the fleet view of a fleet-analysis dataset.
 
 Reads the squeal_monitor ``/diagnostics`` of an output bag (:func:`frictiondamper_ros.analysis.read_diagnostics`) and
 writes ``report_timeseries`` (squeal frequency, amplitude, predicted power, optimal normal force versus time) and
 ``report_operating_points`` (each squeal window's (f_s, e_d) on the e_d(f_s) curve of the physics core at the run's
 r, ζ, γ), each as PNG and CSV, plus ``report_windows.csv`` (one row per window, the node's numbers).
+
+On a results directory of ``frictiondamper analyse PATH... -o RESULTS`` (it holds ``recordings.parquet``; the
+fleet extra) it writes ``fleet_occurrence`` (squeal windows by frequency, squeal fraction by recording, failed
+recordings marked), ``fleet_distributions`` (predicted power and optimal normal force over all squeal windows) and
+``fleet_failures.csv`` (recording, error), into DIR (default RESULTS/report).
 
 Example
 -------
@@ -21,15 +27,20 @@ from pathlib import Path
 def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
     parser = subparsers.add_parser(
         "report",
-        help="chart a monitor output bag: time series and operating points on the e_d curve (PNG + CSV)",
+        help="chart a monitor output bag (time series, operating points on the e_d curve) or a fleet dataset",
         description="From the /diagnostics of an output bag (written by `frictiondamper analyse -o` or "
         "recorded from the live node), write DIR/report_timeseries.{png,csv} (squeal frequency, amplitude, "
         "predicted power and optimal normal force versus time), DIR/report_operating_points.{png,csv} (the squeal "
         "windows' normalized friction and energy on the e_d(f_s) curve at the run's r, ζ, γ) and "
-        "DIR/report_windows.csv (one row per window).",
+        "DIR/report_windows.csv (one row per window). From a fleet results directory (`frictiondamper analyse "
+        "PATH... -o RESULTS`), write the fleet view: DIR/fleet_occurrence.{png,csv} (squeal by frequency and by "
+        "recording), DIR/fleet_distributions.{png,csv} (predicted power, optimal normal force) and "
+        "DIR/fleet_failures.csv.",
     )
-    parser.add_argument("bag", metavar="OUTPUT_BAG", type=Path, help="output bag directory or .mcap file")
-    parser.add_argument("--out", type=Path, required=True, metavar="DIR", help="output directory (created)")
+    parser.add_argument("bag", metavar="OUTPUT_BAG", type=Path,
+                        help="output bag directory or .mcap file, or a fleet results directory")
+    parser.add_argument("--out", type=Path, metavar="DIR",
+                        help="output directory (created; required for a bag, default RESULTS/report for a fleet)")
     parser.add_argument("--csv-only", action="store_true", help="write the CSVs only (no matplotlib needed)")
     parser.set_defaults(func=run)
     return parser
@@ -49,6 +60,10 @@ def run(args: argparse.Namespace) -> int:
         except MatplotlibMissingError as error:
             print(f"frictiondamper report: {error} (or use --csv-only for the CSVs)", file=sys.stderr)
             return 2
+    if (args.bag / "recordings.parquet").is_file():
+        return _fleet_report(args)
+    if args.out is None:
+        return _error("--out DIR is required for an output bag")
     from frictiondamper_ros.analysis import read_diagnostics, summarise, write_csv
     from frictiondamper_ros.bag.reader import BagError
     from frictiondamper_ros.charts.figures import report_operating_points, report_timeseries
@@ -79,3 +94,40 @@ def run(args: argparse.Namespace) -> int:
     print(f"wrote {', '.join(str(p) for p in [*paths, windows_csv])} in {time.perf_counter() - start:.1f} s")
     return 0
 
+
+
+def _fleet_report(args: argparse.Namespace) -> int:
+    import csv
+
+    try:
+        from frictiondamper_ros.analysis.results import read_results
+    except ImportError as error:
+        return _error(f"a fleet report needs the fleet extra ({error.name} is missing): "
+                      "pip install 'frictiondamper_ros[fleet]'")
+    from frictiondamper_ros.charts.fleet import fleet_distributions, fleet_occurrence
+    from frictiondamper_ros.cli.curves import write_outputs
+
+    start = time.perf_counter()
+    out = args.out if args.out is not None else args.bag / "report"
+    try:
+        results = read_results(args.bag)
+    except (OSError, ValueError) as error:  # pyarrow's errors are both
+        return _error(f"cannot read {args.bag}: {error}")
+    rows, windows = results.rows(), results.window_columns()
+    figures = [fleet_occurrence(rows, windows), fleet_distributions(windows)]
+    try:
+        paths = write_outputs(figures, out, csv_only=args.csv_only)
+        failures = out / "fleet_failures.csv"
+        with open(failures, "w", newline="") as handle:
+            writer = csv.writer(handle)
+            writer.writerow(["recording", "path", "error"])
+            writer.writerows([row["recording"], row["path"], row["error"]] for row in rows
+                             if row["status"] == "failed")
+    except (OSError, ValueError) as error:
+        return _error(f"cannot write {out}: {error}")
+    failed = sum(row["status"] == "failed" for row in rows)
+    squealing = sum(bool(row.get("squeal_windows")) for row in rows)
+    print(f"{len(rows)} recordings: {squealing} with squeal, {failed} failed; {len(windows['power_w'])} squeal "
+          f"windows with a prediction")
+    print(f"wrote {', '.join(str(p) for p in [*paths, failures])} in {time.perf_counter() - start:.1f} s")
+    return 0
