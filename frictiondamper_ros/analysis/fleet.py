@@ -215,15 +215,41 @@ def dashboard_link(client: Client) -> str | None:
     return client.dashboard_link if "dashboard" in client.scheduler_info().get("services", {}) else None
 
 
+class WorkerMismatchError(RuntimeError):
+    """A worker of the cluster runs another version of this package than the driver."""
+
+
+def _worker_version() -> str:
+    """Run on each worker at start: import the task's modules (so the first task does not pay for it) and
+    return the package version found there."""
+    import frictiondamper_ros.analysis.fleet  # noqa: F401  (this module, its task and the pipeline below it)
+
+    return __version__
+
+
 def start_client(*, workers: int | None = None, scheduler: str | None = None) -> Client:
     """A client of ``scheduler``, or of a new loopback :class:`LocalCluster` of ``workers`` single-threaded worker
-    processes (default one per available CPU). The caller closes it (and its cluster: ``client.cluster``)."""
+    processes (default one per available CPU), its workers warmed up. The caller closes it (:func:`close_client`).
+
+    Raises
+    ------
+    WorkerMismatchError
+        If a worker has another version of this package (its results would not match their keys).
+    """
     if scheduler is not None:
-        return Client(scheduler)
-    dashboard = "127.0.0.1:0" if _dashboard_served() else None  # loopback only, any free port
-    cluster = LocalCluster(n_workers=workers or available_cpus(), threads_per_worker=1, processes=True,
-                           host="127.0.0.1", dashboard_address=dashboard, silence_logs=logging.ERROR)
-    return Client(cluster)
+        client = Client(scheduler)
+    else:
+        dashboard = "127.0.0.1:0" if _dashboard_served() else None  # loopback only, any free port
+        cluster = LocalCluster(n_workers=workers or available_cpus(), threads_per_worker=1, processes=True,
+                               host="127.0.0.1", dashboard_address=dashboard, silence_logs=logging.ERROR)
+        client = Client(cluster)
+    versions = client.run(_worker_version)
+    others = {worker: version for worker, version in versions.items() if version != __version__}
+    if others:
+        close_client(client)
+        raise WorkerMismatchError(f"workers run frictiondamper_ros {sorted(set(others.values()))}, this driver "
+                                  f"{__version__}: {', '.join(sorted(others))}")
+    return client
 
 
 def close_client(client: Client) -> None:

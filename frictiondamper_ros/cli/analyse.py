@@ -167,6 +167,7 @@ def _run_fleet(args: argparse.Namespace, recordings: list, config: Any) -> int:
 
         from frictiondamper_ros.analysis.fleet import (
             FleetSettings,
+            WorkerMismatchError,
             analyse_fleet,
             close_client,
             dashboard_link,
@@ -183,8 +184,8 @@ def _run_fleet(args: argparse.Namespace, recordings: list, config: Any) -> int:
                              bags=args.write_bags, force=args.force)
     try:
         client = start_client(workers=args.workers, scheduler=args.scheduler)
-    except OSError as error:  # no scheduler at that address, no port to listen on
-        print(f"frictiondamper analyse: cannot reach the Dask cluster: {error}", file=sys.stderr)
+    except (OSError, WorkerMismatchError) as error:  # no scheduler there, no port to listen on, other versions
+        print(f"frictiondamper analyse: cannot use the Dask cluster: {error}", file=sys.stderr)
         return 1
     try:
         if not args.quiet:
