@@ -20,6 +20,7 @@ Requires the ``fleet`` extra (``dask[distributed]``, ``pyarrow``, ``tqdm``).
 
 from __future__ import annotations
 
+import importlib.util
 import logging
 import os
 import shutil
@@ -200,12 +201,8 @@ def available_cpus() -> int:
 
 
 def _dashboard_served() -> bool:
-    """Whether this machine can serve Dask's dashboard (it needs bokeh)."""
-    try:
-        import bokeh  # noqa: F401
-    except ImportError:
-        return False
-    return True
+    """Whether this machine can serve Dask's dashboard (it needs bokeh, which Dask imports itself)."""
+    return importlib.util.find_spec("bokeh") is not None
 
 
 def dashboard_link(client: Client) -> str | None:
