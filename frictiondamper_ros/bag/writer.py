@@ -15,10 +15,19 @@ reason.)
 
 Every finished chunk goes straight to the operating system (no user-space buffer), so a process killed in the
 middle of a recording leaves a file whose finished chunks can be read with ``BagReader(path, recover=True)``.
+A chunk is finished when it reaches ``chunk_size`` bytes or, with ``chunk_duration_ns``, when it spans that much
+log time (or :meth:`BagWriter.end_chunk` finds it that old): what a kill can lose is bounded in time as well as
+in bytes.
+
+A *staged* writer (``staged=True``, for results derived from other files) writes a hidden
+``.NAME_0.mcap.partial`` and gives it its name, with metadata.yaml, only when :meth:`BagWriter.close` finishes
+it; :meth:`BagWriter.abort` (and leaving the ``with`` block on an exception) deletes it. A failed run leaves no
+bag, and an existing bag it was to replace untouched.
 """
 
 from __future__ import annotations
 
+import contextlib
 import os
 from dataclasses import dataclass
 from pathlib import Path
@@ -33,7 +42,7 @@ from frictiondamper_ros.bag.qos import QosProfile, dump_qos_profiles
 from frictiondamper_ros.bag.schema import message_definition, type_description_hash
 from frictiondamper_ros.bag.typesupport import message_serialization, normalize_type_name, type_name_of
 
-__all__ = ["METADATA_VERSION", "BagWriter", "BagWriterError", "normalize_topic_name"]
+__all__ = ["METADATA_VERSION", "BagExistsError", "BagWriter", "BagWriterError", "normalize_topic_name"]
 
 #: rosbag2 metadata version of Jazzy.
 METADATA_VERSION = 9
@@ -46,6 +55,10 @@ class BagWriterError(RuntimeError):
     """The bag cannot be written as asked (existing bag, unknown topic, closed writer)."""
 
 
+class BagExistsError(BagWriterError):
+    """A bag is already there and ``overwrite`` was not given (a command line names its own flag for it)."""
+
+
 def normalize_topic_name(topic: str) -> str:
     """Fully qualified topic name as rosbag2 stores it (``vibration`` -> ``/vibration``)."""
     if not isinstance(topic, str) or not topic.strip("/"):
@@ -56,14 +69,16 @@ def normalize_topic_name(topic: str) -> str:
 class _UnbufferedSink:
     """File sink passing every write straight to the OS (the mcap writer writes whole records/chunks)."""
 
-    def __init__(self, path: Path) -> None:
-        self._file = open(path, "xb", buffering=0)  # noqa: SIM115 - closed in close()
+    def __init__(self, path: Path, mode: str = "xb") -> None:
+        self._file = open(path, mode, buffering=0)  # noqa: SIM115 - closed in close()
+        self.bytes_written = 0
 
     def write(self, data: bytes | bytearray | memoryview) -> int:
         view = memoryview(data)
         while view:
             written = self._file.write(view)
             view = view[written:]
+        self.bytes_written += len(data)
         return len(data)
 
     def tell(self) -> int:
@@ -98,6 +113,12 @@ class BagWriter:
         scenario description, are kept). Without it an existing bag is an error.
     chunk_size : int
         Uncompressed chunk size [bytes] (mcap default 1 MiB). A killed recording loses at most one chunk.
+    chunk_duration_ns : int, optional
+        Also finish a chunk once its messages span this much log time [ns] (checked as each message is
+        written, and by :meth:`end_chunk`); None: by size only.
+    staged : bool
+        Write under a hidden temporary name and give the bag its name only on :meth:`close`; :meth:`abort`
+        deletes it (see the module docstring). With ``overwrite``, an existing bag is replaced on close.
     compression : {"zstd", "lz4", "none"}
         Chunk compression.
     ros_distro : str
@@ -118,12 +139,16 @@ class BagWriter:
         *,
         overwrite: bool = False,
         chunk_size: int = DEFAULT_CHUNK_SIZE,
+        chunk_duration_ns: int | None = None,
         compression: str = "zstd",
         ros_distro: str = "jazzy",
         custom_data: dict[str, str] | None = None,
+        staged: bool = False,
     ) -> None:
         if chunk_size < 1:
             raise ValueError(f"chunk_size must be >= 1 byte, got {chunk_size}")
+        if chunk_duration_ns is not None and not chunk_duration_ns > 0:
+            raise ValueError(f"chunk_duration_ns must be > 0 ns, got {chunk_duration_ns}")
         compressions = {"zstd": CompressionType.ZSTD, "lz4": CompressionType.LZ4, "none": CompressionType.NONE}
         if compression not in compressions:
             raise ValueError(f"compression must be one of zstd, lz4, none, got {compression!r}")
@@ -132,10 +157,15 @@ class BagWriter:
             raise ValueError(f"path must name a bag directory, got {str(path)!r}")
         self.file_name = f"{self.path.name}_0.mcap"
         self.file_path = self.path / self.file_name
-        self._prepare_directory(overwrite)
+        self.staged = staged
+        self._created_directory = not self.path.exists()
+        self._replaced = self._prepare_directory(overwrite)
         self._ros_distro = ros_distro
         self._custom_data = dict(custom_data) if custom_data else None
-        self._sink = _UnbufferedSink(self.file_path)
+        self._writing_path = self.path / f".{self.file_name}.partial" if staged else self.file_path
+        self._sink = _UnbufferedSink(self._writing_path, "wb" if staged else "xb")
+        self._chunk_duration_ns = chunk_duration_ns
+        self._chunk_first_ns: int | None = None  # log time of the open chunk's first message
         self._writer = Writer(self._sink, chunk_size=chunk_size, compression=compressions[compression])  # type: ignore[arg-type]
         self._writer.start(profile="ros2", library=f"frictiondamper_ros {__version__}")
         self._schemas: dict[str, int] = {}
@@ -145,15 +175,20 @@ class BagWriter:
         self._message_count = 0
         self._closed = False
 
-    def _prepare_directory(self, overwrite: bool) -> None:
+    def _prepare_directory(self, overwrite: bool) -> list[Path]:
+        """Check (and create) the directory; returns the files of the bag to replace (deleted now unless
+        staged: then on close)."""
         if self.path.exists() and not self.path.is_dir():
             raise BagWriterError(f"{self.path}: exists and is not a directory")
         existing = sorted(self.path.glob("*.mcap")) + [p for p in [self.path / "metadata.yaml"] if p.exists()]
         if existing and not overwrite:
-            raise BagWriterError(f"{self.path}: a bag already exists there (use overwrite=True / --overwrite)")
+            raise BagExistsError(f"{self.path}: a bag already exists there")
         self.path.mkdir(parents=True, exist_ok=True)
+        if self.staged:
+            return existing
         for stale in existing:
             stale.unlink()
+        return []
 
     # -- topics -------------------------------------------------------------------------------------------------
     def add_topic(
@@ -256,11 +291,29 @@ class BagWriter:
             for label, value in (("log_time_ns", log_time_ns), ("publish_time_ns", publish)):
                 if not isinstance(value, int) or isinstance(value, bool) or not 0 <= value < _TIME_LIMIT:
                     raise ValueError(f"{label} must be an integer in [0, 2**64), got {value!r}")
+        written = self._sink.bytes_written
         self._writer.add_message(entry.channel_id, log_time=log_time_ns, data=data, publish_time=publish)
+        if self._sink.bytes_written != written:  # the message filled the chunk, which went out
+            self._chunk_first_ns = None
+        elif self._chunk_first_ns is None:
+            self._chunk_first_ns = log_time_ns
+        elif self._chunk_duration_ns is not None and log_time_ns - self._chunk_first_ns >= self._chunk_duration_ns:
+            self.end_chunk()
         entry.message_count += 1
         self._message_count += 1
         self._start_ns = min(self._start_ns, log_time_ns)
         self._end_ns = max(self._end_ns, log_time_ns)
+
+    def end_chunk(self, older_than_ns: int | None = None) -> bool:
+        """Finish the open chunk now (write it, with its message indexes, to the file), if it holds a message;
+        with ``older_than_ns``, only if its first message was logged before then [ns]. Returns whether one was
+        written. A recorder calls this on a timer so that a quiet stream does not keep old messages unwritten."""
+        self._check_open()
+        if self._chunk_first_ns is None or (older_than_ns is not None and self._chunk_first_ns >= older_than_ns):
+            return False
+        self._writer.flush()
+        self._chunk_first_ns = None
+        return True
 
     # -- closing ------------------------------------------------------------------------------------------------
     @property
@@ -321,13 +374,39 @@ class BagWriter:
         try:
             self._writer.add_metadata("rosbag2", {"serialized_metadata": serialized})
             self._writer.finish()
+        except BaseException:
+            if self.staged:
+                self._discard()
+            raise
         finally:
             self._sink.close()
         # The same mapping one level down: block YAML only gains two spaces of indent (no second dump, ~1 ms).
         text = "rosbag2_bagfile_information:\n" + "".join("  " + line for line in serialized.splitlines(True))
         temporary = self.path / "metadata.yaml.tmp"
         temporary.write_text(text, encoding="utf-8")
+        if self.staged:  # the finished file takes its name, stale files of the replaced bag go
+            self._writing_path.replace(self.file_path)
+            for stale in self._replaced:
+                if stale.name not in (self.file_name, "metadata.yaml"):
+                    stale.unlink(missing_ok=True)
         temporary.replace(self.path / "metadata.yaml")
+
+    def abort(self) -> None:
+        """Stop writing without finishing the bag: a staged writer deletes its file (and the directory it
+        created, when empty), leaving no bag; an unstaged one leaves the file as written so far (its finished
+        chunks readable with ``recover=True``). Idempotent; nothing after :meth:`close`."""
+        if self._closed:
+            return
+        self._closed = True
+        self._sink.close()
+        if self.staged:
+            self._discard()
+
+    def _discard(self) -> None:
+        self._writing_path.unlink(missing_ok=True)
+        if self._created_directory:
+            with contextlib.suppress(OSError):  # not empty: someone else's files stay
+                self.path.rmdir()
 
     def __enter__(self) -> BagWriter:
         return self
@@ -335,4 +414,7 @@ class BagWriter:
     def __exit__(
         self, exc_type: type[BaseException] | None, exc: BaseException | None, traceback: TracebackType | None
     ) -> None:
-        self.close()
+        if exc_type is not None and self.staged:
+            self.abort()
+        else:
+            self.close()
