@@ -4,21 +4,34 @@ from frictiondamper_ros.analysis.diagnostics import (
     DiagnosticRecord,
     ReplaySummary,
     SquealInterval,
+    partial_reason,
     read_diagnostics,
     summarise,
     write_csv,
 )
-from frictiondamper_ros.analysis.recording import Chunk, RecordingAnalysis, analyse_recording, vibration_chunks
+from frictiondamper_ros.analysis.recording import (
+    Chunk,
+    NothingToAnalyseError,
+    NoVibrationTopicError,
+    RecordingAnalysis,
+    analyse_recording,
+    vibration_chunks,
+    vibration_topic,
+)
 
 __all__ = [
     "Chunk",
     "DiagnosticRecord",
+    "NoVibrationTopicError",
+    "NothingToAnalyseError",
     "RecordingAnalysis",
     "ReplaySummary",
     "SquealInterval",
     "analyse_recording",
+    "partial_reason",
     "read_diagnostics",
     "summarise",
     "vibration_chunks",
+    "vibration_topic",
     "write_csv",
 ]

@@ -99,6 +99,30 @@ class ReplaySummary:
         return "\n".join(lines)
 
 
+#: ``custom_data`` keys by which an output bag says it was made from the intact part of a damaged recording.
+PARTIAL_KEY = "frictiondamper.partial"
+PARTIAL_REASON_KEY = "frictiondamper.partial_reason"
+
+
+def partial_marking(custom_data: dict[str, str], reason: str) -> dict[str, str]:
+    """``custom_data`` with the partial marking added (``reason``: what was salvaged and lost)."""
+    return {**custom_data, PARTIAL_KEY: "true", PARTIAL_REASON_KEY: reason}
+
+
+def partial_reason(bag_path: str | Path) -> str | None:
+    """Why an output bag is partial (as its ``custom_data`` says), None for a whole one.
+
+    Raises
+    ------
+    BagError
+        If the bag cannot be opened.
+    """
+    custom = BagReader(bag_path).custom_data
+    if custom.get(PARTIAL_KEY, "false").lower() != "true":
+        return None
+    return custom.get(PARTIAL_REASON_KEY) or "marked partial"
+
+
 def read_diagnostics(bag_path: str | Path, topic: str = qualified(WINDOWS_TOPIC)) -> list[DiagnosticRecord]:
     """Every squeal_monitor window record on ``topic`` of a bag (default ``/squeal_monitor/windows``), in order."""
     records = []

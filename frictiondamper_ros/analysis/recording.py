@@ -4,6 +4,20 @@ The pipeline is the very object the live node runs, and the outputs are encoded 
 (:mod:`frictiondamper_ros.monitor.outputs`), so an offline output bag holds what the node would have published.
 :func:`analyse_recording` is a plain function of a bag and a configuration: a worker analysing a fleet of
 recordings calls it once per recording (parallelism is across recordings, never inside one).
+
+What it refuses and what it marks:
+
+- **Nothing to analyse is an error**, raised before any output is created: no vibration topic
+  (:class:`NoVibrationTopicError`, naming the topics the bag has), no message on it, or none salvaged from a
+  damaged recording (:class:`NothingToAnalyseError`).
+- **Damage is always said.** Without ``recover`` a damaged recording raises :class:`BagError`. With it, the intact
+  part is analysed and the result is *partial*: :attr:`RecordingAnalysis.salvage` says what was read and lost,
+  :meth:`RecordingAnalysis.format` leads with it, and the output bag's ``custom_data`` holds
+  ``frictiondamper.partial: "true"`` and the reason (:func:`~frictiondamper_ros.analysis.diagnostics.partial_reason`
+  reads it back; ``frictiondamper report`` refuses such a bag without ``--partial``).
+- **Outputs are complete or absent.** The output bag is staged (written under a hidden name and named only when
+  finished) and the CSV written to a temporary name and renamed: a run that fails midway leaves neither, and an
+  existing output it was to replace stays as it was.
 """
 
 from __future__ import annotations
@@ -15,15 +29,34 @@ from typing import NamedTuple
 
 import numpy as np
 
-from frictiondamper_ros.analysis.diagnostics import DiagnosticRecord, ReplaySummary, record_of, summarise, write_csv
+from frictiondamper_ros.analysis.diagnostics import (
+    DiagnosticRecord,
+    ReplaySummary,
+    partial_marking,
+    record_of,
+    summarise,
+    write_csv,
+)
 from frictiondamper_ros.bag.cdr import decode_float32_multi_array
-from frictiondamper_ros.bag.reader import BagError, BagReader
+from frictiondamper_ros.bag.reader import BagError, BagReader, Salvage
 from frictiondamper_ros.bag.writer import BagWriter
 from frictiondamper_ros.monitor import MonitorConfig, MonitorPipeline
 from frictiondamper_ros.monitor.layout import Dimension
 from frictiondamper_ros.monitor.outputs import StatusIdentity, output_payloads, period_status_payload, status_identity
 from frictiondamper_ros.monitor.status import PeriodicStatus
 from frictiondamper_ros.monitor.topics import DIAGNOSTICS_TOPIC, OUTPUT_TYPES, VIBRATION_TOPIC, qualified
+
+
+class NothingToAnalyseError(BagError):
+    """A recording holds no vibration chunk to analyse: no message on the topic, or none salvaged."""
+
+
+class NoVibrationTopicError(NothingToAnalyseError):
+    """A recording has no vibration topic; :attr:`topics` are the topics it has (name -> type)."""
+
+    def __init__(self, message: str, topics: dict[str, str]) -> None:
+        super().__init__(message)
+        self.topics = topics
 
 
 class Chunk(NamedTuple):
@@ -51,6 +84,8 @@ class RecordingAnalysis:
         Every window's (and rejected chunk's) ``/diagnostics`` record, in order.
     output : Path or None
         The output bag, when one was written.
+    salvage : Salvage or None
+        For a damaged recording read with ``recover``: what was read and lost, and where; None for a whole one.
     """
 
     bag: Path
@@ -58,6 +93,17 @@ class RecordingAnalysis:
     summary: ReplaySummary
     records: tuple[DiagnosticRecord, ...]
     output: Path | None
+    salvage: Salvage | None = None
+
+    @property
+    def partial(self) -> bool:
+        """Only the intact part of a damaged recording was analysed."""
+        return self.salvage is not None
+
+    def format(self) -> str:
+        """The summary (times from the start of the recording), after a ``PARTIAL`` line for a partial one."""
+        text = self.summary.format(origin_ns=self.start_time_ns)
+        return text if self.salvage is None else f"PARTIAL recording ({self.salvage})\n{text}"
 
 
 def vibration_chunks(bag: BagReader | str | Path, topic: str = VIBRATION_TOPIC, *,
@@ -80,6 +126,42 @@ def vibration_chunks(bag: BagReader | str | Path, topic: str = VIBRATION_TOPIC, 
         except ValueError as error:
             raise BagError(f"{reader.path}: message at {item.log_time_ns} ns on {item.topic}: {error}") from None
         yield Chunk(chunk.data, item.publish_time_ns, chunk.dims, chunk.data_offset)
+
+
+def vibration_topic(reader: BagReader, topic: str = VIBRATION_TOPIC) -> str:
+    """The stored name of ``topic`` in a recording (``vibration`` and ``/vibration`` are the same when only one
+    is stored), checked to hold messages.
+
+    Raises
+    ------
+    NoVibrationTopicError
+        If the recording has no such topic (the message names the topics it has).
+    NothingToAnalyseError
+        If the topic has no message (in the intact part, for a damaged recording read with ``recover``).
+    """
+    topics = reader.topics
+    other = topic[1:] if topic.startswith("/") else "/" + topic
+    name = topic if topic in topics else other if other in topics else None
+    if name is None:
+        have = ", ".join(f"{info.name} ({info.type_name or 'no schema'})" for info in topics.values())
+        raise NoVibrationTopicError(f"{reader.path}: no topic /{topic.lstrip('/')} to analyse; the bag has "
+                                    f"{have or 'no topics'}", {n: info.type_name for n, info in topics.items()})
+    if topics[name].message_count == 0:
+        salvage = reader.salvage
+        if salvage is not None:
+            raise NothingToAnalyseError(f"{reader.path}: nothing on {name} salvaged ({salvage})")
+        raise NothingToAnalyseError(f"{reader.path}: no messages on {name} to analyse")
+    return name
+
+
+def _write_csv_whole(records: list[DiagnosticRecord], path: Path) -> None:
+    """The CSV under a temporary name in the same directory, renamed once complete."""
+    temporary = path.with_name(f".{path.name}.partial")
+    try:
+        write_csv(records, temporary)
+        temporary.replace(path)
+    finally:
+        temporary.unlink(missing_ok=True)
 
 
 class PeriodWriter:
@@ -127,29 +209,37 @@ def analyse_recording(bag: str | Path, config: MonitorConfig | None = None, *, o
     topic : str
         The vibration topic (default the node's).
     recover : bool
-        Read the intact part of a damaged recording instead of failing.
+        Read the intact part of a damaged recording instead of failing; the analysis is then partial (see
+        the module docstring).
     overwrite : bool
-        Replace an existing output bag.
+        Replace an existing output bag (once the new one is complete).
 
     Raises
     ------
+    NoVibrationTopicError, NothingToAnalyseError
+        If there is nothing to analyse (no output is created).
     BagError
-        If the recording cannot be read; :class:`~frictiondamper_ros.bag.writer.BagWriterError` if the output
-        bag cannot be written.
+        If the recording cannot be read (or is damaged, without ``recover``); no output is left behind.
+    BagWriterError
+        If the output bag cannot be written (:class:`~frictiondamper_ros.bag.writer.BagExistsError`: it exists).
     """
     config = config or MonitorConfig()
     pipeline = MonitorPipeline(config)
     identity = status_identity(hardware_id=config.hardware_id)
     records: list[DiagnosticRecord] = []
     with BagReader(bag, recover=recover) as reader:
-        writer = BagWriter(output, overwrite=overwrite) if output is not None else None
+        stored_topic = vibration_topic(reader, topic)
+        salvage = reader.salvage
+        custom = partial_marking({}, str(salvage)) if salvage is not None else None
+        writer = BagWriter(output, overwrite=overwrite, staged=True, custom_data=custom) \
+            if output is not None else None
         periods = PeriodWriter(writer, identity, config.diagnostics_period) if writer is not None else None
         try:
             if writer is not None:
                 for name, type_name in OUTPUT_TYPES.items():
                     writer.add_topic(qualified(name), type_name)
             chunk = None
-            for chunk in vibration_chunks(reader, topic):
+            for chunk in vibration_chunks(reader, stored_topic):
                 status = periods.advance(chunk.time_ns) if periods is not None else None
                 for result in pipeline.process_chunk(chunk.samples, chunk.time_ns, chunk.dims, chunk.data_offset):
                     values = result.key_values()
@@ -162,11 +252,19 @@ def analyse_recording(bag: str | Path, config: MonitorConfig | None = None, *, o
                     status.note_data(chunk.time_ns)
             if periods is not None and chunk is not None:
                 periods.close(chunk.time_ns)
-        finally:
+        except BaseException:
             if writer is not None:
-                writer.close()
+                writer.abort()
+            raise
         start_time_ns = reader.start_time_ns
     if csv_path is not None:
-        write_csv(records, csv_path)
+        try:
+            _write_csv_whole(records, Path(csv_path))
+        except BaseException:
+            if writer is not None:
+                writer.abort()
+            raise
+    if writer is not None:
+        writer.close()
     return RecordingAnalysis(Path(bag), start_time_ns, summarise(records), tuple(records),
-                             Path(output) if output is not None else None)
+                             Path(output) if output is not None else None, salvage)

@@ -602,6 +602,29 @@ class BagReader:
         None for a single ``.mcap`` file or without a readable metadata.yaml."""
         return self._metadata
 
+    @property
+    def custom_data(self) -> dict[str, str]:
+        """The bag's ``custom_data`` (metadata.yaml's; for a single ``.mcap`` file, that of its ``rosbag2``
+        metadata record, when the file is read through its summary); empty when there is none."""
+        found = self._metadata.get("custom_data") if self._metadata is not None else self._mcap_custom_data()
+        return {str(key): str(value) for key, value in found.items()} if isinstance(found, dict) else {}
+
+    def _mcap_custom_data(self) -> Any:
+        index = self._files[0]
+        if len(self._files) != 1 or index.reading != "seeking":
+            return None
+        stream, _ = _open(index.path)
+        with stream:
+            stream.seek(0)
+            try:
+                for record in SeekingReader(stream, record_size_limit=max(index.size, 1)).iter_metadata():
+                    if record.name == "rosbag2":
+                        return (yaml_text.load(record.metadata.get("serialized_metadata", "")) or {}).get(
+                            "custom_data")
+            except (*_RECORD_ERRORS, yaml.YAMLError, AttributeError) as error:
+                _LOG.warning("%s: unreadable rosbag2 metadata record (%s)", index.path, _error_text(error))
+        return None
+
     # -- summary ------------------------------------------------------------------------------------------------
     @property
     def files(self) -> tuple[Path, ...]:

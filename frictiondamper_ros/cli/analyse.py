@@ -30,7 +30,9 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
                         help="ROS 2 parameter file for squeal_monitor (default: its parameter defaults)")
     parser.add_argument("--topic", default=None, metavar="TOPIC", help="vibration topic (default: the node's)")
     parser.add_argument("--overwrite", action="store_true", help="replace an existing output bag")
-    parser.add_argument("--recover", action="store_true", help="analyse the intact part of a damaged recording")
+    parser.add_argument("--recover", action="store_true",
+                        help="analyse the intact part of a damaged recording (its summary and output bag are "
+                        "marked partial); without it a damaged recording is an error")
     parser.add_argument("-q", "--quiet", action="store_true", help="print nothing but errors")
     parser.set_defaults(func=run)
 
@@ -51,6 +53,8 @@ def summary_dict(analysis: Any) -> dict[str, Any]:
         "quiet": summary.levels.get(0, 0),
         "squeal": summary.levels.get(1, 0),
         "rejected": summary.levels.get(2, 0),
+        "partial": analysis.partial,
+        "salvage": None if analysis.salvage is None else str(analysis.salvage),
         "dropped_chunks": summary.dropped_chunks,
         "gaps": summary.gaps,
         "intervals": [
@@ -71,9 +75,10 @@ def summary_dict(analysis: Any) -> dict[str, Any]:
 
 
 def run(args: argparse.Namespace) -> int:
-    from frictiondamper_ros.analysis import analyse_recording
+    from frictiondamper_ros.analysis import NoVibrationTopicError, analyse_recording
     from frictiondamper_ros.bag.reader import BagError
     from frictiondamper_ros.bag.writer import BagWriterError
+    from frictiondamper_ros.cli._messages import error_text
     from frictiondamper_ros.monitor import MonitorConfig, load_parameter_file
     from frictiondamper_ros.monitor.topics import VIBRATION_TOPIC
 
@@ -92,13 +97,13 @@ def run(args: argparse.Namespace) -> int:
                                          topic=args.topic or VIBRATION_TOPIC, recover=args.recover,
                                          overwrite=args.overwrite)
         except (BagError, BagWriterError) as error:
-            print(f"frictiondamper analyse: {error}", file=sys.stderr)
-            return 1
+            print(f"frictiondamper analyse: {error_text(error)}", file=sys.stderr)
+            return 2 if isinstance(error, NoVibrationTopicError) else 1
         results.append(analysis)
         if not args.quiet and not args.json:
             if len(args.bags) > 1:
                 print(f"{bag}:")
-            print(analysis.summary.format(origin_ns=analysis.start_time_ns))  # bag-relative times
+            print(analysis.format())  # bag-relative times, after a PARTIAL line for a damaged recording
     if args.json and not args.quiet:
         print(json.dumps([summary_dict(analysis) for analysis in results], allow_nan=False))
     return 0

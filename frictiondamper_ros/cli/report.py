@@ -32,6 +32,9 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
     parser.add_argument("bag", metavar="OUTPUT_BAG", type=Path, help="output bag directory or .mcap file")
     parser.add_argument("--out", type=Path, required=True, metavar="DIR", help="output directory (created)")
     parser.add_argument("--csv-only", action="store_true", help="write the CSVs only (no matplotlib needed)")
+    parser.add_argument("--partial", action="store_true",
+                        help="also chart an output bag marked partial (an analysis of the intact part of a "
+                        "damaged recording); refused without it")
     parser.set_defaults(func=run)
     return parser
 
@@ -50,13 +53,16 @@ def run(args: argparse.Namespace) -> int:
         except MatplotlibMissingError as error:
             print(f"frictiondamper report: {error} (or use --csv-only for the CSVs)", file=sys.stderr)
             return 2
-    from frictiondamper_ros.analysis import read_diagnostics, summarise, write_csv
+    from frictiondamper_ros.analysis import partial_reason, read_diagnostics, summarise, write_csv
     from frictiondamper_ros.bag.reader import BagError
     from frictiondamper_ros.charts.figures import report_operating_points, report_timeseries
     from frictiondamper_ros.cli.curves import write_outputs
 
     start = time.perf_counter()
     try:
+        partial = partial_reason(args.bag)
+        if partial is not None and not args.partial:
+            return _error(f"{args.bag} is a partial analysis ({partial}); --partial charts it anyway")
         records = read_diagnostics(args.bag)
     except (BagError, OSError, ValueError) as error:
         return _error(f"cannot read {args.bag}: {error}")
@@ -77,6 +83,8 @@ def run(args: argparse.Namespace) -> int:
     except (OSError, ValueError) as error:
         return _error(f"cannot write {args.out}: {error}")
     windows = [r for r in records if r.values.get("kind", "window") == "window"] or records
+    if partial is not None:
+        print(f"PARTIAL analysis ({partial})")
     print(summarise(records).format(origin_ns=windows[0].stamp_ns))  # times as on the charts' axis
     print(f"wrote {', '.join(str(p) for p in [*paths, windows_csv])} in {time.perf_counter() - start:.1f} s")
     return 0
