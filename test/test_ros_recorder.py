@@ -170,3 +170,28 @@ def test_kill_9_leaves_a_recoverable_file(tmp_path, publisher):
     expected = [message for _, message in sent]
     assert all(same(m.message, e) for m, e in zip(recovered, expected, strict=False))
     assert len(recovered) <= len(expected)
+
+
+def test_kill_9_with_default_chunks_loses_at_most_the_last_1_25_s(tmp_path, publisher):
+    # A sensor stream (1024 float32 samples at 50 Hz, ~200 kB/s): far below the 1 MiB chunk size in 3 s, so by
+    # size alone a SIGKILL lost everything. Chunks also end by log time: only the last ~1.25 s may be lost.
+    _, publishers = publisher
+    bag = tmp_path / "killed"
+    vibration = {"/rec/vibration": publishers["/rec/vibration"]}
+    process = start_recorder(bag, "/rec/vibration")
+    wait_for_subscriptions(vibration, process)
+    sent_at = []
+    start = time.monotonic()
+    while time.monotonic() - start < 3.0:
+        vibration["/rec/vibration"].publish(make_message("/rec/vibration", len(sent_at)))
+        sent_at.append(time.monotonic())
+        time.sleep(0.02)
+    os.kill(process.pid, signal.SIGKILL)
+    killed_at = time.monotonic()
+    process.communicate(timeout=30)
+    recovered = list(BagReader(bag, recover=True).messages())
+    expected = [make_message("/rec/vibration", i) for i in range(len(sent_at))]
+    assert all(same(m.message, e) for m, e in zip(recovered, expected, strict=False))  # a prefix, intact
+    # The bound (1.25 s) plus 0.35 s for callback and timer latency on a loaded machine.
+    older = sum(1 for t in sent_at if t < killed_at - 1.6)
+    assert len(recovered) >= older > 50, (len(recovered), older, len(sent_at))

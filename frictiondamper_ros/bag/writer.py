@@ -49,6 +49,8 @@ METADATA_VERSION = 9
 _TIME_LIMIT = 2**64  # MCAP times are uint64 [ns]
 _NEVER = 2**63 - 1  # rosbag2's starting_time of a bag without messages (time_point::max())
 DEFAULT_CHUNK_SIZE = 1024 * 1024
+#: A recorder's chunks also end after this much log time [s] (the size alone holds ~5 s of a 51.2 kHz stream).
+DEFAULT_RECORD_CHUNK_DURATION = 1.0
 
 
 class BagWriterError(RuntimeError):

@@ -10,7 +10,7 @@ import sys
 import time
 from typing import Any
 
-from frictiondamper_ros.bag.writer import DEFAULT_CHUNK_SIZE, BagWriterError
+from frictiondamper_ros.bag.writer import DEFAULT_CHUNK_SIZE, DEFAULT_RECORD_CHUNK_DURATION, BagWriterError
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
@@ -29,6 +29,9 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--chunk-size", type=int, default=DEFAULT_CHUNK_SIZE, metavar="BYTES",
                         help=f"MCAP chunk size (default {DEFAULT_CHUNK_SIZE}); a killed recorder loses at most "
                         "the chunk being filled")
+    parser.add_argument("--chunk-duration", type=float, default=DEFAULT_RECORD_CHUNK_DURATION, metavar="SECONDS",
+                        help=f"a chunk also ends after SECONDS of log time (default {DEFAULT_RECORD_CHUNK_DURATION:g}"
+                        "): a killed (SIGKILL) recorder loses at most the messages of the last 1.25 x SECONDS")
     parser.add_argument("-q", "--quiet", action="store_true", help="only warnings and errors on stderr")
     parser.set_defaults(func=run)
 
@@ -56,9 +59,13 @@ def run(args: argparse.Namespace) -> int:
     if args.chunk_size < 1:
         print(f"frictiondamper record: --chunk-size must be >= 1, got {args.chunk_size}", file=sys.stderr)
         return 2
+    if not args.chunk_duration > 0:
+        print(f"frictiondamper record: --chunk-duration must be > 0 s, got {args.chunk_duration}", file=sys.stderr)
+        return 2
     from rclpy.executors import SingleThreadedExecutor
 
     from frictiondamper_ros.cli._logging import configure_logging
+    from frictiondamper_ros.cli._messages import error_text
     from frictiondamper_ros.ros.executable import ros_node
     from frictiondamper_ros.ros.recorder import Recorder
 
@@ -66,9 +73,10 @@ def run(args: argparse.Namespace) -> int:
     with ros_node("frictiondamper_record", on_stop=lambda: None) as (node, stop):
         try:
             recorder = Recorder(node, args.output, args.topics, all_topics=args.all_topics,
-                                overwrite=args.overwrite, chunk_size=args.chunk_size)
+                                overwrite=args.overwrite, chunk_size=args.chunk_size,
+                                chunk_duration=args.chunk_duration)
         except (BagWriterError, ValueError, OSError) as error:
-            print(f"frictiondamper record: {error}", file=sys.stderr)
+            print(f"frictiondamper record: {error_text(error)}", file=sys.stderr)
             return 1
         executor = SingleThreadedExecutor(context=node.context)
         executor.add_node(node)

@@ -9,6 +9,13 @@ history (100) because a Python callback can fall behind for a moment.
 
 :meth:`Recorder.close` finishes the file (indexes, statistics, metadata.yaml); the CLI calls it on SIGINT and
 SIGTERM. A recorder killed outright leaves every finished chunk on disk, readable with ``recover=True``.
+
+**What a SIGKILL can lose.** A chunk ends when it reaches ``chunk_size`` bytes, when a message arrives
+``chunk_duration`` (default 1 s) of log time after the chunk's first one, or when a timer (every
+``chunk_duration / 4``) finds the open chunk's first message ``chunk_duration`` old; each ended chunk is written to
+the file at once. So a killed recorder loses at most the messages it received in the last ``1.25 chunk_duration``
+(1.25 s by default; less when ``chunk_size`` bytes arrive sooner), plus what DDS had delivered but the callbacks
+had not taken yet; callback and timer latency of a loaded process add to that.
 """
 
 from __future__ import annotations
@@ -21,7 +28,12 @@ from typing import Any
 
 from frictiondamper_ros.bag.qos import adapt_request_to_offers
 from frictiondamper_ros.bag.typesupport import UnknownMessageTypeError, message_class, normalize_type_name
-from frictiondamper_ros.bag.writer import DEFAULT_CHUNK_SIZE, BagWriter, normalize_topic_name
+from frictiondamper_ros.bag.writer import (
+    DEFAULT_CHUNK_SIZE,
+    DEFAULT_RECORD_CHUNK_DURATION,
+    BagWriter,
+    normalize_topic_name,
+)
 from frictiondamper_ros.ros.qos import from_rclpy, to_rclpy
 
 __all__ = ["RecordSummary", "Recorder"]
@@ -60,6 +72,9 @@ class Recorder:
         Replace an existing bag in ``output``.
     chunk_size : int
         MCAP chunk size [bytes]; a killed recording loses at most the chunk being filled.
+    chunk_duration : float
+        A chunk also ends once it holds this much log time [s], so that a kill loses at most
+        ``1.25 chunk_duration`` of messages (see the module docstring).
     discovery_period : float
         How often the graph is polled for new topics [s].
     """
@@ -73,6 +88,7 @@ class Recorder:
         all_topics: bool = False,
         overwrite: bool = False,
         chunk_size: int = DEFAULT_CHUNK_SIZE,
+        chunk_duration: float = DEFAULT_RECORD_CHUNK_DURATION,
         discovery_period: float = 0.1,
     ) -> None:
         self.node = node
@@ -81,8 +97,12 @@ class Recorder:
             raise ValueError("topics must name at least one topic (or set all_topics)")
         if not discovery_period > 0:
             raise ValueError(f"discovery_period must be > 0 s, got {discovery_period}")
+        if not chunk_duration > 0:
+            raise ValueError(f"chunk_duration must be > 0 s, got {chunk_duration}")
         self.all_topics = all_topics
+        self._chunk_duration_ns = max(round(chunk_duration * 1e9), 1)
         self.writer = BagWriter(output, overwrite=overwrite, chunk_size=chunk_size,
+                                chunk_duration_ns=self._chunk_duration_ns,
                                 ros_distro=os.environ.get("ROS_DISTRO", "jazzy"))
         self._subscriptions: dict[str, Any] = {}
         self._unrecordable: set[str] = set()
@@ -92,6 +112,7 @@ class Recorder:
         self._waiting_logged: set[str] = set()
         self.discover()
         self._timer = node.create_timer(discovery_period, self.discover)
+        self._chunk_timer = node.create_timer(chunk_duration / 4, self._end_old_chunk)
 
     @property
     def message_count(self) -> int:
@@ -121,6 +142,11 @@ class Recorder:
                     _LOG.info("waiting for topic %s to appear", name)
                 continue
             self._subscribe(name, types)
+
+    def _end_old_chunk(self) -> None:
+        """Write out the open chunk once its first message is ``chunk_duration`` old (a quiet or slow stream)."""
+        if not self._closed:
+            self.writer.end_chunk(older_than_ns=self._clock.now().nanoseconds - self._chunk_duration_ns)
 
     def _subscribe(self, name: str, types: list[str]) -> None:
         if len(types) > 1:
@@ -159,6 +185,7 @@ class Recorder:
         if not self._closed:
             self._closed = True
             self.node.destroy_timer(self._timer)
+            self.node.destroy_timer(self._chunk_timer)
             for subscription in self._subscriptions.values():
                 self.node.destroy_subscription(subscription)
             self.writer.close()
