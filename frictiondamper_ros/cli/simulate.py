@@ -1,4 +1,9 @@
-"""``frictiondamper simulate SCENARIO.yaml -o BAG [--seed N]``: write a synthetic squeal recording."""
+"""``frictiondamper simulate SCENARIO.yaml -o BAG [--seed N]``: write a synthetic squeal recording.
+
+The samples are streamed into the bag block by block (:func:`frictiondamper_ros.scenario.simulate`): memory stays
+bounded (~100 MB) whatever the duration; the bag takes its name once complete. Exit 2 for a bad scenario or seed,
+1 when the bag cannot be written.
+"""
 
 from __future__ import annotations
 
@@ -24,16 +29,30 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     parser.set_defaults(func=run)
 
 
+#: From this duration [s] on, simulate says up front how much it is about to write.
+LONG_SCENARIO = 600.0
+
+
 def run(args: argparse.Namespace) -> int:
-    from frictiondamper_ros.scenario import load_scenario, synthesize, write_bag
+    from frictiondamper_ros.cli._messages import error_text
+    from frictiondamper_ros.scenario import load_scenario, simulate
 
     try:
         scenario = load_scenario(args.scenario)
         if args.seed is not None and args.seed < 0:
             raise ValueError(f"--seed must be >= 0, got {args.seed}")
-        summary = write_bag(synthesize(scenario, args.seed), args.output, overwrite=args.overwrite)
-    except (ValueError, BagWriterError) as error:
+    except ValueError as error:
         print(f"frictiondamper simulate: {error}", file=sys.stderr)
+        return 2
+    if scenario.duration >= LONG_SCENARIO:
+        samples = scenario.duration * scenario.sample_rate
+        print(f"frictiondamper simulate: {scenario.duration:.0f} s of {scenario.sample_rate:g} Hz samples "
+              f"({samples / 1e6:.1f} M, ~{samples * 4 / 1e9:.2f} GB of float32 before compression) streamed to "
+              f"{args.output} in blocks (bounded memory)", file=sys.stderr)
+    try:
+        summary = simulate(scenario, args.output, args.seed, overwrite=args.overwrite)
+    except (BagWriterError, OSError) as error:
+        print(f"frictiondamper simulate: {error_text(error)}", file=sys.stderr)
         return 1
     print(f"{summary.path}: {summary.duration_s:.3f} s, {summary.chunks_written} chunks "
           f"({summary.chunks_dropped} dropped), {summary.message_count} messages, "

@@ -4,7 +4,15 @@
 and writes them as a rosbag2 MCAP bag.
 """
 
-from frictiondamper_ros.scenario.simulator import ChunkTruth, SimulationSummary, Synthesis, synthesize, write_bag
+from frictiondamper_ros.scenario.simulator import (
+    ChunkTruth,
+    SimulationSummary,
+    Synthesis,
+    simulate,
+    stream_chunks,
+    synthesize,
+    write_bag,
+)
 from frictiondamper_ros.scenario.spec import Scenario, load_scenario, parse_scenario
 
 __all__ = [
@@ -14,6 +22,8 @@ __all__ = [
     "Synthesis",
     "load_scenario",
     "parse_scenario",
+    "simulate",
+    "stream_chunks",
     "synthesize",
     "write_bag",
 ]

@@ -35,6 +35,7 @@ from __future__ import annotations
 
 import math
 import os
+from collections.abc import Iterable, Iterator
 from dataclasses import dataclass, field
 from fractions import Fraction
 from pathlib import Path
@@ -46,7 +47,8 @@ from frictiondamper_ros.bag import cdr
 from frictiondamper_ros.bag.writer import BagWriter
 from frictiondamper_ros.scenario.spec import Scenario
 
-__all__ = ["ChunkTruth", "SimulationSummary", "Synthesis", "mode_states", "synthesize", "write_bag"]
+__all__ = ["ChunkTruth", "SimulationSummary", "Synthesis", "mode_states", "simulate", "stream_chunks", "synthesize",
+           "write_bag"]
 
 FLOAT32_MULTI_ARRAY = "std_msgs/msg/Float32MultiArray"
 FLOAT64 = "std_msgs/msg/Float64"
@@ -186,52 +188,106 @@ def _rolling_level(scenario: Scenario, t: np.ndarray) -> np.ndarray:
     return level
 
 
-def _unit_rolling_noise(scenario: Scenario, rng: np.random.Generator, count: int) -> np.ndarray:
-    noise = scenario.rolling_noise
-    sos = signal.butter(noise.order, noise.corner_frequency, fs=scenario.sample_rate, output="sos")
-    white = rng.standard_normal(count + _WARM_UP_SAMPLES)
-    coloured = signal.sosfilt(sos, white)[_WARM_UP_SAMPLES:]
-    # Output variance for unit white input = mean of |H|² over (0, Nyquist).
-    _, response = signal.sosfreqz(sos, worN=2**16)
-    return coloured / math.sqrt(float(np.mean(np.abs(response) ** 2)))
+def _normal_blocks(rng: np.random.Generator, count: int, block: int) -> Iterator[np.ndarray]:
+    """``rng.standard_normal(count)`` in consecutive pieces of at most ``block`` (the same numbers)."""
+    for start in range(0, count, block):
+        yield rng.standard_normal(min(block, count - start))
 
 
-def synthesize(scenario: Scenario, seed: int | None = None) -> Synthesis:
-    """Generate the samples and the per-chunk truth of ``scenario`` (``seed`` overrides the scenario's)."""
+def _skip_normals(rng: np.random.Generator, count: int, block: int) -> np.random.Generator:
+    """``rng`` after ``count`` standard normal draws (drawn and dropped piece by piece)."""
+    for _ in _normal_blocks(rng, count, block):
+        pass
+    return rng
+
+
+class _RollingNoise:
+    """Unit-variance rolling noise (white Gaussian through the Butterworth low-pass), block by block: the filter
+    state carries over, so the blocks join into what one call over the whole recording gives."""
+
+    def __init__(self, scenario: Scenario, rng: np.random.Generator) -> None:
+        noise = scenario.rolling_noise
+        self._sos = signal.butter(noise.order, noise.corner_frequency, fs=scenario.sample_rate, output="sos")
+        self._rng = rng
+        # Output variance for unit white input = mean of |H|² over (0, Nyquist).
+        _, response = signal.sosfreqz(self._sos, worN=2**16)
+        self._scale = 1 / math.sqrt(float(np.mean(np.abs(response) ** 2)))
+        self._state = np.zeros((self._sos.shape[0], 2))
+        self.next(_WARM_UP_SAMPLES)  # the filter transient, discarded
+
+    def next(self, count: int) -> np.ndarray:
+        coloured, self._state = signal.sosfilt(self._sos, self._rng.standard_normal(count), zi=self._state)
+        return coloured * self._scale
+
+
+def stream_chunks(scenario: Scenario, seed: int | None = None, *, block_chunks: int = 64
+                  ) -> Iterator[tuple[ChunkTruth, np.ndarray]]:
+    """Every chunk of ``scenario`` in order (dropped ones included), with its truth and samples [m/s², float32],
+    generated ``block_chunks`` chunks at a time: memory stays bounded whatever the duration.
+
+    The blocks join exactly into one synthesis of the whole recording: the random numbers are drawn in the same
+    order (rolling noise first, then sensor noise, from two generators on the same seed, the second one skipped
+    past the first one's draws), the filter state and the phase sums carry over from block to block.
+    """
     seed = scenario.seed if seed is None else seed
     if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
         raise ValueError(f"seed must be an integer >= 0, got {seed!r}")
+    if block_chunks < 1:
+        raise ValueError(f"block_chunks must be >= 1, got {block_chunks}")
     fs = scenario.sample_rate
     size = scenario.chunk_samples
     chunk_count = math.floor(scenario.duration * fs / size + 1e-9)
     count = chunk_count * size
-    t = np.arange(count) / fs
-    rng = np.random.default_rng(seed)
-    rolling = _unit_rolling_noise(scenario, rng, count) * _rolling_level(scenario, t)
-    sensor = rng.standard_normal(count) * scenario.sensor_noise_rms
-    acceleration = rolling + sensor
-    frequency, amplitude, _ = mode_states(scenario, t)
-    for m, mode in enumerate(scenario.modes):
-        if not amplitude[m].any():
-            continue
-        cycles = np.concatenate([[0.0], np.cumsum(frequency[m][:-1])]) / fs
-        tone = np.sin(2 * np.pi * cycles)
-        for order, relative in enumerate(mode.harmonics, start=2):
-            if relative:
-                below_nyquist = order * frequency[m] < fs / 2
-                tone += relative * np.sin(2 * np.pi * order * cycles) * below_nyquist
-        acceleration += amplitude[m] * tone
-    return Synthesis(scenario, seed, acceleration.astype(np.float32), _truth(scenario, chunk_count))
+    block = block_chunks * size
+    rolling = _RollingNoise(scenario, np.random.default_rng(seed))
+    sensor = _skip_normals(np.random.default_rng(seed), count + _WARM_UP_SAMPLES, block)
+    cycles_so_far = np.zeros(len(scenario.modes))  # sum of f(t_k) over the samples before the block [Hz]
+    for first_chunk in range(0, chunk_count, block_chunks):
+        chunks = range(first_chunk, min(first_chunk + block_chunks, chunk_count))
+        start, stop = chunks.start * size, chunks.stop * size
+        t = np.arange(start, stop) / fs
+        acceleration = rolling.next(stop - start) * _rolling_level(scenario, t)
+        acceleration = acceleration + sensor.standard_normal(stop - start) * scenario.sensor_noise_rms
+        frequency, amplitude, _ = mode_states(scenario, t)
+        for m, mode in enumerate(scenario.modes):
+            sums = np.cumsum(np.concatenate([[cycles_so_far[m]], frequency[m]]))  # sequential, as one cumsum
+            cycles_so_far[m] = sums[-1]
+            if not amplitude[m].any():
+                continue
+            cycles = sums[:-1] / fs
+            tone = np.sin(2 * np.pi * cycles)
+            for order, relative in enumerate(mode.harmonics, start=2):
+                if relative:
+                    below_nyquist = order * frequency[m] < fs / 2
+                    tone += relative * np.sin(2 * np.pi * order * cycles) * below_nyquist
+            acceleration += amplitude[m] * tone
+        samples = acceleration.astype(np.float32)
+        for truth in _truth(scenario, chunks):
+            offset = (truth.index - chunks.start) * size
+            yield truth, samples[offset:offset + size]
 
 
-def _truth(scenario: Scenario, chunk_count: int) -> tuple[ChunkTruth, ...]:
+def synthesize(scenario: Scenario, seed: int | None = None) -> Synthesis:
+    """Generate the samples and the per-chunk truth of ``scenario`` (``seed`` overrides the scenario's), all
+    held in memory (:func:`stream_chunks` gives the same chunks one block at a time)."""
+    seed = scenario.seed if seed is None else seed
+    truths, samples = [], []
+    for truth, chunk in stream_chunks(scenario, seed):
+        truths.append(truth)
+        samples.append(chunk)
+    acceleration = np.concatenate(samples) if samples else np.zeros(0, np.float32)
+    return Synthesis(scenario, seed, acceleration, tuple(truths))
+
+
+def _truth(scenario: Scenario, indices: range) -> list[ChunkTruth]:
+    """The truth of chunks ``indices``."""
     fs, size = scenario.sample_rate, scenario.chunk_samples
-    first = np.arange(chunk_count) * size
+    first = np.arange(indices.start, indices.stop) * size
     centre = first + (size - 1) / 2
     frequency, amplitude, present = mode_states(scenario, centre / fs)
     segment, _ = _segment_index(scenario, first / fs)
     chunks = []
-    for k in range(chunk_count):
+    for k in range(len(indices)):
         frequencies = tuple(float(frequency[m, k]) if present[m, k] else math.nan
                             for m in range(len(scenario.modes)))
         amplitudes = tuple(float(amplitude[m, k]) if present[m, k] else 0.0 for m in range(len(scenario.modes)))
@@ -242,7 +298,7 @@ def _truth(scenario: Scenario, chunk_count: int) -> tuple[ChunkTruth, ...]:
             dominant_frequency, dominant_amplitude = frequencies[strongest], amplitudes[strongest]
             displacement = dominant_amplitude / (2 * math.pi * dominant_frequency) ** 2
         chunks.append(ChunkTruth(
-            index=k,
+            index=indices.start + k,
             first_sample_time_ns=sample_time_ns(scenario, int(first[k])),
             last_sample_time_ns=sample_time_ns(scenario, int(first[k]) + size - 1),
             centre_time_ns=sample_time_ns(scenario, Fraction(int(first[k])) + Fraction(size - 1, 2)),
@@ -254,21 +310,36 @@ def _truth(scenario: Scenario, chunk_count: int) -> tuple[ChunkTruth, ...]:
             mode_frequencies=frequencies,
             mode_amplitudes=amplitudes,
         ))
-    return tuple(chunks)
+    return chunks
 
 
 def write_bag(
     synthesis: Synthesis, output: str | os.PathLike[str], *, overwrite: bool = False
 ) -> SimulationSummary:
     """Write a synthesis as a rosbag2 MCAP bag directory (topics and times: see the module docstring)."""
-    scenario = synthesis.scenario
+    chunks = ((truth, synthesis.chunk(truth.index)) for truth in synthesis.chunks)
+    return _write_chunks(synthesis.scenario, synthesis.seed, chunks, output, overwrite)
+
+
+def simulate(scenario: Scenario, output: str | os.PathLike[str], seed: int | None = None, *,
+             overwrite: bool = False) -> SimulationSummary:
+    """Synthesize ``scenario`` straight into a bag directory, chunk block by chunk block (:func:`stream_chunks`):
+    the same bag as ``write_bag(synthesize(scenario, seed), output)`` in bounded memory, whatever the duration.
+    The bag takes its name only once complete: an interrupted run leaves none (and a bag it was to replace as it
+    was)."""
+    seed = scenario.seed if seed is None else seed
+    return _write_chunks(scenario, seed, stream_chunks(scenario, seed), output, overwrite)
+
+
+def _write_chunks(scenario: Scenario, seed: int, chunks: Iterable[tuple[ChunkTruth, np.ndarray]],
+                  output: str | os.PathLike[str], overwrite: bool) -> SimulationSummary:
     vibration = "/" + scenario.topic.lstrip("/")
     scalar_topics = ["/truth/frequency", "/truth/amplitude", "/truth/displacement_amplitude"]
     mode_topics = [(f"/truth/modes/{mode.name}/frequency", f"/truth/modes/{mode.name}/amplitude")
                    for mode in scenario.modes]
     written = dropped = 0
-    custom = {"frictiondamper.scenario": scenario.name, "frictiondamper.seed": str(synthesis.seed)}
-    with BagWriter(output, overwrite=overwrite, custom_data=custom) as bag:
+    custom = {"frictiondamper.scenario": scenario.name, "frictiondamper.seed": str(seed)}
+    with BagWriter(output, overwrite=overwrite, custom_data=custom, staged=True) as bag:
         bag.add_topic(vibration, FLOAT32_MULTI_ARRAY)
         for name in scalar_topics:
             bag.add_topic(name, FLOAT64)
@@ -276,15 +347,14 @@ def write_bag(
         for frequency_topic, amplitude_topic in mode_topics:
             bag.add_topic(frequency_topic, FLOAT64)
             bag.add_topic(amplitude_topic, FLOAT64)
-        for truth in synthesis.chunks:
+        for truth, samples in chunks:
             if truth.dropped:
                 dropped += 1
                 continue
             written += 1
             log_time = truth.last_sample_time_ns
             centre = truth.centre_time_ns
-            bag.write(vibration, cdr.float32_multi_array(synthesis.chunk(truth.index), scenario.layout_label),
-                      log_time, log_time)
+            bag.write(vibration, cdr.float32_multi_array(samples, scenario.layout_label), log_time, log_time)
             for name, value in zip(scalar_topics, (truth.frequency, truth.amplitude, truth.displacement_amplitude),
                                    strict=True):
                 bag.write(name, cdr.float64(value), log_time, centre)
@@ -297,5 +367,5 @@ def write_bag(
         path = bag.file_path
     size = path.stat().st_size
     return SimulationSummary(str(Path(output)), written, dropped,
-                             len(synthesis.chunks) * scenario.chunk_samples / scenario.sample_rate,
+                             (written + dropped) * scenario.chunk_samples / scenario.sample_rate,
                              message_count, size)
