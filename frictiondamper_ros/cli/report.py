@@ -43,6 +43,9 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
     parser.add_argument("--out", type=Path, metavar="DIR",
                         help="output directory (created; required for a bag, default RESULTS/report for a fleet)")
     parser.add_argument("--csv-only", action="store_true", help="write the CSVs only (no matplotlib needed)")
+    parser.add_argument("--partial", action="store_true",
+                        help="also chart an output bag marked partial (an analysis of the intact part of a "
+                        "damaged recording); refused without it")
     parser.set_defaults(func=run)
     return parser
 
@@ -65,13 +68,16 @@ def run(args: argparse.Namespace) -> int:
         return _fleet_report(args)
     if args.out is None:
         return _error("--out DIR is required for an output bag")
-    from frictiondamper_ros.analysis import read_diagnostics, summarise, write_csv
+    from frictiondamper_ros.analysis import partial_reason, read_diagnostics, summarise, write_csv
     from frictiondamper_ros.bag.reader import BagError
     from frictiondamper_ros.charts.figures import report_operating_points, report_timeseries
     from frictiondamper_ros.cli.curves import write_outputs
 
     start = time.perf_counter()
     try:
+        partial = partial_reason(args.bag)
+        if partial is not None and not args.partial:
+            return _error(f"{args.bag} is a partial analysis ({partial}); --partial charts it anyway")
         records = read_diagnostics(args.bag)
     except (BagError, OSError, ValueError) as error:
         return _error(f"cannot read {args.bag}: {error}")
@@ -92,6 +98,8 @@ def run(args: argparse.Namespace) -> int:
     except (OSError, ValueError) as error:
         return _error(f"cannot write {args.out}: {error}")
     windows = [r for r in records if r.values.get("kind", "window") == "window"] or records
+    if partial is not None:
+        print(f"PARTIAL analysis ({partial})")
     print(summarise(records).format(origin_ns=windows[0].stamp_ns))  # times as on the charts' axis
     print(f"wrote {', '.join(str(p) for p in [*paths, windows_csv])} in {time.perf_counter() - start:.1f} s")
     return 0
