@@ -18,6 +18,7 @@ import numpy as np
 import pytest
 
 from frictiondamper_ros.charts import figures as charts
+from frictiondamper_ros.charts.design_map import design_map
 from frictiondamper_ros.cli.main import main
 from frictiondamper_ros.physics import evaluate, moving_base, optimum
 from frictiondamper_ros.physics import spring_mass_damper as smd
@@ -75,7 +76,7 @@ def test_every_png_written_nonempty_at_its_stated_size(all_charts):
     expected = {f"fig{n}": charts.paper_figure(n, coarse=True).pixel_size for n in (4, 5, 7, 8, 9, 10)}
     assert expected["fig5"] == (1200, 750)  # the default size, 8 × 5 in at 150 dpi (docs/figures/README.md)
     damper_args = (Damper(2.0, 800.0, 0.01, 0.5, 0.35), Excitation.from_acceleration_amplitude(2000.0, 2000.0), 1500.0)
-    for figure in charts.design_map(*damper_args, coarse=True):
+    for figure in design_map(*damper_args, coarse=True):
         expected[figure.key] = figure.pixel_size
     for key, size in expected.items():
         png, table = all_charts / f"{key}.png", all_charts / f"{key}.csv"

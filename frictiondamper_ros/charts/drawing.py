@@ -1,4 +1,4 @@
-"""Drawing of :class:`~frictiondamper_ros.charts.figures.FigureData` as PNG, headless.
+"""Drawing of :class:`~frictiondamper_ros.charts.figure_data.FigureData` as PNG, headless.
 
 matplotlib is an optional dependency (the ``plot`` extra) and is imported only inside :func:`render`, through
 its object-oriented API and the Agg canvas (no pyplot, no GUI backend, no global state). A PNG is exactly
@@ -10,7 +10,7 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-from frictiondamper_ros.charts.figures import DPI, FigureData
+from frictiondamper_ros.charts.figure_data import DPI, FigureData
 
 #: The message shown when matplotlib is not installed.
 MISSING_MATPLOTLIB = "matplotlib is needed for drawing: pip install 'frictiondamper_ros[plot]'"

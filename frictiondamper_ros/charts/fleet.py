@@ -16,7 +16,7 @@ from typing import Any
 
 import numpy as np
 
-from frictiondamper_ros.charts.figures import Curve, FigureData, Marker, Panel
+from frictiondamper_ros.charts.figure_data import Curve, FigureData, Marker, Panel
 
 
 def _histogram(values: np.ndarray, width: float | None, label: str, panel: int, color: int,

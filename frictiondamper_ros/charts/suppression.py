@@ -21,7 +21,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from frictiondamper_ros.charts.figures import Curve, FigureData, Marker, Panel
+from frictiondamper_ros.charts.figure_data import Curve, FigureData, Marker, Panel
 
 __all__ = ["SUPPRESSION_FORCES", "SimulatedResidual", "suppression_map"]
 

@@ -75,7 +75,7 @@ def _error(message: str) -> int:
 def write_outputs(figures, out: Path, *, csv_only: bool) -> list[Path]:
     """Write each FigureData's CSV (and PNG unless ``csv_only``) into ``out``; returns the paths written."""
     from frictiondamper_ros.charts.drawing import render
-    from frictiondamper_ros.charts.figures import write_csv
+    from frictiondamper_ros.charts.figure_data import write_csv
 
     out.mkdir(parents=True, exist_ok=True)
     written = []
@@ -103,6 +103,7 @@ def run(args: argparse.Namespace) -> int:
             print(f"frictiondamper curves: {error} (or use --csv-only for the CSVs)", file=sys.stderr)
             return 2
     from frictiondamper_ros.charts import figures as charts
+    from frictiondamper_ros.charts.design_map import design_map
 
     builders = [(f"Fig. {n}", lambda n=n: (charts.paper_figure(n, coarse=args.coarse),)) for n in numbers]
     if coupled:
@@ -114,7 +115,7 @@ def run(args: argparse.Namespace) -> int:
             design = design_from_arguments(args)
         except ValueError as error:
             return _error(str(error))
-        builders.append(("design map", lambda: charts.design_map(*design, coarse=args.coarse)))
+        builders.append(("design map", lambda: design_map(*design, coarse=args.coarse)))
     for name, build in builders:
         start = time.perf_counter()
         try:

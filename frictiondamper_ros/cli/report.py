@@ -70,7 +70,7 @@ def run(args: argparse.Namespace) -> int:
         return _error("--out DIR is required for an output bag")
     from frictiondamper_ros.analysis import partial_reason, read_diagnostics, summarise, write_csv
     from frictiondamper_ros.bag.reader import BagError
-    from frictiondamper_ros.charts.figures import report_operating_points, report_timeseries
+    from frictiondamper_ros.charts.report import report_operating_points, report_timeseries
     from frictiondamper_ros.cli.curves import write_outputs
 
     start = time.perf_counter()

@@ -1,0 +1,179 @@
+"""Charts of a monitor's output (an offline analysis or a recording of the live node): its window records as a time
+series, and its squeal windows as operating points on the e_d(f_s) curve of the physics core.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+
+from frictiondamper_ros.charts.figure_data import (
+    E_D_LABEL,
+    F_S_LABEL,
+    Curve,
+    FigureData,
+    Marker,
+    Panel,
+    check_points,
+)
+from frictiondamper_ros.charts.figures import evaluate_frictions
+from frictiondamper_ros.physics import optimum
+
+
+def _value(record, key: str) -> float:
+    try:
+        return float(record.values[key])
+    except (KeyError, ValueError):
+        return math.nan
+
+
+def _predicted(record) -> bool:
+    """A squeal window with a damper prediction (what the node publishes on the numeric topics)."""
+    return record.values.get("squeal") == "true" and "power [W]" in record.values
+
+
+def report_timeseries(records: Sequence, title: str = "") -> FigureData:
+    """Time series of a replay's ``/diagnostics``: squeal frequency, amplitude, predicted power, optimal normal force.
+
+    Parameters
+    ----------
+    records : sequence of DiagnosticRecord
+        As :func:`frictiondamper_ros.replay.read_diagnostics` returns them (objects with ``stamp_ns`` and
+        ``values``, the node's key/value strings). Only analysed windows (``kind`` = "window") are plotted; the
+        numbers of windows without squeal are left out (gaps), as the node publishes none for them.
+    title : str
+        Figure title suffix (e.g. the bag's name).
+    """
+    windows = [r for r in records if r.values.get("kind", "window") == "window"]
+    origin = windows[0].stamp_ns if windows else 0
+    t = np.array([(r.stamp_ns - origin) / 1e9 for r in windows])
+    squeal = np.array([_predicted(r) for r in windows], dtype=bool)
+
+    def series(key: str) -> np.ndarray:
+        return np.where(squeal, np.array([_value(r, key) for r in windows]), np.nan)
+
+    regimes = tuple(r.values.get("regime", "") if _predicted(r) else "" for r in windows)
+    spec = (
+        (0, "mode 0 frequency", "mode0.frequency [Hz]", 0, "-"),
+        (0, "mode 1 frequency", "mode1.frequency [Hz]", 1, "--"),
+        (1, "mode 0 displacement amplitude X0", "mode0.displacement_amplitude [m]", 0, "-"),
+        (2, "predicted power P", "power [W]", 0, "-"),
+        (2, "maximum power (at the optimal normal force)", "max_power [W]", 3, "--"),
+        (3, "optimal normal force", "optimal_normal_force [N]", 0, "-"),
+        (3, "continuous sliding below", "sliding_onset_normal_force [N]", 1, ":"),
+        (3, "full stick above", "full_stick_normal_force [N]", 7, ":"),
+    )
+    # Where windows are missing (a dropout, a rejected stretch) the lines break instead of bridging the hole.
+    step = float(np.median(np.diff(t))) if t.size > 2 else math.inf
+    holes = np.flatnonzero(np.diff(t) > 1.5 * step) + 1
+    t_broken = np.insert(t, holes, np.nan)
+    regimes_broken = tuple(np.insert(np.array(regimes, dtype=object), holes, "").tolist())
+    curves = []
+    for panel, label, key, color, line in spec:
+        y = series(key)
+        if np.isfinite(y).any():
+            curves.append(Curve(f"{label} [{key.rsplit('[', 1)[-1]}", t_broken, np.insert(y, holes, np.nan),
+                                panel=panel, color=color, line=line, marker="." if line == "-" else "",
+                                extra=regimes_broken))
+    x_label = "time since the first window t [s]"
+    panels = (
+        Panel("squeal frequency", x_label, "frequency f [Hz]", legend_location="outside"),
+        Panel("wheel vibration amplitude at the damper", x_label, "displacement amplitude X0 [m]",
+              legend_location="outside"),
+        Panel("dissipated power", x_label, "power P [W]", legend_location="outside"),
+        Panel("normal force", x_label, "normal force N [N]", legend_location="outside"),
+    )
+    notes = () if squeal.any() else ("no squeal window with a damper prediction",)
+    return FigureData(
+        key="report_timeseries",
+        title="Squeal and predicted damper dissipation" + (f" — {title}" if title else ""),
+        panels=panels,
+        curves=tuple(curves),
+        x_name="t [s]",
+        y_name="value [unit in the curve name]",
+        extra_name="regime",
+        size=(12.0, 10.0),
+        layout=(4, 1),
+        notes=notes,
+    )
+
+
+def report_operating_points(records: Sequence, points: int = 201, max_groups: int = 3,
+                            title: str = "") -> FigureData | None:
+    """The squeal windows' operating points (f_s, e_d) on Fig. 5-type curves e_d(f_s) at the run's (r, ζ, γ).
+
+    Windows are grouped by their frequency ratio r (to two decimals: one group per squealing wheel mode); each group
+    (the ``max_groups`` largest) gets the curve of :func:`~frictiondamper_ros.physics.evaluate` at its median
+    r, ζ, γ — both branches where the regime is uncertain — its optimum
+    (:func:`~frictiondamper_ros.physics.optimum`) and its windows' points. Returns None without any
+    prediction.
+    """
+
+    points = check_points(points)
+    needed = ("frequency_ratio", "damping_ratio", "friction_ratio", "normalized_friction", "normalized_energy")
+    predicted = [r for r in records if _predicted(r) and all(math.isfinite(_value(r, key)) for key in needed)]
+    if not predicted:
+        return None
+    origin = min(r.stamp_ns for r in records)
+    # One group per squealing mode: sorted by r, a new group where r jumps by more than 2 %.
+    groups: list[list] = []
+    for record in sorted(predicted, key=lambda g: _value(g, "frequency_ratio")):
+        r = _value(record, "frequency_ratio")
+        if groups and r <= 1.02 * _value(groups[-1][-1], "frequency_ratio") + 1e-3:
+            groups[-1].append(record)
+        else:
+            groups.append([record])
+    chosen = [sorted(g, key=lambda item: item.stamp_ns) for g in sorted(groups, key=len, reverse=True)[:max_groups]]
+    curves: list[Curve] = []
+    markers: list[Marker] = []
+    notes = []
+    if len(groups) > max_groups:
+        notes.append(f"{len(groups) - max_groups} smaller groups of windows (other frequency ratios) not drawn")
+    # The curves span 0 … 1.2 × full stick (f_s beyond it dissipates nothing); windows further out (a stuck damper at
+    # a small amplitude has a large f_s) stay in the CSV but outside the drawn range, and are counted in the legend.
+    setups = []
+    for group in chosen:
+        r = float(np.median([_value(g, "frequency_ratio") for g in group]))
+        zeta = float(np.median([_value(g, "damping_ratio") for g in group]))
+        gamma = float(np.median([_value(g, "friction_ratio") for g in group]))
+        best = optimum(gamma, r, zeta)
+        full_stick = evaluate_frictions(np.array([best.friction_opt]), gamma, r, zeta)[0].full_stick_threshold
+        setups.append((group, r, zeta, gamma, best, full_stick))
+    f_top = 1.2 * max(max(s[5], s[4].friction_opt) for s in setups)
+    for index, (group, r, zeta, gamma, best, _) in enumerate(setups):
+        f_points = np.array([_value(g, "normalized_friction") for g in group])
+        e_points = np.array([_value(g, "normalized_energy") for g in group])
+        frictions = np.linspace(0.0, f_top, points)[1:]
+        results = evaluate_frictions(frictions, gamma, r, zeta)
+        lower = np.array([e.e_d for e in results])
+        upper = np.array([e.sliding.e_d if e.sliding is not None else np.nan for e in results])
+        label = f"r = {r:.3g}, ζ = {zeta:.3g}, γ = {gamma:.3g}"
+        curves.append(Curve(f"e_d(f_s) at {label}", frictions, lower, color=index,
+                            extra=tuple(e.regime for e in results)))
+        if np.isfinite(upper).any():
+            curves.append(Curve(f"uncertain band, sliding branch at {label}", frictions, upper, color=index,
+                                line="--", extra=tuple(e.regime for e in results)))
+        outside = int(np.sum(f_points > f_top))
+        count = f"{len(group)} windows" + (f", {outside} beyond f_s = {f_top:.3g}" if outside else "")
+        curves.append(Curve(f"squeal windows at {label} ({count})", f_points, e_points, color=index, line="",
+                            marker="o",
+                            extra=tuple(f"t = {(g.stamp_ns - origin) / 1e9:.3f} s, {g.values.get('regime', '')}"
+                                        for g in group)))
+        markers.append(Marker(f"optimum at {label}: f_s = {best.friction_opt:.4g}, e_d = {best.e_d_max:.4g}",
+                              "point", x=best.friction_opt, y=best.e_d_max, color=index, symbol="*"))
+    return FigureData(
+        key="report_operating_points",
+        title="Operating points of the squeal windows on the e_d(f_s) curve" + (f" — {title}" if title else ""),
+        panels=(Panel("each point: one squeal window", F_S_LABEL, E_D_LABEL, x_limits=(0.0, f_top),
+                      legend_location="outside"),),
+        curves=tuple(curves),
+        markers=tuple(markers),
+        x_name="f_s",
+        y_name="e_d",
+        extra_name="regime_or_window",
+        size=(12.0, 5.5),
+        notes=tuple(notes),
+    )
+
