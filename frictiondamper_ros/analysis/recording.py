@@ -21,6 +21,7 @@ from frictiondamper_ros.bag.reader import BagError, BagReader
 from frictiondamper_ros.bag.writer import BagWriter
 from frictiondamper_ros.monitor import MonitorConfig, MonitorPipeline
 from frictiondamper_ros.monitor.layout import Dimension
+from frictiondamper_ros.monitor.growth import GrowthTracker
 from frictiondamper_ros.monitor.outputs import StatusIdentity, output_payloads, period_status_payload, status_identity
 from frictiondamper_ros.monitor.status import PeriodicStatus
 from frictiondamper_ros.monitor.topics import DIAGNOSTICS_TOPIC, OUTPUT_TYPES, VIBRATION_TOPIC, qualified
@@ -139,6 +140,7 @@ def analyse_recording(bag: str | Path, config: MonitorConfig | None = None, *, o
     """
     config = config or MonitorConfig()
     pipeline = MonitorPipeline(config)
+    growth = GrowthTracker(config.growth_windows)
     identity = status_identity(hardware_id=config.hardware_id)
     records: list[DiagnosticRecord] = []
     with BagReader(bag, recover=recover) as reader:
@@ -153,8 +155,9 @@ def analyse_recording(bag: str | Path, config: MonitorConfig | None = None, *, o
                 status = periods.advance(chunk.time_ns) if periods is not None else None
                 for result in pipeline.process_chunk(chunk.samples, chunk.time_ns, chunk.dims, chunk.data_offset):
                     values = result.key_values()
+                    rate = growth.observe(result)
                     if writer is not None:
-                        for name, payload in output_payloads(result, identity, values):
+                        for name, payload in output_payloads(result, identity, values, growth=rate):
                             writer.write(qualified(name), payload, result.stamp_ns, result.stamp_ns)
                         status.add(result, chunk.time_ns)
                     records.append(record_of(result, values))

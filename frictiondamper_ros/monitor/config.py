@@ -16,6 +16,7 @@ from typing import Any
 
 import yaml
 
+from frictiondamper_ros.monitor.control import ControlConfig
 from frictiondamper_ros.physics.dimensional import Damper
 
 Value = bool | int | float | str
@@ -101,6 +102,18 @@ PARAMETERS: tuple[ParameterSpec, ...] = (
     ParameterSpec("diagnostics_period", 1.0,
                   "Period of the summary status on /diagnostics [s]; a period without data is an ERROR.",
                   0.05, 3600.0),
+    # Squeal growth rate and normal-force control (frictiondamper_ros.monitor.growth, .control).
+    ParameterSpec("growth.windows", 8, "Squeal windows the growth rate (slope of ln amplitude) is fitted over [-].",
+                  2, 1000),
+    ParameterSpec("control.enabled", False,
+                  "Publish damper/normal_force_command, tracking the optimal normal force while squeal is detected."),
+    ParameterSpec("control.min_force", 5.0, "Smallest normal-force command [N]; the command relaxes to it without "
+                  "squeal.", 0.0, 1.0e7),
+    ParameterSpec("control.max_force", 5000.0, "Largest normal-force command [N].", 0.0, 1.0e7),
+    ParameterSpec("control.max_rate", 200.0, "Largest rate of change of the command [N/s].", 1.0e-3, 1.0e7),
+    ParameterSpec("control.gain", 1.0, "Command = gain x optimal normal force while tracking [-].", 0.1, 10.0),
+    ParameterSpec("control.hold_time", 0.2,
+                  "Time without publishable squeal for which the command is held before it relaxes [s].", 0.0, 60.0),
 )
 
 SPECS: dict[str, ParameterSpec] = {spec.name: spec for spec in PARAMETERS}
@@ -125,11 +138,14 @@ SCALAR_FIELDS: dict[str, str] = {
     "queue_depth": "queue_depth",
     "hardware_id": "hardware_id",
     "diagnostics_period": "diagnostics_period",
+    "growth_windows": "growth.windows",
 }
 BAND_PARAMETERS = ("band.min_frequency", "band.max_frequency")
 #: The :class:`Damper` fields, each from the parameter ``damper.<field>``.
 DAMPER_FIELDS = ("mass", "natural_frequency", "damping_ratio", "static_friction_coefficient",
                  "dynamic_friction_coefficient")
+#: The :class:`ControlConfig` fields, each from the parameter ``control.<field>``.
+CONTROL_FIELDS = ("enabled", "min_force", "max_force", "max_rate", "gain", "hold_time")
 
 
 def _default(name: str) -> Value:
@@ -167,6 +183,9 @@ class MonitorConfig:
     queue_depth: int = _default("queue_depth")
     hardware_id: str = _default("hardware_id")
     diagnostics_period: float = _default("diagnostics_period")
+    growth_windows: int = _default("growth.windows")
+    control: ControlConfig = field(default_factory=lambda: ControlConfig(
+        **{name: _default(f"control.{name}") for name in CONTROL_FIELDS}))
 
     @classmethod
     def from_parameters(cls, values: Mapping[str, Value] | None = None) -> MonitorConfig:
@@ -200,7 +219,8 @@ class MonitorConfig:
             raise ValueError(f"damper.{error}") from None
         if p["damper.normal_force"] <= 0.0:
             raise ValueError(f"damper.normal_force must be in (0, inf) N, got {p['damper.normal_force']!r}")
-        return cls(band=tuple(p[name] for name in BAND_PARAMETERS), damper=damper,
+        control = ControlConfig(**{name: p[f"control.{name}"] for name in CONTROL_FIELDS})
+        return cls(band=tuple(p[name] for name in BAND_PARAMETERS), damper=damper, control=control,
                    **{attribute: p[name] for attribute, name in SCALAR_FIELDS.items()})
 
     def to_parameters(self) -> dict[str, Value]:
@@ -209,6 +229,7 @@ class MonitorConfig:
         values: dict[str, Value] = {name: getattr(self, attribute) for attribute, name in SCALAR_FIELDS.items()}
         values.update(zip(BAND_PARAMETERS, self.band, strict=True))
         values.update({f"damper.{name}": getattr(self.damper, name) for name in DAMPER_FIELDS})
+        values.update({f"control.{name}": getattr(self.control, name) for name in CONTROL_FIELDS})
         return {spec.name: values[spec.name] for spec in PARAMETERS}
 
     def stream_settings(self) -> tuple:

@@ -15,9 +15,17 @@ from typing import NamedTuple
 
 from frictiondamper_ros.bag import cdr
 from frictiondamper_ros.monitor import topics
+from frictiondamper_ros.monitor.control import ControlDecision
+from frictiondamper_ros.monitor.growth import GrowthRate
 from frictiondamper_ros.monitor.pipeline import MonitorResult
 from frictiondamper_ros.monitor.status import PeriodStatus
-from frictiondamper_ros.monitor.topics import NODE_NAME, REGIME_TOPIC, WINDOWS_TOPIC
+from frictiondamper_ros.monitor.topics import (
+    GROWTH_RATE_TOPIC,
+    NODE_NAME,
+    NORMAL_FORCE_COMMAND_TOPIC,
+    REGIME_TOPIC,
+    WINDOWS_TOPIC,
+)
 
 #: Numeric output topics (std_msgs/Float64, SI units) and how each is read off a publishable result.
 NUMERIC_TOPICS: dict[str, Callable[[MonitorResult], float]] = {
@@ -64,12 +72,23 @@ def period_status_payload(status: PeriodStatus, identity: StatusIdentity) -> byt
 
 
 def output_payloads(result: MonitorResult, identity: StatusIdentity,
-                    key_values: list[tuple[str, str]] | None = None) -> list[tuple[str, bytes]]:
-    """(topic, CDR bytes) for one result: the numbers only when publishable, the window record always, in that
-    order (so a subscriber matches the numbers to the record that follows them, which carries the stamp)."""
+                    key_values: list[tuple[str, str]] | None = None, *, growth: GrowthRate | None = None,
+                    control: ControlDecision | None = None) -> list[tuple[str, bytes]]:
+    """(topic, CDR bytes) for one result: the numbers only when publishable (with ``squeal/growth_rate`` when a
+    growth rate is given), the normal-force command when a control decision is given, and the window record
+    always, in that order (so a subscriber matches the numbers to the record that follows them, which carries the
+    stamp, the growth rate's σ and the control action)."""
     payloads: list[tuple[str, bytes]] = []
     if result.publishable:
         payloads += [(name, cdr.float64(float(read(result)))) for name, read in NUMERIC_TOPICS.items()]
         payloads.append((REGIME_TOPIC, cdr.string(result.prediction.regime)))
+        if growth is not None:
+            payloads.append((GROWTH_RATE_TOPIC, cdr.float64(growth.rate)))
+    if control is not None:
+        payloads.append((NORMAL_FORCE_COMMAND_TOPIC, cdr.float64(control.command)))
+    if growth is not None or control is not None:
+        key_values = [*(result.key_values() if key_values is None else key_values),
+                      *(growth.key_values() if growth is not None else ()),
+                      *(control.key_values() if control is not None else ())]
     payloads.append((WINDOWS_TOPIC, window_record_payload(result, identity, key_values)))
     return payloads

@@ -237,6 +237,14 @@ class MonitorPipeline:
             self._last_squeal = result
         return result
 
+    def use_normal_force(self, normal_force: float) -> None:
+        """Evaluate the next windows at ``normal_force`` [N] (the actuator's applied force, when it is measured),
+        without re-evaluating the last one; :meth:`reconfigure` puts its configuration's force back."""
+        if isinstance(normal_force, bool) or not isinstance(normal_force, (int, float)) or not (
+                math.isfinite(normal_force) and normal_force > 0.0):
+            raise ValueError(f"normal_force must be in (0, inf) N, got {normal_force!r}")
+        self._config = replace(self._config, normal_force=float(normal_force))
+
     # -- streaming --------------------------------------------------------------------------------------------
     def _reject_chunk(self, stamp_ns: int, message: str) -> Ingested:
         self.counters.chunks_rejected += 1

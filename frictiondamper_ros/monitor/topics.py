@@ -19,6 +19,12 @@ POWER_TOPIC = "damper/power"  # W
 OPTIMAL_NORMAL_FORCE_TOPIC = "damper/optimal_normal_force"  # N
 MAX_POWER_TOPIC = "damper/max_power"  # W
 REGIME_TOPIC = "damper/regime"
+#: Slope of ln(squeal amplitude) over the last squeal windows [1/s] (frictiondamper_ros.monitor.growth).
+GROWTH_RATE_TOPIC = "squeal/growth_rate"
+#: The monitor's normal-force command when control is enabled [N] (frictiondamper_ros.monitor.control).
+NORMAL_FORCE_COMMAND_TOPIC = "damper/normal_force_command"
+#: The normal force the actuator applies [N]: the monitor's model uses it when it is published.
+APPLIED_NORMAL_FORCE_TOPIC = "damper/applied_normal_force"
 #: One record per analysed window and per rejected chunk (diagnostic_msgs/DiagnosticArray, stamp = window end).
 WINDOWS_TOPIC = "~/windows"
 #: One summary status per period (diagnostic_msgs/DiagnosticArray), by the diagnostic_updater convention.
@@ -32,6 +38,8 @@ NUMERIC_TOPIC_NAMES: tuple[str, ...] = (SQUEAL_FREQUENCY_TOPIC, SQUEAL_AMPLITUDE
 OUTPUT_TYPES: dict[str, str] = {
     **{name: "std_msgs/msg/Float64" for name in NUMERIC_TOPIC_NAMES},
     REGIME_TOPIC: "std_msgs/msg/String",
+    GROWTH_RATE_TOPIC: "std_msgs/msg/Float64",
+    NORMAL_FORCE_COMMAND_TOPIC: "std_msgs/msg/Float64",
     WINDOWS_TOPIC: "diagnostic_msgs/msg/DiagnosticArray",
     DIAGNOSTICS_TOPIC: "diagnostic_msgs/msg/DiagnosticArray",
 }

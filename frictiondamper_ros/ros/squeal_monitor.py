@@ -13,6 +13,14 @@ Publishes, once per ``diagnostics_period`` (1 s)
     ``/diagnostics`` (diagnostic_msgs/DiagnosticArray): one status named after the node's fully qualified name,
     the worst level of the period and a summary (:mod:`frictiondamper_ros.monitor.status`); ERROR "no data for N s"
     when the sensor fell silent.
+Publishes, once per squeal window after the first
+    ``squeal/growth_rate`` (std_msgs/Float64) [1/s]: slope of ln amplitude over the last ``growth.windows`` squeal
+    windows (:mod:`frictiondamper_ros.monitor.growth`); its σ is in the window record.
+Control (off unless ``control.enabled``; :mod:`frictiondamper_ros.monitor.control`)
+    Publishes ``damper/normal_force_command`` (std_msgs/Float64) [N] after every analysed window: tracking the
+    optimal normal force while squeal is detected, holding, or relaxing to ``control.min_force``; the action is in
+    the window record. Subscribes ``damper/applied_normal_force`` (std_msgs/Float64) [N]: once it is published, the
+    model uses it instead of ``damper.normal_force`` (and the command starts from it when control is enabled).
 Parameters
     See :data:`frictiondamper_ros.monitor.config.PARAMETERS` (``ros2 param describe`` shows units and ranges).
 """
@@ -31,10 +39,15 @@ from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy, qos_policy_n
 from std_msgs.msg import Float32MultiArray, Float64, String
 
 from frictiondamper_ros.monitor import PARAMETERS, Level, MonitorConfig, MonitorPipeline, MonitorResult, ParameterSpec
+from frictiondamper_ros.monitor.control import ControlDecision, ForceController
+from frictiondamper_ros.monitor.growth import GrowthTracker
 from frictiondamper_ros.monitor.outputs import NUMERIC_TOPICS, output_payloads, period_status_payload, status_identity
 from frictiondamper_ros.monitor.status import PeriodicStatus
 from frictiondamper_ros.monitor.topics import (
+    APPLIED_NORMAL_FORCE_TOPIC,
     DIAGNOSTICS_TOPIC,
+    GROWTH_RATE_TOPIC,
+    NORMAL_FORCE_COMMAND_TOPIC,
     NODE_NAME,
     REGIME_TOPIC,
     VIBRATION_TOPIC,
@@ -82,6 +95,7 @@ class SquealMonitor(Node):
         events = SubscriptionEventCallbacks(incompatible_qos=warning, use_default_callbacks=False)
         self._subscription = self.create_subscription(Float32MultiArray, VIBRATION_TOPIC, self._on_chunk, qos,
                                                       event_callbacks=events)
+        self._set_up_control()
         self._identity = status_identity(self.get_fully_qualified_name(), self._pipeline.config.hardware_id)
         self._status = PeriodicStatus(self._now_ns())
         self._status_timer = self.create_timer(self._pipeline.config.diagnostics_period, self._publish_status)
@@ -132,6 +146,7 @@ class SquealMonitor(Node):
         if config.diagnostics_period != before.diagnostics_period:
             self.destroy_timer(self._status_timer)
             self._status_timer = self.create_timer(config.diagnostics_period, self._publish_status)
+        self._control_parameters_applied(before)
         self.get_logger().info("parameters applied")
         if result is not None:
             self._publish(result)
@@ -152,11 +167,55 @@ class SquealMonitor(Node):
             self._publish(result)
 
     def _publish(self, result: MonitorResult) -> None:
-        for topic, payload in output_payloads(result, self._identity):
+        growth = self._growth.observe(result)
+        decision = self._control_decision(result)
+        for topic, payload in output_payloads(result, self._identity, growth=growth, control=decision):
             self._outputs[topic].publish(payload)  # CDR bytes: rclpy publishes them as they are
         self._status.add(result, self._now_ns())
         if result.level == Level.ERROR:
             self.get_logger().warn(result.message, throttle_duration_sec=LOG_THROTTLE)
+
+    # -- growth rate and normal-force control ---------------------------------------------------------------
+    def _set_up_control(self) -> None:
+        config = self._pipeline.config
+        self._growth = GrowthTracker(config.growth_windows)
+        self._controller = ForceController(config.control)
+        self._applied_force: float | None = None
+        self._outputs[GROWTH_RATE_TOPIC] = self._publisher(Float64, GROWTH_RATE_TOPIC)
+        self._outputs[NORMAL_FORCE_COMMAND_TOPIC] = self._publisher(Float64, NORMAL_FORCE_COMMAND_TOPIC)
+        self._applied_subscription = self.create_subscription(Float64, APPLIED_NORMAL_FORCE_TOPIC,
+                                                              self._on_applied_force, 10)
+
+    def _on_applied_force(self, message: Float64) -> None:
+        """The actuator's force: the model's normal force from now on (a non-positive or NaN value is ignored)."""
+        try:
+            self._pipeline.use_normal_force(message.data)
+        except ValueError as error:
+            self.get_logger().warn(f"{APPLIED_NORMAL_FORCE_TOPIC} ignored: {error}",
+                                   throttle_duration_sec=LOG_THROTTLE)
+            return
+        self._applied_force = float(message.data)
+
+    def _control_parameters_applied(self, before) -> None:
+        config = self._pipeline.config
+        if self._applied_force is not None:
+            self._pipeline.use_normal_force(self._applied_force)  # a parameter change must not undo the measurement
+        if config.growth_windows != before.growth_windows:
+            self._growth = GrowthTracker(config.growth_windows)
+        self._controller.reconfigure(config.control)
+        if config.control.enabled and not before.control.enabled:
+            self._controller.reset()  # starts from the applied force at the next window
+            self.get_logger().info(f"normal-force control enabled ({config.control.min_force:g} … "
+                                   f"{config.control.max_force:g} N, {config.control.max_rate:g} N/s)")
+
+    def _control_decision(self, result: MonitorResult) -> ControlDecision | None:
+        """The command after an analysed window when control is enabled (never for a rejected chunk or a
+        re-evaluation); tracking only on a window whose numbers are published."""
+        if not self._pipeline.config.control.enabled or result.kind != "window":
+            return None
+        optimum = result.prediction.optimal_normal_force if result.publishable else None
+        regime = result.prediction.regime if result.publishable else None
+        return self._controller.update(result.stamp_ns, optimum, regime, self._pipeline.config.normal_force)
 
     def _publish_status(self) -> None:
         """The timer's summary of the period on /diagnostics (an ERROR when no data came)."""
