@@ -55,6 +55,7 @@ setup(
         "console_scripts": [
             "frictiondamper = frictiondamper_ros.cli.main:main",
             "squeal_monitor = frictiondamper_ros.ros.squeal_monitor:main",
+            "wheel_rig = frictiondamper_ros.ros.wheel_rig:main",
         ],
     },
 )

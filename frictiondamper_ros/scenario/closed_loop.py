@@ -1,0 +1,164 @@
+"""The closed loop without DDS: what the coupled-wheel result predicts, and the same loop run in one process.
+
+:func:`predict_suppression` integrates the energy balance of :mod:`frictiondamper_ros.physics.coupled.balance`
+as a slow flow of the amplitude, per wheel cycle E = ½ M ω² X² changes by the surplus S(X, N):
+
+    d ln X / dt = f_w S(X, N) / (M ω_w² X²),   S = E_in − E_wheel − E_ring(X, N)   (the paper's e_d for E_ring)
+
+with N the rig's actuator (:class:`~frictiondamper_ros.scenario.rig.Actuator`) driven by the monitor's law
+(:class:`~frictiondamper_ros.monitor.control.ForceController`), which sees one window per hop, the amplitude at the
+window's centre, and squeal while X is above the detection amplitude (:func:`detection_amplitude`). The predicted
+suppression time is when X falls below that amplitude, counted from the moment control is enabled.
+
+:func:`run_offline` feeds the rig's chunks through :class:`~frictiondamper_ros.monitor.MonitorPipeline` and the
+controller in one process (the command reaches the actuator one chunk later, as over DDS): a deterministic twin of
+the DDS run, for tuning and tests.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from frictiondamper_ros.monitor import MonitorConfig, MonitorPipeline
+from frictiondamper_ros.monitor.control import ControlConfig, ForceController
+from frictiondamper_ros.physics.coupled import energy_surplus
+from frictiondamper_ros.physics.dimensional import Excitation, optimal
+from frictiondamper_ros.scenario.rig import Actuator, RigConfig, WheelRig
+from frictiondamper_ros.signals import ToneEstimator
+
+__all__ = ["OfflineRun", "SuppressionForecast", "detection_amplitude", "predict_suppression", "run_offline"]
+
+
+def detection_amplitude(config: MonitorConfig, frequency: float, noise_rms: float, *, trials: int = 8,
+                        seed: int = 7) -> float:
+    """Wheel displacement amplitude [m] whose tone in white sensor noise of ``noise_rms`` [m/s²] has the median
+    tonality ``config.off_threshold``: below it the monitor's windows count as quiet. Found by bisection on the
+    monitor's own estimator (``trials`` noise draws per amplitude, a fixed seed: deterministic)."""
+    estimator = ToneEstimator(config.sample_rate, quantity="acceleration", band=config.band,
+                              max_tones=config.max_tones, window_size=config.window_size)
+    rng = np.random.default_rng(seed)
+    t = np.arange(config.window_size) / config.sample_rate
+    noises = [noise_rms * rng.standard_normal(t.size) for _ in range(trials)]
+    tone = np.sin(2 * np.pi * frequency * t + 0.4)
+
+    def tonality(acceleration_amplitude: float) -> float:
+        values = [estimator.analyse(acceleration_amplitude * tone + noise).tonality for noise in noises]
+        return float(np.median([v if math.isfinite(v) else -math.inf for v in values]))
+
+    low, high = 1e-3 * max(noise_rms, 1e-9), 100.0 * max(noise_rms, 1e-9)
+    for _ in range(40):
+        middle = math.sqrt(low * high)
+        low, high = (middle, high) if tonality(middle) < config.off_threshold else (low, middle)
+    return math.sqrt(low * high) / (2 * np.pi * frequency) ** 2
+
+
+@dataclass(frozen=True, eq=False)
+class SuppressionForecast:
+    """The slow flow of :func:`predict_suppression`.
+
+    Attributes
+    ----------
+    suppression_time : float
+        From enabling control to X < detection amplitude [s] (inf if not within the horizon).
+    detection_amplitude : float
+        [m]
+    time, amplitude, applied_force, command : numpy.ndarray
+        The flow from enabling control [s, m, N, N].
+    """
+
+    suppression_time: float
+    detection_amplitude: float
+    time: np.ndarray
+    amplitude: np.ndarray
+    applied_force: np.ndarray
+    command: np.ndarray
+
+
+def predict_suppression(rig: RigConfig, monitor: MonitorConfig, initial_amplitude: float, *,
+                        horizon: float = 20.0, step: float = 2.5e-4,
+                        detection: float | None = None) -> SuppressionForecast:
+    """Energy-balance forecast of the controlled squeal from ``initial_amplitude`` [m] (see the module docstring).
+
+    The actuator starts at ``actuator.initial_force`` with control enabled at t = 0; ``detection`` [m] defaults to
+    :func:`detection_amplitude` for the rig's noise.
+    """
+    system = rig.system
+    wheel = system.wheel
+    control = replace(monitor.control, enabled=True)
+    x_det = detection if detection is not None else detection_amplitude(
+        monitor, wheel.natural_frequency, float(rig["noise.sensor_rms"]))
+    per_metre = optimal(system.damper, Excitation(wheel.natural_frequency, 1.0)).optimal_normal_force
+    actuator = Actuator(rig.actuator, float(rig["actuator.initial_force"]))
+    controller = ForceController(control)
+    hop, half_window = monitor.hop / monitor.sample_rate, 0.5 * monitor.window_size / monitor.sample_rate
+    chunk = rig.chunk_duration
+    scale = wheel.natural_frequency / (wheel.modal_mass * wheel.angular_frequency**2)
+    times, amplitudes, forces, commands = [0.0], [initial_amplitude], [actuator.force], [actuator.command]
+    log_x, t, next_window, next_chunk, suppressed = math.log(initial_amplitude), 0.0, hop, chunk, math.inf
+    while t < horizon:
+        x = math.exp(log_x)
+        log_x += step * scale * energy_surplus(system, x, actuator.force) / (x * x)
+        t += step
+        times.append(t)
+        amplitudes.append(math.exp(log_x))
+        if t >= next_window:  # a window ends: the monitor sees the amplitude at its centre
+            next_window += hop
+            seen = float(np.interp(t - half_window, times, amplitudes))
+            squeal = seen >= x_det
+            decision = controller.update(round(t * 1e9), per_metre * seen if squeal else None,
+                                         "sliding" if squeal else None, actuator.force)
+            actuator.set_command(decision.command)
+        if t >= next_chunk:  # the actuator moves once per chunk, as on the rig
+            next_chunk += chunk
+            actuator.advance(chunk)
+        forces.append(actuator.force)
+        commands.append(actuator.command)
+        if amplitudes[-1] < x_det and not math.isfinite(suppressed):
+            suppressed = t
+        if math.isfinite(suppressed) and t > suppressed + 1.0:
+            break
+    return SuppressionForecast(suppressed, x_det, np.array(times), np.array(amplitudes), np.array(forces),
+                               np.array(commands))
+
+
+@dataclass(frozen=True, eq=False)
+class OfflineRun:
+    """Per chunk of :func:`run_offline`: end time [s], true amplitude [m], ring power [W], applied force [N], the
+    command in force then [N]; per squeal window: end time [s], predicted power [W] and its σ [W]."""
+
+    time: np.ndarray
+    amplitude: np.ndarray
+    ring_power: np.ndarray
+    applied_force: np.ndarray
+    command: np.ndarray
+    window_time: np.ndarray
+    predicted_power: np.ndarray
+    predicted_power_std: np.ndarray
+
+
+def run_offline(rig: RigConfig, monitor: MonitorConfig, duration: float, enable_at: float) -> OfflineRun:
+    """The rig, the pipeline (on the applied force) and the controller, enabled at ``enable_at`` [s]."""
+    wheel_rig = WheelRig(rig)
+    pipeline = MonitorPipeline(replace(monitor, control=ControlConfig(**{**monitor.control.__dict__,
+                                                                         "enabled": False})))
+    controller = ForceController(monitor.control)
+    rows, windows = [], []
+    for _ in range(round(duration / rig.chunk_duration)):
+        chunk = wheel_rig.next_chunk()
+        pipeline.use_normal_force(chunk.applied_force)
+        rows.append((chunk.end_time, chunk.wheel_amplitude, chunk.ring_power, chunk.applied_force,
+                     wheel_rig.actuator.command))
+        for result in pipeline.process_chunk(chunk.acceleration, round(chunk.end_time * 1e9)):
+            if result.publishable:
+                windows.append((result.stamp_ns / 1e9, result.prediction.power, result.uncertainty.power))
+            if chunk.end_time >= enable_at and result.kind == "window":
+                decision = controller.update(
+                    result.stamp_ns, result.prediction.optimal_normal_force if result.publishable else None,
+                    result.prediction.regime if result.publishable else None, chunk.applied_force)
+                wheel_rig.actuator.set_command(decision.command)
+    t, x, p, n, c = (np.array(column) for column in zip(*rows, strict=True))
+    wt, wp, ws = (np.array(column) for column in zip(*windows, strict=True)) if windows else (np.array([]),) * 3
+    return OfflineRun(t, x, p, n, c, wt, wp, ws)
