@@ -29,7 +29,8 @@ from frictiondamper_ros.physics.dimensional import Excitation, optimal
 from frictiondamper_ros.scenario.rig import Actuator, RigConfig, WheelRig
 from frictiondamper_ros.signals import ToneEstimator
 
-__all__ = ["OfflineRun", "SuppressionForecast", "detection_amplitude", "predict_suppression", "run_offline"]
+__all__ = ["ClosedLoopScenario", "ClosedLoopSummary", "OfflineRun", "SuppressionForecast", "analyse_closed_loop",
+           "detection_amplitude", "load_closed_loop_scenario", "predict_suppression", "run_offline"]
 
 
 def detection_amplitude(config: MonitorConfig, frequency: float, noise_rms: float, *, trials: int = 8,
@@ -162,3 +163,157 @@ def run_offline(rig: RigConfig, monitor: MonitorConfig, duration: float, enable_
     t, x, p, n, c = (np.array(column) for column in zip(*rows, strict=True))
     wt, wp, ws = (np.array(column) for column in zip(*windows, strict=True)) if windows else (np.array([]),) * 3
     return OfflineRun(t, x, p, n, c, wt, wp, ws)
+
+
+# -- the recorded closed loop ---------------------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class ClosedLoopScenario:
+    """``bags/closed_loop/scenario.yaml``: the two nodes' parameters (flat ROS names) and the run's phases [s]."""
+
+    name: str
+    rig_values: dict
+    monitor_values: dict
+    establish: float
+    after: float
+
+    @property
+    def rig(self) -> RigConfig:
+        return RigConfig.from_parameters(self.rig_values)
+
+    @property
+    def monitor(self) -> MonitorConfig:
+        return MonitorConfig.from_parameters(self.monitor_values)
+
+
+def load_closed_loop_scenario(path) -> ClosedLoopScenario:
+    """Read and validate a closed-loop scenario file (ValueError names what is wrong)."""
+    from pathlib import Path
+
+    import yaml
+
+    from frictiondamper_ros.monitor.config import flatten_parameters
+
+    document = yaml.safe_load(Path(path).read_text())
+    if not isinstance(document, dict):
+        raise ValueError(f"{path}: not a closed-loop scenario (expected a mapping)")
+    scenario = ClosedLoopScenario(str(document.get("name", Path(path).parent.name)),
+                                  flatten_parameters(document.get("rig") or {}),
+                                  flatten_parameters(document.get("monitor") or {}),
+                                  float(document.get("establish", 1.5)), float(document.get("after", 4.0)))
+    scenario.rig, scenario.monitor  # noqa: B018 -- validates both parameter sets
+    return scenario
+
+
+@dataclass(frozen=True, eq=False)
+class ClosedLoopSummary:
+    """What a closed-loop recording shows (times from enabling control, log times of the recording).
+
+    Attributes
+    ----------
+    enabled_ns : int
+        Log time of the first normal-force command [ns].
+    before_amplitude, before_ring_power, before_force : float
+        Rig truth, mean over the steady second before enabling [m, W, N].
+    before_predicted_power, before_predicted_power_std : float
+        The monitor's mean predicted power over the squeal windows of that second and the σ of that mean [W].
+    before_power_spread : float
+        Window-to-window standard deviation of the predicted power there [W].
+    after_amplitude, after_force : float
+        Rig truth, mean over the last 0.5 s [m, N].
+    suppression_time : float
+        From enabling until the rig's wheel amplitude is below ``detection`` for good [s] (inf: never).
+    last_squeal_time : float
+        From enabling to the last window the monitor called squeal [s] (-inf: none after enabling).
+    command_min, command_max : float
+        Extremes of the commands [N] (NaN: none).
+    commands : int
+    time, amplitude, applied_force, ring_power : numpy.ndarray
+        Rig truth per chunk, time from enabling [s].
+    command_time, command : numpy.ndarray
+    window_time, predicted_power : numpy.ndarray
+        The monitor's publishable windows.
+    """
+
+    enabled_ns: int
+    before_amplitude: float
+    before_ring_power: float
+    before_force: float
+    before_predicted_power: float
+    before_predicted_power_std: float
+    before_power_spread: float
+    after_amplitude: float
+    after_force: float
+    suppression_time: float
+    last_squeal_time: float
+    command_min: float
+    command_max: float
+    commands: int
+    time: np.ndarray
+    amplitude: np.ndarray
+    applied_force: np.ndarray
+    ring_power: np.ndarray
+    command_time: np.ndarray
+    command: np.ndarray
+    window_time: np.ndarray
+    predicted_power: np.ndarray
+
+    def format(self) -> str:
+        """The before/after summary printed by ``frictiondamper demo --closed-loop``."""
+        return "\n".join([
+            f"before control: wheel amplitude {self.before_amplitude * 1e6:.3f} um at {self.before_force:.1f} N; "
+            f"ring power {self.before_ring_power:.4g} W (rig), predicted {self.before_predicted_power:.4g} "
+            f"+- {self.before_predicted_power_std:.2g} W (monitor)",
+            f"after control:  wheel amplitude {self.after_amplitude * 1e9:.2f} nm at {self.after_force:.2f} N",
+            f"commands: {self.commands}, {self.command_min:.2f} .. {self.command_max:.2f} N",
+            f"time to suppress: {self.suppression_time:.2f} s (rig amplitude below the detection amplitude); "
+            f"last squeal window {self.last_squeal_time:.2f} s after enabling",
+        ])
+
+
+def analyse_closed_loop(bag, detection: float, *, steady: float = 1.0) -> ClosedLoopSummary:
+    """Read a closed-loop recording (rig truth, commands, the monitor's window records) into a summary."""
+    from frictiondamper_ros.bag import cdr
+    from frictiondamper_ros.bag.reader import BagReader
+
+    def series(reader, topic):
+        rows = [(m.log_time_ns, cdr.decode_float64(m.data)) for m in reader.messages(topics=topic,
+                                                                                      deserialize=False)]
+        return (np.array([r[0] for r in rows], dtype=np.int64), np.array([r[1] for r in rows], dtype=float))
+
+    with BagReader(bag) as reader:
+        command_ns, command = series(reader, "/damper/normal_force_command")
+        amp_ns, amplitude = series(reader, "/rig/wheel_amplitude")
+        _, power = series(reader, "/rig/ring_power")
+        _, force = series(reader, "/damper/applied_normal_force")
+        windows = []
+        for m in reader.messages(topics="/squeal_monitor/windows", deserialize=False):
+            status = cdr.decode_diagnostic_array(m.data).statuses[0]
+            values = dict(status.values)
+            if "power [W]" in values and values.get("squeal") == "true":
+                windows.append((m.log_time_ns, float(values["power [W]"]), float(values["power_std [W]"])))
+    if command_ns.size == 0:
+        raise ValueError(f"{bag}: no normal-force command: control was never enabled")
+    n = min(amp_ns.size, power.size, force.size)
+    amp_ns, amplitude, power, force = amp_ns[:n], amplitude[:n], power[:n], force[:n]
+    enabled = int(command_ns[0])
+    t = (amp_ns - enabled) / 1e9
+    before = (t > -steady) & (t <= 0.0)
+    after = t > t[-1] - 0.5
+    w_t = np.array([(w[0] - enabled) / 1e9 for w in windows])
+    w_p = np.array([w[1] for w in windows])
+    w_s = np.array([w[2] for w in windows])
+    steady_windows = (w_t > -steady) & (w_t <= 0.0)
+    quiet = np.flatnonzero((t > 0) & ~(amplitude < detection))  # NaN (no cycle) counts as not below
+    suppression = float(t[quiet[-1] + 1]) if quiet.size and quiet[-1] + 1 < t.size else (
+        math.inf if quiet.size else 0.0)
+    count = int(np.count_nonzero(steady_windows))
+    return ClosedLoopSummary(
+        enabled, float(np.nanmean(amplitude[before])), float(np.mean(power[before])), float(np.mean(force[before])),
+        float(np.mean(w_p[steady_windows])) if count else math.nan,
+        float(np.sqrt(np.sum(w_s[steady_windows] ** 2)) / count) if count else math.nan,
+        float(np.std(w_p[steady_windows])) if count else math.nan,
+        float(np.nanmean(amplitude[after])), float(np.mean(force[after])), suppression,
+        float(w_t[w_t > 0].max()) if np.any(w_t > 0) else -math.inf,
+        float(command.min()), float(command.max()), int(command.size),
+        t, amplitude, force, power, (command_ns - enabled) / 1e9, command, w_t, w_p)

@@ -1,0 +1,141 @@
+"""The closed loop over loopback DDS: ``wheel_rig`` and ``squeal_monitor`` as processes, everything recorded.
+
+:func:`run_closed_loop` starts both nodes with the parameters of a closed-loop scenario
+(:func:`~frictiondamper_ros.scenario.closed_loop.load_closed_loop_scenario`), records every topic they publish,
+waits for ``establish`` seconds of squeal windows at the rig's fixed force, sets ``control.enabled`` on the monitor
+(its parameter service, as ``ros2 param set`` does), records ``after`` seconds more and stops both with SIGINT.
+The demo, the closed-loop test and the bundled ``bags/closed_loop`` go through it.
+"""
+
+from __future__ import annotations
+
+import signal
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import yaml
+
+from frictiondamper_ros.monitor.topics import (
+    APPLIED_NORMAL_FORCE_TOPIC,
+    OUTPUT_TYPES,
+    SQUEAL_AMPLITUDE_TOPIC,
+    VIBRATION_TOPIC,
+    qualified,
+)
+from frictiondamper_ros.ros.environment import ensure_loopback_domain
+from frictiondamper_ros.ros.live_replay import NodeStartError
+from frictiondamper_ros.scenario.closed_loop import ClosedLoopScenario
+
+#: The rig's ground truth topics (see :mod:`frictiondamper_ros.ros.wheel_rig`).
+RIG_TOPICS = (APPLIED_NORMAL_FORCE_TOPIC, "rig/wheel_amplitude", "rig/frequency", "rig/ring_power")
+
+
+@dataclass(frozen=True)
+class ClosedLoopRun:
+    """Outcome of :func:`run_closed_loop`: the bag, when control was enabled (wall clock, ns), exit statuses."""
+
+    output: Path
+    enabled_ns: int
+    returncodes: tuple[int, int]
+    messages: dict[str, int]
+
+
+def _parameter_file(directory: Path, name: str, values: dict) -> Path:
+    path = directory / f"{name}.yaml"
+    path.write_text(yaml.safe_dump({"/**": {"ros__parameters": values}}))
+    return path
+
+
+def _stop(process: subprocess.Popen) -> int:
+    if process.poll() is None:
+        process.send_signal(signal.SIGINT)
+        try:
+            process.wait(timeout=30)
+        except subprocess.TimeoutExpired:
+            process.kill()
+            process.wait()
+    return process.returncode
+
+
+def run_closed_loop(scenario: ClosedLoopScenario, output: str | Path, *, start_timeout: float = 60.0,
+                    record_vibration: bool = True) -> ClosedLoopRun:
+    """Run the scenario's closed loop and record it into the bag directory ``output`` (overwritten).
+
+    Raises
+    ------
+    NodeStartError
+        A node exited early, was not connected within ``start_timeout``, or never squealed.
+    """
+    ensure_loopback_domain()
+    import rclpy
+    from rcl_interfaces.srv import SetParameters
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.parameter import Parameter
+    from std_msgs.msg import Float64
+
+    from frictiondamper_ros.ros.recorder import Recorder
+
+    output = Path(output)
+    topics = [qualified(name) for name in (*OUTPUT_TYPES, *RIG_TOPICS)]
+    if record_vibration:
+        topics.append(qualified(VIBRATION_TOPIC))
+    with tempfile.TemporaryDirectory() as scratch:
+        rig_file = _parameter_file(Path(scratch), "rig", scenario.rig_values)
+        monitor_file = _parameter_file(Path(scratch), "monitor", scenario.monitor_values)
+        processes = [subprocess.Popen([sys.executable, "-m", f"frictiondamper_ros.ros.{module}", "--ros-args",
+                                       "--params-file", str(path)], stdin=subprocess.DEVNULL)
+                     for module, path in (("squeal_monitor", monitor_file), ("wheel_rig", rig_file))]
+        context = rclpy.Context()
+        rclpy.init(context=context)
+        node = rclpy.create_node("frictiondamper_closed_loop", context=context, start_parameter_services=False)
+        executor = SingleThreadedExecutor(context=context)
+        executor.add_node(node)
+        spinning = threading.Event()
+        spinning.set()
+        squeal_windows = []
+        node.create_subscription(Float64, SQUEAL_AMPLITUDE_TOPIC, squeal_windows.append, 100)
+        client = node.create_client(SetParameters, "/squeal_monitor/set_parameters")
+
+        def spin() -> None:
+            while spinning.is_set():
+                executor.spin_once(timeout_sec=0.05)
+
+        recorder = Recorder(node, output, topics, overwrite=True)
+        spinner = threading.Thread(target=spin, daemon=True)
+        spinner.start()
+        try:
+            deadline = time.monotonic() + start_timeout
+            needed = round(scenario.establish * scenario.monitor.sample_rate / scenario.monitor.hop)
+            while len(recorder.subscribed) < len(topics) or len(squeal_windows) < needed:
+                for process in processes:
+                    if process.poll() is not None:
+                        raise NodeStartError(f"{process.args[2]} exited with status {process.returncode}")
+                if time.monotonic() > deadline:
+                    raise NodeStartError(f"no established squeal within {start_timeout:g} s (topics "
+                                         f"{len(recorder.subscribed)}/{len(topics)}, squeal windows "
+                                         f"{len(squeal_windows)}/{needed})")
+                time.sleep(0.02)
+            if not client.wait_for_service(timeout_sec=10.0):
+                raise NodeStartError("squeal_monitor's parameter service did not appear")
+            request = SetParameters.Request(parameters=[Parameter("control.enabled", value=True).to_parameter_msg()])
+            enabled_ns = time.time_ns()
+            future = client.call_async(request)
+            while not future.done():
+                time.sleep(0.01)
+            if not future.result().results[0].successful:
+                raise NodeStartError(f"control.enabled refused: {future.result().results[0].reason}")
+            time.sleep(scenario.after)
+        finally:
+            codes = tuple(_stop(process) for process in processes)
+            spinning.clear()
+            spinner.join()
+            summary = recorder.close()
+            executor.shutdown(timeout_sec=0)
+            node.destroy_node()
+            rclpy.try_shutdown(context=context)
+    return ClosedLoopRun(output, enabled_ns, codes, summary.per_topic)
