@@ -20,8 +20,8 @@ from frictiondamper_ros.bag.cdr import decode_float32_multi_array
 from frictiondamper_ros.bag.reader import BagError, BagReader
 from frictiondamper_ros.bag.writer import BagWriter
 from frictiondamper_ros.monitor import MonitorConfig, MonitorPipeline
-from frictiondamper_ros.monitor.layout import Dimension
 from frictiondamper_ros.monitor.growth import GrowthTracker
+from frictiondamper_ros.monitor.layout import Dimension
 from frictiondamper_ros.monitor.outputs import StatusIdentity, output_payloads, period_status_payload, status_identity
 from frictiondamper_ros.monitor.status import PeriodicStatus
 from frictiondamper_ros.monitor.topics import DIAGNOSTICS_TOPIC, OUTPUT_TYPES, VIBRATION_TOPIC, qualified

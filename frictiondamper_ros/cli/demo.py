@@ -46,6 +46,12 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
                         help="node parameter file (default: the bundled one)")
     parser.add_argument("-o", "--output", help="keep the recorded outputs in this bag directory")
     parser.add_argument("--rate", type=float, default=1.0, help="replay speed factor (default 1)")
+    parser.add_argument("--closed-loop", action="store_true",
+                        help="instead of replaying a bag: run wheel_rig and squeal_monitor, enable the monitor's "
+                        "normal-force control once the squeal is established, and summarise the squeal dying")
+    parser.add_argument("--scenario", default=str(_share_path("bags/closed_loop/scenario.yaml")),
+                        help="closed-loop scenario (default: the bundled bags/closed_loop/scenario.yaml)")
+    parser.add_argument("--chart", default="closed_loop.png", help="chart of the closed-loop run (PNG)")
     parser.set_defaults(func=run)
 
 
@@ -72,7 +78,54 @@ def _truth_intervals(bag: str) -> list[tuple[int, int, float, float]]:
     return runs
 
 
+def run_closed_loop(args: argparse.Namespace) -> int:
+    """``demo --closed-loop``: both nodes over loopback DDS, the before/after summary and a chart."""
+    from frictiondamper_ros.physics.coupled import suppression_point
+    from frictiondamper_ros.ros.environment import ensure_loopback_domain
+    from frictiondamper_ros.ros.live_replay import NodeStartError
+    from frictiondamper_ros.scenario.closed_loop import (
+        analyse_closed_loop,
+        load_closed_loop_scenario,
+        predict_suppression,
+    )
+
+    ensure_loopback_domain()
+    from frictiondamper_ros.ros.closed_loop import run_closed_loop as run_loop
+
+    try:
+        scenario = load_closed_loop_scenario(args.scenario)
+    except (OSError, ValueError) as error:
+        print(f"frictiondamper demo: {error}", file=sys.stderr)
+        return 2
+    with tempfile.TemporaryDirectory() as scratch:
+        output = Path(args.output) if args.output else Path(scratch) / "closed_loop"
+        print(f"closed loop: wheel_rig + squeal_monitor (ROS_DOMAIN_ID {os.environ['ROS_DOMAIN_ID']}), control "
+              f"enabled after {scenario.establish:g} s of squeal ...", file=sys.stderr)
+        try:
+            run_loop(scenario, output)
+        except NodeStartError as error:
+            print(f"frictiondamper demo: {error}", file=sys.stderr)
+            return 1
+        system = scenario.rig.system
+        forecast = predict_suppression(scenario.rig, scenario.monitor, suppression_point(system).saturated_amplitude)
+        summary = analyse_closed_loop(output, forecast.detection_amplitude)
+        print(summary.format())
+        print(f"energy-balance forecast: suppressed {forecast.suppression_time:.2f} s after enabling "
+              f"(detection amplitude {forecast.detection_amplitude * 1e9:.1f} nm)")
+        try:
+            from frictiondamper_ros.charts.closed_loop import render_closed_loop
+
+            print(f"chart: {render_closed_loop(summary, forecast.detection_amplitude, args.chart, forecast)}")
+        except ImportError as error:
+            print(f"no chart: {error}", file=sys.stderr)
+        if args.output:
+            print(f"recorded in {output}")
+    return 0
+
+
 def run(args: argparse.Namespace) -> int:
+    if args.closed_loop:
+        return run_closed_loop(args)
     if not args.rate > 0:
         print(f"frictiondamper demo: --rate must be > 0, got {args.rate}", file=sys.stderr)
         return 2

@@ -262,8 +262,9 @@ class ClosedLoopSummary:
         """The before/after summary printed by ``frictiondamper demo --closed-loop``."""
         return "\n".join([
             f"before control: wheel amplitude {self.before_amplitude * 1e6:.3f} um at {self.before_force:.1f} N; "
-            f"ring power {self.before_ring_power:.4g} W (rig), predicted {self.before_predicted_power:.4g} "
-            f"+- {self.before_predicted_power_std:.2g} W (monitor)",
+            f"ring power {self.before_ring_power:.5g} W (rig), predicted {self.before_predicted_power:.5g} "
+            f"+- {self.before_predicted_power_std:.2g} W (monitor, "
+            f"{self.before_predicted_power / self.before_ring_power - 1:+.2%})",
             f"after control:  wheel amplitude {self.after_amplitude * 1e9:.2f} nm at {self.after_force:.2f} N",
             f"commands: {self.commands}, {self.command_min:.2f} .. {self.command_max:.2f} N",
             f"time to suppress: {self.suppression_time:.2f} s (rig amplitude below the detection amplitude); "

@@ -1,0 +1,185 @@
+"""Closed loop: the control law and growth rate (ROS-free), the rig's actuator, and the loop over loopback DDS.
+
+Tolerances of the DDS run (bags/closed_loop/scenario.yaml: 1.6 kHz wheel, 25.6 kHz, hop 40 ms, 100 N/s):
+
+- suppression time (enable → rig amplitude below the detection amplitude for good) against the energy-balance
+  forecast (:func:`predict_suppression`, which already models the window delay and the actuator): ±0.4 s =
+  the enable instant (first command ≤ 1 hop after the parameter is set, 40 ms) + window and chunk quantisation
+  (2 × 40 ms) + the rig's allowed lag before it warns (5 chunks, 200 ms) + the residual cycle simulated ~10 % above
+  the energy balance (≈ 0.5 N of the ~5 N crossing force at 100 N/s: 5 ms); measured: within 0.05 s.
+- power: in the steady second before enabling (saturated sliding squeal, 0.204 W), |P_monitor − P_rig| ≤
+  3 σ (σ² = the mean's CRLB-propagated variance + the rig's chunk-to-chunk variance of the mean) + 1 % (the
+  coupled ring against the paper's moving base, −0.6 … −5 % at f_s ≈ 0.8 for M/m = 100 … 10, far less in sliding
+  at f_s ≈ 0.003); measured: a few 1e-4 relative.
+- commands: every one inside [control.min_force, control.max_force], no step above max_rate × MAX_STEP_INTERVAL.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from frictiondamper_ros.monitor import MonitorConfig
+from frictiondamper_ros.monitor.control import MAX_STEP_INTERVAL, ControlConfig, ForceController
+from frictiondamper_ros.monitor.growth import GrowthTracker, log_amplitude_slope
+from frictiondamper_ros.scenario.closed_loop import (
+    analyse_closed_loop,
+    load_closed_loop_scenario,
+    predict_suppression,
+)
+from frictiondamper_ros.scenario.rig import Actuator, ActuatorConfig, RigConfig, WheelRig
+
+ROOT = Path(__file__).resolve().parents[1]
+BAG = ROOT / "bags" / "closed_loop"
+SUPPRESSION_TOLERANCE = 0.4  # s, see the module docstring
+MODEL_POWER_TOLERANCE = 0.01
+
+
+# -- control law --------------------------------------------------------------------------------------------------
+
+def test_command_tracks_the_optimum_within_limits_and_rate():
+    controller = ForceController(ControlConfig(enabled=True, min_force=5.0, max_force=100.0, max_rate=50.0))
+    hop = 40_000_000
+    first = controller.update(0, 80.0, "sliding", start_force=20.0)
+    assert first.command == 20.0 and first.action == "track"  # no time has passed: no step
+    commands = [controller.update(k * hop, 1e6, "sliding", 20.0).command for k in range(1, 200)]
+    steps = np.diff([20.0, *commands])
+    assert np.all(steps <= 50.0 * 0.04 + 1e-9) and max(commands) == 100.0  # rate limit, then max_force
+
+
+def test_hold_in_uncertain_regime_and_without_squeal_then_relax_to_min():
+    controller = ForceController(ControlConfig(enabled=True, min_force=5.0, max_force=500.0, max_rate=100.0,
+                                               hold_time=0.2))
+    controller.update(0, 300.0, "sliding", start_force=300.0)
+    assert controller.update(40_000_000, 10.0, "uncertain", 300.0).action == "hold"
+    assert controller.update(80_000_000, None, None, 300.0) .action == "hold"  # within hold_time of a squeal
+    decision = controller.update(400_000_000, None, None, 300.0)
+    assert decision.action == "relax" and decision.command == pytest.approx(300.0 - 100.0 * MAX_STEP_INTERVAL)
+    for k in range(11, 200):
+        decision = controller.update(k * 40_000_000, None, None, 300.0)
+    assert decision.command == 5.0
+
+
+@pytest.mark.parametrize("bad", [{"min_force": 0.0}, {"min_force": 10.0, "max_force": 5.0}, {"max_rate": 0.0},
+                                 {"hold_time": -1.0}])
+def test_control_config_refuses_bad_limits(bad):
+    with pytest.raises(ValueError, match="control"):
+        ControlConfig(**bad)
+
+
+def test_control_parameters_are_in_the_table_and_validated():
+    config = MonitorConfig.from_parameters({"control.enabled": True, "control.max_rate": 10.0})
+    assert config.control.enabled and config.control.max_rate == 10.0
+    assert MonitorConfig.from_parameters(config.to_parameters()) == config
+    with pytest.raises(ValueError, match=r"control\.min_force"):
+        MonitorConfig.from_parameters({"control.min_force": 10.0, "control.max_force": 5.0})
+
+
+# -- growth rate --------------------------------------------------------------------------------------------------
+
+def test_growth_rate_recovers_an_exponential_within_its_sigma():
+    rng = np.random.default_rng(1)
+    t = np.arange(8) * 0.04
+    x = 1e-6 * np.exp(-3.0 * t) * (1 + 0.01 * rng.standard_normal(t.size))
+    rate = log_amplitude_slope(t, x, 0.01 * x)
+    assert abs(rate.rate + 3.0) < 4 * rate.rate_std and 0 < rate.rate_std < 0.5
+
+
+def test_growth_history_restarts_without_squeal():
+    tracker = GrowthTracker(4)
+    assert tracker.update(0, 1e-6, 1e-8) is None
+    assert tracker.update(40_000_000, 2e-6, 1e-8).rate == pytest.approx(math.log(2) / 0.04)
+    assert tracker.update(80_000_000, None, None) is None
+    assert tracker.update(120_000_000, 1e-6, 1e-8) is None
+
+
+# -- rig ------------------------------------------------------------------------------------------------------------
+
+def test_actuator_lag_rate_and_limits():
+    actuator = Actuator(ActuatorConfig(time_constant=0.05, max_rate=1000.0, min_force=1.0, max_force=500.0), 20.0)
+    assert actuator.set_command(float("nan")) is not None and actuator.command == 20.0
+    assert "clamped" in actuator.set_command(-5.0) and actuator.command == 1.0
+    assert "clamped" in actuator.set_command(1e9) and actuator.command == 500.0
+    assert actuator.advance(0.01) == pytest.approx(30.0)  # rate-limited: 1000 N/s × 10 ms
+    for _ in range(200):
+        actuator.advance(0.01)
+    assert actuator.force == pytest.approx(500.0)
+    actuator.set_command(490.0)
+    assert actuator.advance(0.05) == pytest.approx(500.0 - 10.0 * (1 - math.exp(-1.0)))  # first-order lag
+
+
+@pytest.mark.parametrize(("bad", "match"), [({"ring.dynamic_friction_coefficient": 0.6}, "dynamic"),
+                                        ({"actuator.initial_force": 0.5}, "initial_force"),
+                                        ({"wheel.natural_frequency": 30000.0}, "Nyquist"),
+                                        ({"noise.sensor_rms": -1.0}, "noise"), ({"typo": 1}, "unknown")])
+def test_rig_config_is_validated(bad, match):
+    with pytest.raises(ValueError, match=match):
+        RigConfig.from_parameters(bad)
+
+
+def test_rig_chunks_carry_truth_and_keep_time():
+    config = RigConfig.from_parameters({"sample_rate": 25600.0, "wheel.natural_frequency": 1600.0,
+                                        "initial_amplitude": 4.5e-6, "noise.sensor_rms": 0.0})
+    rig = WheelRig(config)
+    chunks = [rig.next_chunk() for _ in range(5)]
+    assert [c.end_time for c in chunks] == pytest.approx([(k + 1) * 0.04 for k in range(5)])
+    assert chunks[-1].acceleration.dtype == np.float32 and chunks[-1].acceleration.size == 1024
+    last = chunks[-1]
+    assert last.wheel_amplitude == pytest.approx(4.555e-6, rel=2e-3) and last.frequency == pytest.approx(1600, rel=1e-3)
+    # sliding ring: ~4 μd N X f of friction power
+    assert last.ring_power == pytest.approx(4 * 0.35 * 20.0 * last.wheel_amplitude * 1600.0, rel=0.05)
+
+
+# -- the loop over DDS ----------------------------------------------------------------------------------------------
+
+@pytest.fixture(scope="module")
+def forecast():
+    scenario = load_closed_loop_scenario(BAG / "scenario.yaml")
+    system = scenario.rig.system
+    from frictiondamper_ros.physics.coupled import suppression_point
+
+    saturated = suppression_point(system).saturated_amplitude
+    return scenario, predict_suppression(scenario.rig, scenario.monitor, saturated)
+
+
+def check_recording(summary, scenario, forecast) -> None:
+    control = scenario.monitor.control
+    assert abs(summary.suppression_time - forecast.suppression_time) <= SUPPRESSION_TOLERANCE, (
+        summary.suppression_time, forecast.suppression_time)
+    assert summary.after_amplitude < forecast.detection_amplitude
+    rig_std = np.std(summary.ring_power[(summary.time > -1.0) & (summary.time <= 0)]) / math.sqrt(25)
+    sigma = math.hypot(summary.before_predicted_power_std, rig_std)
+    assert abs(summary.before_predicted_power - summary.before_ring_power) <= (
+        3 * sigma + MODEL_POWER_TOLERANCE * summary.before_ring_power), summary.format()
+    assert control.min_force <= summary.command_min and summary.command_max <= control.max_force
+    assert np.all(np.abs(np.diff(summary.command)) <= control.max_rate * MAX_STEP_INTERVAL + 1e-9)
+    assert summary.command[-1] == control.min_force  # relaxed once the squeal was gone
+    assert summary.last_squeal_time <= summary.suppression_time + SUPPRESSION_TOLERANCE
+
+
+def test_closed_loop_over_dds_suppresses_the_squeal(forecast, tmp_path):
+    from frictiondamper_ros.ros.closed_loop import run_closed_loop
+
+    scenario, prediction = forecast
+    run = run_closed_loop(scenario, tmp_path / "run", record_vibration=False)
+    assert run.returncodes == (0, 0)
+    check_recording(analyse_closed_loop(tmp_path / "run", prediction.detection_amplitude), scenario, prediction)
+
+
+def test_bundled_recording_is_what_its_scenario_says(forecast):
+    from frictiondamper_ros.bag import cdr
+    from frictiondamper_ros.bag.reader import BagReader
+
+    scenario, prediction = forecast
+    assert sum(p.stat().st_size for p in BAG.iterdir()) < 2_000_000
+    with BagReader(BAG) as reader:
+        assert {"/vibration", "/damper/normal_force_command", "/rig/ring_power", "/squeal/growth_rate",
+                "/squeal_monitor/windows"} <= set(reader.topics)
+        first = next(reader.messages(topics="/damper/applied_normal_force", deserialize=False))
+        assert cdr.decode_float64(first.data) == scenario.rig_values["actuator.initial_force"]
+        chunk = next(reader.messages(topics="/vibration", deserialize=False))
+        assert cdr.decode_float32_multi_array(chunk.data).data.size == scenario.rig_values["chunk_samples"]
+    check_recording(analyse_closed_loop(BAG, prediction.detection_amplitude), scenario, prediction)
