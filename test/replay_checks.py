@@ -15,7 +15,8 @@ from frictiondamper_ros.monitor import MonitorConfig, MonitorPipeline
 from frictiondamper_ros.physics.dimensional import Excitation, predict
 
 ROOT = Path(__file__).resolve().parents[1]
-BAGS = sorted(p.name for p in (ROOT / "bags").iterdir() if p.is_dir())
+#: The synthetic recordings with /truth topics (bags/closed_loop is a closed-loop run, checked by test_closed_loop).
+BAGS = sorted(p.name for p in (ROOT / "bags").iterdir() if p.is_dir() and p.name != "closed_loop")
 #: σ multiple for the per-window checks: every window of every bag must pass, so a few-σ excursion must not fail
 #: (about 1,000 windows are checked in all; 5 σ is exceeded with probability ~6e-7 per Gaussian draw).
 K_SIGMA = 5.0
