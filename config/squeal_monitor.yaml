@@ -32,3 +32,14 @@
       static_friction_coefficient: 0.5   # [-] dry steel on steel
       dynamic_friction_coefficient: 0.35 # [-] gamma = 0.7 (paper, Appendix A)
       normal_force: 1500.0          # [N] contact force between ring and wheel
+    growth:
+      windows: 8                    # squeal windows the growth rate (slope of ln amplitude, squeal/growth_rate) is fitted over
+    # Normal-force control (frictiondamper_ros/monitor/control.py): while squeal is detected, command the optimal
+    # normal force on damper/normal_force_command; hold when uncertain or quiet for hold_time, then relax to min_force.
+    control:
+      enabled: false                # off by default: `ros2 param set /squeal_monitor control.enabled true`
+      min_force: 5.0                # [N] smallest command (the command relaxes to it without squeal)
+      max_force: 5000.0             # [N] largest command
+      max_rate: 200.0               # [N/s] largest rate of change of the command
+      gain: 1.0                     # [-] command = gain x optimal normal force
+      hold_time: 0.2                # [s] without publishable squeal before relaxing

@@ -160,7 +160,7 @@ def analyse_recording(bag: str | Path, config: MonitorConfig | None = None, *, o
                         for name, payload in output_payloads(result, identity, values, growth=rate):
                             writer.write(qualified(name), payload, result.stamp_ns, result.stamp_ns)
                         status.add(result, chunk.time_ns)
-                    records.append(record_of(result, values))
+                    records.append(record_of(result, values if rate is None else values + rate.key_values()))
                 if status is not None:
                     status.note_data(chunk.time_ns)
             if periods is not None and chunk is not None:

@@ -9,7 +9,6 @@ The demo, the closed-loop test and the bundled ``bags/closed_loop`` go through i
 
 from __future__ import annotations
 
-import signal
 import subprocess
 import sys
 import tempfile
@@ -28,7 +27,7 @@ from frictiondamper_ros.monitor.topics import (
     qualified,
 )
 from frictiondamper_ros.ros.environment import ensure_loopback_domain
-from frictiondamper_ros.ros.live_replay import NodeStartError
+from frictiondamper_ros.ros.live_replay import NodeStartError, stop_node_process
 from frictiondamper_ros.scenario.closed_loop import ClosedLoopScenario
 
 #: The rig's ground truth topics (see :mod:`frictiondamper_ros.ros.wheel_rig`).
@@ -49,17 +48,6 @@ def _parameter_file(directory: Path, name: str, values: dict) -> Path:
     path = directory / f"{name}.yaml"
     path.write_text(yaml.safe_dump({"/**": {"ros__parameters": values}}))
     return path
-
-
-def _stop(process: subprocess.Popen) -> int:
-    if process.poll() is None:
-        process.send_signal(signal.SIGINT)
-        try:
-            process.wait(timeout=30)
-        except subprocess.TimeoutExpired:
-            process.kill()
-            process.wait()
-    return process.returncode
 
 
 def run_closed_loop(scenario: ClosedLoopScenario, output: str | Path, *, start_timeout: float = 60.0,
@@ -131,7 +119,7 @@ def run_closed_loop(scenario: ClosedLoopScenario, output: str | Path, *, start_t
                 raise NodeStartError(f"control.enabled refused: {future.result().results[0].reason}")
             time.sleep(scenario.after)
         finally:
-            codes = tuple(_stop(process) for process in processes)
+            codes = tuple(stop_node_process(process) for process in processes)
             spinning.clear()
             spinner.join()
             summary = recorder.close()

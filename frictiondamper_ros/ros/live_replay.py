@@ -54,6 +54,18 @@ class NodeStartError(RuntimeError):
     """The squeal_monitor process exited or did not come up."""
 
 
+def stop_node_process(process: subprocess.Popen, timeout: float = 30.0) -> int:
+    """SIGINT a node process (a clean shutdown), kill it after ``timeout`` s; returns its exit status."""
+    if process.poll() is None:
+        process.send_signal(signal.SIGINT)
+        try:
+            process.wait(timeout=timeout)
+        except subprocess.TimeoutExpired:
+            process.kill()
+            process.wait()
+    return process.returncode
+
+
 def replay_live(bag: str | Path, output: str | Path, parameter_file: str | Path, *, rate: float = 1.0,
                 node_arguments: Sequence[str] = (), start_timeout: float = 60.0, settle: float = 0.5) -> LiveReplay:
     """Start squeal_monitor, record its outputs, play ``bag``'s ``/vibration`` into it, and stop it.
@@ -125,13 +137,7 @@ def replay_live(bag: str | Path, output: str | Path, parameter_file: str | Path,
         first_log_ns = first.log_time_ns if first is not None else 0
         time.sleep(settle)
     finally:
-        if node_process.poll() is None:
-            node_process.send_signal(signal.SIGINT)
-            try:
-                node_process.wait(timeout=30)
-            except subprocess.TimeoutExpired:
-                node_process.kill()
-                node_process.wait()
+        stop_node_process(node_process)
         spinning.clear()
         spinner.join()
         recorder.close()
