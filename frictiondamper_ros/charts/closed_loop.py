@@ -5,7 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from frictiondamper_ros.charts.drawing import require_matplotlib
-from frictiondamper_ros.charts.figures import DPI
+from frictiondamper_ros.charts.figure_data import DPI
 
 
 def render_closed_loop(summary, detection_amplitude: float, path: str | Path, forecast=None) -> Path:
