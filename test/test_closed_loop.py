@@ -183,3 +183,14 @@ def test_bundled_recording_is_what_its_scenario_says(forecast):
         chunk = next(reader.messages(topics="/vibration", deserialize=False))
         assert cdr.decode_float32_multi_array(chunk.data).data.size == scenario.rig_values["chunk_samples"]
     check_recording(analyse_closed_loop(BAG, prediction.detection_amplitude), scenario, prediction)
+
+
+def test_chart_of_the_bundled_recording(forecast, tmp_path):
+    """The demo's chart renders from a recording (it caught an import left behind by a charts refactor)."""
+    pytest.importorskip("matplotlib")
+    from frictiondamper_ros.charts.closed_loop import render_closed_loop
+
+    _, prediction = forecast
+    path = render_closed_loop(analyse_closed_loop(BAG, prediction.detection_amplitude),
+                              prediction.detection_amplitude, tmp_path / "closed_loop.png")
+    assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
