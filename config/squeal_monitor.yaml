@@ -14,7 +14,9 @@
     hardware_id: ""                 # sensor or wheel id in the statuses (the launch file sets the wheel name)
     diagnostics_period: 1.0         # [s] one summary status per period on /diagnostics (per-window records: ~/windows)
     gap_tolerance: 0.05             # [s] chunk-time jump beyond the samples' duration that counts as a gap (dropouts of 3+ chunks; below that, scheduling jitter)
-    sample_rate_tolerance: 0.05     # [-] observed-vs-configured sample rate mismatch that rejects windows (0: off)
+    sample_rate_tolerance: 0.05     # [-] observed-vs-configured sample rate mismatch that rejects windows (0: chunk-time checks off)
+    timing_jitter: 0.004            # [s] +/- jitter of chunk times tolerated; a chunk 2x this off its sample count's timeline is an error
+    sensor_range: 10000.0           # [measured quantity] sensor full scale (m/s^2 here, ~1000 g): samples beyond it reject the chunk
     band:
       min_frequency: 400.0          # [Hz] lower edge of the squeal search band
       max_frequency: 10000.0        # [Hz] upper edge (clipped below Nyquist)

@@ -128,17 +128,18 @@ def test_gap_restarts_the_stream_and_no_window_spans_it():
     gap_ns = 100_000_000  # 100 ms of missing chunks (5 chunks), above the 50 ms default tolerance
     second = feed(pipeline, samples[10 * CHUNK:], start_ns=T0 + 10 * CHUNK_NS + gap_ns)
     assert pipeline.counters.gaps == 1
-    assert "gap of" in second[0].message
+    gap, *windows = second
+    assert "gap of" in gap.message and gap.kind == "stream" and gap.level == Level.ERROR
     # After the gap a window needs window_size new samples: the first one ends window_size after the gap.
-    assert second[0].stamp_ns == pytest.approx(T0 + 10 * CHUNK_NS + gap_ns + 4096 / FS * 1e9, abs=2)
-    assert len(first) + len(second) == 2 * ((10 * CHUNK - 4096) // 2048 + 1)
+    assert windows[0].stamp_ns == pytest.approx(T0 + 10 * CHUNK_NS + gap_ns + 4096 / FS * 1e9, abs=2)
+    assert len(first) + len(windows) == 2 * ((10 * CHUNK - 4096) // 2048 + 1)
 
 
 def test_time_going_backwards_is_rejected():
     pipeline = MonitorPipeline()
     feed(pipeline, tone(4 * CHUNK))
     (result,) = pipeline.process_chunk(tone(CHUNK), T0)
-    assert result.level == Level.ERROR and "backwards" in result.message
+    assert result.level == Level.ERROR and "did not increase" in result.message
 
 
 def test_sample_rate_mismatch_stops_numbers():
@@ -225,8 +226,9 @@ def test_lost_chunk_is_found_by_its_sequence_number_whatever_the_times():
                                           sequence_number=100 + k)
     assert pipeline.counters.chunks_lost == 1
     assert pipeline.counters.gaps == 0
-    after = [r for r in results if r.stamp_ns > T0 + 13 * CHUNK_NS]
-    assert "1 chunk(s) lost in transport" in after[0].message
+    (lost,) = [r for r in results if r.kind == "stream"]
+    assert "1 chunk(s) lost in transport" in lost.message and lost.level == Level.ERROR
+    after = [r for r in results if r.stamp_ns > T0 + 13 * CHUNK_NS and r.kind == "window"]
     # No window spans the hole: the first one after it ends window_size samples after the chunk that followed it.
     assert after[0].stamp_ns == T0 + 17 * CHUNK_NS
     counters = dict(after[0].key_values())

@@ -113,3 +113,25 @@ def test_bad_parameters_raise(kwargs, match):
 def test_bad_chunks_raise(chunk, match):
     with pytest.raises(ValueError, match=match):
         StreamBuffer(4, 2).push(chunk)
+
+
+# -- ChunkTimeline: chunk times against the sample rate -------------------------------------------------------
+def test_timeline_tolerates_twice_the_jitter_whatever_the_anchor():
+    from frictiondamper_ros.signals import ChunkTimeline
+
+    timeline = ChunkTimeline(51200.0, jitter=0.004, rate_tolerance=0.05)
+    rng = np.random.default_rng(3)
+    extremes = rng.choice([-4_000_000, 4_000_000], 200)  # the worst jitter: every stamp at ±4 ms
+    for k, jitter in enumerate(extremes):
+        check = timeline.observe(1024, 10**18 + (k + 1) * 20_000_000 + int(jitter))
+        assert timeline.time_mismatch(check) is None and timeline.rate_mismatch(check) is None, k
+
+
+def test_timeline_catches_a_change_of_pace_on_its_first_chunk():
+    from frictiondamper_ros.signals import ChunkTimeline
+
+    timeline = ChunkTimeline(51200.0, jitter=0.004, rate_tolerance=0.05)
+    times = [10**18 + (k + 1) * 20_000_000 for k in range(20)] + [10**18 + 400_000_000 + 10_000_000]
+    checks = [timeline.observe(1024, t) for t in times]
+    assert all(timeline.time_mismatch(c) is None for c in checks[:-1])
+    assert "-10.0 ms off the timeline" in timeline.time_mismatch(checks[-1])

@@ -12,11 +12,12 @@ import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 import yaml
 
 from frictiondamper_ros.physics.dimensional import Damper
+from frictiondamper_ros.signals import ChunkTimeline, SquealDetector, StreamBuffer, ToneEstimator
 
 Value = bool | int | float | str
 
@@ -72,8 +73,16 @@ PARAMETERS: tuple[ParameterSpec, ...] = (
                   "Chunk-time jump beyond the samples' own duration that counts as a gap and restarts the "
                   "stream [s].", 0.0, 10.0),
     ParameterSpec("sample_rate_tolerance", 0.05,
-                  "Relative mismatch between the configured and the observed sample rate (median over the last "
-                  "64 chunk intervals) above which windows are rejected [-]; 0 disables the check.", 0.0, 1.0),
+                  "Relative mismatch between the configured and the observed sample rate (a line fitted through the "
+                  "last 64 chunk times) above which windows are rejected [-]; 0 disables the check of chunk times "
+                  "against the sample rate (also the timing_jitter one).", 0.0, 1.0),
+    ParameterSpec("timing_jitter", 0.004,
+                  "Jitter of chunk times tolerated [s], +/- about the timeline of the sample rate: a chunk whose "
+                  "time is more than twice this off that timeline is an error for every window it touches.",
+                  0.0, 1.0),
+    ParameterSpec("sensor_range", 1.0e4,
+                  "Full scale of the sensor, in the measured quantity's unit (m/s^2, m/s or m): a chunk with a "
+                  "sample beyond it is rejected.", 1.0e-9, 3.0e38),
     ParameterSpec("band.min_frequency", 400.0, "Lower edge of the squeal search band [Hz].", 1.0, 1.0e5),
     ParameterSpec("band.max_frequency", 10000.0, "Upper edge of the squeal search band [Hz] (clipped below Nyquist).",
                   1.0, 1.0e6),
@@ -116,6 +125,8 @@ SCALAR_FIELDS: dict[str, str] = {
     "max_chunk_size": "max_chunk_size",
     "gap_tolerance": "gap_tolerance",
     "sample_rate_tolerance": "sample_rate_tolerance",
+    "timing_jitter": "timing_jitter",
+    "sensor_range": "sensor_range",
     "max_tones": "max_tones",
     "on_threshold": "detection.on_threshold",
     "off_threshold": "detection.off_threshold",
@@ -156,6 +167,8 @@ class MonitorConfig:
     max_chunk_size: int = _default("max_chunk_size")
     gap_tolerance: float = _default("gap_tolerance")
     sample_rate_tolerance: float = _default("sample_rate_tolerance")
+    timing_jitter: float = _default("timing_jitter")
+    sensor_range: float = _default("sensor_range")
     band: tuple[float, float] = tuple(_default(name) for name in BAND_PARAMETERS)
     max_tones: int = _default("max_tones")
     on_threshold: float = _default("detection.on_threshold")
@@ -200,8 +213,33 @@ class MonitorConfig:
             raise ValueError(f"damper.{error}") from None
         if p["damper.normal_force"] <= 0.0:
             raise ValueError(f"damper.normal_force must be in (0, inf) N, got {p['damper.normal_force']!r}")
-        return cls(band=tuple(p[name] for name in BAND_PARAMETERS), damper=damper,
-                   **{attribute: p[name] for attribute, name in SCALAR_FIELDS.items()})
+        config = cls(band=tuple(p[name] for name in BAND_PARAMETERS), damper=damper,
+                     **{attribute: p[name] for attribute, name in SCALAR_FIELDS.items()})
+        # Every rule of the estimator, the stream buffer, the detector and the timeline, by building them as the
+        # pipeline will: a configuration accepted here cannot fail when it is applied.
+        config.stream_parts()
+        return config
+
+    def stream_parts(self) -> StreamParts:
+        """New estimator, stream buffer, squeal detector and chunk timeline for this configuration.
+
+        Raises
+        ------
+        ValueError
+            If one of them refuses its settings (say, a band of fewer than 4 usable bins).
+        """
+        estimator = ToneEstimator(self.sample_rate, quantity=self.measured_quantity,
+                                  band=(self.band[0], min(self.band[1], 0.49 * self.sample_rate)),
+                                  max_tones=self.max_tones, window_size=self.window_size)
+        return StreamParts(estimator, StreamBuffer(self.window_size, self.hop), self.squeal_detector(),
+                           self.chunk_timeline())
+
+    def squeal_detector(self) -> SquealDetector:
+        return SquealDetector(on_threshold=self.on_threshold, off_threshold=self.off_threshold,
+                              on_windows=self.on_windows, off_windows=self.off_windows)
+
+    def chunk_timeline(self) -> ChunkTimeline:
+        return ChunkTimeline(self.sample_rate, jitter=self.timing_jitter, rate_tolerance=self.sample_rate_tolerance)
 
     def to_parameters(self) -> dict[str, Value]:
         """The flat ROS-style parameter values of this configuration (inverse of :meth:`from_parameters`), in the
@@ -215,6 +253,87 @@ class MonitorConfig:
         """The settings a stream of samples is tied to: when they change, buffered samples are discarded."""
         return (self.sample_rate, self.measured_quantity, self.channel, self.window_size, self.hop, self.band,
                 self.max_tones)
+
+    def timing_settings(self) -> tuple:
+        """The settings of the chunk-time checks: when they change, the checks start afresh (no stale verdict)."""
+        return (self.gap_tolerance, self.sample_rate_tolerance, self.timing_jitter)
+
+    def detection_settings(self) -> tuple:
+        return (self.on_threshold, self.off_threshold, self.on_windows, self.off_windows)
+
+
+class StreamParts(NamedTuple):
+    """What a configuration's stream runs on (:meth:`MonitorConfig.stream_parts`)."""
+
+    estimator: ToneEstimator
+    buffer: StreamBuffer
+    detector: SquealDetector
+    timeline: ChunkTimeline
+
+
+#: How long a change refused only by a rule between parameters is held [s]: a following change within this time
+#: that makes it consistent applies both (see :func:`resolve_changes`).
+HOLD_SECONDS = 1.0
+
+
+@dataclass(frozen=True)
+class ChangeDecision:
+    """What to do with one request of live parameter changes (:func:`resolve_changes`).
+
+    Attributes
+    ----------
+    apply : dict
+        The values to set now, converted to their parameters' types (the request's, plus held ones it completes).
+    held : dict
+        The values held after this request (refused so far, waiting for a change that makes them consistent).
+    refused : str or None
+        Why the request is refused, or None when ``apply`` holds it.
+    """
+
+    apply: dict[str, Value]
+    held: dict[str, Value]
+    refused: str | None
+
+
+def resolve_changes(current: Mapping[str, Value], held: Mapping[str, Value],
+                    incoming: Mapping[str, Value]) -> ChangeDecision:
+    """Decide a request of live parameter changes against the current values and the held ones.
+
+    ``ros2 param load`` sends one parameter per request, so a file that is consistent as a whole can pass through
+    inconsistent intermediate states, depending on its order (static friction 0.3 checked against the old dynamic
+    0.35 before dynamic 0.2 arrives). Here a request is
+
+    1. applied together with the held values, if all of them with the current ones form a valid configuration;
+    2. else applied alone (the held values stay held), if it forms a valid configuration with the current values;
+    3. else refused. When each of its values is valid on its own (only a rule between parameters is broken), it is
+       held: the caller keeps it for :data:`HOLD_SECONDS`, and a later request that makes it consistent applies it.
+
+    The node's parameters are only ever a valid configuration: a held value is not a parameter value, and nothing is
+    predicted from it. A lone ``ros2 param set`` of an inconsistent value is refused (and expires unused).
+    """
+    try:
+        checked: dict[str, Value] = {}
+        for name, value in incoming.items():
+            spec = SPECS.get(name)
+            if spec is None:
+                raise ValueError(f"unknown parameter {name}")
+            if spec.read_only:
+                raise ValueError(f"{name} is read-only: it is fixed at start-up")
+            checked[name] = spec.check(value)
+    except ValueError as error:
+        return ChangeDecision({}, dict(held), str(error))
+    together = {**held, **checked}
+    try:
+        MonitorConfig.from_parameters({**current, **together})
+        return ChangeDecision(together, {}, None)
+    except ValueError:
+        pass
+    try:
+        MonitorConfig.from_parameters({**current, **checked})
+    except ValueError as error:
+        return ChangeDecision({}, together, f"{error} (held for {HOLD_SECONDS:g} s: applied if a following change "
+                                            f"makes it consistent, as in a parameter file loaded one by one)")
+    return ChangeDecision(checked, {name: value for name, value in held.items() if name not in checked}, None)
 
 
 def flatten_parameters(tree: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:

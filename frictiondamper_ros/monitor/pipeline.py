@@ -10,16 +10,15 @@ completes it and the sample rate.
 
 from __future__ import annotations
 
-import collections
 import enum
 import math
-import statistics
+from collections.abc import Hashable
 from dataclasses import dataclass, field, replace
 from typing import Literal
 
 import numpy as np
 
-from frictiondamper_ros.monitor.config import MonitorConfig
+from frictiondamper_ros.monitor.config import MonitorConfig, StreamParts
 from frictiondamper_ros.monitor.layout import Dimension, LayoutError, select_channel
 from frictiondamper_ros.physics.dimensional import (
     DamperPrediction,
@@ -27,14 +26,19 @@ from frictiondamper_ros.physics.dimensional import (
     PredictionUncertainty,
     predict_with_uncertainty,
 )
-from frictiondamper_ros.signals import SquealDetector, StreamBuffer, Tone, ToneAnalysis, ToneEstimator
+from frictiondamper_ros.signals import Tone, ToneAnalysis
 
 NANOSECONDS = 1_000_000_000
-#: Chunk intervals whose median gives the observed sample rate (robust to a late or early chunk, unlike a ratio of
-#: elapsed time to samples, which one 60 ms scheduling hiccup shifts by 6 % over a second).
-RATE_CHECK_INTERVALS = 64
-#: Intervals needed before the check speaks.
-RATE_CHECK_MINIMUM = 32
+#: A publisher counts as active on the topic this long after its last chunk [ns]: a chunk from another publisher
+#: meanwhile means several sources are interleaved on one topic.
+PUBLISHER_TIMEOUT_NS = NANOSECONDS
+#: Publishers remembered for their sequence numbers (the least recently heard is forgotten first).
+MAX_PUBLISHERS = 16
+#: Physically possible displacement amplitude X0 of a squealing wheel [m]: below 1 pm no accelerometer resolves a
+#: vibration (it is 6e-6 m/s^2 at 400 Hz), above 1 mm the wheel would be at 4e4 m/s^2 at 1 kHz. A tone outside is
+#: an error (a broken or mis-scaled sensor, denormal samples), never a number.
+MIN_DISPLACEMENT = 1.0e-12
+MAX_DISPLACEMENT = 1.0e-3
 _REAL_KINDS = frozenset("iuf")  # dtype kinds of real numbers: signed, unsigned, floating (not bool, complex)
 
 
@@ -51,7 +55,7 @@ class Counters:
     """Running counts since the pipeline was created."""
 
     chunks_received: int = 0
-    chunks_rejected: int = 0  # received but unusable (bad layout, NaN, too large, time going backwards)
+    chunks_rejected: int = 0  # received but unusable (bad layout, NaN, too large, bad time, several publishers)
     chunks_lost: int = 0  # never received: publication sequence numbers skipped in transport
     samples_received: int = 0
     gaps: int = 0
@@ -66,25 +70,40 @@ class Counters:
 
 @dataclass(frozen=True)
 class IngestedWindow:
-    """A window the stream completed: its samples (oldest first) and the time of its last sample [ns]."""
+    """A window the stream completed: its samples (oldest first), the time of its last sample [ns], and why its
+    timing cannot be trusted (None when it can)."""
 
     samples: np.ndarray
     stamp_ns: int
+    timing_fault: str | None = None
 
 
 @dataclass(frozen=True)
 class Ingested:
-    """What one chunk did to the stream: a rejection (ERROR result of kind "chunk"), or the windows it completed."""
+    """What one chunk did to the stream: a rejection (ERROR result of kind "chunk"), or the windows it completed,
+    after the stream's events (ERROR results of kind "stream": a gap, lost chunks, a new publisher)."""
 
     rejection: MonitorResult | None
     windows: tuple[IngestedWindow, ...]
+    events: tuple[MonitorResult, ...] = ()
+
+    def with_events(self, events: list[MonitorResult]) -> Ingested:
+        return replace(self, events=tuple(events))
+
+
+@dataclass(frozen=True)
+class PublisherState:
+    """What is known of one publisher on the topic: when its last chunk came [ns], its last sequence number."""
+
+    last_time_ns: int
+    last_sequence: int | None
 
 
 @dataclass(frozen=True)
 class MonitorResult:
     """What the pipeline concludes about one window (or one rejected chunk, or one re-evaluation)."""
 
-    kind: Literal["window", "chunk", "reconfigure"]
+    kind: Literal["window", "chunk", "stream", "reconfigure"]  # stream: a gap, lost chunks, a new publisher
     stamp_ns: int  # end of the window / chunk [ns], in the stream's clock
     level: Level
     message: str
@@ -175,60 +194,57 @@ class MonitorPipeline:
         self.counters = Counters()
         self._config = config or MonitorConfig()
         self._last_squeal: MonitorResult | None = None
-        self._notes: list[str] = []  # events (gaps) to report with the next window
-        self._last_sequence: int | None = None
-        self._build_stream()
-        self._detector = self._new_detector()
+        self._publishers: dict[Hashable, PublisherState] = {}  # by publisher (GID), least recently heard first
+        self._current_publisher: Hashable | None = None
+        self._install(self._config.stream_parts())
 
     @property
     def config(self) -> MonitorConfig:
         return self._config
 
     # -- set-up -----------------------------------------------------------------------------------------------
-    def _build_stream(self) -> None:
-        c = self._config
-        self._estimator = ToneEstimator(
-            c.sample_rate,
-            quantity=c.measured_quantity,
-            band=(c.band[0], min(c.band[1], 0.49 * c.sample_rate)),
-            max_tones=c.max_tones,
-            window_size=c.window_size,
-        )
-        self._buffer = StreamBuffer(c.window_size, c.hop)
+    def _install(self, parts: StreamParts) -> None:
+        self._estimator, self._buffer, self._detector, self._timeline = parts
         self._restart_stream(count=False)
 
-    def _new_detector(self) -> SquealDetector:
-        c = self._config
-        return SquealDetector(on_threshold=c.on_threshold, off_threshold=c.off_threshold,
-                              on_windows=c.on_windows, off_windows=c.off_windows)
-
     def _restart_stream(self, *, count: bool = True) -> None:
-        """Forget buffered samples (after a gap, a rejected chunk or a stream-settings change)."""
+        """Forget buffered samples and the chunk timeline (after a gap, a rejected chunk or a settings change)."""
         self._buffer.reset()
+        self._timeline.reset()
         self._last_chunk_ns: int | None = None
-        self._seconds_per_sample: collections.deque[float] = collections.deque(maxlen=RATE_CHECK_INTERVALS)
-        self._rate_mismatch: str | None = None
+        self._clear_timing_verdicts()
         if count:
             self.counters.stream_restarts += 1
 
+    def _clear_timing_verdicts(self) -> None:
+        self._rate_mismatch: str | None = None  # the observed sample rate is off: every window is an error
+        self._mistimed_until = 0  # stream index one past the last chunk whose time did not fit its sample count
+        self._mistimed: str | None = None
+
     def reconfigure(self, config: MonitorConfig) -> MonitorResult | None:
-        """Apply a new configuration at once.
+        """Apply a new configuration at once, or raise ValueError and keep the previous one entirely.
 
         Stream settings (sample rate, quantity, channel, window, hop, band, tones) restart the stream; detection
-        settings restart the squeal decision; a damper or normal-force change re-evaluates the model on the last
-        squeal estimate, returned as a ``"reconfigure"`` result (None when there is no estimate to re-evaluate).
+        settings restart the squeal decision; timing settings restart the chunk-time checks (a verdict of the old
+        ones does not outlive them); a damper or normal-force change re-evaluates the model on the last squeal
+        estimate, returned as a ``"reconfigure"`` result (None when there is no estimate to re-evaluate).
         """
-        old, self._config = self._config, config
-        if old.stream_settings() != config.stream_settings():
-            self._build_stream()
+        old = self._config
+        stream_changed = old.stream_settings() != config.stream_settings()
+        # Everything new is built before anything is replaced: a configuration the parts refuse changes nothing.
+        parts = config.stream_parts()
+        self._config = config
+        if stream_changed:
+            self._install(parts)
             self.counters.stream_restarts += 1
-            self._detector = self._new_detector()
             self._last_squeal = None
             return None
-        if (old.on_threshold, old.off_threshold, old.on_windows, old.off_windows) != (
-            config.on_threshold, config.off_threshold, config.on_windows, config.off_windows
-        ):
-            self._detector = self._new_detector()
+        if old.timing_settings() != config.timing_settings():
+            self._timeline = parts.timeline
+            self._last_chunk_ns = None
+            self._clear_timing_verdicts()
+        if old.detection_settings() != config.detection_settings():
+            self._detector = parts.detector
         last = self._last_squeal
         if last is None or last.tone is None or (old.damper, old.normal_force) == (config.damper, config.normal_force):
             return None
@@ -244,6 +260,10 @@ class MonitorPipeline:
         self._detector.reset()
         return Ingested(MonitorResult("chunk", stamp_ns, Level.ERROR, message, counters=self.counters.snapshot()), ())
 
+    def _stream_event(self, stamp_ns: int, message: str) -> MonitorResult:
+        """An ERROR for what happened to the stream (a gap, lost chunks): the windows after it are clean."""
+        return MonitorResult("stream", stamp_ns, Level.ERROR, message, counters=self.counters.snapshot())
+
     def process_chunk(
         self,
         data: np.ndarray,
@@ -251,32 +271,39 @@ class MonitorPipeline:
         dims: tuple[Dimension, ...] | list[Dimension] = (),
         data_offset: int = 0,
         sequence_number: int | None = None,
+        publisher: Hashable | None = None,
     ) -> list[MonitorResult]:
-        """Feed one chunk of consecutive samples; return a result for each window it completes.
+        """Feed one chunk of consecutive samples; return the stream's events and a result for each window it
+        completes.
 
         Parameters
         ----------
         data : ndarray
             The flat sample buffer (float32 or float64) of a ``Float32MultiArray``.
         chunk_time_ns : int
-            Time of the chunk's last sample [ns] (source timestamp, or receive time as a fallback).
+            Time of the chunk's last sample [ns] (source timestamp, or receive time as a fallback), > 0.
         dims, data_offset
             The message's layout (see :func:`~frictiondamper_ros.monitor.layout.select_channel`).
         sequence_number : int, optional
             The publisher's sequence number of the chunk (DDS ``publication_sequence_number``): a skipped number is
             a chunk lost in transport, which restarts the stream however well the chunk times hide it.
+        publisher : hashable, optional
+            Who published the chunk (the DDS publisher GID): sequence numbers are counted per publisher, and chunks
+            of several publishers interleaved on one topic are rejected ("several publishers on vibration").
 
-        A chunk that cannot be used (empty, wrong layout, too large, non-finite samples, time going backwards)
-        yields one ERROR result of kind ``"chunk"`` and restarts the stream, so no window spans the bad data.
+        A chunk that cannot be used (empty, wrong layout, too large, non-finite or out-of-range samples, a time that
+        is zero or does not increase, another publisher's chunks interleaved) yields one ERROR result of kind
+        ``"chunk"`` and restarts the stream, so no window spans the bad data. A gap or lost chunks yield an ERROR
+        of kind ``"stream"`` and restart the stream. A chunk whose time does not fit its sample count makes every
+        window it touches an ERROR.
         """
-        ingested = self._ingest(data, chunk_time_ns, dims, data_offset, sequence_number)
+        ingested = self._ingest(data, chunk_time_ns, dims, data_offset, sequence_number, publisher)
+        results = list(ingested.events)
         if ingested.rejection is not None:
-            return [ingested.rejection]
-        results = []
+            return [*results, ingested.rejection]
         for window in ingested.windows:
-            result = self._analyse(window.samples, window.stamp_ns, self._notes)
+            result = self._analyse(window.samples, window.stamp_ns, window.timing_fault)
             results.append(result if sequence_number is None else replace(result, sequence_number=sequence_number))
-            self._notes = []
         return results
 
     def _ingest(
@@ -286,123 +313,178 @@ class MonitorPipeline:
         dims: tuple[Dimension, ...] | list[Dimension] = (),
         data_offset: int = 0,
         sequence_number: int | None = None,
+        publisher: Hashable | None = None,
     ) -> Ingested:
         """The stream stage of :meth:`process_chunk`: checks, gaps, buffering; the windows it completes."""
         c = self._config
         self.counters.chunks_received += 1
-        self._check_sequence(sequence_number)
+        events: list[MonitorResult] = []
+        interleaved = self._check_source(publisher, sequence_number, chunk_time_ns, events)
+        if interleaved is not None:
+            return self._reject_chunk(chunk_time_ns, interleaved).with_events(events)
         data = np.asarray(data)
         if data.ndim != 1 or data.dtype.kind not in _REAL_KINDS:
             return self._reject_chunk(
-                chunk_time_ns, f"chunk is not a flat array of real numbers (shape {data.shape}, dtype {data.dtype})")
+                chunk_time_ns, f"chunk is not a flat array of real numbers (shape {data.shape}, dtype {data.dtype})"
+            ).with_events(events)
         try:
             samples = select_channel(data, dims, data_offset, c.channel)
         except LayoutError as error:
-            return self._reject_chunk(chunk_time_ns, f"wrong layout: {error}")
-        if samples.size == 0:
-            return self._reject_chunk(chunk_time_ns, "empty chunk")
-        if samples.size > c.max_chunk_size:
-            return self._reject_chunk(
-                chunk_time_ns, f"chunk of {samples.size} samples exceeds max_chunk_size = {c.max_chunk_size}"
-            )
-        bad = samples.size - int(np.count_nonzero(np.isfinite(samples)))
-        if bad:
-            return self._reject_chunk(chunk_time_ns, f"chunk has {bad} non-finite sample(s) (NaN/Inf)")
+            return self._reject_chunk(chunk_time_ns, f"wrong layout: {error}").with_events(events)
+        problem = self._sample_problem(samples)
+        if problem is None:
+            problem = self._time_problem(chunk_time_ns)
+        if problem is not None:
+            return self._reject_chunk(chunk_time_ns, problem).with_events(events)
 
-        duration_ns = samples.size * NANOSECONDS / c.sample_rate
         if self._last_chunk_ns is not None:
-            if chunk_time_ns < self._last_chunk_ns:
-                return self._reject_chunk(chunk_time_ns, "chunk time went backwards: stream restarted")
-            jump_ns = chunk_time_ns - self._last_chunk_ns - duration_ns
+            jump_ns = chunk_time_ns - self._last_chunk_ns - samples.size * NANOSECONDS / c.sample_rate
             if jump_ns > c.gap_tolerance * NANOSECONDS:
                 self.counters.gaps += 1
                 self._restart_stream()
-                self._notes.append(f"gap of {jump_ns / 1e6:.1f} ms in the stream: restarted")
-            else:
-                self._check_rate(samples.size, chunk_time_ns - self._last_chunk_ns)
+                events.append(self._stream_event(chunk_time_ns, f"gap of {jump_ns / 1e6:.1f} ms in the stream: "
+                                                                f"restarted"))
         self._last_chunk_ns = chunk_time_ns
+        self._check_timeline(samples.size, chunk_time_ns)
         self.counters.samples_received += samples.size
 
         windows = self._buffer.push(samples)
         received = self._buffer.samples_received
         return Ingested(None, tuple(
             IngestedWindow(window.samples,
-                           chunk_time_ns - round((received - window.end_index) * NANOSECONDS / c.sample_rate))
-            for window in windows))
+                           chunk_time_ns - round((received - window.end_index) * NANOSECONDS / c.sample_rate),
+                           self._timing_fault(window.start_index))
+            for window in windows), tuple(events))
 
-    def _check_sequence(self, sequence_number: int | None) -> None:
-        last, self._last_sequence = self._last_sequence, sequence_number
-        if sequence_number is None or last is None:
+    def _sample_problem(self, samples: np.ndarray) -> str | None:
+        """Why a chunk's samples cannot be used (empty, too many, non-finite, beyond the sensor's range), or None."""
+        c = self._config
+        if samples.size == 0:
+            return "empty chunk"
+        if samples.size > c.max_chunk_size:
+            return f"chunk of {samples.size} samples exceeds max_chunk_size = {c.max_chunk_size}"
+        bad = samples.size - int(np.count_nonzero(np.isfinite(samples)))
+        if bad:
+            return f"chunk has {bad} non-finite sample(s) (NaN/Inf)"
+        peak = float(np.max(np.abs(samples)))
+        if peak > c.sensor_range:
+            return (f"chunk has samples up to {peak:.3g}, beyond sensor_range = {c.sensor_range:g} "
+                    f"({c.measured_quantity}): not a measurement")
+        return None
+
+    def _time_problem(self, chunk_time_ns: int) -> str | None:
+        """Why a chunk's time cannot be used (none, or not after the previous chunk's), or None."""
+        if chunk_time_ns <= 0:
+            return "chunk has no time stamp (0): its samples cannot be placed in time"
+        if self._last_chunk_ns is not None and chunk_time_ns <= self._last_chunk_ns:
+            return (f"chunk time did not increase ({(chunk_time_ns - self._last_chunk_ns) / 1e6:+.3f} ms after the "
+                    f"previous chunk's): stream restarted")
+        return None
+
+    def _check_timeline(self, n_samples: int, chunk_time_ns: int) -> None:
+        """Check the chunk's time against the configured sample rate (off when sample_rate_tolerance is 0)."""
+        if self._config.sample_rate_tolerance <= 0.0:
             return
+        timeline = self._timeline
+        check = timeline.observe(n_samples, chunk_time_ns)
+        self._rate_mismatch = timeline.rate_mismatch(check)
+        fault = timeline.time_mismatch(check)
+        if fault is not None:
+            self._mistimed_until = self._buffer.samples_received + n_samples
+            self._mistimed = fault
+
+    def _timing_fault(self, window_start: int) -> str | None:
+        """Why the window starting at stream index ``window_start`` cannot be trusted in time, or None."""
+        if self._rate_mismatch is not None:
+            return self._rate_mismatch
+        if window_start < self._mistimed_until:
+            return self._mistimed
+        return None
+
+    def _check_source(self, publisher: Hashable | None, sequence_number: int | None, time_ns: int,
+                      events: list[MonitorResult]) -> str | None:
+        """Sequence numbers per publisher (losses), and one publisher at a time; why the chunk is rejected, or
+        None."""
+        state = self._publishers.pop(publisher, None)
+        active = [other for key, other in self._publishers.items()
+                  if key != publisher and time_ns - other.last_time_ns <= PUBLISHER_TIMEOUT_NS]
+        self._publishers[publisher] = PublisherState(time_ns, sequence_number if sequence_number is not None
+                                                     else (state.last_sequence if state else None))
+        while len(self._publishers) > MAX_PUBLISHERS:
+            self._publishers.pop(next(iter(self._publishers)))
+        if active:
+            return (f"several publishers on vibration ({len(active) + 1} within "
+                    f"{PUBLISHER_TIMEOUT_NS / 1e9:g} s): chunks of interleaved sources are not one stream")
+        if publisher != self._current_publisher:
+            changed = self._current_publisher is not None
+            self._current_publisher = publisher
+            if changed:
+                self._restart_stream()
+                events.append(self._stream_event(time_ns, "publisher changed: stream restarted"))
+                return None
+        last = state.last_sequence if state is not None else None
+        if sequence_number is None or last is None:
+            return None
         if sequence_number > last + 1:
-            self.counters.chunks_lost += sequence_number - last - 1
+            lost = sequence_number - last - 1
+            self.counters.chunks_lost += lost
             self._restart_stream()
-            self._notes.append(f"{sequence_number - last - 1} chunk(s) lost in transport: stream restarted")
+            events.append(self._stream_event(time_ns, f"{lost} chunk(s) lost in transport: stream restarted"))
         elif sequence_number <= last:
             self._restart_stream()
-            self._notes.append("publisher restarted or changed: stream restarted")
+            events.append(self._stream_event(time_ns, "publisher restarted (sequence number went back): stream "
+                                                      "restarted"))
+        return None
 
-    def _check_rate(self, n_samples: int, interval_ns: int) -> None:
-        """Compare the configured sample rate with the median rate of the last chunk intervals."""
-        tolerance = self._config.sample_rate_tolerance
-        if tolerance <= 0.0 or interval_ns <= 0:
-            return
-        self._seconds_per_sample.append(interval_ns / NANOSECONDS / n_samples)
-        if len(self._seconds_per_sample) < RATE_CHECK_MINIMUM:
-            return
-        observed = 1.0 / statistics.median(self._seconds_per_sample)
-        configured = self._config.sample_rate
-        if abs(observed / configured - 1.0) > tolerance:
-            self._rate_mismatch = (
-                f"chunk times show {observed:.6g} samples/s but sample_rate = {configured:.6g} Hz "
-                f"(tolerance {tolerance:.0%}): frequencies cannot be trusted"
-            )
-        else:
-            self._rate_mismatch = None
-
-    def _analyse(self, samples: np.ndarray, stamp_ns: int, notes: list[str]) -> MonitorResult:
+    def _analyse(self, samples: np.ndarray, stamp_ns: int, timing_fault: str | None) -> MonitorResult:
         self.counters.windows_analysed += 1
         analysis = self._estimator.analyse(samples)
-        prefix = "; ".join(notes) + ("; " if notes else "")
-        if self._rate_mismatch is not None:
+        if timing_fault is not None:
             self.counters.windows_rejected += 1
             self._detector.reset()
-            return MonitorResult("window", stamp_ns, Level.ERROR, prefix + self._rate_mismatch, analysis=analysis,
+            self._last_squeal = None
+            return MonitorResult("window", stamp_ns, Level.ERROR, timing_fault, analysis=analysis,
                                  counters=self.counters.snapshot())
         if not analysis.valid:
             self.counters.windows_rejected += 1
             self._detector.update(analysis)
-            return MonitorResult("window", stamp_ns, Level.ERROR, prefix + f"window rejected: {analysis.reason}",
+            return MonitorResult("window", stamp_ns, Level.ERROR, f"window rejected: {analysis.reason}",
                                  analysis=analysis, counters=self.counters.snapshot())
         squeal = self._detector.update(analysis)
         if not squeal or not analysis.tones:
             self._last_squeal = None
             message = "no squeal" if not analysis.tones else "tonal, below the squeal decision"
-            return MonitorResult("window", stamp_ns, Level.OK, prefix + message, analysis=analysis,
+            return MonitorResult("window", stamp_ns, Level.OK, message, analysis=analysis,
                                  counters=self.counters.snapshot())
         self.counters.squeal_windows += 1
-        result = self._evaluate(analysis.tones[0], analysis, stamp_ns, kind="window", prefix=prefix)
+        result = self._evaluate(analysis.tones[0], analysis, stamp_ns, kind="window")
         self._last_squeal = result if result.publishable else None
         return result
 
     # -- model ------------------------------------------------------------------------------------------------
     def _evaluate(self, tone: Tone, analysis: ToneAnalysis | None, stamp_ns: int, *,
-                  kind: Literal["window", "reconfigure"], prefix: str = "") -> MonitorResult:
+                  kind: Literal["window", "reconfigure"]) -> MonitorResult:
+        x0 = tone.displacement_amplitude
+        if not MIN_DISPLACEMENT <= x0 <= MAX_DISPLACEMENT:
+            return MonitorResult(kind, stamp_ns, Level.ERROR,
+                                 f"squeal, but its displacement amplitude {x0:.3g} m is not physically possible "
+                                 f"(bounds {MIN_DISPLACEMENT:g} to {MAX_DISPLACEMENT:g} m): sensor or scaling fault",
+                                 squeal=True, analysis=analysis, tone=tone, counters=self.counters.snapshot())
         try:
             c = self._config
             prediction, uncertainty = predict_with_uncertainty(
                 c.damper, Excitation(tone.frequency, tone.displacement_amplitude), c.normal_force,
                 tone.frequency_std, tone.displacement_amplitude_std)
         except (ValueError, ArithmeticError) as error:
-            return MonitorResult(kind, stamp_ns, Level.ERROR, prefix + f"squeal, but no valid model state: {error}",
+            return MonitorResult(kind, stamp_ns, Level.ERROR, f"squeal, but no valid model state: {error}",
                                  squeal=True, analysis=analysis, tone=tone, counters=self.counters.snapshot())
         numbers = (prediction.energy_per_cycle, prediction.power, prediction.optimal_normal_force,
                    prediction.max_power)
         if not all(math.isfinite(value) and value >= 0.0 for value in numbers):
-            return MonitorResult(kind, stamp_ns, Level.ERROR, prefix + "squeal, but the model gave a non-finite result",
+            return MonitorResult(kind, stamp_ns, Level.ERROR, "squeal, but the model gave a non-finite result",
                                  squeal=True, analysis=analysis, tone=tone, counters=self.counters.snapshot())
         message = (f"squeal at {tone.frequency:.1f} Hz, {tone.displacement_amplitude * 1e6:.3g} um: "
                    f"{prediction.power:.4g} W dissipated ({prediction.regime}), "
                    f"optimum {prediction.optimal_normal_force:.4g} N")
-        return MonitorResult(kind, stamp_ns, Level.WARN, prefix + message, squeal=True, analysis=analysis, tone=tone,
+        return MonitorResult(kind, stamp_ns, Level.WARN, message, squeal=True, analysis=analysis, tone=tone,
                              prediction=prediction, uncertainty=uncertainty, counters=self.counters.snapshot())

@@ -6,7 +6,7 @@ ratio, dB); ``StreamBuffer`` cuts a chunked stream into windows.
 """
 
 from frictiondamper_ros.signals.detection import SquealDetector
-from frictiondamper_ros.signals.stream import StreamBuffer, Window
+from frictiondamper_ros.signals.stream import ChunkTimeline, StreamBuffer, TimelineCheck, Window
 from frictiondamper_ros.signals.tone import (
     MIN_WINDOW,
     QUANTITIES,
@@ -21,9 +21,11 @@ from frictiondamper_ros.signals.tone import (
 __all__ = [
     "MIN_WINDOW",
     "QUANTITIES",
+    "ChunkTimeline",
     "Quantity",
     "SquealDetector",
     "StreamBuffer",
+    "TimelineCheck",
     "Tone",
     "ToneAnalysis",
     "ToneEstimator",
