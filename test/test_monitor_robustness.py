@@ -277,3 +277,16 @@ def test_four_good_one_bad_applies_the_four():
     assert all(current[name] == value for name, value in file.items() if name != "damper.natural_frequency")
     assert current["damper.natural_frequency"] == CURRENT["damper.natural_frequency"]
     MonitorConfig.from_parameters(current)
+
+
+def test_without_publisher_ids_sequence_continuity_tells_publishers_apart():
+    # rclpy's message info has no publisher GID: two publishers are told apart by their sequence numbers.
+    for offset in (983, 0):  # far apart (17 and 1000), and two publishers started together
+        pipeline = MonitorPipeline()
+        n = 40
+        sequences = [1000 + k // 2 if k % 2 == 0 else 1000 - offset + k // 2 for k in range(n)]
+        results = [r for _, r in feed_at(pipeline, tone(n * CHUNK), exact_times(n, interval_ns=CHUNK_NS // 2),
+                                         sequence_number=sequences)]
+        assert pipeline.counters.chunks_lost == 0, offset
+        assert any("several publishers on vibration" in r.message for r in results)
+        assert not any(r.publishable for r in results)

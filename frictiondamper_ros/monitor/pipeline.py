@@ -34,6 +34,10 @@ NANOSECONDS = 1_000_000_000
 PUBLISHER_TIMEOUT_NS = NANOSECONDS
 #: Publishers remembered for their sequence numbers (the least recently heard is forgotten first).
 MAX_PUBLISHERS = 16
+#: Without a publisher identity (rclpy's message info has no publisher GID), a chunk continues the publisher whose
+#: last sequence number is the highest below its own and at most this many chunks back; otherwise it is another
+#: publisher's. Larger losses look like a new publisher, which restarts the stream all the same.
+SEQUENCE_CONTINUATION = 100
 #: Physically possible displacement amplitude X0 of a squealing wheel [m]: below 1 pm no accelerometer resolves a
 #: vibration (it is 6e-6 m/s^2 at 400 Hz), above 1 mm the wheel would be at 4e4 m/s^2 at 1 kHz. A tone outside is
 #: an error (a broken or mis-scaled sensor, denormal samples), never a number.
@@ -196,6 +200,7 @@ class MonitorPipeline:
         self._last_squeal: MonitorResult | None = None
         self._publishers: dict[Hashable, PublisherState] = {}  # by publisher (GID), least recently heard first
         self._current_publisher: Hashable | None = None
+        self._inferred_publishers = 0
         self._install(self._config.stream_parts())
 
     @property
@@ -405,6 +410,8 @@ class MonitorPipeline:
                       events: list[MonitorResult]) -> str | None:
         """Sequence numbers per publisher (losses), and one publisher at a time; why the chunk is rejected, or
         None."""
+        if publisher is None and sequence_number is not None:
+            publisher = self._publisher_by_sequence(sequence_number)
         state = self._publishers.pop(publisher, None)
         active = [other for key, other in self._publishers.items()
                   if key != publisher and time_ns - other.last_time_ns <= PUBLISHER_TIMEOUT_NS]
@@ -435,6 +442,16 @@ class MonitorPipeline:
             events.append(self._stream_event(time_ns, "publisher restarted (sequence number went back): stream "
                                                       "restarted"))
         return None
+
+    def _publisher_by_sequence(self, sequence_number: int) -> Hashable:
+        """The publisher a sequence number continues (see :data:`SEQUENCE_CONTINUATION`), or a new one."""
+        continued = [(state.last_sequence, key) for key, state in self._publishers.items()
+                     if state.last_sequence is not None
+                     and 0 < sequence_number - state.last_sequence <= SEQUENCE_CONTINUATION + 1]
+        if continued:
+            return max(continued, key=lambda pair: pair[0])[1]
+        self._inferred_publishers += 1
+        return ("by sequence", self._inferred_publishers)
 
     def _analyse(self, samples: np.ndarray, stamp_ns: int, timing_fault: str | None) -> MonitorResult:
         self.counters.windows_analysed += 1
