@@ -26,6 +26,7 @@ import threading
 from collections.abc import Callable, Iterator, Sequence
 
 import rclpy
+from rclpy.exceptions import ParameterException
 from rclpy.executors import Executor, ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
@@ -102,20 +103,22 @@ def ros_node(name: str, on_stop: Callable[[], None]) -> Iterator[tuple[Node, thr
 def run_node(make_node: Callable[[], Node], name: str, args: Sequence[str] | None = None) -> int:
     """The ``main()`` of a node executable: init, make the node, spin until SIGINT/SIGTERM, clean up.
 
-    Returns 0 on a clean shutdown and 2 when ``make_node`` rejects its parameters with ``ValueError`` (the
-    message is printed on one line, prefixed with ``name``).
+    Returns 0 on a clean shutdown and 2 when ``make_node`` rejects its parameters with ``ValueError`` or one of
+    rclpy's parameter exceptions (the message is printed on one line, prefixed with ``name``). Only the making of
+    the node counts: an error while it runs is never taken for a bad parameter file.
     """
     with stop_on_signals(ignore_after=True) as stop:
         init(args)
         node = None
         executor = SingleThreadedExecutor()
         try:
-            node = make_node()
+            try:
+                node = make_node()
+            except (ValueError, ParameterException) as error:  # a bad parameter
+                print(f"{name}: {' '.join(str(error).split())}", file=sys.stderr)
+                return 2
             executor.add_node(node)
             spin_until(executor, stop)
-        except ValueError as error:  # a parameter file that breaks a rule
-            print(f"{name}: {error}", file=sys.stderr)
-            return 2
         finally:
             executor.shutdown()
             if node is not None:

@@ -20,6 +20,9 @@ Parameters
 from __future__ import annotations
 
 import sys
+import time
+from collections.abc import Sequence
+from pathlib import Path
 
 import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray
@@ -30,7 +33,16 @@ from rclpy.parameter import Parameter
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy, qos_policy_name_from_kind
 from std_msgs.msg import Float32MultiArray, Float64, String
 
-from frictiondamper_ros.monitor import PARAMETERS, Level, MonitorConfig, MonitorPipeline, MonitorResult, ParameterSpec
+from frictiondamper_ros.monitor import (
+    PARAMETERS,
+    Level,
+    MonitorConfig,
+    MonitorPipeline,
+    MonitorResult,
+    ParameterSpec,
+    load_parameter_file,
+)
+from frictiondamper_ros.monitor.config import HOLD_SECONDS, SPECS, resolve_changes
 from frictiondamper_ros.monitor.outputs import NUMERIC_TOPICS, output_payloads, period_status_payload, status_identity
 from frictiondamper_ros.monitor.status import PeriodicStatus
 from frictiondamper_ros.monitor.topics import (
@@ -59,15 +71,37 @@ def descriptor(spec: ParameterSpec) -> ParameterDescriptor:
     return result
 
 
+def parameter_files(arguments: Sequence[str]) -> list[Path]:
+    """The ``--params-file`` arguments of a command line, in order (a later file overrides an earlier one)."""
+    return [Path(arguments[index + 1]) for index, argument in enumerate(arguments[:-1])
+            if argument == "--params-file"]
+
+
+def _source_of(name: str, files: Sequence[Path]) -> str:
+    """Where a start-up value of parameter ``name`` came from: the last parameter file that sets it."""
+    for file in reversed(files):
+        try:
+            if name in load_parameter_file(file, NODE_NAME):
+                return f"in {file}"
+        except ValueError:
+            continue
+    return "on the command line"
+
+
 class SquealMonitor(Node):
     """Live squeal estimation and ring-damper prediction (see the module docstring for the interface)."""
 
     def __init__(self, **kwargs) -> None:
         super().__init__(NODE_NAME, **kwargs)
+        # Raises ValueError (the node does not start, exit 2) naming the parameter, its file and the rule.
+        self._check_start_up_values(parameter_files(kwargs.get("cli_args") or sys.argv))
         for spec in PARAMETERS:
             self.declare_parameter(spec.name, spec.default, descriptor(spec))
-        # Raises ValueError (node does not start) when a parameter file breaks a rule between parameters.
         self._pipeline = MonitorPipeline(MonitorConfig.from_parameters(self._parameter_values()))
+        self._held: dict[str, tuple[object, float]] = {}  # refused changes that a following one may complete
+        self._refusal: str | None = None
+        self._rollback_timer = None
+        self.add_pre_set_parameters_callback(self._resolve_parameters)
         self.add_on_set_parameters_callback(self._validate_parameters)
         self.add_post_set_parameters_callback(self._apply_parameters)
 
@@ -110,23 +144,92 @@ class SquealMonitor(Node):
         return self.get_clock().now().nanoseconds
 
     # -- parameters -------------------------------------------------------------------------------------------
+    def _check_start_up_values(self, files: Sequence[Path]) -> None:
+        """Check the parameter files' and command line's values before they are declared; warn of unknown names.
+
+        An integer for a double parameter is taken as that double (``mass: 2`` is 2.0 kg), as users expect; rclpy
+        would refuse it for its type.
+        """
+        for name in sorted(set(self._parameter_overrides) - set(SPECS)):
+            self.get_logger().warn(f"unknown parameter {name} {_source_of(name, files)}: ignored")
+        for name, override in list(self._parameter_overrides.items()):
+            spec = SPECS.get(name)
+            if spec is None:
+                continue
+            try:
+                value = spec.check(override.value)
+            except ValueError as error:
+                raise ValueError(f"{error} ({_source_of(name, files)})") from None
+            self._parameter_overrides[name] = Parameter(name, value=value)
+        try:
+            MonitorConfig.from_parameters({**{spec.name: spec.default for spec in PARAMETERS},
+                                           **{name: self._parameter_overrides[name].value
+                                              for name in self._parameter_overrides if name in SPECS}})
+        except ValueError as error:
+            sources = sorted({_source_of(name, files) for name in self._parameter_overrides if name in SPECS})
+            raise ValueError(f"{error} ({', '.join(sources) or 'defaults'})") from None
+
     def _parameter_values(self, changes: list[Parameter] | None = None) -> dict:
         values = {spec.name: self.get_parameter(spec.name).value for spec in PARAMETERS}
         for parameter in changes or ():
             values[parameter.name] = parameter.value
         return values
 
+    def _resolve_parameters(self, changes: list[Parameter]) -> list[Parameter]:
+        """rclpy's pre-set callback: decide the request against the held changes (see :func:`resolve_changes`).
+
+        ``ros2 param load`` sends one parameter per request: a value refused only by a rule between parameters is
+        held for ``HOLD_SECONDS``, and applied with the request that makes it consistent. The returned list is what
+        rclpy then checks and sets atomically, integers for doubles converted.
+        """
+        self._refusal = None
+        try:
+            now = time.monotonic()
+            held = {name: value for name, (value, since) in self._held.items() if now - since <= HOLD_SECONDS}
+            decision = resolve_changes(self._parameter_values(), held,
+                                       {parameter.name: parameter.value for parameter in changes})
+            # A held value keeps the time it was first refused; a value of this request starts its hold now.
+            self._held = {name: (value, now if name in (p.name for p in changes) else self._held[name][1])
+                          for name, value in decision.held.items()}
+            if decision.refused is not None:
+                self._refusal = decision.refused
+                return changes
+            completed = sorted(set(decision.apply) - {parameter.name for parameter in changes})
+            if completed:
+                self.get_logger().info(f"held change(s) of {', '.join(completed)} now consistent: applied")
+            return [Parameter(name, value=value) for name, value in decision.apply.items()]
+        except Exception as error:  # a parameter request must never end the node
+            self._refusal = f"cannot check the change: {error!r}"
+            return changes
+
     def _validate_parameters(self, changes: list[Parameter]) -> SetParametersResult:
-        """Accept a set of changes only if the whole resulting configuration is valid."""
+        """Accept a set of changes only if the whole resulting configuration is valid (and buildable)."""
+        if self._refusal is not None:
+            reason, self._refusal = self._refusal, None
+            return SetParametersResult(successful=False, reason=reason)
         try:
             MonitorConfig.from_parameters(self._parameter_values(changes))
         except ValueError as error:
             return SetParametersResult(successful=False, reason=str(error))
+        except Exception as error:  # a parameter request must never end the node
+            return SetParametersResult(successful=False, reason=f"cannot check the change: {error!r}")
         return SetParametersResult(successful=True)
 
-    def _apply_parameters(self, _changes: list[Parameter]) -> None:
+    def _apply_parameters(self, changes: list[Parameter]) -> None:
+        """Apply accepted changes; if that fails, keep the previous configuration and roll the parameters back."""
+        if self._rollback_timer is not None:  # the rollback's own set
+            return
         before = self._pipeline.config
-        result = self._pipeline.reconfigure(MonitorConfig.from_parameters(self._parameter_values()))
+        try:
+            result = self._pipeline.reconfigure(MonitorConfig.from_parameters(self._parameter_values()))
+        except Exception as error:
+            names = ", ".join(parameter.name for parameter in changes)
+            self.get_logger().error(f"could not apply {names}: {error!r}; rolled back to the previous configuration")
+            previous = [Parameter(name, value=value) for name, value in before.to_parameters().items()
+                        if name in {parameter.name for parameter in changes}]
+            # Not from inside rclpy's set: a one-shot timer sets the previous values back.
+            self._rollback_timer = self.create_timer(0.0, lambda: self._roll_back(previous))
+            return
         config = self._pipeline.config
         self._identity = self._identity._replace(hardware_id=config.hardware_id)
         if config.diagnostics_period != before.diagnostics_period:
@@ -136,14 +239,25 @@ class SquealMonitor(Node):
         if result is not None:
             self._publish(result)
 
+    def _roll_back(self, previous: list[Parameter]) -> None:
+        self.destroy_timer(self._rollback_timer)
+        try:
+            self.set_parameters_atomically(previous)
+        finally:
+            self._rollback_timer = None
+
     # -- data -------------------------------------------------------------------------------------------------
     def _on_chunk(self, message: Float32MultiArray, info: dict) -> None:
         stamp_ns = info.get("source_timestamp") or info.get("received_timestamp") or self.get_clock().now().nanoseconds
         try:
             data = np.frombuffer(message.data, dtype=np.float32)
             dims = [(d.label, d.size, d.stride) for d in message.layout.dim]
+            # rclpy (Jazzy) has no publisher GID in the message info: the pipeline tells publishers apart by their
+            # sequence numbers; a future rclpy's GID is used as it is.
+            gid = info.get("publisher_gid")
             results = self._pipeline.process_chunk(data, int(stamp_ns), dims, message.layout.data_offset,
-                                                   info.get("publication_sequence_number") or None)
+                                                   info.get("publication_sequence_number") or None,
+                                                   bytes(gid) if gid is not None else None)
         except Exception as error:  # the node must keep running whatever arrives
             self.get_logger().error(f"chunk dropped: {error!r}", throttle_duration_sec=LOG_THROTTLE)
             return
