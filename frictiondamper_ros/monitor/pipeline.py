@@ -305,11 +305,13 @@ class MonitorPipeline:
         ingested = self._ingest(data, chunk_time_ns, dims, data_offset, sequence_number, publisher)
         results = list(ingested.events)
         if ingested.rejection is not None:
-            return [*results, ingested.rejection]
-        for window in ingested.windows:
-            result = self._analyse(window.samples, window.stamp_ns, window.timing_fault)
-            results.append(result if sequence_number is None else replace(result, sequence_number=sequence_number))
-        return results
+            results.append(ingested.rejection)
+        else:
+            results += [self._analyse(window.samples, window.stamp_ns, window.timing_fault)
+                        for window in ingested.windows]
+        if sequence_number is None:
+            return results
+        return [replace(result, sequence_number=sequence_number) for result in results]
 
     def _ingest(
         self,
