@@ -391,6 +391,7 @@ class MonitorPipeline:
     def _check_timeline(self, n_samples: int, chunk_time_ns: int) -> None:
         """Check the chunk's time against the configured sample rate (off when sample_rate_tolerance is 0)."""
         if self._config.sample_rate_tolerance <= 0.0:
+            self._rate_mismatch = None  # never a verdict that outlives its check
             return
         timeline = self._timeline
         check = timeline.observe(n_samples, chunk_time_ns)

@@ -77,11 +77,11 @@ def parameter_files(arguments: Sequence[str]) -> list[Path]:
             if argument == "--params-file"]
 
 
-def _source_of(name: str, files: Sequence[Path]) -> str:
+def _source_of(name: str, files: Sequence[Path], node_name: str = NODE_NAME) -> str:
     """Where a start-up value of parameter ``name`` came from: the last parameter file that sets it."""
     for file in reversed(files):
         try:
-            if name in load_parameter_file(file, NODE_NAME):
+            if name in load_parameter_file(file, node_name):
                 return f"in {file}"
         except ValueError:
             continue
@@ -150,8 +150,14 @@ class SquealMonitor(Node):
         An integer for a double parameter is taken as that double (``mass: 2`` is 2.0 kg), as users expect; rclpy
         would refuse it for its type.
         """
-        for name in sorted(set(self._parameter_overrides) - set(SPECS)):
-            self.get_logger().warn(f"unknown parameter {name} {_source_of(name, files)}: ignored")
+        def source(name: str) -> str:
+            return _source_of(name, files, self.get_name())
+
+        # rclpy's own parameters (use_sim_time, qos_overrides.*) are not unknown.
+        unknown = [name for name in sorted(set(self._parameter_overrides) - set(SPECS))
+                   if not self.has_parameter(name) and not name.startswith("qos_overrides.")]
+        for name in unknown:
+            self.get_logger().warn(f"unknown parameter {name} {source(name)}: ignored")
         for name, override in list(self._parameter_overrides.items()):
             spec = SPECS.get(name)
             if spec is None:
@@ -159,14 +165,14 @@ class SquealMonitor(Node):
             try:
                 value = spec.check(override.value)
             except ValueError as error:
-                raise ValueError(f"{error} ({_source_of(name, files)})") from None
+                raise ValueError(f"{error} ({source(name)})") from None
             self._parameter_overrides[name] = Parameter(name, value=value)
         try:
             MonitorConfig.from_parameters({**{spec.name: spec.default for spec in PARAMETERS},
                                            **{name: self._parameter_overrides[name].value
                                               for name in self._parameter_overrides if name in SPECS}})
         except ValueError as error:
-            sources = sorted({_source_of(name, files) for name in self._parameter_overrides if name in SPECS})
+            sources = sorted({source(name) for name in self._parameter_overrides if name in SPECS})
             raise ValueError(f"{error} ({', '.join(sources) or 'defaults'})") from None
 
     def _parameter_values(self, changes: list[Parameter] | None = None) -> dict:
