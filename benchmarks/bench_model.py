@@ -187,7 +187,8 @@ def bench_uncertainty(repeats: int) -> None:
             friction_optimum._optimum_cached.cache_clear()
             dimensional._optimum.cache_clear()
             smd._half_cycle_constants.cache_clear()
-            regimes._regime_thresholds.cache_clear()
+            regimes._cached_regime_thresholds.cache_clear()
+            regimes._stick_slip_threshold_cached.cache_clear()
 
         def old(e=excitation, s_f=sigma_f, s_x=sigma_x):
             clear()
