@@ -318,3 +318,29 @@ def test_info_of_files_of_any_layout_and_of_damage(tmp_path):
     salvaged = run_info(str(path), "--recover", "--json")
     assert salvaged.returncode == 0, salvaged.stderr
     assert json.loads(salvaged.stdout)["damage"][0]["kind"] == "truncated"
+
+
+def test_a_damaged_message_index_loses_and_invents_nothing(tmp_path):
+    # Selected topics are read through the message indexes, which no CRC covers: whichever byte of a chunk's
+    # message index records is damaged, each entry is checked against its message and a chunk whose index
+    # disagrees is read whole, so a reading gives exactly the messages as written.
+    clean = tmp_path / "clean.mcap"
+    written = chunked_file(clean)
+    with open(clean, "rb") as stream:
+        victim = make_reader(stream).get_summary().chunk_indexes[1]
+    block = victim.chunk_start_offset + victim.chunk_length
+    data = clean.read_bytes()
+    relative = [m for m in expected_order(written) if m[0] == "relative"]
+    window = [m for m in expected_order(written) if m[0] in ("/x", "/vibration") and T0 + 40_000 <= m[1] < T0 + 90_000]
+    wrong = []
+    for position in range(block, block + victim.message_index_length):
+        for flip in (0x01, 0x80):
+            damaged = bytearray(data)
+            damaged[position] ^= flip
+            path = tmp_path / "index.mcap"
+            path.write_bytes(bytes(damaged))
+            reader = BagReader(path)
+            if (read_back(reader, topics="relative") != relative
+                    or read_back(reader, topics=["/x", "vibration"], start=T0 + 40_000, end=T0 + 90_000) != window):
+                wrong.append(f"byte {position - block} ^ {flip:#04x}")
+    assert not wrong, wrong
