@@ -814,6 +814,9 @@ class BagReader:
 
     def _collect_topics(self) -> dict[str, TopicInfo]:
         topics: dict[str, TopicInfo] = {}
+        # Offered QoS by its YAML text, parsed once: the channels of a recording mostly offer the same, and parsing
+        # is most of what this costs.
+        offers: dict[str | None, tuple[QosProfile, ...] | ValueError | yaml.YAMLError] = {}
         for index in self._files:
             for channel_id, channel in index.channels.items():
                 schema = index.schemas.get(channel.schema_id)
@@ -822,11 +825,16 @@ class BagReader:
                 if known is not None:
                     topics[channel.topic] = replace(known, message_count=known.message_count + count)
                     continue
-                try:
-                    qos = parse_qos_profiles(channel.metadata.get("offered_qos_profiles"))
-                except (ValueError, yaml.YAMLError) as error:
+                text = channel.metadata.get("offered_qos_profiles")
+                if text not in offers:
+                    try:
+                        offers[text] = parse_qos_profiles(text)
+                    except (ValueError, yaml.YAMLError) as error:
+                        offers[text] = error
+                qos = offers[text]
+                if not isinstance(qos, tuple):
                     _LOG.warning("%s: topic %s: unreadable offered_qos_profiles (%s)", index.path, channel.topic,
-                                 error)
+                                 qos)
                     qos = ()
                 topics[channel.topic] = TopicInfo(
                     name=channel.topic,
