@@ -237,10 +237,11 @@ def analyse_recording(bag: str | Path, config: MonitorConfig | None = None, *, o
         writer = BagWriter(output, overwrite=overwrite, staged=True, custom_data=custom) \
             if output is not None else None
         periods = PeriodWriter(writer, identity, config.diagnostics_period) if writer is not None else None
+        output_topics = {name: qualified(name) for name in OUTPUT_TYPES}  # each output's stored name, once
         try:
             if writer is not None:
                 for name, type_name in OUTPUT_TYPES.items():
-                    writer.add_topic(qualified(name), type_name)
+                    writer.add_topic(output_topics[name], type_name)
             chunk = None
             for chunk in vibration_chunks(reader, stored_topic):
                 status = periods.advance(chunk.time_ns) if periods is not None else None
@@ -248,7 +249,7 @@ def analyse_recording(bag: str | Path, config: MonitorConfig | None = None, *, o
                     values = result.key_values()
                     if writer is not None:
                         for name, payload in output_payloads(result, identity, values):
-                            writer.write(qualified(name), payload, result.stamp_ns, result.stamp_ns)
+                            writer.write(output_topics[name], payload, result.stamp_ns, result.stamp_ns)
                         status.add(result, chunk.time_ns)
                     records.append(record_of(result, values))
                 if status is not None:
