@@ -507,6 +507,11 @@ def _indexed_count(stream: IO[bytes], chunk_index: ChunkIndex) -> int | None:
 _OrderedMessage = tuple[int, int, int, Message]
 
 
+def _in_window(log_time: int, start: int | None, end: int | None) -> bool:
+    """``start <= log_time < end`` [ns], either bound None for none."""
+    return (start is None or log_time >= start) and (end is None or log_time < end)
+
+
 def _chunks_to_read(chunk_indexes: Iterable[ChunkIndex], wanted_ids: set[int] | None, start: int | None,
                     end: int | None) -> list[ChunkIndex]:
     """The chunks that can hold a wanted message in ``[start, end)``, by start time (then file order). A chunk
@@ -604,8 +609,9 @@ def _messages_at(data: bytes, entries: list[tuple[int, int]], channel_ids: set[i
 
 def _chunk_messages(stream: IO[bytes], chunk_index: ChunkIndex, wanted_ids: set[int] | None, start: int | None,
                     end: int | None) -> list[_OrderedMessage]:
-    """The wanted messages of one chunk in ``[start, end)``, in log-time order (ties in chunk order). Through the
-    message indexes when they cover fewer channels than the chunk holds, else by breaking the chunk up."""
+    """The wanted messages of one chunk in ``[start, end)``, in log-time order (ties in chunk order): through its
+    message indexes when only some of its channels are wanted, else (or when they disagree with the chunk) by
+    breaking the whole chunk up."""
     chunk = _read_chunk_record(stream, chunk_index)
     offset = chunk_index.chunk_start_offset
     indexed = chunk_index.message_index_offsets.keys()
@@ -616,12 +622,12 @@ def _chunk_messages(stream: IO[bytes], chunk_index: ChunkIndex, wanted_ids: set[
         if messages is not None:
             return [(message.log_time, offset, position, message)
                     for (_, position), message in zip(entries, messages, strict=True)
-                    if (start is None or message.log_time >= start) and (end is None or message.log_time < end)]
+                    if _in_window(message.log_time, start, end)]
     found = [
         (record.log_time, offset, position, record)
         for position, record in enumerate(breakup_chunk(chunk, validate_crc=True))
         if isinstance(record, Message) and (wanted_ids is None or record.channel_id in wanted_ids)
-        and (start is None or record.log_time >= start) and (end is None or record.log_time < end)
+        and _in_window(record.log_time, start, end)
     ]
     found.sort(key=lambda item: item[:3])
     return found
