@@ -1,6 +1,7 @@
 """Replay benchmarks: DDS playback timing error, and offline analysis speed as a multiple of real time.
 
-Run: ``.venv/bin/python benchmarks/bench_replay.py [--bag bags/curve_squeal] [--rate 1] [--repeat 1]``
+Run: ``.venv/bin/python benchmarks/bench_replay.py [--bag bags/curve_squeal] [--rate 1] [--repeat 1]``, or
+``... --offline-only [--baseline /work/base]``
 
 DDS timing: the bag is played with :class:`~frictiondamper_ros.ros.player.BagPlayer` into a subscriber in
 another process over loopback. For every ``/vibration`` message, against its scheduled wall-clock time:
@@ -17,6 +18,12 @@ Offline: :func:`bench_offline_replay` times ``frictiondamper_ros.analysis.analys
 (bag duration / wall time, target >= 100x), in this one process, best of 7 (``--offline-only``: every bundled bag,
 then a 60 s recording of the two_modes_drift scenario repeated ten times, where the fixed costs of an analysis no
 longer count). Parallelism is across recordings, never inside one.
+
+``--offline-only --baseline /work/base`` compares against another checkout of the package instead: one worker
+process per checkout (this one and the baseline), each analysing the same bags in its one process, the two taking
+turns run by run so that host noise falls on both alike (:func:`bench_offline_against`); best of ``--offline-runs``
+each, and the ratio now / baseline. A baseline without ``analyse_recording`` (the original
+commit) runs its ``replay_offline(..., parallel=False)``, the same work in one process.
 """
 
 from __future__ import annotations
@@ -24,6 +31,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -157,6 +165,78 @@ def bench_offline_replay(bag: Path, repeat: int = 7) -> float:
     return speed
 
 
+def _analyse_once(bag: Path, output: Path) -> None:
+    """One offline analysis of ``bag`` with an output bag, by whichever checkout is on the import path."""
+    try:
+        from frictiondamper_ros.analysis import analyse_recording
+    except ImportError:  # a checkout from before analysis/ (the original commit): its one-process replay
+        from frictiondamper_ros.replay import replay_offline
+
+        replay_offline(bag, output, parallel=False)
+        return
+    analyse_recording(bag, output=output)
+
+
+def run_offline_worker() -> int:
+    """Worker process of :func:`bench_offline_against`: for each bag path read on stdin, analyse it once and print
+    the wall time [s] it took."""
+    with tempfile.TemporaryDirectory() as scratch:
+        for run, line in enumerate(sys.stdin):
+            output = Path(scratch) / f"out{run}"
+            start = time.perf_counter()
+            _analyse_once(Path(line.strip()), output)
+            print(time.perf_counter() - start, flush=True)
+            shutil.rmtree(output)
+    return 0
+
+
+class _OfflineWorker:
+    """A worker process analysing bags with the package of one checkout (``root``: a checkout's top directory)."""
+
+    def __init__(self, root: Path) -> None:
+        environment = dict(os.environ, PYTHONPATH=str(root))
+        self._process = subprocess.Popen([sys.executable, __file__, "--offline-worker"], stdin=subprocess.PIPE,
+                                         stdout=subprocess.PIPE, text=True, env=environment, cwd=root)
+
+    def analyse(self, bag: Path) -> float:
+        """Wall time [s] of one analysis of ``bag``."""
+        assert self._process.stdin is not None and self._process.stdout is not None
+        self._process.stdin.write(f"{bag.resolve()}\n")
+        self._process.stdin.flush()
+        answer = self._process.stdout.readline()
+        if not answer:
+            raise RuntimeError(f"the offline worker ended (exit status {self._process.wait()})")
+        return float(answer)
+
+    def close(self) -> None:
+        assert self._process.stdin is not None
+        self._process.stdin.close()
+        self._process.wait(timeout=60)
+
+
+def bench_offline_against(bags: list[Path], baseline: Path, runs: int = 15) -> None:
+    """Offline analysis of each bag by this checkout and by ``baseline``, taking turns run by run (which goes first
+    alternates); prints the best time of each and the ratio now / baseline (below 1.10: within 10 %)."""
+    from frictiondamper_ros.bag.reader import BagReader
+
+    workers = {"base": _OfflineWorker(baseline), "now": _OfflineWorker(ROOT)}
+    try:
+        for bag in bags:
+            for worker in workers.values():
+                worker.analyse(bag)  # the first run imports and warms up
+            best = dict.fromkeys(workers, float("inf"))
+            for run in range(runs):
+                for label in sorted(workers, reverse=bool(run % 2)):
+                    best[label] = min(best[label], workers[label].analyse(bag))
+            duration = BagReader(bag).duration_ns / 1e9
+            print(f"offline analysis of {bag.name} ({duration:.1f} s, best of {runs}): base {best['base']:.4f} s, "
+                  f"now {best['now']:.4f} s, now/base {best['now'] / best['base']:.3f} "
+                  f"({duration / best['now']:.0f}x real time)", flush=True)
+    finally:
+        for worker in workers.values():
+            worker.close()
+
+
 def long_recording(scratch: Path, name: str = "two_modes_drift", copies: int = 10) -> Path:
     """A bundled scenario with its segments repeated ``copies`` times, simulated into ``scratch``: a recording long
     enough that the fixed costs of an analysis (opening the bags, first calls) no longer count, as for a field
@@ -178,6 +258,10 @@ def main() -> int:
     parser.add_argument("--repeat", type=int, default=1, help="DDS replay runs")
     parser.add_argument("--skip-offline", action="store_true")
     parser.add_argument("--offline-only", action="store_true", help="only the offline analysis, of every bundled bag")
+    parser.add_argument("--baseline", type=Path, help="with --offline-only: a checkout to compare against, A/B "
+                        "in one run (e.g. /work/base)")
+    parser.add_argument("--offline-runs", type=int, default=15, help="runs per checkout and bag with --baseline")
+    parser.add_argument("--offline-worker", action="store_true", help=argparse.SUPPRESS)
     parser.add_argument("--subscriber", help=argparse.SUPPRESS)
     parser.add_argument("--topic", default="/vibration", help=argparse.SUPPRESS)
     parser.add_argument("--count", type=int, default=0, help=argparse.SUPPRESS)
@@ -185,10 +269,16 @@ def main() -> int:
     args = parser.parse_args()
     if args.subscriber:
         return run_subscriber(args.subscriber, args.topic, args.count, timeout=120.0)
+    if args.offline_worker:
+        return run_offline_worker()
     if args.offline_only:
-        for bag in sorted(path for path in (ROOT / "bags").iterdir() if (path / "metadata.yaml").exists()):
-            bench_offline_replay(bag)
+        bundled = sorted(path for path in (ROOT / "bags").iterdir() if (path / "metadata.yaml").exists())
         with tempfile.TemporaryDirectory() as scratch:
+            if args.baseline is not None:
+                bench_offline_against([*bundled, long_recording(Path(scratch))], args.baseline, args.offline_runs)
+                return 0
+            for bag in bundled:
+                bench_offline_replay(bag)
             bench_offline_replay(long_recording(Path(scratch)), repeat=3)
         return 0
     print(f"DDS replay of {args.bag.name} at rate {args.rate} (ROS_DOMAIN_ID {os.environ['ROS_DOMAIN_ID']}, "
