@@ -26,6 +26,10 @@ refined by bracketed Newton iterations (bisection whenever a step leaves the bra
 Stick ends where F_req = ±f_s, a sinusoid plus a constant, solved with arcsin and polished by Newton. The energy
 of a slip phase is exact: u keeps its sign inside a phase, so ∫|u| dτ = |Δ(sin τ − x)|.
 
+Why one module of ~700 lines: the event location (the end of a slip and of a stick phase) and the propagation
+loop are one algorithm, tested as one (:func:`simulate`, :class:`Trajectory`, :func:`one_period_map`); the phase
+solutions and saltation matrices it uses are :mod:`.kernel`'s, the periodic orbits :mod:`.periodic_orbits`'.
+
 References
 ----------
 I. López, J. M. Busturia, H. Nijmeijer, "Energy dissipation of a friction damper", J. Sound Vib. 278 (2004)

@@ -14,6 +14,10 @@ The slip solution (26) is written with the propagator functions g0 = Φ11, g1 = 
 errata's −ωn²) and h = ∫ g1 = (1 − g0)/r², evaluated so that every expression stays exact as r → 0, where it
 reduces continuously to the mass on a moving base (:mod:`.moving_base`).
 
+Why one module of ~700 lines: it is one concept, the closed forms of one section of the paper (continuous sliding,
+stick-slip, their thresholds and energies, with the validation of each), which share the half-cycle constants and
+cite each other; the shared propagator lives in :mod:`.kernel`.
+
 References
 ----------
 I. López, J. M. Busturia, H. Nijmeijer, "Energy dissipation of a friction damper", J. Sound Vib. 278 (2004) 539–561.
