@@ -12,7 +12,6 @@ from __future__ import annotations
 import subprocess
 import sys
 import tempfile
-import threading
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -66,6 +65,7 @@ def run_closed_loop(scenario: ClosedLoopScenario, output: str | Path, *, start_t
     from rclpy.parameter import Parameter
     from std_msgs.msg import Float64
 
+    from frictiondamper_ros.ros.executable import BackgroundSpinner
     from frictiondamper_ros.ros.recorder import Recorder
 
     output = Path(output)
@@ -83,19 +83,11 @@ def run_closed_loop(scenario: ClosedLoopScenario, output: str | Path, *, start_t
         node = rclpy.create_node("frictiondamper_closed_loop", context=context, start_parameter_services=False)
         executor = SingleThreadedExecutor(context=context)
         executor.add_node(node)
-        spinning = threading.Event()
-        spinning.set()
         squeal_windows = []
         node.create_subscription(Float64, SQUEAL_AMPLITUDE_TOPIC, squeal_windows.append, 100)
         client = node.create_client(SetParameters, "/squeal_monitor/set_parameters")
-
-        def spin() -> None:
-            while spinning.is_set():
-                executor.spin_once(timeout_sec=0.05)
-
         recorder = Recorder(node, output, topics, overwrite=True)
-        spinner = threading.Thread(target=spin, daemon=True)
-        spinner.start()
+        spinner = BackgroundSpinner(executor)
         try:
             deadline = time.monotonic() + start_timeout
             needed = round(scenario.establish * scenario.monitor.sample_rate / scenario.monitor.hop)
@@ -120,8 +112,7 @@ def run_closed_loop(scenario: ClosedLoopScenario, output: str | Path, *, start_t
             time.sleep(scenario.after)
         finally:
             codes = tuple(stop_node_process(process) for process in processes)
-            spinning.clear()
-            spinner.join()
+            spinner.stop()
             summary = recorder.close()
             executor.shutdown(timeout_sec=0)
             node.destroy_node()

@@ -100,6 +100,21 @@ def ros_node(name: str, on_stop: Callable[[], None]) -> Iterator[tuple[Node, thr
             rclpy.try_shutdown(context=context)
 
 
+class BackgroundSpinner:
+    """Spins ``executor`` in a daemon thread (:func:`spin_until`) until :meth:`stop`: for the tools that drive other
+    processes (live replay, the closed loop) while their own node records."""
+
+    def __init__(self, executor: Executor) -> None:
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=spin_until, args=(executor, self._stop), daemon=True)
+        self._thread.start()
+
+    def stop(self) -> None:
+        """Stop spinning and wait for the thread (at most one poll interval)."""
+        self._stop.set()
+        self._thread.join()
+
+
 def run_node(make_node: Callable[[], Node], name: str, args: Sequence[str] | None = None) -> int:
     """The ``main()`` of a node executable: init, make the node, spin until SIGINT/SIGTERM, clean up.
 

@@ -11,7 +11,6 @@ from __future__ import annotations
 import signal
 import subprocess
 import sys
-import threading
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -97,6 +96,7 @@ def replay_live(bag: str | Path, output: str | Path, parameter_file: str | Path,
     from rclpy.executors import SingleThreadedExecutor
 
     from frictiondamper_ros.bag.reader import BagReader
+    from frictiondamper_ros.ros.executable import BackgroundSpinner
     from frictiondamper_ros.ros.player import BagPlayer
     from frictiondamper_ros.ros.recorder import Recorder
 
@@ -111,16 +111,9 @@ def replay_live(bag: str | Path, output: str | Path, parameter_file: str | Path,
     node = rclpy.create_node("frictiondamper_replay", context=context, start_parameter_services=False)
     executor = SingleThreadedExecutor(context=context)
     executor.add_node(node)
-    spinning = threading.Event()
-    spinning.set()
-
-    def spin() -> None:
-        while spinning.is_set():
-            executor.spin_once(timeout_sec=0.05)
 
     recorder = Recorder(node, output, [qualified(name) for name in OUTPUT_TYPES], overwrite=True)
-    spinner = threading.Thread(target=spin, daemon=True)
-    spinner.start()
+    spinner = BackgroundSpinner(executor)
     try:
         reader = BagReader(bag)
         player = BagPlayer(reader, node, rate=rate, topics=[qualified(VIBRATION_TOPIC)], record_timing=True)
@@ -138,8 +131,7 @@ def replay_live(bag: str | Path, output: str | Path, parameter_file: str | Path,
         time.sleep(settle)
     finally:
         stop_node_process(node_process)
-        spinning.clear()
-        spinner.join()
+        spinner.stop()
         recorder.close()
         executor.shutdown(timeout_sec=0)
         node.destroy_node()
