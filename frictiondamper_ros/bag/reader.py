@@ -32,8 +32,6 @@ from __future__ import annotations
 import heapq
 import logging
 import os
-import struct
-import zlib
 from collections.abc import Iterable, Iterator
 from dataclasses import dataclass, field, replace
 from io import BytesIO
@@ -51,6 +49,8 @@ from mcap.stream_reader import MAGIC_SIZE, StreamReader, breakup_chunk, get_chun
 from mcap.summary import Summary
 
 from frictiondamper_ros.bag import yaml_text
+from frictiondamper_ros.bag.errors import RECORD_ERRORS, BagError, error_text
+from frictiondamper_ros.bag.mcap_file import CHUNK_OPCODE, CHUNK_TIMES, MAGIC, RECORD_HEADER, open_mcap, pread
 from frictiondamper_ros.bag.qos import QosProfile, parse_qos_profiles
 from frictiondamper_ros.bag.typesupport import UnknownMessageTypeError, message_class, message_serialization
 from frictiondamper_ros.bag.writer import METADATA_VERSION
@@ -58,21 +58,6 @@ from frictiondamper_ros.bag.writer import METADATA_VERSION
 __all__ = ["BagError", "BagMessage", "BagReader", "Damage", "FileInfo", "Salvage", "TopicInfo"]
 
 _LOG = logging.getLogger(__name__)
-_MAGIC = b"\x89MCAP0\r\n"
-_RECORD_HEADER = struct.Struct("<BQ")  # opcode, length
-_CHUNK_OPCODE = 0x06
-_CHUNK_TIMES = struct.Struct("<QQ")  # a chunk record's first fields: message start and end time
-
-try:  # the zstd errors the mcap library lets through when a compressed chunk is damaged
-    from zstandard import ZstdError as _ZstdError
-except ImportError:  # pragma: no cover - zstandard is a dependency
-    _ZstdError = ValueError  # type: ignore[assignment,misc]
-_RECORD_ERRORS = (McapError, struct.error, ValueError, UnicodeDecodeError, KeyError, IndexError, OverflowError,
-                  MemoryError, OSError, RuntimeError, _ZstdError, zlib.error)
-
-
-class BagError(RuntimeError):
-    """A bag cannot be read as asked; the message names the file and what is wrong with it."""
 
 
 @dataclass(frozen=True)
@@ -227,10 +212,6 @@ def _size_text(size: int) -> str:
     return f"{size} bytes"
 
 
-def _error_text(error: BaseException) -> str:
-    return str(error) or type(error).__name__
-
-
 @dataclass
 class _FileIndex:
     path: Path
@@ -258,27 +239,22 @@ class _FileIndex:
                         self.chunk_count, self.message_count, self.start_ns, self.end_ns, self.reading)
 
 
-def _pread(stream: IO[bytes], offset: int, size: int) -> bytes:
-    """``size`` bytes at ``offset`` (fewer at the end of the file), leaving the stream's position alone."""
-    return os.pread(stream.fileno(), size, offset)
-
-
 def _ended_at(path: Path, stream: IO[bytes], offset: int, size: int, complete: bool, error: BaseException | None,
               data_end: bool) -> Damage:
     """The Damage where a sequential read stops at the record at ``offset``: truncated (the record runs past the
     end of a file without closing magic) or corrupted."""
-    head = _pread(stream, offset, _RECORD_HEADER.size + _CHUNK_TIMES.size)
-    runs_past_end = len(head) < _RECORD_HEADER.size or isinstance(error, EndOfFile)
+    head = pread(stream, offset, RECORD_HEADER.size + CHUNK_TIMES.size)
+    runs_past_end = len(head) < RECORD_HEADER.size or isinstance(error, EndOfFile)
     start = end = None
-    if len(head) >= _RECORD_HEADER.size:
-        opcode, length = _RECORD_HEADER.unpack_from(head)
-        runs_past_end = runs_past_end or offset + _RECORD_HEADER.size + length > size
-        if opcode == _CHUNK_OPCODE and len(head) == _RECORD_HEADER.size + _CHUNK_TIMES.size:
-            start, end = _CHUNK_TIMES.unpack_from(head, _RECORD_HEADER.size)
+    if len(head) >= RECORD_HEADER.size:
+        opcode, length = RECORD_HEADER.unpack_from(head)
+        runs_past_end = runs_past_end or offset + RECORD_HEADER.size + length > size
+        if opcode == CHUNK_OPCODE and len(head) == RECORD_HEADER.size + CHUNK_TIMES.size:
+            start, end = CHUNK_TIMES.unpack_from(head, RECORD_HEADER.size)
     if runs_past_end and not complete:
         return Damage(path, offset, "truncated", f"truncated at {_size_text(size)} (no footer)",
                       start, end, 0 if data_end else None)
-    what = f" ({_error_text(error)})" if error is not None else " (runs past the end of the file)"
+    what = f" ({error_text(error)})" if error is not None else " (runs past the end of the file)"
     return Damage(path, offset, "corrupted record", f"corrupted record at byte {offset}{what}")
 
 
@@ -289,7 +265,7 @@ def _scan(stream: IO[bytes], size: int, path: Path, chunk_starts: tuple[int, ...
     that follow it), and where a record cannot be read (the end of the reading, unless ``chunk_starts`` holds a
     later chunk to go on from). A Chunk is yielded before its records."""
     stream.seek(size - MAGIC_SIZE if size >= 2 * MAGIC_SIZE else 0)
-    complete = size >= 2 * MAGIC_SIZE and stream.read(MAGIC_SIZE) == _MAGIC
+    complete = size >= 2 * MAGIC_SIZE and stream.read(MAGIC_SIZE) == MAGIC
     limit = size - MAGIC_SIZE if complete else size  # where the data of records must end
     stream.seek(MAGIC_SIZE)
     records = StreamReader(stream, skip_magic=True, emit_chunks=True, record_size_limit=max(size, 1)).records
@@ -300,12 +276,12 @@ def _scan(stream: IO[bytes], size: int, path: Path, chunk_starts: tuple[int, ...
         try:
             record = next(records)
             if stream.tell() >= limit and not isinstance(record, Footer):
-                length = _RECORD_HEADER.unpack(_pread(stream, offset, _RECORD_HEADER.size))[1]
-                if offset + _RECORD_HEADER.size + length > limit:  # read short: the file ends inside it
+                length = RECORD_HEADER.unpack(pread(stream, offset, RECORD_HEADER.size))[1]
+                if offset + RECORD_HEADER.size + length > limit:  # read short: the file ends inside it
                     raise EndOfFile()
         except StopIteration:
             break
-        except _RECORD_ERRORS as error:
+        except RECORD_ERRORS as error:
             if damaged_chunk is not None:
                 yield damaged_chunk
                 damaged_chunk = None
@@ -329,9 +305,9 @@ def _scan(stream: IO[bytes], size: int, path: Path, chunk_starts: tuple[int, ...
         if isinstance(record, Chunk):
             try:
                 inner = breakup_chunk(record, validate_crc=True)
-            except _RECORD_ERRORS as error:
+            except RECORD_ERRORS as error:
                 damaged_chunk = Damage(path, offset, "corrupted chunk",
-                                       f"corrupted chunk at byte {offset} ({_error_text(error)})",
+                                       f"corrupted chunk at byte {offset} ({error_text(error)})",
                                        record.message_start_time, record.message_end_time)
                 continue
             yield record
@@ -351,10 +327,10 @@ def _read_summary(stream: IO[bytes], size: int) -> tuple[Summary | None, Header 
         reader = SeekingReader(stream, validate_crcs=True, record_size_limit=max(size, 1))
         header = reader.get_header()
         stream.seek(size - MAGIC_SIZE)
-        if size < 2 * MAGIC_SIZE or stream.read(MAGIC_SIZE) != _MAGIC:
+        if size < 2 * MAGIC_SIZE or stream.read(MAGIC_SIZE) != MAGIC:
             return None, header, "no footer"
         summary = reader.get_summary()
-    except _RECORD_ERRORS:
+    except RECORD_ERRORS:
         return None, None, "no readable footer and summary"
     if summary is None:
         return None, header, "no summary section"
@@ -374,25 +350,11 @@ def _read_summary(stream: IO[bytes], size: int) -> tuple[Summary | None, Header 
     return summary, header, ""
 
 
-def _open(path: Path) -> tuple[IO[bytes], int]:
-    try:
-        size = path.stat().st_size
-        stream = open(path, "rb")  # noqa: SIM115 - the caller closes it
-    except OSError as error:
-        raise BagError(f"{path}: cannot open ({error.strerror or error})") from error
-    head = stream.read(MAGIC_SIZE)
-    if head != _MAGIC:
-        stream.close()
-        what = "empty file" if not head else f"not an MCAP file (starts with {head[:8]!r})"
-        raise BagError(f"{path}: {what}")
-    return stream, size
-
-
 def _index_file(path: Path, recover: bool) -> tuple[_FileIndex, list[Damage]]:
     """Index one file (from its summary when usable and not recovering, else by a scan) and list its damage.
 
     Raises BagError for damage found on the way when not ``recover``."""
-    stream, size = _open(path)
+    stream, size = open_mcap(path)
     with stream:
         summary, header, problem = _read_summary(stream, size)
         chunk_starts = tuple(sorted(ci.chunk_start_offset for ci in summary.chunk_indexes)) if summary else ()
@@ -478,8 +440,8 @@ def _first_damaged_chunk(stream: IO[bytes], chunk_indexes: list[ChunkIndex]) -> 
             if not isinstance(chunk, Chunk):
                 raise McapError(f"no chunk record at byte {chunk_index.chunk_start_offset}")
             breakup_chunk(chunk, validate_crc=True)
-        except _RECORD_ERRORS as error:
-            return chunk_index, _error_text(error)
+        except RECORD_ERRORS as error:
+            return chunk_index, error_text(error)
     return None
 
 
@@ -493,7 +455,7 @@ def _indexed_count(stream: IO[bytes], chunk_index: ChunkIndex) -> int | None:
         try:
             record = next(StreamReader(stream, skip_magic=True,
                                        record_size_limit=max(chunk_index.message_index_length, 1)).records)
-        except _RECORD_ERRORS:
+        except RECORD_ERRORS:
             return None
         if not isinstance(record, MessageIndex):
             return None
@@ -566,7 +528,7 @@ def _index_entries(stream: IO[bytes], chunk_index: ChunkIndex, channel_ids: set[
     exactly as long as it says (the chunk is then read whole). No entry is left out before its message is checked
     against it (:func:`_messages_at`): a damaged time must not drop a message from a time window unseen."""
     block_start = chunk_index.chunk_start_offset + chunk_index.chunk_length
-    buffer = BytesIO(_pread(stream, block_start, chunk_index.message_index_length))
+    buffer = BytesIO(pread(stream, block_start, chunk_index.message_index_length))
     records = ReadDataStream(buffer)
     entries: list[tuple[int, int]] = []
     for channel_id in channel_ids:
@@ -577,7 +539,7 @@ def _index_entries(stream: IO[bytes], chunk_index: ChunkIndex, channel_ids: set[
                 return None
             before = records.count
             index = MessageIndex.read(records)
-        except _RECORD_ERRORS:
+        except RECORD_ERRORS:
             return None
         if index.channel_id != channel_id or records.count - before != length:
             return None
@@ -599,7 +561,7 @@ def _messages_at(data: bytes, entries: list[tuple[int, int]], channel_ids: set[i
             if opcode != Opcode.MESSAGE or offset + 9 + length > len(data):
                 return None
             message = Message.read(records, length)
-        except _RECORD_ERRORS:
+        except RECORD_ERRORS:
             return None
         if message.log_time != log_time or message.channel_id not in channel_ids:
             return None
@@ -768,7 +730,7 @@ class BagReader:
         index = self._files[0]
         if len(self._files) != 1 or index.reading != "seeking":
             return None
-        stream, _ = _open(index.path)
+        stream, _ = open_mcap(index.path)
         with stream:
             stream.seek(0)
             try:
@@ -776,8 +738,8 @@ class BagReader:
                     if record.name == "rosbag2":
                         return (yaml_text.load(record.metadata.get("serialized_metadata", "")) or {}).get(
                             "custom_data")
-            except (*_RECORD_ERRORS, yaml.YAMLError, AttributeError) as error:
-                _LOG.warning("%s: unreadable rosbag2 metadata record (%s)", index.path, _error_text(error))
+            except (*RECORD_ERRORS, yaml.YAMLError, AttributeError) as error:
+                _LOG.warning("%s: unreadable rosbag2 metadata record (%s)", index.path, error_text(error))
         return None
 
     # -- summary ------------------------------------------------------------------------------------------------
@@ -953,7 +915,7 @@ class BagReader:
 
     def _iterate_file(self, index: _FileIndex, wanted: set[str] | None, start: int | None, end: int | None
                       ) -> Iterator[tuple[Schema | None, Channel, int, int, bytes, Path]]:
-        stream, _ = _open(index.path)
+        stream, _ = open_mcap(index.path)
         with stream:
             if index.reading == "recovered":
                 records = self._salvaged(stream, index, wanted, start, end)
@@ -980,7 +942,7 @@ class BagReader:
                     schema, channel, record = next(iterator)
                 except StopIteration:
                     return
-                except _RECORD_ERRORS as error:
+                except RECORD_ERRORS as error:
                     raise self._damaged_on_reading(stream, index, error) from error
                 yield schema, channel, record.log_time, record.publish_time, record.data, path
 
@@ -996,7 +958,7 @@ class BagReader:
                 log_time, _, _, message = next(messages)
             except StopIteration:
                 return
-            except _RECORD_ERRORS as error:
+            except RECORD_ERRORS as error:
                 raise self._damaged_on_reading(stream, index, error) from error
             channel = channels[message.channel_id]
             yield schemas.get(channel.schema_id), channel, log_time, message.publish_time, message.data, path
@@ -1008,7 +970,7 @@ class BagReader:
             if index.reading == "seeking" else None
         found = _first_damaged_chunk(stream, summary.chunk_indexes) if summary is not None else None
         if found is None:
-            damage = Damage(index.path, 0, "corrupted record", f"unreadable ({_error_text(error)})")
+            damage = Damage(index.path, 0, "corrupted record", f"unreadable ({error_text(error)})")
         else:
             chunk_index, text = found
             offset = chunk_index.chunk_start_offset
@@ -1040,7 +1002,7 @@ class BagReader:
     def verify(self) -> None:
         """Read every record and check every chunk's CRC; raise :class:`BagError` on the first damage found."""
         for index in self._files:
-            stream, _ = _open(index.path)
+            stream, _ = open_mcap(index.path)
             with stream:
                 for item in _scan(stream, index.size, index.path):
                     if isinstance(item, Damage):
