@@ -41,17 +41,26 @@ from typing import IO, Any
 
 import yaml
 from mcap.data_stream import ReadDataStream
-from mcap.exceptions import EndOfFile, McapError
+from mcap.exceptions import McapError
 from mcap.opcode import Opcode
 from mcap.reader import NonSeekingReader, SeekingReader
-from mcap.records import Channel, Chunk, ChunkIndex, DataEnd, Footer, Header, Message, MessageIndex, Schema
-from mcap.stream_reader import MAGIC_SIZE, StreamReader, breakup_chunk, get_chunk_data_stream
+from mcap.records import Channel, Chunk, ChunkIndex, Header, Message, MessageIndex, Schema
+from mcap.stream_reader import MAGIC_SIZE, breakup_chunk, get_chunk_data_stream
 from mcap.summary import Summary
 
 from frictiondamper_ros.bag import yaml_text
+from frictiondamper_ros.bag.damage import (
+    Damage,
+    Salvage,
+    first_damaged_chunk,
+    indexed_message_count,
+    lost_channels,
+    truncated_at,
+)
 from frictiondamper_ros.bag.errors import RECORD_ERRORS, BagError, error_text
-from frictiondamper_ros.bag.mcap_file import CHUNK_OPCODE, CHUNK_TIMES, MAGIC, RECORD_HEADER, open_mcap, pread
+from frictiondamper_ros.bag.mcap_file import MAGIC, open_mcap, pread
 from frictiondamper_ros.bag.qos import QosProfile, parse_qos_profiles
+from frictiondamper_ros.bag.record_scan import scan_records
 from frictiondamper_ros.bag.typesupport import UnknownMessageTypeError, message_class, message_serialization
 from frictiondamper_ros.bag.writer import METADATA_VERSION
 
@@ -115,64 +124,6 @@ class BagMessage:
 
 
 @dataclass(frozen=True)
-class Damage:
-    """One damaged place of a file.
-
-    Attributes
-    ----------
-    file : Path
-        The ``.mcap`` file.
-    offset : int
-        Byte offset of the damaged record (of the record cut short, for ``truncated``).
-    kind : str
-        ``corrupted chunk`` (skipped, reading went on), ``corrupted record`` (reading stopped there, or went on at
-        the next indexed chunk), ``truncated`` (the file ends there) or ``lost channel`` (messages skipped because
-        their channel record was in a damaged part; offset 0).
-    description : str
-        What was found, for people.
-    start_time_ns, end_time_ns : int or None
-        Log-time range [ns] of the messages the damaged record held, when its header is readable.
-    messages_lost : int or None
-        Messages lost there, when an index tells (None: unknown).
-    """
-
-    file: Path
-    offset: int
-    kind: str
-    description: str
-    start_time_ns: int | None = None
-    end_time_ns: int | None = None
-    messages_lost: int | None = None
-
-    def __str__(self) -> str:
-        return f"{self.file}: {self.description}"
-
-
-@dataclass(frozen=True)
-class Salvage:
-    """What a ``recover=True`` reading of a damaged bag gives.
-
-    Attributes
-    ----------
-    messages_read : int
-        Messages readable (and read by :meth:`BagReader.messages`).
-    messages_lost : int or None
-        Messages lost, from the statistics or indexes of the damaged files; None when they do not tell.
-    damage : tuple of Damage
-        Every damaged place, file by file, in file order.
-    """
-
-    messages_read: int
-    messages_lost: int | None
-    damage: tuple[Damage, ...]
-
-    def __str__(self) -> str:
-        lost = "an unknown number" if self.messages_lost is None else str(self.messages_lost)
-        places = "; ".join(str(item) for item in self.damage)
-        return f"salvaged {self.messages_read} messages, {lost} lost, in {len(self.damage)} damaged place(s): {places}"
-
-
-@dataclass(frozen=True)
 class FileInfo:
     """One ``.mcap`` file of a bag, as ``frictiondamper info`` shows it.
 
@@ -204,14 +155,6 @@ class FileInfo:
     reading: str
 
 
-def _size_text(size: int) -> str:
-    if size >= 1_000_000:
-        return f"{size / 1e6:.1f} MB"
-    if size >= 1_000:
-        return f"{size / 1e3:.1f} kB"
-    return f"{size} bytes"
-
-
 @dataclass
 class _FileIndex:
     path: Path
@@ -237,87 +180,6 @@ class _FileIndex:
     def info(self) -> FileInfo:
         return FileInfo(self.path, self.size, self.header.profile, self.header.library, self.compression,
                         self.chunk_count, self.message_count, self.start_ns, self.end_ns, self.reading)
-
-
-def _ended_at(path: Path, stream: IO[bytes], offset: int, size: int, complete: bool, error: BaseException | None,
-              data_end: bool) -> Damage:
-    """The Damage where a sequential read stops at the record at ``offset``: truncated (the record runs past the
-    end of a file without closing magic) or corrupted."""
-    head = pread(stream, offset, RECORD_HEADER.size + CHUNK_TIMES.size)
-    runs_past_end = len(head) < RECORD_HEADER.size or isinstance(error, EndOfFile)
-    start = end = None
-    if len(head) >= RECORD_HEADER.size:
-        opcode, length = RECORD_HEADER.unpack_from(head)
-        runs_past_end = runs_past_end or offset + RECORD_HEADER.size + length > size
-        if opcode == CHUNK_OPCODE and len(head) == RECORD_HEADER.size + CHUNK_TIMES.size:
-            start, end = CHUNK_TIMES.unpack_from(head, RECORD_HEADER.size)
-    if runs_past_end and not complete:
-        return Damage(path, offset, "truncated", f"truncated at {_size_text(size)} (no footer)",
-                      start, end, 0 if data_end else None)
-    what = f" ({error_text(error)})" if error is not None else " (runs past the end of the file)"
-    return Damage(path, offset, "corrupted record", f"corrupted record at byte {offset}{what}")
-
-
-def _scan(stream: IO[bytes], size: int, path: Path, chunk_starts: tuple[int, ...] = ()
-          ) -> Iterator[Header | Schema | Channel | Message | Chunk | Damage]:
-    """Every record of a file in file order, through the mcap StreamReader, with a :class:`Damage` for each damaged
-    place: a chunk that does not decompress or check (skipped; its messages lost counted from the message indexes
-    that follow it), and where a record cannot be read (the end of the reading, unless ``chunk_starts`` holds a
-    later chunk to go on from). A Chunk is yielded before its records."""
-    stream.seek(size - MAGIC_SIZE if size >= 2 * MAGIC_SIZE else 0)
-    complete = size >= 2 * MAGIC_SIZE and stream.read(MAGIC_SIZE) == MAGIC
-    limit = size - MAGIC_SIZE if complete else size  # where the data of records must end
-    stream.seek(MAGIC_SIZE)
-    records = StreamReader(stream, skip_magic=True, emit_chunks=True, record_size_limit=max(size, 1)).records
-    damaged_chunk: Damage | None = None  # its message indexes follow it
-    data_end = False
-    while True:
-        offset = stream.tell()
-        try:
-            record = next(records)
-            if stream.tell() >= limit and not isinstance(record, Footer):
-                length = RECORD_HEADER.unpack(pread(stream, offset, RECORD_HEADER.size))[1]
-                if offset + RECORD_HEADER.size + length > limit:  # read short: the file ends inside it
-                    raise EndOfFile()
-        except StopIteration:
-            break
-        except RECORD_ERRORS as error:
-            if damaged_chunk is not None:
-                yield damaged_chunk
-                damaged_chunk = None
-            damage = _ended_at(path, stream, offset, size, complete, error, data_end)
-            following = [start for start in chunk_starts if start > offset]
-            if not following:
-                yield damage
-                return
-            yield replace(damage, description=f"{damage.description}; read on from the next indexed chunk")
-            stream.seek(following[0])
-            records = StreamReader(stream, skip_magic=True, emit_chunks=True, record_size_limit=max(size, 1)).records
-            continue
-        if isinstance(record, MessageIndex):
-            if damaged_chunk is not None:
-                damaged_chunk = replace(damaged_chunk,
-                                        messages_lost=(damaged_chunk.messages_lost or 0) + len(record.records))
-            continue
-        if damaged_chunk is not None:
-            yield damaged_chunk
-            damaged_chunk = None
-        if isinstance(record, Chunk):
-            try:
-                inner = breakup_chunk(record, validate_crc=True)
-            except RECORD_ERRORS as error:
-                damaged_chunk = Damage(path, offset, "corrupted chunk",
-                                       f"corrupted chunk at byte {offset} ({error_text(error)})",
-                                       record.message_start_time, record.message_end_time)
-                continue
-            yield record
-            yield from (item for item in inner if isinstance(item, Schema | Channel | Message))
-        elif isinstance(record, DataEnd):
-            data_end = True
-        elif isinstance(record, Header | Schema | Channel | Message):
-            yield record
-    if damaged_chunk is not None:
-        yield damaged_chunk
 
 
 def _read_summary(stream: IO[bytes], size: int) -> tuple[Summary | None, Header | None, str]:
@@ -380,7 +242,7 @@ def _index_file(path: Path, recover: bool) -> tuple[_FileIndex, list[Damage]]:
         in_order = True
         damage: list[Damage] = []
         orphans: dict[int, int] = {}  # messages whose channel record is lost (in a damaged chunk)
-        for item in _scan(stream, size, path, chunk_starts):
+        for item in scan_records(stream, size, path, chunk_starts):
             if isinstance(item, Message):
                 if item.channel_id not in channels:
                     orphans[item.channel_id] = orphans.get(item.channel_id, 0) + 1
@@ -405,15 +267,12 @@ def _index_file(path: Path, recover: bool) -> tuple[_FileIndex, list[Damage]]:
                 damage.append(item)
                 chunk_count += item.kind == "corrupted chunk"
         if orphans:
-            lost = sum(orphans.values())
-            damage.append(Damage(path, 0, "lost channel", f"{lost} messages of channel(s) "
-                                 f"{', '.join(map(str, sorted(orphans)))} skipped: their channel record is lost",
-                                 messages_lost=lost))
+            damage.append(lost_channels(path, orphans))
         readable = sum(counts.values())
         if damage and not recover:
             raise BagError(f"{path}: {damage[0].description}; {readable} messages readable with recover=True")
         if not damage and problem == "no footer":  # cannot be: the scan found no footer either
-            damage.append(Damage(path, size, "truncated", f"truncated at {_size_text(size)} (no footer)"))
+            damage.append(truncated_at(path, size, size))
         reading = "recovered" if damage else ("seeking" if not problem else "non-seeking")
         if reading == "seeking":  # recover=True on an undamaged file: read through the summary after all
             return _index_file(path, False)[0], []
@@ -428,39 +287,6 @@ def _lost(index: _FileIndex, damage: list[Damage]) -> int | None:
         return max(index.expected_count - index.message_count, 0)
     counts = [item.messages_lost for item in damage]
     return None if any(count is None for count in counts) else sum(c for c in counts if c is not None)
-
-
-def _first_damaged_chunk(stream: IO[bytes], chunk_indexes: list[ChunkIndex]) -> tuple[ChunkIndex, str] | None:
-    """The first chunk (in file order) that does not read, decompress or check, with the error."""
-    for chunk_index in sorted(chunk_indexes, key=attrgetter("chunk_start_offset")):
-        stream.seek(chunk_index.chunk_start_offset)
-        try:
-            chunk = next(StreamReader(stream, skip_magic=True, emit_chunks=True,
-                                      record_size_limit=max(chunk_index.chunk_length, 1)).records)
-            if not isinstance(chunk, Chunk):
-                raise McapError(f"no chunk record at byte {chunk_index.chunk_start_offset}")
-            breakup_chunk(chunk, validate_crc=True)
-        except RECORD_ERRORS as error:
-            return chunk_index, error_text(error)
-    return None
-
-
-def _indexed_count(stream: IO[bytes], chunk_index: ChunkIndex) -> int | None:
-    """Messages in a chunk according to its message index records (None without them or when unreadable)."""
-    if not chunk_index.message_index_offsets:
-        return None
-    total = 0
-    for offset in chunk_index.message_index_offsets.values():
-        stream.seek(offset)
-        try:
-            record = next(StreamReader(stream, skip_magic=True,
-                                       record_size_limit=max(chunk_index.message_index_length, 1)).records)
-        except RECORD_ERRORS:
-            return None
-        if not isinstance(record, MessageIndex):
-            return None
-        total += len(record.records)
-    return total
 
 
 # -- reading through the chunk indexes ------------------------------------------------------------------------------
@@ -968,7 +794,7 @@ class BagReader:
         stream.seek(0)
         summary = SeekingReader(stream, record_size_limit=max(index.size, 1)).get_summary() \
             if index.reading == "seeking" else None
-        found = _first_damaged_chunk(stream, summary.chunk_indexes) if summary is not None else None
+        found = first_damaged_chunk(stream, summary.chunk_indexes) if summary is not None else None
         if found is None:
             damage = Damage(index.path, 0, "corrupted record", f"unreadable ({error_text(error)})")
         else:
@@ -976,7 +802,7 @@ class BagReader:
             offset = chunk_index.chunk_start_offset
             damage = Damage(index.path, offset, "corrupted chunk", f"corrupted chunk at byte {offset} ({text})",
                             chunk_index.message_start_time, chunk_index.message_end_time,
-                            _indexed_count(stream, chunk_index))
+                            indexed_message_count(stream, chunk_index))
         if all((known.file, known.offset) != (damage.file, damage.offset) for known in self._damage):
             self._damage.append(damage)
             self._lost.append(damage.messages_lost)
@@ -986,7 +812,7 @@ class BagReader:
                   end: int | None) -> Iterator[tuple[Schema | None, Channel, int, int, bytes, Path]]:
         """The intact messages of a damaged file, in file order (its damage was reported on open)."""
         schemas, channels = dict(index.schemas), dict(index.channels)
-        for item in _scan(stream, index.size, index.path, index.chunk_starts):
+        for item in scan_records(stream, index.size, index.path, index.chunk_starts):
             if isinstance(item, Message):
                 channel = channels.get(item.channel_id)
                 if channel is None or (wanted is not None and channel.topic not in wanted):
@@ -1004,7 +830,7 @@ class BagReader:
         for index in self._files:
             stream, _ = open_mcap(index.path)
             with stream:
-                for item in _scan(stream, index.size, index.path):
+                for item in scan_records(stream, index.size, index.path):
                     if isinstance(item, Damage):
                         raise BagError(str(item))
 
