@@ -48,7 +48,6 @@ from mcap.records import Channel, Chunk, ChunkIndex, Header, Message, MessageInd
 from mcap.stream_reader import MAGIC_SIZE, breakup_chunk, get_chunk_data_stream
 from mcap.summary import Summary
 
-from frictiondamper_ros.bag import yaml_text
 from frictiondamper_ros.bag.damage import (
     Damage,
     Salvage,
@@ -59,10 +58,10 @@ from frictiondamper_ros.bag.damage import (
 )
 from frictiondamper_ros.bag.errors import RECORD_ERRORS, BagError, error_text
 from frictiondamper_ros.bag.mcap_file import MAGIC, open_mcap, pread
+from frictiondamper_ros.bag.metadata import bag_files, mcap_custom_data
 from frictiondamper_ros.bag.qos import QosProfile, parse_qos_profiles
 from frictiondamper_ros.bag.record_scan import scan_records
 from frictiondamper_ros.bag.typesupport import UnknownMessageTypeError, message_class, message_serialization
-from frictiondamper_ros.bag.writer import METADATA_VERSION
 
 __all__ = ["BagError", "BagMessage", "BagReader", "Damage", "FileInfo", "Salvage", "TopicInfo"]
 
@@ -435,62 +434,6 @@ def _indexed_messages(stream: IO[bytes], chunk_indexes: Iterable[ChunkIndex], wa
         yield from merged
 
 
-def _read_metadata(metadata_path: Path) -> dict[str, Any] | None:
-    """The ``rosbag2_bagfile_information`` mapping of a metadata.yaml (None, with a warning, when unreadable)."""
-    try:
-        loaded = yaml_text.load(metadata_path.read_text(encoding="utf-8"))
-    except (yaml.YAMLError, OSError, UnicodeDecodeError) as error:
-        _LOG.warning("%s: unreadable (%s); using the .mcap files in the directory", metadata_path, error)
-        return None
-    metadata = loaded.get("rosbag2_bagfile_information") if isinstance(loaded, dict) else None
-    if not isinstance(metadata, dict):
-        _LOG.warning("%s: no rosbag2_bagfile_information; using the .mcap files in the directory", metadata_path)
-        return None
-    return metadata
-
-
-def _check_version(metadata_path: Path, version: object) -> None:
-    if not isinstance(version, int) or isinstance(version, bool) or not 1 <= version <= METADATA_VERSION:
-        _LOG.warning("%s: version %s is not one this reader knows (1 to %d); read as version %d", metadata_path,
-                     version, METADATA_VERSION, METADATA_VERSION)
-
-
-def _bag_files(path: Path) -> tuple[list[Path], Any]:
-    """The bag's ``.mcap`` files, and its metadata mapping (None when missing or unreadable, which is said here,
-    once)."""
-    if path.is_file():
-        return [path], None
-    if not path.is_dir():
-        raise BagError(f"{path}: no such bag (neither a directory nor an .mcap file)")
-    metadata_path = path / "metadata.yaml"
-    listed = None
-    metadata: Any = None
-    if metadata_path.is_file():
-        metadata = _read_metadata(metadata_path)
-        if metadata is not None:
-            _check_version(metadata_path, metadata.get("version"))
-            if metadata.get("relative_file_paths"):
-                listed = (str(metadata.get("storage_identifier", "mcap")),
-                          [str(name) for name in metadata["relative_file_paths"]])
-    files: list[Path] = []
-    if listed is not None:
-        storage, names = listed
-        if storage != "mcap":
-            raise BagError(f"{path}: storage {storage!r} is not mcap")
-        files = [path / name for name in names]
-        missing = [str(file) for file in files if not file.is_file()]
-        if missing:
-            raise BagError(f"{path}: metadata.yaml lists missing file(s) {', '.join(missing)}")
-    else:
-        files = sorted(path.glob("*.mcap"))
-        if files and not metadata_path.exists():
-            _LOG.warning("%s: no metadata.yaml; reading the .mcap files in the directory (%s)", path,
-                         ", ".join(file.name for file in files))
-    if not files:
-        raise BagError(f"{path}: no .mcap file in the bag directory")
-    return files, metadata
-
-
 def _wanted_topics(requested: Iterable[str] | str | None, stored: Iterable[str]) -> set[str] | None:
     """The stored topic names a filter selects: each name as written when stored, else the same name with or
     without its leading slash when that one is stored (never both spellings: that would be ambiguous)."""
@@ -524,7 +467,7 @@ class BagReader:
     def __init__(self, path: str | os.PathLike[str], *, recover: bool = False) -> None:
         self.path = Path(path)
         self.recover = recover
-        files, self._metadata = _bag_files(self.path)
+        files, self._metadata = bag_files(self.path)
         self._damage: list[Damage] = []
         self._files = []
         self._lost: list[int | None] = []
@@ -556,17 +499,7 @@ class BagReader:
         index = self._files[0]
         if len(self._files) != 1 or index.reading != "seeking":
             return None
-        stream, _ = open_mcap(index.path)
-        with stream:
-            stream.seek(0)
-            try:
-                for record in SeekingReader(stream, record_size_limit=max(index.size, 1)).iter_metadata():
-                    if record.name == "rosbag2":
-                        return (yaml_text.load(record.metadata.get("serialized_metadata", "")) or {}).get(
-                            "custom_data")
-            except (*RECORD_ERRORS, yaml.YAMLError, AttributeError) as error:
-                _LOG.warning("%s: unreadable rosbag2 metadata record (%s)", index.path, error_text(error))
-        return None
+        return mcap_custom_data(index.path, index.size)
 
     # -- summary ------------------------------------------------------------------------------------------------
     @property
