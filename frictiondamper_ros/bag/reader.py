@@ -35,25 +35,15 @@ import os
 from collections.abc import Iterable, Iterator
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import IO, Any
+from typing import Any
 
 import yaml
-from mcap.reader import NonSeekingReader, SeekingReader
-from mcap.records import Channel, Chunk, ChunkIndex, Header, Message, Schema
-from mcap.stream_reader import MAGIC_SIZE
-from mcap.summary import Summary
 
-from frictiondamper_ros.bag.damage import (
-    Damage,
-    Salvage,
-    first_damaged_chunk,
-    indexed_message_count,
-    lost_channels,
-    truncated_at,
-)
-from frictiondamper_ros.bag.errors import RECORD_ERRORS, BagError, error_text
-from frictiondamper_ros.bag.indexed_read import indexed_messages
-from frictiondamper_ros.bag.mcap_file import MAGIC, open_mcap
+from frictiondamper_ros.bag.damage import Damage, Salvage
+from frictiondamper_ros.bag.errors import BagError
+from frictiondamper_ros.bag.file_index import FileIndex, FileInfo, index_file
+from frictiondamper_ros.bag.file_messages import StoredMessage, file_messages
+from frictiondamper_ros.bag.mcap_file import open_mcap
 from frictiondamper_ros.bag.metadata import bag_files, mcap_custom_data
 from frictiondamper_ros.bag.qos import QosProfile, parse_qos_profiles
 from frictiondamper_ros.bag.record_scan import scan_records
@@ -118,172 +108,6 @@ class BagMessage:
     message: Any = field(default=None, repr=False)
 
 
-@dataclass(frozen=True)
-class FileInfo:
-    """One ``.mcap`` file of a bag, as ``frictiondamper info`` shows it.
-
-    Attributes
-    ----------
-    path : Path
-    size : int
-        [bytes].
-    profile, library : str
-        From the MCAP header (``ros2``, the writing library).
-    compression : tuple of str
-        Chunk compressions found (``zstd``, ``lz4``, ``""`` for none); empty for an unchunked file.
-    chunk_count, message_count : int
-    start_time_ns, end_time_ns : int or None
-        Log-time range [ns]; None without messages.
-    reading : str
-        ``seeking`` (through the summary), ``non-seeking`` (sequentially) or ``recovered`` (damaged, stream).
-    """
-
-    path: Path
-    size: int
-    profile: str
-    library: str
-    compression: tuple[str, ...]
-    chunk_count: int
-    message_count: int
-    start_time_ns: int | None
-    end_time_ns: int | None
-    reading: str
-
-
-@dataclass
-class _FileIndex:
-    path: Path
-    size: int
-    header: Header
-    schemas: dict[int, Schema]
-    channels: dict[int, Channel]
-    counts: dict[int, int]
-    start_ns: int | None
-    end_ns: int | None
-    reading: str  # "seeking", "non-seeking" or "recovered"
-    in_order: bool  # the messages are in log-time order in the file
-    compression: tuple[str, ...]
-    chunk_count: int
-    chunk_starts: tuple[int, ...] = ()  # chunk offsets from a readable summary: where a salvage can go on
-    expected_count: int | None = None  # the statistics' message count, when readable
-    chunk_indexes: tuple[ChunkIndex, ...] = ()  # a seeking file's, from its summary
-
-    @property
-    def message_count(self) -> int:
-        return sum(self.counts.values())
-
-    def info(self) -> FileInfo:
-        return FileInfo(self.path, self.size, self.header.profile, self.header.library, self.compression,
-                        self.chunk_count, self.message_count, self.start_ns, self.end_ns, self.reading)
-
-
-def _read_summary(stream: IO[bytes], size: int) -> tuple[Summary | None, Header | None, str]:
-    """(summary, header, why the summary cannot be used to read the file through it: "" when it can)."""
-    try:
-        stream.seek(0)
-        reader = SeekingReader(stream, validate_crcs=True, record_size_limit=max(size, 1))
-        header = reader.get_header()
-        stream.seek(size - MAGIC_SIZE)
-        if size < 2 * MAGIC_SIZE or stream.read(MAGIC_SIZE) != MAGIC:
-            return None, header, "no footer"
-        summary = reader.get_summary()
-    except RECORD_ERRORS:
-        return None, None, "no readable footer and summary"
-    if summary is None:
-        return None, header, "no summary section"
-    stats = summary.statistics
-    if stats is None:
-        return summary, header, "no statistics"
-    if sum(stats.channel_message_counts.values()) != stats.message_count:
-        return summary, header, "no per-channel message counts"
-    referred = {cid for cid, count in stats.channel_message_counts.items() if count}
-    referred.update(cid for index in summary.chunk_indexes for cid in index.message_index_offsets)
-    if not referred <= summary.channels.keys():
-        return summary, header, "channels not repeated in the summary"
-    if any(ch.schema_id and ch.schema_id not in summary.schemas for ch in summary.channels.values()):
-        return summary, header, "schemas not repeated in the summary"
-    if stats.message_count and not summary.chunk_indexes and stats.chunk_count:
-        return summary, header, "no chunk indexes"
-    return summary, header, ""
-
-
-def _index_file(path: Path, recover: bool) -> tuple[_FileIndex, list[Damage]]:
-    """Index one file (from its summary when usable and not recovering, else by a scan) and list its damage.
-
-    Raises BagError for damage found on the way when not ``recover``."""
-    stream, size = open_mcap(path)
-    with stream:
-        summary, header, problem = _read_summary(stream, size)
-        chunk_starts = tuple(sorted(ci.chunk_start_offset for ci in summary.chunk_indexes)) if summary else ()
-        expected = summary.statistics.message_count if summary and summary.statistics else None
-        if summary is not None and not problem and not recover:
-            stats = summary.statistics
-            assert stats is not None and header is not None
-            return _FileIndex(
-                path, size, header, dict(summary.schemas), dict(summary.channels),
-                {cid: stats.channel_message_counts.get(cid, 0) for cid in summary.channels},
-                stats.message_start_time if stats.message_count else None,
-                stats.message_end_time if stats.message_count else None, "seeking", False,
-                tuple(sorted({ci.compression for ci in summary.chunk_indexes})), stats.chunk_count,
-                chunk_starts, expected, tuple(summary.chunk_indexes),
-            ), []
-        # A summary's channels and schemas serve for messages whose own records are in a damaged chunk.
-        schemas: dict[int, Schema] = dict(summary.schemas) if summary is not None else {}
-        channels: dict[int, Channel] = dict(summary.channels) if summary is not None else {}
-        counts: dict[int, int] = dict.fromkeys(channels, 0)
-        compression: set[str] = set()
-        chunk_count = 0
-        start = end = last = None
-        in_order = True
-        damage: list[Damage] = []
-        orphans: dict[int, int] = {}  # messages whose channel record is lost (in a damaged chunk)
-        for item in scan_records(stream, size, path, chunk_starts):
-            if isinstance(item, Message):
-                if item.channel_id not in channels:
-                    orphans[item.channel_id] = orphans.get(item.channel_id, 0) + 1
-                    continue
-                counts[item.channel_id] = counts.get(item.channel_id, 0) + 1
-                time = item.log_time
-                in_order = in_order and (last is None or time >= last)
-                last = time
-                start = time if start is None or time < start else start
-                end = time if end is None or time > end else end
-            elif isinstance(item, Channel):
-                channels[item.id] = item
-                counts.setdefault(item.id, 0)
-            elif isinstance(item, Schema):
-                schemas[item.id] = item
-            elif isinstance(item, Chunk):
-                chunk_count += 1
-                compression.add(item.compression)
-            elif isinstance(item, Header):
-                header = item
-            else:
-                damage.append(item)
-                chunk_count += item.kind == "corrupted chunk"
-        if orphans:
-            damage.append(lost_channels(path, orphans))
-        readable = sum(counts.values())
-        if damage and not recover:
-            raise BagError(f"{path}: {damage[0].description}; {readable} messages readable with recover=True")
-        if not damage and problem == "no footer":  # cannot be: the scan found no footer either
-            damage.append(truncated_at(path, size, size))
-        reading = "recovered" if damage else ("seeking" if not problem else "non-seeking")
-        if reading == "seeking":  # recover=True on an undamaged file: read through the summary after all
-            return _index_file(path, False)[0], []
-        index = _FileIndex(path, size, header or Header("", ""), schemas, channels, counts, start, end, reading,
-                           in_order, tuple(sorted(compression)), chunk_count, chunk_starts, expected)
-        return index, damage
-
-
-def _lost(index: _FileIndex, damage: list[Damage]) -> int | None:
-    """Messages of a file lost to its damage: from the statistics when readable, else from the damage records."""
-    if index.expected_count is not None:
-        return max(index.expected_count - index.message_count, 0)
-    counts = [item.messages_lost for item in damage]
-    return None if any(count is None for count in counts) else sum(c for c in counts if c is not None)
-
-
 def _wanted_topics(requested: Iterable[str] | str | None, stored: Iterable[str]) -> set[str] | None:
     """The stored topic names a filter selects: each name as written when stored, else the same name with or
     without its leading slash when that one is stored (never both spellings: that would be ambiguous)."""
@@ -319,16 +143,16 @@ class BagReader:
         self.recover = recover
         files, self._metadata = bag_files(self.path)
         self._damage: list[Damage] = []
-        self._files = []
+        self._files: list[FileIndex] = []
         self._lost: list[int | None] = []
         for file in files:
-            index, damage = _index_file(file, recover)
+            index, damage = index_file(file, recover)
             self._files.append(index)
             if damage:
                 for item in damage:
                     _LOG.warning("%s; reading the intact part (%d messages)", item, index.message_count)
                 self._damage.extend(damage)
-                self._lost.append(_lost(index, damage))
+                self._lost.append(index.messages_lost(damage))
         self._classes: dict[str, type | None] = {}
         self._topics: dict[str, TopicInfo] | None = None
 
@@ -496,14 +320,10 @@ class BagReader:
             When a damaged chunk is met (and ``recover`` is false).
         """
         del views
-        wanted = _wanted_topics(topics, (ch.topic for index in self._files for ch in index.channels.values()))
-        if wanted is not None and not wanted:
+        merged = self._stored_messages(topics, start, end)
+        if merged is None:
             return  # no stored topic by those names: nothing to read
-        deserialize_message = None
-        if deserialize:
-            deserialize_message = message_serialization().deserialize
-        streams = [self._iterate_file(index, wanted, start, end) for index in self._files]
-        merged = streams[0] if len(streams) == 1 else heapq.merge(*streams, key=lambda item: item[2])
+        deserialize_message = message_serialization().deserialize if deserialize else None
         for schema, channel, log_time, publish_time, data, path in merged:
             type_name = schema.name if schema is not None else ""
             message = None
@@ -522,91 +342,21 @@ class BagReader:
         if self._damage:
             _LOG.warning("%s: %s", self.path, self.salvage)
 
-    def _iterate_file(self, index: _FileIndex, wanted: set[str] | None, start: int | None, end: int | None
-                      ) -> Iterator[tuple[Schema | None, Channel, int, int, bytes, Path]]:
-        stream, _ = open_mcap(index.path)
-        with stream:
-            if index.reading == "recovered":
-                records = self._salvaged(stream, index, wanted, start, end)
-                if not index.in_order:
-                    records = iter(sorted(records, key=lambda item: item[2]))
-                yield from records
-                return
-            if index.reading == "seeking" and index.chunk_indexes:
-                yield from self._through_chunk_indexes(stream, index, wanted, start, end)
-                return
-            stream.seek(0)
-            if index.reading == "seeking":
-                reader: SeekingReader | NonSeekingReader = SeekingReader(
-                    stream, validate_crcs=True, record_size_limit=max(index.size, 1))
-                order = True
-            else:
-                reader = NonSeekingReader(stream, validate_crcs=True, record_size_limit=max(index.size, 1))
-                order = not index.in_order  # sorting in memory only what is not in order already
-            iterator = reader.iter_messages(topics=wanted, log_time_order=order, starting_at=start,
-                                            ending_before=end)
-            path = index.path
-            while True:
-                try:
-                    schema, channel, record = next(iterator)
-                except StopIteration:
-                    return
-                except RECORD_ERRORS as error:
-                    raise self._damaged_on_reading(stream, index, error) from error
-                yield schema, channel, record.log_time, record.publish_time, record.data, path
+    def _stored_messages(self, topics: Iterable[str] | str | None, start: int | None, end: int | None
+                         ) -> Iterator[StoredMessage] | None:
+        """The messages of the selected ``topics`` in ``[start, end)`` of every file, merged in log-time order (ties
+        in file order); None when no stored topic is selected."""
+        wanted = _wanted_topics(topics, (ch.topic for index in self._files for ch in index.channels.values()))
+        if wanted is not None and not wanted:
+            return None
+        streams = [file_messages(index, wanted, start, end, self._record_damage) for index in self._files]
+        return streams[0] if len(streams) == 1 else heapq.merge(*streams, key=lambda item: item[2])
 
-    def _through_chunk_indexes(self, stream: IO[bytes], index: _FileIndex, wanted: set[str] | None,
-                               start: int | None, end: int | None
-                               ) -> Iterator[tuple[Schema | None, Channel, int, int, bytes, Path]]:
-        """The wanted messages of a seeking file, through its chunk indexes (:func:`.indexed_read.indexed_messages`)."""
-        channels, schemas, path = index.channels, index.schemas, index.path
-        wanted_ids = None if wanted is None else {cid for cid, ch in channels.items() if ch.topic in wanted}
-        messages = indexed_messages(stream, index.chunk_indexes, wanted_ids, start, end)
-        while True:
-            try:
-                log_time, _, _, message = next(messages)
-            except StopIteration:
-                return
-            except RECORD_ERRORS as error:
-                raise self._damaged_on_reading(stream, index, error) from error
-            channel = channels[message.channel_id]
-            yield schemas.get(channel.schema_id), channel, log_time, message.publish_time, message.data, path
-
-    def _damaged_on_reading(self, stream: IO[bytes], index: _FileIndex, error: BaseException) -> BagError:
-        """Record the damaged chunk a reading through the summary met; the BagError to raise."""
-        stream.seek(0)
-        summary = SeekingReader(stream, record_size_limit=max(index.size, 1)).get_summary() \
-            if index.reading == "seeking" else None
-        found = first_damaged_chunk(stream, summary.chunk_indexes) if summary is not None else None
-        if found is None:
-            damage = Damage(index.path, 0, "corrupted record", f"unreadable ({error_text(error)})")
-        else:
-            chunk_index, text = found
-            offset = chunk_index.chunk_start_offset
-            damage = Damage(index.path, offset, "corrupted chunk", f"corrupted chunk at byte {offset} ({text})",
-                            chunk_index.message_start_time, chunk_index.message_end_time,
-                            indexed_message_count(stream, chunk_index))
+    def _record_damage(self, damage: Damage) -> None:
+        """Keep the damage a reading met (once per place)."""
         if all((known.file, known.offset) != (damage.file, damage.offset) for known in self._damage):
             self._damage.append(damage)
             self._lost.append(damage.messages_lost)
-        return BagError(f"{damage}; the intact part is readable with recover=True")
-
-    def _salvaged(self, stream: IO[bytes], index: _FileIndex, wanted: set[str] | None, start: int | None,
-                  end: int | None) -> Iterator[tuple[Schema | None, Channel, int, int, bytes, Path]]:
-        """The intact messages of a damaged file, in file order (its damage was reported on open)."""
-        schemas, channels = dict(index.schemas), dict(index.channels)
-        for item in scan_records(stream, index.size, index.path, index.chunk_starts):
-            if isinstance(item, Message):
-                channel = channels.get(item.channel_id)
-                if channel is None or (wanted is not None and channel.topic not in wanted):
-                    continue
-                if (start is not None and item.log_time < start) or (end is not None and item.log_time >= end):
-                    continue
-                yield schemas.get(channel.schema_id), channel, item.log_time, item.publish_time, item.data, index.path
-            elif isinstance(item, Channel):
-                channels[item.id] = item
-            elif isinstance(item, Schema):
-                schemas[item.id] = item
 
     def verify(self) -> None:
         """Read every record and check every chunk's CRC; raise :class:`BagError` on the first damage found."""
