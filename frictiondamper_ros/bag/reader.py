@@ -4,12 +4,12 @@ Reading is built on the ``mcap`` library's readers, chosen per file:
 
 - **seeking** (the summary through :class:`mcap.reader.SeekingReader`) when the summary is usable: statistics with
   per-channel counts, and every channel and schema the data refers to repeated in it. Nothing but the summary is
-  read on open. Messages come chunk by chunk through the chunk indexes (:func:`_indexed_messages`): only chunks
-  that hold a wanted channel in the time window are read, each decompressed and CRC-checked once; the wanted
-  messages are found through the chunk's message indexes and only they are parsed (the library's record readers,
-  every record checked against its index entry), or the whole chunk is broken up by the library when it has no
-  message indexes or they disagree with it. Chunks that follow each other in time are read one at a time; only
-  chunks overlapping in time are merged.
+  read on open. Messages come chunk by chunk through the chunk indexes
+  (:func:`~frictiondamper_ros.bag.indexed_read.indexed_messages`): only chunks that hold a wanted channel in the
+  time window are read, each decompressed and CRC-checked once; the wanted messages are found through the chunk's
+  message indexes and only they are parsed (the library's record readers, every record checked against its index
+  entry), or the whole chunk is broken up by the library when it has no message indexes or they disagree with it.
+  Chunks that follow each other in time are read one at a time; only chunks overlapping in time are merged.
 - **non-seeking** (:class:`mcap.reader.NonSeekingReader`) for a complete file whose summary is missing or
   partial (no statistics, no repeated channels): the file is scanned once on open for its topics, counts and
   times, then read sequentially; in log-time order as well (sorted in memory when the file is not in order).
@@ -32,47 +32,26 @@ from __future__ import annotations
 import heapq
 import logging
 import os
-import struct
-import zlib
 from collections.abc import Iterable, Iterator
 from dataclasses import dataclass, field, replace
-from io import BytesIO
-from operator import attrgetter
 from pathlib import Path
-from typing import IO, Any
+from typing import Any
 
 import yaml
-from mcap.data_stream import ReadDataStream
-from mcap.exceptions import EndOfFile, McapError
-from mcap.opcode import Opcode
-from mcap.reader import NonSeekingReader, SeekingReader
-from mcap.records import Channel, Chunk, ChunkIndex, DataEnd, Footer, Header, Message, MessageIndex, Schema
-from mcap.stream_reader import MAGIC_SIZE, StreamReader, breakup_chunk, get_chunk_data_stream
-from mcap.summary import Summary
 
-from frictiondamper_ros.bag import yaml_text
+from frictiondamper_ros.bag.damage import Damage, Salvage
+from frictiondamper_ros.bag.errors import BagError
+from frictiondamper_ros.bag.file_index import FileIndex, FileInfo, index_file
+from frictiondamper_ros.bag.file_messages import StoredMessage, file_messages
+from frictiondamper_ros.bag.mcap_file import open_mcap
+from frictiondamper_ros.bag.metadata import bag_files, mcap_custom_data
 from frictiondamper_ros.bag.qos import QosProfile, parse_qos_profiles
+from frictiondamper_ros.bag.record_scan import scan_records
 from frictiondamper_ros.bag.typesupport import UnknownMessageTypeError, message_class, message_serialization
-from frictiondamper_ros.bag.writer import METADATA_VERSION
 
 __all__ = ["BagError", "BagMessage", "BagReader", "Damage", "FileInfo", "Salvage", "TopicInfo"]
 
 _LOG = logging.getLogger(__name__)
-_MAGIC = b"\x89MCAP0\r\n"
-_RECORD_HEADER = struct.Struct("<BQ")  # opcode, length
-_CHUNK_OPCODE = 0x06
-_CHUNK_TIMES = struct.Struct("<QQ")  # a chunk record's first fields: message start and end time
-
-try:  # the zstd errors the mcap library lets through when a compressed chunk is damaged
-    from zstandard import ZstdError as _ZstdError
-except ImportError:  # pragma: no cover - zstandard is a dependency
-    _ZstdError = ValueError  # type: ignore[assignment,misc]
-_RECORD_ERRORS = (McapError, struct.error, ValueError, UnicodeDecodeError, KeyError, IndexError, OverflowError,
-                  MemoryError, OSError, RuntimeError, _ZstdError, zlib.error)
-
-
-class BagError(RuntimeError):
-    """A bag cannot be read as asked; the message names the file and what is wrong with it."""
 
 
 @dataclass(frozen=True)
@@ -129,580 +108,6 @@ class BagMessage:
     message: Any = field(default=None, repr=False)
 
 
-@dataclass(frozen=True)
-class Damage:
-    """One damaged place of a file.
-
-    Attributes
-    ----------
-    file : Path
-        The ``.mcap`` file.
-    offset : int
-        Byte offset of the damaged record (of the record cut short, for ``truncated``).
-    kind : str
-        ``corrupted chunk`` (skipped, reading went on), ``corrupted record`` (reading stopped there, or went on at
-        the next indexed chunk), ``truncated`` (the file ends there) or ``lost channel`` (messages skipped because
-        their channel record was in a damaged part; offset 0).
-    description : str
-        What was found, for people.
-    start_time_ns, end_time_ns : int or None
-        Log-time range [ns] of the messages the damaged record held, when its header is readable.
-    messages_lost : int or None
-        Messages lost there, when an index tells (None: unknown).
-    """
-
-    file: Path
-    offset: int
-    kind: str
-    description: str
-    start_time_ns: int | None = None
-    end_time_ns: int | None = None
-    messages_lost: int | None = None
-
-    def __str__(self) -> str:
-        return f"{self.file}: {self.description}"
-
-
-@dataclass(frozen=True)
-class Salvage:
-    """What a ``recover=True`` reading of a damaged bag gives.
-
-    Attributes
-    ----------
-    messages_read : int
-        Messages readable (and read by :meth:`BagReader.messages`).
-    messages_lost : int or None
-        Messages lost, from the statistics or indexes of the damaged files; None when they do not tell.
-    damage : tuple of Damage
-        Every damaged place, file by file, in file order.
-    """
-
-    messages_read: int
-    messages_lost: int | None
-    damage: tuple[Damage, ...]
-
-    def __str__(self) -> str:
-        lost = "an unknown number" if self.messages_lost is None else str(self.messages_lost)
-        places = "; ".join(str(item) for item in self.damage)
-        return f"salvaged {self.messages_read} messages, {lost} lost, in {len(self.damage)} damaged place(s): {places}"
-
-
-@dataclass(frozen=True)
-class FileInfo:
-    """One ``.mcap`` file of a bag, as ``frictiondamper info`` shows it.
-
-    Attributes
-    ----------
-    path : Path
-    size : int
-        [bytes].
-    profile, library : str
-        From the MCAP header (``ros2``, the writing library).
-    compression : tuple of str
-        Chunk compressions found (``zstd``, ``lz4``, ``""`` for none); empty for an unchunked file.
-    chunk_count, message_count : int
-    start_time_ns, end_time_ns : int or None
-        Log-time range [ns]; None without messages.
-    reading : str
-        ``seeking`` (through the summary), ``non-seeking`` (sequentially) or ``recovered`` (damaged, stream).
-    """
-
-    path: Path
-    size: int
-    profile: str
-    library: str
-    compression: tuple[str, ...]
-    chunk_count: int
-    message_count: int
-    start_time_ns: int | None
-    end_time_ns: int | None
-    reading: str
-
-
-def _size_text(size: int) -> str:
-    if size >= 1_000_000:
-        return f"{size / 1e6:.1f} MB"
-    if size >= 1_000:
-        return f"{size / 1e3:.1f} kB"
-    return f"{size} bytes"
-
-
-def _error_text(error: BaseException) -> str:
-    return str(error) or type(error).__name__
-
-
-@dataclass
-class _FileIndex:
-    path: Path
-    size: int
-    header: Header
-    schemas: dict[int, Schema]
-    channels: dict[int, Channel]
-    counts: dict[int, int]
-    start_ns: int | None
-    end_ns: int | None
-    reading: str  # "seeking", "non-seeking" or "recovered"
-    in_order: bool  # the messages are in log-time order in the file
-    compression: tuple[str, ...]
-    chunk_count: int
-    chunk_starts: tuple[int, ...] = ()  # chunk offsets from a readable summary: where a salvage can go on
-    expected_count: int | None = None  # the statistics' message count, when readable
-    chunk_indexes: tuple[ChunkIndex, ...] = ()  # a seeking file's, from its summary
-
-    @property
-    def message_count(self) -> int:
-        return sum(self.counts.values())
-
-    def info(self) -> FileInfo:
-        return FileInfo(self.path, self.size, self.header.profile, self.header.library, self.compression,
-                        self.chunk_count, self.message_count, self.start_ns, self.end_ns, self.reading)
-
-
-def _pread(stream: IO[bytes], offset: int, size: int) -> bytes:
-    """``size`` bytes at ``offset`` (fewer at the end of the file), leaving the stream's position alone."""
-    return os.pread(stream.fileno(), size, offset)
-
-
-def _ended_at(path: Path, stream: IO[bytes], offset: int, size: int, complete: bool, error: BaseException | None,
-              data_end: bool) -> Damage:
-    """The Damage where a sequential read stops at the record at ``offset``: truncated (the record runs past the
-    end of a file without closing magic) or corrupted."""
-    head = _pread(stream, offset, _RECORD_HEADER.size + _CHUNK_TIMES.size)
-    runs_past_end = len(head) < _RECORD_HEADER.size or isinstance(error, EndOfFile)
-    start = end = None
-    if len(head) >= _RECORD_HEADER.size:
-        opcode, length = _RECORD_HEADER.unpack_from(head)
-        runs_past_end = runs_past_end or offset + _RECORD_HEADER.size + length > size
-        if opcode == _CHUNK_OPCODE and len(head) == _RECORD_HEADER.size + _CHUNK_TIMES.size:
-            start, end = _CHUNK_TIMES.unpack_from(head, _RECORD_HEADER.size)
-    if runs_past_end and not complete:
-        return Damage(path, offset, "truncated", f"truncated at {_size_text(size)} (no footer)",
-                      start, end, 0 if data_end else None)
-    what = f" ({_error_text(error)})" if error is not None else " (runs past the end of the file)"
-    return Damage(path, offset, "corrupted record", f"corrupted record at byte {offset}{what}")
-
-
-def _scan(stream: IO[bytes], size: int, path: Path, chunk_starts: tuple[int, ...] = ()
-          ) -> Iterator[Header | Schema | Channel | Message | Chunk | Damage]:
-    """Every record of a file in file order, through the mcap StreamReader, with a :class:`Damage` for each damaged
-    place: a chunk that does not decompress or check (skipped; its messages lost counted from the message indexes
-    that follow it), and where a record cannot be read (the end of the reading, unless ``chunk_starts`` holds a
-    later chunk to go on from). A Chunk is yielded before its records."""
-    stream.seek(size - MAGIC_SIZE if size >= 2 * MAGIC_SIZE else 0)
-    complete = size >= 2 * MAGIC_SIZE and stream.read(MAGIC_SIZE) == _MAGIC
-    limit = size - MAGIC_SIZE if complete else size  # where the data of records must end
-    stream.seek(MAGIC_SIZE)
-    records = StreamReader(stream, skip_magic=True, emit_chunks=True, record_size_limit=max(size, 1)).records
-    damaged_chunk: Damage | None = None  # its message indexes follow it
-    data_end = False
-    while True:
-        offset = stream.tell()
-        try:
-            record = next(records)
-            if stream.tell() >= limit and not isinstance(record, Footer):
-                length = _RECORD_HEADER.unpack(_pread(stream, offset, _RECORD_HEADER.size))[1]
-                if offset + _RECORD_HEADER.size + length > limit:  # read short: the file ends inside it
-                    raise EndOfFile()
-        except StopIteration:
-            break
-        except _RECORD_ERRORS as error:
-            if damaged_chunk is not None:
-                yield damaged_chunk
-                damaged_chunk = None
-            damage = _ended_at(path, stream, offset, size, complete, error, data_end)
-            following = [start for start in chunk_starts if start > offset]
-            if not following:
-                yield damage
-                return
-            yield replace(damage, description=f"{damage.description}; read on from the next indexed chunk")
-            stream.seek(following[0])
-            records = StreamReader(stream, skip_magic=True, emit_chunks=True, record_size_limit=max(size, 1)).records
-            continue
-        if isinstance(record, MessageIndex):
-            if damaged_chunk is not None:
-                damaged_chunk = replace(damaged_chunk,
-                                        messages_lost=(damaged_chunk.messages_lost or 0) + len(record.records))
-            continue
-        if damaged_chunk is not None:
-            yield damaged_chunk
-            damaged_chunk = None
-        if isinstance(record, Chunk):
-            try:
-                inner = breakup_chunk(record, validate_crc=True)
-            except _RECORD_ERRORS as error:
-                damaged_chunk = Damage(path, offset, "corrupted chunk",
-                                       f"corrupted chunk at byte {offset} ({_error_text(error)})",
-                                       record.message_start_time, record.message_end_time)
-                continue
-            yield record
-            yield from (item for item in inner if isinstance(item, Schema | Channel | Message))
-        elif isinstance(record, DataEnd):
-            data_end = True
-        elif isinstance(record, Header | Schema | Channel | Message):
-            yield record
-    if damaged_chunk is not None:
-        yield damaged_chunk
-
-
-def _read_summary(stream: IO[bytes], size: int) -> tuple[Summary | None, Header | None, str]:
-    """(summary, header, why the summary cannot be used to read the file through it: "" when it can)."""
-    try:
-        stream.seek(0)
-        reader = SeekingReader(stream, validate_crcs=True, record_size_limit=max(size, 1))
-        header = reader.get_header()
-        stream.seek(size - MAGIC_SIZE)
-        if size < 2 * MAGIC_SIZE or stream.read(MAGIC_SIZE) != _MAGIC:
-            return None, header, "no footer"
-        summary = reader.get_summary()
-    except _RECORD_ERRORS:
-        return None, None, "no readable footer and summary"
-    if summary is None:
-        return None, header, "no summary section"
-    stats = summary.statistics
-    if stats is None:
-        return summary, header, "no statistics"
-    if sum(stats.channel_message_counts.values()) != stats.message_count:
-        return summary, header, "no per-channel message counts"
-    referred = {cid for cid, count in stats.channel_message_counts.items() if count}
-    referred.update(cid for index in summary.chunk_indexes for cid in index.message_index_offsets)
-    if not referred <= summary.channels.keys():
-        return summary, header, "channels not repeated in the summary"
-    if any(ch.schema_id and ch.schema_id not in summary.schemas for ch in summary.channels.values()):
-        return summary, header, "schemas not repeated in the summary"
-    if stats.message_count and not summary.chunk_indexes and stats.chunk_count:
-        return summary, header, "no chunk indexes"
-    return summary, header, ""
-
-
-def _open(path: Path) -> tuple[IO[bytes], int]:
-    try:
-        size = path.stat().st_size
-        stream = open(path, "rb")  # noqa: SIM115 - the caller closes it
-    except OSError as error:
-        raise BagError(f"{path}: cannot open ({error.strerror or error})") from error
-    head = stream.read(MAGIC_SIZE)
-    if head != _MAGIC:
-        stream.close()
-        what = "empty file" if not head else f"not an MCAP file (starts with {head[:8]!r})"
-        raise BagError(f"{path}: {what}")
-    return stream, size
-
-
-def _index_file(path: Path, recover: bool) -> tuple[_FileIndex, list[Damage]]:
-    """Index one file (from its summary when usable and not recovering, else by a scan) and list its damage.
-
-    Raises BagError for damage found on the way when not ``recover``."""
-    stream, size = _open(path)
-    with stream:
-        summary, header, problem = _read_summary(stream, size)
-        chunk_starts = tuple(sorted(ci.chunk_start_offset for ci in summary.chunk_indexes)) if summary else ()
-        expected = summary.statistics.message_count if summary and summary.statistics else None
-        if summary is not None and not problem and not recover:
-            stats = summary.statistics
-            assert stats is not None and header is not None
-            return _FileIndex(
-                path, size, header, dict(summary.schemas), dict(summary.channels),
-                {cid: stats.channel_message_counts.get(cid, 0) for cid in summary.channels},
-                stats.message_start_time if stats.message_count else None,
-                stats.message_end_time if stats.message_count else None, "seeking", False,
-                tuple(sorted({ci.compression for ci in summary.chunk_indexes})), stats.chunk_count,
-                chunk_starts, expected, tuple(summary.chunk_indexes),
-            ), []
-        # A summary's channels and schemas serve for messages whose own records are in a damaged chunk.
-        schemas: dict[int, Schema] = dict(summary.schemas) if summary is not None else {}
-        channels: dict[int, Channel] = dict(summary.channels) if summary is not None else {}
-        counts: dict[int, int] = dict.fromkeys(channels, 0)
-        compression: set[str] = set()
-        chunk_count = 0
-        start = end = last = None
-        in_order = True
-        damage: list[Damage] = []
-        orphans: dict[int, int] = {}  # messages whose channel record is lost (in a damaged chunk)
-        for item in _scan(stream, size, path, chunk_starts):
-            if isinstance(item, Message):
-                if item.channel_id not in channels:
-                    orphans[item.channel_id] = orphans.get(item.channel_id, 0) + 1
-                    continue
-                counts[item.channel_id] = counts.get(item.channel_id, 0) + 1
-                time = item.log_time
-                in_order = in_order and (last is None or time >= last)
-                last = time
-                start = time if start is None or time < start else start
-                end = time if end is None or time > end else end
-            elif isinstance(item, Channel):
-                channels[item.id] = item
-                counts.setdefault(item.id, 0)
-            elif isinstance(item, Schema):
-                schemas[item.id] = item
-            elif isinstance(item, Chunk):
-                chunk_count += 1
-                compression.add(item.compression)
-            elif isinstance(item, Header):
-                header = item
-            else:
-                damage.append(item)
-                chunk_count += item.kind == "corrupted chunk"
-        if orphans:
-            lost = sum(orphans.values())
-            damage.append(Damage(path, 0, "lost channel", f"{lost} messages of channel(s) "
-                                 f"{', '.join(map(str, sorted(orphans)))} skipped: their channel record is lost",
-                                 messages_lost=lost))
-        readable = sum(counts.values())
-        if damage and not recover:
-            raise BagError(f"{path}: {damage[0].description}; {readable} messages readable with recover=True")
-        if not damage and problem == "no footer":  # cannot be: the scan found no footer either
-            damage.append(Damage(path, size, "truncated", f"truncated at {_size_text(size)} (no footer)"))
-        reading = "recovered" if damage else ("seeking" if not problem else "non-seeking")
-        if reading == "seeking":  # recover=True on an undamaged file: read through the summary after all
-            return _index_file(path, False)[0], []
-        index = _FileIndex(path, size, header or Header("", ""), schemas, channels, counts, start, end, reading,
-                           in_order, tuple(sorted(compression)), chunk_count, chunk_starts, expected)
-        return index, damage
-
-
-def _lost(index: _FileIndex, damage: list[Damage]) -> int | None:
-    """Messages of a file lost to its damage: from the statistics when readable, else from the damage records."""
-    if index.expected_count is not None:
-        return max(index.expected_count - index.message_count, 0)
-    counts = [item.messages_lost for item in damage]
-    return None if any(count is None for count in counts) else sum(c for c in counts if c is not None)
-
-
-def _first_damaged_chunk(stream: IO[bytes], chunk_indexes: list[ChunkIndex]) -> tuple[ChunkIndex, str] | None:
-    """The first chunk (in file order) that does not read, decompress or check, with the error."""
-    for chunk_index in sorted(chunk_indexes, key=attrgetter("chunk_start_offset")):
-        stream.seek(chunk_index.chunk_start_offset)
-        try:
-            chunk = next(StreamReader(stream, skip_magic=True, emit_chunks=True,
-                                      record_size_limit=max(chunk_index.chunk_length, 1)).records)
-            if not isinstance(chunk, Chunk):
-                raise McapError(f"no chunk record at byte {chunk_index.chunk_start_offset}")
-            breakup_chunk(chunk, validate_crc=True)
-        except _RECORD_ERRORS as error:
-            return chunk_index, _error_text(error)
-    return None
-
-
-def _indexed_count(stream: IO[bytes], chunk_index: ChunkIndex) -> int | None:
-    """Messages in a chunk according to its message index records (None without them or when unreadable)."""
-    if not chunk_index.message_index_offsets:
-        return None
-    total = 0
-    for offset in chunk_index.message_index_offsets.values():
-        stream.seek(offset)
-        try:
-            record = next(StreamReader(stream, skip_magic=True,
-                                       record_size_limit=max(chunk_index.message_index_length, 1)).records)
-        except _RECORD_ERRORS:
-            return None
-        if not isinstance(record, MessageIndex):
-            return None
-        total += len(record.records)
-    return total
-
-
-# -- reading through the chunk indexes ------------------------------------------------------------------------------
-#: One message as the chunk-index reading orders it: (log time, chunk offset, position in the chunk, message); the
-#: first three are unique, so sorting these tuples gives log-time order with ties in file order.
-_OrderedMessage = tuple[int, int, int, Message]
-
-
-def _in_window(log_time: int, start: int | None, end: int | None) -> bool:
-    """``start <= log_time < end`` [ns], either bound None for none."""
-    return (start is None or log_time >= start) and (end is None or log_time < end)
-
-
-def _chunks_to_read(chunk_indexes: Iterable[ChunkIndex], wanted_ids: set[int] | None, start: int | None,
-                    end: int | None) -> list[ChunkIndex]:
-    """The chunks that can hold a wanted message in ``[start, end)``, by start time (then file order). A chunk
-    whose index lists its channels is skipped when none is wanted; one without message indexes cannot be."""
-    chunks = [
-        chunk for chunk in chunk_indexes
-        if (start is None or chunk.message_end_time >= start) and (end is None or chunk.message_start_time < end)
-        and (wanted_ids is None or not chunk.message_index_offsets
-             or not wanted_ids.isdisjoint(chunk.message_index_offsets))
-    ]
-    return sorted(chunks, key=attrgetter("message_start_time", "chunk_start_offset"))
-
-
-def _time_ordered_groups(chunks: list[ChunkIndex]) -> Iterator[list[ChunkIndex]]:
-    """``chunks`` (by start time) in groups whose messages all come after those of the groups before in log-time
-    order, ties in file order: a chunk starts a new group when it starts after the group ends, or at its end and
-    after it in the file. What recorders write (chunks following each other) is a group per chunk."""
-    group: list[ChunkIndex] = []
-    group_end = group_last_offset = -1  # the group's latest log time and its last chunk in the file
-    for chunk in chunks:
-        if group and (chunk.message_start_time > group_end or (
-                chunk.message_start_time == group_end and chunk.chunk_start_offset > group_last_offset)):
-            yield group
-            group, group_end, group_last_offset = [], -1, -1
-        group.append(chunk)
-        group_end = max(group_end, chunk.message_end_time)
-        group_last_offset = max(group_last_offset, chunk.chunk_start_offset)
-    if group:
-        yield group
-
-
-def _read_chunk_record(stream: IO[bytes], chunk_index: ChunkIndex) -> Chunk:
-    """The Chunk record a chunk index points at (compressed as stored)."""
-    stream.seek(chunk_index.chunk_start_offset)
-    records = ReadDataStream(stream)
-    opcode, _length = records.read1(), records.read8()
-    if opcode != Opcode.CHUNK:
-        raise McapError(f"no chunk record at byte {chunk_index.chunk_start_offset} (opcode {opcode:#04x})")
-    return Chunk.read(records)
-
-
-def _decompressed(chunk: Chunk) -> bytes:
-    """A chunk's records, decompressed and CRC-checked by the mcap library."""
-    records, size = get_chunk_data_stream(chunk, validate_crc=True)
-    return records.read(size)
-
-
-def _index_entries(stream: IO[bytes], chunk_index: ChunkIndex, channel_ids: set[int]
-                   ) -> list[tuple[int, int]] | None:
-    """(log time, offset in the chunk) of the messages of ``channel_ids``, from the chunk's message index records,
-    sorted (log-time order, ties in chunk order); None when a record is not the message index of its channel,
-    exactly as long as it says (the chunk is then read whole). No entry is left out before its message is checked
-    against it (:func:`_messages_at`): a damaged time must not drop a message from a time window unseen."""
-    block_start = chunk_index.chunk_start_offset + chunk_index.chunk_length
-    buffer = BytesIO(_pread(stream, block_start, chunk_index.message_index_length))
-    records = ReadDataStream(buffer)
-    entries: list[tuple[int, int]] = []
-    for channel_id in channel_ids:
-        try:
-            buffer.seek(chunk_index.message_index_offsets[channel_id] - block_start)
-            opcode, length = records.read1(), records.read8()
-            if opcode != Opcode.MESSAGE_INDEX:
-                return None
-            before = records.count
-            index = MessageIndex.read(records)
-        except _RECORD_ERRORS:
-            return None
-        if index.channel_id != channel_id or records.count - before != length:
-            return None
-        entries += index.records
-    entries.sort()
-    return entries
-
-
-def _messages_at(data: bytes, entries: list[tuple[int, int]], channel_ids: set[int]) -> list[Message] | None:
-    """The Message records of a chunk's ``data`` at the index ``entries``, parsed by the mcap library; None when
-    one is not a message of those channels at the entry's log time (a damaged index: the chunk is read whole)."""
-    buffer = BytesIO(data)
-    records = ReadDataStream(buffer)
-    messages = []
-    for log_time, offset in entries:
-        try:
-            buffer.seek(offset)
-            opcode, length = records.read1(), records.read8()
-            if opcode != Opcode.MESSAGE or offset + 9 + length > len(data):
-                return None
-            message = Message.read(records, length)
-        except _RECORD_ERRORS:
-            return None
-        if message.log_time != log_time or message.channel_id not in channel_ids:
-            return None
-        messages.append(message)
-    return messages
-
-
-def _chunk_messages(stream: IO[bytes], chunk_index: ChunkIndex, wanted_ids: set[int] | None, start: int | None,
-                    end: int | None) -> list[_OrderedMessage]:
-    """The wanted messages of one chunk in ``[start, end)``, in log-time order (ties in chunk order): through its
-    message indexes when only some of its channels are wanted, else (or when they disagree with the chunk) by
-    breaking the whole chunk up."""
-    chunk = _read_chunk_record(stream, chunk_index)
-    offset = chunk_index.chunk_start_offset
-    indexed = chunk_index.message_index_offsets.keys()
-    if wanted_ids is not None and indexed and not indexed <= wanted_ids:
-        channel_ids = wanted_ids & indexed
-        entries = _index_entries(stream, chunk_index, channel_ids)
-        messages = _messages_at(_decompressed(chunk), entries, channel_ids) if entries is not None else None
-        if messages is not None:
-            return [(message.log_time, offset, position, message)
-                    for (_, position), message in zip(entries, messages, strict=True)
-                    if _in_window(message.log_time, start, end)]
-    found = [
-        (record.log_time, offset, position, record)
-        for position, record in enumerate(breakup_chunk(chunk, validate_crc=True))
-        if isinstance(record, Message) and (wanted_ids is None or record.channel_id in wanted_ids)
-        and _in_window(record.log_time, start, end)
-    ]
-    found.sort(key=lambda item: item[:3])
-    return found
-
-
-def _indexed_messages(stream: IO[bytes], chunk_indexes: Iterable[ChunkIndex], wanted_ids: set[int] | None,
-                      start: int | None, end: int | None) -> Iterator[_OrderedMessage]:
-    """The wanted messages in ``[start, end)`` of a file with chunk indexes, in log-time order (ties in file order):
-    a group of chunks at a time (:func:`_time_ordered_groups`), merged only when they overlap in time."""
-    for group in _time_ordered_groups(_chunks_to_read(chunk_indexes, wanted_ids, start, end)):
-        if len(group) == 1:
-            yield from _chunk_messages(stream, group[0], wanted_ids, start, end)
-            continue
-        merged = [item for chunk_index in group for item in _chunk_messages(stream, chunk_index, wanted_ids, start,
-                                                                            end)]
-        merged.sort(key=lambda item: item[:3])
-        yield from merged
-
-
-def _read_metadata(metadata_path: Path) -> dict[str, Any] | None:
-    """The ``rosbag2_bagfile_information`` mapping of a metadata.yaml (None, with a warning, when unreadable)."""
-    try:
-        loaded = yaml_text.load(metadata_path.read_text(encoding="utf-8"))
-    except (yaml.YAMLError, OSError, UnicodeDecodeError) as error:
-        _LOG.warning("%s: unreadable (%s); using the .mcap files in the directory", metadata_path, error)
-        return None
-    metadata = loaded.get("rosbag2_bagfile_information") if isinstance(loaded, dict) else None
-    if not isinstance(metadata, dict):
-        _LOG.warning("%s: no rosbag2_bagfile_information; using the .mcap files in the directory", metadata_path)
-        return None
-    return metadata
-
-
-def _check_version(metadata_path: Path, version: object) -> None:
-    if not isinstance(version, int) or isinstance(version, bool) or not 1 <= version <= METADATA_VERSION:
-        _LOG.warning("%s: version %s is not one this reader knows (1 to %d); read as version %d", metadata_path,
-                     version, METADATA_VERSION, METADATA_VERSION)
-
-
-def _bag_files(path: Path) -> tuple[list[Path], Any]:
-    """The bag's ``.mcap`` files, and its metadata mapping (None when missing or unreadable, which is said here,
-    once)."""
-    if path.is_file():
-        return [path], None
-    if not path.is_dir():
-        raise BagError(f"{path}: no such bag (neither a directory nor an .mcap file)")
-    metadata_path = path / "metadata.yaml"
-    listed = None
-    metadata: Any = None
-    if metadata_path.is_file():
-        metadata = _read_metadata(metadata_path)
-        if metadata is not None:
-            _check_version(metadata_path, metadata.get("version"))
-            if metadata.get("relative_file_paths"):
-                listed = (str(metadata.get("storage_identifier", "mcap")),
-                          [str(name) for name in metadata["relative_file_paths"]])
-    files: list[Path] = []
-    if listed is not None:
-        storage, names = listed
-        if storage != "mcap":
-            raise BagError(f"{path}: storage {storage!r} is not mcap")
-        files = [path / name for name in names]
-        missing = [str(file) for file in files if not file.is_file()]
-        if missing:
-            raise BagError(f"{path}: metadata.yaml lists missing file(s) {', '.join(missing)}")
-    else:
-        files = sorted(path.glob("*.mcap"))
-        if files and not metadata_path.exists():
-            _LOG.warning("%s: no metadata.yaml; reading the .mcap files in the directory (%s)", path,
-                         ", ".join(file.name for file in files))
-    if not files:
-        raise BagError(f"{path}: no .mcap file in the bag directory")
-    return files, metadata
-
-
 def _wanted_topics(requested: Iterable[str] | str | None, stored: Iterable[str]) -> set[str] | None:
     """The stored topic names a filter selects: each name as written when stored, else the same name with or
     without its leading slash when that one is stored (never both spellings: that would be ambiguous)."""
@@ -736,18 +141,18 @@ class BagReader:
     def __init__(self, path: str | os.PathLike[str], *, recover: bool = False) -> None:
         self.path = Path(path)
         self.recover = recover
-        files, self._metadata = _bag_files(self.path)
+        files, self._metadata = bag_files(self.path)
         self._damage: list[Damage] = []
-        self._files = []
+        self._files: list[FileIndex] = []
         self._lost: list[int | None] = []
         for file in files:
-            index, damage = _index_file(file, recover)
+            index, damage = index_file(file, recover)
             self._files.append(index)
             if damage:
                 for item in damage:
                     _LOG.warning("%s; reading the intact part (%d messages)", item, index.message_count)
                 self._damage.extend(damage)
-                self._lost.append(_lost(index, damage))
+                self._lost.append(index.messages_lost(damage))
         self._classes: dict[str, type | None] = {}
         self._topics: dict[str, TopicInfo] | None = None
 
@@ -768,17 +173,7 @@ class BagReader:
         index = self._files[0]
         if len(self._files) != 1 or index.reading != "seeking":
             return None
-        stream, _ = _open(index.path)
-        with stream:
-            stream.seek(0)
-            try:
-                for record in SeekingReader(stream, record_size_limit=max(index.size, 1)).iter_metadata():
-                    if record.name == "rosbag2":
-                        return (yaml_text.load(record.metadata.get("serialized_metadata", "")) or {}).get(
-                            "custom_data")
-            except (*_RECORD_ERRORS, yaml.YAMLError, AttributeError) as error:
-                _LOG.warning("%s: unreadable rosbag2 metadata record (%s)", index.path, _error_text(error))
-        return None
+        return mcap_custom_data(index.path, index.size)
 
     # -- summary ------------------------------------------------------------------------------------------------
     @property
@@ -925,14 +320,10 @@ class BagReader:
             When a damaged chunk is met (and ``recover`` is false).
         """
         del views
-        wanted = _wanted_topics(topics, (ch.topic for index in self._files for ch in index.channels.values()))
-        if wanted is not None and not wanted:
+        merged = self._stored_messages(topics, start, end)
+        if merged is None:
             return  # no stored topic by those names: nothing to read
-        deserialize_message = None
-        if deserialize:
-            deserialize_message = message_serialization().deserialize
-        streams = [self._iterate_file(index, wanted, start, end) for index in self._files]
-        merged = streams[0] if len(streams) == 1 else heapq.merge(*streams, key=lambda item: item[2])
+        deserialize_message = message_serialization().deserialize if deserialize else None
         for schema, channel, log_time, publish_time, data, path in merged:
             type_name = schema.name if schema is not None else ""
             message = None
@@ -951,98 +342,28 @@ class BagReader:
         if self._damage:
             _LOG.warning("%s: %s", self.path, self.salvage)
 
-    def _iterate_file(self, index: _FileIndex, wanted: set[str] | None, start: int | None, end: int | None
-                      ) -> Iterator[tuple[Schema | None, Channel, int, int, bytes, Path]]:
-        stream, _ = _open(index.path)
-        with stream:
-            if index.reading == "recovered":
-                records = self._salvaged(stream, index, wanted, start, end)
-                if not index.in_order:
-                    records = iter(sorted(records, key=lambda item: item[2]))
-                yield from records
-                return
-            if index.reading == "seeking" and index.chunk_indexes:
-                yield from self._through_chunk_indexes(stream, index, wanted, start, end)
-                return
-            stream.seek(0)
-            if index.reading == "seeking":
-                reader: SeekingReader | NonSeekingReader = SeekingReader(
-                    stream, validate_crcs=True, record_size_limit=max(index.size, 1))
-                order = True
-            else:
-                reader = NonSeekingReader(stream, validate_crcs=True, record_size_limit=max(index.size, 1))
-                order = not index.in_order  # sorting in memory only what is not in order already
-            iterator = reader.iter_messages(topics=wanted, log_time_order=order, starting_at=start,
-                                            ending_before=end)
-            path = index.path
-            while True:
-                try:
-                    schema, channel, record = next(iterator)
-                except StopIteration:
-                    return
-                except _RECORD_ERRORS as error:
-                    raise self._damaged_on_reading(stream, index, error) from error
-                yield schema, channel, record.log_time, record.publish_time, record.data, path
+    def _stored_messages(self, topics: Iterable[str] | str | None, start: int | None, end: int | None
+                         ) -> Iterator[StoredMessage] | None:
+        """The messages of the selected ``topics`` in ``[start, end)`` of every file, merged in log-time order (ties
+        in file order); None when no stored topic is selected."""
+        wanted = _wanted_topics(topics, (ch.topic for index in self._files for ch in index.channels.values()))
+        if wanted is not None and not wanted:
+            return None
+        streams = [file_messages(index, wanted, start, end, self._record_damage) for index in self._files]
+        return streams[0] if len(streams) == 1 else heapq.merge(*streams, key=lambda item: item[2])
 
-    def _through_chunk_indexes(self, stream: IO[bytes], index: _FileIndex, wanted: set[str] | None,
-                               start: int | None, end: int | None
-                               ) -> Iterator[tuple[Schema | None, Channel, int, int, bytes, Path]]:
-        """The wanted messages of a seeking file, through its chunk indexes (:func:`_indexed_messages`)."""
-        channels, schemas, path = index.channels, index.schemas, index.path
-        wanted_ids = None if wanted is None else {cid for cid, ch in channels.items() if ch.topic in wanted}
-        messages = _indexed_messages(stream, index.chunk_indexes, wanted_ids, start, end)
-        while True:
-            try:
-                log_time, _, _, message = next(messages)
-            except StopIteration:
-                return
-            except _RECORD_ERRORS as error:
-                raise self._damaged_on_reading(stream, index, error) from error
-            channel = channels[message.channel_id]
-            yield schemas.get(channel.schema_id), channel, log_time, message.publish_time, message.data, path
-
-    def _damaged_on_reading(self, stream: IO[bytes], index: _FileIndex, error: BaseException) -> BagError:
-        """Record the damaged chunk a reading through the summary met; the BagError to raise."""
-        stream.seek(0)
-        summary = SeekingReader(stream, record_size_limit=max(index.size, 1)).get_summary() \
-            if index.reading == "seeking" else None
-        found = _first_damaged_chunk(stream, summary.chunk_indexes) if summary is not None else None
-        if found is None:
-            damage = Damage(index.path, 0, "corrupted record", f"unreadable ({_error_text(error)})")
-        else:
-            chunk_index, text = found
-            offset = chunk_index.chunk_start_offset
-            damage = Damage(index.path, offset, "corrupted chunk", f"corrupted chunk at byte {offset} ({text})",
-                            chunk_index.message_start_time, chunk_index.message_end_time,
-                            _indexed_count(stream, chunk_index))
+    def _record_damage(self, damage: Damage) -> None:
+        """Keep the damage a reading met (once per place)."""
         if all((known.file, known.offset) != (damage.file, damage.offset) for known in self._damage):
             self._damage.append(damage)
             self._lost.append(damage.messages_lost)
-        return BagError(f"{damage}; the intact part is readable with recover=True")
-
-    def _salvaged(self, stream: IO[bytes], index: _FileIndex, wanted: set[str] | None, start: int | None,
-                  end: int | None) -> Iterator[tuple[Schema | None, Channel, int, int, bytes, Path]]:
-        """The intact messages of a damaged file, in file order (its damage was reported on open)."""
-        schemas, channels = dict(index.schemas), dict(index.channels)
-        for item in _scan(stream, index.size, index.path, index.chunk_starts):
-            if isinstance(item, Message):
-                channel = channels.get(item.channel_id)
-                if channel is None or (wanted is not None and channel.topic not in wanted):
-                    continue
-                if (start is not None and item.log_time < start) or (end is not None and item.log_time >= end):
-                    continue
-                yield schemas.get(channel.schema_id), channel, item.log_time, item.publish_time, item.data, index.path
-            elif isinstance(item, Channel):
-                channels[item.id] = item
-            elif isinstance(item, Schema):
-                schemas[item.id] = item
 
     def verify(self) -> None:
         """Read every record and check every chunk's CRC; raise :class:`BagError` on the first damage found."""
         for index in self._files:
-            stream, _ = _open(index.path)
+            stream, _ = open_mcap(index.path)
             with stream:
-                for item in _scan(stream, index.size, index.path):
+                for item in scan_records(stream, index.size, index.path):
                     if isinstance(item, Damage):
                         raise BagError(str(item))
 
