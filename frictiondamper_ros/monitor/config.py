@@ -111,17 +111,20 @@ PARAMETERS: tuple[ParameterSpec, ...] = (
     ParameterSpec("diagnostics_period", 1.0,
                   "Period of the summary status on /diagnostics [s]; a period without data is an ERROR.",
                   0.05, 3600.0),
-    # Squeal growth rate and normal-force control (frictiondamper_ros.monitor.growth, .control).
+    # Squeal growth rate and normal-force control (frictiondamper_ros.monitor.growth, .control; the control
+    # defaults are ControlConfig's, defined once there).
     ParameterSpec("growth.windows", 8, "Squeal windows the growth rate (slope of ln amplitude) is fitted over [-].",
                   2, 1000),
-    ParameterSpec("control.enabled", False,
+    ParameterSpec("control.enabled", ControlConfig.enabled,
                   "Publish damper/normal_force_command, tracking the optimal normal force while squeal is detected."),
-    ParameterSpec("control.min_force", 5.0, "Smallest normal-force command [N]; the command relaxes to it without "
-                  "squeal.", 0.0, 1.0e7),
-    ParameterSpec("control.max_force", 5000.0, "Largest normal-force command [N].", 0.0, 1.0e7),
-    ParameterSpec("control.max_rate", 200.0, "Largest rate of change of the command [N/s].", 1.0e-3, 1.0e7),
-    ParameterSpec("control.gain", 1.0, "Command = gain x optimal normal force while tracking [-].", 0.1, 10.0),
-    ParameterSpec("control.hold_time", 0.2,
+    ParameterSpec("control.min_force", ControlConfig.min_force,
+                  "Smallest normal-force command [N]; the command relaxes to it without squeal.", 0.0, 1.0e7),
+    ParameterSpec("control.max_force", ControlConfig.max_force, "Largest normal-force command [N].", 0.0, 1.0e7),
+    ParameterSpec("control.max_rate", ControlConfig.max_rate, "Largest rate of change of the command [N/s].",
+                  1.0e-3, 1.0e7),
+    ParameterSpec("control.gain", ControlConfig.gain, "Command = gain x optimal normal force while tracking [-].",
+                  0.1, 10.0),
+    ParameterSpec("control.hold_time", ControlConfig.hold_time,
                   "Time without publishable squeal for which the command is held before it relaxes [s].", 0.0, 60.0),
 )
 
@@ -197,8 +200,7 @@ class MonitorConfig:
     hardware_id: str = _default("hardware_id")
     diagnostics_period: float = _default("diagnostics_period")
     growth_windows: int = _default("growth.windows")
-    control: ControlConfig = field(default_factory=lambda: ControlConfig(
-        **{name: _default(f"control.{name}") for name in CONTROL_FIELDS}))
+    control: ControlConfig = field(default_factory=ControlConfig)
 
     @classmethod
     def from_parameters(cls, values: Mapping[str, Value] | None = None) -> MonitorConfig:
