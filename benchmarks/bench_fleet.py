@@ -19,6 +19,12 @@ Throughput is recording-seconds per wall-second. Targets: 2 workers >= 1.8x one 
 Dask's overhead (1-worker fleet against the tasks in-process) <= 5 % of the work; the cost of the results
 (hash and Parquet: tasks in-process against sequential) is printed apart, and the whole of both. The machine
 is shared: the load average is printed with the figures; compare runs made under the same load.
+
+The workers run with :data:`~frictiondamper_ros.analysis.fleet.LOCAL_WORKER_CONFIG` (statistical profiler off,
+slower event-loop tick and system monitor): with Dask's defaults the task itself ran 11-12 % slower in the worker
+than in this process, its thread losing the GIL to the profiler and the event loop (measured in that constant's
+comment). A worker's first task is not colder than the others in practice (start_client imports the pipeline
+there first; per-task times of a fresh worker's first and later passes differ by the noise only).
 """
 
 from __future__ import annotations

@@ -25,6 +25,7 @@ DECLARED_IMPORTS = {
     "lz4": ("lz4", "python3-lz4"),
     "matplotlib": ("matplotlib", "python3-matplotlib"),
     "distributed": ("dask[distributed]", "python3-distributed"),
+    "dask": ("dask[distributed]", "python3-distributed"),  # dask.config (Debian: a dependency of it)
     "pyarrow": ("pyarrow", "python3-pyarrow"),
     "tqdm": ("tqdm", "python3-tqdm"),
     "rclpy": ("ros-jazzy-rclpy[fastrtps]", "rclpy"),

@@ -30,6 +30,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import dask.config
 from distributed import Client, Future, LocalCluster, as_completed
 
 from frictiondamper_ros import __version__
@@ -53,6 +54,18 @@ from frictiondamper_ros.monitor.topics import VIBRATION_TOPIC
 
 #: Tasks in flight per worker thread: enough to keep every worker busy while the driver handles a result.
 IN_FLIGHT_PER_THREAD = 2
+#: Dask settings of the local cluster's workers, against the per-task slowdown they caused: each worker runs its
+#: task on a thread of its own while its event loop and the statistical profiler wake other threads that take
+#: the GIL from it. Measured on 8 of the benchmark's recordings, 1 worker, per-task time summed inside the worker
+#: (the in-process tasks: 5.0-5.1 s): defaults 6.3-6.8 s wall, ~2,500 voluntary context switches; profiler off
+#: 5.6-5.7 s, ~1,350; and the event-loop tick (its blocked-loop watchdog, every 20 ms by default) and the system
+#: monitor (dashboard's CPU/memory sampling, every 0.5 s) slowed down: 5.2-5.5 s, ~470. The profiler only feeds
+#: the dashboard's profile page; nothing of the fleet uses any of them.
+LOCAL_WORKER_CONFIG = {
+    "distributed.worker.profile.enabled": False,
+    "distributed.admin.tick.interval": "1s",
+    "distributed.admin.system-monitor.interval": "2s",
+}
 #: Times the scheduler reruns a task whose worker died before the recording counts as failed.
 TASK_RETRIES = 2
 
@@ -237,8 +250,9 @@ def start_client(*, workers: int | None = None, scheduler: str | None = None) ->
         client = Client(scheduler)
     else:
         dashboard = "127.0.0.1:0" if _dashboard_served() else None  # loopback only, any free port
-        cluster = LocalCluster(n_workers=workers or available_cpus(), threads_per_worker=1, processes=True,
-                               host="127.0.0.1", dashboard_address=dashboard, silence_logs=logging.ERROR)
+        with dask.config.set(LOCAL_WORKER_CONFIG):  # the nannies keep it, and hand it to every worker they start
+            cluster = LocalCluster(n_workers=workers or available_cpus(), threads_per_worker=1, processes=True,
+                                   host="127.0.0.1", dashboard_address=dashboard, silence_logs=logging.ERROR)
         client = Client(cluster)
     versions = client.run(_worker_version)
     others = {worker: version for worker, version in versions.items() if version != __version__}
