@@ -386,13 +386,13 @@ def chunked_bag(tmp_path) -> tuple[Path, list]:
 
 
 
-def test_views_flag_gives_the_same_bytes(chunked_bag):
-    # 40 chunks through the mcap readers: each message is its own bytes object, with or without views=True.
+def test_each_message_is_its_own_bytes(chunked_bag):
+    # 40 chunks through the mcap readers: each message is its own bytes object, the same on every read.
     bag, _ = chunked_bag
-    copies = list(BagReader(bag).messages(deserialize=False))
-    views = list(BagReader(bag).messages(deserialize=False, views=True))
-    assert all(type(m.data) is bytes for m in copies + views)
-    assert [(m.topic, m.log_time_ns, m.data) for m in views] == [(m.topic, m.log_time_ns, m.data) for m in copies]
+    first = list(BagReader(bag).messages(deserialize=False))
+    second = list(BagReader(bag).messages(deserialize=False))
+    assert all(type(m.data) is bytes for m in first + second)
+    assert [(m.topic, m.log_time_ns, m.data) for m in second] == [(m.topic, m.log_time_ns, m.data) for m in first]
 
 
 @pytest.mark.parametrize("keep", [0.3, 0.6, 0.995])

@@ -290,7 +290,6 @@ class BagReader:
         start: int | None = None,
         end: int | None = None,
         deserialize: bool = True,
-        views: bool = False,
     ) -> Iterator[BagMessage]:
         """Iterate over messages, in log-time order (ties in file order).
 
@@ -304,10 +303,8 @@ class BagReader:
         deserialize : bool
             Also deserialize each message into its generated class (needs a ROS installation: see
             :func:`~frictiondamper_ros.bag.typesupport.message_serialization`). Topics whose type cannot be
-            imported are skipped with one warning each; with ``deserialize=False`` every topic is yielded.
-        views : bool
-            Accepted for compatibility: ``data`` is always ``bytes`` (the mcap readers give each message its own),
-            which the zero-copy decoders read without a further copy.
+            imported are skipped with one warning each; with ``deserialize=False`` every topic is yielded. A
+            message's ``data`` is its own ``bytes``, which the zero-copy decoders read without a further copy.
 
         Yields
         ------
@@ -319,7 +316,6 @@ class BagReader:
         BagError
             When a damaged chunk is met (and ``recover`` is false).
         """
-        del views
         merged = self._stored_messages(topics, start, end)
         if merged is None:
             return  # no stored topic by those names: nothing to read
