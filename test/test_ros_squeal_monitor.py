@@ -25,6 +25,7 @@ from std_msgs.msg import Float32MultiArray, MultiArrayDimension, MultiArrayLayou
 
 from frictiondamper_ros.monitor import PARAMETERS, MonitorConfig, load_parameter_file
 from frictiondamper_ros.physics.dimensional import Excitation, predict
+from frictiondamper_ros.ros import services
 from frictiondamper_ros.ros.squeal_monitor import SquealMonitor
 
 from ros_harness import OUTPUT_TOPICS, WINDOWS, Probe, Spinner, tone_chunks, wait_for
@@ -177,11 +178,10 @@ def test_two_channel_layout_picks_the_configured_channel(ros):
 # -- parameters through the rcl_interfaces services (what `ros2 param` calls) ---------------------------------
 def _call(probe, service_type, name, request):
     client = probe.create_client(service_type, f"/squeal_monitor/{name}")
-    assert client.wait_for_service(timeout_sec=10)
-    future = client.call_async(request)
-    assert wait_for(future.done, timeout=10)
-    probe.destroy_client(client)
-    return future.result()
+    try:
+        return services.call(client, request, timeout=30)
+    finally:
+        probe.destroy_client(client)
 
 
 def _value(value) -> ParameterValue:

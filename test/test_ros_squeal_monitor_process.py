@@ -13,6 +13,7 @@ import rclpy
 
 from frictiondamper_ros.monitor import MonitorConfig, load_parameter_file
 from frictiondamper_ros.physics.dimensional import Excitation, predict
+from frictiondamper_ros.ros import services
 
 from ros_harness import Probe, Spinner, tone_chunks, wait_for
 
@@ -107,10 +108,8 @@ def test_parameter_file_applies_to_a_namespaced_renamed_node(colcon_install, ins
                                env=installed_env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
         client = probe.create_client(GetParameters, "/wheel1/left_monitor/get_parameters")
-        assert client.wait_for_service(timeout_sec=20), "node did not start"
-        future = client.call_async(GetParameters.Request(names=["sample_rate"]))
-        assert wait_for(future.done, timeout=10)
-        assert future.result().values[0].double_value == 48000.0
+        response = services.call(client, GetParameters.Request(names=["sample_rate"]), timeout=30)
+        assert response.values[0].double_value == 48000.0
     finally:
         process.send_signal(signal.SIGINT)
         _, stderr = process.communicate(timeout=EXIT_SECONDS)

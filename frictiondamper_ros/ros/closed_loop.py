@@ -65,6 +65,7 @@ def run_closed_loop(scenario: ClosedLoopScenario, output: str | Path, *, start_t
     from rclpy.parameter import Parameter
     from std_msgs.msg import Float64
 
+    from frictiondamper_ros.ros import services
     from frictiondamper_ros.ros.executable import BackgroundSpinner
     from frictiondamper_ros.ros.recorder import Recorder
 
@@ -100,15 +101,14 @@ def run_closed_loop(scenario: ClosedLoopScenario, output: str | Path, *, start_t
                                          f"{len(recorder.subscribed)}/{len(topics)}, squeal windows "
                                          f"{len(squeal_windows)}/{needed})")
                 time.sleep(0.02)
-            if not client.wait_for_service(timeout_sec=10.0):
-                raise NodeStartError("squeal_monitor's parameter service did not appear")
             request = SetParameters.Request(parameters=[Parameter("control.enabled", value=True).to_parameter_msg()])
             enabled_ns = time.time_ns()
-            future = client.call_async(request)
-            while not future.done():
-                time.sleep(0.01)
-            if not future.result().results[0].successful:
-                raise NodeStartError(f"control.enabled refused: {future.result().results[0].reason}")
+            try:
+                (result,) = services.call(client, request, timeout=30.0).results
+            except services.ServiceTimeoutError as error:
+                raise NodeStartError(f"squeal_monitor's parameter service: {error}") from None
+            if not result.successful:
+                raise NodeStartError(f"control.enabled refused: {result.reason}")
             time.sleep(scenario.after)
         finally:
             codes = tuple(stop_node_process(process) for process in processes)
