@@ -332,12 +332,14 @@ def _slip_end(
     tau_limit: float,
     noise: float = 0.0,
 ) -> float | None:
-    """First τ > tau_s (≤ tau_limit) where the relative velocity u = cos τ − v of a slip phase returns to zero.
+    """First τ > tau_s (≤ tau_limit) where the relative velocity u = cos τ − v of a slip phase returns to zero: the
+    end of the slip, ẋ2 = ẋ0 (Eq. 28; Eqs. 4, A.3 when r = 0), on the slip solution of Eq. (26).
 
     ``s`` is the slip direction (u has the sign of s inside the phase); ``from_zero`` says the phase starts at
     u = 0 (after a break-away or a reversal), so the start itself is not a root. Returns None when there is no zero
     before ``tau_limit``. ``noise`` > 0 (relative to 1 + |x0| + |v0|) ends the root refinement at that level of u
-    (:func:`_bracketed_root`).
+    (:func:`_bracketed_root`). The scan walks the grid of :func:`_scan_grid` chunk by chunk
+    (:func:`_scan_samples`, :func:`_first_zero_in_chunk`).
     """
     t_max = tau_limit - tau_s
     if t_max <= 0.0:
@@ -348,23 +350,40 @@ def _slip_end(
     k, c = sc.k, sc.c
     cos, sin = math.cos, math.sin
 
-    def state(t: float) -> tuple[float, float]:
-        return slip_state(sc, t, x0, v0, force)
-
+    # s·u and s·u' at t (u' = −sin τ − v', v' from the slip equation): the closures call slip_state directly, as
+    # the root refinement evaluates them ~10 times a slip phase.
     def su(t: float) -> float:
-        return s * (cos(tau_s + t) - state(t)[1])
+        return s * (cos(tau_s + t) - slip_state(sc, t, x0, v0, force)[1])
 
     def sdu(t: float) -> float:
-        x, v = state(t)
+        x, v = slip_state(sc, t, x0, v0, force)
         return s * (-sin(tau_s + t) - (force - k * x - c * v))
 
     def su_and_derivative(t: float) -> tuple[float, float]:
-        x, v = state(t)
+        x, v = slip_state(sc, t, x0, v0, force)
         tau = tau_s + t
         return s * (cos(tau) - v), s * (-sin(tau) - (force - k * x - c * v))
 
-    cs, sn = cos(tau_s), sin(tau_s)
-    weights = np.array(
+    weights = _scan_weights(sc, tau_s, x0, v0, s, force)
+    m = 0
+    while True:
+        t, values, slopes, last_chunk = _scan_samples(sc, m, weights, t_max, su_and_derivative)
+        t_zero = _first_zero_in_chunk(t, values, slopes, m == 0 and from_zero, su, sdu, su_and_derivative, noise)
+        if t_zero is not None:
+            return tau_s + t_zero
+        if last_chunk:
+            return None
+        m += 1
+
+
+def _scan_weights(sc: SlipConstants, tau_s: float, x0: float, v0: float, s: int, force: float) -> np.ndarray:
+    """The 7 × 2 matrix W with [s·u, s·u'](t) = B(t) @ W for the scan basis B(t) = [cos t, sin t, 1, P, g, G1, g']
+    of :func:`_scan_grid`: u = cos(τ_s + t) − v(t) and u' = −sin(τ_s + t) − v'(t), with the slip state v(t) of
+    Eq. (26) (v = −r² x0 g + v0 g' + f g, f = s f_d) and v' from the slip equation (Eq. A.1's x'' = f − 2ζr x' − r² x).
+    """
+    k, c = sc.k, sc.c
+    cs, sn = math.cos(tau_s), math.sin(tau_s)
+    return np.array(
         [
             s * cs, -s * sn,
             -s * sn, -s * cs,
@@ -375,47 +394,67 @@ def _slip_end(
             -s * v0, s * c * v0,
         ]
     ).reshape(7, 2)
-    # The scan walks the grid in Python: a chunk has ~20 points, for which numpy's per-call overhead (searchsorted,
-    # append, flatnonzero, masks: ~10 µs a slip phase) exceeds the work. The (s·u, s·u') columns come out as two
-    # flat lists (one tolist of the transposed product: fewer Python objects than a list of rows).
-    m = 0
-    while True:
-        t, B = _scan_grid(co.slip.r, co.slip.zeta, m)
-        values, slopes = (B @ weights).T.tolist()  # s·u and s·u' at the grid points
-        last_chunk = t[-1] >= t_max
-        if last_chunk:
-            nv = bisect.bisect_left(t, t_max)
-            t = [*t[:nv], t_max]
-            end_value, end_slope = su_and_derivative(t_max)
-            values = [*values[:nv], end_value]
-            slopes = [*slopes[:nv], end_slope]
-        first_chunk = m == 0
-        if first_chunk and from_zero:
-            values[0] = 0.0
-        # Local minima of s·u strictly inside intervals before the first sign change (a possible double zero),
-        # then the first sign change, in the order of t.
-        lo_index = 1 if (first_chunk and from_zero) else 0
-        n = len(t)
-        for j in range(1, n):
-            u_j = values[j]
-            if u_j <= 0.0:
-                a_t, b_t = t[j - 1], t[j]
-                fa = values[j - 1]
-                if j == 1 and first_chunk and from_zero:
-                    a_t = _positive_start(su, sdu, b_t)
-                    if a_t is None:
-                        return tau_s  # degenerate (grazing) slip: no positive relative velocity at all
-                    fa = su(a_t)
-                return tau_s + _bracketed_root(su_and_derivative, a_t, b_t, fa, u_j, noise)
-            i = j - 1
-            if i >= lo_index and slopes[i] < 0.0 < slopes[j]:
-                a_t, b_t = t[i], t[j]
-                t_min = brentq(sdu, a_t, b_t, xtol=_BRENT_XTOL)
-                if su(t_min) <= 0.0:
-                    return tau_s + _bracketed_root(su_and_derivative, a_t, t_min, values[i], su(t_min), noise)
-        if last_chunk:
-            return None
-        m += 1
+
+
+def _scan_samples(
+    sc: SlipConstants, m: int, weights: np.ndarray, t_max: float, su_and_derivative
+) -> tuple[list[float], list[float], list[float], bool]:
+    """Chunk m of the slip scan: grid times t (cut at t_max, which then ends the list), s·u and s·u' there, and
+    whether this is the last chunk (it reaches t_max).
+
+    The scan walks the grid in Python: a chunk has ~20 points, for which numpy's per-call overhead (searchsorted,
+    append, flatnonzero, masks: ~10 µs a slip phase) exceeds the work. The (s·u, s·u') columns come out as two flat
+    lists (one tolist of the transposed product: fewer Python objects than a list of rows).
+    """
+    t, B = _scan_grid(sc.r, sc.zeta, m)
+    values, slopes = (B @ weights).T.tolist()
+    last_chunk = t[-1] >= t_max
+    if last_chunk:
+        nv = bisect.bisect_left(t, t_max)
+        t = [*t[:nv], t_max]  # a new list: the cached grid stays as it is
+        end_value, end_slope = su_and_derivative(t_max)
+        values = [*values[:nv], end_value]
+        slopes = [*slopes[:nv], end_slope]
+    return t, values, slopes, last_chunk
+
+
+def _first_zero_in_chunk(
+    t: list[float],
+    values: list[float],
+    slopes: list[float],
+    starts_at_zero: bool,
+    su,
+    sdu,
+    su_and_derivative,
+    noise: float,
+) -> float | None:
+    """First zero of s·u on one chunk of scan samples (:func:`_scan_samples`), or None when s·u stays positive.
+
+    In the order of t: a local minimum of s·u strictly inside an interval (a sign change of s·u', located by
+    Brent's method) that reaches zero — a zero the scan points step over — or the first sign change of s·u itself;
+    either is then refined by :func:`_bracketed_root`. ``starts_at_zero`` (the first chunk of a slip that starts at
+    u = 0) discards the start as a root; a slip that never has s·u > 0 is degenerate (grazing) and ends at once (0).
+    """
+    if starts_at_zero:
+        values[0] = 0.0
+    lo_index = 1 if starts_at_zero else 0
+    for j in range(1, len(t)):
+        u_j = values[j]
+        if u_j <= 0.0:
+            a_t, fa = t[j - 1], values[j - 1]
+            if j == 1 and starts_at_zero:
+                a_t = _positive_start(su, sdu, t[j])
+                if a_t is None:
+                    return 0.0  # degenerate (grazing) slip: no positive relative velocity at all
+                fa = su(a_t)
+            return _bracketed_root(su_and_derivative, a_t, t[j], fa, u_j, noise)
+        i = j - 1
+        if i >= lo_index and slopes[i] < 0.0 < slopes[j]:
+            t_min = brentq(sdu, t[i], t[j], xtol=_BRENT_XTOL)
+            u_min = su(t_min)
+            if u_min <= 0.0:
+                return _bracketed_root(su_and_derivative, t[i], t_min, values[i], u_min, noise)
+    return None
 
 
 def _bracketed_root(fun, a: float, b: float, fa: float, fb: float, noise: float = 0.0) -> float:
