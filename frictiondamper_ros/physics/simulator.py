@@ -26,7 +26,7 @@ refined by bracketed Newton iterations (bisection whenever a step leaves the bra
 Stick ends where F_req = ±f_s, a sinusoid plus a constant, solved with arcsin and polished by Newton. The energy
 of a slip phase is exact: u keeps its sign inside a phase, so ∫|u| dτ = |Δ(sin τ − x)|.
 
-Why one module of ~700 lines: the event location (the end of a slip and of a stick phase) and the propagation
+Why one module of ~760 lines: the event location (the end of a slip and of a stick phase) and the propagation
 loop are one algorithm, tested as one (:func:`simulate`, :class:`Trajectory`, :func:`one_period_map`); the phase
 solutions and saltation matrices it uses are :mod:`.kernel`'s, the periodic orbits :mod:`.periodic_orbits`'.
 
@@ -537,22 +537,14 @@ def propagate(
     max_lockups: int = 0,
 ) -> list[Segment]:
     """Phases from state (x, v, stuck) at tau up to tau_end (``noise``: see :func:`_slip_end`), or, with
-    ``max_lockups`` > 0, up to that many lock-ups (slip → stick), marked by a last stick segment of zero length."""
+    ``max_lockups`` > 0, up to that many lock-ups (slip → stick), marked by a last stick segment of zero length.
+
+    A stick phase ends in a break-away (:func:`_stick_phase`); a slip phase at the next zero of u
+    (:func:`_slip_end`), where the arrest rule (:func:`_arrest_outcome`, App. A) locks the block, reverses the slip
+    or lets it go on after a touch of u = 0 (the pieces are merged, :func:`_append_slip`)."""
     segments: list[Segment] = []
     lockups = 0
-    direction = 0
-    from_zero = False
-    if stuck:
-        v = math.cos(tau)
-    else:
-        u = math.cos(tau) - v
-        if abs(u) <= ZERO_VELOCITY:
-            v = math.cos(tau)
-            direction = _arrest_outcome(co, arrest, tau, x)
-            stuck = direction == 0
-            from_zero = True
-        else:
-            direction = 1 if u > 0 else -1
+    v, stuck, direction, from_zero = _initial_motion(co, arrest, tau, x, v, stuck)
     zero_length = 0
     skip = False
     while tau < tau_end:
@@ -561,24 +553,13 @@ def propagate(
                 f"more than {max_segments} stick/slip phases before tau = {tau_end:g} (accumulating events)"
             )
         if stuck:
-            tau_b, s = _stick_end(co, tau, x, tau_end, skip)
-            skip = False
-            x_b, _ = stick_state(tau, x, tau_b)
-            if tau_b > tau:
-                start_tau, start_x = tau, x
-                if segments and segments[-1].kind == "stick" and segments[-1].tau_end == tau:
-                    merged = segments.pop()  # continuation of a stick through a grazing touch
-                    start_tau, start_x = merged.tau_start, merged.x_start
-                segments.append(
-                    Segment("stick", 0, start_tau, tau_b, start_x, math.cos(start_tau), x_b, math.cos(tau_b))
-                )
-            if s == 0:
+            tau, x, direction = _stick_phase(co, segments, tau, x, tau_end, skip)
+            if direction == 0:
                 return segments
-            tau, x, v = tau_b, x_b, math.cos(tau_b)
-            stuck, direction, from_zero = False, s, True
+            v, stuck, from_zero, skip = math.cos(tau), False, True, False  # break-away
             continue
         tau_e = _slip_end(co, tau, x, v, direction, from_zero, tau_end, noise)
-        if tau_e is None:
+        if tau_e is None:  # the slip outlasts the interval: cut it at tau_end
             x_e, v_e = slip_state(co.slip, tau_end - tau, x, v, direction * co.f_d)
             _append_slip(co, segments, Segment("slip", direction, tau, tau_end, x, v, x_e, v_e))
             return segments
@@ -590,22 +571,64 @@ def propagate(
             stuck, skip = True, True
             continue
         zero_length = 0
-        x_e, _ = slip_state(co.slip, tau_e - tau, x, v, direction * co.f_d)
-        v_e = math.cos(tau_e)
-        _append_slip(co, segments, Segment("slip", direction, tau, tau_e, x, v, x_e, v_e))
-        tau, x, v = tau_e, x_e, v_e
+        tau, x, v = _slip_phase(co, segments, tau, x, v, direction, tau_e)
         outcome = _arrest_outcome(co, arrest, tau, x)
-        if outcome == 0:
-            stuck = True
-            lockups += 1
-            if lockups == max_lockups:
-                segments.append(Segment("stick", 0, tau, tau, x, v, x, v))
-                return segments
-        else:
-            # outcome == direction only when u touches zero without crossing (F_req = s f_d up to rounding): the
-            # slip goes on in the same direction and the two pieces are merged into one phase.
+        if outcome != 0:
+            # A reversal, or (outcome == direction) a touch of u = 0 without crossing (F_req = s f_d up to
+            # rounding): the slip goes on in the same direction and the two pieces are merged into one phase.
             direction, from_zero = outcome, True
+            continue
+        stuck = True  # lock-up
+        lockups += 1
+        if lockups == max_lockups:
+            segments.append(Segment("stick", 0, tau, tau, x, v, x, v))
+            return segments
     return segments
+
+
+def _initial_motion(
+    co: FrictionConstants, arrest: str, tau: float, x: float, v: float, stuck: bool
+) -> tuple[float, bool, int, bool]:
+    """(v, stuck, direction, from_zero) at the start of :func:`propagate`: a stuck block moves with the base
+    (v = cos τ, Eq. 1); a slipping one slips in the direction s = sign(u) of its relative velocity u = cos τ − v,
+    and one with u = 0 (to ``ZERO_VELOCITY``) is resolved by the arrest rule (App. A), starting from u = 0."""
+    if stuck:
+        return math.cos(tau), True, 0, False
+    u = math.cos(tau) - v
+    if abs(u) <= ZERO_VELOCITY:
+        direction = _arrest_outcome(co, arrest, tau, x)
+        return math.cos(tau), direction == 0, direction, True
+    return v, False, 1 if u > 0 else -1, False
+
+
+def _stick_phase(
+    co: FrictionConstants, segments: list[Segment], tau: float, x: float, tau_end: float, skip_current: bool
+) -> tuple[float, float, int]:
+    """Stick from (tau, x) to the break-away (|F_req| = f_s, Eqs. 2, A.2; :func:`_stick_end`) or to tau_end; the
+    block moves with the base (Eq. 1). Appends the stick segment, merged with a preceding stick that ended at tau
+    (a stick that goes on through a grazing touch), and returns (τ_b, x_b, s): the break-away instant, position and
+    slip direction, s = 0 when the stick lasts to tau_end."""
+    tau_b, s = _stick_end(co, tau, x, tau_end, skip_current)
+    x_b, _ = stick_state(tau, x, tau_b)
+    if tau_b > tau:
+        start_tau, start_x = tau, x
+        if segments and segments[-1].kind == "stick" and segments[-1].tau_end == tau:
+            merged = segments.pop()  # continuation of a stick through a grazing touch
+            start_tau, start_x = merged.tau_start, merged.x_start
+        segments.append(Segment("stick", 0, start_tau, tau_b, start_x, math.cos(start_tau), x_b, math.cos(tau_b)))
+    return tau_b, x_b, s
+
+
+def _slip_phase(
+    co: FrictionConstants, segments: list[Segment], tau: float, x: float, v: float, s: int, tau_e: float
+) -> tuple[float, float, float]:
+    """Slip in direction s from (tau, x, v) to its end tau_e at a zero of u (:func:`_slip_end`), under the friction
+    force s f_d (Eqs. 26, A.1). Appends the slip segment (:func:`_append_slip`) and returns the end state (τ_e, x_e,
+    v_e), with v_e = cos τ_e exactly: the relative velocity is zero at the event."""
+    x_e, _ = slip_state(co.slip, tau_e - tau, x, v, s * co.f_d)
+    v_e = math.cos(tau_e)
+    _append_slip(co, segments, Segment("slip", s, tau, tau_e, x, v, x_e, v_e))
+    return tau_e, x_e, v_e
 
 
 def _append_slip(co: FrictionConstants, segments: list[Segment], seg: Segment) -> None:
