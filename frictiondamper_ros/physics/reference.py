@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 from scipy.integrate import solve_ivp
@@ -60,6 +61,159 @@ class ReferenceResult:
     lockups: int
 
 
+class _Equations(NamedTuple):
+    """Coefficients of the equations of motion (module docstring): k = r², c = 2ζr, and f_s, f_d = γ f_s (Eq. A.1)."""
+
+    k: float
+    c: float
+    f_s: float
+    f_d: float
+
+
+class _Tolerances(NamedTuple):
+    """solve_ivp settings of every phase: rtol, atol and the step cap (:func:`_max_step`)."""
+
+    rtol: float
+    atol: float
+    max_step: float
+
+
+class _PhaseEnd(NamedTuple):
+    """Where one integrated phase stopped: at a switching event (``event``) or at the period boundary, the state
+    (tau, x, v), the motion that follows (``direction``: 0 stick, ±1 slip) and the energy f_d ∫|u| dτ of the phase."""
+
+    tau: float
+    x: float
+    v: float
+    direction: int
+    energy: float
+    event: bool
+
+
+def _required_friction(eq: _Equations, t: float, x: float, v: float) -> float:
+    """F_req = −sin τ + 2ζr v + r² x: the friction force that keeps the block stuck (errata; Eqs. 1, 2)."""
+    return -math.sin(t) + eq.c * v + eq.k * x
+
+
+def _arrest_outcome(eq: _Equations, arrest: str, t: float, x: float) -> int:
+    """At a zero of relative velocity (v = cos τ): 0 = stick, ±1 = slip in that direction (Appendix A; the same
+    rule as the simulator's)."""
+    F = _required_friction(eq, t, x, math.cos(t))
+    if abs(F) <= eq.f_d:
+        return 0
+    if abs(F) > eq.f_s or arrest == "dynamic":
+        return 1 if F > 0 else -1
+    return 0
+
+
+def _stick_rhs(t: float, y) -> list[float]:
+    """Stick: x' = v, v' = −sin τ (the block moves with the base, Eq. 1); no energy is dissipated."""
+    return [y[1], -math.sin(t), 0.0]
+
+
+def _breakaway_events(eq: _Equations):
+    """Terminal solve_ivp events of a stick: F_req − f_s rising through zero (break-away forward) and F_req + f_s
+    falling through zero (backward), Eqs. 2, A.2. Closures over ``eq``, not solve_ivp's ``args``, which would wrap
+    every call in one more Python function."""
+    f_s = eq.f_s
+
+    def forward(t, y):
+        return _required_friction(eq, t, y[0], y[1]) - f_s
+
+    def backward(t, y):
+        return _required_friction(eq, t, y[0], y[1]) + f_s
+
+    forward.terminal = backward.terminal = True
+    forward.direction = 1.0
+    backward.direction = -1.0
+    return forward, backward
+
+
+def _slip_system(eq: _Equations, s: float):
+    """solve_ivp right-hand side of a slip in direction s, x'' = s f_d − 2ζr x' − r² x (errata; Eq. A.1) with the
+    dissipated power f_d s u = f_d |u| as third component (Eq. 19), and its terminal event: u = cos τ − v crossing
+    zero from the side of s, the end of the slip (Eq. 28; Eqs. 4, A.3 when r = 0). Closures, as in
+    :func:`_breakaway_events`."""
+    f_d, c, k = eq.f_d, eq.c, eq.k
+
+    def rhs(t, y):
+        return [y[1], s * f_d - c * y[1] - k * y[0], f_d * s * (math.cos(t) - y[1])]
+
+    def end(t, y):
+        return math.cos(t) - y[1]
+
+    end.terminal = True
+    end.direction = -s
+    return rhs, end
+
+
+def _max_step(r: float) -> float:
+    """Step cap of every phase: solve_ivp only looks for events at its step ends, so a brief excursion of an event
+    function between two steps would be missed; 1/64 of the fastest period (base 2π or natural 2π/r)."""
+    return TWO_PI / max(1.0, r) / 64.0
+
+
+def _initial_motion(eq: _Equations, arrest: str, tau: float, x: float, v: float, stuck: bool) -> tuple[float, int]:
+    """(v, direction) at the start: a stuck block moves with the base (v = cos τ, direction 0, Eq. 1); a slipping one
+    slips in the direction sign(u) of u = cos τ − v, and one with u = 0 is resolved by the arrest rule."""
+    if stuck:
+        return math.cos(tau), 0
+    u = math.cos(tau) - v
+    return v, _arrest_outcome(eq, arrest, tau, x) if u == 0.0 else (1 if u > 0 else -1)
+
+
+def _initial_breakaway(eq: _Equations, tau: float, x: float, v: float) -> int:
+    """±1 when a stick cannot hold at its start, |F_req| ≥ f_s (it breaks away at once, Eqs. 2, A.2), else 0."""
+    force0 = _required_friction(eq, tau, x, v)
+    if force0 >= eq.f_s:
+        return 1
+    if force0 <= -eq.f_s:
+        return -1
+    return 0
+
+
+def _stick_phase(eq: _Equations, tol: _Tolerances, tau: float, x: float, v: float, t_stop: float) -> _PhaseEnd:
+    """Integrate a stick from (tau, x, v) to the break-away (|F_req| reaches f_s, Eqs. 2, A.2) or to t_stop."""
+    sol = solve_ivp(_stick_rhs, (tau, t_stop), [x, v, 0.0], method="DOP853", rtol=tol.rtol, atol=tol.atol,
+                    max_step=tol.max_step, events=_breakaway_events(eq))
+    if sol.status == 1:
+        which = 0 if sol.t_events[0].size else 1
+        tau_b = float(sol.t_events[which][0])
+        return _PhaseEnd(tau_b, float(sol.y_events[which][0][0]), math.cos(tau_b), 1 if which == 0 else -1, 0.0, True)
+    return _PhaseEnd(t_stop, float(sol.y[0, -1]), math.cos(t_stop), 0, 0.0, False)
+
+
+def _slip_phase(
+    eq: _Equations, tol: _Tolerances, arrest: str, s: int, tau: float, x: float, v: float, t_stop: float
+) -> _PhaseEnd:
+    """Integrate a slip in direction s from (tau, x, v) to the next zero of u (Eq. 28), where the arrest rule
+    (Appendix A) decides what follows, or to t_stop."""
+    rhs, end = _slip_system(eq, float(s))
+    sol = solve_ivp(rhs, (tau, t_stop), [x, v, 0.0], method="DOP853", rtol=tol.rtol, atol=tol.atol,
+                    max_step=tol.max_step, events=end)
+    if sol.status == 1 and sol.t_events[0].size:
+        tau_e = float(sol.t_events[0][0])
+        x_e, energy = float(sol.y_events[0][0][0]), float(sol.y_events[0][0][2])
+        return _PhaseEnd(tau_e, x_e, math.cos(tau_e), _arrest_outcome(eq, arrest, tau_e, x_e), energy, True)
+    return _PhaseEnd(t_stop, float(sol.y[0, -1]), float(sol.y[1, -1]), s, float(sol.y[2, -1]), False)
+
+
+def _grazing(events: list[float], tau: float) -> bool:
+    """The slip keeps ending where it starts: the last two events were located at tau, its own start."""
+    return len(events) > 1 and events[-1] == tau and events[-2] == tau
+
+
+def _step_over_grazing(
+    eq: _Equations, tol: _Tolerances, s: int, tau: float, x: float, v: float, t_stop: float
+) -> tuple[float, float, float, float]:
+    """Slip over a short interval (1e-6, or up to t_stop) without event detection, past a grazing start; returns
+    the state (tau, x, v) there and the energy dissipated on the way."""
+    nudge = min(1e-6, t_stop - tau)
+    rhs, _ = _slip_system(eq, float(s))
+    step = solve_ivp(rhs, (tau, tau + nudge), [x, v, 0.0], method="DOP853", rtol=tol.rtol, atol=tol.atol)
+    return tau + nudge, float(step.y[0, -1]), float(step.y[1, -1]), float(step.y[2, -1])
+
+
 def reference_simulate(
     point: OperatingPoint,
     *,
@@ -74,7 +228,9 @@ def reference_simulate(
 ) -> ReferenceResult:
     """Integrate the stick/slip equations with solve_ivp (DOP853) and events for an integer number of periods.
 
-    Same initial-state conventions as :func:`frictiondamper_ros.physics.simulator.simulate`.
+    Same initial-state conventions as :func:`frictiondamper_ros.physics.simulator.simulate`. Phase by phase: a stick
+    (:func:`_stick_phase`) until it breaks away, a slip (:func:`_slip_phase`) until u = 0, where the arrest rule
+    locks, reverses or continues it; a phase that reaches the end of the base period closes that period's energy.
     """
     if arrest not in ("static", "dynamic"):
         raise ValueError(f"arrest must be one of 'static', 'dynamic', got {arrest!r}")
@@ -83,29 +239,9 @@ def reference_simulate(
     x = require_finite("x0", x0)
     v = require_finite("v0", v0)
     tau = require_finite("tau0", tau0)
-    k, c, f_s, f_d = point.r**2, 2.0 * point.zeta * point.r, point.f_s, point.f_d
-    # solve_ivp only looks for events at its step ends, so a brief excursion of an event function between two
-    # steps would be missed: cap the step at 1/64 of the fastest period (base or natural).
-    max_step = TWO_PI / max(1.0, point.r) / 64.0
-
-    def required(t: float, x_: float, v_: float) -> float:
-        return -math.sin(t) + c * v_ + k * x_
-
-    def arrest_outcome(t: float, x_: float) -> int:
-        F = required(t, x_, math.cos(t))
-        if abs(F) <= f_d:
-            return 0
-        if abs(F) > f_s or arrest == "dynamic":
-            return 1 if F > 0 else -1
-        return 0
-
-    direction = 0
-    if stuck:
-        v = math.cos(tau)
-    else:
-        u = math.cos(tau) - v
-        direction = arrest_outcome(tau, x) if u == 0.0 else (1 if u > 0 else -1)
-
+    eq = _Equations(point.r**2, 2.0 * point.zeta * point.r, point.f_s, point.f_d)
+    tol = _Tolerances(rtol, atol, _max_step(point.r))
+    v, direction = _initial_motion(eq, arrest, tau, x, v, stuck)
     energy = np.zeros(periods)
     states = np.zeros((periods + 1, 2))
     states[0] = (x, v)
@@ -118,75 +254,24 @@ def reference_simulate(
         if len(events) > 2000 * periods:
             raise RuntimeError(f"brute-force integration: more than {2000 * periods} events (chattering) at {point}")
         t_stop = boundaries[period]
-        if direction == 0:  # stick: x' = v, v' = −sin τ; leave when |F_req| reaches f_s
-
-            def stick_rhs(t, y):
-                return [y[1], -math.sin(t), 0.0]
-
-            def upper(t, y):
-                return required(t, y[0], y[1]) - f_s
-
-            def lower(t, y):
-                return required(t, y[0], y[1]) + f_s
-
-            upper.terminal = lower.terminal = True
-            upper.direction = 1.0
-            lower.direction = -1.0
-            force0 = required(tau, x, v)
-            if force0 >= f_s:
-                direction = 1
-                continue
-            if force0 <= -f_s:
-                direction = -1
-                continue
-            sol = solve_ivp(stick_rhs, (tau, t_stop), [x, v, 0.0], method="DOP853", rtol=rtol, atol=atol,
-                            max_step=max_step, events=(upper, lower))
-            if sol.status == 1:
-                which = 0 if sol.t_events[0].size else 1
-                tau = float(sol.t_events[which][0])
-                x = float(sol.y_events[which][0][0])
-                v = math.cos(tau)
-                direction = 1 if which == 0 else -1
-                events.append(tau)
-                continue
-        else:  # slip: x'' = s f_d − 2ζ r x' − r² x until u = 0
-            s = float(direction)
-
-            def slip_rhs(t, y, s=s):
-                return [y[1], s * f_d - c * y[1] - k * y[0], f_d * s * (math.cos(t) - y[1])]
-
-            def zero(t, y):
-                return math.cos(t) - y[1]
-
-            zero.terminal = True
-            zero.direction = -s
-            if events and events[-1] == tau and len(events) > 1 and events[-2] == tau:
-                # Grazing: the slip keeps ending where it starts (event located at its own start). Step over a
-                # short interval without event detection, then go on.
-                nudge = min(1e-6, t_stop - tau)
-                step = solve_ivp(slip_rhs, (tau, tau + nudge), [x, v, 0.0], method="DOP853", rtol=rtol, atol=atol)
-                tau, x, v = tau + nudge, float(step.y[0, -1]), float(step.y[1, -1])
-                e_acc += float(step.y[2, -1])
-            sol = solve_ivp(slip_rhs, (tau, t_stop), [x, v, 0.0], method="DOP853", rtol=rtol, atol=atol,
-                            max_step=max_step, events=zero)
-            if sol.status == 1 and sol.t_events[0].size:
-                tau = float(sol.t_events[0][0])
-                x = float(sol.y_events[0][0][0])
-                v = math.cos(tau)
-                e_acc += float(sol.y_events[0][0][2])
-                events.append(tau)
-                outcome = arrest_outcome(tau, x)
-                if outcome == 0:
-                    lockups += 1
-                direction = outcome
-                continue
-            e_acc += float(sol.y[2, -1])
-        # reached the period boundary
-        tau = t_stop
-        x, v = float(sol.y[0, -1]), float(sol.y[1, -1])
         if direction == 0:
-            v = math.cos(tau)
-        energy[period] = e_acc
+            direction = _initial_breakaway(eq, tau, x, v)
+            if direction != 0:
+                continue
+            end = _stick_phase(eq, tol, tau, x, v, t_stop)
+        else:
+            if _grazing(events, tau):
+                tau, x, v, e_nudge = _step_over_grazing(eq, tol, direction, tau, x, v, t_stop)
+                e_acc += e_nudge
+            end = _slip_phase(eq, tol, arrest, direction, tau, x, v, t_stop)
+            if end.event and end.direction == 0:
+                lockups += 1
+        tau, x, v, direction = end.tau, end.x, end.v, end.direction
+        e_acc += end.energy
+        if end.event:
+            events.append(tau)
+            continue
+        energy[period] = e_acc  # reached the period boundary
         e_acc = 0.0
         period += 1
         states[period] = (x, v)
