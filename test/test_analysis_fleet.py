@@ -1,12 +1,15 @@
 """Fleet analysis on a local Dask cluster of two worker processes, over an archive the scenario simulator writes.
 
 What the fleet finds must be what analysing each recording alone finds; a corrupt recording is one failed row and
-the rest complete; a second run skips everything, ``force`` redoes it. Skipped when the fleet extra is absent.
+the rest complete; a second run skips everything, ``force`` redoes it; a task whose worker dies is run again, and
+one that kills every worker is one failed row. Skipped when the fleet extra is absent.
 """
 
 from __future__ import annotations
 
+import os
 import shutil
+import signal
 import subprocess
 import sys
 from pathlib import Path
@@ -19,7 +22,13 @@ pq = pytest.importorskip("pyarrow.parquet")
 
 from frictiondamper_ros.analysis import analyse_recording  # noqa: E402
 from frictiondamper_ros.analysis.archive import Recording, data_digest, find_recordings  # noqa: E402
-from frictiondamper_ros.analysis.fleet import FleetSettings, analyse_fleet, close_client, start_client  # noqa: E402
+from frictiondamper_ros.analysis.fleet import (  # noqa: E402
+    TASK_RETRIES,
+    FleetSettings,
+    analyse_fleet,
+    close_client,
+    start_client,
+)
 from frictiondamper_ros.analysis.results import (  # noqa: E402
     SUMMARY_FILE,
     SUMMARY_SCHEMA,
@@ -171,3 +180,52 @@ def test_result_files_are_replaced_whole(tmp_path, monkeypatch):
         write_parquet(SUMMARY_SCHEMA.empty_table(), path)
     monkeypatch.undo()
     assert [p.name for p in tmp_path.iterdir()] == ["t.parquet"] and pq.read_table(path).schema.equals(WINDOW_SCHEMA)
+
+
+def _dying(recording: Recording, attempts: Path, *, every: bool) -> Recording:
+    """``recording``, whose task kills its own worker process (as the OOM killer would) on its first attempt, or on
+    every attempt with ``every``; each attempt appends a line to ``attempts``. A local class: the workers receive it
+    by value, so the death happens inside the real task, on a worker of the real cluster."""
+
+    class Dying(Recording):
+        def data_files(self) -> list[Path]:  # the task's first look at the recording
+            first = not attempts.exists()
+            with attempts.open("a") as log:
+                log.write(f"{os.getpid()}\n")
+            if first or every:
+                os.kill(os.getpid(), signal.SIGKILL)
+            return super().data_files()
+
+    return Dying(recording.path, recording.name)
+
+
+def test_a_task_whose_worker_dies_is_retried(archive, tmp_path):
+    _, truth, _ = archive
+    recordings = find_recordings([truth[0].path, truth[1].path])
+    attempts = tmp_path / "attempts"
+    out = tmp_path / "out"
+    # One worker: the second recording would wait on it behind the first, and be lost with it, were it submitted.
+    client = start_client(workers=1)
+    try:
+        run = analyse_fleet([_dying(recordings[0], attempts, every=False), recordings[1]], FleetSettings(out), client)
+        # The first attempt's worker died; the rerun, in the worker process the nanny started, analysed it whole.
+        pids = attempts.read_text().split()
+        assert len(pids) == 2 and pids[0] != pids[1]
+        assert [row["status"] for row in run.rows] == ["analysed", "analysed"] and run.progress.failed == 0
+        for recording, row in zip(recordings, run.rows, strict=True):
+            alone = analyse_recording(recording.path)
+            assert _windows(out, row).equals(window_table(alone.records, recording.name, VIBRATION_TOPIC,
+                                                          alone.start_time_ns))
+        assert not [p for p in out.rglob("*") if p.name.startswith(".")]
+
+        # A recording that kills every worker it runs on: TASK_RETRIES reruns, then one failed row; the rest done.
+        attempts.unlink()
+        shutil.rmtree(out)
+        run = analyse_fleet([_dying(recordings[0], attempts, every=True), recordings[1]], FleetSettings(out), client)
+    finally:
+        close_client(client)
+    assert len(set(attempts.read_text().split())) == 1 + TASK_RETRIES
+    lost, done = run.rows
+    assert lost["status"] == "failed" and lost["error"].startswith("worker lost") and lost["windows_file"] is None
+    assert done["status"] == "analysed" and run.progress.failed == 1
+    assert [p.name for p in (out / "windows").iterdir()] == [Path(done["windows_file"]).name]

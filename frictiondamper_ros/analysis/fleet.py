@@ -7,12 +7,19 @@ recordings and the results directory at the same paths. The task is :func:`analy
 worker's process (parallelism is across recordings, never inside one); its window rows go straight to that
 recording's Parquet file, and only the one-row summary travels back to the driver.
 
-- **Lazy submission**: at most ``2 × worker threads`` tasks are in flight; each finished one is replaced from the
-  list (:class:`distributed.as_completed`), so a hundred thousand recordings never sit in the scheduler at once.
+- **Lazy submission**: at most ``2 × worker threads`` tasks are in flight (``1 ×`` once a worker has died, see
+  below); each finished one is replaced from the list (:class:`distributed.as_completed`), so a hundred thousand
+  recordings never sit in the scheduler at once.
 - **Resumable**: a recording whose windows file holds the same analysis key (:func:`archive.analysis_key`) is
   skipped, its stored summary reused; ``force`` redoes it.
 - **Fault-tolerant**: a recording that cannot be read is one ``failed`` summary row with its error; a task whose
-  worker dies is retried (``retries``) and then reported as failed; the batch goes on either way.
+  worker dies is run again (:data:`TASK_RETRIES` times) and then reported as failed; the batch goes on either way.
+  The driver does these reruns, not the scheduler: Dask counts a worker's death against every task assigned to it,
+  the ones merely waiting there included, and reruns them at once on the workers left, behind their tasks. So the
+  local cluster's scheduler reruns nothing (``allowed-failures`` 0: a death fails its tasks at once), and once a
+  worker has died the driver submits a task only to a free thread: the first death may cost the task waiting
+  behind the one that killed the worker a rerun, but a recording that kills every worker it runs on fails alone.
+  On a scheduler of your own, its ``allowed-failures`` reruns come before the driver's.
 - **Atomic**: every file is written under a hidden name and renamed, so an interruption leaves complete files only.
 
 Requires the ``fleet`` extra (``dask[distributed]``, ``pyarrow``, ``tqdm``).
@@ -25,13 +32,14 @@ import logging
 import os
 import shutil
 import time
-from collections.abc import Callable, Iterator, Sequence
+from collections import Counter, deque
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import dask.config
-from distributed import Client, Future, LocalCluster, as_completed
+from distributed import Client, Future, KilledWorker, LocalCluster, as_completed
 
 from frictiondamper_ros import __version__
 from frictiondamper_ros.analysis.archive import Recording, analysis_key, data_digest
@@ -52,7 +60,8 @@ from frictiondamper_ros.analysis.results import (
 from frictiondamper_ros.monitor import MonitorConfig
 from frictiondamper_ros.monitor.topics import VIBRATION_TOPIC
 
-#: Tasks in flight per worker thread: enough to keep every worker busy while the driver handles a result.
+#: Tasks in flight per worker thread: one waiting behind each running one, so that no worker waits for the driver
+#: between two tasks (~10 ms a task on loopback). Once a worker has died, 1: none waits where it could be lost.
 IN_FLIGHT_PER_THREAD = 2
 #: Dask settings of the local cluster's workers, against the per-task slowdown they caused: each worker runs its
 #: task on a thread of its own while its event loop and the statistical profiler wake other threads that take
@@ -66,7 +75,9 @@ LOCAL_WORKER_CONFIG = {
     "distributed.admin.tick.interval": "1s",
     "distributed.admin.system-monitor.interval": "2s",
 }
-#: Times the scheduler reruns a task whose worker died before the recording counts as failed.
+#: Dask settings of the local cluster's scheduler: a task whose worker dies fails at once, the driver reruns it.
+LOCAL_SCHEDULER_CONFIG = {"distributed.scheduler.allowed-failures": 0}
+#: Times the driver reruns a task whose worker died before the recording counts as failed.
 TASK_RETRIES = 2
 
 
@@ -250,7 +261,8 @@ def start_client(*, workers: int | None = None, scheduler: str | None = None) ->
         client = Client(scheduler)
     else:
         dashboard = "127.0.0.1:0" if _dashboard_served() else None  # loopback only, any free port
-        with dask.config.set(LOCAL_WORKER_CONFIG):  # the nannies keep it, and hand it to every worker they start
+        # The scheduler reads its settings at start; the nannies keep theirs and hand them to every worker they start.
+        with dask.config.set({**LOCAL_SCHEDULER_CONFIG, **LOCAL_WORKER_CONFIG}):
             cluster = LocalCluster(n_workers=workers or available_cpus(), threads_per_worker=1, processes=True,
                                    host="127.0.0.1", dashboard_address=dashboard, silence_logs=logging.ERROR)
         client = Client(cluster)
@@ -288,37 +300,50 @@ def analyse_fleet(recordings: Sequence[Recording], settings: FleetSettings, clie
         (output / BAGS_FOLDER).mkdir(exist_ok=True)
     progress = FleetProgress(total=len(recordings))
     rows: dict[int, dict[str, Any]] = {}
-    threads = sum(client.nthreads().values()) or 1
     in_flight: dict[Future, int] = {}
-    queue: Iterator[tuple[int, Recording]] = iter(enumerate(recordings))
+    to_run = deque(range(len(recordings)))  # indices into recordings; a lost task's goes back to the front
+    lost: Counter[int] = Counter()  # recording index -> its tasks lost with their worker so far
+    per_thread = IN_FLIGHT_PER_THREAD
     finished = as_completed()
 
-    def submit_next() -> None:
-        item = next(queue, None)
-        if item is not None:
-            index, recording = item
+    def submit() -> None:
+        threads = sum(client.nthreads().values())  # of the workers there now
+        for _ in range(min(len(to_run), per_thread * threads - len(in_flight))):
+            index = to_run.popleft()
+            recording = recordings[index]
             future = client.submit(analyse_for_fleet, recording, settings, key=f"analyse-{recording.identifier}-"
-                                   f"{os.urandom(4).hex()}", retries=TASK_RETRIES, pure=False)
+                                   f"{os.urandom(4).hex()}", pure=False)
             in_flight[future] = index
             finished.add(future)
 
     try:
-        for _ in range(IN_FLIGHT_PER_THREAD * threads):
-            submit_next()
-        for future in finished:
+        while True:
+            submit()
+            if not in_flight:
+                if not to_run:
+                    break
+                client.wait_for_workers(1)  # every worker died: the nannies start new ones
+                continue
+            future = next(finished)
             index = in_flight.pop(future)
             recording = recordings[index]
             try:
                 row = future.result()
             except Exception as error:  # the task itself never raises: this is its worker dying, or the cluster
+                if isinstance(error, KilledWorker):
+                    per_thread = 1  # a worker may die again: from now on no task waits behind its running one
+                    if lost[index] < TASK_RETRIES:
+                        lost[index] += 1
+                        to_run.appendleft(index)
+                        continue
                 row = failure_row(recording=recording.name, path=str(recording.path), version=__version__,
                                   error=f"worker lost ({type(error).__name__}: {error})")
-            future.release()
+            finally:
+                future.release()
             rows[index] = row
             progress.count(row)
             if on_progress is not None:
                 on_progress(progress, row)
-            submit_next()
     except KeyboardInterrupt:
         client.cancel(list(in_flight))
         raise
