@@ -2,7 +2,8 @@
 
 What the fleet finds must be what analysing each recording alone finds; a corrupt recording is one failed row and
 the rest complete; a second run skips everything, ``force`` redoes it; a task whose worker dies is run again, and
-one that kills every worker is one failed row. Skipped when the fleet extra is absent.
+one that kills every worker is one failed row; Ctrl-C leaves complete files, listed in the summary, and a rerun
+does the rest. Skipped when the fleet extra is absent.
 """
 
 from __future__ import annotations
@@ -12,6 +13,7 @@ import shutil
 import signal
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import pytest
@@ -19,6 +21,7 @@ import pytest
 pytest.importorskip("distributed")
 pa = pytest.importorskip("pyarrow")
 pq = pytest.importorskip("pyarrow.parquet")
+psutil = pytest.importorskip("psutil")  # installed with distributed, which needs it
 
 from frictiondamper_ros.analysis import analyse_recording  # noqa: E402
 from frictiondamper_ros.analysis.archive import Recording, data_digest, find_recordings  # noqa: E402
@@ -229,3 +232,54 @@ def test_a_task_whose_worker_dies_is_retried(archive, tmp_path):
     assert lost["status"] == "failed" and lost["error"].startswith("worker lost") and lost["windows_file"] is None
     assert done["status"] == "analysed" and run.progress.failed == 1
     assert [p.name for p in (out / "windows").iterdir()] == [Path(done["windows_file"]).name]
+
+
+def _all_exit(processes: list, within: float) -> bool:
+    """Whether ``processes`` all end (or are zombies: exited, not yet reaped by whoever inherited them) in time."""
+    deadline = time.monotonic() + within
+    while any(p.is_running() and p.status() != psutil.STATUS_ZOMBIE for p in processes):
+        if time.monotonic() > deadline:
+            return False
+        time.sleep(0.05)
+    return True
+
+
+def test_an_interrupted_run_leaves_complete_files_and_resumes(client, tmp_path):
+    folder = tmp_path / "archive"
+    (source,) = write_archive(folder, 1, 3.0)
+    count = 24  # enough work that Ctrl-C comes in the middle of the run (copies: the same bytes analyse alike)
+    for copy in range(1, count):
+        shutil.copytree(source.path, folder / f"copy{copy:02d}")
+    alone = analyse_recording(source.path)
+    out = tmp_path / "out"
+    # In a session of its own, as a terminal's foreground job: Ctrl-C signals the driver and its workers alike.
+    run = subprocess.Popen([sys.executable, "-m", "frictiondamper_ros.cli.main", "analyse", str(folder), "-o",
+                            str(out), "--workers", "2", "-q"], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                           text=True, start_new_session=True)
+    deadline = time.monotonic() + 60
+    while not any((out / "windows").glob("*.parquet")):  # the first recordings done, most not
+        assert run.poll() is None and time.monotonic() < deadline, run.communicate()
+        time.sleep(0.01)
+    workers = psutil.Process(run.pid).children(recursive=True)
+    os.killpg(run.pid, signal.SIGINT)
+    _, stderr = run.communicate(timeout=60)
+    # Exit status 130, and no worker died of the signal ("KeyboardInterrupt" tracebacks): the driver stopped them.
+    # (Dask's sync() may log a NameError when Ctrl-C comes early in one of its calls: its bug, harmless.)
+    assert run.returncode == 130 and "KeyboardInterrupt" not in stderr, stderr
+    assert _all_exit(workers, within=10), workers  # its worker processes (and multiprocessing's tracker) too
+
+    assert not [p for p in out.rglob("*") if p.name.startswith(".")]  # no temporary left
+    done = sorted(p.name for p in (out / "windows").iterdir())
+    assert 0 < len(done) < count
+    recordings = find_recordings([folder])
+    by_file = {f"{r.identifier}.parquet": r for r in recordings}
+    for name in done:  # every file in place is complete and right
+        assert pq.read_table(out / "windows" / name).replace_schema_metadata(None).equals(
+            window_table(alone.records, by_file[name].name, VIBRATION_TOPIC, alone.start_time_ns))
+    if (out / SUMMARY_FILE).exists():  # the summary lists them all, and them only
+        listed = pq.read_table(out / SUMMARY_FILE, columns=["windows_file"]).column(0).to_pylist()
+        assert sorted(Path(name).name for name in listed) == done
+
+    again = analyse_fleet(recordings, FleetSettings(out), client)
+    skipped = sorted(Path(row["windows_file"]).name for row in again.rows if row["status"] == "skipped")
+    assert skipped == done and again.progress.analysed == count - len(done) and again.progress.failed == 0

@@ -21,6 +21,8 @@ recording's Parquet file, and only the one-row summary travels back to the drive
   behind the one that killed the worker a rerun, but a recording that kills every worker it runs on fails alone.
   On a scheduler of your own, its ``allowed-failures`` reruns come before the driver's.
 - **Atomic**: every file is written under a hidden name and renamed, so an interruption leaves complete files only.
+  On Ctrl-C the local cluster's workers let the driver stop them (they ignore SIGINT, which a terminal sends the
+  whole process group), and the summary, written after, lists every recording whose windows file is in place.
 
 Requires the ``fleet`` extra (``dask[distributed]``, ``pyarrow``, ``tqdm``).
 """
@@ -31,6 +33,7 @@ import importlib.util
 import logging
 import os
 import shutil
+import signal
 import time
 from collections import Counter, deque
 from collections.abc import Callable, Sequence
@@ -74,6 +77,7 @@ LOCAL_WORKER_CONFIG = {
     "distributed.worker.profile.enabled": False,
     "distributed.admin.tick.interval": "1s",
     "distributed.admin.system-monitor.interval": "2s",
+    "distributed.worker.preload": [__name__],  # dask_setup below
 }
 #: Dask settings of the local cluster's scheduler: a task whose worker dies fails at once, the driver reruns it.
 LOCAL_SCHEDULER_CONFIG = {"distributed.scheduler.allowed-failures": 0}
@@ -124,6 +128,19 @@ def _replace_directory(source: Path, target: Path) -> None:
         source.rename(target)
 
 
+def dask_setup(worker: Any) -> None:
+    """Preload of the local cluster's workers: they ignore Ctrl-C, which is the driver's to handle. Ctrl-C in a
+    terminal signals the whole process group; a worker would die of it at once, its task abandoned (a hidden
+    temporary left behind) and a traceback printed, where the driver, stopping its workers through their nannies,
+    lets a running task finish first."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def _windows_name(recording: Recording) -> str:
+    """Where the recording's windows go, relative to the results directory."""
+    return f"{WINDOWS_FOLDER}/{recording.identifier}.parquet"
+
+
 def analyse_for_fleet(recording: Recording, settings: FleetSettings) -> dict[str, Any]:
     """The task: analyse one recording into ``settings.output`` unless already done, and return its summary row.
 
@@ -131,7 +148,7 @@ def analyse_for_fleet(recording: Recording, settings: FleetSettings) -> dict[str
     removes an older windows file of the same recording, which would otherwise outlive its recording's data).
     """
     start = time.perf_counter()
-    windows_name = f"{WINDOWS_FOLDER}/{recording.identifier}.parquet"
+    windows_name = _windows_name(recording)
     windows_path = settings.output / windows_name
     bag_name = f"{BAGS_FOLDER}/{recording.identifier}" if settings.bags else None
     bag_path = settings.output / bag_name if bag_name else None
@@ -291,7 +308,10 @@ def analyse_fleet(recordings: Sequence[Recording], settings: FleetSettings, clie
     ------
     KeyboardInterrupt
         After cancelling the tasks in flight and writing the summary of the recordings finished so far (the
-        files already in place are complete; the rest are redone by the next run).
+        files already in place are complete; the rest are redone by the next run). A cancelled task still runs
+        on: a local cluster (``client.cluster``) is closed first, which lets a running task finish (for a few
+        seconds), so that the summary lists every recording whose windows file is in place; on a cluster of your
+        own, the tasks running go on, and may write files the summary does not list (the next run skips them).
     """
     started = time.perf_counter()
     output = settings.output
@@ -346,6 +366,14 @@ def analyse_fleet(recordings: Sequence[Recording], settings: FleetSettings, clie
                 on_progress(progress, row)
     except KeyboardInterrupt:
         client.cancel(list(in_flight))
+        if client.cluster is not None:  # its workers stop (their running task done first), so no file comes after
+            client.cluster.close()
+        # A task done (its file written) but not reported back, or finishing as its worker stopped: listed too.
+        for index in set(range(len(recordings))) - rows.keys() - set(to_run):
+            recording = recordings[index]
+            stored = stored_summary(output / _windows_name(recording), None)
+            if stored is not None:
+                rows[index] = {**stored, "path": str(recording.path)}
         raise
     finally:
         ordered = [rows[index] for index in sorted(rows)]

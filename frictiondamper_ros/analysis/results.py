@@ -248,13 +248,14 @@ def write_windows(path: Path, windows: pa.Table, key: str, row: Mapping[str, Any
                                          SUMMARY_METADATA: json.dumps(row, allow_nan=False).encode()})
 
 
-def stored_summary(path: Path, key: str) -> dict[str, Any] | None:
-    """The summary row stored in the windows file ``path`` if it holds the analysis ``key`` (else None)."""
+def stored_summary(path: Path, key: str | None) -> dict[str, Any] | None:
+    """The summary row stored in the windows file ``path`` if it holds the analysis ``key`` (or any key, if None),
+    else None."""
     try:
         metadata = pq.read_schema(path).metadata or {}
     except (OSError, pa.ArrowException):
         return None
-    if metadata.get(KEY_METADATA) != key.encode() or SUMMARY_METADATA not in metadata:
+    if (key is not None and metadata.get(KEY_METADATA) != key.encode()) or SUMMARY_METADATA not in metadata:
         return None
     return json.loads(metadata[SUMMARY_METADATA])
 
