@@ -1,14 +1,19 @@
 """Fleet analysis on a local Dask cluster of two worker processes, over an archive the scenario simulator writes.
 
 What the fleet finds must be what analysing each recording alone finds; a corrupt recording is one failed row and
-the rest complete; a second run skips everything, ``force`` redoes it. Skipped when the fleet extra is absent.
+the rest complete; a second run skips everything, ``force`` redoes it; a task whose worker dies is run again, and
+one that kills every worker is one failed row; Ctrl-C leaves complete files, listed in the summary, and a rerun
+does the rest. Skipped when the fleet extra is absent.
 """
 
 from __future__ import annotations
 
+import os
 import shutil
+import signal
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import pytest
@@ -16,10 +21,17 @@ import pytest
 pytest.importorskip("distributed")
 pa = pytest.importorskip("pyarrow")
 pq = pytest.importorskip("pyarrow.parquet")
+psutil = pytest.importorskip("psutil")  # installed with distributed, which needs it
 
 from frictiondamper_ros.analysis import analyse_recording  # noqa: E402
 from frictiondamper_ros.analysis.archive import Recording, data_digest, find_recordings  # noqa: E402
-from frictiondamper_ros.analysis.fleet import FleetSettings, analyse_fleet, close_client, start_client  # noqa: E402
+from frictiondamper_ros.analysis.fleet import (  # noqa: E402
+    TASK_RETRIES,
+    FleetSettings,
+    analyse_fleet,
+    close_client,
+    start_client,
+)
 from frictiondamper_ros.analysis.results import (  # noqa: E402
     SUMMARY_FILE,
     SUMMARY_SCHEMA,
@@ -171,3 +183,103 @@ def test_result_files_are_replaced_whole(tmp_path, monkeypatch):
         write_parquet(SUMMARY_SCHEMA.empty_table(), path)
     monkeypatch.undo()
     assert [p.name for p in tmp_path.iterdir()] == ["t.parquet"] and pq.read_table(path).schema.equals(WINDOW_SCHEMA)
+
+
+def _dying(recording: Recording, attempts: Path, *, every: bool) -> Recording:
+    """``recording``, whose task kills its own worker process (as the OOM killer would) on its first attempt, or on
+    every attempt with ``every``; each attempt appends a line to ``attempts``. A local class: the workers receive it
+    by value, so the death happens inside the real task, on a worker of the real cluster."""
+
+    class Dying(Recording):
+        def data_files(self) -> list[Path]:  # the task's first look at the recording
+            first = not attempts.exists()
+            with attempts.open("a") as log:
+                log.write(f"{os.getpid()}\n")
+            if first or every:
+                os.kill(os.getpid(), signal.SIGKILL)
+            return super().data_files()
+
+    return Dying(recording.path, recording.name)
+
+
+def test_a_task_whose_worker_dies_is_retried(archive, tmp_path):
+    _, truth, _ = archive
+    recordings = find_recordings([truth[0].path, truth[1].path])
+    attempts = tmp_path / "attempts"
+    out = tmp_path / "out"
+    # One worker: the second recording would wait on it behind the first, and be lost with it, were it submitted.
+    client = start_client(workers=1)
+    try:
+        run = analyse_fleet([_dying(recordings[0], attempts, every=False), recordings[1]], FleetSettings(out), client)
+        # The first attempt's worker died; the rerun, in the worker process the nanny started, analysed it whole.
+        pids = attempts.read_text().split()
+        assert len(pids) == 2 and pids[0] != pids[1]
+        assert [row["status"] for row in run.rows] == ["analysed", "analysed"] and run.progress.failed == 0
+        for recording, row in zip(recordings, run.rows, strict=True):
+            alone = analyse_recording(recording.path)
+            assert _windows(out, row).equals(window_table(alone.records, recording.name, VIBRATION_TOPIC,
+                                                          alone.start_time_ns))
+        assert not [p for p in out.rglob("*") if p.name.startswith(".")]
+
+        # A recording that kills every worker it runs on: TASK_RETRIES reruns, then one failed row; the rest done.
+        attempts.unlink()
+        shutil.rmtree(out)
+        run = analyse_fleet([_dying(recordings[0], attempts, every=True), recordings[1]], FleetSettings(out), client)
+    finally:
+        close_client(client)
+    assert len(set(attempts.read_text().split())) == 1 + TASK_RETRIES
+    lost, done = run.rows
+    assert lost["status"] == "failed" and lost["error"].startswith("worker lost") and lost["windows_file"] is None
+    assert done["status"] == "analysed" and run.progress.failed == 1
+    assert [p.name for p in (out / "windows").iterdir()] == [Path(done["windows_file"]).name]
+
+
+def _all_exit(processes: list, within: float) -> bool:
+    """Whether ``processes`` all end (or are zombies: exited, not yet reaped by whoever inherited them) in time."""
+    deadline = time.monotonic() + within
+    while any(p.is_running() and p.status() != psutil.STATUS_ZOMBIE for p in processes):
+        if time.monotonic() > deadline:
+            return False
+        time.sleep(0.05)
+    return True
+
+
+def test_an_interrupted_run_leaves_complete_files_and_resumes(client, tmp_path):
+    folder = tmp_path / "archive"
+    (source,) = write_archive(folder, 1, 3.0)
+    count = 24  # enough work that Ctrl-C comes in the middle of the run (copies: the same bytes analyse alike)
+    for copy in range(1, count):
+        shutil.copytree(source.path, folder / f"copy{copy:02d}")
+    alone = analyse_recording(source.path)
+    out = tmp_path / "out"
+    # In a session of its own, as a terminal's foreground job: Ctrl-C signals the driver and its workers alike.
+    run = subprocess.Popen([sys.executable, "-m", "frictiondamper_ros.cli.main", "analyse", str(folder), "-o",
+                            str(out), "--workers", "2", "-q"], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                           text=True, start_new_session=True)
+    deadline = time.monotonic() + 60
+    while not any((out / "windows").glob("*.parquet")):  # the first recordings done, most not
+        assert run.poll() is None and time.monotonic() < deadline, run.communicate()
+        time.sleep(0.01)
+    workers = psutil.Process(run.pid).children(recursive=True)
+    os.killpg(run.pid, signal.SIGINT)
+    _, stderr = run.communicate(timeout=60)
+    # Exit status 130, and no worker died of the signal ("KeyboardInterrupt" tracebacks): the driver stopped them.
+    # (Dask's sync() may log a NameError when Ctrl-C comes early in one of its calls: its bug, harmless.)
+    assert run.returncode == 130 and "KeyboardInterrupt" not in stderr, stderr
+    assert _all_exit(workers, within=10), workers  # its worker processes (and multiprocessing's tracker) too
+
+    assert not [p for p in out.rglob("*") if p.name.startswith(".")]  # no temporary left
+    done = sorted(p.name for p in (out / "windows").iterdir())
+    assert 0 < len(done) < count
+    recordings = find_recordings([folder])
+    by_file = {f"{r.identifier}.parquet": r for r in recordings}
+    for name in done:  # every file in place is complete and right
+        assert pq.read_table(out / "windows" / name).replace_schema_metadata(None).equals(
+            window_table(alone.records, by_file[name].name, VIBRATION_TOPIC, alone.start_time_ns))
+    if (out / SUMMARY_FILE).exists():  # the summary lists them all, and them only
+        listed = pq.read_table(out / SUMMARY_FILE, columns=["windows_file"]).column(0).to_pylist()
+        assert sorted(Path(name).name for name in listed) == done
+
+    again = analyse_fleet(recordings, FleetSettings(out), client)
+    skipped = sorted(Path(row["windows_file"]).name for row in again.rows if row["status"] == "skipped")
+    assert skipped == done and again.progress.analysed == count - len(done) and again.progress.failed == 0
