@@ -8,12 +8,16 @@ does the rest. Skipped when the fleet extra is absent.
 
 from __future__ import annotations
 
+import contextlib
 import os
 import shutil
 import signal
+import socket
 import subprocess
 import sys
 import time
+import warnings
+from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
@@ -134,7 +138,11 @@ def test_fleet_equals_one_recording_at_a_time_and_resumes(archive, client, tmp_p
     assert not [p for p in out.rglob("*") if p.name.startswith(".")]  # no temporary left
 
     stamps = {p: p.stat().st_mtime_ns for p in (out / "windows").iterdir()}
+    # What a run killed while writing leaves (a half-written windows file, a bag being staged) goes with the next.
+    (out / "windows" / ".train0-a.parquet.0123456789ab.tmp").write_bytes(b"PAR1")
+    (out / "bags" / ".train0-a.0123456789ab.tmp" / "train0-a").mkdir(parents=True)
     again = analyse_fleet(recordings, FleetSettings(out, bags=True), client)
+    assert not [p for p in out.rglob("*") if p.name.startswith(".")]
     assert [r["status"] for r in again.rows] == ["failed" if r["status"] == "failed" else "skipped" for r in run.rows]
     assert {p: p.stat().st_mtime_ns for p in (out / "windows").iterdir()} == stamps  # nothing rewritten
     assert [r["windows"] for r in again.rows] == [r["windows"] for r in run.rows]
@@ -202,14 +210,30 @@ def _dying(recording: Recording, attempts: Path, *, every: bool) -> Recording:
     return Dying(recording.path, recording.name)
 
 
+@contextlib.contextmanager
+def _taken(port: int) -> Iterator[None]:
+    """Hold ``port`` on loopback for the block (if nothing else already does)."""
+    try:
+        server = socket.create_server(("127.0.0.1", port))
+    except OSError:  # in use already
+        yield
+        return
+    with server:
+        yield
+
+
 def test_a_task_whose_worker_dies_is_retried(archive, tmp_path):
     _, truth, _ = archive
     recordings = find_recordings([truth[0].path, truth[1].path])
     attempts = tmp_path / "attempts"
     out = tmp_path / "out"
     # One worker: the second recording would wait on it behind the first, and be lost with it, were it submitted.
-    client = start_client(workers=1)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        with _taken(8787):  # Dask's default dashboard port, as another cluster on this machine holds it
+            client = start_client(workers=1)
     try:
+        assert not [w for w in caught if "already in use" in str(w.message)], [str(w.message) for w in caught]
         run = analyse_fleet([_dying(recordings[0], attempts, every=False), recordings[1]], FleetSettings(out), client)
         # The first attempt's worker died; the rerun, in the worker process the nanny started, analysed it whole.
         pids = attempts.read_text().split()

@@ -277,7 +277,9 @@ def start_client(*, workers: int | None = None, scheduler: str | None = None) ->
     if scheduler is not None:
         client = Client(scheduler)
     else:
-        dashboard = "127.0.0.1:0" if _dashboard_served() else None  # loopback only, any free port
+        # Loopback only, on any free port: without bokeh the scheduler still serves its health and metrics routes,
+        # and Dask's default (port 8787) collides with any other cluster on this machine.
+        dashboard = "127.0.0.1:0"
         # The scheduler reads its settings at start; the nannies keep theirs and hand them to every worker they start.
         with dask.config.set({**LOCAL_SCHEDULER_CONFIG, **LOCAL_WORKER_CONFIG}):
             cluster = LocalCluster(n_workers=workers or available_cpus(), threads_per_worker=1, processes=True,
@@ -300,6 +302,31 @@ def close_client(client: Client) -> None:
         cluster.close()
 
 
+def _prepare_output(settings: FleetSettings) -> None:
+    """Create the results folders, and remove the temporaries a run killed while writing left in them (hidden
+    ``*.tmp`` names: no reader of the dataset sees them). One run at a time may use a results directory."""
+    folders = [settings.output, settings.output / WINDOWS_FOLDER]
+    if settings.bags:
+        folders.append(settings.output / BAGS_FOLDER)
+    for folder in folders:
+        folder.mkdir(parents=True, exist_ok=True)
+        for stale in folder.glob(".*.tmp"):
+            if stale.is_dir():
+                shutil.rmtree(stale, ignore_errors=True)
+            else:
+                stale.unlink(missing_ok=True)
+
+
+def _stored_rows(recordings: Sequence[Recording], indices: set[int], output: Path) -> dict[int, dict[str, Any]]:
+    """The stored summary rows of those ``recordings`` (by index) whose windows file is in place."""
+    rows = {}
+    for index in indices:
+        stored = stored_summary(output / _windows_name(recordings[index]), None)
+        if stored is not None:
+            rows[index] = {**stored, "path": str(recordings[index].path)}
+    return rows
+
+
 def analyse_fleet(recordings: Sequence[Recording], settings: FleetSettings, client: Client, *,
                   on_progress: Callable[[FleetProgress, dict[str, Any]], None] | None = None) -> FleetRun:
     """Analyse ``recordings`` on ``client``'s cluster into ``settings.output``; write ``recordings.parquet``.
@@ -315,9 +342,7 @@ def analyse_fleet(recordings: Sequence[Recording], settings: FleetSettings, clie
     """
     started = time.perf_counter()
     output = settings.output
-    (output / WINDOWS_FOLDER).mkdir(parents=True, exist_ok=True)
-    if settings.bags:
-        (output / BAGS_FOLDER).mkdir(exist_ok=True)
+    _prepare_output(settings)
     progress = FleetProgress(total=len(recordings))
     rows: dict[int, dict[str, Any]] = {}
     in_flight: dict[Future, int] = {}
@@ -369,11 +394,7 @@ def analyse_fleet(recordings: Sequence[Recording], settings: FleetSettings, clie
         if client.cluster is not None:  # its workers stop (their running task done first), so no file comes after
             client.cluster.close()
         # A task done (its file written) but not reported back, or finishing as its worker stopped: listed too.
-        for index in set(range(len(recordings))) - rows.keys() - set(to_run):
-            recording = recordings[index]
-            stored = stored_summary(output / _windows_name(recording), None)
-            if stored is not None:
-                rows[index] = {**stored, "path": str(recording.path)}
+        rows.update(_stored_rows(recordings, set(range(len(recordings))) - rows.keys() - set(to_run), output))
         raise
     finally:
         ordered = [rows[index] for index in sorted(rows)]
