@@ -159,6 +159,14 @@ class _Fields:
         value = self.get(key, default)
         return self.check(key, value, low, high, low_open, high_open)
 
+    def integer(self, key: str, default: Any = ..., *, low: int, high: int | None = None) -> int:
+        """An integer (not a bool) in [low, high] (no upper bound when ``high`` is None)."""
+        value = self.get(key, default)
+        expectation = f"an integer >= {low}" if high is None else f"an integer in [{low}, {high}]"
+        if isinstance(value, bool) or not isinstance(value, int) or value < low or (high is not None and value > high):
+            raise self.fail(key, expectation, value)
+        return value
+
     def check(self, key: str, value: Any, low: float | None, high: float | None, low_open: bool = False,
               high_open: bool = False) -> float:
         left = "(" if low_open else "["
@@ -217,6 +225,112 @@ def _start_time_ns(fields: _Fields) -> int:
     return nanoseconds
 
 
+def _scenario_name(top: _Fields) -> str:
+    """The scenario's ``name``: a non-empty string."""
+    name = top.get("name")
+    if not isinstance(name, str) or not name:
+        raise top.fail("name", "a non-empty string", name)
+    return name
+
+
+def _rolling_noise(top: _Fields, nyquist: float) -> RollingNoise:
+    """The ``rolling_noise`` section: RMS, a low-pass corner below Nyquist and the filter order."""
+    rolling = _Fields(top.get("rolling_noise"), "rolling_noise", top.source)
+    order = rolling.integer("order", 2, low=1, high=8)
+    noise = RollingNoise(
+        rms=rolling.number("rms", low=0.0),
+        corner_frequency=rolling.number("corner_frequency", low=1.0, high=nyquist, high_open=True),
+        order=order,
+    )
+    rolling.finish()
+    return noise
+
+
+def _mode(fields: _Fields) -> Mode:
+    """One entry of ``modes``: a ROS name token and harmonic amplitudes in [0, 1] relative to the fundamental."""
+    name = fields.get("name")
+    if not isinstance(name, str) or not _NAME.match(name):
+        raise fields.fail("name", "a name of letters, digits and _ starting with a letter", name)
+    harmonics = fields.get("harmonics", [])
+    if not isinstance(harmonics, list):
+        raise fields.fail("harmonics", "a list of relative amplitudes", harmonics)
+    mode = Mode(name, tuple(fields.check(f"harmonics[{k}]", h, 0.0, 1.0) for k, h in enumerate(harmonics)))
+    fields.finish()
+    return mode
+
+
+def _modes(top: _Fields) -> tuple[Mode, ...]:
+    """The ``modes`` list, each mode validated, their names distinct."""
+    raw_modes = top.get("modes", [])
+    if not isinstance(raw_modes, list):
+        raise top.fail("modes", "a list", raw_modes)
+    modes = tuple(_mode(_Fields(raw, f"modes[{i}]", top.source)) for i, raw in enumerate(raw_modes))
+    names = [mode.name for mode in modes]
+    if len(set(names)) != len(names):
+        raise top.fail("modes", "modes with distinct names", names)
+    return modes
+
+
+def _mode_segment(mode: _Fields, nyquist: float) -> ModeSegment:
+    """A mode within a segment: frequency below Nyquist, amplitude with its growth law, modulation."""
+    growth = mode.get("growth", "linear")
+    if growth not in ("linear", "exponential"):
+        raise mode.fail("growth", "linear or exponential", growth)
+    frequency = mode.ramp("frequency", "linear", low=0.0, high=nyquist, low_open=True, high_open=True)
+    amplitude = mode.ramp("amplitude", growth, low=0.0, high=1e5)
+    assert frequency is not None and amplitude is not None
+    segment = ModeSegment(
+        frequency=frequency,
+        amplitude=amplitude,
+        modulation_depth=mode.number("modulation_depth", 0.0, low=0.0, high=1.0, high_open=True),
+        modulation_frequency=mode.number("modulation_frequency", 0.0, low=0.0, high=nyquist),
+    )
+    mode.finish()
+    return segment
+
+
+def _segment_modes(fields: _Fields, names: Sequence[str], nyquist: float) -> dict[str, ModeSegment]:
+    """A segment's ``modes`` mapping: each key one of the scenario's ``names``, each value a mode segment."""
+    raw_segment_modes = fields.get("modes", {}) or {}
+    segment_fields = _Fields(raw_segment_modes, fields.path("modes"), fields.source)
+    segment_modes = {}
+    for mode_name in raw_segment_modes:
+        if mode_name not in names:
+            raise ValueError(f"{fields.source}: {segment_fields.path(str(mode_name))} is not a mode listed in modes")
+        mode = _Fields(segment_fields.get(mode_name), segment_fields.path(mode_name), fields.source)
+        segment_modes[mode_name] = _mode_segment(mode, nyquist)
+    return segment_modes
+
+
+def _segment(fields: _Fields, names: Sequence[str], nyquist: float) -> Segment:
+    """One entry of ``segments``: duration, dropout, rolling-noise level and the modes sounding in it."""
+    duration = fields.number("duration", low=0.0, low_open=True, high=3600.0)
+    dropout = fields.get("dropout", False)
+    if not isinstance(dropout, bool):
+        raise fields.fail("dropout", "true or false", dropout)
+    level = fields.ramp("rolling_noise_rms", "linear", None, low=0.0, high=None)
+    segment_modes = _segment_modes(fields, names, nyquist)
+    fields.finish()
+    return Segment(duration, segment_modes, level, dropout)
+
+
+def _segments(top: _Fields, names: Sequence[str], nyquist: float) -> tuple[Segment, ...]:
+    """The ``segments`` list: non-empty, each segment validated against the scenario's mode ``names``."""
+    raw_segments = top.get("segments")
+    if not isinstance(raw_segments, list) or not raw_segments:
+        raise top.fail("segments", "a non-empty list", raw_segments)
+    return tuple(_segment(_Fields(raw, f"segments[{i}]", top.source), names, nyquist)
+                 for i, raw in enumerate(raw_segments))
+
+
+def _text(top: _Fields, key: str, default: str) -> str:
+    """An optional string field (``description``, ``topic``, ``layout_label``)."""
+    value = top.get(key, default)
+    if not isinstance(value, str):
+        raise top.fail(key, "a string", value)
+    return value
+
+
 def parse_scenario(node: Any, source: str = "scenario") -> Scenario:
     """Validate a scenario mapping (as loaded from YAML) into a :class:`Scenario`.
 
@@ -226,84 +340,17 @@ def parse_scenario(node: Any, source: str = "scenario") -> Scenario:
         One line naming the file, the field and its valid range.
     """
     top = _Fields(node, "", source)
-    name = top.get("name")
-    if not isinstance(name, str) or not name:
-        raise top.fail("name", "a non-empty string", name)
+    name = _scenario_name(top)
     sample_rate = top.number("sample_rate", 51200.0, low=1000.0, high=1e7)
     nyquist = sample_rate / 2
-    chunk_samples = top.get("chunk_samples", 1024)
-    if isinstance(chunk_samples, bool) or not isinstance(chunk_samples, int) or not 16 <= chunk_samples <= 2**20:
-        raise top.fail("chunk_samples", "an integer in [16, 1048576]", chunk_samples)
-    seed = top.get("seed", 0)
-    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
-        raise top.fail("seed", "an integer >= 0", seed)
-    rolling = _Fields(top.get("rolling_noise"), "rolling_noise", source)
-    order = rolling.get("order", 2)
-    if isinstance(order, bool) or not isinstance(order, int) or not 1 <= order <= 8:
-        raise rolling.fail("order", "an integer in [1, 8]", order)
-    rolling_noise = RollingNoise(
-        rms=rolling.number("rms", low=0.0),
-        corner_frequency=rolling.number("corner_frequency", low=1.0, high=nyquist, high_open=True),
-        order=order,
-    )
-    rolling.finish()
-    modes = []
-    raw_modes = top.get("modes", [])
-    if not isinstance(raw_modes, list):
-        raise top.fail("modes", "a list", raw_modes)
-    for i, raw in enumerate(raw_modes):
-        fields = _Fields(raw, f"modes[{i}]", source)
-        mode_name = fields.get("name")
-        if not isinstance(mode_name, str) or not _NAME.match(mode_name):
-            raise fields.fail("name", "a name of letters, digits and _ starting with a letter", mode_name)
-        harmonics = fields.get("harmonics", [])
-        if not isinstance(harmonics, list):
-            raise fields.fail("harmonics", "a list of relative amplitudes", harmonics)
-        modes.append(Mode(mode_name, tuple(fields.check(f"harmonics[{k}]", h, 0.0, 1.0)
-                                           for k, h in enumerate(harmonics))))
-        fields.finish()
-    names = [mode.name for mode in modes]
-    if len(set(names)) != len(names):
-        raise top.fail("modes", "modes with distinct names", names)
-    segments = []
-    raw_segments = top.get("segments")
-    if not isinstance(raw_segments, list) or not raw_segments:
-        raise top.fail("segments", "a non-empty list", raw_segments)
-    for i, raw in enumerate(raw_segments):
-        fields = _Fields(raw, f"segments[{i}]", source)
-        duration = fields.number("duration", low=0.0, low_open=True, high=3600.0)
-        dropout = fields.get("dropout", False)
-        if not isinstance(dropout, bool):
-            raise fields.fail("dropout", "true or false", dropout)
-        level = fields.ramp("rolling_noise_rms", "linear", None, low=0.0, high=None)
-        raw_segment_modes = fields.get("modes", {}) or {}
-        segment_fields = _Fields(raw_segment_modes, fields.path("modes"), source)
-        segment_modes = {}
-        for mode_name in raw_segment_modes:
-            if mode_name not in names:
-                raise ValueError(f"{source}: {segment_fields.path(str(mode_name))} is not a mode listed in modes")
-            mode = _Fields(segment_fields.get(mode_name), segment_fields.path(mode_name), source)
-            growth = mode.get("growth", "linear")
-            if growth not in ("linear", "exponential"):
-                raise mode.fail("growth", "linear or exponential", growth)
-            frequency = mode.ramp("frequency", "linear", low=0.0, high=nyquist, low_open=True, high_open=True)
-            amplitude = mode.ramp("amplitude", growth, low=0.0, high=1e5)
-            assert frequency is not None and amplitude is not None
-            segment_modes[mode_name] = ModeSegment(
-                frequency=frequency,
-                amplitude=amplitude,
-                modulation_depth=mode.number("modulation_depth", 0.0, low=0.0, high=1.0, high_open=True),
-                modulation_frequency=mode.number("modulation_frequency", 0.0, low=0.0, high=nyquist),
-            )
-            mode.finish()
-        fields.finish()
-        segments.append(Segment(duration, segment_modes, level, dropout))
-    description = top.get("description", "")
-    topic = top.get("topic", "vibration")
-    layout_label = top.get("layout_label", "samples")
-    for key, value in (("description", description), ("topic", topic), ("layout_label", layout_label)):
-        if not isinstance(value, str):
-            raise top.fail(key, "a string", value)
+    chunk_samples = top.integer("chunk_samples", 1024, low=16, high=2**20)
+    seed = top.integer("seed", 0, low=0)
+    rolling_noise = _rolling_noise(top, nyquist)
+    modes = _modes(top)
+    segments = _segments(top, [mode.name for mode in modes], nyquist)
+    description = _text(top, "description", "")
+    topic = _text(top, "topic", "vibration")
+    layout_label = _text(top, "layout_label", "samples")
     scenario = Scenario(
         name=name,
         start_time_ns=_start_time_ns(top),
@@ -313,8 +360,8 @@ def parse_scenario(node: Any, source: str = "scenario") -> Scenario:
         squeal_threshold=top.number("squeal_threshold", low=0.0, low_open=True),
         rolling_noise=rolling_noise,
         sensor_noise_rms=top.number("sensor_noise_rms", 0.0, low=0.0),
-        modes=tuple(modes),
-        segments=tuple(segments),
+        modes=modes,
+        segments=segments,
         description=description.strip(),
         topic=topic,
         layout_label=layout_label,
