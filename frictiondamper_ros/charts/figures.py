@@ -244,6 +244,43 @@ def _stick_slip_maximum(r: float, zeta: float) -> tuple[float, float]:
     return float(result.x), float(-result.fun)
 
 
+def _maximum_over_friction(r: np.ndarray, zeta: float) -> tuple[np.ndarray, list[str], list[str]]:
+    """e_d,max over the friction at each r (γ = 1), the regime and method of each, and the r where optimum() raised."""
+    e_max = np.full(r.size, np.nan)
+    methods = []
+    failed = []
+    for k, ri in enumerate(r):
+        try:
+            best = optimum(1.0, float(ri), float(zeta))
+        except (ArithmeticError, RuntimeError) as error:  # ClosedFormError, PeriodicOrbitNotFoundError
+            failed.append(f"{ri:.3g} ({type(error).__name__})")
+            _, e_max[k] = _stick_slip_maximum(float(ri), float(zeta))
+            methods.append("stick-slip, numerical (charts: bounded search on evaluate(), optimum() raised)")
+            continue
+        e_max[k] = best.e_d_max
+        methods.append(f"{best.regime}, {best.method}")
+    return e_max, methods, failed
+
+
+def _figure8_curves(label: str, color: int, r: np.ndarray, e_max: np.ndarray,
+                    methods: list[str]) -> tuple[list[Curve], list[Marker]]:
+    """The closed-form (solid) part of one ζ curve and, where the optimum is numerical, its dashed part and start."""
+    numerical = np.array([m.split(", ", 1)[-1].startswith("numerical") for m in methods])
+    closed = np.where(~numerical, e_max, np.nan)
+    curves = [Curve(label, r, closed, color=color, extra=tuple(methods))]
+    if not numerical.any():
+        return curves, []
+    first = int(np.argmax(numerical))
+    # The numerical part joins the closed-form part at the last closed-form point before it.
+    lo = max(first - 1, 0)
+    part = np.where(numerical | (np.arange(r.size) == lo), e_max, np.nan)
+    curves.append(Curve(f"{label}, optimum in stick-slip (numerical)", r[lo:], part[lo:], color=color, line="--",
+                        extra=tuple(methods[lo:]), legend=False))
+    start = Marker("start of the numerical optimum (stick-slip)", "point", x=float(r[first]), y=float(e_max[first]),
+                   color=-1, symbol="s")
+    return curves, [start]
+
+
 def figure8(points: int = 100, damping_ratios: Sequence[float] = FIGURE8_DAMPING) -> FigureData:
     """Fig. 8: maximum e_d over the friction versus r for several ζ (γ = 1), from
     :func:`~frictiondamper_ros.physics.optimum`.
@@ -260,34 +297,13 @@ def figure8(points: int = 100, damping_ratios: Sequence[float] = FIGURE8_DAMPING
     markers: list[Marker] = []
     notes: list[str] = []
     for index, zeta in enumerate(damping_ratios):
-        e_max = np.full(r.size, np.nan)
-        methods = []
-        failed = []
-        for k, ri in enumerate(r):
-            try:
-                best = optimum(1.0, float(ri), float(zeta))
-            except (ArithmeticError, RuntimeError) as error:  # ClosedFormError, PeriodicOrbitNotFoundError
-                failed.append(f"{ri:.3g} ({type(error).__name__})")
-                _, e_max[k] = _stick_slip_maximum(float(ri), float(zeta))
-                methods.append("stick-slip, numerical (charts: bounded search on evaluate(), optimum() raised)")
-                continue
-            e_max[k] = best.e_d_max
-            methods.append(f"{best.regime}, {best.method}")
+        e_max, methods, failed = _maximum_over_friction(r, zeta)
         if failed:
             notes.append(f"ζ = {zeta:g}: optimum() raised at r = {', '.join(failed)}; a bounded search on evaluate() "
                          "stands in there")
-        numerical = np.array([m.split(", ", 1)[-1].startswith("numerical") for m in methods])
-        closed = np.where(~numerical, e_max, np.nan)
-        curves.append(Curve(f"ζ = {zeta:g}", r, closed, color=index, extra=tuple(methods)))
-        if numerical.any():
-            first = int(np.argmax(numerical))
-            # The numerical part joins the closed-form part at the last closed-form point before it.
-            lo = max(first - 1, 0)
-            part = np.where(numerical | (np.arange(r.size) == lo), e_max, np.nan)
-            curves.append(Curve(f"ζ = {zeta:g}, optimum in stick-slip (numerical)", r[lo:], part[lo:],
-                                color=index, line="--", extra=tuple(methods[lo:]), legend=False))
-            markers.append(Marker("start of the numerical optimum (stick-slip)", "point", x=float(r[first]),
-                                  y=float(e_max[first]), color=-1, symbol="s"))
+        zeta_curves, zeta_markers = _figure8_curves(f"ζ = {zeta:g}", index, r, e_max, methods)
+        curves += zeta_curves
+        markers += zeta_markers
     reference = optimum(1.0, 0.0, 0.0)
     markers.append(Marker(f"4/π = {reference.e_d_max:.4f} (Eq. 24, r = 0)", "hline", y=reference.e_d_max,
                           color=-1))
@@ -314,6 +330,109 @@ def figure8(points: int = 100, damping_ratios: Sequence[float] = FIGURE8_DAMPING
 FIGURE9_GAMMAS = (0.7, 0.5)
 
 
+def _band_top(first) -> float:
+    """End of the uncertain band: the end of the sliding branch (f_r,th / γ) or full stick, whichever comes first."""
+    return min(first.sliding_branch_threshold, first.full_stick_threshold)
+
+
+def _figure9_frictions(first, points: int) -> np.ndarray:
+    """The f_s of one panel: up to f_s2, across the uncertain band (both sides of f_s1), clustered towards stick."""
+    f_s2, f_s1 = first.friction_threshold, first.stick_slip_threshold
+    band_top = _band_top(first)
+    n = max(points // 3, 5)
+    if f_s1 is None or f_s1 >= band_top:
+        in_band = np.linspace(f_s2, band_top, n)
+    else:  # both sides of the paper's f_s1 sampled (the part past it is narrow: 0.7557 to 0.7672 at γ = 0.7)
+        in_band = np.concatenate([np.linspace(f_s2, f_s1, n), np.linspace(f_s1, band_top, max(n // 2, 7))])
+    return np.unique(np.concatenate([
+        np.linspace(0.0, f_s2, n)[1:], in_band, _clustered(band_top, 1.0 - 1e-6, n),
+    ]))
+
+
+def _figure9_branches(frictions: np.ndarray, gamma: float, panel: int) -> list[Curve]:
+    """evaluate() over ``frictions`` split by regime: sliding, both branches of the uncertain band, stick-slip."""
+    results = evaluate_frictions(frictions, gamma)
+    sliding = [(f, e) for f, e in zip(frictions, results, strict=True) if e.regime == "sliding"]
+    band = [(f, e) for f, e in zip(frictions, results, strict=True) if e.regime == "uncertain"]
+    stick = [(f, e) for f, e in zip(frictions, results, strict=True) if e.regime in ("stick-slip", "stuck")]
+    return [
+        Curve("continuous sliding", np.array([f for f, _ in sliding]), np.array([e.e_d for _, e in sliding]),
+              panel=panel, color=0, extra=("sliding",) * len(sliding)),
+        Curve("uncertain band, upper: continuous sliding (dynamic arrest)", np.array([f for f, _ in band]),
+              np.array([e.sliding.e_d for _, e in band]), panel=panel, color=0, line="--",
+              extra=tuple(f"uncertain: {e.sliding.regime}" for _, e in band)),
+        Curve("uncertain band, lower: stick-slip (static arrest)", np.array([f for f, _ in band]),
+              np.array([e.stick_slip.e_d for _, e in band]), panel=panel, color=1, line="--",
+              extra=tuple(f"uncertain: {e.stick_slip.regime}" for _, e in band)),
+        Curve("stick-slip", np.array([f for f, _ in stick]), np.array([e.e_d for _, e in stick]), panel=panel,
+              color=1, extra=tuple(e.regime for _, e in stick)),
+    ]
+
+
+def _figure9_orbits_kept_sliding(gamma: float, f_s1: float | None, band_top: float, panel: int) -> list[Curve]:
+    """Past f_s1, where only a damper already sliding keeps sliding: the simulator started on that orbit stays there."""
+    if f_s1 is None or not band_top > f_s1:
+        return []
+    sim_f = np.linspace(f_s1, band_top, 4)[1:-1]
+    orbits = []
+    for f in sim_f:
+        start = spring_mass_damper.sliding_solution(gamma * f, 0.0, 0.0)
+        orbits.append(periodic_orbit(OperatingPoint(float(f), gamma=gamma), arrest="dynamic",
+                                     x0=start.x1, v0=math.cos(start.tau1), tau0=start.tau1))
+    return [Curve("exact simulator, dynamic arrest, started on the sliding orbit", sim_f,
+                  np.array([o.e_d for o in orbits]), panel=panel, color=0, line="", marker="o",
+                  extra=tuple(o.regime for o in orbits))]
+
+
+def _figure9_orbits_from_rest(gamma: float, simulator_points: int, panel: int) -> list[Curve]:
+    """Exact simulator: the periodic orbits reached from rest under each arrest rule (static, dynamic)."""
+    sim_f = np.linspace(0.1, 0.95, check_points(simulator_points, minimum=2))
+    curves = []
+    for arrest, symbol, color in (("static", "v", 1), ("dynamic", "^", 0)):
+        orbits = [periodic_orbit(OperatingPoint(float(f), gamma=gamma), arrest=arrest) for f in sim_f]
+        curves.append(Curve(f"exact simulator from rest, {arrest} arrest", sim_f,
+                            np.array([o.e_d for o in orbits]), panel=panel, color=color, line="", marker=symbol,
+                            extra=tuple(o.regime for o in orbits)))
+    return curves
+
+
+def _figure9_markers(first, gamma: float, panel: int) -> list[Marker]:
+    """f_s2 and e_d there (Eqs. A.8, A.9), the sliding optimum, f_s1, the end of the sliding branch, full stick."""
+    f_s2, f_s1 = first.friction_threshold, first.stick_slip_threshold
+    band_top = _band_top(first)
+    e_s2 = moving_base.energy_at_sliding_threshold(gamma)
+    f_opt = moving_base.OPTIMUM_FRICTION / gamma
+    markers = [
+        Marker(f"f_s2 = {f_s2:.4f} (Eq. A.8)", "vline", x=f_s2, panel=panel, color=2),
+        Marker(f"e_d(f_s2) = {e_s2:.4f} (Eq. A.9)", "point", x=f_s2, y=e_s2, panel=panel, color=2, symbol="D"),
+        Marker(f"sliding optimum f_s = {f_opt:.4f}, e_d = 4/π (Eqs. 23, 24)", "point", x=f_opt,
+               y=moving_base.MAX_ENERGY, panel=panel, color=3, symbol="*"),
+    ]
+    if f_s1 is not None:
+        markers.append(Marker(f"f_s1 = {f_s1:.4f} (Eq. A.5)", "vline", x=f_s1, panel=panel, color=4))
+    if band_top < first.full_stick_threshold:
+        markers.append(Marker(f"end of the sliding branch f_s = f_r,th / γ = {band_top:.4f} (Eq. 8)", "vline",
+                              x=band_top, panel=panel, color=0))
+    stuck = evaluate_frictions(np.array([1.0]), gamma)[0]
+    markers.append(Marker(f"full stick, f_s ≥ 1: e_d = {stuck.e_d:g} ({stuck.regime})", "point", x=1.0,
+                          y=stuck.e_d, panel=panel, color=-1, symbol="s"))
+    return markers
+
+
+def _figure9_panel(gamma: float, panel: int, points: int,
+                   simulator_points: int) -> tuple[list[Curve], list[Marker], Panel]:
+    """Curves, markers and axes of the panel at γ = μd/μs."""
+    first = evaluate_frictions(np.array([0.5]), gamma)[0]
+    curves = [
+        *_figure9_branches(_figure9_frictions(first, points), gamma, panel),
+        *_figure9_orbits_kept_sliding(gamma, first.stick_slip_threshold, _band_top(first), panel),
+        *_figure9_orbits_from_rest(gamma, simulator_points, panel),
+    ]
+    axes = Panel(f"γ = μd/μs = {gamma:g}", F_S_LABEL, E_D_LABEL, x_limits=(0.0, 1.02), y_limits=(0.0, 1.4),
+                 legend_location="outside")
+    return curves, _figure9_markers(first, gamma, panel), axes
+
+
 def figure9(points: int = 301, gammas: Sequence[float] = FIGURE9_GAMMAS, simulator_points: int = 8) -> FigureData:
     """Fig. 9: e_d versus f_s for r = 0 and μd/μs = γ, with both branches over the uncertain band.
 
@@ -336,70 +455,10 @@ def figure9(points: int = 301, gammas: Sequence[float] = FIGURE9_GAMMAS, simulat
     markers: list[Marker] = []
     panels = []
     for panel, gamma in enumerate(gammas):
-        first = evaluate_frictions(np.array([0.5]), gamma)[0]
-        f_s2, f_s1 = first.friction_threshold, first.stick_slip_threshold
-        band_top = min(first.sliding_branch_threshold, first.full_stick_threshold)
-        n = max(points // 3, 5)
-        if f_s1 is None or f_s1 >= band_top:
-            in_band = np.linspace(f_s2, band_top, n)
-        else:  # both sides of the paper's f_s1 sampled (the part past it is narrow: 0.7557 to 0.7672 at γ = 0.7)
-            in_band = np.concatenate([np.linspace(f_s2, f_s1, n), np.linspace(f_s1, band_top, max(n // 2, 7))])
-        frictions = np.unique(np.concatenate([
-            np.linspace(0.0, f_s2, n)[1:], in_band, _clustered(band_top, 1.0 - 1e-6, n),
-        ]))
-        results = evaluate_frictions(frictions, gamma)
-        sliding = [(f, e) for f, e in zip(frictions, results, strict=True) if e.regime == "sliding"]
-        band = [(f, e) for f, e in zip(frictions, results, strict=True) if e.regime == "uncertain"]
-        stick = [(f, e) for f, e in zip(frictions, results, strict=True) if e.regime in ("stick-slip", "stuck")]
-        curves += [
-            Curve("continuous sliding", np.array([f for f, _ in sliding]), np.array([e.e_d for _, e in sliding]),
-                  panel=panel, color=0, extra=("sliding",) * len(sliding)),
-            Curve("uncertain band, upper: continuous sliding (dynamic arrest)", np.array([f for f, _ in band]),
-                  np.array([e.sliding.e_d for _, e in band]), panel=panel, color=0, line="--",
-                  extra=tuple(f"uncertain: {e.sliding.regime}" for _, e in band)),
-            Curve("uncertain band, lower: stick-slip (static arrest)", np.array([f for f, _ in band]),
-                  np.array([e.stick_slip.e_d for _, e in band]), panel=panel, color=1, line="--",
-                  extra=tuple(f"uncertain: {e.stick_slip.regime}" for _, e in band)),
-            Curve("stick-slip", np.array([f for f, _ in stick]), np.array([e.e_d for _, e in stick]), panel=panel,
-                  color=1, extra=tuple(e.regime for _, e in stick)),
-        ]
-        # Past f_s1 the sliding branch is reached only by a damper already sliding: the exact simulator, started on
-        # the sliding orbit under dynamic arrest, stays on it.
-        if f_s1 is not None and band_top > f_s1:
-            sim_f = np.linspace(f_s1, band_top, 4)[1:-1]
-            orbits = []
-            for f in sim_f:
-                start = spring_mass_damper.sliding_solution(gamma * f, 0.0, 0.0)
-                orbits.append(periodic_orbit(OperatingPoint(float(f), gamma=gamma), arrest="dynamic",
-                                             x0=start.x1, v0=math.cos(start.tau1), tau0=start.tau1))
-            curves.append(Curve("exact simulator, dynamic arrest, started on the sliding orbit", sim_f,
-                                np.array([o.e_d for o in orbits]), panel=panel, color=0, line="", marker="o",
-                                extra=tuple(o.regime for o in orbits)))
-        # Exact simulator: periodic orbits reached from rest under each arrest rule.
-        sim_f = np.linspace(0.1, 0.95, check_points(simulator_points, minimum=2))
-        for arrest, symbol, color in (("static", "v", 1), ("dynamic", "^", 0)):
-            orbits = [periodic_orbit(OperatingPoint(float(f), gamma=gamma), arrest=arrest) for f in sim_f]
-            curves.append(Curve(f"exact simulator from rest, {arrest} arrest", sim_f,
-                                np.array([o.e_d for o in orbits]), panel=panel, color=color, line="", marker=symbol,
-                                extra=tuple(o.regime for o in orbits)))
-        e_s2 = moving_base.energy_at_sliding_threshold(gamma)
-        f_opt = moving_base.OPTIMUM_FRICTION / gamma
-        markers += [
-            Marker(f"f_s2 = {f_s2:.4f} (Eq. A.8)", "vline", x=f_s2, panel=panel, color=2),
-            Marker(f"e_d(f_s2) = {e_s2:.4f} (Eq. A.9)", "point", x=f_s2, y=e_s2, panel=panel, color=2, symbol="D"),
-            Marker(f"sliding optimum f_s = {f_opt:.4f}, e_d = 4/π (Eqs. 23, 24)", "point", x=f_opt,
-                   y=moving_base.MAX_ENERGY, panel=panel, color=3, symbol="*"),
-        ]
-        if f_s1 is not None:
-            markers.append(Marker(f"f_s1 = {f_s1:.4f} (Eq. A.5)", "vline", x=f_s1, panel=panel, color=4))
-        if band_top < first.full_stick_threshold:
-            markers.append(Marker(f"end of the sliding branch f_s = f_r,th / γ = {band_top:.4f} (Eq. 8)", "vline",
-                                  x=band_top, panel=panel, color=0))
-        stuck = evaluate_frictions(np.array([1.0]), gamma)[0]
-        markers.append(Marker(f"full stick, f_s ≥ 1: e_d = {stuck.e_d:g} ({stuck.regime})", "point", x=1.0,
-                              y=stuck.e_d, panel=panel, color=-1, symbol="s"))
-        panels.append(Panel(f"γ = μd/μs = {gamma:g}", F_S_LABEL, E_D_LABEL, x_limits=(0.0, 1.02),
-                            y_limits=(0.0, 1.4), legend_location="outside"))
+        panel_curves, panel_markers, axes = _figure9_panel(gamma, panel, points, simulator_points)
+        curves += panel_curves
+        markers += panel_markers
+        panels.append(axes)
     return FigureData(
         key="fig9",
         title="Fig. 9 — static ≠ dynamic friction (r = 0): two branches in the uncertain band from f_s2",
@@ -422,6 +481,46 @@ FIGURE10_DAMPING = (0.0, 0.1, 0.5)
 FIGURE10_FRICTIONS = (0.1, 0.2, 0.3, 0.4)
 
 
+def _sliding_multipliers(friction: float, zeta: float, r: np.ndarray) -> tuple[np.ndarray, list[str]]:
+    """|λ1|, |λ2| of the sliding periodic orbit at each r (NaN where there is none) and the regime found there."""
+    moduli = np.full((r.size, 2), np.nan)
+    kinds = []
+    for k, ri in enumerate(r):
+        try:
+            orbit = periodic_orbit(OperatingPoint(friction, r=float(ri), zeta=zeta))
+        except PeriodicOrbitNotFoundError:
+            kinds.append("not found")
+            continue
+        kinds.append(orbit.regime)
+        if orbit.regime == "sliding":
+            moduli[k] = np.abs(orbit.floquet_multipliers)
+    return moduli, kinds
+
+
+def _figure10_pair(friction: float, zeta: float, color: int, panel: int,
+                   points: int) -> tuple[list[Curve], list[Marker], list[str]]:
+    """The |λ1| and |λ2| curves at (f_r, ζ) up to the end of continuous sliding, that end marked, and the notes."""
+    end = _stop_ratio(lambda r: spring_mass_damper.friction_threshold(r, zeta), friction, R_MAX)
+    if end == 0.0:
+        return [], [], [f"ζ = {zeta:g}, f_r = {friction:g}: no continuous sliding at r = 0"]
+    # Exactly at the threshold the sliding orbit grazes the stick condition (zero-length stick phase):
+    # the last abscissa stays a hair inside continuous sliding.
+    r = _clustered(0.0, end if end == R_MAX else end * (1.0 - 1e-9), points)
+    moduli, kinds = _sliding_multipliers(friction, zeta, r)
+    missing = [f"{ri:.4g}" for ri, kind in zip(r, kinds, strict=True) if kind != "sliding"]
+    notes = [f"ζ = {zeta:g}, f_r = {friction:g}: no sliding orbit at r = {', '.join(missing)}"] if missing else []
+    complex_pair = np.isclose(moduli[:, 0], moduli[:, 1], rtol=1e-9, atol=0.0)
+    extra = tuple("complex pair" if c else kind for c, kind in zip(complex_pair, kinds, strict=True))
+    curves = [
+        Curve(f"f_r = {friction:g}: |λ1|", r, moduli[:, 0], panel=panel, color=color, extra=extra),
+        Curve(f"f_r = {friction:g}: |λ2|", r, moduli[:, 1], panel=panel, color=color, line="--", extra=extra,
+              legend=False),
+    ]
+    markers = [Marker("end of continuous sliding (f_r = f_r,th, Eq. 38)", "point", x=end, y=moduli[-1, 0],
+                      panel=panel, color=-1, symbol="x")] if end < R_MAX else []
+    return curves, markers, notes
+
+
 def figure10(
     points: int = 60, damping_ratios: Sequence[float] = FIGURE10_DAMPING,
     frictions: Sequence[float] = FIGURE10_FRICTIONS,
@@ -441,35 +540,10 @@ def figure10(
     notes = []
     for panel, zeta in enumerate(damping_ratios):
         for index, friction in enumerate(frictions):
-            end = _stop_ratio(lambda r, z=zeta: spring_mass_damper.friction_threshold(r, z), friction, R_MAX)
-            if end == 0.0:
-                notes.append(f"ζ = {zeta:g}, f_r = {friction:g}: no continuous sliding at r = 0")
-                continue
-            # Exactly at the threshold the sliding orbit grazes the stick condition (zero-length stick phase):
-            # the last abscissa stays a hair inside continuous sliding.
-            r = _clustered(0.0, end if end == R_MAX else end * (1.0 - 1e-9), points)
-            moduli = np.full((r.size, 2), np.nan)
-            kinds = []
-            for k, ri in enumerate(r):
-                try:
-                    orbit = periodic_orbit(OperatingPoint(friction, r=float(ri), zeta=zeta))
-                except PeriodicOrbitNotFoundError:
-                    kinds.append("not found")
-                    continue
-                kinds.append(orbit.regime)
-                if orbit.regime == "sliding":
-                    moduli[k] = np.abs(orbit.floquet_multipliers)
-            missing = [f"{ri:.4g}" for ri, kind in zip(r, kinds, strict=True) if kind != "sliding"]
-            if missing:
-                notes.append(f"ζ = {zeta:g}, f_r = {friction:g}: no sliding orbit at r = {', '.join(missing)}")
-            complex_pair = np.isclose(moduli[:, 0], moduli[:, 1], rtol=1e-9, atol=0.0)
-            extra = tuple("complex pair" if c else kind for c, kind in zip(complex_pair, kinds, strict=True))
-            curves.append(Curve(f"f_r = {friction:g}: |λ1|", r, moduli[:, 0], panel=panel, color=index, extra=extra))
-            curves.append(Curve(f"f_r = {friction:g}: |λ2|", r, moduli[:, 1], panel=panel, color=index, line="--",
-                                extra=extra, legend=False))
-            if end < R_MAX:
-                markers.append(Marker("end of continuous sliding (f_r = f_r,th, Eq. 38)", "point", x=end,
-                                      y=moduli[-1, 0], panel=panel, color=-1, symbol="x"))
+            pair_curves, pair_markers, pair_notes = _figure10_pair(friction, zeta, index, panel, points)
+            curves += pair_curves
+            markers += pair_markers
+            notes += pair_notes
         panels.append(Panel(f"ζ = {zeta:g}", R_LABEL, "Floquet multiplier norm |λ| (solid λ1, dashed λ2)",
                             x_limits=(0.0, 1.0), y_limits=(0.0, 1.05), legend_location="lower left"))
     return FigureData(
