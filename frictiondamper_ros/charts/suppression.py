@@ -111,6 +111,62 @@ def _reference_system():
     return CoupledSystem(REFERENCE_WHEEL, REFERENCE_EXCITATION, REFERENCE_RING, 100.0)
 
 
+def _grid_points(points: int | None, coarse: bool) -> int:
+    """Normal forces on the log grid: ``points`` (an integer >= 3), else 41 (coarse 9)."""
+    count = points if points is not None else (9 if coarse else 41)
+    if isinstance(count, bool) or not isinstance(count, int) or count < 3:
+        raise ValueError(f"points must be an integer in [3, inf), got {count!r}")
+    return count
+
+
+def _balance_curves(results: list) -> tuple[np.ndarray, np.ndarray, list[Curve]]:
+    """The energy balance over N: forces, catch amplitudes and the X_res, catch and saturated-squeal curves."""
+    forces = np.array([p.normal_force for p in results])
+    finite = np.vectorize(lambda x: x if x is not None and math.isfinite(x) else math.nan)
+    residual = finite([p.residual_amplitude for p in results])
+    catch = finite([p.catch_amplitude for p in results])
+    saturated = finite(np.array([p.saturated_amplitude for p in results], dtype=object))
+    regimes = tuple(p.cycles[0].regime if p.cycles else "" for p in results)
+    curves = [
+        Curve("X_res(N): squeal from onset settles (balance)", forces, residual, color=0, extra=regimes),
+        Curve("catch amplitude: largest squeal N still catches", forces, catch, color=3, line="--"),
+        Curve("saturated squeal (above the catch amplitude)", forces, saturated, color=1),
+    ]
+    return forces, catch, curves
+
+
+def _simulated_curve(simulated: list[SimulatedResidual]) -> list[Curve]:
+    """The squeals simulated from onset as points, each with its deviation from the balance (none if none)."""
+    if not simulated:
+        return []
+    return [Curve("X_res simulated from onset", [s.normal_force for s in simulated],
+                  [s.amplitude for s in simulated], color=0, line="", marker="o",
+                  extra=tuple(f"simulated / predicted − 1 = {s.amplitude / s.predicted - 1:+.4f}, "
+                              f"cycle spread {s.spread:.4f}" for s in simulated))]
+
+
+def _reference_lines(free: float, minimum_force: float, forces: np.ndarray, catch: np.ndarray) -> list[Marker]:
+    """The bare-wheel squeal, the actuator's minimum force and the force from which N catches any squeal."""
+    markers = [Marker(f"bare-wheel squeal X = {free:.4g} m", "hline", y=free, color=-1),
+               Marker(f"actuator minimum force N_min = {minimum_force:.4g} N", "vline", x=minimum_force, color=2)]
+    if np.isfinite(catch).any():
+        fold = float(forces[np.flatnonzero(np.isfinite(catch))[-1]])
+        markers.append(Marker(f"N ≥ {fold:.4g} N catches any squeal", "vline", x=fold, color=3))
+    return markers
+
+
+def _suppression_panel(system) -> Panel:
+    """The map's log-log axes, titled with the wheel, its self-excitation and the ring."""
+    wheel, ring = system.wheel, system.damper
+    return Panel(f"wheel {wheel.natural_frequency:g} Hz, M = {wheel.modal_mass:g} kg, ζ_w = "
+                 f"{wheel.damping_ratio:g}, ζ_n = {system.excitation.negative_damping_ratio:g}, v_s = "
+                 f"{system.excitation.saturation_velocity:g} m/s;\nring m = {ring.mass:g} kg, fn = "
+                 f"{ring.natural_frequency:g} Hz, μs = {ring.static_friction_coefficient:g}, μd = "
+                 f"{ring.dynamic_friction_coefficient:g}", "normal force N [N]",
+                 "wheel displacement amplitude X [m]", x_limits=SUPPRESSION_FORCES, legend_location="outside",
+                 x_scale="log", y_scale="log")
+
+
 def suppression_map(system=None, *, minimum_force: float = 100.0, coarse: bool = False, points: int | None = None,
                     simulated_forces: Sequence[float] | None = None) -> FigureData:
     """The suppression map (key ``suppression``) of ``system`` (default: the reference wheel and ring).
@@ -133,52 +189,21 @@ def suppression_map(system=None, *, minimum_force: float = 100.0, coarse: bool =
     from frictiondamper_ros.physics.coupled import free_squeal_amplitude, suppression_condition
 
     system = _reference_system() if system is None else system
-    count = points if points is not None else (9 if coarse else 41)
-    if isinstance(count, bool) or not isinstance(count, int) or count < 3:
-        raise ValueError(f"points must be an integer in [3, inf), got {count!r}")
+    count = _grid_points(points, coarse)
     chosen = simulated_forces if simulated_forces is not None else (
         SIMULATED_FORCES_COARSE if coarse else SIMULATED_FORCES)
-    results = _points(system, np.geomspace(*SUPPRESSION_FORCES, count))
-    forces = np.array([p.normal_force for p in results])
-    finite = np.vectorize(lambda x: x if x is not None and math.isfinite(x) else math.nan)
-    residual = finite([p.residual_amplitude for p in results])
-    catch = finite([p.catch_amplitude for p in results])
-    saturated = finite(np.array([p.saturated_amplitude for p in results], dtype=object))
-    regimes = tuple(p.cycles[0].regime if p.cycles else "" for p in results)
-    curves = [
-        Curve("X_res(N): squeal from onset settles (balance)", forces, residual, color=0, extra=regimes),
-        Curve("catch amplitude: largest squeal N still catches", forces, catch, color=3, line="--"),
-        Curve("saturated squeal (above the catch amplitude)", forces, saturated, color=1),
-    ]
-    simulated = simulate_residuals(system, [float(n) for n in chosen])
-    if simulated:
-        curves.append(Curve("X_res simulated from onset", [s.normal_force for s in simulated],
-                            [s.amplitude for s in simulated], color=0, line="", marker="o",
-                            extra=tuple(f"simulated / predicted − 1 = {s.amplitude / s.predicted - 1:+.4f}, "
-                                        f"cycle spread {s.spread:.4f}" for s in simulated)))
+    forces, catch, curves = _balance_curves(_points(system, np.geomspace(*SUPPRESSION_FORCES, count)))
+    curves += _simulated_curve(simulate_residuals(system, [float(n) for n in chosen]))
     condition = suppression_condition(system, minimum_force)
     free = free_squeal_amplitude(system)
     path, end = _tracking(system, condition, free)
     curves.append(path)
-    markers = [end, Marker(f"bare-wheel squeal X = {free:.4g} m", "hline", y=free, color=-1),
-               Marker(f"actuator minimum force N_min = {minimum_force:.4g} N", "vline", x=minimum_force, color=2)]
-    if np.isfinite(catch).any():
-        fold = float(forces[np.flatnonzero(np.isfinite(catch))[-1]])
-        markers.append(Marker(f"N ≥ {fold:.4g} N catches any squeal", "vline", x=fold,
-                              color=3))
-    wheel, ring = system.wheel, system.damper
     return FigureData(
         key="suppression",
         title="Suppression map — where a squeal settles under a normal force, and what tracking N_opt(X) does",
-        panels=(Panel(f"wheel {wheel.natural_frequency:g} Hz, M = {wheel.modal_mass:g} kg, ζ_w = "
-                      f"{wheel.damping_ratio:g}, ζ_n = {system.excitation.negative_damping_ratio:g}, v_s = "
-                      f"{system.excitation.saturation_velocity:g} m/s;\nring m = {ring.mass:g} kg, fn = "
-                      f"{ring.natural_frequency:g} Hz, μs = {ring.static_friction_coefficient:g}, μd = "
-                      f"{ring.dynamic_friction_coefficient:g}", "normal force N [N]",
-                      "wheel displacement amplitude X [m]", x_limits=SUPPRESSION_FORCES, legend_location="outside",
-                      x_scale="log", y_scale="log"),),
+        panels=(_suppression_panel(system),),
         curves=tuple(curves),
-        markers=tuple(markers),
+        markers=(end, *_reference_lines(free, minimum_force, forces, catch)),
         x_name="normal_force [N]",
         y_name="amplitude [m]",
         extra_name="regime_or_note",
