@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from typing import NamedTuple
 
 import numpy as np
 
@@ -19,7 +20,22 @@ from frictiondamper_ros.charts.figure_data import (
     check_points,
 )
 from frictiondamper_ros.charts.figures import evaluate_frictions
-from frictiondamper_ros.physics import optimum
+from frictiondamper_ros.physics import Optimum, optimum
+
+#: The time series drawn: (panel, label, key of the window record, colour, line style).
+TIMESERIES_CURVES = (
+    (0, "mode 0 frequency", "mode0.frequency [Hz]", 0, "-"),
+    (0, "mode 1 frequency", "mode1.frequency [Hz]", 1, "--"),
+    (1, "mode 0 displacement amplitude X0", "mode0.displacement_amplitude [m]", 0, "-"),
+    (2, "predicted power P", "power [W]", 0, "-"),
+    (2, "maximum power (at the optimal normal force)", "max_power [W]", 3, "--"),
+    (3, "optimal normal force", "optimal_normal_force [N]", 0, "-"),
+    (3, "continuous sliding below", "sliding_onset_normal_force [N]", 1, ":"),
+    (3, "full stick above", "full_stick_normal_force [N]", 7, ":"),
+)
+#: Window values an operating point needs.
+OPERATING_POINT_KEYS = ("frequency_ratio", "damping_ratio", "friction_ratio", "normalized_friction",
+                        "normalized_energy")
 
 
 def _value(record, key: str) -> float:
@@ -32,6 +48,44 @@ def _value(record, key: str) -> float:
 def _predicted(record) -> bool:
     """A squeal window with a damper prediction (what the node publishes on the numeric topics)."""
     return record.values.get("squeal") == "true" and "power [W]" in record.values
+
+
+def _holes(t: np.ndarray) -> np.ndarray:
+    """Where windows are missing (a gap over 1.5 median steps): the indices at which the lines break."""
+    step = float(np.median(np.diff(t))) if t.size > 2 else math.inf
+    return np.flatnonzero(np.diff(t) > 1.5 * step) + 1
+
+
+def _timeseries_curves(windows: list) -> list[Curve]:
+    """One curve per series of :data:`TIMESERIES_CURVES` with a value, NaN outside squeal and across holes."""
+    origin = windows[0].stamp_ns if windows else 0
+    t = np.array([(r.stamp_ns - origin) / 1e9 for r in windows])
+    squeal = np.array([_predicted(r) for r in windows], dtype=bool)
+    regimes = tuple(r.values.get("regime", "") if _predicted(r) else "" for r in windows)
+    # Where windows are missing (a dropout, a rejected stretch) the lines break instead of bridging the hole.
+    holes = _holes(t)
+    t_broken = np.insert(t, holes, np.nan)
+    regimes_broken = tuple(np.insert(np.array(regimes, dtype=object), holes, "").tolist())
+    curves = []
+    for panel, label, key, color, line in TIMESERIES_CURVES:
+        y = np.where(squeal, np.array([_value(r, key) for r in windows]), np.nan)
+        if np.isfinite(y).any():
+            curves.append(Curve(f"{label} [{key.rsplit('[', 1)[-1]}", t_broken, np.insert(y, holes, np.nan),
+                                panel=panel, color=color, line=line, marker="." if line == "-" else "",
+                                extra=regimes_broken))
+    return curves
+
+
+def _timeseries_panels() -> tuple[Panel, ...]:
+    """Frequency, amplitude, power and normal force over time, each with its legend outside."""
+    x_label = "time since the first window t [s]"
+    return (
+        Panel("squeal frequency", x_label, "frequency f [Hz]", legend_location="outside"),
+        Panel("wheel vibration amplitude at the damper", x_label, "displacement amplitude X0 [m]",
+              legend_location="outside"),
+        Panel("dissipated power", x_label, "power P [W]", legend_location="outside"),
+        Panel("normal force", x_label, "normal force N [N]", legend_location="outside"),
+    )
 
 
 def report_timeseries(records: Sequence, title: str = "") -> FigureData:
@@ -47,50 +101,13 @@ def report_timeseries(records: Sequence, title: str = "") -> FigureData:
         Figure title suffix (e.g. the bag's name).
     """
     windows = [r for r in records if r.values.get("kind", "window") == "window"]
-    origin = windows[0].stamp_ns if windows else 0
-    t = np.array([(r.stamp_ns - origin) / 1e9 for r in windows])
-    squeal = np.array([_predicted(r) for r in windows], dtype=bool)
-
-    def series(key: str) -> np.ndarray:
-        return np.where(squeal, np.array([_value(r, key) for r in windows]), np.nan)
-
-    regimes = tuple(r.values.get("regime", "") if _predicted(r) else "" for r in windows)
-    spec = (
-        (0, "mode 0 frequency", "mode0.frequency [Hz]", 0, "-"),
-        (0, "mode 1 frequency", "mode1.frequency [Hz]", 1, "--"),
-        (1, "mode 0 displacement amplitude X0", "mode0.displacement_amplitude [m]", 0, "-"),
-        (2, "predicted power P", "power [W]", 0, "-"),
-        (2, "maximum power (at the optimal normal force)", "max_power [W]", 3, "--"),
-        (3, "optimal normal force", "optimal_normal_force [N]", 0, "-"),
-        (3, "continuous sliding below", "sliding_onset_normal_force [N]", 1, ":"),
-        (3, "full stick above", "full_stick_normal_force [N]", 7, ":"),
-    )
-    # Where windows are missing (a dropout, a rejected stretch) the lines break instead of bridging the hole.
-    step = float(np.median(np.diff(t))) if t.size > 2 else math.inf
-    holes = np.flatnonzero(np.diff(t) > 1.5 * step) + 1
-    t_broken = np.insert(t, holes, np.nan)
-    regimes_broken = tuple(np.insert(np.array(regimes, dtype=object), holes, "").tolist())
-    curves = []
-    for panel, label, key, color, line in spec:
-        y = series(key)
-        if np.isfinite(y).any():
-            curves.append(Curve(f"{label} [{key.rsplit('[', 1)[-1]}", t_broken, np.insert(y, holes, np.nan),
-                                panel=panel, color=color, line=line, marker="." if line == "-" else "",
-                                extra=regimes_broken))
-    x_label = "time since the first window t [s]"
-    panels = (
-        Panel("squeal frequency", x_label, "frequency f [Hz]", legend_location="outside"),
-        Panel("wheel vibration amplitude at the damper", x_label, "displacement amplitude X0 [m]",
-              legend_location="outside"),
-        Panel("dissipated power", x_label, "power P [W]", legend_location="outside"),
-        Panel("normal force", x_label, "normal force N [N]", legend_location="outside"),
-    )
-    notes = () if squeal.any() else ("no squeal window with a damper prediction",)
+    squealing = any(_predicted(r) for r in windows)
+    notes = () if squealing else ("no squeal window with a damper prediction",)
     return FigureData(
         key="report_timeseries",
         title="Squeal and predicted damper dissipation" + (f" — {title}" if title else ""),
-        panels=panels,
-        curves=tuple(curves),
+        panels=_timeseries_panels(),
+        curves=tuple(_timeseries_curves(windows)),
         x_name="t [s]",
         y_name="value [unit in the curve name]",
         extra_name="regime",
@@ -98,6 +115,65 @@ def report_timeseries(records: Sequence, title: str = "") -> FigureData:
         layout=(4, 1),
         notes=notes,
     )
+
+
+class _WindowGroup(NamedTuple):
+    """The squeal windows of one wheel mode, at their median r, ζ, γ, with the optimum and full stick there."""
+
+    windows: list
+    r: float
+    zeta: float
+    gamma: float
+    best: Optimum
+    full_stick: float
+
+
+def _mode_groups(predicted: list) -> list[list]:
+    """One group per squealing mode: sorted by r, a new group where r jumps by more than 2 %."""
+    groups: list[list] = []
+    for record in sorted(predicted, key=lambda g: _value(g, "frequency_ratio")):
+        r = _value(record, "frequency_ratio")
+        if groups and r <= 1.02 * _value(groups[-1][-1], "frequency_ratio") + 1e-3:
+            groups[-1].append(record)
+        else:
+            groups.append([record])
+    return groups
+
+
+def _window_group(windows: list) -> _WindowGroup:
+    """The group's median r, ζ, γ, the optimum there (physics core) and the f_s of full stick."""
+    r = float(np.median([_value(g, "frequency_ratio") for g in windows]))
+    zeta = float(np.median([_value(g, "damping_ratio") for g in windows]))
+    gamma = float(np.median([_value(g, "friction_ratio") for g in windows]))
+    best = optimum(gamma, r, zeta)
+    full_stick = evaluate_frictions(np.array([best.friction_opt]), gamma, r, zeta)[0].full_stick_threshold
+    return _WindowGroup(windows, r, zeta, gamma, best, full_stick)
+
+
+def _group_chart(group: _WindowGroup, color: int, f_top: float, points: int,
+                 origin: int) -> tuple[list[Curve], Marker]:
+    """e_d(f_s) at the group's r, ζ, γ (both branches where uncertain), its windows' points and its optimum."""
+    f_points = np.array([_value(g, "normalized_friction") for g in group.windows])
+    e_points = np.array([_value(g, "normalized_energy") for g in group.windows])
+    frictions = np.linspace(0.0, f_top, points)[1:]
+    results = evaluate_frictions(frictions, group.gamma, group.r, group.zeta)
+    lower = np.array([e.e_d for e in results])
+    upper = np.array([e.sliding.e_d if e.sliding is not None else np.nan for e in results])
+    label = f"r = {group.r:.3g}, ζ = {group.zeta:.3g}, γ = {group.gamma:.3g}"
+    curves = [Curve(f"e_d(f_s) at {label}", frictions, lower, color=color, extra=tuple(e.regime for e in results))]
+    if np.isfinite(upper).any():
+        curves.append(Curve(f"uncertain band, sliding branch at {label}", frictions, upper, color=color,
+                            line="--", extra=tuple(e.regime for e in results)))
+    outside = int(np.sum(f_points > f_top))
+    count = f"{len(group.windows)} windows" + (f", {outside} beyond f_s = {f_top:.3g}" if outside else "")
+    curves.append(Curve(f"squeal windows at {label} ({count})", f_points, e_points, color=color, line="",
+                        marker="o",
+                        extra=tuple(f"t = {(g.stamp_ns - origin) / 1e9:.3f} s, {g.values.get('regime', '')}"
+                                    for g in group.windows)))
+    best = group.best
+    marker = Marker(f"optimum at {label}: f_s = {best.friction_opt:.4g}, e_d = {best.e_d_max:.4g}", "point",
+                    x=best.friction_opt, y=best.e_d_max, color=color, symbol="*")
+    return curves, marker
 
 
 def report_operating_points(records: Sequence, points: int = 201, max_groups: int = 3,
@@ -112,57 +188,26 @@ def report_operating_points(records: Sequence, points: int = 201, max_groups: in
     """
 
     points = check_points(points)
-    needed = ("frequency_ratio", "damping_ratio", "friction_ratio", "normalized_friction", "normalized_energy")
-    predicted = [r for r in records if _predicted(r) and all(math.isfinite(_value(r, key)) for key in needed)]
+    predicted = [r for r in records
+                 if _predicted(r) and all(math.isfinite(_value(r, key)) for key in OPERATING_POINT_KEYS)]
     if not predicted:
         return None
     origin = min(r.stamp_ns for r in records)
-    # One group per squealing mode: sorted by r, a new group where r jumps by more than 2 %.
-    groups: list[list] = []
-    for record in sorted(predicted, key=lambda g: _value(g, "frequency_ratio")):
-        r = _value(record, "frequency_ratio")
-        if groups and r <= 1.02 * _value(groups[-1][-1], "frequency_ratio") + 1e-3:
-            groups[-1].append(record)
-        else:
-            groups.append([record])
+    groups = _mode_groups(predicted)
     chosen = [sorted(g, key=lambda item: item.stamp_ns) for g in sorted(groups, key=len, reverse=True)[:max_groups]]
-    curves: list[Curve] = []
-    markers: list[Marker] = []
     notes = []
     if len(groups) > max_groups:
         notes.append(f"{len(groups) - max_groups} smaller groups of windows (other frequency ratios) not drawn")
     # The curves span 0 … 1.2 × full stick (f_s beyond it dissipates nothing); windows further out (a stuck damper at
     # a small amplitude has a large f_s) stay in the CSV but outside the drawn range, and are counted in the legend.
-    setups = []
-    for group in chosen:
-        r = float(np.median([_value(g, "frequency_ratio") for g in group]))
-        zeta = float(np.median([_value(g, "damping_ratio") for g in group]))
-        gamma = float(np.median([_value(g, "friction_ratio") for g in group]))
-        best = optimum(gamma, r, zeta)
-        full_stick = evaluate_frictions(np.array([best.friction_opt]), gamma, r, zeta)[0].full_stick_threshold
-        setups.append((group, r, zeta, gamma, best, full_stick))
-    f_top = 1.2 * max(max(s[5], s[4].friction_opt) for s in setups)
-    for index, (group, r, zeta, gamma, best, _) in enumerate(setups):
-        f_points = np.array([_value(g, "normalized_friction") for g in group])
-        e_points = np.array([_value(g, "normalized_energy") for g in group])
-        frictions = np.linspace(0.0, f_top, points)[1:]
-        results = evaluate_frictions(frictions, gamma, r, zeta)
-        lower = np.array([e.e_d for e in results])
-        upper = np.array([e.sliding.e_d if e.sliding is not None else np.nan for e in results])
-        label = f"r = {r:.3g}, ζ = {zeta:.3g}, γ = {gamma:.3g}"
-        curves.append(Curve(f"e_d(f_s) at {label}", frictions, lower, color=index,
-                            extra=tuple(e.regime for e in results)))
-        if np.isfinite(upper).any():
-            curves.append(Curve(f"uncertain band, sliding branch at {label}", frictions, upper, color=index,
-                                line="--", extra=tuple(e.regime for e in results)))
-        outside = int(np.sum(f_points > f_top))
-        count = f"{len(group)} windows" + (f", {outside} beyond f_s = {f_top:.3g}" if outside else "")
-        curves.append(Curve(f"squeal windows at {label} ({count})", f_points, e_points, color=index, line="",
-                            marker="o",
-                            extra=tuple(f"t = {(g.stamp_ns - origin) / 1e9:.3f} s, {g.values.get('regime', '')}"
-                                        for g in group)))
-        markers.append(Marker(f"optimum at {label}: f_s = {best.friction_opt:.4g}, e_d = {best.e_d_max:.4g}",
-                              "point", x=best.friction_opt, y=best.e_d_max, color=index, symbol="*"))
+    window_groups = [_window_group(group) for group in chosen]
+    f_top = 1.2 * max(max(g.full_stick, g.best.friction_opt) for g in window_groups)
+    curves: list[Curve] = []
+    markers: list[Marker] = []
+    for index, group in enumerate(window_groups):
+        group_curves, marker = _group_chart(group, index, f_top, points, origin)
+        curves += group_curves
+        markers.append(marker)
     return FigureData(
         key="report_operating_points",
         title="Operating points of the squeal windows on the e_d(f_s) curve" + (f" — {title}" if title else ""),
@@ -176,4 +221,3 @@ def report_operating_points(records: Sequence, points: int = 201, max_groups: in
         size=(12.0, 5.5),
         notes=tuple(notes),
     )
-
