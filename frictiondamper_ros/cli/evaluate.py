@@ -115,6 +115,13 @@ def is_dimensional(args: argparse.Namespace) -> bool:
     )
 
 
+def reject_derived_flags(args: argparse.Namespace) -> None:
+    """InputError if --gamma or --ratio is given with the SI flags (which determine them)."""
+    if args.gamma is not None or args.ratio is not None:
+        raise InputError("--gamma and --ratio are derived from the SI flags; give the friction coefficients "
+                         "and --natural-frequency instead")
+
+
 def damper_and_excitation(args: argparse.Namespace):
     """Validated (Damper, Excitation) from the SI flags."""
     from frictiondamper_ros.physics.dimensional import Damper, Excitation
@@ -217,48 +224,49 @@ def evaluation_dict(evaluation) -> dict[str, Any]:
     return out
 
 
-def _run(args: argparse.Namespace) -> int:
+def _dimensional_result(args: argparse.Namespace) -> dict[str, Any]:
+    """The prediction of the SI flags: the evaluation plus energy, power and normal forces in SI units."""
+    if args.friction is not None:
+        raise InputError("--friction (non-dimensional) cannot be combined with the SI flags")
+    reject_derived_flags(args)
+    from frictiondamper_ros.physics.dimensional import predict
+
+    damper, excitation = damper_and_excitation(args)
+    normal_force = number(args, "normal_force", 0.0, math.inf, unit="N")
+    prediction = predict(damper, excitation, normal_force)
+    result = evaluation_dict(prediction.evaluation)
+    result.update({
+        "energy_per_cycle": prediction.energy_per_cycle,
+        "power": prediction.power,
+        "optimal_normal_force": prediction.optimal_normal_force,
+        "max_energy_per_cycle": prediction.max_energy_per_cycle,
+        "max_power": prediction.max_power,
+        "sliding_onset_normal_force": prediction.sliding_onset_normal_force,
+        "full_stick_normal_force": prediction.full_stick_normal_force,
+        "normal_force": normal_force,
+        "frequency": excitation.frequency,
+        "displacement_amplitude": excitation.displacement_amplitude,
+    })
+    if prediction.sliding_energy_per_cycle is not None:
+        result["sliding_energy_per_cycle"] = prediction.sliding_energy_per_cycle
+        result["sliding_power"] = prediction.sliding_power
+    return result
+
+
+def _nondimensional_result(args: argparse.Namespace) -> dict[str, Any]:
+    """The evaluation at the operating point of --friction, --gamma, --ratio and --damping-ratio."""
     from frictiondamper_ros.physics import evaluate
     from frictiondamper_ros.physics.parameters import OperatingPoint
 
-    load_config(args)
-    dimensional = is_dimensional(args)
-    if dimensional:
-        if args.friction is not None:
-            raise InputError("--friction (non-dimensional) cannot be combined with the SI flags")
-        if args.gamma is not None or args.ratio is not None:
-            raise InputError("--gamma and --ratio are derived from the SI flags; give the friction coefficients "
-                             "and --natural-frequency instead")
-        from frictiondamper_ros.physics.dimensional import predict
+    f_s = number(args, "friction", 0.0, math.inf)
+    gamma = number(args, "gamma", 0.0, 1.0, high_inclusive=True, default=1.0)
+    r = number(args, "ratio", 0.0, math.inf, low_inclusive=True, default=0.0)
+    zeta = number(args, "damping_ratio", 0.0, 1.0, low_inclusive=True, default=0.0)
+    return evaluation_dict(evaluate(OperatingPoint(f_s, gamma, r, zeta)))
 
-        damper, excitation = damper_and_excitation(args)
-        normal_force = number(args, "normal_force", 0.0, math.inf, unit="N")
-        prediction = predict(damper, excitation, normal_force)
-        result = evaluation_dict(prediction.evaluation)
-        result.update({
-            "energy_per_cycle": prediction.energy_per_cycle,
-            "power": prediction.power,
-            "optimal_normal_force": prediction.optimal_normal_force,
-            "max_energy_per_cycle": prediction.max_energy_per_cycle,
-            "max_power": prediction.max_power,
-            "sliding_onset_normal_force": prediction.sliding_onset_normal_force,
-            "full_stick_normal_force": prediction.full_stick_normal_force,
-            "normal_force": normal_force,
-            "frequency": excitation.frequency,
-            "displacement_amplitude": excitation.displacement_amplitude,
-        })
-        if prediction.sliding_energy_per_cycle is not None:
-            result["sliding_energy_per_cycle"] = prediction.sliding_energy_per_cycle
-            result["sliding_power"] = prediction.sliding_power
-    else:
-        f_s = number(args, "friction", 0.0, math.inf)
-        gamma = number(args, "gamma", 0.0, 1.0, high_inclusive=True, default=1.0)
-        r = number(args, "ratio", 0.0, math.inf, low_inclusive=True, default=0.0)
-        zeta = number(args, "damping_ratio", 0.0, 1.0, low_inclusive=True, default=0.0)
-        result = evaluation_dict(evaluate(OperatingPoint(f_s, gamma, r, zeta)))
-    if args.json:
-        print(json.dumps(result, allow_nan=False))
-        return 0
+
+def _table_rows(result: dict[str, Any], dimensional: bool) -> list[tuple[str, Any, str]]:
+    """The rows of the table: the evaluation, the SI numbers if dimensional, both branches if uncertain."""
     rows: list[tuple[str, Any, str]] = [
         ("regime", result["regime"], ""),
         ("e_d", result["e_d"], "(E / m w0^2 X0^2)"),
@@ -282,5 +290,16 @@ def _run(args: argparse.Namespace) -> int:
     if "branches" in result:
         rows += [("e_d (sliding branch)", result["branches"]["sliding"]["e_d"], "dynamic arrest"),
                  ("e_d (stick-slip branch)", result["branches"]["stick_slip"]["e_d"], "static arrest")]
-    print_table(rows)
+    return rows
+
+
+def _run(args: argparse.Namespace) -> int:
+    """``frictiondamper evaluate``: the result as one JSON object (``--json``) or as a table."""
+    load_config(args)
+    dimensional = is_dimensional(args)
+    result = _dimensional_result(args) if dimensional else _nondimensional_result(args)
+    if args.json:
+        print(json.dumps(result, allow_nan=False))
+        return 0
+    print_table(_table_rows(result, dimensional))
     return 0

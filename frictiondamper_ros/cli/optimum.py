@@ -19,13 +19,13 @@ import math
 from typing import Any
 
 from frictiondamper_ros.cli.evaluate import (
-    InputError,
     add_common_arguments,
     damper_and_excitation,
     is_dimensional,
     load_config,
     number,
     print_table,
+    reject_derived_flags,
     run_guarded,
 )
 
@@ -49,26 +49,9 @@ def _branch(branch) -> dict[str, Any] | None:
             "method": branch.method}
 
 
-def _run(args: argparse.Namespace) -> int:
-    from frictiondamper_ros.physics import optimum
-
-    load_config(args)
-    dimensional = is_dimensional(args)
-    if dimensional:
-        if args.gamma is not None or args.ratio is not None:
-            raise InputError("--gamma and --ratio are derived from the SI flags; give the friction coefficients "
-                             "and --natural-frequency instead")
-        from frictiondamper_ros.physics.dimensional import optimal
-
-        damper, excitation = damper_and_excitation(args)
-        best = optimal(damper, excitation)
-        opt = best.nondimensional
-    else:
-        gamma = number(args, "gamma", 0.0, 1.0, high_inclusive=True, default=1.0)
-        r = number(args, "ratio", 0.0, math.inf, low_inclusive=True, default=0.0)
-        zeta = number(args, "damping_ratio", 0.0, 1.0, low_inclusive=True, default=0.0)
-        opt = optimum(gamma, r, zeta)
-    result: dict[str, Any] = {
+def _optimum_dict(opt) -> dict[str, Any]:
+    """JSON-ready fields of a non-dimensional optimum, with both branches where the regime is ambiguous."""
+    return {
         "friction_opt": opt.friction_opt,
         "e_d_max": opt.e_d_max,
         "regime": opt.regime,
@@ -81,19 +64,40 @@ def _run(args: argparse.Namespace) -> int:
         "r": opt.r,
         "zeta": opt.zeta,
     }
-    if dimensional:
-        result.update({
-            "optimal_normal_force": best.optimal_normal_force,
-            "max_energy_per_cycle": best.max_energy_per_cycle,
-            "max_power": best.max_power,
-            "sliding_branch_normal_force": best.sliding_branch_normal_force,
-            "sliding_branch_max_power": best.sliding_branch_max_power,
-            "frequency": excitation.frequency,
-            "displacement_amplitude": excitation.displacement_amplitude,
-        })
-    if args.json:
-        print(json.dumps(result, allow_nan=False))
-        return 0
+
+
+def _dimensional_result(args: argparse.Namespace) -> dict[str, Any]:
+    """The optimum of the SI flags' damper at their squeal: the non-dimensional one plus normal force and power."""
+    reject_derived_flags(args)
+    from frictiondamper_ros.physics.dimensional import optimal
+
+    damper, excitation = damper_and_excitation(args)
+    best = optimal(damper, excitation)
+    result = _optimum_dict(best.nondimensional)
+    result.update({
+        "optimal_normal_force": best.optimal_normal_force,
+        "max_energy_per_cycle": best.max_energy_per_cycle,
+        "max_power": best.max_power,
+        "sliding_branch_normal_force": best.sliding_branch_normal_force,
+        "sliding_branch_max_power": best.sliding_branch_max_power,
+        "frequency": excitation.frequency,
+        "displacement_amplitude": excitation.displacement_amplitude,
+    })
+    return result
+
+
+def _nondimensional_result(args: argparse.Namespace) -> dict[str, Any]:
+    """The optimum at --gamma, --ratio and --damping-ratio."""
+    from frictiondamper_ros.physics import optimum
+
+    gamma = number(args, "gamma", 0.0, 1.0, high_inclusive=True, default=1.0)
+    r = number(args, "ratio", 0.0, math.inf, low_inclusive=True, default=0.0)
+    zeta = number(args, "damping_ratio", 0.0, 1.0, low_inclusive=True, default=0.0)
+    return _optimum_dict(optimum(gamma, r, zeta))
+
+
+def _table_rows(result: dict[str, Any], dimensional: bool) -> list[tuple[str, Any, str]]:
+    """The rows of the table: the optimum, the sliding branch if ambiguous, the SI numbers if dimensional."""
     rows: list[tuple[str, Any, str]] = [
         ("friction_opt", result["friction_opt"], "(f_s = mu_s N / m w0^2 X0)"),
         ("e_d_max", result["e_d_max"], "(E / m w0^2 X0^2)"),
@@ -101,12 +105,23 @@ def _run(args: argparse.Namespace) -> int:
         ("gamma", result["gamma"], ""), ("r", result["r"], ""), ("zeta", result["zeta"], ""),
         ("ambiguous", result["ambiguous"], ""), ("design_branch", result["design_branch"], ""),
     ]
-    if opt.ambiguous:
-        rows += [("sliding branch friction_opt", opt.sliding_branch.friction_opt, ""),
-                 ("sliding branch e_d_max", opt.sliding_branch.e_d_max, "")]
+    if result["ambiguous"]:
+        rows += [("sliding branch friction_opt", result["sliding_branch"]["friction_opt"], ""),
+                 ("sliding branch e_d_max", result["sliding_branch"]["e_d_max"], "")]
     if dimensional:
         rows += [("optimal_normal_force", result["optimal_normal_force"], "N"),
                  ("max_energy_per_cycle", result["max_energy_per_cycle"], "J"),
                  ("max_power", result["max_power"], "W")]
-    print_table(rows)
+    return rows
+
+
+def _run(args: argparse.Namespace) -> int:
+    """``frictiondamper optimum``: the result as one JSON object (``--json``) or as a table."""
+    load_config(args)
+    dimensional = is_dimensional(args)
+    result = _dimensional_result(args) if dimensional else _nondimensional_result(args)
+    if args.json:
+        print(json.dumps(result, allow_nan=False))
+        return 0
+    print_table(_table_rows(result, dimensional))
     return 0
