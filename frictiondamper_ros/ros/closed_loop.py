@@ -49,6 +49,56 @@ def _parameter_file(directory: Path, name: str, values: dict) -> Path:
     return path
 
 
+def _recorded_topics(record_vibration: bool) -> list[str]:
+    """Every topic the monitor and the rig publish, the rig's vibration samples too if ``record_vibration``."""
+    topics = [qualified(name) for name in (*OUTPUT_TYPES, *RIG_TOPICS)]
+    if record_vibration:
+        topics.append(qualified(VIBRATION_TOPIC))
+    return topics
+
+
+def _start_nodes(scenario: ClosedLoopScenario, directory: Path) -> list[subprocess.Popen]:
+    """squeal_monitor and wheel_rig as processes, with the scenario's parameter files written into ``directory``."""
+    rig_file = _parameter_file(directory, "rig", scenario.rig_values)
+    monitor_file = _parameter_file(directory, "monitor", scenario.monitor_values)
+    return [subprocess.Popen([sys.executable, "-m", f"frictiondamper_ros.ros.{module}", "--ros-args",
+                              "--params-file", str(path)], stdin=subprocess.DEVNULL)
+            for module, path in (("squeal_monitor", monitor_file), ("wheel_rig", rig_file))]
+
+
+def _wait_for_squeal(processes: list[subprocess.Popen], recorder, topics: list[str], squeal_windows: list,
+                     needed: int, start_timeout: float) -> None:
+    """Until every topic is recorded and ``needed`` squeal windows came; NodeStartError on an exit or the timeout."""
+    deadline = time.monotonic() + start_timeout
+    while len(recorder.subscribed) < len(topics) or len(squeal_windows) < needed:
+        for process in processes:
+            if process.poll() is not None:
+                raise NodeStartError(f"{process.args[2]} exited with status {process.returncode}")
+        if time.monotonic() > deadline:
+            raise NodeStartError(f"no established squeal within {start_timeout:g} s (topics "
+                                 f"{len(recorder.subscribed)}/{len(topics)}, squeal windows "
+                                 f"{len(squeal_windows)}/{needed})")
+        time.sleep(0.02)
+
+
+def _enable_control(client) -> int:
+    """Set ``control.enabled`` through the monitor's parameter service; the wall-clock time [ns] of the request."""
+    from rcl_interfaces.srv import SetParameters
+    from rclpy.parameter import Parameter
+
+    from frictiondamper_ros.ros import services
+
+    request = SetParameters.Request(parameters=[Parameter("control.enabled", value=True).to_parameter_msg()])
+    enabled_ns = time.time_ns()
+    try:
+        (result,) = services.call(client, request, timeout=30.0).results
+    except services.ServiceTimeoutError as error:
+        raise NodeStartError(f"squeal_monitor's parameter service: {error}") from None
+    if not result.successful:
+        raise NodeStartError(f"control.enabled refused: {result.reason}")
+    return enabled_ns
+
+
 def run_closed_loop(scenario: ClosedLoopScenario, output: str | Path, *, start_timeout: float = 60.0,
                     record_vibration: bool = True) -> ClosedLoopRun:
     """Run the scenario's closed loop and record it into the bag directory ``output`` (overwritten).
@@ -62,23 +112,15 @@ def run_closed_loop(scenario: ClosedLoopScenario, output: str | Path, *, start_t
     import rclpy
     from rcl_interfaces.srv import SetParameters
     from rclpy.executors import SingleThreadedExecutor
-    from rclpy.parameter import Parameter
     from std_msgs.msg import Float64
 
-    from frictiondamper_ros.ros import services
     from frictiondamper_ros.ros.executable import BackgroundSpinner
     from frictiondamper_ros.ros.recorder import Recorder
 
     output = Path(output)
-    topics = [qualified(name) for name in (*OUTPUT_TYPES, *RIG_TOPICS)]
-    if record_vibration:
-        topics.append(qualified(VIBRATION_TOPIC))
+    topics = _recorded_topics(record_vibration)
     with tempfile.TemporaryDirectory() as scratch:
-        rig_file = _parameter_file(Path(scratch), "rig", scenario.rig_values)
-        monitor_file = _parameter_file(Path(scratch), "monitor", scenario.monitor_values)
-        processes = [subprocess.Popen([sys.executable, "-m", f"frictiondamper_ros.ros.{module}", "--ros-args",
-                                       "--params-file", str(path)], stdin=subprocess.DEVNULL)
-                     for module, path in (("squeal_monitor", monitor_file), ("wheel_rig", rig_file))]
+        processes = _start_nodes(scenario, Path(scratch))
         context = rclpy.Context()
         rclpy.init(context=context)
         node = rclpy.create_node("frictiondamper_closed_loop", context=context, start_parameter_services=False)
@@ -90,25 +132,9 @@ def run_closed_loop(scenario: ClosedLoopScenario, output: str | Path, *, start_t
         recorder = Recorder(node, output, topics, overwrite=True)
         spinner = BackgroundSpinner(executor)
         try:
-            deadline = time.monotonic() + start_timeout
             needed = round(scenario.establish * scenario.monitor.sample_rate / scenario.monitor.hop)
-            while len(recorder.subscribed) < len(topics) or len(squeal_windows) < needed:
-                for process in processes:
-                    if process.poll() is not None:
-                        raise NodeStartError(f"{process.args[2]} exited with status {process.returncode}")
-                if time.monotonic() > deadline:
-                    raise NodeStartError(f"no established squeal within {start_timeout:g} s (topics "
-                                         f"{len(recorder.subscribed)}/{len(topics)}, squeal windows "
-                                         f"{len(squeal_windows)}/{needed})")
-                time.sleep(0.02)
-            request = SetParameters.Request(parameters=[Parameter("control.enabled", value=True).to_parameter_msg()])
-            enabled_ns = time.time_ns()
-            try:
-                (result,) = services.call(client, request, timeout=30.0).results
-            except services.ServiceTimeoutError as error:
-                raise NodeStartError(f"squeal_monitor's parameter service: {error}") from None
-            if not result.successful:
-                raise NodeStartError(f"control.enabled refused: {result.reason}")
+            _wait_for_squeal(processes, recorder, topics, squeal_windows, needed, start_timeout)
+            enabled_ns = _enable_control(client)
             time.sleep(scenario.after)
         finally:
             codes = tuple(stop_node_process(process) for process in processes)
