@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import copy
 import math
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -275,3 +277,87 @@ def test_start_time_forms():
                             ("2026-01-01T01:00:00.5+01:00", 1_767_225_600_500_000_000),
                             (1_767_225_600, 1_767_225_600_000_000_000), (1_767_225_600.25, 1_767_225_600_250_000_000)):
         assert parse_scenario({**SMALL, "start_time": value}).start_time_ns == expected
+
+
+#: SMALL with every optional field of the scenario format set as well, so that a loop over its fields is one over
+#: all fields of the format.
+FULL = {
+    **SMALL, "sample_rate": 51200.0, "chunk_samples": 1024, "description": "every field", "topic": "vibration",
+    "layout_label": "samples", "rolling_noise": {**SMALL["rolling_noise"], "order": 2},
+    "segments": [
+        {"duration": 0.1, "rolling_noise_rms": [1.0, 2.0], "dropout": False},
+        {"duration": 0.4, "modes": {"a": {"frequency": [3000.0, 3010.0], "amplitude": [5.0, 300.0],
+                                          "growth": "exponential", "modulation_depth": 0.1,
+                                          "modulation_frequency": 1.0}}},
+    ],
+}
+
+
+def field_paths(node, path=()):
+    """The path (keys and list indices) of every field and list item in ``node``, parents first."""
+    items = node.items() if isinstance(node, dict) else enumerate(node) if isinstance(node, list) else ()
+    for key, value in items:
+        yield (*path, key)
+        yield from field_paths(value, (*path, key))
+
+
+NULL_PATHS = list(field_paths(FULL))
+
+
+def dotted(path) -> str:
+    """A path as errors name it: ``segments[1].modes.a.frequency``."""
+    return "".join(f"[{key}]" if isinstance(key, int) else f".{key}" for key in path).lstrip(".")
+
+
+def with_null(node, path):
+    """A copy of ``node`` with the field at ``path`` set to None (``null`` in YAML)."""
+    node = copy.deepcopy(node)
+    parent = node
+    for key in path[:-1]:
+        parent = parent[key]
+    parent[path[-1]] = None
+    return node
+
+
+def null_error(path) -> str:
+    """What the error for a null at ``path`` starts with: the field (an item of a [start, end] ramp: its field)."""
+    field = re.escape(dotted(path[:-1] if isinstance(path[-1], int) else path))
+    return rf"bad\.yaml: {field}(\[\d+\])? (must be|is) "
+
+
+def test_every_field_of_full_is_valid():
+    parse_scenario(FULL)
+
+
+@pytest.mark.parametrize("path", NULL_PATHS, ids=dotted)
+def test_null_in_any_field_names_the_field(path):
+    # `frequency: null`, `modes:` with nothing after it...: never a bare AssertionError nor a silent default.
+    with pytest.raises(ValueError, match=null_error(path)) as raised:
+        parse_scenario(with_null(FULL, path), "bad.yaml")
+    assert "\n" not in str(raised.value)
+
+
+@pytest.mark.parametrize("path", NULL_PATHS, ids=dotted)
+def test_simulate_with_a_null_field_exits_2_with_one_line(tmp_path, capsys, path, monkeypatch):
+    import yaml
+
+    from frictiondamper_ros.cli.main import main
+
+    monkeypatch.chdir(tmp_path)
+    Path("bad.yaml").write_text(yaml.safe_dump(with_null(FULL, path)))
+    assert main(["simulate", "bad.yaml", "-o", "bag"]) == 2
+    err = capsys.readouterr().err
+    assert re.fullmatch(rf"frictiondamper simulate: {null_error(path)}.*\n", err), err
+    assert not Path("bag").exists()
+
+
+def test_simulate_with_a_null_frequency_exits_2_without_a_traceback(tmp_path):
+    scenario_file = tmp_path / "bad.yaml"
+    scenario_file.write_text("name: bad\nstart_time: 0\nsqueal_threshold: 20.0\n"
+                             "rolling_noise: {rms: 2.0, corner_frequency: 1500.0}\nmodes: [{name: a}]\n"
+                             "segments:\n  - duration: 0.5\n    modes:\n      a: {frequency: null, amplitude: 1.0}\n")
+    done = subprocess.run([sys.executable, "-m", "frictiondamper_ros.cli.main", "simulate", str(scenario_file), "-o",
+                           str(tmp_path / "bag")], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 2, done.stderr
+    assert done.stderr == (f"frictiondamper simulate: {scenario_file}: segments[0].modes.a.frequency must be a number "
+                           "in (0.0, 25600.0), got None\n")

@@ -180,10 +180,9 @@ class _Fields:
             raise self.fail(key, expectation, value)
         return float(value)
 
-    def ramp(self, key: str, growth: str, default: Any = ..., **bounds: Any) -> Ramp | None:
-        value = self.get(key, default)
-        if value is None:
-            return None
+    def ramp(self, key: str, growth: str, **bounds: Any) -> Ramp:
+        """A number (held) or a ``[start, end]`` pair, each within ``bounds`` (those of :meth:`check`)."""
+        value = self.get(key)
         if isinstance(value, Sequence) and not isinstance(value, str):
             if len(value) != 2:
                 raise self.fail(key, "a number or a [start, end] pair", value)
@@ -278,7 +277,6 @@ def _mode_segment(mode: _Fields, nyquist: float) -> ModeSegment:
         raise mode.fail("growth", "linear or exponential", growth)
     frequency = mode.ramp("frequency", "linear", low=0.0, high=nyquist, low_open=True, high_open=True)
     amplitude = mode.ramp("amplitude", growth, low=0.0, high=1e5)
-    assert frequency is not None and amplitude is not None
     segment = ModeSegment(
         frequency=frequency,
         amplitude=amplitude,
@@ -291,7 +289,7 @@ def _mode_segment(mode: _Fields, nyquist: float) -> ModeSegment:
 
 def _segment_modes(fields: _Fields, names: Sequence[str], nyquist: float) -> dict[str, ModeSegment]:
     """A segment's ``modes`` mapping: each key one of the scenario's ``names``, each value a mode segment."""
-    raw_segment_modes = fields.get("modes", {}) or {}
+    raw_segment_modes = fields.get("modes", {})
     segment_fields = _Fields(raw_segment_modes, fields.path("modes"), fields.source)
     segment_modes = {}
     for mode_name in raw_segment_modes:
@@ -308,7 +306,9 @@ def _segment(fields: _Fields, names: Sequence[str], nyquist: float) -> Segment:
     dropout = fields.get("dropout", False)
     if not isinstance(dropout, bool):
         raise fields.fail("dropout", "true or false", dropout)
-    level = fields.ramp("rolling_noise_rms", "linear", None, low=0.0, high=None)
+    level = None  # absent: the scenario's level; `rolling_noise_rms: null` is an error, as in any other field
+    if "rolling_noise_rms" in fields.node:
+        level = fields.ramp("rolling_noise_rms", "linear", low=0.0, high=None)
     segment_modes = _segment_modes(fields, names, nyquist)
     fields.finish()
     return Segment(duration, segment_modes, level, dropout)
