@@ -17,6 +17,8 @@ Tolerances of the DDS run (bags/closed_loop/scenario.yaml: 1.6 kHz wheel, 25.6 k
 from __future__ import annotations
 
 import math
+import re
+import subprocess
 from pathlib import Path
 
 import numpy as np
@@ -167,6 +169,69 @@ def test_closed_loop_over_dds_suppresses_the_squeal(forecast, tmp_path):
     run = run_closed_loop(scenario, tmp_path / "run", record_vibration=False)
     assert run.returncodes == (0, 0)
     check_recording(analyse_closed_loop(tmp_path / "run", prediction.detection_amplitude), scenario, prediction)
+
+
+@pytest.fixture
+def node_processes(monkeypatch):
+    """Every process started (subprocess.Popen recorded) during the test; those left running are killed after it."""
+    started = []
+
+    class RecordedPopen(subprocess.Popen):
+        def __init__(self, *args, **kwargs):
+            super().__init__(*args, **kwargs)
+            started.append(self)
+
+    monkeypatch.setattr(subprocess, "Popen", RecordedPopen)
+    yield started
+    for process in started:
+        if process.poll() is None:
+            process.kill()
+            process.wait()
+
+
+def test_an_output_that_cannot_be_written_stops_the_nodes(tmp_path, node_processes):
+    from frictiondamper_ros.bag.writer import BagWriterError
+    from frictiondamper_ros.ros.closed_loop import run_closed_loop
+
+    output = tmp_path / "a_file"
+    output.write_text("")
+    with pytest.raises(BagWriterError, match=rf"^{re.escape(str(output))}: exists and is not a directory$"):
+        run_closed_loop(load_closed_loop_scenario(BAG / "scenario.yaml"), output)
+    assert len(node_processes) == 2 and all(process.poll() is not None for process in node_processes)
+
+
+def test_a_failing_recorder_stops_the_nodes_and_shuts_rclpy_down(tmp_path, node_processes, monkeypatch):
+    from frictiondamper_ros.ros import recorder
+    from frictiondamper_ros.ros.closed_loop import run_closed_loop
+
+    nodes = []
+
+    def failing_recorder(node, *args, **kwargs):
+        nodes.append(node)
+        raise RuntimeError("no recorder today")
+
+    monkeypatch.setattr(recorder, "Recorder", failing_recorder)
+    with pytest.raises(RuntimeError, match=r"^no recorder today$"):
+        run_closed_loop(load_closed_loop_scenario(BAG / "scenario.yaml"), tmp_path / "run")
+    assert len(node_processes) == 2 and all(process.poll() is not None for process in node_processes)
+    (node,) = nodes
+    assert not node.context.ok()  # the node destroyed, its context shut down
+
+
+def test_a_node_that_cannot_start_stops_the_other(tmp_path, node_processes, monkeypatch):
+    from frictiondamper_ros.ros.closed_loop import run_closed_loop
+
+    recorded_popen = subprocess.Popen
+
+    def popen(*args, **kwargs):
+        if node_processes:  # the second node
+            raise OSError("cannot start the second node")
+        return recorded_popen(*args, **kwargs)
+
+    monkeypatch.setattr(subprocess, "Popen", popen)
+    with pytest.raises(OSError, match=r"^cannot start the second node$"):
+        run_closed_loop(load_closed_loop_scenario(BAG / "scenario.yaml"), tmp_path / "run")
+    assert len(node_processes) == 1 and node_processes[0].poll() is not None
 
 
 def test_bundled_recording_is_what_its_scenario_says(forecast):

@@ -9,6 +9,7 @@ The demo, the closed-loop test and the bundled ``bags/closed_loop`` go through i
 
 from __future__ import annotations
 
+import contextlib
 import subprocess
 import sys
 import tempfile
@@ -57,13 +58,17 @@ def _recorded_topics(record_vibration: bool) -> list[str]:
     return topics
 
 
-def _start_nodes(scenario: ClosedLoopScenario, directory: Path) -> list[subprocess.Popen]:
-    """squeal_monitor and wheel_rig as processes, with the scenario's parameter files written into ``directory``."""
+def _start_nodes(scenario: ClosedLoopScenario, directory: Path, started: list[subprocess.Popen]) -> None:
+    """squeal_monitor and wheel_rig as processes, with the scenario's parameter files written into ``directory``.
+
+    Each process is appended to ``started`` as soon as it runs, so that the caller can stop the first one if the
+    second fails to start.
+    """
     rig_file = _parameter_file(directory, "rig", scenario.rig_values)
     monitor_file = _parameter_file(directory, "monitor", scenario.monitor_values)
-    return [subprocess.Popen([sys.executable, "-m", f"frictiondamper_ros.ros.{module}", "--ros-args",
-                              "--params-file", str(path)], stdin=subprocess.DEVNULL)
-            for module, path in (("squeal_monitor", monitor_file), ("wheel_rig", rig_file))]
+    for module, path in (("squeal_monitor", monitor_file), ("wheel_rig", rig_file)):
+        started.append(subprocess.Popen([sys.executable, "-m", f"frictiondamper_ros.ros.{module}", "--ros-args",
+                                         "--params-file", str(path)], stdin=subprocess.DEVNULL))
 
 
 def _wait_for_squeal(processes: list[subprocess.Popen], recorder, topics: list[str], squeal_windows: list,
@@ -107,6 +112,8 @@ def run_closed_loop(scenario: ClosedLoopScenario, output: str | Path, *, start_t
     ------
     NodeStartError
         A node exited early, was not connected within ``start_timeout``, or never squealed.
+    BagWriterError or OSError
+        ``output`` cannot be written. On any error the node processes are stopped before it propagates.
     """
     ensure_loopback_domain()
     import rclpy
@@ -119,28 +126,33 @@ def run_closed_loop(scenario: ClosedLoopScenario, output: str | Path, *, start_t
 
     output = Path(output)
     topics = _recorded_topics(record_vibration)
-    with tempfile.TemporaryDirectory() as scratch:
-        processes = _start_nodes(scenario, Path(scratch))
-        context = rclpy.Context()
-        rclpy.init(context=context)
-        node = rclpy.create_node("frictiondamper_closed_loop", context=context, start_parameter_services=False)
-        executor = SingleThreadedExecutor(context=context)
-        executor.add_node(node)
-        squeal_windows = []
-        node.create_subscription(Float64, SQUEAL_AMPLITUDE_TOPIC, squeal_windows.append, 100)
-        client = node.create_client(SetParameters, "/squeal_monitor/set_parameters")
-        recorder = Recorder(node, output, topics, overwrite=True)
-        spinner = BackgroundSpinner(executor)
+    # Whatever fails once a node process runs (the rclpy set-up, the recorder, the run), the processes are stopped
+    # first (the finally), then what was set up is torn down in reverse (the ExitStack): spinner, recorder,
+    # executor, node, context.
+    processes: list[subprocess.Popen] = []
+    with tempfile.TemporaryDirectory() as scratch, contextlib.ExitStack() as teardown:
         try:
+            _start_nodes(scenario, Path(scratch), processes)
+            context = rclpy.Context()
+            rclpy.init(context=context)
+            teardown.callback(rclpy.try_shutdown, context=context)
+            node = rclpy.create_node("frictiondamper_closed_loop", context=context, start_parameter_services=False)
+            teardown.callback(node.destroy_node)
+            executor = SingleThreadedExecutor(context=context)
+            teardown.callback(executor.shutdown, timeout_sec=0)
+            executor.add_node(node)
+            squeal_windows = []
+            node.create_subscription(Float64, SQUEAL_AMPLITUDE_TOPIC, squeal_windows.append, 100)
+            client = node.create_client(SetParameters, "/squeal_monitor/set_parameters")
+            recorder = Recorder(node, output, topics, overwrite=True)
+            teardown.callback(recorder.close)
+            spinner = BackgroundSpinner(executor)
+            teardown.callback(spinner.stop)
             needed = round(scenario.establish * scenario.monitor.sample_rate / scenario.monitor.hop)
             _wait_for_squeal(processes, recorder, topics, squeal_windows, needed, start_timeout)
             enabled_ns = _enable_control(client)
             time.sleep(scenario.after)
         finally:
             codes = tuple(stop_node_process(process) for process in processes)
-            spinner.stop()
-            summary = recorder.close()
-            executor.shutdown(timeout_sec=0)
-            node.destroy_node()
-            rclpy.try_shutdown(context=context)
+    summary = recorder.close()  # closed by the teardown already: close() is idempotent and returns the summary
     return ClosedLoopRun(output, enabled_ns, codes, summary.per_topic)
