@@ -463,3 +463,17 @@ def test_report_of_a_small_output_bag(output_bag, tmp_path, capsys):
 def test_report_of_something_else_exits_2(tmp_path, capsys):
     assert main(["report", str(tmp_path / "missing"), "--out", str(tmp_path / "out")]) == 2
     assert "cannot read" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("bad", [0, -1, 1.5, True])
+def test_operating_points_refuse_max_groups_below_one(output_bag, bad):
+    from frictiondamper_ros.analysis import read_diagnostics
+    from frictiondamper_ros.charts.report import report_operating_points
+
+    records = read_diagnostics(output_bag)
+    message = rf"^max_groups must be an integer in \[1, inf\), got {bad!r}$"
+    with pytest.raises(ValueError, match=message):
+        report_operating_points(records, max_groups=bad)
+    with pytest.raises(ValueError, match=message):  # checked first: also without any prediction to draw
+        report_operating_points([], max_groups=bad)
+    assert len(report_operating_points(records, max_groups=1).markers) == 1

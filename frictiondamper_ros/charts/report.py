@@ -185,9 +185,16 @@ def report_operating_points(records: Sequence, points: int = 201, max_groups: in
     r, ζ, γ — both branches where the regime is uncertain — its optimum
     (:func:`~frictiondamper_ros.physics.optimum`) and its windows' points. Returns None without any
     prediction.
+
+    Raises
+    ------
+    ValueError
+        If ``points`` < 5 or ``max_groups`` < 1 (or either is not an integer).
     """
 
     points = check_points(points)
+    if isinstance(max_groups, bool) or not isinstance(max_groups, int | np.integer) or max_groups < 1:
+        raise ValueError(f"max_groups must be an integer in [1, inf), got {max_groups!r}")
     predicted = [r for r in records
                  if _predicted(r) and all(math.isfinite(_value(r, key)) for key in OPERATING_POINT_KEYS)]
     if not predicted:
