@@ -37,3 +37,21 @@ def installed_env(colcon_install) -> dict[str, str]:
     """Environment in which the colcon-installed package shadows the checkout (as `source install/setup.bash`)."""
     site_packages = next((colcon_install / "lib").glob("python3*/site-packages"))
     return {**os.environ, "PYTHONPATH": str(site_packages)}
+
+
+@pytest.fixture
+def node_processes(monkeypatch):
+    """Every process started (subprocess.Popen recorded) during the test; those left running are killed after it."""
+    started = []
+
+    class RecordedPopen(subprocess.Popen):
+        def __init__(self, *args, **kwargs):
+            super().__init__(*args, **kwargs)
+            started.append(self)
+
+    monkeypatch.setattr(subprocess, "Popen", RecordedPopen)
+    yield started
+    for process in started:
+        if process.poll() is None:
+            process.kill()
+            process.wait()

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import re
 
 import pytest
 
@@ -75,6 +76,34 @@ def test_dds_replay_into_the_node_matches_ground_truth(name, tmp_path):
     check_intervals(records, truth, config)
     checked = check_estimates(records, truth, config)
     assert (checked > 20) == bool(truth.intervals()), checked
+
+
+def test_dds_replay_into_an_output_that_cannot_be_written_stops_the_node(tmp_path, node_processes):
+    from frictiondamper_ros.bag.writer import BagWriterError
+
+    output = tmp_path / "a_file"
+    output.write_text("")
+    with pytest.raises(BagWriterError, match=rf"^{re.escape(str(output))}: exists and is not a directory$"):
+        replay_live(ROOT / "bags" / "curve_squeal", output, CONFIG_FILE)
+    assert len(node_processes) == 1 and node_processes[0].poll() is not None
+
+
+def test_dds_replay_with_a_failing_recorder_stops_the_node_and_shuts_rclpy_down(tmp_path, node_processes,
+                                                                                monkeypatch):
+    from frictiondamper_ros.ros import recorder
+
+    nodes = []
+
+    def failing_recorder(node, *args, **kwargs):
+        nodes.append(node)
+        raise RuntimeError("no recorder today")
+
+    monkeypatch.setattr(recorder, "Recorder", failing_recorder)
+    with pytest.raises(RuntimeError, match=r"^no recorder today$"):
+        replay_live(ROOT / "bags" / "curve_squeal", tmp_path / "out", CONFIG_FILE)
+    assert len(node_processes) == 1 and node_processes[0].poll() is not None
+    (node,) = nodes
+    assert not node.context.ok()  # the node destroyed, its context shut down
 
 
 def test_a_node_that_missed_the_first_chunks_is_compared_with_the_same_chunks_offline():

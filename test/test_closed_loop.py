@@ -171,24 +171,6 @@ def test_closed_loop_over_dds_suppresses_the_squeal(forecast, tmp_path):
     check_recording(analyse_closed_loop(tmp_path / "run", prediction.detection_amplitude), scenario, prediction)
 
 
-@pytest.fixture
-def node_processes(monkeypatch):
-    """Every process started (subprocess.Popen recorded) during the test; those left running are killed after it."""
-    started = []
-
-    class RecordedPopen(subprocess.Popen):
-        def __init__(self, *args, **kwargs):
-            super().__init__(*args, **kwargs)
-            started.append(self)
-
-    monkeypatch.setattr(subprocess, "Popen", RecordedPopen)
-    yield started
-    for process in started:
-        if process.poll() is None:
-            process.kill()
-            process.wait()
-
-
 def test_an_output_that_cannot_be_written_stops_the_nodes(tmp_path, node_processes):
     from frictiondamper_ros.bag.writer import BagWriterError
     from frictiondamper_ros.ros.closed_loop import run_closed_loop

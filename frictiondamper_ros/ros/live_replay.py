@@ -8,6 +8,7 @@ rclpy node in this process.
 
 from __future__ import annotations
 
+import contextlib
 import signal
 import subprocess
 import sys
@@ -65,6 +66,18 @@ def stop_node_process(process: subprocess.Popen, timeout: float = 30.0) -> int:
     return process.returncode
 
 
+def _wait_for_connection(node_process: subprocess.Popen, recorder, player, start_timeout: float) -> None:
+    """Until the recorder has every output topic and the node subscribes to the player; NodeStartError if the node
+    exits or ``start_timeout`` passes first."""
+    deadline = time.monotonic() + start_timeout
+    while (len(recorder.subscribed) < len(OUTPUT_TYPES)
+           or not player.wait_for_subscribers(0.1, topics=[qualified(VIBRATION_TOPIC)])):
+        if node_process.poll() is not None:
+            raise NodeStartError(f"squeal_monitor exited with status {node_process.returncode}")
+        if time.monotonic() > deadline:
+            raise NodeStartError(f"squeal_monitor was not connected within {start_timeout:g} s")
+
+
 def replay_live(bag: str | Path, output: str | Path, parameter_file: str | Path, *, rate: float = 1.0,
                 node_arguments: Sequence[str] = (), start_timeout: float = 60.0, settle: float = 0.5) -> LiveReplay:
     """Start squeal_monitor, record its outputs, play ``bag``'s ``/vibration`` into it, and stop it.
@@ -90,6 +103,8 @@ def replay_live(bag: str | Path, output: str | Path, parameter_file: str | Path,
     ------
     NodeStartError
         If the node exits early or is not connected within ``start_timeout``.
+    BagWriterError or OSError
+        ``output`` cannot be written. On any error the node process is stopped before it propagates.
     """
     ensure_loopback_domain()
     import rclpy
@@ -101,40 +116,38 @@ def replay_live(bag: str | Path, output: str | Path, parameter_file: str | Path,
     from frictiondamper_ros.ros.recorder import Recorder
 
     output = Path(output)
-    node_process = subprocess.Popen(
-        [sys.executable, "-m", "frictiondamper_ros.ros.squeal_monitor", "--ros-args", "--params-file",
-         str(parameter_file), *node_arguments],
-        stdin=subprocess.DEVNULL,
-    )
-    context = rclpy.Context()
-    rclpy.init(context=context)
-    node = rclpy.create_node("frictiondamper_replay", context=context, start_parameter_services=False)
-    executor = SingleThreadedExecutor(context=context)
-    executor.add_node(node)
-
-    recorder = Recorder(node, output, [qualified(name) for name in OUTPUT_TYPES], overwrite=True)
-    spinner = BackgroundSpinner(executor)
-    try:
-        reader = BagReader(bag)
-        player = BagPlayer(reader, node, rate=rate, topics=[qualified(VIBRATION_TOPIC)], record_timing=True)
-        deadline = time.monotonic() + start_timeout
-        while (len(recorder.subscribed) < len(OUTPUT_TYPES)
-               or not player.wait_for_subscribers(0.1, topics=[qualified(VIBRATION_TOPIC)])):
-            if node_process.poll() is not None:
-                raise NodeStartError(f"squeal_monitor exited with status {node_process.returncode}")
-            if time.monotonic() > deadline:
-                raise NodeStartError(f"squeal_monitor was not connected within {start_timeout:g} s")
-        result = player.play()
-        first = result.timings[0] if result.timings else None
-        offset_ns = first.scheduled_ns - first.log_time_ns if first is not None else 0
-        first_log_ns = first.log_time_ns if first is not None else 0
-        time.sleep(settle)
-    finally:
-        stop_node_process(node_process)
-        spinner.stop()
-        recorder.close()
-        executor.shutdown(timeout_sec=0)
-        node.destroy_node()
-        rclpy.try_shutdown(context=context)
+    # Whatever fails once the node process runs (the rclpy set-up, the recorder, the replay), the process is stopped
+    # first (the finally), then what was set up is torn down in reverse (the ExitStack): spinner, recorder,
+    # executor, node, context.
+    processes: list[subprocess.Popen] = []
+    with contextlib.ExitStack() as teardown:
+        try:
+            processes.append(subprocess.Popen(
+                [sys.executable, "-m", "frictiondamper_ros.ros.squeal_monitor", "--ros-args", "--params-file",
+                 str(parameter_file), *node_arguments],
+                stdin=subprocess.DEVNULL,
+            ))
+            context = rclpy.Context()
+            rclpy.init(context=context)
+            teardown.callback(rclpy.try_shutdown, context=context)
+            node = rclpy.create_node("frictiondamper_replay", context=context, start_parameter_services=False)
+            teardown.callback(node.destroy_node)
+            executor = SingleThreadedExecutor(context=context)
+            teardown.callback(executor.shutdown, timeout_sec=0)
+            executor.add_node(node)
+            recorder = Recorder(node, output, [qualified(name) for name in OUTPUT_TYPES], overwrite=True)
+            teardown.callback(recorder.close)
+            spinner = BackgroundSpinner(executor)
+            teardown.callback(spinner.stop)
+            player = BagPlayer(BagReader(bag), node, rate=rate, topics=[qualified(VIBRATION_TOPIC)],
+                               record_timing=True)
+            _wait_for_connection(processes[0], recorder, player, start_timeout)
+            result = player.play()
+            time.sleep(settle)
+        finally:
+            returncodes = [stop_node_process(process) for process in processes]
+    first = result.timings[0] if result.timings else None
+    offset_ns = first.scheduled_ns - first.log_time_ns if first is not None else 0
+    first_log_ns = first.log_time_ns if first is not None else 0
     return LiveReplay(output, offset_ns, first_log_ns, result.messages_published, result.timings,
-                      node_process.returncode)
+                      returncodes[0])
