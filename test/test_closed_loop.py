@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import math
 import re
+import shutil
 import subprocess
 from pathlib import Path
 
@@ -214,6 +215,51 @@ def test_a_node_that_cannot_start_stops_the_other(tmp_path, node_processes, monk
     with pytest.raises(OSError, match=r"^cannot start the second node$"):
         run_closed_loop(load_closed_loop_scenario(BAG / "scenario.yaml"), tmp_path / "run")
     assert len(node_processes) == 1 and node_processes[0].poll() is not None
+
+
+@pytest.mark.parametrize("name", ["a_file", "a_file/run"], ids=["a file", "under a file"])
+def test_demo_with_an_output_that_cannot_be_written_exits_2_before_any_node_starts(tmp_path, node_processes,
+                                                                                  capsys, name):
+    from frictiondamper_ros.cli.main import main
+
+    (tmp_path / "a_file").write_text("")
+    output = tmp_path / name
+    assert main(["demo", "--closed-loop", "--output", str(output)]) == 2
+    (error,) = capsys.readouterr().err.splitlines()  # one line, no traceback
+    assert error.startswith(f"frictiondamper demo: cannot write {output}: ")
+    assert node_processes == []
+
+
+def test_demo_with_an_output_the_recorder_cannot_write_exits_2_and_stops_the_nodes(tmp_path, node_processes,
+                                                                                  capsys, monkeypatch):
+    from frictiondamper_ros.cli.main import main
+    from frictiondamper_ros.ros import recorder
+
+    def unwritable(node, output, *args, **kwargs):
+        raise PermissionError(13, "Permission denied", str(output / f"{output.name}_0.mcap"))
+
+    monkeypatch.setattr(recorder, "Recorder", unwritable)
+    output = tmp_path / "run"
+    assert main(["demo", "--closed-loop", "--output", str(output)]) == 2
+    progress, error = capsys.readouterr().err.splitlines()  # one line after the progress line, no traceback
+    assert progress.startswith("closed loop: ")
+    assert error.startswith(f"frictiondamper demo: cannot write {output}: [Errno 13] Permission denied")
+    assert len(node_processes) == 2 and all(process.poll() is not None for process in node_processes)
+
+
+def test_demo_with_a_chart_that_cannot_be_written_exits_2(tmp_path, capsys, monkeypatch):
+    pytest.importorskip("matplotlib")
+    from frictiondamper_ros.cli.main import main
+    from frictiondamper_ros.ros import closed_loop
+
+    run = tmp_path / "run"
+    shutil.copytree(BAG, run)
+    monkeypatch.setattr(closed_loop, "run_closed_loop", lambda scenario, output: None)  # the bundled recording
+    (tmp_path / "a_file").write_text("")
+    chart = tmp_path / "a_file" / "closed_loop.png"
+    assert main(["demo", "--closed-loop", "--output", str(run), "--chart", str(chart)]) == 2
+    errors = [line for line in capsys.readouterr().err.splitlines() if line.startswith("frictiondamper demo: ")]
+    assert len(errors) == 1 and str(chart) in errors[0]
 
 
 def test_bundled_recording_is_what_its_scenario_says(forecast):

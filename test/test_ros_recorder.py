@@ -79,6 +79,17 @@ def start_recorder(bag: Path, *args: str) -> subprocess.Popen:
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
 
 
+@pytest.mark.parametrize("name", ["a_file", "a_file/bag"], ids=["a file", "under a file"])
+def test_cli_output_that_cannot_be_written_exits_2(tmp_path, name):
+    (tmp_path / "a_file").write_text("")
+    output = tmp_path / name
+    done = subprocess.run([sys.executable, "-m", "frictiondamper_ros.cli.main", "record", "-o", str(output),
+                           "/rec/value"], capture_output=True, text=True, timeout=60)
+    assert done.returncode == 2, done.stderr
+    (error,) = done.stderr.splitlines()  # one line, no traceback
+    assert error.startswith("frictiondamper record: ") and str(output) in error
+
+
 def wait_for_subscriptions(publishers, process: subprocess.Popen, timeout: float = 60.0) -> None:
     deadline = time.monotonic() + timeout
     while not all(p.get_subscription_count() > 0 for p in publishers.values()):

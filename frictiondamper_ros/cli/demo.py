@@ -14,6 +14,8 @@ import sys
 import tempfile
 from pathlib import Path
 
+from frictiondamper_ros.bag.writer import BagWriterError
+
 PACKAGE = "frictiondamper_ros"
 
 
@@ -53,6 +55,19 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
                         help="closed-loop scenario (default: the bundled bags/closed_loop/scenario.yaml)")
     parser.add_argument("--chart", default="closed_loop.png", help="chart of the closed-loop run (PNG)")
     parser.set_defaults(func=run)
+
+
+def _output_directory(args: argparse.Namespace, scratch: str, name: str) -> Path:
+    """``-o`` or ``scratch/name``, created now: one that cannot be (a regular file, a path under one) is an OSError
+    before any node starts, not a recorder error once they run."""
+    output = Path(args.output) if args.output else Path(scratch) / name
+    output.mkdir(parents=True, exist_ok=True)
+    return output
+
+
+def _cannot_write(path: str | Path, error: Exception) -> int:
+    print(f"frictiondamper demo: cannot write {path}: {error}", file=sys.stderr)
+    return 2
 
 
 def _truth_intervals(bag: str) -> list[tuple[int, int, float, float]]:
@@ -98,7 +113,10 @@ def run_closed_loop(args: argparse.Namespace) -> int:
         print(f"frictiondamper demo: {error}", file=sys.stderr)
         return 2
     with tempfile.TemporaryDirectory() as scratch:
-        output = Path(args.output) if args.output else Path(scratch) / "closed_loop"
+        try:
+            output = _output_directory(args, scratch, "closed_loop")
+        except OSError as error:
+            return _cannot_write(args.output, error)
         print(f"closed loop: wheel_rig + squeal_monitor (ROS_DOMAIN_ID {os.environ['ROS_DOMAIN_ID']}), control "
               f"enabled after {scenario.establish:g} s of squeal ...", file=sys.stderr)
         try:
@@ -106,21 +124,26 @@ def run_closed_loop(args: argparse.Namespace) -> int:
         except NodeStartError as error:
             print(f"frictiondamper demo: {error}", file=sys.stderr)
             return 1
+        except (BagWriterError, OSError) as error:  # what only writing finds, e.g. a directory not writable
+            return _cannot_write(output, error)
         system = scenario.rig.system
         forecast = predict_suppression(scenario.rig, scenario.monitor, suppression_point(system).saturated_amplitude)
         summary = analyse_closed_loop(output, forecast.detection_amplitude)
         print(summary.format())
         print(f"energy-balance forecast: suppressed {forecast.suppression_time:.2f} s after enabling "
               f"(detection amplitude {forecast.detection_amplitude * 1e9:.1f} nm)")
+        status = 0
         try:
             from frictiondamper_ros.charts.closed_loop import render_closed_loop
 
             print(f"chart: {render_closed_loop(summary, forecast.detection_amplitude, args.chart, forecast)}")
         except ImportError as error:
             print(f"no chart: {error}", file=sys.stderr)
+        except OSError as error:  # the run, its summary and the recording stand
+            status = _cannot_write(args.chart, error)
         if args.output:
             print(f"recorded in {output}")
-    return 0
+    return status
 
 
 def run(args: argparse.Namespace) -> int:
@@ -143,7 +166,10 @@ def run(args: argparse.Namespace) -> int:
         print(f"frictiondamper demo: no parameter file {args.config}", file=sys.stderr)
         return 2
     with tempfile.TemporaryDirectory() as scratch:
-        output = Path(args.output) if args.output else Path(scratch) / "outputs"
+        try:
+            output = _output_directory(args, scratch, "outputs")
+        except OSError as error:
+            return _cannot_write(args.output, error)
         print(f"replaying {args.bag} into squeal_monitor (ROS_DOMAIN_ID {os.environ['ROS_DOMAIN_ID']}) ...",
               file=sys.stderr)
         try:
@@ -151,6 +177,8 @@ def run(args: argparse.Namespace) -> int:
         except NodeStartError as error:
             print(f"frictiondamper demo: {error}", file=sys.stderr)
             return 1
+        except (BagWriterError, OSError) as error:  # what only writing finds, e.g. a directory not writable
+            return _cannot_write(output, error)
         # Wall-clock time at which the recording's first instant would have been played.
         args.origin_ns = live.first_log_time_ns + live.offset_ns - round(
             (live.first_log_time_ns - reader.start_time_ns) / args.rate)

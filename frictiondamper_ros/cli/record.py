@@ -75,9 +75,9 @@ def run(args: argparse.Namespace) -> int:
             recorder = Recorder(node, args.output, args.topics, all_topics=args.all_topics,
                                 overwrite=args.overwrite, chunk_size=args.chunk_size,
                                 chunk_duration=args.chunk_duration)
-        except (BagWriterError, ValueError, OSError) as error:
+        except (BagWriterError, ValueError, OSError) as error:  # -o or a TOPIC that cannot be used: bad input
             print(f"frictiondamper record: {error_text(error)}", file=sys.stderr)
-            return 1
+            return 2
         executor = SingleThreadedExecutor(context=node.context)
         executor.add_node(node)
         deadline = None if args.duration is None else time.monotonic() + args.duration
