@@ -61,3 +61,22 @@ def test_bad_use():
     assert run_cli(str(QUIET), "--force").returncode == 2  # fleet options need -o OUT
     assert run_cli(str(ROOT / "bags" / "nope")).returncode == 1
     assert run_cli().returncode == 2  # argparse: BAG is required
+
+
+def _one_line(done: subprocess.CompletedProcess) -> str:
+    lines = [line for line in done.stderr.splitlines() if line.strip()]
+    assert len(lines) == 1 and "Traceback" not in done.stderr, done.stderr
+    return lines[0]
+
+
+def test_an_output_that_cannot_be_written_is_one_line(tmp_path):
+    blocker = tmp_path / "a_file"
+    blocker.write_text("")
+    under_a_file = blocker / "out"
+    done = run_cli(str(QUIET), "-o", str(under_a_file))  # one recording, in this process
+    assert done.returncode == 1 and str(under_a_file) in _one_line(done)
+    done = run_cli(str(QUIET), "--csv", str(under_a_file / "summary.csv"))
+    assert done.returncode == 1 and str(under_a_file) in _one_line(done)
+    # Several recordings: a fleet run, refused before any cluster starts.
+    done = run_cli(str(QUIET), str(SQUEAL), "-o", str(under_a_file), "-q")
+    assert done.returncode == 2 and str(under_a_file) in _one_line(done)

@@ -154,6 +154,9 @@ def _run_in_process(args: argparse.Namespace, bags: list[Path], config: Any) -> 
         except (BagError, BagWriterError) as error:
             print(f"frictiondamper analyse: {error_text(error)}", file=sys.stderr)
             return 2 if isinstance(error, NoVibrationTopicError) else 1
+        except OSError as error:  # an output (-o, --csv) that cannot be created, as BagWriterError's: status 1
+            print(f"frictiondamper analyse: cannot write {error.filename}: {error.strerror}", file=sys.stderr)
+            return 1
         results.append(analysis)
         if not args.quiet and not args.json:
             if len(bags) > 1:
@@ -185,6 +188,10 @@ def _run_fleet(args: argparse.Namespace, recordings: list, config: Any) -> int:
     output = Path(args.output).resolve()
     if output.is_file() or (output / "metadata.yaml").is_file():
         return _usage(f"{args.output} is a file or a bag, not a results directory")
+    try:  # before a cluster starts for nothing
+        output.mkdir(parents=True, exist_ok=True)
+    except OSError as error:
+        return _usage(f"cannot create the results directory {args.output}: {error.strerror}")
     settings = FleetSettings(output, config, topic=args.topic or VIBRATION_TOPIC, recover=args.recover,
                              bags=args.write_bags, force=args.force)
     try:
