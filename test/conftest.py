@@ -55,3 +55,19 @@ def node_processes(monkeypatch):
         if process.poll() is None:
             process.kill()
             process.wait()
+
+
+@pytest.fixture
+def failing_recorder(monkeypatch) -> list:
+    """The bag recorder replaced by one that raises ``RuntimeError("no recorder today")``; returns the nodes it was
+    handed (to check their context was shut down)."""
+    from frictiondamper_ros.ros import recorder
+
+    nodes = []
+
+    def failing(node, *args, **kwargs):
+        nodes.append(node)
+        raise RuntimeError("no recorder today")
+
+    monkeypatch.setattr(recorder, "Recorder", failing)
+    return nodes

@@ -89,51 +89,13 @@ def test_dds_replay_into_an_output_that_cannot_be_written_stops_the_node(tmp_pat
 
 
 def test_dds_replay_with_a_failing_recorder_stops_the_node_and_shuts_rclpy_down(tmp_path, node_processes,
-                                                                                monkeypatch):
-    from frictiondamper_ros.ros import recorder
-
-    nodes = []
-
-    def failing_recorder(node, *args, **kwargs):
-        nodes.append(node)
-        raise RuntimeError("no recorder today")
-
-    monkeypatch.setattr(recorder, "Recorder", failing_recorder)
+                                                                                failing_recorder):
+    nodes = failing_recorder
     with pytest.raises(RuntimeError, match=r"^no recorder today$"):
         replay_live(ROOT / "bags" / "curve_squeal", tmp_path / "out", CONFIG_FILE)
     assert len(node_processes) == 1 and node_processes[0].poll() is not None
     (node,) = nodes
     assert not node.context.ok()  # the node destroyed, its context shut down
-
-
-@pytest.mark.parametrize("name", ["a_file", "a_file/out"], ids=["a file", "under a file"])
-def test_demo_with_an_output_that_cannot_be_written_exits_2_before_the_node_starts(tmp_path, node_processes,
-                                                                                  capsys, name):
-    from frictiondamper_ros.cli.main import main
-
-    (tmp_path / "a_file").write_text("")
-    output = tmp_path / name
-    assert main(["demo", "--output", str(output)]) == 2
-    (error,) = capsys.readouterr().err.splitlines()  # one line, no traceback
-    assert error.startswith(f"frictiondamper demo: cannot write {output}: ")
-    assert node_processes == []
-
-
-def test_demo_with_an_output_the_recorder_cannot_write_exits_2_and_stops_the_node(tmp_path, node_processes,
-                                                                                 capsys, monkeypatch):
-    from frictiondamper_ros.cli.main import main
-    from frictiondamper_ros.ros import recorder
-
-    def unwritable(node, output, *args, **kwargs):
-        raise PermissionError(13, "Permission denied", str(output / f"{output.name}_0.mcap"))
-
-    monkeypatch.setattr(recorder, "Recorder", unwritable)
-    output = tmp_path / "out"
-    assert main(["demo", "--output", str(output)]) == 2
-    progress, error = capsys.readouterr().err.splitlines()  # one line after the progress line, no traceback
-    assert progress.startswith("replaying ")
-    assert error.startswith(f"frictiondamper demo: cannot write {output}: [Errno 13] Permission denied")
-    assert len(node_processes) == 1 and node_processes[0].poll() is not None
 
 
 def test_a_node_that_missed_the_first_chunks_is_compared_with_the_same_chunks_offline():

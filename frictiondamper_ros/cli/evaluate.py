@@ -293,13 +293,21 @@ def _table_rows(result: dict[str, Any], dimensional: bool) -> list[tuple[str, An
     return rows
 
 
-def _run(args: argparse.Namespace) -> int:
-    """``frictiondamper evaluate``: the result as one JSON object (``--json``) or as a table."""
+def print_result(args: argparse.Namespace, dimensional_result: Callable[[argparse.Namespace], dict],
+                 nondimensional_result: Callable[[argparse.Namespace], dict],
+                 table_rows: Callable[[dict, bool], list]) -> int:
+    """``evaluate``'s and ``optimum``'s output: the result, dimensional when the arguments are, as one JSON object
+    (``--json``) or as a table."""
     load_config(args)
     dimensional = is_dimensional(args)
-    result = _dimensional_result(args) if dimensional else _nondimensional_result(args)
+    result = dimensional_result(args) if dimensional else nondimensional_result(args)
     if args.json:
         print(json.dumps(result, allow_nan=False))
-        return 0
-    print_table(_table_rows(result, dimensional))
+    else:
+        print_table(table_rows(result, dimensional))
     return 0
+
+
+def _run(args: argparse.Namespace) -> int:
+    """``frictiondamper evaluate``."""
+    return print_result(args, _dimensional_result, _nondimensional_result, _table_rows)

@@ -14,17 +14,14 @@ Dimensional (SI) form, or with ``--config FILE`` for the damper::
 from __future__ import annotations
 
 import argparse
-import json
 import math
 from typing import Any
 
 from frictiondamper_ros.cli.evaluate import (
     add_common_arguments,
     damper_and_excitation,
-    is_dimensional,
-    load_config,
     number,
-    print_table,
+    print_result,
     reject_derived_flags,
     run_guarded,
 )
@@ -116,12 +113,5 @@ def _table_rows(result: dict[str, Any], dimensional: bool) -> list[tuple[str, An
 
 
 def _run(args: argparse.Namespace) -> int:
-    """``frictiondamper optimum``: the result as one JSON object (``--json``) or as a table."""
-    load_config(args)
-    dimensional = is_dimensional(args)
-    result = _dimensional_result(args) if dimensional else _nondimensional_result(args)
-    if args.json:
-        print(json.dumps(result, allow_nan=False))
-        return 0
-    print_table(_table_rows(result, dimensional))
-    return 0
+    """``frictiondamper optimum``."""
+    return print_result(args, _dimensional_result, _nondimensional_result, _table_rows)

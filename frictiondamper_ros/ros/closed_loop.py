@@ -116,12 +116,10 @@ def run_closed_loop(scenario: ClosedLoopScenario, output: str | Path, *, start_t
         ``output`` cannot be written. On any error the node processes are stopped before it propagates.
     """
     ensure_loopback_domain()
-    import rclpy
     from rcl_interfaces.srv import SetParameters
-    from rclpy.executors import SingleThreadedExecutor
     from std_msgs.msg import Float64
 
-    from frictiondamper_ros.ros.executable import BackgroundSpinner
+    from frictiondamper_ros.ros.executable import BackgroundSpinner, driver_node
     from frictiondamper_ros.ros.recorder import Recorder
 
     output = Path(output)
@@ -133,14 +131,7 @@ def run_closed_loop(scenario: ClosedLoopScenario, output: str | Path, *, start_t
     with tempfile.TemporaryDirectory() as scratch, contextlib.ExitStack() as teardown:
         try:
             _start_nodes(scenario, Path(scratch), processes)
-            context = rclpy.Context()
-            rclpy.init(context=context)
-            teardown.callback(rclpy.try_shutdown, context=context)
-            node = rclpy.create_node("frictiondamper_closed_loop", context=context, start_parameter_services=False)
-            teardown.callback(node.destroy_node)
-            executor = SingleThreadedExecutor(context=context)
-            teardown.callback(executor.shutdown, timeout_sec=0)
-            executor.add_node(node)
+            node, executor = driver_node("frictiondamper_closed_loop", teardown)
             squeal_windows = []
             node.create_subscription(Float64, SQUEAL_AMPLITUDE_TOPIC, squeal_windows.append, 100)
             client = node.create_client(SetParameters, "/squeal_monitor/set_parameters")

@@ -100,6 +100,20 @@ def ros_node(name: str, on_stop: Callable[[], None]) -> Iterator[tuple[Node, thr
             rclpy.try_shutdown(context=context)
 
 
+def driver_node(name: str, teardown: contextlib.ExitStack) -> tuple[Node, SingleThreadedExecutor]:
+    """A node in a context of its own, added to an executor, for the tools that drive other processes (live replay,
+    the closed loop); ``teardown`` shuts the executor down, then destroys the node and shuts the context down."""
+    context = rclpy.Context()
+    rclpy.init(context=context)
+    teardown.callback(rclpy.try_shutdown, context=context)
+    node = rclpy.create_node(name, context=context, start_parameter_services=False)
+    teardown.callback(node.destroy_node)
+    executor = SingleThreadedExecutor(context=context)
+    teardown.callback(executor.shutdown, timeout_sec=0)
+    executor.add_node(node)
+    return node, executor
+
+
 class BackgroundSpinner:
     """Spins ``executor`` in a daemon thread (:func:`spin_until`) until :meth:`stop`: for the tools that drive other
     processes (live replay, the closed loop) while their own node records."""

@@ -107,11 +107,9 @@ def replay_live(bag: str | Path, output: str | Path, parameter_file: str | Path,
         ``output`` cannot be written. On any error the node process is stopped before it propagates.
     """
     ensure_loopback_domain()
-    import rclpy
-    from rclpy.executors import SingleThreadedExecutor
 
     from frictiondamper_ros.bag.reader import BagReader
-    from frictiondamper_ros.ros.executable import BackgroundSpinner
+    from frictiondamper_ros.ros.executable import BackgroundSpinner, driver_node
     from frictiondamper_ros.ros.player import BagPlayer
     from frictiondamper_ros.ros.recorder import Recorder
 
@@ -127,14 +125,7 @@ def replay_live(bag: str | Path, output: str | Path, parameter_file: str | Path,
                  str(parameter_file), *node_arguments],
                 stdin=subprocess.DEVNULL,
             ))
-            context = rclpy.Context()
-            rclpy.init(context=context)
-            teardown.callback(rclpy.try_shutdown, context=context)
-            node = rclpy.create_node("frictiondamper_replay", context=context, start_parameter_services=False)
-            teardown.callback(node.destroy_node)
-            executor = SingleThreadedExecutor(context=context)
-            teardown.callback(executor.shutdown, timeout_sec=0)
-            executor.add_node(node)
+            node, executor = driver_node("frictiondamper_replay", teardown)
             recorder = Recorder(node, output, [qualified(name) for name in OUTPUT_TYPES], overwrite=True)
             teardown.callback(recorder.close)
             spinner = BackgroundSpinner(executor)
