@@ -36,7 +36,7 @@ import shutil
 import signal
 import time
 from collections import Counter, deque
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -327,6 +327,69 @@ def _stored_rows(recordings: Sequence[Recording], indices: set[int], output: Pat
     return rows
 
 
+class _Dispatch:
+    """The tasks of one fleet run: which recordings wait, which are in flight, and the reruns of lost ones."""
+
+    def __init__(self, recordings: Sequence[Recording], settings: FleetSettings, client: Client) -> None:
+        self.recordings, self.settings, self.client = recordings, settings, client
+        self.in_flight: dict[Future, int] = {}  # task -> index into recordings
+        self.to_run = deque(range(len(recordings)))  # a lost task's index goes back to the front
+        self.lost: Counter[int] = Counter()  # recording index -> its tasks lost with their worker so far
+        self.per_thread = IN_FLIGHT_PER_THREAD
+        self.finished = as_completed()
+
+    def submit(self) -> None:
+        """Fill the workers there now up to ``per_thread`` tasks per thread."""
+        threads = sum(self.client.nthreads().values())
+        for _ in range(min(len(self.to_run), self.per_thread * threads - len(self.in_flight))):
+            index = self.to_run.popleft()
+            recording = self.recordings[index]
+            future = self.client.submit(analyse_for_fleet, recording, self.settings, pure=False,
+                                        key=f"analyse-{recording.identifier}-{os.urandom(4).hex()}")
+            self.in_flight[future] = index
+            self.finished.add(future)
+
+    def results(self) -> Iterator[tuple[int, dict[str, Any]]]:
+        """(recording index, summary row) as each recording ends, a task lost with its worker rerun first."""
+        while True:
+            self.submit()
+            if not self.in_flight:
+                if not self.to_run:
+                    return
+                self.client.wait_for_workers(1)  # every worker died: the nannies start new ones
+                continue
+            future = next(self.finished)
+            index = self.in_flight.pop(future)
+            try:
+                row = future.result()
+            except Exception as error:  # the task itself never raises: this is its worker dying, or the cluster
+                if isinstance(error, KilledWorker) and self._rerun(index):
+                    continue
+                recording = self.recordings[index]
+                row = failure_row(recording=recording.name, path=str(recording.path), version=__version__,
+                                  error=f"worker lost ({type(error).__name__}: {error})")
+            finally:
+                future.release()
+            yield index, row
+
+    def _rerun(self, index: int) -> bool:
+        """Queue a task lost with its worker again, unless it was lost ``TASK_RETRIES`` times already."""
+        self.per_thread = 1  # a worker may die again: from now on no task waits behind its running one
+        if self.lost[index] >= TASK_RETRIES:
+            return False
+        self.lost[index] += 1
+        self.to_run.appendleft(index)
+        return True
+
+    def stop(self) -> set[int]:
+        """Cancel the tasks in flight and stop a local cluster's workers (a running task finishes first, so no
+        file comes after); return the indices of the recordings begun and not reported back."""
+        self.client.cancel(list(self.in_flight))
+        if self.client.cluster is not None:
+            self.client.cluster.close()
+        return set(range(len(self.recordings))) - set(self.to_run)
+
+
 def analyse_fleet(recordings: Sequence[Recording], settings: FleetSettings, client: Client, *,
                   on_progress: Callable[[FleetProgress, dict[str, Any]], None] | None = None) -> FleetRun:
     """Analyse ``recordings`` on ``client``'s cluster into ``settings.output``; write ``recordings.parquet``.
@@ -341,62 +404,21 @@ def analyse_fleet(recordings: Sequence[Recording], settings: FleetSettings, clie
         own, the tasks running go on, and may write files the summary does not list (the next run skips them).
     """
     started = time.perf_counter()
-    output = settings.output
     _prepare_output(settings)
     progress = FleetProgress(total=len(recordings))
     rows: dict[int, dict[str, Any]] = {}
-    in_flight: dict[Future, int] = {}
-    to_run = deque(range(len(recordings)))  # indices into recordings; a lost task's goes back to the front
-    lost: Counter[int] = Counter()  # recording index -> its tasks lost with their worker so far
-    per_thread = IN_FLIGHT_PER_THREAD
-    finished = as_completed()
-
-    def submit() -> None:
-        threads = sum(client.nthreads().values())  # of the workers there now
-        for _ in range(min(len(to_run), per_thread * threads - len(in_flight))):
-            index = to_run.popleft()
-            recording = recordings[index]
-            future = client.submit(analyse_for_fleet, recording, settings, key=f"analyse-{recording.identifier}-"
-                                   f"{os.urandom(4).hex()}", pure=False)
-            in_flight[future] = index
-            finished.add(future)
-
+    dispatch = _Dispatch(recordings, settings, client)
     try:
-        while True:
-            submit()
-            if not in_flight:
-                if not to_run:
-                    break
-                client.wait_for_workers(1)  # every worker died: the nannies start new ones
-                continue
-            future = next(finished)
-            index = in_flight.pop(future)
-            recording = recordings[index]
-            try:
-                row = future.result()
-            except Exception as error:  # the task itself never raises: this is its worker dying, or the cluster
-                if isinstance(error, KilledWorker):
-                    per_thread = 1  # a worker may die again: from now on no task waits behind its running one
-                    if lost[index] < TASK_RETRIES:
-                        lost[index] += 1
-                        to_run.appendleft(index)
-                        continue
-                row = failure_row(recording=recording.name, path=str(recording.path), version=__version__,
-                                  error=f"worker lost ({type(error).__name__}: {error})")
-            finally:
-                future.release()
+        for index, row in dispatch.results():
             rows[index] = row
             progress.count(row)
             if on_progress is not None:
                 on_progress(progress, row)
     except KeyboardInterrupt:
-        client.cancel(list(in_flight))
-        if client.cluster is not None:  # its workers stop (their running task done first), so no file comes after
-            client.cluster.close()
         # A task done (its file written) but not reported back, or finishing as its worker stopped: listed too.
-        rows.update(_stored_rows(recordings, set(range(len(recordings))) - rows.keys() - set(to_run), output))
+        rows.update(_stored_rows(recordings, dispatch.stop() - rows.keys(), settings.output))
         raise
     finally:
         ordered = [rows[index] for index in sorted(rows)]
-        summary_path = write_parquet(summary_table(ordered), output / SUMMARY_FILE)
+        summary_path = write_parquet(summary_table(ordered), settings.output / SUMMARY_FILE)
     return FleetRun(ordered, progress, time.perf_counter() - started, summary_path)
