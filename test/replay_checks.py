@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -108,6 +109,13 @@ def on_recording_clock(records: list[DiagnosticRecord], truth: Truth,
     return restamped
 
 
+def _between(windows: list[DiagnosticRecord], detected: list[tuple[int, int]], offset_ns: int) -> list:
+    """For a failure message: the windows between the detected intervals (level, message, restarts, gaps)."""
+    pairs = itertools.pairwise(detected)
+    return [[(w.level, w.message, w.values.get("stream_restarts"), w.values.get("gaps")) for w in windows
+             if end < w.stamp_ns - offset_ns < next_start] for (_, end), (next_start, _) in pairs]
+
+
 def check_intervals(records: list[DiagnosticRecord], truth: Truth, config: MonitorConfig, offset_ns: int = 0) -> None:
     """Squeal found in the true intervals, within one window plus the detector's hysteresis, and nowhere else."""
     window_ns = config.window_size / config.sample_rate * 1e9
@@ -121,7 +129,7 @@ def check_intervals(records: list[DiagnosticRecord], truth: Truth, config: Monit
             detected.append((run[0], run[-1]))
             run = []
     true = truth.intervals()
-    assert len(detected) == len(true), (detected, true)
+    assert len(detected) == len(true), (detected, true, _between(windows, detected, offset_ns))
     for (start, end), (true_start, true_end) in zip(detected, true, strict=True):
         # A window is stamped at its end: it sees a tone from its start, up to one window earlier; the decision
         # needs on_windows loud windows to start and off_windows quiet ones to end.

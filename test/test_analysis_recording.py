@@ -52,11 +52,14 @@ def test_offline_analysis_reports_the_dropout_as_a_gap():
 @pytest.mark.parametrize("name", BAGS)
 def test_dds_replay_into_the_node_matches_ground_truth(name, tmp_path):
     # The node as users run it (its own process, the bundled parameter file), the bag played over loopback DDS at
-    # the recorded pace, the outputs recorded. Gap tolerance 0.15 s: scheduling hiccups of a loaded CI machine are
-    # not dropouts, while the recordings' real dropout (0.2 s) still is one.
-    config = MonitorConfig.from_parameters({**load_parameter_file(CONFIG_FILE), "gap_tolerance": 0.15})
+    # the recorded pace, the outputs recorded. The node times the chunks as they arrive, so the timing tolerances
+    # are those of a loaded CI machine: gap tolerance 0.15 s (scheduling hiccups are not dropouts, while the
+    # recordings' real dropout, 0.2 s, still is one) and timing jitter 20 ms (with the default 4 ms, a chunk 8.1 ms
+    # late, seen 1 in 4 runs with both CPUs busy beside the test, was a timing error that broke a squeal interval).
+    config = MonitorConfig.from_parameters({**load_parameter_file(CONFIG_FILE), "gap_tolerance": 0.15,
+                                            "timing_jitter": 0.02})
     live = replay_live(ROOT / "bags" / name, tmp_path / "out", CONFIG_FILE,
-                       node_arguments=["-p", "gap_tolerance:=0.15"])
+                       node_arguments=["-p", "gap_tolerance:=0.15", "-p", "timing_jitter:=0.02"])
     assert live.node_returncode == 0
     truth = load_truth(ROOT / "bags" / name)
     assert live.messages_published == truth.chunk_end_ns.size
