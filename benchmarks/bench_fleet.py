@@ -88,11 +88,6 @@ def plain_analysis(recording: Recording) -> float:
     return time.perf_counter() - started
 
 
-def plain_task(recording: Recording, settings: FleetSettings) -> dict:
-    """Run in the plain process: the fleet task, as a worker runs it."""
-    return analyse_for_fleet(recording, settings)
-
-
 def _paired(recordings: Sequence[Recording], client, plain: ProcessPoolExecutor, scratch: Path, repeat: int
             ) -> dict[str, float]:
     """Summed in-task seconds of each recording analysed alone, as the plain task, and as the task in the worker,
@@ -100,7 +95,7 @@ def _paired(recordings: Sequence[Recording], client, plain: ProcessPoolExecutor,
     settings = _fresh_settings(scratch)
     runs = {
         "sequential": lambda r: plain.submit(plain_analysis, r).result(),
-        "tasks": lambda r: plain.submit(plain_task, r, settings).result()["analysis_s"],
+        "tasks": lambda r: plain.submit(analyse_for_fleet, r, settings).result()["analysis_s"],
         "worker": lambda r: client.submit(analyse_for_fleet, r, settings, pure=False).result()["analysis_s"],
     }
     kinds = list(runs)
@@ -144,7 +139,11 @@ def main() -> None:
             clients[workers].wait_for_workers(workers)
             startup[workers] = time.perf_counter() - started
         load = os.getloadavg()
-        plain.submit(plain_analysis, recordings[0]).result()  # warm-up: the plain process's first-use costs
+        warm_up = _fresh_settings(scratch)  # first-use costs of the plain process and of each cluster's workers
+        plain.submit(analyse_for_fleet, recordings[0], warm_up).result()
+        for client in clients.values():
+            client.gather(client.map(analyse_for_fleet, recordings[:len(client.nthreads())], settings=warm_up,
+                                     pure=False))
         sums = _paired(recordings, clients[1], plain, scratch, args.repeat)
         pipelined = {1: [], 2: []}
         for _ in range(args.repeat):
