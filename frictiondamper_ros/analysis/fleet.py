@@ -72,11 +72,15 @@ IN_FLIGHT_PER_THREAD = 2
 #: (the in-process tasks: 5.0-5.1 s): defaults 6.3-6.8 s wall, ~2,500 voluntary context switches; profiler off
 #: 5.6-5.7 s, ~1,350; and the event-loop tick (its blocked-loop watchdog, every 20 ms by default) and the system
 #: monitor (dashboard's CPU/memory sampling, every 0.5 s) slowed down: 5.2-5.5 s, ~470. The profiler only feeds
-#: the dashboard's profile page; nothing of the fleet uses any of them.
+#: the dashboard's profile page; nothing of the fleet uses any of them. The memory monitors (the worker's spill
+#: and pause thresholds, the nanny's terminate one; every 100 ms by default) check every second: a task holds one
+#: recording's arrays, which do not grow past a limit within a second. bench_fleet's in-worker cost, paired runs:
+#: +2.7, +3.0, +4.5 % at 100 ms, +0.3, +2.0 % at 1 s (the runs' noise is about ±2 %).
 LOCAL_WORKER_CONFIG = {
     "distributed.worker.profile.enabled": False,
     "distributed.admin.tick.interval": "1s",
     "distributed.admin.system-monitor.interval": "2s",
+    "distributed.worker.memory.monitor-interval": "1s",
     "distributed.worker.preload": [__name__],  # dask_setup below
 }
 #: Dask settings of the local cluster's scheduler: a task whose worker dies fails at once, the driver reruns it.
