@@ -4,14 +4,19 @@ from __future__ import annotations
 
 import os
 import signal
+import subprocess
+import sys
+import textwrap
 import threading
 import time
+from pathlib import Path
 
 import pytest
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
 
 from frictiondamper_ros.ros.executable import POLL_SECONDS, init, spin_until, stop_on_signals
+from frictiondamper_ros.ros.stop_flag import StopFlag
 
 
 @pytest.fixture
@@ -27,7 +32,7 @@ def executor():
     context.try_shutdown()
 
 
-def _spin_in_thread(executor, stop: threading.Event) -> threading.Thread:
+def _spin_in_thread(executor, stop: StopFlag) -> threading.Thread:
     thread = threading.Thread(target=spin_until, args=(executor, stop), daemon=True)
     thread.start()
     time.sleep(5 * POLL_SECONDS)  # the executor is inside its wait now
@@ -41,14 +46,14 @@ def test_spin_ends_when_the_context_is_shut_down_behind_its_back(executor):
     ``rclpy.spin`` waits forever here (it has no timeout); ``spin_until`` notices within its poll interval. The
     join allows 20 poll intervals: a loaded CI machine can delay the thread that much, a hang is forever.
     """
-    thread = _spin_in_thread(executor, threading.Event())
+    thread = _spin_in_thread(executor, StopFlag())
     executor.context.handle.shutdown()  # rcl_shutdown only, as rclpy::shutdown_contexts() does
     thread.join(timeout=20 * POLL_SECONDS)
     assert not thread.is_alive(), "spin did not notice the shut-down context"
 
 
 def test_spin_ends_when_stop_is_set(executor):
-    stop = threading.Event()
+    stop = StopFlag()
     thread = _spin_in_thread(executor, stop)
     stop.set()
     thread.join(timeout=20 * POLL_SECONDS)
@@ -66,6 +71,44 @@ def test_signals_set_the_event_and_never_raise(signum):
         assert stop.is_set()
     assert calls == [1, 1]
     assert signal.getsignal(signum) is before
+
+
+#: A process that waits on its stop request while another thread sends it SIGINT after SIGINT, as fast as it can.
+_SIGNAL_STORM = textwrap.dedent("""
+    import os, signal, threading
+    from frictiondamper_ros.ros.executable import stop_on_signals
+
+    def storm():
+        for _ in range(20_000):
+            os.kill(os.getpid(), signal.SIGINT)
+
+    with stop_on_signals(ignore_after=True) as stop:
+        sender = threading.Thread(target=storm, daemon=True)
+        sender.start()
+        while sender.is_alive():
+            stop.wait(0.0001)
+    assert stop.is_set()
+""")
+
+
+def test_a_storm_of_signals_never_deadlocks_the_handler():
+    """Python runs a signal handler between two bytecodes of the main thread, those of a running handler included.
+
+    A handler that takes a lock (``threading.Event.set`` does) deadlocks when the next signal lands while it holds
+    it, or while the main thread holds it in ``Event.wait``: CI saw a node, sent SIGINT every 5 ms, hang in
+    ``stop.set()`` nested in ``stop.set()`` until it was killed. 20 000 signals hung 5 of 5 runs before the fix.
+    The 60 s bound is for a loaded machine (the storm takes about a second); a deadlock is forever.
+    """
+    root = Path(__file__).resolve().parents[1]
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join(filter(None, [str(root), os.environ.get("PYTHONPATH")]))}
+    process = subprocess.Popen([sys.executable, "-c", _SIGNAL_STORM], env=env, stderr=subprocess.PIPE, text=True)
+    try:
+        _, stderr = process.communicate(timeout=60)
+    except subprocess.TimeoutExpired:
+        process.kill()  # SIGTERM would only reach the deadlocked handler
+        process.communicate()
+        pytest.fail("the signal handler deadlocked")
+    assert process.returncode == 0, stderr
 
 
 def test_init_installs_no_rclpy_signal_handlers(executor):

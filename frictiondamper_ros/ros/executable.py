@@ -11,10 +11,12 @@ raises ``KeyboardInterrupt`` in the main thread; SIGTERM has no Python handler t
 4 of 8 bare rclpy nodes, 2 of 12 ``squeal_monitor`` runs). A second SIGINT during clean-up (``ros2 launch``
 forwards one after the terminal's) raised ``KeyboardInterrupt`` inside ``destroy_node``.
 
-So rclpy is initialised with ``SignalHandlerOptions.NO``; SIGINT and SIGTERM only set an event
-(:func:`stop_on_signals`), and :func:`spin_until` waits at most :data:`POLL_SECONDS` at a time, so it notices the
-event, or a context shut down behind its back, within that bound. No exception is ever raised from a signal, so the
-shutdown path cannot be interrupted by a second one.
+So rclpy is initialised with ``SignalHandlerOptions.NO``; SIGINT and SIGTERM only set a
+:class:`~frictiondamper_ros.ros.stop_flag.StopFlag` (:func:`stop_on_signals`), and :func:`spin_until` waits at most
+:data:`POLL_SECONDS` at a time, so it notices the request, or a context shut down behind its back, within that
+bound. No exception is ever raised from a signal, so the shutdown path cannot be interrupted by a second one, and
+no lock is ever taken in a handler, so a signal landing in a handler cannot deadlock it (a ``threading.Event`` did,
+under a SIGINT every 5 ms).
 """
 
 from __future__ import annotations
@@ -32,6 +34,7 @@ from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 
 from frictiondamper_ros.ros.environment import ensure_loopback_domain
+from frictiondamper_ros.ros.stop_flag import StopFlag
 
 #: Longest wait of the executor before it looks at the stop event again [s]: the shutdown latency it adds.
 POLL_SECONDS = 0.1
@@ -42,16 +45,17 @@ STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
 
 @contextlib.contextmanager
 def stop_on_signals(on_stop: Callable[[], None] | None = None, *, ignore_after: bool = False
-                    ) -> Iterator[threading.Event]:
-    """Turn SIGINT and SIGTERM into an event (and a call of ``on_stop``) for the duration of the block.
+                    ) -> Iterator[StopFlag]:
+    """Turn SIGINT and SIGTERM into a stop request (and a call of ``on_stop``) for the duration of the block.
 
-    The handlers only set the event and call ``on_stop``: they never raise, so a signal arriving during clean-up
-    is harmless. On exit the previous handlers are restored, or, with ``ignore_after``, both signals are ignored
-    from then on: an executable that is ending must not die of a late signal while the interpreter finalizes, and
-    Python resets the handlers it installed to the default (terminate) there, but leaves an ignored signal ignored.
+    The handlers only set the flag and call ``on_stop``: they never raise, so a signal arriving during clean-up
+    is harmless. ``on_stop`` must take no lock either: it may be entered again before it returns. On exit the
+    previous handlers are restored, or, with ``ignore_after``, both signals are ignored from then on: an executable
+    that is ending must not die of a late signal while the interpreter finalizes, and Python resets the handlers it
+    installed to the default (terminate) there, but leaves an ignored signal ignored.
     Must be entered from the main thread.
     """
-    stop = threading.Event()
+    stop = StopFlag()
 
     def handler(_signum: int, _frame: object) -> None:
         stop.set()
@@ -71,7 +75,7 @@ def init(args: Sequence[str] | None = None, context: rclpy.context.Context | Non
     rclpy.init(args=args, context=context, signal_handler_options=SignalHandlerOptions.NO)
 
 
-def spin_until(executor: Executor, stop: threading.Event) -> None:
+def spin_until(executor: Executor, stop: StopFlag) -> None:
     """Spin ``executor`` until ``stop`` is set or its context is shut down, waiting at most ``POLL_SECONDS``."""
     try:
         while not stop.is_set() and executor.context.ok():
@@ -81,10 +85,10 @@ def spin_until(executor: Executor, stop: threading.Event) -> None:
 
 
 @contextlib.contextmanager
-def ros_node(name: str, on_stop: Callable[[], None]) -> Iterator[tuple[Node, threading.Event]]:
+def ros_node(name: str, on_stop: Callable[[], None]) -> Iterator[tuple[Node, StopFlag]]:
     """Initialise rclpy without its signal handlers, make a node, and turn SIGINT/SIGTERM into ``on_stop()``.
 
-    For the command line's DDS subcommands (play, record). Yields the node and an event set by the signals;
+    For the command line's DDS subcommands (play, record). Yields the node and the flag the signals set;
     rclpy is shut down on exit. DDS stays on loopback unless the environment says otherwise
     (:func:`~frictiondamper_ros.ros.environment.ensure_loopback_domain`).
     """
@@ -119,7 +123,7 @@ class BackgroundSpinner:
     processes (live replay, the closed loop) while their own node records."""
 
     def __init__(self, executor: Executor) -> None:
-        self._stop = threading.Event()
+        self._stop = StopFlag()
         self._thread = threading.Thread(target=spin_until, args=(executor, self._stop), daemon=True)
         self._thread.start()
 

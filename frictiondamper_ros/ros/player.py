@@ -30,6 +30,7 @@ from frictiondamper_ros.bag.reader import BagMessage, BagReader
 from frictiondamper_ros.bag.typesupport import UnknownMessageTypeError, message_class
 from frictiondamper_ros.bag.writer import normalize_topic_name
 from frictiondamper_ros.ros.qos import to_rclpy
+from frictiondamper_ros.ros.stop_flag import StopFlag
 
 __all__ = ["BagPlayer", "PlaybackProgress", "PlaybackResult", "PublishTiming"]
 
@@ -128,7 +129,7 @@ class BagPlayer:
         self.loop = loop
         self.start_offset_ns = round(start_offset * 1e9)
         self.record_timing = record_timing
-        self._stop = threading.Event()
+        self._stop = StopFlag()  # set by stop(), which a signal handler calls
         available = self.reader.topics
         selected = list(available) if topics is None else [normalize_topic_name(t) for t in topics]
         missing = [t for t in selected if t not in available]
@@ -287,5 +288,5 @@ class BagPlayer:
             if self._stop.is_set():
                 return False
             if remaining > _SPIN_NS:
-                # Event.wait wakes early on stop(); sleep in slices of at most 0.1 s to stay responsive.
+                # StopFlag.wait wakes early on stop(); sleep in slices of at most 0.1 s to stay responsive.
                 self._stop.wait(min(remaining - _SPIN_NS, 100_000_000) / 1e9)
