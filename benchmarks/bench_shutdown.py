@@ -1,11 +1,13 @@
 """Shutdown reliability of the colcon-installed executables: start, feed data, signal at a random moment, time the exit.
 
-For every signal kind (SIGINT, SIGTERM, and two SIGINTs 5–50 ms apart, as a terminal Ctrl-C under ``ros2 launch``
-delivers them) the executable is started ``--runs`` times. While a probe publishes 1024-sample chunks on
+For every signal kind (SIGINT, SIGTERM, two SIGINTs 5–50 ms apart, as a terminal Ctrl-C under ``ros2 launch``
+delivers them, and a storm of SIGINTs 5 ms apart until the process is gone, as a key held down or a launch that
+forwards them late) the executable is started ``--runs`` times. While a probe publishes 1024-sample chunks on
 ``vibration`` at real time (51.2 kHz), the signal arrives at a random moment between 0 and 1.5 s after the node's
 subscription matched. A run counts as
 
-- a **hang** when the process has not exited 2 s after the (last) signal (it is then killed),
+- a **hang** when the process has not exited 2 s after the (last; for a storm, the first) signal (it is then
+  killed),
 - **unclean** when it exited with a non-zero status or printed a traceback.
 
 Targets (issue 19): 0 hangs and 0 unclean exits of 50 for each kind.
@@ -14,7 +16,8 @@ Targets (issue 19): 0 hangs and 0 unclean exits of 50 for each kind.
 (``rclpy.init()``, a subscription, ``rclpy.spin``, ``except (KeyboardInterrupt, ExternalShutdownException)``,
 ``try_shutdown()``): the baseline that shows what rclpy's own signal handling does on this machine.
 
-Run: ``.venv/bin/python benchmarks/bench_shutdown.py [--runs 50] [--source DIR] [--executable squeal_monitor]``.
+Run: ``.venv/bin/python benchmarks/bench_shutdown.py [--runs 50] [--source DIR] [--executable squeal_monitor]
+[--kind "SIGINT storm"]``.
 ``--source`` is the package checkout to build (default: this one), so the same script measures another commit::
 
     git worktree add /tmp/before <commit> && .venv/bin/python benchmarks/bench_shutdown.py --source /tmp/before
@@ -51,7 +54,10 @@ ROOT = Path(__file__).resolve().parents[1]
 HANG_SECONDS = 2.0
 SAMPLE_RATE = 51200.0
 CHUNK = 1024
-KINDS = {"SIGINT": (signal.SIGINT,), "SIGTERM": (signal.SIGTERM,), "SIGINT x2": (signal.SIGINT, signal.SIGINT)}
+STORM_INTERVAL = 0.005
+#: The signals of each kind; None is a storm: a SIGINT every STORM_INTERVAL until the process is gone.
+KINDS: dict[str, tuple[int, ...] | None] = {"SIGINT": (signal.SIGINT,), "SIGTERM": (signal.SIGTERM,),
+                                            "SIGINT x2": (signal.SIGINT, signal.SIGINT), "SIGINT storm": None}
 
 
 BARE_NODE = """
@@ -129,20 +135,31 @@ class Feeder:
         self.context.try_shutdown()
 
 
-def one_run(command: list[str], env: dict[str, str], feeder: Feeder, signals: tuple[int, ...],
+def send_signals(process: subprocess.Popen, signals: tuple[int, ...] | None, rng: random.Random) -> float:
+    """Send one kind's signals; returns when the hang clock starts (the last signal; the first of a storm)."""
+    if signals is None:
+        sent = time.monotonic()
+        while process.poll() is None and time.monotonic() - sent < HANG_SECONDS:
+            process.send_signal(signal.SIGINT)
+            time.sleep(STORM_INTERVAL)
+        return sent
+    for index, signum in enumerate(signals):
+        if index:
+            time.sleep(rng.uniform(0.005, 0.05))
+        process.send_signal(signum)
+    return time.monotonic()
+
+
+def one_run(command: list[str], env: dict[str, str], feeder: Feeder, signals: tuple[int, ...] | None,
             rng: random.Random) -> Outcome:
     process = subprocess.Popen(command, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
     deadline = time.monotonic() + 30
     while not feeder.matched() and time.monotonic() < deadline and process.poll() is None:
         time.sleep(0.02)
     time.sleep(rng.uniform(0.0, 1.5))
-    for index, signum in enumerate(signals):
-        if index:
-            time.sleep(rng.uniform(0.005, 0.05))
-        process.send_signal(signum)
-    sent = time.monotonic()
+    sent = send_signals(process, signals, rng)
     try:
-        _, stderr = process.communicate(timeout=HANG_SECONDS)
+        _, stderr = process.communicate(timeout=max(0.0, sent + HANG_SECONDS - time.monotonic()))
         exit_seconds: float | None = time.monotonic() - sent
     except subprocess.TimeoutExpired:
         process.kill()
@@ -164,6 +181,8 @@ def main() -> int:
     parser.add_argument("--executable", default="squeal_monitor", help="installed executable (default squeal_monitor)")
     parser.add_argument("--bare", action="store_true", help="a bare rclpy node instead (the baseline)")
     parser.add_argument("--seed", type=int, default=1)
+    parser.add_argument("--kind", action="append", choices=list(KINDS),
+                        help="signal kind to run (repeatable; default: all)")
     args = parser.parse_args()
     with tempfile.TemporaryDirectory() as workspace:
         install = colcon_build(args.source.resolve(), Path(workspace))
@@ -177,10 +196,11 @@ def main() -> int:
         what = "bare rclpy node" if args.bare else f"{args.executable} from {args.source}"
         print(f"{what}, {args.runs} runs per kind, hang = no exit {HANG_SECONDS:g} s "
               f"after the signal")
-        print(f"{'signal':<10} {'hangs':>7} {'unclean':>8} {'exit p50 [s]':>13} {'exit max [s]':>13}")
+        print(f"{'signal':<12} {'hangs':>7} {'unclean':>8} {'exit p50 [s]':>13} {'exit max [s]':>13}")
         failures = 0
         try:
-            for name, signals in KINDS.items():
+            for name in args.kind or KINDS:
+                signals = KINDS[name]
                 outcomes = [one_run(command, env, feeder, signals, rng) for _ in range(args.runs)]
                 times = [o.exit_seconds for o in outcomes if o.exit_seconds is not None]
                 hangs = sum(o.exit_seconds is None for o in outcomes)
@@ -188,7 +208,7 @@ def main() -> int:
                 failures += hangs + unclean
                 p50 = f"{statistics.median(times):.3f}" if times else "-"
                 worst = f"{max(times):.3f}" if times else "-"
-                print(f"{name:<10} {hangs:>3}/{args.runs:<3} {unclean:>4}/{args.runs:<3} {p50:>13} {worst:>13}",
+                print(f"{name:<12} {hangs:>3}/{args.runs:<3} {unclean:>4}/{args.runs:<3} {p50:>13} {worst:>13}",
                       flush=True)
         finally:
             feeder.close()
