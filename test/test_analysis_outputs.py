@@ -132,5 +132,5 @@ def test_zero_messages_or_nothing_salvaged_is_an_error_with_no_output(tmp_path):
 def test_the_existing_output_error_names_the_flag(tmp_path):
     analyse_recording(SQUEAL, output=tmp_path / "out")
     done = run_cli("analyse", str(SQUEAL), "-o", str(tmp_path / "out"))
-    assert done.returncode == 1 and "a bag already exists there (--overwrite replaces it)" in done.stderr
+    assert done.returncode == 2 and "a bag already exists there (--overwrite replaces it)" in done.stderr
     assert "overwrite=True" not in done.stderr

@@ -24,7 +24,7 @@ def test_outputs_csv_and_summary(tmp_path):
     assert done.returncode == 0, done.stderr
     assert "windows analysed" in done.stdout and "no squeal detected" in done.stdout
     assert (out / "metadata.yaml").is_file() and table.read_text().startswith("stamp [s],")
-    assert run_cli(str(QUIET), "-o", str(out)).returncode == 1  # the output bag exists
+    assert run_cli(str(QUIET), "-o", str(out)).returncode == 2  # the output bag exists: bad input, as for record
     assert run_cli(str(QUIET), "-o", str(out), "--overwrite").returncode == 0
 
 
@@ -74,9 +74,9 @@ def test_an_output_that_cannot_be_written_is_one_line(tmp_path):
     blocker.write_text("")
     under_a_file = blocker / "out"
     done = run_cli(str(QUIET), "-o", str(under_a_file))  # one recording, in this process
-    assert done.returncode == 1 and str(under_a_file) in _one_line(done)
+    assert done.returncode == 2 and str(under_a_file) in _one_line(done)
     done = run_cli(str(QUIET), "--csv", str(under_a_file / "summary.csv"))
-    assert done.returncode == 1 and str(under_a_file) in _one_line(done)
+    assert done.returncode == 2 and str(under_a_file) in _one_line(done)
     # Several recordings: a fleet run, refused before any cluster starts.
     done = run_cli(str(QUIET), str(SQUEAL), "-o", str(under_a_file), "-q")
     assert done.returncode == 2 and str(under_a_file) in _one_line(done)

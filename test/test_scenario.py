@@ -361,3 +361,16 @@ def test_simulate_with_a_null_frequency_exits_2_without_a_traceback(tmp_path):
     assert done.returncode == 2, done.stderr
     assert done.stderr == (f"frictiondamper simulate: {scenario_file}: segments[0].modes.a.frequency must be a number "
                            "in (0.0, 25600.0), got None\n")
+
+
+def test_simulate_into_an_output_it_cannot_use_exits_2_with_one_line(tmp_path, capsys):
+    """An output that exists (without --overwrite) or cannot be made is bad input: exit 2, as in every command."""
+    from frictiondamper_ros.cli.main import main
+
+    scenario = ROOT / "bags" / "rolling_no_squeal" / "scenario.yaml"
+    blocker = tmp_path / "a_file"
+    blocker.write_text("")
+    assert main(["simulate", str(scenario), "-o", str(blocker / "bag")]) == 2
+    assert main(["simulate", str(scenario), "-o", str(blocker)]) == 2
+    lines = capsys.readouterr().err.splitlines()
+    assert len(lines) == 2 and all(line.startswith("frictiondamper simulate: ") for line in lines), lines

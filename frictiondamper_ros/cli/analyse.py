@@ -151,12 +151,12 @@ def _run_in_process(args: argparse.Namespace, bags: list[Path], config: Any) -> 
             analysis = analyse_recording(bag, config, output=args.output, csv_path=args.csv,
                                          topic=args.topic or VIBRATION_TOPIC, recover=args.recover,
                                          overwrite=args.overwrite)
-        except (BagError, BagWriterError) as error:
+        except (BagError, BagWriterError) as error:  # a damaged recording: 1; no vibration topic, -o refused: 2
             print(f"frictiondamper analyse: {error_text(error)}", file=sys.stderr)
-            return 2 if isinstance(error, NoVibrationTopicError) else 1
-        except OSError as error:  # an output (-o, --csv) that cannot be created, as BagWriterError's: status 1
+            return 2 if isinstance(error, (NoVibrationTopicError, BagWriterError)) else 1
+        except OSError as error:  # an output (-o, --csv) that cannot be created: bad input, as for demo and record
             print(f"frictiondamper analyse: cannot write {error.filename}: {error.strerror}", file=sys.stderr)
-            return 1
+            return 2
         results.append(analysis)
         if not args.quiet and not args.json:
             if len(bags) > 1:

@@ -51,9 +51,9 @@ def run(args: argparse.Namespace) -> int:
               f"{args.output} in blocks (bounded memory)", file=sys.stderr)
     try:
         summary = simulate(scenario, args.output, args.seed, overwrite=args.overwrite)
-    except (BagWriterError, OSError) as error:
+    except (BagWriterError, OSError) as error:  # -o exists or cannot be made: bad input
         print(f"frictiondamper simulate: {error_text(error)}", file=sys.stderr)
-        return 1
+        return 2
     print(f"{summary.path}: {summary.duration_s:.3f} s, {summary.chunks_written} chunks "
           f"({summary.chunks_dropped} dropped), {summary.message_count} messages, "
           f"{summary.size_bytes / 1e6:.2f} MB")
