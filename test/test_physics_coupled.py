@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 import pytest
 
 from frictiondamper_ros.physics.coupled import (
@@ -153,3 +154,28 @@ def test_squeal_cli_json(capsys):
     assert result["tracking"]["holds"] is True
     assert main(["squeal", "--normal-force", "100", "--wheel-mass", "0"]) == 2
     assert "modal_mass must be in" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize(("p", "q"), [
+    (-2 * 0.003 * 2e4, 2e4**2),       # the self-excited wheel: negative damping
+    (2 * 0.01 * 5e3, 5e3**2),         # a damped ring
+    (0.0, 5e3**2),                    # an undamped ring
+    (0.0, 0.0),                       # a free mass
+], ids=["self-excited", "damped", "undamped", "free-mass"])
+@pytest.mark.parametrize("t", [1e-9, 3e-7, 1e-5, 2e-4])
+def test_the_phase_propagator_is_the_matrix_exponential(p, q, t):
+    """x'' + p x' + q x = a over t: [x, v, a] evolves by expm([[0, 1, 0], [−q, −p, 1], [0, 0, 0]] t).
+
+    scipy's Padé expm is independent of the kernel's closed form. Each entry may be off by 1e-9 of itself (expm's
+    own error at ‖A t‖ up to 4) plus 1e-15 of its row's largest entry (the closed form's G1 = (1 − P)/q cancels at
+    small t to that order); a wrong sign or a missing term is wrong by O(1).
+    """
+    from scipy.linalg import expm
+
+    from frictiondamper_ros.physics.coupled.model import Oscillator
+
+    f11, f12, f21, f22, b1, b2 = Oscillator(p, q).propagator(t)
+    exact = expm(np.array([[0.0, 1.0, 0.0], [-q, -p, 1.0], [0.0, 0.0, 0.0]]) * t)
+    got = np.array([[f11, f12, b1], [f21, f22, b2]])
+    scale = np.abs(exact[:2]) + np.abs(exact[:2]).max(axis=1, keepdims=True) * 1e-6
+    np.testing.assert_array_less(np.abs(got - exact[:2]), 1e-9 * scale)

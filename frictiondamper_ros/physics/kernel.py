@@ -137,12 +137,19 @@ def _basis_from_series(sc: SlipConstants, t):
     return gp + sc.c * g, g, gp, _series(sc.G1_series, t)
 
 
-def _basis_closed_form(sc: SlipConstants, t, exp, sin, cos):
-    e = exp(-sc.a * t)
-    sn = e * sin(sc.omega_d * t)
-    cs = e * cos(sc.omega_d * t)
-    p = cs + sc.rho * sn
-    return p, sn / sc.omega_d, cs - sc.rho * sn, (1.0 - p) / sc.k
+def oscillator_basis(a: float, omega_d: float, rho: float, k: float, t, exp=math.exp, sin=math.sin, cos=math.cos):
+    """Closed form of the basis (P, g, g', G1) of x'' + 2a x' + k x = F at t (a float or, with numpy's functions, an
+    array): the one home of the damped-oscillator propagator, for the paper's slip phase (:func:`slip_basis`,
+    a = ζr, k = r²) and for the coupled model's phases (dimensional, with a < 0 for a self-excited wheel).
+
+    ``omega_d`` = √(k − a²) > 0 (an oscillating phase), ``rho`` = a / ω_d. g = e^{−at} sin(ω_d t) / ω_d,
+    g' = e^{−at} (cos ω_d t − ρ sin ω_d t), P = g' + 2a g and G1 = (1 − P)/k, which cancels for ω_d t ≪ 1.
+    """
+    e = exp(-a * t)
+    sn = e * sin(omega_d * t)
+    cs = e * cos(omega_d * t)
+    p = cs + rho * sn
+    return p, sn / omega_d, cs - rho * sn, (1.0 - p) / k
 
 
 def slip_basis(sc: SlipConstants, t: float) -> tuple[float, float, float, float]:
@@ -155,7 +162,7 @@ def slip_basis(sc: SlipConstants, t: float) -> tuple[float, float, float, float]
     """
     if sc.r * t < SERIES_LIMIT:
         return _basis_from_series(sc, t)
-    return _basis_closed_form(sc, t, math.exp, math.sin, math.cos)
+    return oscillator_basis(sc.a, sc.omega_d, sc.rho, sc.k, t)
 
 
 def slip_basis_array(sc: SlipConstants, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -165,7 +172,7 @@ def slip_basis_array(sc: SlipConstants, t: np.ndarray) -> tuple[np.ndarray, np.n
     if small.all():
         return tuple(np.broadcast_to(b, t.shape).copy() for b in _basis_from_series(sc, t))
     out = np.empty((4, *t.shape))
-    out[:, ~small] = _basis_closed_form(sc, t[~small], np.exp, np.sin, np.cos)
+    out[:, ~small] = oscillator_basis(sc.a, sc.omega_d, sc.rho, sc.k, t[~small], np.exp, np.sin, np.cos)
     if small.any():
         out[:, small] = _basis_from_series(sc, t[small])
     return out[0], out[1], out[2], out[3]

@@ -19,7 +19,8 @@ static arrest (stick whenever the contact can carry it), which is the paper's st
 regime is "uncertain". The van der Pol form is the required saturating self-excitation; its work per harmonic
 cycle is π c_n ω X² (1 − ¾ (ωX)² / v_s²). A falling creep-force characteristic is not implemented.
 
-Modules: :mod:`.model` (parameters, validation, the exact phase propagators), :mod:`.simulation`
+Modules: :mod:`.model` (parameters, validation, the exact phase propagators, from the kernel's
+:func:`~frictiondamper_ros.physics.kernel.oscillator_basis`), :mod:`.simulation`
 (:class:`CoupledSimulator`, streaming: ``advance(duration, sample_rate)`` → samples + friction energy),
 :mod:`.balance` (the paper's closed forms in the energy balance, limit cycles and stability, the suppression
 condition), :mod:`.runs` (simulated counterparts: settled cycles, moving-base comparison, force tracking).

@@ -10,6 +10,7 @@ from dataclasses import dataclass
 from functools import cached_property
 
 from frictiondamper_ros.physics.dimensional import Damper
+from frictiondamper_ros.physics.kernel import oscillator_basis
 from frictiondamper_ros.physics.parameters import require_in_range
 
 __all__ = ["CoupledSystem", "SelfExcitation", "Wheel", "energy_input_per_cycle", "require_below_nyquist"]
@@ -203,13 +204,18 @@ class Oscillator:
         alpha = 0.5 * self.p
         return alpha, math.sqrt(self.q - alpha * alpha)
 
+    @cached_property
+    def _basis_constants(self) -> tuple[float, float, float, float]:
+        alpha, omega_d = self.decay_and_frequency
+        return alpha, omega_d, alpha / omega_d, self.q
+
     def propagator(self, t: float) -> tuple[float, float, float, float, float, float]:
-        """(φ11, φ12, φ21, φ22, β1, β2): x(t) = φ11 x + φ12 v + β1 a, v(t) = φ21 x + φ22 v + β2 a, exactly."""
+        """(φ11, φ12, φ21, φ22, β1, β2): x(t) = φ11 x + φ12 v + β1 a, v(t) = φ21 x + φ22 v + β2 a, exactly.
+
+        The kernel's :func:`~frictiondamper_ros.physics.kernel.oscillator_basis` (P, g, g', G1) gives
+        Φ = [[P, g], [−q g, g']] and β = (G1, g); a free mass (q = 0) is Φ = [[1, t], [0, 1]], β = (t²/2, t).
+        """
         if self.q == 0.0:
             return 1.0, t, 0.0, 1.0, 0.5 * t * t, t
-        alpha, omega_d = self.decay_and_frequency
-        decay = math.exp(-alpha * t)
-        cos, sin = decay * math.cos(omega_d * t), decay * math.sin(omega_d * t) / omega_d
-        f11, f12 = cos + alpha * sin, sin
-        f21, f22 = -self.q * sin, cos - alpha * sin
-        return f11, f12, f21, f22, (1.0 - f11) / self.q, -f21 / self.q
+        p, g, gp, g1 = oscillator_basis(*self._basis_constants, t)
+        return p, g, -self.q * g, gp, g1, g
