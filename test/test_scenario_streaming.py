@@ -65,11 +65,11 @@ def test_exit_codes_and_messages(tmp_path):
     assert run_cli(str(good), "-o", str(tmp_path / "bag"), "--seed", "-1").returncode == 2
     assert run_cli(str(good), "-o", str(tmp_path / "bag")).returncode == 0
     again = run_cli(str(good), "-o", str(tmp_path / "bag"))
-    assert again.returncode == 1 and "a bag already exists there (--overwrite replaces it)" in again.stderr
+    assert again.returncode == 2 and "a bag already exists there (--overwrite replaces it)" in again.stderr
     assert "overwrite=True" not in again.stderr
     long = tmp_path / "long.yaml"
     long.write_text(yaml.safe_dump({**SMALL, "segments": [{"duration": 3600.0}] * 5}))
     # Said up front; stopped here by an unwritable output (a file where the bag directory should be).
     (tmp_path / "file").write_text("")
     done = run_cli(str(long), "-o", str(tmp_path / "file"))
-    assert "18000 s" in done.stderr and "bounded memory" in done.stderr and done.returncode == 1
+    assert "18000 s" in done.stderr and "bounded memory" in done.stderr and done.returncode == 2
