@@ -217,5 +217,6 @@ class Oscillator:
         """
         if self.q == 0.0:
             return 1.0, t, 0.0, 1.0, 0.5 * t * t, t
-        p, g, gp, g1 = oscillator_basis(*self._basis_constants, t)
-        return p, g, -self.q * g, gp, g1, g
+        alpha, omega_d, rho, q = self._basis_constants
+        p, g, gp, g1 = oscillator_basis(alpha, omega_d, rho, q, t)
+        return p, g, -q * g, gp, g1, g
