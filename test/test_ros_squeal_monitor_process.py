@@ -155,3 +155,40 @@ def test_repeated_sigint_until_exit_still_exits_cleanly(colcon_install, installe
         _, stderr = process.communicate()
     assert process.returncode == 0, stderr
     assert "Traceback" not in stderr
+
+
+def _rss_mb(pid: int) -> float:
+    for line in Path(f"/proc/{pid}/status").read_text().splitlines():
+        if line.startswith("VmRSS:"):
+            return int(line.split()[1]) / 1024
+    raise RuntimeError(f"no VmRSS for process {pid}")
+
+
+def test_the_memory_an_oversized_message_costs_is_paid_once(colcon_install, installed_env, probe):
+    """A 16 MB message on ``vibration`` (61x the default ``max_chunk_size``), five times: RSS must not add up.
+
+    Over loopback this rmw drops such a message before the node's callback (no record comes; a message that did
+    arrive would be an ERROR, ``exceeds max_chunk_size``), but its buffers stay: RSS rises by about one message
+    with the first and, the buffer being reused, not with the next. The bound, one message over the four repeats,
+    is far above the allocator's noise (about 1 MB) and far below the 64 MB of buffers that grow with each message.
+    """
+    import numpy as np
+
+    message_mb = 16.0
+    oversized = np.random.default_rng(8).normal(0.0, 1.0, int(message_mb * 1e6 / 4)).astype(np.float32)
+    process = _start(colcon_install, installed_env)
+    try:
+        assert wait_for(lambda: probe.vibration.get_subscription_count() > 0, timeout=20), "node did not start"
+        assert probe.warm_up(), "node does not answer"
+        sizes = [_rss_mb(process.pid)]
+        for _ in range(5):
+            probe.publish(oversized)
+            time.sleep(1.0)
+            sizes.append(_rss_mb(process.pid))
+        assert probe.warm_up(), "node does not answer after the oversized messages"
+        report = f"RSS {', '.join(f'{size:.1f}' for size in sizes)} MB (before, then after each message)"
+        assert sizes[-1] - sizes[1] < message_mb, report
+    finally:
+        process.send_signal(signal.SIGINT)
+        _, stderr = process.communicate(timeout=EXIT_SECONDS)
+    assert process.returncode == 0, stderr
