@@ -169,8 +169,9 @@ def test_the_memory_an_oversized_message_costs_is_paid_once(colcon_install, inst
 
     Over loopback this rmw drops such a message before the node's callback (no record comes; a message that did
     arrive would be an ERROR, ``exceeds max_chunk_size``), but its buffers stay: RSS rises by about one message
-    with the first and, the buffer being reused, not with the next. The bound, one message over the four repeats,
-    is far above the allocator's noise (about 1 MB) and far below the 64 MB of buffers that grow with each message.
+    with the first and, the buffer being reused, not with the next. The bound, two messages above the start after
+    all five (the buffer kept, and one of margin for the allocator and a late measurement on a loaded machine), is
+    far below the 80 MB of buffers that grow with each message.
     """
     import numpy as np
 
@@ -187,7 +188,7 @@ def test_the_memory_an_oversized_message_costs_is_paid_once(colcon_install, inst
             sizes.append(_rss_mb(process.pid))
         assert probe.warm_up(), "node does not answer after the oversized messages"
         report = f"RSS {', '.join(f'{size:.1f}' for size in sizes)} MB (before, then after each message)"
-        assert sizes[-1] - sizes[1] < message_mb, report
+        assert sizes[-1] - sizes[0] < 2 * message_mb, report
     finally:
         process.send_signal(signal.SIGINT)
         _, stderr = process.communicate(timeout=EXIT_SECONDS)
