@@ -258,6 +258,37 @@ def test_a_task_whose_worker_dies_is_retried(archive, tmp_path):
     assert [p.name for p in (out / "windows").iterdir()] == [Path(done["windows_file"]).name]
 
 
+def test_a_cluster_left_without_workers_fails_the_rest_instead_of_waiting_forever(archive, tmp_path, monkeypatch):
+    """Every worker gone and none coming back (a nanny that could not restart its worker, a cluster scaled to
+    zero): the run waits ``WORKER_WAIT_SECONDS`` for one, then reports each recording not run as failed. It used
+    to wait for a worker with no bound. The thread's 60 s join is for a loaded machine; the hang was forever."""
+    import threading
+
+    from frictiondamper_ros.analysis import fleet
+
+    _, truth, _ = archive
+    recordings = find_recordings([truth[0].path, truth[1].path])
+    monkeypatch.setattr(fleet, "WORKER_WAIT_SECONDS", 1.0)
+    client = start_client(workers=1)
+    outcome: dict[str, object] = {}
+    try:
+        client.cluster.scale(0)
+        deadline = time.monotonic() + 30
+        while client.nthreads() and time.monotonic() < deadline:
+            time.sleep(0.05)
+        assert not client.nthreads(), "the worker did not go"
+        runner = threading.Thread(target=lambda: outcome.update(
+            run=analyse_fleet(recordings, FleetSettings(tmp_path / "out"), client)), daemon=True)
+        runner.start()
+        runner.join(timeout=60)
+        assert not runner.is_alive(), "the run waits for a worker forever"
+    finally:
+        close_client(client)
+    run = outcome["run"]
+    assert [row["status"] for row in run.rows] == ["failed", "failed"] and run.progress.failed == 2
+    assert all(row["error"].startswith("no worker") for row in run.rows), [row["error"] for row in run.rows]
+
+
 def _all_exit(processes: list, within: float) -> bool:
     """Whether ``processes`` all end (or are zombies: exited, not yet reaped by whoever inherited them) in time."""
     deadline = time.monotonic() + within

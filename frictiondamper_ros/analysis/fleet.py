@@ -19,7 +19,8 @@ recording's Parquet file, and only the one-row summary travels back to the drive
   local cluster's scheduler reruns nothing (``allowed-failures`` 0: a death fails its tasks at once), and once a
   worker has died the driver submits a task only to a free thread: the first death may cost the task waiting
   behind the one that killed the worker a rerun, but a recording that kills every worker it runs on fails alone.
-  On a scheduler of your own, its ``allowed-failures`` reruns come before the driver's.
+  On a scheduler of your own, its ``allowed-failures`` reruns come before the driver's. When every worker has died,
+  the driver waits :data:`WORKER_WAIT_SECONDS` for one to join, then reports the recordings not run as failed.
 - **Atomic**: every file is written under a hidden name and renamed, so an interruption leaves complete files only.
   On Ctrl-C the local cluster's workers let the driver stop them (they ignore SIGINT, which a terminal sends the
   whole process group), and the summary, written after, lists every recording whose windows file is in place.
@@ -87,6 +88,9 @@ LOCAL_WORKER_CONFIG = {
 LOCAL_SCHEDULER_CONFIG = {"distributed.scheduler.allowed-failures": 0}
 #: Times the driver reruns a task whose worker died before the recording counts as failed.
 TASK_RETRIES = 2
+#: Longest wait for a worker when every worker has died [s] (a nanny restarts a local one in a few seconds); then
+#: the recordings not run are failed rows, and a rerun does them.
+WORKER_WAIT_SECONDS = 120.0
 
 
 @dataclass(frozen=True)
@@ -360,7 +364,9 @@ class _Dispatch:
             if not self.in_flight:
                 if not self.to_run:
                     return
-                self.client.wait_for_workers(1)  # every worker died: the nannies start new ones
+                if not self._wait_for_a_worker():  # every worker died, and none came back
+                    yield from self._not_run_rows()
+                    return
                 continue
             future = next(self.finished)
             index = self.in_flight.pop(future)
@@ -375,6 +381,27 @@ class _Dispatch:
             finally:
                 future.release()
             yield index, row
+
+    def _wait_for_a_worker(self) -> bool:
+        """Wait until a worker has joined (the nannies start new ones), at most :data:`WORKER_WAIT_SECONDS`.
+
+        A joined worker counts whatever its status, so tasks go to one that is still starting (Dask's
+        ``wait_for_workers`` waits for a running one, and has no bound by default)."""
+        deadline = time.monotonic() + WORKER_WAIT_SECONDS
+        while not self.client.nthreads():
+            if time.monotonic() >= deadline:
+                return False
+            time.sleep(0.1)
+        return True
+
+    def _not_run_rows(self) -> Iterator[tuple[int, dict[str, Any]]]:
+        """A failed row for each recording still waiting to run."""
+        while self.to_run:
+            index = self.to_run.popleft()
+            recording = self.recordings[index]
+            yield index, failure_row(recording=recording.name, path=str(recording.path), version=__version__,
+                                     error=f"no worker: every worker died and none joined within "
+                                           f"{WORKER_WAIT_SECONDS:g} s")
 
     def _rerun(self, index: int) -> bool:
         """Queue a task lost with its worker again, unless it was lost ``TASK_RETRIES`` times already."""
