@@ -258,6 +258,36 @@ def test_a_task_whose_worker_dies_is_retried(archive, tmp_path):
     assert [p.name for p in (out / "windows").iterdir()] == [Path(done["windows_file"]).name]
 
 
+def test_a_dead_worker_the_scheduler_still_lists_gets_no_task(archive, tmp_path):
+    """For a moment after its tasks failed, the scheduler may still list a dead worker, and the driver counted its
+    threads as free: under load it sent the innocent recording to the next worker with the killer, and lost it
+    with it (3 times: failed). Here every worker ever seen stays listed, and the listing waits for the nanny's new
+    worker (the loaded machine's timing, every time); the innocent recording must still be analysed."""
+    _, truth, _ = archive
+    recordings = find_recordings([truth[0].path, truth[1].path])
+    attempts = tmp_path / "attempts"
+    client = start_client(workers=1)
+    listed: dict[str, int] = {}
+    current = client.nthreads
+
+    def every_worker_ever_seen(*args, **kwargs) -> dict[str, int]:
+        deadline = time.monotonic() + 30
+        while not current(*args, **kwargs) and time.monotonic() < deadline:
+            time.sleep(0.05)
+        listed.update(current(*args, **kwargs))
+        return dict(listed)
+
+    client.nthreads = every_worker_ever_seen
+    try:
+        run = analyse_fleet([_dying(recordings[0], attempts, every=True), recordings[1]],
+                            FleetSettings(tmp_path / "out"), client)
+    finally:
+        close_client(client)
+    lost, done = run.rows
+    assert lost["status"] == "failed" and lost["error"].startswith("worker lost")
+    assert done["status"] == "analysed", done["error"]
+
+
 def test_a_cluster_left_without_workers_fails_the_rest_instead_of_waiting_forever(archive, tmp_path, monkeypatch):
     """Every worker gone and none coming back (a nanny that could not restart its worker, a cluster scaled to
     zero): the run waits ``WORKER_WAIT_SECONDS`` for one, then reports each recording not run as failed. It used

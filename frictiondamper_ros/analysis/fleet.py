@@ -17,7 +17,8 @@ recording's Parquet file, and only the one-row summary travels back to the drive
   The driver does these reruns, not the scheduler: Dask counts a worker's death against every task assigned to it,
   the ones merely waiting there included, and reruns them at once on the workers left, behind their tasks. So the
   local cluster's scheduler reruns nothing (``allowed-failures`` 0: a death fails its tasks at once), and once a
-  worker has died the driver submits a task only to a free thread: the first death may cost the task waiting
+  worker has died the driver submits a task only to a free thread, never counting a dead worker's threads (the
+  scheduler may list it for a moment after its tasks failed): the first death may cost the task waiting
   behind the one that killed the worker a rerun, but a recording that kills every worker it runs on fails alone.
   On a scheduler of your own, its ``allowed-failures`` reruns come before the driver's. When every worker has died,
   the driver waits :data:`WORKER_WAIT_SECONDS` for one to join, then reports the recordings not run as failed.
@@ -343,12 +344,17 @@ class _Dispatch:
         self.in_flight: dict[Future, int] = {}  # task -> index into recordings
         self.to_run = deque(range(len(recordings)))  # a lost task's index goes back to the front
         self.lost: Counter[int] = Counter()  # recording index -> its tasks lost with their worker so far
+        self.dead: set[str] = set()  # addresses of the workers that died (the scheduler may list one a while)
         self.per_thread = IN_FLIGHT_PER_THREAD
         self.finished = as_completed()
 
+    def live_threads(self) -> int:
+        """Threads of the workers there now, not counting those known dead."""
+        return sum(n for address, n in self.client.nthreads().items() if address not in self.dead)
+
     def submit(self) -> None:
         """Fill the workers there now up to ``per_thread`` tasks per thread."""
-        threads = sum(self.client.nthreads().values())
+        threads = self.live_threads()
         for _ in range(min(len(self.to_run), self.per_thread * threads - len(self.in_flight))):
             index = self.to_run.popleft()
             recording = self.recordings[index]
@@ -373,8 +379,10 @@ class _Dispatch:
             try:
                 row = future.result()
             except Exception as error:  # the task itself never raises: this is its worker dying, or the cluster
-                if isinstance(error, KilledWorker) and self._rerun(index):
-                    continue
+                if isinstance(error, KilledWorker):
+                    self.dead.add(getattr(error.last_worker, "address", ""))
+                    if self._rerun(index):
+                        continue
                 recording = self.recordings[index]
                 row = failure_row(recording=recording.name, path=str(recording.path), version=__version__,
                                   error=f"worker lost ({type(error).__name__}: {error})")
@@ -388,7 +396,7 @@ class _Dispatch:
         A joined worker counts whatever its status, so tasks go to one that is still starting (Dask's
         ``wait_for_workers`` waits for a running one, and has no bound by default)."""
         deadline = time.monotonic() + WORKER_WAIT_SECONDS
-        while not self.client.nthreads():
+        while not self.live_threads():
             if time.monotonic() >= deadline:
                 return False
             time.sleep(0.1)
