@@ -199,14 +199,11 @@ class Oscillator:
         return self.p * self.p - 4.0 * self.q if self.q > 0.0 else -1.0
 
     @cached_property
-    def decay_and_frequency(self) -> tuple[float, float]:
-        """(α, ω_d) = (p/2, √(q − α²)) [1/s, rad/s] of an oscillating phase (computed once)."""
-        alpha = 0.5 * self.p
-        return alpha, math.sqrt(self.q - alpha * alpha)
-
-    @cached_property
     def _basis_constants(self) -> tuple[float, float, float, float]:
-        alpha, omega_d = self.decay_and_frequency
+        """(α, ω_d, ρ, q) = (p/2, √(q − α²), α/ω_d, q) [1/s, rad/s, 1, 1/s²] of an oscillating phase, the
+        arguments of the kernel's basis (computed once)."""
+        alpha = 0.5 * self.p
+        omega_d = math.sqrt(self.q - alpha * alpha)
         return alpha, omega_d, alpha / omega_d, self.q
 
     def propagator(self, t: float) -> tuple[float, float, float, float, float, float]:
