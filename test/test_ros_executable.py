@@ -99,8 +99,7 @@ def test_a_storm_of_signals_never_deadlocks_the_handler():
     ``stop.set()`` nested in ``stop.set()`` until it was killed. 20 000 signals hung 5 of 5 runs before the fix.
     The 60 s bound is for a loaded machine (the storm takes about a second); a deadlock is forever.
     """
-    root = Path(__file__).resolve().parents[1]
-    env = {**os.environ, "PYTHONPATH": os.pathsep.join(filter(None, [str(root), os.environ.get("PYTHONPATH")]))}
+    env = {**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parents[1])}
     process = subprocess.Popen([sys.executable, "-c", _SIGNAL_STORM], env=env, stderr=subprocess.PIPE, text=True)
     try:
         _, stderr = process.communicate(timeout=60)

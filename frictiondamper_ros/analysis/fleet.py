@@ -383,9 +383,7 @@ class _Dispatch:
                     self.dead.add(getattr(error.last_worker, "address", ""))
                     if self._rerun(index):
                         continue
-                recording = self.recordings[index]
-                row = failure_row(recording=recording.name, path=str(recording.path), version=__version__,
-                                  error=f"worker lost ({type(error).__name__}: {error})")
+                row = self._failure(index, f"worker lost ({type(error).__name__}: {error})")
             finally:
                 future.release()
             yield index, row
@@ -406,10 +404,13 @@ class _Dispatch:
         """A failed row for each recording still waiting to run."""
         while self.to_run:
             index = self.to_run.popleft()
-            recording = self.recordings[index]
-            yield index, failure_row(recording=recording.name, path=str(recording.path), version=__version__,
-                                     error=f"no worker: every worker died and none joined within "
-                                           f"{WORKER_WAIT_SECONDS:g} s")
+            yield index, self._failure(index, f"no worker: every worker died and none joined within "
+                                              f"{WORKER_WAIT_SECONDS:g} s")
+
+    def _failure(self, index: int, error: str) -> dict[str, Any]:
+        """The summary row of a recording that the driver, not its task, reports as failed."""
+        recording = self.recordings[index]
+        return failure_row(recording=recording.name, path=str(recording.path), version=__version__, error=error)
 
     def _rerun(self, index: int) -> bool:
         """Queue a task lost with its worker again, unless it was lost ``TASK_RETRIES`` times already."""
