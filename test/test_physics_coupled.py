@@ -15,6 +15,7 @@ from frictiondamper_ros.physics.coupled import (
     CoupledSystem,
     SelfExcitation,
     Wheel,
+    checked_suppression_point,
     compare_moving_base,
     energy_input_per_cycle,
     free_squeal_amplitude,
@@ -76,18 +77,71 @@ def test_energy_input_closed_form():
 
 
 def test_energy_balance_limit_cycles_and_their_stability():
-    """N = 100 N: three limit cycles. The residual one (stick-slip) is simulated ~10 % above the prediction at
-    M/m = 10 (mass loading while stuck lowers the frequency); the saturated sliding one agrees to 1e-4; a squeal just
-    below the unstable one decays to the residual, just above it grows to the saturated one."""
+    """N = 100 N: three limit cycles. The residual one sits on the jump of the ring's dissipation at break-away
+    (γ = 0.7, f_s = 1 − r²): an irregular stick/slip alternation (1.5 % amplitude spread), flagged, and the checked
+    point is the simulator's. The sliding ones are the closed form's: a squeal 1 % below the unstable cycle decays
+    to the residual, 1 % above it grows to the saturated one, which agrees to 1e-4 (the sliding balance's error)."""
     system = reference(100.0)
     point = suppression_point(system)
     assert [c.stable for c in point.cycles] == [True, False, True]
+    assert [c.closed_form_holds for c in point.cycles] == [False, True, True]
+    assert "jump" in point.cycles[0].reason
     onset = simulate_limit_cycle(system, 0.05 * point.residual_amplitude, tolerance=1e-4)
-    assert 0.0 < onset.amplitude / point.residual_amplitude - 1.0 < 0.15
-    below = simulate_limit_cycle(system, 0.9 * point.catch_amplitude, tolerance=1e-4)
-    above = simulate_limit_cycle(system, 1.1 * point.catch_amplitude, tolerance=1e-6)
+    below = simulate_limit_cycle(system, 0.99 * point.catch_amplitude, tolerance=1e-4)
+    above = simulate_limit_cycle(system, 1.01 * point.catch_amplitude, tolerance=1e-6)
     assert below.amplitude == pytest.approx(onset.amplitude, rel=0.02)
     assert above.amplitude == pytest.approx(point.saturated_amplitude, rel=1e-4)
+
+
+def _wheel_for(mass_ratio: float, gamma: float, r: float, ring_energy: float = 0.3) -> CoupledSystem:
+    """A wheel M = mass_ratio × 2 kg at 3.2 kHz whose net negative damping the ring balances at e_d ≈ ring_energy
+    (a stick-slip residual at N = 100 N), with a 2 kg ring at r × 3.2 kHz and μs = 0.5."""
+    ring = Damper(2.0, 3200.0 * r, 0.0, 0.5, 0.5 * gamma)
+    zeta_n = 0.001 + ring_energy / (2.0 * math.pi * mass_ratio)
+    return CoupledSystem(Wheel(2.0 * mass_ratio, 3200.0, 0.001), SelfExcitation(zeta_n, 0.05), ring, 100.0)
+
+
+def test_the_residual_amplitude_includes_the_stuck_rings_loading():
+    """Issue 24 item 4: at M/m = 10 the bare-wheel-frequency balance put X_res 9 % below the simulator (and 3 % at
+    M/m = 33); with the loaded frequency and the ring's in-phase reaction it is within 1 % (measured −0.5 %)."""
+    system = _wheel_for(10.0, 0.7, 0.1)
+    cycle = suppression_point(system).cycles[0]
+    simulated = simulate_limit_cycle(system, 0.05 * cycle.amplitude, tolerance=1e-6)
+    assert simulated.amplitude_spread < 1e-3  # a periodic orbit: the comparison is sharp
+    assert cycle.amplitude == pytest.approx(simulated.amplitude, rel=0.01)
+    assert cycle.regime == "stick-slip" and cycle.closed_form_holds
+    assert cycle.frequency == pytest.approx(simulated.frequency, rel=1e-3)
+
+
+@pytest.mark.parametrize(("mass_ratio", "gamma", "r"), [
+    (100.0, 0.7, 0.5),   # stick-slip, heavy wheel
+    (30.0, 1.0, 0.5),    # stick-slip, classical Coulomb
+    (8.0, 1.0, 0.1),     # stick-slip at the closed form's smallest trusted mass ratio (measured +0.7 %)
+    (3.0, 0.7, 0.9),     # sliding residual near the ring's resonance, light wheel
+    (100.0, 1.0, 0.9),   # sliding residual, heavy wheel
+], ids=["stick-slip-100", "stick-slip-30", "stick-slip-8", "sliding-3", "sliding-100"])
+def test_trusted_residual_amplitudes_are_within_one_percent_of_the_simulator(mass_ratio, gamma, r):
+    """Every root the balance calls trusted is within 1 % of the settled simulation from onset (the issue's bound;
+    settling to 1e-6 between 200-cycle blocks leaves < 1e-4 of it)."""
+    system = _wheel_for(mass_ratio, gamma, r)
+    cycle = suppression_point(system).cycles[0]
+    assert cycle.closed_form_holds, cycle.reason
+    simulated = simulate_limit_cycle(system, 0.05 * cycle.amplitude, tolerance=1e-6)
+    assert cycle.amplitude == pytest.approx(simulated.amplitude, rel=0.01)
+
+
+@pytest.mark.parametrize(("mass_ratio", "gamma", "r", "why"), [
+    (3.0, 1.0, 0.1, "harmonics"),    # stick-slip at M/m = 3: the closed form is 1.6 % off
+    (10.0, 0.5, 0.1, "stick/slip"),  # γ = 0.5: on the break-away jump, stick and slip alternate (2 % spread)
+], ids=["light-wheel", "uncertain-band"])
+def test_untrusted_roots_say_why_and_the_checked_point_is_the_simulators(mass_ratio, gamma, r, why):
+    system = _wheel_for(mass_ratio, gamma, r)
+    cycle = suppression_point(system).cycles[0]
+    assert not cycle.closed_form_holds and why in cycle.reason
+    checked = checked_suppression_point(system)
+    assert checked.method == "simulator" and why in checked.reason
+    simulated = simulate_limit_cycle(system, 0.05 * cycle.amplitude, tolerance=1e-5)
+    assert checked.residual_amplitude == pytest.approx(simulated.amplitude, rel=1e-3)
 
 
 def test_a_strong_normal_force_catches_any_squeal():
@@ -103,7 +157,9 @@ def test_tracking_the_optimal_force_drives_the_squeal_down_to_the_minimum_force(
     run = track_optimal_force(system, 100.0, 0.95 * free_squeal_amplitude(system), 0.3)
     settled = run.amplitude[-50:].mean()
     assert run.normal_force[-1] == 100.0
-    assert 0.0 < settled / condition.final_amplitude - 1.0 < 0.15  # the residual cycle's mass-loading bias
+    # X_res(N_min) sits on the break-away jump (irregular, ±1.5 %): the checked condition is the simulator's
+    checked = suppression_condition(system, 100.0, checked=True)
+    assert settled == pytest.approx(checked.final_amplitude, rel=0.02)
 
 
 def test_tracking_fails_when_the_ring_cannot_outrun_the_wheel():
@@ -112,7 +168,30 @@ def test_tracking_fails_when_the_ring_cannot_outrun_the_wheel():
     condition = suppression_condition(system, 100.0)
     assert not condition.holds
     run = track_optimal_force(system, 100.0, 0.95 * free_squeal_amplitude(system), 0.3)
-    assert run.amplitude[-50:].mean() == pytest.approx(condition.final_amplitude, rel=0.02)
+    assert run.amplitude[-50:].mean() == pytest.approx(condition.final_amplitude, rel=0.01)
+
+
+@pytest.mark.parametrize("margin", [0.7, 0.9, 1.1], ids=["stalls", "stalls-near-the-boundary", "holds"])
+def test_the_tracking_condition_agrees_with_the_simulator(margin):
+    """M/m = 30 with ζ_n set so that the ring at the tracked force has ``margin`` × the wheel's excess. Where tracking
+    stalls, the ring capacity the simulated stall implies (c_n ¾ (ωX/v_s)² = (excess − capacity)/π solved for the
+    capacity) is within 1.5 % of the condition's (measured 1.3 % at 0.7, 0.8 % at 0.9: short of the issue's 1 %,
+    a residual not yet explained; the bare-wheel formula's was 5 %). X_stall ∝ √(excess − capacity) magnifies
+    that error by ½ / (1 − margin), so it is not the quantity compared. At 1.1 the squeal falls to the minimum force."""
+    wheel = Wheel(60.0, 3200.0, 0.001)
+    capacity = suppression_condition(reference(1000.0, modal_mass=60.0), 100.0).ring_capacity
+    zeta_n = 0.001 + capacity / margin / (math.pi * 2.0 * 60.0 * wheel.angular_frequency)
+    system = CoupledSystem(wheel, SelfExcitation(zeta_n, 0.05), RING, 1000.0)
+    condition = suppression_condition(system, 100.0)
+    assert condition.holds == (margin > 1.0)
+    run = track_optimal_force(system, 100.0, 0.95 * free_squeal_amplitude(system), 0.3)
+    if condition.holds:
+        assert run.normal_force[-1] == 100.0
+        return
+    velocity = 2.0 * math.pi * 3200.0 * run.amplitude[-50:].mean()
+    c_n = system.self_excitation_coefficient
+    implied = condition.wheel_excess - math.pi * c_n * 0.75 * (velocity / 0.05) ** 2
+    assert implied == pytest.approx(condition.ring_capacity, rel=0.015)
 
 
 def test_streaming_advance_is_seamless():

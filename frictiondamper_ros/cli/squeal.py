@@ -17,9 +17,11 @@ import sys
 def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
     parser = subparsers.add_parser(
         "squeal", help="does a normal force stop the squeal? limit cycles of the coupled wheel + ring model",
-        description="Energy balance E_in = E_wheel + E_ring with the paper's closed forms: the limit cycles at each "
-        "normal force (stable / unstable), the residual amplitude from onset, the largest squeal the force still "
-        "catches, and (with --minimum-force) whether tracking N_opt(X) drives the squeal down to that force.")
+        description="Energy balance E_in = E_wheel + E_ring with the paper's closed forms at the frequency the ring "
+        "loads the wheel to: the limit cycles at each normal force (stable / unstable), the residual amplitude from "
+        "onset, the largest squeal the force still catches, and (with --minimum-force) whether tracking N_opt(X) "
+        "drives the squeal down to that force. Where a limit cycle of the closed form is not within 1 %% of the "
+        "coupled simulator, the amplitudes are the simulator's and the output says so (method, reason).")
     wheel = parser.add_argument_group("wheel mode and self-excitation (default: the reference wheel)")
     wheel.add_argument("--wheel-mass", type=float, default=20.0, metavar="KG", help="modal mass M [kg]")
     wheel.add_argument("--wheel-frequency", type=float, default=3200.0, metavar="HZ", help="f_w [Hz]")
@@ -51,9 +53,9 @@ def _result(args: argparse.Namespace) -> dict:
         CoupledSystem,
         SelfExcitation,
         Wheel,
+        checked_suppression_point,
         free_squeal_amplitude,
         suppression_condition,
-        suppression_point,
     )
     from frictiondamper_ros.physics.dimensional import Damper
 
@@ -64,18 +66,21 @@ def _result(args: argparse.Namespace) -> dict:
     systems = [CoupledSystem(wheel, excitation, damper, force) for force in args.normal_force]
     points = []
     for system in systems:
-        point = suppression_point(system)
+        point = checked_suppression_point(system)
         points.append({
             "normal_force": point.normal_force,
+            "method": point.method,
+            "reason": point.reason,
             "residual_amplitude": _finite(point.residual_amplitude),
             "catch_amplitude": _finite(point.catch_amplitude),
             "saturated_amplitude": point.saturated_amplitude,
             "limit_cycles": [{"amplitude": c.amplitude, "stable": c.stable, "regime": c.regime, "f_s": c.f_s,
-                              "ring_energy_per_cycle": c.ring_energy_per_cycle} for c in point.cycles],
+                              "frequency": c.frequency, "ring_energy_per_cycle": c.ring_energy_per_cycle,
+                              "closed_form_holds": c.closed_form_holds, "reason": c.reason} for c in point.cycles],
         })
     result = {"free_squeal_amplitude": _finite(free_squeal_amplitude(systems[0])), "normal_forces": points}
     if args.minimum_force is not None:
-        condition = suppression_condition(systems[0], args.minimum_force)
+        condition = suppression_condition(systems[0], args.minimum_force, checked=True)
         result["tracking"] = {"holds": condition.holds, "ring_capacity": condition.ring_capacity,
                               "wheel_excess": condition.wheel_excess,
                               "handover_amplitude": condition.handover_amplitude,
@@ -87,14 +92,18 @@ def _print_text(result: dict) -> None:
     print(f"bare-wheel squeal amplitude: {result['free_squeal_amplitude']} m")
     for point in result["normal_forces"]:
         print(f"N = {point['normal_force']:g} N: residual {point['residual_amplitude']} m, catches squeal up to "
-              f"{point['catch_amplitude'] or 'any'} m")
+              f"{point['catch_amplitude'] or 'any'} m  [{point['method']}]")
+        if point["reason"]:
+            print(f"  simulated, as the closed form is not within 1 % of it: {point['reason']}")
         for cycle in point["limit_cycles"]:
             kind = "stable" if cycle["stable"] else "unstable"
-            print(f"  X = {cycle['amplitude']:.4e} m  {kind:8s} {cycle['regime']:10s} f_s = {cycle['f_s']:.3f}")
+            note = "" if cycle["closed_form_holds"] else "  (closed form not within 1 %)"
+            print(f"  X = {cycle['amplitude']:.4e} m  {kind:8s} {cycle['regime']:10s} f_s = {cycle['f_s']:.3f} "
+                  f"f = {cycle['frequency']:.1f} Hz{note}")
     tracking = result.get("tracking")
     if tracking:
         verdict = "holds" if tracking["holds"] else "fails"
-        print(f"tracking N_opt(X): m ω e_d,max = {tracking['ring_capacity']:.4g} N s/m vs π (c_n − c_w) = "
+        print(f"tracking N_opt(X): π m ω â = {tracking['ring_capacity']:.4g} N s/m vs π (c_n − c_w) = "
               f"{tracking['wheel_excess']:.4g} N s/m: {verdict}; squeal ends at {tracking['final_amplitude']} m")
 
 

@@ -1,15 +1,24 @@
 """Energy balance of the coupled model from the paper's closed forms, and the design result it gives (SI units).
 
-Per wheel cycle at amplitude X and the wheel's frequency ω_w (harmonic-balance assumption: u ≈ X sin ω_w t),
+Per wheel cycle at amplitude X (harmonic balance, u ≈ X sin ωt) at the frequency ω the ring loads the wheel to
+(:func:`.reaction.loaded_cycle`: ω² = ω_w² / (1 − (m/M) b̂), the stuck ring's mass and stiffness included),
 
-    E_in(X)      = π c_n ω_w X² (1 − ¾ (ω_w X / v_s)²)     van der Pol input (exact for harmonic u)
-    E_wheel(X)   = π c_w ω_w X²                            the wheel's own damping
-    E_ring(X, N) = e_d(f_s, γ, r, ζ) m ω_w² X²             the paper's friction dissipation, f_s = μs N / (m ω_w² X)
+    E_in(X)      = π c_n ω X² (1 − ¾ (ω X / v_s)²)        van der Pol input (exact for harmonic u)
+    E_wheel(X)   = π c_w ω X²                            the wheel's own damping
+    E_ring(X, N) = π â(f_s, γ, r, ζ) m ω² X²              what the ring takes: the paper's friction dissipation e_d
+                                                         plus its dashpot's share, f_s = μs N / (m ω² X), r = ω_n/ω
 
 and the limit cycles are the roots of the surplus S(X) = E_in − E_wheel − E_ring; a root is stable where S falls
-through zero (more input below it, more dissipation above it). At small X the ring sticks (E_ring = 0), so X = 0 is
-unstable whenever ζ_n > ζ_w. With N tracking N_opt(X) the ring always works at e_d,max, so the squeal falls at every
-amplitude iff m ω_w e_d,max ≥ π (c_n − c_w) (the worst case is X → 0, where the saturation helps least).
+through zero (more input below it, more dissipation above it). At small X the ring sticks (E_ring = 0 for ζ = 0), so
+X = 0 is unstable whenever ζ_n > ζ_w. With N tracking N_opt(X) the ring works at a fixed f_s, so the squeal falls at
+every amplitude iff π m ω â ≥ π (c_n − c_w) (the worst case is X → 0, where the saturation helps least).
+
+How close that is to the coupled simulator (measured in test_physics_coupled.py over M/m 3–100, γ 0.5–1,
+r 0.1–0.9): sliding cycles within 0.05 %; periodic stick-slip cycles within ≈ 0.055 m/M (the wheel's neglected
+harmonics), so within 0.7 % from M/m = 8 on; a root at the ring's stick/slip boundary where e_d jumps (γ < 1) or in
+the "uncertain" band is an irregular stick/slip alternation the harmonic balance cannot represent. Each
+:class:`PredictedLimitCycle` says whether it is within 1 % (``closed_form_holds``); :func:`simulated_suppression_point`
+is the simulator's answer where not.
 """
 
 from __future__ import annotations
@@ -21,6 +30,7 @@ import numpy as np
 from scipy.optimize import brentq
 
 from frictiondamper_ros.physics.coupled.model import CoupledSystem, energy_input_per_cycle
+from frictiondamper_ros.physics.coupled.reaction import LoadedCycle, loaded_cycle
 from frictiondamper_ros.physics.dimensional import Excitation, optimal, predict
 from frictiondamper_ros.physics.parameters import require_in_range
 
@@ -32,8 +42,19 @@ __all__ = [
     "free_squeal_amplitude",
     "predicted_limit_cycles",
     "suppression_condition",
+    "STICK_SLIP_MIN_MASS_RATIO",
+    "checked_suppression_point",
+    "simulated_suppression_point",
     "suppression_point",
 ]
+
+
+#: Smallest M/m at which a periodic stick-slip limit cycle of the harmonic balance is within 1 % of the simulator
+#: (measured error ≈ 0.055 m/M: 1.6 % at M/m = 3, 0.5 % at 10, 0.06 % at 100; 8 leaves 0.7 %).
+STICK_SLIP_MIN_MASS_RATIO = 8.0
+#: A surplus root whose two sides (± this relative amplitude) differ by more than JUMP_FRACTION of E_in sits on a
+#: jump of e_d (the ring breaking away at f_s = full stick with γ < 1), not on a crossing.
+_JUMP_PROBE, JUMP_FRACTION = 1e-7, 1e-3
 
 
 @dataclass(frozen=True)
@@ -46,11 +67,16 @@ class PredictedLimitCycle:
         Wheel displacement amplitude X [m].
     stable : bool
     regime : str
-        The ring's regime there (paper's model).
+        The ring's regime there (paper's model at the loaded frequency).
     f_s : float
-        μs N / (m ω_w² X) [-].
+        μs N / (m ω² X) [-] at the loaded frequency ω.
     ring_energy_per_cycle : float
-        E_ring [J].
+        E_ring [J] (friction dissipation plus the ring dashpot's share).
+    frequency : float
+        The loaded wheel frequency ω / 2π [Hz].
+    closed_form_holds : bool
+        Whether this root is within 1 % of the coupled simulator (module docstring); ``reason`` says why not.
+    reason : str
     """
 
     amplitude: float
@@ -58,19 +84,43 @@ class PredictedLimitCycle:
     regime: str
     f_s: float
     ring_energy_per_cycle: float
+    frequency: float = math.nan
+    closed_form_holds: bool = True
+    reason: str = ""
 
 
-def _ring_energy(system: CoupledSystem, amplitude: float, normal_force: float) -> float:
-    return predict(system.damper, Excitation(system.wheel.natural_frequency, amplitude), normal_force).energy_per_cycle
+def _loaded(system: CoupledSystem, amplitude: float, normal_force: float) -> LoadedCycle:
+    wheel, damper = system.wheel, system.damper
+    return loaded_cycle(wheel.angular_frequency, system.mass_ratio,
+                        damper.static_friction_coefficient * normal_force / damper.mass, damper.gamma,
+                        2.0 * math.pi * damper.natural_frequency, damper.damping_ratio, amplitude)
+
+
+def _surplus(system: CoupledSystem, amplitude: float, cycle: LoadedCycle) -> float:
+    omega, wheel = cycle.angular_frequency, system.wheel
+    ring = math.pi * cycle.quadrature * system.damper.mass * omega**2 * amplitude**2
+    wheel_loss = math.pi * wheel.damping_coefficient * omega * amplitude**2
+    return energy_input_per_cycle(wheel, system.excitation, amplitude, omega) - wheel_loss - ring
 
 
 def energy_surplus(system: CoupledSystem, amplitude: float, normal_force: float | None = None) -> float:
-    """S(X) = E_in − E_wheel − E_ring [J] per cycle at wheel amplitude X [m] (normal force: the system's)."""
+    """S(X) = E_in − E_wheel − E_ring [J] per cycle at wheel amplitude X [m] (normal force: the system's), at the
+    loaded frequency. :class:`~.reaction.ClosedFormOutOfRange` where the ring's orbit has no closed form."""
     force = system.normal_force if normal_force is None else normal_force
-    wheel = system.wheel
-    wheel_loss = math.pi * wheel.damping_coefficient * wheel.angular_frequency * amplitude**2
-    return (energy_input_per_cycle(wheel, system.excitation, amplitude) - wheel_loss
-            - _ring_energy(system, amplitude, force))
+    return _surplus(system, amplitude, _loaded(system, amplitude, force))
+
+
+def _closed_form_verdict(system: CoupledSystem, amplitude: float, force: float, regime: str) -> str:
+    """"" when the root is within 1 % of the simulator, else the reason it is not (module docstring)."""
+    below, above = (energy_surplus(system, amplitude * (1.0 + k * _JUMP_PROBE), force) for k in (-1.0, 1.0))
+    if abs(below - above) > JUMP_FRACTION * energy_input_per_cycle(system.wheel, system.excitation, amplitude):
+        return "on the jump of the ring's dissipation at break-away (γ < 1): an irregular stick/slip alternation"
+    if regime == "uncertain":
+        return "in the ring's uncertain band (Appendix A): stick-slip and sliding alternate"
+    if regime == "stick-slip" and system.mass_ratio < STICK_SLIP_MIN_MASS_RATIO:
+        return (f"stick-slip at M/m = {system.mass_ratio:.3g} < {STICK_SLIP_MIN_MASS_RATIO:g}: the wheel's "
+                f"harmonics, neglected by the harmonic balance, exceed 1 %")
+    return ""
 
 
 def free_squeal_amplitude(system: CoupledSystem) -> float:
@@ -113,9 +163,14 @@ def predicted_limit_cycles(system: CoupledSystem, normal_force: float | None = N
     cycles = []
     for k in np.flatnonzero(np.sign(surplus[:-1]) * np.sign(surplus[1:]) < 0):
         x = brentq(lambda a: energy_surplus(system, a, force), grid[k], grid[k + 1], xtol=1e-30, rtol=1e-12)
-        ring = predict(system.damper, Excitation(system.wheel.natural_frequency, x), force)
-        cycles.append(PredictedLimitCycle(x, bool(surplus[k] > 0.0), ring.regime, ring.f_s, ring.energy_per_cycle))
+        cycle = _loaded(system, x, force)
+        omega = cycle.angular_frequency
+        reason = _closed_form_verdict(system, x, force, cycle.regime)
+        cycles.append(PredictedLimitCycle(x, bool(surplus[k] > 0.0), cycle.regime, cycle.f_s,
+                                          math.pi * cycle.quadrature * system.damper.mass * omega**2 * x * x,
+                                          omega / (2.0 * math.pi), not reason, reason))
     return tuple(cycles)
+
 
 
 @dataclass(frozen=True)
@@ -134,6 +189,10 @@ class SuppressionPoint:
     saturated_amplitude : float or None
         The upper stable limit cycle [m] that a squeal above catch_amplitude reaches (None if none).
     cycles : tuple of PredictedLimitCycle
+    method : {"closed form", "simulator"}
+        Where the three amplitudes come from (:func:`checked_suppression_point` falls back to the simulator).
+    reason : str
+        Why the simulator was used ("" for the closed form).
     """
 
     normal_force: float
@@ -141,6 +200,8 @@ class SuppressionPoint:
     catch_amplitude: float
     saturated_amplitude: float | None
     cycles: tuple[PredictedLimitCycle, ...]
+    method: str = "closed form"
+    reason: str = ""
 
 
 def suppression_point(system: CoupledSystem, normal_force: float | None = None) -> SuppressionPoint:
@@ -155,6 +216,55 @@ def suppression_point(system: CoupledSystem, normal_force: float | None = None) 
     return SuppressionPoint(force, residual, catch, upper[0] if upper else None, cycles)
 
 
+#: Bisection steps of :func:`simulated_suppression_point` on the catch amplitude in [0.8, 1.25] × the closed form's:
+#: the bracket shrinks to 0.45 / 2⁸ ≈ 0.2 % of it.
+_CATCH_BISECTIONS = 8
+
+
+def _settled(system: CoupledSystem, amplitude: float) -> float:
+    from frictiondamper_ros.physics.coupled.runs import simulate_limit_cycle
+
+    return simulate_limit_cycle(system, amplitude, tolerance=1e-5).amplitude
+
+
+def _simulated_catch(system: CoupledSystem, predicted: float, residual: float) -> float:
+    """The unstable cycle, bracketed by simulated squeals that fall to X_res (below it) or grow away (above)."""
+    low, high = 0.8 * predicted, 1.25 * predicted
+    for _ in range(_CATCH_BISECTIONS):
+        middle = math.sqrt(low * high)
+        if _settled(system, middle) < 0.5 * (middle + residual):
+            low = middle
+        else:
+            high = middle
+    return math.sqrt(low * high)
+
+
+def simulated_suppression_point(system: CoupledSystem, normal_force: float | None = None,
+                                reason: str = "") -> SuppressionPoint:
+    """:func:`suppression_point` from the coupled simulator: X_res settled from onset (5 % of the closed form's),
+    the catch amplitude by bisection between simulated squeals, the saturated squeal settled from above it."""
+    force = system.normal_force if normal_force is None else normal_force
+    closed = suppression_point(system, force)
+    forced = with_normal_force(system, force)
+    start = closed.residual_amplitude if math.isfinite(closed.residual_amplitude) else free_squeal_amplitude(system)
+    residual = _settled(forced, 0.05 * start)
+    catch, saturated = math.inf, None
+    if math.isfinite(closed.catch_amplitude):
+        catch = _simulated_catch(forced, closed.catch_amplitude, residual)
+        saturated = _settled(forced, 1.2 * catch)
+    return SuppressionPoint(force, residual, catch, saturated, closed.cycles, "simulator", reason)
+
+
+def checked_suppression_point(system: CoupledSystem, normal_force: float | None = None) -> SuppressionPoint:
+    """:func:`suppression_point` where every limit cycle it reports is within 1 % of the simulator, else
+    :func:`simulated_suppression_point` with the first cycle's reason."""
+    closed = suppression_point(system, normal_force)
+    reasons = [f"X = {c.amplitude:.4g} m {c.reason}" for c in closed.cycles if not c.closed_form_holds]
+    if not reasons:
+        return closed
+    return simulated_suppression_point(system, normal_force, reasons[0])
+
+
 @dataclass(frozen=True)
 class SuppressionCondition:
     """Whether a normal force tracking N_opt(X) drives the squeal down to the actuator's minimum force.
@@ -162,9 +272,9 @@ class SuppressionCondition:
     Attributes
     ----------
     holds : bool
-        m ω_w e_d,max ≥ π (c_n − c_w).
+        π m ω â ≥ π (c_n − c_w) at the tracked force (ω the loaded frequency; â = e_d / π for an undamped ring).
     ring_capacity : float
-        m ω_w e_d,max [N s/m]: the ring at its optimum, as an equivalent viscous coefficient (E = π c ω X²).
+        π m ω â [N s/m]: π × the ring at the tracked force as an equivalent viscous coefficient (E = π c ω X²).
     wheel_excess : float
         π (c_n − c_w) [N s/m].
     optimal_force_per_metre : float
@@ -187,23 +297,30 @@ class SuppressionCondition:
     final_amplitude: float
 
 
-def suppression_condition(system: CoupledSystem, minimum_force: float) -> SuppressionCondition:
-    """The tracking condition m ω_w e_d,max ≥ π (c_n − c_w) and where the tracked squeal ends (N_min [N])."""
+def suppression_condition(system: CoupledSystem, minimum_force: float, *,
+                          checked: bool = False) -> SuppressionCondition:
+    """The tracking condition π m ω â ≥ π (c_n − c_w) and where the tracked squeal ends (N_min [N]).
+
+    The force tracks N_opt(X) of the bare wheel's frequency (as :func:`~.runs.track_optimal_force` does), so the
+    ring works at one f_s at every amplitude; ω and â are the harmonic balance's there. ``checked``: X_res(N_min)
+    from :func:`checked_suppression_point` (the simulator where the closed form is not within 1 %).
+    """
     n_min = require_in_range("minimum_force", minimum_force, 0.0, math.inf, low_inclusive=False,
                              high_inclusive=False, unit="N")
-    wheel, damper = system.wheel, system.damper
-    best = optimal(damper, Excitation(wheel.natural_frequency, 1.0))
-    capacity = damper.mass * wheel.angular_frequency * best.nondimensional.e_d_max
+    wheel = system.wheel
+    best = optimal(system.damper, Excitation(wheel.natural_frequency, 1.0))
+    tracked = _loaded(system, 1.0, best.optimal_normal_force)  # N / X is what sets f_s: X = 1 m stands for any X
+    capacity = math.pi * system.damper.mass * tracked.angular_frequency * tracked.quadrature
     excess = math.pi * (system.self_excitation_coefficient - wheel.damping_coefficient)
     holds = capacity >= excess
     handover = n_min / best.optimal_normal_force
     if holds:
-        final = suppression_point(system, n_min).residual_amplitude
+        final = (checked_suppression_point if checked else suppression_point)(system, n_min).residual_amplitude
     else:
-        # Tracking stalls where π c_n ω X² · ¾ (ωX/v_s)² = π (c_n − c_w) ω X² − m ω² e_max X², i.e. at V below.
+        # Tracking stalls where π c_n ω X² · ¾ (ωX/v_s)² = π (c_n − c_w) ω X² − π m ω² â X², i.e. at V below.
         ratio = (excess - capacity) / (math.pi * system.self_excitation_coefficient)
         v_s = system.excitation.saturation_velocity
-        final = math.inf if math.isinf(v_s) else v_s * math.sqrt(4.0 / 3.0 * ratio) / wheel.angular_frequency
+        final = math.inf if math.isinf(v_s) else v_s * math.sqrt(4.0 / 3.0 * ratio) / tracked.angular_frequency
     return SuppressionCondition(holds, capacity, excess, best.optimal_normal_force, n_min, handover, final)
 
 
