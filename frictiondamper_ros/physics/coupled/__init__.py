@@ -22,8 +22,9 @@ cycle is π c_n ω X² (1 − ¾ (ωX)² / v_s²). A falling creep-force charact
 Modules: :mod:`.model` (parameters, validation, the exact phase propagators, from the kernel's
 :func:`~frictiondamper_ros.physics.kernel.oscillator_basis`), :mod:`.simulation`
 (:class:`CoupledSimulator`, streaming: ``advance(duration, sample_rate)`` → samples + friction energy),
-:mod:`.reaction` (the ring's first-harmonic reaction and the loaded wheel frequency), :mod:`.balance` (the paper's closed forms in the harmonic energy balance, limit cycles and stability, the suppression
-condition), :mod:`.runs` (simulated counterparts: settled cycles, moving-base comparison, force tracking).
+:mod:`.reaction` (the ring's first-harmonic reaction and the loaded wheel frequency), :mod:`.balance` (the
+paper's closed forms in the harmonic energy balance, limit cycles and stability, the suppression condition),
+:mod:`.runs` (simulated counterparts: settled cycles, moving-base comparison, force tracking).
 """
 
 from frictiondamper_ros.physics.coupled.balance import (
@@ -75,15 +76,15 @@ __all__ = [
     "TrackingRun",
     "Wheel",
     "WheelCycle",
+    "checked_suppression_point",
     "compare_moving_base",
     "energy_input_per_cycle",
-    "checked_suppression_point",
     "energy_surplus",
     "free_squeal_amplitude",
     "predicted_limit_cycles",
     "settle",
-    "simulated_suppression_point",
     "simulate_limit_cycle",
+    "simulated_suppression_point",
     "suppression_condition",
     "suppression_point",
     "track_optimal_force",

@@ -35,16 +35,16 @@ from frictiondamper_ros.physics.dimensional import Excitation, optimal, predict
 from frictiondamper_ros.physics.parameters import require_in_range
 
 __all__ = [
+    "STICK_SLIP_MIN_MASS_RATIO",
     "PredictedLimitCycle",
     "SuppressionCondition",
     "SuppressionPoint",
+    "checked_suppression_point",
     "energy_surplus",
     "free_squeal_amplitude",
     "predicted_limit_cycles",
-    "suppression_condition",
-    "STICK_SLIP_MIN_MASS_RATIO",
-    "checked_suppression_point",
     "simulated_suppression_point",
+    "suppression_condition",
     "suppression_point",
 ]
 
@@ -105,7 +105,7 @@ def _surplus(system: CoupledSystem, amplitude: float, cycle: LoadedCycle) -> flo
 
 def energy_surplus(system: CoupledSystem, amplitude: float, normal_force: float | None = None) -> float:
     """S(X) = E_in − E_wheel − E_ring [J] per cycle at wheel amplitude X [m] (normal force: the system's), at the
-    loaded frequency. :class:`~.reaction.ClosedFormOutOfRange` where the ring's orbit has no closed form."""
+    loaded frequency. :class:`~.reaction.ClosedFormOutOfRangeError` where the ring's orbit has no closed form."""
     force = system.normal_force if normal_force is None else normal_force
     return _surplus(system, amplitude, _loaded(system, amplitude, force))
 

@@ -31,14 +31,14 @@ from frictiondamper_ros.physics.parameters import OperatingPoint
 from frictiondamper_ros.physics.regimes import PAPER_MAX_RATIO
 from frictiondamper_ros.physics.steady_state import evaluate
 
-__all__ = ["FREQUENCY_TOLERANCE", "ClosedFormOutOfRange", "LoadedCycle", "loaded_cycle", "ring_first_harmonic"]
+__all__ = ["FREQUENCY_TOLERANCE", "ClosedFormOutOfRangeError", "LoadedCycle", "loaded_cycle", "ring_first_harmonic"]
 
 #: The loaded frequency's fixed-point iteration stops when ω changes by less than this fraction.
 FREQUENCY_TOLERANCE = 1e-12
 _MAX_ITERATIONS = 200
 
 
-class ClosedFormOutOfRange(ValueError):
+class ClosedFormOutOfRangeError(ValueError):
     """The ring's orbit has no closed form here (r ≥ 1 at the loaded frequency, or no converged frequency)."""
 
 
@@ -79,14 +79,14 @@ def _stick_harmonics(r: float, zeta: float, tau_a: float, tau_b: float, x_a: flo
 
 def ring_first_harmonic(evaluation: Evaluation) -> tuple[float, float]:
     """(b̂, â) of the contact force of a closed-form evaluation (stuck, stick-slip, sliding; uncertain: the
-    stick-slip branch). ClosedFormOutOfRange for a shooting result."""
+    stick-slip branch). ClosedFormOutOfRangeError for a shooting result."""
     point = evaluation.point
     if evaluation.regime == "stuck":
         return point.r**2 - 1.0, 2.0 * point.zeta * point.r
     if evaluation.regime == "uncertain":
         evaluation = evaluation.stick_slip
     if evaluation.method != "closed form":
-        raise ClosedFormOutOfRange(f"the ring's orbit at r = {point.r:.4g} has no closed form")
+        raise ClosedFormOutOfRangeError(f"the ring's orbit at r = {point.r:.4g} has no closed form")
     sin_total = cos_total = 0.0
     for seg in orbit_segments(evaluation):
         if seg.kind == "slip":
@@ -104,7 +104,7 @@ def _harmonics_at(omega: float, friction_per_mass: float, gamma: float, ring_ome
                   amplitude: float) -> tuple[OperatingPoint, Evaluation]:
     point = OperatingPoint(friction_per_mass / (omega * omega * amplitude), gamma, ring_omega / omega, zeta)
     if point.r >= PAPER_MAX_RATIO:
-        raise ClosedFormOutOfRange(f"the ring's natural frequency reaches the loaded wheel's (r = {point.r:.4g})")
+        raise ClosedFormOutOfRangeError(f"the ring's natural frequency reaches the loaded wheel's (r = {point.r:.4g})")
     return point, evaluate(point, stick_slip_threshold=False)
 
 
@@ -120,9 +120,9 @@ def loaded_cycle(wheel_omega: float, mass_ratio: float, friction_per_mass: float
         in_phase, quadrature = ring_first_harmonic(evaluation)
         loading = 1.0 - in_phase / mass_ratio
         if loading <= 0.0:
-            raise ClosedFormOutOfRange("the ring's reaction leaves no positive wheel stiffness")
+            raise ClosedFormOutOfRangeError("the ring's reaction leaves no positive wheel stiffness")
         updated = wheel_omega / math.sqrt(loading)
         if abs(updated - omega) <= FREQUENCY_TOLERANCE * omega:
             return LoadedCycle(omega, point.f_s, point.r, evaluation.regime, in_phase, quadrature)
         omega = updated
-    raise ClosedFormOutOfRange("the loaded wheel frequency did not converge")
+    raise ClosedFormOutOfRangeError("the loaded wheel frequency did not converge")
