@@ -1,12 +1,12 @@
-"""Benchmark of the physics model (issue 3): evaluate() and optimum() against brute-force integration.
+"""Benchmark of the physics model (issue 3): solve_steady_state() and optimal_friction() against brute-force
+integration.
 
-For each operating point: the median time of ``evaluate`` (closed forms where they hold, shooting elsewhere) and of
-the brute-force baseline, :func:`frictiondamper_ros.physics.reference.reference_steady_state` (scipy ``solve_ivp``
-DOP853 with event location, rtol = atol = 1e-9, run until consecutive periods agree to 1e-11),
-the agreement of the two e_d and the speed ratio. Then the time per optimum search (cache bypassed) against a
-brute-force optimum: bounded Brent on the brute-force e_d(f_s); and ``predict`` (the node's call) per analysis
-window. Times are thread CPU time (``time.thread_time``), so other processes on a shared machine do not inflate
-them (wall time is the same on an idle machine).
+For each operating point: the median time of ``solve_steady_state`` (closed forms where they hold, shooting elsewhere)
+and of the brute-force baseline, :func:`reference.reference_steady_state` (scipy ``solve_ivp`` DOP853 with event
+location, rtol = atol = 1e-9, run until consecutive periods agree to 1e-11), the agreement of the two e_d and the speed
+ratio. Then the time per optimum search (cache bypassed) against a brute-force optimum: bounded Brent on the brute-force
+e_d(f_s); and ``predict`` (the node's call) per analysis window. Times are thread CPU time (``time.thread_time``), so
+other processes on a shared machine do not inflate them (wall time is the same on an idle machine).
 
 Baseline tolerances: the step of the baseline is capped at 1/64 of the fastest period (so that events are not
 stepped over), and with that cap rtol = atol anywhere from 1e-12 to 1e-8 gives the same e_d, within ~1e-13 of the
@@ -23,16 +23,22 @@ from __future__ import annotations
 import argparse
 import math
 import statistics
+import sys
 import time
+from pathlib import Path
 
 from scipy.optimize import minimize_scalar
 
-from frictiondamper_ros.physics import dimensional, friction_optimum, regimes
-from frictiondamper_ros.physics import evaluate as model_evaluate
-from frictiondamper_ros.physics import spring_mass_damper as smd
+from frictiondamper_ros.physics import solve_steady_state
+from frictiondamper_ros.physics.closed_forms import sliding
 from frictiondamper_ros.physics.dimensional import Damper, Excitation, predict, predict_with_uncertainty
+from frictiondamper_ros.physics.dimensional import damper as dimensional
+from frictiondamper_ros.physics.optimum import maximum_dissipation
 from frictiondamper_ros.physics.parameters import OperatingPoint
-from frictiondamper_ros.physics.reference import reference_steady_state
+from frictiondamper_ros.physics.steady_state import regimes
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "test"))  # the test oracle, test/reference.py
+from reference import reference_steady_state
 
 P = OperatingPoint
 #: solve_ivp tolerances of the baseline (see the module docstring for why these, not tighter ones).
@@ -99,14 +105,14 @@ def main() -> None:
         bench_uncertainty(repeats)
         return
 
-    print(f"evaluate() vs brute force (solve_ivp DOP853 + events, rtol = {BRUTE_RTOL:g}, atol = {BRUTE_ATOL:g}), "
-          "median times")
+    print(f"solve_steady_state() vs brute force (solve_ivp DOP853 + events, rtol = {BRUTE_RTOL:g}, "
+          f"atol = {BRUTE_ATOL:g}), median times")
     print(f"{'case':48s} {'regime':11s} {'method':12s} {'evaluate':>11s} {'brute':>10s} {'ratio':>9s} {'|de_d|':>8s}")
     ratios = []
     for name, point in EVALUATIONS:
-        result = model_evaluate(point)  # warm the f_s1 cache like a repeated operating point would
-        t_fast = median_time(lambda point=point: model_evaluate(point), repeats, inner=20)
-        t_cold = median_time(lambda point=point: model_evaluate(point, stick_slip_threshold=False), repeats, 20)
+        result = solve_steady_state(point)  # warm the f_s1 cache like a repeated operating point would
+        t_fast = median_time(lambda point=point: solve_steady_state(point), repeats, inner=20)
+        t_cold = median_time(lambda point=point: solve_steady_state(point, stick_slip_threshold=False), repeats, 20)
         brute = []
         e_ref = None
         for _ in range(max(1, repeats // 3)):
@@ -121,7 +127,7 @@ def main() -> None:
     print(f"minimum speed ratio {min(ratios):.0f}x (target >= 1000x)")
 
     print("\noptimum() search (cache bypassed), median times")
-    search = friction_optimum.optimum_search  # the uncached search
+    search = maximum_dissipation.search_optimal_friction  # the uncached search
     slowest, slowest_name = 0.0, ""
     for name, (gamma, r, zeta) in OPTIMA:
         opt = search(gamma, r, zeta)
@@ -157,7 +163,7 @@ def main() -> None:
         t_pred = median_time(lambda e=excitation: predict(ring, e, 300.0), repeats, inner=20)
 
         def window(f=frequency) -> None:  # new (γ, r, ζ) as in a new window: both optimum caches emptied first
-            friction_optimum._optimum_cached.cache_clear()
+            maximum_dissipation._optimum_cached.cache_clear()
             dimensional._optimum.cache_clear()
             predict(ring, Excitation.from_acceleration_amplitude(f, 300.0), 300.0)
             predict(ring, Excitation.from_acceleration_amplitude(f * (1 + 1e-4), 300.0), 300.0)
@@ -184,9 +190,9 @@ def bench_uncertainty(repeats: int) -> None:
         sigma_f, sigma_x = 0.05, 2e-3 * excitation.displacement_amplitude
 
         def clear() -> None:
-            friction_optimum._optimum_cached.cache_clear()
+            maximum_dissipation._optimum_cached.cache_clear()
             dimensional._optimum.cache_clear()
-            smd._half_cycle_constants.cache_clear()
+            sliding._half_cycle_constants.cache_clear()
             regimes._cached_regime_thresholds.cache_clear()
             regimes._stick_slip_threshold_cached.cache_clear()
 

@@ -1,7 +1,8 @@
 """Exact simulator vs brute-force integration: time per call and speed ratio.
 
-Run: ``.venv/bin/python benchmarks/bench_simulator.py``. Prints, for a few operating points, the time of
-- ``simulate`` over 20 base periods vs ``reference_simulate`` (solve_ivp DOP853, rtol = atol = 1e-12, events) over the
+Run: ``.venv/bin/python benchmarks/bench_simulator.py``. Prints, for a few operating points, the time of -
+``simulate_motion`` over 20 base periods vs ``reference_simulate`` (solve_ivp DOP853, rtol = atol = 1e-12, events) over
+the
   same 20 periods, and
 - ``periodic_orbit`` (cold: from rest; warm: Newton from a guess 1e-3 off) vs ``reference_steady_state`` (brute force
   run until e_d settles to 1e-11),
@@ -10,12 +11,15 @@ with the e_d agreement, so that the ratios compare computations of the same accu
 
 from __future__ import annotations
 
+import sys
 import time
+from pathlib import Path
 
 from frictiondamper_ros.physics.parameters import OperatingPoint
-from frictiondamper_ros.physics.periodic_orbits import periodic_orbit
-from frictiondamper_ros.physics.reference import reference_simulate, reference_steady_state
-from frictiondamper_ros.physics.simulator import simulate
+from frictiondamper_ros.physics.simulation import periodic_orbit, simulate_motion
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "test"))  # the test oracle, test/reference.py
+from reference import reference_simulate, reference_steady_state
 
 POINTS = {
     "sliding r=0": OperatingPoint(0.3),
@@ -45,7 +49,7 @@ def main() -> None:
     )
     print(header)
     for name, point in POINTS.items():
-        t_sim = best_time(lambda point=point: simulate(point, x0=0.3, v0=-0.5, periods=20), 5)
+        t_sim = best_time(lambda point=point: simulate_motion(point, x0=0.3, v0=-0.5, periods=20), 5)
         t_ref = best_time(lambda point=point: reference_simulate(point, x0=0.3, v0=-0.5, periods=20), 1)
         orbit = periodic_orbit(point)
         t_cold = best_time(lambda point=point: periodic_orbit(point), 10)

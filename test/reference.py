@@ -1,7 +1,7 @@
 """Brute-force reference integrator of the friction damper — for cross-checking and benchmarking ONLY.
 
 This module deliberately knows nothing of the closed-form phase solutions used by
-:mod:`frictiondamper_ros.physics.simulator`: it integrates the equations of motion numerically with a generic
+:mod:`frictiondamper_ros.physics.simulation.events`: it integrates the equations of motion numerically with a generic
 high-order Runge–Kutta method (:func:`scipy.integrate.solve_ivp`, DOP853) and locates the stick/slip switching
 events with solve_ivp's event detection. It exists so that tests can check the exact simulator against an
 independent computation, and so that benchmarks have a generic-integration baseline. Do not use it in the product:
@@ -228,9 +228,10 @@ def reference_simulate(
 ) -> ReferenceResult:
     """Integrate the stick/slip equations with solve_ivp (DOP853) and events for an integer number of periods.
 
-    Same initial-state conventions as :func:`frictiondamper_ros.physics.simulator.simulate`. Phase by phase: a stick
-    (:func:`_stick_phase`) until it breaks away, a slip (:func:`_slip_phase`) until u = 0, where the arrest rule
-    locks, reverses or continues it; a phase that reaches the end of the base period closes that period's energy.
+    Same initial-state conventions as :func:`frictiondamper_ros.physics.simulation.simulate_motion`. Phase by
+    phase: a stick (:func:`_stick_phase`) until it breaks away, a slip (:func:`_slip_phase`) until u = 0, where the
+    arrest rule locks, reverses or continues it; a phase that reaches the end of the base period closes that period's
+    energy.
     """
     if arrest not in ("static", "dynamic"):
         raise ValueError(f"arrest must be one of 'static', 'dynamic', got {arrest!r}")

@@ -20,8 +20,9 @@ import pytest
 from frictiondamper_ros.charts import figures as charts
 from frictiondamper_ros.charts.design_map import design_map
 from frictiondamper_ros.cli.main import main
-from frictiondamper_ros.physics import evaluate, moving_base, optimum
-from frictiondamper_ros.physics import spring_mass_damper as smd
+from frictiondamper_ros.physics import closed_forms as smd
+from frictiondamper_ros.physics import optimal_friction, solve_steady_state
+from frictiondamper_ros.physics.closed_forms import moving_base
 from frictiondamper_ros.physics.dimensional import Damper, Excitation, optimal, predict
 from frictiondamper_ros.physics.parameters import OperatingPoint
 
@@ -110,17 +111,17 @@ def test_fig5_peak_threshold_and_curve_equal_the_physics_core_and_the_paper(all_
     f_opt, e_max = float(peak["f_r"]), float(peak["e_d"])
     assert round(f_opt, 4) == 0.4502 and round(e_max, 4) == round(4 / math.pi, 4)  # Eqs. (23), (24) as printed
     assert e_max == pytest.approx(4 / math.pi, rel=EXACT)
-    best = optimum(1.0, 0.0, 0.0)
+    best = optimal_friction(1.0, 0.0, 0.0)
     assert (f_opt, e_max) == (best.friction_opt, best.e_d_max)
     boundary = float(marker_row(rows, "stick-slip / sliding boundary")["f_r"])
     assert round(boundary, 4) == 0.5370  # Eq. (8) as printed
-    assert boundary == evaluate(OperatingPoint(0.3)).friction_threshold
+    assert boundary == solve_steady_state(OperatingPoint(0.3)).friction_threshold
     for label, regimes in (("continuous sliding, Eq. (22)", {"sliding"}),
                            ("stick-slip, Eqs. (2), (4), (20)", {"stick-slip", "stuck"})):
         f, e, chosen = curve_points(rows, "f_r", "e_d", label)
         assert {r["regime"] for r in chosen} <= regimes | {"boundary"}
         assert np.all(f <= boundary) if "sliding" in regimes else np.all(f >= boundary)
-        reference = [evaluate(OperatingPoint(x)).e_d for x in f]
+        reference = [solve_steady_state(OperatingPoint(x)).e_d for x in f]
         np.testing.assert_allclose(e, reference, rtol=EXACT, atol=1e-15)
     # The curve never exceeds the optimum, and its sampled maximum lies next to it.
     f_all, e_all, _ = curve_points(rows, "f_r", "e_d", "continuous sliding, Eq. (22)")
@@ -129,7 +130,7 @@ def test_fig5_peak_threshold_and_curve_equal_the_physics_core_and_the_paper(all_
     # The exact simulator's periodic orbits lie on the closed-form curve (agreement of ~1e-12 between the two is
     # the physics core's own test; 1e-9 here only says the markers are the right orbits).
     f_sim, e_sim, _ = curve_points(rows, "f_r", "e_d", "exact simulator (periodic orbit)")
-    np.testing.assert_allclose(e_sim, [evaluate(OperatingPoint(x)).e_d for x in f_sim], rtol=1e-9)
+    np.testing.assert_allclose(e_sim, [solve_steady_state(OperatingPoint(x)).e_d for x in f_sim], rtol=1e-9)
 
 
 def test_fig9_band_limits_and_both_branches(all_charts):
@@ -143,14 +144,14 @@ def test_fig9_band_limits_and_both_branches(all_charts):
         g = gamma * f_s1
         assert g * (math.pi + math.asin(g) - math.asin(f_s1)) == pytest.approx(
             math.sqrt(1 - f_s1**2) + math.sqrt(1 - g**2), abs=1e-12)
-        assert (f_s2, f_s1) == (evaluate(OperatingPoint(0.5, gamma)).friction_threshold,
-                                evaluate(OperatingPoint(0.5, gamma)).stick_slip_threshold)
+        assert (f_s2, f_s1) == (solve_steady_state(OperatingPoint(0.5, gamma)).friction_threshold,
+                                solve_steady_state(OperatingPoint(0.5, gamma)).stick_slip_threshold)
         a9 = marker_row(rows, "e_d(f_s2)", panel)
         assert float(a9["f_s"]) == f_s2
         assert float(a9["e_d"]) == pytest.approx(4 * gamma / (1 + math.pi**2 * gamma**2 / 4), rel=EXACT)  # (A.9)
         # Both branches over the model's whole uncertain band f_s2 ≤ f_s < min(f_r,th / γ, full stick), which
         # extends past the paper's f_s1: upper (sliding, dynamic arrest) above lower (stick-slip, static arrest).
-        model = evaluate(OperatingPoint(0.5, gamma))
+        model = solve_steady_state(OperatingPoint(0.5, gamma))
         band_top = min(model.sliding_branch_threshold, model.full_stick_threshold)
         assert band_top == pytest.approx(min(moving_base.FRICTION_THRESHOLD / gamma, 1.0), rel=EXACT)
         assert f_s2 < f_s1 < band_top  # γ = 0.7: 0.6728 < 0.7557 < 0.7672; γ = 0.5: 0.7864 < 0.9680 < 1
@@ -166,7 +167,7 @@ def test_fig9_band_limits_and_both_branches(all_charts):
         assert {r["regime"] for r in up_rows} == {"uncertain: sliding"}
         assert {r["regime"] for r in lo_rows} == {"uncertain: stick-slip"}
         for x, upper, lower in zip(f_up, e_up, e_lo, strict=True):
-            result = evaluate(OperatingPoint(x, gamma))
+            result = solve_steady_state(OperatingPoint(x, gamma))
             assert result.regime == "uncertain"
             assert (upper, lower) == pytest.approx((result.sliding.e_d, result.stick_slip.e_d), rel=EXACT)
         # Below f_s2 only sliding, from the end of the band only stick-slip.
@@ -178,7 +179,7 @@ def test_fig9_band_limits_and_both_branches(all_charts):
         for arrest in ("static", "dynamic"):
             f_sim, e_sim, _ = curve_points(rows, "f_s", "e_d", f"exact simulator from rest, {arrest} arrest", panel)
             for x, e in zip(f_sim, e_sim, strict=True):
-                result = evaluate(OperatingPoint(x, gamma))
+                result = solve_steady_state(OperatingPoint(x, gamma))
                 if result.regime != "uncertain":
                     expected = result.e_d
                 else:
@@ -190,7 +191,7 @@ def test_fig9_band_limits_and_both_branches(all_charts):
         assert np.all((f_s1 < f_sim) & (f_sim < band_top)) and f_sim.size >= 1
         assert {r["regime"] for r in sim_rows} == {"sliding"}
         for x, e in zip(f_sim, e_sim, strict=True):
-            assert e == pytest.approx(evaluate(OperatingPoint(x, gamma)).sliding.e_d, rel=1e-9)
+            assert e == pytest.approx(solve_steady_state(OperatingPoint(x, gamma)).sliding.e_d, rel=1e-9)
     # γ = 0.7: the maximum is in continuous sliding (below f_s2); γ = 0.5: the sliding optimum is in the band (A.10).
     opt_07 = float(marker_row(rows, "sliding optimum", "γ = μd/μs = 0.7")["f_s"])
     opt_05 = float(marker_row(rows, "sliding optimum", "γ = μd/μs = 0.5")["f_s"])
@@ -229,14 +230,14 @@ def test_fig8_maximum_equals_optimum_and_marks_the_numerical_range(all_charts):
         assert len(values) == r.size, f"ζ = {zeta:g}: gaps in the curve"
         for x, (value, method) in values.items():
             if "optimum() raised" not in method:
-                assert value == pytest.approx(optimum(1.0, x, zeta).e_d_max, rel=EXACT)
+                assert value == pytest.approx(optimal_friction(1.0, x, zeta).e_d_max, rel=EXACT)
                 continue
-            # The charts' stand-in where optimum() raised: a maximum of evaluate() over the stick-slip range, so
-            # no sampled stick-slip point exceeds it (1e-9: Brent's bracket on a smooth maximum), and a 40-point
-            # sample of that smooth maximum comes within 1 % of it.
+            # The charts' stand-in where optimal_friction() raised: a maximum of solve_steady_state() over the
+            # stick-slip range, so no sampled stick-slip point exceeds it (1e-9: Brent's bracket on a smooth maximum),
+            # and a 40-point sample of that smooth maximum comes within 1 % of it.
             low, high = smd.friction_threshold(x, zeta), min(smd.full_stick_threshold(x, zeta), 1.0)
             grid = np.linspace(low, high, 42)[1:-1]
-            sampled = max(evaluate(OperatingPoint(f, 1.0, x, zeta)).e_d for f in grid)
+            sampled = max(solve_steady_state(OperatingPoint(f, 1.0, x, zeta)).e_d for f in grid)
             assert sampled <= value * (1 + 1e-9) and value < sampled * 1.01, (zeta, x)
         values = {x: v for x, (v, _) in values.items()}
         assert values[0.0] == pytest.approx(4 / math.pi, rel=EXACT)  # Eq. (24)
@@ -260,7 +261,7 @@ def test_fig10_multipliers_equal_the_closed_form_orbits_and_stop_at_the_threshol
             # Simulator shooting + saltation matrices vs the closed-form orbit's monodromy of the model: two
             # independent computations; 1e-7 covers the shooting tolerance amplified near the end of sliding.
             for x, a, b in zip(r, m1, m2, strict=True):
-                moduli = np.abs(evaluate(OperatingPoint(friction, r=x, zeta=zeta)).floquet_multipliers)
+                moduli = np.abs(solve_steady_state(OperatingPoint(friction, r=x, zeta=zeta)).floquet_multipliers)
                 assert (a, b) == pytest.approx(tuple(moduli), abs=1e-7), (zeta, friction, x)
             # r = 0: multipliers 1 and α², α = 1 − 2 / (1 + sin τp / f_r), cos τp = π f_r / 2 (Eqs. 9, 17, B.11).
             alpha = 1 - 2 / (1 + math.sqrt(1 - (math.pi * friction / 2) ** 2) / friction)
@@ -453,7 +454,7 @@ def test_report_of_a_small_output_bag(output_bag, tmp_path, capsys):
     r = float(np.median([float(dict(v)["frequency_ratio"]) for v in squeal]))
     f_curve, e_curve, _ = curve_points(rows, "f_s", "e_d", curve_label)
     for x, e in zip(f_curve[::10], e_curve[::10], strict=True):
-        assert e == pytest.approx(evaluate(OperatingPoint(x, 0.7, r, 0.01)).e_d, rel=EXACT)
+        assert e == pytest.approx(solve_steady_state(OperatingPoint(x, 0.7, r, 0.01)).e_d, rel=EXACT)
     # The points lie on their own curves; the run's r differs from the median by < 0.4 %, so they lie close to it.
     assert np.interp(f_s, f_curve, e_curve) == pytest.approx(e_d, rel=0.02)
     _, windows = read_csv(tmp_path / "report_windows.csv")

@@ -13,7 +13,7 @@ import pytest
 
 from frictiondamper_ros.cli.main import main
 from frictiondamper_ros.physics.parameters import OperatingPoint
-from frictiondamper_ros.physics.periodic_orbits import periodic_orbit
+from frictiondamper_ros.physics.simulation.periodic_orbits import periodic_orbit
 
 REPO = Path(__file__).resolve().parents[1]
 CONFIG = REPO / "config" / "squeal_monitor.yaml"

@@ -1,4 +1,5 @@
-"""The paper's closed forms (moving_base, spring_mass_damper, two_mass) against the exact simulator.
+"""The paper's closed forms (closed_forms: moving_base, sliding, stick_slip; dimensional.two_mass) against the exact
+simulator.
 
 Every closed form is compared with P1's event-driven simulator (``periodic_orbit``, Newton shooting to 1e-12 from a
 damper at rest), never with itself; the two-mass substitution with a direct solve_ivp integration of both masses.
@@ -17,13 +18,13 @@ from hypothesis import strategies as st
 from scipy.integrate import solve_ivp
 from scipy.optimize import minimize_scalar
 
-from frictiondamper_ros.physics import moving_base as mb
-from frictiondamper_ros.physics import optimum
-from frictiondamper_ros.physics import spring_mass_damper as smd
+from frictiondamper_ros.physics import closed_forms as smd
+from frictiondamper_ros.physics import optimal_friction
+from frictiondamper_ros.physics.closed_forms import moving_base as mb
+from frictiondamper_ros.physics.dimensional.two_mass import predict_two_mass, reduced_mass
 from frictiondamper_ros.physics.parameters import OperatingPoint
-from frictiondamper_ros.physics.periodic_orbits import periodic_orbit
-from frictiondamper_ros.physics.simulator import simulate
-from frictiondamper_ros.physics.two_mass import predict_two_mass, reduced_mass
+from frictiondamper_ros.physics.simulation import simulate_motion
+from frictiondamper_ros.physics.simulation.periodic_orbits import periodic_orbit
 
 REL = 1e-7  # acceptance level of the issue; observed agreement is ~1e-11
 
@@ -245,7 +246,8 @@ def test_sliding_branch_coexists_with_stick_slip_up_to_f_th_over_gamma(r, zeta):
         point = OperatingPoint(f, gamma, r, zeta)
         # Start on the sliding orbit with friction f_d = γ f (closed form just below f_up, continued above).
         sol = smd.sliding_solution(gamma * min(f, f_up * 0.999), r, zeta)
-        run = simulate(point, x0=sol.x1, v0=math.cos(sol.tau1) - 1e-9, tau0=sol.tau1, periods=60, arrest="dynamic")
+        run = simulate_motion(point, x0=sol.x1, v0=math.cos(sol.tau1) - 1e-9, tau0=sol.tau1, periods=60,
+                              arrest="dynamic")
         last = run.segments[-20:]
         if persists:
             assert all(seg.kind == "slip" for seg in last)
@@ -307,7 +309,7 @@ def _scan_maximum(r: float, zeta: float, low: float, high: float) -> tuple[float
 def test_fig7_8_high_damping_near_r_1_optimum_in_stick_slip_found_numerically(r, zeta):
     so = smd.sliding_optimum(r, zeta)
     assert not so.in_sliding  # below the identity line of Fig. 7
-    opt = optimum(1.0, r, zeta)
+    opt = optimal_friction(1.0, r, zeta)
     assert opt.method == "numerical (stick-slip)"
     assert opt.regime == "stick-slip"
     f_scan, e_scan = _scan_maximum(r, zeta, 0.0, min(smd.full_stick_threshold(r, zeta), 1.0))
@@ -317,10 +319,10 @@ def test_fig7_8_high_damping_near_r_1_optimum_in_stick_slip_found_numerically(r,
 
 
 def test_fig8_zeta_0_9_maximum_near_r_1_exceeds_4_over_pi():
-    opt = optimum(1.0, 0.98, 0.9)
+    opt = optimal_friction(1.0, 0.98, 0.9)
     assert opt.e_d_max > 4 / math.pi
     assert_energy(opt.e_d_max, simulated(opt.friction_opt, 1.0, 0.98, 0.9).e_d)
-    assert optimum(1.0, 0.02, 0.9).e_d_max < opt.e_d_max  # "higher for ωn/ω0 ≅ 1 than for ≅ 0"
+    assert optimal_friction(1.0, 0.02, 0.9).e_d_max < opt.e_d_max  # "higher for ωn/ω0 ≅ 1 than for ≅ 0"
 
 
 # --------------------------------------------------------------------------------------------------------------------

@@ -11,7 +11,7 @@ from scipy.integrate import solve_ivp
 
 from frictiondamper_ros.physics.dimensional import Damper, Excitation, optimal, predict
 from frictiondamper_ros.physics.parameters import OperatingPoint
-from frictiondamper_ros.physics.periodic_orbits import periodic_orbit
+from frictiondamper_ros.physics.simulation.periodic_orbits import periodic_orbit
 
 RING = Damper(mass=2.0, natural_frequency=800.0, damping_ratio=0.01, static_friction_coefficient=0.5,
               dynamic_friction_coefficient=0.35)  # config/squeal_monitor.yaml

@@ -7,17 +7,17 @@ import math
 import numpy as np
 import pytest
 
-from frictiondamper_ros.physics.floquet import (
+from frictiondamper_ros.physics.kernel import Segment
+from frictiondamper_ros.physics.parameters import OperatingPoint
+from frictiondamper_ros.physics.simulation.events import one_period_map
+from frictiondamper_ros.physics.simulation.floquet import (
     floquet_multipliers,
     monodromy_matrix,
     saltation_matrix,
     saltation_matrix_between,
     transition_matrix,
 )
-from frictiondamper_ros.physics.kernel import Segment
-from frictiondamper_ros.physics.parameters import OperatingPoint
-from frictiondamper_ros.physics.periodic_orbits import PeriodicOrbit, periodic_orbit
-from frictiondamper_ros.physics.simulator import one_period_map
+from frictiondamper_ros.physics.simulation.periodic_orbits import PeriodicOrbit, periodic_orbit
 
 
 def finite_difference_monodromy(orbit: PeriodicOrbit, h: float = 1e-6) -> np.ndarray:

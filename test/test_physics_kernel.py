@@ -14,8 +14,8 @@ from scipy.integrate import solve_ivp
 
 from frictiondamper_ros.physics import kernel
 from frictiondamper_ros.physics.parameters import OperatingPoint
-from frictiondamper_ros.physics.periodic_orbits import periodic_orbit
-from frictiondamper_ros.physics.simulator import one_period_map
+from frictiondamper_ros.physics.simulation.events import one_period_map
+from frictiondamper_ros.physics.simulation.periodic_orbits import periodic_orbit
 
 PHYSICS = Path(kernel.__file__).parent
 
@@ -188,10 +188,10 @@ def test_closed_form_orbit_monodromies_against_segments_and_the_simulator(point:
     # matrices up to rounding of the phase lengths and of the mirrored events, 1e-12), and
     # against finite differences (h = 1e-6) of the exact simulator's one-period map from the same section (1e-6,
     # as in the test above: truncation, rounding and the events moving with the perturbation).
-    from frictiondamper_ros.physics import evaluate
-    from frictiondamper_ros.physics.evaluation import orbit_segments
+    from frictiondamper_ros.physics import solve_steady_state
+    from frictiondamper_ros.physics.steady_state.evaluation import orbit_segments
 
-    e = evaluate(point)
+    e = solve_steady_state(point)
     assert e.method == "closed form" and e.regime in ("sliding", "stick-slip")
     sc = kernel.slip_constants(point.r, point.zeta)
     if e.regime == "sliding":

@@ -12,14 +12,14 @@ import math
 import numpy as np
 import pytest
 
-from frictiondamper_ros.physics import evaluate, optimum, regime_boundaries
-from frictiondamper_ros.physics import moving_base as mb
-from frictiondamper_ros.physics import spring_mass_damper as smd
-from frictiondamper_ros.physics.evaluation import REGIMES, orbit_segments
-from frictiondamper_ros.physics.floquet import floquet_multipliers, monodromy_matrix
+from frictiondamper_ros.physics import closed_forms as smd
+from frictiondamper_ros.physics import optimal_friction, regime_boundaries, solve_steady_state
+from frictiondamper_ros.physics.closed_forms import moving_base as mb
 from frictiondamper_ros.physics.parameters import OperatingPoint
-from frictiondamper_ros.physics.periodic_orbits import periodic_orbit
-from frictiondamper_ros.physics.simulator import TWO_PI, one_period_map
+from frictiondamper_ros.physics.simulation.events import TWO_PI, one_period_map
+from frictiondamper_ros.physics.simulation.floquet import floquet_multipliers, monodromy_matrix
+from frictiondamper_ros.physics.simulation.periodic_orbits import periodic_orbit
+from frictiondamper_ros.physics.steady_state.evaluation import REGIMES, orbit_segments
 
 P = OperatingPoint
 
@@ -54,7 +54,7 @@ FLOQUET_POINTS = [
 
 @pytest.mark.parametrize("point", FLOQUET_POINTS, ids=str)
 def test_floquet_multipliers_three_ways(point):
-    result = evaluate(point)
+    result = solve_steady_state(point)
     branches = [result.sliding, result.stick_slip] if result.regime == "uncertain" else [result]
     for branch in branches:
         assert branch.method == "closed form"
@@ -71,15 +71,16 @@ def test_floquet_multipliers_three_ways(point):
 
 def test_floquet_analytic_forms_14_17_b9():
     # (14): stick-slip on a moving base, Φ_T = [[1, Δt1], [0, 0]], multipliers 1 and 0 (errata: the FIRST is 1).
-    assert np.allclose(sorted_multipliers(evaluate(P(0.7)).floquet_multipliers), [1.0, 0.0], atol=1e-12)
+    assert np.allclose(sorted_multipliers(solve_steady_state(P(0.7)).floquet_multipliers), [1.0, 0.0], atol=1e-12)
     # (17): sliding on a moving base, multipliers 1 and α² with α of (B.11).
     for f in (0.1, 0.3, 0.5):
         alpha = mb.alpha_sliding(f)
         assert 0.0 < alpha < 1.0
-        assert np.allclose(sorted_multipliers(evaluate(P(f)).floquet_multipliers), [1.0, alpha**2], atol=1e-12)
+        multipliers = solve_steady_state(P(f)).floquet_multipliers
+        assert np.allclose(sorted_multipliers(multipliers), [1.0, alpha**2], atol=1e-12)
     # (B.9): undamped stick-slip, λ1 = cos²(ωn Δt_slip), λ2 = 0 (the paper leaves it unchecked).
     for point in (P(0.17, 1.0, 0.9, 0.0), P(0.6, 1.0, 0.5, 0.0), P(0.7, 1.0, 0.2, 0.0)):
-        e = evaluate(point)
+        e = solve_steady_state(point)
         assert e.regime == "stick-slip"
         lam = math.cos(point.r * (e.tau2 - e.tau1)) ** 2
         fd = finite_difference_monodromy(point, *_mid_slip_state(e))
@@ -92,7 +93,7 @@ def _mid_slip_state(e):
 
 
 # --------------------------------------------------------------------------------------------------------------------
-# Regimes and values of evaluate()
+# Regimes and values of solve_steady_state()
 
 
 @pytest.mark.parametrize(
@@ -103,7 +104,7 @@ def _mid_slip_state(e):
     ids=str,
 )
 def test_evaluate_matches_simulator(point):
-    result = evaluate(point)
+    result = solve_steady_state(point)
     assert result.regime in REGIMES
     assert result.method == "closed form"
     static = periodic_orbit(point, arrest="static")
@@ -133,13 +134,13 @@ def test_evaluate_matches_simulator(point):
 def test_uncertain_band_limits_for_gamma_0_7():
     f_s2, f_s1 = mb.sliding_threshold(0.7), mb.stick_slip_threshold(0.7)
     f_up = mb.FRICTION_THRESHOLD / 0.7
-    assert evaluate(P(f_s2 * 0.999, 0.7)).regime == "sliding"
+    assert solve_steady_state(P(f_s2 * 0.999, 0.7)).regime == "sliding"
     for f in (f_s2 * 1.001, 0.5 * (f_s1 + f_s2), f_s1 * 1.001, f_up * 0.999):
-        e = evaluate(P(f, 0.7))
+        e = solve_steady_state(P(f, 0.7))
         assert e.regime == "uncertain"
         assert e.stick_slip.arrest == ("static" if f < f_s1 else "either")
-    assert evaluate(P(f_up * 1.001, 0.7)).regime == "stick-slip"
-    e = evaluate(P(0.7, 0.7))
+    assert solve_steady_state(P(f_up * 1.001, 0.7)).regime == "stick-slip"
+    e = solve_steady_state(P(0.7, 0.7))
     assert (e.friction_threshold, e.stick_slip_threshold) == pytest.approx((f_s2, f_s1))
     assert e.sliding_branch_threshold == pytest.approx(f_up)
 
@@ -155,7 +156,7 @@ def test_evaluate_stick_slip_from_f_s_1_up_to_full_stick(point):
     slips even when f_s ≥ 1."""
     full = smd.full_stick_threshold(point.r, point.zeta)
     assert 1.0 <= point.f_s < full
-    result = evaluate(point)
+    result = solve_steady_state(point)
     assert result.method == "closed form"
     assert result.full_stick_threshold == pytest.approx(full)
     static = periodic_orbit(point, arrest="static")
@@ -175,9 +176,9 @@ def test_evaluate_stick_slip_from_f_s_1_up_to_full_stick(point):
 
 def test_evaluate_r_to_zero_is_continuous():
     for point in (P(0.3), P(0.7), P(0.7, 0.7), P(0.9, 0.5)):
-        at_zero = evaluate(point)
+        at_zero = solve_steady_state(point)
         for r in (1e-9, 1e-6):
-            near = evaluate(P(point.f_s, point.gamma, r, 0.4))
+            near = solve_steady_state(P(point.f_s, point.gamma, r, 0.4))
             assert near.regime == at_zero.regime
             assert near.e_d == pytest.approx(at_zero.e_d, abs=10 * r)
             assert near.tau1 == pytest.approx(at_zero.tau1, abs=1e-4)  # τ1 moves like r (2ζr cos τ1 term)
@@ -190,7 +191,7 @@ def test_evaluate_r_to_zero_is_continuous():
     ids=str,
 )
 def test_evaluate_beyond_the_paper_r_at_least_1(point):
-    result = evaluate(point)
+    result = solve_steady_state(point)
     static = periodic_orbit(point, arrest="static")
     assert result.e_d == pytest.approx(static.e_d, rel=1e-9, abs=1e-12)
     if result.regime != "uncertain":
@@ -209,7 +210,7 @@ def test_symmetric_orbit_from_rest_beyond_r_1_is_the_shooting_orbit():
     e_d to 1e-9 relative (both are converged periodic orbits: the closed form's Newton stops at residual 1e-13 and
     shooting at 1e-12 in the state, so they agree to ~1e-12; 1e-9 leaves room for ill-conditioned points of
     tiny e_d), the switching instants to 1e-8, the multipliers to 1e-7 (differences of those instants)."""
-    from frictiondamper_ros.physics import lockup, regimes
+    from frictiondamper_ros.physics.steady_state import lockup, regimes
 
     rng = np.random.default_rng(11)
     used = either = 0
@@ -246,7 +247,7 @@ def test_lockup_orbit_from_rest_is_the_shooting_orbit():
     points (static arrest): the same orbit (lock-ups per period, period 2π), e_d to 1e-9 relative (both converged
     periodic orbits, 1e-13 and 1e-12 in the state; they agree to ~1e-12), the nonzero Floquet multiplier (M'² from
     the monodromy product over a half period) to 1e-8 against shooting's 2-D monodromy."""
-    from frictiondamper_ros.physics import lockup, regimes
+    from frictiondamper_ros.physics.steady_state import lockup, regimes
 
     rng = np.random.default_rng(23)
     used = {}
@@ -275,10 +276,10 @@ def test_from_rest_optimum_continued_along_brent_is_the_from_rest_search(gamma, 
     maximum as the search from rest at every point, e_d_max to 1e-12 relative (both are converged orbits, ~1e-13)
     and f_opt to 1e-5 of full stick (both refine to 1e-6 of it; e_d is quadratic there, so the last Brent steps
     follow rounding-level differences of e_d)."""
-    from frictiondamper_ros.physics import beyond_paper_optimum
+    from frictiondamper_ros.physics.optimum import beyond_paper_range
 
-    continued = beyond_paper_optimum.from_rest_optimum(gamma, r, zeta)
-    from_rest = beyond_paper_optimum.from_rest_optimum(gamma, r, zeta, continued=False)
+    continued = beyond_paper_range.from_rest_optimum(gamma, r, zeta)
+    from_rest = beyond_paper_range.from_rest_optimum(gamma, r, zeta, continued=False)
     assert continued.method == from_rest.method == "numerical (lock-up map, from the transient from rest)"
     assert continued.e_d_max == pytest.approx(from_rest.e_d_max, rel=1e-12)
     assert abs(continued.friction_opt - from_rest.friction_opt) <= 1e-5 * smd.full_stick_threshold(r, zeta)
@@ -305,7 +306,7 @@ def test_sliding_closed_form_beyond_r_1_agrees_with_simulator_where_valid():
 
 def test_evaluate_rejects_bad_input():
     with pytest.raises(ValueError, match="point must be an OperatingPoint"):
-        evaluate((0.3, 1.0, 0.0, 0.0))
+        solve_steady_state((0.3, 1.0, 0.0, 0.0))
     for kwargs, message in (({"f_s": -1}, r"friction must be in \(0, inf\)"),
                             ({"f_s": 0.3, "zeta": 1.0}, r"damping_ratio must be in \[0, 1\)"),
                             ({"f_s": 0.3, "r": -0.1}, r"ratio must be in \[0, inf\)"),
@@ -315,25 +316,25 @@ def test_evaluate_rejects_bad_input():
 
 
 # --------------------------------------------------------------------------------------------------------------------
-# optimum()
+# optimal_friction()
 
 
 def test_optimum_closed_forms():
-    opt = optimum()
+    opt = optimal_friction()
     assert (opt.friction_opt, opt.e_d_max) == pytest.approx((math.sqrt(2) / math.pi, 4 / math.pi), rel=1e-14)
     assert (opt.regime, opt.method, opt.ambiguous) == ("sliding", "closed form (Eqs. 23, 24)", False)
-    opt = optimum(0.7)  # γ > 2/π: Eq. (23) with f_d, unique (Appendix A, Fig. 9a)
+    opt = optimal_friction(0.7)  # γ > 2/π: Eq. (23) with f_d, unique (Appendix A, Fig. 9a)
     assert opt.friction_opt == pytest.approx(math.sqrt(2) / math.pi / 0.7)
     assert not opt.ambiguous
-    opt = optimum(1.0, 0.5, 0.1)
+    opt = optimal_friction(1.0, 0.5, 0.1)
     assert opt.method == "closed form (Eq. 35)"
     assert opt.friction_opt == pytest.approx(smd.sliding_optimum(0.5, 0.1).f_d)
-    assert optimum(1.0, 0.6, 0.0).e_d_max == pytest.approx(smd.undamped_max_energy(0.6), rel=1e-12)  # Eq. (37)
+    assert optimal_friction(1.0, 0.6, 0.0).e_d_max == pytest.approx(smd.undamped_max_energy(0.6), rel=1e-12)  # Eq. (37)
 
 
 @pytest.mark.parametrize(("gamma", "r", "zeta"), [(0.5, 0.0, 0.0), (0.6, 0.0, 0.0), (0.5, 0.5, 0.1)])
 def test_optimum_ambiguous_below_2_over_pi_reports_both_branches(gamma, r, zeta):
-    opt = optimum(gamma, r, zeta)
+    opt = optimal_friction(gamma, r, zeta)
     assert opt.ambiguous
     assert opt.design_branch == "stick-slip"
     assert (opt.friction_opt, opt.e_d_max) == (opt.stick_slip_branch.friction_opt, opt.stick_slip_branch.e_d_max)
@@ -358,7 +359,7 @@ def test_optimum_ambiguous_below_2_over_pi_reports_both_branches(gamma, r, zeta)
 
 
 def test_optimum_beyond_r_1_by_shooting_against_a_simulator_scan():
-    opt = optimum(1.0, 1.5, 0.1)
+    opt = optimal_friction(1.0, 1.5, 0.1)
     assert opt.method == "numerical (closed forms, confirmed by the transient from rest)"
     grid = np.linspace(0.02, smd.full_stick_threshold(1.5, 0.1) * 0.999, 60)
     scan = [periodic_orbit(P(float(f), 1.0, 1.5, 0.1)).e_d for f in grid]
@@ -378,7 +379,7 @@ def assert_optimum_attained_and_unbeaten(gamma: float, r: float, zeta: float, po
     """optimum() is attained by the simulator's steady state from rest (both exact to ~1e-12; 1e-9 is a real error)
     and not beaten by a brute-force simulator scan of ``points`` frictions over (0, full stick); the last point is
     1e-9 below full stick, like an optimum at the edge, and 1e-9 relative covers two computations of one orbit."""
-    opt = optimum(gamma, r, zeta)
+    opt = optimal_friction(gamma, r, zeta)
     full = smd.full_stick_threshold(r, zeta)
     assert 0.0 < opt.friction_opt < full
     assert periodic_orbit(P(opt.friction_opt, gamma, r, zeta)).e_d == pytest.approx(opt.e_d_max, rel=1e-9)
@@ -390,9 +391,9 @@ def assert_optimum_attained_and_unbeaten(gamma: float, r: float, zeta: float, po
 @pytest.mark.parametrize(("gamma", "r", "zeta"), OPTIMUM_GRID)
 def test_optimum_over_the_paper_domain_is_attained_and_beats_a_simulator_scan(gamma, r, zeta):
     opt, full = assert_optimum_attained_and_unbeaten(gamma, r, zeta, points=25)
-    # Nor by a fine scan of evaluate() (the closed forms are checked against the simulator elsewhere).
+    # Nor by a fine scan of solve_steady_state() (the closed forms are checked against the simulator elsewhere).
     frictions = np.linspace(0.0, full, 201)[1:] * (1.0 - 1e-9)
-    scan = [evaluate(P(float(f), gamma, r, zeta), stick_slip_threshold=False).e_d for f in frictions]
+    scan = [solve_steady_state(P(float(f), gamma, r, zeta), stick_slip_threshold=False).e_d for f in frictions]
     assert max(scan) <= opt.e_d_max * (1 + 1e-9)
 
 
@@ -401,7 +402,7 @@ def test_optimum_never_raises_near_r_1_with_high_damping(zeta):
     """The optimum in stick-slip starts at f_s2, where the sliding closed form is exactly on its existence limit."""
     for r in np.linspace(0.9, 0.999, 23):
         for gamma in (1.0, 0.7):
-            opt = optimum(gamma, float(r), zeta)
+            opt = optimal_friction(gamma, float(r), zeta)
             assert periodic_orbit(P(opt.friction_opt, gamma, float(r), zeta)).e_d == pytest.approx(opt.e_d_max,
                                                                                                     rel=1e-9)
 
@@ -424,7 +425,7 @@ def test_optimum_rejects_bad_input():
     for args, message in (((0.0,), "gamma must be in"), ((1.0, -1.0), "ratio must be in"),
                           ((1.0, 0.5, 1.0), "damping_ratio must be in"), ((math.nan,), "gamma must be")):
         with pytest.raises(ValueError, match=message):
-            optimum(*args)
+            optimal_friction(*args)
 
 
 def test_regime_boundaries_closed_form_and_numerical():
@@ -442,7 +443,7 @@ def test_regime_boundaries_closed_form_and_numerical():
                                                   (1.0, 5.5, 0.05), (1.0, 6.0, 0.2), (0.7, 5.5, 0.05)], ids=str)
 def test_optimum_beyond_r_1_against_the_scan_by_shootings(gamma, r, zeta):
     """The r ≥ 1 search (continuation confirmed from rest, or the from-rest scan beyond r = 4) against the former
-    search by shootings alone (beyond_paper_optimum.shooting_optimum: 39 shootings and a Brent refinement to 1e-8 of
+    search by shootings alone (beyond_paper_range.shooting_optimum: 39 shootings and a Brent refinement to 1e-8 of
     full stick).
 
     It never finds less: e_d_max ≥ the shooting search's to 1e-9 (both exact periodic orbits to ~1e-12). Where both
@@ -450,10 +451,10 @@ def test_optimum_beyond_r_1_against_the_scan_by_shootings(gamma, r, zeta):
     e_d is quadratic there, so f_s within a few xatol gives e_d equal to ~1e-11. Where it finds more (the shooting
     search continued a warm-started orbit along its scan, and misses the from-rest maximum at the edge of full
     stick for (0.7, 5.5, 0.05)), the value is the steady state from rest at f_opt."""
-    from frictiondamper_ros.physics import beyond_paper_optimum, friction_optimum
+    from frictiondamper_ros.physics.optimum import beyond_paper_range, search_optimal_friction
 
-    new = friction_optimum.optimum_search(gamma, r, zeta)
-    old = beyond_paper_optimum.shooting_optimum(gamma, r, zeta)
+    new = search_optimal_friction(gamma, r, zeta)
+    old = beyond_paper_range.shooting_optimum(gamma, r, zeta)
     full = smd.full_stick_threshold(r, zeta)
     assert new.e_d_max >= old.e_d_max * (1.0 - 1e-9)
     if new.e_d_max <= old.e_d_max * (1.0 + 1e-9):
@@ -470,7 +471,7 @@ def test_evaluation_results_have_every_field(point):
 
     from frictiondamper_ros.physics import Evaluation
 
-    result = evaluate(point)
+    result = solve_steady_state(point)
     rebuilt = dataclasses.replace(result)
     for field in dataclasses.fields(result):
         assert getattr(rebuilt, field.name) is getattr(result, field.name)

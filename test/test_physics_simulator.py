@@ -14,9 +14,14 @@ import pytest
 from scipy.optimize import brentq, minimize_scalar
 
 from frictiondamper_ros.physics.parameters import OperatingPoint
-from frictiondamper_ros.physics.periodic_orbits import PeriodicOrbitNotFoundError, periodic_orbit, stuck_force_amplitude
-from frictiondamper_ros.physics.reference import reference_simulate, reference_steady_state
-from frictiondamper_ros.physics.simulator import one_period_map, simulate
+from frictiondamper_ros.physics.simulation import one_period_map, simulate_motion
+from frictiondamper_ros.physics.simulation.periodic_orbits import (
+    PeriodicOrbitNotFoundError,
+    periodic_orbit,
+    stuck_force_amplitude,
+)
+
+from reference import reference_simulate, reference_steady_state
 
 TWO_PI = 2.0 * math.pi
 THRESHOLD = 1.0 / math.sqrt(1.0 + math.pi**2 / 4.0)  # Eq. (8)
@@ -71,7 +76,7 @@ def test_transient_matches_brute_force_integration(point: OperatingPoint, arrest
     # 7th-order dense output to the same level; e_d per period is an integral of the state, so 1e-7 relative
     # leaves a margin of about 100 over what the integrator delivers (observed: ~1e-11).
     periods = 8
-    trajectory = simulate(point, x0=0.3, v0=-0.5, tau0=0.2, periods=periods, arrest=arrest)
+    trajectory = simulate_motion(point, x0=0.3, v0=-0.5, tau0=0.2, periods=periods, arrest=arrest)
     reference = reference_simulate(point, x0=0.3, v0=-0.5, tau0=0.2, periods=periods, arrest=arrest)
     energy = trajectory.energy_per_period()
     assert energy.shape == (periods,)
@@ -101,7 +106,7 @@ def test_random_states_match_brute_force_integration() -> None:
             "stuck": bool(rng.random() < 0.3),
             "arrest": str(rng.choice(["static", "dynamic"])),
         }
-        trajectory = simulate(point, periods=3, **start)
+        trajectory = simulate_motion(point, periods=3, **start)
         reference = reference_simulate(point, periods=3, **start)
         np.testing.assert_allclose(
             trajectory.energy_per_period(), reference.energy_per_period, rtol=1e-7, atol=1e-10, err_msg=str(start)
@@ -199,7 +204,7 @@ def test_permanently_stuck_for_f_at_least_one(f: float) -> None:
     assert orbit.e_d == 0.0
     assert orbit.stable
     # From a fast slipping start the block locks once and then never slips again.
-    trajectory = simulate(OperatingPoint(f), x0=0.0, v0=3.0, periods=5)
+    trajectory = simulate_motion(OperatingPoint(f), x0=0.0, v0=3.0, periods=5)
     energy = trajectory.energy_per_period()
     assert energy[0] > 0.0
     assert np.all(energy[2:] == 0.0)
@@ -210,7 +215,7 @@ def test_permanently_stuck_for_f_at_least_one(f: float) -> None:
 def test_fig4_half_and_full_cycles_converge(t1: float) -> None:
     # Fig. 4: f_r = 0.2, start sliding at t1 with zero relative velocity; the spacing of the velocity extrema
     # (friction reversals) over π (half cycle) and 2π (full cycle) tends to 1 (Eq. 7).
-    trajectory = simulate(OperatingPoint(0.2), x0=0.0, v0=math.cos(t1), tau0=t1, periods=16)
+    trajectory = simulate_motion(OperatingPoint(0.2), x0=0.0, v0=math.cos(t1), tau0=t1, periods=16)
     changes = trajectory.friction_sign_changes()
     half = np.diff(changes) / math.pi
     full = (changes[2:] - changes[:-2]) / TWO_PI
@@ -221,8 +226,8 @@ def test_fig4_half_and_full_cycles_converge(t1: float) -> None:
 
 
 def test_fig4_initial_values_give_different_transients() -> None:
-    a = simulate(OperatingPoint(0.2), v0=math.cos(0.3), tau0=0.3, periods=4).friction_sign_changes()
-    b = simulate(OperatingPoint(0.2), v0=math.cos(1.2), tau0=1.2, periods=4).friction_sign_changes()
+    a = simulate_motion(OperatingPoint(0.2), v0=math.cos(0.3), tau0=0.3, periods=4).friction_sign_changes()
+    b = simulate_motion(OperatingPoint(0.2), v0=math.cos(1.2), tau0=1.2, periods=4).friction_sign_changes()
     assert abs((a[1] - a[0]) - (b[1] - b[0])) > 1e-2
 
 
@@ -312,8 +317,9 @@ def test_dynamic_rule_bistability(f: float) -> None:
     assert sliding_start.e_d == pytest.approx(sliding_energy(f_d), rel=1e-10)
     assert stuck_start.stable and sliding_start.stable
     # The same from plain simulation: the last period's energy.
-    e_stuck = simulate(point, stuck=True, periods=12, arrest="dynamic").energy_per_period()[-1]
-    e_slide = simulate(point, v0=0.01, tau0=t1 + math.pi / 2, periods=12, arrest="dynamic").energy_per_period()[-1]
+    e_stuck = simulate_motion(point, stuck=True, periods=12, arrest="dynamic").energy_per_period()[-1]
+    sliding_run = simulate_motion(point, v0=0.01, tau0=t1 + math.pi / 2, periods=12, arrest="dynamic")
+    e_slide = sliding_run.energy_per_period()[-1]
     assert e_stuck == pytest.approx(stuck_start.e_d, rel=1e-9)
     assert e_slide == pytest.approx(sliding_start.e_d, rel=1e-9)
     # Under the static rule the sliding orbit does not exist here: the same sliding start ends in stick-slip.
@@ -362,7 +368,7 @@ def test_subharmonic_orbit_is_detected_with_its_period() -> None:
     np.testing.assert_allclose(reference.boundary_states[5], [orbit.x_section, orbit.v_section], atol=1e-8)
     # The long transient from rest settles on it: its periods (windows from τ = 0, not from the section) repeat
     # with period 5, and five consecutive ones dissipate 5 e_d.
-    late = simulate(point, x0=0.0, v0=0.0, periods=200).energy_per_period()[-10:]
+    late = simulate_motion(point, x0=0.0, v0=0.0, periods=200).energy_per_period()[-10:]
     np.testing.assert_allclose(late[5:], late[:5], rtol=1e-8)
     assert float(np.mean(late[5:])) == pytest.approx(orbit.e_d, rel=1e-8)
 
@@ -383,7 +389,7 @@ def test_stuck_family_near_resonance() -> None:
     orbit = periodic_orbit(point)  # starts stuck at x = 0: the spring carries the inertia, the stick holds
     assert orbit.regime == "stuck"
     assert orbit.e_d == 0.0
-    trajectory = simulate(point, stuck=True, periods=3)
+    trajectory = simulate_motion(point, stuck=True, periods=3)
     assert len(trajectory.segments) == 1
 
 
@@ -391,7 +397,7 @@ def test_gamma_one_creep_ends_on_the_edge_of_the_stuck_family() -> None:
     # With γ = 1 and a stuck family (R < f_s) a slipping start creeps: one small slip per period, always the same
     # direction, shrinking algebraically. The orbit returned is the limit, the stuck orbit with |C| = f_s − R.
     point = OperatingPoint(0.8, r=0.5, zeta=0.1)
-    trajectory = simulate(point, x0=0.0, v0=3.0, periods=40)
+    trajectory = simulate_motion(point, x0=0.0, v0=3.0, periods=40)
     energy = trajectory.energy_per_period()
     assert np.all(np.diff(energy[5:]) < 0.0)
     assert energy[-1] > 0.0
@@ -419,7 +425,7 @@ def test_soft_spring_limit_is_continuous_with_the_free_mass(f: float, zeta: floa
 def test_stuck_start_with_excess_force_breaks_away_at_once() -> None:
     point = OperatingPoint(0.5)
     tau0 = 1.2  # |F_req| = sin(1.2) = 0.93 > f_s
-    trajectory = simulate(point, x0=0.0, tau0=tau0, stuck=True, periods=1)
+    trajectory = simulate_motion(point, x0=0.0, tau0=tau0, stuck=True, periods=1)
     first = trajectory.segments[0]
     assert first.kind == "slip"
     assert first.tau_start == tau0
@@ -433,7 +439,7 @@ def test_stuck_start_with_excess_force_breaks_away_at_once() -> None:
 
 def test_trajectory_state_and_energy_consistency() -> None:
     point = OperatingPoint(0.62, gamma=0.8, r=0.7, zeta=0.3)
-    trajectory = simulate(point, x0=0.1, v0=0.4, periods=3.5)
+    trajectory = simulate_motion(point, x0=0.1, v0=0.4, periods=3.5)
     assert trajectory.energy_per_period().shape == (3,)
     segments = trajectory.segments
     for a, b in itertools.pairwise(segments):
@@ -455,7 +461,7 @@ def test_trajectory_state_and_energy_consistency() -> None:
 def test_one_period_map_is_the_simulation_over_two_pi() -> None:
     point = OperatingPoint(0.4, r=0.5, zeta=0.1)
     x, v = one_period_map(point, 0.2, -0.3, 0.5)
-    trajectory = simulate(point, x0=0.2, v0=-0.3, tau0=0.5, periods=1)
+    trajectory = simulate_motion(point, x0=0.2, v0=-0.3, tau0=0.5, periods=1)
     assert (x, v) == (trajectory.segments[-1].x_end, trajectory.segments[-1].v_end)
     x2, v2 = one_period_map(point, 0.2, -0.3, 0.5, periods=2)
     assert (x2, v2) == pytest.approx(one_period_map(point, x, v, 0.5 + TWO_PI), abs=1e-13)
@@ -473,15 +479,15 @@ def test_warm_start_is_fast_path_and_agrees() -> None:
 @pytest.mark.parametrize(
     ("call", "message"),
     [
-        (lambda: simulate(OperatingPoint(0.3), arrest="kinetic"), "arrest must be one of"),
-        (lambda: simulate(OperatingPoint(0.3), periods=0.0), r"periods must be in \(0, inf\)"),
-        (lambda: simulate(OperatingPoint(0.3), periods=-1.0), r"periods must be in \(0, inf\)"),
-        (lambda: simulate(OperatingPoint(0.3), periods=math.inf), "periods must be a finite number"),
-        (lambda: simulate(OperatingPoint(0.3), x0=math.nan), "x0 must be a finite number"),
-        (lambda: simulate(OperatingPoint(0.3), v0=math.nan), "v0 must be a finite number"),
-        (lambda: simulate(OperatingPoint(0.3), tau0=math.inf), "tau0 must be a finite number"),
-        (lambda: simulate(OperatingPoint(0.3), stuck="yes"), "stuck must be a bool"),
-        (lambda: simulate((0.3, 1.0, 0.0, 0.0)), "point must be an OperatingPoint"),
+        (lambda: simulate_motion(OperatingPoint(0.3), arrest="kinetic"), "arrest must be one of"),
+        (lambda: simulate_motion(OperatingPoint(0.3), periods=0.0), r"periods must be in \(0, inf\)"),
+        (lambda: simulate_motion(OperatingPoint(0.3), periods=-1.0), r"periods must be in \(0, inf\)"),
+        (lambda: simulate_motion(OperatingPoint(0.3), periods=math.inf), "periods must be a finite number"),
+        (lambda: simulate_motion(OperatingPoint(0.3), x0=math.nan), "x0 must be a finite number"),
+        (lambda: simulate_motion(OperatingPoint(0.3), v0=math.nan), "v0 must be a finite number"),
+        (lambda: simulate_motion(OperatingPoint(0.3), tau0=math.inf), "tau0 must be a finite number"),
+        (lambda: simulate_motion(OperatingPoint(0.3), stuck="yes"), "stuck must be a bool"),
+        (lambda: simulate_motion((0.3, 1.0, 0.0, 0.0)), "point must be an OperatingPoint"),
         (lambda: one_period_map(OperatingPoint(0.3), math.nan, 0.0, 0.0), "x must be a finite number"),
         (lambda: one_period_map(OperatingPoint(0.3), 0.0, 0.0, 0.0, periods=0), "periods must be an integer"),
         (lambda: one_period_map(OperatingPoint(0.3), 0.0, 0.0, 0.0, arrest="x"), "arrest must be one of"),
@@ -490,8 +496,8 @@ def test_warm_start_is_fast_path_and_agrees() -> None:
         (lambda: periodic_orbit(OperatingPoint(0.3), tol=0.0), r"tol must be in \(0, 0.001\)"),
         (lambda: periodic_orbit(OperatingPoint(0.3), max_period=0), "max_period must be an integer"),
         (lambda: periodic_orbit(OperatingPoint(0.3), max_transient_periods=0), "max_transient_periods must be"),
-        (lambda: simulate(OperatingPoint(0.3), periods=1).state_at(np.array([10.0])), "tau must lie in"),
-        (lambda: simulate(OperatingPoint(0.3), periods=1).state_at(np.array([math.nan])), "tau must lie in"),
+        (lambda: simulate_motion(OperatingPoint(0.3), periods=1).state_at(np.array([10.0])), "tau must lie in"),
+        (lambda: simulate_motion(OperatingPoint(0.3), periods=1).state_at(np.array([math.nan])), "tau must lie in"),
     ],
 )
 def test_input_validation(call, message: str) -> None:
@@ -502,22 +508,22 @@ def test_input_validation(call, message: str) -> None:
 def test_undamped_resonance_gives_the_bounded_orbit_not_a_runaway_newton_state():
     # r = 2, ζ = 0: Newton once "converged" to a state of order 1e12 (residual small only relative to it) and
     # reported e_d = 2e13. The bounded sliding orbit is the one the closed form of Sec. 4 gives.
-    from frictiondamper_ros.physics import evaluate
+    from frictiondamper_ros.physics import solve_steady_state
 
     point = OperatingPoint(0.225, 1.0, 2.0, 0.0)
     orbit = periodic_orbit(point)
     assert max(abs(orbit.x_section), abs(orbit.v_section)) < 10.0
-    assert orbit.e_d == pytest.approx(evaluate(point).e_d, rel=1e-9)
+    assert orbit.e_d == pytest.approx(solve_steady_state(point).e_d, rel=1e-9)
 
 
 def test_transient_period_events_agree_with_the_ulp_refined_simulation():
     """_transient_period stops refining slip ends at |u| ≤ 1e-15 (1 + |x| + |v|); with |u'| ≳ 1e-2 at these events
     the event times move by ≲ 1e-12 (the 1e-11 bound leaves a factor 10), the phase sequence not at all."""
-    from frictiondamper_ros.physics.simulator import transient_period
+    from frictiondamper_ros.physics.simulation.events import transient_period
 
     for point in (OperatingPoint(0.7, 1.0, 1.3, 0.05), OperatingPoint(0.9, 0.7, 1.2, 0.5),
                   OperatingPoint(0.5, 1.0, 3.0, 0.1), OperatingPoint(0.3, 0.6, 0.5, 0.2)):
-        exact = simulate(point, stuck=True, periods=1.0).segments
+        exact = simulate_motion(point, stuck=True, periods=1.0).segments
         coarse = transient_period(point, 0.0, 0.0, 1.0, True)
         assert [(s.kind, s.direction) for s in coarse] == [(s.kind, s.direction) for s in exact]
         for a, b in zip(coarse, exact, strict=True):
@@ -527,7 +533,7 @@ def test_transient_period_events_agree_with_the_ulp_refined_simulation():
 def test_transient_period_up_to_a_lockup_is_the_prefix_of_the_period():
     """With max_lockups = 2 the transient stops at its second lock-up: the same phases as the whole period up to
     there (same arithmetic, so equal), then a zero-length stick at the lock-up state (x, v = cos τ)."""
-    from frictiondamper_ros.physics.simulator import transient_period
+    from frictiondamper_ros.physics.simulation.events import transient_period
 
     for point in (OperatingPoint(0.7, 1.0, 1.3, 0.05), OperatingPoint(0.9, 0.7, 1.2, 0.5),
                   OperatingPoint(12.3, 1.0, 5.5, 0.05)):

@@ -9,7 +9,7 @@ import math
 import numpy as np
 import pytest
 
-from frictiondamper_ros.physics import spring_mass_damper as smd
+from frictiondamper_ros.physics import closed_forms as smd
 from frictiondamper_ros.physics.dimensional import (
     Damper,
     Excitation,

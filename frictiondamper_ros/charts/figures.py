@@ -34,10 +34,11 @@ from frictiondamper_ros.charts.figure_data import (
     Panel,
     check_points,
 )
-from frictiondamper_ros.physics import evaluate, moving_base, optimum, spring_mass_damper
-from frictiondamper_ros.physics.parameters import OperatingPoint
-from frictiondamper_ros.physics.periodic_orbits import PeriodicOrbitNotFoundError, periodic_orbit
-from frictiondamper_ros.physics.simulator import simulate
+from frictiondamper_ros.physics import OperatingPoint, closed_forms
+from frictiondamper_ros.physics.closed_forms import moving_base
+from frictiondamper_ros.physics.optimum import optimal_friction
+from frictiondamper_ros.physics.simulation import PeriodicOrbitNotFoundError, periodic_orbit, simulate_motion
+from frictiondamper_ros.physics.steady_state import solve_steady_state
 
 # ------------------------------------------------------------------------------------------------------------------
 # Helpers
@@ -77,9 +78,9 @@ def figure4(
 ) -> FigureData:
     """Fig. 4: ω0Δt/π of each half cycle and ω0Δt/2π of each full cycle from two initial instants t1.
 
-    The mass on a moving base (r = 0) starts at ω0 t1 with the base's velocity (zero relative velocity, Sec. 2.1)
-    and is simulated exactly (:func:`~frictiondamper_ros.physics.simulator.simulate`); t_j are the instants where
-    the friction force changes sign (velocity extrema of the block), t_0 = t1. Half cycle j: t_j − t_{j−1}; full
+    The mass on a moving base (r = 0) starts at ω0 t1 with the base's velocity (zero relative velocity, Sec. 2.1) and is
+    simulated exactly (:func:`~frictiondamper_ros.physics.simulation.simulate_motion`); t_j are the instants
+    where the friction force changes sign (velocity extrema of the block), t_0 = t1. Half cycle j: t_j − t_{j−1}; full
     cycle: t_j − t_{j−2}. Both tend to 1 (period π and 2π, Eq. 7).
     """
 
@@ -88,7 +89,7 @@ def figure4(
     curves = []
     notes = []
     for index, tau1 in enumerate(initial_instants):
-        trajectory = simulate(
+        trajectory = simulate_motion(
             point, x0=0.0, v0=math.cos(tau1), tau0=tau1, stuck=False, periods=half_cycles / 2.0 + 1.0
         )
         reversals = np.concatenate([[tau1], trajectory.friction_sign_changes()])[: half_cycles + 1]
@@ -125,18 +126,18 @@ def figure4(
 
 
 def evaluate_frictions(frictions: np.ndarray, gamma: float = 1.0, r: float = 0.0, zeta: float = 0.0) -> list:
-    """:func:`~frictiondamper_ros.physics.evaluate` at each f_s of ``frictions`` (γ, r, ζ fixed)."""
+    """:func:`~frictiondamper_ros.physics.solve_steady_state` at each f_s of ``frictions`` (γ, r, ζ fixed)."""
 
-    return [evaluate(OperatingPoint(float(f), gamma, r, zeta)) for f in frictions]
+    return [solve_steady_state(OperatingPoint(float(f), gamma, r, zeta)) for f in frictions]
 
 
 def figure5(points: int = 401, simulator_points: int = 12) -> FigureData:
     """Fig. 5: e_d versus f_r on (0, 1) for r = 0, γ = 1, with the sliding boundary and the optimum.
 
-    The curve is :func:`~frictiondamper_ros.physics.evaluate` (continuous sliding, Eq. 22, below f_r,th of
+    The curve is :func:`~frictiondamper_ros.physics.solve_steady_state` (continuous sliding, Eq. 22, below f_r,th of
     Eq. 8 ≈ 0.5370; stick-slip, Eqs. 2, 4, 20, above it; stuck at f_r = 1), split by the regime it reports. Marked:
     the boundary (``Evaluation.friction_threshold``) and the optimum of
-    :func:`~frictiondamper_ros.physics.optimum` (Eqs. 23, 24: √2/π ≈ 0.4502, 4/π), and the periodic orbits of
+    :func:`~frictiondamper_ros.physics.optimal_friction` (Eqs. 23, 24: √2/π ≈ 0.4502, 4/π), and the periodic orbits of
     the exact simulator (Newton shooting on the one-period map) at a few frictions, which must lie on the curve.
     """
 
@@ -158,7 +159,7 @@ def figure5(points: int = 401, simulator_points: int = 12) -> FigureData:
     orbits = [periodic_orbit(OperatingPoint(float(f))) for f in sim_f]
     curves.append(Curve("exact simulator (periodic orbit)", sim_f, np.array([o.e_d for o in orbits]), color=-1,
                         line="", marker="o", extra=tuple(o.regime for o in orbits)))
-    best = optimum(1.0, 0.0, 0.0)
+    best = optimal_friction(1.0, 0.0, 0.0)
     markers = (
         Marker(f"stick-slip / sliding boundary f_r,th = {threshold:.4f} (Eq. 8)", "vline", x=threshold, color=3),
         Marker(f"optimum f_r = {best.friction_opt:.4f}, e_d = {best.e_d_max:.4f} = 4/π (Eqs. 23, 24)", "point",
@@ -197,8 +198,8 @@ def figure7(points: int = 100, damping_ratios: Sequence[float] = FIGURE7_DAMPING
     r = np.linspace(0.0, R_MAX, points)
     curves = []
     for index, zeta in enumerate(damping_ratios):
-        optima = [spring_mass_damper.sliding_optimum(float(ri), float(zeta)) for ri in r]
-        thresholds = [spring_mass_damper.friction_threshold(float(ri), float(zeta)) for ri in r]
+        optima = [closed_forms.sliding_optimum(float(ri), float(zeta)) for ri in r]
+        thresholds = [closed_forms.friction_threshold(float(ri), float(zeta)) for ri in r]
         ratio = np.array([th / o.f_d for th, o in zip(thresholds, optima, strict=True)])
         extra = tuple("sliding" if o.in_sliding else "stick-slip" for o in optima)
         curves.append(Curve(f"ζ = {zeta:g}", r, ratio, color=index, extra=extra))
@@ -225,19 +226,19 @@ FIGURE8_DAMPING = (0.0, 0.1, 0.2, 0.3, 0.5, 0.7, 0.9)
 
 def _stick_slip_maximum(r: float, zeta: float) -> tuple[float, float]:
     """(f_s, e_d) of the largest stick-slip dissipation for γ = 1, by a bounded Brent search on
-    :func:`~frictiondamper_ros.physics.evaluate` over [f_r,th (Eq. 38), min(full stick, 1)).
+    :func:`~frictiondamper_ros.physics.solve_steady_state` over [f_r,th (Eq. 38), min(full stick, 1)).
 
-    Only used where :func:`~frictiondamper_ros.physics.optimum` raises (reported in the figure's notes), so
+    Only used where :func:`~frictiondamper_ros.physics.optimal_friction` raises (reported in the figure's notes), so
     that Fig. 8 has no gaps; every e_d it sees is the physics core's.
     """
 
 
-    low = spring_mass_damper.friction_threshold(r, zeta)
-    high = min(spring_mass_damper.full_stick_threshold(r, zeta), 1.0)
+    low = closed_forms.friction_threshold(r, zeta)
+    high = min(closed_forms.full_stick_threshold(r, zeta), 1.0)
     width = high - low
 
     def energy(f: float) -> float:
-        return evaluate(OperatingPoint(f, 1.0, r, zeta), stick_slip_threshold=False).e_d
+        return solve_steady_state(OperatingPoint(f, 1.0, r, zeta), stick_slip_threshold=False).e_d
 
     result = minimize_scalar(lambda f: -energy(f), bounds=(low + 1e-9 * width, high - 1e-6 * width),
                              method="bounded", options={"xatol": 1e-10})
@@ -245,17 +246,19 @@ def _stick_slip_maximum(r: float, zeta: float) -> tuple[float, float]:
 
 
 def _maximum_over_friction(r: np.ndarray, zeta: float) -> tuple[np.ndarray, list[str], list[str]]:
-    """e_d,max over the friction at each r (γ = 1), the regime and method of each, and the r where optimum() raised."""
+    """e_d,max over the friction at each r (γ = 1), the regime and method of each, and the r where optimal_friction()
+    raised."""
     e_max = np.full(r.size, np.nan)
     methods = []
     failed = []
     for k, ri in enumerate(r):
         try:
-            best = optimum(1.0, float(ri), float(zeta))
+            best = optimal_friction(1.0, float(ri), float(zeta))
         except (ArithmeticError, RuntimeError) as error:  # ClosedFormError, PeriodicOrbitNotFoundError
             failed.append(f"{ri:.3g} ({type(error).__name__})")
             _, e_max[k] = _stick_slip_maximum(float(ri), float(zeta))
-            methods.append("stick-slip, numerical (charts: bounded search on evaluate(), optimum() raised)")
+            methods.append("stick-slip, numerical (charts: bounded search on solve_steady_state(), "
+                           "optimal_friction() raised)")
             continue
         e_max[k] = best.e_d_max
         methods.append(f"{best.regime}, {best.method}")
@@ -283,7 +286,7 @@ def _figure8_curves(label: str, color: int, r: np.ndarray, e_max: np.ndarray,
 
 def figure8(points: int = 100, damping_ratios: Sequence[float] = FIGURE8_DAMPING) -> FigureData:
     """Fig. 8: maximum e_d over the friction versus r for several ζ (γ = 1), from
-    :func:`~frictiondamper_ros.physics.optimum`.
+    :func:`~frictiondamper_ros.physics.optimal_friction`.
 
     Where the sliding optimum (Eq. 35 into 34) is a real steady state the maximum is in closed form (solid line);
     where it is not (below the identity line of Fig. 7: ζ ≳ 0.6 near r = 1) the optimum lies in stick-slip and is
@@ -299,12 +302,12 @@ def figure8(points: int = 100, damping_ratios: Sequence[float] = FIGURE8_DAMPING
     for index, zeta in enumerate(damping_ratios):
         e_max, methods, failed = _maximum_over_friction(r, zeta)
         if failed:
-            notes.append(f"ζ = {zeta:g}: optimum() raised at r = {', '.join(failed)}; a bounded search on evaluate() "
-                         "stands in there")
+            notes.append(f"ζ = {zeta:g}: optimal_friction() raised at r = {', '.join(failed)}; a bounded search on "
+                         "solve_steady_state() stands in there")
         zeta_curves, zeta_markers = _figure8_curves(f"ζ = {zeta:g}", index, r, e_max, methods)
         curves += zeta_curves
         markers += zeta_markers
-    reference = optimum(1.0, 0.0, 0.0)
+    reference = optimal_friction(1.0, 0.0, 0.0)
     markers.append(Marker(f"4/π = {reference.e_d_max:.4f} (Eq. 24, r = 0)", "hline", y=reference.e_d_max,
                           color=-1))
     return FigureData(
@@ -376,7 +379,7 @@ def _figure9_orbits_kept_sliding(gamma: float, f_s1: float | None, band_top: flo
     sim_f = np.linspace(f_s1, band_top, 4)[1:-1]
     orbits = []
     for f in sim_f:
-        start = spring_mass_damper.sliding_solution(gamma * f, 0.0, 0.0)
+        start = closed_forms.sliding_solution(gamma * f, 0.0, 0.0)
         orbits.append(periodic_orbit(OperatingPoint(float(f), gamma=gamma), arrest="dynamic",
                                      x0=start.x1, v0=math.cos(start.tau1), tau0=start.tau1))
     return [Curve("exact simulator, dynamic arrest, started on the sliding orbit", sim_f,
@@ -436,7 +439,7 @@ def _figure9_panel(gamma: float, panel: int, points: int,
 def figure9(points: int = 301, gammas: Sequence[float] = FIGURE9_GAMMAS, simulator_points: int = 8) -> FigureData:
     """Fig. 9: e_d versus f_s for r = 0 and μd/μs = γ, with both branches over the uncertain band.
 
-    The curves are :func:`~frictiondamper_ros.physics.evaluate` split by the regime it reports: continuous
+    The curves are :func:`~frictiondamper_ros.physics.solve_steady_state` split by the regime it reports: continuous
     sliding (Eq. 22 with f_d = γ f_s) below f_s2 (Eq. A.8); in the "uncertain" band f_s2 < f_s < min(f_r,th / γ,
     1) (``friction_threshold`` to ``sliding_branch_threshold`` or full stick) its two branches, continuous sliding
     (dynamic arrest, the upper curve, which exists while f_d = γ f_s < f_r,th of Eq. 8) and stick-slip (static
@@ -500,7 +503,7 @@ def _sliding_multipliers(friction: float, zeta: float, r: np.ndarray) -> tuple[n
 def _figure10_pair(friction: float, zeta: float, color: int, panel: int,
                    points: int) -> tuple[list[Curve], list[Marker], list[str]]:
     """The |λ1| and |λ2| curves at (f_r, ζ) up to the end of continuous sliding, that end marked, and the notes."""
-    end = _stop_ratio(lambda r: spring_mass_damper.friction_threshold(r, zeta), friction, R_MAX)
+    end = _stop_ratio(lambda r: closed_forms.friction_threshold(r, zeta), friction, R_MAX)
     if end == 0.0:
         return [], [], [f"ζ = {zeta:g}, f_r = {friction:g}: no continuous sliding at r = 0"]
     # Exactly at the threshold the sliding orbit grazes the stick condition (zero-length stick phase):

@@ -20,7 +20,7 @@ from frictiondamper_ros.charts.figure_data import (
     check_points,
 )
 from frictiondamper_ros.charts.figures import evaluate_frictions
-from frictiondamper_ros.physics import Optimum, optimum
+from frictiondamper_ros.physics.optimum import FrictionOptimum, optimal_friction
 
 #: The time series drawn: (panel, label, key of the window record, colour, line style).
 TIMESERIES_CURVES = (
@@ -124,7 +124,7 @@ class _WindowGroup(NamedTuple):
     r: float
     zeta: float
     gamma: float
-    best: Optimum
+    best: FrictionOptimum
     full_stick: float
 
 
@@ -145,7 +145,7 @@ def _window_group(windows: list) -> _WindowGroup:
     r = float(np.median([_value(g, "frequency_ratio") for g in windows]))
     zeta = float(np.median([_value(g, "damping_ratio") for g in windows]))
     gamma = float(np.median([_value(g, "friction_ratio") for g in windows]))
-    best = optimum(gamma, r, zeta)
+    best = optimal_friction(gamma, r, zeta)
     full_stick = evaluate_frictions(np.array([best.friction_opt]), gamma, r, zeta)[0].full_stick_threshold
     return _WindowGroup(windows, r, zeta, gamma, best, full_stick)
 
@@ -181,9 +181,9 @@ def report_operating_points(records: Sequence, points: int = 201, max_groups: in
     """The squeal windows' operating points (f_s, e_d) on Fig. 5-type curves e_d(f_s) at the run's (r, ζ, γ).
 
     Windows are grouped by their frequency ratio r (to two decimals: one group per squealing wheel mode); each group
-    (the ``max_groups`` largest) gets the curve of :func:`~frictiondamper_ros.physics.evaluate` at its median
+    (the ``max_groups`` largest) gets the curve of :func:`~frictiondamper_ros.physics.solve_steady_state` at its median
     r, ζ, γ — both branches where the regime is uncertain — its optimum
-    (:func:`~frictiondamper_ros.physics.optimum`) and its windows' points. Returns None without any
+    (:func:`~frictiondamper_ros.physics.optimal_friction`) and its windows' points. Returns None without any
     prediction.
 
     Raises

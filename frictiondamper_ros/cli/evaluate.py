@@ -167,7 +167,7 @@ def print_table(rows: list[tuple[str, Any, str]]) -> None:
 
 def run_guarded(name: str, body: Callable[[argparse.Namespace], int], args: argparse.Namespace) -> int:
     """Run ``body``; bad input → one line on stderr, exit 2; a model failure → one line, exit 1."""
-    from frictiondamper_ros.physics.periodic_orbits import PeriodicOrbitNotFoundError
+    from frictiondamper_ros.physics.simulation import PeriodicOrbitNotFoundError
 
     try:
         return body(args)
@@ -195,7 +195,8 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
 
 
 def evaluation_dict(evaluation) -> dict[str, Any]:
-    """JSON-ready fields of a non-dimensional :class:`~frictiondamper_ros.physics.evaluation.Evaluation`."""
+    """JSON-ready fields of a non-dimensional
+    :class:`~frictiondamper_ros.physics.steady_state.evaluation.Evaluation`."""
     out: dict[str, Any] = {
         "regime": evaluation.regime,
         "e_d": evaluation.e_d,
@@ -255,14 +256,14 @@ def _dimensional_result(args: argparse.Namespace) -> dict[str, Any]:
 
 def _nondimensional_result(args: argparse.Namespace) -> dict[str, Any]:
     """The evaluation at the operating point of --friction, --gamma, --ratio and --damping-ratio."""
-    from frictiondamper_ros.physics import evaluate
-    from frictiondamper_ros.physics.parameters import OperatingPoint
+    from frictiondamper_ros.physics import OperatingPoint
+    from frictiondamper_ros.physics.steady_state import solve_steady_state
 
     f_s = number(args, "friction", 0.0, math.inf)
     gamma = number(args, "gamma", 0.0, 1.0, high_inclusive=True, default=1.0)
     r = number(args, "ratio", 0.0, math.inf, low_inclusive=True, default=0.0)
     zeta = number(args, "damping_ratio", 0.0, 1.0, low_inclusive=True, default=0.0)
-    return evaluation_dict(evaluate(OperatingPoint(f_s, gamma, r, zeta)))
+    return evaluation_dict(solve_steady_state(OperatingPoint(f_s, gamma, r, zeta)))
 
 
 def _table_rows(result: dict[str, Any], dimensional: bool) -> list[tuple[str, Any, str]]:

@@ -85,12 +85,12 @@ def _dimensional_result(args: argparse.Namespace) -> dict[str, Any]:
 
 def _nondimensional_result(args: argparse.Namespace) -> dict[str, Any]:
     """The optimum at --gamma, --ratio and --damping-ratio."""
-    from frictiondamper_ros.physics import optimum
+    from frictiondamper_ros.physics.optimum import optimal_friction
 
     gamma = number(args, "gamma", 0.0, 1.0, high_inclusive=True, default=1.0)
     r = number(args, "ratio", 0.0, math.inf, low_inclusive=True, default=0.0)
     zeta = number(args, "damping_ratio", 0.0, 1.0, low_inclusive=True, default=0.0)
-    return _optimum_dict(optimum(gamma, r, zeta))
+    return _optimum_dict(optimal_friction(gamma, r, zeta))
 
 
 def _table_rows(result: dict[str, Any], dimensional: bool) -> list[tuple[str, Any, str]]:

@@ -2,23 +2,26 @@
 
 López, Busturia & Nijmeijer, "Energy dissipation of a friction damper", J. Sound Vib. 278 (2004) 539–561.
 
-Non-dimensional core (the paper's symbols f_s, γ, r, ζ, e_d; see :mod:`.parameters`):
+Subpackages, each with its public API in ``__all__`` (top to bottom: each imports only those below it, checked by
+``lint-imports``; docs/architecture.md):
 
-- :func:`evaluate` (:class:`OperatingPoint` → :class:`Evaluation`): regime (stuck, stick-slip, sliding, or the
-  "uncertain" band of Appendix A with both branches), e_d, switching instants, thresholds, Floquet multipliers.
-  Closed forms where they hold (:mod:`.moving_base` Secs. 2–3, :mod:`.spring_mass_damper` Sec. 4 / App. B),
-  shooting on the exact simulator elsewhere.
-- :func:`optimum` (γ, r, ζ → :class:`Optimum`): friction of maximum dissipation, Eqs. (23), (35)–(37), (A.9);
-  :func:`regime_boundaries`: onset of sliding and of full stick (numerically for r ≥ 1).
-- :mod:`.simulator` (:func:`simulate`, :func:`periodic_orbit`), :mod:`.floquet`: the exact event-driven simulator,
-  shooting and monodromy matrices; :mod:`.reference`: brute-force solve_ivp baseline for tests and benchmarks.
-- :mod:`.two_mass`: the two-mass system of Fig. 6 / Eq. (25).
-- Layout: :mod:`.kernel` (every formula once) under :mod:`.steady_state` (``evaluate``), :mod:`.evaluation`
-  (its result), :mod:`.regimes` (thresholds), :mod:`.lockup` (r ≥ 1 orbits from rest), :mod:`.friction_optimum`
-  (``optimum``) over :mod:`.paper_optimum` (r < 1) and :mod:`.beyond_paper_optimum` (r ≥ 1).
+- :mod:`.coupled`: the wheel as a mode of its own with the ring acting back on it: does a normal force stop the
+  squeal (SI units)?
+- :mod:`.dimensional`: the damper in SI units, :class:`Damper`, :class:`Excitation`, :func:`predict` →
+  :class:`DamperPrediction`, :func:`optimal` → :class:`DamperOptimum`; the two-mass system of Fig. 6 / Eq. (25).
+- :mod:`.optimum`: :func:`optimal_friction` (γ, r, ζ → :class:`FrictionOptimum`), the friction of maximum
+  dissipation, Eqs. (23), (35)–(37), (A.9), searched numerically for r ≥ 1.
+- :mod:`.steady_state`: :func:`solve_steady_state` (:class:`OperatingPoint` → :class:`Evaluation`): regime (stuck,
+  stick-slip, sliding, or the "uncertain" band of Appendix A with both branches), e_d, switching instants,
+  thresholds (:func:`regime_boundaries`), Floquet multipliers; closed forms where they hold, shooting elsewhere.
+- :mod:`.closed_forms` | :mod:`.simulation`: the paper's closed forms (the moving base of Secs. 2–3, the
+  spring-mass-damper of Sec. 4 / App. B) and, independent of them, the exact event-driven simulator
+  (:func:`simulate_motion`, :func:`periodic_orbit`, Floquet analysis) they are checked against.
+- :mod:`.kernel` | :mod:`.parameters`: every phase formula once; the non-dimensional operating point (f_s, γ, r, ζ)
+  and input validation.
 
-Dimensional layer (SI units): :class:`Damper`, :class:`Excitation`, :func:`predict` → :class:`DamperPrediction`,
-:func:`optimal` → :class:`DamperOptimum`.
+The brute-force ``solve_ivp`` baseline used by the tests and benchmarks is ``test/reference.py``, not part of the
+package.
 """
 
 from frictiondamper_ros.physics.dimensional import (
@@ -26,18 +29,20 @@ from frictiondamper_ros.physics.dimensional import (
     DamperOptimum,
     DamperPrediction,
     Excitation,
+    TwoMassPrediction,
     optimal,
     predict,
+    predict_two_mass,
 )
-from frictiondamper_ros.physics.evaluation import Evaluation
-from frictiondamper_ros.physics.friction_optimum import optimum
-from frictiondamper_ros.physics.paper_optimum import BranchOptimum, Optimum
+from frictiondamper_ros.physics.optimum import BranchOptimum, FrictionOptimum, optimal_friction
 from frictiondamper_ros.physics.parameters import OperatingPoint
-from frictiondamper_ros.physics.periodic_orbits import PeriodicOrbit, periodic_orbit
-from frictiondamper_ros.physics.regimes import RegimeBoundaries, regime_boundaries
-from frictiondamper_ros.physics.simulator import Trajectory, simulate
-from frictiondamper_ros.physics.steady_state import evaluate
-from frictiondamper_ros.physics.two_mass import TwoMassPrediction, predict_two_mass
+from frictiondamper_ros.physics.simulation import PeriodicOrbit, Trajectory, periodic_orbit, simulate_motion
+from frictiondamper_ros.physics.steady_state import (
+    Evaluation,
+    RegimeBoundaries,
+    regime_boundaries,
+    solve_steady_state,
+)
 
 __all__ = [
     "BranchOptimum",
@@ -46,18 +51,18 @@ __all__ = [
     "DamperPrediction",
     "Evaluation",
     "Excitation",
+    "FrictionOptimum",
     "OperatingPoint",
-    "Optimum",
     "PeriodicOrbit",
     "RegimeBoundaries",
     "Trajectory",
     "TwoMassPrediction",
-    "evaluate",
     "optimal",
-    "optimum",
+    "optimal_friction",
     "periodic_orbit",
     "predict",
     "predict_two_mass",
     "regime_boundaries",
-    "simulate",
+    "simulate_motion",
+    "solve_steady_state",
 ]

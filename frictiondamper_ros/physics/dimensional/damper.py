@@ -17,12 +17,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from frictiondamper_ros.physics import spring_mass_damper as smd
-from frictiondamper_ros.physics.evaluation import Evaluation
-from frictiondamper_ros.physics.friction_optimum import optimum
-from frictiondamper_ros.physics.paper_optimum import Optimum
+from frictiondamper_ros.physics import closed_forms as smd
+from frictiondamper_ros.physics.optimum.maximum_dissipation import optimal_friction
+from frictiondamper_ros.physics.optimum.paper_range import FrictionOptimum
 from frictiondamper_ros.physics.parameters import OperatingPoint, require_in_range
-from frictiondamper_ros.physics.steady_state import evaluate
+from frictiondamper_ros.physics.steady_state.evaluation import Evaluation
+from frictiondamper_ros.physics.steady_state.solver import solve_steady_state
 
 __all__ = [
     "Damper",
@@ -171,7 +171,8 @@ class DamperOptimum:
     Attributes
     ----------
     optimal_normal_force : float
-        [N]; the conservative design value when ``ambiguous`` (see :class:`~.model.Optimum`).
+        [N]; the conservative design value when ``ambiguous`` (see
+        :class:`~frictiondamper_ros.physics.optimum.FrictionOptimum`).
     max_energy_per_cycle : float
         [J] at the optimal normal force.
     max_power : float
@@ -184,7 +185,7 @@ class DamperOptimum:
         γ < 1 with the sliding optimum in the uncertain band: see the branch fields.
     sliding_branch_normal_force, sliding_branch_max_power : float or None
         Optimum of the continuous-sliding branch (dynamic arrest) when ambiguous [N], [W].
-    nondimensional : Optimum
+    nondimensional : FrictionOptimum
         The non-dimensional result (f_s, e_d).
     """
 
@@ -196,13 +197,13 @@ class DamperOptimum:
     ambiguous: bool
     sliding_branch_normal_force: float | None
     sliding_branch_max_power: float | None
-    nondimensional: Optimum
+    nondimensional: FrictionOptimum
 
 
 def optimal(damper: Damper, excitation: Excitation) -> DamperOptimum:
     """Optimal normal force and maximum dissipation for the damper under the excitation (Eqs. 23–25, 35–37)."""
     scale_n, scale_e, r, frequency = _scales(damper, excitation)
-    opt = optimum(damper.gamma, r, damper.damping_ratio)
+    opt = optimal_friction(damper.gamma, r, damper.damping_ratio)
     slide = opt.sliding_branch
     return DamperOptimum(
         optimal_normal_force=opt.friction_opt * scale_n,
@@ -274,8 +275,8 @@ class DamperPrediction:
 
 
 @functools.lru_cache(maxsize=256)
-def _optimum(gamma: float, r: float, zeta: float) -> Optimum:
-    return optimum(gamma, r, zeta)
+def _optimum(gamma: float, r: float, zeta: float) -> FrictionOptimum:
+    return optimal_friction(gamma, r, zeta)
 
 
 def predict(damper: Damper, excitation: Excitation, normal_force: float) -> DamperPrediction:
@@ -304,7 +305,7 @@ def predict(damper: Damper, excitation: Excitation, normal_force: float) -> Damp
     force = require_si("normal_force", normal_force, 0.0, math.inf, "N")
     scale_n, scale_e, r, frequency = _scales(damper, excitation)
     point = OperatingPoint(force / scale_n, damper.gamma, r, damper.damping_ratio)
-    result = evaluate(point, stick_slip_threshold=False)
+    result = solve_steady_state(point, stick_slip_threshold=False)
     opt = _optimum(point.gamma, point.r, point.zeta)
     sliding = result.sliding
     return DamperPrediction(

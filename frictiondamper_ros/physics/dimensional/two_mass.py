@@ -16,8 +16,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from frictiondamper_ros.physics import moving_base
-from frictiondamper_ros.physics.dimensional import require_si
+from frictiondamper_ros.physics.closed_forms import moving_base
+from frictiondamper_ros.physics.dimensional.damper import require_si
 
 __all__ = ["TwoMassPrediction", "predict_two_mass", "reduced_mass"]
 

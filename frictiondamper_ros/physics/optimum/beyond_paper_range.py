@@ -1,7 +1,8 @@
 """The friction of maximum dissipation beyond the paper's range (r ≥ 1), where no closed form gives the stick-slip
 branch and coexisting orbits make the steady state depend on the initial state.
 
-The objective is the static-arrest e_d of a damper starting at rest, as :func:`.steady_state.evaluate` reports it.
+The objective is the static-arrest e_d of a damper starting at rest, as
+:func:`~frictiondamper_ros.physics.steady_state.solve_steady_state` reports it.
 Three searches, fastest first (each a scan of (0, full stick) and a bounded Brent refinement of the best bracket):
 
 1. :func:`continued_optimum` (r ≤ ``FAST_MAX_RATIO``): continuous sliding in closed form, the symmetric stick-slip
@@ -23,19 +24,23 @@ from collections.abc import Callable, Sequence
 import numpy as np
 from scipy.optimize import minimize_scalar
 
-from frictiondamper_ros.physics import spring_mass_damper as smd
-from frictiondamper_ros.physics.evaluation import stick_slip_evaluation
-from frictiondamper_ros.physics.lockup import (
+from frictiondamper_ros.physics import closed_forms as smd
+from frictiondamper_ros.physics.optimum.paper_range import BELOW_FULL_STICK, BranchOptimum, FrictionOptimum
+from frictiondamper_ros.physics.parameters import OperatingPoint
+from frictiondamper_ros.physics.simulation.periodic_orbits import (
+    PeriodicOrbit,
+    PeriodicOrbitNotFoundError,
+    periodic_orbit,
+)
+from frictiondamper_ros.physics.steady_state.evaluation import stick_slip_evaluation
+from frictiondamper_ros.physics.steady_state.lockup import (
     LockupOrbit,
     first_period_reaches,
     lockup_orbit,
     symmetric_orbit_from_rest,
     whole_slip_seeds,
 )
-from frictiondamper_ros.physics.paper_optimum import BELOW_FULL_STICK, BranchOptimum, Optimum
-from frictiondamper_ros.physics.parameters import OperatingPoint
-from frictiondamper_ros.physics.periodic_orbits import PeriodicOrbit, PeriodicOrbitNotFoundError, periodic_orbit
-from frictiondamper_ros.physics.regimes import UNKNOWN_THRESHOLDS
+from frictiondamper_ros.physics.steady_state.regimes import UNKNOWN_THRESHOLDS
 
 __all__ = ["FAST_MAX_RATIO", "beyond_paper_optimum", "continued_optimum", "from_rest_optimum", "shooting_optimum"]
 
@@ -199,8 +204,10 @@ def _from_rest_steady_state(f_s: float, gamma: float, r: float,
                             zeta: float) -> tuple[float, str, str, LockupOrbit | None]:
     """(e_d, regime, method, lock-up orbit or None) of the static-arrest steady state of a damper at rest, r ≥ 1,
     without the sliding closed form: the symmetric two-lock-up orbit reached by the transient from rest
-    (:func:`.lockup.symmetric_orbit_from_rest`, ~0.2 ms, method "from rest"), else the symmetric orbit with more
-    lock-ups it reaches (:func:`.lockup.lockup_orbit`, ~0.3 ms at r = 5.5, "lock-up map", returned as a seed),
+    (:func:`~frictiondamper_ros.physics.steady_state.lockup.symmetric_orbit_from_rest`, ~0.2 ms, method "from rest"),
+    else the symmetric orbit with more lock-ups it reaches
+    (:func:`~frictiondamper_ros.physics.steady_state.lockup.lockup_orbit`, ~0.3 ms at r = 5.5, "lock-up map", returned
+    as a seed),
     else the simulator's shooting from rest (~1 ms, "shooting"); e_d = -inf when that finds no stable orbit."""
     point = OperatingPoint(f_s, gamma, r, zeta)
     fast = symmetric_orbit_from_rest(point, UNKNOWN_THRESHOLDS, static_only=True, lockup_orbits=True)
@@ -396,7 +403,7 @@ def shooting_optimum(gamma: float, r: float, zeta: float) -> BranchOptimum:
     return BranchOptimum(f_best, from_rest.e_d, from_rest.regime, "numerical (shooting)")
 
 
-def beyond_paper_optimum(gamma: float, r: float, zeta: float) -> Optimum:
+def beyond_paper_optimum(gamma: float, r: float, zeta: float) -> FrictionOptimum:
     """r ≥ 1: the best of :func:`continued_optimum`, :func:`from_rest_optimum` and :func:`shooting_optimum` (the
     first that finds one), unless the continuous-sliding optimum of Eq. (35) lies below full stick, is the steady
     state from rest there, and dissipates at least as much (to 1e-9 relative)."""
@@ -413,4 +420,4 @@ def beyond_paper_optimum(gamma: float, r: float, zeta: float) -> Optimum:
                 branch = BranchOptimum(f_opt, so.e_d, "sliding", "closed form (Eq. 35)")
         except smd.ClosedFormError:
             pass
-    return Optimum(gamma, r, zeta, branch.friction_opt, branch.e_d_max, branch.regime, branch.method)
+    return FrictionOptimum(gamma, r, zeta, branch.friction_opt, branch.e_d_max, branch.regime, branch.method)

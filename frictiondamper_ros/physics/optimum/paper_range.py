@@ -2,8 +2,8 @@
 
 Closed form where the optimum lies in continuous sliding: Eqs. (23), (24) at r = 0, (35) into (32), (34) for
 r < 1 (Eqs. 36, 37 at ζ = 0), with f_d = γ f_s; elsewhere a bounded Brent search over the closed-form stick-slip
-solutions (Figs. 7, 8), or the edge f_s2 of Eq. (A.8) (Eq. A.9 at r = 0). :mod:`.beyond_paper_optimum` searches
-r ≥ 1; :func:`.friction_optimum.optimum` is the entry point.
+solutions (Figs. 7, 8), or the edge f_s2 of Eq. (A.8) (Eq. A.9 at r = 0). :mod:`.beyond_paper_range` searches
+r ≥ 1; :func:`.maximum_dissipation.optimal_friction` is the entry point.
 
 References
 ----------
@@ -17,12 +17,12 @@ from dataclasses import dataclass
 
 from scipy.optimize import minimize_scalar
 
-from frictiondamper_ros.physics import moving_base
-from frictiondamper_ros.physics import spring_mass_damper as smd
+from frictiondamper_ros.physics import closed_forms as smd
+from frictiondamper_ros.physics.closed_forms import moving_base
 from frictiondamper_ros.physics.parameters import OperatingPoint
-from frictiondamper_ros.physics.periodic_orbits import periodic_orbit
+from frictiondamper_ros.physics.simulation.periodic_orbits import periodic_orbit
 
-__all__ = ["BELOW_FULL_STICK", "BranchOptimum", "Optimum", "paper_range_optimum"]
+__all__ = ["BELOW_FULL_STICK", "BranchOptimum", "FrictionOptimum", "paper_range_optimum"]
 
 
 @dataclass(frozen=True)
@@ -48,7 +48,7 @@ class BranchOptimum:
 
 
 @dataclass(frozen=True)
-class Optimum:
+class FrictionOptimum:
     """Friction maximizing the dissipation for given (γ, r, ζ), Eqs. (23), (24), (35)–(37), (A.9), Figs. 7–9.
 
     Attributes
@@ -62,16 +62,16 @@ class Optimum:
     regime : str
         Regime at the optimum.
     method : str
-        "closed form (Eqs. 23, 24)" (r = 0), "closed form (Eq. 35)", "closed form (Eq. A.9)", "closed form (f_s2,
-        Eq. A.8 generalized)", "numerical (stick-slip)" (bounded search on the closed-form stick-slip solutions),
-        "closed form (Eq. 34, just below full stick)"; for r ≥ 1 "numerical (closed forms)", "numerical (closed
-        forms, confirmed by the transient from rest)" (or "… by shooting"), "numerical (closed forms, from the
-        transient from rest)", "numerical (lock-up map, from the transient from rest)" (symmetric orbits with four
-        or more lock-ups per period, r ≳ 4) or "numerical (shooting)" (see :func:`optimum`). Where e_d(f_s) rises up
-        to full stick (γ < 1: the damper breaks away at f_s but slips under γ f_s; or f_s2 ≥ full stick — γ < 1
-        with little damping, e.g. γ = 0.3, ζ = 0 from r ≈ 0.35, γ ≤ 0.78 near r = 1 — continuous sliding up
-        to there), the supremum is not attained — at full stick a damper at rest never
-        slips — and ``friction_opt`` is 1e-9 (relative) below full stick, with the e_d there.
+        "closed form (Eqs. 23, 24)" (r = 0), "closed form (Eq. 35)", "closed form (Eq. A.9)", "closed form (f_s2, Eq.
+        A.8 generalized)", "numerical (stick-slip)" (bounded search on the closed-form stick-slip solutions), "closed
+        form (Eq. 34, just below full stick)"; for r ≥ 1 "numerical (closed forms)", "numerical (closed forms, confirmed
+        by the transient from rest)" (or "… by shooting"), "numerical (closed forms, from the transient from rest)",
+        "numerical (lock-up map, from the transient from rest)" (symmetric orbits with four or more lock-ups per period,
+        r ≳ 4) or "numerical (shooting)" (see :func:`optimal_friction`). Where e_d(f_s) rises up to full stick (γ < 1:
+        the damper breaks away at f_s but slips under γ f_s; or f_s2 ≥ full stick — γ < 1 with little damping, e.g. γ =
+        0.3, ζ = 0 from r ≈ 0.35, γ ≤ 0.78 near r = 1 — continuous sliding up to there), the supremum is not attained —
+        at full stick a damper at rest never slips — and ``friction_opt`` is 1e-9 (relative) below full stick, with the
+        e_d there.
     ambiguous : bool
         True when γ < 1 and the continuous-sliding optimum lies in the uncertain band (γ < 2/π at r = 0, Eq. A.10):
         the two branches then have different optima.
@@ -159,7 +159,7 @@ def _stick_slip_optimum(gamma: float, r: float, zeta: float, f_lo: float, f_hi: 
 
 
 def _sliding_edge_optimum(gamma: float, r: float, zeta: float, full: float) -> BranchOptimum:
-    """f_s2 ≥ full stick (γ < 1 with little damping, see :class:`Optimum`): a damper at rest slides continuously
+    """f_s2 ≥ full stick (γ < 1 with little damping, see :class:`FrictionOptimum`): a damper at rest slides continuously
     up to full stick.
 
     The sliding e_d(γ f_s) rises up to there (its own optimum lies beyond), so the maximum is its value just below
@@ -170,7 +170,7 @@ def _sliding_edge_optimum(gamma: float, r: float, zeta: float, full: float) -> B
     return BranchOptimum(f_opt, e_d, "sliding", "closed form (Eq. 34, just below full stick)")
 
 
-def paper_range_optimum(gamma: float, r: float, zeta: float) -> Optimum:
+def paper_range_optimum(gamma: float, r: float, zeta: float) -> FrictionOptimum:
     """r < 1: the static-arrest e_d(f_s) is continuous sliding below min(f_s2, full stick), stick-slip up to full
     stick, zero above. The sliding part peaks at Eq. (35) (unimodal in τ1, Eq. 34), the rest by Brent search."""
     so = smd.sliding_optimum(r, zeta)
@@ -179,15 +179,15 @@ def paper_range_optimum(gamma: float, r: float, zeta: float) -> Optimum:
     full = smd.full_stick_threshold(r, zeta)
     f_so = so.f_d / gamma
     if so.in_sliding and f_so < min(f_s2, full):
-        return Optimum(gamma, r, zeta, f_so, so.e_d, "sliding", sliding_method)
+        return FrictionOptimum(gamma, r, zeta, f_so, so.e_d, "sliding", sliding_method)
     if f_s2 < full:
         design = _stick_slip_optimum(gamma, r, zeta, f_s2, full)
     else:
         design = _sliding_edge_optimum(gamma, r, zeta, full)
     if gamma == 1.0 or not so.in_sliding:
-        return Optimum(gamma, r, zeta, design.friction_opt, design.e_d_max, design.regime, design.method)
+        return FrictionOptimum(gamma, r, zeta, design.friction_opt, design.e_d_max, design.regime, design.method)
     slide = BranchOptimum(f_so, so.e_d, "sliding", sliding_method + " with f_d = γ f_s")
-    return Optimum(
+    return FrictionOptimum(
         gamma, r, zeta, design.friction_opt, design.e_d_max, design.regime, design.method, ambiguous=True,
         sliding_branch=slide, stick_slip_branch=design, design_branch="stick-slip",
     )

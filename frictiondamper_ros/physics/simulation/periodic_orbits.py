@@ -1,6 +1,6 @@
 """Periodic steady states of the friction damper: Newton shooting on the exact simulator, with Floquet analysis.
 
-The orbit-period (Poincaré) map is :func:`.simulator.propagate` over 2π·periods from a section inside a slip phase
+The orbit-period (Poincaré) map is :func:`.events.propagate` over 2π·periods from a section inside a slip phase
 (Sec. 2.2); its Jacobian is the monodromy matrix of :mod:`.kernel` (Eqs. 11, 12, 15, B.3), which drives the Newton
 iteration and gives the Floquet multipliers. Stuck orbits (|F_req| ≤ f_s throughout, Eq. 2) are recognised
 directly.
@@ -22,12 +22,11 @@ import numpy as np
 from frictiondamper_ros.physics import kernel
 from frictiondamper_ros.physics.kernel import Segment, slip_state, stick_state
 from frictiondamper_ros.physics.parameters import OperatingPoint, require_finite
-from frictiondamper_ros.physics.simulator import (
+from frictiondamper_ros.physics.simulation.events import (
     TWO_PI,
     ZERO_VELOCITY,
     ArrestRule,
     FrictionConstants,
-    Trajectory,
     check_arrest,
     check_point,
     friction_constants,
@@ -35,6 +34,7 @@ from frictiondamper_ros.physics.simulator import (
     segment_budget,
     segment_energy,
 )
+from frictiondamper_ros.physics.simulation.trajectory import Trajectory
 
 __all__ = [
     "MAX_ORBIT_STATE",

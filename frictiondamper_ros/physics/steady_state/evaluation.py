@@ -3,7 +3,7 @@ forms or from a periodic orbit of the exact simulator, and one period of a close
 
 Symbols (López, Busturia & Nijmeijer 2004; errata box): τ = ω0 t; ``f_s`` normalized static friction
 μs N / (m ω0² X0) and ``gamma`` = μd/μs (Eq. A.1); ``r`` = ωn/ω0; ``zeta`` the damping ratio; ``e_d`` the energy per
-cycle normalized by m ω0² X0² (Eqs. 20, 33). :func:`.steady_state.evaluate` says which regime holds where.
+cycle normalized by m ω0² X0² (Eqs. 20, 33). :func:`.solver.solve_steady_state` says which regime holds where.
 
 The Floquet multipliers of the closed-form orbits come from the kernel's monodromy of the symmetric orbits
 (:func:`.kernel.sliding_orbit_monodromy`, :func:`.kernel.stick_slip_orbit_monodromy`: Eqs. 12, 13, 15, B.3).
@@ -22,12 +22,12 @@ from typing import Literal
 
 import numpy as np
 
+from frictiondamper_ros.physics import closed_forms as smd
 from frictiondamper_ros.physics import kernel
-from frictiondamper_ros.physics import spring_mass_damper as smd
 from frictiondamper_ros.physics.kernel import Segment
 from frictiondamper_ros.physics.parameters import OperatingPoint
-from frictiondamper_ros.physics.periodic_orbits import PeriodicOrbit, periodic_orbit
-from frictiondamper_ros.physics.regimes import RegimeThresholds
+from frictiondamper_ros.physics.simulation.periodic_orbits import PeriodicOrbit, periodic_orbit
+from frictiondamper_ros.physics.steady_state.regimes import RegimeThresholds
 
 __all__ = [
     "ARREST_MARGIN",
@@ -43,7 +43,7 @@ __all__ = [
 ]
 
 Regime = Literal["stuck", "stick-slip", "sliding", "uncertain"]
-#: The regimes :func:`.steady_state.evaluate` reports.
+#: The regimes :func:`.solver.solve_steady_state` reports.
 REGIMES: tuple[str, ...] = ("stuck", "stick-slip", "sliding", "uncertain")
 
 TWO_PI = 2.0 * math.pi
@@ -79,7 +79,7 @@ class Evaluation:
     stick_slip_threshold : float or None
         f_s1 of Eq. (A.5) (generalized to r > 0 numerically): from it up to full stick the stick-slip orbit
         re-sticks under either arrest law; equals ``friction_threshold`` when γ = 1. None when no such region exists
-        (γ ≲ 0.44, Eq. A.6), for r ≥ 1, or when not computed (``evaluate(..., stick_slip_threshold=False)``).
+        (γ ≲ 0.44, Eq. A.6), for r ≥ 1, or when not computed (``solve_steady_state(..., stick_slip_threshold=False)``).
     sliding_branch_threshold : float or None
         f_r,th / γ (Eq. 38 applied to f_d): continuous sliding under dynamic arrest exists below it. The uncertain
         band is (friction_threshold, min(sliding_branch_threshold, full_stick_threshold)). None for r ≥ 1.
@@ -126,7 +126,7 @@ class Evaluation:
 
 
 def orbit_segments(evaluation: Evaluation) -> tuple[Segment, ...]:
-    """One period of a closed-form orbit as simulator :class:`~.simulator.Segment` objects.
+    """One period of a closed-form orbit as simulator :class:`~frictiondamper_ros.physics.kernel.Segment` objects.
 
     The period starts in the middle of the slip phase [τ1, τ2] (the section of Sec. 2.2), so that
     ``floquet.monodromy_matrix(point, orbit_segments(e))`` reproduces ``e.floquet_multipliers``.

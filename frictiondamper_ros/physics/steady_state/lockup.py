@@ -2,9 +2,9 @@
 (boundary conditions 27–30 of the paper) after a short transient, and symmetric orbits with any number of lock-ups
 per half period as fixed points of the half-period lock-up map (r ≳ 4).
 
-Each is accepted only on the hand-over test of :func:`.periodic_orbits.periodic_orbit` made against the orbit itself
-(the transient's state within ``FROM_REST_CLOSENESS`` of the orbit's), so the result is the orbit that shooting from
-rest converges to (checked against it in test_physics_model.py), in a fraction of the time.
+Each is accepted only on the hand-over test of :func:`~frictiondamper_ros.physics.simulation.periodic_orbit` made
+against the orbit itself (the transient's state within ``FROM_REST_CLOSENESS`` of the orbit's), so the result is the
+orbit that shooting from rest converges to (checked against it in test_physics_model.py), in a fraction of the time.
 
 References
 ----------
@@ -19,18 +19,11 @@ import math
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 
+from frictiondamper_ros.physics import closed_forms as smd
 from frictiondamper_ros.physics import kernel
-from frictiondamper_ros.physics import spring_mass_damper as smd
-from frictiondamper_ros.physics.evaluation import (
-    ARREST_MARGIN,
-    Evaluation,
-    stick_slip_evaluation,
-    with_dynamic_branch,
-)
 from frictiondamper_ros.physics.kernel import Segment
 from frictiondamper_ros.physics.parameters import OperatingPoint
-from frictiondamper_ros.physics.regimes import RegimeThresholds
-from frictiondamper_ros.physics.simulator import (
+from frictiondamper_ros.physics.simulation.events import (
     FrictionConstants,
     friction_constants,
     propagate,
@@ -38,6 +31,13 @@ from frictiondamper_ros.physics.simulator import (
     segment_energy,
     transient_period,
 )
+from frictiondamper_ros.physics.steady_state.evaluation import (
+    ARREST_MARGIN,
+    Evaluation,
+    stick_slip_evaluation,
+    with_dynamic_branch,
+)
+from frictiondamper_ros.physics.steady_state.regimes import RegimeThresholds
 
 __all__ = [
     "FROM_REST_CLOSENESS",
@@ -58,8 +58,8 @@ _FROM_REST_PERIODS = 4
 #: four lock-ups per period coexist, and their transients do not turn into two-lock-up ones.
 _FROM_REST_MISSES = 2
 #: The transient's stroboscopic state must lie this close (max-norm, relative to 1 + |x| + |v|) to the symmetric
-#: orbit's: the trigger of :func:`.simulator.periodic_orbit`, which starts Newton shooting once two consecutive
-#: stroboscopic states agree this well.
+#: orbit's: the trigger of :func:`~frictiondamper_ros.physics.simulation.periodic_orbit`, which starts Newton
+#: shooting once two consecutive stroboscopic states agree this well.
 FROM_REST_CLOSENESS = 0.05
 
 
@@ -84,20 +84,20 @@ def symmetric_orbit_from_rest(point: OperatingPoint, th: RegimeThresholds, stati
     """r ≥ 1 stick-slip without Newton shooting: a few base periods of the exact transient from rest, then the
     symmetric two-lock-up orbit (boundary conditions 27–30, Newton seeded with the transient's last slip phase).
 
-    Accepted only when that orbit is valid (:func:`.spring_mass_damper.stick_slip_solution`) and stable, and the
-    transient has reached it: its stroboscopic state within ``FROM_REST_CLOSENESS`` of the orbit's, in the same
-    phase (stuck, or slipping the same way), with two lock-ups in its last period (the first period is simulated
-    only up to its second lock-up, compared with the orbit's lock-up: the state at the same event, within the same
-    closeness in x, v and τ, which skips the rest of the period). That is the test on which
-    :func:`.simulator.periodic_orbit` hands a transient over to Newton shooting, made against the orbit itself;
-    the result is the orbit that shooting from rest converges to (checked against it in the tests), computed in a
-    fraction of the time. For γ < 1 the result holds under either arrest law when no arrest of the transient or of
-    the orbit fell in the band f_d < |F_req| ≤ f_s where the laws differ (the dynamic-arrest motion from rest is
-    then the same); otherwise the dynamic-arrest branch is shot from rest (not with ``static_only``: then the
-    static-arrest result alone). With ``lockup_orbits`` (static arrest only), a period of the transient without
-    two lock-ups hands its longest complete stick phase to :func:`lockup_orbit` (any number of lock-ups per half
-    period), accepted under the same closeness test; the result is then a :class:`LockupOrbit`. None when any
-    condition fails (the caller shoots).
+    Accepted only when that orbit is valid (:func:`~frictiondamper_ros.physics.closed_forms.stick_slip_solution`) and
+    stable, and the transient has reached it: its stroboscopic state within ``FROM_REST_CLOSENESS`` of the orbit's, in
+    the same phase (stuck, or slipping the same way), with two lock-ups in its last period (the first period is
+    simulated only up to its second lock-up, compared with the orbit's lock-up: the state at the same event, within the
+    same closeness in x, v and τ, which skips the rest of the period). That is the test on which
+    :func:`~frictiondamper_ros.physics.simulation.periodic_orbit` hands a transient over to Newton shooting, made
+    against the orbit itself; the result is the orbit that shooting from rest converges to (checked against it in the
+    tests), computed in a fraction of the time. For γ < 1 the result holds under either arrest law when no arrest of the
+    transient or of the orbit fell in the band f_d < |F_req| ≤ f_s where the laws differ (the dynamic-arrest motion from
+    rest is then the same); otherwise the dynamic-arrest branch is shot from rest (not with ``static_only``: then the
+    static-arrest result alone). With ``lockup_orbits`` (static arrest only), a period of the transient without two
+    lock-ups hands its longest complete stick phase to :func:`lockup_orbit` (any number of lock-ups per half period),
+    accepted under the same closeness test; the result is then a :class:`LockupOrbit`. None when any condition fails
+    (the caller shoots).
     """
     sc = kernel.slip_constants(point.r, point.zeta)
     limit = point.f_d * (1.0 + ARREST_MARGIN)
@@ -131,7 +131,7 @@ def symmetric_orbit_from_rest(point: OperatingPoint, th: RegimeThresholds, stati
 def whole_slip_seeds(segments: Sequence[Segment]) -> Iterator[tuple[float, float, float]]:
     """(τ1, τ2, x1) of each whole slip phase (stuck before and after) among ``segments``, in order, as the slip with
     friction −f_d of a symmetric orbit (one with +f_d by its mirror image, Eq. 5): seeds for the Newton solve of
-    :func:`.spring_mass_damper.stick_slip_solution`."""
+    :func:`~frictiondamper_ros.physics.closed_forms.stick_slip_solution`."""
     for before, seg, after in zip(segments, segments[1:], segments[2:], strict=False):
         if before.kind == "stick" and seg.kind == "slip" and after.kind == "stick":
             if seg.direction == -1:
@@ -301,8 +301,8 @@ def lockup_orbit_after(point: OperatingPoint, segments: Sequence[Segment]) -> Lo
     """The symmetric lock-up orbit (:func:`lockup_orbit`) seeded at the longest complete stick phase of one period
     of a transient from rest, accepted when the transient's stick constant there lies within
     ``FROM_REST_CLOSENESS`` (in x, relative to 1 + |x| + |v|) of the orbit's: the hand-over test of
-    :func:`.periodic_orbits.periodic_orbit`, made against the orbit itself, so that the orbit is the one shooting
-    from rest converges to (checked against it in the tests). None otherwise."""
+    :func:`~frictiondamper_ros.physics.simulation.periodic_orbit`, made against the orbit itself, so that the orbit is
+    the one shooting from rest converges to (checked against it in the tests). None otherwise."""
     seed = _longest_stick_after_lockup(segments)
     if seed is None:
         return None

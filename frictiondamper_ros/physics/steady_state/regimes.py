@@ -1,8 +1,8 @@
 """Regime thresholds in f_s of a damper (γ, r, ζ): onset of continuous sliding, of the uncertain band, full stick.
 
 Closed forms where the paper gives them (r < 1): Eq. (8) at r = 0, Eq. (38), f_s2 of Eq. (A.8) and f_s1 of Eq. (A.5)
-(generalized to r > 0 in :mod:`.spring_mass_damper`); for r ≥ 1 the onset of sliding by bisection on the exact
-simulator (:func:`regime_boundaries`). Full stick is √((1 − r²)² + (2ζr)²) (Eq. 2).
+(generalized to r > 0 in :mod:`~frictiondamper_ros.physics.closed_forms`); for r ≥ 1 the onset of sliding by bisection
+on the exact simulator (:func:`regime_boundaries`). Full stick is √((1 − r²)² + (2ζr)²) (Eq. 2).
 
 References
 ----------
@@ -16,10 +16,10 @@ import math
 from dataclasses import dataclass
 from typing import NamedTuple
 
-from frictiondamper_ros.physics import moving_base
-from frictiondamper_ros.physics import spring_mass_damper as smd
+from frictiondamper_ros.physics import closed_forms as smd
+from frictiondamper_ros.physics.closed_forms import moving_base
 from frictiondamper_ros.physics.parameters import OperatingPoint, require_in_range
-from frictiondamper_ros.physics.periodic_orbits import PeriodicOrbitNotFoundError, periodic_orbit
+from frictiondamper_ros.physics.simulation.periodic_orbits import PeriodicOrbitNotFoundError, periodic_orbit
 
 __all__ = ["UNKNOWN_THRESHOLDS", "RegimeBoundaries", "RegimeThresholds", "regime_boundaries", "regime_thresholds"]
 

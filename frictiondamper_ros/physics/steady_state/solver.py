@@ -1,4 +1,5 @@
-"""The damper at one operating point: regime, e_d, switching instants, thresholds and stability (:func:`evaluate`).
+"""The damper at one operating point: regime, e_d, switching instants, thresholds and stability
+(:func:`solve_steady_state`).
 
 Symbols (López, Busturia & Nijmeijer 2004; errata box): τ = ω0 t; ``f_s`` normalized static friction
 μs N / (m ω0² X0) and ``gamma`` = μd/μs (Eq. A.1); ``r`` = ωn/ω0; ``zeta`` the damping ratio; ``e_d`` the energy per
@@ -32,7 +33,7 @@ and where it reaches the symmetric two-lock-up orbit, that orbit from the same b
 with the transient; for the optimum search also symmetric orbits with more lock-ups per period, r ≳ 4, by
 Newton on the half-period lock-up map). Elsewhere (other orbits, or a failed Newton solve) the exact simulator's
 Newton shooting
-(:func:`.periodic_orbits.periodic_orbit`) is used. Floquet multipliers come from the monodromy
+(:func:`~frictiondamper_ros.physics.simulation.periodic_orbit`) is used. Floquet multipliers come from the monodromy
 matrix built from the switching instants with the saltation matrices of Appendix B (Eqs. 12, 13, 15, B.3).
 
 References
@@ -42,8 +43,10 @@ I. López, J. M. Busturia, H. Nijmeijer, "Energy dissipation of a friction dampe
 
 from __future__ import annotations
 
-from frictiondamper_ros.physics import spring_mass_damper as smd
-from frictiondamper_ros.physics.evaluation import (
+from frictiondamper_ros.physics import closed_forms as smd
+from frictiondamper_ros.physics.parameters import OperatingPoint
+from frictiondamper_ros.physics.simulation.periodic_orbits import periodic_orbit
+from frictiondamper_ros.physics.steady_state.evaluation import (
     ARREST_MARGIN,
     Evaluation,
     orbit_evaluation,
@@ -53,12 +56,10 @@ from frictiondamper_ros.physics.evaluation import (
     uncertain_evaluation,
     with_dynamic_branch,
 )
-from frictiondamper_ros.physics.lockup import symmetric_orbit_from_rest
-from frictiondamper_ros.physics.parameters import OperatingPoint
-from frictiondamper_ros.physics.periodic_orbits import periodic_orbit
-from frictiondamper_ros.physics.regimes import PAPER_MAX_RATIO, RegimeThresholds, regime_thresholds
+from frictiondamper_ros.physics.steady_state.lockup import symmetric_orbit_from_rest
+from frictiondamper_ros.physics.steady_state.regimes import PAPER_MAX_RATIO, RegimeThresholds, regime_thresholds
 
-__all__ = ["evaluate"]
+__all__ = ["solve_steady_state"]
 
 
 def _shooting(point: OperatingPoint, th: RegimeThresholds) -> Evaluation:
@@ -100,7 +101,7 @@ def _closed_form(point: OperatingPoint, th: RegimeThresholds) -> Evaluation:
     return sliding_evaluation(point, sol, th, "either")
 
 
-def evaluate(point: OperatingPoint, *, stick_slip_threshold: bool = True) -> Evaluation:
+def solve_steady_state(point: OperatingPoint, *, stick_slip_threshold: bool = True) -> Evaluation:
     """Regime, energy per cycle, switching instants, thresholds and Floquet multipliers at one operating point.
 
     Parameters
