@@ -13,7 +13,7 @@ from mcap.exceptions import EndOfFile, McapError
 from mcap.records import Chunk, ChunkIndex, MessageIndex
 from mcap.stream_reader import StreamReader, breakup_chunk
 
-from frictiondamper_ros.bag.errors import RECORD_ERRORS, error_text
+from frictiondamper_ros.bag.errors import RECORD_ERRORS, error_message
 from frictiondamper_ros.bag.mcap_file import CHUNK_OPCODE, CHUNK_TIMES, RECORD_HEADER, pread
 
 __all__ = ["Damage", "Salvage", "damage_where_reading_stopped", "first_damaged_chunk", "indexed_message_count",
@@ -114,7 +114,7 @@ def damage_where_reading_stopped(path: Path, stream: IO[bytes], offset: int, siz
             start, end = CHUNK_TIMES.unpack_from(head, RECORD_HEADER.size)
     if runs_past_end and not complete:
         return truncated_at(path, offset, size, start, end, 0 if data_end else None)
-    what = f" ({error_text(error)})" if error is not None else " (runs past the end of the file)"
+    what = f" ({error_message(error)})" if error is not None else " (runs past the end of the file)"
     return Damage(path, offset, "corrupted record", f"corrupted record at byte {offset}{what}")
 
 
@@ -129,7 +129,7 @@ def first_damaged_chunk(stream: IO[bytes], chunk_indexes: list[ChunkIndex]) -> t
                 raise McapError(f"no chunk record at byte {chunk_index.chunk_start_offset}")
             breakup_chunk(chunk, validate_crc=True)
         except RECORD_ERRORS as error:
-            return chunk_index, error_text(error)
+            return chunk_index, error_message(error)
     return None
 
 

@@ -8,7 +8,7 @@ import zlib
 
 from mcap.exceptions import McapError
 
-__all__ = ["RECORD_ERRORS", "BagError", "error_text"]
+__all__ = ["RECORD_ERRORS", "BagError", "error_message"]
 
 try:  # the zstd errors the mcap library lets through when a compressed chunk is damaged
     from zstandard import ZstdError as _ZstdError
@@ -24,6 +24,6 @@ class BagError(RuntimeError):
     """A bag cannot be read as asked; the message names the file and what is wrong with it."""
 
 
-def error_text(error: BaseException) -> str:
+def error_message(error: BaseException) -> str:
     """An error for people: its message, or its type's name when it has none."""
     return str(error) or type(error).__name__

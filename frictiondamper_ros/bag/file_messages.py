@@ -21,7 +21,7 @@ from mcap.reader import NonSeekingReader, SeekingReader
 from mcap.records import Channel, Message, Schema
 
 from frictiondamper_ros.bag.damage import Damage, first_damaged_chunk, indexed_message_count
-from frictiondamper_ros.bag.errors import RECORD_ERRORS, BagError, error_text
+from frictiondamper_ros.bag.errors import RECORD_ERRORS, BagError, error_message
 from frictiondamper_ros.bag.file_index import FileIndex
 from frictiondamper_ros.bag.indexed_read import indexed_messages
 from frictiondamper_ros.bag.mcap_file import open_mcap
@@ -96,7 +96,7 @@ def _damaged_on_reading(stream: IO[bytes], index: FileIndex, error: BaseExceptio
         if index.reading == "seeking" else None
     found = first_damaged_chunk(stream, summary.chunk_indexes) if summary is not None else None
     if found is None:
-        damage = Damage(index.path, 0, "corrupted record", f"unreadable ({error_text(error)})")
+        damage = Damage(index.path, 0, "corrupted record", f"unreadable ({error_message(error)})")
     else:
         chunk_index, text = found
         offset = chunk_index.chunk_start_offset

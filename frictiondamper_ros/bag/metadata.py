@@ -12,7 +12,7 @@ import yaml
 from mcap.reader import SeekingReader
 
 from frictiondamper_ros.bag import yaml_text
-from frictiondamper_ros.bag.errors import RECORD_ERRORS, BagError, error_text
+from frictiondamper_ros.bag.errors import RECORD_ERRORS, BagError, error_message
 from frictiondamper_ros.bag.mcap_file import open_mcap
 from frictiondamper_ros.bag.writer import METADATA_VERSION
 
@@ -89,5 +89,5 @@ def mcap_custom_data(path: Path, size: int) -> Any:
                     return (yaml_text.load(record.metadata.get("serialized_metadata", "")) or {}).get(
                         "custom_data")
         except (*RECORD_ERRORS, yaml.YAMLError, AttributeError) as error:
-            _LOG.warning("%s: unreadable rosbag2 metadata record (%s)", path, error_text(error))
+            _LOG.warning("%s: unreadable rosbag2 metadata record (%s)", path, error_message(error))
     return None

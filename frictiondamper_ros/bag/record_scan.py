@@ -14,7 +14,7 @@ from mcap.records import Channel, Chunk, DataEnd, Footer, Header, Message, Messa
 from mcap.stream_reader import StreamReader, breakup_chunk
 
 from frictiondamper_ros.bag.damage import Damage, damage_where_reading_stopped
-from frictiondamper_ros.bag.errors import RECORD_ERRORS, error_text
+from frictiondamper_ros.bag.errors import RECORD_ERRORS, error_message
 from frictiondamper_ros.bag.mcap_file import MAGIC_SIZE, RECORD_HEADER, has_closing_magic, pread
 
 __all__ = ["ScannedRecord", "scan_records"]
@@ -45,7 +45,7 @@ def _chunk_contents(chunk: Chunk, path: Path, offset: int
     try:
         inner = breakup_chunk(chunk, validate_crc=True)
     except RECORD_ERRORS as error:
-        return Damage(path, offset, "corrupted chunk", f"corrupted chunk at byte {offset} ({error_text(error)})",
+        return Damage(path, offset, "corrupted chunk", f"corrupted chunk at byte {offset} ({error_message(error)})",
                       chunk.message_start_time, chunk.message_end_time)
     yield chunk
     yield from (item for item in inner if isinstance(item, Schema | Channel | Message))

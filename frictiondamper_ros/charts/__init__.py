@@ -7,7 +7,17 @@ backend). Importing this package needs neither matplotlib nor ROS.
 """
 
 from frictiondamper_ros.charts.design_map import design_map
-from frictiondamper_ros.charts.figure_data import DPI, Curve, FigureData, Marker, Panel, write_csv
+from frictiondamper_ros.charts.figure_data import DPI, Curve, FigureData, Marker, Panel, write_figure_csv
 from frictiondamper_ros.charts.figures import PAPER_FIGURES, paper_figure
 
-__all__ = ["DPI", "PAPER_FIGURES", "Curve", "FigureData", "Marker", "Panel", "design_map", "paper_figure", "write_csv"]
+__all__ = [
+    "DPI",
+    "PAPER_FIGURES",
+    "Curve",
+    "FigureData",
+    "Marker",
+    "Panel",
+    "design_map",
+    "paper_figure",
+    "write_figure_csv",
+]

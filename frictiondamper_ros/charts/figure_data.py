@@ -1,7 +1,7 @@
 """What a chart is, independent of how it is drawn: curves, marked points and panels as numpy arrays with labels.
 
-A :class:`FigureData` is what :mod:`.drawing` renders and what :func:`write_csv` writes (one row per plotted point,
-reference lines and marked points included), so the CSV and the PNG cannot disagree. The builders live beside it:
+A :class:`FigureData` is what :mod:`.drawing` renders and what :func:`write_figure_csv` writes (one row per plotted
+point, reference lines and marked points included), so the CSV and the PNG cannot disagree. The builders live beside it:
 :mod:`.figures` (the paper's figures), :mod:`.design_map`, :mod:`.report`, :mod:`.suppression`, :mod:`.fleet`.
 """
 
@@ -182,7 +182,7 @@ def _number(value: float) -> str:
     return "" if not math.isfinite(value) else repr(float(value))
 
 
-def write_csv(figure: FigureData, path: str | Path) -> Path:
+def write_figure_csv(figure: FigureData, path: str | Path) -> Path:
     """Write one row per plotted point: panel, curve, kind, x, y (full precision) and the extra column.
 
     ``kind`` is "curve" for series points, "point" for marked points and "vline"/"hline" for reference lines (the

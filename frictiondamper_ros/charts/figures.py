@@ -1,9 +1,9 @@
 """The paper's figures (Figs. 4, 5, 7, 8, 9, 10) as :class:`~.figure_data.FigureData`, computed by the physics core.
 
-Every plotted number comes from :mod:`frictiondamper_ros.physics` — the closed forms, the numerical optimum search
-and the exact event-driven simulator; nothing is retyped here. A :class:`FigureData` is what :mod:`.drawing`
-renders and what :func:`write_csv` writes (one row per plotted point, reference lines and marked points included),
-so the CSV and the PNG cannot disagree.
+Every plotted number comes from :mod:`frictiondamper_ros.physics` — the closed forms, the numerical optimum search and
+the exact event-driven simulator; nothing is retyped here. A :class:`FigureData` is what :mod:`.drawing` renders and
+what :func:`write_figure_csv` writes (one row per plotted point, reference lines and marked points included), so the CSV
+and the PNG cannot disagree.
 
 Symbols (López, Busturia & Nijmeijer 2004): f_r = F_r / (m ω0² X0) normalized friction (Eq. 2), f_s = μs N /
 (m ω0² X0) and γ = μd / μs (Eq. A.1), r = ωn / ω0 frequency ratio, ζ damping ratio, e_d = E_d / (m ω0² X0²) the

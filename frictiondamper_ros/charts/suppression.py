@@ -69,8 +69,7 @@ def _points(system, forces: np.ndarray) -> list:
 
 def simulate_residuals(system, forces: Sequence[float]) -> list[SimulatedResidual]:
     """Settled squeal from onset at each normal force [N] (tolerance 1e-4 between 200-cycle blocks)."""
-    from frictiondamper_ros.physics.coupled import simulate_limit_cycle, suppression_point
-    from frictiondamper_ros.physics.coupled.balance import with_normal_force
+    from frictiondamper_ros.physics.coupled import simulate_limit_cycle, suppression_point, with_normal_force
 
     residuals = []
     for force in forces:

@@ -75,12 +75,12 @@ def _error(message: str) -> int:
 def write_outputs(figures, out: Path, *, csv_only: bool) -> list[Path]:
     """Write each FigureData's CSV (and PNG unless ``csv_only``) into ``out``; returns the paths written."""
     from frictiondamper_ros.charts.drawing import render
-    from frictiondamper_ros.charts.figure_data import write_csv
+    from frictiondamper_ros.charts.figure_data import write_figure_csv
 
     out.mkdir(parents=True, exist_ok=True)
     written = []
     for figure in figures:
-        written.append(write_csv(figure, out / f"{figure.key}.csv"))
+        written.append(write_figure_csv(figure, out / f"{figure.key}.csv"))
         if not csv_only:
             written.append(render(figure, out / f"{figure.key}.png"))
         for note in figure.notes:

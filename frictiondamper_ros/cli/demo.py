@@ -93,7 +93,7 @@ def _truth_intervals(bag: str) -> list[tuple[int, int, float, float]]:
     return runs
 
 
-def run_closed_loop(args: argparse.Namespace) -> int:
+def run_closed_loop_demo(args: argparse.Namespace) -> int:
     """``demo --closed-loop``: both nodes over loopback DDS, the before/after summary and a chart."""
     from frictiondamper_ros.physics.coupled import suppression_point
     from frictiondamper_ros.ros.environment import ensure_loopback_domain
@@ -148,7 +148,7 @@ def run_closed_loop(args: argparse.Namespace) -> int:
 
 def run(args: argparse.Namespace) -> int:
     if args.closed_loop:
-        return run_closed_loop(args)
+        return run_closed_loop_demo(args)
     if not args.rate > 0:
         print(f"frictiondamper demo: --rate must be > 0, got {args.rate}", file=sys.stderr)
         return 2

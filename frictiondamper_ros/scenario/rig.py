@@ -27,8 +27,13 @@ from typing import Any
 import numpy as np
 
 from frictiondamper_ros.monitor.config import ParameterSpec, Value
-from frictiondamper_ros.physics.coupled import CoupledSimulator, CoupledSystem, SelfExcitation, Wheel
-from frictiondamper_ros.physics.coupled.model import require_below_nyquist
+from frictiondamper_ros.physics.coupled import (
+    CoupledSimulator,
+    CoupledSystem,
+    SelfExcitation,
+    Wheel,
+    require_below_nyquist,
+)
 from frictiondamper_ros.physics.dimensional import Damper
 
 __all__ = ["RIG_NODE_NAME", "RIG_PARAMETERS", "Actuator", "ActuatorConfig", "RigChunk", "RigConfig", "WheelRig"]

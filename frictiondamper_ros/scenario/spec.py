@@ -45,7 +45,16 @@ from typing import Any
 
 import yaml
 
-__all__ = ["Mode", "ModeSegment", "Ramp", "RollingNoise", "Scenario", "Segment", "load_scenario", "parse_scenario"]
+__all__ = [
+    "Mode",
+    "ModeSegment",
+    "Ramp",
+    "RollingNoise",
+    "Scenario",
+    "ScenarioSegment",
+    "load_scenario",
+    "parse_scenario",
+]
 
 _NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_]*$")
 
@@ -81,7 +90,7 @@ class ModeSegment:
 
 
 @dataclass(frozen=True)
-class Segment:
+class ScenarioSegment:
     """A stretch of the scenario [s]; ``rolling_noise_rms`` None keeps the scenario's level."""
 
     duration: float
@@ -120,7 +129,7 @@ class Scenario:
     rolling_noise: RollingNoise
     sensor_noise_rms: float
     modes: tuple[Mode, ...]
-    segments: tuple[Segment, ...]
+    segments: tuple[ScenarioSegment, ...]
     description: str = ""
     topic: str = "vibration"
     layout_label: str = "samples"
@@ -300,7 +309,7 @@ def _segment_modes(fields: _Fields, names: Sequence[str], nyquist: float) -> dic
     return segment_modes
 
 
-def _segment(fields: _Fields, names: Sequence[str], nyquist: float) -> Segment:
+def _segment(fields: _Fields, names: Sequence[str], nyquist: float) -> ScenarioSegment:
     """One entry of ``segments``: duration, dropout, rolling-noise level and the modes sounding in it."""
     duration = fields.number("duration", low=0.0, low_open=True, high=3600.0)
     dropout = fields.get("dropout", False)
@@ -311,10 +320,10 @@ def _segment(fields: _Fields, names: Sequence[str], nyquist: float) -> Segment:
         level = fields.ramp("rolling_noise_rms", "linear", low=0.0, high=None)
     segment_modes = _segment_modes(fields, names, nyquist)
     fields.finish()
-    return Segment(duration, segment_modes, level, dropout)
+    return ScenarioSegment(duration, segment_modes, level, dropout)
 
 
-def _segments(top: _Fields, names: Sequence[str], nyquist: float) -> tuple[Segment, ...]:
+def _segments(top: _Fields, names: Sequence[str], nyquist: float) -> tuple[ScenarioSegment, ...]:
     """The ``segments`` list: non-empty, each segment validated against the scenario's mode ``names``."""
     raw_segments = top.get("segments")
     if not isinstance(raw_segments, list) or not raw_segments:

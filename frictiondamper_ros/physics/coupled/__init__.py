@@ -35,8 +35,15 @@ from frictiondamper_ros.physics.coupled.balance import (
     predicted_limit_cycles,
     suppression_condition,
     suppression_point,
+    with_normal_force,
 )
-from frictiondamper_ros.physics.coupled.model import CoupledSystem, SelfExcitation, Wheel, energy_input_per_cycle
+from frictiondamper_ros.physics.coupled.model import (
+    CoupledSystem,
+    SelfExcitation,
+    Wheel,
+    energy_input_per_cycle,
+    require_below_nyquist,
+)
 from frictiondamper_ros.physics.coupled.runs import (
     MovingBaseComparison,
     SimulatedLimitCycle,
@@ -78,9 +85,11 @@ __all__ = [
     "energy_surplus",
     "free_squeal_amplitude",
     "predicted_limit_cycles",
+    "require_below_nyquist",
     "settle",
     "simulate_limit_cycle",
     "suppression_condition",
     "suppression_point",
     "track_optimal_force",
+    "with_normal_force",
 ]
