@@ -5,6 +5,17 @@ The orbit-period (Poincaré) map is :func:`.events.propagate` over 2π·periods 
 iteration and gives the Floquet multipliers. Stuck orbits (|F_req| ≤ f_s throughout, Eq. 2) are recognised
 directly.
 
+Coexisting steady states are selected by the initial state of :func:`periodic_orbit`, as the physics does:
+
+- under ``arrest="dynamic"`` the stick-slip and continuous-sliding orbits of Appendix A for f_s1 ≤ f_s < 0.5370/γ
+  (r = 0);
+- for r > 0 a whole family of stuck orbits exists when f_s ≥ R = sqrt((1 − r²)² + (2ζr)²)
+  (:func:`stuck_force_amplitude`; R < 1 near r = 1 with little damping), next to any stick-slip orbit. The default
+  start (stuck at x = 0) stays stuck there.
+- with γ = 1 and such a family, a slipping start may creep toward its edge, one ever smaller slip per period in the
+  same direction (algebraic, not exponential, convergence); the limit, the stuck orbit on the edge (|C| = f_s − R),
+  is returned.
+
 References
 ----------
 I. López, J. M. Busturia, H. Nijmeijer, "Energy dissipation of a friction damper", J. Sound Vib. 278 (2004)
@@ -278,16 +289,7 @@ def periodic_orbit(
     the section ``tau0`` with period 1 — pass the ``tau_section``, ``x_section``, ``v_section`` of a nearby orbit.
     Only stable orbits are returned.
 
-    Coexisting steady states are selected by the initial state, as the physics does:
-
-    - under ``arrest="dynamic"`` the stick-slip and continuous-sliding orbits of Appendix A for
-      f_s1 ≤ f_s < 0.5370/γ (r = 0);
-    - for r > 0 a whole family of stuck orbits exists when f_s ≥ R = sqrt((1 − r²)² + (2ζr)²)
-      (:func:`stuck_force_amplitude`; R < 1 near r = 1 with little damping), next to any stick-slip orbit. The
-      default start (stuck at x = 0) stays stuck there.
-    - with γ = 1 and such a family, a slipping start may creep toward its edge, one ever smaller slip per period
-      in the same direction (algebraic, not exponential, convergence); the limit, the stuck orbit on the edge
-      (|C| = f_s − R), is returned.
+    Where steady states coexist the initial state selects one, as the physics does (module docstring).
 
     Parameters
     ----------
