@@ -224,7 +224,8 @@ _CATCH_BISECTIONS = 8
 def _settled(system: CoupledSystem, amplitude: float) -> float:
     from frictiondamper_ros.physics.coupled.runs import simulate_limit_cycle
 
-    return simulate_limit_cycle(system, amplitude, tolerance=1e-5).amplitude
+    # an irregular stick/slip orbit never settles to the tolerance: its mean over the last 200 of 4000 cycles
+    return simulate_limit_cycle(system, amplitude, tolerance=1e-5, max_cycles=4000).amplitude
 
 
 def _simulated_catch(system: CoupledSystem, predicted: float, residual: float) -> float:

@@ -26,10 +26,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from frictiondamper_ros.physics.evaluation import Evaluation, orbit_segments
 from frictiondamper_ros.physics.parameters import OperatingPoint
-from frictiondamper_ros.physics.regimes import PAPER_MAX_RATIO
-from frictiondamper_ros.physics.steady_state import evaluate
+from frictiondamper_ros.physics.steady_state import Evaluation, orbit_segments, solve_steady_state
 
 __all__ = ["FREQUENCY_TOLERANCE", "ClosedFormOutOfRangeError", "LoadedCycle", "loaded_cycle", "ring_first_harmonic"]
 
@@ -103,9 +101,9 @@ def ring_first_harmonic(evaluation: Evaluation) -> tuple[float, float]:
 def _harmonics_at(omega: float, friction_per_mass: float, gamma: float, ring_omega: float, zeta: float,
                   amplitude: float) -> tuple[OperatingPoint, Evaluation]:
     point = OperatingPoint(friction_per_mass / (omega * omega * amplitude), gamma, ring_omega / omega, zeta)
-    if point.r >= PAPER_MAX_RATIO:
+    if point.r >= 1.0:  # the paper's closed forms hold for r < 1 (Sec. 2.1)
         raise ClosedFormOutOfRangeError(f"the ring's natural frequency reaches the loaded wheel's (r = {point.r:.4g})")
-    return point, evaluate(point, stick_slip_threshold=False)
+    return point, solve_steady_state(point, stick_slip_threshold=False)
 
 
 def loaded_cycle(wheel_omega: float, mass_ratio: float, friction_per_mass: float, gamma: float, ring_omega: float,
