@@ -40,6 +40,16 @@ from frictiondamper_ros.physics.coupled.balance import (
     suppression_point,
     with_normal_force,
 )
+from frictiondamper_ros.physics.coupled.identification import (
+    Calibration,
+    Estimate,
+    FitQuality,
+    KnownParameters,
+    Plateau,
+    SquealEvent,
+    WindowSeries,
+    identify,
+)
 from frictiondamper_ros.physics.coupled.model import (
     CoupledSystem,
     SelfExcitation,
@@ -67,6 +77,14 @@ REFERENCE_EXCITATION = SelfExcitation(negative_damping_ratio=0.004, saturation_v
 REFERENCE_RING = Damper(2.0, 800.0, 0.0, 0.5, 0.35)
 
 __all__ = [
+    "Calibration",
+    "Estimate",
+    "FitQuality",
+    "KnownParameters",
+    "Plateau",
+    "SquealEvent",
+    "WindowSeries",
+    "identify",
     "REFERENCE_EXCITATION",
     "REFERENCE_RING",
     "REFERENCE_WHEEL",

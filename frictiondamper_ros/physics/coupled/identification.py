@@ -1,0 +1,483 @@
+"""Calibration: the ring's friction and each squeal's self-excitation, identified from the squeal itself (SI units).
+
+Input: the monitor's per-window series of one recording (:class:`WindowSeries`: time, the dominant tone's
+displacement amplitude with its CRLB σ, its frequency, the applied normal force) and what is configured
+(:class:`KnownParameters`: the wheel mode, the van der Pol saturation velocity, the ring's mass, natural frequency,
+damping ratio and friction ratio γ = μd/μs).
+
+An *event* is a run of windows with a tone well above the noise. In it:
+
+- **onset** — the windows before the amplitude first reaches half its first plateau. The ring is stuck, so the
+  system is linear but for the van der Pol saturation: with u = X², du/dt = 2u (α − β u),
+
+      α = (c_n − c_w − c) / (2 (M + m)),   β = ¾ c_n ω² / (2 (M + m) v_s²),   c_n = 2 ζ_n M ω_w,
+
+  whose solution u(t) = α u₀ e^{2αt} / (α + β u₀ (e^{2αt} − 1)) is fitted to ln X by weighted least squares in
+  (ζ_n, ln X₀): ζ_n of the event, its σ from the Gauss-Newton covariance. The stuck frequency
+  √((K + k)/(M + m)) checks the configured masses.
+- **plateaus** — at each applied force, the windows where ln X is steady. At a plateau the harmonic energy balance
+  (:func:`~.balance.energy_surplus`, the loaded frequency included) vanishes: solved for μs (γ held) with the
+  event's ζ_n, on the root whose limit cycle is stable. σ(μs) is propagated from σ(X_sat) and σ(ζ_n) by central
+  differences.
+
+Across events μs is the inverse-variance mean of the plateaus' values (the damper's property); their χ² is the
+goodness of fit together with the onset fits' normalised residuals. μd is not separately observable from one
+family of plateaus (X_sat fixes one combination of μs and μd): it is reported as γ μs, held at the configured ratio,
+and says so. Every number carries a status and a reason (:class:`Estimate`).
+
+References: Feeny & Liang, JSV 195 (1996) (decrement of Coulomb plus viscous damping); Meehan & Liu, JSV 413 (2018)
+(energy-balance squeal amplitude); López, Busturia & Nijmeijer, JSV 278 (2004) (the ring's dissipation).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+from scipy.optimize import brentq, least_squares
+
+from frictiondamper_ros.physics.coupled.balance import energy_surplus, free_squeal_amplitude
+from frictiondamper_ros.physics.coupled.model import CoupledSystem, SelfExcitation, Wheel
+from frictiondamper_ros.physics.coupled.reaction import ClosedFormOutOfRangeError
+from frictiondamper_ros.physics.dimensional import Damper
+
+__all__ = [
+    "IDENTIFIED",
+    "NOT_IDENTIFIABLE",
+    "Calibration",
+    "Estimate",
+    "FitQuality",
+    "KnownParameters",
+    "Plateau",
+    "SquealEvent",
+    "WindowSeries",
+    "identify",
+]
+
+IDENTIFIED, HELD, NOT_IDENTIFIABLE, POOR_FIT = "identified", "held", "not identifiable", "poor fit"
+#: A window counts as squeal when its amplitude exceeds this many CRLB σ.
+MIN_EVENT_SNR = 8.0
+#: Windows further apart than this many median hops split events.
+EVENT_GAP_HOPS = 3.0
+#: A force change larger than this fraction starts a new force segment.
+FORCE_CHANGE = 0.01
+#: A plateau: its last windows' ln X varies (max − min) by less than this.
+PLATEAU_SPREAD = 0.06
+MIN_PLATEAU_WINDOWS, MIN_ONSET_WINDOWS = 4, 4
+#: The onset must start at least this factor below the first plateau to show the growth.
+MIN_ONSET_RANGE = 4.0
+#: χ²/dof, onset residual RMS [-] and stuck-frequency mismatch [-] beyond which the fit is called poor.
+POOR_CHI2, POOR_RESIDUAL, POOR_FREQUENCY = 9.0, 0.1, 0.005
+#: Friction coefficients searched for a plateau's balance, relative to the configured μs.
+_MU_GRID = np.geomspace(0.02, 5.0, 25)
+
+
+@dataclass(frozen=True, eq=False)
+class WindowSeries:
+    """Per-window observations (arrays of one length), in time order.
+
+    Attributes: ``time`` [s], ``amplitude`` and ``amplitude_sigma`` [m] (displacement, CRLB 1-σ), ``frequency``
+    [Hz], ``normal_force`` [N]; ``window_duration`` [s] (overlapping windows share noise: σ of fitted means is
+    scaled by √(window / hop)); ``flags``: per window a problem the caller saw ("" for none: a clipped sensor, a
+    second mode beating), which keeps the window out of the fit and is reported.
+    """
+
+    time: np.ndarray
+    amplitude: np.ndarray
+    amplitude_sigma: np.ndarray
+    frequency: np.ndarray
+    normal_force: np.ndarray
+    window_duration: float
+    flags: tuple[str, ...] = ()
+
+    def __post_init__(self) -> None:
+        arrays = [np.asarray(getattr(self, n), dtype=float) for n in
+                  ("time", "amplitude", "amplitude_sigma", "frequency", "normal_force")]
+        if len({a.shape for a in arrays}) != 1 or arrays[0].ndim != 1:
+            raise ValueError("window series: time, amplitude, amplitude_sigma, frequency and normal_force must be "
+                             "1-D arrays of one length")
+        if arrays[0].size > 1 and np.any(np.diff(arrays[0]) <= 0.0):
+            raise ValueError("window series: time must increase")
+        for name, value in zip(("time", "amplitude", "amplitude_sigma", "frequency", "normal_force"), arrays,
+                               strict=True):
+            object.__setattr__(self, name, value)
+        flags = tuple(self.flags) or ("",) * arrays[0].size
+        if len(flags) != arrays[0].size:
+            raise ValueError("window series: one flag per window")
+        object.__setattr__(self, "flags", flags)
+        if not (math.isfinite(self.window_duration) and self.window_duration > 0.0):
+            raise ValueError(f"window_duration must be in (0, inf) s, got {self.window_duration!r}")
+
+
+@dataclass(frozen=True)
+class KnownParameters:
+    """What the calibration takes as configured: the wheel mode, v_s [m/s] and the ring (μs: the prior value)."""
+
+    wheel: Wheel
+    saturation_velocity: float
+    ring: Damper
+
+    def system(self, negative_damping_ratio: float, static_friction: float, normal_force: float) -> CoupledSystem:
+        ring = replace(self.ring, static_friction_coefficient=static_friction,
+                       dynamic_friction_coefficient=self.ring.gamma * static_friction)
+        return CoupledSystem(self.wheel, SelfExcitation(negative_damping_ratio, self.saturation_velocity), ring,
+                             normal_force)
+
+    @property
+    def stuck_frequency(self) -> float:
+        """√((K + k)/(M + m)) / 2π [Hz]: the wheel with the ring stuck to it."""
+        w, r = self.wheel, self.ring
+        stiffness = w.stiffness + r.mass * (2.0 * math.pi * r.natural_frequency) ** 2
+        return math.sqrt(stiffness / (w.modal_mass + r.mass)) / (2.0 * math.pi)
+
+
+@dataclass(frozen=True)
+class Estimate:
+    """A calibrated number: ``value`` ± ``sigma`` (1-σ), never without ``status`` and ``reason``."""
+
+    value: float
+    sigma: float
+    status: str
+    reason: str
+
+
+def _unknown(reason: str) -> Estimate:
+    return Estimate(math.nan, math.nan, NOT_IDENTIFIABLE, reason)
+
+
+@dataclass(frozen=True)
+class Plateau:
+    """A steady amplitude at one force: times [s], N [N], X_sat ± σ [m], frequency [Hz], and its μs."""
+
+    start: float
+    end: float
+    normal_force: float
+    amplitude: float
+    amplitude_sigma: float
+    frequency: float
+    static_friction: Estimate
+
+
+@dataclass(frozen=True)
+class SquealEvent:
+    """One squeal event: its onset (growth, stuck frequency, ζ_n) and its plateaus."""
+
+    start: float
+    end: float
+    onset_time: float
+    growth_rate: Estimate
+    stuck_frequency: float
+    negative_damping: Estimate
+    plateaus: tuple[Plateau, ...]
+    onset_residual: float
+    problems: tuple[str, ...] = ()
+
+    @property
+    def peak_amplitude(self) -> float:
+        return max((p.amplitude for p in self.plateaus), default=math.nan)
+
+
+@dataclass(frozen=True)
+class FitQuality:
+    """Goodness of fit: plateau χ²/dof of the common μs, onset RMS relative residual, stuck-frequency mismatch."""
+
+    chi2_per_dof: float
+    onset_residual: float
+    frequency_mismatch: float
+    status: str
+    reason: str
+
+
+@dataclass(frozen=True)
+class Calibration:
+    """The calibration of one recording (module docstring)."""
+
+    events: tuple[SquealEvent, ...]
+    static_friction: Estimate
+    dynamic_friction: Estimate
+    negative_damping: Estimate
+    fit: FitQuality
+    problems: tuple[str, ...] = field(default_factory=tuple)
+
+    @property
+    def identifiable(self) -> bool:
+        """At least one number was identified."""
+        estimates = [self.static_friction, self.negative_damping, *(e.negative_damping for e in self.events)]
+        return any(e.status in (IDENTIFIED, POOR_FIT) for e in estimates)
+
+
+# ----------------------------------------------------------------------------------------------------------------
+# Events
+
+
+def _events(series: WindowSeries) -> list[np.ndarray]:
+    """Index arrays of the runs of squeal windows (amplitude above MIN_EVENT_SNR σ), split at gaps."""
+    with np.errstate(invalid="ignore", divide="ignore"):
+        loud = (series.amplitude > MIN_EVENT_SNR * series.amplitude_sigma) & (series.amplitude_sigma > 0.0)
+    loud &= np.isfinite(series.amplitude) & np.isfinite(series.frequency) & (series.normal_force > 0.0)
+    index = np.flatnonzero(loud)
+    if index.size == 0:
+        return []
+    hop = float(np.median(np.diff(series.time))) if series.time.size > 1 else series.window_duration
+    breaks = np.flatnonzero(np.diff(series.time[index]) > EVENT_GAP_HOPS * hop) + 1
+    return [run for run in np.split(index, breaks) if run.size >= MIN_PLATEAU_WINDOWS]
+
+
+def _independence(series: WindowSeries) -> float:
+    """√(window / hop) ≥ 1: the σ of a mean over overlapping windows."""
+    hop = float(np.median(np.diff(series.time))) if series.time.size > 1 else series.window_duration
+    return math.sqrt(max(1.0, series.window_duration / hop))
+
+
+def _force_segments(series: WindowSeries, run: np.ndarray) -> list[np.ndarray]:
+    forces = series.normal_force[run]
+    breaks = np.flatnonzero(np.abs(np.diff(forces)) > FORCE_CHANGE * forces[:-1]) + 1
+    return np.split(run, breaks)
+
+
+def _plateau_windows(series: WindowSeries, segment: np.ndarray) -> np.ndarray | None:
+    """The longest tail of a force segment whose ln X spread is below PLATEAU_SPREAD (None if too short)."""
+    log_x = np.log(series.amplitude[segment])
+    start = segment.size - MIN_PLATEAU_WINDOWS
+    if start < 0 or np.ptp(log_x[start:]) > PLATEAU_SPREAD:
+        return None
+    while start > 0 and np.ptp(log_x[start - 1:]) <= PLATEAU_SPREAD:
+        start -= 1
+    return segment[start:]
+
+
+# ----------------------------------------------------------------------------------------------------------------
+# Onset: ζ_n
+
+
+def _onset_model(known: KnownParameters, zeta_n: float, log_x0: float, t: np.ndarray) -> np.ndarray:
+    """ln X(t) of the stuck wheel's van der Pol growth (module docstring), t from the first onset window."""
+    w, ring = known.wheel, known.ring
+    total = w.modal_mass + ring.mass
+    c_n = 2.0 * zeta_n * w.modal_mass * w.angular_frequency
+    c_ring = 2.0 * ring.damping_ratio * ring.mass * 2.0 * math.pi * ring.natural_frequency
+    alpha = (c_n - w.damping_coefficient - c_ring) / (2.0 * total)
+    omega = 2.0 * math.pi * known.stuck_frequency
+    beta = 0.75 * c_n * omega**2 / (2.0 * total * known.saturation_velocity**2)
+    u0 = math.exp(2.0 * log_x0)
+    grow = np.expm1(2.0 * alpha * t)
+    with np.errstate(over="ignore", invalid="ignore"):
+        u = u0 * (1.0 + grow) / (1.0 + beta * u0 * grow / alpha) if alpha != 0.0 else u0 / (1.0 + 2 * beta * u0 * t)
+    return 0.5 * np.log(np.maximum(u, 1e-300))
+
+
+def _fit_onset(series: WindowSeries, known: KnownParameters, onset: np.ndarray,
+               scale: float) -> tuple[Estimate, Estimate, float]:
+    """(ζ_n, growth rate α [1/s], RMS relative residual) from the onset windows."""
+    t = series.time[onset] - series.time[onset[0]]
+    log_x = np.log(series.amplitude[onset])
+    sigma = series.amplitude_sigma[onset] / series.amplitude[onset]
+    slope = np.polyfit(t, log_x, 1)[0]
+    w = known.wheel
+    guess = max(1e-6, (slope * 2.0 * (w.modal_mass + known.ring.mass)) / (2.0 * w.modal_mass * w.angular_frequency)
+                + w.damping_ratio)
+    fit = least_squares(lambda p: (_onset_model(known, p[0], p[1], t) - log_x) / sigma, [guess, log_x[0]],
+                        bounds=([0.0, -80.0], [0.99, 0.0]), x_scale=[guess, 1.0], method="trf")
+    dof = max(1, t.size - 2)
+    covariance = np.linalg.pinv(fit.jac.T @ fit.jac) * scale**2
+    zeta_sigma = math.sqrt(max(covariance[0, 0], 0.0))
+    residual = float(np.sqrt(np.mean((fit.fun * sigma) ** 2)))
+    zeta = float(fit.x[0])
+    total = w.modal_mass + known.ring.mass
+    per_zeta = w.modal_mass * w.angular_frequency / total  # dα/dζ_n
+    c_ring = 2.0 * known.ring.damping_ratio * known.ring.mass * 2.0 * math.pi * known.ring.natural_frequency
+    alpha = ((2.0 * zeta * w.modal_mass - 2.0 * w.damping_ratio * w.modal_mass) * w.angular_frequency - c_ring) \
+        / (2.0 * total)
+    chi2 = float(np.sum(fit.fun**2)) / dof
+    status = IDENTIFIED if chi2 <= POOR_CHI2 * scale**2 else POOR_FIT
+    reason = (f"onset over {t.size} windows, {t[-1]:.3g} s, growth x{math.exp(log_x[-1] - log_x[0]):.3g}"
+              + ("" if status == IDENTIFIED else f"; the growth is not the stuck wheel's (χ²/dof {chi2:.3g})"))
+    return (Estimate(zeta, zeta_sigma, status, reason), Estimate(alpha, per_zeta * zeta_sigma, status, reason),
+            residual)
+
+
+# ----------------------------------------------------------------------------------------------------------------
+# Plateaus: μs
+
+
+def _balance_roots(known: KnownParameters, zeta_n: float, amplitude: float, force: float) -> list[float]:
+    """μs values whose energy balance holds at X_sat with a stable limit cycle there."""
+    grid = _MU_GRID * known.ring.static_friction_coefficient
+
+    def surplus(mu: float, x: float = amplitude) -> float:
+        return energy_surplus(known.system(zeta_n, mu, force), x)
+
+    values = np.array([surplus(mu) for mu in grid])
+    roots = []
+    for k in np.flatnonzero(np.sign(values[:-1]) * np.sign(values[1:]) < 0):
+        mu = brentq(surplus, grid[k], grid[k + 1], rtol=1e-10)
+        if surplus(mu, amplitude * 1.001) < 0.0 < surplus(mu, amplitude * 0.999):
+            roots.append(mu)
+    return roots
+
+
+def _root_near(known: KnownParameters, zeta_n: float, amplitude: float, force: float, mu: float) -> list[float]:
+    """The balance's root within 5 % of ``mu`` (a perturbed plateau's), else the full search's roots."""
+    def surplus(value: float) -> float:
+        return energy_surplus(known.system(zeta_n, value, force), amplitude)
+
+    low, high = 0.95 * mu, 1.05 * mu
+    if surplus(low) * surplus(high) < 0.0:
+        return [brentq(surplus, low, high, rtol=1e-10)]
+    return _balance_roots(known, zeta_n, amplitude, force)
+
+
+def _plateau_friction(known: KnownParameters, zeta: Estimate, amplitude: float, sigma: float,
+                      force: float) -> Estimate:
+    """μs ± σ at one plateau (ζ_n ± σ of its event)."""
+    try:
+        roots = _balance_roots(known, zeta.value, amplitude, force)
+    except (ValueError, ClosedFormOutOfRangeError) as error:
+        return _unknown(f"no energy balance at this plateau: {error}")
+    if not roots:
+        free = free_squeal_amplitude(known.system(zeta.value, known.ring.static_friction_coefficient, force))
+        if math.isfinite(free) and abs(amplitude / free - 1.0) < 0.05:
+            return _unknown("the squeal saturated at the bare wheel's level: the ring never slipped (μs is only "
+                            "bounded below)")
+        return _unknown(f"no friction coefficient balances X = {amplitude:.3g} m at {force:.4g} N with ζ_n = "
+                        f"{zeta.value:.4g}: the model does not fit")
+    if len(roots) > 1:
+        return _unknown(f"two friction coefficients ({roots[0]:.3g}, {roots[1]:.3g}) balance this plateau")
+    mu = roots[0]
+    d_x, d_zeta = amplitude * 1e-3, max(zeta.value * 1e-3, 1e-7)
+    shifted = [_root_near(known, zeta.value, amplitude + d_x, force, mu),
+               _root_near(known, zeta.value, amplitude - d_x, force, mu),
+               _root_near(known, zeta.value + d_zeta, amplitude, force, mu),
+               _root_near(known, max(zeta.value - d_zeta, 0.0), amplitude, force, mu)]
+    if not all(len(roots) == 1 for roots in shifted):
+        return Estimate(mu, math.nan, NOT_IDENTIFIABLE, "the balance changes branch within 1e-3 of X_sat")
+    per_x = (shifted[0][0] - shifted[1][0]) / (2.0 * d_x)
+    per_zeta = (shifted[2][0] - shifted[3][0]) / (2.0 * d_zeta)
+    zeta_sigma = zeta.sigma if math.isfinite(zeta.sigma) else 0.0
+    return Estimate(mu, math.hypot(per_x * sigma, per_zeta * zeta_sigma), IDENTIFIED,
+                    f"energy balance at X = {amplitude:.4g} m, N = {force:.4g} N")
+
+
+# ----------------------------------------------------------------------------------------------------------------
+# The whole recording
+
+
+def _event(series: WindowSeries, known: KnownParameters, run: np.ndarray, previous: Estimate | None) -> SquealEvent:
+    """One event: onset fit, plateaus and their μs (ζ_n of the previous event where no onset is seen)."""
+    scale = _independence(series)
+    problems = sorted({series.flags[i] for i in run if series.flags[i]})
+    segments = _force_segments(series, run)
+    plateaus_idx = [(seg, _plateau_windows(series, seg)) for seg in segments]
+    first_level = next((float(np.median(series.amplitude[p])) for _, p in plateaus_idx if p is not None), math.nan)
+    level = first_level if math.isfinite(first_level) else float(series.amplitude[run].max())
+    onset = run[series.amplitude[run] < 0.5 * level]
+    onset = onset[onset < (run[np.argmax(series.amplitude[run] >= 0.5 * level)])] if onset.size else onset
+    zeta, growth, residual, onset_time = _unknown(""), _unknown(""), math.nan, float(series.time[run[0]])
+    stuck = float(np.median(series.frequency[onset])) if onset.size else math.nan
+    if onset.size < MIN_ONSET_WINDOWS or series.amplitude[onset[0]] * MIN_ONSET_RANGE > level:
+        reason = "no onset seen (the squeal was already saturated at its start): negative damping not identifiable"
+        zeta = growth = _unknown(reason)
+    elif np.ptp(series.normal_force[onset]) > FORCE_CHANGE * series.normal_force[onset].mean():
+        zeta = growth = _unknown("the force changed during the onset: negative damping not identifiable")
+    elif any(series.flags[i] for i in onset):
+        zeta = growth = _unknown(f"onset windows flagged ({problems[0]}): negative damping not identifiable")
+    else:
+        zeta, growth, residual = _fit_onset(series, known, onset, scale)
+    used = zeta if zeta.status in (IDENTIFIED, POOR_FIT) else previous
+    plateaus = [_plateau(series, known, used, p, scale) for _, p in plateaus_idx if p is not None]
+    if used is not zeta and used is not None:
+        plateaus = [replace(p, static_friction=replace(p.static_friction, reason=p.static_friction.reason
+                                                       + "; ζ_n assumed from the previous event")) for p in plateaus]
+    if not plateaus:
+        problems.append("the amplitude never saturated: no plateau to balance the ring's friction against")
+    return SquealEvent(float(series.time[run[0]]), float(series.time[run[-1]]), onset_time, growth, stuck, zeta,
+                      tuple(plateaus), residual, tuple(problems))
+
+
+def _plateau(series: WindowSeries, known: KnownParameters, zeta: Estimate | None, index: np.ndarray,
+             scale: float) -> Plateau:
+    x = series.amplitude[index]
+    weights = 1.0 / series.amplitude_sigma[index] ** 2
+    mean = float(np.sum(weights * x) / np.sum(weights))
+    crlb = 1.0 / math.sqrt(float(np.sum(weights)))
+    scatter = float(np.std(x, ddof=1)) / math.sqrt(index.size) if index.size > 1 else 0.0
+    sigma = max(crlb, scatter) * scale
+    force = float(np.median(series.normal_force[index]))
+    flagged = next((series.flags[i] for i in index if series.flags[i]), "")
+    if flagged:
+        mu = _unknown(f"plateau windows flagged ({flagged}): μs not identifiable")
+    elif zeta is None:
+        mu = _unknown("no onset seen in this or an earlier event: ζ_n unknown, so μs not identifiable")
+    else:
+        mu = _plateau_friction(known, zeta, mean, sigma, force)
+    return Plateau(float(series.time[index[0]]), float(series.time[index[-1]]), force, mean, sigma,
+                   float(np.median(series.frequency[index])), mu)
+
+
+def _common_friction(events: list[SquealEvent], known: KnownParameters) -> tuple[Estimate, float]:
+    """The inverse-variance mean μs over every identified plateau, and the χ²/dof of their agreement."""
+    values = [p.static_friction for e in events for p in e.plateaus if p.static_friction.status == IDENTIFIED
+              and math.isfinite(p.static_friction.sigma) and p.static_friction.sigma > 0.0]
+    if not values:
+        reasons = [p.static_friction.reason for e in events for p in e.plateaus] + [q for e in events
+                                                                                     for q in e.problems]
+        return _unknown(reasons[0] if reasons else "no plateau seen: μs not identifiable"), math.nan
+    mu = np.array([v.value for v in values])
+    weights = 1.0 / np.array([v.sigma for v in values]) ** 2
+    mean = float(np.sum(weights * mu) / np.sum(weights))
+    sigma = 1.0 / math.sqrt(float(np.sum(weights)))
+    chi2 = float(np.sum(weights * (mu - mean) ** 2)) / (mu.size - 1) if mu.size > 1 else math.nan
+    if mu.size > 1 and chi2 > POOR_CHI2:
+        return Estimate(mean, sigma * math.sqrt(chi2), POOR_FIT,
+                        f"{mu.size} plateaus disagree (χ²/dof {chi2:.3g}): the model or its configured wheel does "
+                        f"not fit"), chi2
+    where = "one plateau" if mu.size == 1 else f"{mu.size} plateaus"
+    return Estimate(mean, sigma, IDENTIFIED, f"energy balance at {where}"
+                    + (" (one force only: drift and the model are not checked)" if mu.size == 1 else "")), chi2
+
+
+def _fit_quality(events: list[SquealEvent], known: KnownParameters, chi2: float) -> FitQuality:
+    stuck = [e.stuck_frequency for e in events if math.isfinite(e.stuck_frequency)]
+    mismatch = float(np.median(stuck)) / known.stuck_frequency - 1.0 if stuck else math.nan
+    residuals = [e.onset_residual for e in events if math.isfinite(e.onset_residual)]
+    residual = float(max(residuals)) if residuals else math.nan
+    problems = []
+    if math.isfinite(mismatch) and abs(mismatch) > POOR_FREQUENCY:
+        problems.append(f"the onset's stuck frequency is {mismatch:+.2%} off the configured wheel + ring's "
+                        f"{known.stuck_frequency:.1f} Hz: check wheel.modal_mass, the wheel and ring frequencies")
+    if math.isfinite(residual) and residual > POOR_RESIDUAL:
+        problems.append(f"the onset deviates from the stuck wheel's growth by {residual:.1%} RMS")
+    if math.isfinite(chi2) and chi2 > POOR_CHI2:
+        problems.append(f"the plateaus disagree on μs (χ²/dof {chi2:.3g})")
+    status = POOR_FIT if problems else "good"
+    return FitQuality(chi2, residual, mismatch, status, "; ".join(problems) or "residuals within the noise")
+
+
+def identify(series: WindowSeries, known: KnownParameters) -> Calibration:
+    """Events, ζ_n per event, the ring's μs across events, μd held at the configured ratio (module docstring)."""
+    runs = _events(series)
+    if not runs:
+        reason = f"no squeal: no window with a tone {MIN_EVENT_SNR:g} σ above the noise"
+        return Calibration((), _unknown(reason), _unknown(reason), _unknown(reason),
+                           FitQuality(math.nan, math.nan, math.nan, NOT_IDENTIFIABLE, reason), (reason,))
+    events: list[SquealEvent] = []
+    previous: Estimate | None = None
+    for run in runs:
+        event = _event(series, known, run, previous)
+        events.append(event)
+        if event.negative_damping.status in (IDENTIFIED, POOR_FIT):
+            previous = event.negative_damping
+    mu_s, chi2 = _common_friction(events, known)
+    fit = _fit_quality(events, known, chi2)
+    if fit.status == POOR_FIT and mu_s.status == IDENTIFIED:
+        mu_s = replace(mu_s, status=POOR_FIT, reason=f"{mu_s.reason}; {fit.reason}")
+    gamma = known.ring.gamma
+    mu_d = Estimate(gamma * mu_s.value, gamma * mu_s.sigma, HELD if mu_s.status != NOT_IDENTIFIABLE else
+                    NOT_IDENTIFIABLE, f"held at the configured ratio μd/μs = {gamma:.3g} (one family of plateaus "
+                    f"fixes one combination of μs and μd)" if mu_s.status != NOT_IDENTIFIABLE else mu_s.reason)
+    last = events[-1].negative_damping
+    zeta = last if last.status != NOT_IDENTIFIABLE or previous is None else replace(
+        previous, reason=f"{previous.reason} (an earlier event's: the last one shows no onset)")
+    problems = tuple(dict.fromkeys(q for e in events for q in e.problems))
+    return Calibration(tuple(events), mu_s, mu_d, zeta, fit, problems)
