@@ -26,7 +26,7 @@ from frictiondamper_ros.monitor.layout import select_channel
 from frictiondamper_ros.monitor.topics import APPLIED_NORMAL_FORCE_TOPIC, VIBRATION_TOPIC
 from frictiondamper_ros.physics.coupled import Calibration, KnownParameters, WindowSeries, identify
 
-__all__ = ["CLIPPED", "BEATING", "RecordingCalibration", "calibrate_recordings", "calibration_series"]
+__all__ = ["BEATING", "CLIPPED", "RecordingCalibration", "calibrate_recordings", "calibration_series"]
 
 CLIPPED = "saturating sensor: samples clipped at the chunk's extreme value"
 BEATING = "two modes beating: a second tone within 10 dB of the first"

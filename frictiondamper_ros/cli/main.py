@@ -15,7 +15,7 @@ from frictiondamper_ros import __version__
 
 #: Subcommand modules, in the order ``--help`` lists them.
 SUBCOMMANDS: tuple[str, ...] = ("simulate", "record", "play", "analyse", "info", "demo", "evaluate", "optimum",
-                                "curves", "report", "squeal")
+                                "curves", "report", "squeal", "calibrate")
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -204,10 +204,12 @@ class SuppressionPoint:
     reason: str = ""
 
 
-def suppression_point(system: CoupledSystem, normal_force: float | None = None) -> SuppressionPoint:
-    """Residual amplitude from onset, catch limit and saturated squeal at one normal force [N]."""
+def suppression_point(system: CoupledSystem, normal_force: float | None = None, *,
+                      points: int = 241) -> SuppressionPoint:
+    """Residual amplitude from onset, catch limit and saturated squeal at one normal force [N] (``points``: the
+    amplitude grid of :func:`predicted_limit_cycles`)."""
     force = system.normal_force if normal_force is None else normal_force
-    cycles = predicted_limit_cycles(system, force)
+    cycles = predicted_limit_cycles(system, force, points)
     stable = [c.amplitude for c in cycles if c.stable]
     residual = stable[0] if stable else math.inf
     above = [c.amplitude for c in cycles if not c.stable and c.amplitude > residual]

@@ -37,7 +37,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 from scipy.optimize import brentq, least_squares
 
-from frictiondamper_ros.physics.coupled.balance import energy_surplus, free_squeal_amplitude
+from frictiondamper_ros.physics.coupled.balance import energy_surplus, free_squeal_amplitude, suppression_point
 from frictiondamper_ros.physics.coupled.model import CoupledSystem, SelfExcitation, Wheel
 from frictiondamper_ros.physics.coupled.reaction import ClosedFormOutOfRangeError
 from frictiondamper_ros.physics.dimensional import Damper
@@ -50,8 +50,10 @@ __all__ = [
     "FitQuality",
     "KnownParameters",
     "Plateau",
+    "Predictions",
     "SquealEvent",
     "WindowSeries",
+    "calibrated_predictions",
     "identify",
 ]
 
@@ -481,3 +483,69 @@ def identify(series: WindowSeries, known: KnownParameters) -> Calibration:
         previous, reason=f"{previous.reason} (an earlier event's: the last one shows no onset)")
     problems = tuple(dict.fromkeys(q for e in events for q in e.problems))
     return Calibration(tuple(events), mu_s, mu_d, zeta, fit, problems)
+
+
+@dataclass(frozen=True)
+class Predictions:
+    """What the calibrated model predicts (all None when μs or ζ_n is not identified; ``reason`` says why).
+
+    Attributes
+    ----------
+    normal_force : float
+        The force asked about [N] (the configured one).
+    residual_amplitude : float or None
+        Where a squeal from onset settles at it [m].
+    closed_form_holds : bool
+        Whether that is within 1 % of the coupled simulator (:class:`~.balance.PredictedLimitCycle`).
+    largest_squeal : float
+        The largest amplitude seen [m].
+    catching_force : float or None
+        The smallest force that brings a squeal of that amplitude down to its residual [N] (within 1 %).
+    reason : str
+    """
+
+    normal_force: float
+    residual_amplitude: float | None
+    closed_form_holds: bool
+    largest_squeal: float
+    catching_force: float | None
+    reason: str
+
+
+#: Forces [N] searched for the catching force, and the amplitude grid of each balance there (coarse: 1 % roots).
+_CATCH_SEARCH, _PREDICTION_POINTS = (1e-2, 1e5), 81
+
+
+def _catches(system: CoupledSystem, force: float, amplitude: float) -> bool:
+    return suppression_point(system, force, points=_PREDICTION_POINTS).catch_amplitude >= amplitude
+
+
+def _catching_force(system: CoupledSystem, amplitude: float) -> float | None:
+    """Smallest N whose catch amplitude reaches ``amplitude`` [m], by bisection in log N to 1 %."""
+    low, high = _CATCH_SEARCH
+    if not _catches(system, high, amplitude):
+        return None
+    if _catches(system, low, amplitude):
+        return low
+    while high / low > 1.01:
+        middle = math.sqrt(low * high)
+        low, high = (low, middle) if _catches(system, middle, amplitude) else (middle, high)
+    return high
+
+
+def calibrated_predictions(calibration: Calibration, known: KnownParameters, normal_force: float,
+            largest_squeal: float) -> Predictions:
+    """The residual amplitude at ``normal_force`` [N] and the force catching ``largest_squeal`` [m], from the
+    calibrated μs (μd at its ratio) and the last identified ζ_n."""
+    mu, zeta = calibration.static_friction, calibration.negative_damping
+    usable = (IDENTIFIED, POOR_FIT)
+    if mu.status not in usable or zeta.status not in usable:
+        missing = mu if mu.status not in usable else zeta
+        return Predictions(normal_force, None, False, largest_squeal, None, f"no prediction: {missing.reason}")
+    system = known.system(zeta.value, mu.value, normal_force)
+    point = suppression_point(system, normal_force)
+    residual = point.cycles[0] if point.cycles else None
+    catching = _catching_force(system, largest_squeal) if math.isfinite(largest_squeal) else None
+    return Predictions(normal_force, point.residual_amplitude if math.isfinite(point.residual_amplitude) else None,
+                       bool(residual and residual.closed_form_holds), largest_squeal, catching,
+                       "calibrated energy balance" + ("" if mu.status == IDENTIFIED else f" ({mu.reason})"))
