@@ -1,0 +1,148 @@
+"""Calibration's identification against the coupled simulator: ζ_n from the onset, μs from the plateaus, σ against
+the spread over noise seeds, and a status (never a bare number) for each kind of bad input."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+from frictiondamper_ros.physics.coupled import (
+    CoupledSimulator,
+    KnownParameters,
+    SelfExcitation,
+    Wheel,
+    WindowSeries,
+    identify,
+)
+from frictiondamper_ros.physics.coupled.identification import NOT_IDENTIFIABLE, POOR_FIT
+from frictiondamper_ros.physics.dimensional import Damper
+
+WHEEL = Wheel(20.0, 3200.0, 0.001)
+V_S = 0.05
+HOP = 0.04  # [s] the monitor's default hop (2048 samples at 51.2 kHz)
+#: CRLB σ of the displacement amplitude of a 4096-sample window in 3 m/s² RMS noise at ≈ 3.1 kHz [m]
+SIGMA = math.sqrt(2.0 / 4096) * 3.0 / (2 * math.pi * 3060.0) ** 2
+
+
+def truth_windows(mu_s: float, gamma: float, zeta_n: float, schedule, duration: float,
+                  initial_amplitude: float = 1e-10):
+    """Noise-free per-window (time, mean cycle amplitude, frequency, force) of the coupled simulator, the force
+    switched per ``schedule`` [(t, N), ...]; the ring is the configuration's 2 kg, 800 Hz, ζ = 0 ring."""
+    ring = Damper(2.0, 800.0, 0.0, mu_s, gamma * mu_s)
+    from frictiondamper_ros.physics.coupled import CoupledSystem
+
+    system = CoupledSystem(WHEEL, SelfExcitation(zeta_n, V_S), ring, schedule[0][1])
+    sim = CoupledSimulator(system, steps_per_cycle=16, wheel_velocity=WHEEL.angular_frequency * initial_amplitude)
+    rows, pending = [], list(schedule[1:])
+    while sim.time < duration - 1e-9:
+        if pending and sim.time >= pending[0][0] - 1e-9:
+            sim.normal_force = pending.pop(0)[1]
+        start = sim.time
+        sim.advance(HOP, 51200.0)
+        cycles = [c for c in sim.cycles if c.end_time > start]
+        rows.append((sim.time - 0.5 * HOP, np.mean([c.amplitude for c in cycles]),
+                     1.0 / np.mean([c.period for c in cycles]), sim.normal_force))
+    return np.array(rows).T
+
+
+def noisy(truth, seed: int, sigma: float = SIGMA, **changes) -> WindowSeries:
+    t, x, f, n = truth
+    rng = np.random.default_rng(seed)
+    series = WindowSeries(t, np.abs(x + sigma * rng.standard_normal(x.size)), np.full(x.size, sigma),
+                          f + 0.05 * rng.standard_normal(x.size), n, HOP)
+    return dataclasses.replace(series, **changes) if changes else series
+
+
+def known(modal_mass: float = 20.0, gamma: float = 0.7) -> KnownParameters:
+    return KnownParameters(Wheel(modal_mass, 3200.0, 0.001), V_S, Damper(2.0, 800.0, 0.0, 0.5, 0.5 * gamma))
+
+
+@pytest.fixture(scope="module")
+def two_forces():
+    """γ = 1 (a periodic stick-slip residual, no break-away jump): onset at 100 N, then 60 N from 2 s."""
+    return truth_windows(0.3, 1.0, 0.0014, [(0.0, 100.0), (2.0, 60.0)], 3.5)
+
+
+def test_two_forces_identify_the_rings_friction_and_the_negative_damping(two_forces):
+    """The truth (μs 0.3, ζ_n 0.0014) within 3 σ of each estimate; both forces' plateaus agree."""
+    result = identify(noisy(two_forces, 1), known(gamma=1.0))
+    (event,) = result.events
+    assert len(event.plateaus) == 2
+    assert abs(result.static_friction.value - 0.3) <= max(3 * result.static_friction.sigma, 0.01 * 0.3)
+    assert abs(event.negative_damping.value - 0.0014) <= 3 * event.negative_damping.sigma
+    assert result.static_friction.status == "identified" and result.dynamic_friction.status == "held"
+    assert result.fit.status == "good", result.fit.reason
+
+
+@pytest.mark.slow
+def test_reported_sigma_agrees_with_the_spread_over_noise_seeds(two_forces):
+    """σ of ζ_n and μs against their standard deviation over 60 noise seeds: ratio within 0.8–1.25 (the sample
+    standard deviation of 60 draws is itself uncertain by 1/√120 ≈ 9 %, so 0.8–1.25 is ±2.5 of that)."""
+    results = [identify(noisy(two_forces, seed), known(gamma=1.0)) for seed in range(60)]
+    for pick in (lambda r: r.static_friction, lambda r: r.events[0].negative_damping):
+        values = np.array([pick(r).value for r in results])
+        sigmas = np.array([pick(r).sigma for r in results])
+        assert 0.8 <= np.median(sigmas) / np.std(values, ddof=1) <= 1.25
+
+
+def test_no_squeal_is_said_and_gives_no_number():
+    t = np.arange(0.0, 2.0, HOP)
+    series = WindowSeries(t, np.full(t.size, 2 * SIGMA), np.full(t.size, SIGMA), np.full(t.size, 3200.0),
+                          np.full(t.size, 100.0), HOP)
+    result = identify(series, known())
+    assert not result.identifiable and result.static_friction.status == NOT_IDENTIFIABLE
+    assert math.isnan(result.static_friction.value) and "no squeal" in result.static_friction.reason
+
+
+def test_a_squeal_saturated_from_the_start_has_no_onset(two_forces):
+    t, x, f, n = two_forces
+    start = np.argmax(x > 0.9 * x.max())
+    series = noisy((t[start:], x[start:], f[start:], n[start:]), 2)
+    result = identify(series, known(gamma=1.0))
+    zeta = result.events[0].negative_damping
+    assert zeta.status == NOT_IDENTIFIABLE and "no onset" in zeta.reason and math.isnan(zeta.value)
+    assert result.static_friction.status == NOT_IDENTIFIABLE  # no ζ_n from this or an earlier event
+
+
+def test_a_force_changing_during_the_onset_is_refused():
+    truth = truth_windows(0.3, 1.0, 0.0014, [(0.0, 100.0), (0.5, 90.0), (0.6, 100.0)], 1.6)
+    zeta = identify(noisy(truth, 3), known(gamma=1.0)).events[0].negative_damping
+    assert zeta.status == NOT_IDENTIFIABLE and "force changed during the onset" in zeta.reason
+
+
+def test_an_amplitude_that_never_saturates_leaves_the_friction_unidentified():
+    """A strong squeal at a force too weak to hold it, cut before the bare wheel's saturation."""
+    truth = truth_windows(0.3, 1.0, 0.0014, [(0.0, 100.0)], 0.9)
+    result = identify(noisy(truth, 4), known(gamma=1.0))
+    assert result.static_friction.status == NOT_IDENTIFIABLE
+    assert any("never saturated" in p for p in result.problems)
+
+
+@pytest.mark.parametrize("flag", ["saturating sensor: samples clipped", "two modes beating"])
+def test_flagged_windows_keep_their_plateau_out_of_the_fit(two_forces, flag):
+    """A clipped accelerometer or two beating modes (as the offline reader flags them) on every window after the
+    onset: no μs, and the reason names the flag."""
+    series = noisy(two_forces, 5)
+    flags = tuple(flag if t > 0.8 else "" for t in series.time)
+    result = identify(dataclasses.replace(series, flags=flags), known(gamma=1.0))
+    assert result.static_friction.status == NOT_IDENTIFIABLE and flag in result.static_friction.reason
+
+
+def test_a_wrong_wheel_mass_is_a_poor_fit(two_forces):
+    """Configured M = 10 kg against the rig's 20 kg: the onset's stuck frequency is 2 % off the model's, and the
+    two forces' plateaus disagree; the status says poor fit, not identified."""
+    result = identify(noisy(two_forces, 6), known(modal_mass=10.0, gamma=1.0))
+    assert result.fit.status == POOR_FIT and "wheel.modal_mass" in result.fit.reason
+    assert result.static_friction.status in (POOR_FIT, NOT_IDENTIFIABLE)
+
+
+def test_window_series_validation():
+    with pytest.raises(ValueError, match="one length"):
+        WindowSeries(np.zeros(3), np.zeros(2), np.zeros(3), np.zeros(3), np.zeros(3), HOP)
+    with pytest.raises(ValueError, match="time must increase"):
+        WindowSeries(np.zeros(3), np.zeros(3), np.zeros(3), np.zeros(3), np.zeros(3), HOP)
+    with pytest.raises(ValueError, match="window_duration"):
+        WindowSeries(np.arange(3.0), np.zeros(3), np.zeros(3), np.zeros(3), np.zeros(3), 0.0)
