@@ -20,7 +20,7 @@ from frictiondamper_ros.bag.writer import BagWriter
 from frictiondamper_ros.scenario.rig import RigConfig, WheelRig
 from frictiondamper_ros.scenario.simulator import FLOAT32_MULTI_ARRAY, FLOAT64
 
-__all__ = ["RIG_TRUTH_PREFIX", "RigRecording", "record_rig_run", "rig_truth"]
+__all__ = ["RIG_TRUTH_PREFIX", "RigRecording", "record_rig_run", "record_scenario", "rig_truth"]
 
 #: custom_data key prefix of the rig's parameters in a recording's metadata.
 RIG_TRUTH_PREFIX = "frictiondamper.truth."
@@ -81,3 +81,20 @@ def rig_truth(custom_data: Mapping[str, str]) -> dict[str, Any]:
 
     return {key[len(RIG_TRUTH_PREFIX):]: ast.literal_eval(value) for key, value in custom_data.items()
             if key.startswith(RIG_TRUTH_PREFIX)}
+
+
+def record_scenario(scenario: str | Path, output: str | Path, *, overwrite: bool = False) -> RigRecording:
+    """:func:`record_rig_run` of a scenario file: ``duration`` [s], ``schedule`` [[t s, N], ...] and ``rig``
+    (nested wheel_rig parameters), as in ``bags/calibration/scenario.yaml``. ValueError names what is wrong."""
+    import yaml
+
+    from frictiondamper_ros.monitor.config import flatten_parameters
+
+    try:
+        document = yaml.safe_load(Path(scenario).read_text())
+    except (OSError, yaml.YAMLError) as error:
+        raise ValueError(f"{scenario}: cannot read: {error}") from None
+    if not isinstance(document, Mapping) or not isinstance(document.get("rig", {}), Mapping):
+        raise ValueError(f"{scenario}: expected a mapping with duration, schedule and rig")
+    return record_rig_run(flatten_parameters(document.get("rig", {})), document.get("schedule") or [],
+                          document.get("duration"), output, overwrite=overwrite)

@@ -1,0 +1,86 @@
+"""``frictiondamper calibrate`` on the bundled rig run (truth in its metadata) and on bad input."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from frictiondamper_ros.bag.reader import BagReader
+from frictiondamper_ros.cli.main import main
+from frictiondamper_ros.scenario.rig_recording import rig_truth
+
+BAGS = Path(__file__).resolve().parents[1] / "bags"
+RUN = BAGS / "calibration"
+
+
+@pytest.fixture(scope="module")
+def truth():
+    with BagReader(RUN) as reader:
+        return rig_truth(reader.custom_data)
+
+
+@pytest.fixture(scope="module")
+def calibrated(tmp_path_factory):
+    import contextlib
+    import io
+
+    output = tmp_path_factory.mktemp("calibrate") / "calibrated.yaml"
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out):
+        status = main(["calibrate", str(RUN), "--config", str(RUN / "monitor.yaml"), "--json", "-o", str(output)])
+    return status, json.loads(out.getvalue()), output
+
+
+def test_the_rig_run_is_calibrated_to_its_truth(calibrated, truth):
+    """μs within 5 % and ζ_n within 10 % of the rig's (issue 23's targets), each error within 3 σ or 1 %."""
+    status, result, _ = calibrated
+    assert status == 0 and result["force_source"] == "/damper/applied_normal_force"
+    for name, true in (("damper.static_friction_coefficient", truth["ring.static_friction_coefficient"]),
+                       ("excitation.negative_damping_ratio", truth["excitation.negative_damping_ratio"])):
+        entry = result["parameters"][name]
+        assert entry["status"] == "identified", entry["reason"]
+        error = abs(entry["value"] - true)
+        assert error <= max(3 * entry["sigma"], 0.01 * true), (name, entry, true)
+    mu_d = result["parameters"]["damper.dynamic_friction_coefficient"]
+    assert mu_d["status"] == "held" and "configured ratio" in mu_d["reason"]
+    assert result["parameters"]["damper.static_friction_coefficient"]["configured"] == 0.5
+    (event,) = result["events"]
+    assert [p["applied_force"] for p in event["plateaus"]] == pytest.approx([100.0, 60.0], rel=1e-3)
+    assert result["fit"]["status"] == "good"
+    assert result["predictions"]["residual_amplitude"] == pytest.approx(event["plateaus"][0]["amplitude"], rel=0.05)
+
+
+def test_the_parameter_file_loads_into_the_monitor(calibrated):
+    from frictiondamper_ros.monitor import MonitorConfig, load_parameter_file
+    from frictiondamper_ros.monitor.calibration import split_model_parameters
+
+    _, result, output = calibrated
+    values = load_parameter_file(output)
+    assert values["damper.static_friction_coefficient"] == result["parameters"][
+        "damper.static_friction_coefficient"]["value"]
+    monitor, _ = split_model_parameters(values)
+    config = MonitorConfig.from_parameters(monitor)
+    assert config.damper.static_friction_coefficient == pytest.approx(0.3, rel=0.05)
+
+
+def test_an_existing_output_is_bad_input(calibrated, capsys):
+    _, _, output = calibrated
+    assert main(["calibrate", str(RUN), "-o", str(output)]) == 2
+    assert "exists" in capsys.readouterr().err
+
+
+def test_no_squeal_exits_1_and_says_so(capsys):
+    assert main(["calibrate", str(BAGS / "rolling_no_squeal"), "--json"]) == 1
+    result = json.loads(capsys.readouterr().out)
+    entry = result["parameters"]["damper.static_friction_coefficient"]
+    assert entry["value"] is None and entry["status"] == "not identifiable" and "no squeal" in entry["reason"]
+
+
+@pytest.mark.parametrize("args", [["/nonexistent/bag"], [str(RUN), "--config", "/nonexistent.yaml"]],
+                         ids=["missing-bag", "missing-config"])
+def test_bad_input_exits_2_with_one_line(args, capsys):
+    assert main(["calibrate", *args]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("frictiondamper calibrate: ") and err.count("\n") == 1
