@@ -40,6 +40,7 @@ __all__ = [
     "SuppressionCondition",
     "SuppressionPoint",
     "checked_suppression_point",
+    "closed_form_verdict",
     "energy_surplus",
     "free_squeal_amplitude",
     "predicted_limit_cycles",
@@ -110,8 +111,11 @@ def energy_surplus(system: CoupledSystem, amplitude: float, normal_force: float 
     return _surplus(system, amplitude, _loaded(system, amplitude, force))
 
 
-def _closed_form_verdict(system: CoupledSystem, amplitude: float, force: float, regime: str) -> str:
-    """"" when the root is within 1 % of the simulator, else the reason it is not (module docstring)."""
+def closed_form_verdict(system: CoupledSystem, amplitude: float, force: float, regime: str | None = None) -> str:
+    """"" when a limit cycle at ``amplitude`` [m] under ``force`` [N] is within 1 % of the simulator, else the
+    reason it is not (module docstring); ``regime``: the ring's there (computed when not given)."""
+    if regime is None:
+        regime = _loaded(system, amplitude, force).regime
     below, above = (energy_surplus(system, amplitude * (1.0 + k * _JUMP_PROBE), force) for k in (-1.0, 1.0))
     if abs(below - above) > JUMP_FRACTION * energy_input_per_cycle(system.wheel, system.excitation, amplitude):
         return "on the jump of the ring's dissipation at break-away (γ < 1): an irregular stick/slip alternation"
@@ -165,7 +169,7 @@ def predicted_limit_cycles(system: CoupledSystem, normal_force: float | None = N
         x = brentq(lambda a: energy_surplus(system, a, force), grid[k], grid[k + 1], xtol=1e-30, rtol=1e-12)
         cycle = _loaded(system, x, force)
         omega = cycle.angular_frequency
-        reason = _closed_form_verdict(system, x, force, cycle.regime)
+        reason = closed_form_verdict(system, x, force, cycle.regime)
         cycles.append(PredictedLimitCycle(x, bool(surplus[k] > 0.0), cycle.regime, cycle.f_s,
                                           math.pi * cycle.quadrature * system.damper.mass * omega**2 * x * x,
                                           omega / (2.0 * math.pi), not reason, reason))

@@ -37,7 +37,12 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 from scipy.optimize import brentq, least_squares
 
-from frictiondamper_ros.physics.coupled.balance import energy_surplus, free_squeal_amplitude, suppression_point
+from frictiondamper_ros.physics.coupled.balance import (
+    closed_form_verdict,
+    energy_surplus,
+    free_squeal_amplitude,
+    suppression_point,
+)
 from frictiondamper_ros.physics.coupled.model import CoupledSystem, SelfExcitation, Wheel
 from frictiondamper_ros.physics.coupled.reaction import ClosedFormOutOfRangeError
 from frictiondamper_ros.physics.dimensional import Damper
@@ -71,6 +76,9 @@ MIN_PLATEAU_WINDOWS, MIN_ONSET_WINDOWS = 4, 4
 MIN_ONSET_RANGE = 4.0
 #: χ²/dof, onset residual RMS [-] and stuck-frequency mismatch [-] beyond which the fit is called poor.
 POOR_CHI2, POOR_RESIDUAL, POOR_FREQUENCY = 9.0, 0.1, 0.005
+#: Relative model error of a plateau's μs where the harmonic balance is not within 1 % of the simulator there
+#: (an irregular stick/slip alternation at break-away, a light wheel): measured up to 1 % in bench_calibration.py.
+MODEL_ERROR = 0.01
 #: Friction coefficients searched for a plateau's balance, relative to the configured μs.
 _MU_GRID = np.geomspace(0.02, 5.0, 25)
 
@@ -357,8 +365,13 @@ def _plateau_friction(known: KnownParameters, zeta: Estimate, amplitude: float, 
     per_x = (shifted[0][0] - shifted[1][0]) / (2.0 * d_x)
     per_zeta = (shifted[2][0] - shifted[3][0]) / (2.0 * d_zeta)
     zeta_sigma = zeta.sigma if math.isfinite(zeta.sigma) else 0.0
-    return Estimate(mu, math.hypot(per_x * sigma, per_zeta * zeta_sigma), IDENTIFIED,
-                    f"energy balance at X = {amplitude:.4g} m, N = {force:.4g} N")
+    noise = math.hypot(per_x * sigma, per_zeta * zeta_sigma)
+    reason = f"energy balance at X = {amplitude:.4g} m, N = {force:.4g} N"
+    verdict = closed_form_verdict(known.system(zeta.value, mu, force), amplitude, force)
+    if verdict:  # the balance's own error, up to 1 % of X_sat there (balance module): into σ, in quadrature
+        return Estimate(mu, math.hypot(noise, MODEL_ERROR * mu), IDENTIFIED,
+                        f"{reason} (σ includes the balance's {MODEL_ERROR:.0%}: {verdict})")
+    return Estimate(mu, noise, IDENTIFIED, reason)
 
 
 # ----------------------------------------------------------------------------------------------------------------
@@ -434,6 +447,8 @@ def _common_friction(events: list[SquealEvent], known: KnownParameters) -> tuple
         return Estimate(mean, sigma * math.sqrt(chi2), POOR_FIT,
                         f"{mu.size} plateaus disagree (χ²/dof {chi2:.3g}): the model or its configured wheel does "
                         f"not fit"), chi2
+    if any("σ includes the balance's" in v.reason for v in values):
+        sigma = max(sigma, MODEL_ERROR * mean)  # the balance's error is common to the plateaus: it does not average
     where = "one plateau" if mu.size == 1 else f"{mu.size} plateaus"
     return Estimate(mean, sigma, IDENTIFIED, f"energy balance at {where}"
                     + (" (one force only: drift and the model are not checked)" if mu.size == 1 else "")), chi2
