@@ -15,8 +15,8 @@ Harmonic balance of the wheel (u = X sin ωt, M ü + c_w u̇ + K u = F_vdp − F
     sin:  M ω² = K + m ω² b̂(f_s, r)        →  ω² = ω_w² / (1 − (m/M) b̂),   f_s = μs N / (m ω² X), r = ω_n / ω
     cos:  S(X) = π ω X² [c_n (1 − ¾ (ωX/v_s)²) − c_w − m ω â]  = 0 at a limit cycle,
 
-solved for ω by a fixed-point iteration (contraction factor ~ m/M). This is the energy balance with the stuck ring's
-mass and stiffness loading that the bare-wheel frequency misses (an 8-10 % low residual amplitude at M/m = 10). It
+solved for ω by a secant iteration on the fixed point (3-4 orbit evaluations). This is the energy balance with the
+stuck ring's mass and stiffness loading that the bare-wheel frequency misses (an 8-10 % low residual amplitude at M/m = 10). It
 neglects the wheel's higher harmonics, of relative size ~ (m/M) × the contact force's harmonics / (n² − 1); the
 tests measure what that leaves against :class:`~.simulation.CoupledSimulator`.
 """
@@ -31,8 +31,8 @@ from frictiondamper_ros.physics.steady_state import Evaluation, orbit_segments, 
 
 __all__ = ["FREQUENCY_TOLERANCE", "ClosedFormOutOfRangeError", "LoadedCycle", "loaded_cycle", "ring_first_harmonic"]
 
-#: The loaded frequency's fixed-point iteration stops when ω changes by less than this fraction.
-FREQUENCY_TOLERANCE = 1e-12
+#: The loaded frequency's iteration stops when ω changes by less than this fraction.
+FREQUENCY_TOLERANCE = 1e-11
 _MAX_ITERATIONS = 200
 
 
@@ -110,17 +110,23 @@ def loaded_cycle(wheel_omega: float, mass_ratio: float, friction_per_mass: float
                  zeta: float, amplitude: float) -> LoadedCycle:
     """The harmonic-balance frequency and ring reaction of a wheel cycle of amplitude X [m].
 
-    Parameters: ω_w [rad/s], M/m [-], μs N / m [m/s²], γ, ω_n [rad/s], ζ [-] of the ring, X [m].
+    Parameters: ω_w [rad/s], M/m [-], μs N / m [m/s²], γ, ω_n [rad/s], ζ [-] of the ring, X [m]. The iteration
+    always starts from ω_w: near the ring's break-away the fixed point need not be unique, and a start that depended
+    on earlier calls would make the balance depend on them too.
     """
-    omega = wheel_omega
+    omega, previous = wheel_omega, None  # (ω, h(ω)) of the last step: secant on h(ω) = ω_w/√(1 − b̂/μ) − ω
     for _ in range(_MAX_ITERATIONS):
         point, evaluation = _harmonics_at(omega, friction_per_mass, gamma, ring_omega, zeta, amplitude)
         in_phase, quadrature = ring_first_harmonic(evaluation)
         loading = 1.0 - in_phase / mass_ratio
         if loading <= 0.0:
             raise ClosedFormOutOfRangeError("the ring's reaction leaves no positive wheel stiffness")
-        updated = wheel_omega / math.sqrt(loading)
-        if abs(updated - omega) <= FREQUENCY_TOLERANCE * omega:
+        step = wheel_omega / math.sqrt(loading) - omega
+        if abs(step) <= FREQUENCY_TOLERANCE * omega:
             return LoadedCycle(omega, point.f_s, point.r, evaluation.regime, in_phase, quadrature)
-        omega = updated
+        slope = -1.0 if previous is None or step == previous[1] else (step - previous[1]) / (omega - previous[0])
+        previous = (omega, step)
+        # secant where it moves towards the fixed point, else the plain iteration (slope −1)
+        factor = -1.0 / slope if slope < -0.05 else 1.0
+        omega = max(0.5 * omega, omega + factor * step)
     raise ClosedFormOutOfRangeError("the loaded wheel frequency did not converge")
