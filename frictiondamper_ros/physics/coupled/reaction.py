@@ -17,8 +17,8 @@ Harmonic balance of the wheel (u = X sin ωt, M ü + c_w u̇ + K u = F_vdp − F
 
 solved for ω by a secant iteration on the fixed point (3-4 orbit evaluations). This is the energy balance with the
 stuck ring's mass and stiffness loading that the bare-wheel frequency misses (an 8-10 % low residual amplitude at
-M/m = 10). It neglects the wheel's higher harmonics, of relative size ~ (m/M) × the contact force's harmonics / (n² − 1); the
-tests measure what that leaves against :class:`~.simulation.CoupledSimulator`.
+M/m = 10). It neglects the wheel's higher harmonics, of relative size ~ (m/M) × the contact force's harmonics /
+(n² − 1); the tests measure what that leaves against :class:`~.simulation.CoupledSimulator`.
 """
 
 from __future__ import annotations
