@@ -41,6 +41,11 @@ from frictiondamper_ros.physics.coupled.balance import (
     with_normal_force,
 )
 from frictiondamper_ros.physics.coupled.identification import (
+    HELD,
+    IDENTIFIED,
+    MIN_EVENT_SNR,
+    NOT_IDENTIFIABLE,
+    POOR_FIT,
     Calibration,
     Estimate,
     FitQuality,
@@ -79,6 +84,11 @@ REFERENCE_EXCITATION = SelfExcitation(negative_damping_ratio=0.004, saturation_v
 REFERENCE_RING = Damper(2.0, 800.0, 0.0, 0.5, 0.35)
 
 __all__ = [
+    "HELD",
+    "IDENTIFIED",
+    "MIN_EVENT_SNR",
+    "NOT_IDENTIFIABLE",
+    "POOR_FIT",
     "REFERENCE_EXCITATION",
     "REFERENCE_RING",
     "REFERENCE_WHEEL",

@@ -48,8 +48,11 @@ from frictiondamper_ros.physics.coupled.reaction import ClosedFormOutOfRangeErro
 from frictiondamper_ros.physics.dimensional import Damper
 
 __all__ = [
+    "HELD",
     "IDENTIFIED",
+    "MIN_EVENT_SNR",
     "NOT_IDENTIFIABLE",
+    "POOR_FIT",
     "Calibration",
     "Estimate",
     "FitQuality",
@@ -471,15 +474,17 @@ def _fit_quality(events: list[SquealEvent], known: KnownParameters, chi2: float)
     return FitQuality(chi2, residual, mismatch, status, "; ".join(problems) or "residuals within the noise")
 
 
-def identify(series: WindowSeries, known: KnownParameters) -> Calibration:
-    """Events, ζ_n per event, the ring's μs across events, μd held at the configured ratio (module docstring)."""
+def identify(series: WindowSeries, known: KnownParameters, previous: Estimate | None = None) -> Calibration:
+    """Events, ζ_n per event, the ring's μs across events, μd held at the configured ratio (module docstring).
+
+    ``previous``: an earlier recording's ζ_n, used for a first event that shows no onset (said in its reason).
+    """
     runs = _events(series)
     if not runs:
         reason = f"no squeal: no window with a tone {MIN_EVENT_SNR:g} σ above the noise"
         return Calibration((), _unknown(reason), _unknown(reason), _unknown(reason),
                            FitQuality(math.nan, math.nan, math.nan, NOT_IDENTIFIABLE, reason), (reason,))
     events: list[SquealEvent] = []
-    previous: Estimate | None = None
     for run in runs:
         event = _event(series, known, run, previous)
         events.append(event)

@@ -1,0 +1,80 @@
+"""The live calibration stage (ROS-free): a record after each event, μs tracked across events and followed when it
+drops, the calibrated damper only with ``apply``, nothing without a status."""
+
+from __future__ import annotations
+
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+from test_physics_calibration import HOP, SIGMA, known, truth_windows
+
+from frictiondamper_ros.monitor.calibration import CalibrationSettings, CalibrationStage
+
+
+@pytest.fixture(scope="module")
+def events():
+    """Three squeal events of the same wheel (γ = 1), the ring's μs 0.5, then 0.3 twice (contamination)."""
+    return [truth_windows(mu, 1.0, 0.0014, [(0.0, 100.0)], 1.6) for mu in (0.5, 0.3, 0.3)]
+
+
+def feed(stage: CalibrationStage, truth, start: float, seed: int, quiet: int = 6) -> list:
+    t, x, f, n = truth
+    rng = np.random.default_rng(seed)
+    records = []
+    for k in range(t.size):
+        tone = SimpleNamespace(displacement_amplitude=abs(x[k] + SIGMA * rng.standard_normal()),
+                               displacement_amplitude_std=SIGMA, frequency=f[k])
+        records.append(stage.observe(round((start + t[k]) * 1e9), tone, n[k]))
+    for k in range(quiet):  # the squeal stops: windows without a tone
+        records.append(stage.observe(round((start + t[-1] + (k + 1) * HOP) * 1e9), None, n[-1]))
+    return [r for r in records if r is not None]
+
+
+def test_a_drop_in_friction_is_followed_within_two_events(events):
+    """μs 0.5 → 0.3 between events: the second event's record already tracks 0.3 (the jump is > 3 σ, so the track
+    restarts and says so), the third agrees."""
+    stage = CalibrationStage(known(gamma=1.0), CalibrationSettings(enabled=True, apply=True), HOP)
+    records = [feed(stage, truth, 10.0 * k, k) for k, truth in enumerate(events)]
+    assert [len(r) for r in records] == [1, 1, 1]
+    first, second, third = (r[0] for r in records)
+    assert first.static_friction.value == pytest.approx(0.5, rel=0.02)
+    assert second.static_friction.value == pytest.approx(0.3, rel=0.02) and "changed" in second.change
+    assert third.static_friction.value == pytest.approx(0.3, rel=0.02) and not third.change
+    assert stage.damper.static_friction_coefficient == pytest.approx(0.3, rel=0.02)
+    assert stage.damper.dynamic_friction_coefficient == pytest.approx(0.3, rel=0.02)  # γ = 1 configured
+    keys = dict(third.key_values())
+    assert keys["calibration.applied"] == "true" and keys["calibration.static_friction_status"] == "identified"
+
+
+def test_without_apply_the_configured_damper_stays(events):
+    stage = CalibrationStage(known(gamma=1.0), CalibrationSettings(enabled=True, apply=False), HOP)
+    (record,) = feed(stage, events[1], 0.0, 1)
+    assert record.static_friction.value == pytest.approx(0.3, rel=0.02) and not record.applied
+    assert stage.damper is stage.known.ring
+
+
+def test_disabled_or_quiet_gives_no_record(events):
+    off = CalibrationStage(known(gamma=1.0), CalibrationSettings(enabled=False), HOP)
+    assert feed(off, events[0], 0.0, 2) == []
+    on = CalibrationStage(known(gamma=1.0), CalibrationSettings(enabled=True), HOP)
+    assert [on.observe(k * 40_000_000, None, 100.0) for k in range(20)] == [None] * 20
+
+
+def test_an_event_without_onset_uses_the_earlier_zeta_and_says_so(events):
+    """The second event cut to its plateau: ζ_n is the first event's, and μs still comes with a status."""
+    stage = CalibrationStage(known(gamma=1.0), CalibrationSettings(enabled=True), HOP)
+    feed(stage, events[0], 0.0, 3)
+    t, x, f, n = events[1]
+    late = t > 1.0
+    (record,) = feed(stage, (t[late], x[late], f[late], n[late]), 10.0, 4)
+    assert record.calibration.events[0].negative_damping.status == "not identifiable"
+    plateau = record.calibration.events[0].plateaus[0].static_friction
+    assert plateau.status == "identified" and "previous event" in plateau.reason
+    assert record.negative_damping.value == pytest.approx(0.0014, rel=0.05)
+
+
+@pytest.mark.parametrize(("changes", "message"), [({"forgetting": 0.0}, "forgetting"), ({"events": 0}, "events")])
+def test_settings_are_validated(changes, message):
+    with pytest.raises(ValueError, match=message):
+        CalibrationSettings(**changes)
