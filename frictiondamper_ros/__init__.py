@@ -6,11 +6,9 @@ write and analyse recordings offline; ``ros`` (everything that imports rclpy) an
 and to figures; ``cli`` is the command line over all of them.
 """
 
-from importlib.metadata import PackageNotFoundError, version
-
-try:
-    __version__ = version("frictiondamper_ros")
-except PackageNotFoundError:  # running from a source tree that was never installed
-    __version__ = "0+unknown"
+#: The release: package.xml and setup.py carry the same, and test_packaging checks that they, the installed metadata
+#: and ``frictiondamper --version`` agree. A literal, not importlib.metadata, which costs more than the rest of
+#: ``--version``.
+__version__ = "0.1.0"
 
 __all__ = ["__version__"]

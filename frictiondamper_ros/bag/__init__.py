@@ -1,11 +1,45 @@
-"""rosbag2-compatible MCAP reading and writing.
+"""rosbag2-compatible MCAP reading and writing, without ROS.
 
-:class:`BagWriter` and :class:`BagReader` need no ROS (message classes and ``rclpy.serialization`` are imported
-only to (de)serialize messages); :mod:`.record` and :mod:`.player` record and play over DDS with rclpy.
+:class:`BagWriter` (:mod:`.writer`) and :class:`BagReader` (:mod:`.reader`) need no ROS: message classes and
+``rclpy.serialization`` are imported only to (de)serialize messages (:mod:`.typesupport`), and :mod:`.cdr` encodes
+the package's own messages without them. Recording and playing over DDS, which need rclpy, live in
+:mod:`frictiondamper_ros.ros.recorder` and :mod:`frictiondamper_ros.ros.player`.
+
+The names below load on first use (PEP 562): ``import frictiondamper_ros.bag.writer``'s error classes, as the CLI
+does, does not bring in the reader.
 """
 
-from frictiondamper_ros.bag.qos import QosProfile
-from frictiondamper_ros.bag.reader import BagError, BagMessage, BagReader, TopicInfo
-from frictiondamper_ros.bag.writer import BagWriter, BagWriterError
+from __future__ import annotations
+
+import importlib
+from typing import TYPE_CHECKING
+
+#: Each name of the API -> the module that defines it.
+_API = {
+    "BagError": "reader",
+    "BagMessage": "reader",
+    "BagReader": "reader",
+    "BagWriter": "writer",
+    "BagWriterError": "writer",
+    "QosProfile": "qos",
+    "TopicInfo": "reader",
+}
+
+if TYPE_CHECKING:
+    from frictiondamper_ros.bag.qos import QosProfile
+    from frictiondamper_ros.bag.reader import BagError, BagMessage, BagReader, TopicInfo
+    from frictiondamper_ros.bag.writer import BagWriter, BagWriterError
 
 __all__ = ["BagError", "BagMessage", "BagReader", "BagWriter", "BagWriterError", "QosProfile", "TopicInfo"]
+
+
+def __getattr__(name: str) -> object:
+    if name not in _API:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    value = getattr(importlib.import_module(f"{__name__}.{_API[name]}"), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted({*globals(), *_API})

@@ -14,7 +14,7 @@ from mcap.reader import SeekingReader
 from frictiondamper_ros.bag import yaml_text
 from frictiondamper_ros.bag.errors import RECORD_ERRORS, BagError, error_message
 from frictiondamper_ros.bag.mcap_file import open_mcap
-from frictiondamper_ros.bag.writer import METADATA_VERSION
+from frictiondamper_ros.bag.storage_format import METADATA_VERSION
 
 __all__ = ["bag_files", "mcap_custom_data"]
 

@@ -40,17 +40,21 @@ from frictiondamper_ros import __version__
 from frictiondamper_ros.bag import yaml_text
 from frictiondamper_ros.bag.qos import QosProfile, dump_qos_profiles
 from frictiondamper_ros.bag.schema import message_definition, type_description_hash
+from frictiondamper_ros.bag.storage_format import DEFAULT_CHUNK_SIZE, DEFAULT_RECORD_CHUNK_DURATION, METADATA_VERSION
 from frictiondamper_ros.bag.typesupport import message_serialization, normalize_type_name, type_name_of
 
-__all__ = ["METADATA_VERSION", "BagExistsError", "BagWriter", "BagWriterError", "normalize_topic_name"]
+__all__ = [
+    "DEFAULT_CHUNK_SIZE",
+    "DEFAULT_RECORD_CHUNK_DURATION",
+    "METADATA_VERSION",
+    "BagExistsError",
+    "BagWriter",
+    "BagWriterError",
+    "normalize_topic_name",
+]
 
-#: rosbag2 metadata version of Jazzy.
-METADATA_VERSION = 9
 _TIME_LIMIT = 2**64  # MCAP times are uint64 [ns]
 _NEVER = 2**63 - 1  # rosbag2's starting_time of a bag without messages (time_point::max())
-DEFAULT_CHUNK_SIZE = 1024 * 1024
-#: A recorder's chunks also end after this much log time [s] (the size alone holds ~5 s of a 51.2 kHz stream).
-DEFAULT_RECORD_CHUNK_DURATION = 1.0
 
 
 class BagWriterError(RuntimeError):

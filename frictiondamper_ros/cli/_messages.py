@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-from frictiondamper_ros.bag.writer import BagExistsError
-
 #: Python keyword arguments named in library messages -> the command-line flag doing the same.
 _FLAGS = (("recover=True", "--recover"), ("overwrite=True", "--overwrite"))
 
@@ -11,6 +9,8 @@ _FLAGS = (("recover=True", "--recover"), ("overwrite=True", "--overwrite"))
 def error_text(error: BaseException) -> str:
     """``error``'s message with each Python argument it names as the command-line flag, and the flag that
     replaces an existing bag after an existing-bag error."""
+    from frictiondamper_ros.bag.writer import BagExistsError  # here, not at import: the writer loads mcap
+
     text = str(error)
     for argument, flag in _FLAGS:
         text = text.replace(argument, flag)

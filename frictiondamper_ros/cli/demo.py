@@ -11,10 +11,7 @@ import argparse
 import math
 import os
 import sys
-import tempfile
 from pathlib import Path
-
-from frictiondamper_ros.bag.writer import BagWriterError
 
 PACKAGE = "frictiondamper_ros"
 
@@ -22,6 +19,9 @@ PACKAGE = "frictiondamper_ros"
 def _share_path(relative: str) -> Path:
     """``relative`` in the source checkout, else in the installed share directory."""
     candidates = [Path(__file__).resolve().parents[2] / relative, Path(sys.prefix) / "share" / PACKAGE / relative]
+    for candidate in candidates:  # before the ament index, which costs --help a tenth of its start-up
+        if candidate.exists():
+            return candidate
     try:
         from ament_index_python.packages import get_package_share_directory
 
@@ -95,6 +95,9 @@ def _truth_intervals(bag: str) -> list[tuple[int, int, float, float]]:
 
 def run_closed_loop_demo(args: argparse.Namespace) -> int:
     """``demo --closed-loop``: both nodes over loopback DDS, the before/after summary and a chart."""
+    import tempfile
+
+    from frictiondamper_ros.bag.writer import BagWriterError
     from frictiondamper_ros.physics.coupled import suppression_point
     from frictiondamper_ros.ros.environment import ensure_loopback_domain
     from frictiondamper_ros.ros.live_replay import NodeStartError
@@ -147,12 +150,15 @@ def run_closed_loop_demo(args: argparse.Namespace) -> int:
 
 
 def run(args: argparse.Namespace) -> int:
+    import tempfile
+
     if args.closed_loop:
         return run_closed_loop_demo(args)
     if not args.rate > 0:
         print(f"frictiondamper demo: --rate must be > 0, got {args.rate}", file=sys.stderr)
         return 2
     from frictiondamper_ros.bag.reader import BagError, BagReader
+    from frictiondamper_ros.bag.writer import BagWriterError
     from frictiondamper_ros.ros.environment import ensure_loopback_domain
     from frictiondamper_ros.ros.live_replay import NodeStartError, replay_live
 

@@ -24,8 +24,6 @@ import sys
 from collections.abc import Callable
 from typing import Any
 
-from frictiondamper_ros.physics.parameters import interval_text, require_in_range
-
 #: Damper keys of the ROS parameter file and the flags they fill.
 CONFIG_KEYS: dict[str, str] = {
     "mass": "mass",
@@ -53,6 +51,8 @@ def flag(name: str) -> str:
 def number(args: argparse.Namespace, name: str, low: float, high: float, *, low_inclusive: bool = False,
            high_inclusive: bool = False, unit: str = "", default: float | None = None) -> float:
     """The float value of ``--name`` in the given interval, else InputError naming the flag and the interval."""
+    from frictiondamper_ros.physics.parameters import interval_text, require_in_range
+
     raw = getattr(args, name, None)
     if raw is None:
         if default is not None:

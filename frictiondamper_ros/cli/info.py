@@ -15,10 +15,8 @@ frictiondamper info bags/curve_squeal --json
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import json
 import sys
-from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
@@ -40,6 +38,8 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
 
 
 def _time_text(ns: int | None) -> str:
+    from datetime import UTC, datetime  # here: this module loads for every --help
+
     if ns is None:
         return "-"
     stamp = datetime.fromtimestamp(ns // 1_000_000_000, tz=UTC).strftime("%b %d %Y %H:%M:%S")
@@ -62,6 +62,8 @@ def _qos_text(profiles: list[dict[str, Any]]) -> str:
 
 def describe(reader: Any) -> dict[str, Any]:
     """The JSON-ready description of an open :class:`~frictiondamper_ros.bag.reader.BagReader`."""
+    import dataclasses  # here: this module loads for every --help, dataclasses brings inspect
+
     files = [dataclasses.asdict(info) | {"path": str(info.path), "compression": list(info.compression)}
              for info in reader.file_info]
     metadata = reader.metadata

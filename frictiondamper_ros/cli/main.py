@@ -11,11 +11,22 @@ import importlib
 import sys
 from collections.abc import Sequence
 
-from frictiondamper_ros import __version__
-
 #: Subcommand modules, in the order ``--help`` lists them.
 SUBCOMMANDS: tuple[str, ...] = ("simulate", "record", "play", "analyse", "info", "demo", "evaluate", "optimum",
                                 "curves", "report", "squeal")
+
+
+class _VersionAction(argparse.Action):
+    """``--version``, which looks the version up only when asked (argparse's own action needs it up front)."""
+
+    def __init__(self, option_strings: Sequence[str], dest: str = argparse.SUPPRESS, **kwargs) -> None:
+        super().__init__(option_strings, dest, nargs=0, default=argparse.SUPPRESS, **kwargs)
+
+    def __call__(self, parser, namespace, values, option_string=None) -> None:
+        from frictiondamper_ros import __version__
+
+        print(f"{parser.prog} {__version__}")
+        parser.exit()
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -24,7 +35,7 @@ def build_parser() -> argparse.ArgumentParser:
         description="Ring-damper friction dissipation for railway-wheel squeal: evaluate, optimise, draw, "
         "simulate, play and analyse recordings.",
     )
-    parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
+    parser.add_argument("--version", action=_VersionAction, help="show the version and exit")
     subparsers = parser.add_subparsers(dest="command", metavar="COMMAND")
     for name in SUBCOMMANDS:
         importlib.import_module(f"frictiondamper_ros.cli.{name}").add_parser(subparsers)

@@ -10,7 +10,7 @@ import sys
 import time
 from typing import Any
 
-from frictiondamper_ros.bag.writer import DEFAULT_CHUNK_SIZE, DEFAULT_RECORD_CHUNK_DURATION, BagWriterError
+from frictiondamper_ros.bag.storage_format import DEFAULT_CHUNK_SIZE, DEFAULT_RECORD_CHUNK_DURATION
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
@@ -64,6 +64,7 @@ def run(args: argparse.Namespace) -> int:
         return 2
     from rclpy.executors import SingleThreadedExecutor
 
+    from frictiondamper_ros.bag.writer import BagWriterError
     from frictiondamper_ros.cli._logging import configure_logging
     from frictiondamper_ros.cli._messages import error_text
     from frictiondamper_ros.ros.executable import ros_node

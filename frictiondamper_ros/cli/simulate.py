@@ -10,8 +10,6 @@ from __future__ import annotations
 import argparse
 import sys
 
-from frictiondamper_ros.bag.writer import BagWriterError
-
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
     parser = subparsers.add_parser(
@@ -34,6 +32,7 @@ LONG_SCENARIO = 600.0
 
 
 def run(args: argparse.Namespace) -> int:
+    from frictiondamper_ros.bag.writer import BagWriterError
     from frictiondamper_ros.cli._messages import error_text
     from frictiondamper_ros.scenario import load_scenario, simulate
 

@@ -24,25 +24,69 @@ The brute-force ``solve_ivp`` baseline used by the tests and benchmarks is ``tes
 package.
 """
 
-from frictiondamper_ros.physics.dimensional import (
-    Damper,
-    DamperOptimum,
-    DamperPrediction,
-    Excitation,
-    TwoMassPrediction,
-    optimal,
-    predict,
-    predict_two_mass,
-)
-from frictiondamper_ros.physics.optimum import BranchOptimum, FrictionOptimum, optimal_friction
-from frictiondamper_ros.physics.parameters import OperatingPoint
-from frictiondamper_ros.physics.simulation import PeriodicOrbit, Trajectory, periodic_orbit, simulate_motion
-from frictiondamper_ros.physics.steady_state import (
-    Evaluation,
-    RegimeBoundaries,
-    regime_boundaries,
-    solve_steady_state,
-)
+from __future__ import annotations
+
+import importlib
+from typing import TYPE_CHECKING
+
+#: Each name of the top-level API -> the subpackage that defines it. Loaded on first use (PEP 562), so that
+#: ``import frictiondamper_ros.physics.parameters`` (the CLI's argument checks) does not load scipy.optimize.
+_API = {
+    "BranchOptimum": "optimum",
+    "Damper": "dimensional",
+    "DamperOptimum": "dimensional",
+    "DamperPrediction": "dimensional",
+    "Evaluation": "steady_state",
+    "Excitation": "dimensional",
+    "FrictionOptimum": "optimum",
+    "OperatingPoint": "parameters",
+    "PeriodicOrbit": "simulation",
+    "RegimeBoundaries": "steady_state",
+    "Trajectory": "simulation",
+    "TwoMassPrediction": "dimensional",
+    "optimal": "dimensional",
+    "optimal_friction": "optimum",
+    "periodic_orbit": "simulation",
+    "predict": "dimensional",
+    "predict_two_mass": "dimensional",
+    "regime_boundaries": "steady_state",
+    "simulate_motion": "simulation",
+    "solve_steady_state": "steady_state",
+}
+
+if TYPE_CHECKING:
+    from frictiondamper_ros.physics.dimensional import (
+        Damper,
+        DamperOptimum,
+        DamperPrediction,
+        Excitation,
+        TwoMassPrediction,
+        optimal,
+        predict,
+        predict_two_mass,
+    )
+    from frictiondamper_ros.physics.optimum import BranchOptimum, FrictionOptimum, optimal_friction
+    from frictiondamper_ros.physics.parameters import OperatingPoint
+    from frictiondamper_ros.physics.simulation import PeriodicOrbit, Trajectory, periodic_orbit, simulate_motion
+    from frictiondamper_ros.physics.steady_state import (
+        Evaluation,
+        RegimeBoundaries,
+        regime_boundaries,
+        solve_steady_state,
+    )
+
+
+def __getattr__(name: str) -> object:
+    if name not in _API:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    value = getattr(importlib.import_module(f"{__name__}.{_API[name]}"), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted({*globals(), *_API})
+
 
 __all__ = [
     "BranchOptimum",

@@ -1,0 +1,52 @@
+"""Start-up: importing the package or the command line loads none of the heavy dependencies (issue 24).
+
+Timings are benchmarks/bench_startup.py's; here only what is loaded, each check in a fresh interpreter.
+"""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+BAGS = Path(__file__).resolve().parents[1] / "bags"
+#: What a bare start must not load: the optimizer (physics), ROS and the plotting library.
+HEAVY = ("scipy.optimize", "rclpy", "matplotlib")
+
+PROBE = """
+import json, sys
+{body}
+print(json.dumps(sorted(name for name in sys.modules if name.split(".")[0] in {{"scipy", "rclpy", "matplotlib"}})))
+"""
+
+
+def loaded_after(body: str) -> set[str]:
+    done = subprocess.run([sys.executable, "-c", PROBE.format(body=body)], capture_output=True, text=True,
+                          timeout=120, check=True)
+    return set(json.loads(done.stdout.strip().splitlines()[-1]))
+
+
+def heavy(modules: set[str]) -> list[str]:
+    return sorted(m for m in modules if any(m == h or m.startswith(h + ".") for h in HEAVY))
+
+
+@pytest.mark.parametrize("body", [
+    "import frictiondamper_ros",
+    "import frictiondamper_ros.cli.main",
+    "import frictiondamper_ros.physics, frictiondamper_ros.physics.parameters, frictiondamper_ros.bag",
+    # --help builds every subcommand's parser: their modules load, their work does not.
+    "from frictiondamper_ros.cli.main import main\ntry:\n    main(['--help'])\nexcept SystemExit:\n    pass",
+    "from frictiondamper_ros.cli.main import main\ntry:\n    main(['--version'])\nexcept SystemExit:\n    pass",
+    f"from frictiondamper_ros.cli.main import main\nmain(['info', {str(BAGS / 'curve_squeal')!r}])",
+], ids=["package", "cli-entry", "physics-and-bag", "help", "version", "info"])
+def test_start_loads_no_optimizer_ros_or_plotting(body):
+    assert heavy(loaded_after(body)) == []
+
+
+def test_the_probe_sees_what_is_loaded():
+    """The check fails where the heavy modules are loaded: the physics' top-level API on first use does load
+    scipy.optimize, and the probe reports it."""
+    assert "scipy.optimize" in heavy(loaded_after("from frictiondamper_ros.physics import solve_steady_state"))
