@@ -40,6 +40,16 @@ def installed_env(colcon_install) -> dict[str, str]:
 
 
 @pytest.fixture
+def ros():
+    """A fresh rclpy context with the squeal monitor and a probe: call it to start them spinning in the background
+    (ros_harness.running_monitor); rclpy is imported only by the tests that ask for this."""
+    from ros_harness import running_monitor
+
+    with running_monitor() as start:
+        yield start
+
+
+@pytest.fixture
 def node_processes(monkeypatch):
     """Every process started (subprocess.Popen recorded) during the test; those left running are killed after it."""
     started = []

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import threading
 import time
 from collections import defaultdict
@@ -10,14 +11,20 @@ from collections.abc import Callable
 import numpy as np
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
+from rcl_interfaces.msg import Parameter as ParameterMsg
+from rcl_interfaces.msg import ParameterValue
+from rcl_interfaces.srv import SetParameters, SetParametersAtomically
 from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
+from rclpy.parameter import Parameter
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from std_msgs.msg import Float32MultiArray, Float64, String
 
 from frictiondamper_ros.monitor.outputs import NUMERIC_TOPICS
 from frictiondamper_ros.monitor.topics import REGIME_TOPIC
+from frictiondamper_ros.ros import services
+from frictiondamper_ros.ros.squeal_monitor import SquealMonitor
 
 OUTPUT_TOPICS = (*NUMERIC_TOPICS, REGIME_TOPIC)
 #: The monitor's per-window records (``~/windows`` of a monitor named squeal_monitor in the root namespace).
@@ -135,3 +142,68 @@ def wait_for(condition: Callable[[], bool], timeout: float = 10.0, interval: flo
             return True
         time.sleep(interval)
     return condition()
+
+
+# -- the monitor in a context of its own, for test_ros_squeal_monitor*.py (conftest's ``ros`` fixture) ---------------
+SAMPLE_RATE = 51200.0
+FREQUENCY = 3150.0  # Hz, between FFT bins of a 4096 window
+ACCELERATION = 400.0  # m/s², a loud squeal
+# The tests publish faster than real time: the timing checks (gaps, observed sample rate) are exercised by the
+# ROS-free pipeline tests with exact times, and by test_ros_squeal_monitor's test_gap_is_reported.
+RELAXED = [Parameter("sample_rate_tolerance", value=0.0), Parameter("gap_tolerance", value=10.0)]
+
+
+@contextlib.contextmanager
+def running_monitor():
+    """A fresh context; yields ``start(overrides, reliable, namespace)``, which starts the monitor and a probe
+    spinning in the background and returns them once each has discovered the other. Both are destroyed after."""
+    context = rclpy.Context()
+    rclpy.init(context=context)
+    nodes = {}
+
+    def start(overrides=RELAXED, reliable=True, namespace=None):
+        monitor = SquealMonitor(context=context, parameter_overrides=overrides, namespace=namespace)
+        probe = Probe(context, reliable=reliable, namespace=namespace)
+        nodes["spinner"] = Spinner(context, monitor, probe)
+        nodes["monitor"], nodes["probe"] = monitor, probe
+        # Both directions of discovery: the probe sees the subscription and the monitor sees the publisher.
+        assert wait_for(lambda: probe.vibration.get_subscription_count() > 0)
+        assert wait_for(lambda: monitor._subscription.get_publisher_count() > 0)
+        return monitor, probe
+
+    try:
+        yield start
+    finally:
+        if "spinner" in nodes:
+            nodes["spinner"].stop()
+            nodes["monitor"].destroy_node()
+            nodes["probe"].destroy_node()
+        context.try_shutdown()
+
+
+def publish_all(probe, chunks, pause=0.002):
+    for chunk in chunks:
+        probe.publish(chunk)
+        time.sleep(pause)  # let a best-effort subscription keep up on a loaded machine
+
+
+def call_service(probe, service_type, name, request):
+    """The monitor's ``name`` service (what ``ros2 param`` calls), called from the probe."""
+    client = probe.create_client(service_type, f"/squeal_monitor/{name}")
+    try:
+        return services.call(client, request, timeout=30)
+    finally:
+        probe.destroy_client(client)
+
+
+def parameter_value(value) -> ParameterValue:
+    return Parameter("x", value=value).to_parameter_msg().value
+
+
+def set_parameters(probe, atomically=False, **values):
+    """Set the monitor's parameters (``band__min_frequency`` for ``band.min_frequency``); the services' results."""
+    parameters = [ParameterMsg(name=name.replace("__", "."), value=parameter_value(v)) for name, v in values.items()]
+    if atomically:
+        return [call_service(probe, SetParametersAtomically, "set_parameters_atomically",
+                             SetParametersAtomically.Request(parameters=parameters)).result]
+    return call_service(probe, SetParameters, "set_parameters", SetParameters.Request(parameters=parameters)).results

@@ -1,36 +1,27 @@
-"""launch/wheel_rig.launch.py against the stand-ins of test_launch.py: the rig alone, or with a monitor."""
+"""launch/wheel_rig.launch.py against the stand-ins of launch_stand_ins.py: the rig alone, or with a monitor."""
 
 from __future__ import annotations
 
-import importlib.util
-
 import pytest
-from test_launch import (
-    ROOT,
-    SHARE,
-    _nodes,
-    launch_file,  # noqa: F401 -- the fixture that installs the stand-ins
-)
+
+from launch_stand_ins import ROOT, SHARE, launch_nodes, load_launch_file
 
 LAUNCH_FILE = ROOT / "launch" / "wheel_rig.launch.py"
 
 
 @pytest.fixture
-def rig_launch(launch_file):  # noqa: F811
-    spec = importlib.util.spec_from_file_location("wheel_rig_launch", LAUNCH_FILE)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+def rig_launch(monkeypatch):
+    return load_launch_file(monkeypatch, LAUNCH_FILE, "wheel_rig_launch")
 
 
 def test_default_is_the_rig_with_its_installed_parameters(rig_launch):
-    (node,) = _nodes(rig_launch)
+    (node,) = launch_nodes(rig_launch)
     assert (node["package"], node["executable"], node["name"]) == ("frictiondamper_ros", "wheel_rig", "wheel_rig")
     assert node["parameters"] == [f"{SHARE}/config/wheel_rig.yaml"]
 
 
 def test_monitor_with_control(rig_launch):
-    rig, monitor = _nodes(rig_launch, monitor="true", control="true", log_level="debug")
+    rig, monitor = launch_nodes(rig_launch, monitor="true", control="true", log_level="debug")
     assert monitor["executable"] == "squeal_monitor"
     assert monitor["parameters"] == [f"{SHARE}/config/squeal_monitor.yaml", {"control.enabled": True}]
     assert rig["ros_arguments"] == monitor["ros_arguments"] == ["--log-level", "debug"]

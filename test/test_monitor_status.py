@@ -4,13 +4,14 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from test_monitor_outputs import squeal_results
 
 from frictiondamper_ros.analysis import analyse_recording
 from frictiondamper_ros.bag.cdr import decode_diagnostic_array
 from frictiondamper_ros.bag.reader import BagReader
 from frictiondamper_ros.monitor import Level, MonitorConfig, MonitorPipeline
 from frictiondamper_ros.monitor.status import PeriodicStatus
+
+from pipeline_samples import squeal_results
 
 SECOND = 1_000_000_000
 BAGS = __import__("pathlib").Path(__file__).resolve().parents[1] / "bags"

@@ -176,7 +176,8 @@ def test_offline_analysis_and_the_command_line_start_no_ros(tmp_path):
         "('rclpy', 'std_msgs', 'diagnostic_msgs', 'rcl_interfaces', 'rosidl_runtime_py'))\n"
         "assert not loaded, loaded\n"
     )
-    subprocess.run([sys.executable, "-c", script], check=True, timeout=120, cwd=tmp_path)
+    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=120, cwd=tmp_path)
+    assert done.returncode == 0, done.stderr  # the script's own asserts name what was loaded
 
 
 def test_node_runs_as_a_module():

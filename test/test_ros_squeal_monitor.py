@@ -11,75 +11,46 @@ import pytest
 import rclpy
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-from rcl_interfaces.msg import Parameter as ParameterMsg
-from rcl_interfaces.msg import ParameterType, ParameterValue
+from rcl_interfaces.msg import ParameterType
 from rcl_interfaces.srv import (
     DescribeParameters,
     GetParameters,
     ListParameters,
-    SetParameters,
-    SetParametersAtomically,
 )
 from rclpy.parameter import Parameter
 from std_msgs.msg import Float32MultiArray, MultiArrayDimension, MultiArrayLayout
 
 from frictiondamper_ros.monitor import PARAMETERS, MonitorConfig, load_parameter_file
 from frictiondamper_ros.physics.dimensional import Excitation, predict
-from frictiondamper_ros.ros import services
 from frictiondamper_ros.ros.squeal_monitor import SquealMonitor
 
-from ros_harness import OUTPUT_TOPICS, WINDOWS, Probe, Spinner, tone_chunks, wait_for
+from ros_harness import (
+    ACCELERATION,
+    FREQUENCY,
+    OUTPUT_TOPICS,
+    RELAXED,
+    SAMPLE_RATE,
+    WINDOWS,
+    call_service,
+    publish_all,
+    set_parameters,
+    tone_chunks,
+    wait_for,
+)
 
-SAMPLE_RATE = 51200.0
-FREQUENCY = 3150.0  # Hz, between FFT bins of a 4096 window
-ACCELERATION = 400.0  # m/s², a loud squeal
 CONFIG_FILE = Path(__file__).resolve().parents[1] / "config" / "squeal_monitor.yaml"
 
-# The tests publish faster than real time: the timing checks (gaps, observed sample rate) are exercised by the
-# ROS-free pipeline tests with exact times, and by test_gap_is_reported below.
-RELAXED = [Parameter("sample_rate_tolerance", value=0.0), Parameter("gap_tolerance", value=10.0)]
-
-
-@pytest.fixture
-def ros():
-    """A fresh context with the monitor and a probe spinning in the background."""
-    context = rclpy.Context()
-    rclpy.init(context=context)
-    nodes = {}
-
-    def start(overrides=RELAXED, reliable=True, namespace=None):
-        monitor = SquealMonitor(context=context, parameter_overrides=overrides, namespace=namespace)
-        probe = Probe(context, reliable=reliable, namespace=namespace)
-        nodes["spinner"] = Spinner(context, monitor, probe)
-        nodes["monitor"], nodes["probe"] = monitor, probe
-        # Both directions of discovery: the probe sees the subscription and the monitor sees the publisher.
-        assert wait_for(lambda: probe.vibration.get_subscription_count() > 0)
-        assert wait_for(lambda: monitor._subscription.get_publisher_count() > 0)
-        return monitor, probe
-
-    yield start
-    if "spinner" in nodes:
-        nodes["spinner"].stop()
-        nodes["monitor"].destroy_node()
-        nodes["probe"].destroy_node()
-    context.try_shutdown()
 
 
 def _windows_expected(n_chunks, chunk=1024, window=4096, hop=2048):
     return (n_chunks * chunk - window) // hop + 1
 
 
-def _publish_all(probe, chunks, pause=0.002):
-    for chunk in chunks:
-        probe.publish(chunk)
-        time.sleep(pause)  # let a best-effort subscription keep up on a loaded machine
-
-
 @pytest.mark.parametrize("reliable", [True, False], ids=["reliable", "best_effort"])
 def test_outputs_match_physics_on_the_true_tone(ros, reliable):
     monitor, probe = ros(reliable=reliable)
     chunks = tone_chunks(FREQUENCY, ACCELERATION, SAMPLE_RATE, 40, noise_std=2.0, seed=3)
-    _publish_all(probe, chunks)
+    publish_all(probe, chunks)
     windows = _windows_expected(len(chunks))
     assert wait_for(lambda: probe.count(WINDOWS) >= windows)
     # Squeal needs on_windows consecutive tonal windows before numbers are published.
@@ -113,7 +84,7 @@ def test_outputs_match_physics_on_the_true_tone(ros, reliable):
 def test_quiet_input_publishes_only_ok_diagnostics(ros):
     _, probe = ros()
     rng = np.random.default_rng(5)
-    _publish_all(probe, list(rng.normal(0, 1.0, (12, 1024)).astype(np.float32)))
+    publish_all(probe, list(rng.normal(0, 1.0, (12, 1024)).astype(np.float32)))
     assert wait_for(lambda: probe.count(WINDOWS) >= _windows_expected(12))
     time.sleep(0.2)
     assert all(probe.count(name) == 0 for name in OUTPUT_TOPICS)
@@ -123,7 +94,7 @@ def test_quiet_input_publishes_only_ok_diagnostics(ros):
 def test_diagnostics_stamp_is_the_window_end(ros):
     _, probe = ros()
     before = time.time_ns()
-    _publish_all(probe, tone_chunks(FREQUENCY, ACCELERATION, SAMPLE_RATE, 4))
+    publish_all(probe, tone_chunks(FREQUENCY, ACCELERATION, SAMPLE_RATE, 4))
     assert wait_for(lambda: probe.count(WINDOWS) >= 1)
     stamp = probe.values(WINDOWS)[0].header.stamp
     stamp_ns = stamp.sec * 1_000_000_000 + stamp.nanosec
@@ -149,16 +120,16 @@ def test_bad_chunks_are_reported_and_the_node_recovers(ros, payload, layout, mat
     assert wait_for(lambda: any(match in message for _, message, _ in probe.diagnostics()))
     assert [level for level, message, _ in probe.diagnostics() if match in message] == [2]
     assert all(probe.count(name) == 0 for name in OUTPUT_TOPICS)
-    _publish_all(probe, tone_chunks(FREQUENCY, ACCELERATION, SAMPLE_RATE, 8))
+    publish_all(probe, tone_chunks(FREQUENCY, ACCELERATION, SAMPLE_RATE, 8))
     assert wait_for(lambda: probe.count("damper/power") >= 1)  # good data again: numbers again
 
 
 def test_gap_is_reported(ros):
     _, probe = ros(overrides=[Parameter("sample_rate_tolerance", value=0.0), Parameter("gap_tolerance", value=0.2)])
     chunks = tone_chunks(FREQUENCY, ACCELERATION, SAMPLE_RATE, 10)
-    _publish_all(probe, chunks[:5])
+    publish_all(probe, chunks[:5])
     time.sleep(0.6)
-    _publish_all(probe, chunks[5:])
+    publish_all(probe, chunks[5:])
     assert wait_for(lambda: any("gap of" in message for _, message, _ in probe.diagnostics()))
     assert int(probe.diagnostics()[-1][2]["gaps"]) == 1
 
@@ -176,32 +147,12 @@ def test_two_channel_layout_picks_the_configured_channel(ros):
 
 
 # -- parameters through the rcl_interfaces services (what `ros2 param` calls) ---------------------------------
-def _call(probe, service_type, name, request):
-    client = probe.create_client(service_type, f"/squeal_monitor/{name}")
-    try:
-        return services.call(client, request, timeout=30)
-    finally:
-        probe.destroy_client(client)
-
-
-def _value(value) -> ParameterValue:
-    return Parameter("x", value=value).to_parameter_msg().value
-
-
-def _set(probe, atomically=False, **values):
-    parameters = [ParameterMsg(name=name.replace("__", "."), value=_value(v)) for name, v in values.items()]
-    if atomically:
-        return [_call(probe, SetParametersAtomically, "set_parameters_atomically",
-                      SetParametersAtomically.Request(parameters=parameters)).result]
-    return _call(probe, SetParameters, "set_parameters", SetParameters.Request(parameters=parameters)).results
-
-
 def test_list_describe_get(ros):
     _, probe = ros()
-    listed = _call(probe, ListParameters, "list_parameters", ListParameters.Request()).result.names
+    listed = call_service(probe, ListParameters, "list_parameters", ListParameters.Request()).result.names
     assert {spec.name for spec in PARAMETERS} <= set(listed)
     names = [spec.name for spec in PARAMETERS]
-    descriptors = _call(probe, DescribeParameters, "describe_parameters",
+    descriptors = call_service(probe, DescribeParameters, "describe_parameters",
                         DescribeParameters.Request(names=names)).descriptors
     for spec, described in zip(PARAMETERS, descriptors, strict=True):
         assert described.description == spec.description and described.read_only == spec.read_only
@@ -212,22 +163,22 @@ def test_list_describe_get(ros):
         if spec.kind is int:
             (interval,) = described.integer_range
             assert (interval.from_value, interval.to_value, interval.step) == (spec.minimum, spec.maximum, 0)
-    values = _call(probe, GetParameters, "get_parameters", GetParameters.Request(names=["damper.mass"])).values
+    values = call_service(probe, GetParameters, "get_parameters", GetParameters.Request(names=["damper.mass"])).values
     assert values[0].double_value == MonitorConfig().damper.mass
 
 
 def test_set_is_validated_as_a_whole(ros):
     monitor, probe = ros()
-    (result,) = _set(probe, damper__dynamic_friction_coefficient=0.9)
+    (result,) = set_parameters(probe, damper__dynamic_friction_coefficient=0.9)
     assert not result.successful and "must not exceed damper.static_friction_coefficient" in result.reason
-    (result,) = _set(probe, damper__damping_ratio=1.0)
+    (result,) = set_parameters(probe, damper__damping_ratio=1.0)
     assert not result.successful and "damping_ratio" in result.reason
-    (result,) = _set(probe, queue_depth=10)
+    (result,) = set_parameters(probe, queue_depth=10)
     assert not result.successful  # read-only: the subscription's queue cannot change live
-    (result,) = _set(probe, damper__mass="heavy")
+    (result,) = set_parameters(probe, damper__mass="heavy")
     assert not result.successful
     # Atomically: the pair is valid together although the first change alone would not be.
-    (result,) = _set(probe, atomically=True, damper__static_friction_coefficient=0.2,
+    (result,) = set_parameters(probe, atomically=True, damper__static_friction_coefficient=0.2,
                      damper__dynamic_friction_coefficient=0.15)
     assert result.successful, result.reason
     assert monitor.get_parameter("damper.static_friction_coefficient").value == 0.2
@@ -236,11 +187,11 @@ def test_set_is_validated_as_a_whole(ros):
 
 def test_change_is_applied_at_once_on_the_last_estimate(ros):
     monitor, probe = ros()
-    _publish_all(probe, tone_chunks(FREQUENCY, ACCELERATION, SAMPLE_RATE, 8))
+    publish_all(probe, tone_chunks(FREQUENCY, ACCELERATION, SAMPLE_RATE, 8))
     assert wait_for(lambda: probe.count("damper/power") >= 2)
     time.sleep(0.2)
     before = probe.count("damper/power")
-    (result,) = _set(probe, damper__normal_force=700.0)
+    (result,) = set_parameters(probe, damper__normal_force=700.0)
     assert result.successful
     assert wait_for(lambda: probe.count("damper/power") == before + 1)  # no new chunk was sent
     last = probe.diagnostics()[-1][2]
@@ -253,7 +204,7 @@ def test_change_is_applied_at_once_on_the_last_estimate(ros):
 def test_load_parameter_file_like_ros2_param_load(ros):
     monitor, probe = ros(overrides=[*RELAXED, Parameter("damper.normal_force", value=999.0)])
     values = load_parameter_file(CONFIG_FILE)
-    results = _set(probe, **{name.replace(".", "__"): value for name, value in values.items()
+    results = set_parameters(probe, **{name.replace(".", "__"): value for name, value in values.items()
                              if name != "queue_depth"})
     assert all(r.successful for r in results), [r.reason for r in results]
     assert monitor.get_parameter("damper.normal_force").value == values["damper.normal_force"]
@@ -306,13 +257,13 @@ def test_sample_rate_change_mid_stream(ros):
     # The sensor is switched to 25.6 kHz: the parameter change restarts the stream, and the tone measured in the
     # new samples is right for the new rate (same tone, half as many samples per second).
     monitor, probe = ros()
-    _publish_all(probe, tone_chunks(FREQUENCY, ACCELERATION, SAMPLE_RATE, 8))
+    publish_all(probe, tone_chunks(FREQUENCY, ACCELERATION, SAMPLE_RATE, 8))
     assert wait_for(lambda: probe.count("squeal/frequency") >= 2)
-    (result,) = _set(probe, sample_rate=25600.0)
+    (result,) = set_parameters(probe, sample_rate=25600.0)
     assert result.successful, result.reason
     restarts = monitor._pipeline.counters.stream_restarts
     probe.clear()
-    _publish_all(probe, tone_chunks(FREQUENCY, ACCELERATION, 25600.0, 10))
+    publish_all(probe, tone_chunks(FREQUENCY, ACCELERATION, 25600.0, 10))
     assert wait_for(lambda: probe.count("squeal/frequency") >= 2)
     assert abs(probe.values("squeal/frequency")[-1].data - FREQUENCY) < 0.5
     assert monitor._pipeline.counters.stream_restarts == restarts
@@ -324,7 +275,7 @@ def test_diagnostics_is_one_status_per_period_named_after_the_node(ros):
     period = 0.2
     overrides = [*RELAXED, Parameter("diagnostics_period", value=period), Parameter("hardware_id", value="wheel_7")]
     _, probe = ros(overrides=overrides, namespace="/bogie1")
-    _publish_all(probe, tone_chunks(FREQUENCY, ACCELERATION, SAMPLE_RATE, 60, noise_std=2.0, seed=4), pause=0.01)
+    publish_all(probe, tone_chunks(FREQUENCY, ACCELERATION, SAMPLE_RATE, 60, noise_std=2.0, seed=4), pause=0.01)
     assert wait_for(lambda: any(level == 1 for _, _, level, _, _ in probe.statuses()))
     statuses = probe.statuses()
     assert {(name, hardware_id) for name, hardware_id, *_ in statuses} == {("bogie1/squeal_monitor: squeal",
@@ -339,7 +290,7 @@ def test_diagnostics_is_one_status_per_period_named_after_the_node(ros):
 def test_a_silent_sensor_is_an_error_on_diagnostics(ros):
     overrides = [*RELAXED, Parameter("diagnostics_period", value=0.2)]
     _, probe = ros(overrides=overrides)
-    _publish_all(probe, tone_chunks(FREQUENCY, ACCELERATION, SAMPLE_RATE, 8, seed=5))
+    publish_all(probe, tone_chunks(FREQUENCY, ACCELERATION, SAMPLE_RATE, 8, seed=5))
     assert wait_for(lambda: probe.count(WINDOWS) >= 1)
     # Nothing more is published: within a few periods the status says the data stopped, with its age.
     assert wait_for(lambda: any(message.startswith("no data for") and level == 2

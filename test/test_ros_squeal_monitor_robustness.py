@@ -11,31 +11,41 @@ import time
 import numpy as np
 import pytest
 import rclpy
-import test_ros_squeal_monitor
 from rcl_interfaces.srv import GetParameters
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from std_msgs.msg import Float32MultiArray
-from test_ros_squeal_monitor import ACCELERATION, FREQUENCY, RELAXED, SAMPLE_RATE, _call, _publish_all, _set
 
 from frictiondamper_ros.monitor import MonitorConfig
 
-from ros_harness import OUTPUT_TOPICS, WINDOWS, Probe, Spinner, tone_chunks, wait_for
-
-ros = test_ros_squeal_monitor.ros  # the fixture: the monitor and a probe in one context
+from ros_harness import (
+    ACCELERATION,
+    FREQUENCY,
+    OUTPUT_TOPICS,
+    RELAXED,
+    SAMPLE_RATE,
+    WINDOWS,
+    Probe,
+    Spinner,
+    call_service,
+    publish_all,
+    set_parameters,
+    tone_chunks,
+    wait_for,
+)
 
 
 def _numbers_flow_again(probe, seed=21):
     before = probe.count("damper/power")
-    _publish_all(probe, tone_chunks(FREQUENCY, ACCELERATION, SAMPLE_RATE, 10, seed=seed))
+    publish_all(probe, tone_chunks(FREQUENCY, ACCELERATION, SAMPLE_RATE, 10, seed=seed))
     return wait_for(lambda: probe.count("damper/power") > before)
 
 
 # -- 1 --------------------------------------------------------------------------------------------------------
 def test_a_band_the_estimator_cannot_use_is_refused_and_the_node_keeps_running(ros):
     monitor, probe = ros()
-    (result,) = _set(probe, band__min_frequency=9990.0)
+    (result,) = set_parameters(probe, band__min_frequency=9990.0)
     assert not result.successful and "usable bins" in result.reason
     assert monitor.get_parameter("band.min_frequency").value == 400.0
     assert _numbers_flow_again(probe)
@@ -50,7 +60,7 @@ def test_a_failure_while_applying_rolls_back_and_is_logged(ros, monkeypatch):
     logged = []
     monkeypatch.setattr(monitor._pipeline, "reconfigure", fail)
     monkeypatch.setattr(monitor.get_logger(), "error", lambda message, **_: logged.append(message))
-    (result,) = _set(probe, damper__normal_force=700.0)
+    (result,) = set_parameters(probe, damper__normal_force=700.0)
     assert result.successful  # accepted: the failure comes after
     assert wait_for(lambda: monitor.get_parameter("damper.normal_force").value == 1500.0)
     assert monitor._pipeline.config.normal_force == 1500.0
@@ -63,14 +73,14 @@ def test_a_failure_while_applying_rolls_back_and_is_logged(ros, monkeypatch):
 def test_disabling_the_rate_check_clears_its_error(ros):
     # Chunks published faster than real time: the chunk times do not fit the sample rate.
     _, probe = ros(overrides=[Parameter("gap_tolerance", value=10.0)])
-    _publish_all(probe, tone_chunks(FREQUENCY, ACCELERATION, SAMPLE_RATE, 60, seed=2))
+    publish_all(probe, tone_chunks(FREQUENCY, ACCELERATION, SAMPLE_RATE, 60, seed=2))
     assert wait_for(lambda: probe.count(WINDOWS) >= 20)
     assert probe.diagnostics()[-1][0] == 2
-    (result,) = _set(probe, sample_rate_tolerance=0.0)
+    (result,) = set_parameters(probe, sample_rate_tolerance=0.0)
     assert result.successful
     time.sleep(0.2)
     probe.clear()
-    _publish_all(probe, tone_chunks(FREQUENCY, ACCELERATION, SAMPLE_RATE, 12, seed=3))
+    publish_all(probe, tone_chunks(FREQUENCY, ACCELERATION, SAMPLE_RATE, 12, seed=3))
     assert wait_for(lambda: probe.count(WINDOWS) >= 5)
     assert 2 not in [level for level, _, _ in probe.diagnostics()], probe.diagnostics()[-1][1]
 
@@ -78,7 +88,7 @@ def test_disabling_the_rate_check_clears_its_error(ros):
 # -- 3 --------------------------------------------------------------------------------------------------------
 def test_a_sensor_that_stops_after_streaming_is_reported_until_it_returns(ros):
     _, probe = ros(overrides=[*RELAXED, Parameter("diagnostics_period", value=0.2)])
-    _publish_all(probe, tone_chunks(FREQUENCY, ACCELERATION, SAMPLE_RATE, 50, seed=6), pause=0.02)
+    publish_all(probe, tone_chunks(FREQUENCY, ACCELERATION, SAMPLE_RATE, 50, seed=6), pause=0.02)
     assert wait_for(lambda: any(level == 1 for _, _, level, _, _ in probe.statuses()))
     probe.clear()
     time.sleep(5.0)  # the sensor stops for 5 s
@@ -86,7 +96,7 @@ def test_a_sensor_that_stops_after_streaming_is_reported_until_it_returns(ros):
     assert len(silent) >= 15 and all(level == 2 and message.startswith("no data for") for level, message in silent[1:])
     assert float(silent[-1][1].split()[3]) >= 4.5  # the age grows: "no data for 4.9 s"
     probe.clear()
-    _publish_all(probe, tone_chunks(FREQUENCY, ACCELERATION, SAMPLE_RATE, 20, seed=7), pause=0.02)
+    publish_all(probe, tone_chunks(FREQUENCY, ACCELERATION, SAMPLE_RATE, 20, seed=7), pause=0.02)
     assert wait_for(lambda: any(level == 1 for _, _, level, _, _ in probe.statuses()))
 
 
@@ -124,10 +134,10 @@ def _consistent(monitor):
 
 def test_a_consistent_pair_loaded_one_by_one_ends_applied_static_first(ros):
     monitor, probe = ros()
-    (first,) = _set(probe, damper__static_friction_coefficient=0.3)  # vs the old dynamic 0.35: held
+    (first,) = set_parameters(probe, damper__static_friction_coefficient=0.3)  # vs the old dynamic 0.35: held
     assert not first.successful and "held" in first.reason
     assert _consistent(monitor) and monitor.get_parameter("damper.static_friction_coefficient").value == 0.5
-    (second,) = _set(probe, damper__dynamic_friction_coefficient=0.2)
+    (second,) = set_parameters(probe, damper__dynamic_friction_coefficient=0.2)
     assert second.successful, second.reason
     assert monitor.get_parameter("damper.static_friction_coefficient").value == 0.3
     assert monitor.get_parameter("damper.dynamic_friction_coefficient").value == 0.2
@@ -137,11 +147,11 @@ def test_a_consistent_pair_loaded_one_by_one_ends_applied_static_first(ros):
 def test_a_consistent_pair_in_one_request_ends_applied_in_either_order(ros):
     monitor, probe = ros()
     # One set_parameters request is applied parameter by parameter, in order, as `ros2 param load` does.
-    _set(probe, damper__static_friction_coefficient=0.3, damper__dynamic_friction_coefficient=0.2)
+    set_parameters(probe, damper__static_friction_coefficient=0.3, damper__dynamic_friction_coefficient=0.2)
     assert (monitor._pipeline.config.damper.static_friction_coefficient,
             monitor._pipeline.config.damper.dynamic_friction_coefficient) == (0.3, 0.2)
     # Dynamic first: 0.45 > the current static 0.3, so it is held until static 0.6 makes it consistent.
-    results = _set(probe, damper__dynamic_friction_coefficient=0.45, damper__static_friction_coefficient=0.6)
+    results = set_parameters(probe, damper__dynamic_friction_coefficient=0.45, damper__static_friction_coefficient=0.6)
     assert [r.successful for r in results] == [False, True] and "held" in results[0].reason
     assert (monitor.get_parameter("damper.static_friction_coefficient").value,
             monitor.get_parameter("damper.dynamic_friction_coefficient").value) == (0.6, 0.45)
@@ -150,17 +160,17 @@ def test_a_consistent_pair_in_one_request_ends_applied_in_either_order(ros):
 
 def test_a_lone_inconsistent_set_is_refused_and_expires(ros):
     monitor, probe = ros()
-    (result,) = _set(probe, damper__static_friction_coefficient=0.3)
+    (result,) = set_parameters(probe, damper__static_friction_coefficient=0.3)
     assert not result.successful and "must not exceed damper.static_friction_coefficient" in result.reason
     time.sleep(1.3)  # longer than the hold
-    (result,) = _set(probe, damper__dynamic_friction_coefficient=0.2)
+    (result,) = set_parameters(probe, damper__dynamic_friction_coefficient=0.2)
     assert result.successful
     assert monitor.get_parameter("damper.static_friction_coefficient").value == 0.5  # never applied
 
 
 def test_four_good_values_and_one_bad_apply_the_four(ros):
     monitor, probe = ros()
-    results = _set(probe, damper__mass=3.0, damper__normal_force=900.0, hop=1024, damper__damping_ratio=1.5,
+    results = set_parameters(probe, damper__mass=3.0, damper__normal_force=900.0, hop=1024, damper__damping_ratio=1.5,
                    damper__natural_frequency=750.0)
     assert [r.successful for r in results] == [True, True, True, False, True]
     config = monitor._pipeline.config
@@ -172,7 +182,7 @@ def test_four_good_values_and_one_bad_apply_the_four(ros):
 
 def test_an_integer_for_a_double_is_accepted(ros):
     monitor, probe = ros()
-    (result,) = _set(probe, damper__mass=3)
+    (result,) = set_parameters(probe, damper__mass=3)
     assert result.successful, result.reason
     assert monitor.get_parameter("damper.mass").value == 3.0
     assert monitor.get_parameter("damper.mass").type_ == Parameter.Type.DOUBLE
@@ -191,9 +201,9 @@ def test_a_gap_is_an_error_on_diagnostics(ros):
     _, probe = ros(overrides=[Parameter("sample_rate_tolerance", value=0.0), Parameter("gap_tolerance", value=0.2),
                               Parameter("diagnostics_period", value=0.2)])
     chunks = tone_chunks(FREQUENCY, ACCELERATION, SAMPLE_RATE, 10)
-    _publish_all(probe, chunks[:5])
+    publish_all(probe, chunks[:5])
     time.sleep(0.6)
-    _publish_all(probe, chunks[5:])
+    publish_all(probe, chunks[5:])
     assert wait_for(lambda: any(level == 2 and "gap of" in message for _, _, level, message, _ in probe.statuses()))
     assert [level for level, message, _ in probe.diagnostics() if "gap of" in message] == [2]
 
@@ -232,10 +242,10 @@ def test_an_integer_for_a_double_and_unknown_names_in_a_parameter_file(tmp_path)
     probe = Probe(context)
     spinner = Spinner(context, probe)
     try:
-        response = _call(probe, GetParameters, "get_parameters", GetParameters.Request(names=["damper.mass"]))
+        response = call_service(probe, GetParameters, "get_parameters", GetParameters.Request(names=["damper.mass"]))
         assert response.values[0].double_value == 3.0
         # The band the estimator cannot use is refused; the process lives on.
-        (result,) = _set(probe, band__min_frequency=9990.0)
+        (result,) = set_parameters(probe, band__min_frequency=9990.0)
         assert not result.successful and "usable bins" in result.reason
         time.sleep(0.5)
         assert process.poll() is None

@@ -7,6 +7,7 @@ import math
 import re
 import subprocess
 import sys
+from datetime import UTC, datetime
 from pathlib import Path
 
 import numpy as np
@@ -18,26 +19,13 @@ from frictiondamper_ros.bag import cdr
 from frictiondamper_ros.bag.reader import BagReader
 from frictiondamper_ros.scenario import load_scenario, parse_scenario, synthesize, write_bag
 from frictiondamper_ros.scenario.simulator import sample_time_ns
+from frictiondamper_ros.scenario.spec import Mode, ModeSegment, Ramp, RollingNoise, Scenario, ScenarioSegment
+
+from scenario_checks import SMALL, assert_same_recording
 
 ROOT = Path(__file__).resolve().parents[1]
 BAGS = ROOT / "bags"
 BUNDLED = ("curve_squeal", "two_modes_drift", "rolling_no_squeal")
-
-SMALL = {
-    "name": "small",
-    "start_time": "2026-01-01T00:00:00Z",
-    "seed": 4,
-    "squeal_threshold": 20.0,
-    "rolling_noise": {"rms": 2.0, "corner_frequency": 1500.0},
-    "sensor_noise_rms": 0.1,
-    "modes": [{"name": "a", "harmonics": [0.1]}],
-    "segments": [
-        {"duration": 0.1},
-        {"duration": 0.2, "modes": {"a": {"frequency": 3000.0, "amplitude": [5.0, 300.0], "growth": "exponential"}}},
-        {"duration": 0.2, "modes": {"a": {"frequency": [3000.0, 3010.0], "amplitude": 300.0}}},
-    ],
-}
-
 
 def fit_amplitude(samples: np.ndarray, frequency: float, sample_rate: float) -> float:
     """Least-squares amplitude of a sinusoid of known frequency (plus offset) in ``samples``."""
@@ -49,41 +37,6 @@ def fit_amplitude(samples: np.ndarray, frequency: float, sample_rate: float) -> 
 
 
 # -- determinism ----------------------------------------------------------------------------------------------------
-
-def assert_same_recording(a: Path, b: Path) -> None:
-    """Two recordings of one scenario hold the same messages: every deterministic byte equal, the samples and the
-    truth numbers equal to within what floating point may differ by between machines.
-
-    The samples are sums of vectorised numpy and scipy math (sin, exp, an IIR filter), which is not bit-identical
-    across CPUs (SIMD paths): a few float64 ulps, at most one float32 ulp (6e-8 relative) once stored. 1e-6 of the
-    recording's peak is ~16 float32 ulps of the peak and still >100x below the sensor noise (0.1-0.3 m/s² RMS),
-    so nothing a test or an estimate can see. Bools, times, layouts, metadata and schemas are compared exactly.
-    """
-    names = (a.name, b.name)
-    metadata = [(bag / "metadata.yaml").read_text().replace(f"{bag.name}_0.mcap", "X_0.mcap") for bag in (a, b)]
-    assert metadata[0] == metadata[1], names
-    ours, theirs = (list(BagReader(bag).messages(deserialize=False)) for bag in (a, b))
-    assert [(m.topic, m.type_name, m.log_time_ns, m.publish_time_ns) for m in ours] == [
-        (m.topic, m.type_name, m.log_time_ns, m.publish_time_ns) for m in theirs], names
-    samples = [[], []]
-    for one, other in zip(ours, theirs, strict=True):
-        if one.type_name == "std_msgs/msg/Float32MultiArray":
-            for side, message in enumerate((one, other)):
-                chunk = cdr.decode_float32_multi_array(message.data)
-                samples[side].append(chunk.data)
-                assert bytes(message.data)[:len(message.data) - chunk.data.nbytes] == bytes(
-                    one.data)[:len(one.data) - chunk.data.nbytes]  # encapsulation, layout, padding: exact
-        elif one.type_name == "std_msgs/msg/Float64":
-            # Truth numbers from the same vectorised math: 1e-12 relative, far from any physical difference.
-            x, y = cdr.decode_float64(one.data), cdr.decode_float64(other.data)
-            assert (math.isnan(x) and math.isnan(y)) or x == pytest.approx(y, rel=1e-12, abs=1e-300), (one.topic, x, y)
-        else:
-            assert bytes(one.data) == bytes(other.data), one.topic
-    if samples[0]:
-        x, y = np.concatenate(samples[0]), np.concatenate(samples[1])
-        peak = float(np.max(np.abs(x)))
-        assert np.max(np.abs(x.astype(float) - y)) <= 1e-6 * peak, names
-
 
 def test_same_seed_same_recording_across_processes(tmp_path):
     scenario_file = tmp_path / "small.yaml"
@@ -281,11 +234,12 @@ def test_start_time_forms():
 
 #: SMALL with every optional field of the scenario format set as well, so that a loop over its fields is one over
 #: all fields of the format.
+#: Every field of the format, each (where it has one) off its default, so that a field the parser ignores shows.
 FULL = {
-    **SMALL, "sample_rate": 51200.0, "chunk_samples": 1024, "description": "every field", "topic": "vibration",
-    "layout_label": "samples", "rolling_noise": {**SMALL["rolling_noise"], "order": 2},
+    **SMALL, "sample_rate": 48000.0, "chunk_samples": 512, "description": "every field", "topic": "accelerometer",
+    "layout_label": "accel", "rolling_noise": {**SMALL["rolling_noise"], "order": 4},
     "segments": [
-        {"duration": 0.1, "rolling_noise_rms": [1.0, 2.0], "dropout": False},
+        {"duration": 0.1, "rolling_noise_rms": [1.0, 2.0], "dropout": True},
         {"duration": 0.4, "modes": {"a": {"frequency": [3000.0, 3010.0], "amplitude": [5.0, 300.0],
                                           "growth": "exponential", "modulation_depth": 0.1,
                                           "modulation_frequency": 1.0}}},
@@ -325,8 +279,21 @@ def null_error(path) -> str:
     return rf"bad\.yaml: {field}(\[\d+\])? (must be|is) "
 
 
-def test_every_field_of_full_is_valid():
-    parse_scenario(FULL)
+def test_every_field_of_full_is_read():
+    # Each field of FULL lands where the format says (units: s, Hz, m/s²); the start time as ns since the epoch.
+    start = round(datetime(2026, 1, 1, tzinfo=UTC).timestamp()) * 1_000_000_000
+    expected = Scenario(
+        name="small", start_time_ns=start, sample_rate=48000.0, chunk_samples=512, seed=4, squeal_threshold=20.0,
+        rolling_noise=RollingNoise(rms=2.0, corner_frequency=1500.0, order=4), sensor_noise_rms=0.1,
+        modes=(Mode("a", (0.1,)),),
+        segments=(
+            ScenarioSegment(0.1, {}, rolling_noise_rms=Ramp(1.0, 2.0), dropout=True),
+            ScenarioSegment(0.4, {"a": ModeSegment(Ramp(3000.0, 3010.0), Ramp(5.0, 300.0, "exponential"),
+                                                   modulation_depth=0.1, modulation_frequency=1.0)}),
+        ),
+        description="every field", topic="accelerometer", layout_label="accel",
+    )
+    assert parse_scenario(FULL) == expected
 
 
 @pytest.mark.parametrize("path", NULL_PATHS, ids=dotted)

@@ -8,9 +8,10 @@ from pathlib import Path
 
 import numpy as np
 import yaml
-from test_scenario import SMALL, assert_same_recording
 
 from frictiondamper_ros.scenario import parse_scenario, simulate, stream_chunks, synthesize, write_bag
+
+from scenario_checks import SMALL, assert_same_recording
 
 
 def run_cli(*args: str) -> subprocess.CompletedProcess:
