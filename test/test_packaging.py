@@ -152,7 +152,7 @@ def test_colcon_build_installs_entry_points_and_share(colcon_install, installed_
 
 
 def test_import_contracts_hold():
-    # The layers of DESIGN.md and "only ros/ and cli/ import rclpy", as .importlinter states them.
+    # The layers of docs/architecture.md and "only ros/ and cli/ import rclpy", as .importlinter states them.
     lint = Path(sys.executable).with_name("lint-imports")
     command = [str(lint)] if lint.is_file() else [sys.executable, "-m", "importlinter.cli"]
     done = subprocess.run([*command, "--config", str(ROOT / ".importlinter")], cwd=ROOT, capture_output=True,
