@@ -7,7 +7,7 @@ from types import SimpleNamespace
 
 import numpy as np
 import pytest
-from test_physics_calibration import HOP, SIGMA, known, truth_windows
+from calibration_runs import HOP, SIGMA, known, truth_windows
 
 from frictiondamper_ros.monitor.calibration import CalibrationSettings, CalibrationStage
 
