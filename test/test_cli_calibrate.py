@@ -26,10 +26,12 @@ def calibrated(tmp_path_factory):
     import contextlib
     import io
 
-    output = tmp_path_factory.mktemp("calibrate") / "calibrated.yaml"
+    folder = tmp_path_factory.mktemp("calibrate")
+    output = folder / "calibrated.yaml"
     out = io.StringIO()
     with contextlib.redirect_stdout(out):
-        status = main(["calibrate", str(RUN), "--config", str(RUN / "monitor.yaml"), "--json", "-o", str(output)])
+        status = main(["calibrate", str(RUN), "--config", str(RUN / "monitor.yaml"), "--json", "-o", str(output),
+                       "--plot", str(folder / "plots")])
     return status, json.loads(out.getvalue()), output
 
 
@@ -84,3 +86,11 @@ def test_bad_input_exits_2_with_one_line(args, capsys):
     assert main(["calibrate", *args]) == 2
     err = capsys.readouterr().err
     assert err.startswith("frictiondamper calibrate: ") and err.count("\n") == 1
+
+
+def test_plot_draws_the_fit_and_the_forces(calibrated):
+    pytest.importorskip("matplotlib")
+    _, _, output = calibrated
+    pngs = sorted((output.parent / "plots").glob("*.png"))
+    assert [p.name for p in pngs] == ["calibration_fit.png", "calibration_forces.png"]
+    assert all(p.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and p.stat().st_size > 10_000 for p in pngs)

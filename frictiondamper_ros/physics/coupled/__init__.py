@@ -56,6 +56,7 @@ from frictiondamper_ros.physics.coupled.identification import (
     WindowSeries,
     calibrated_predictions,
     identify,
+    onset_amplitude,
 )
 from frictiondamper_ros.physics.coupled.model import (
     CoupledSystem,
@@ -120,6 +121,7 @@ __all__ = [
     "energy_surplus",
     "free_squeal_amplitude",
     "identify",
+    "onset_amplitude",
     "predicted_limit_cycles",
     "require_below_nyquist",
     "settle",

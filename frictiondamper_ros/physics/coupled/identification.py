@@ -63,6 +63,7 @@ __all__ = [
     "WindowSeries",
     "calibrated_predictions",
     "identify",
+    "onset_amplitude",
 ]
 
 IDENTIFIED, HELD, NOT_IDENTIFIABLE, POOR_FIT = "identified", "held", "not identifiable", "poor fit"
@@ -185,6 +186,7 @@ class SquealEvent:
     plateaus: tuple[Plateau, ...]
     onset_residual: float
     problems: tuple[str, ...] = ()
+    onset_fit: tuple[float, float, float] | None = None  # (first, last onset window [s], fitted ln X₀ [ln m])
 
     @property
     def peak_amplitude(self) -> float:
@@ -280,9 +282,15 @@ def _onset_model(known: KnownParameters, zeta_n: float, log_x0: float, t: np.nda
     return 0.5 * np.log(np.maximum(u, 1e-300))
 
 
+def onset_amplitude(known: KnownParameters, negative_damping_ratio: float, log_x0: float,
+                    time: np.ndarray) -> np.ndarray:
+    """The fitted onset X(t) [m], ``time`` [s] from its first window (module docstring's growth law)."""
+    return np.exp(_onset_model(known, negative_damping_ratio, log_x0, np.asarray(time, dtype=float)))
+
+
 def _fit_onset(series: WindowSeries, known: KnownParameters, onset: np.ndarray,
-               scale: float) -> tuple[Estimate, Estimate, float]:
-    """(ζ_n, growth rate α [1/s], RMS relative residual) from the onset windows."""
+               scale: float) -> tuple[Estimate, Estimate, float, float]:
+    """(ζ_n, growth rate α [1/s], RMS relative residual, fitted ln X₀) from the onset windows."""
     t = series.time[onset] - series.time[onset[0]]
     log_x = np.log(series.amplitude[onset])
     sigma = series.amplitude_sigma[onset] / series.amplitude[onset]
@@ -307,7 +315,7 @@ def _fit_onset(series: WindowSeries, known: KnownParameters, onset: np.ndarray,
     reason = (f"onset over {t.size} windows, {t[-1]:.3g} s, growth x{math.exp(log_x[-1] - log_x[0]):.3g}"
               + ("" if status == IDENTIFIED else f"; the growth is not the stuck wheel's (χ²/dof {chi2:.3g})"))
     return (Estimate(zeta, zeta_sigma, status, reason), Estimate(alpha, per_zeta * zeta_sigma, status, reason),
-            residual)
+            residual, float(fit.x[1]))
 
 
 # ----------------------------------------------------------------------------------------------------------------
@@ -392,6 +400,7 @@ def _event(series: WindowSeries, known: KnownParameters, run: np.ndarray, previo
     onset = run[series.amplitude[run] < 0.5 * level]
     onset = onset[onset < (run[np.argmax(series.amplitude[run] >= 0.5 * level)])] if onset.size else onset
     zeta, growth, residual, onset_time = _unknown(""), _unknown(""), math.nan, float(series.time[run[0]])
+    fitted = None
     stuck = float(np.median(series.frequency[onset])) if onset.size else math.nan
     if onset.size < MIN_ONSET_WINDOWS or series.amplitude[onset[0]] * MIN_ONSET_RANGE > level:
         reason = "no onset seen (the squeal was already saturated at its start): negative damping not identifiable"
@@ -401,7 +410,8 @@ def _event(series: WindowSeries, known: KnownParameters, run: np.ndarray, previo
     elif any(series.flags[i] for i in onset):
         zeta = growth = _unknown(f"onset windows flagged ({problems[0]}): negative damping not identifiable")
     else:
-        zeta, growth, residual = _fit_onset(series, known, onset, scale)
+        zeta, growth, residual, log_x0 = _fit_onset(series, known, onset, scale)
+        fitted = (float(series.time[onset[0]]), float(series.time[onset[-1]]), log_x0)
     used = zeta if zeta.status in (IDENTIFIED, POOR_FIT) else previous
     plateaus = [_plateau(series, known, used, p, scale) for _, p in plateaus_idx if p is not None]
     if used is not zeta and used is not None:
@@ -410,7 +420,7 @@ def _event(series: WindowSeries, known: KnownParameters, run: np.ndarray, previo
     if not plateaus:
         problems.append("the amplitude never saturated: no plateau to balance the ring's friction against")
     return SquealEvent(float(series.time[run[0]]), float(series.time[run[-1]]), onset_time, growth, stuck, zeta,
-                      tuple(plateaus), residual, tuple(problems))
+                      tuple(plateaus), residual, tuple(problems), fitted)
 
 
 def _plateau(series: WindowSeries, known: KnownParameters, zeta: Estimate | None, index: np.ndarray,
