@@ -94,3 +94,15 @@ def test_plot_draws_the_fit_and_the_forces(calibrated):
     pngs = sorted((output.parent / "plots").glob("*.png"))
     assert [p.name for p in pngs] == ["calibration_fit.png", "calibration_forces.png"]
     assert all(p.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and p.stat().st_size > 10_000 for p in pngs)
+
+
+def test_squeal_takes_the_calibrated_file(calibrated, capsys):
+    """`squeal --params-file calibrated.yaml` at the recording's first force predicts its first plateau (the
+    simulator's answer there: that residual sits on the break-away jump; 2 %: its ±1.5 % irregularity)."""
+    _, result, output = calibrated
+    plateau = result["events"][0]["plateaus"][0]
+    capsys.readouterr()
+    assert main(["squeal", "--normal-force", str(plateau["applied_force"]), "--params-file", str(output),
+                 "--json"]) == 0
+    point = json.loads(capsys.readouterr().out)["normal_forces"][0]
+    assert point["residual_amplitude"] == pytest.approx(plateau["amplitude"], rel=0.02)

@@ -13,6 +13,21 @@ import json
 import math
 import sys
 
+#: Option (argparse dest) -> (parameter-file name, built-in default): ``--params-file`` values (a ``/**`` file, such
+#: as ``frictiondamper calibrate -o``) stand in for the options not given.
+_PARAMETERS = {
+    "wheel_mass": ("wheel.modal_mass", 20.0),
+    "wheel_frequency": ("wheel.natural_frequency", 3200.0),
+    "wheel_damping_ratio": ("wheel.damping_ratio", 0.001),
+    "negative_damping_ratio": ("excitation.negative_damping_ratio", 0.004),
+    "saturation_velocity": ("excitation.saturation_velocity", 0.05),
+    "mass": ("damper.mass", 2.0),
+    "natural_frequency": ("damper.natural_frequency", 800.0),
+    "damping_ratio": ("damper.damping_ratio", 0.0),
+    "friction_coefficient": ("damper.static_friction_coefficient", 0.5),
+    "dynamic_friction_coefficient": ("damper.dynamic_friction_coefficient", 0.35),
+}
+
 
 def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
     parser = subparsers.add_parser(
@@ -23,22 +38,24 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
         "drives the squeal down to that force. Where a limit cycle of the closed form is not within 1 %% of the "
         "coupled simulator, the amplitudes are the simulator's and the output says so (method, reason).")
     wheel = parser.add_argument_group("wheel mode and self-excitation (default: the reference wheel)")
-    wheel.add_argument("--wheel-mass", type=float, default=20.0, metavar="KG", help="modal mass M [kg]")
-    wheel.add_argument("--wheel-frequency", type=float, default=3200.0, metavar="HZ", help="f_w [Hz]")
-    wheel.add_argument("--wheel-damping-ratio", type=float, default=0.001, metavar="Z", help="ζ_w [-]")
-    wheel.add_argument("--negative-damping-ratio", type=float, default=0.004, metavar="Z",
+    wheel.add_argument("--wheel-mass", type=float, metavar="KG", help="modal mass M [kg]")
+    wheel.add_argument("--wheel-frequency", type=float, metavar="HZ", help="f_w [Hz]")
+    wheel.add_argument("--wheel-damping-ratio", type=float, metavar="Z", help="ζ_w [-]")
+    wheel.add_argument("--negative-damping-ratio", type=float, metavar="Z",
                        help="van der Pol ζ_n [-] (net negative damping ζ_n − ζ_w)")
-    wheel.add_argument("--saturation-velocity", type=float, default=0.05, metavar="M_S", help="v_s [m/s]")
+    wheel.add_argument("--saturation-velocity", type=float, metavar="M_S", help="v_s [m/s]")
     ring = parser.add_argument_group("ring damper (default: config/squeal_monitor.yaml's ring with ζ = 0)")
-    ring.add_argument("--mass", type=float, default=2.0, metavar="KG", help="ring modal mass m [kg]")
-    ring.add_argument("--natural-frequency", type=float, default=800.0, metavar="HZ", help="ring f_n [Hz]")
-    ring.add_argument("--damping-ratio", type=float, default=0.0, metavar="Z", help="ring ζ [-]")
-    ring.add_argument("--friction-coefficient", type=float, default=0.5, metavar="MU", help="μs [-]")
-    ring.add_argument("--dynamic-friction-coefficient", type=float, default=0.35, metavar="MU_D", help="μd [-]")
+    ring.add_argument("--mass", type=float, metavar="KG", help="ring modal mass m [kg]")
+    ring.add_argument("--natural-frequency", type=float, metavar="HZ", help="ring f_n [Hz]")
+    ring.add_argument("--damping-ratio", type=float, metavar="Z", help="ring ζ [-]")
+    ring.add_argument("--friction-coefficient", type=float, metavar="MU", help="μs [-]")
+    ring.add_argument("--dynamic-friction-coefficient", type=float, metavar="MU_D", help="μd [-]")
     parser.add_argument("--normal-force", type=float, action="append", required=True, metavar="N",
                         help="normal force [N] (repeatable)")
     parser.add_argument("--minimum-force", type=float, metavar="N", help="actuator's minimum force [N]: check the "
                         "tracking condition m ω e_d,max ≥ π (c_n − c_w)")
+    parser.add_argument("--params-file", metavar="YAML", help="a ROS 2 parameter file (e.g. calibrate -o's) whose "
+                        "wheel.*, excitation.* and damper.* values stand in for the options not given")
     parser.add_argument("--json", action="store_true", help="print JSON")
     parser.set_defaults(func=run)
     return parser
@@ -107,9 +124,26 @@ def _print_text(result: dict) -> None:
               f"{tracking['wheel_excess']:.4g} N s/m: {verdict}; squeal ends at {tracking['final_amplitude']} m")
 
 
+def _with_parameter_file(args: argparse.Namespace) -> argparse.Namespace:
+    """``args`` with each option not given taken from ``--params-file``, else its built-in default."""
+    values = {}
+    if args.params_file:
+        from frictiondamper_ros.monitor import load_parameter_file
+
+        values = load_parameter_file(args.params_file)
+    resolved = dict(vars(args))
+    for dest, (name, default) in _PARAMETERS.items():
+        if resolved.get(dest) is None:
+            value = values.get(name, default)
+            if isinstance(value, bool) or not isinstance(value, (int, float)):
+                raise ValueError(f"{args.params_file}: {name} must be a number, got {value!r}")
+            resolved[dest] = float(value)
+    return argparse.Namespace(**resolved)
+
+
 def run(args: argparse.Namespace) -> int:
     try:
-        result = _result(args)
+        result = _result(_with_parameter_file(args))
     except ValueError as error:
         print(f"frictiondamper squeal: error: {error}", file=sys.stderr)
         return 2
