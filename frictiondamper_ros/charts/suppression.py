@@ -7,7 +7,7 @@ One chart, wheel amplitude X [m] versus normal force N [N] (log axes), shows the
 - the catch amplitude: the largest established squeal N still brings down to X_res (the unstable cycle), and the
   saturated squeal a larger one settles at instead; the two meet at the fold force, above which N catches any squeal;
 - the tracking control N = max(N_min, N_opt(X)): the path from the bare-wheel squeal along N_opt(X) to the
-  actuator's minimum force, its end point, and the verdict of the condition m ω_w e_d,max ≥ π (c_n − c_w).
+  actuator's minimum force, its end point, and the verdict of the condition π m ω â ≥ π (c_n − c_w) (the ring at the tracked force, loaded frequency).
 
 Every number is :func:`~frictiondamper_ros.physics.coupled.suppression_point`,
 :func:`~frictiondamper_ros.physics.coupled.suppression_condition` or the coupled simulator.
@@ -82,7 +82,7 @@ def simulate_residuals(system, forces: Sequence[float]) -> list[SimulatedResidua
 def _tracking(system, condition, free: float) -> tuple[Curve, Marker]:
     """The tracked path N = max(N_min, N_opt(X)) from the bare-wheel squeal, and where it ends."""
     per_metre, n_min = condition.optimal_force_per_metre, condition.minimum_force
-    verdict = (f"m ω e_d,max = {condition.ring_capacity:.4g} {'≥' if condition.holds else '<'} π (c_n − c_w) = "
+    verdict = (f"π m ω â = {condition.ring_capacity:.4g} {'≥' if condition.holds else '<'} π (c_n − c_w) = "
                f"{condition.wheel_excess:.4g} N s/m")
     if condition.holds:
         amplitudes = np.concatenate([np.geomspace(free, condition.handover_amplitude, 40),
