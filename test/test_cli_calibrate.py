@@ -106,3 +106,32 @@ def test_squeal_takes_the_calibrated_file(calibrated, capsys):
                  "--json"]) == 0
     point = json.loads(capsys.readouterr().out)["normal_forces"][0]
     assert point["residual_amplitude"] == pytest.approx(plateau["amplitude"], rel=0.02)
+
+
+def test_a_clipping_accelerometer_is_found_in_the_recording(tmp_path, capsys):
+    """bags/calibration re-written with its samples clipped at half the recording's peak (a saturating sensor):
+    the plateau windows are flagged, μs is not identifiable and says why; ζ_n (the onset, below the clip) still is."""
+    import numpy as np
+
+    from frictiondamper_ros.bag import cdr
+    from frictiondamper_ros.bag.writer import BagWriter
+
+    with BagReader(RUN) as reader:
+        items = list(reader.messages(topics=["/vibration", "/damper/applied_normal_force"], deserialize=False))
+    peak = max(float(np.abs(cdr.decode_float32_multi_array(m.data).data).max()) for m in items
+               if m.topic == "/vibration")
+    clipped = tmp_path / "clipped"
+    with BagWriter(clipped) as bag:
+        bag.add_topic("/vibration", "std_msgs/msg/Float32MultiArray")
+        bag.add_topic("/damper/applied_normal_force", "std_msgs/msg/Float64")
+        for m in items:
+            data = m.data
+            if m.topic == "/vibration":
+                samples = np.clip(cdr.decode_float32_multi_array(m.data).data, -0.5 * peak, 0.5 * peak)
+                data = cdr.float32_multi_array(samples.astype(np.float32), "samples")
+            bag.write(m.topic, data, m.log_time_ns, m.publish_time_ns)
+    assert main(["calibrate", str(clipped), "--config", str(RUN / "monitor.yaml"), "--json"]) == 0
+    result = json.loads(capsys.readouterr().out)
+    mu = result["parameters"]["damper.static_friction_coefficient"]
+    assert mu["value"] is None and "saturating sensor" in mu["reason"]
+    assert result["parameters"]["excitation.negative_damping_ratio"]["status"] == "identified"
