@@ -7,7 +7,8 @@ One chart, wheel amplitude X [m] versus normal force N [N] (log axes), shows the
 - the catch amplitude: the largest established squeal N still brings down to X_res (the unstable cycle), and the
   saturated squeal a larger one settles at instead; the two meet at the fold force, above which N catches any squeal;
 - the tracking control N = max(N_min, N_opt(X)): the path from the bare-wheel squeal along N_opt(X) to the
-  actuator's minimum force, its end point, and the verdict of the condition π m ω â ≥ π (c_n − c_w) (the ring at the tracked force, loaded frequency).
+  actuator's minimum force, its end point, and the verdict of the condition π m ω â ≥ π (c_n − c_w) (the ring at
+  the tracked force, at the loaded frequency).
 
 Every number is :func:`~frictiondamper_ros.physics.coupled.suppression_point`,
 :func:`~frictiondamper_ros.physics.coupled.suppression_condition` or the coupled simulator.
