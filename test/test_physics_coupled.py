@@ -175,9 +175,9 @@ def test_tracking_fails_when_the_ring_cannot_outrun_the_wheel():
 def test_the_tracking_condition_agrees_with_the_simulator(margin):
     """M/m = 30 with ζ_n set so that the ring at the tracked force has ``margin`` × the wheel's excess. Where tracking
     stalls, the ring capacity the simulated stall implies (c_n ¾ (ωX/v_s)² = (excess − capacity)/π solved for the
-    capacity) is within 1.5 % of the condition's (measured 1.3 % at 0.7, 0.8 % at 0.9: short of the issue's 1 %,
-    a residual not yet explained; the bare-wheel formula's was 5 %). X_stall ∝ √(excess − capacity) magnifies
-    that error by ½ / (1 − margin), so it is not the quantity compared. At 1.1 the squeal falls to the minimum force."""
+    capacity) is within the condition's stated capacity_error f_d m/M = 1.4 % (measured 1.3 % at 0.7, 0.8 % at 0.9;
+    the bare-wheel formula's was 5 %). X_stall ∝ √(excess − capacity) magnifies that by ½ / (1 − margin), beyond
+    1 %: the unchecked condition says so, and the checked one is the simulator's. At 1.1 the squeal falls to N_min."""
     wheel = Wheel(60.0, 3200.0, 0.001)
     capacity = suppression_condition(reference(1000.0, modal_mass=60.0), 100.0).ring_capacity
     zeta_n = 0.001 + capacity / margin / (math.pi * 2.0 * 60.0 * wheel.angular_frequency)
@@ -191,7 +191,12 @@ def test_the_tracking_condition_agrees_with_the_simulator(margin):
     velocity = 2.0 * math.pi * 3200.0 * run.amplitude[-50:].mean()
     c_n = system.self_excitation_coefficient
     implied = condition.wheel_excess - math.pi * c_n * 0.75 * (velocity / 0.05) ** 2
-    assert implied == pytest.approx(condition.ring_capacity, rel=0.015)
+    assert implied == pytest.approx(condition.ring_capacity, rel=condition.capacity_error)
+    assert condition.capacity_error == pytest.approx(0.7 * 0.62 / 30, rel=0.02)  # γ f_s m/M at the optimum
+    assert "stall amplitude" in condition.reason and condition.method == "closed form"
+    checked = suppression_condition(system, 100.0, checked=True)
+    assert checked.method == "simulator" and not checked.holds
+    assert checked.final_amplitude == pytest.approx(run.amplitude[-50:].mean(), rel=0.01)
 
 
 def test_streaming_advance_is_seamless():

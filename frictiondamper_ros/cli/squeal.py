@@ -101,7 +101,9 @@ def _result(args: argparse.Namespace) -> dict:
         result["tracking"] = {"holds": condition.holds, "ring_capacity": condition.ring_capacity,
                               "wheel_excess": condition.wheel_excess,
                               "handover_amplitude": condition.handover_amplitude,
-                              "final_amplitude": _finite(condition.final_amplitude)}
+                              "final_amplitude": _finite(condition.final_amplitude),
+                              "capacity_error": condition.capacity_error, "method": condition.method,
+                              "reason": condition.reason}
     return result
 
 
@@ -121,7 +123,10 @@ def _print_text(result: dict) -> None:
     if tracking:
         verdict = "holds" if tracking["holds"] else "fails"
         print(f"tracking N_opt(X): π m ω â = {tracking['ring_capacity']:.4g} N s/m vs π (c_n − c_w) = "
-              f"{tracking['wheel_excess']:.4g} N s/m: {verdict}; squeal ends at {tracking['final_amplitude']} m")
+              f"{tracking['wheel_excess']:.4g} N s/m: {verdict}; squeal ends at {tracking['final_amplitude']} m "
+              f"[{tracking['method']}]")
+        if tracking["reason"]:
+            print(f"  simulated, as the closed form is not within 1 % of it: {tracking['reason']}")
 
 
 def _with_parameter_file(args: argparse.Namespace) -> argparse.Namespace:

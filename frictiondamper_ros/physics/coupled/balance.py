@@ -196,7 +196,8 @@ class SuppressionPoint:
     method : {"closed form", "simulator"}
         Where the three amplitudes come from (:func:`checked_suppression_point` falls back to the simulator).
     reason : str
-        Why the simulator was used ("" for the closed form).
+        Why the closed form is not within 1 % of the simulator here ("" when it is); with ``method`` "simulator",
+        why the simulator was used.
     """
 
     normal_force: float
@@ -293,6 +294,14 @@ class SuppressionCondition:
     final_amplitude : float
         Where the squeal ends [m]: X_res(N_min) when the condition holds; otherwise the amplitude at which tracking
         stalls, E_in − E_wheel = E_ring,max (with saturation), or inf (none: the squeal grows).
+    capacity_error : float
+        Relative error bound of ``ring_capacity`` against the simulator [-]: f_d m/M (the wheel's harmonics under the
+        ring's friction square wave; measured 0.7-1.3 % at f_d = 0.43, M/m = 30).
+    method : {"closed form", "simulator"}
+        Where ``holds`` and ``final_amplitude`` come from (``checked``: the simulator where the closed form is not
+        within 1 %: a margin inside ``capacity_error``, or a stall amplitude it moves by more than 1 %).
+    reason : str
+        Why the simulator was used ("" for the closed form).
     """
 
     holds: bool
@@ -302,6 +311,9 @@ class SuppressionCondition:
     minimum_force: float
     handover_amplitude: float
     final_amplitude: float
+    capacity_error: float = 0.0
+    method: str = "closed form"
+    reason: str = ""
 
 
 def suppression_condition(system: CoupledSystem, minimum_force: float, *,
@@ -321,6 +333,10 @@ def suppression_condition(system: CoupledSystem, minimum_force: float, *,
     excess = math.pi * (system.self_excitation_coefficient - wheel.damping_coefficient)
     holds = capacity >= excess
     handover = n_min / best.optimal_normal_force
+    error = system.damper.gamma * tracked.f_s / system.mass_ratio
+    reason = _tracking_verdict(capacity, excess, error)
+    if checked and reason:
+        return _simulated_tracking(system, n_min, best.optimal_normal_force, capacity, excess, error, reason)
     if holds:
         final = (checked_suppression_point if checked else suppression_point)(system, n_min).residual_amplitude
     else:
@@ -328,7 +344,40 @@ def suppression_condition(system: CoupledSystem, minimum_force: float, *,
         ratio = (excess - capacity) / (math.pi * system.self_excitation_coefficient)
         v_s = system.excitation.saturation_velocity
         final = math.inf if math.isinf(v_s) else v_s * math.sqrt(4.0 / 3.0 * ratio) / tracked.angular_frequency
-    return SuppressionCondition(holds, capacity, excess, best.optimal_normal_force, n_min, handover, final)
+    return SuppressionCondition(holds, capacity, excess, best.optimal_normal_force, n_min, handover, final, error,
+                                reason=reason)
+
+
+def _tracking_verdict(capacity: float, excess: float, error: float) -> str:
+    """"" when the condition's verdict and stall amplitude are within 1 % of the simulator's, else why not."""
+    if abs(capacity - excess) <= error * capacity:
+        return (f"the ring capacity {capacity:.4g} N s/m is within its {error:.2%} error of π (c_n − c_w) = "
+                f"{excess:.4g} N s/m: the verdict needs the simulator")
+    stall_error = 0.5 * error * capacity / (excess - capacity) if capacity < excess else 0.0
+    if stall_error > 0.01:
+        return (f"the stall amplitude ∝ √(excess − capacity) moves by {stall_error:.1%} with the capacity's "
+                f"{error:.2%} error")
+    return ""
+
+
+#: Simulated tracking for :func:`suppression_condition`'s fallback: the time [s] from the bare-wheel squeal, and the
+#: cycles the final amplitude is averaged over.
+_TRACKING_DURATION, _TRACKING_AVERAGE = 0.4, 50
+
+
+def _simulated_tracking(system: CoupledSystem, n_min: float, per_metre: float, capacity: float, excess: float,
+                        error: float, reason: str) -> SuppressionCondition:
+    """The tracking condition from :func:`~.runs.track_optimal_force`, started at 95 % of the bare-wheel squeal:
+    it holds when the force came down to N_min; the final amplitude is the last cycles' mean."""
+    from frictiondamper_ros.physics.coupled.runs import track_optimal_force
+
+    start = free_squeal_amplitude(system)
+    start = 0.95 * start if math.isfinite(start) and start > 0.0 else 10.0 * n_min / per_metre
+    run = track_optimal_force(system, n_min, start, _TRACKING_DURATION)
+    holds = bool(run.normal_force.size and run.normal_force[-1] == n_min)
+    final = float(run.amplitude[-_TRACKING_AVERAGE:].mean()) if run.amplitude.size else math.nan
+    return SuppressionCondition(holds, capacity, excess, per_metre, n_min, n_min / per_metre, final, error,
+                                "simulator", reason)
 
 
 def with_normal_force(system: CoupledSystem, normal_force: float) -> CoupledSystem:
