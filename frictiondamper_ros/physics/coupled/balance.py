@@ -53,6 +53,9 @@ __all__ = [
 #: Smallest M/m at which a periodic stick-slip limit cycle of the harmonic balance is within 1 % of the simulator
 #: (measured error ≈ 0.055 m/M: 1.6 % at M/m = 3, 0.5 % at 10, 0.06 % at 100; 8 leaves 0.7 %).
 STICK_SLIP_MIN_MASS_RATIO = 8.0
+#: A sliding cycle's ring dissipation is off the simulator's by about f_d m/M (measured 0.7 % at f_d = 0.43,
+#: M/m = 30; < 0.05 % for the saturated cycles' f_d ~ 0.03): above this it is not trusted to 1 %.
+SLIDING_ERROR_LIMIT = 0.01
 #: A surplus root whose two sides (± this relative amplitude) differ by more than JUMP_FRACTION of E_in sits on a
 #: jump of e_d (the ring breaking away at f_s = full stick with γ < 1), not on a crossing.
 _JUMP_PROBE, JUMP_FRACTION = 1e-7, 1e-3
@@ -114,8 +117,8 @@ def energy_surplus(system: CoupledSystem, amplitude: float, normal_force: float 
 def closed_form_verdict(system: CoupledSystem, amplitude: float, force: float, regime: str | None = None) -> str:
     """"" when a limit cycle at ``amplitude`` [m] under ``force`` [N] is within 1 % of the simulator, else the
     reason it is not (module docstring); ``regime``: the ring's there (computed when not given)."""
-    if regime is None:
-        regime = _loaded(system, amplitude, force).regime
+    cycle = _loaded(system, amplitude, force)
+    regime = cycle.regime if regime is None else regime
     below, above = (energy_surplus(system, amplitude * (1.0 + k * _JUMP_PROBE), force) for k in (-1.0, 1.0))
     if abs(below - above) > JUMP_FRACTION * energy_input_per_cycle(system.wheel, system.excitation, amplitude):
         return "on the jump of the ring's dissipation at break-away (γ < 1): an irregular stick/slip alternation"
@@ -124,6 +127,10 @@ def closed_form_verdict(system: CoupledSystem, amplitude: float, force: float, r
     if regime == "stick-slip" and system.mass_ratio < STICK_SLIP_MIN_MASS_RATIO:
         return (f"stick-slip at M/m = {system.mass_ratio:.3g} < {STICK_SLIP_MIN_MASS_RATIO:g}: the wheel's "
                 f"harmonics, neglected by the harmonic balance, exceed 1 %")
+    square_wave = system.damper.gamma * cycle.f_s / system.mass_ratio
+    if regime == "sliding" and square_wave > SLIDING_ERROR_LIMIT:
+        return (f"sliding with f_d m/M = {square_wave:.2%}: the wheel's harmonics under the friction square wave "
+                f"move the ring's dissipation by about that much")
     return ""
 
 
