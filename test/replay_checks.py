@@ -16,8 +16,10 @@ from frictiondamper_ros.monitor import MonitorConfig, MonitorPipeline
 from frictiondamper_ros.physics.dimensional import Excitation, predict
 
 ROOT = Path(__file__).resolve().parents[1]
-#: The synthetic recordings with /truth topics (bags/closed_loop is a closed-loop run, checked by test_closed_loop).
-BAGS = sorted(p.name for p in (ROOT / "bags").iterdir() if p.is_dir() and p.name != "closed_loop")
+#: The synthetic recordings with /truth topics (`simulate`'s). The wheel rig's runs have /rig topics instead:
+#: bags/closed_loop is checked by test_closed_loop, bags/calibration by test_cli_calibrate.
+RIG_RUNS = ("closed_loop", "calibration")
+BAGS = sorted(p.name for p in (ROOT / "bags").iterdir() if p.is_dir() and p.name not in RIG_RUNS)
 #: σ multiple for the per-window checks: every window of every bag must pass, so a few-σ excursion must not fail
 #: (about 1,000 windows are checked in all; 5 σ is exceeded with probability ~6e-7 per Gaussian draw).
 K_SIGMA = 5.0
