@@ -41,6 +41,22 @@ def test_reported_sigma_agrees_with_the_spread_over_noise_seeds(two_forces):
         assert 0.8 <= np.median(sigmas) / np.std(values, ddof=1) <= 1.25
 
 
+def test_a_sliding_plateau_and_a_break_away_plateau_separate_the_dynamic_friction():
+    """Event 1: onset at 100 N to a residual on the break-away jump (X_sat = μs N / (m ω² |1 − r²|), whatever μd);
+    event 2: an established squeal at 20 N saturating with the ring sliding (μd counts). Configured γ = 0.5, the
+    ring's is 0.7: μs and μd both identified, each within 3 σ of the truth (0.4, 0.28)."""
+    first = truth_windows(0.4, 0.7, 0.002, [(0.0, 100.0)], 1.5)
+    second = truth_windows(0.4, 0.7, 0.002, [(0.0, 20.0)], 1.0, initial_amplitude=1.8e-6)
+    joined = tuple(np.concatenate([a, b + (3.0 if k == 0 else 0.0)]) for k, (a, b) in enumerate(zip(first, second,
+                                                                                                    strict=True)))
+    result = identify(noisy(joined, 7), known(gamma=0.5))
+    assert [len(e.plateaus) for e in result.events] == [1, 1]
+    for estimate, truth in ((result.static_friction, 0.4), (result.dynamic_friction, 0.28)):
+        assert estimate.status == "identified", estimate.reason
+        assert abs(estimate.value - truth) <= 3 * estimate.sigma, (estimate, truth)
+    assert "μd/μs" in result.dynamic_friction.reason
+
+
 def test_no_squeal_is_said_and_gives_no_number():
     t = np.arange(0.0, 2.0, HOP)
     series = WindowSeries(t, np.full(t.size, 2 * SIGMA), np.full(t.size, SIGMA), np.full(t.size, 3200.0),

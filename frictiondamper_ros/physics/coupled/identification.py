@@ -21,9 +21,11 @@ An *event* is a run of windows with a tone well above the noise. In it:
   differences.
 
 Across events μs is the inverse-variance mean of the plateaus' values (the damper's property); their χ² is the
-goodness of fit together with the onset fits' normalised residuals. μd is not separately observable from one
-family of plateaus (X_sat fixes one combination of μs and μd): it is reported as γ μs, held at the configured ratio,
-and says so. Every number carries a status and a reason (:class:`Estimate`).
+goodness of fit together with the onset fits' normalised residuals. One plateau's X_sat fixes one combination of μs
+and μd. Where plateaus weigh them differently (one on the break-away jump, where X_sat = μs N / (m ω² |1 − r²|)
+whatever μd; one sliding, where it is μd that counts), μs and γ = μd/μs are fitted together from each plateau's
+sensitivity ∂μs_i/∂γ, and μd is identified when γ is fixed to ± MAX_GAMMA_SIGMA; otherwise μd is γ μs held at the
+configured ratio, and says so. Every number carries a status and a reason (:class:`Estimate`).
 
 References: Feeny & Liang, JSV 195 (1996) (decrement of Coulomb plus viscous damping); Meehan & Liu, JSV 413 (2018)
 (energy-balance squeal amplitude); López, Busturia & Nijmeijer, JSV 278 (2004) (the ring's dissipation).
@@ -171,6 +173,7 @@ class Plateau:
     amplitude_sigma: float
     frequency: float
     static_friction: Estimate
+    negative_damping_ratio: float = math.nan  # the ζ_n its balance used (its event's, or an earlier one's)
 
 
 @dataclass(frozen=True)
@@ -440,7 +443,7 @@ def _plateau(series: WindowSeries, known: KnownParameters, zeta: Estimate | None
     else:
         mu = _plateau_friction(known, zeta, mean, sigma, force)
     return Plateau(float(series.time[index[0]]), float(series.time[index[-1]]), force, mean, sigma,
-                   float(np.median(series.frequency[index])), mu)
+                   float(np.median(series.frequency[index])), mu, math.nan if zeta is None else zeta.value)
 
 
 def _common_friction(events: list[SquealEvent], known: KnownParameters) -> tuple[Estimate, float]:
@@ -484,6 +487,84 @@ def _fit_quality(events: list[SquealEvent], known: KnownParameters, chi2: float)
     return FitQuality(chi2, residual, mismatch, status, "; ".join(problems) or "residuals within the noise")
 
 
+#: μd is reported as identified when the plateaus fix γ = μd/μs to this 1-σ or better.
+MAX_GAMMA_SIGMA = 0.05
+
+
+def _with_gamma(known: KnownParameters, gamma: float) -> KnownParameters:
+    ring = known.ring
+    return replace(known, ring=replace(ring, dynamic_friction_coefficient=gamma * ring.static_friction_coefficient))
+
+
+def _gamma_sensitivity(known: KnownParameters, events: list[SquealEvent],
+                       guess: float | None = None) -> list[tuple[float, float, float]]:
+    """(μs_i, σ_i, ∂μs_i/∂γ) of each identified plateau at the ring's γ: how its balance's μs moves with γ.
+    ``guess``: where to look for the roots (the plateaus' own μs when None)."""
+    rows = []
+    step = 0.02 if known.ring.gamma <= 0.98 else -0.02
+    shifted = _with_gamma(known, known.ring.gamma + step)
+    for event in events:
+        for p in event.plateaus:
+            mu = p.static_friction
+            if not (math.isfinite(p.negative_damping_ratio) and mu.status == IDENTIFIED and mu.sigma > 0.0):
+                continue
+            start = mu.value if guess is None else guess
+            here = _root_near(known, p.negative_damping_ratio, p.amplitude, p.normal_force, start)
+            moved = _root_near(shifted, p.negative_damping_ratio, p.amplitude, p.normal_force, start)
+            if len(here) == 1 and len(moved) == 1:
+                rows.append((here[0], mu.sigma, (moved[0] - here[0]) / step))
+    return rows
+
+
+#: Gauss-Newton steps of the joint (μs, γ) fit (each re-solves every plateau's balance at the new γ).
+_JOINT_ITERATIONS = 3
+
+
+def _joint_step(rows: list[tuple[float, float, float]]):
+    """One linearised least-squares step: (μs, δγ, covariance, whitened residual)."""
+    values, sigmas, slopes = (np.array(c) for c in zip(*rows, strict=True))
+    # μs_i(γ) ≈ μs_i + g_i (γ' − γ) must equal one μs: least squares in (μs, δγ), rows [1, −g_i] / σ_i
+    design = np.column_stack([np.ones_like(values), -slopes]) / sigmas[:, None]
+    covariance = np.linalg.pinv(design.T @ design)
+    mu, delta = covariance @ design.T @ (values / sigmas)
+    return float(mu), float(delta), covariance, design @ np.array([mu, delta]) - values / sigmas
+
+
+def _joint_friction(events: list[SquealEvent], known: KnownParameters) -> tuple[Estimate, Estimate, float] | None:
+    """(μs, μd, χ²/dof) fitted together where the plateaus' balances depend differently on γ = μd/μs (a plateau on
+    the break-away jump fixes μs alone, a sliding one μd); None where they do not fix γ to ± MAX_GAMMA_SIGMA."""
+    rows, gamma, mu = _gamma_sensitivity(known, events), known.ring.gamma, None
+    for _ in range(_JOINT_ITERATIONS):
+        if len(rows) < 2:
+            return None
+        mu, delta, covariance, residual = _joint_step(rows)
+        gamma_sigma = math.sqrt(max(covariance[1, 1], 0.0))
+        if not (gamma_sigma <= MAX_GAMMA_SIGMA and 0.0 < gamma + delta <= 1.0):
+            return None
+        gamma += delta
+        if abs(delta) < 0.1 * gamma_sigma:
+            break
+        rows = _gamma_sensitivity(_with_gamma(known, gamma), events, mu)
+    chi2 = float(residual @ residual) / (len(rows) - 2) if len(rows) > 2 else math.nan
+    mu_sigma = math.sqrt(max(covariance[0, 0], 0.0))
+    if any("σ includes the balance's" in p.static_friction.reason for e in events for p in e.plateaus):
+        mu_sigma = max(mu_sigma, MODEL_ERROR * mu)
+    mu_d_sigma = math.hypot(gamma * mu_sigma, mu * gamma_sigma)  # first order, μs and γ taken apart
+    where = f"{len(rows)} plateaus whose balances weigh μs and μd differently"
+    check = "" if len(rows) > 2 else " (two plateaus for two coefficients: the model is not checked)"
+    return (Estimate(mu, mu_sigma, IDENTIFIED, f"energy balance at {where}{check}"),
+            Estimate(gamma * mu, mu_d_sigma, IDENTIFIED,
+                     f"energy balance at {where}: μd/μs = {gamma:.3g} ± {gamma_sigma:.2g}{check}"), chi2)
+
+
+def _held_ratio(known: KnownParameters, mu_s: Estimate) -> Estimate:
+    gamma = known.ring.gamma
+    if mu_s.status == NOT_IDENTIFIABLE:
+        return replace(mu_s)
+    return Estimate(gamma * mu_s.value, gamma * mu_s.sigma, HELD,
+                    f"held at the configured ratio μd/μs = {gamma:.3g}: the plateaus do not separate μd from μs")
+
+
 def identify(series: WindowSeries, known: KnownParameters, previous: Estimate | None = None) -> Calibration:
     """Events, ζ_n per event, the ring's μs across events, μd held at the configured ratio (module docstring).
 
@@ -500,14 +581,16 @@ def identify(series: WindowSeries, known: KnownParameters, previous: Estimate | 
         events.append(event)
         if event.negative_damping.status in (IDENTIFIED, POOR_FIT):
             previous = event.negative_damping
-    mu_s, chi2 = _common_friction(events, known)
+    joint = _joint_friction(events, known)
+    if joint is None:
+        mu_s, chi2 = _common_friction(events, known)
+        mu_d = _held_ratio(known, mu_s)
+    else:
+        mu_s, mu_d, chi2 = joint
     fit = _fit_quality(events, known, chi2)
-    if fit.status == POOR_FIT and mu_s.status == IDENTIFIED:
-        mu_s = replace(mu_s, status=POOR_FIT, reason=f"{mu_s.reason}; {fit.reason}")
-    gamma = known.ring.gamma
-    mu_d = Estimate(gamma * mu_s.value, gamma * mu_s.sigma, HELD if mu_s.status != NOT_IDENTIFIABLE else
-                    NOT_IDENTIFIABLE, f"held at the configured ratio μd/μs = {gamma:.3g} (one family of plateaus "
-                    f"fixes one combination of μs and μd)" if mu_s.status != NOT_IDENTIFIABLE else mu_s.reason)
+    if fit.status == POOR_FIT:
+        mu_s, mu_d = (replace(e, status=POOR_FIT, reason=f"{e.reason}; {fit.reason}") if e.status in
+                      (IDENTIFIED, HELD) else e for e in (mu_s, mu_d))
     last = events[-1].negative_damping
     zeta = last if last.status != NOT_IDENTIFIABLE or previous is None else replace(
         previous, reason=f"{previous.reason} (an earlier event's: the last one shows no onset)")
