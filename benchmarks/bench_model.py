@@ -93,8 +93,14 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="fewer repeats, no brute-force optimum")
     parser.add_argument("--uncertainty-only", action="store_true", help="only the predict_with_uncertainty section")
+    parser.add_argument("--worst", action="store_true",
+                        help="only the per-window cost over the configurable range (cold grid and slow sweep)")
+    parser.add_argument("--points", type=int, default=1500, help="cold grid size for --worst")
     args = parser.parse_args()
     repeats = 3 if args.quick else 7
+    if args.worst:
+        bench_worst(args.points)
+        return
     if args.uncertainty_only:
         bench_uncertainty(repeats)
         return
@@ -208,6 +214,97 @@ def bench_uncertainty(repeats: int) -> None:
         print(f"  {frequency:6.0f} Hz f_s = {f_s:5.2f} ({prediction.regime:10s}): old {t_old * 1e6:7.1f} us, "
               f"new {t_new * 1e6:6.1f} us, ratio {t_old / t_new:4.1f}x, |dsigma| {diff:.1e}")
     print(f"  slowest predict_with_uncertainty window: {worst_new * 1e6:.1f} us (target <= 60 us)")
+
+
+#: The configurable range of issue 24 (SI): (low, high, log-uniform?) per quantity.
+CONFIGURABLE_RANGE = {
+    "frequency": (400.0, 10000.0, True),  # squeal frequency [Hz]
+    "displacement_amplitude": (1e-8, 1e-4, True),  # [m]
+    "normal_force": (1.0, 5000.0, True),  # [N]
+    "gamma": (0.5, 1.0, False),  # mu_d / mu_s [-]
+    "damping_ratio": (0.0, 0.1, False),  # [-]
+    "natural_frequency": (200.0, 2000.0, True),  # ring [Hz]
+    "mass": (0.5, 5.0, True),  # ring [kg]
+    "static_friction_coefficient": (0.2, 0.8, False),  # [-]
+}
+
+
+def clear_model_caches() -> None:
+    """Empty every lru_cache of the physics package (a cold model: first window of a new squeal)."""
+    import importlib
+    import pkgutil
+
+    import frictiondamper_ros.physics as physics
+
+    for info in pkgutil.walk_packages(physics.__path__, physics.__name__ + "."):
+        module = importlib.import_module(info.name)
+        for value in list(vars(module).values()):
+            clear = getattr(value, "cache_clear", None)
+            if callable(clear):
+                clear()
+
+
+def _window_cost(damper: Damper, frequency: float, amplitude: float, force: float, cold: bool) -> float:
+    """Thread CPU time [s] of the node's model work for one window: predict_with_uncertainty with the tone
+    estimator's typical 1-sigma (0.05 Hz, 0.2 % of X0), every cache emptied first when ``cold``."""
+    if cold:
+        clear_model_caches()
+    excitation = Excitation(frequency, amplitude)
+    start = time.thread_time()
+    predict_with_uncertainty(damper, excitation, force, 0.05, 2e-3 * amplitude)
+    return time.thread_time() - start
+
+
+def _percentiles(costs: list[float]) -> tuple[float, float, float]:
+    ordered = sorted(costs)
+    return (ordered[len(ordered) // 2], ordered[min(len(ordered) - 1, math.ceil(0.99 * len(ordered)) - 1)],
+            ordered[-1])
+
+
+def bench_worst(points: int) -> None:
+    """Per-window model cost over the configurable range: a seeded random cold grid (log-uniform where the range
+    spans decades), and a slow sweep 400 -> 1200 Hz (0.5 Hz per 40 ms hop) with the monitor's default damper."""
+    import random
+
+    rng = random.Random(24)
+
+    def draw(name: str) -> float:
+        low, high, log = CONFIGURABLE_RANGE[name]
+        return math.exp(rng.uniform(math.log(low), math.log(high))) if log else rng.uniform(low, high)
+
+    print("per-window model work (predict_with_uncertainty incl. the optimum), thread CPU time")
+    print("targets: p99 <= 2 ms, max <= 10 ms")
+    costs, where = [], []
+    for _ in range(points):
+        mu_s = draw("static_friction_coefficient")
+        damper = Damper(draw("mass"), draw("natural_frequency"), draw("damping_ratio"), mu_s, mu_s * draw("gamma"))
+        args = (damper, draw("frequency"), draw("displacement_amplitude"), draw("normal_force"))
+        costs.append(_window_cost(*args, cold=True))
+        where.append(args)
+    _report("cold grid", costs, where, points)
+    ring, force, amplitude = Damper(2.0, 800.0, 0.01, 0.5, 0.35), 1500.0, 3e-7
+    clear_model_caches()
+    costs, where = [], []
+    frequency = 400.0
+    while frequency <= 1200.0:
+        costs.append(_window_cost(ring, frequency, amplitude, force, cold=False))
+        where.append((ring, frequency, amplitude, force))
+        frequency += 0.5
+    _report("slow sweep 400-1200 Hz", costs, where, len(costs))
+
+
+def _report(name: str, costs: list[float], where: list[tuple], points: int) -> None:
+    p50, p99, worst = _percentiles(costs)
+    damper, frequency, amplitude, force = where[costs.index(worst)]
+    w = 2.0 * math.pi * frequency
+    f_s = damper.static_friction_coefficient * force / (damper.mass * w * w * amplitude)
+    print(f"{name} ({points} windows): p50 {p50 * 1e3:.3f} ms, p99 {p99 * 1e3:.3f} ms, max {worst * 1e3:.2f} ms")
+    print(f"  max at f = {frequency:.1f} Hz, X0 = {amplitude:.3g} m, N = {force:.4g} N, ring {damper.mass:.3g} kg "
+          f"{damper.natural_frequency:.1f} Hz zeta {damper.damping_ratio:.4f} mu_s "
+          f"{damper.static_friction_coefficient:.3f} gamma {damper.gamma:.3f} "
+          f"(f_s = {f_s:.4g}, r = {damper.natural_frequency / frequency:.4f})")
+    slow = sum(1 for c in costs if c > 2e-3)
+    print(f"  windows over 2 ms: {slow}, over 10 ms: {sum(1 for c in costs if c > 1e-2)}")
 
 
 if __name__ == "__main__":
