@@ -244,15 +244,16 @@ def clear_model_caches() -> None:
                 clear()
 
 
-def _window_cost(damper: Damper, frequency: float, amplitude: float, force: float, cold: bool) -> float:
-    """Thread CPU time [s] of the node's model work for one window: predict_with_uncertainty with the tone
-    estimator's typical 1-sigma (0.05 Hz, 0.2 % of X0), every cache emptied first when ``cold``."""
-    if cold:
+def _window_cost(damper: Damper, frequency: float, amplitude: float, force: float, previous=None):
+    """(thread CPU time [s], prediction) of the node's model work for one window: predict_with_uncertainty with
+    the tone estimator's typical 1-sigma (0.05 Hz, 0.2 % of X0); cold (every cache emptied first) unless the
+    previous window's prediction is given, which the monitor passes along a squeal."""
+    if previous is None:
         clear_model_caches()
     excitation = Excitation(frequency, amplitude)
     start = time.thread_time()
-    predict_with_uncertainty(damper, excitation, force, 0.05, 2e-3 * amplitude)
-    return time.thread_time() - start
+    prediction, _ = predict_with_uncertainty(damper, excitation, force, 0.05, 2e-3 * amplitude, previous=previous)
+    return time.thread_time() - start, prediction
 
 
 def _percentiles(costs: list[float]) -> tuple[float, float, float]:
@@ -279,15 +280,15 @@ def bench_worst(points: int) -> None:
         mu_s = draw("static_friction_coefficient")
         damper = Damper(draw("mass"), draw("natural_frequency"), draw("damping_ratio"), mu_s, mu_s * draw("gamma"))
         args = (damper, draw("frequency"), draw("displacement_amplitude"), draw("normal_force"))
-        costs.append(_window_cost(*args, cold=True))
+        costs.append(_window_cost(*args)[0])
         where.append(args)
     _report("cold grid", costs, where, points)
     ring, force, amplitude = Damper(2.0, 800.0, 0.01, 0.5, 0.35), 1500.0, 3e-7
-    clear_model_caches()
     costs, where = [], []
-    frequency = 400.0
+    frequency, previous = 400.0, None
     while frequency <= 1200.0:
-        costs.append(_window_cost(ring, frequency, amplitude, force, cold=False))
+        cost, previous = _window_cost(ring, frequency, amplitude, force, previous)
+        costs.append(cost)
         where.append((ring, frequency, amplitude, force))
         frequency += 0.5
     _report("slow sweep 400-1200 Hz", costs, where, len(costs))

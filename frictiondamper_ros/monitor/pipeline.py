@@ -500,9 +500,11 @@ class MonitorPipeline:
                                  squeal=True, analysis=analysis, tone=tone, counters=self.counters.snapshot())
         try:
             c = self._config
+            last = self._last_squeal  # a warm start along a squeal: its optimum is continued to this frequency
             prediction, uncertainty = predict_with_uncertainty(
                 c.damper, Excitation(tone.frequency, tone.displacement_amplitude), c.normal_force,
-                tone.frequency_std, tone.displacement_amplitude_std)
+                tone.frequency_std, tone.displacement_amplitude_std,
+                previous=None if last is None else last.prediction)
         except (ValueError, ArithmeticError) as error:
             return MonitorResult(kind, stamp_ns, Level.ERROR, f"squeal, but no valid model state: {error}",
                                  squeal=True, analysis=analysis, tone=tone, counters=self.counters.snapshot())

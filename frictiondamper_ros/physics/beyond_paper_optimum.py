@@ -37,7 +37,14 @@ from frictiondamper_ros.physics.parameters import OperatingPoint
 from frictiondamper_ros.physics.periodic_orbits import PeriodicOrbit, PeriodicOrbitNotFoundError, periodic_orbit
 from frictiondamper_ros.physics.regimes import UNKNOWN_THRESHOLDS
 
-__all__ = ["FAST_MAX_RATIO", "beyond_paper_optimum", "continued_optimum", "from_rest_optimum", "shooting_optimum"]
+__all__ = [
+    "FAST_MAX_RATIO",
+    "beyond_paper_optimum",
+    "continued_optimum",
+    "from_rest_optimum",
+    "shooting_optimum",
+    "tracked_optimum",
+]
 
 TWO_PI = 2.0 * math.pi
 
@@ -127,9 +134,9 @@ class _ContinuedStaticEnergy:
     provides the next seed. (A warm start from the previous orbit was tried: it is no faster than from rest there.)
     """
 
-    def __init__(self, gamma: float, r: float, zeta: float) -> None:
+    def __init__(self, gamma: float, r: float, zeta: float, seed: tuple[float, float, float] | None = None) -> None:
         self.gamma, self.r, self.zeta = gamma, r, zeta
-        self.seed: tuple[float, float, float] | None = None
+        self.seed = seed
         self.tried_continuation = False
         self.methods: dict[float, str] = {}  # "sliding", "stick-slip" or "shooting" per f_s evaluated
 
@@ -394,6 +401,139 @@ def shooting_optimum(gamma: float, r: float, zeta: float) -> BranchOptimum:
         f_best, _ = _shooting_search(gamma, r, zeta, warm=False)
         from_rest = periodic_orbit(OperatingPoint(f_best, gamma, r, zeta), arrest="static")
     return BranchOptimum(f_best, from_rest.e_d, from_rest.regime, "numerical (shooting)")
+
+
+# --------------------------------------------------------------------------------------------------------------------
+# 4. Tracking: the optimum continued from a nearby r
+
+#: Largest relative change of r that :func:`tracked_optimum` continues over (a slow sweep moves r by ~1e-3 per
+#: window, a frequency secant by ~1e-4); beyond it the caller searches afresh.
+TRACKING_MAX_STEP = 0.02
+#: The same for a continuous-sliding optimum (Eq. 35), whose rival, an interior stick-slip maximum, is not tracked:
+#: along a sweep with steps of 1e-3 (γ = 0.9, ζ = 0) the tracked sliding optimum stayed one step past the crossover,
+#: 2.7e-3 (relative) below the global maximum, so only the frequency secant's step (σ_f / f ~ 1e-4) is continued.
+SLIDING_TRACKING_MAX_STEP = 2e-4
+#: Half-width of the local Brent bracket around the predicted f_opt, relative to full stick: the global search's
+#: bracket is two scan steps (2/16 of full stick); this one is narrower where r moved less, never below 1e-4.
+_TRACKING_BRACKET = 1.0 / _SCAN_POINTS
+
+
+def _sliding_optimum_candidate(gamma: float, r: float, zeta: float, full: float) -> BranchOptimum | None:
+    """The continuous-sliding optimum of Eq. (35) where it lies below full stick and is the steady state from rest
+    there (the test of :func:`beyond_paper_optimum`), else None."""
+    try:
+        so = smd.sliding_optimum(r, zeta)
+    except smd.ClosedFormError:
+        return None
+    f_opt = so.f_d / gamma
+    if not (so.in_sliding and f_opt < full):
+        return None
+    try:
+        if smd.sliding_solution(so.f_d, r, zeta).arrest_force > f_opt:
+            return BranchOptimum(f_opt, so.e_d, "sliding", "closed form (Eq. 35)")
+    except smd.ClosedFormError:
+        pass
+    return None
+
+
+def _optimum_seed(previous: Optimum) -> tuple[float, float, float] | None:
+    """(τ1, τ2, x1) of the symmetric stick-slip orbit at the previous optimum reached from rest (a Newton seed)."""
+    point = OperatingPoint(previous.friction_opt, previous.gamma, previous.r, previous.zeta)
+    orbit = symmetric_orbit_from_rest(point, UNKNOWN_THRESHOLDS, static_only=True)
+    return None if orbit is None else (orbit.tau1, orbit.tau2, orbit.x1)
+
+
+def _tracked_stick_slip(previous: Optimum, r: float, full: float,
+                        curve: _ContinuedStaticEnergy) -> BranchOptimum | None:
+    """The static-arrest stick-slip maximum near the previous one: at the edge under full stick when it was there
+    and e_d still rises there, else bounded Brent on a bracket around f_opt scaled with full stick (None when the
+    maximum lies on the bracket's end: it moved further than the bracket, or it is not a local maximum there)."""
+    gamma, zeta = previous.gamma, previous.zeta
+    full_before = smd.full_stick_threshold(previous.r, zeta)
+    top = full * (1.0 - BELOW_FULL_STICK)
+    if previous.friction_opt >= full_before * (1.0 - 2.0 * BELOW_FULL_STICK):  # the edge
+        e_top = curve(top)
+        if not e_top >= curve(top - 1e-6 * full):
+            return None
+        f_best, e_best = top, e_top
+    else:
+        center = previous.friction_opt / full_before * full
+        half = full * min(_TRACKING_BRACKET, max(1e-4, 20.0 * abs(r - previous.r) / previous.r))
+        lo, hi = max(center - half, 1e-3 * full), min(center + half, top)
+        xatol = 1e-6 * full
+        result = minimize_scalar(lambda f: -curve(float(f)), bounds=(lo, hi), method="bounded",
+                                 options={"xatol": xatol})
+        f_best, e_best = float(result.x), float(-result.fun)
+        if min(f_best - lo, hi - f_best) < 3.0 * xatol or not math.isfinite(e_best):
+            return None
+    method = curve.methods.get(f_best)
+    if method == "sliding":
+        return BranchOptimum(f_best, e_best, "sliding", "numerical (closed forms)")
+    e_rest, regime, confirmation, _ = _from_rest_steady_state(f_best, gamma, r, zeta)
+    if abs(e_rest - e_best) > 1e-9 * (1.0 + e_best):
+        return None
+    if method == "shooting":
+        return BranchOptimum(f_best, e_rest, regime, "numerical (shooting)")
+    how = "shooting" if confirmation == "shooting" else "the transient from rest"
+    return BranchOptimum(f_best, e_rest, regime, f"numerical (closed forms, confirmed by {how})")
+
+
+def tracked_optimum(previous: Optimum, r: float, seed: tuple[float, float, float] | None = None
+                    ) -> tuple[Optimum, tuple[float, float, float] | None] | None:
+    """r ≥ 1: the optimum at (γ, r, ζ) continued from ``previous`` (same γ, ζ) at a nearby ratio, without the global
+    scan: a warm start for a slowly varying frequency (a sweep, a frequency secant).
+
+    The candidates are those of the global search's winner and its usual rival: the continuous-sliding optimum of
+    Eq. (35) (closed form) and the stick-slip maximum near the previous one (:func:`_tracked_stick_slip`: the edge
+    under full stick, or a local Brent on the same objective with the same tolerance as the global refinement,
+    confirmed from rest in the same way). The result is accepted only when it is of the same kind (sliding closed
+    form, stick-slip edge, interior stick-slip maximum) as ``previous``: a change of kind is where another maximum
+    may have overtaken, so there (and for r > ``FAST_MAX_RATIO``, |Δr|/r > ``TRACKING_MAX_STEP``, or the local
+    maximum not found) None is returned and the caller searches afresh. Checked against the global search along
+    sweeps in the tests (same f_opt and e_d_max to the search's tolerance).
+
+    ``seed`` is the stick-slip orbit (τ1, τ2, x1) near the previous optimum (returned with each result, to pass
+    to the next call); without it, the orbit from rest at the previous optimum is solved for (~0.2 ms).
+    Returns (optimum, seed) or None.
+    """
+    try:
+        return _tracked(previous, r, seed)
+    except (ValueError, PeriodicOrbitNotFoundError):  # e.g. an orbit grazing a switching boundary: search afresh
+        return None
+
+
+def _tracked(previous: Optimum, r: float, seed: tuple[float, float, float] | None
+             ) -> tuple[Optimum, tuple[float, float, float] | None] | None:
+    """The body of :func:`tracked_optimum`."""
+    if not (previous.r >= smd.PAPER_MAX_RATIO and r >= smd.PAPER_MAX_RATIO and r <= FAST_MAX_RATIO
+            and previous.r <= FAST_MAX_RATIO and abs(r - previous.r) <= TRACKING_MAX_STEP * previous.r):
+        return None
+    gamma, zeta = previous.gamma, previous.zeta
+    full = smd.full_stick_threshold(r, zeta)
+    if previous.method == "closed form (Eq. 35)":
+        if abs(r - previous.r) > SLIDING_TRACKING_MAX_STEP * previous.r:
+            return None
+        branch = _sliding_optimum_candidate(gamma, r, zeta, full)
+        if branch is None:
+            return None
+        # γ < 1: the stick-slip maximum at the edge under full stick is what overtakes the sliding one as r grows
+        # (γ = 1: e_d vanishes at the edge, and the maximum moves continuously into stick-slip, where the closed
+        # form's in_sliding test fails).
+        if gamma < 1.0 and _ContinuedStaticEnergy(gamma, r, zeta)(full * (1.0 - BELOW_FULL_STICK)) > branch.e_d_max * (
+                1.0 - 1e-9):
+            return None
+    elif previous.method.startswith("numerical (closed forms") and previous.regime == "stick-slip":
+        curve = _ContinuedStaticEnergy(gamma, r, zeta, seed or _optimum_seed(previous))
+        branch = _tracked_stick_slip(previous, r, full, curve)
+        seed = curve.seed
+        if branch is None or branch.regime != previous.regime:
+            return None
+        sliding = _sliding_optimum_candidate(gamma, r, zeta, full)
+        if sliding is not None and sliding.e_d_max >= branch.e_d_max * (1.0 - 1e-9):
+            return None
+    else:
+        return None
+    return Optimum(gamma, r, zeta, branch.friction_opt, branch.e_d_max, branch.regime, branch.method), seed
 
 
 def beyond_paper_optimum(gamma: float, r: float, zeta: float) -> Optimum:

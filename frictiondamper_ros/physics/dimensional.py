@@ -18,6 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from frictiondamper_ros.physics import spring_mass_damper as smd
+from frictiondamper_ros.physics.beyond_paper_optimum import tracked_optimum
 from frictiondamper_ros.physics.evaluation import Evaluation
 from frictiondamper_ros.physics.friction_optimum import optimum
 from frictiondamper_ros.physics.paper_optimum import Optimum
@@ -250,6 +251,8 @@ class DamperPrediction:
         "closed form" or "shooting".
     evaluation : Evaluation
         The full non-dimensional result.
+    optimum : Optimum
+        The non-dimensional optimum (f_opt, e_d_max) at (γ, r, ζ).
     """
 
     regime: str
@@ -271,6 +274,7 @@ class DamperPrediction:
     stable: bool
     method: str
     evaluation: Evaluation
+    optimum: Optimum
 
 
 @functools.lru_cache(maxsize=256)
@@ -278,7 +282,21 @@ def _optimum(gamma: float, r: float, zeta: float) -> Optimum:
     return optimum(gamma, r, zeta)
 
 
-def predict(damper: Damper, excitation: Excitation, normal_force: float) -> DamperPrediction:
+def _damper_optimum(gamma: float, r: float, zeta: float, previous: Optimum | None) -> Optimum:
+    """The optimum at (γ, r, ζ), continued from ``previous`` (the same γ, ζ at a nearby r ≥ 1) where
+    :func:`.beyond_paper_optimum.tracked_optimum` accepts it (about a millisecond instead of a search of several),
+    else :func:`.friction_optimum.optimum` (cached)."""
+    if previous is not None and previous.gamma == gamma and previous.zeta == zeta:
+        if previous.r == r:
+            return previous
+        tracked = tracked_optimum(previous, r)
+        if tracked is not None:
+            return tracked[0]
+    return _optimum(gamma, r, zeta)
+
+
+def predict(damper: Damper, excitation: Excitation, normal_force: float, *,
+            previous: DamperPrediction | None = None) -> DamperPrediction:
     """Regime, energy per cycle, power and optimum of the damper at one normal force.
 
     Parameters
@@ -287,6 +305,10 @@ def predict(damper: Damper, excitation: Excitation, normal_force: float) -> Damp
     excitation : Excitation
     normal_force : float
         Contact force N between damper and wheel [N], in (0, inf).
+    previous : DamperPrediction, optional
+        A prediction for the same damper at a nearby frequency (the previous analysis window): for
+        natural_frequency ≥ frequency its optimum is continued to this frequency instead of searched afresh
+        (:func:`.beyond_paper_optimum.tracked_optimum`, which falls back to the search where it cannot continue).
 
     Returns
     -------
@@ -305,7 +327,7 @@ def predict(damper: Damper, excitation: Excitation, normal_force: float) -> Damp
     scale_n, scale_e, r, frequency = _scales(damper, excitation)
     point = OperatingPoint(force / scale_n, damper.gamma, r, damper.damping_ratio)
     result = evaluate(point, stick_slip_threshold=False)
-    opt = _optimum(point.gamma, point.r, point.zeta)
+    opt = _damper_optimum(point.gamma, point.r, point.zeta, None if previous is None else previous.optimum)
     sliding = result.sliding
     return DamperPrediction(
         regime=result.regime,
@@ -327,6 +349,7 @@ def predict(damper: Damper, excitation: Excitation, normal_force: float) -> Damp
         stable=result.stable,
         method=result.method,
         evaluation=result,
+        optimum=opt,
     )
 
 
@@ -403,7 +426,7 @@ def _secant_uncertainty(damper: Damper, excitation: Excitation, normal_force: fl
         if sigma <= 0.0:
             continue
         step = (frequency - f) + (amplitude - x0)
-        shifted = predict(damper, Excitation(frequency, amplitude), normal_force)
+        shifted = predict(damper, Excitation(frequency, amplitude), normal_force, previous=base)
         moved = (shifted.energy_per_cycle, shifted.power, shifted.optimal_normal_force, shifted.max_power)
         contributions.append(([(m - v) / step for m, v in zip(moved, values, strict=True)], sigma))
     return _in_quadrature(contributions)
@@ -426,6 +449,8 @@ def predict_with_uncertainty(
     normal_force: float,
     frequency_std: float,
     displacement_amplitude_std: float,
+    *,
+    previous: DamperPrediction | None = None,
 ) -> tuple[DamperPrediction, PredictionUncertainty]:
     """:func:`predict` and the first-order propagation of the excitation's 1-σ uncertainties to its outputs.
 
@@ -446,6 +471,9 @@ def predict_with_uncertainty(
         1-σ uncertainty of excitation.frequency [Hz], in [0, inf).
     displacement_amplitude_std : float
         1-σ uncertainty of excitation.displacement_amplitude [m], in [0, inf).
+    previous : DamperPrediction, optional
+        As for :func:`predict` (the previous window's prediction: a warm start along a sweep). The frequency secant
+        continues the optimum from this window's in any case.
 
     Returns
     -------
@@ -455,7 +483,7 @@ def predict_with_uncertainty(
     sigma_f = require_si("frequency_std", frequency_std, 0.0, math.inf, "Hz", low_inclusive=True)
     sigma_x = require_si("displacement_amplitude_std", displacement_amplitude_std, 0.0, math.inf, "m",
                          low_inclusive=True)
-    prediction = predict(damper, excitation, normal_force)
+    prediction = predict(damper, excitation, normal_force, previous=previous)
     if sigma_f == 0.0 and sigma_x == 0.0:
         return prediction, PredictionUncertainty(0.0, 0.0, 0.0, 0.0)
     gradient = _energy_gradient(prediction.evaluation)
@@ -473,7 +501,7 @@ def predict_with_uncertainty(
     de_df = scale_e / f * (2.0 * e_d - 2.0 * f_s * e_fs - r * e_r)
     frequency = (de_df, energy + f * de_df, 0.0, 0.0)
     if sigma_f > 0.0:
-        opt = _optimum(prediction.gamma, r, prediction.zeta)
+        opt = prediction.optimum
         slope = (_sliding_optimum_slope(opt.gamma, r, opt.zeta)
                  if opt.method in _SLIDING_OPTIMUM_METHODS and not opt.ambiguous else None)
         if slope is not None:
@@ -484,7 +512,7 @@ def predict_with_uncertainty(
             step = max(sigma_f, 1e-9 * f)
             shifted = Excitation(f + step, x0)
             scale_n2, scale_e2, r2, f2 = _scales(damper, shifted)
-            opt2 = _optimum(prediction.gamma, r2, prediction.zeta)
+            opt2 = _damper_optimum(prediction.gamma, r2, prediction.zeta, opt)
             step = f2 - f
             dn_df = (opt2.friction_opt * scale_n2 - force) / step
             dp_df = (opt2.e_d_max * scale_e2 * f2 - max_power) / step

@@ -1,0 +1,75 @@
+"""The r ≥ 1 optimum continued from a nearby r (issue 24 item 1) agrees with the global search it replaces.
+
+Tolerances: both results are maxima of the same objective (the static-arrest e_d from rest) refined by bounded
+Brent with xatol = 1e-6 of full stick, or the same edge point 1e-9 under full stick. e_d is quadratic at an interior
+maximum, so an f_s error of 1e-6 × full stick leaves ~1e-12 relative in e_d: 1e-9 relative is asserted for e_d_max.
+f_opt itself is only known to xatol, and full stick / f_opt ≤ 3 at these points: 1e-5 relative.
+"""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from frictiondamper_ros.physics import dimensional, friction_optimum
+from frictiondamper_ros.physics.beyond_paper_optimum import TRACKING_MAX_STEP, tracked_optimum
+from frictiondamper_ros.physics.dimensional import Damper, Excitation, predict_with_uncertainty
+
+E_TOL = 1e-9
+F_TOL = 1e-5
+
+#: (γ, r, ζ): the former worst points of bench_model.py --worst (the sweep's, 467 Hz against the default 800 Hz
+#: ring, an edge optimum; the cold grid's, r = 2.44 ζ = 0.006, whose search shoots long transients), an interior
+#: stick-slip optimum (γ = 1) and a continuous-sliding optimum in closed form (Eq. 35).
+POINTS = [
+    (0.7, 800.0 / 467.0, 0.01),
+    (0.585, 2.4362, 0.006),
+    (1.0, 2.0, 0.05),
+    (0.7, 1.2, 0.01),
+]
+
+
+def _agrees(tracked, reference) -> None:
+    assert tracked.regime == reference.regime
+    assert tracked.method == reference.method
+    assert math.isclose(tracked.e_d_max, reference.e_d_max, rel_tol=E_TOL)
+    assert math.isclose(tracked.friction_opt, reference.friction_opt, rel_tol=F_TOL)
+
+
+@pytest.mark.parametrize(("gamma", "r", "zeta"), POINTS)
+@pytest.mark.parametrize("step", [-1e-4, 5e-3])
+def test_tracked_optimum_agrees_with_the_search(gamma, r, zeta, step):
+    previous = friction_optimum.optimum_search(gamma, r, zeta)
+    moved = r * (1.0 + step)
+    tracked = tracked_optimum(previous, moved)
+    if previous.method == "closed form (Eq. 35)" and abs(step) > 2e-4:
+        assert tracked is None  # sliding optima are continued over a frequency secant's step only
+        return
+    assert tracked is not None
+    _agrees(tracked[0], friction_optimum.optimum_search(gamma, moved, zeta))
+
+
+def test_tracking_gives_up_where_it_cannot_continue():
+    previous = friction_optimum.optimum_search(1.0, 2.0, 0.05)
+    assert tracked_optimum(previous, 2.0 * (1.0 + 2.0 * TRACKING_MAX_STEP)) is None  # too far
+    far = friction_optimum.optimum_search(1.0, 4.5, 0.05)  # beyond FAST_MAX_RATIO: other orbits coexist
+    assert tracked_optimum(far, 4.5 * (1.0 + 1e-4)) is None
+
+
+def test_warm_window_predicts_what_the_search_does(monkeypatch):
+    """The monitor passes the previous window's prediction: the next window's optimum and its σ match the slow path
+    (every optimum, the frequency secant's too, searched afresh). The σ are forward differences over 0.05 Hz of
+    optima found to xatol, so they agree to 1e-3 relative, not better."""
+    ring, force, amplitude = Damper(2.0, 800.0, 0.01, 0.5, 0.35), 1500.0, 3e-7
+    previous, _ = predict_with_uncertainty(ring, Excitation(467.0, amplitude), force, 0.05, 6e-10)
+    warm, warm_sigma = predict_with_uncertainty(ring, Excitation(467.5, amplitude), force, 0.05, 6e-10,
+                                                previous=previous)
+    monkeypatch.setattr(dimensional, "tracked_optimum", lambda *args: None)
+    friction_optimum._optimum_cached.cache_clear()
+    dimensional._optimum.cache_clear()
+    slow, slow_sigma = predict_with_uncertainty(ring, Excitation(467.5, amplitude), force, 0.05, 6e-10)
+    assert math.isclose(warm.max_power, slow.max_power, rel_tol=E_TOL)
+    assert math.isclose(warm.optimal_normal_force, slow.optimal_normal_force, rel_tol=F_TOL)
+    assert math.isclose(warm_sigma.max_power, slow_sigma.max_power, rel_tol=1e-3)
+    assert math.isclose(warm_sigma.optimal_normal_force, slow_sigma.optimal_normal_force, rel_tol=1e-3)
