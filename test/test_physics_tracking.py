@@ -14,7 +14,7 @@ import pytest
 
 from frictiondamper_ros.physics import dimensional, friction_optimum
 from frictiondamper_ros.physics.beyond_paper_optimum import TRACKING_MAX_STEP, tracked_optimum
-from frictiondamper_ros.physics.dimensional import Damper, Excitation, predict_with_uncertainty
+from frictiondamper_ros.physics.dimensional import Damper, Excitation, predict, predict_with_uncertainty
 
 E_TOL = 1e-9
 F_TOL = 1e-5
@@ -73,3 +73,18 @@ def test_warm_window_predicts_what_the_search_does(monkeypatch):
     assert math.isclose(warm.optimal_normal_force, slow.optimal_normal_force, rel_tol=F_TOL)
     assert math.isclose(warm_sigma.max_power, slow_sigma.max_power, rel_tol=1e-3)
     assert math.isclose(warm_sigma.optimal_normal_force, slow_sigma.optimal_normal_force, rel_tol=1e-3)
+
+
+def test_f_s2_optimum_slope_is_the_derivative_of_the_search():
+    """r < 1 with the optimum at f_s2 (γ < 1, the stick-slip e_d falling from the end of sliding): its frequency
+    slope from the closed forms (no second search) against central differences (step 1e-6 f) of the searched
+    optimum, the slow path. Both are derivatives of the same closed forms: 2e-6 relative, as for Eq. (35)."""
+    ring = Damper(2.0, 100.0, 0.088, 0.5, 0.5 * 0.6357)
+    frequency, amplitude, force, sigma_f = 3900.0, 1e-6, 100.0, 0.05
+    prediction, uncertainty = predict_with_uncertainty(ring, Excitation(frequency, amplitude), force, sigma_f, 0.0)
+    assert prediction.optimum.method == "closed form (f_s2, Eq. A.8 generalized)"
+    step = 1e-6 * frequency
+    up, down = (predict(ring, Excitation(frequency + s, amplitude), force) for s in (step, -step))
+    for name in ("optimal_normal_force", "max_power"):
+        slope = (getattr(up, name) - getattr(down, name)) / (2.0 * step)
+        assert math.isclose(getattr(uncertainty, name), abs(slope) * sigma_f, rel_tol=2e-6)

@@ -21,7 +21,7 @@ from frictiondamper_ros.physics import spring_mass_damper as smd
 from frictiondamper_ros.physics.beyond_paper_optimum import tracked_optimum
 from frictiondamper_ros.physics.evaluation import Evaluation
 from frictiondamper_ros.physics.friction_optimum import optimum
-from frictiondamper_ros.physics.paper_optimum import Optimum
+from frictiondamper_ros.physics.paper_optimum import Optimum, f_s2_optimum
 from frictiondamper_ros.physics.parameters import OperatingPoint, require_in_range
 from frictiondamper_ros.physics.steady_state import evaluate
 
@@ -414,6 +414,31 @@ def _sliding_optimum_slope(gamma: float, r: float, zeta: float) -> tuple[float, 
     return d_f, d_e
 
 
+#: The optimum method of :func:`.paper_optimum.f_s2_optimum`.
+_F_S2_OPTIMUM_METHOD = "closed form (f_s2, Eq. A.8 generalized)"
+
+
+def _f_s2_optimum_slope(gamma: float, r: float, zeta: float) -> tuple[float, float] | None:
+    """(d f_opt/dr, d e_max/dr) of the optimum at f_s2 (:func:`.paper_optimum.f_s2_optimum`) by central differences
+    of its closed forms with step h = 1e-6 r (truncation ~h² ~ 1e-12, roundoff ~1e-16 / h ~ 1e-10 relative); None
+    where the step leaves (0, 1)."""
+    h = 1e-6 * r
+    if not r - h > 0.0 and r + h < smd.PAPER_MAX_RATIO:
+        return None
+    (f_up, e_up), (f_down, e_down) = f_s2_optimum(gamma, r + h, zeta), f_s2_optimum(gamma, r - h, zeta)
+    return (f_up - f_down) / (2.0 * h), (e_up - e_down) / (2.0 * h)
+
+
+def _optimum_slope(opt: Optimum) -> tuple[float, float] | None:
+    """(d f_opt/dr, d e_max/dr) where the optimum is a closed form of r (Eq. 35, or f_s2 of Eq. A.8 generalized),
+    else None."""
+    if opt.method in _SLIDING_OPTIMUM_METHODS and not opt.ambiguous:
+        return _sliding_optimum_slope(opt.gamma, opt.r, opt.zeta)
+    if opt.method == _F_S2_OPTIMUM_METHOD:  # the design values are these closed forms, ambiguous or not
+        return _f_s2_optimum_slope(opt.gamma, opt.r, opt.zeta)
+    return None
+
+
 def _secant_uncertainty(damper: Damper, excitation: Excitation, normal_force: float, base: DamperPrediction,
                         frequency_std: float, displacement_amplitude_std: float) -> PredictionUncertainty:
     """Forward differences of :func:`predict` with steps max(σ, 1e-9 × value), the contributions in quadrature."""
@@ -458,10 +483,12 @@ def predict_with_uncertainty(
     X0 independent; a zero σ contributes zero). With E = e_d m ω0² X0², f_s ∝ 1/(f² X0) and r = fn/f, the
     derivatives are exact scalings plus the non-dimensional slopes ∂e_d/∂f_s, ∂e_d/∂r (analytic for sliding,
     Eq. 34; implicit function theorem on Eqs. 27–30 for stick-slip and the stick-slip branch of "uncertain"; zero
-    when stuck) and d f_opt/dr, d e_max/dr of the closed-form sliding optimum (Eq. 35); optimal_normal_force ∝ X0
-    and max_power ∝ X0² at fixed f. Where these do not apply (natural_frequency ≥ frequency, shooting results)
-    the energy and power σ, and where the optimum is not that closed form the optimum's frequency slope, are
-    forward differences of :func:`predict` / the optimum with step max(σ, 1e-9 × value), as the monitor used to do.
+    when stuck) and d f_opt/dr, d e_max/dr of the closed-form optima (Eq. 35 analytically; f_s2 of Eq. A.8
+    generalized by central differences of its closed forms); optimal_normal_force ∝ X0 and max_power ∝ X0² at
+    fixed f. Where these do not apply (natural_frequency ≥ frequency, shooting results) the energy and power σ,
+    and where the optimum is not such a closed form the optimum's frequency slope, are forward differences of
+    :func:`predict` / the optimum with step max(σ, 1e-9 × value), as the monitor used to do; for r ≥ 1 the
+    optimum at the shifted frequency is continued from this one (:func:`.beyond_paper_optimum.tracked_optimum`).
 
     Parameters
     ----------
@@ -502,8 +529,7 @@ def predict_with_uncertainty(
     frequency = (de_df, energy + f * de_df, 0.0, 0.0)
     if sigma_f > 0.0:
         opt = prediction.optimum
-        slope = (_sliding_optimum_slope(opt.gamma, r, opt.zeta)
-                 if opt.method in _SLIDING_OPTIMUM_METHODS and not opt.ambiguous else None)
+        slope = _optimum_slope(opt)
         if slope is not None:
             fo_r, em_r = slope
             dn_df = scale_n / f * (2.0 * opt.friction_opt - r * fo_r)

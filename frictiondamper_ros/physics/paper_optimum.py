@@ -22,7 +22,7 @@ from frictiondamper_ros.physics import spring_mass_damper as smd
 from frictiondamper_ros.physics.parameters import OperatingPoint
 from frictiondamper_ros.physics.periodic_orbits import periodic_orbit
 
-__all__ = ["BELOW_FULL_STICK", "BranchOptimum", "Optimum", "paper_range_optimum"]
+__all__ = ["BELOW_FULL_STICK", "BranchOptimum", "Optimum", "f_s2_optimum", "paper_range_optimum"]
 
 
 @dataclass(frozen=True)
@@ -128,6 +128,32 @@ def _sliding_edge_energy(f_d: float, r: float, zeta: float) -> float:
 BELOW_FULL_STICK = 1e-9
 
 
+#: Points of the scan of [f_s2, full stick) that decides, before any Brent search, that the stick-slip e_d falls
+#: from its value at f_s2 (the edge optimum of Eq. A.9 and its generalization): the same number as the r ≥ 1 scan.
+_EDGE_SCAN_POINTS = 16
+
+
+def _falls_from_f_s2(e_lo: float, gamma: float, r: float, zeta: float, f_lo: float, top: float,
+                     seed: list) -> bool:
+    """Whether the static-arrest e_d falls from ``e_lo`` at f_s2: lower just above f_s2 (1e-6 of the range, where
+    a bounded Brent search on a curve falling there converges to f_s2 in ~35 solves) and at every point of an
+    even scan of the range, so that the maximum is e_lo at f_s2 for any curve that Brent would have refined (a
+    curve rising again above e_lo between scan points, narrower than 1/16 of the range, is not told apart: Brent,
+    started at the golden-section points, would not find such a peak either). 17 solves instead of ~35."""
+    width = top - f_lo
+    if not _static_energy(f_lo + 1e-6 * width, gamma, r, zeta, seed) < e_lo:
+        return False
+    return all(_static_energy(f_lo + width * k / _EDGE_SCAN_POINTS, gamma, r, zeta, seed) < e_lo
+               for k in range(1, _EDGE_SCAN_POINTS))
+
+
+def f_s2_optimum(gamma: float, r: float, zeta: float) -> tuple[float, float]:
+    """(f_s2, e_d there) for 0 < r < 1: the optimum "closed form (f_s2, Eq. A.8 generalized)", where the
+    stick-slip e_d falls from the end of continuous sliding (Eq. A.8 generalized, e_d of Eq. 34 with f_d = γ f_s2)."""
+    f_s2 = smd.sliding_threshold(gamma, r, zeta)
+    return f_s2, _sliding_edge_energy(gamma * f_s2, r, zeta)
+
+
 def _stick_slip_optimum(gamma: float, r: float, zeta: float, f_lo: float, f_hi: float) -> BranchOptimum:
     """Maximum over [f_s2, full stick) of the static-arrest e_d (stick-slip), by bounded Brent search.
 
@@ -141,6 +167,9 @@ def _stick_slip_optimum(gamma: float, r: float, zeta: float, f_lo: float, f_hi: 
     seed: list = [None]
     width = f_hi - f_lo
     top = f_hi * (1.0 - BELOW_FULL_STICK)
+    if _falls_from_f_s2(e_lo, gamma, r, zeta, f_lo, top, [None]):  # its own seed: Brent's path stays as it was
+        method = "closed form (Eq. A.9)" if r == 0.0 else "closed form (f_s2, Eq. A.8 generalized)"
+        return BranchOptimum(f_lo, e_lo, "stick-slip", method)
     result = minimize_scalar(
         lambda f: -_static_energy(f, gamma, r, zeta, seed),
         bounds=(f_lo + 1e-9 * width, top),
