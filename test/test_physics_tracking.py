@@ -47,7 +47,7 @@ def test_tracked_optimum_agrees_with_the_search(gamma, r, zeta, step):
         assert tracked is None  # sliding optima are continued over a frequency secant's step only
         return
     assert tracked is not None
-    _agrees(tracked[0], friction_optimum.optimum_search(gamma, moved, zeta))
+    _agrees(tracked, friction_optimum.optimum_search(gamma, moved, zeta))
 
 
 def test_tracking_gives_up_where_it_cannot_continue():

@@ -202,15 +202,16 @@ def continued_optimum(gamma: float, r: float, zeta: float) -> BranchOptimum | No
 # 2. The steady state from rest at every point
 
 
-def _from_rest_steady_state(f_s: float, gamma: float, r: float,
-                            zeta: float) -> tuple[float, str, str, LockupOrbit | None]:
+def _from_rest_steady_state(f_s: float, gamma: float, r: float, zeta: float,
+                            known: tuple[float, float, float] | None = None
+                            ) -> tuple[float, str, str, LockupOrbit | None]:
     """(e_d, regime, method, lock-up orbit or None) of the static-arrest steady state of a damper at rest, r ≥ 1,
     without the sliding closed form: the symmetric two-lock-up orbit reached by the transient from rest
     (:func:`.lockup.symmetric_orbit_from_rest`, ~0.2 ms, method "from rest"), else the symmetric orbit with more
     lock-ups it reaches (:func:`.lockup.lockup_orbit`, ~0.3 ms at r = 5.5, "lock-up map", returned as a seed),
     else the simulator's shooting from rest (~1 ms, "shooting"); e_d = -inf when that finds no stable orbit."""
     point = OperatingPoint(f_s, gamma, r, zeta)
-    fast = symmetric_orbit_from_rest(point, UNKNOWN_THRESHOLDS, static_only=True, lockup_orbits=True)
+    fast = symmetric_orbit_from_rest(point, UNKNOWN_THRESHOLDS, static_only=True, lockup_orbits=True, known=known)
     if isinstance(fast, LockupOrbit):
         return fast.e_d, fast.regime, "lock-up map", fast
     if fast is not None:
@@ -469,7 +470,8 @@ def _tracked_stick_slip(previous: Optimum, r: float, full: float,
     method = curve.methods.get(f_best)
     if method == "sliding":
         return BranchOptimum(f_best, e_best, "sliding", "numerical (closed forms)")
-    e_rest, regime, confirmation, _ = _from_rest_steady_state(f_best, gamma, r, zeta)
+    known = curve.seed if method == "stick-slip" else None  # the orbit Brent ended on: the hint of the confirmation
+    e_rest, regime, confirmation, _ = _from_rest_steady_state(f_best, gamma, r, zeta, known)
     if abs(e_rest - e_best) > 1e-9 * (1.0 + e_best):
         return None
     if method == "shooting":
@@ -478,8 +480,7 @@ def _tracked_stick_slip(previous: Optimum, r: float, full: float,
     return BranchOptimum(f_best, e_rest, regime, f"numerical (closed forms, confirmed by {how})")
 
 
-def tracked_optimum(previous: Optimum, r: float, seed: tuple[float, float, float] | None = None
-                    ) -> tuple[Optimum, tuple[float, float, float] | None] | None:
+def tracked_optimum(previous: Optimum, r: float) -> Optimum | None:
     """r ≥ 1: the optimum at (γ, r, ζ) continued from ``previous`` (same γ, ζ) at a nearby ratio, without the global
     scan: a warm start for a slowly varying frequency (a sweep, a frequency secant).
 
@@ -492,24 +493,23 @@ def tracked_optimum(previous: Optimum, r: float, seed: tuple[float, float, float
     maximum not found) None is returned and the caller searches afresh. Checked against the global search along
     sweeps in the tests (same f_opt and e_d_max to the search's tolerance).
 
-    ``seed`` is the stick-slip orbit (τ1, τ2, x1) near the previous optimum (returned with each result, to pass
-    to the next call); without it, the orbit from rest at the previous optimum is solved for (~0.2 ms).
-    Returns (optimum, seed) or None.
+    The Newton seed is the stick-slip orbit near the previous optimum (``previous.orbit_seed``, which each result
+    carries on; for a searched ``previous`` the orbit from rest at its optimum is solved for, ~0.2 ms).
     """
     try:
-        return _tracked(previous, r, seed)
+        return _tracked(previous, r)
     except (ValueError, PeriodicOrbitNotFoundError):  # e.g. an orbit grazing a switching boundary: search afresh
         return None
 
 
-def _tracked(previous: Optimum, r: float, seed: tuple[float, float, float] | None
-             ) -> tuple[Optimum, tuple[float, float, float] | None] | None:
+def _tracked(previous: Optimum, r: float) -> Optimum | None:
     """The body of :func:`tracked_optimum`."""
     if not (previous.r >= smd.PAPER_MAX_RATIO and r >= smd.PAPER_MAX_RATIO and r <= FAST_MAX_RATIO
             and previous.r <= FAST_MAX_RATIO and abs(r - previous.r) <= TRACKING_MAX_STEP * previous.r):
         return None
     gamma, zeta = previous.gamma, previous.zeta
     full = smd.full_stick_threshold(r, zeta)
+    seed = None
     if previous.method == "closed form (Eq. 35)":
         if abs(r - previous.r) > SLIDING_TRACKING_MAX_STEP * previous.r:
             return None
@@ -523,7 +523,7 @@ def _tracked(previous: Optimum, r: float, seed: tuple[float, float, float] | Non
                 1.0 - 1e-9):
             return None
     elif previous.method.startswith("numerical (closed forms") and previous.regime == "stick-slip":
-        curve = _ContinuedStaticEnergy(gamma, r, zeta, seed or _optimum_seed(previous))
+        curve = _ContinuedStaticEnergy(gamma, r, zeta, previous.orbit_seed or _optimum_seed(previous))
         branch = _tracked_stick_slip(previous, r, full, curve)
         seed = curve.seed
         if branch is None or branch.regime != previous.regime:
@@ -533,7 +533,8 @@ def _tracked(previous: Optimum, r: float, seed: tuple[float, float, float] | Non
             return None
     else:
         return None
-    return Optimum(gamma, r, zeta, branch.friction_opt, branch.e_d_max, branch.regime, branch.method), seed
+    return Optimum(gamma, r, zeta, branch.friction_opt, branch.e_d_max, branch.regime, branch.method,
+                   orbit_seed=seed)
 
 
 def beyond_paper_optimum(gamma: float, r: float, zeta: float) -> Optimum:

@@ -291,7 +291,7 @@ def _damper_optimum(gamma: float, r: float, zeta: float, previous: Optimum | Non
             return previous
         tracked = tracked_optimum(previous, r)
         if tracked is not None:
-            return tracked[0]
+            return tracked
     return _optimum(gamma, r, zeta)
 
 

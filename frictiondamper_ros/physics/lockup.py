@@ -80,7 +80,8 @@ def _orbit_state(point: OperatingPoint, sol: smd.StickSlipSolution, tau: float) 
 
 
 def symmetric_orbit_from_rest(point: OperatingPoint, th: RegimeThresholds, static_only: bool = False,
-                               lockup_orbits: bool = False) -> Evaluation | LockupOrbit | None:
+                               lockup_orbits: bool = False,
+                               known: tuple[float, float, float] | None = None) -> Evaluation | LockupOrbit | None:
     """r ≥ 1 stick-slip without Newton shooting: a few base periods of the exact transient from rest, then the
     symmetric two-lock-up orbit (boundary conditions 27–30, Newton seeded with the transient's last slip phase).
 
@@ -98,7 +99,23 @@ def symmetric_orbit_from_rest(point: OperatingPoint, th: RegimeThresholds, stati
     two lock-ups hands its longest complete stick phase to :func:`lockup_orbit` (any number of lock-ups per half
     period), accepted under the same closeness test; the result is then a :class:`LockupOrbit`. None when any
     condition fails (the caller shoots).
+
+    ``known`` (τ1, τ2, x1): a symmetric orbit at this point already solved for (e.g. by continuation), the Newton
+    seed in place of the transient's own (whose solve from the first, partial period often falls back to a
+    continuation of a millisecond): Newton starts on the solution and the same closeness test decides. When the
+    transient reaches no orbit that way, the search is repeated as without ``known``; so the result differs from
+    that search only where the transient passed close to two symmetric orbits, the known one later.
     """
+    if known is not None:
+        orbit = _symmetric_orbit_from_rest(point, th, static_only, lockup_orbits, known)
+        if orbit is not None:
+            return orbit
+    return _symmetric_orbit_from_rest(point, th, static_only, lockup_orbits, None)
+
+
+def _symmetric_orbit_from_rest(point: OperatingPoint, th: RegimeThresholds, static_only: bool, lockup_orbits: bool,
+                               known: tuple[float, float, float] | None) -> Evaluation | LockupOrbit | None:
+    """:func:`symmetric_orbit_from_rest` with the Newton seed ``known`` or, if None, the transient's."""
     sc = kernel.slip_constants(point.r, point.zeta)
     limit = point.f_d * (1.0 + ARREST_MARGIN)
     ambiguous = False
@@ -122,7 +139,7 @@ def symmetric_orbit_from_rest(point: OperatingPoint, th: RegimeThresholds, stati
             if misses == _FROM_REST_MISSES:  # another kind of orbit (more lock-ups): leave it to shooting now
                 return None
             continue
-        sol = _orbit_reached(point, last, seeds[-1])
+        sol = _orbit_reached(point, last, seeds[-1] if known is None else known)
         if sol is not None:
             return _accepted_evaluation(point, th, sol, ambiguous, static_only)
     return None

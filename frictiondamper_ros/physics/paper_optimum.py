@@ -13,7 +13,7 @@ I. López, J. M. Busturia, H. Nijmeijer, "Energy dissipation of a friction dampe
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from scipy.optimize import minimize_scalar
 
@@ -85,6 +85,9 @@ class Optimum:
         static-arrest curve lies below the dynamic one everywhere, so its maximum is achieved whichever law holds.
         "stick-slip" names that static-arrest branch (a damper starting at rest); where f_s2 ≥ full stick it slides
         up to full stick, and ``stick_slip_branch.regime`` is "sliding".
+    orbit_seed : tuple of float or None
+        (τ1, τ2, x1) of a symmetric stick-slip orbit at or next to the optimum, kept by
+        :func:`.beyond_paper_optimum.tracked_optimum` as the Newton seed of the next continuation (not compared).
     """
 
     gamma: float
@@ -98,6 +101,7 @@ class Optimum:
     sliding_branch: BranchOptimum | None = None
     stick_slip_branch: BranchOptimum | None = None
     design_branch: str = "unique"
+    orbit_seed: tuple[float, float, float] | None = field(default=None, compare=False, repr=False)
 
 
 def _static_energy(f_s: float, gamma: float, r: float, zeta: float, seed: list) -> float:
