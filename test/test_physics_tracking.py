@@ -15,6 +15,8 @@ import pytest
 from frictiondamper_ros.physics import dimensional, friction_optimum
 from frictiondamper_ros.physics.beyond_paper_optimum import TRACKING_MAX_STEP, tracked_optimum
 from frictiondamper_ros.physics.dimensional import Damper, Excitation, predict, predict_with_uncertainty
+from frictiondamper_ros.physics.parameters import OperatingPoint
+from frictiondamper_ros.physics.steady_state import continued_energy, evaluate
 
 E_TOL = 1e-9
 F_TOL = 1e-5
@@ -88,3 +90,25 @@ def test_f_s2_optimum_slope_is_the_derivative_of_the_search():
     for name in ("optimal_normal_force", "max_power"):
         slope = (getattr(up, name) - getattr(down, name)) / (2.0 * step)
         assert math.isclose(getattr(uncertainty, name), abs(slope) * sigma_f, rel_tol=2e-6)
+
+
+#: r ≥ 1 stick-slip operating points (f_s, γ, r, ζ): the sweep benchmark's worst window (400 Hz against the
+#: default ring, "uncertain": a symmetric stick-slip orbit from rest and a shot dynamic branch), and stick-slip
+#: points with γ = 1 and at r ≈ 3.
+STICK_SLIP_POINTS = [
+    (0.625, 0.7, 2.0, 0.01),
+    (0.8, 1.0, 1.5, 0.05),
+    (2.5, 0.9, 3.0, 0.02),
+]
+
+
+@pytest.mark.parametrize(("f_s", "gamma", "r", "zeta"), STICK_SLIP_POINTS)
+@pytest.mark.parametrize("step", [1e-4, -2e-3])
+def test_continued_energy_is_the_steady_state_from_rest(f_s, gamma, r, zeta, step):
+    """The secant's energy continued from the base orbit against evaluate() from rest at the shifted point: the
+    same symmetric orbit, both Newton solutions converged to ~1e-13, so 1e-10 relative."""
+    base = evaluate(OperatingPoint(f_s, gamma, r, zeta), stick_slip_threshold=False)
+    assert (base.stick_slip or base).method == "closed form"
+    shifted = OperatingPoint(f_s * (1.0 + step), gamma, r * (1.0 - step), zeta)
+    reference = evaluate(shifted, stick_slip_threshold=False)
+    assert math.isclose(continued_energy(base, shifted), reference.e_d, rel_tol=1e-10)

@@ -23,7 +23,7 @@ from frictiondamper_ros.physics.evaluation import Evaluation
 from frictiondamper_ros.physics.friction_optimum import optimum
 from frictiondamper_ros.physics.paper_optimum import Optimum, f_s2_optimum
 from frictiondamper_ros.physics.parameters import OperatingPoint, require_in_range
-from frictiondamper_ros.physics.steady_state import evaluate
+from frictiondamper_ros.physics.steady_state import continued_energy, evaluate
 
 __all__ = [
     "Damper",
@@ -439,9 +439,22 @@ def _optimum_slope(opt: Optimum) -> tuple[float, float] | None:
     return None
 
 
+def _shifted_outputs(damper: Damper, excitation: Excitation, normal_force: float,
+                     base: DamperPrediction) -> tuple[float, float, float, float]:
+    """(energy_per_cycle, power, optimal_normal_force, max_power) of :func:`predict` at an excitation a secant step
+    from ``base``'s: the energy continued from ``base``'s orbit (:func:`.steady_state.continued_energy`), the
+    optimum from ``base``'s (:func:`_damper_optimum`)."""
+    scale_n, scale_e, r, frequency = _scales(damper, excitation)
+    point = OperatingPoint(normal_force / scale_n, damper.gamma, r, damper.damping_ratio)
+    e_d = continued_energy(base.evaluation, point)
+    opt = _damper_optimum(point.gamma, r, point.zeta, base.optimum)
+    return e_d * scale_e, e_d * scale_e * frequency, opt.friction_opt * scale_n, opt.e_d_max * scale_e * frequency
+
+
 def _secant_uncertainty(damper: Damper, excitation: Excitation, normal_force: float, base: DamperPrediction,
                         frequency_std: float, displacement_amplitude_std: float) -> PredictionUncertainty:
-    """Forward differences of :func:`predict` with steps max(σ, 1e-9 × value), the contributions in quadrature."""
+    """Forward differences of :func:`predict` with steps max(σ, 1e-9 × value), the contributions in quadrature
+    (the shifted predictions continued from ``base``: :func:`_shifted_outputs`)."""
     f, x0 = excitation.frequency, excitation.displacement_amplitude
     values = (base.energy_per_cycle, base.power, base.optimal_normal_force, base.max_power)
     contributions = []
@@ -451,8 +464,7 @@ def _secant_uncertainty(damper: Damper, excitation: Excitation, normal_force: fl
         if sigma <= 0.0:
             continue
         step = (frequency - f) + (amplitude - x0)
-        shifted = predict(damper, Excitation(frequency, amplitude), normal_force, previous=base)
-        moved = (shifted.energy_per_cycle, shifted.power, shifted.optimal_normal_force, shifted.max_power)
+        moved = _shifted_outputs(damper, Excitation(frequency, amplitude), normal_force, base)
         contributions.append(([(m - v) / step for m, v in zip(moved, values, strict=True)], sigma))
     return _in_quadrature(contributions)
 

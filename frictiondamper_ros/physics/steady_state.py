@@ -56,9 +56,14 @@ from frictiondamper_ros.physics.evaluation import (
 from frictiondamper_ros.physics.lockup import symmetric_orbit_from_rest
 from frictiondamper_ros.physics.parameters import OperatingPoint
 from frictiondamper_ros.physics.periodic_orbits import periodic_orbit
-from frictiondamper_ros.physics.regimes import PAPER_MAX_RATIO, RegimeThresholds, regime_thresholds
+from frictiondamper_ros.physics.regimes import (
+    PAPER_MAX_RATIO,
+    UNKNOWN_THRESHOLDS,
+    RegimeThresholds,
+    regime_thresholds,
+)
 
-__all__ = ["evaluate"]
+__all__ = ["continued_energy", "evaluate"]
 
 
 def _shooting(point: OperatingPoint, th: RegimeThresholds) -> Evaluation:
@@ -130,3 +135,26 @@ def evaluate(point: OperatingPoint, *, stick_slip_threshold: bool = True) -> Eva
         return _closed_form(point, th)
     except smd.ClosedFormError:
         return _shooting(point, th)
+
+
+def continued_energy(nearby: Evaluation, point: OperatingPoint) -> float:
+    """The top-level (static-arrest) e_d at ``point``, continued from the evaluation ``nearby`` of a point close to
+    it (the same damper: the steps of a forward difference, ~1e-4 relative).
+
+    For r ≥ 1, where ``nearby``'s static-arrest result is the symmetric stick-slip orbit (Eqs. 27–30), that orbit
+    is solved for at ``point`` by Newton's method seeded with it (tens of microseconds) and kept when valid and
+    stable: the orbit the motion from rest reaches moves continuously with the parameters, so a small step stays
+    on it, while :func:`evaluate` would run the transient from rest again and, for γ < 1, shoot the dynamic-arrest
+    branch, which the top-level e_d does not use (milliseconds). Elsewhere :func:`evaluate` (its e_d).
+    """
+    branch = nearby.stick_slip if nearby.regime == "uncertain" else nearby
+    if (branch is not None and branch.regime == "stick-slip" and branch.method == "closed form"
+            and point.r >= PAPER_MAX_RATIO and point.f_s < smd.full_stick_threshold(point.r, point.zeta)):
+        try:
+            sol = smd.stick_slip_solution(point.f_s, point.gamma, point.r, point.zeta,
+                                          seed=(branch.tau1, branch.tau2, branch.x1))
+        except smd.ClosedFormError:
+            sol = None
+        if sol is not None and stick_slip_evaluation(point, sol, UNKNOWN_THRESHOLDS, "static").stable:
+            return sol.e_d
+    return evaluate(point, stick_slip_threshold=False).e_d
