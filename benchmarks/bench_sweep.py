@@ -82,11 +82,12 @@ def former_model_path():
     """The model's continuations switched off, as before issue 24: every r >= 1 optimum searched afresh (no
     continuation from the previous window nor across the frequency secant) and every secant energy from rest.
     (The faster searches themselves, the f_s2 scan and the confirmation's seed, stay: their results are the same.)"""
-    from frictiondamper_ros.physics import dimensional
+    from frictiondamper_ros.physics.dimensional import damper as dimensional
 
     kept = dimensional.tracked_optimum, dimensional.continued_energy
     dimensional.tracked_optimum = lambda *args: None
-    dimensional.continued_energy = lambda nearby, point: dimensional.evaluate(point, stick_slip_threshold=False).e_d
+    dimensional.continued_energy = lambda nearby, point: dimensional.solve_steady_state(
+        point, stick_slip_threshold=False).e_d
     try:
         yield
     finally:

@@ -12,11 +12,12 @@ import math
 
 import pytest
 
-from frictiondamper_ros.physics import dimensional, friction_optimum
-from frictiondamper_ros.physics.beyond_paper_optimum import TRACKING_MAX_STEP, tracked_optimum
 from frictiondamper_ros.physics.dimensional import Damper, Excitation, predict, predict_with_uncertainty
+from frictiondamper_ros.physics.dimensional import damper as dimensional
+from frictiondamper_ros.physics.optimum import maximum_dissipation
+from frictiondamper_ros.physics.optimum.beyond_paper_range import TRACKING_MAX_STEP, tracked_optimum
 from frictiondamper_ros.physics.parameters import OperatingPoint
-from frictiondamper_ros.physics.steady_state import continued_energy, evaluate
+from frictiondamper_ros.physics.steady_state import continued_energy, solve_steady_state
 
 E_TOL = 1e-9
 F_TOL = 1e-5
@@ -42,20 +43,20 @@ def _agrees(tracked, reference) -> None:
 @pytest.mark.parametrize(("gamma", "r", "zeta"), POINTS)
 @pytest.mark.parametrize("step", [-1e-4, 5e-3])
 def test_tracked_optimum_agrees_with_the_search(gamma, r, zeta, step):
-    previous = friction_optimum.optimum_search(gamma, r, zeta)
+    previous = maximum_dissipation.search_optimal_friction(gamma, r, zeta)
     moved = r * (1.0 + step)
     tracked = tracked_optimum(previous, moved)
     if previous.method == "closed form (Eq. 35)" and abs(step) > 2e-4:
         assert tracked is None  # sliding optima are continued over a frequency secant's step only
         return
     assert tracked is not None
-    _agrees(tracked, friction_optimum.optimum_search(gamma, moved, zeta))
+    _agrees(tracked, maximum_dissipation.search_optimal_friction(gamma, moved, zeta))
 
 
 def test_tracking_gives_up_where_it_cannot_continue():
-    previous = friction_optimum.optimum_search(1.0, 2.0, 0.05)
+    previous = maximum_dissipation.search_optimal_friction(1.0, 2.0, 0.05)
     assert tracked_optimum(previous, 2.0 * (1.0 + 2.0 * TRACKING_MAX_STEP)) is None  # too far
-    far = friction_optimum.optimum_search(1.0, 4.5, 0.05)  # beyond FAST_MAX_RATIO: other orbits coexist
+    far = maximum_dissipation.search_optimal_friction(1.0, 4.5, 0.05)  # beyond FAST_MAX_RATIO: other orbits coexist
     assert tracked_optimum(far, 4.5 * (1.0 + 1e-4)) is None
 
 
@@ -68,7 +69,7 @@ def test_warm_window_predicts_what_the_search_does(monkeypatch):
     warm, warm_sigma = predict_with_uncertainty(ring, Excitation(467.5, amplitude), force, 0.05, 6e-10,
                                                 previous=previous)
     monkeypatch.setattr(dimensional, "tracked_optimum", lambda *args: None)
-    friction_optimum._optimum_cached.cache_clear()
+    maximum_dissipation._optimum_cached.cache_clear()
     dimensional._optimum.cache_clear()
     slow, slow_sigma = predict_with_uncertainty(ring, Excitation(467.5, amplitude), force, 0.05, 6e-10)
     assert math.isclose(warm.max_power, slow.max_power, rel_tol=E_TOL)
@@ -105,10 +106,10 @@ STICK_SLIP_POINTS = [
 @pytest.mark.parametrize(("f_s", "gamma", "r", "zeta"), STICK_SLIP_POINTS)
 @pytest.mark.parametrize("step", [1e-4, -2e-3])
 def test_continued_energy_is_the_steady_state_from_rest(f_s, gamma, r, zeta, step):
-    """The secant's energy continued from the base orbit against evaluate() from rest at the shifted point: the
-    same symmetric orbit, both Newton solutions converged to ~1e-13, so 1e-10 relative."""
-    base = evaluate(OperatingPoint(f_s, gamma, r, zeta), stick_slip_threshold=False)
+    """The secant's energy continued from the base orbit against solve_steady_state() from rest at the shifted
+    point: the same symmetric orbit, both Newton solutions converged to ~1e-13, so 1e-10 relative."""
+    base = solve_steady_state(OperatingPoint(f_s, gamma, r, zeta), stick_slip_threshold=False)
     assert (base.stick_slip or base).method == "closed form"
     shifted = OperatingPoint(f_s * (1.0 + step), gamma, r * (1.0 - step), zeta)
-    reference = evaluate(shifted, stick_slip_threshold=False)
+    reference = solve_steady_state(shifted, stick_slip_threshold=False)
     assert math.isclose(continued_energy(base, shifted), reference.e_d, rel_tol=1e-10)

@@ -1,7 +1,8 @@
 """The friction of maximum dissipation beyond the paper's range (r ≥ 1), where no closed form gives the stick-slip
 branch and coexisting orbits make the steady state depend on the initial state.
 
-The objective is the static-arrest e_d of a damper starting at rest, as :func:`.steady_state.evaluate` reports it.
+The objective is the static-arrest e_d of a damper starting at rest, as
+:func:`~frictiondamper_ros.physics.steady_state.solve_steady_state` reports it.
 Three searches, fastest first (each a scan of (0, full stick) and a bounded Brent refinement of the best bracket):
 
 1. :func:`continued_optimum` (r ≤ ``FAST_MAX_RATIO``): continuous sliding in closed form, the symmetric stick-slip
@@ -23,19 +24,23 @@ from collections.abc import Callable, Sequence
 import numpy as np
 from scipy.optimize import minimize_scalar
 
-from frictiondamper_ros.physics import spring_mass_damper as smd
-from frictiondamper_ros.physics.evaluation import stick_slip_evaluation
-from frictiondamper_ros.physics.lockup import (
+from frictiondamper_ros.physics import closed_forms as smd
+from frictiondamper_ros.physics.optimum.paper_range import BELOW_FULL_STICK, BranchOptimum, FrictionOptimum
+from frictiondamper_ros.physics.parameters import OperatingPoint
+from frictiondamper_ros.physics.simulation.periodic_orbits import (
+    PeriodicOrbit,
+    PeriodicOrbitNotFoundError,
+    periodic_orbit,
+)
+from frictiondamper_ros.physics.steady_state.evaluation import stick_slip_evaluation
+from frictiondamper_ros.physics.steady_state.lockup import (
     LockupOrbit,
     first_period_reaches,
     lockup_orbit,
     symmetric_orbit_from_rest,
     whole_slip_seeds,
 )
-from frictiondamper_ros.physics.paper_optimum import BELOW_FULL_STICK, BranchOptimum, Optimum
-from frictiondamper_ros.physics.parameters import OperatingPoint
-from frictiondamper_ros.physics.periodic_orbits import PeriodicOrbit, PeriodicOrbitNotFoundError, periodic_orbit
-from frictiondamper_ros.physics.regimes import UNKNOWN_THRESHOLDS
+from frictiondamper_ros.physics.steady_state.regimes import UNKNOWN_THRESHOLDS
 
 __all__ = [
     "FAST_MAX_RATIO",
@@ -207,8 +212,10 @@ def _from_rest_steady_state(f_s: float, gamma: float, r: float, zeta: float,
                             ) -> tuple[float, str, str, LockupOrbit | None]:
     """(e_d, regime, method, lock-up orbit or None) of the static-arrest steady state of a damper at rest, r ≥ 1,
     without the sliding closed form: the symmetric two-lock-up orbit reached by the transient from rest
-    (:func:`.lockup.symmetric_orbit_from_rest`, ~0.2 ms, method "from rest"), else the symmetric orbit with more
-    lock-ups it reaches (:func:`.lockup.lockup_orbit`, ~0.3 ms at r = 5.5, "lock-up map", returned as a seed),
+    (:func:`~frictiondamper_ros.physics.steady_state.lockup.symmetric_orbit_from_rest`, ~0.2 ms, method "from rest"),
+    else the symmetric orbit with more lock-ups it reaches
+    (:func:`~frictiondamper_ros.physics.steady_state.lockup.lockup_orbit`, ~0.3 ms at r = 5.5, "lock-up map", returned
+    as a seed),
     else the simulator's shooting from rest (~1 ms, "shooting"); e_d = -inf when that finds no stable orbit."""
     point = OperatingPoint(f_s, gamma, r, zeta)
     fast = symmetric_orbit_from_rest(point, UNKNOWN_THRESHOLDS, static_only=True, lockup_orbits=True, known=known)
@@ -437,14 +444,14 @@ def _sliding_optimum_candidate(gamma: float, r: float, zeta: float, full: float)
     return None
 
 
-def _optimum_seed(previous: Optimum) -> tuple[float, float, float] | None:
+def _optimum_seed(previous: FrictionOptimum) -> tuple[float, float, float] | None:
     """(τ1, τ2, x1) of the symmetric stick-slip orbit at the previous optimum reached from rest (a Newton seed)."""
     point = OperatingPoint(previous.friction_opt, previous.gamma, previous.r, previous.zeta)
     orbit = symmetric_orbit_from_rest(point, UNKNOWN_THRESHOLDS, static_only=True)
     return None if orbit is None else (orbit.tau1, orbit.tau2, orbit.x1)
 
 
-def _tracked_stick_slip(previous: Optimum, r: float, full: float,
+def _tracked_stick_slip(previous: FrictionOptimum, r: float, full: float,
                         curve: _ContinuedStaticEnergy) -> BranchOptimum | None:
     """The static-arrest stick-slip maximum near the previous one: at the edge under full stick when it was there
     and e_d still rises there, else bounded Brent on a bracket around f_opt scaled with full stick (None when the
@@ -480,7 +487,7 @@ def _tracked_stick_slip(previous: Optimum, r: float, full: float,
     return BranchOptimum(f_best, e_rest, regime, f"numerical (closed forms, confirmed by {how})")
 
 
-def tracked_optimum(previous: Optimum, r: float) -> Optimum | None:
+def tracked_optimum(previous: FrictionOptimum, r: float) -> FrictionOptimum | None:
     """r ≥ 1: the optimum at (γ, r, ζ) continued from ``previous`` (same γ, ζ) at a nearby ratio, without the global
     scan: a warm start for a slowly varying frequency (a sweep, a frequency secant).
 
@@ -502,7 +509,7 @@ def tracked_optimum(previous: Optimum, r: float) -> Optimum | None:
         return None
 
 
-def _tracked(previous: Optimum, r: float) -> Optimum | None:
+def _tracked(previous: FrictionOptimum, r: float) -> FrictionOptimum | None:
     """The body of :func:`tracked_optimum`."""
     if not (previous.r >= smd.PAPER_MAX_RATIO and r >= smd.PAPER_MAX_RATIO and r <= FAST_MAX_RATIO
             and previous.r <= FAST_MAX_RATIO and abs(r - previous.r) <= TRACKING_MAX_STEP * previous.r):
@@ -533,11 +540,11 @@ def _tracked(previous: Optimum, r: float) -> Optimum | None:
             return None
     else:
         return None
-    return Optimum(gamma, r, zeta, branch.friction_opt, branch.e_d_max, branch.regime, branch.method,
+    return FrictionOptimum(gamma, r, zeta, branch.friction_opt, branch.e_d_max, branch.regime, branch.method,
                    orbit_seed=seed)
 
 
-def beyond_paper_optimum(gamma: float, r: float, zeta: float) -> Optimum:
+def beyond_paper_optimum(gamma: float, r: float, zeta: float) -> FrictionOptimum:
     """r ≥ 1: the best of :func:`continued_optimum`, :func:`from_rest_optimum` and :func:`shooting_optimum` (the
     first that finds one), unless the continuous-sliding optimum of Eq. (35) lies below full stick, is the steady
     state from rest there, and dissipates at least as much (to 1e-9 relative)."""
@@ -554,4 +561,4 @@ def beyond_paper_optimum(gamma: float, r: float, zeta: float) -> Optimum:
                 branch = BranchOptimum(f_opt, so.e_d, "sliding", "closed form (Eq. 35)")
         except smd.ClosedFormError:
             pass
-    return Optimum(gamma, r, zeta, branch.friction_opt, branch.e_d_max, branch.regime, branch.method)
+    return FrictionOptimum(gamma, r, zeta, branch.friction_opt, branch.e_d_max, branch.regime, branch.method)

@@ -1,9 +1,20 @@
 """Periodic steady states of the friction damper: Newton shooting on the exact simulator, with Floquet analysis.
 
-The orbit-period (Poincaré) map is :func:`.simulator.propagate` over 2π·periods from a section inside a slip phase
+The orbit-period (Poincaré) map is :func:`.events.propagate` over 2π·periods from a section inside a slip phase
 (Sec. 2.2); its Jacobian is the monodromy matrix of :mod:`.kernel` (Eqs. 11, 12, 15, B.3), which drives the Newton
 iteration and gives the Floquet multipliers. Stuck orbits (|F_req| ≤ f_s throughout, Eq. 2) are recognised
 directly.
+
+Coexisting steady states are selected by the initial state of :func:`periodic_orbit`, as the physics does:
+
+- under ``arrest="dynamic"`` the stick-slip and continuous-sliding orbits of Appendix A for f_s1 ≤ f_s < 0.5370/γ
+  (r = 0);
+- for r > 0 a whole family of stuck orbits exists when f_s ≥ R = sqrt((1 − r²)² + (2ζr)²)
+  (:func:`stuck_force_amplitude`; R < 1 near r = 1 with little damping), next to any stick-slip orbit. The default
+  start (stuck at x = 0) stays stuck there.
+- with γ = 1 and such a family, a slipping start may creep toward its edge, one ever smaller slip per period in the
+  same direction (algebraic, not exponential, convergence); the limit, the stuck orbit on the edge (|C| = f_s − R),
+  is returned.
 
 References
 ----------
@@ -22,12 +33,11 @@ import numpy as np
 from frictiondamper_ros.physics import kernel
 from frictiondamper_ros.physics.kernel import Segment, slip_state, stick_state
 from frictiondamper_ros.physics.parameters import OperatingPoint, require_finite
-from frictiondamper_ros.physics.simulator import (
+from frictiondamper_ros.physics.simulation.events import (
     TWO_PI,
     ZERO_VELOCITY,
     ArrestRule,
     FrictionConstants,
-    Trajectory,
     check_arrest,
     check_point,
     friction_constants,
@@ -35,6 +45,7 @@ from frictiondamper_ros.physics.simulator import (
     segment_budget,
     segment_energy,
 )
+from frictiondamper_ros.physics.simulation.trajectory import Trajectory
 
 __all__ = [
     "MAX_ORBIT_STATE",
@@ -278,16 +289,7 @@ def periodic_orbit(
     the section ``tau0`` with period 1 — pass the ``tau_section``, ``x_section``, ``v_section`` of a nearby orbit.
     Only stable orbits are returned.
 
-    Coexisting steady states are selected by the initial state, as the physics does:
-
-    - under ``arrest="dynamic"`` the stick-slip and continuous-sliding orbits of Appendix A for
-      f_s1 ≤ f_s < 0.5370/γ (r = 0);
-    - for r > 0 a whole family of stuck orbits exists when f_s ≥ R = sqrt((1 − r²)² + (2ζr)²)
-      (:func:`stuck_force_amplitude`; R < 1 near r = 1 with little damping), next to any stick-slip orbit. The
-      default start (stuck at x = 0) stays stuck there.
-    - with γ = 1 and such a family, a slipping start may creep toward its edge, one ever smaller slip per period
-      in the same direction (algebraic, not exponential, convergence); the limit, the stuck orbit on the edge
-      (|C| = f_s − R), is returned.
+    Where steady states coexist the initial state selects one, as the physics does (module docstring).
 
     Parameters
     ----------
