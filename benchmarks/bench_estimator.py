@@ -109,7 +109,8 @@ def monte_carlo(n: int, eta_db: float, trials: int, rng: np.random.Generator, *,
 
 
 def cost_windows(n: int, kind: str = "tone", count: int = 60) -> list[np.ndarray]:
-    """Windows for the cost: one tone at mixed SNR ("tone"), plus a harmonic ("harmonic") or a second mode ("two")."""
+    """Windows for the cost: one tone at mixed SNR ("tone"), plus a harmonic ("harmonic"), a second mode ("two"), or
+    both ("two+harmonic": issue 24's two tones with a harmonic of the first)."""
     rng = np.random.default_rng(123)
     t = np.arange(n) / FS
     windows = []
@@ -117,9 +118,9 @@ def cost_windows(n: int, kind: str = "tone", count: int = 60) -> list[np.ndarray
         frequency = rng.uniform(600.0, 9500.0)
         x = np.cos(2 * np.pi * frequency * t + rng.uniform(-3, 3))
         x += 10 ** rng.uniform(-2.5, 0.5) * rng.standard_normal(n)
-        if kind == "harmonic":
+        if kind in ("harmonic", "two+harmonic"):
             x += 0.125 * np.cos(2 * np.pi * 2 * frequency * t + rng.uniform(-3, 3))
-        elif kind == "two":
+        if kind in ("two", "two+harmonic"):
             x += 0.3 * np.cos(2 * np.pi * (frequency + rng.choice([-1, 1]) * rng.uniform(6, 30) * FS / n) * t)
         windows.append(x)
     return windows
@@ -279,7 +280,7 @@ def main() -> int:
     print(f"Cost per window: CPU time of this thread, median of {args.passes} interleaved passes over 60 windows, "
           "as a multiple of numpy.fft.rfft of the same windows in the same passes (10-90 % of the per-pass ratio)")
     for kind, label in (("tone", "one tone (target)"), ("harmonic", "with a -18 dB harmonic"),
-                        ("two", "with a second mode")):
+                        ("two", "with a second mode"), ("two+harmonic", "two tones, a harmonic")):
         for n in SIZES:
             per_window, per_fft, low, high = cost(n, args.passes, kind)
             ratio = per_window / per_fft

@@ -21,6 +21,7 @@ force; optimum search ≤ 5 ms.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import math
 import statistics
 import sys
@@ -235,6 +236,27 @@ CONFIGURABLE_RANGE = {
 }
 
 
+@contextlib.contextmanager
+def former_model_path():
+    """The model as before issue 24, for before/after ratios in one run: every r >= 1 optimum searched afresh (no
+    continuation from the previous window nor across the frequency secant), every secant energy from rest, the
+    f_s2 edge optimum (r < 1) by the bounded Brent that crawls to the edge and its frequency slope by a second
+    search."""
+    from frictiondamper_ros.physics.optimum import paper_range
+
+    kept = (dimensional.tracked_optimum, dimensional.continued_energy, dimensional._F_S2_OPTIMUM_METHOD,
+            paper_range._falls_from_f_s2)
+    dimensional.tracked_optimum = lambda *args, **kwargs: None
+    dimensional.continued_energy = lambda nearby, point: solve_steady_state(point, stick_slip_threshold=False).e_d
+    dimensional._F_S2_OPTIMUM_METHOD = "(no closed-form slope)"
+    paper_range._falls_from_f_s2 = lambda *args: False
+    try:
+        yield
+    finally:
+        (dimensional.tracked_optimum, dimensional.continued_energy, dimensional._F_S2_OPTIMUM_METHOD,
+         paper_range._falls_from_f_s2) = kept
+
+
 def clear_model_caches() -> None:
     """Empty every lru_cache of the physics package (a cold model: first window of a new squeal)."""
     import importlib
@@ -270,7 +292,21 @@ def _percentiles(costs: list[float]) -> tuple[float, float, float]:
 
 def bench_worst(points: int) -> None:
     """Per-window model cost over the configurable range: a seeded random cold grid (log-uniform where the range
-    spans decades), and a slow sweep 400 -> 1200 Hz (0.5 Hz per 40 ms hop) with the monitor's default damper."""
+    spans decades), and a slow sweep 400 -> 1200 Hz (0.5 Hz per 40 ms hop) with the monitor's default damper, each
+    on the former model path (:func:`former_model_path`) and now, in this one run."""
+    print("per-window model work (predict_with_uncertainty incl. the optimum), thread CPU time")
+    print("targets: p99 <= 2 ms, max <= 10 ms")
+    for name, windows in (("cold grid", lambda: _cold_grid(points)), ("slow sweep 400-1200 Hz", _slow_sweep)):
+        with former_model_path():
+            before, _ = windows()
+        after, where = windows()
+        _report(f"{name}, former path", before, where)
+        _report(f"{name}, now", after, where)
+        ratios = [b / a for b, a in zip(_percentiles(before), _percentiles(after), strict=True)]
+        print(f"  former / now: p50 {ratios[0]:.1f}x, p99 {ratios[1]:.1f}x, max {ratios[2]:.1f}x")
+
+
+def _cold_grid(points: int) -> tuple[list[float], list[tuple]]:
     import random
 
     rng = random.Random(24)
@@ -279,8 +315,6 @@ def bench_worst(points: int) -> None:
         low, high, log = CONFIGURABLE_RANGE[name]
         return math.exp(rng.uniform(math.log(low), math.log(high))) if log else rng.uniform(low, high)
 
-    print("per-window model work (predict_with_uncertainty incl. the optimum), thread CPU time")
-    print("targets: p99 <= 2 ms, max <= 10 ms")
     costs, where = [], []
     for _ in range(points):
         mu_s = draw("static_friction_coefficient")
@@ -288,7 +322,10 @@ def bench_worst(points: int) -> None:
         args = (damper, draw("frequency"), draw("displacement_amplitude"), draw("normal_force"))
         costs.append(_window_cost(*args)[0])
         where.append(args)
-    _report("cold grid", costs, where, points)
+    return costs, where
+
+
+def _slow_sweep() -> tuple[list[float], list[tuple]]:
     ring, force, amplitude = Damper(2.0, 800.0, 0.01, 0.5, 0.35), 1500.0, 3e-7
     costs, where = [], []
     frequency, previous = 400.0, None
@@ -297,15 +334,15 @@ def bench_worst(points: int) -> None:
         costs.append(cost)
         where.append((ring, frequency, amplitude, force))
         frequency += 0.5
-    _report("slow sweep 400-1200 Hz", costs, where, len(costs))
+    return costs, where
 
 
-def _report(name: str, costs: list[float], where: list[tuple], points: int) -> None:
+def _report(name: str, costs: list[float], where: list[tuple]) -> None:
     p50, p99, worst = _percentiles(costs)
     damper, frequency, amplitude, force = where[costs.index(worst)]
     w = 2.0 * math.pi * frequency
     f_s = damper.static_friction_coefficient * force / (damper.mass * w * w * amplitude)
-    print(f"{name} ({points} windows): p50 {p50 * 1e3:.3f} ms, p99 {p99 * 1e3:.3f} ms, max {worst * 1e3:.2f} ms")
+    print(f"{name} ({len(costs)} windows): p50 {p50 * 1e3:.3f} ms, p99 {p99 * 1e3:.3f} ms, max {worst * 1e3:.2f} ms")
     print(f"  max at f = {frequency:.1f} Hz, X0 = {amplitude:.3g} m, N = {force:.4g} N, ring {damper.mass:.3g} kg "
           f"{damper.natural_frequency:.1f} Hz zeta {damper.damping_ratio:.4f} mu_s "
           f"{damper.static_friction_coefficient:.3f} gamma {damper.gamma:.3f} "

@@ -9,7 +9,7 @@ slips at every frequency, the costly case of the model below the ring frequency.
 1. In-process: the recording's chunks through :class:`~frictiondamper_ros.monitor.pipeline.MonitorPipeline` (what
    the node runs per message), thread CPU time per window (the chunks between two window results, so each window's
    estimator, detector and model work). Printed: p50, p99 and the worst per-window processing / hop (target
-   <= 0.25), with the same run on the former model path (:func:`former_model_path`) and the ratio.
+   <= 0.25), with the same run on the former model path (``bench_model.former_model_path``) and the ratio.
 2. Over DDS: the recording played at real time (:class:`~frictiondamper_ros.ros.player.BagPlayer`) into the node
    (its own process, ``config/squeal_monitor.yaml``), its per-window records (``/squeal_monitor/windows``) taken
    with their DDS receive times. Printed: windows received / expected, chunks the node counted as lost, and the
@@ -38,6 +38,9 @@ import numpy as np
 
 from frictiondamper_ros.monitor.config import MonitorConfig, load_parameter_file
 from frictiondamper_ros.scenario.spec import Scenario, parse_scenario
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from bench_model import clear_model_caches, former_model_path
 
 ROOT = Path(__file__).resolve().parents[1]
 PARAMS = ROOT / "config" / "squeal_monitor.yaml"
@@ -75,36 +78,6 @@ def sweep_scenario(sweep_seconds: float = 24.0, dwell_seconds: float = 4.0, piec
             {"duration": 0.5},
         ],
     }, "sweep_400_10000")
-
-
-@contextlib.contextmanager
-def former_model_path():
-    """The model's continuations switched off, as before issue 24: every r >= 1 optimum searched afresh (no
-    continuation from the previous window nor across the frequency secant) and every secant energy from rest.
-    (The faster searches themselves, the f_s2 scan and the confirmation's seed, stay: their results are the same.)"""
-    from frictiondamper_ros.physics.dimensional import damper as dimensional
-
-    kept = dimensional.tracked_optimum, dimensional.continued_energy
-    dimensional.tracked_optimum = lambda *args: None
-    dimensional.continued_energy = lambda nearby, point: dimensional.solve_steady_state(
-        point, stick_slip_threshold=False).e_d
-    try:
-        yield
-    finally:
-        dimensional.tracked_optimum, dimensional.continued_energy = kept
-
-
-def clear_model_caches() -> None:
-    """Empty every lru_cache of the physics package (as for a fresh process)."""
-    import importlib
-    import pkgutil
-
-    import frictiondamper_ros.physics as physics
-
-    for info in pkgutil.walk_packages(physics.__path__, physics.__name__ + "."):
-        for value in list(vars(importlib.import_module(info.name)).values()):
-            if callable(getattr(value, "cache_clear", None)):
-                value.cache_clear()
 
 
 def window_costs(bag: Path, config: MonitorConfig) -> tuple[np.ndarray, list[str]]:

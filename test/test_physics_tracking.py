@@ -68,7 +68,7 @@ def test_warm_window_predicts_what_the_search_does(monkeypatch):
     previous, _ = predict_with_uncertainty(ring, Excitation(467.0, amplitude), force, 0.05, 6e-10)
     warm, warm_sigma = predict_with_uncertainty(ring, Excitation(467.5, amplitude), force, 0.05, 6e-10,
                                                 previous=previous)
-    monkeypatch.setattr(dimensional, "tracked_optimum", lambda *args: None)
+    monkeypatch.setattr(dimensional, "tracked_optimum", lambda *args, **kwargs: None)
     maximum_dissipation._optimum_cached.cache_clear()
     dimensional._optimum.cache_clear()
     slow, slow_sigma = predict_with_uncertainty(ring, Excitation(467.5, amplitude), force, 0.05, 6e-10)

@@ -283,14 +283,16 @@ def _optimum(gamma: float, r: float, zeta: float) -> FrictionOptimum:
     return optimal_friction(gamma, r, zeta)
 
 
-def _damper_optimum(gamma: float, r: float, zeta: float, previous: FrictionOptimum | None) -> FrictionOptimum:
+def _damper_optimum(gamma: float, r: float, zeta: float, previous: FrictionOptimum | None, *,
+                    secant: bool = False) -> FrictionOptimum:
     """The optimum at (γ, r, ζ), continued from ``previous`` (the same γ, ζ at a nearby r ≥ 1) where
-    :func:`.beyond_paper_optimum.tracked_optimum` accepts it (about a millisecond instead of a search of several),
-    else :func:`.friction_optimum.optimum` (cached)."""
+    :func:`~frictiondamper_ros.physics.optimum.beyond_paper_range.tracked_optimum` accepts it (about a millisecond
+    instead of a search of several; for a frequency ``secant`` step without the confirmation from rest), else
+    :func:`~frictiondamper_ros.physics.optimum.optimal_friction` (cached)."""
     if previous is not None and previous.gamma == gamma and previous.zeta == zeta:
         if previous.r == r:
             return previous
-        tracked = tracked_optimum(previous, r)
+        tracked = tracked_optimum(previous, r, confirm=not secant)
         if tracked is not None:
             return tracked
     return _optimum(gamma, r, zeta)
@@ -309,7 +311,8 @@ def predict(damper: Damper, excitation: Excitation, normal_force: float, *,
     previous : DamperPrediction, optional
         A prediction for the same damper at a nearby frequency (the previous analysis window): for
         natural_frequency ≥ frequency its optimum is continued to this frequency instead of searched afresh
-        (:func:`.beyond_paper_optimum.tracked_optimum`, which falls back to the search where it cannot continue).
+        (:func:`~frictiondamper_ros.physics.optimum.beyond_paper_range.tracked_optimum`, which falls back to the
+        search where it cannot continue).
 
     Returns
     -------
@@ -443,12 +446,13 @@ def _optimum_slope(opt: FrictionOptimum) -> tuple[float, float] | None:
 def _shifted_outputs(damper: Damper, excitation: Excitation, normal_force: float,
                      base: DamperPrediction) -> tuple[float, float, float, float]:
     """(energy_per_cycle, power, optimal_normal_force, max_power) of :func:`predict` at an excitation a secant step
-    from ``base``'s: the energy continued from ``base``'s orbit (:func:`.steady_state.continued_energy`), the
-    optimum from ``base``'s (:func:`_damper_optimum`)."""
+    from ``base``'s: the energy continued from ``base``'s orbit
+    (:func:`~frictiondamper_ros.physics.steady_state.continued_energy`), the optimum from ``base``'s
+    (:func:`_damper_optimum`)."""
     scale_n, scale_e, r, frequency = _scales(damper, excitation)
     point = OperatingPoint(normal_force / scale_n, damper.gamma, r, damper.damping_ratio)
     e_d = continued_energy(base.evaluation, point)
-    opt = _damper_optimum(point.gamma, r, point.zeta, base.optimum)
+    opt = _damper_optimum(point.gamma, r, point.zeta, base.optimum, secant=True)
     return e_d * scale_e, e_d * scale_e * frequency, opt.friction_opt * scale_n, opt.e_d_max * scale_e * frequency
 
 
@@ -501,7 +505,8 @@ def predict_with_uncertainty(
     fixed f. Where these do not apply (natural_frequency ≥ frequency, shooting results) the energy and power σ,
     and where the optimum is not such a closed form the optimum's frequency slope, are forward differences of
     :func:`predict` / the optimum with step max(σ, 1e-9 × value), as the monitor used to do; for r ≥ 1 the
-    optimum at the shifted frequency is continued from this one (:func:`.beyond_paper_optimum.tracked_optimum`).
+    optimum at the shifted frequency is continued from this one
+    (:func:`~frictiondamper_ros.physics.optimum.beyond_paper_range.tracked_optimum`).
 
     Parameters
     ----------
@@ -551,7 +556,7 @@ def predict_with_uncertainty(
             step = max(sigma_f, 1e-9 * f)
             shifted = Excitation(f + step, x0)
             scale_n2, scale_e2, r2, f2 = _scales(damper, shifted)
-            opt2 = _damper_optimum(prediction.gamma, r2, prediction.zeta, opt)
+            opt2 = _damper_optimum(prediction.gamma, r2, prediction.zeta, opt, secant=True)
             step = f2 - f
             dn_df = (opt2.friction_opt * scale_n2 - force) / step
             dp_df = (opt2.e_d_max * scale_e2 * f2 - max_power) / step

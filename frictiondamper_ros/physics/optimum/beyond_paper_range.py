@@ -451,8 +451,8 @@ def _optimum_seed(previous: FrictionOptimum) -> tuple[float, float, float] | Non
     return None if orbit is None else (orbit.tau1, orbit.tau2, orbit.x1)
 
 
-def _tracked_stick_slip(previous: FrictionOptimum, r: float, full: float,
-                        curve: _ContinuedStaticEnergy) -> BranchOptimum | None:
+def _tracked_stick_slip(previous: FrictionOptimum, r: float, full: float, curve: _ContinuedStaticEnergy,
+                        confirm: bool) -> BranchOptimum | None:
     """The static-arrest stick-slip maximum near the previous one: at the edge under full stick when it was there
     and e_d still rises there, else bounded Brent on a bracket around f_opt scaled with full stick (None when the
     maximum lies on the bracket's end: it moved further than the bracket, or it is not a local maximum there)."""
@@ -477,6 +477,8 @@ def _tracked_stick_slip(previous: FrictionOptimum, r: float, full: float,
     method = curve.methods.get(f_best)
     if method == "sliding":
         return BranchOptimum(f_best, e_best, "sliding", "numerical (closed forms)")
+    if method == "stick-slip" and not confirm:
+        return BranchOptimum(f_best, e_best, "stick-slip", previous.method)
     known = curve.seed if method == "stick-slip" else None  # the orbit Brent ended on: the hint of the confirmation
     e_rest, regime, confirmation, _ = _from_rest_steady_state(f_best, gamma, r, zeta, known)
     if abs(e_rest - e_best) > 1e-9 * (1.0 + e_best):
@@ -487,7 +489,7 @@ def _tracked_stick_slip(previous: FrictionOptimum, r: float, full: float,
     return BranchOptimum(f_best, e_rest, regime, f"numerical (closed forms, confirmed by {how})")
 
 
-def tracked_optimum(previous: FrictionOptimum, r: float) -> FrictionOptimum | None:
+def tracked_optimum(previous: FrictionOptimum, r: float, *, confirm: bool = True) -> FrictionOptimum | None:
     """r ≥ 1: the optimum at (γ, r, ζ) continued from ``previous`` (same γ, ζ) at a nearby ratio, without the global
     scan: a warm start for a slowly varying frequency (a sweep, a frequency secant).
 
@@ -502,14 +504,18 @@ def tracked_optimum(previous: FrictionOptimum, r: float) -> FrictionOptimum | No
 
     The Newton seed is the stick-slip orbit near the previous optimum (``previous.orbit_seed``, which each result
     carries on; for a searched ``previous`` the orbit from rest at its optimum is solved for, ~0.2 ms).
+
+    ``confirm=False`` skips the confirmation from rest of a stick-slip result (and keeps ``previous.method``): for
+    a frequency secant's step (|Δr|/r ≲ 1e-3) from a confirmed optimum, where the orbit from rest moves
+    continuously with r except across a basin boundary, where a forward difference means nothing anyway.
     """
     try:
-        return _tracked(previous, r)
+        return _tracked(previous, r, confirm)
     except (ValueError, PeriodicOrbitNotFoundError):  # e.g. an orbit grazing a switching boundary: search afresh
         return None
 
 
-def _tracked(previous: FrictionOptimum, r: float) -> FrictionOptimum | None:
+def _tracked(previous: FrictionOptimum, r: float, confirm: bool) -> FrictionOptimum | None:
     """The body of :func:`tracked_optimum`."""
     if not (previous.r >= smd.PAPER_MAX_RATIO and r >= smd.PAPER_MAX_RATIO and r <= FAST_MAX_RATIO
             and previous.r <= FAST_MAX_RATIO and abs(r - previous.r) <= TRACKING_MAX_STEP * previous.r):
@@ -531,7 +537,7 @@ def _tracked(previous: FrictionOptimum, r: float) -> FrictionOptimum | None:
             return None
     elif previous.method.startswith("numerical (closed forms") and previous.regime == "stick-slip":
         curve = _ContinuedStaticEnergy(gamma, r, zeta, previous.orbit_seed or _optimum_seed(previous))
-        branch = _tracked_stick_slip(previous, r, full, curve)
+        branch = _tracked_stick_slip(previous, r, full, curve, confirm)
         seed = curve.seed
         if branch is None or branch.regime != previous.regime:
             return None

@@ -87,7 +87,8 @@ class FrictionOptimum:
         up to full stick, and ``stick_slip_branch.regime`` is "sliding".
     orbit_seed : tuple of float or None
         (τ1, τ2, x1) of a symmetric stick-slip orbit at or next to the optimum, kept by
-        :func:`.beyond_paper_optimum.tracked_optimum` as the Newton seed of the next continuation (not compared).
+        :func:`~frictiondamper_ros.physics.optimum.beyond_paper_range.tracked_optimum` as the Newton seed of the
+        next continuation (not compared).
     """
 
     gamma: float
