@@ -113,3 +113,16 @@ def test_continued_energy_is_the_steady_state_from_rest(f_s, gamma, r, zeta, ste
     shifted = OperatingPoint(f_s * (1.0 + step), gamma, r * (1.0 - step), zeta)
     reference = solve_steady_state(shifted, stick_slip_threshold=False)
     assert math.isclose(continued_energy(base, shifted), reference.e_d, rel_tol=1e-10)
+
+
+@pytest.mark.parametrize(("gamma", "r", "zeta"),
+                         [(0.6357, 0.0256, 0.088), (0.526, 0.4292, 0.105), (0.458, 0.5586, 0.21)])
+def test_f_s2_scan_gives_the_bounded_search_result(gamma, r, zeta, monkeypatch):
+    """The scan that decides the f_s2 edge optimum before any Brent search returns what the search returned: the
+    same closed forms, bit for bit (the search then takes its own path, with its own Newton seeds)."""
+    from frictiondamper_ros.physics.optimum import paper_range
+
+    fast = paper_range.paper_range_optimum(gamma, r, zeta)
+    monkeypatch.setattr(paper_range, "_falls_from_f_s2", lambda *args: False)
+    slow = paper_range.paper_range_optimum(gamma, r, zeta)
+    assert (fast.friction_opt, fast.e_d_max, fast.method) == (slow.friction_opt, slow.e_d_max, slow.method)
