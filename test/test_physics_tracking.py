@@ -53,6 +53,24 @@ def test_tracked_optimum_agrees_with_the_search(gamma, r, zeta, step):
     _agrees(tracked, maximum_dissipation.search_optimal_friction(gamma, moved, zeta))
 
 
+@pytest.mark.parametrize(("gamma", "zeta", "r_start", "step"), [
+    (0.7, 0.01, 1.45, 5e-3),  # the default ring's edge optimum
+    (1.0, 0.05, 2.0, 5e-3),  # an interior stick-slip optimum
+    (0.9, 0.0, 1.3585, 1e-3),  # across r ≈ 1.359, where a stick-slip maximum overtakes the sliding one
+])
+def test_tracking_along_a_sweep(gamma, zeta, r_start, step):
+    """A chain of continuations, each from the last result (or, where tracking gives up, from the search), as
+    the monitor runs them along a slow sweep: every optimum is the search's."""
+    previous, r = maximum_dissipation.search_optimal_friction(gamma, r_start, zeta), r_start
+    for _ in range(12):
+        r *= 1.0 + step
+        reference = maximum_dissipation.search_optimal_friction(gamma, r, zeta)
+        tracked = tracked_optimum(previous, r)
+        if tracked is not None:
+            _agrees(tracked, reference)
+        previous = tracked or reference
+
+
 def test_tracking_gives_up_where_it_cannot_continue():
     previous = maximum_dissipation.search_optimal_friction(1.0, 2.0, 0.05)
     assert tracked_optimum(previous, 2.0 * (1.0 + 2.0 * TRACKING_MAX_STEP)) is None  # too far

@@ -418,8 +418,9 @@ def shooting_optimum(gamma: float, r: float, zeta: float) -> BranchOptimum:
 #: window, a frequency secant by ~1e-4); beyond it the caller searches afresh.
 TRACKING_MAX_STEP = 0.02
 #: The same for a continuous-sliding optimum (Eq. 35), whose rival, an interior stick-slip maximum, is not tracked:
-#: along a sweep with steps of 1e-3 (γ = 0.9, ζ = 0) the tracked sliding optimum stayed one step past the crossover,
-#: 2.7e-3 (relative) below the global maximum, so only the frequency secant's step (σ_f / f ~ 1e-4) is continued.
+#: along a sweep with steps of 1e-3 (γ = 0.9, ζ = 0, past r ≈ 1.359 where that rival overtakes) the tracked sliding
+#: optimum stayed up to 2.7e-3 (relative) below the global maximum (test_tracking_along_a_sweep), so only a frequency
+#: secant's step (σ_f / f ~ 1e-4) is continued: its forward difference straddles a crossover only within 2e-4 of it.
 SLIDING_TRACKING_MAX_STEP = 2e-4
 #: Half-width of the local Brent bracket around the predicted f_opt, relative to full stick: the global search's
 #: bracket is two scan steps (2/16 of full stick); this one is narrower where r moved less, never below 1e-4.
@@ -499,8 +500,9 @@ def tracked_optimum(previous: FrictionOptimum, r: float, *, confirm: bool = True
     confirmed from rest in the same way). The result is accepted only when it is of the same kind (sliding closed
     form, stick-slip edge, interior stick-slip maximum) as ``previous``: a change of kind is where another maximum
     may have overtaken, so there (and for r > ``FAST_MAX_RATIO``, |Δr|/r > ``TRACKING_MAX_STEP``, or the local
-    maximum not found) None is returned and the caller searches afresh. Checked against the global search along
-    sweeps in the tests (same f_opt and e_d_max to the search's tolerance).
+    maximum not found) None is returned and the caller searches afresh. Checked against the global search at the
+    former worst points and along chains of continuations in the tests (same f_opt and e_d_max to the search's
+    tolerance), and along sweeps r = 1 → 4 of five dampers (γ 0.5–1, ζ 0–0.1, steps 1e-4 to 1e-2: no mismatch).
 
     The Newton seed is the stick-slip orbit near the previous optimum (``previous.orbit_seed``, which each result
     carries on; for a searched ``previous`` the orbit from rest at its optimum is solved for, ~0.2 ms).
