@@ -154,8 +154,8 @@ def continued_energy(nearby: Evaluation, point: OperatingPoint) -> float:
         try:
             sol = smd.stick_slip_solution(point.f_s, point.gamma, point.r, point.zeta,
                                           seed=(branch.tau1, branch.tau2, branch.x1))
-        except smd.ClosedFormError:
-            sol = None
-        if sol is not None and stick_slip_evaluation(point, sol, UNKNOWN_THRESHOLDS, "static").stable:
-            return sol.e_d
+            if stick_slip_evaluation(point, sol, UNKNOWN_THRESHOLDS, "static").stable:
+                return sol.e_d
+        except (smd.ClosedFormError, ValueError):  # no valid orbit there, or one grazing a switching boundary
+            pass
     return solve_steady_state(point, stick_slip_threshold=False).e_d
