@@ -194,7 +194,8 @@ def continued_optimum(gamma: float, r: float, zeta: float) -> BranchOptimum | No
     method = curve.methods[f_best]
     if method == "sliding":  # the closed form is the steady state from rest
         return BranchOptimum(f_best, e_best, "sliding", "numerical (closed forms)")
-    e_rest, regime, confirmation, _ = _from_rest_steady_state(f_best, gamma, r, zeta)
+    known = curve.seed if method == "stick-slip" else None  # the orbit Brent ended on: the hint of the confirmation
+    e_rest, regime, confirmation, _ = _from_rest_steady_state(f_best, gamma, r, zeta, known)
     if abs(e_rest - e_best) > 1e-9 * (1.0 + e_best):  # not the orbit from rest (cannot happen for shooting)
         return None
     if method == "shooting":
