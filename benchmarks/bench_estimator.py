@@ -11,10 +11,11 @@ Cost: CPU time of this thread (``time.thread_time``, so other processes on a sha
 analysed window, as a multiple of one ``numpy.fft.rfft`` of the same window timed the same way in the same run: each
 pass times the rfft of every window, then the analysis of every window; the figure is the median over the passes
 of the per-window means (no best-of). The windows are one tone between 600 Hz and 9.5 kHz at per-sample SNR from
-−13 to +47 dB. The same for windows that also hold a harmonic (−18 dB) or a second mode, which take the joint-fit
-path, for information. Real time: the signals chain the monitor pipeline runs (``StreamBuffer`` in 1024-sample
-chunks, ``ToneEstimator.analyse``, ``SquealDetector``) over a stream at 51.2 kHz with the pipeline's default window
-4096 and hop 2048 (and 2048 / 1024), as stream seconds per CPU second, for a squeal tone and for one with a harmonic.
+−13 to +47 dB. The same for windows that also hold a harmonic (−18 dB), a second mode, or both (two tones with a
+harmonic: issue 24 asks ≤ 6 rfft-equivalents there), which take the joint-fit path. Real time: the signals chain
+the monitor pipeline runs (``StreamBuffer`` in 1024-sample chunks, ``ToneEstimator.analyse``, ``SquealDetector``)
+over a stream at 51.2 kHz with the pipeline's default window 4096 and hop 2048 (and 2048 / 1024), as stream seconds
+per CPU second, for a squeal tone and for one with a harmonic.
 
 Targets (issue 4): RMSE ≤ 1.05 √CRLB wherever η·N ≥ 20 dB with ≤ 1 % outliers; ≤ 1.1 with the second tone;
 ≤ 5 rfft-equivalents per window; ≥ 200× real time.
