@@ -144,3 +144,11 @@ def test_f_s2_scan_gives_the_bounded_search_result(gamma, r, zeta, monkeypatch):
     monkeypatch.setattr(paper_range, "_falls_from_f_s2", lambda *args: False)
     slow = paper_range.paper_range_optimum(gamma, r, zeta)
     assert (fast.friction_opt, fast.e_d_max, fast.method) == (slow.friction_opt, slow.e_d_max, slow.method)
+
+
+def test_f_s2_slope_gives_up_at_the_end_of_the_paper_range():
+    """Where the central difference would step past r = 1 (closed forms undefined), no slope: the caller falls back
+    to the forward difference of the searched optimum."""
+    r = 1.0 - 1e-7
+    assert dimensional._f_s2_optimum_slope(0.6, r, 0.05) is None
+    assert dimensional._f_s2_optimum_slope(0.6, 0.5, 0.05) is not None

@@ -418,16 +418,17 @@ def _sliding_optimum_slope(gamma: float, r: float, zeta: float) -> tuple[float, 
     return d_f, d_e
 
 
-#: The optimum method of :func:`.paper_optimum.f_s2_optimum`.
+#: The optimum method of :func:`~frictiondamper_ros.physics.optimum.paper_range.f_s2_optimum`.
 _F_S2_OPTIMUM_METHOD = "closed form (f_s2, Eq. A.8 generalized)"
 
 
 def _f_s2_optimum_slope(gamma: float, r: float, zeta: float) -> tuple[float, float] | None:
-    """(d f_opt/dr, d e_max/dr) of the optimum at f_s2 (:func:`.paper_optimum.f_s2_optimum`) by central differences
-    of its closed forms with step h = 1e-6 r (truncation ~h² ~ 1e-12, roundoff ~1e-16 / h ~ 1e-10 relative); None
-    where the step leaves (0, 1)."""
+    """(d f_opt/dr, d e_max/dr) of the optimum at f_s2
+    (:func:`~frictiondamper_ros.physics.optimum.paper_range.f_s2_optimum`) by central differences of its closed
+    forms with step h = 1e-6 r (truncation ~h² ~ 1e-12, roundoff ~1e-13 / h ~ 1e-7 relative); None where the step
+    leaves (0, 1)."""
     h = 1e-6 * r
-    if not r - h > 0.0 and r + h < smd.PAPER_MAX_RATIO:
+    if not (r - h > 0.0 and r + h < smd.PAPER_MAX_RATIO):
         return None
     (f_up, e_up), (f_down, e_down) = f_s2_optimum(gamma, r + h, zeta), f_s2_optimum(gamma, r - h, zeta)
     return (f_up - f_down) / (2.0 * h), (e_up - e_down) / (2.0 * h)
