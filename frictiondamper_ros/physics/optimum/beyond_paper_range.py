@@ -201,7 +201,7 @@ def continued_optimum(gamma: float, r: float, zeta: float) -> BranchOptimum | No
     if method == "shooting":
         return BranchOptimum(f_best, e_rest, regime, "numerical (shooting)")
     how = "shooting" if confirmation == "shooting" else "the transient from rest"
-    return BranchOptimum(f_best, e_rest, regime, f"numerical (closed forms, confirmed by {how})")
+    return BranchOptimum(f_best, e_rest, regime, f"numerical (closed forms, confirmed by {how})", known)
 
 
 # --------------------------------------------------------------------------------------------------------------------
@@ -570,4 +570,5 @@ def beyond_paper_optimum(gamma: float, r: float, zeta: float) -> FrictionOptimum
                 branch = BranchOptimum(f_opt, so.e_d, "sliding", "closed form (Eq. 35)")
         except smd.ClosedFormError:
             pass
-    return FrictionOptimum(gamma, r, zeta, branch.friction_opt, branch.e_d_max, branch.regime, branch.method)
+    return FrictionOptimum(gamma, r, zeta, branch.friction_opt, branch.e_d_max, branch.regime, branch.method,
+                           orbit_seed=branch.orbit_seed)

@@ -39,12 +39,15 @@ class BranchOptimum:
         Regime at the optimum ("sliding" or "stick-slip").
     method : str
         "closed form (Eq. …)" or "numerical (…)".
+    orbit_seed : tuple of float or None
+        As for :class:`FrictionOptimum` (the r ≥ 1 searches on the symmetric stick-slip orbit; not compared).
     """
 
     friction_opt: float
     e_d_max: float
     regime: str
     method: str
+    orbit_seed: tuple[float, float, float] | None = field(default=None, compare=False, repr=False)
 
 
 @dataclass(frozen=True)
