@@ -119,7 +119,7 @@ def report_offline(bag: Path, config: MonitorConfig) -> int:
     return after.size
 
 
-def replay_over_dds(bag: Path, expected: int, hop: float) -> None:
+def replay_over_dds(bag: Path, expected: int, hop: float, log: Path) -> None:
     import rclpy
     from diagnostic_msgs.msg import DiagnosticArray
     from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
@@ -129,9 +129,9 @@ def replay_over_dds(bag: Path, expected: int, hop: float) -> None:
     from frictiondamper_ros.bag.reader import BagReader
     from frictiondamper_ros.ros.player import BagPlayer
 
-    node_process = subprocess.Popen([sys.executable, "-m", "frictiondamper_ros.ros.squeal_monitor", "--ros-args",
-                                     "--params-file", str(PARAMS)], stdout=subprocess.DEVNULL,
-                                    stderr=subprocess.PIPE, text=True)
+    with log.open("w") as sink:  # a file, not a pipe: the node's log must never block it
+        node_process = subprocess.Popen([sys.executable, "-m", "frictiondamper_ros.ros.squeal_monitor", "--ros-args",
+                                         "--params-file", str(PARAMS)], stdout=sink, stderr=subprocess.STDOUT)
     rclpy.init()
     probe = rclpy.create_node("bench_sweep_probe")
     lock = threading.Lock()
@@ -168,7 +168,8 @@ def replay_over_dds(bag: Path, expected: int, hop: float) -> None:
             time.sleep(0.05)
     finally:
         node_process.terminate()
-        node_process.wait(10)
+        if node_process.wait(10) not in (0, -15):
+            print(f"  (the node ended with {node_process.returncode}: {log.read_text()[-500:]!r})")
         rclpy.try_shutdown()
         spinner.join(timeout=5)
     with lock:
@@ -193,7 +194,7 @@ def main() -> int:
         simulate(sweep_scenario(args.sweep_seconds), bag)
         expected = report_offline(bag, config)
         if not args.offline_only:
-            replay_over_dds(bag, expected, config.hop / config.sample_rate)
+            replay_over_dds(bag, expected, config.hop / config.sample_rate, Path(scratch) / "node.log")
     return 0
 
 
