@@ -11,10 +11,11 @@ Cost: CPU time of this thread (``time.thread_time``, so other processes on a sha
 analysed window, as a multiple of one ``numpy.fft.rfft`` of the same window timed the same way in the same run: each
 pass times the rfft of every window, then the analysis of every window; the figure is the median over the passes
 of the per-window means (no best-of). The windows are one tone between 600 Hz and 9.5 kHz at per-sample SNR from
-−13 to +47 dB. The same for windows that also hold a harmonic (−18 dB) or a second mode, which take the joint-fit
-path, for information. Real time: the signals chain the monitor pipeline runs (``StreamBuffer`` in 1024-sample
-chunks, ``ToneEstimator.analyse``, ``SquealDetector``) over a stream at 51.2 kHz with the pipeline's default window
-4096 and hop 2048 (and 2048 / 1024), as stream seconds per CPU second, for a squeal tone and for one with a harmonic.
+−13 to +47 dB. The same for windows that also hold a harmonic (−18 dB), a second mode, or both (two tones with a
+harmonic: issue 24 asks ≤ 6 rfft-equivalents there), which take the joint-fit path. Real time: the signals chain
+the monitor pipeline runs (``StreamBuffer`` in 1024-sample chunks, ``ToneEstimator.analyse``, ``SquealDetector``)
+over a stream at 51.2 kHz with the pipeline's default window 4096 and hop 2048 (and 2048 / 1024), as stream seconds
+per CPU second, for a squeal tone and for one with a harmonic.
 
 Targets (issue 4): RMSE ≤ 1.05 √CRLB wherever η·N ≥ 20 dB with ≤ 1 % outliers; ≤ 1.1 with the second tone;
 ≤ 5 rfft-equivalents per window; ≥ 200× real time.
@@ -109,7 +110,8 @@ def monte_carlo(n: int, eta_db: float, trials: int, rng: np.random.Generator, *,
 
 
 def cost_windows(n: int, kind: str = "tone", count: int = 60) -> list[np.ndarray]:
-    """Windows for the cost: one tone at mixed SNR ("tone"), plus a harmonic ("harmonic") or a second mode ("two")."""
+    """Windows for the cost: one tone at mixed SNR ("tone"), plus a harmonic ("harmonic"), a second mode ("two"), or
+    both ("two+harmonic": issue 24's two tones with a harmonic of the first)."""
     rng = np.random.default_rng(123)
     t = np.arange(n) / FS
     windows = []
@@ -117,9 +119,9 @@ def cost_windows(n: int, kind: str = "tone", count: int = 60) -> list[np.ndarray
         frequency = rng.uniform(600.0, 9500.0)
         x = np.cos(2 * np.pi * frequency * t + rng.uniform(-3, 3))
         x += 10 ** rng.uniform(-2.5, 0.5) * rng.standard_normal(n)
-        if kind == "harmonic":
+        if kind in ("harmonic", "two+harmonic"):
             x += 0.125 * np.cos(2 * np.pi * 2 * frequency * t + rng.uniform(-3, 3))
-        elif kind == "two":
+        if kind in ("two", "two+harmonic"):
             x += 0.3 * np.cos(2 * np.pi * (frequency + rng.choice([-1, 1]) * rng.uniform(6, 30) * FS / n) * t)
         windows.append(x)
     return windows
@@ -279,7 +281,7 @@ def main() -> int:
     print(f"Cost per window: CPU time of this thread, median of {args.passes} interleaved passes over 60 windows, "
           "as a multiple of numpy.fft.rfft of the same windows in the same passes (10-90 % of the per-pass ratio)")
     for kind, label in (("tone", "one tone (target)"), ("harmonic", "with a -18 dB harmonic"),
-                        ("two", "with a second mode")):
+                        ("two", "with a second mode"), ("two+harmonic", "two tones, a harmonic")):
         for n in SIZES:
             per_window, per_fft, low, high = cost(n, args.passes, kind)
             ratio = per_window / per_fft
