@@ -78,3 +78,10 @@ def test_an_event_without_onset_uses_the_earlier_zeta_and_says_so(events):
 def test_settings_are_validated(changes, message):
     with pytest.raises(ValueError, match=message):
         CalibrationSettings(**changes)
+
+
+def test_settings_from_parameters():
+    settings = CalibrationSettings.from_parameters({"calibration.enabled": True, "calibration.forgetting": 0.5})
+    assert settings == CalibrationSettings(enabled=True, forgetting=0.5)
+    with pytest.raises(ValueError, match="calibration.events"):
+        CalibrationSettings.from_parameters({"calibration.events": 0})

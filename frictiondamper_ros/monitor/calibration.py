@@ -28,7 +28,7 @@ from frictiondamper_ros.physics.coupled import (
 )
 from frictiondamper_ros.physics.dimensional import Damper
 
-__all__ = ["CALIBRATED_PARAMETERS", "MODEL_PARAMETERS", "CalibrationRecord", "CalibrationSettings",
+__all__ = ["CALIBRATED_PARAMETERS", "CALIBRATION_PARAMETERS", "MODEL_PARAMETERS", "CalibrationRecord", "CalibrationSettings",
            "CalibrationStage", "known_parameters", "split_model_parameters"]
 
 #: The wheel-side parameters calibration takes as known (defaults: the reference wheel of the coupled model).
@@ -60,6 +60,21 @@ def known_parameters(config: MonitorConfig, model: Mapping[str, Any]) -> KnownPa
     return KnownParameters(wheel, model["excitation.saturation_velocity"], config.damper)
 
 
+#: The live stage's parameters, for the monitor's parameter table when the stage is wired into the session (names
+#: and ranges as :class:`CalibrationSettings` checks them).
+CALIBRATION_PARAMETERS: tuple[ParameterSpec, ...] = (
+    ParameterSpec("calibration.enabled", False, "Calibrate the ring's friction and the squeal's negative damping "
+                  "after each squeal event."),
+    ParameterSpec("calibration.events", 5, "Events the tracked friction coefficient is made of [-].", 1, 1000),
+    ParameterSpec("calibration.forgetting", 0.7, "Weight factor per event of age of the tracked friction "
+                  "coefficient [-], in (0, 1]; a change beyond 3 sigma restarts the track.", 1.0e-3, 1.0),
+    ParameterSpec("calibration.apply", False, "Predictions and the control command use the calibrated friction "
+                  "once it is identified."),
+    ParameterSpec("calibration.quiet_windows", 5, "Windows without a squealing tone that end an event [-].", 1,
+                  10000),
+)
+
+
 @dataclass(frozen=True)
 class CalibrationSettings:
     """The live stage's settings (the node's ``calibration.*`` parameters once wired).
@@ -84,6 +99,13 @@ class CalibrationSettings:
     forgetting: float = 0.7
     apply: bool = False
     quiet_windows: int = 5
+
+    @classmethod
+    def from_parameters(cls, values: Mapping[str, Any]) -> CalibrationSettings:
+        """From flat ``calibration.*`` values (missing: defaults); ValueError names what is wrong."""
+        checked = {spec.name.split(".", 1)[1]: spec.check(values.get(spec.name, spec.default))
+                   for spec in CALIBRATION_PARAMETERS}
+        return cls(**checked)
 
     def __post_init__(self) -> None:
         if not 1 <= self.events <= 1000 or not 1 <= self.quiet_windows <= 10000:
