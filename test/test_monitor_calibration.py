@@ -83,5 +83,5 @@ def test_settings_are_validated(changes, message):
 def test_settings_from_parameters():
     settings = CalibrationSettings.from_parameters({"calibration.enabled": True, "calibration.forgetting": 0.5})
     assert settings == CalibrationSettings(enabled=True, forgetting=0.5)
-    with pytest.raises(ValueError, match="calibration.events"):
+    with pytest.raises(ValueError, match=r"calibration\.events"):
         CalibrationSettings.from_parameters({"calibration.events": 0})

@@ -28,8 +28,8 @@ from frictiondamper_ros.physics.coupled import (
 )
 from frictiondamper_ros.physics.dimensional import Damper
 
-__all__ = ["CALIBRATED_PARAMETERS", "CALIBRATION_PARAMETERS", "MODEL_PARAMETERS", "CalibrationRecord", "CalibrationSettings",
-           "CalibrationStage", "known_parameters", "split_model_parameters"]
+__all__ = ["CALIBRATED_PARAMETERS", "CALIBRATION_PARAMETERS", "MODEL_PARAMETERS", "CalibrationRecord",
+           "CalibrationSettings", "CalibrationStage", "known_parameters", "split_model_parameters"]
 
 #: The wheel-side parameters calibration takes as known (defaults: the reference wheel of the coupled model).
 MODEL_PARAMETERS: tuple[ParameterSpec, ...] = (
