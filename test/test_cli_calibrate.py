@@ -80,6 +80,14 @@ def test_no_squeal_exits_1_and_says_so(capsys):
     assert entry["value"] is None and entry["status"] == "not identifiable" and "no squeal" in entry["reason"]
 
 
+def test_a_modulated_squeal_is_nothing_identifiable(capsys):
+    """bags/curve_squeal (a synthetic squeal with 15 % amplitude modulation, not the coupled model's): the onset fits
+    poorly and the level never settles: exit 1, and the table says why."""
+    assert main(["calibrate", str(BAGS / "curve_squeal")]) == 1
+    out = capsys.readouterr().out
+    assert "never settled" in out and "poor fit" in out
+
+
 @pytest.mark.parametrize("args", [["/nonexistent/bag"], [str(RUN), "--config", "/nonexistent.yaml"]],
                          ids=["missing-bag", "missing-config"])
 def test_bad_input_exits_2_with_one_line(args, capsys):

@@ -90,6 +90,16 @@ def test_an_amplitude_that_never_saturates_leaves_the_friction_unidentified():
     assert any("never saturated" in p for p in result.problems)
 
 
+def test_two_modes_beating_leave_no_plateau(two_forces):
+    """The level modulated by ±15 % at 3 Hz (two modes 3 Hz apart beating, unresolved by the estimator): no plateau
+    is steady, so μs is not identifiable, and the reason says the amplitude never settled."""
+    t, x, f, n = two_forces
+    beating = np.where(t > 0.8, 1.0 + 0.15 * np.sin(2 * np.pi * 3.0 * t), 1.0)
+    result = identify(noisy((t, x * beating, f, n), 8), known(gamma=1.0))
+    assert result.static_friction.status == NOT_IDENTIFIABLE and math.isnan(result.static_friction.value)
+    assert "never settled" in result.static_friction.reason
+
+
 @pytest.mark.parametrize("flag", ["saturating sensor: samples clipped", "two modes beating"])
 def test_flagged_windows_keep_their_plateau_out_of_the_fit(two_forces, flag):
     """A clipped accelerometer or two beating modes (as the offline reader flags them) on every window after the

@@ -220,9 +220,9 @@ class Calibration:
 
     @property
     def identifiable(self) -> bool:
-        """At least one number was identified."""
+        """At least one number was identified (a poor fit is not)."""
         estimates = [self.static_friction, self.negative_damping, *(e.negative_damping for e in self.events)]
-        return any(e.status in (IDENTIFIED, POOR_FIT) for e in estimates)
+        return any(e.status == IDENTIFIED for e in estimates)
 
 
 # ----------------------------------------------------------------------------------------------------------------
@@ -392,6 +392,19 @@ def _plateau_friction(known: KnownParameters, zeta: Estimate, amplitude: float, 
 # The whole recording
 
 
+def _no_plateau_reason(series: WindowSeries, segment: np.ndarray) -> str:
+    """Why a force segment has no plateau: still growing at its end, or never steady."""
+    tail = segment[segment.size // 2:]
+    log_x = np.log(series.amplitude[tail])
+    if tail.size >= 4:
+        rise = float(np.polyfit(series.time[tail], log_x, 1)[0]) * float(np.ptp(series.time[tail]))
+        quartiles = float(np.subtract(*np.percentile(log_x, [75.0, 25.0])))
+        if rise < quartiles:
+            return (f"the amplitude never settled (its middle half spans {quartiles:.0%}: a modulated squeal or "
+                    f"beating modes): no plateau to balance the ring's friction against")
+    return "the amplitude never saturated: no plateau to balance the ring's friction against"
+
+
 def _event(series: WindowSeries, known: KnownParameters, run: np.ndarray, previous: Estimate | None) -> SquealEvent:
     """One event: onset fit, plateaus and their μs (ζ_n of the previous event where no onset is seen)."""
     scale = _independence(series)
@@ -421,7 +434,7 @@ def _event(series: WindowSeries, known: KnownParameters, run: np.ndarray, previo
         plateaus = [replace(p, static_friction=replace(p.static_friction, reason=p.static_friction.reason
                                                        + "; ζ_n assumed from the previous event")) for p in plateaus]
     if not plateaus:
-        problems.append("the amplitude never saturated: no plateau to balance the ring's friction against")
+        problems.append(_no_plateau_reason(series, segments[-1]))
     return SquealEvent(float(series.time[run[0]]), float(series.time[run[-1]]), onset_time, growth, stuck, zeta,
                       tuple(plateaus), residual, tuple(problems), fitted)
 
