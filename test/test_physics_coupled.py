@@ -20,6 +20,7 @@ from frictiondamper_ros.physics.coupled import (
     energy_input_per_cycle,
     free_squeal_amplitude,
     simulate_limit_cycle,
+    simulated_suppression_point,
     suppression_condition,
     suppression_point,
     track_optimal_force,
@@ -99,6 +100,19 @@ def _wheel_for(mass_ratio: float, gamma: float, r: float, ring_energy: float = 0
     ring = Damper(2.0, 3200.0 * r, 0.0, 0.5, 0.5 * gamma)
     zeta_n = 0.001 + ring_energy / (2.0 * math.pi * mass_ratio)
     return CoupledSystem(Wheel(2.0 * mass_ratio, 3200.0, 0.001), SelfExcitation(zeta_n, 0.05), ring, 100.0)
+
+
+@pytest.mark.slow
+def test_the_simulated_point_agrees_with_the_closed_form_where_it_holds():
+    """The fallback itself, on all three amplitudes at N = 100 N: the catch amplitude bisected between simulated
+    squeals and the saturated squeal agree with the (trusted, sliding) closed form to 1 %; X_res (on the jump) to 2 %
+    (its ±1.5 % irregularity)."""
+    system = reference(100.0)
+    closed, simulated = suppression_point(system), simulated_suppression_point(system)
+    assert simulated.method == "simulator"
+    assert simulated.catch_amplitude == pytest.approx(closed.catch_amplitude, rel=0.01)
+    assert simulated.saturated_amplitude == pytest.approx(closed.saturated_amplitude, rel=0.01)
+    assert simulated.residual_amplitude == pytest.approx(closed.residual_amplitude, rel=0.02)
 
 
 def test_the_residual_amplitude_includes_the_stuck_rings_loading():

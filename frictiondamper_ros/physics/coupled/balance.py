@@ -230,9 +230,9 @@ def suppression_point(system: CoupledSystem, normal_force: float | None = None, 
     return SuppressionPoint(force, residual, catch, upper[0] if upper else None, cycles)
 
 
-#: Bisection steps of :func:`simulated_suppression_point` on the catch amplitude in [0.8, 1.25] × the closed form's:
-#: the bracket shrinks to 0.45 / 2⁸ ≈ 0.2 % of it.
-_CATCH_BISECTIONS = 8
+#: Bisection steps (in log X) of :func:`simulated_suppression_point` on the catch amplitude in [0.8, 1.25] × the
+#: closed form's: the bracket shrinks to a ratio 1.5625^(1/2⁷) ≈ 1.0035, the midpoint within 0.2 % of the cycle.
+_CATCH_BISECTIONS = 7
 
 
 def _settled(system: CoupledSystem, amplitude: float) -> float:
@@ -254,30 +254,39 @@ def _simulated_catch(system: CoupledSystem, predicted: float, residual: float) -
     return math.sqrt(low * high)
 
 
-def simulated_suppression_point(system: CoupledSystem, normal_force: float | None = None,
-                                reason: str = "") -> SuppressionPoint:
+def _trusted(point: SuppressionPoint, amplitude: float) -> bool:
+    """Whether the closed form's cycle at ``amplitude`` (one of ``point``'s three, inf/None: no cycle) holds."""
+    return all(c.closed_form_holds for c in point.cycles if c.amplitude == amplitude)
+
+
+def simulated_suppression_point(system: CoupledSystem, normal_force: float | None = None, reason: str = "", *,
+                                only_untrusted: bool = False) -> SuppressionPoint:
     """:func:`suppression_point` from the coupled simulator: X_res settled from onset (5 % of the closed form's),
-    the catch amplitude by bisection between simulated squeals, the saturated squeal settled from above it."""
+    the catch amplitude by bisection between simulated squeals, the saturated squeal settled from above it.
+    ``only_untrusted``: simulate only those of the three whose closed-form cycle is not within 1 %."""
     force = system.normal_force if normal_force is None else normal_force
     closed = suppression_point(system, force)
     forced = with_normal_force(system, force)
-    start = closed.residual_amplitude if math.isfinite(closed.residual_amplitude) else free_squeal_amplitude(system)
-    residual = _settled(forced, 0.05 * start)
-    catch, saturated = math.inf, None
+    residual, catch, saturated = closed.residual_amplitude, closed.catch_amplitude, closed.saturated_amplitude
+    if not (only_untrusted and _trusted(closed, residual)):
+        start = residual if math.isfinite(residual) else free_squeal_amplitude(system)
+        residual = _settled(forced, 0.05 * start)
     if math.isfinite(closed.catch_amplitude):
-        catch = _simulated_catch(forced, closed.catch_amplitude, residual)
-        saturated = _settled(forced, 1.2 * catch)
+        if not (only_untrusted and _trusted(closed, closed.catch_amplitude)):
+            catch = _simulated_catch(forced, closed.catch_amplitude, residual)
+        if not (only_untrusted and _trusted(closed, closed.saturated_amplitude)):
+            saturated = _settled(forced, 1.2 * catch)
     return SuppressionPoint(force, residual, catch, saturated, closed.cycles, "simulator", reason)
 
 
 def checked_suppression_point(system: CoupledSystem, normal_force: float | None = None) -> SuppressionPoint:
-    """:func:`suppression_point` where every limit cycle it reports is within 1 % of the simulator, else
-    :func:`simulated_suppression_point` with the first cycle's reason."""
+    """:func:`suppression_point` where every limit cycle it reports is within 1 % of the simulator, else the
+    simulator's answer for the cycles that are not (:func:`simulated_suppression_point`), with their reasons."""
     closed = suppression_point(system, normal_force)
     reasons = [f"X = {c.amplitude:.4g} m {c.reason}" for c in closed.cycles if not c.closed_form_holds]
     if not reasons:
         return closed
-    return simulated_suppression_point(system, normal_force, reasons[0])
+    return simulated_suppression_point(system, normal_force, "; ".join(reasons), only_untrusted=True)
 
 
 @dataclass(frozen=True)
