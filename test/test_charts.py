@@ -462,7 +462,7 @@ def test_report_of_a_small_output_bag(output_bag, tmp_path, capsys):
 
 def test_report_of_something_else_exits_2(tmp_path, capsys):
     assert main(["report", str(tmp_path / "missing"), "--out", str(tmp_path / "out")]) == 2
-    assert "cannot read" in capsys.readouterr().err
+    assert "missing: no such bag" in capsys.readouterr().err
 
 
 @pytest.mark.parametrize("bad", [0, -1, 1.5, True])

@@ -22,7 +22,7 @@ def test_outputs_csv_and_summary(tmp_path):
     out, table = tmp_path / "out", tmp_path / "summary.csv"
     done = run_cli(str(QUIET), "-o", str(out), "--csv", str(table))
     assert done.returncode == 0, done.stderr
-    assert "windows analysed" in done.stdout and "no squeal detected" in done.stdout
+    assert "windows: " in done.stdout and "no squeal detected" in done.stdout
     assert (out / "metadata.yaml").is_file() and table.read_text().startswith("stamp [s],")
     assert run_cli(str(QUIET), "-o", str(out)).returncode == 2  # the output bag exists: bad input, as for record
     assert run_cli(str(QUIET), "-o", str(out), "--overwrite").returncode == 0
@@ -59,7 +59,7 @@ def test_several_recordings_and_json():
 def test_bad_use():
     assert run_cli(str(QUIET), str(SQUEAL), "--csv", "/tmp/never.csv").returncode == 2  # one CSV, one recording
     assert run_cli(str(QUIET), "--force").returncode == 2  # fleet options need -o OUT
-    assert run_cli(str(ROOT / "bags" / "nope")).returncode == 1
+    assert run_cli(str(ROOT / "bags" / "nope")).returncode == 2  # a missing path: bad input, in every command
     assert run_cli().returncode == 2  # argparse: BAG is required
 
 

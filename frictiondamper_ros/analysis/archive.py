@@ -21,6 +21,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from frictiondamper_ros import __version__
+from frictiondamper_ros.errors import MissingPathError
 
 #: Bumped when the result files change meaning or layout, so that older results are redone, not reused.
 RESULTS_FORMAT = 1
@@ -96,8 +97,8 @@ def find_recordings(arguments: Iterable[str | os.PathLike[str]], *, exclude: str
 
     Raises
     ------
-    FileNotFoundError
-        Naming an argument that is no path and matches none.
+    MissingPathError
+        (a FileNotFoundError) Naming an argument that is no path and matches none.
     """
     excluded = Path(exclude).resolve() if exclude is not None else None
     found: dict[Path, Recording] = {}
@@ -109,7 +110,7 @@ def find_recordings(arguments: Iterable[str | os.PathLike[str]], *, exclude: str
         else:  # a named file is a recording whatever its suffix
             candidates = [text]
         if not candidates or not Path(candidates[0]).exists():
-            raise FileNotFoundError(f"{text}: no such recording, folder or matching path")
+            raise MissingPathError(f"{text}: no such recording, folder or matching path")
         for candidate in candidates:
             path = Path(candidate)
             if _is_bag_directory(path) or path.is_file():

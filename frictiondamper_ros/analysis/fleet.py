@@ -62,6 +62,7 @@ from frictiondamper_ros.analysis.results import (
     write_parquet,
     write_windows,
 )
+from frictiondamper_ros.errors import FrictionDamperError
 from frictiondamper_ros.monitor import MonitorConfig
 from frictiondamper_ros.monitor.topics import VIBRATION_TOPIC
 
@@ -169,7 +170,8 @@ def analyse_for_fleet(recording: Recording, settings: FleetSettings) -> dict[str
         if not settings.force:
             stored = stored_summary(windows_path, key)
             if stored is not None and (bag_path is None or (bag_path / "metadata.yaml").is_file()):
-                return {**stored, "path": str(recording.path), "status": "skipped"}  # its windows' recording
+                status = "skipped" if stored["status"] == "analysed" else stored["status"]  # unanalysable stays
+                return {**stored, "path": str(recording.path), "status": status}  # its windows' recording
         temporary_bag = staging / bag_path.name if staging is not None else None  # its files named as the bag's
         analysis = analyse_recording(recording.path, settings.config, output=temporary_bag, topic=settings.topic,
                                      recover=settings.recover)
@@ -177,18 +179,26 @@ def analyse_for_fleet(recording: Recording, settings: FleetSettings) -> dict[str
         row = summary_row(**identity, key=key, summary=analysis.summary, windows=windows,
                           start_time_ns=analysis.start_time_ns, end_time_ns=analysis.end_time_ns,
                           windows_file=windows_name, output_bag=bag_name, analysis_s=time.perf_counter() - start,
-                          version=__version__)
+                          version=__version__, salvage=None if analysis.salvage is None else str(analysis.salvage))
         if temporary_bag is not None:
             _replace_directory(temporary_bag, bag_path)
         write_windows(windows_path, windows, key, row)  # last: its presence says the recording is done
         return row
     except Exception as error:  # one recording's failure, whatever it is, is reported in its row, not raised
         windows_path.unlink(missing_ok=True)
-        return failure_row(**identity, error=f"{type(error).__name__}: {error}", key=key,
+        return failure_row(**identity, error=failure_text(error), key=key,
                            analysis_s=time.perf_counter() - start, version=__version__)
     finally:
         if staging is not None and staging.exists():
             shutil.rmtree(staging, ignore_errors=True)
+
+
+def failure_text(error: BaseException) -> str:
+    """A failed recording's error: the message of one of the package's errors, which says what is wrong; the type
+    as well for anything else (a bug, or a library's error the package does not translate yet)."""
+    if isinstance(error, FrictionDamperError):
+        return str(error) or type(error).__name__
+    return f"{type(error).__name__}: {error}"
 
 
 @dataclass
@@ -200,6 +210,8 @@ class FleetProgress:
     analysed: int = 0
     skipped: int = 0
     failed: int = 0
+    unanalysable: int = 0  # read, but no window could be analysed
+    partial: int = 0  # of the analysed: only their intact part (damaged, with recover)
     recording_seconds: float = 0.0  # of the recordings analysed (not skipped) so far
     started: float = field(default_factory=time.perf_counter)
 
@@ -215,8 +227,11 @@ class FleetProgress:
             self.failed += 1
         elif row["status"] == "skipped":
             self.skipped += 1
+        elif row["status"] == "unanalysable":
+            self.unanalysable += 1
         else:
             self.analysed += 1
+            self.partial += bool(row.get("partial"))
             self.recording_seconds += row.get("duration_s") or 0.0
 
 
@@ -262,7 +277,7 @@ def dashboard_link(client: Client) -> str | None:
     return client.dashboard_link if "dashboard" in client.scheduler_info().get("services", {}) else None
 
 
-class WorkerMismatchError(RuntimeError):
+class WorkerMismatchError(FrictionDamperError, RuntimeError):
     """A worker of the cluster runs another version of this package than the driver."""
 
 

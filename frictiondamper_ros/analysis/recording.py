@@ -34,12 +34,14 @@ from frictiondamper_ros.analysis.diagnostics import (
     ReplaySummary,
     partial_marking,
     record_of,
+    recording_marking,
     summarise,
     write_csv,
 )
 from frictiondamper_ros.bag.cdr import decode_float32_multi_array
 from frictiondamper_ros.bag.reader import BagError, BagReader, Salvage
 from frictiondamper_ros.bag.writer import BagWriter
+from frictiondamper_ros.errors import InputError
 from frictiondamper_ros.monitor import MonitorConfig, MonitorPipeline
 from frictiondamper_ros.monitor.growth import GrowthTracker
 from frictiondamper_ros.monitor.layout import Dimension
@@ -52,7 +54,7 @@ class NothingToAnalyseError(BagError):
     """A recording holds no vibration chunk to analyse: no message on the topic, or none salvaged."""
 
 
-class NoVibrationTopicError(NothingToAnalyseError):
+class NoVibrationTopicError(NothingToAnalyseError, InputError):
     """A recording has no vibration topic; :attr:`topics` are the topics it has (name -> type)."""
 
     def __init__(self, message: str, topics: dict[str, str]) -> None:
@@ -141,11 +143,14 @@ def vibration_topic(reader: BagReader, topic: str = VIBRATION_TOPIC) -> str:
     NoVibrationTopicError
         If the recording has no such topic (the message names the topics it has).
     NothingToAnalyseError
-        If the topic has no message (in the intact part, for a damaged recording read with ``recover``).
+        If a damaged recording read with ``recover`` has nothing salvageable at all, or the topic has no
+        message (in the intact part, for a damaged recording read with ``recover``).
     """
     topics = reader.topics
     other = topic[1:] if topic.startswith("/") else "/" + topic
     name = topic if topic in topics else other if other in topics else None
+    if name is None and reader.salvage is not None and reader.message_count == 0:
+        raise NothingToAnalyseError(f"{reader.path}: nothing salvageable ({reader.salvage})")
     if name is None:
         have = ", ".join(f"{info.name} ({info.type_name or 'no schema'})" for info in topics.values())
         raise NoVibrationTopicError(f"{reader.path}: no topic /{topic.lstrip('/')} to analyse; the bag has "
@@ -235,7 +240,7 @@ def analyse_recording(bag: str | Path, config: MonitorConfig | None = None, *, o
     with BagReader(bag, recover=recover) as reader:
         stored_topic = vibration_topic(reader, topic)
         salvage = reader.salvage
-        custom = partial_marking({}, str(salvage)) if salvage is not None else None
+        custom = recording_marking({} if salvage is None else partial_marking({}, str(salvage)), reader.start_time_ns)
         writer = BagWriter(output, overwrite=overwrite, staged=True, custom_data=custom) \
             if output is not None else None
         periods = PeriodWriter(writer, identity, config.diagnostics_period) if writer is not None else None

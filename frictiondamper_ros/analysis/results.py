@@ -102,8 +102,12 @@ INTERVAL_TYPE = pa.struct([
 SUMMARY_SCHEMA = pa.schema([
     _field("recording", pa.string(), nullable=False),
     _field("path", pa.string(), nullable=False),
-    _field("status", pa.string(), nullable=False),  # "analysed", "skipped" (done before, same key) or "failed"
+    # "analysed", "unanalysable" (no window could be analysed: error says why), "skipped" (analysed before, same key)
+    # or "failed" (not read: error says why)
+    _field("status", pa.string(), nullable=False),
     _field("error", pa.string()),
+    _field("partial", pa.bool_()),  # only the intact part of a damaged recording was analysed (with --recover)
+    _field("salvage", pa.string()),  # what was read and lost of a partial one
     _field("key", pa.string()),
     _field("start_time", pa.timestamp("ns", tz="UTC")),
     _field("duration_s", pa.float64(), "s"),
@@ -182,8 +186,10 @@ def _finite(value: float) -> float | None:
 
 def summary_row(*, recording: str, path: str, key: str, summary: ReplaySummary, windows: pa.Table,
                 start_time_ns: int | None, end_time_ns: int | None, windows_file: str, output_bag: str | None,
-                analysis_s: float, version: str) -> dict[str, Any]:
-    """One analysed recording's row of :data:`SUMMARY_SCHEMA` (JSON-ready: times as ns integers, no NaN)."""
+                analysis_s: float, version: str, salvage: str | None = None) -> dict[str, Any]:
+    """One analysed recording's row of :data:`SUMMARY_SCHEMA` (JSON-ready: times as ns integers, no NaN): status
+    ``unanalysable`` (the reason in ``error``, no squeal fraction) when no window could be analysed, ``partial``
+    with the ``salvage`` text for the intact part of a damaged recording."""
     origin = start_time_ns or 0
     analysed = windows.filter(pc.equal(windows["kind"], "window"))
     predicted = analysed.filter(pc.and_(analysed["squeal"], pc.is_valid(analysed["power_w"])))
@@ -191,12 +197,14 @@ def summary_row(*, recording: str, path: str, key: str, summary: ReplaySummary, 
     force = predicted["optimal_normal_force_n"].to_pylist()
     squeal_windows = summary.levels.get(1, 0)
     return {
-        "recording": recording, "path": path, "status": "analysed", "error": None, "key": key,
+        "recording": recording, "path": path, "status": "unanalysable" if summary.unanalysable else "analysed",
+        "error": summary.verdict() if summary.unanalysable else None, "partial": salvage is not None,
+        "salvage": salvage, "key": key,
         "start_time": start_time_ns,
         "duration_s": None if start_time_ns is None or end_time_ns is None else (end_time_ns - start_time_ns) / 1e9,
         "windows": summary.windows, "quiet_windows": summary.levels.get(0, 0), "squeal_windows": squeal_windows,
         "rejected_windows": summary.levels.get(2, 0), "dropped_chunks": summary.dropped_chunks, "gaps": summary.gaps,
-        "squeal_fraction": squeal_windows / summary.windows if summary.windows else None,
+        "squeal_fraction": None if summary.unanalysable else squeal_windows / summary.windows,
         "squeal_interval_count": len(summary.intervals),
         "squeal_intervals": [
             {"start_s": (i.start_ns - origin) / 1e9, "end_s": (i.end_ns - origin) / 1e9, "windows": i.windows,

@@ -8,7 +8,9 @@ import zlib
 
 from mcap.exceptions import McapError
 
-__all__ = ["RECORD_ERRORS", "BagError", "error_text"]
+from frictiondamper_ros.errors import MissingPathError, RecordingError
+
+__all__ = ["RECORD_ERRORS", "BagError", "MissingBagError", "error_text"]
 
 try:  # the zstd errors the mcap library lets through when a compressed chunk is damaged
     from zstandard import ZstdError as _ZstdError
@@ -20,8 +22,12 @@ RECORD_ERRORS = (McapError, struct.error, ValueError, UnicodeDecodeError, KeyErr
                  MemoryError, OSError, RuntimeError, _ZstdError, zlib.error)
 
 
-class BagError(RuntimeError):
+class BagError(RecordingError, RuntimeError):
     """A bag cannot be read as asked; the message names the file and what is wrong with it."""
+
+
+class MissingBagError(BagError, MissingPathError):
+    """The path names no bag at all (neither a directory nor an ``.mcap`` file): bad input, not a bad recording."""
 
 
 def error_text(error: BaseException) -> str:

@@ -12,7 +12,7 @@ import yaml
 from mcap.reader import SeekingReader
 
 from frictiondamper_ros.bag import yaml_text
-from frictiondamper_ros.bag.errors import RECORD_ERRORS, BagError, error_text
+from frictiondamper_ros.bag.errors import RECORD_ERRORS, BagError, MissingBagError, error_text
 from frictiondamper_ros.bag.mcap_file import open_mcap
 from frictiondamper_ros.bag.writer import METADATA_VERSION
 
@@ -47,7 +47,7 @@ def bag_files(path: Path) -> tuple[list[Path], Any]:
     if path.is_file():
         return [path], None
     if not path.is_dir():
-        raise BagError(f"{path}: no such bag (neither a directory nor an .mcap file)")
+        raise MissingBagError(f"{path}: no such bag (neither a directory nor an .mcap file)")
     metadata_path = path / "metadata.yaml"
     listed = None
     metadata: Any = None

@@ -40,7 +40,7 @@ from typing import Any
 import yaml
 
 from frictiondamper_ros.bag.damage import Damage, Salvage
-from frictiondamper_ros.bag.errors import BagError
+from frictiondamper_ros.bag.errors import BagError, MissingBagError
 from frictiondamper_ros.bag.file_index import FileIndex, FileInfo, index_file
 from frictiondamper_ros.bag.file_messages import StoredMessage, file_messages
 from frictiondamper_ros.bag.mcap_file import open_mcap
@@ -49,7 +49,7 @@ from frictiondamper_ros.bag.qos import QosProfile, parse_qos_profiles
 from frictiondamper_ros.bag.record_scan import scan_records
 from frictiondamper_ros.bag.typesupport import UnknownMessageTypeError, message_class, message_serialization
 
-__all__ = ["BagError", "BagMessage", "BagReader", "Damage", "FileInfo", "Salvage", "TopicInfo"]
+__all__ = ["BagError", "BagMessage", "BagReader", "Damage", "FileInfo", "MissingBagError", "Salvage", "TopicInfo"]
 
 _LOG = logging.getLogger(__name__)
 

@@ -29,6 +29,7 @@ from functools import lru_cache
 from pathlib import Path
 
 from frictiondamper_ros.bag.typesupport import normalize_type_name, split_type_name
+from frictiondamper_ros.errors import RecordingError
 
 __all__ = [
     "DefinitionNotFoundError",
@@ -50,7 +51,7 @@ _PRIMITIVE_TYPES = frozenset(
 )
 
 
-class DefinitionNotFoundError(LookupError):
+class DefinitionNotFoundError(RecordingError, LookupError):
     """No ``.msg`` (or ``.idl``) file for a type in any share directory."""
 
 

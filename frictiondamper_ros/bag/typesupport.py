@@ -15,11 +15,13 @@ import re
 from collections.abc import Callable
 from typing import Any, NamedTuple
 
+from frictiondamper_ros.errors import RecordingError
+
 _NAME = r"[A-Za-z][A-Za-z0-9_]*"
 _TYPE_NAME = re.compile(rf"^({_NAME})/(?:({_NAME})/)?({_NAME})$")
 
 
-class UnknownMessageTypeError(LookupError):
+class UnknownMessageTypeError(RecordingError, LookupError):
     """The message type's Python package is not installed (or the name is not a message type)."""
 
 

@@ -41,6 +41,7 @@ from frictiondamper_ros.bag import yaml_text
 from frictiondamper_ros.bag.qos import QosProfile, dump_qos_profiles
 from frictiondamper_ros.bag.schema import message_definition, type_description_hash
 from frictiondamper_ros.bag.typesupport import message_serialization, normalize_type_name, type_name_of
+from frictiondamper_ros.errors import InputError
 
 __all__ = ["METADATA_VERSION", "BagExistsError", "BagWriter", "BagWriterError", "normalize_topic_name"]
 
@@ -53,7 +54,7 @@ DEFAULT_CHUNK_SIZE = 1024 * 1024
 DEFAULT_RECORD_CHUNK_DURATION = 1.0
 
 
-class BagWriterError(RuntimeError):
+class BagWriterError(InputError, RuntimeError):
     """The bag cannot be written as asked (existing bag, unknown topic, closed writer)."""
 
 

@@ -11,6 +11,7 @@ import math
 from pathlib import Path
 
 from frictiondamper_ros.charts.figure_data import DPI, Curve, FigureData, Marker, Panel
+from frictiondamper_ros.errors import MissingDependencyError
 
 #: The message shown when matplotlib is not installed.
 MISSING_MATPLOTLIB = "matplotlib is needed for drawing: pip install 'frictiondamper_ros[plot]'"
@@ -21,18 +22,19 @@ PALETTE = (
 )
 
 
-class MatplotlibMissingError(ImportError):
+class MatplotlibMissingError(MissingDependencyError):
     """matplotlib cannot be imported; the message says how to install it."""
 
 
-def require_matplotlib() -> None:
-    """Raise :class:`MatplotlibMissingError` (with :data:`MISSING_MATPLOTLIB`) unless matplotlib imports."""
+def require_matplotlib(alternative: str = "") -> None:
+    """Raise :class:`MatplotlibMissingError` (with :data:`MISSING_MATPLOTLIB`, then ``alternative`` in brackets when
+    given) unless matplotlib imports."""
     try:
         import matplotlib  # noqa: F401
         from matplotlib.backends.backend_agg import FigureCanvasAgg  # noqa: F401
         from matplotlib.figure import Figure  # noqa: F401
     except ImportError:
-        raise MatplotlibMissingError(MISSING_MATPLOTLIB) from None
+        raise MatplotlibMissingError(MISSING_MATPLOTLIB + (f" ({alternative})" if alternative else "")) from None
 
 
 def _color(index: int) -> str:

@@ -56,9 +56,9 @@ def _holes(t: np.ndarray) -> np.ndarray:
     return np.flatnonzero(np.diff(t) > 1.5 * step) + 1
 
 
-def _timeseries_curves(windows: list) -> list[Curve]:
-    """One curve per series of :data:`TIMESERIES_CURVES` with a value, NaN outside squeal and across holes."""
-    origin = windows[0].stamp_ns if windows else 0
+def _timeseries_curves(windows: list, origin: int) -> list[Curve]:
+    """One curve per series of :data:`TIMESERIES_CURVES` with a value, NaN outside squeal and across holes (times
+    in s from ``origin`` [ns])."""
     t = np.array([(r.stamp_ns - origin) / 1e9 for r in windows])
     squeal = np.array([_predicted(r) for r in windows], dtype=bool)
     regimes = tuple(r.values.get("regime", "") if _predicted(r) else "" for r in windows)
@@ -76,9 +76,8 @@ def _timeseries_curves(windows: list) -> list[Curve]:
     return curves
 
 
-def _timeseries_panels() -> tuple[Panel, ...]:
+def _timeseries_panels(x_label: str) -> tuple[Panel, ...]:
     """Frequency, amplitude, power and normal force over time, each with its legend outside."""
-    x_label = "time since the first window t [s]"
     return (
         Panel("squeal frequency", x_label, "frequency f [Hz]", legend_location="outside"),
         Panel("wheel vibration amplitude at the damper", x_label, "displacement amplitude X0 [m]",
@@ -88,7 +87,7 @@ def _timeseries_panels() -> tuple[Panel, ...]:
     )
 
 
-def report_timeseries(records: Sequence, title: str = "") -> FigureData:
+def report_timeseries(records: Sequence, title: str = "", origin_ns: int | None = None) -> FigureData:
     """Time series of a replay's ``/diagnostics``: squeal frequency, amplitude, predicted power, optimal normal force.
 
     Parameters
@@ -99,15 +98,21 @@ def report_timeseries(records: Sequence, title: str = "") -> FigureData:
         numbers of windows without squeal are left out (gaps), as the node publishes none for them.
     title : str
         Figure title suffix (e.g. the bag's name).
+    origin_ns : int, optional
+        The time origin [ns since the epoch]: the recording's start
+        (:func:`~frictiondamper_ros.analysis.diagnostics.recording_start`), as every summary gives times; default
+        the first window (the axis label says which).
     """
     windows = [r for r in records if r.values.get("kind", "window") == "window"]
+    origin = origin_ns if origin_ns is not None else (windows[0].stamp_ns if windows else 0)
+    x_label = "time since the recording's start t [s]" if origin_ns is not None else "time since the first window t [s]"
     squealing = any(_predicted(r) for r in windows)
     notes = () if squealing else ("no squeal window with a damper prediction",)
     return FigureData(
         key="report_timeseries",
         title="Squeal and predicted damper dissipation" + (f" — {title}" if title else ""),
-        panels=_timeseries_panels(),
-        curves=tuple(_timeseries_curves(windows)),
+        panels=_timeseries_panels(x_label),
+        curves=tuple(_timeseries_curves(windows, origin)),
         x_name="t [s]",
         y_name="value [unit in the curve name]",
         extra_name="regime",
@@ -177,7 +182,7 @@ def _group_chart(group: _WindowGroup, color: int, f_top: float, points: int,
 
 
 def report_operating_points(records: Sequence, points: int = 201, max_groups: int = 3,
-                            title: str = "") -> FigureData | None:
+                            title: str = "", origin_ns: int | None = None) -> FigureData | None:
     """The squeal windows' operating points (f_s, e_d) on Fig. 5-type curves e_d(f_s) at the run's (r, ζ, γ).
 
     Windows are grouped by their frequency ratio r (to two decimals: one group per squealing wheel mode); each group
@@ -199,7 +204,7 @@ def report_operating_points(records: Sequence, points: int = 201, max_groups: in
                  if _predicted(r) and all(math.isfinite(_value(r, key)) for key in OPERATING_POINT_KEYS)]
     if not predicted:
         return None
-    origin = min(r.stamp_ns for r in records)
+    origin = origin_ns if origin_ns is not None else min(r.stamp_ns for r in records)  # the windows' "t = ..."
     groups = _mode_groups(predicted)
     chosen = [sorted(g, key=lambda item: item.stamp_ns) for g in sorted(groups, key=len, reverse=True)[:max_groups]]
     notes = []

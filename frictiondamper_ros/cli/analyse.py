@@ -19,6 +19,8 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from frictiondamper_ros.errors import FrictionDamperError, InputError, MissingDependencyError
+
 #: What to install for fleet analysis.
 FLEET_EXTRA = "pip install 'frictiondamper_ros[fleet]' (dask[distributed], pyarrow, tqdm)"
 
@@ -45,7 +47,8 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--config", metavar="YAML",
                         help="ROS 2 parameter file for squeal_monitor (default: its parameter defaults)")
     parser.add_argument("--topic", default=None, metavar="TOPIC", help="vibration topic (default: the node's)")
-    parser.add_argument("--overwrite", action="store_true", help="replace an existing output bag")
+    parser.add_argument("--overwrite", action="store_true",
+                        help="replace an existing output bag or CSV, write into an existing directory")
     parser.add_argument("--recover", action="store_true",
                         help="analyse the intact part of a damaged recording (its summary and output bag are "
                         "marked partial); without it a damaged recording is an error")
@@ -82,6 +85,9 @@ def summary_dict(analysis: Any) -> dict[str, Any]:
         "salvage": None if analysis.salvage is None else str(analysis.salvage),
         "dropped_chunks": summary.dropped_chunks,
         "gaps": summary.gaps,
+        "unanalysable": summary.unanalysable,
+        "verdict": summary.verdict(),
+        "rejections": [{"count": r.count, "message": r.message} for r in summary.rejections],
         "intervals": [
             {
                 "start": (interval.start_ns - origin) / 1e9,
@@ -93,6 +99,13 @@ def summary_dict(analysis: Any) -> dict[str, Any]:
                 "optimal_normal_force": _finite(interval.optimal_normal_force),
                 "max_power": _finite(interval.max_power),
                 "regime": interval.regime,
+                "modes": [
+                    {"windows": mode.windows, "frequency": _finite(mode.frequency),
+                     "displacement_amplitude": _finite(mode.displacement_amplitude), "power": _finite(mode.power),
+                     "optimal_normal_force": _finite(mode.optimal_normal_force),
+                     "max_power": _finite(mode.max_power), "regime": mode.regime}
+                    for mode in interval.modes
+                ],
             }
             for interval in summary.intervals
         ],
@@ -103,105 +116,125 @@ def _fleet_requested(args: argparse.Namespace) -> bool:
     return bool(args.workers is not None or args.scheduler or args.write_bags or args.force)
 
 
+def _check_options(args: argparse.Namespace) -> None:
+    if args.workers is not None and args.workers < 1:
+        raise InputError(f"--workers must be at least 1, got {args.workers}")
+    if args.workers is not None and args.scheduler:
+        raise InputError("--workers and --scheduler exclude each other (the scheduler's cluster has its workers)")
+    if _fleet_requested(args) and not args.output:
+        raise InputError("fleet analysis (--workers, --scheduler, --bags, --force) needs -o OUT")
+
+
 def run(args: argparse.Namespace) -> int:
     from frictiondamper_ros.analysis.archive import find_recordings
     from frictiondamper_ros.monitor import MonitorConfig, load_parameter_file
 
-    if args.workers is not None and args.workers < 1:
-        return _usage(f"--workers must be at least 1, got {args.workers}")
-    if args.workers is not None and args.scheduler:
-        return _usage("--workers and --scheduler exclude each other (the scheduler's cluster has its workers)")
-    if _fleet_requested(args) and not args.output:
-        return _usage("fleet analysis (--workers, --scheduler, --bags, --force) needs -o OUT")
+    _check_options(args)
     try:
         config = MonitorConfig.from_parameters(load_parameter_file(args.config) if args.config else None)
-    except ValueError as error:
-        return _usage(str(error))
-    try:  # never the output's own bags, when OUT lies in a searched folder
-        recordings = find_recordings(args.bags, exclude=args.output)
-    except FileNotFoundError as error:
-        print(f"frictiondamper analyse: {error}", file=sys.stderr)
-        return 1
+    except FrictionDamperError:
+        raise
+    except ValueError as error:  # the configuration's own range checks
+        raise InputError(str(error)) from None
+    recordings = find_recordings(args.bags, exclude=args.output)  # never the output's own bags under a folder
     if not recordings:
-        print(f"frictiondamper analyse: no recording (bag directory or .mcap file) in {' '.join(args.bags)}",
-              file=sys.stderr)
-        return 1
+        raise InputError(f"no recording (bag directory or .mcap file) in {' '.join(args.bags)}")
     if args.output and (_fleet_requested(args) or len(recordings) > 1):
         return _run_fleet(args, recordings, config)
     if args.csv and len(recordings) > 1:
-        return _usage("--csv takes one recording")
+        raise InputError("--csv takes one recording")
     return _run_in_process(args, [Path(recording.name) for recording in recordings], config)
 
 
-def _usage(message: str) -> int:
-    print(f"frictiondamper analyse: {message}", file=sys.stderr)
-    return 2
+def _refuse_existing_outputs(args: argparse.Namespace) -> None:
+    """Keep what is there: a CSV file, or a directory holding anything but a bag, unless ``--overwrite``; and name
+    a missing parent directory, never the temporary name the output is first written under."""
+    from frictiondamper_ros.cli._messages import refuse_existing
+
+    if args.csv:
+        refuse_existing([args.csv], overwrite=args.overwrite)
+    output = Path(args.output) if args.output else None
+    if output is not None and output.is_dir() and not (output / "metadata.yaml").is_file() \
+            and any(output.iterdir()) and not args.overwrite:
+        raise InputError(f"{output} exists and is not a bag (--overwrite writes the output bag into it, keeping "
+                         "its other files)")
+    for path in (p for p in (args.csv, args.output) if p):
+        if not Path(path).absolute().parent.is_dir():
+            raise InputError(f"cannot write {path}: no directory {Path(path).absolute().parent}")
 
 
 def _run_in_process(args: argparse.Namespace, bags: list[Path], config: Any) -> int:
-    from frictiondamper_ros.analysis import NoVibrationTopicError, analyse_recording
-    from frictiondamper_ros.bag.reader import BagError
-    from frictiondamper_ros.bag.writer import BagWriterError
-    from frictiondamper_ros.cli._messages import error_text
+    from frictiondamper_ros.analysis import analyse_recording
     from frictiondamper_ros.monitor.topics import VIBRATION_TOPIC
 
+    _refuse_existing_outputs(args)
     results = []
     for bag in bags:
         try:
             analysis = analyse_recording(bag, config, output=args.output, csv_path=args.csv,
                                          topic=args.topic or VIBRATION_TOPIC, recover=args.recover,
                                          overwrite=args.overwrite)
-        except (BagError, BagWriterError) as error:  # a damaged recording: 1; no vibration topic, -o refused: 2
-            print(f"frictiondamper analyse: {error_text(error)}", file=sys.stderr)
-            return 2 if isinstance(error, (NoVibrationTopicError, BagWriterError)) else 1
         except OSError as error:  # an output (-o, --csv) that cannot be created: bad input, as for demo and record
-            print(f"frictiondamper analyse: cannot write {error.filename}: {error.strerror}", file=sys.stderr)
-            return 2
+            target = args.csv if args.csv and Path(args.csv).name in str(error.filename) else args.output
+            raise InputError(f"cannot write {target}: {error.strerror or error}") from None
         results.append(analysis)
         if not args.quiet and not args.json:
             if len(bags) > 1:
                 print(f"{bag}:")
-            print(analysis.format())  # bag-relative times, after a PARTIAL line for a damaged recording
+            print(analysis.format())  # times from the recording's start, after a PARTIAL line for a damaged one
     if args.json and not args.quiet:
         print(json.dumps([summary_dict(analysis) for analysis in results], allow_nan=False))
-    return 0
+    unanalysable = [analysis for analysis in results if analysis.summary.unanalysable]
+    for analysis in unanalysable:  # "no squeal" is never said of a recording nothing of which was analysed
+        print(f"frictiondamper analyse: {analysis.bag}: {analysis.summary.verdict()}", file=sys.stderr)
+    return 1 if unanalysable else 0
+
+
+def _fleet_modules() -> Any:
+    try:
+        import tqdm  # noqa: F401 - the progress bar, part of the extra
+
+        from frictiondamper_ros.analysis import fleet
+    except ImportError as error:
+        raise MissingDependencyError(f"fleet analysis needs the fleet extra ({error.name} is missing): "
+                                     f"{FLEET_EXTRA}") from None
+    return fleet
+
+
+def _results_directory(args: argparse.Namespace) -> Path:
+    output = Path(args.output).resolve()
+    if output.is_file() or (output / "metadata.yaml").is_file():
+        raise InputError(f"{args.output} is a file or a bag, not a results directory")
+    if output.is_dir() and any(output.iterdir()) and not (output / "recordings.parquet").is_file() \
+            and not args.overwrite:
+        raise InputError(f"{args.output} exists and is not a results directory (--overwrite writes the results "
+                         "into it, keeping its other files)")
+    try:  # before a cluster starts for nothing
+        output.mkdir(parents=True, exist_ok=True)
+    except OSError as error:
+        raise InputError(f"cannot create the results directory {args.output}: {error.strerror}") from None
+    return output
 
 
 def _run_fleet(args: argparse.Namespace, recordings: list, config: Any) -> int:
     if args.csv or args.json:
-        return _usage("--csv and --json take one recording; a fleet's results are OUT/recordings.parquet")
-    try:
-        from tqdm import tqdm
+        raise InputError("--csv and --json take one recording; a fleet's results are OUT/recordings.parquet")
+    fleet = _fleet_modules()
+    from tqdm import tqdm
 
-        from frictiondamper_ros.analysis.fleet import (
-            FleetSettings,
-            WorkerMismatchError,
-            analyse_fleet,
-            close_client,
-            dashboard_link,
-            start_client,
-        )
-    except ImportError as error:
-        return _usage(f"fleet analysis needs the fleet extra ({error.name} is missing): {FLEET_EXTRA}")
+    from frictiondamper_ros.cli._messages import flag_text
     from frictiondamper_ros.monitor.topics import VIBRATION_TOPIC
 
-    output = Path(args.output).resolve()
-    if output.is_file() or (output / "metadata.yaml").is_file():
-        return _usage(f"{args.output} is a file or a bag, not a results directory")
-    try:  # before a cluster starts for nothing
-        output.mkdir(parents=True, exist_ok=True)
-    except OSError as error:
-        return _usage(f"cannot create the results directory {args.output}: {error.strerror}")
-    settings = FleetSettings(output, config, topic=args.topic or VIBRATION_TOPIC, recover=args.recover,
-                             bags=args.write_bags, force=args.force)
+    output = _results_directory(args)
+    settings = fleet.FleetSettings(output, config, topic=args.topic or VIBRATION_TOPIC, recover=args.recover,
+                                   bags=args.write_bags, force=args.force)
     try:
-        client = start_client(workers=args.workers, scheduler=args.scheduler)
-    except (OSError, WorkerMismatchError) as error:  # no scheduler there, no port to listen on, other versions
-        print(f"frictiondamper analyse: cannot use the Dask cluster: {error}", file=sys.stderr)
-        return 1
+        client = fleet.start_client(workers=args.workers, scheduler=args.scheduler)
+    except OSError as error:  # no scheduler there, no port to listen on
+        raise fleet.WorkerMismatchError(f"cannot use the Dask cluster: {error}") from None
     try:
         if not args.quiet:
-            workers, dashboard = len(client.scheduler_info().get("workers", {})), dashboard_link(client)
+            workers, dashboard = len(client.scheduler_info().get("workers", {})), fleet.dashboard_link(client)
             print(f"dask: {workers} worker(s) at {client.scheduler.address}"
                   + (f", dashboard {dashboard}" if dashboard else ""), file=sys.stderr)
         with tqdm(total=len(recordings), unit="rec", desc="analyse", disable=args.quiet, file=sys.stderr,
@@ -211,16 +244,20 @@ def _run_fleet(args: argparse.Namespace, recordings: list, config: Any) -> int:
                                     f"{progress.throughput:.1f} rec-s/s", refresh=False)
                 bar.update(1)
 
-            run = analyse_fleet(recordings, settings, client, on_progress=on_progress)
+            run = fleet.analyse_fleet(recordings, settings, client, on_progress=on_progress)
     finally:
-        close_client(client)
+        fleet.close_client(client)
     progress = run.progress
-    failed = [row for row in run.rows if row["status"] == "failed"]
-    for row in failed:
-        print(f"frictiondamper analyse: {row['recording']}: {row['error']}", file=sys.stderr)
+    for row in run.rows:
+        if row["status"] in ("failed", "unanalysable"):
+            print(f"frictiondamper analyse: {row['recording']}: {row['status']}: {flag_text(row['error'])}",
+                  file=sys.stderr)
+        elif row.get("partial"):
+            print(f"frictiondamper analyse: {row['recording']}: PARTIAL ({row['salvage']})", file=sys.stderr)
     if not args.quiet:
-        print(f"{progress.total} recordings: {progress.analysed} analysed, {progress.skipped} skipped, "
-              f"{progress.failed} failed; {progress.recording_seconds:.1f} recording-s in {run.wall_s:.1f} s "
+        print(f"{progress.total} recordings: {progress.analysed} analysed ({progress.partial} partial), "
+              f"{progress.skipped} skipped, {progress.unanalysable} unanalysable, {progress.failed} failed; "
+              f"{progress.recording_seconds:.1f} recording-s in {run.wall_s:.1f} s "
               f"({progress.recording_seconds / run.wall_s if run.wall_s else 0.0:.1f} rec-s/s); "
               f"summary {run.summary_path}")
-    return 1 if failed else 0
+    return 1 if progress.failed or progress.unanalysable else 0

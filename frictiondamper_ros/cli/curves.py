@@ -16,6 +16,8 @@ import sys
 import time
 from pathlib import Path
 
+from frictiondamper_ros.errors import FrictionDamperError, InputError
+
 FIGURE_NUMBERS = (4, 5, 7, 8, 9, 10)
 #: Charts of the coupled wheel + ring model, by name.
 COUPLED_FIGURES = ("suppression",)
@@ -40,6 +42,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
     which.add_argument("--all", action="store_true", help="all the paper's figures")
     which.add_argument("--map", action="store_true", help="the dimensional design map (needs --frequency and an "
                        "amplitude)")
+    parser.add_argument("--overwrite", action="store_true", help="replace existing files in DIR (refused without it)")
     parser.add_argument("--out", type=Path, required=True, metavar="DIR", help="output directory (created)")
     parser.add_argument("--csv-only", action="store_true", help="write the CSVs only (no matplotlib needed)")
     parser.add_argument("--coarse", action="store_true", help="low resolution, for a quick preview")
@@ -67,9 +70,10 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
     return parser
 
 
-def _error(message: str) -> int:
-    print(f"frictiondamper curves: error: {message}", file=sys.stderr)
-    return 2
+def output_paths(figures, out: Path, *, csv_only: bool) -> list[Path]:
+    """The files :func:`write_outputs` writes for ``figures`` in ``out``."""
+    suffixes = ("csv",) if csv_only else ("csv", "png")
+    return [out / f"{figure.key}.{suffix}" for figure in figures for suffix in suffixes]
 
 
 def write_outputs(figures, out: Path, *, csv_only: bool) -> list[Path]:
@@ -89,19 +93,16 @@ def write_outputs(figures, out: Path, *, csv_only: bool) -> list[Path]:
 
 
 def run(args: argparse.Namespace) -> int:
-    from frictiondamper_ros.charts.drawing import MatplotlibMissingError, require_matplotlib
+    from frictiondamper_ros.charts.drawing import require_matplotlib
+    from frictiondamper_ros.cli._messages import refuse_existing
 
     chosen = set(args.figure or ())
     numbers = sorted(set(FIGURE_NUMBERS) if args.all else {int(n) for n in chosen if n.isdigit()})
     coupled = [name for name in COUPLED_FIGURES if name in chosen]
     if not numbers and not coupled and not args.map:
-        return _error("nothing to draw: give --figure N, --all or --map")
+        raise InputError("nothing to draw: give --figure N, --all or --map")
     if not args.csv_only:
-        try:
-            require_matplotlib()
-        except MatplotlibMissingError as error:
-            print(f"frictiondamper curves: {error} (or use --csv-only for the CSVs)", file=sys.stderr)
-            return 2
+        require_matplotlib("or use --csv-only for the CSVs")
     from frictiondamper_ros.charts import figures as charts
     from frictiondamper_ros.charts.design_map import design_map
 
@@ -113,18 +114,23 @@ def run(args: argparse.Namespace) -> int:
     if args.map:
         try:
             design = design_from_arguments(args)
+        except FrictionDamperError:
+            raise
         except ValueError as error:
-            return _error(str(error))
+            raise InputError(str(error)) from None
         builders.append(("design map", lambda: design_map(*design, coarse=args.coarse)))
     for name, build in builders:
         start = time.perf_counter()
         try:
             figures = build()
+            refuse_existing(output_paths(figures, args.out, csv_only=args.csv_only), overwrite=args.overwrite)
             paths = write_outputs(figures, args.out, csv_only=args.csv_only)
+        except FrictionDamperError:
+            raise
         except ValueError as error:
-            return _error(f"{name}: {error}")
+            raise InputError(f"{name}: {error}") from None
         except OSError as error:
-            return _error(f"cannot write {args.out}: {error}")
+            raise InputError(f"cannot write {args.out}: {error.strerror or error}") from None
         pixels = ", ".join(f"{f.pixel_size[0]}×{f.pixel_size[1]} px" for f in figures)
         sizes = "" if args.csv_only else f" ({pixels})"
         print(f"{name}: {', '.join(str(p) for p in paths)}{sizes} in {time.perf_counter() - start:.1f} s")

@@ -24,6 +24,7 @@ import sys
 from collections.abc import Callable
 from typing import Any
 
+from frictiondamper_ros.errors import InputError
 from frictiondamper_ros.physics.parameters import interval_text, require_in_range
 
 #: Damper keys of the ROS parameter file and the flags they fill.
@@ -40,10 +41,6 @@ DIMENSIONAL_FLAGS = (
     "mass", "natural_frequency", "friction_coefficient", "dynamic_friction_coefficient", "normal_force",
     "frequency", *AMPLITUDE_FLAGS,
 )
-
-
-class InputError(ValueError):
-    """Bad command-line input: reported as one line on stderr with exit status 2."""
 
 
 def flag(name: str) -> str:

@@ -24,6 +24,8 @@ import sys
 import time
 from pathlib import Path
 
+from frictiondamper_ros.errors import InputError, MissingDependencyError, RecordingError
+
 
 def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
     parser = subparsers.add_parser(
@@ -43,6 +45,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
     parser.add_argument("--out", type=Path, metavar="DIR",
                         help="output directory (created; required for a bag, default RESULTS/report for a fleet)")
     parser.add_argument("--csv-only", action="store_true", help="write the CSVs only (no matplotlib needed)")
+    parser.add_argument("--overwrite", action="store_true", help="replace existing report files in DIR")
     parser.add_argument("--partial", action="store_true",
                         help="also chart an output bag marked partial (an analysis of the intact part of a "
                         "damaged recording); refused without it")
@@ -50,43 +53,47 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
     return parser
 
 
-def _error(message: str) -> int:
-    print(f"frictiondamper report: error: {message}", file=sys.stderr)
-    return 2
+def _bag_outputs(out: Path, csv_only: bool) -> list[Path]:
+    charts = ("report_timeseries", "report_operating_points")
+    return [out / f"{name}.{suffix}" for name in charts for suffix in ("csv",) + (() if csv_only else ("png",))] \
+        + [out / "report_windows.csv"]
+
+
+def _fleet_outputs(out: Path, csv_only: bool) -> list[Path]:
+    charts = ("fleet_occurrence", "fleet_distributions")
+    return [out / f"{name}.{suffix}" for name in charts for suffix in ("csv",) + (() if csv_only else ("png",))] \
+        + [out / "fleet_failures.csv"]
 
 
 def run(args: argparse.Namespace) -> int:
-    from frictiondamper_ros.charts.drawing import MatplotlibMissingError, require_matplotlib
+    from frictiondamper_ros.charts.drawing import require_matplotlib
 
     if not args.csv_only:
-        try:
-            require_matplotlib()
-        except MatplotlibMissingError as error:
-            print(f"frictiondamper report: {error} (or use --csv-only for the CSVs)", file=sys.stderr)
-            return 2
+        require_matplotlib("or use --csv-only for the CSVs")
     if (args.bag / "recordings.parquet").is_file():
         return _fleet_report(args)
     if args.out is None:
-        return _error("--out DIR is required for an output bag")
+        raise InputError("--out DIR is required for an output bag")
     from frictiondamper_ros.analysis import partial_reason, read_diagnostics, summarise, write_csv
-    from frictiondamper_ros.bag.reader import BagError
+    from frictiondamper_ros.analysis.diagnostics import recording_start
     from frictiondamper_ros.charts.report import report_operating_points, report_timeseries
+    from frictiondamper_ros.cli._messages import refuse_existing
     from frictiondamper_ros.cli.curves import write_outputs
 
-    start = time.perf_counter()
+    refuse_existing(_bag_outputs(args.out, args.csv_only), overwrite=args.overwrite)
+    partial = partial_reason(args.bag)
+    if partial is not None and not args.partial:
+        raise InputError(f"{args.bag} is a partial analysis ({partial}); --partial charts it anyway")
     try:
-        partial = partial_reason(args.bag)
-        if partial is not None and not args.partial:
-            return _error(f"{args.bag} is a partial analysis ({partial}); --partial charts it anyway")
-        records = read_diagnostics(args.bag)
-    except (BagError, OSError, ValueError) as error:
-        return _error(f"cannot read {args.bag}: {error}")
+        records, origin = read_diagnostics(args.bag), recording_start(args.bag)
+    except OSError as error:
+        raise InputError(f"cannot read {args.bag}: {error.strerror or error}") from None
     if not records:
-        return _error(f"{args.bag}: no squeal_monitor window records on /squeal_monitor/windows "
-                      "(not a monitor output bag?)")
+        raise InputError(f"{args.bag}: no squeal_monitor window records on /squeal_monitor/windows "
+                         "(not a monitor output bag?)")
     name = args.bag.name or str(args.bag)
-    figures = [report_timeseries(records, title=name)]
-    points = report_operating_points(records, title=name)
+    figures = [report_timeseries(records, title=name, origin_ns=origin)]
+    points = report_operating_points(records, title=name, origin_ns=origin)
     if points is None:
         print("note: no squeal window with a damper prediction: no operating-point chart", file=sys.stderr)
     else:
@@ -95,15 +102,19 @@ def run(args: argparse.Namespace) -> int:
         paths = write_outputs(figures, args.out, csv_only=args.csv_only)
         windows_csv = args.out / "report_windows.csv"
         write_csv(records, windows_csv)
-    except (OSError, ValueError) as error:
-        return _error(f"cannot write {args.out}: {error}")
-    windows = [r for r in records if r.values.get("kind", "window") == "window"] or records
+    except OSError as error:
+        raise InputError(f"cannot write {args.out}: {error.strerror or error}") from None
     if partial is not None:
         print(f"PARTIAL analysis ({partial})")
-    print(summarise(records).format(origin_ns=windows[0].stamp_ns))  # times as on the charts' axis
-    print(f"wrote {', '.join(str(p) for p in [*paths, windows_csv])} in {time.perf_counter() - start:.1f} s")
-    return 0
+    summary = summarise(records)
+    print(summary.format(origin_ns=origin))  # the recording's clock, as `analyse` and the charts' axis give it
+    print(f"wrote {', '.join(str(p) for p in [*paths, windows_csv])} in {elapsed(args):.1f} s")
+    return 1 if summary.unanalysable else 0
 
+
+def elapsed(args: argparse.Namespace) -> float:
+    """Wall time since the command started [s] (imports included), as a user timing it sees it."""
+    return time.perf_counter() - getattr(args, "started", time.perf_counter())
 
 
 def _fleet_report(args: argparse.Namespace) -> int:
@@ -112,17 +123,18 @@ def _fleet_report(args: argparse.Namespace) -> int:
     try:
         from frictiondamper_ros.analysis.results import read_results
     except ImportError as error:
-        return _error(f"a fleet report needs the fleet extra ({error.name} is missing): "
-                      "pip install 'frictiondamper_ros[fleet]'")
+        raise MissingDependencyError(f"a fleet report needs the fleet extra ({error.name} is missing): "
+                                     "pip install 'frictiondamper_ros[fleet]'") from None
     from frictiondamper_ros.charts.fleet import fleet_distributions, fleet_occurrence
+    from frictiondamper_ros.cli._messages import flag_text, refuse_existing
     from frictiondamper_ros.cli.curves import write_outputs
 
-    start = time.perf_counter()
     out = args.out if args.out is not None else args.bag / "report"
+    refuse_existing(_fleet_outputs(out, args.csv_only), overwrite=args.overwrite)
     try:
         results = read_results(args.bag)
     except (OSError, ValueError) as error:  # pyarrow's errors are both
-        return _error(f"cannot read {args.bag}: {error}")
+        raise RecordingError(f"cannot read {args.bag}: {error}") from None
     rows, windows = results.rows(), results.window_columns()
     figures = [fleet_occurrence(rows, windows), fleet_distributions(windows)]
     try:
@@ -130,14 +142,15 @@ def _fleet_report(args: argparse.Namespace) -> int:
         failures = out / "fleet_failures.csv"
         with open(failures, "w", newline="") as handle:
             writer = csv.writer(handle)
-            writer.writerow(["recording", "path", "error"])
-            writer.writerows([row["recording"], row["path"], row["error"]] for row in rows
-                             if row["status"] == "failed")
-    except (OSError, ValueError) as error:
-        return _error(f"cannot write {out}: {error}")
-    failed = sum(row["status"] == "failed" for row in rows)
+            writer.writerow(["recording", "path", "status", "error"])
+            writer.writerows([row["recording"], row["path"], row["status"], flag_text(row["error"] or "")]
+                             for row in rows if row["status"] in ("failed", "unanalysable"))
+    except OSError as error:
+        raise InputError(f"cannot write {out}: {error.strerror or error}") from None
+    counts = {status: sum(row["status"] == status for row in rows) for status in ("failed", "unanalysable")}
+    partial = sum(bool(row.get("partial")) for row in rows)
     squealing = sum(bool(row.get("squeal_windows")) for row in rows)
-    print(f"{len(rows)} recordings: {squealing} with squeal, {failed} failed; {len(windows['power_w'])} squeal "
-          f"windows with a prediction")
-    print(f"wrote {', '.join(str(p) for p in [*paths, failures])} in {time.perf_counter() - start:.1f} s")
+    print(f"{len(rows)} recordings: {squealing} with squeal, {partial} partial, {counts['unanalysable']} "
+          f"unanalysable, {counts['failed']} failed; {len(windows['power_w'])} squeal windows with a prediction")
+    print(f"wrote {', '.join(str(p) for p in [*paths, failures])} in {elapsed(args):.1f} s")
     return 0

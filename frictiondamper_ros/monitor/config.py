@@ -16,6 +16,7 @@ from typing import Any, NamedTuple
 
 import yaml
 
+from frictiondamper_ros.errors import InputError, MissingPathError
 from frictiondamper_ros.monitor.control import ControlConfig
 from frictiondamper_ros.physics.dimensional import Damper
 from frictiondamper_ros.signals import ChunkTimeline, SquealDetector, StreamBuffer, ToneEstimator
@@ -375,19 +376,23 @@ def load_parameter_file(path: str | Path, node_name: str = "squeal_monitor") -> 
     """Read a ROS 2 parameter file (``node: ros__parameters: ...``) into flat parameter values.
 
     Accepts the node's own section, a ``/**`` wildcard section, or both (the node's own wins), like rcl does.
+    Raises :class:`~frictiondamper_ros.errors.MissingPathError` for a missing file and
+    :class:`~frictiondamper_ros.errors.InputError` (a ValueError) for one that is not a parameter file.
     """
     path = Path(path)
     try:
         document = yaml.safe_load(path.read_text())
+    except FileNotFoundError:
+        raise MissingPathError(f"{path}: no such parameter file") from None
     except (OSError, yaml.YAMLError) as error:
-        raise ValueError(f"{path}: cannot read parameter file: {error}") from None
+        raise InputError(f"{path}: cannot read parameter file: {error}") from None
     if not isinstance(document, Mapping):
-        raise ValueError(f"{path}: not a ROS 2 parameter file (expected a mapping of node names)")
+        raise InputError(f"{path}: not a ROS 2 parameter file (expected a mapping of node names)")
     values: dict[str, Any] = {}
     for section in ("/**", node_name, f"/{node_name}"):
         body = document.get(section)
         if isinstance(body, Mapping) and isinstance(body.get("ros__parameters"), Mapping):
             values.update(flatten_parameters(body["ros__parameters"]))
     if not values:
-        raise ValueError(f"{path}: no 'ros__parameters' for node {node_name!r}")
+        raise InputError(f"{path}: no 'ros__parameters' for node {node_name!r}")
     return values

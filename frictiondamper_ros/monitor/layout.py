@@ -10,10 +10,12 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from frictiondamper_ros.errors import RecordingError
+
 Dimension = tuple[str, int, int]  # (label, size, stride)
 
 
-class LayoutError(ValueError):
+class LayoutError(RecordingError, ValueError):
     """The buffer's layout cannot be read as one or several channels of consecutive samples."""
 
 

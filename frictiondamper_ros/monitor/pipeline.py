@@ -18,6 +18,7 @@ from typing import Literal
 
 import numpy as np
 
+from frictiondamper_ros.errors import FrictionDamperError
 from frictiondamper_ros.monitor.config import MonitorConfig, StreamParts
 from frictiondamper_ros.monitor.layout import Dimension, LayoutError, select_channel
 from frictiondamper_ros.physics.dimensional import (
@@ -503,7 +504,7 @@ class MonitorPipeline:
             prediction, uncertainty = predict_with_uncertainty(
                 c.damper, Excitation(tone.frequency, tone.displacement_amplitude), c.normal_force,
                 tone.frequency_std, tone.displacement_amplitude_std)
-        except (ValueError, ArithmeticError) as error:
+        except FrictionDamperError as error:  # the model refused this excitation or found no state
             return MonitorResult(kind, stamp_ns, Level.ERROR, f"squeal, but no valid model state: {error}",
                                  squeal=True, analysis=analysis, tone=tone, counters=self.counters.snapshot())
         numbers = (prediction.energy_per_cycle, prediction.power, prediction.optimal_normal_force,

@@ -17,6 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from frictiondamper_ros.errors import InputError
 from frictiondamper_ros.physics import spring_mass_damper as smd
 from frictiondamper_ros.physics.evaluation import Evaluation
 from frictiondamper_ros.physics.friction_optimum import optimum
@@ -89,7 +90,7 @@ class Damper:
         else:
             mu_d = require_si("dynamic_friction_coefficient", self.dynamic_friction_coefficient, 0.0, math.inf)
             if mu_d > mu_s:
-                raise ValueError(
+                raise InputError(
                     f"dynamic_friction_coefficient must not exceed static_friction_coefficient "
                     f"(gamma = mu_d / mu_s in (0, 1]), got {mu_d!r} > {mu_s!r}"
                 )
@@ -160,7 +161,7 @@ def _scales(damper: Damper, excitation: Excitation) -> tuple[float, float, float
     r = damper.natural_frequency / excitation.frequency
     if not (math.isfinite(scale_n) and scale_n > 0.0 and math.isfinite(scale_e) and scale_e > 0.0
             and math.isfinite(r)):
-        raise ValueError("damper and excitation give a degenerate scale (m ω0² X0 must be finite and > 0)")
+        raise InputError("damper and excitation give a degenerate scale (m ω0² X0 must be finite and > 0)")
     return scale_n, scale_e, r, excitation.frequency
 
 
@@ -298,9 +299,9 @@ def predict(damper: Damper, excitation: Excitation, normal_force: float) -> Damp
     skipped); shooting otherwise (about a millisecond, a few for the optimum, which is cached per (γ, r, ζ)).
     """
     if not isinstance(damper, Damper):
-        raise ValueError(f"damper must be a Damper, got {type(damper).__name__}")
+        raise InputError(f"damper must be a Damper, got {type(damper).__name__}")
     if not isinstance(excitation, Excitation):
-        raise ValueError(f"excitation must be an Excitation, got {type(excitation).__name__}")
+        raise InputError(f"excitation must be an Excitation, got {type(excitation).__name__}")
     force = require_si("normal_force", normal_force, 0.0, math.inf, "N")
     scale_n, scale_e, r, frequency = _scales(damper, excitation)
     point = OperatingPoint(force / scale_n, damper.gamma, r, damper.damping_ratio)

@@ -16,15 +16,17 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from frictiondamper_ros.errors import InputError
+
 
 def require_finite(name: str, value: float) -> float:
-    """Return ``value`` as a float, or raise ValueError naming ``name`` if it is not a finite real number."""
+    """Return ``value`` as a float, or raise InputError naming ``name`` if it is not a finite number."""
     try:
         number = float(value)
     except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a finite number, got {value!r}") from None
+        raise InputError(f"{name} must be a finite number, got {value!r}") from None
     if not math.isfinite(number):
-        raise ValueError(f"{name} must be a finite number, got {value!r}")
+        raise InputError(f"{name} must be a finite number, got {value!r}")
     return number
 
 
@@ -45,7 +47,7 @@ def require_in_range(
     high_inclusive: bool = True,
     unit: str = "",
 ) -> float:
-    """Return ``value`` as a float if it is finite and lies in the interval, else raise ValueError naming both.
+    """Return ``value`` as a float if it is finite and lies in the interval, else raise InputError naming both.
 
     The one validation message of the project: ``"damping_ratio must be in [0, 1), got 1.2"``, with the unit after
     the interval where there is one (``"mass must be in (0, inf) kg, got -1"``), and ``"must be a number in ..."``
@@ -55,12 +57,12 @@ def require_in_range(
         number = float(value)
     except (TypeError, ValueError):
         interval = interval_text(low, high, low_inclusive=low_inclusive, high_inclusive=high_inclusive, unit=unit)
-        raise ValueError(f"{name} must be a number in {interval}, got {value!r}") from None
+        raise InputError(f"{name} must be a number in {interval}, got {value!r}") from None
     above = number >= low if low_inclusive else number > low
     below = number <= high if high_inclusive else number < high
     if not (above and below and math.isfinite(number)):
         interval = interval_text(low, high, low_inclusive=low_inclusive, high_inclusive=high_inclusive, unit=unit)
-        raise ValueError(f"{name} must be in {interval}, got {value!r}")
+        raise InputError(f"{name} must be in {interval}, got {value!r}")
     return number
 
 

@@ -19,6 +19,7 @@ from typing import Literal
 
 import numpy as np
 
+from frictiondamper_ros.errors import ComputationError
 from frictiondamper_ros.physics import kernel
 from frictiondamper_ros.physics.kernel import Segment, slip_state, stick_state
 from frictiondamper_ros.physics.parameters import OperatingPoint, require_finite
@@ -53,7 +54,7 @@ _SOFT_SPRING = 0.1
 MAX_ORBIT_STATE = 1e6
 
 
-class PeriodicOrbitNotFoundError(RuntimeError):
+class PeriodicOrbitNotFoundError(ComputationError, RuntimeError):
     """No periodic steady state (of up to the allowed number of base periods) was found: the motion may be
     quasi-periodic or chaotic, or the transient too slow. Not an input error."""
 

@@ -32,6 +32,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import brentq
 
+from frictiondamper_ros.errors import ComputationError
 from frictiondamper_ros.physics import kernel, moving_base
 from frictiondamper_ros.physics.parameters import require_in_range
 
@@ -43,7 +44,7 @@ PAPER_MAX_RATIO = 1.0
 _CHECK_FRACTIONS = np.arange(1, 64) / 64.0
 
 
-class ClosedFormError(ArithmeticError):
+class ClosedFormError(ComputationError, ArithmeticError):
     """The closed-form solution does not exist or failed its validity checks at this operating point."""
 
 

@@ -17,6 +17,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
+from frictiondamper_ros.errors import FrictionDamperError
 from frictiondamper_ros.monitor.topics import OUTPUT_TYPES, VIBRATION_TOPIC, qualified
 from frictiondamper_ros.ros.environment import ensure_loopback_domain
 
@@ -50,7 +51,7 @@ class LiveReplay:
     node_returncode: int
 
 
-class NodeStartError(RuntimeError):
+class NodeStartError(FrictionDamperError, RuntimeError):
     """The squeal_monitor process exited or did not come up."""
 
 

@@ -16,6 +16,8 @@ from __future__ import annotations
 import time
 from typing import Any
 
+from frictiondamper_ros.errors import FrictionDamperError
+
 #: How long a request waits for its response before it is sent again [s].
 RESEND_SECONDS = 2.0
 
@@ -23,7 +25,7 @@ RESEND_SECONDS = 2.0
 POLL_SECONDS = 0.01
 
 
-class ServiceTimeoutError(TimeoutError):
+class ServiceTimeoutError(FrictionDamperError, TimeoutError):
     """The service did not appear, or did not answer, within the timeout."""
 
 

@@ -1,0 +1,46 @@
+"""The package's own errors: one root, :class:`FrictionDamperError`, and a child per kind of failure.
+
+Every layer may import this module (it imports nothing of the package), so each raises the kind that says what
+went wrong, and a caller that only wants "anything this package refused" catches the root:
+
+- :class:`InputError` (also a :class:`ValueError`): an argument, parameter, option or output the caller chose is
+  not acceptable (a parameter out of its range, an output that exists, a topic the recording lacks).
+  :class:`MissingPathError` (also a :class:`FileNotFoundError`) is the input path that names nothing.
+- :class:`RecordingError`: a recording (bag, MCAP file, message) cannot be read or analysed as asked.
+- :class:`ComputationError`: a computation on acceptable input failed (no closed-form solution, no periodic orbit,
+  no convergence).
+- :class:`MissingDependencyError` (also an :class:`ImportError`): an optional dependency is not installed.
+
+The existing classes subclass one of these and keep the built-in base their callers catch (``ValueError``,
+``LookupError``, ``ArithmeticError``, ...). The command line maps the kinds to exit statuses in one place
+(:func:`frictiondamper_ros.cli.main.exit_status`).
+"""
+
+from __future__ import annotations
+
+__all__ = ["ComputationError", "FrictionDamperError", "InputError", "MissingDependencyError", "MissingPathError",
+           "RecordingError"]
+
+
+class FrictionDamperError(Exception):
+    """Root of every error this package raises on purpose; the message is one line for a person."""
+
+
+class InputError(FrictionDamperError, ValueError):
+    """Bad input: what the caller passed (argument, parameter, option, output path) is refused."""
+
+
+class MissingPathError(InputError, FileNotFoundError):
+    """An input path (recording, folder, parameter file) that names nothing: the same status in every command."""
+
+
+class RecordingError(FrictionDamperError):
+    """A recording cannot be read, or holds nothing that can be analysed as asked."""
+
+
+class ComputationError(FrictionDamperError):
+    """A computation on acceptable input failed: no solution, no convergence."""
+
+
+class MissingDependencyError(FrictionDamperError, ImportError):
+    """An optional dependency (an extra) is missing; the message says what to install."""
