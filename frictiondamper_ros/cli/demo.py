@@ -14,7 +14,7 @@ import sys
 import tempfile
 from pathlib import Path
 
-from frictiondamper_ros.bag.writer import BagWriterError
+from frictiondamper_ros.errors import InputError, MissingPathError
 
 PACKAGE = "frictiondamper_ros"
 
@@ -65,9 +65,8 @@ def _output_directory(args: argparse.Namespace, scratch: str, name: str) -> Path
     return output
 
 
-def _cannot_write(path: str | Path, error: Exception) -> int:
-    print(f"frictiondamper demo: cannot write {path}: {error}", file=sys.stderr)
-    return 2
+def _cannot_write(path: str | Path, error: OSError) -> InputError:
+    return InputError(f"cannot write {path}: {error.strerror or error}")
 
 
 def _truth_intervals(bag: str) -> list[tuple[int, int, float, float]]:
@@ -97,7 +96,6 @@ def run_closed_loop(args: argparse.Namespace) -> int:
     """``demo --closed-loop``: both nodes over loopback DDS, the before/after summary and a chart."""
     from frictiondamper_ros.physics.coupled import suppression_point
     from frictiondamper_ros.ros.environment import ensure_loopback_domain
-    from frictiondamper_ros.ros.live_replay import NodeStartError
     from frictiondamper_ros.scenario.closed_loop import (
         analyse_closed_loop,
         load_closed_loop_scenario,
@@ -109,30 +107,28 @@ def run_closed_loop(args: argparse.Namespace) -> int:
 
     try:
         scenario = load_closed_loop_scenario(args.scenario)
+    except FileNotFoundError:
+        raise MissingPathError(f"{args.scenario}: no such scenario file") from None
     except (OSError, ValueError) as error:
-        print(f"frictiondamper demo: {error}", file=sys.stderr)
-        return 2
+        raise InputError(str(error)) from None
     with tempfile.TemporaryDirectory() as scratch:
         try:
             output = _output_directory(args, scratch, "closed_loop")
         except OSError as error:
-            return _cannot_write(args.output, error)
+            raise _cannot_write(args.output, error) from None
         print(f"closed loop: wheel_rig + squeal_monitor (ROS_DOMAIN_ID {os.environ['ROS_DOMAIN_ID']}), control "
               f"enabled after {scenario.establish:g} s of squeal ...", file=sys.stderr)
         try:
             run_loop(scenario, output)
-        except NodeStartError as error:
-            print(f"frictiondamper demo: {error}", file=sys.stderr)
-            return 1
-        except (BagWriterError, OSError) as error:  # what only writing finds, e.g. a directory not writable
-            return _cannot_write(output, error)
+        except OSError as error:  # what only writing finds, e.g. a directory not writable
+            raise _cannot_write(output, error) from None
         system = scenario.rig.system
         forecast = predict_suppression(scenario.rig, scenario.monitor, suppression_point(system).saturated_amplitude)
         summary = analyse_closed_loop(output, forecast.detection_amplitude)
         print(summary.format())
         print(f"energy-balance forecast: suppressed {forecast.suppression_time:.2f} s after enabling "
               f"(detection amplitude {forecast.detection_amplitude * 1e9:.1f} nm)")
-        status = 0
+        chart_error = None
         try:
             from frictiondamper_ros.charts.closed_loop import render_closed_loop
 
@@ -140,45 +136,38 @@ def run_closed_loop(args: argparse.Namespace) -> int:
         except ImportError as error:
             print(f"no chart: {error}", file=sys.stderr)
         except OSError as error:  # the run, its summary and the recording stand
-            status = _cannot_write(args.chart, error)
+            chart_error = _cannot_write(args.chart, error)
         if args.output:
             print(f"recorded in {output}")
-    return status
+    if chart_error is not None:
+        raise chart_error
+    return 0
 
 
 def run(args: argparse.Namespace) -> int:
     if args.closed_loop:
         return run_closed_loop(args)
     if not args.rate > 0:
-        print(f"frictiondamper demo: --rate must be > 0, got {args.rate}", file=sys.stderr)
-        return 2
-    from frictiondamper_ros.bag.reader import BagError, BagReader
+        raise InputError(f"--rate must be > 0, got {args.rate}")
+    from frictiondamper_ros.bag.reader import BagReader
     from frictiondamper_ros.ros.environment import ensure_loopback_domain
-    from frictiondamper_ros.ros.live_replay import NodeStartError, replay_live
+    from frictiondamper_ros.ros.live_replay import replay_live
 
     ensure_loopback_domain()
-    try:
-        reader = BagReader(args.bag)
-    except BagError as error:
-        print(f"frictiondamper demo: {error}", file=sys.stderr)
-        return 1
+    reader = BagReader(args.bag)
     if not Path(args.config).is_file():
-        print(f"frictiondamper demo: no parameter file {args.config}", file=sys.stderr)
-        return 2
+        raise MissingPathError(f"{args.config}: no such parameter file")
     with tempfile.TemporaryDirectory() as scratch:
         try:
             output = _output_directory(args, scratch, "outputs")
         except OSError as error:
-            return _cannot_write(args.output, error)
+            raise _cannot_write(args.output, error) from None
         print(f"replaying {args.bag} into squeal_monitor (ROS_DOMAIN_ID {os.environ['ROS_DOMAIN_ID']}) ...",
               file=sys.stderr)
         try:
             live = replay_live(args.bag, output, args.config, rate=args.rate)
-        except NodeStartError as error:
-            print(f"frictiondamper demo: {error}", file=sys.stderr)
-            return 1
-        except (BagWriterError, OSError) as error:  # what only writing finds, e.g. a directory not writable
-            return _cannot_write(output, error)
+        except OSError as error:  # what only writing finds, e.g. a directory not writable
+            raise _cannot_write(output, error) from None
         # Wall-clock time at which the recording's first instant would have been played.
         args.origin_ns = live.first_log_time_ns + live.offset_ns - round(
             (live.first_log_time_ns - reader.start_time_ns) / args.rate)

@@ -20,11 +20,10 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import sys
 from collections.abc import Callable
 from typing import Any
 
-from frictiondamper_ros.errors import InputError
+from frictiondamper_ros.errors import ComputationError, InputError
 from frictiondamper_ros.physics.parameters import interval_text, require_in_range
 
 #: Damper keys of the ROS parameter file and the flags they fill.
@@ -163,17 +162,17 @@ def print_table(rows: list[tuple[str, Any, str]]) -> None:
 
 
 def run_guarded(name: str, body: Callable[[argparse.Namespace], int], args: argparse.Namespace) -> int:
-    """Run ``body``; bad input → one line on stderr, exit 2; a model failure → one line, exit 1."""
-    from frictiondamper_ros.physics.periodic_orbits import PeriodicOrbitNotFoundError
-
+    """Run ``body``, its errors as the package's kinds, for :func:`~frictiondamper_ros.cli.main.main` to report
+    as one line: bad input (a ValueError) an :class:`InputError`, a model that found no result a
+    :class:`ComputationError` saying so."""
     try:
         return body(args)
-    except ValueError as error:  # InputError and the library's own range checks
-        print(f"frictiondamper {name}: {str(error).splitlines()[0]}", file=sys.stderr)
-        return 2
-    except (PeriodicOrbitNotFoundError, ArithmeticError, RuntimeError) as error:
-        print(f"frictiondamper {name}: no result: {str(error).splitlines()[0]}", file=sys.stderr)
-        return 1
+    except InputError:
+        raise
+    except (ComputationError, ArithmeticError, RuntimeError) as error:
+        raise ComputationError(f"no result: {str(error).splitlines()[0]}") from None
+    except ValueError as error:  # a library's range check not (yet) an InputError
+        raise InputError(str(error).splitlines()[0]) from None
 
 
 # --------------------------------------------------------------------------------------------------------------------

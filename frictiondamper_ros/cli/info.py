@@ -17,7 +17,6 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import json
-import sys
 from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
@@ -113,15 +112,11 @@ def format_text(info: dict[str, Any]) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
-    from frictiondamper_ros.bag.reader import BagError, BagReader
+    from frictiondamper_ros.bag.reader import BagReader
 
-    try:
-        reader = BagReader(args.bag, recover=args.recover)
-        if args.verify:
-            reader.verify()
-    except BagError as error:
-        print(f"frictiondamper info: error: {error}", file=sys.stderr)
-        return 1
+    reader = BagReader(args.bag, recover=args.recover)
+    if args.verify:
+        reader.verify()
     info = describe(reader)
     print(json.dumps(info, indent=2) if args.json else format_text(info))
     return 0

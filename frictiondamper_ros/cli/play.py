@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 import sys
 
+from frictiondamper_ros.errors import InputError
+
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
     parser = subparsers.add_parser(
@@ -36,19 +38,14 @@ def run(args: argparse.Namespace) -> int:
                              ("--delay", args.delay, None)):
         if (low is not None and not value > low) or (low is None and not value >= 0):
             bound = "> 0" if low is not None else ">= 0"
-            print(f"frictiondamper play: {name} must be {bound}, got {value}", file=sys.stderr)
-            return 2
-    from frictiondamper_ros.bag.reader import BagError, BagReader
+            raise InputError(f"{name} must be {bound}, got {value}")
+    from frictiondamper_ros.bag.reader import BagReader
     from frictiondamper_ros.cli._logging import configure_logging
     from frictiondamper_ros.ros.executable import ros_node
     from frictiondamper_ros.ros.player import BagPlayer, PlaybackProgress
 
     configure_logging(args.quiet)
-    try:
-        reader = BagReader(args.bag, recover=args.recover)
-    except BagError as error:
-        print(f"frictiondamper play: {error}", file=sys.stderr)
-        return 1
+    reader = BagReader(args.bag, recover=args.recover)
     show_progress = not args.quiet and sys.stderr.isatty()
 
     def progress(state: PlaybackProgress) -> None:
@@ -64,12 +61,8 @@ def run(args: argparse.Namespace) -> int:
             player.stop()
 
     with ros_node("frictiondamper_play", on_stop=stop) as (node, interrupted):
-        try:
-            player = BagPlayer(reader, node, rate=args.rate, loop=args.loop, start_offset=args.start_offset,
-                               topics=args.topics)
-        except ValueError as error:
-            print(f"frictiondamper play: {error}", file=sys.stderr)
-            return 2
+        player = BagPlayer(reader, node, rate=args.rate, loop=args.loop, start_offset=args.start_offset,
+                           topics=args.topics)  # an InputError for a topic not in the bag
         if args.wait_for_subscribers is not None and not player.wait_for_subscribers(args.wait_for_subscribers):
             if interrupted.is_set():
                 return 130
@@ -80,13 +73,11 @@ def run(args: argparse.Namespace) -> int:
             return 130
         try:
             result = player.play(progress if show_progress else None)
-        except BagError as error:
-            print(f"\nfrictiondamper play: {error}", file=sys.stderr)
-            return 1
-    if show_progress:
-        sys.stderr.write("\n")
+        finally:
+            if show_progress:  # the error, if any, on a line of its own
+                sys.stderr.write("\n")
     if not args.quiet:
-        print(f"published {result.messages_published} messages"
-              + (f" in {result.loops} loops" if args.loop else "")
+        loops = f" in {result.loops} loop{'s' if result.loops != 1 else ''}" if args.loop else ""
+        print(f"published {result.messages_published} messages{loops}"
               + (" (interrupted)" if result.interrupted else ""), file=sys.stderr)
     return 130 if result.interrupted and not args.loop else 0

@@ -10,7 +10,8 @@ import sys
 import time
 from typing import Any
 
-from frictiondamper_ros.bag.writer import DEFAULT_CHUNK_SIZE, DEFAULT_RECORD_CHUNK_DURATION, BagWriterError
+from frictiondamper_ros.bag.writer import DEFAULT_CHUNK_SIZE, DEFAULT_RECORD_CHUNK_DURATION
+from frictiondamper_ros.errors import InputError
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
@@ -51,21 +52,16 @@ def _drain(executor: Any, recorder: Any, quiet_period: float = 0.2, limit: float
 
 def run(args: argparse.Namespace) -> int:
     if not args.topics and not args.all_topics:
-        print("frictiondamper record: give at least one TOPIC or --all", file=sys.stderr)
-        return 2
+        raise InputError("give at least one TOPIC or --all")
     if args.duration is not None and not args.duration > 0:
-        print(f"frictiondamper record: --duration must be > 0 s, got {args.duration}", file=sys.stderr)
-        return 2
+        raise InputError(f"--duration must be > 0 s, got {args.duration}")
     if args.chunk_size < 1:
-        print(f"frictiondamper record: --chunk-size must be >= 1, got {args.chunk_size}", file=sys.stderr)
-        return 2
+        raise InputError(f"--chunk-size must be >= 1, got {args.chunk_size}")
     if not args.chunk_duration > 0:
-        print(f"frictiondamper record: --chunk-duration must be > 0 s, got {args.chunk_duration}", file=sys.stderr)
-        return 2
+        raise InputError(f"--chunk-duration must be > 0 s, got {args.chunk_duration}")
     from rclpy.executors import SingleThreadedExecutor
 
     from frictiondamper_ros.cli._logging import configure_logging
-    from frictiondamper_ros.cli._messages import error_text
     from frictiondamper_ros.ros.executable import ros_node
     from frictiondamper_ros.ros.recorder import Recorder
 
@@ -75,9 +71,8 @@ def run(args: argparse.Namespace) -> int:
             recorder = Recorder(node, args.output, args.topics, all_topics=args.all_topics,
                                 overwrite=args.overwrite, chunk_size=args.chunk_size,
                                 chunk_duration=args.chunk_duration)
-        except (BagWriterError, ValueError, OSError) as error:  # -o or a TOPIC that cannot be used: bad input
-            print(f"frictiondamper record: {error_text(error)}", file=sys.stderr)
-            return 2
+        except OSError as error:  # -o that cannot be created: bad input (a TOPIC or -o refused is an InputError)
+            raise InputError(f"cannot write {args.output}: {error.strerror or error}") from None
         executor = SingleThreadedExecutor(context=node.context)
         executor.add_node(node)
         deadline = None if args.duration is None else time.monotonic() + args.duration

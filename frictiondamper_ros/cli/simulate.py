@@ -10,7 +10,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from frictiondamper_ros.bag.writer import BagWriterError
+from frictiondamper_ros.errors import FrictionDamperError, InputError
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
@@ -34,16 +34,16 @@ LONG_SCENARIO = 600.0
 
 
 def run(args: argparse.Namespace) -> int:
-    from frictiondamper_ros.cli._messages import error_text
     from frictiondamper_ros.scenario import load_scenario, simulate
 
+    if args.seed is not None and args.seed < 0:
+        raise InputError(f"--seed must be >= 0, got {args.seed}")
     try:
         scenario = load_scenario(args.scenario)
-        if args.seed is not None and args.seed < 0:
-            raise ValueError(f"--seed must be >= 0, got {args.seed}")
+    except FrictionDamperError:
+        raise
     except ValueError as error:
-        print(f"frictiondamper simulate: {error}", file=sys.stderr)
-        return 2
+        raise InputError(str(error)) from None
     if scenario.duration >= LONG_SCENARIO:
         samples = scenario.duration * scenario.sample_rate
         print(f"frictiondamper simulate: {scenario.duration:.0f} s of {scenario.sample_rate:g} Hz samples "
@@ -51,9 +51,8 @@ def run(args: argparse.Namespace) -> int:
               f"{args.output} in blocks (bounded memory)", file=sys.stderr)
     try:
         summary = simulate(scenario, args.output, args.seed, overwrite=args.overwrite)
-    except (BagWriterError, OSError) as error:  # -o exists or cannot be made: bad input
-        print(f"frictiondamper simulate: {error_text(error)}", file=sys.stderr)
-        return 2
+    except OSError as error:  # -o cannot be made: bad input (one that exists is an InputError already)
+        raise InputError(f"cannot write {args.output}: {error.strerror or error}") from None
     print(f"{summary.path}: {summary.duration_s:.3f} s, {summary.chunks_written} chunks "
           f"({summary.chunks_dropped} dropped), {summary.message_count} messages, "
           f"{summary.size_bytes / 1e6:.2f} MB")

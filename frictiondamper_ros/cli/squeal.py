@@ -11,7 +11,8 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import sys
+
+from frictiondamper_ros.errors import InputError
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
@@ -101,9 +102,10 @@ def _print_text(result: dict) -> None:
 def run(args: argparse.Namespace) -> int:
     try:
         result = _result(args)
-    except ValueError as error:
-        print(f"frictiondamper squeal: error: {error}", file=sys.stderr)
-        return 2
+    except InputError:
+        raise
+    except ValueError as error:  # a range check of the physics not (yet) an InputError
+        raise InputError(str(error)) from None
     if args.json:
         print(json.dumps(result, indent=2))
     else:

@@ -9,6 +9,7 @@ rclpy node in this process.
 from __future__ import annotations
 
 import contextlib
+import os
 import signal
 import subprocess
 import sys
@@ -18,7 +19,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from frictiondamper_ros.errors import FrictionDamperError
-from frictiondamper_ros.monitor.topics import OUTPUT_TYPES, VIBRATION_TOPIC, qualified
+from frictiondamper_ros.monitor.topics import OUTPUT_TYPES, VIBRATION_TOPIC, WINDOWS_TOPIC, qualified
 from frictiondamper_ros.ros.environment import ensure_loopback_domain
 
 
@@ -53,6 +54,21 @@ class LiveReplay:
 
 class NodeStartError(FrictionDamperError, RuntimeError):
     """The squeal_monitor process exited or did not come up."""
+
+
+class OtherMonitorError(NodeStartError):
+    """Another node publishes the monitor's outputs on the domain: its windows would be counted with this run's."""
+
+
+def refuse_other_publishers(node, topic: str) -> None:
+    """Raise :class:`OtherMonitorError` when more than the one monitor started here publishes ``topic``."""
+    publishers = node.get_publishers_info_by_topic(topic)
+    if len(publishers) > 1:
+        names = ", ".join(sorted({f"{info.node_namespace.rstrip('/')}/{info.node_name}" for info in publishers}))
+        raise OtherMonitorError(
+            f"{len(publishers)} nodes publish {topic} on ROS_DOMAIN_ID {os.environ.get('ROS_DOMAIN_ID', '0')} "
+            f"({names}): another monitor's windows would be counted with this run's; stop it or set another "
+            "ROS_DOMAIN_ID")
 
 
 def stop_node_process(process: subprocess.Popen, timeout: float = 30.0) -> int:
@@ -103,7 +119,8 @@ def replay_live(bag: str | Path, output: str | Path, parameter_file: str | Path,
     Raises
     ------
     NodeStartError
-        If the node exits early or is not connected within ``start_timeout``.
+        If the node exits early or is not connected within ``start_timeout``; :class:`OtherMonitorError` if
+        another node publishes the monitor's outputs on the domain (before or during the replay).
     BagWriterError or OSError
         ``output`` cannot be written. On any error the node process is stopped before it propagates.
     """
@@ -134,8 +151,10 @@ def replay_live(bag: str | Path, output: str | Path, parameter_file: str | Path,
             player = BagPlayer(BagReader(bag), node, rate=rate, topics=[qualified(VIBRATION_TOPIC)],
                                record_timing=True)
             _wait_for_connection(processes[0], recorder, player, start_timeout)
+            refuse_other_publishers(node, qualified(WINDOWS_TOPIC))  # one discovered before the replay
             result = player.play()
             time.sleep(settle)
+            refuse_other_publishers(node, qualified(WINDOWS_TOPIC))  # or during it
         finally:
             returncodes = [stop_node_process(process) for process in processes]
     first = result.timings[0] if result.timings else None

@@ -29,6 +29,7 @@ from frictiondamper_ros.bag.qos import adapt_offer_to_recorded_offers
 from frictiondamper_ros.bag.reader import BagMessage, BagReader
 from frictiondamper_ros.bag.typesupport import UnknownMessageTypeError, message_class
 from frictiondamper_ros.bag.writer import normalize_topic_name
+from frictiondamper_ros.errors import InputError
 from frictiondamper_ros.ros.qos import to_rclpy
 from frictiondamper_ros.ros.stop_flag import StopFlag
 
@@ -120,9 +121,9 @@ class BagPlayer:
         record_timing: bool = False,
     ) -> None:
         if not rate > 0 or rate == float("inf"):
-            raise ValueError(f"rate must be in (0, inf), got {rate}")
+            raise InputError(f"rate must be in (0, inf), got {rate}")
         if not start_offset >= 0 or start_offset == float("inf"):
-            raise ValueError(f"start_offset must be in [0, inf) s, got {start_offset}")
+            raise InputError(f"start_offset must be in [0, inf) s, got {start_offset}")
         self.reader = bag if isinstance(bag, BagReader) else BagReader(Path(bag))
         self.node = node
         self.rate = float(rate)
@@ -134,7 +135,7 @@ class BagPlayer:
         selected = list(available) if topics is None else [normalize_topic_name(t) for t in topics]
         missing = [t for t in selected if t not in available]
         if missing:
-            raise ValueError(f"topics not in the bag: {', '.join(missing)} (the bag has {', '.join(available)})")
+            raise InputError(f"topics not in the bag: {', '.join(missing)} (the bag has {', '.join(available)})")
         self.publishers: dict[str, Any] = {}
         skipped = []
         for name in selected:

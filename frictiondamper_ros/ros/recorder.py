@@ -34,6 +34,7 @@ from frictiondamper_ros.bag.writer import (
     BagWriter,
     normalize_topic_name,
 )
+from frictiondamper_ros.errors import InputError
 from frictiondamper_ros.ros.qos import from_rclpy, to_rclpy
 
 __all__ = ["RecordSummary", "Recorder"]
@@ -94,11 +95,11 @@ class Recorder:
         self.node = node
         self.requested = tuple(dict.fromkeys(normalize_topic_name(t) for t in topics))
         if not self.requested and not all_topics:
-            raise ValueError("topics must name at least one topic (or set all_topics)")
+            raise InputError("topics must name at least one topic (or set all_topics)")
         if not discovery_period > 0:
-            raise ValueError(f"discovery_period must be > 0 s, got {discovery_period}")
+            raise InputError(f"discovery_period must be > 0 s, got {discovery_period}")
         if not chunk_duration > 0:
-            raise ValueError(f"chunk_duration must be > 0 s, got {chunk_duration}")
+            raise InputError(f"chunk_duration must be > 0 s, got {chunk_duration}")
         self.all_topics = all_topics
         self._chunk_duration_ns = max(round(chunk_duration * 1e9), 1)
         self.writer = BagWriter(output, overwrite=overwrite, chunk_size=chunk_size,
