@@ -13,6 +13,8 @@ Arguments
     ``log_level``: ``debug``, ``info``, ``warn``, ``error`` or ``fatal`` (default ``info``).
 """
 
+import os
+
 import yaml
 from launch import LaunchDescription
 from launch.actions import DeclareLaunchArgument, OpaqueFunction
@@ -22,6 +24,15 @@ from launch_ros.substitutions import FindPackageShare
 
 PACKAGE = "frictiondamper_ros"
 LOG_LEVELS = ("debug", "info", "warn", "error", "fatal")
+
+
+def parameter_file(path: str) -> str:
+    """The ``params_file`` argument, refused unless it is a file. launch_ros only warns about a missing one and
+    starts the node with its defaults; raised here, launch stops with the reason ("Caught exception in launch")."""
+    if not os.path.isfile(path):
+        raise FileNotFoundError(f"params_file: {path}: no such parameter file (refusing to start the monitor(s) with "
+                                "default parameters)")
+    return path
 
 
 def wheel_names(text: str) -> list[str]:
@@ -46,7 +57,7 @@ def monitor_namespaces(namespace: str, wheels: list[str]) -> list[str]:
 
 def monitors(context):
     """The monitor nodes for the launch arguments (an ``OpaqueFunction``: ``wheels`` decides how many)."""
-    params_file = LaunchConfiguration("params_file").perform(context)
+    params_file = parameter_file(LaunchConfiguration("params_file").perform(context))
     log_level = LaunchConfiguration("log_level").perform(context)
     wheels = wheel_names(LaunchConfiguration("wheels").perform(context))
     namespaces = monitor_namespaces(LaunchConfiguration("namespace").perform(context), wheels)

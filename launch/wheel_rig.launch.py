@@ -10,6 +10,8 @@ Arguments
     ``log_level``: ``debug``, ``info``, ``warn``, ``error`` or ``fatal`` (default ``info``).
 """
 
+import os
+
 from launch import LaunchDescription
 from launch.actions import DeclareLaunchArgument, OpaqueFunction
 from launch.substitutions import LaunchConfiguration, PathJoinSubstitution
@@ -20,12 +22,21 @@ PACKAGE = "frictiondamper_ros"
 LOG_LEVELS = ("debug", "info", "warn", "error", "fatal")
 
 
+def parameter_file(path: str) -> str:
+    """The ``params_file`` argument, refused unless it is a file. launch_ros only warns about a missing one and
+    starts the node with its defaults; raised here, launch stops with the reason ("Caught exception in launch")."""
+    if not os.path.isfile(path):
+        raise FileNotFoundError(f"params_file: {path}: no such parameter file (refusing to start the rig with "
+                                "default parameters)")
+    return path
+
+
 def nodes(context):
     """The rig, and the monitor when asked for."""
     log_level = LaunchConfiguration("log_level").perform(context)
     share = FindPackageShare(PACKAGE).perform(context)
     result = [Node(package=PACKAGE, executable="wheel_rig", name="wheel_rig",
-                   parameters=[LaunchConfiguration("params_file").perform(context)],
+                   parameters=[parameter_file(LaunchConfiguration("params_file").perform(context))],
                    ros_arguments=["--log-level", log_level], output="screen")]
     if LaunchConfiguration("monitor").perform(context).lower() == "true":
         control = LaunchConfiguration("control").perform(context).lower() == "true"

@@ -19,7 +19,7 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 LAUNCH_FILE = ROOT / "launch" / "squeal_monitor.launch.py"
-SHARE = "/opt/ws/install/frictiondamper_ros/share/frictiondamper_ros"
+SHARE = str(ROOT)  # the checkout holds config/ as the installed share directory does: the files the launch checks
 
 
 class _Recorded:
@@ -107,12 +107,14 @@ def test_default_is_one_monitor_with_the_installed_parameters(launch_file):
     assert node["ros_arguments"] == ["--log-level", "info"]
 
 
-def test_one_monitor_per_wheel_in_its_own_namespace(launch_file):
+def test_one_monitor_per_wheel_in_its_own_namespace(launch_file, tmp_path):
+    mine = tmp_path / "mine.yaml"
+    mine.write_text((ROOT / "config" / "squeal_monitor.yaml").read_text())
     nodes = _nodes(launch_file, wheels="[front_left, front_right]", namespace="/bogie1",
-                   params_file="/tmp/mine.yaml", log_level="debug")
+                   params_file=str(mine), log_level="debug")
     assert [n["namespace"] for n in nodes] == ["bogie1/front_left", "bogie1/front_right"]
-    assert [n["parameters"] for n in nodes] == [["/tmp/mine.yaml", {"hardware_id": "front_left"}],
-                                                 ["/tmp/mine.yaml", {"hardware_id": "front_right"}]]
+    assert [n["parameters"] for n in nodes] == [[str(mine), {"hardware_id": "front_left"}],
+                                                 [str(mine), {"hardware_id": "front_right"}]]
     assert all(n["executable"] == "squeal_monitor" for n in nodes)
     assert all(n["ros_arguments"] == ["--log-level", "debug"] for n in nodes)
     # No remapping: the relative `vibration` resolves in each wheel's namespace (bogie1/front_left/vibration).
@@ -123,6 +125,13 @@ def test_one_monitor_per_wheel_in_its_own_namespace(launch_file):
 def test_bad_wheel_names_are_refused(launch_file, wheels):
     with pytest.raises(ValueError, match="wheels"):
         _nodes(launch_file, wheels=wheels)
+
+
+def test_a_missing_parameter_file_stops_the_launch(launch_file, tmp_path):
+    # launch_ros would warn and start the monitor with its defaults; an exception in the OpaqueFunction makes launch
+    # stop with the reason ("Caught exception in launch (see debug for traceback): params_file: ...").
+    with pytest.raises(FileNotFoundError, match=r"params_file: .*nope.yaml: no such parameter file"):
+        _nodes(launch_file, params_file=str(tmp_path / "nope.yaml"))
 
 
 def test_installed_by_colcon(colcon_install):

@@ -36,6 +36,11 @@ def test_monitor_with_control(rig_launch):
     assert rig["ros_arguments"] == monitor["ros_arguments"] == ["--log-level", "debug"]
 
 
+def test_a_missing_parameter_file_stops_the_launch(rig_launch, tmp_path):
+    with pytest.raises(FileNotFoundError, match=r"params_file: .*nope.yaml: no such parameter file"):
+        _nodes(rig_launch, params_file=str(tmp_path / "nope.yaml"))
+
+
 def test_installed_by_colcon(colcon_install):
     assert (colcon_install / "share" / "frictiondamper_ros" / "launch" / LAUNCH_FILE.name).read_bytes() == \
         LAUNCH_FILE.read_bytes()
