@@ -159,7 +159,8 @@ def test_command_line(archive, tmp_path):
                "--workers", "2"]
     done = subprocess.run(command, capture_output=True, text=True, timeout=120)
     assert done.returncode == 1, done.stderr  # one recording failed
-    assert "broken.mcap" in done.stderr and "6 recordings: 5 analysed, 0 skipped, 1 failed" in done.stdout
+    assert "broken.mcap" in done.stderr
+    assert "6 recordings: 5 analysed (0 partial), 0 skipped, 0 unanalysable, 1 failed" in done.stdout
     report = subprocess.run([sys.executable, "-m", "frictiondamper_ros.cli.main", "report", str(out), "--out",
                              str(tmp_path / "report"), "--csv-only"], capture_output=True, text=True, timeout=120)
     assert report.returncode == 0, report.stderr

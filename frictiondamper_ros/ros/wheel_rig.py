@@ -25,7 +25,7 @@ import sys
 import time
 
 from diagnostic_msgs.msg import DiagnosticArray
-from rcl_interfaces.msg import SetParametersResult
+from rcl_interfaces.msg import ParameterType, ParameterValue, SetParametersResult
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -49,14 +49,26 @@ RING_POWER_TOPIC = "rig/ring_power"  # W
 TRUTH_TOPICS = (APPLIED_NORMAL_FORCE_TOPIC, WHEEL_AMPLITUDE_TOPIC, FREQUENCY_TOPIC, RING_POWER_TOPIC)
 
 
+#: The kind of each rig parameter (float or int).
+KINDS = {spec.name: spec.kind for spec in RIG_PARAMETERS}
+
+
+def _doubles_from_integers(changes: list[Parameter]) -> list[Parameter]:
+    """rclpy's pre-set callback: an integer for a double parameter (``ros2 param set /wheel_rig ring.mass 2``) is
+    that double, before rclpy checks the type."""
+    return [Parameter(p.name, value=float(p.value)) if KINDS.get(p.name) is float
+            and p.type_ == Parameter.Type.INTEGER else p for p in changes]
+
+
 class WheelRigNode(Node):
     """Real-time coupled wheel + ring (see the module docstring)."""
 
     def __init__(self, **kwargs) -> None:
         super().__init__(RIG_NODE_NAME, **kwargs)
-        for spec in RIG_PARAMETERS:
-            self.declare_parameter(spec.name, spec.default, descriptor(spec))
+        self._declare_parameters()
         self._rig = WheelRig(RigConfig.from_parameters(self._parameter_values()))  # ValueError: does not start
+        self._clamping = False  # the last command was refused or clamped
+        self.add_pre_set_parameters_callback(_doubles_from_integers)
         self.add_on_set_parameters_callback(self._validate_parameters)
         self.add_post_set_parameters_callback(self._apply_parameters)
         reliable = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=50, reliability=ReliabilityPolicy.RELIABLE)
@@ -75,6 +87,25 @@ class WheelRigNode(Node):
                                f"of {c.chunk_samples}, normal force {self._rig.actuator.force:g} N")
 
     # -- parameters -------------------------------------------------------------------------------------------
+    def _declare_parameters(self) -> None:
+        """Declare the table's parameters. An integer for a double (``ring.mass: 2`` in a parameter file) is that
+        double, as the monitor takes it: a double is declared with dynamic typing, so that rclpy takes the
+        override whatever its type, then given its static type and range (``set_descriptor``), the integer
+        converted; anything else that is not a double is refused there (exit status 2)."""
+        for spec in RIG_PARAMETERS:
+            final = descriptor(spec)
+            if spec.kind is not float:
+                self.declare_parameter(spec.name, spec.default, final)
+                continue
+            final.type = ParameterType.PARAMETER_DOUBLE
+            loose = descriptor(spec)
+            loose.dynamic_typing, loose.read_only, loose.floating_point_range = True, False, []
+            value = self.declare_parameter(spec.name, spec.default, loose).value
+            number = float(value) if isinstance(value, int) and not isinstance(value, bool) else value
+            alternative = ParameterValue(type=ParameterType.PARAMETER_DOUBLE, double_value=number) \
+                if isinstance(number, float) else None
+            self.set_descriptor(spec.name, final, alternative)
+
     def _parameter_values(self, changes: list[Parameter] | None = None) -> dict:
         values = {spec.name: self.get_parameter(spec.name).value for spec in RIG_PARAMETERS}
         for parameter in changes or ():
@@ -99,10 +130,17 @@ class WheelRigNode(Node):
 
     # -- command ----------------------------------------------------------------------------------------------
     def _on_command(self, message: Float64) -> None:
+        """Through the actuator. The first refused or clamped command after one it took is always logged; the
+        repeats of a run of them (a controller pushing at the limit) at most once per ``LOG_THROTTLE``."""
         self._commands += 1
         warning = self._rig.actuator.set_command(message.data)
-        if warning is not None:
-            self._refused += 1
+        first, self._clamping = warning is not None and not self._clamping, warning is not None
+        if warning is None:
+            return
+        self._refused += 1
+        if first:
+            self.get_logger().warn(warning)
+        else:
             self.get_logger().warn(warning, throttle_duration_sec=LOG_THROTTLE)
 
     # -- real time --------------------------------------------------------------------------------------------
