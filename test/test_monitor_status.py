@@ -53,7 +53,17 @@ def test_silence_is_an_error_that_says_for_how_long():
     silent = status.close_period(3 * SECOND)
     assert silent.level == Level.ERROR
     assert silent.message == "no data for 2.8 s"  # since the last chunk, at 0.25 s
-    assert PeriodicStatus(0).close_period(SECOND).message == "no data for 1.0 s"  # never any
+    assert PeriodicStatus(0).close_period(SECOND).message == "no data for 1.0 s (none since the start)"  # never any
+
+
+def test_minutes_of_silence_say_minutes():
+    # A monitor that never received a chunk said "no data for 1.0 s" every period, for ever.
+    never, after = PeriodicStatus(0), PeriodicStatus(0)
+    after.add(squeal_results()[0], SECOND // 4)
+    for period in range(1, 181):
+        last_never, last_after = never.close_period(period * SECOND), after.close_period(period * SECOND)
+    assert last_never.message == "no data for 180.0 s (none since the start)"
+    assert last_after.message == "no data for 179.8 s"
 
 
 def test_chunks_without_a_complete_window_are_not_silence():

@@ -55,6 +55,7 @@ class PeriodicStatus:
 
     def __init__(self, start_ns: int) -> None:
         self._tally = PeriodTally(start_ns)
+        self._start_ns = start_ns  # the silence before any data counts from here
         self._last_data_ns: int | None = None
         self._counters: Counters | None = None
 
@@ -81,8 +82,10 @@ class PeriodicStatus:
         if tally.worst is None:
             if self._last_data_ns is not None and self._last_data_ns >= tally.started_ns:
                 return PeriodStatus(now_ns, Level.OK, "receiving data, no window completed yet", tuple(values))
-            since = tally.started_ns if self._last_data_ns is None else self._last_data_ns
-            return PeriodStatus(now_ns, Level.ERROR, f"no data for {(now_ns - since) / 1e9:.1f} s", tuple(values))
+            since = self._start_ns if self._last_data_ns is None else self._last_data_ns  # the whole silence
+            never = " (none since the start)" if self._last_data_ns is None else ""
+            return PeriodStatus(now_ns, Level.ERROR, f"no data for {(now_ns - since) / 1e9:.1f} s{never}",
+                                tuple(values))
         return PeriodStatus(now_ns, tally.worst.level, _message(tally), tuple(values))
 
 
