@@ -271,3 +271,35 @@ def test_report_times_itself_from_the_command_start(tmp_path, capsys, monkeypatc
     monkeypatch.setattr(cli_main, "build_parser", slow_build_parser)
     assert main(["report", str(out), "--out", str(tmp_path / "charts"), "--csv-only"]) == 0
     assert capsys.readouterr().out.rstrip().endswith("in 2.0 s")
+
+
+# -- 25.9: say what happens ---------------------------------------------------------------------------------------
+
+def _fleet_rows(count: int) -> list[dict]:
+    rows = [{"recording": f"train{k:03d}", "status": "analysed", "squeal_fraction": k / count}
+            for k in range(count)]
+    return [*rows, {"recording": "dead", "status": "failed", "squeal_fraction": None},
+            {"recording": "stampless", "status": "unanalysable", "squeal_fraction": None}]
+
+
+def test_the_fleet_chart_names_its_recordings_and_ranks_in_integers(tmp_path):
+    from frictiondamper_ros.charts.fleet import MAX_NAMED_RECORDINGS, fleet_occurrence
+
+    few = fleet_occurrence(_fleet_rows(3), {})
+    panel = few.panels[1]
+    assert [label for _, label in panel.x_ticks] == ["train002", "train001", "train000", "stampless", "dead"]
+    assert [position for position, _ in panel.x_ticks] == [1.0, 2.0, 3.0, 4.0, 5.0] and panel.x_integer
+    assert {curve.label for curve in few.curves} >= {"failed (1)", "unanalysable (1)"}
+    many = fleet_occurrence(_fleet_rows(MAX_NAMED_RECORDINGS + 1), {})
+    assert many.panels[1].x_ticks == () and many.panels[1].x_integer  # too many to name: integer ranks
+    pytest.importorskip("matplotlib")
+    from frictiondamper_ros.charts.drawing import render
+
+    assert render(few, tmp_path / "fleet.png").stat().st_size > 0
+
+
+def test_squeal_prints_readable_amplitudes(capsys):
+    assert main(["squeal", "--normal-force", "2000"]) == 0
+    text = capsys.readouterr().out
+    assert "catches squeal of any amplitude" in text and "any m" not in text
+    assert not re.search(r"\d\.\d{6,}", text), text  # 4 significant digits, not 16

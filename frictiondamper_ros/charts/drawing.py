@@ -78,6 +78,13 @@ def _style_axes(ax, panel: Panel) -> None:
         ax.set_xlim(*panel.x_limits)
     if panel.y_limits is not None:
         ax.set_ylim(*panel.y_limits)
+    if panel.x_ticks:
+        ax.set_xticks([position for position, _ in panel.x_ticks], [label for _, label in panel.x_ticks],
+                      rotation=60, ha="right", fontsize=7)
+    elif panel.x_integer:
+        from matplotlib.ticker import MaxNLocator
+
+        ax.xaxis.set_major_locator(MaxNLocator(integer=True))
     ax.grid(True, alpha=0.3)
 
 

@@ -117,6 +117,8 @@ class Panel:
     legend_location: str = "best"  # a matplotlib location, or "outside" (right of the axes)
     x_scale: str = "linear"  # a matplotlib axis scale ("linear", "log")
     y_scale: str = "linear"
+    x_ticks: tuple[tuple[float, str], ...] = ()  # (position, label) of each x tick, when they name things
+    x_integer: bool = False  # x counts things (a rank): ticks at integers only
 
 
 @dataclass(frozen=True, eq=False)

@@ -18,6 +18,11 @@ import numpy as np
 
 from frictiondamper_ros.charts.figure_data import Curve, FigureData, Marker, Panel
 
+#: Statuses of rows without a squeal fraction, marked at zero after the ranked ones.
+NOT_ANALYSED = ("failed", "unanalysable")
+#: Up to this many recordings the rank axis names them; beyond, it numbers them (integers).
+MAX_NAMED_RECORDINGS = 30
+
 
 def _histogram(values: np.ndarray, width: float | None, label: str, panel: int, color: int,
                bins: int = 40) -> Curve | None:
@@ -66,18 +71,25 @@ def fleet_occurrence(rows: Sequence[Mapping[str, Any]], windows: Mapping[str, np
         curve = _histogram(values, frequency_bin, f"mode {index} (strongest first)", 0, index)
         if curve is not None:
             curves.append(curve)
-    analysed = [row for row in rows if row["status"] != "failed" and row.get("squeal_fraction") is not None]
+    analysed = [row for row in rows if row["status"] not in NOT_ANALYSED and row.get("squeal_fraction") is not None]
     analysed.sort(key=lambda row: row["squeal_fraction"], reverse=True)
     if analysed:
         curves.append(Curve("squeal fraction", np.arange(1, len(analysed) + 1),
                             np.array([row["squeal_fraction"] for row in analysed]), panel=1, color=0, line="",
                             marker="o", extra=tuple(row["recording"] for row in analysed)))
-    failed = [row for row in rows if row["status"] == "failed"]
-    if failed:
-        start = len(analysed) + 1
-        curves.append(Curve(f"failed ({len(failed)})", np.arange(start, start + len(failed)), np.zeros(len(failed)),
-                            panel=1, color=3, line="", marker="x", extra=tuple(row["recording"] for row in failed)))
-    notes = [f"{len(failed)} recording(s) failed"] if failed else []
+    ranked = list(analysed)
+    notes = []
+    for status, color, marker in (("unanalysable", 1, "s"), ("failed", 3, "x")):
+        marked = [row for row in rows if row["status"] == status]
+        if marked:
+            start = len(ranked) + 1
+            curves.append(Curve(f"{status} ({len(marked)})", np.arange(start, start + len(marked)),
+                                np.zeros(len(marked)), panel=1, color=color, line="", marker=marker,
+                                extra=tuple(row["recording"] for row in marked)))
+            notes.append(f"{len(marked)} recording(s) {status}")
+            ranked += marked
+    names = tuple((float(rank), str(row["recording"])) for rank, row in enumerate(ranked, 1)) \
+        if len(ranked) <= MAX_NAMED_RECORDINGS else ()
     if not windows.get("mode0_frequency_hz", np.array([])).size:
         notes.append("no squeal window with a damper prediction in the fleet")
     return FigureData(
@@ -85,8 +97,9 @@ def fleet_occurrence(rows: Sequence[Mapping[str, Any]], windows: Mapping[str, np
         title=f"Squeal occurrence over {len(rows)} recordings",
         panels=(Panel(f"squeal windows by frequency ({frequency_bin:g} Hz bins)", "frequency f [Hz]",
                       "squeal windows [-]"),
-                Panel("squeal fraction by recording (most squealing first)", "recording rank [-]",
-                      "squeal windows / windows [-]", y_limits=(-0.05, 1.05))),
+                Panel("squeal fraction by recording (most squealing first)",
+                      "recording" if names else "recording rank [-]", "squeal windows / windows [-]",
+                      y_limits=(-0.05, 1.05), x_ticks=names, x_integer=True)),
         curves=tuple(curves),
         x_name="x", y_name="y", extra_name="recording", size=(12.0, 5.0), layout=(1, 2), notes=tuple(notes),
     )

@@ -84,11 +84,17 @@ def _result(args: argparse.Namespace) -> dict:
     return result
 
 
+def _metres(value: float | None, none: str = "none") -> str:
+    """An amplitude [m] as printed: 4 significant digits (the JSON keeps full precision)."""
+    return none if value is None else f"{value:.4g} m"
+
+
 def _print_text(result: dict) -> None:
-    print(f"bare-wheel squeal amplitude: {result['free_squeal_amplitude']} m")
+    print(f"bare-wheel squeal amplitude: {_metres(result['free_squeal_amplitude'])}")
     for point in result["normal_forces"]:
-        print(f"N = {point['normal_force']:g} N: residual {point['residual_amplitude']} m, catches squeal up to "
-              f"{point['catch_amplitude'] or 'any'} m")
+        catch = point["catch_amplitude"]
+        catches = "catches squeal of any amplitude" if catch is None else f"catches squeal up to {_metres(catch)}"
+        print(f"N = {point['normal_force']:g} N: residual {_metres(point['residual_amplitude'])}, {catches}")
         for cycle in point["limit_cycles"]:
             kind = "stable" if cycle["stable"] else "unstable"
             print(f"  X = {cycle['amplitude']:.4e} m  {kind:8s} {cycle['regime']:10s} f_s = {cycle['f_s']:.3f}")
@@ -96,7 +102,7 @@ def _print_text(result: dict) -> None:
     if tracking:
         verdict = "holds" if tracking["holds"] else "fails"
         print(f"tracking N_opt(X): m ω e_d,max = {tracking['ring_capacity']:.4g} N s/m vs π (c_n − c_w) = "
-              f"{tracking['wheel_excess']:.4g} N s/m: {verdict}; squeal ends at {tracking['final_amplitude']} m")
+              f"{tracking['wheel_excess']:.4g} N s/m: {verdict}; squeal ends at {_metres(tracking['final_amplitude'])}")
 
 
 def run(args: argparse.Namespace) -> int:
