@@ -303,3 +303,16 @@ def test_squeal_prints_readable_amplitudes(capsys):
     text = capsys.readouterr().out
     assert "catches squeal of any amplitude" in text and "any m" not in text
     assert not re.search(r"\d\.\d{6,}", text), text  # 4 significant digits, not 16
+
+
+def test_play_says_how_many_loops():
+    from frictiondamper_ros.cli.play import published_text
+    from frictiondamper_ros.ros.player import PlaybackResult
+
+    def text(loops: int, interrupted: bool, loop: bool = True) -> str:
+        return published_text(PlaybackResult(300, {}, loops, interrupted=interrupted), loop=loop)
+
+    assert text(1, True) == "published 300 messages in 1 full loop and part of the next (interrupted)"
+    assert text(0, True) == "published 300 messages in part of one loop (interrupted)"
+    assert text(2, True) == "published 300 messages in 2 full loops and part of the next (interrupted)"
+    assert text(1, False, loop=False) == "published 300 messages"

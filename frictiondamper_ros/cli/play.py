@@ -33,6 +33,17 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     parser.set_defaults(func=run)
 
 
+def published_text(result, *, loop: bool) -> str:
+    """What a playback did, in words: "published 300 messages in 2 full loops and part of a third (interrupted)"."""
+    text = f"published {result.messages_published} messages"
+    if loop:
+        passes = result.loops
+        text += f" in {passes} full loop{'' if passes == 1 else 's'}" if passes else " in part of one loop"
+        if passes and result.interrupted:
+            text += " and part of the next"
+    return text + (" (interrupted)" if result.interrupted else "")
+
+
 def run(args: argparse.Namespace) -> int:
     for name, value, low in (("--rate", args.rate, 0.0), ("--start-offset", args.start_offset, None),
                              ("--delay", args.delay, None)):
@@ -77,7 +88,5 @@ def run(args: argparse.Namespace) -> int:
             if show_progress:  # the error, if any, on a line of its own
                 sys.stderr.write("\n")
     if not args.quiet:
-        loops = f" in {result.loops} loop{'s' if result.loops != 1 else ''}" if args.loop else ""
-        print(f"published {result.messages_published} messages{loops}"
-              + (" (interrupted)" if result.interrupted else ""), file=sys.stderr)
+        print(published_text(result, loop=args.loop), file=sys.stderr)
     return 130 if result.interrupted and not args.loop else 0
