@@ -2,8 +2,10 @@
 
 Subscriptions are raw (the CDR bytes arrive without being deserialized) and the bytes go straight into a
 :class:`~frictiondamper_ros.bag.writer.BagWriter`: log time = the node clock when the callback runs, publish
-time = the DDS source timestamp. Topics are subscribed as soon as they appear on the graph (their type and the
-publishers' QoS are discovered there), so the recorder can start before the publishers. The QoS requested
+time = the DDS source timestamp. Topics are subscribed as soon as a publisher of theirs is on the graph (their type
+and the publishers' QoS are discovered there), so the recorder can start before the publishers; a topic on the
+graph through its subscribers only (a monitor waiting for ``/vibration``) waits, so that every recorded topic
+carries the QoS its publishers offered. The QoS requested
 follows rosbag2 (reliable only if every publisher is, transient-local only if every one is), with a deeper
 history (100) because a Python callback can fall behind for a moment.
 
@@ -137,19 +139,25 @@ class Recorder:
             if name in self._subscriptions or name in self._unrecordable:
                 continue
             types = graph.get(name)
-            if not types:
+            endpoints = self._publishers(name) if types else []
+            if not endpoints:  # not on the graph, or only through subscribers: no QoS offered to record yet
                 if name not in self._waiting_logged:
                     self._waiting_logged.add(name)
-                    _LOG.info("waiting for topic %s to appear", name)
+                    _LOG.info("waiting for a publisher of %s", name)
                 continue
-            self._subscribe(name, types)
+            self._subscribe(name, types, endpoints)
 
     def _end_old_chunk(self) -> None:
         """Write out the open chunk once its first message is ``chunk_duration`` old (a quiet or slow stream)."""
         if not self._closed:
             self.writer.end_chunk(older_than_ns=self._clock.now().nanoseconds - self._chunk_duration_ns)
 
-    def _subscribe(self, name: str, types: list[str]) -> None:
+    def _publishers(self, name: str) -> list[Any]:
+        """The publishers of ``name`` on the graph, but for this node's own."""
+        return [e for e in self.node.get_publishers_info_by_topic(name) if e.node_name != self.node.get_name()
+                or e.node_namespace != self.node.get_namespace()]
+
+    def _subscribe(self, name: str, types: list[str], endpoints: list[Any]) -> None:
         if len(types) > 1:
             _LOG.warning("topic %s has several types (%s); recording %s", name, ", ".join(types), types[0])
         type_name = normalize_type_name(types[0])
@@ -159,8 +167,6 @@ class Recorder:
             _LOG.warning("not recording %s: %s", name, error)
             self._unrecordable.add(name)
             return
-        endpoints = [e for e in self.node.get_publishers_info_by_topic(name) if e.node_name != self.node.get_name()
-                     or e.node_namespace != self.node.get_namespace()]
         offered = tuple(from_rclpy(e.qos_profile) for e in endpoints)
         type_hash = ""
         for endpoint in endpoints:
