@@ -22,6 +22,9 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--start-offset", type=float, default=0.0, metavar="SECONDS",
                         help="skip the first SECONDS of the bag")
     parser.add_argument("--topics", nargs="+", metavar="TOPIC", help="only these topics")
+    parser.add_argument("--remap", nargs="+", metavar="OLD:=NEW", default=[],
+                        help="publish topic OLD of the bag as NEW (as `ros2 bag play --remap`), e.g. "
+                        "/vibration:=/bogie1/front_left/vibration for a namespaced monitor")
     parser.add_argument("-d", "--delay", type=float, default=0.0, metavar="SECONDS",
                         help="wait SECONDS after creating the publishers (DDS discovery) before playing")
     parser.add_argument("--wait-for-subscribers", type=float, default=None, metavar="SECONDS",
@@ -31,6 +34,17 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
                         help="play the intact part of a truncated or corrupted bag")
     parser.add_argument("-q", "--quiet", action="store_true", help="no progress line, only warnings and errors")
     parser.set_defaults(func=run)
+
+
+def remappings(arguments: list[str]) -> dict[str, str]:
+    """``OLD:=NEW`` arguments as a mapping (InputError for one without ``:=`` or with an empty side)."""
+    pairs = {}
+    for argument in arguments:
+        old, separator, new = argument.partition(":=")
+        if not separator or not old or not new:
+            raise InputError(f"--remap takes OLD:=NEW, got {argument!r}")
+        pairs[old] = new
+    return pairs
 
 
 def published_text(result, *, loop: bool) -> str:
@@ -50,6 +64,7 @@ def run(args: argparse.Namespace) -> int:
         if (low is not None and not value > low) or (low is None and not value >= 0):
             bound = "> 0" if low is not None else ">= 0"
             raise InputError(f"{name} must be {bound}, got {value}")
+    remap = remappings(args.remap)
     from frictiondamper_ros.bag.reader import BagReader
     from frictiondamper_ros.cli._logging import configure_logging
     from frictiondamper_ros.ros.executable import ros_node
@@ -73,11 +88,11 @@ def run(args: argparse.Namespace) -> int:
 
     with ros_node("frictiondamper_play", on_stop=stop) as (node, interrupted):
         player = BagPlayer(reader, node, rate=args.rate, loop=args.loop, start_offset=args.start_offset,
-                           topics=args.topics)  # an InputError for a topic not in the bag
+                           topics=args.topics, remap=remap)  # an InputError for a topic not in the bag
         if args.wait_for_subscribers is not None and not player.wait_for_subscribers(args.wait_for_subscribers):
             if interrupted.is_set():
                 return 130
-            lonely = [name for name, pub in player.publishers.items() if pub.get_subscription_count() == 0]
+            lonely = [pub.topic_name for pub in player.publishers.values() if pub.get_subscription_count() == 0]
             print(f"frictiondamper play: no subscriber on {', '.join(lonely)} after {args.wait_for_subscribers} s;"
                   " playing anyway", file=sys.stderr)
         if args.delay > 0 and interrupted.wait(args.delay):

@@ -20,10 +20,13 @@ import queue
 import sys
 import threading
 import time
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
+
+from rclpy.exceptions import InvalidTopicNameException
+from rclpy.validate_full_topic_name import validate_full_topic_name
 
 from frictiondamper_ros.bag.qos import adapt_offer_to_recorded_offers
 from frictiondamper_ros.bag.reader import BagMessage, BagReader
@@ -107,6 +110,9 @@ class BagPlayer:
         Only these topics.
     record_timing : bool
         Keep a :class:`PublishTiming` per message in the result (for benchmarks and tests).
+    remap : mapping of str to str, optional
+        Publish a bag topic under another name (``{"/vibration": "/bogie1/front_left/vibration"}``), as
+        ``ros2 bag play --remap`` does; every name it remaps must be a played topic.
     """
 
     def __init__(
@@ -119,6 +125,7 @@ class BagPlayer:
         start_offset: float = 0.0,
         topics: Iterable[str] | None = None,
         record_timing: bool = False,
+        remap: Mapping[str, str] | None = None,
     ) -> None:
         if not rate > 0 or rate == float("inf"):
             raise InputError(f"rate must be in (0, inf), got {rate}")
@@ -136,6 +143,16 @@ class BagPlayer:
         missing = [t for t in selected if t not in available]
         if missing:
             raise InputError(f"topics not in the bag: {', '.join(missing)} (the bag has {', '.join(available)})")
+        self.remap = {normalize_topic_name(old): normalize_topic_name(new) for old, new in (remap or {}).items()}
+        for new in self.remap.values():
+            try:
+                validate_full_topic_name(new)
+            except InvalidTopicNameException as error:
+                raise InputError(f"--remap: {new} is not a valid topic name ({' '.join(str(error).split())})") \
+                    from None
+        unplayed = [old for old in self.remap if old not in selected]
+        if unplayed:
+            raise InputError(f"--remap of topics not played: {', '.join(unplayed)} (played: {', '.join(selected)})")
         self.publishers: dict[str, Any] = {}
         skipped = []
         for name in selected:
@@ -147,7 +164,7 @@ class BagPlayer:
                 skipped.append(name)
                 continue
             qos = to_rclpy(adapt_offer_to_recorded_offers(info.offered_qos_profiles))
-            self.publishers[name] = node.create_publisher(cls, name, qos)
+            self.publishers[name] = node.create_publisher(cls, self.remap.get(name, name), qos)
         self.skipped_topics = tuple(skipped)
         start = self.reader.start_time_ns
         self.window_start_ns = None if start is None else start + self.start_offset_ns
