@@ -36,5 +36,5 @@ def test_an_output_the_recorder_cannot_write_exits_2_and_stops_the_nodes(tmp_pat
     assert main(["demo", *mode, "--output", str(output)]) == 2
     progress, error = capsys.readouterr().err.splitlines()  # one line after the progress line, no traceback
     assert progress.startswith(progress_start)
-    assert error.startswith(f"frictiondamper demo: cannot write {output}: [Errno 13] Permission denied")
+    assert error == f"frictiondamper demo: cannot write {output}: Permission denied"
     assert len(node_processes) == nodes and all(process.poll() is not None for process in node_processes)

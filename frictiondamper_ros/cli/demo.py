@@ -14,7 +14,7 @@ import sys
 import tempfile
 from pathlib import Path
 
-from frictiondamper_ros.errors import InputError, MissingPathError
+from frictiondamper_ros.errors import InputError, MissingPathError, RecordingError
 
 PACKAGE = "frictiondamper_ros"
 
@@ -179,8 +179,8 @@ def _report(args: argparse.Namespace, reader, output: Path) -> None:
     from frictiondamper_ros.analysis import read_diagnostics, summarise
 
     summary = summarise(read_diagnostics(output))
-    scale = "" if args.rate == 1 else f"; replayed at rate {args.rate}, so these are wall-clock seconds"
-    print(f"squeal_monitor found (times from the start of the recording{scale}):")
+    scale = "" if args.rate == 1 else f" (replayed at rate {args.rate}: the times are wall-clock seconds)"
+    print(f"squeal_monitor found{scale}:")
     print(summary.format(origin_ns=args.origin_ns))
     truth = _truth_intervals(args.bag)
     if truth:
@@ -190,3 +190,5 @@ def _report(args: argparse.Namespace, reader, output: Path) -> None:
             print(f"squeal {(first - start) / 1e9:7.3f} s .. {(last - start) / 1e9:7.3f} s: {low:8.1f}-{high:.1f} Hz")
     if args.output:
         print(f"outputs recorded in {output}")
+    if summary.unanalysable:  # never "no squeal" from a run nothing of which was analysed
+        raise RecordingError(f"{args.bag}: {summary.verdict()}")
