@@ -50,8 +50,8 @@ def test_the_built_in_bases_callers_catch_are_kept():
     from frictiondamper_ros.bag.reader import BagError, MissingBagError
     from frictiondamper_ros.bag.writer import BagExistsError
     from frictiondamper_ros.monitor.layout import LayoutError
-    from frictiondamper_ros.physics.periodic_orbits import PeriodicOrbitNotFoundError
-    from frictiondamper_ros.physics.spring_mass_damper import ClosedFormError
+    from frictiondamper_ros.physics.closed_forms import ClosedFormError
+    from frictiondamper_ros.physics.simulation import PeriodicOrbitNotFoundError
 
     assert issubclass(BagError, RuntimeError) and issubclass(BagError, RecordingError)
     assert issubclass(LayoutError, ValueError) and issubclass(ClosedFormError, ArithmeticError)

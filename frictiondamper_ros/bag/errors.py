@@ -10,7 +10,7 @@ from mcap.exceptions import McapError
 
 from frictiondamper_ros.errors import MissingPathError, RecordingError
 
-__all__ = ["RECORD_ERRORS", "BagError", "MissingBagError", "error_text"]
+__all__ = ["RECORD_ERRORS", "BagError", "MissingBagError", "error_message"]
 
 try:  # the zstd errors the mcap library lets through when a compressed chunk is damaged
     from zstandard import ZstdError as _ZstdError
@@ -30,6 +30,6 @@ class MissingBagError(BagError, MissingPathError):
     """The path names no bag at all (neither a directory nor an ``.mcap`` file): bad input, not a bad recording."""
 
 
-def error_text(error: BaseException) -> str:
+def error_message(error: BaseException) -> str:
     """An error for people: its message, or its type's name when it has none."""
     return str(error) or type(error).__name__
