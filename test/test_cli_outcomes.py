@@ -316,3 +316,13 @@ def test_play_says_how_many_loops():
     assert text(0, True) == "published 300 messages in part of one loop (interrupted)"
     assert text(2, True) == "published 300 messages in 2 full loops and part of the next (interrupted)"
     assert text(1, False, loop=False) == "published 300 messages"
+
+
+# -- 25.10: recorded QoS ------------------------------------------------------------------------------------------
+
+def test_every_bundled_recording_carries_the_qos_its_topics_were_offered():
+    empty = [f"{bag.name}:{topic.name}" for bag in sorted(BAGS.iterdir()) if (bag / "metadata.yaml").is_file()
+             for topic in BagReader(bag).topics.values() if not topic.offered_qos_profiles]
+    assert empty == []
+    text = run_cli("info", BAGS / "closed_loop").stdout
+    assert "QoS: -" not in text
