@@ -192,10 +192,16 @@ def test_every_writing_command_has_overwrite():
 
     parser = build_parser()
     (commands,) = [action for action in parser._actions if action.dest == "command"]
-    writing = ("simulate", "record", "analyse", "curves", "report")
+    writing = ("simulate", "record", "analyse", "curves", "report", "demo")
     missing = [name for name in writing
                if "--overwrite" not in commands.choices[name].format_help()]
     assert missing == []
+
+
+def test_demo_keeps_an_existing_output(tmp_path, capsys):
+    (tmp_path / "notes.txt").write_text("mine")
+    assert main(["demo", "-o", str(tmp_path)]) == 2  # before any node starts
+    assert "exists (--overwrite" in capsys.readouterr().err and (tmp_path / "notes.txt").read_text() == "mine"
 
 
 def test_temporary_names_never_show(tmp_path):

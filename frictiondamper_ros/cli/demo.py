@@ -47,6 +47,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--config", default=str(_share_path("config/squeal_monitor.yaml")),
                         help="node parameter file (default: the bundled one)")
     parser.add_argument("-o", "--output", help="keep the recorded outputs in this bag directory")
+    parser.add_argument("--overwrite", action="store_true", help="replace what is in the -o directory")
     parser.add_argument("--rate", type=float, default=1.0, help="replay speed factor (default 1)")
     parser.add_argument("--closed-loop", action="store_true",
                         help="instead of replaying a bag: run wheel_rig and squeal_monitor, enable the monitor's "
@@ -59,8 +60,11 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
 
 def _output_directory(args: argparse.Namespace, scratch: str, name: str) -> Path:
     """``-o`` or ``scratch/name``, created now: one that cannot be (a regular file, a path under one) is an OSError
-    before any node starts, not a recorder error once they run."""
+    before any node starts, not a recorder error once they run; one that holds anything is kept unless
+    ``--overwrite``."""
     output = Path(args.output) if args.output else Path(scratch) / name
+    if args.output and not args.overwrite and output.is_dir() and any(output.iterdir()):
+        raise InputError(f"{output} exists (--overwrite replaces the bag there)")
     output.mkdir(parents=True, exist_ok=True)
     return output
 
