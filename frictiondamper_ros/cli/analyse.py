@@ -205,8 +205,8 @@ def _results_directory(args: argparse.Namespace) -> Path:
     output = Path(args.output).resolve()
     if output.is_file() or (output / "metadata.yaml").is_file():
         raise InputError(f"{args.output} is a file or a bag, not a results directory")
-    if output.is_dir() and any(output.iterdir()) and not (output / "recordings.parquet").is_file() \
-            and not args.overwrite:
+    results = (output / "recordings.parquet").is_file() or (output / "windows").is_dir()  # one killed midway too
+    if output.is_dir() and any(output.iterdir()) and not results and not args.overwrite:
         raise InputError(f"{args.output} exists and is not a results directory (--overwrite writes the results "
                          "into it, keeping its other files)")
     try:  # before a cluster starts for nothing
