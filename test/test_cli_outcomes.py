@@ -257,6 +257,19 @@ def test_analyse_and_report_give_the_same_times(tmp_path, capsys):
     assert float(chart[1].split(",")[3]) == pytest.approx((first_window.stamp_ns - origin) / 1e9, abs=1e-9)
 
 
+def test_a_live_recording_is_reported_from_its_own_start(tmp_path, capsys):
+    # bags/closed_loop holds the live node's outputs next to its input: its windows are timed from the
+    # recording's start, as `analyse` times that input (it said 1.44 s where analyse said 5.82 s).
+    from frictiondamper_ros.analysis import read_diagnostics, summarise
+
+    bag = BAGS / "closed_loop"
+    assert main(["report", str(bag), "--out", str(tmp_path), "--csv-only"]) == 0
+    first = next(line for line in capsys.readouterr().out.splitlines() if line.startswith("squeal "))
+    interval = summarise(read_diagnostics(bag)).intervals[0]
+    expected = (interval.start_ns - BagReader(bag).start_time_ns) / 1e9
+    assert float(first.split()[1]) == pytest.approx(expected, abs=1e-3)  # printed to the ms
+
+
 def test_report_times_itself_from_the_command_start(tmp_path, capsys, monkeypatch):
     # "in 0.7 s" against a 3 s wall time: the time counts from the command's start, its set-up included. A fake
     # clock that only the set-up (building the parser, which imports every subcommand) advances, by 2 s.
