@@ -240,7 +240,8 @@ def _run_fleet(args: argparse.Namespace, recordings: list, config: Any) -> int:
         with tqdm(total=len(recordings), unit="rec", desc="analyse", disable=args.quiet, file=sys.stderr,
                   dynamic_ncols=True) as bar:
             def on_progress(progress: Any, row: dict) -> None:
-                bar.set_postfix_str(f"failed {progress.failed}, skipped {progress.skipped}, "
+                bar.set_postfix_str(f"failed {progress.failed}, unanalysable {progress.unanalysable}, "
+                                    f"skipped {progress.skipped}, "
                                     f"{progress.throughput:.1f} rec-s/s", refresh=False)
                 bar.update(1)
 
