@@ -12,7 +12,7 @@ ROOT = Path(__file__).resolve().parents[1]
 
 def _node_table() -> str:
     text = (ROOT / "README.md").read_text()
-    start = text.index("### Node interface")
+    start = text.index("### squeal_monitor interface")
     return text[start:text.index("\n\n", text.index("| --- |", start))]
 
 
@@ -21,8 +21,8 @@ def test_the_node_table_names_every_topic_of_the_monitor():
     names = [*topics.OUTPUT_TYPES, topics.VIBRATION_TOPIC, topics.APPLIED_NORMAL_FORCE_TOPIC]
     missing = [name for name in names if f"`{name}`" not in table]
     assert missing == []
-    subscribed = table[table.index("subscribes"):table.index("publishes")]
-    assert f"`{topics.APPLIED_NORMAL_FORCE_TOPIC}`" in subscribed  # a subscription, not an output
+    (row,) = [line for line in table.splitlines() if f"`{topics.APPLIED_NORMAL_FORCE_TOPIC}`" in line]
+    assert row.startswith("| subscribes |")  # a subscription, not an output
 
 
 def test_bags_readme_names_every_bundled_recording():

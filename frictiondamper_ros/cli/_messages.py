@@ -6,7 +6,6 @@ from __future__ import annotations
 from collections.abc import Iterable
 from pathlib import Path
 
-from frictiondamper_ros.bag.writer import BagExistsError
 from frictiondamper_ros.errors import InputError
 
 #: Python keyword arguments named in library messages -> the command-line flag doing the same.
@@ -23,6 +22,8 @@ def flag_text(text: str) -> str:
 def error_text(error: BaseException) -> str:
     """``error``'s message with each Python argument it names as the command-line flag, and the flag that
     replaces an existing bag after an existing-bag error."""
+    from frictiondamper_ros.bag.writer import BagExistsError  # here, not at import: the writer loads mcap
+
     text = flag_text(str(error) or type(error).__name__)
     if isinstance(error, BagExistsError) and "--overwrite" not in text:
         text += " (--overwrite replaces it)"

@@ -10,7 +10,7 @@ import sys
 import time
 from typing import Any
 
-from frictiondamper_ros.bag.writer import DEFAULT_CHUNK_SIZE, DEFAULT_RECORD_CHUNK_DURATION
+from frictiondamper_ros.bag.storage_format import DEFAULT_CHUNK_SIZE, DEFAULT_RECORD_CHUNK_DURATION
 from frictiondamper_ros.errors import InputError
 
 
