@@ -220,7 +220,7 @@ def test_demo_with_a_chart_that_cannot_be_written_exits_2(tmp_path, capsys, monk
     monkeypatch.setattr(closed_loop, "run_closed_loop", lambda scenario, output: None)  # the bundled recording
     (tmp_path / "a_file").write_text("")
     chart = tmp_path / "a_file" / "closed_loop.png"
-    assert main(["demo", "--closed-loop", "--output", str(run), "--chart", str(chart)]) == 2
+    assert main(["demo", "--closed-loop", "--output", str(run), "--overwrite", "--chart", str(chart)]) == 2
     errors = [line for line in capsys.readouterr().err.splitlines() if line.startswith("frictiondamper demo: ")]
     assert len(errors) == 1 and str(chart) in errors[0]
 
