@@ -1,6 +1,6 @@
 # Closed loop over loopback DDS: wheel_rig squeals at a fixed normal force, squeal_monitor measures it, then its
 # normal-force control is enabled and the squeal dies. Recorded by:
-#   frictiondamper demo --closed-loop -o bags/closed_loop
+#   frictiondamper demo --closed-loop -o bags/closed_loop --overwrite
 # The rig's mode is 1.6 kHz at 25.6 kHz (not the 3.2 kHz reference wheel at 51.2 kHz): the event-driven simulator
 # costs per stick/slip switch, two per wheel cycle, and at 1.6 kHz it keeps ~3x real time on a loaded 2-core
 # machine next to the monitor (the reference wheel: 1.4-2.4x, too close to 1 for a robust test).
