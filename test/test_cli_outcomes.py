@@ -345,3 +345,14 @@ def test_every_bundled_recording_carries_the_qos_its_topics_were_offered():
     assert empty == []
     text = run_cli("info", BAGS / "closed_loop").stdout
     assert "QoS: -" not in text
+
+
+def test_curves_refuse_before_computing_and_know_their_files(tmp_path, capsys, monkeypatch):
+    from frictiondamper_ros.charts import figures
+    from frictiondamper_ros.cli.curves import DESIGN_MAP_KEYS, FIGURE_NUMBERS
+
+    (tmp_path / "fig10.csv").write_text("mine")
+    monkeypatch.setattr(figures, "paper_figure", lambda *a, **k: pytest.fail("computed before refusing"))
+    assert main(["curves", "--all", "--coarse", "--csv-only", "--out", str(tmp_path)]) == 2
+    assert "fig10.csv exists" in capsys.readouterr().err
+    assert 10 in FIGURE_NUMBERS and len(DESIGN_MAP_KEYS) == 2

@@ -70,6 +70,10 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
     return parser
 
 
+#: The charts of --map (their FigureData keys).
+DESIGN_MAP_KEYS = ("design_map_normal_force", "design_map_natural_frequency")
+
+
 def output_paths(figures, out: Path, *, csv_only: bool) -> list[Path]:
     """The files :func:`write_outputs` writes for ``figures`` in ``out``."""
     suffixes = ("csv",) if csv_only else ("csv", "png")
@@ -103,6 +107,11 @@ def run(args: argparse.Namespace) -> int:
         raise InputError("nothing to draw: give --figure N, --all or --map")
     if not args.csv_only:
         require_matplotlib("or use --csv-only for the CSVs")
+    keys = [f"fig{n}" for n in numbers] + (["suppression"] if coupled else []) \
+        + (list(DESIGN_MAP_KEYS) if args.map else [])
+    suffixes = ("csv",) if args.csv_only else ("csv", "png")
+    refuse_existing([args.out / f"{key}.{suffix}" for key in keys for suffix in suffixes],
+                    overwrite=args.overwrite)  # before minutes of computing; each chart is checked again below
     from frictiondamper_ros.charts import figures as charts
     from frictiondamper_ros.charts.design_map import design_map
 
