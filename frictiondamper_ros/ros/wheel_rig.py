@@ -25,7 +25,8 @@ import sys
 import time
 
 from diagnostic_msgs.msg import DiagnosticArray
-from rcl_interfaces.msg import ParameterType, ParameterValue, SetParametersResult
+from rcl_interfaces.msg import ParameterType, SetParametersResult
+from rclpy.exceptions import InvalidParameterValueException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -90,8 +91,8 @@ class WheelRigNode(Node):
     def _declare_parameters(self) -> None:
         """Declare the table's parameters. An integer for a double (``ring.mass: 2`` in a parameter file) is that
         double, as the monitor takes it: a double is declared with dynamic typing, so that rclpy takes the
-        override whatever its type, then given its static type and range (``set_descriptor``), the integer
-        converted; anything else that is not a double is refused there (exit status 2)."""
+        override whatever its type, an integer is set as that double, then the parameter gets its own descriptor
+        (``set_descriptor``: type, range, read-only), which refuses any other type (exit status 2)."""
         for spec in RIG_PARAMETERS:
             final = descriptor(spec)
             if spec.kind is not float:
@@ -101,10 +102,11 @@ class WheelRigNode(Node):
             loose = descriptor(spec)
             loose.dynamic_typing, loose.read_only, loose.floating_point_range = True, False, []
             value = self.declare_parameter(spec.name, spec.default, loose).value
-            number = float(value) if isinstance(value, int) and not isinstance(value, bool) else value
-            alternative = ParameterValue(type=ParameterType.PARAMETER_DOUBLE, double_value=number) \
-                if isinstance(number, float) else None
-            self.set_descriptor(spec.name, final, alternative)
+            if isinstance(value, int) and not isinstance(value, bool):  # no callback is registered yet
+                (result,) = self.set_parameters([Parameter(spec.name, value=float(value))])
+                if not result.successful:
+                    raise InvalidParameterValueException(spec.name, value, result.reason)
+            self.set_descriptor(spec.name, final)  # a value of another type fails here: exit status 2
 
     def _parameter_values(self, changes: list[Parameter] | None = None) -> dict:
         values = {spec.name: self.get_parameter(spec.name).value for spec in RIG_PARAMETERS}
