@@ -96,6 +96,7 @@ def test_most_windows_rejected_is_a_warning():
                                  "+40.0 ms off the timeline")
     assert summary.format().splitlines()[1] == summary.verdict()
     assert summarise(records[:1]).verdict() is None
+    assert "none completed a window" in summarise([]).verdict()  # too short for one window: said, too
 
 
 # -- 25.1 and 25.2 in a fleet: unanalysable and partial recordings are counted -------------------------------------

@@ -147,8 +147,9 @@ class ReplaySummary:
     def verdict(self) -> str | None:
         """The line that qualifies the result: NOTHING ANALYSED, or a WARN when most windows were rejected."""
         if self.unanalysable:
-            reason = self.rejection_text()
-            return "NOTHING ANALYSED: no window could be analysed" + (f"; {reason}" if reason else "")
+            reason = self.rejection_text() or "no chunk was rejected, but none completed a window (a recording " \
+                                              "shorter than window_size samples?)"
+            return f"NOTHING ANALYSED: no window could be analysed; {reason}"
         if self.rejected > REJECTED_WARNING_SHARE * self.windows:
             return f"WARN: {self.rejected} of {self.windows} windows rejected; most: {self.rejection_text()}"
         return None
