@@ -18,8 +18,14 @@ The existing classes subclass one of these and keep the built-in base their call
 
 from __future__ import annotations
 
+import functools
+from collections.abc import Callable
+from typing import TypeVar
+
 __all__ = ["ComputationError", "FrictionDamperError", "InputError", "MissingDependencyError", "MissingPathError",
-           "RecordingError"]
+           "RecordingError", "computation"]
+
+_F = TypeVar("_F", bound=Callable)
 
 
 class FrictionDamperError(Exception):
@@ -44,3 +50,24 @@ class ComputationError(FrictionDamperError):
 
 class MissingDependencyError(FrictionDamperError, ImportError):
     """An optional dependency (an extra) is missing; the message says what to install."""
+
+
+#: What the numerics inside a computation raise when they fail (a solver's ValueError, a grazing contact's
+#: RuntimeError, an overflow), which a public computation reports as a ComputationError.
+NUMERIC_FAILURES = (ValueError, ArithmeticError, RuntimeError)
+
+
+def computation(function: _F) -> _F:
+    """Decorate a public computation: the package's own errors pass as they are (its input checks raise
+    :class:`InputError`); any other failure of the numerics inside (:data:`NUMERIC_FAILURES`) is a
+    :class:`ComputationError` with the same message, chained to it. So a caller, the monitor's pipeline, catches the
+    root and nothing else."""
+    @functools.wraps(function)
+    def wrapper(*args, **kwargs):
+        try:
+            return function(*args, **kwargs)
+        except FrictionDamperError:
+            raise
+        except NUMERIC_FAILURES as error:
+            raise ComputationError(str(error) or type(error).__name__) from error
+    return wrapper  # type: ignore[return-value]

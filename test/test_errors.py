@@ -92,3 +92,21 @@ def test_the_pipeline_catches_the_root(monkeypatch):
     analysis = analyse_recording(ROOT / "bags" / "curve_squeal")
     failed = [r for r in analysis.records if "no valid model state: no periodic orbit" in r.message]
     assert failed and all(r.level == 2 for r in failed)
+
+
+def test_a_numeric_failure_inside_the_model_is_a_computation_error_and_an_error_window(monkeypatch):
+    # The model's numerics can fail (a degenerate grazing contact, a solver's ValueError): its public functions
+    # report that as a ComputationError, so the monitor, which catches the root, marks the window and goes on.
+    from frictiondamper_ros.analysis import analyse_recording
+    from frictiondamper_ros.physics.dimensional import damper
+
+    def grazing(*args, **kwargs):
+        raise RuntimeError("degenerate grazing contact")
+
+    monkeypatch.setattr(damper, "_energy_gradient", grazing)
+    with pytest.raises(ComputationError, match="degenerate grazing contact"):
+        damper.predict_with_uncertainty(damper.Damper(2.0, 800.0, 0.0, 0.5), damper.Excitation(3200.0, 1e-6), 500.0,
+                                        1.0, 1e-8)
+    analysis = analyse_recording(ROOT / "bags" / "curve_squeal")
+    failed = [r for r in analysis.records if r.message.endswith("no valid model state: degenerate grazing contact")]
+    assert failed and all(r.level == 2 for r in failed)
