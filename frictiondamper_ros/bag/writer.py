@@ -42,6 +42,7 @@ from frictiondamper_ros.bag.qos import QosProfile, dump_qos_profiles
 from frictiondamper_ros.bag.schema import message_definition, type_description_hash
 from frictiondamper_ros.bag.storage_format import DEFAULT_CHUNK_SIZE, DEFAULT_RECORD_CHUNK_DURATION, METADATA_VERSION
 from frictiondamper_ros.bag.typesupport import message_serialization, normalize_type_name, type_name_of
+from frictiondamper_ros.errors import InputError
 
 __all__ = [
     "DEFAULT_CHUNK_SIZE",
@@ -57,7 +58,7 @@ _TIME_LIMIT = 2**64  # MCAP times are uint64 [ns]
 _NEVER = 2**63 - 1  # rosbag2's starting_time of a bag without messages (time_point::max())
 
 
-class BagWriterError(RuntimeError):
+class BagWriterError(InputError, RuntimeError):
     """The bag cannot be written as asked (existing bag, unknown topic, closed writer)."""
 
 

@@ -14,8 +14,9 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import sys
 from pathlib import Path
+
+from frictiondamper_ros.errors import InputError
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
@@ -34,11 +35,6 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
     parser.add_argument("--plot", metavar="DIR", help="draw the fit into DIR (needs matplotlib)")
     parser.set_defaults(func=run)
     return parser
-
-
-def _fail(message: str, status: int = 2) -> int:
-    print(f"frictiondamper calibrate: {message}", file=sys.stderr)
-    return status
 
 
 def _number(value: float) -> float | None:
@@ -153,22 +149,35 @@ def _configuration(path: str | None):
     return config, known_parameters(config, model)
 
 
+def _write_outputs(args: argparse.Namespace, result: dict, calibrated, known) -> None:
+    output = Path(args.output) if args.output else None
+    if output is not None:
+        try:
+            output.write_text(_parameter_file(result))
+        except OSError as error:
+            raise InputError(f"{output}: cannot write: {error}") from None
+    if args.plot:
+        from frictiondamper_ros.charts.calibration import draw_calibration
+
+        try:
+            draw_calibration(calibrated, known, Path(args.plot))
+        except OSError as error:
+            raise InputError(f"--plot {args.plot}: {error}") from None
+
+
 def run(args: argparse.Namespace) -> int:
     from frictiondamper_ros.analysis.calibration import calibrate_recordings
-    from frictiondamper_ros.bag.reader import BagError
     from frictiondamper_ros.physics.coupled import calibrated_predictions
 
-    output = Path(args.output) if args.output else None
-    if output is not None and output.exists():
-        return _fail(f"{output}: exists")
+    if args.output and Path(args.output).exists():
+        raise InputError(f"{args.output}: exists")
     try:
         config, known = _configuration(args.config)
-    except ValueError as error:
-        return _fail(str(error))
-    try:
-        calibrated = calibrate_recordings(args.bags, config, known)
-    except (BagError, OSError, ValueError) as error:
-        return _fail(str(error))
+    except InputError:
+        raise
+    except ValueError as error:  # a model combination the parameter table cannot state
+        raise InputError(str(error)) from None
+    calibrated = calibrate_recordings(args.bags, config, known)
     series = calibrated.series
     largest = float(series.amplitude.max()) if series.amplitude.size else math.nan
     predictions = calibrated_predictions(calibrated.calibration, known, config.normal_force, largest)
@@ -177,16 +186,5 @@ def run(args: argparse.Namespace) -> int:
         print(json.dumps(result, indent=2))
     else:
         _print_text(result)
-    if output is not None:
-        try:
-            output.write_text(_parameter_file(result))
-        except OSError as error:
-            return _fail(f"{output}: cannot write: {error}")
-    if args.plot:
-        try:
-            from frictiondamper_ros.charts.calibration import draw_calibration
-
-            draw_calibration(calibrated, known, Path(args.plot))
-        except (ImportError, OSError) as error:
-            return _fail(f"--plot: {error}")
+    _write_outputs(args, result, calibrated, known)
     return 0 if calibrated.calibration.identifiable else 1

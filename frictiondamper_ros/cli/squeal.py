@@ -11,7 +11,8 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import sys
+
+from frictiondamper_ros.errors import InputError
 
 #: Option (argparse dest) -> (parameter-file name, built-in default): ``--params-file`` values (a ``/**`` file, such
 #: as ``frictiondamper calibrate -o``) stand in for the options not given.
@@ -107,11 +108,18 @@ def _result(args: argparse.Namespace) -> dict:
     return result
 
 
+def _metres(value: float | None, none: str = "none") -> str:
+    """An amplitude [m] as printed: 4 significant digits (the JSON keeps full precision)."""
+    return none if value is None else f"{value:.4g} m"
+
+
 def _print_text(result: dict) -> None:
-    print(f"bare-wheel squeal amplitude: {result['free_squeal_amplitude']} m")
+    print(f"bare-wheel squeal amplitude: {_metres(result['free_squeal_amplitude'])}")
     for point in result["normal_forces"]:
-        print(f"N = {point['normal_force']:g} N: residual {point['residual_amplitude']} m, catches squeal up to "
-              f"{point['catch_amplitude'] or 'any'} m  [{point['method']}]")
+        catch = point["catch_amplitude"]
+        catches = "catches squeal of any amplitude" if catch is None else f"catches squeal up to {_metres(catch)}"
+        print(f"N = {point['normal_force']:g} N: residual {_metres(point['residual_amplitude'])}, {catches}  "
+              f"[{point['method']}]")
         if point["reason"]:
             print(f"  simulated, as the closed form is not within 1 % of it: {point['reason']}")
         for cycle in point["limit_cycles"]:
@@ -123,8 +131,8 @@ def _print_text(result: dict) -> None:
     if tracking:
         verdict = "holds" if tracking["holds"] else "fails"
         print(f"tracking N_opt(X): π m ω â = {tracking['ring_capacity']:.4g} N s/m vs π (c_n − c_w) = "
-              f"{tracking['wheel_excess']:.4g} N s/m: {verdict}; squeal ends at {tracking['final_amplitude']} m "
-              f"[{tracking['method']}]")
+              f"{tracking['wheel_excess']:.4g} N s/m: {verdict}; squeal ends at "
+              f"{_metres(tracking['final_amplitude'])} [{tracking['method']}]")
         if tracking["reason"]:
             print(f"  simulated, as the closed form is not within 1 % of it: {tracking['reason']}")
 
@@ -149,9 +157,10 @@ def _with_parameter_file(args: argparse.Namespace) -> argparse.Namespace:
 def run(args: argparse.Namespace) -> int:
     try:
         result = _result(_with_parameter_file(args))
-    except ValueError as error:
-        print(f"frictiondamper squeal: error: {error}", file=sys.stderr)
-        return 2
+    except InputError:
+        raise
+    except ValueError as error:  # a range check of the physics not (yet) an InputError
+        raise InputError(str(error)) from None
     if args.json:
         print(json.dumps(result, indent=2))
     else:

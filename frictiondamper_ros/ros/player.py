@@ -20,15 +20,19 @@ import queue
 import sys
 import threading
 import time
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
+
+from rclpy.exceptions import InvalidTopicNameException
+from rclpy.validate_full_topic_name import validate_full_topic_name
 
 from frictiondamper_ros.bag.qos import adapt_offer_to_recorded_offers
 from frictiondamper_ros.bag.reader import BagMessage, BagReader
 from frictiondamper_ros.bag.typesupport import UnknownMessageTypeError, message_class
 from frictiondamper_ros.bag.writer import normalize_topic_name
+from frictiondamper_ros.errors import InputError
 from frictiondamper_ros.ros.qos import to_rclpy
 from frictiondamper_ros.ros.stop_flag import StopFlag
 
@@ -106,6 +110,9 @@ class BagPlayer:
         Only these topics.
     record_timing : bool
         Keep a :class:`PublishTiming` per message in the result (for benchmarks and tests).
+    remap : mapping of str to str, optional
+        Publish a bag topic under another name (``{"/vibration": "/bogie1/front_left/vibration"}``), as
+        ``ros2 bag play --remap`` does; every name it remaps must be a played topic.
     """
 
     def __init__(
@@ -118,11 +125,12 @@ class BagPlayer:
         start_offset: float = 0.0,
         topics: Iterable[str] | None = None,
         record_timing: bool = False,
+        remap: Mapping[str, str] | None = None,
     ) -> None:
         if not rate > 0 or rate == float("inf"):
-            raise ValueError(f"rate must be in (0, inf), got {rate}")
+            raise InputError(f"rate must be in (0, inf), got {rate}")
         if not start_offset >= 0 or start_offset == float("inf"):
-            raise ValueError(f"start_offset must be in [0, inf) s, got {start_offset}")
+            raise InputError(f"start_offset must be in [0, inf) s, got {start_offset}")
         self.reader = bag if isinstance(bag, BagReader) else BagReader(Path(bag))
         self.node = node
         self.rate = float(rate)
@@ -134,7 +142,17 @@ class BagPlayer:
         selected = list(available) if topics is None else [normalize_topic_name(t) for t in topics]
         missing = [t for t in selected if t not in available]
         if missing:
-            raise ValueError(f"topics not in the bag: {', '.join(missing)} (the bag has {', '.join(available)})")
+            raise InputError(f"topics not in the bag: {', '.join(missing)} (the bag has {', '.join(available)})")
+        self.remap = {normalize_topic_name(old): normalize_topic_name(new) for old, new in (remap or {}).items()}
+        for new in self.remap.values():
+            try:
+                validate_full_topic_name(new)
+            except InvalidTopicNameException as error:
+                raise InputError(f"--remap: {new} is not a valid topic name ({' '.join(str(error).split())})") \
+                    from None
+        unplayed = [old for old in self.remap if old not in selected]
+        if unplayed:
+            raise InputError(f"--remap of topics not played: {', '.join(unplayed)} (played: {', '.join(selected)})")
         self.publishers: dict[str, Any] = {}
         skipped = []
         for name in selected:
@@ -146,7 +164,7 @@ class BagPlayer:
                 skipped.append(name)
                 continue
             qos = to_rclpy(adapt_offer_to_recorded_offers(info.offered_qos_profiles))
-            self.publishers[name] = node.create_publisher(cls, name, qos)
+            self.publishers[name] = node.create_publisher(cls, self.remap.get(name, name), qos)
         self.skipped_topics = tuple(skipped)
         start = self.reader.start_time_ns
         self.window_start_ns = None if start is None else start + self.start_offset_ns
