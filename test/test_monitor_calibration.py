@@ -85,3 +85,17 @@ def test_settings_from_parameters():
     assert settings == CalibrationSettings(enabled=True, forgetting=0.5)
     with pytest.raises(ValueError, match=r"calibration\.events"):
         CalibrationSettings.from_parameters({"calibration.events": 0})
+
+
+def test_a_failed_identification_is_a_record_with_its_reason_not_a_crash(events, monkeypatch):
+    from frictiondamper_ros.errors import ComputationError
+    from frictiondamper_ros.monitor import calibration as module
+
+    def failing(*args, **kwargs):
+        raise ComputationError("no convergence")
+
+    monkeypatch.setattr(module, "identify", failing)
+    stage = CalibrationStage(known(gamma=1.0), CalibrationSettings(enabled=True, apply=True), HOP)
+    (record,) = feed(stage, events[0], 0.0, 9)
+    assert record.static_friction.status == "not identifiable" and "no convergence" in record.static_friction.reason
+    assert stage.damper is stage.known.ring  # nothing applied

@@ -14,13 +14,16 @@ from typing import Any
 
 import numpy as np
 
+from frictiondamper_ros.errors import FrictionDamperError
 from frictiondamper_ros.monitor.config import MonitorConfig, ParameterSpec
 from frictiondamper_ros.physics.coupled import (
     IDENTIFIED,
     MIN_EVENT_SNR,
+    NOT_IDENTIFIABLE,
     POOR_FIT,
     Calibration,
     Estimate,
+    FitQuality,
     KnownParameters,
     Wheel,
     WindowSeries,
@@ -213,8 +216,14 @@ class CalibrationStage:
         columns = list(zip(*rows, strict=True))
         series = WindowSeries(*(np.asarray(c, dtype=float) for c in columns[:5]), self.window_duration,
                               tuple(columns[5]))
-        calibration = identify(series, self.known, self._zeta)
         self._events += 1
+        try:
+            calibration = identify(series, self.known, self._zeta)
+        except FrictionDamperError as error:  # never a crash of the monitor, never a number without its status
+            reason = f"calibration failed: {error}"
+            unknown = Estimate(math.nan, math.nan, NOT_IDENTIFIABLE, reason)
+            calibration = Calibration((), unknown, unknown, unknown,
+                                      FitQuality(math.nan, math.nan, math.nan, NOT_IDENTIFIABLE, reason), (reason,))
         if calibration.negative_damping.status in (IDENTIFIED, POOR_FIT):
             self._zeta = calibration.negative_damping
         change = self._track(calibration.static_friction)

@@ -39,6 +39,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 from scipy.optimize import brentq, least_squares
 
+from frictiondamper_ros.errors import computation
 from frictiondamper_ros.physics.coupled.balance import (
     closed_form_verdict,
     energy_surplus,
@@ -578,6 +579,7 @@ def _held_ratio(known: KnownParameters, mu_s: Estimate) -> Estimate:
                     f"held at the configured ratio μd/μs = {gamma:.3g}: the plateaus do not separate μd from μs")
 
 
+@computation
 def identify(series: WindowSeries, known: KnownParameters, previous: Estimate | None = None) -> Calibration:
     """Events, ζ_n per event, the ring's μs across events, μd held at the configured ratio (module docstring).
 
@@ -659,6 +661,7 @@ def _catching_force(system: CoupledSystem, amplitude: float) -> float | None:
     return high
 
 
+@computation
 def calibrated_predictions(calibration: Calibration, known: KnownParameters, normal_force: float,
             largest_squeal: float) -> Predictions:
     """The residual amplitude at ``normal_force`` [N] and the force catching ``largest_squeal`` [m], from the

@@ -26,6 +26,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from frictiondamper_ros.errors import ComputationError
 from frictiondamper_ros.physics.parameters import OperatingPoint
 from frictiondamper_ros.physics.steady_state import Evaluation, orbit_segments, solve_steady_state
 
@@ -36,7 +37,7 @@ FREQUENCY_TOLERANCE = 1e-11
 _MAX_ITERATIONS = 200
 
 
-class ClosedFormOutOfRangeError(ValueError):
+class ClosedFormOutOfRangeError(ComputationError, ValueError):
     """The ring's orbit has no closed form here (r ≥ 1 at the loaded frequency, or no converged frequency)."""
 
 
