@@ -293,7 +293,8 @@ def _percentiles(costs: list[float]) -> tuple[float, float, float]:
 def bench_worst(points: int) -> None:
     """Per-window model cost over the configurable range: a seeded random cold grid (log-uniform where the range
     spans decades), and a slow sweep 400 -> 1200 Hz (0.5 Hz per 40 ms hop) with the monitor's default damper, each
-    on the former model path (:func:`former_model_path`) and now, in this one run."""
+    on the former model path (:func:`former_model_path`) and now, in this one run; the cold grid also with the
+    damper's precomputed optima (:func:`_seeded_cold_grid`), and what precomputing them costs per damper."""
     print("per-window model work (predict_with_uncertainty incl. the optimum), thread CPU time")
     print("targets: p99 <= 2 ms, max <= 10 ms")
     for name, windows in (("cold grid", lambda: _cold_grid(points)), ("slow sweep 400-1200 Hz", _slow_sweep)):
@@ -302,11 +303,21 @@ def bench_worst(points: int) -> None:
         after, where = windows()
         _report(f"{name}, former path", before, where)
         _report(f"{name}, now", after, where)
-        ratios = [b / a for b, a in zip(_percentiles(before), _percentiles(after), strict=True)]
-        print(f"  former / now: p50 {ratios[0]:.1f}x, p99 {ratios[1]:.1f}x, max {ratios[2]:.1f}x")
+        _ratios(before, after)
+        if name == "cold grid":
+            seeded, where = _seeded_cold_grid(points)
+            _report("cold grid, now with the damper's precomputed optima (damper_optimum_seeds)", seeded, where)
+            _ratios(before, seeded)
+            _report_seed_cost(where[:30])
 
 
-def _cold_grid(points: int) -> tuple[list[float], list[tuple]]:
+def _ratios(before: list[float], after: list[float]) -> None:
+    ratios = [b / a for b, a in zip(_percentiles(before), _percentiles(after), strict=True)]
+    print(f"  former / now: p50 {ratios[0]:.1f}x, p99 {ratios[1]:.1f}x, max {ratios[2]:.1f}x")
+
+
+def _draws(points: int) -> list[tuple]:
+    """The cold grid's seeded random (damper, frequency [Hz], X0 [m], N [N]) over :data:`CONFIGURABLE_RANGE`."""
     import random
 
     rng = random.Random(24)
@@ -315,14 +326,64 @@ def _cold_grid(points: int) -> tuple[list[float], list[tuple]]:
         low, high, log = CONFIGURABLE_RANGE[name]
         return math.exp(rng.uniform(math.log(low), math.log(high))) if log else rng.uniform(low, high)
 
-    costs, where = [], []
+    where = []
     for _ in range(points):
         mu_s = draw("static_friction_coefficient")
         damper = Damper(draw("mass"), draw("natural_frequency"), draw("damping_ratio"), mu_s, mu_s * draw("gamma"))
-        args = (damper, draw("frequency"), draw("displacement_amplitude"), draw("normal_force"))
-        costs.append(_window_cost(*args)[0])
-        where.append(args)
+        where.append((damper, draw("frequency"), draw("displacement_amplitude"), draw("normal_force")))
+    return where
+
+
+def _cold_grid(points: int) -> tuple[list[float], list[tuple]]:
+    where = _draws(points)
+    return [_window_cost(*args)[0] for args in where], where
+
+
+#: The configurable band of squeal frequencies [Hz] (the monitor's band.min_frequency, band.max_frequency).
+BAND = (CONFIGURABLE_RANGE["frequency"][0], CONFIGURABLE_RANGE["frequency"][1])
+
+
+def _seeded_cold_grid(points: int) -> tuple[list[float], list[tuple]]:
+    """The cold grid with each damper's precomputed optima passed as ``seeds`` (built untimed: configuration, not
+    window, work; every lru_cache emptied before each window as in :func:`_cold_grid`). Only the node the damper's
+    full table (:func:`~frictiondamper_ros.physics.dimensional.damper_optimum_seeds` over :data:`BAND`) offers at
+    the window's r is built, on that table's own grid, so the window sees the same seed as with the whole table in
+    a fraction of the benchmark's time; the table's cost per damper is measured by :func:`_report_seed_cost`."""
+    from frictiondamper_ros.physics.optimum import seeds as optimum_seeds
+
+    where = _draws(points)
+    costs = []
+    for damper, frequency, amplitude, force in where:
+        low = max(1.0, damper.natural_frequency / BAND[1])
+        r = damper.natural_frequency / frequency
+        node = None
+        if low <= r <= optimum_seeds.FAST_MAX_RATIO * optimum_seeds.NODE_RATIO:
+            k = round(math.log(r / low) / math.log(optimum_seeds.NODE_RATIO))
+            r_node = min(low * optimum_seeds.NODE_RATIO**k, optimum_seeds.FAST_MAX_RATIO)
+            node = optimum_seeds.optimum_seeds(damper.gamma, damper.damping_ratio, r_node, r_node)
+        clear_model_caches()
+        excitation = Excitation(frequency, amplitude)
+        start = time.thread_time()
+        predict_with_uncertainty(damper, excitation, force, 0.05, 2e-3 * amplitude, seeds=node)
+        costs.append(time.thread_time() - start)
     return costs, where
+
+
+def _report_seed_cost(where: list[tuple]) -> None:
+    """Thread CPU time of :func:`~frictiondamper_ros.physics.dimensional.damper_optimum_seeds` over :data:`BAND`
+    (configuration time, once per configured damper) for the first dampers of the grid."""
+    from frictiondamper_ros.physics.dimensional import damper_optimum_seeds
+
+    costs, nodes = [], []
+    for damper, *_ in where:
+        clear_model_caches()
+        start = time.thread_time()
+        table = damper_optimum_seeds(damper, BAND)
+        costs.append(time.thread_time() - start)
+        nodes.append(len(table.nodes))
+    p50, _, worst = _percentiles(costs)
+    print(f"  configuration: damper_optimum_seeds over {BAND[0]:g}-{BAND[1]:g} Hz for {len(where)} of the grid's "
+          f"dampers: p50 {p50:.2f} s, max {worst:.2f} s ({max(nodes)} nodes at most)")
 
 
 def _slow_sweep() -> tuple[list[float], list[tuple]]:

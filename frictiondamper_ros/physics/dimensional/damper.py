@@ -21,6 +21,7 @@ from frictiondamper_ros.physics import closed_forms as smd
 from frictiondamper_ros.physics.optimum.beyond_paper_range import tracked_optimum
 from frictiondamper_ros.physics.optimum.maximum_dissipation import optimal_friction
 from frictiondamper_ros.physics.optimum.paper_range import FrictionOptimum, f_s2_optimum
+from frictiondamper_ros.physics.optimum.seeds import OptimumSeeds, optimum_seeds
 from frictiondamper_ros.physics.parameters import OperatingPoint, require_in_range
 from frictiondamper_ros.physics.steady_state.evaluation import Evaluation
 from frictiondamper_ros.physics.steady_state.solver import continued_energy, solve_steady_state
@@ -31,6 +32,7 @@ __all__ = [
     "DamperPrediction",
     "Excitation",
     "PredictionUncertainty",
+    "damper_optimum_seeds",
     "optimal",
     "predict",
     "predict_with_uncertainty",
@@ -284,22 +286,35 @@ def _optimum(gamma: float, r: float, zeta: float) -> FrictionOptimum:
 
 
 def _damper_optimum(gamma: float, r: float, zeta: float, previous: FrictionOptimum | None, *,
-                    secant: bool = False) -> FrictionOptimum:
+                    secant: bool = False, seeds: OptimumSeeds | None = None) -> FrictionOptimum:
     """The optimum at (γ, r, ζ), continued from ``previous`` (the same γ, ζ at a nearby r ≥ 1) where
     :func:`~frictiondamper_ros.physics.optimum.beyond_paper_range.tracked_optimum` accepts it (about a millisecond
-    instead of a search of several; for a frequency ``secant`` step without the confirmation from rest), else
+    instead of a search of several; for a frequency ``secant`` step without the confirmation from rest), else from
+    the nearest node of ``seeds`` (the damper's precomputed optima, same γ, ζ) in the same way, else
     :func:`~frictiondamper_ros.physics.optimum.optimal_friction` (cached)."""
-    if previous is not None and previous.gamma == gamma and previous.zeta == zeta:
-        if previous.r == r:
-            return previous
-        tracked = tracked_optimum(previous, r, confirm=not secant)
-        if tracked is not None:
-            return tracked
+    for start in (previous, None if seeds is None or (seeds.gamma, seeds.zeta) != (gamma, zeta) else seeds.nearest(r)):
+        if start is not None and start.gamma == gamma and start.zeta == zeta:
+            if start.r == r:
+                return start
+            tracked = tracked_optimum(start, r, confirm=not secant)
+            if tracked is not None:
+                return tracked
     return _optimum(gamma, r, zeta)
 
 
+def damper_optimum_seeds(damper: Damper, band: tuple[float, float]) -> OptimumSeeds:
+    """The damper's exact r ≥ 1 optima over the frequency ratios a squeal in ``band`` ([Hz], (low, high)) can have
+    (:func:`~frictiondamper_ros.physics.optimum.seeds.optimum_seeds`): built once per configured damper, then passed
+    to :func:`predict` / :func:`predict_with_uncertainty` as ``seeds`` so that a cold window continues its optimum
+    from a node instead of searching afresh (the same results: the nodes are only starting points)."""
+    low, high = (require_si(name, value, 0.0, math.inf, "Hz") for name, value in zip(
+        ("band low frequency", "band high frequency"), band, strict=True))
+    return optimum_seeds(damper.gamma, damper.damping_ratio, damper.natural_frequency / high,
+                         damper.natural_frequency / low)
+
+
 def predict(damper: Damper, excitation: Excitation, normal_force: float, *,
-            previous: DamperPrediction | None = None) -> DamperPrediction:
+            previous: DamperPrediction | None = None, seeds: OptimumSeeds | None = None) -> DamperPrediction:
     """Regime, energy per cycle, power and optimum of the damper at one normal force.
 
     Parameters
@@ -313,6 +328,9 @@ def predict(damper: Damper, excitation: Excitation, normal_force: float, *,
         natural_frequency ≥ frequency its optimum is continued to this frequency instead of searched afresh
         (:func:`~frictiondamper_ros.physics.optimum.beyond_paper_range.tracked_optimum`, which falls back to the
         search where it cannot continue).
+    seeds : OptimumSeeds, optional
+        The damper's precomputed optima (:func:`damper_optimum_seeds`): without ``previous`` (a cold window), the
+        optimum is continued from the nearest one instead of searched afresh where that is accepted.
 
     Returns
     -------
@@ -331,7 +349,8 @@ def predict(damper: Damper, excitation: Excitation, normal_force: float, *,
     scale_n, scale_e, r, frequency = _scales(damper, excitation)
     point = OperatingPoint(force / scale_n, damper.gamma, r, damper.damping_ratio)
     result = solve_steady_state(point, stick_slip_threshold=False)
-    opt = _damper_optimum(point.gamma, point.r, point.zeta, None if previous is None else previous.optimum)
+    opt = _damper_optimum(point.gamma, point.r, point.zeta, None if previous is None else previous.optimum,
+                          seeds=seeds)
     sliding = result.sliding
     return DamperPrediction(
         regime=result.regime,
@@ -494,6 +513,7 @@ def predict_with_uncertainty(
     displacement_amplitude_std: float,
     *,
     previous: DamperPrediction | None = None,
+    seeds: OptimumSeeds | None = None,
 ) -> tuple[DamperPrediction, PredictionUncertainty]:
     """:func:`predict` and the first-order propagation of the excitation's 1-σ uncertainties to its outputs.
 
@@ -520,6 +540,8 @@ def predict_with_uncertainty(
     previous : DamperPrediction, optional
         As for :func:`predict` (the previous window's prediction: a warm start along a sweep). The frequency secant
         continues the optimum from this window's in any case.
+    seeds : OptimumSeeds, optional
+        As for :func:`predict`.
 
     Returns
     -------
@@ -529,7 +551,7 @@ def predict_with_uncertainty(
     sigma_f = require_si("frequency_std", frequency_std, 0.0, math.inf, "Hz", low_inclusive=True)
     sigma_x = require_si("displacement_amplitude_std", displacement_amplitude_std, 0.0, math.inf, "m",
                          low_inclusive=True)
-    prediction = predict(damper, excitation, normal_force, previous=previous)
+    prediction = predict(damper, excitation, normal_force, previous=previous, seeds=seeds)
     if sigma_f == 0.0 and sigma_x == 0.0:
         return prediction, PredictionUncertainty(0.0, 0.0, 0.0, 0.0)
     gradient = _energy_gradient(prediction.evaluation)
