@@ -152,3 +152,47 @@ def test_f_s2_slope_gives_up_at_the_end_of_the_paper_range():
     r = 1.0 - 1e-7
     assert dimensional._f_s2_optimum_slope(0.6, r, 0.05) is None
     assert dimensional._f_s2_optimum_slope(0.6, 0.5, 0.05) is not None
+
+
+# -- a cold window seeded with the damper's precomputed optima (damper_optimum_seeds) ----------------------------
+
+
+def test_optimum_seeds_cover_the_band_within_a_tracking_step():
+    from frictiondamper_ros.physics.optimum.seeds import optimum_seeds
+
+    seeds = optimum_seeds(0.7, 0.01, 0.08, 2.0)  # an 800 Hz ring under a 400-10000 Hz band: r ≥ 1 up to 2
+    assert seeds.nodes[0].r == 1.0 and seeds.nodes[-1].r >= 2.0
+    for k in range(201):
+        r = 1.0 + k / 200.0
+        node = seeds.nearest(r)
+        assert node is not None and abs(r - node.r) <= 0.5 * TRACKING_MAX_STEP * node.r * (1.0 + 1e-12)
+    assert seeds.nearest(0.9) is None and seeds.nearest(2.2) is None
+    assert not optimum_seeds(0.7, 0.01, 0.05, 0.9).nodes  # r < 1 only: closed forms, nothing to precompute
+
+
+@pytest.mark.parametrize("damper", [Damper(2.0, 800.0, 0.01, 0.5, 0.35), Damper(1.0, 1500.0, 0.05, 0.4, 0.4)])
+def test_a_seeded_cold_window_gives_the_searched_optimum_without_a_search(damper, monkeypatch):
+    band = (400.0, 10000.0)
+    seeds = dimensional.damper_optimum_seeds(damper, band)
+    force, amplitude = 800.0, 3e-7
+    frequencies = [damper.natural_frequency / r for r in (1.003, 1.21, 1.377, 1.61, 1.87, 1.995)]
+    cold = [predict_with_uncertainty(damper, Excitation(f, amplitude), force, 0.05, 6e-10) for f in frequencies]
+    searched = []
+
+    def search(gamma, r, zeta):  # the seeded path searches only where tracking declines
+        searched.append(r)
+        return maximum_dissipation.search_optimal_friction(gamma, r, zeta)
+
+    monkeypatch.setattr(dimensional, "_optimum", search)
+    for f, (reference, sigma) in zip(frequencies, cold, strict=True):
+        searched.clear()
+        seeded, seeded_sigma = predict_with_uncertainty(damper, Excitation(f, amplitude), force, 0.05, 6e-10,
+                                                        seeds=seeds)
+        _agrees(seeded.optimum, reference.optimum)
+        assert seeded.energy_per_cycle == reference.energy_per_cycle  # the operating point is not touched
+        # the optimum's σ are forward differences from the optimum: same to the optimum's own tolerance over the
+        # step (σ_f / f ~ 1e-4 moves f_opt by ~1e-4 f_opt, known to 1e-5 relative of itself)
+        assert math.isclose(seeded_sigma.max_power, sigma.max_power, rel_tol=1e-3, abs_tol=1e-9 * seeded.max_power)
+        # continuous-sliding optima (Eq. 35) are searched (their rival, a stick-slip maximum, is not tracked); every
+        # stick-slip one is continued from its node
+        assert bool(searched) == (reference.optimum.method == "closed form (Eq. 35)")

@@ -24,6 +24,7 @@ from frictiondamper_ros.physics.dimensional import (
     DamperPrediction,
     Excitation,
     PredictionUncertainty,
+    damper_optimum_seeds,
     predict_with_uncertainty,
 )
 from frictiondamper_ros.signals import Tone, ToneAnalysis
@@ -197,6 +198,7 @@ class MonitorPipeline:
     def __init__(self, config: MonitorConfig | None = None) -> None:
         self.counters = Counters()
         self._config = config or MonitorConfig()
+        self._optimum_seeds = damper_optimum_seeds(self._config.damper, self._config.band)  # a cold window's seeds
         self._last_squeal: MonitorResult | None = None
         self._publishers: dict[Hashable, PublisherState] = {}  # by publisher (GID), least recently heard first
         self._current_publisher: Hashable | None = None
@@ -238,6 +240,7 @@ class MonitorPipeline:
         stream_changed = old.stream_settings() != config.stream_settings()
         # Everything new is built before anything is replaced: a configuration the parts refuse changes nothing.
         parts = config.stream_parts()
+        self._optimum_seeds = damper_optimum_seeds(config.damper, config.band)  # cached: only a new damper costs
         self._config = config
         if stream_changed:
             self._install(parts)
@@ -504,7 +507,7 @@ class MonitorPipeline:
             prediction, uncertainty = predict_with_uncertainty(
                 c.damper, Excitation(tone.frequency, tone.displacement_amplitude), c.normal_force,
                 tone.frequency_std, tone.displacement_amplitude_std,
-                previous=None if last is None else last.prediction)
+                previous=None if last is None else last.prediction, seeds=self._optimum_seeds)
         except (ValueError, ArithmeticError) as error:
             return MonitorResult(kind, stamp_ns, Level.ERROR, f"squeal, but no valid model state: {error}",
                                  squeal=True, analysis=analysis, tone=tone, counters=self.counters.snapshot())

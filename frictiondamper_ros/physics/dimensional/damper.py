@@ -302,10 +302,12 @@ def _damper_optimum(gamma: float, r: float, zeta: float, previous: FrictionOptim
     return _optimum(gamma, r, zeta)
 
 
+@functools.lru_cache(maxsize=8)
 def damper_optimum_seeds(damper: Damper, band: tuple[float, float]) -> OptimumSeeds:
     """The damper's exact r ≥ 1 optima over the frequency ratios a squeal in ``band`` ([Hz], (low, high)) can have
-    (:func:`~frictiondamper_ros.physics.optimum.seeds.optimum_seeds`): built once per configured damper, then passed
-    to :func:`predict` / :func:`predict_with_uncertainty` as ``seeds`` so that a cold window continues its optimum
+    (:func:`~frictiondamper_ros.physics.optimum.seeds.optimum_seeds`): built once per configured damper (cached per
+    damper and band; 0.1 s for the monitor's default damper, up to ~2 s for a 2000 Hz ring), then passed to
+    :func:`predict` / :func:`predict_with_uncertainty` as ``seeds`` so that a cold window continues its optimum
     from a node instead of searching afresh (the same results: the nodes are only starting points)."""
     low, high = (require_si(name, value, 0.0, math.inf, "Hz") for name, value in zip(
         ("band low frequency", "band high frequency"), band, strict=True))

@@ -23,6 +23,7 @@ from frictiondamper_ros.physics import closed_forms as smd
 from frictiondamper_ros.physics.optimum.beyond_paper_range import FAST_MAX_RATIO, TRACKING_MAX_STEP
 from frictiondamper_ros.physics.optimum.maximum_dissipation import search_optimal_friction
 from frictiondamper_ros.physics.optimum.paper_range import FrictionOptimum
+from frictiondamper_ros.physics.simulation.periodic_orbits import PeriodicOrbitNotFoundError
 
 __all__ = ["NODE_RATIO", "OptimumSeeds", "optimum_seeds"]
 
@@ -61,5 +62,10 @@ def optimum_seeds(gamma: float, zeta: float, r_low: float, r_high: float) -> Opt
     if not (math.isfinite(low) and math.isfinite(high)) or low > high:
         return OptimumSeeds(gamma, zeta)
     count = math.ceil(math.log(high / low) / math.log(NODE_RATIO) - 1e-12) + 1
-    ratios = [min(low * NODE_RATIO**k, FAST_MAX_RATIO) for k in range(count)]
-    return OptimumSeeds(gamma, zeta, tuple(search_optimal_friction(gamma, r, zeta) for r in dict.fromkeys(ratios)))
+    nodes = []
+    for r in dict.fromkeys(min(low * NODE_RATIO**k, FAST_MAX_RATIO) for k in range(count)):
+        try:
+            nodes.append(search_optimal_friction(gamma, r, zeta))
+        except (ValueError, ArithmeticError, PeriodicOrbitNotFoundError):  # no node there: a window searches, as before
+            continue
+    return OptimumSeeds(gamma, zeta, tuple(nodes))
