@@ -196,3 +196,26 @@ def test_a_seeded_cold_window_gives_the_searched_optimum_without_a_search(damper
         # continuous-sliding optima (Eq. 35) are searched (their rival, a stick-slip maximum, is not tracked); every
         # stick-slip one is continued from its node
         assert bool(searched) == (reference.optimum.method == "closed form (Eq. 35)")
+
+
+#: (f_s, γ, r, ζ) where the static-arrest steady state from rest is a one-period orbit found by shooting ("uncertain":
+#: the dynamic-arrest branch is shot too), the slowest windows of bench_model.py --worst's seeded cold grid.
+SHOOTING_POINTS = [(1.062, 0.949, 2.024, 0.0), (0.8928, 0.516, 2.471, 0.0714), (1.238, 0.742, 3.840, 0.0076)]
+
+
+@pytest.mark.parametrize(("f_s", "gamma", "r", "zeta"), SHOOTING_POINTS)
+def test_a_shooting_orbit_is_continued_from_its_section(f_s, gamma, r, zeta, monkeypatch):
+    from frictiondamper_ros.physics.steady_state import solver
+
+    base = solve_steady_state(OperatingPoint(f_s, gamma, r, zeta), stick_slip_threshold=False)
+    assert base.stick_slip.method == "shooting" and base.stick_slip.section is not None
+    moved = [OperatingPoint(f_s * (1.0 + d), gamma, r * (1.0 - 0.5 * d), zeta) for d in (1e-4, -2e-3)]
+    from_rest = [solve_steady_state(p, stick_slip_threshold=False).e_d for p in moved]
+
+    def no_solve(*args, **kwargs):
+        raise AssertionError("solved from rest instead of continued")
+
+    monkeypatch.setattr(solver, "solve_steady_state", no_solve)
+    for point, reference in zip(moved, from_rest, strict=True):
+        # Newton shooting converges to 1e-12 (relative state): e_d to ~1e-12 relative, 1e-10 asserted
+        assert math.isclose(continued_energy(base, point), reference, rel_tol=1e-10)

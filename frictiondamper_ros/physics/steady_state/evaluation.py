@@ -101,6 +101,9 @@ class Evaluation:
     sliding, stick_slip : Evaluation or None
         For ``regime == "uncertain"``: the dynamic-arrest (continuous sliding) and static-arrest (stick-slip)
         branches.
+    section : tuple of float or None
+        (τ, x, v) of a shooting result's orbit at its Poincaré section (the warm start of a shooting at a nearby
+        point, :func:`~frictiondamper_ros.physics.steady_state.continued_energy`); None for closed forms.
     """
 
     point: OperatingPoint
@@ -123,6 +126,7 @@ class Evaluation:
     arrest: str
     sliding: Evaluation | None = None
     stick_slip: Evaluation | None = None
+    section: tuple[float, float, float] | None = None
 
 
 def orbit_segments(evaluation: Evaluation) -> tuple[Segment, ...]:
@@ -248,7 +252,7 @@ def orbit_evaluation(orbit: PeriodicOrbit, th: RegimeThresholds, arrest: str) ->
         **_threshold_fields(th), floquet_multipliers=np.asarray(orbit.floquet_multipliers, dtype=complex),
         stable=bool(orbit.stable),
         lockups_per_period=int(orbit.lockups_per_period), orbit_periods=int(orbit.periods), method="shooting",
-        arrest=arrest,
+        arrest=arrest, section=(float(orbit.tau_section), float(orbit.x_section), float(orbit.v_section)),
     )
 
 

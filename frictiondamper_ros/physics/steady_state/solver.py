@@ -45,7 +45,7 @@ from __future__ import annotations
 
 from frictiondamper_ros.physics import closed_forms as smd
 from frictiondamper_ros.physics.parameters import OperatingPoint
-from frictiondamper_ros.physics.simulation.periodic_orbits import periodic_orbit
+from frictiondamper_ros.physics.simulation.periodic_orbits import PeriodicOrbitNotFoundError, periodic_orbit
 from frictiondamper_ros.physics.steady_state.evaluation import (
     ARREST_MARGIN,
     Evaluation,
@@ -144,9 +144,11 @@ def continued_energy(nearby: Evaluation, point: OperatingPoint) -> float:
 
     For r ≥ 1, where ``nearby``'s static-arrest result is the symmetric stick-slip orbit (Eqs. 27–30), that orbit
     is solved for at ``point`` by Newton's method seeded with it (tens of microseconds) and kept when valid and
-    stable: the orbit the motion from rest reaches moves continuously with the parameters, so a small step stays
-    on it, while ``solve_steady_state`` would run the transient from rest again and, for γ < 1, shoot the dynamic-arrest
-    branch, which the top-level e_d does not use (milliseconds). Elsewhere :func:`solve_steady_state` (its e_d).
+    stable; where it is a one-period orbit found by shooting, the shooting at ``point`` starts Newton on its
+    section state (:func:`_continued_orbit`). The orbit the motion from rest reaches moves continuously with the
+    parameters, so a small step stays on it, while ``solve_steady_state`` would run the transient from rest again
+    and, for γ < 1, shoot the dynamic-arrest branch, which the top-level e_d does not use (milliseconds).
+    Elsewhere :func:`solve_steady_state` (its e_d).
     """
     branch = nearby.stick_slip if nearby.regime == "uncertain" else nearby
     if (branch is not None and branch.regime == "stick-slip" and branch.method == "closed form"
@@ -158,4 +160,24 @@ def continued_energy(nearby: Evaluation, point: OperatingPoint) -> float:
                 return sol.e_d
         except (smd.ClosedFormError, ValueError):  # no valid orbit there, or one grazing a switching boundary
             pass
+    continued = None if branch is None else _continued_orbit(branch, point)
+    if continued is not None:
+        return continued
     return solve_steady_state(point, stick_slip_threshold=False).e_d
+
+
+def _continued_orbit(branch: Evaluation, point: OperatingPoint) -> float | None:
+    """e_d at ``point`` of the static-arrest orbit found by shooting at a nearby point (``branch``, one base period,
+    r ≥ 1), by Newton shooting started on its section state; kept only when it converges there to a stable orbit
+    of the same regime, period and number of lock-ups (else None: the caller solves from rest)."""
+    if (branch.method != "shooting" or branch.section is None or branch.arrest == "dynamic"
+            or branch.orbit_periods != 1 or branch.regime != "stick-slip" or point.r < PAPER_MAX_RATIO
+            or point.f_s >= smd.full_stick_threshold(point.r, point.zeta)):
+        return None
+    tau, x, v = branch.section
+    try:
+        orbit = periodic_orbit(point, arrest="static", x0=x, v0=v, tau0=tau, max_period=1, max_transient_periods=1)
+    except (PeriodicOrbitNotFoundError, ValueError):
+        return None
+    same = (orbit.regime, orbit.periods, orbit.lockups_per_period) == (branch.regime, 1, branch.lockups_per_period)
+    return float(orbit.e_d) if same and orbit.stable else None
