@@ -219,3 +219,13 @@ def test_a_shooting_orbit_is_continued_from_its_section(f_s, gamma, r, zeta, mon
     for point, reference in zip(moved, from_rest, strict=True):
         # Newton shooting converges to 1e-12 (relative state): e_d to ~1e-12 relative, 1e-10 asserted
         assert math.isclose(continued_energy(base, point), reference, rel_tol=1e-10)
+
+
+def test_the_local_maximum_by_the_energy_gradient_is_brents(monkeypatch):
+    from frictiondamper_ros.physics.optimum import beyond_paper_range
+
+    previous = maximum_dissipation.search_optimal_friction(1.0, 2.0, 0.05)  # an interior stick-slip optimum
+    by_gradient = tracked_optimum(previous, 2.0 * (1.0 + 5e-3))
+    monkeypatch.setattr(beyond_paper_range, "_stationary_point", lambda *args: None)  # the former local Brent
+    by_brent = tracked_optimum(previous, 2.0 * (1.0 + 5e-3))
+    _agrees(by_gradient, by_brent)

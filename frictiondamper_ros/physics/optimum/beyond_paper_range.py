@@ -453,6 +453,43 @@ def _optimum_seed(previous: FrictionOptimum) -> tuple[float, float, float] | Non
     return None if orbit is None else (orbit.tau1, orbit.tau2, orbit.x1)
 
 
+#: Secant iterations of :func:`_stationary_point` before it gives up (the caller's Brent takes over).
+_SECANT_ITERATIONS = 8
+
+
+def _stationary_point(curve: _ContinuedStaticEnergy, start: float, lo: float, hi: float,
+                      xatol: float) -> tuple[float, float] | None:
+    """(e_d, f_s) of the maximum of ``curve`` near ``start`` as the root of ∂e_d/∂f_s of the continued stick-slip
+    orbit (implicit function theorem, :func:`~frictiondamper_ros.physics.closed_forms.stick_slip_energy_gradient`)
+    by the secant method: about four solves instead of Brent's nine to fifteen. The root is located to 1e-3 of
+    ``xatol`` (e_d is quadratic there: an f_s error δ leaves ~δ² in e_d, far below Brent's own 1e-6 of full stick).
+    None, for the caller's Brent on the same bracket, unless every point is the stick-slip closed form, the
+    iterations stay in (lo, hi) and the gradient falls through the root (a maximum)."""
+
+    values: dict[float, float] = {}
+
+    def gradient(f: float) -> float | None:
+        values[f] = curve(f)
+        if not math.isfinite(values[f]) or curve.methods[f] != "stick-slip" or curve.seed is None:
+            return None
+        return smd.stick_slip_energy_gradient(f, curve.gamma, curve.r, curve.zeta, *curve.seed)[0]
+
+    f0, f1 = start, min(start + 10.0 * xatol, hi)
+    g0 = gradient(f0)
+    g1 = None if g0 is None else gradient(f1)
+    for _ in range(_SECANT_ITERATIONS):
+        if g0 is None or g1 is None or g1 == g0 or (g1 - g0) / (f1 - f0) >= 0.0:
+            return None
+        f2 = f1 - g1 * (f1 - f0) / (g1 - g0)
+        if not lo < f2 < hi:
+            return None
+        f0, g0, f1 = f1, g1, f2
+        g1 = gradient(f1)
+        if abs(f1 - f0) <= 1e-3 * xatol and g1 is not None:
+            return values[f1], f1
+    return None
+
+
 def _tracked_stick_slip(previous: FrictionOptimum, r: float, full: float, curve: _ContinuedStaticEnergy,
                         confirm: bool) -> BranchOptimum | None:
     """The static-arrest stick-slip maximum near the previous one: at the edge under full stick when it was there
@@ -471,9 +508,12 @@ def _tracked_stick_slip(previous: FrictionOptimum, r: float, full: float, curve:
         half = full * min(_TRACKING_BRACKET, max(1e-4, 20.0 * abs(r - previous.r) / previous.r))
         lo, hi = max(center - half, 1e-3 * full), min(center + half, top)
         xatol = 1e-6 * full
-        result = minimize_scalar(lambda f: -curve(float(f)), bounds=(lo, hi), method="bounded",
-                                 options={"xatol": xatol})
-        f_best, e_best = float(result.x), float(-result.fun)
+        found = _stationary_point(curve, center, lo, hi, xatol)
+        if found is None:
+            result = minimize_scalar(lambda f: -curve(float(f)), bounds=(lo, hi), method="bounded",
+                                     options={"xatol": xatol})
+            found = float(-result.fun), float(result.x)
+        e_best, f_best = found
         if min(f_best - lo, hi - f_best) < 3.0 * xatol or not math.isfinite(e_best):
             return None
     method = curve.methods.get(f_best)
