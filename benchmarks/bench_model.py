@@ -293,22 +293,26 @@ def _percentiles(costs: list[float]) -> tuple[float, float, float]:
 def bench_worst(points: int) -> None:
     """Per-window model cost over the configurable range: a seeded random cold grid (log-uniform where the range
     spans decades), and a slow sweep 400 -> 1200 Hz (0.5 Hz per 40 ms hop) with the monitor's default damper, each
-    on the former model path (:func:`former_model_path`) and now, in this one run; the cold grid also with the
-    damper's precomputed optima (:func:`_seeded_cold_grid`), and what precomputing them costs per damper."""
+    on the former model path (:func:`former_model_path`) and now, in this one run; the cold grid now both without
+    and with the damper's precomputed optima, window by window in turn (:func:`_seeded_cold_grid`), and what
+    precomputing them costs per damper."""
     print("per-window model work (predict_with_uncertainty incl. the optimum), thread CPU time")
     print("targets: p99 <= 2 ms, max <= 10 ms")
-    for name, windows in (("cold grid", lambda: _cold_grid(points)), ("slow sweep 400-1200 Hz", _slow_sweep)):
-        with former_model_path():
-            before, _ = windows()
-        after, where = windows()
-        _report(f"{name}, former path", before, where)
-        _report(f"{name}, now", after, where)
-        _ratios(before, after)
-        if name == "cold grid":
-            seeded, where = _seeded_cold_grid(points)
-            _report("cold grid, now with the damper's precomputed optima (damper_optimum_seeds)", seeded, where)
-            _ratios(before, seeded)
-            _report_seed_cost(where[:30])
+    with former_model_path():
+        before, where = _cold_grid(points)
+    after, seeded = _seeded_cold_grid(where)
+    _report("cold grid, former path", before, where)
+    _report("cold grid, now, no precomputed optima", after, where)
+    _ratios(before, after)
+    _report("cold grid, now with the damper's precomputed optima (damper_optimum_seeds)", seeded, where)
+    _ratios(before, seeded)
+    _report_seed_cost(where[:30])
+    with former_model_path():
+        before, _ = _slow_sweep()
+    after, where = _slow_sweep()
+    _report("slow sweep 400-1200 Hz, former path", before, where)
+    _report("slow sweep 400-1200 Hz, now", after, where)
+    _ratios(before, after)
 
 
 def _ratios(before: list[float], after: list[float]) -> None:
@@ -343,16 +347,16 @@ def _cold_grid(points: int) -> tuple[list[float], list[tuple]]:
 BAND = (CONFIGURABLE_RANGE["frequency"][0], CONFIGURABLE_RANGE["frequency"][1])
 
 
-def _seeded_cold_grid(points: int) -> tuple[list[float], list[tuple]]:
-    """The cold grid with each damper's precomputed optima passed as ``seeds`` (built untimed: configuration, not
-    window, work; every lru_cache emptied before each window as in :func:`_cold_grid`). Only the node the damper's
+def _seeded_cold_grid(where: list[tuple]) -> tuple[list[float], list[float]]:
+    """The cold grid's windows (``where``) now, without and with the damper's precomputed optima passed as
+    ``seeds``, in turn (so both see the same machine load); the seeds are built untimed (configuration, not window,
+    work), and every lru_cache is emptied before each window as in :func:`_cold_grid`. Only the node the damper's
     full table (:func:`~frictiondamper_ros.physics.dimensional.damper_optimum_seeds` over :data:`BAND`) offers at
     the window's r is built, on that table's own grid, so the window sees the same seed as with the whole table in
     a fraction of the benchmark's time; the table's cost per damper is measured by :func:`_report_seed_cost`."""
     from frictiondamper_ros.physics.optimum import seeds as optimum_seeds
 
-    where = _draws(points)
-    costs = []
+    plain, seeded = [], []
     for damper, frequency, amplitude, force in where:
         low = max(1.0, damper.natural_frequency / BAND[1])
         r = damper.natural_frequency / frequency
@@ -361,12 +365,13 @@ def _seeded_cold_grid(points: int) -> tuple[list[float], list[tuple]]:
             k = round(math.log(r / low) / math.log(optimum_seeds.NODE_RATIO))
             r_node = min(low * optimum_seeds.NODE_RATIO**k, optimum_seeds.FAST_MAX_RATIO)
             node = optimum_seeds.optimum_seeds(damper.gamma, damper.damping_ratio, r_node, r_node)
-        clear_model_caches()
         excitation = Excitation(frequency, amplitude)
-        start = time.thread_time()
-        predict_with_uncertainty(damper, excitation, force, 0.05, 2e-3 * amplitude, seeds=node)
-        costs.append(time.thread_time() - start)
-    return costs, where
+        for seeds, costs in ((None, plain), (node, seeded)):
+            clear_model_caches()
+            start = time.thread_time()
+            predict_with_uncertainty(damper, excitation, force, 0.05, 2e-3 * amplitude, seeds=seeds)
+            costs.append(time.thread_time() - start)
+    return plain, seeded
 
 
 def _report_seed_cost(where: list[tuple]) -> None:
