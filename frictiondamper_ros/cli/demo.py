@@ -13,6 +13,8 @@ import os
 import sys
 from pathlib import Path
 
+from frictiondamper_ros.errors import InputError, MissingPathError, RecordingError
+
 PACKAGE = "frictiondamper_ros"
 
 
@@ -47,6 +49,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--config", default=str(_share_path("config/squeal_monitor.yaml")),
                         help="node parameter file (default: the bundled one)")
     parser.add_argument("-o", "--output", help="keep the recorded outputs in this bag directory")
+    parser.add_argument("--overwrite", action="store_true", help="replace what is in the -o directory")
     parser.add_argument("--rate", type=float, default=1.0, help="replay speed factor (default 1)")
     parser.add_argument("--closed-loop", action="store_true",
                         help="instead of replaying a bag: run wheel_rig and squeal_monitor, enable the monitor's "
@@ -59,15 +62,17 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
 
 def _output_directory(args: argparse.Namespace, scratch: str, name: str) -> Path:
     """``-o`` or ``scratch/name``, created now: one that cannot be (a regular file, a path under one) is an OSError
-    before any node starts, not a recorder error once they run."""
+    before any node starts, not a recorder error once they run; one that holds anything is kept unless
+    ``--overwrite``."""
     output = Path(args.output) if args.output else Path(scratch) / name
+    if args.output and not args.overwrite and output.is_dir() and any(output.iterdir()):
+        raise InputError(f"{output} exists (--overwrite replaces the bag there)")
     output.mkdir(parents=True, exist_ok=True)
     return output
 
 
-def _cannot_write(path: str | Path, error: Exception) -> int:
-    print(f"frictiondamper demo: cannot write {path}: {error}", file=sys.stderr)
-    return 2
+def _cannot_write(path: str | Path, error: OSError) -> InputError:
+    return InputError(f"cannot write {path}: {error.strerror or error}")
 
 
 def _truth_intervals(bag: str) -> list[tuple[int, int, float, float]]:
@@ -97,10 +102,8 @@ def run_closed_loop_demo(args: argparse.Namespace) -> int:
     """``demo --closed-loop``: both nodes over loopback DDS, the before/after summary and a chart."""
     import tempfile
 
-    from frictiondamper_ros.bag.writer import BagWriterError
     from frictiondamper_ros.physics.coupled import suppression_point
     from frictiondamper_ros.ros.environment import ensure_loopback_domain
-    from frictiondamper_ros.ros.live_replay import NodeStartError
     from frictiondamper_ros.scenario.closed_loop import (
         analyse_closed_loop,
         load_closed_loop_scenario,
@@ -112,30 +115,28 @@ def run_closed_loop_demo(args: argparse.Namespace) -> int:
 
     try:
         scenario = load_closed_loop_scenario(args.scenario)
+    except FileNotFoundError:
+        raise MissingPathError(f"{args.scenario}: no such scenario file") from None
     except (OSError, ValueError) as error:
-        print(f"frictiondamper demo: {error}", file=sys.stderr)
-        return 2
+        raise InputError(str(error)) from None
     with tempfile.TemporaryDirectory() as scratch:
         try:
             output = _output_directory(args, scratch, "closed_loop")
         except OSError as error:
-            return _cannot_write(args.output, error)
+            raise _cannot_write(args.output, error) from None
         print(f"closed loop: wheel_rig + squeal_monitor (ROS_DOMAIN_ID {os.environ['ROS_DOMAIN_ID']}), control "
               f"enabled after {scenario.establish:g} s of squeal ...", file=sys.stderr)
         try:
             run_loop(scenario, output)
-        except NodeStartError as error:
-            print(f"frictiondamper demo: {error}", file=sys.stderr)
-            return 1
-        except (BagWriterError, OSError) as error:  # what only writing finds, e.g. a directory not writable
-            return _cannot_write(output, error)
+        except OSError as error:  # what only writing finds, e.g. a directory not writable
+            raise _cannot_write(output, error) from None
         system = scenario.rig.system
         forecast = predict_suppression(scenario.rig, scenario.monitor, suppression_point(system).saturated_amplitude)
         summary = analyse_closed_loop(output, forecast.detection_amplitude)
         print(summary.format())
         print(f"energy-balance forecast: suppressed {forecast.suppression_time:.2f} s after enabling "
               f"(detection amplitude {forecast.detection_amplitude * 1e9:.1f} nm)")
-        status = 0
+        chart_error = None
         try:
             from frictiondamper_ros.charts.closed_loop import render_closed_loop
 
@@ -143,10 +144,12 @@ def run_closed_loop_demo(args: argparse.Namespace) -> int:
         except ImportError as error:
             print(f"no chart: {error}", file=sys.stderr)
         except OSError as error:  # the run, its summary and the recording stand
-            status = _cannot_write(args.chart, error)
+            chart_error = _cannot_write(args.chart, error)
         if args.output:
             print(f"recorded in {output}")
-    return status
+    if chart_error is not None:
+        raise chart_error
+    return 0
 
 
 def run(args: argparse.Namespace) -> int:
@@ -155,36 +158,26 @@ def run(args: argparse.Namespace) -> int:
     if args.closed_loop:
         return run_closed_loop_demo(args)
     if not args.rate > 0:
-        print(f"frictiondamper demo: --rate must be > 0, got {args.rate}", file=sys.stderr)
-        return 2
-    from frictiondamper_ros.bag.reader import BagError, BagReader
-    from frictiondamper_ros.bag.writer import BagWriterError
+        raise InputError(f"--rate must be > 0, got {args.rate}")
+    from frictiondamper_ros.bag.reader import BagReader
     from frictiondamper_ros.ros.environment import ensure_loopback_domain
-    from frictiondamper_ros.ros.live_replay import NodeStartError, replay_live
+    from frictiondamper_ros.ros.live_replay import replay_live
 
     ensure_loopback_domain()
-    try:
-        reader = BagReader(args.bag)
-    except BagError as error:
-        print(f"frictiondamper demo: {error}", file=sys.stderr)
-        return 1
+    reader = BagReader(args.bag)
     if not Path(args.config).is_file():
-        print(f"frictiondamper demo: no parameter file {args.config}", file=sys.stderr)
-        return 2
+        raise MissingPathError(f"{args.config}: no such parameter file")
     with tempfile.TemporaryDirectory() as scratch:
         try:
             output = _output_directory(args, scratch, "outputs")
         except OSError as error:
-            return _cannot_write(args.output, error)
+            raise _cannot_write(args.output, error) from None
         print(f"replaying {args.bag} into squeal_monitor (ROS_DOMAIN_ID {os.environ['ROS_DOMAIN_ID']}) ...",
               file=sys.stderr)
         try:
             live = replay_live(args.bag, output, args.config, rate=args.rate)
-        except NodeStartError as error:
-            print(f"frictiondamper demo: {error}", file=sys.stderr)
-            return 1
-        except (BagWriterError, OSError) as error:  # what only writing finds, e.g. a directory not writable
-            return _cannot_write(output, error)
+        except OSError as error:  # what only writing finds, e.g. a directory not writable
+            raise _cannot_write(output, error) from None
         # Wall-clock time at which the recording's first instant would have been played.
         args.origin_ns = live.first_log_time_ns + live.offset_ns - round(
             (live.first_log_time_ns - reader.start_time_ns) / args.rate)
@@ -196,8 +189,8 @@ def _report(args: argparse.Namespace, reader, output: Path) -> None:
     from frictiondamper_ros.analysis import read_diagnostics, summarise
 
     summary = summarise(read_diagnostics(output))
-    scale = "" if args.rate == 1 else f"; replayed at rate {args.rate}, so these are wall-clock seconds"
-    print(f"squeal_monitor found (times from the start of the recording{scale}):")
+    scale = "" if args.rate == 1 else f" (replayed at rate {args.rate}: the times are wall-clock seconds)"
+    print(f"squeal_monitor found{scale}:")
     print(summary.format(origin_ns=args.origin_ns))
     truth = _truth_intervals(args.bag)
     if truth:
@@ -207,3 +200,5 @@ def _report(args: argparse.Namespace, reader, output: Path) -> None:
             print(f"squeal {(first - start) / 1e9:7.3f} s .. {(last - start) / 1e9:7.3f} s: {low:8.1f}-{high:.1f} Hz")
     if args.output:
         print(f"outputs recorded in {output}")
+    if summary.unanalysable:  # never "no squeal" from a run nothing of which was analysed
+        raise RecordingError(f"{args.bag}: {summary.verdict()}")

@@ -20,9 +20,10 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import sys
 from collections.abc import Callable
 from typing import Any
+
+from frictiondamper_ros.errors import ComputationError, InputError
 
 #: Damper keys of the ROS parameter file and the flags they fill.
 CONFIG_KEYS: dict[str, str] = {
@@ -38,10 +39,6 @@ DIMENSIONAL_FLAGS = (
     "mass", "natural_frequency", "friction_coefficient", "dynamic_friction_coefficient", "normal_force",
     "frequency", *AMPLITUDE_FLAGS,
 )
-
-
-class InputError(ValueError):
-    """Bad command-line input: reported as one line on stderr with exit status 2."""
 
 
 def flag(name: str) -> str:
@@ -166,17 +163,17 @@ def print_table(rows: list[tuple[str, Any, str]]) -> None:
 
 
 def run_guarded(name: str, body: Callable[[argparse.Namespace], int], args: argparse.Namespace) -> int:
-    """Run ``body``; bad input → one line on stderr, exit 2; a model failure → one line, exit 1."""
-    from frictiondamper_ros.physics.simulation import PeriodicOrbitNotFoundError
-
+    """Run ``body``, its errors as the package's kinds, for :func:`~frictiondamper_ros.cli.main.main` to report
+    as one line: bad input (a ValueError) an :class:`InputError`, a model that found no result a
+    :class:`ComputationError` saying so."""
     try:
         return body(args)
-    except ValueError as error:  # InputError and the library's own range checks
-        print(f"frictiondamper {name}: {str(error).splitlines()[0]}", file=sys.stderr)
-        return 2
-    except (PeriodicOrbitNotFoundError, ArithmeticError, RuntimeError) as error:
-        print(f"frictiondamper {name}: no result: {str(error).splitlines()[0]}", file=sys.stderr)
-        return 1
+    except InputError:
+        raise
+    except (ComputationError, ArithmeticError, RuntimeError) as error:
+        raise ComputationError(f"no result: {str(error).splitlines()[0]}") from None
+    except ValueError as error:  # a library's range check not (yet) an InputError
+        raise InputError(str(error).splitlines()[0]) from None
 
 
 # --------------------------------------------------------------------------------------------------------------------

@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 import sys
 
+from frictiondamper_ros.errors import InputError
+
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
     parser = subparsers.add_parser(
@@ -20,6 +22,9 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--start-offset", type=float, default=0.0, metavar="SECONDS",
                         help="skip the first SECONDS of the bag")
     parser.add_argument("--topics", nargs="+", metavar="TOPIC", help="only these topics")
+    parser.add_argument("--remap", nargs="+", metavar="OLD:=NEW", default=[],
+                        help="publish topic OLD of the bag as NEW (as `ros2 bag play --remap`), e.g. "
+                        "/vibration:=/bogie1/front_left/vibration for a namespaced monitor")
     parser.add_argument("-d", "--delay", type=float, default=0.0, metavar="SECONDS",
                         help="wait SECONDS after creating the publishers (DDS discovery) before playing")
     parser.add_argument("--wait-for-subscribers", type=float, default=None, metavar="SECONDS",
@@ -31,24 +36,42 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     parser.set_defaults(func=run)
 
 
+def remappings(arguments: list[str]) -> dict[str, str]:
+    """``OLD:=NEW`` arguments as a mapping (InputError for one without ``:=`` or with an empty side)."""
+    pairs = {}
+    for argument in arguments:
+        old, separator, new = argument.partition(":=")
+        if not separator or not old or not new:
+            raise InputError(f"--remap takes OLD:=NEW, got {argument!r}")
+        pairs[old] = new
+    return pairs
+
+
+def published_text(result, *, loop: bool) -> str:
+    """What a playback did, in words: "published 300 messages in 2 full loops and part of a third (interrupted)"."""
+    text = f"published {result.messages_published} messages"
+    if loop:
+        passes = result.loops
+        text += f" in {passes} full loop{'' if passes == 1 else 's'}" if passes else " in part of one loop"
+        if passes and result.interrupted:
+            text += " and part of the next"
+    return text + (" (interrupted)" if result.interrupted else "")
+
+
 def run(args: argparse.Namespace) -> int:
     for name, value, low in (("--rate", args.rate, 0.0), ("--start-offset", args.start_offset, None),
                              ("--delay", args.delay, None)):
         if (low is not None and not value > low) or (low is None and not value >= 0):
             bound = "> 0" if low is not None else ">= 0"
-            print(f"frictiondamper play: {name} must be {bound}, got {value}", file=sys.stderr)
-            return 2
-    from frictiondamper_ros.bag.reader import BagError, BagReader
+            raise InputError(f"{name} must be {bound}, got {value}")
+    remap = remappings(args.remap)
+    from frictiondamper_ros.bag.reader import BagReader
     from frictiondamper_ros.cli._logging import configure_logging
     from frictiondamper_ros.ros.executable import ros_node
     from frictiondamper_ros.ros.player import BagPlayer, PlaybackProgress
 
     configure_logging(args.quiet)
-    try:
-        reader = BagReader(args.bag, recover=args.recover)
-    except BagError as error:
-        print(f"frictiondamper play: {error}", file=sys.stderr)
-        return 1
+    reader = BagReader(args.bag, recover=args.recover)
     show_progress = not args.quiet and sys.stderr.isatty()
 
     def progress(state: PlaybackProgress) -> None:
@@ -64,29 +87,21 @@ def run(args: argparse.Namespace) -> int:
             player.stop()
 
     with ros_node("frictiondamper_play", on_stop=stop) as (node, interrupted):
-        try:
-            player = BagPlayer(reader, node, rate=args.rate, loop=args.loop, start_offset=args.start_offset,
-                               topics=args.topics)
-        except ValueError as error:
-            print(f"frictiondamper play: {error}", file=sys.stderr)
-            return 2
+        player = BagPlayer(reader, node, rate=args.rate, loop=args.loop, start_offset=args.start_offset,
+                           topics=args.topics, remap=remap)  # an InputError for a topic not in the bag
         if args.wait_for_subscribers is not None and not player.wait_for_subscribers(args.wait_for_subscribers):
             if interrupted.is_set():
                 return 130
-            lonely = [name for name, pub in player.publishers.items() if pub.get_subscription_count() == 0]
+            lonely = [pub.topic_name for pub in player.publishers.values() if pub.get_subscription_count() == 0]
             print(f"frictiondamper play: no subscriber on {', '.join(lonely)} after {args.wait_for_subscribers} s;"
                   " playing anyway", file=sys.stderr)
         if args.delay > 0 and interrupted.wait(args.delay):
             return 130
         try:
             result = player.play(progress if show_progress else None)
-        except BagError as error:
-            print(f"\nfrictiondamper play: {error}", file=sys.stderr)
-            return 1
-    if show_progress:
-        sys.stderr.write("\n")
+        finally:
+            if show_progress:  # the error, if any, on a line of its own
+                sys.stderr.write("\n")
     if not args.quiet:
-        print(f"published {result.messages_published} messages"
-              + (f" in {result.loops} loops" if args.loop else "")
-              + (" (interrupted)" if result.interrupted else ""), file=sys.stderr)
+        print(published_text(result, loop=args.loop), file=sys.stderr)
     return 130 if result.interrupted and not args.loop else 0

@@ -17,6 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from frictiondamper_ros.errors import InputError, computation
 from frictiondamper_ros.physics import closed_forms as smd
 from frictiondamper_ros.physics.optimum.beyond_paper_range import tracked_optimum
 from frictiondamper_ros.physics.optimum.maximum_dissipation import optimal_friction
@@ -92,7 +93,7 @@ class Damper:
         else:
             mu_d = require_si("dynamic_friction_coefficient", self.dynamic_friction_coefficient, 0.0, math.inf)
             if mu_d > mu_s:
-                raise ValueError(
+                raise InputError(
                     f"dynamic_friction_coefficient must not exceed static_friction_coefficient "
                     f"(gamma = mu_d / mu_s in (0, 1]), got {mu_d!r} > {mu_s!r}"
                 )
@@ -163,7 +164,7 @@ def _scales(damper: Damper, excitation: Excitation) -> tuple[float, float, float
     r = damper.natural_frequency / excitation.frequency
     if not (math.isfinite(scale_n) and scale_n > 0.0 and math.isfinite(scale_e) and scale_e > 0.0
             and math.isfinite(r)):
-        raise ValueError("damper and excitation give a degenerate scale (m ω0² X0 must be finite and > 0)")
+        raise InputError("damper and excitation give a degenerate scale (m ω0² X0 must be finite and > 0)")
     return scale_n, scale_e, r, excitation.frequency
 
 
@@ -203,6 +204,7 @@ class DamperOptimum:
     nondimensional: FrictionOptimum
 
 
+@computation
 def optimal(damper: Damper, excitation: Excitation) -> DamperOptimum:
     """Optimal normal force and maximum dissipation for the damper under the excitation (Eqs. 23–25, 35–37)."""
     scale_n, scale_e, r, frequency = _scales(damper, excitation)
@@ -315,6 +317,7 @@ def damper_optimum_seeds(damper: Damper, band: tuple[float, float]) -> OptimumSe
                          damper.natural_frequency / low)
 
 
+@computation
 def predict(damper: Damper, excitation: Excitation, normal_force: float, *,
             previous: DamperPrediction | None = None, seeds: OptimumSeeds | None = None) -> DamperPrediction:
     """Regime, energy per cycle, power and optimum of the damper at one normal force.
@@ -344,9 +347,9 @@ def predict(damper: Damper, excitation: Excitation, normal_force: float, *,
     skipped); shooting otherwise (about a millisecond, a few for the optimum, which is cached per (γ, r, ζ)).
     """
     if not isinstance(damper, Damper):
-        raise ValueError(f"damper must be a Damper, got {type(damper).__name__}")
+        raise InputError(f"damper must be a Damper, got {type(damper).__name__}")
     if not isinstance(excitation, Excitation):
-        raise ValueError(f"excitation must be an Excitation, got {type(excitation).__name__}")
+        raise InputError(f"excitation must be an Excitation, got {type(excitation).__name__}")
     force = require_si("normal_force", normal_force, 0.0, math.inf, "N")
     scale_n, scale_e, r, frequency = _scales(damper, excitation)
     point = OperatingPoint(force / scale_n, damper.gamma, r, damper.damping_ratio)
@@ -507,6 +510,7 @@ def _in_quadrature(contributions) -> PredictionUncertainty:
     return PredictionUncertainty(*(math.sqrt(v) for v in variance))
 
 
+@computation
 def predict_with_uncertainty(
     damper: Damper,
     excitation: Excitation,

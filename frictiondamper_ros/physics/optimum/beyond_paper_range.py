@@ -472,7 +472,10 @@ def _stationary_point(curve: _ContinuedStaticEnergy, start: float, lo: float, hi
         values[f] = curve(f)
         if not math.isfinite(values[f]) or curve.methods[f] != "stick-slip" or curve.seed is None:
             return None
-        return smd.stick_slip_energy_gradient(f, curve.gamma, curve.r, curve.zeta, *curve.seed)[0]
+        try:
+            return smd.stick_slip_energy_gradient(f, curve.gamma, curve.r, curve.zeta, *curve.seed)[0]
+        except (ValueError, ArithmeticError):  # a singular Jacobian: Brent instead
+            return None
 
     f0, f1 = start, min(start + 10.0 * xatol, hi)
     g0 = gradient(f0)

@@ -19,11 +19,11 @@ import bisect
 import math
 from dataclasses import dataclass
 
+from frictiondamper_ros.errors import NUMERIC_FAILURES, ComputationError
 from frictiondamper_ros.physics import closed_forms as smd
 from frictiondamper_ros.physics.optimum.beyond_paper_range import FAST_MAX_RATIO, TRACKING_MAX_STEP
 from frictiondamper_ros.physics.optimum.maximum_dissipation import search_optimal_friction
 from frictiondamper_ros.physics.optimum.paper_range import FrictionOptimum
-from frictiondamper_ros.physics.simulation.periodic_orbits import PeriodicOrbitNotFoundError
 
 __all__ = ["NODE_RATIO", "OptimumSeeds", "optimum_seeds"]
 
@@ -66,6 +66,6 @@ def optimum_seeds(gamma: float, zeta: float, r_low: float, r_high: float) -> Opt
     for r in dict.fromkeys(min(low * NODE_RATIO**k, FAST_MAX_RATIO) for k in range(count)):
         try:
             nodes.append(search_optimal_friction(gamma, r, zeta))
-        except (ValueError, ArithmeticError, PeriodicOrbitNotFoundError):  # no node there: a window searches, as before
+        except (*NUMERIC_FAILURES, ComputationError):  # no node there: a window at that r searches, as before
             continue
     return OptimumSeeds(gamma, zeta, tuple(nodes))

@@ -43,9 +43,10 @@ I. López, J. M. Busturia, H. Nijmeijer, "Energy dissipation of a friction dampe
 
 from __future__ import annotations
 
+from frictiondamper_ros.errors import NUMERIC_FAILURES
 from frictiondamper_ros.physics import closed_forms as smd
 from frictiondamper_ros.physics.parameters import OperatingPoint
-from frictiondamper_ros.physics.simulation.periodic_orbits import PeriodicOrbitNotFoundError, periodic_orbit
+from frictiondamper_ros.physics.simulation.periodic_orbits import periodic_orbit
 from frictiondamper_ros.physics.steady_state.evaluation import (
     ARREST_MARGIN,
     Evaluation,
@@ -177,7 +178,7 @@ def _continued_orbit(branch: Evaluation, point: OperatingPoint) -> float | None:
     tau, x, v = branch.section
     try:
         orbit = periodic_orbit(point, arrest="static", x0=x, v0=v, tau0=tau, max_period=1, max_transient_periods=1)
-    except (PeriodicOrbitNotFoundError, ValueError):
+    except NUMERIC_FAILURES:  # no orbit found from there (PeriodicOrbitNotFoundError), or a grazing contact
         return None
     same = (orbit.regime, orbit.periods, orbit.lockups_per_period) == (branch.regime, 1, branch.lockups_per_period)
     return float(orbit.e_d) if same and orbit.stable else None
