@@ -543,11 +543,9 @@ def predict_with_uncertainty(
         1-σ uncertainty of excitation.frequency [Hz], in [0, inf).
     displacement_amplitude_std : float
         1-σ uncertainty of excitation.displacement_amplitude [m], in [0, inf).
-    previous : DamperPrediction, optional
-        As for :func:`predict` (the previous window's prediction: a warm start along a sweep). The frequency secant
-        continues the optimum from this window's in any case.
-    seeds : OptimumSeeds, optional
-        As for :func:`predict`.
+    previous, seeds : DamperPrediction, OptimumSeeds, optional
+        As for :func:`predict` (the previous window's prediction, a warm start along a sweep; the damper's
+        precomputed optima). The frequency secant continues the optimum from this window's in any case.
 
     Returns
     -------
