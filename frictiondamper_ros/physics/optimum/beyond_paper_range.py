@@ -478,6 +478,8 @@ def _stationary_point(curve: _ContinuedStaticEnergy, start: float, lo: float, hi
             return None
 
     f0, f1 = start, min(start + 10.0 * xatol, hi)
+    if not lo < f0 < f1:
+        return None
     g0 = gradient(f0)
     g1 = None if g0 is None else gradient(f1)
     for _ in range(_SECANT_ITERATIONS):
