@@ -231,7 +231,7 @@ def test_set_is_validated_as_a_whole(ros):
                      damper__dynamic_friction_coefficient=0.15)
     assert result.successful, result.reason
     assert monitor.get_parameter("damper.static_friction_coefficient").value == 0.2
-    assert monitor._pipeline.config.damper.dynamic_friction_coefficient == 0.15
+    assert monitor.session.pipeline.config.damper.dynamic_friction_coefficient == 0.15
 
 
 def test_change_is_applied_at_once_on_the_last_estimate(ros):
@@ -246,7 +246,7 @@ def test_change_is_applied_at_once_on_the_last_estimate(ros):
     last = probe.diagnostics()[-1][2]
     tone_frequency = float(last["mode0.frequency [Hz]"])
     tone_x0 = float(last["mode0.displacement_amplitude [m]"])
-    expected = predict(monitor._pipeline.config.damper, Excitation(tone_frequency, tone_x0), 700.0)
+    expected = predict(monitor.session.pipeline.config.damper, Excitation(tone_frequency, tone_x0), 700.0)
     assert probe.values("damper/power")[-1].data == pytest.approx(expected.power, rel=1e-6)
 
 
@@ -295,7 +295,7 @@ def test_fuzz_chunk_callback(bare_monitor, chunks, monkeypatch):
         message.data = np.asarray(data, dtype=np.float32).tobytes()
         bare_monitor._on_chunk(message, {"source_timestamp": now, "received_timestamp": now})
     assert not caught, caught  # every bad input is handled by the pipeline, not by the catch-all
-    for result in published:
+    for result in (outcome.result for step in published for outcome in step.outcomes):
         if result.publishable:
             numbers = (result.tone.frequency, result.tone.displacement_amplitude, result.prediction.power,
                        result.prediction.energy_per_cycle, result.prediction.optimal_normal_force)
@@ -310,13 +310,13 @@ def test_sample_rate_change_mid_stream(ros):
     assert wait_for(lambda: probe.count("squeal/frequency") >= 2)
     (result,) = _set(probe, sample_rate=25600.0)
     assert result.successful, result.reason
-    restarts = monitor._pipeline.counters.stream_restarts
+    restarts = monitor.session.pipeline.counters.stream_restarts
     probe.clear()
     _publish_all(probe, tone_chunks(FREQUENCY, ACCELERATION, 25600.0, 10))
     assert wait_for(lambda: probe.count("squeal/frequency") >= 2)
     assert abs(probe.values("squeal/frequency")[-1].data - FREQUENCY) < 0.5
-    assert monitor._pipeline.counters.stream_restarts == restarts
-    assert monitor._pipeline.config.sample_rate == 25600.0
+    assert monitor.session.pipeline.counters.stream_restarts == restarts
+    assert monitor.session.pipeline.config.sample_rate == 25600.0
 
 
 def test_diagnostics_is_one_status_per_period_named_after_the_node(ros):

@@ -1,7 +1,8 @@
-"""Offline analysis of one recording: its vibration chunks through the monitor pipeline, in one process.
+"""Offline analysis of one recording: its inputs through a monitor session, in one process.
 
-The pipeline is the very object the live node runs, and the outputs are encoded by the same functions
-(:mod:`frictiondamper_ros.monitor.outputs`), so an offline output bag holds what the node would have published.
+The session (:class:`~frictiondamper_ros.monitor.session.MonitorSession`) is the very object the live node runs,
+every stage of it, so an offline output bag holds what the node would have published: this module only reads the
+bag, feeds the session and writes its records.
 :func:`analyse_recording` is a plain function of a bag and a configuration: a worker analysing a fleet of
 recordings calls it once per recording (parallelism is across recordings, never inside one).
 
@@ -22,8 +23,9 @@ What it refuses and what it marks:
 
 from __future__ import annotations
 
+import logging
 from collections.abc import Iterator
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import NamedTuple
 
@@ -37,15 +39,15 @@ from frictiondamper_ros.analysis.diagnostics import (
     summarise,
     write_csv,
 )
+from frictiondamper_ros.bag import cdr
 from frictiondamper_ros.bag.cdr import decode_float32_multi_array
-from frictiondamper_ros.bag.reader import BagError, BagReader, Salvage
+from frictiondamper_ros.bag.reader import BagError, BagMessage, BagReader, Salvage
 from frictiondamper_ros.bag.writer import BagWriter
-from frictiondamper_ros.monitor import MonitorConfig, MonitorPipeline
-from frictiondamper_ros.monitor.growth import GrowthTracker
+from frictiondamper_ros.monitor import MonitorConfig
 from frictiondamper_ros.monitor.layout import Dimension
-from frictiondamper_ros.monitor.outputs import StatusIdentity, output_payloads, period_status_payload, status_identity
-from frictiondamper_ros.monitor.status import PeriodicStatus
-from frictiondamper_ros.monitor.topics import DIAGNOSTICS_TOPIC, OUTPUT_TYPES, VIBRATION_TOPIC, qualified
+from frictiondamper_ros.monitor.recorded_parameters import ParameterChange, RecordedParameters
+from frictiondamper_ros.monitor.session import LogEvent, MonitorSession, SessionStep
+from frictiondamper_ros.monitor.topics import APPLIED_NORMAL_FORCE_TOPIC, OUTPUT_TYPES, VIBRATION_TOPIC, qualified
 
 
 class NothingToAnalyseError(BagError):
@@ -89,6 +91,12 @@ class RecordingAnalysis:
         Its last log time [ns since the epoch] (None without messages): with ``start_time_ns``, its duration.
     salvage : Salvage or None
         For a damaged recording read with ``recover``: what was read and lost, and where; None for a whole one.
+    config : MonitorConfig or None
+        The configuration at the end of the recording (after its recorded parameter changes).
+    events : tuple of LogEvent
+        What the session logged (squeal detected, command raised, squeal suppressed, ignored inputs), in order.
+    parameters_recorded : bool
+        The analysis ran on the monitor parameters the recording carries (not on a given configuration).
     """
 
     bag: Path
@@ -98,6 +106,9 @@ class RecordingAnalysis:
     output: Path | None
     end_time_ns: int | None = None
     salvage: Salvage | None = None
+    config: MonitorConfig | None = None
+    events: tuple[LogEvent, ...] = ()
+    parameters_recorded: bool = False
 
     @property
     def partial(self) -> bool:
@@ -125,11 +136,15 @@ def vibration_chunks(bag: BagReader | str | Path, topic: str = VIBRATION_TOPIC, 
     """
     reader = bag if isinstance(bag, BagReader) else BagReader(bag, recover=recover)
     for item in reader.messages(topics=[topic], deserialize=False):
-        try:
-            chunk = decode_float32_multi_array(item.data)
-        except ValueError as error:
-            raise BagError(f"{reader.path}: message at {item.log_time_ns} ns on {item.topic}: {error}") from None
-        yield Chunk(chunk.data, item.publish_time_ns, chunk.dims, chunk.data_offset)
+        yield _chunk(reader, item)
+
+
+def _chunk(reader: BagReader, item: BagMessage) -> Chunk:
+    try:
+        chunk = decode_float32_multi_array(item.data)
+    except ValueError as error:
+        raise BagError(f"{reader.path}: message at {item.log_time_ns} ns on {item.topic}: {error}") from None
+    return Chunk(chunk.data, item.publish_time_ns, chunk.dims, chunk.data_offset)
 
 
 def vibration_topic(reader: BagReader, topic: str = VIBRATION_TOPIC) -> str:
@@ -168,44 +183,23 @@ def _write_csv_whole(records: list[DiagnosticRecord], path: Path) -> None:
         temporary.unlink(missing_ok=True)
 
 
-class PeriodWriter:
-    """Writes the ``/diagnostics`` summary of each period of recording time, as the node's timer does live."""
-
-    def __init__(self, writer: BagWriter, identity: StatusIdentity, period_s: float) -> None:
-        self._writer, self._identity, self._period_ns = writer, identity, round(period_s * 1e9)
-        self._status: PeriodicStatus | None = None
-        self._period_end_ns = 0
-
-    def advance(self, now_ns: int) -> PeriodicStatus:
-        """Close every period that ended by ``now_ns``; returns the status collecting the current one."""
-        if self._status is None:
-            self._status, self._period_end_ns = PeriodicStatus(now_ns), now_ns + self._period_ns
-        while now_ns >= self._period_end_ns:
-            self._write(self._period_end_ns)
-            self._period_end_ns += self._period_ns
-        return self._status
-
-    def close(self, now_ns: int) -> None:
-        """Write the last, partial period, ending at ``now_ns``."""
-        if self._status is not None and now_ns > self._period_end_ns - self._period_ns:
-            self._write(now_ns)
-
-    def _write(self, end_ns: int) -> None:
-        status = self._status.close_period(end_ns)
-        self._writer.write(DIAGNOSTICS_TOPIC, period_status_payload(status, self._identity), end_ns, end_ns)
-
-
 def analyse_recording(bag: str | Path, config: MonitorConfig | None = None, *, output: str | Path | None = None,
                       csv_path: str | Path | None = None, topic: str = VIBRATION_TOPIC, recover: bool = False,
-                      overwrite: bool = False) -> RecordingAnalysis:
-    """Run a recording's vibration chunks through :class:`MonitorPipeline`, in this process.
+                      overwrite: bool = False, use_recorded_parameters: bool = True) -> RecordingAnalysis:
+    """Run a recording through a :class:`~frictiondamper_ros.monitor.session.MonitorSession`, in this process.
+
+    The session gets the recording's inputs in log-time order, as the node got them: the vibration chunks, the
+    recorded ``damper/applied_normal_force`` (the model's force from then on) and the monitor's parameter changes
+    the recording carries (:mod:`frictiondamper_ros.monitor.recorded_parameters`), so a recording made with control
+    on replays to the commands the node sent.
 
     Parameters
     ----------
     bag : path
         The recording (bag directory or ``.mcap`` file) with ``std_msgs/msg/Float32MultiArray`` on ``topic``.
     config : MonitorConfig, optional
-        Pipeline configuration (default: the parameter table's defaults).
+        The start-up configuration (default: the monitor parameters the recording carries, else the parameter
+        table's defaults). The recorded parameter changes apply on top of either.
     output : path, optional
         Write the node's output topics to this bag directory, each message logged at its window's end time.
     csv_path : path, optional
@@ -217,48 +211,30 @@ def analyse_recording(bag: str | Path, config: MonitorConfig | None = None, *, o
         the module docstring).
     overwrite : bool
         Replace an existing output bag (once the new one is complete).
+    use_recorded_parameters : bool
+        Use the monitor parameters and changes the recording carries (False: ``config`` or the defaults alone).
 
     Raises
     ------
     NoVibrationTopicError, NothingToAnalyseError
         If there is nothing to analyse (no output is created).
     BagError
-        If the recording cannot be read (or is damaged, without ``recover``); no output is left behind.
+        If the recording cannot be read (or is damaged, without ``recover``), or its recorded parameters are
+        invalid; no output is left behind.
     BagWriterError
         If the output bag cannot be written (:class:`~frictiondamper_ros.bag.writer.BagExistsError`: it exists).
     """
-    config = config or MonitorConfig()
-    pipeline = MonitorPipeline(config)
-    growth = GrowthTracker(config.growth_windows)
-    identity = status_identity(hardware_id=config.hardware_id)
-    records: list[DiagnosticRecord] = []
     with BagReader(bag, recover=recover) as reader:
         stored_topic = vibration_topic(reader, topic)
+        recorded = recorded_parameters(reader) if use_recorded_parameters else None
+        parameters = (config or (recorded.config() if recorded is not None else MonitorConfig())).to_parameters()
         salvage = reader.salvage
         custom = partial_marking({}, str(salvage)) if salvage is not None else None
         writer = BagWriter(output, overwrite=overwrite, staged=True, custom_data=custom) \
             if output is not None else None
-        periods = PeriodWriter(writer, identity, config.diagnostics_period) if writer is not None else None
-        output_topics = {name: qualified(name) for name in OUTPUT_TYPES}  # each output's stored name, once
         try:
-            if writer is not None:
-                for name, type_name in OUTPUT_TYPES.items():
-                    writer.add_topic(output_topics[name], type_name)
-            chunk = None
-            for chunk in vibration_chunks(reader, stored_topic):
-                status = periods.advance(chunk.time_ns) if periods is not None else None
-                for result in pipeline.process_chunk(chunk.samples, chunk.time_ns, chunk.dims, chunk.data_offset):
-                    values = result.key_values()
-                    rate = growth.observe(result)
-                    if writer is not None:
-                        for name, payload in output_payloads(result, identity, values, growth=rate):
-                            writer.write(output_topics[name], payload, result.stamp_ns, result.stamp_ns)
-                        status.add(result, chunk.time_ns)
-                    records.append(record_of(result, values if rate is None else values + rate.key_values()))
-                if status is not None:
-                    status.note_data(chunk.time_ns)
-            if periods is not None and chunk is not None:
-                periods.close(chunk.time_ns)
+            replay = _replay(reader, stored_topic, parameters, recorded.changes if recorded is not None else (),
+                             writer)
         except BaseException:
             if writer is not None:
                 writer.abort()
@@ -266,12 +242,103 @@ def analyse_recording(bag: str | Path, config: MonitorConfig | None = None, *, o
         start_time_ns, end_time_ns = reader.start_time_ns, reader.end_time_ns
     if csv_path is not None:
         try:
-            _write_csv_whole(records, Path(csv_path))
+            _write_csv_whole(replay.records, Path(csv_path))
         except BaseException:
             if writer is not None:
                 writer.abort()
             raise
     if writer is not None:
         writer.close()
-    return RecordingAnalysis(Path(bag), start_time_ns, summarise(records), tuple(records),
-                             Path(output) if output is not None else None, end_time_ns, salvage)
+    return RecordingAnalysis(Path(bag), start_time_ns, summarise(replay.records), tuple(replay.records),
+                             Path(output) if output is not None else None, end_time_ns, salvage,
+                             replay.config, tuple(replay.events), recorded is not None and config is None)
+
+
+def recorded_parameters(reader: BagReader) -> RecordedParameters | None:
+    """The monitor parameters a recording carries in its ``custom_data`` (None: none).
+
+    Raises
+    ------
+    BagError
+        If they are malformed or invalid (the message names the entry and the rule).
+    """
+    try:
+        return RecordedParameters.from_custom_data(reader.custom_data)
+    except ValueError as error:
+        raise BagError(f"{reader.path}: recorded monitor parameters: {error}") from None
+
+
+@dataclass
+class _Replay:
+    """What :func:`_replay` collected: the window records, the log events, the last configuration."""
+
+    config: MonitorConfig
+    records: list[DiagnosticRecord] = field(default_factory=list)
+    events: list[LogEvent] = field(default_factory=list)
+
+
+def _replay(reader: BagReader, stored_topic: str, parameters: dict, changes: tuple[ParameterChange, ...],
+            writer: BagWriter | None) -> _Replay:
+    """Feed the recording to a :class:`MonitorSession` in log-time order: its vibration chunks, the applied normal
+    force, the parameter changes; write the session's records to ``writer``."""
+    config = MonitorConfig.from_parameters(parameters)
+    first = next(vibration_chunks(reader, stored_topic), None)
+    session = MonitorSession(config, start_ns=first.time_ns if first is not None else 0)
+    replay = _Replay(config)
+    output_topics = {name: qualified(name) for name in OUTPUT_TYPES}  # each output's stored name, once
+    if writer is not None:
+        for name, type_name in OUTPUT_TYPES.items():
+            writer.add_topic(output_topics[name], type_name)
+
+    def take(step: SessionStep) -> None:
+        if writer is not None:
+            for record in step.records:
+                writer.write(output_topics[record.topic], record.payload, record.stamp_ns, record.stamp_ns)
+        replay.records.extend(record_of(outcome.result, list(outcome.key_values)) for outcome in step.outcomes)
+        replay.events.extend(step.events)
+
+    last_ns = None
+    for item in _inputs(reader, stored_topic, changes):
+        if isinstance(item, ParameterChange):
+            parameters = {**parameters, **item.values}
+            take(session.reconfigure(_changed_config(reader, parameters, item), item.log_time_ns))
+        elif isinstance(item, Chunk):
+            take(session.advance(item.time_ns))
+            take(session.process_chunk(item.samples, item.time_ns, item.dims, item.data_offset))
+            last_ns = item.time_ns
+        else:
+            _apply_force(session, item, replay.events)
+    if last_ns is not None:
+        take(session.finish(last_ns))
+    replay.config = session.config
+    return replay
+
+
+def _inputs(reader: BagReader, stored_topic: str, changes: tuple[ParameterChange, ...]
+            ) -> Iterator[Chunk | ParameterChange | BagMessage]:
+    """The session's inputs in log-time order: chunks, applied-force messages, and the parameter changes (a change
+    at the log time of a message comes before it)."""
+    pending = list(changes)
+    force_topic = qualified(APPLIED_NORMAL_FORCE_TOPIC)
+    topics = [stored_topic] + ([force_topic] if force_topic in reader.topics else [])
+    for item in reader.messages(topics=topics, deserialize=False):
+        while pending and pending[0].log_time_ns <= item.log_time_ns:
+            yield pending.pop(0)
+        yield _chunk(reader, item) if item.topic == stored_topic else item
+    yield from pending
+
+
+def _changed_config(reader: BagReader, parameters: dict, change: ParameterChange) -> MonitorConfig:
+    try:
+        return MonitorConfig.from_parameters(parameters)
+    except ValueError as error:
+        raise BagError(f"{reader.path}: the recorded parameter change at {change.log_time_ns} ns cannot be "
+                       f"applied: {error}") from None
+
+
+def _apply_force(session: MonitorSession, item: BagMessage, events: list[LogEvent]) -> None:
+    """A recorded ``damper/applied_normal_force``: the model's force from now on, as the node takes it."""
+    try:
+        session.apply_normal_force(cdr.decode_float64(item.data))
+    except ValueError as error:  # the node ignores it with a warning, and so does the replay
+        events.append(LogEvent(logging.WARNING, f"{item.topic} ignored: {error}", item.log_time_ns, repeats=True))

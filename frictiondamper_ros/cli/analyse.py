@@ -43,7 +43,9 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--csv", metavar="CSV", help="also write the per-window summary there (one recording only)")
     parser.add_argument("--json", action="store_true", help="print the summaries as JSON (a list, one per recording)")
     parser.add_argument("--config", metavar="YAML",
-                        help="ROS 2 parameter file for squeal_monitor (default: its parameter defaults)")
+                        help="ROS 2 parameter file for squeal_monitor (default: the parameters the recording "
+                        "carries in its metadata, else the node's defaults; a recording's parameter changes apply "
+                        "on top)")
     parser.add_argument("--topic", default=None, metavar="TOPIC", help="vibration topic (default: the node's)")
     parser.add_argument("--overwrite", action="store_true", help="replace an existing output bag")
     parser.add_argument("--recover", action="store_true",
@@ -114,7 +116,8 @@ def run(args: argparse.Namespace) -> int:
     if _fleet_requested(args) and not args.output:
         return _usage("fleet analysis (--workers, --scheduler, --bags, --force) needs -o OUT")
     try:
-        config = MonitorConfig.from_parameters(load_parameter_file(args.config) if args.config else None)
+        # Without --config, each recording's own monitor parameters (its custom_data), else the defaults.
+        config = MonitorConfig.from_parameters(load_parameter_file(args.config)) if args.config else None
     except ValueError as error:
         return _usage(str(error))
     try:  # never the output's own bags, when OUT lies in a searched folder
@@ -127,7 +130,7 @@ def run(args: argparse.Namespace) -> int:
               file=sys.stderr)
         return 1
     if args.output and (_fleet_requested(args) or len(recordings) > 1):
-        return _run_fleet(args, recordings, config)
+        return _run_fleet(args, recordings, config or MonitorConfig())
     if args.csv and len(recordings) > 1:
         return _usage("--csv takes one recording")
     return _run_in_process(args, [Path(recording.name) for recording in recordings], config)
@@ -161,6 +164,10 @@ def _run_in_process(args: argparse.Namespace, bags: list[Path], config: Any) -> 
         if not args.quiet and not args.json:
             if len(bags) > 1:
                 print(f"{bag}:")
+            for event in analysis.events:  # what the node logged once at INFO (squeal detected, suppressed ...)
+                if not event.repeats:
+                    origin = analysis.start_time_ns or 0
+                    print(f"[INFO] {(event.stamp_ns - origin) / 1e9:7.3f} s: {event.message}", file=sys.stderr)
             print(analysis.format())  # bag-relative times, after a PARTIAL line for a damaged recording
     if args.json and not args.quiet:
         print(json.dumps([summary_dict(analysis) for analysis in results], allow_nan=False))

@@ -36,6 +36,8 @@ class ParameterSpec:
     maximum: float | None = None
     choices: tuple[str, ...] = ()
     read_only: bool = False
+    above_minimum: bool = False  # the minimum itself is refused: (minimum, maximum]
+    below_maximum: bool = False  # the maximum itself is refused: [minimum, maximum)
 
     @property
     def kind(self) -> type:
@@ -53,8 +55,11 @@ class ParameterSpec:
             raise ValueError(f"{self.name} must be one of {', '.join(self.choices)}, got {value!r}")
         low = -math.inf if self.minimum is None else self.minimum
         high = math.inf if self.maximum is None else self.maximum
-        if self.kind in (int, float) and not low <= value <= high:
-            raise ValueError(f"{self.name} must be in [{low:g}, {high:g}], got {value!r}")
+        if self.kind in (int, float) and not (
+                (low < value if self.above_minimum else low <= value)
+                and (value < high if self.below_maximum else value <= high)):
+            raise ValueError(f"{self.name} must be in {'(' if self.above_minimum else '['}{low:g}, {high:g}"
+                             f"{')' if self.below_maximum else ']'}, got {value!r}")
         return value
 
 
@@ -94,17 +99,19 @@ PARAMETERS: tuple[ParameterSpec, ...] = (
                   "Tonality below which a window counts as quiet [dB]; must not exceed on_threshold.", -20.0, 100.0),
     ParameterSpec("detection.on_windows", 2, "Consecutive squealing windows that declare squeal [-].", 1, 100),
     ParameterSpec("detection.off_windows", 3, "Consecutive quiet windows that end squeal [-].", 1, 100),
-    ParameterSpec("damper.mass", 2.0, "Modal mass of the ring damper [kg].", 0.0, 1.0e4),
+    ParameterSpec("damper.mass", 2.0, "Modal mass of the ring damper [kg], > 0.", 0.0, 1.0e4, above_minimum=True),
     ParameterSpec("damper.natural_frequency", 800.0,
                   "Natural frequency of the ring mode coupled to the wheel mode [Hz]; 0 for a free ring.",
                   0.0, 1.0e5),
-    ParameterSpec("damper.damping_ratio", 0.01, "Viscous damping ratio of the ring [-], below 1.", 0.0, 1.0),
-    ParameterSpec("damper.static_friction_coefficient", 0.5, "Static friction coefficient ring/wheel [-].",
-                  0.0, 10.0),
+    ParameterSpec("damper.damping_ratio", 0.01, "Viscous damping ratio of the ring [-], below 1.", 0.0, 1.0,
+                  below_maximum=True),
+    ParameterSpec("damper.static_friction_coefficient", 0.5, "Static friction coefficient ring/wheel [-], > 0.",
+                  0.0, 10.0, above_minimum=True),
     ParameterSpec("damper.dynamic_friction_coefficient", 0.35,
-                  "Dynamic friction coefficient ring/wheel [-]; must not exceed the static one.", 0.0, 10.0),
-    ParameterSpec("damper.normal_force", 1500.0, "Normal force pressing the ring against the wheel [N].",
-                  0.0, 1.0e7),
+                  "Dynamic friction coefficient ring/wheel [-], > 0; must not exceed the static one.", 0.0, 10.0,
+                  above_minimum=True),
+    ParameterSpec("damper.normal_force", 1500.0, "Normal force pressing the ring against the wheel [N], > 0.",
+                  0.0, 1.0e7, above_minimum=True),
     ParameterSpec("queue_depth", 50, "Depth of the vibration subscription's queue [chunks].", 1, 10000,
                   read_only=True),
     ParameterSpec("hardware_id", "", "Sensor or wheel id reported as the hardware_id of the monitor's statuses."),
@@ -118,7 +125,8 @@ PARAMETERS: tuple[ParameterSpec, ...] = (
     ParameterSpec("control.enabled", ControlConfig.enabled,
                   "Publish damper/normal_force_command, tracking the optimal normal force while squeal is detected."),
     ParameterSpec("control.min_force", ControlConfig.min_force,
-                  "Smallest normal-force command [N]; the command relaxes to it without squeal.", 0.0, 1.0e7),
+                  "Smallest normal-force command [N], > 0; the command relaxes to it without squeal.", 0.0, 1.0e7,
+                  above_minimum=True),
     ParameterSpec("control.max_force", ControlConfig.max_force, "Largest normal-force command [N].", 0.0, 1.0e7),
     ParameterSpec("control.max_rate", ControlConfig.max_rate, "Largest rate of change of the command [N/s].",
                   1.0e-3, 1.0e7),

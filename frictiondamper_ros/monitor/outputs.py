@@ -77,7 +77,9 @@ def output_payloads(result: MonitorResult, identity: StatusIdentity,
     """(topic, CDR bytes) for one result: the numbers only when publishable (with ``squeal/growth_rate`` when a
     growth rate is given), the normal-force command when a control decision is given, and the window record
     always, in that order (so a subscriber matches the numbers to the record that follows them, which carries the
-    stamp, the growth rate's σ and the control action)."""
+    stamp, the growth rate's σ and the control action). ``key_values``: the whole record's, when the caller has
+    them (:class:`~frictiondamper_ros.monitor.session.MonitorSession` does); default the result's, the growth
+    rate's and the control decision's."""
     payloads: list[tuple[str, bytes]] = []
     if result.publishable:
         payloads += [(name, cdr.float64(float(read(result)))) for name, read in NUMERIC_TOPICS.items()]
@@ -86,9 +88,8 @@ def output_payloads(result: MonitorResult, identity: StatusIdentity,
             payloads.append((GROWTH_RATE_TOPIC, cdr.float64(growth.rate)))
     if control is not None:
         payloads.append((NORMAL_FORCE_COMMAND_TOPIC, cdr.float64(control.command)))
-    if growth is not None or control is not None:
-        key_values = [*(result.key_values() if key_values is None else key_values),
-                      *(growth.key_values() if growth is not None else ()),
+    if key_values is None:
+        key_values = [*result.key_values(), *(growth.key_values() if growth is not None else ()),
                       *(control.key_values() if control is not None else ())]
     payloads.append((WINDOWS_TOPIC, window_record_payload(result, identity, key_values)))
     return payloads

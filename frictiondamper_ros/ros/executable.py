@@ -22,12 +22,16 @@ under a SIGINT every 5 ms).
 from __future__ import annotations
 
 import contextlib
+import itertools
+import re
 import signal
 import sys
 import threading
 from collections.abc import Callable, Iterator, Sequence
+from pathlib import Path
 
 import rclpy
+import yaml
 from rclpy.exceptions import ParameterException
 from rclpy.executors import Executor, ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
@@ -133,6 +137,40 @@ class BackgroundSpinner:
         self._thread.join()
 
 
+def check_parameter_files(arguments: Sequence[str]) -> list[str]:
+    """The ``--params-file`` files of a command line's ROS arguments; ValueError for one that is not a ROS 2
+    parameter file (a mapping of node names to ``ros__parameters``), naming it.
+
+    rcl loads any YAML document without a word ("hello world" sets nothing), and rclpy has no public API listing the
+    files it loaded, so the files of the command line are checked here, before rcl reads them.
+    """
+    ros_arguments, in_ros_arguments = [], False
+    for argument in arguments:
+        if argument in ("--ros-args", "--"):
+            in_ros_arguments = argument == "--ros-args"
+        elif in_ros_arguments:
+            ros_arguments.append(argument)
+    files = [path for flag, path in itertools.pairwise(ros_arguments) if flag == "--params-file"]
+    for path in files:
+        try:
+            document = yaml.safe_load(Path(path).read_text())
+        except OSError as error:
+            raise ValueError(f"parameter file {path}: {error.strerror}") from None
+        except yaml.YAMLError as error:
+            raise ValueError(f"parameter file {path}: not YAML: {' '.join(str(error).split())}") from None
+        if not isinstance(document, dict) or not document or not all(
+                isinstance(section, dict) and isinstance(section.get("ros__parameters"), dict)
+                for section in document.values()):
+            raise ValueError(f"{path} is not a ROS 2 parameter file (expected node names, each with "
+                             f"ros__parameters)")
+    return files
+
+
+def _rcl_message(error: Exception) -> str:
+    """rcl's error text on one line, without its source locations (", at src/rcl/arguments.c:415")."""
+    return re.sub(r",? at [^,]*\.c:\d+", "", " ".join(str(error).split()))
+
+
 def run_node(make_node: Callable[[], Node], name: str, args: Sequence[str] | None = None) -> int:
     """The ``main()`` of a node executable: init, make the node, spin until SIGINT/SIGTERM, clean up.
 
@@ -141,14 +179,20 @@ def run_node(make_node: Callable[[], Node], name: str, args: Sequence[str] | Non
     the node counts: an error while it runs is never taken for a bad parameter file.
     """
     with stop_on_signals(ignore_after=True) as stop:
-        init(args)
+        try:
+            files = check_parameter_files(sys.argv if args is None else args)
+            init(args)
+        except (ValueError, RuntimeError) as error:  # rcl's RCLError (a RuntimeError): a file it cannot parse
+            print(f"{name}: cannot start: {_rcl_message(error)}", file=sys.stderr)
+            return 2
         node = None
         executor = SingleThreadedExecutor()
         try:
             try:
                 node = make_node()
             except (ValueError, ParameterException) as error:  # a bad parameter
-                print(f"{name}: {' '.join(str(error).split())}", file=sys.stderr)
+                where = f" (parameter files: {', '.join(files)})" if files else ""
+                print(f"{name}: {' '.join(str(error).split())}{where}", file=sys.stderr)
                 return 2
             executor.add_node(node)
             spin_until(executor, stop)

@@ -1,4 +1,8 @@
-"""The ``squeal_monitor`` node: a thin rclpy adapter around :class:`~frictiondamper_ros.monitor.MonitorPipeline`.
+"""The ``squeal_monitor`` node: a thin rclpy adapter around :class:`~frictiondamper_ros.monitor.session.MonitorSession`.
+
+The node converts messages to arrays, parameters to a configuration and the session's records to publications; every
+stage of the monitor (stream checks to control) is the session's. Its timers and the 1 s parameter hold run on the
+node's clock, so with ``use_sim_time`` (``ros2 bag play --clock``) they follow the recording's time.
 
 Subscribes
     ``vibration`` (std_msgs/Float32MultiArray): consecutive samples of one sensor, any chunk length.
@@ -27,10 +31,8 @@ Parameters
 
 from __future__ import annotations
 
+import logging
 import sys
-import time
-from collections.abc import Sequence
-from pathlib import Path
 
 import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray
@@ -41,20 +43,10 @@ from rclpy.parameter import Parameter
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy, qos_policy_name_from_kind
 from std_msgs.msg import Float32MultiArray, Float64, String
 
-from frictiondamper_ros.monitor import (
-    PARAMETERS,
-    Level,
-    MonitorConfig,
-    MonitorPipeline,
-    MonitorResult,
-    ParameterSpec,
-    load_parameter_file,
-)
+from frictiondamper_ros.monitor import PARAMETERS, MonitorConfig, ParameterSpec
 from frictiondamper_ros.monitor.config import HOLD_SECONDS, SPECS, resolve_changes
-from frictiondamper_ros.monitor.control import ControlDecision, ForceController
-from frictiondamper_ros.monitor.growth import GrowthTracker
-from frictiondamper_ros.monitor.outputs import NUMERIC_TOPICS, output_payloads, period_status_payload, status_identity
-from frictiondamper_ros.monitor.status import PeriodicStatus
+from frictiondamper_ros.monitor.outputs import NUMERIC_TOPICS
+from frictiondamper_ros.monitor.session import LogEvent, MonitorSession, SessionStep
 from frictiondamper_ros.monitor.topics import (
     APPLIED_NORMAL_FORCE_TOPIC,
     DIAGNOSTICS_TOPIC,
@@ -69,11 +61,29 @@ from frictiondamper_ros.ros.executable import run_node
 
 #: Seconds between repeats of the same kind of log message.
 LOG_THROTTLE = 5.0
+#: The parameters rclpy declares on every node (Jazzy), with its own rules.
+RCLPY_PARAMETERS = frozenset({"use_sim_time", "start_type_description_service"})
+
+
+def replace_descriptor(original: ParameterDescriptor, *, read_only: bool, ranges: bool) -> ParameterDescriptor:
+    """A copy of ``original`` with ``read_only`` and without its ranges unless ``ranges``."""
+    copy = ParameterDescriptor(name=original.name, description=original.description, read_only=read_only,
+                               dynamic_typing=original.dynamic_typing,
+                               additional_constraints=original.additional_constraints)
+    if ranges:
+        copy.floating_point_range, copy.integer_range = original.floating_point_range, original.integer_range
+    return copy
 
 
 def descriptor(spec: ParameterSpec) -> ParameterDescriptor:
-    """The ROS parameter descriptor of one entry of the parameter table (ranges with step 0: continuous)."""
-    result = ParameterDescriptor(name=spec.name, description=spec.description, read_only=spec.read_only)
+    """The ROS parameter descriptor of one entry of the parameter table (ranges with step 0: continuous).
+
+    Typing is dynamic: an integer for a double (``mass: 2``, ``ros2 param set … damper.mass 3``) reaches the node's
+    own check, which takes it as that double or refuses it for its range, not for its type; the node's callbacks
+    keep every value of the parameter's own type.
+    """
+    result = ParameterDescriptor(name=spec.name, description=spec.description, read_only=spec.read_only,
+                                 dynamic_typing=True)
     if spec.choices:
         result.additional_constraints = "one of: " + ", ".join(spec.choices)
     if spec.kind is float and spec.minimum is not None:
@@ -84,59 +94,44 @@ def descriptor(spec: ParameterSpec) -> ParameterDescriptor:
     return result
 
 
-def parameter_files(arguments: Sequence[str]) -> list[Path]:
-    """The ``--params-file`` arguments of a command line, in order (a later file overrides an earlier one)."""
-    return [Path(arguments[index + 1]) for index, argument in enumerate(arguments[:-1])
-            if argument == "--params-file"]
-
-
-def _source_of(name: str, files: Sequence[Path], node_name: str = NODE_NAME) -> str:
-    """Where a start-up value of parameter ``name`` came from: the last parameter file that sets it."""
-    for file in reversed(files):
-        try:
-            if name in load_parameter_file(file, node_name):
-                return f"in {file}"
-        except ValueError:
-            continue
-    return "on the command line"
-
-
 class SquealMonitor(Node):
     """Live squeal estimation and ring-damper prediction (see the module docstring for the interface)."""
 
     def __init__(self, **kwargs) -> None:
-        super().__init__(NODE_NAME, **kwargs)
-        # Raises ValueError (the node does not start, exit 2) naming the parameter, its file and the rule.
-        self._check_start_up_values(parameter_files(kwargs.get("cli_args") or sys.argv))
-        for spec in PARAMETERS:
-            self.declare_parameter(spec.name, spec.default, descriptor(spec))
-        self._pipeline = MonitorPipeline(MonitorConfig.from_parameters(self._parameter_values()))
-        self._held: dict[str, tuple[object, float]] = {}  # refused changes that a following one may complete
+        super().__init__(NODE_NAME, **kwargs, automatically_declare_parameters_from_overrides=True)
+        # Raises ValueError (the node does not start, exit 2) naming the parameter and the rule.
+        config = self._declare_parameters()
+        self._session = MonitorSession(config, start_ns=self._now_ns(), node_name=self.get_fully_qualified_name())
+        self._held: dict[str, tuple[object, int]] = {}  # refused changes a following one may complete: (value, ns)
         self._refusal: str | None = None
         self._rollback_timer = None
         self.add_pre_set_parameters_callback(self._resolve_parameters)
         self.add_on_set_parameters_callback(self._validate_parameters)
         self.add_post_set_parameters_callback(self._apply_parameters)
 
-        self._outputs = {name: self._publisher(Float64, name) for name in NUMERIC_TOPICS}
+        self._outputs = {name: self._publisher(Float64, name)
+                         for name in (*NUMERIC_TOPICS, GROWTH_RATE_TOPIC, NORMAL_FORCE_COMMAND_TOPIC)}
         self._outputs[REGIME_TOPIC] = self._publisher(String, REGIME_TOPIC)
         self._outputs[WINDOWS_TOPIC] = self._publisher(DiagnosticArray, WINDOWS_TOPIC)
         self._outputs[DIAGNOSTICS_TOPIC] = self._publisher(DiagnosticArray, DIAGNOSTICS_TOPIC)
         # Best effort matches both reliable and best-effort publishers.
-        qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=self._pipeline.config.queue_depth,
+        qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=config.queue_depth,
                          reliability=ReliabilityPolicy.BEST_EFFORT)
         warning = self._incompatible_qos_warning(VIBRATION_TOPIC, "publisher")
         events = SubscriptionEventCallbacks(incompatible_qos=warning, use_default_callbacks=False)
         self._subscription = self.create_subscription(Float32MultiArray, VIBRATION_TOPIC, self._on_chunk, qos,
                                                       event_callbacks=events)
-        self._set_up_control()
-        self._identity = status_identity(self.get_fully_qualified_name(), self._pipeline.config.hardware_id)
-        self._status = PeriodicStatus(self._now_ns())
-        self._status_timer = self.create_timer(self._pipeline.config.diagnostics_period, self._publish_status)
+        self._applied_subscription = self.create_subscription(Float64, APPLIED_NORMAL_FORCE_TOPIC,
+                                                              self._on_applied_force, 10)
+        self._status_timer = self.create_timer(config.diagnostics_period, self._on_status_timer)
         self.get_logger().info(
-            f"listening on {self._subscription.topic_name} at {self._pipeline.config.sample_rate:g} Hz "
-            f"({self._pipeline.config.measured_quantity})"
+            f"listening on {self._subscription.topic_name} at {config.sample_rate:g} Hz ({config.measured_quantity})"
         )
+
+    @property
+    def session(self) -> MonitorSession:
+        """The ROS-free session this node adapts."""
+        return self._session
 
     def _publisher(self, message_type: type, topic: str):
         """A publisher of depth 10 that warns when a subscriber requests QoS it does not offer.
@@ -158,66 +153,77 @@ class SquealMonitor(Node):
         return self.get_clock().now().nanoseconds
 
     # -- parameters -------------------------------------------------------------------------------------------
-    def _check_start_up_values(self, files: Sequence[Path]) -> None:
-        """Check the parameter files' and command line's values before they are declared; warn of unknown names.
+    def _declare_parameters(self) -> MonitorConfig:
+        """Declare the table's parameters with their start-up values (parameter files, ``-p``, overrides), check
+        them with the table's rules, then give them their ranges; warn of names the table lacks.
 
-        An integer for a double parameter is taken as that double (``mass: 2`` is 2.0 kg), as users expect; rclpy
-        would refuse it for its type.
+        rclpy declares every start-up value itself (``automatically_declare_parameters_from_overrides``): that is
+        the public way to learn the names given, and each of ours is then declared afresh with its descriptor. The
+        ranges (and read-only) come after the check, so a value is refused by the table's message, not rclpy's.
         """
-        def source(name: str) -> str:
-            return _source_of(name, files, self.get_name())
-
-        # rclpy's own parameters (use_sim_time, qos_overrides.*) are not unknown.
-        unknown = [name for name in sorted(set(self._parameter_overrides) - set(SPECS))
-                   if not self.has_parameter(name) and not name.startswith("qos_overrides.")]
-        for name in unknown:
-            self.get_logger().warn(f"unknown parameter {name} {source(name)}: ignored")
-        for name, override in list(self._parameter_overrides.items()):
-            spec = SPECS.get(name)
-            if spec is None:
-                continue
+        for name in self.list_parameters([], 0).names:
+            if name in SPECS:
+                self.undeclare_parameter(name)
+            elif name not in RCLPY_PARAMETERS and not name.startswith("qos_overrides."):
+                self.get_logger().warn(f"unknown parameter {name} at start-up: ignored")
+                self.undeclare_parameter(name)
+        for spec in PARAMETERS:
+            self.declare_parameter(spec.name, spec.default,
+                                   replace_descriptor(descriptor(spec), read_only=False, ranges=False))
+        values = {}
+        for spec in PARAMETERS:
             try:
-                value = spec.check(override.value)
+                values[spec.name] = spec.check(self.get_parameter(spec.name).value)
             except ValueError as error:
-                raise ValueError(f"{error} ({source(name)})") from None
-            self._parameter_overrides[name] = Parameter(name, value=value)
+                raise ValueError(f"{error} (at start-up)") from None
         try:
-            MonitorConfig.from_parameters({**{spec.name: spec.default for spec in PARAMETERS},
-                                           **{name: self._parameter_overrides[name].value
-                                              for name in self._parameter_overrides if name in SPECS}})
+            config = MonitorConfig.from_parameters(values)
         except ValueError as error:
-            sources = sorted({source(name) for name in self._parameter_overrides if name in SPECS})
-            raise ValueError(f"{error} ({', '.join(sources) or 'defaults'})") from None
+            raise ValueError(f"{error} (at start-up)") from None
+        converted = [Parameter(name, value=value) for name, value in values.items()
+                     if type(self.get_parameter(name).value) is not type(value)]
+        if converted:  # an integer given for a double parameter is that double
+            self.set_parameters(converted)
+        for spec in PARAMETERS:
+            self.set_descriptor(spec.name, descriptor(spec))
+        return config
 
     def _parameter_values(self, changes: list[Parameter] | None = None) -> dict:
         values = {spec.name: self.get_parameter(spec.name).value for spec in PARAMETERS}
         for parameter in changes or ():
-            values[parameter.name] = parameter.value
+            if parameter.name in SPECS:
+                values[parameter.name] = parameter.value
         return values
 
     def _resolve_parameters(self, changes: list[Parameter]) -> list[Parameter]:
         """rclpy's pre-set callback: decide the request against the held changes (see :func:`resolve_changes`).
 
         ``ros2 param load`` sends one parameter per request: a value refused only by a rule between parameters is
-        held for ``HOLD_SECONDS``, and applied with the request that makes it consistent. The returned list is what
-        rclpy then checks and sets atomically, integers for doubles converted.
+        held for ``HOLD_SECONDS`` of the node's clock, and applied with the request that makes it consistent. The
+        returned list is what rclpy then checks and sets atomically, integers for doubles converted. Parameters not
+        in the table (``use_sim_time``, ``qos_overrides.*``) pass through to rclpy's own rules.
         """
         self._refusal = None
+        ours = [parameter for parameter in changes if parameter.name in SPECS]
+        others = [parameter for parameter in changes if parameter.name not in SPECS]
+        if not ours:
+            return changes
         try:
-            now = time.monotonic()
-            held = {name: value for name, (value, since) in self._held.items() if now - since <= HOLD_SECONDS}
+            now = self._now_ns()
+            held = {name: value for name, (value, since) in self._held.items()
+                    if 0 <= now - since <= HOLD_SECONDS * 1e9}
             decision = resolve_changes(self._parameter_values(), held,
-                                       {parameter.name: parameter.value for parameter in changes})
+                                       {parameter.name: parameter.value for parameter in ours})
             # A held value keeps the time it was first refused; a value of this request starts its hold now.
-            self._held = {name: (value, now if name in (p.name for p in changes) else self._held[name][1])
+            self._held = {name: (value, now if name in (p.name for p in ours) else self._held[name][1])
                           for name, value in decision.held.items()}
             if decision.refused is not None:
                 self._refusal = decision.refused
                 return changes
-            completed = sorted(set(decision.apply) - {parameter.name for parameter in changes})
+            completed = sorted(set(decision.apply) - {parameter.name for parameter in ours})
             if completed:
                 self.get_logger().info(f"held change(s) of {', '.join(completed)} now consistent: applied")
-            return [Parameter(name, value=value) for name, value in decision.apply.items()]
+            return [*(Parameter(name, value=value) for name, value in decision.apply.items()), *others]
         except Exception as error:  # a parameter request must never end the node
             self._refusal = f"cannot check the change: {error!r}"
             return changes
@@ -227,7 +233,12 @@ class SquealMonitor(Node):
         if self._refusal is not None:
             reason, self._refusal = self._refusal, None
             return SetParametersResult(successful=False, reason=reason)
+        if not any(parameter.name in SPECS for parameter in changes):
+            return SetParametersResult(successful=True)  # rclpy's own (use_sim_time): its rules apply
         try:
+            for parameter in changes:
+                if parameter.name in SPECS:
+                    SPECS[parameter.name].check(parameter.value)
             MonitorConfig.from_parameters(self._parameter_values(changes))
         except ValueError as error:
             return SetParametersResult(successful=False, reason=str(error))
@@ -237,11 +248,12 @@ class SquealMonitor(Node):
 
     def _apply_parameters(self, changes: list[Parameter]) -> None:
         """Apply accepted changes; if that fails, keep the previous configuration and roll the parameters back."""
-        if self._rollback_timer is not None:  # the rollback's own set
-            return
-        before = self._pipeline.config
+        if self._rollback_timer is not None or not any(p.name in SPECS for p in changes):
+            return  # the rollback's own set, or only rclpy's parameters
+        before = self._session.config
         try:
-            result = self._pipeline.reconfigure(MonitorConfig.from_parameters(self._parameter_values()))
+            step = self._session.reconfigure(MonitorConfig.from_parameters(self._parameter_values()),
+                                             self._now_ns())
         except Exception as error:
             names = ", ".join(parameter.name for parameter in changes)
             self.get_logger().error(f"could not apply {names}: {error!r}; rolled back to the previous configuration")
@@ -250,15 +262,11 @@ class SquealMonitor(Node):
             # Not from inside rclpy's set: a one-shot timer sets the previous values back.
             self._rollback_timer = self.create_timer(0.0, lambda: self._roll_back(previous))
             return
-        config = self._pipeline.config
-        self._identity = self._identity._replace(hardware_id=config.hardware_id)
-        if config.diagnostics_period != before.diagnostics_period:
+        if self._session.config.diagnostics_period != before.diagnostics_period:
             self.destroy_timer(self._status_timer)
-            self._status_timer = self.create_timer(config.diagnostics_period, self._publish_status)
-        self._control_parameters_applied(before)
+            self._status_timer = self.create_timer(self._session.config.diagnostics_period, self._on_status_timer)
         self.get_logger().info("parameters applied")
-        if result is not None:
-            self._publish(result)
+        self._publish(step)
 
     def _roll_back(self, previous: list[Parameter]) -> None:
         self.destroy_timer(self._rollback_timer)
@@ -269,78 +277,48 @@ class SquealMonitor(Node):
 
     # -- data -------------------------------------------------------------------------------------------------
     def _on_chunk(self, message: Float32MultiArray, info: dict) -> None:
-        stamp_ns = info.get("source_timestamp") or info.get("received_timestamp") or self.get_clock().now().nanoseconds
+        now_ns = self._now_ns()
+        stamp_ns = info.get("source_timestamp") or info.get("received_timestamp") or now_ns
         try:
             data = np.frombuffer(message.data, dtype=np.float32)
             dims = [(d.label, d.size, d.stride) for d in message.layout.dim]
             # rclpy (Jazzy) has no publisher GID in the message info: the pipeline tells publishers apart by their
             # sequence numbers; a future rclpy's GID is used as it is.
             gid = info.get("publisher_gid")
-            results = self._pipeline.process_chunk(data, int(stamp_ns), dims, message.layout.data_offset,
-                                                   info.get("publication_sequence_number") or None,
-                                                   bytes(gid) if gid is not None else None)
+            step = self._session.process_chunk(data, int(stamp_ns), dims, message.layout.data_offset,
+                                               info.get("publication_sequence_number") or None,
+                                               bytes(gid) if gid is not None else None, now_ns=now_ns)
         except Exception as error:  # the node must keep running whatever arrives
             self.get_logger().error(f"chunk dropped: {error!r}", throttle_duration_sec=LOG_THROTTLE)
             return
-        self._status.note_data(self._now_ns())
-        for result in results:
-            self._publish(result)
-
-    def _publish(self, result: MonitorResult) -> None:
-        growth = self._growth.observe(result)
-        decision = self._control_decision(result)
-        for topic, payload in output_payloads(result, self._identity, growth=growth, control=decision):
-            self._outputs[topic].publish(payload)  # CDR bytes: rclpy publishes them as they are
-        self._status.add(result, self._now_ns())
-        if result.level == Level.ERROR:
-            self.get_logger().warn(result.message, throttle_duration_sec=LOG_THROTTLE)
-
-    # -- growth rate and normal-force control ---------------------------------------------------------------
-    def _set_up_control(self) -> None:
-        config = self._pipeline.config
-        self._growth = GrowthTracker(config.growth_windows)
-        self._controller = ForceController(config.control)
-        self._applied_force: float | None = None
-        self._outputs[GROWTH_RATE_TOPIC] = self._publisher(Float64, GROWTH_RATE_TOPIC)
-        self._outputs[NORMAL_FORCE_COMMAND_TOPIC] = self._publisher(Float64, NORMAL_FORCE_COMMAND_TOPIC)
-        self._applied_subscription = self.create_subscription(Float64, APPLIED_NORMAL_FORCE_TOPIC,
-                                                              self._on_applied_force, 10)
+        self._publish(step)
 
     def _on_applied_force(self, message: Float64) -> None:
         """The actuator's force: the model's normal force from now on (a non-positive or NaN value is ignored)."""
         try:
-            self._pipeline.use_normal_force(message.data)
+            self._session.apply_normal_force(message.data)
         except ValueError as error:
             self.get_logger().warn(f"{APPLIED_NORMAL_FORCE_TOPIC} ignored: {error}",
                                    throttle_duration_sec=LOG_THROTTLE)
-            return
-        self._applied_force = float(message.data)
 
-    def _control_parameters_applied(self, before) -> None:
-        config = self._pipeline.config
-        if self._applied_force is not None:
-            self._pipeline.use_normal_force(self._applied_force)  # a parameter change must not undo the measurement
-        if config.growth_windows != before.growth_windows:
-            self._growth = GrowthTracker(config.growth_windows)
-        self._controller.reconfigure(config.control)
-        if config.control.enabled and not before.control.enabled:
-            self._controller.reset()  # starts from the applied force at the next window
-            self.get_logger().info(f"normal-force control enabled ({config.control.min_force:g} … "
-                                   f"{config.control.max_force:g} N, {config.control.max_rate:g} N/s)")
+    def _on_status_timer(self) -> None:
+        """The summary of every period that ended by now on /diagnostics (an ERROR when no data came)."""
+        self._publish(self._session.advance(self._now_ns()))
 
-    def _control_decision(self, result: MonitorResult) -> ControlDecision | None:
-        """The command after an analysed window when control is enabled (never for a rejected chunk or a
-        re-evaluation); tracking only on a window whose numbers are published."""
-        if not self._pipeline.config.control.enabled or result.kind != "window":
-            return None
-        optimum = result.prediction.optimal_normal_force if result.publishable else None
-        regime = result.prediction.regime if result.publishable else None
-        return self._controller.update(result.stamp_ns, optimum, regime, self._pipeline.config.normal_force)
+    def _publish(self, step: SessionStep) -> None:
+        for record in step.records:
+            self._outputs[record.topic].publish(record.payload)  # CDR bytes: rclpy publishes them as they are
+        for event in step.events:
+            self._log(event)
 
-    def _publish_status(self) -> None:
-        """The timer's summary of the period on /diagnostics (an ERROR when no data came)."""
-        status = self._status.close_period(self._now_ns())
-        self._outputs[DIAGNOSTICS_TOPIC].publish(period_status_payload(status, self._identity))
+    def _log(self, event: LogEvent) -> None:
+        logger = self.get_logger()
+        if event.level >= logging.WARNING and event.repeats:
+            logger.warn(event.message, throttle_duration_sec=LOG_THROTTLE)
+        elif event.level >= logging.WARNING:
+            logger.warn(event.message)
+        else:
+            logger.info(event.message)
 
 
 def main(args: list[str] | None = None) -> int:
