@@ -7,8 +7,6 @@ from __future__ import annotations
 
 import argparse
 import sys
-import time
-from typing import Any
 
 from frictiondamper_ros.bag.writer import DEFAULT_CHUNK_SIZE, DEFAULT_RECORD_CHUNK_DURATION, BagWriterError
 
@@ -36,19 +34,6 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     parser.set_defaults(func=run)
 
 
-def _drain(executor: Any, recorder: Any, quiet_period: float = 0.2, limit: float = 2.0) -> None:
-    """Take what DDS already delivered: spin until no message arrived for ``quiet_period`` s (at most ``limit``)."""
-    end = time.monotonic() + limit
-    count, still_since = recorder.message_count, time.monotonic()
-    while time.monotonic() < end:
-        executor.spin_once(timeout_sec=0.02)
-        now = time.monotonic()
-        if recorder.message_count != count:
-            count, still_since = recorder.message_count, now
-        elif now - still_since > quiet_period:
-            return
-
-
 def run(args: argparse.Namespace) -> int:
     if not args.topics and not args.all_topics:
         print("frictiondamper record: give at least one TOPIC or --all", file=sys.stderr)
@@ -62,12 +47,10 @@ def run(args: argparse.Namespace) -> int:
     if not args.chunk_duration > 0:
         print(f"frictiondamper record: --chunk-duration must be > 0 s, got {args.chunk_duration}", file=sys.stderr)
         return 2
-    from rclpy.executors import SingleThreadedExecutor
-
     from frictiondamper_ros.cli._logging import configure_logging
     from frictiondamper_ros.cli._messages import error_text
     from frictiondamper_ros.ros.executable import ros_node
-    from frictiondamper_ros.ros.recorder import Recorder
+    from frictiondamper_ros.ros.recorder import Recorder, record_until_stopped
 
     configure_logging(args.quiet)
     with ros_node("frictiondamper_record", on_stop=lambda: None) as (node, stop):
@@ -78,16 +61,7 @@ def run(args: argparse.Namespace) -> int:
         except (BagWriterError, ValueError, OSError) as error:  # -o or a TOPIC that cannot be used: bad input
             print(f"frictiondamper record: {error_text(error)}", file=sys.stderr)
             return 2
-        executor = SingleThreadedExecutor(context=node.context)
-        executor.add_node(node)
-        deadline = None if args.duration is None else time.monotonic() + args.duration
-        try:
-            while not stop.is_set() and (deadline is None or time.monotonic() < deadline):
-                executor.spin_once(timeout_sec=0.05)
-        finally:
-            _drain(executor, recorder)
-            summary = recorder.close()
-            executor.shutdown(timeout_sec=0)
+        summary = record_until_stopped(recorder, stop, args.duration)
     if not args.quiet:
         counts = ", ".join(f"{topic} {count}" for topic, count in summary.per_topic.items()) or "no topics"
         print(f"recorded {summary.message_count} messages into {summary.path} ({counts})", file=sys.stderr)

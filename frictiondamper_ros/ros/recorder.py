@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import logging
 import os
+import time
 from collections.abc import Iterable
 from dataclasses import dataclass
 from typing import Any
@@ -36,7 +37,7 @@ from frictiondamper_ros.bag.writer import (
 )
 from frictiondamper_ros.ros.qos import from_rclpy, to_rclpy
 
-__all__ = ["RecordSummary", "Recorder"]
+__all__ = ["RecordSummary", "Recorder", "record_until_stopped"]
 
 _LOG = logging.getLogger(__name__)
 QOS_DEPTH = 100
@@ -191,3 +192,34 @@ class Recorder:
             self.writer.close()
         never = tuple(name for name in self.requested if name not in self._subscriptions)
         return RecordSummary(str(self.writer.path), dict(self._counts), never)
+
+
+def record_until_stopped(recorder: Recorder, stop: Any, duration: float | None = None) -> RecordSummary:
+    """Spin the recorder's node until ``stop`` is set (a :class:`~frictiondamper_ros.ros.stop_flag.StopFlag`) or
+    ``duration`` seconds passed, take what DDS already delivered, and close the bag (``frictiondamper record``)."""
+    from rclpy.executors import SingleThreadedExecutor
+
+    executor = SingleThreadedExecutor(context=recorder.node.context)
+    executor.add_node(recorder.node)
+    deadline = None if duration is None else time.monotonic() + duration
+    try:
+        while not stop.is_set() and (deadline is None or time.monotonic() < deadline):
+            executor.spin_once(timeout_sec=0.05)
+    finally:
+        _drain(executor, recorder)
+        summary = recorder.close()
+        executor.shutdown(timeout_sec=0)
+    return summary
+
+
+def _drain(executor: Any, recorder: Recorder, quiet_period: float = 0.2, limit: float = 2.0) -> None:
+    """Take what DDS already delivered: spin until no message arrived for ``quiet_period`` s (at most ``limit``)."""
+    end = time.monotonic() + limit
+    count, still_since = recorder.message_count, time.monotonic()
+    while time.monotonic() < end:
+        executor.spin_once(timeout_sec=0.02)
+        now = time.monotonic()
+        if recorder.message_count != count:
+            count, still_since = recorder.message_count, now
+        elif now - still_since > quiet_period:
+            return
