@@ -25,6 +25,7 @@ monitor:                # squeal_monitor parameters (the rest: config/squeal_mon
   window_size: 2048
   hop: 1024
   gap_tolerance: 0.1
+  timing_jitter: 0.02   # [s] the rig publishes from a timer of half a chunk (20 ms): chunk times trail by up to that
   damper: {mass: 2.0, natural_frequency: 800.0, damping_ratio: 0.0, static_friction_coefficient: 0.5,
            dynamic_friction_coefficient: 0.35, normal_force: 20.0}
   control: {enabled: false, min_force: 2.0, max_force: 3000.0, max_rate: 100.0, gain: 1.0, hold_time: 0.2}

@@ -175,4 +175,5 @@ rosbag2_bagfile_information:
   custom_data:
     frictiondamper.scenario: curve_squeal
     frictiondamper.seed: '1'
+    frictiondamper.monitor.parameters: '{sample_rate: 51200.0, measured_quantity: acceleration}'
   ros_distro: jazzy

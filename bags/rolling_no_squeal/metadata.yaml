@@ -131,4 +131,5 @@ rosbag2_bagfile_information:
   custom_data:
     frictiondamper.scenario: rolling_no_squeal
     frictiondamper.seed: '3'
+    frictiondamper.monitor.parameters: '{sample_rate: 51200.0, measured_quantity: acceleration}'
   ros_distro: jazzy

@@ -219,4 +219,5 @@ rosbag2_bagfile_information:
   custom_data:
     frictiondamper.scenario: two_modes_drift
     frictiondamper.seed: '2'
+    frictiondamper.monitor.parameters: '{sample_rate: 51200.0, measured_quantity: acceleration}'
   ros_distro: jazzy

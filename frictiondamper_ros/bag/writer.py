@@ -367,6 +367,13 @@ class BagWriter:
             "ros_distro": self._ros_distro,
         }
 
+    def add_custom_data(self, entries: dict[str, str]) -> None:
+        """Add ``custom_data`` entries (metadata.yaml's and the file's ``rosbag2`` record), any time before
+        :meth:`close`: what a recording learns while it runs (the monitor's parameter changes)."""
+        if self._closed:
+            raise BagWriterError(f"{self.path}: closed: custom_data can no longer change")
+        self._custom_data = {**(self._custom_data or {}), **entries}
+
     def close(self) -> None:
         """Finish the MCAP file (summary, indexes, statistics, footer) and write ``metadata.yaml``. Idempotent."""
         if self._closed:

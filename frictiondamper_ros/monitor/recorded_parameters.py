@@ -50,11 +50,10 @@ class RecordedParameters:
 
     def custom_data(self) -> dict[str, str]:
         """The ``custom_data`` entries that carry these parameters."""
-        entries = {PARAMETERS_KEY: yaml.safe_dump(dict(self.values), sort_keys=False)}
+        entries = {PARAMETERS_KEY: _flow(dict(self.values))}
         if self.changes:
-            entries[CHANGES_KEY] = yaml.safe_dump(
-                [{"log_time_ns": change.log_time_ns, "parameters": dict(change.values)} for change in self.changes],
-                sort_keys=False)
+            entries[CHANGES_KEY] = _flow([{"log_time_ns": change.log_time_ns, "parameters": dict(change.values)}
+                                          for change in self.changes])
         return entries
 
     @classmethod
@@ -82,6 +81,11 @@ class RecordedParameters:
         recorded = cls(values, tuple(changes))
         recorded.config()  # the start-up values are a valid configuration
         return recorded
+
+
+def _flow(document: Any) -> str:
+    """YAML on one line (``{sample_rate: 25600.0, hop: 1024}``): readable inside metadata.yaml's own YAML."""
+    return yaml.safe_dump(document, default_flow_style=True, sort_keys=False, width=1 << 20).strip()
 
 
 def _load(text: str, key: str) -> Any:

@@ -197,7 +197,7 @@ class ControlStage:
 
 class EpisodeLog:
     """One INFO line each when squeal is detected, when the command is first raised during it, and when it ends
-    ("suppressed" once the command was raised, "ended" otherwise)."""
+    ("suppressed" once the command was raised, "ended" otherwise): the closed loop's story, once per episode."""
 
     def __init__(self) -> None:
         self._since_ns: int | None = None  # the squeal episode's first publishable window, None: no squeal
@@ -219,7 +219,7 @@ class EpisodeLog:
                               f"(towards {decision.target:.4g} N)", result.stamp_ns))
         if decision is not None:
             self._last_command = decision.command
-        if self._since_ns is not None and result.level == Level.OK and not result.squeal:
+        if self._since_ns is not None and _quiet(result, context.config):
             duration = (result.stamp_ns - self._since_ns) / 1e9
             what = "suppressed" if self._raised_to is not None else "ended"
             context.events.append(LogEvent(logging.INFO, f"squeal {what} after {duration:.2f} s", result.stamp_ns))
@@ -227,6 +227,14 @@ class EpisodeLog:
 
     def reconfigure(self, before: MonitorConfig, config: MonitorConfig, now_ns: int) -> list[LogEvent]:
         return []
+
+
+def _quiet(result: MonitorResult, config: MonitorConfig) -> bool:
+    """A window that ends a squeal episode: analysed, and without a tone (or below the off threshold). A tonal
+    window the detector has not (re)declared yet, after a rejected one reset it, does not."""
+    if result.level != Level.OK or result.squeal or result.analysis is None:
+        return False
+    return not result.analysis.tones or result.analysis.tonality < config.off_threshold
 
 
 def window_stages(config: MonitorConfig, calibration: WindowStage | None = None) -> list[WindowStage]:

@@ -4,6 +4,9 @@
 (:func:`~frictiondamper_ros.scenario.closed_loop.load_closed_loop_scenario`), records every topic they publish,
 waits for ``establish`` seconds of squeal windows at the rig's fixed force, sets ``control.enabled`` on the monitor
 (its parameter service, as ``ros2 param set`` does), records ``after`` seconds more and stops both with SIGINT.
+The monitor starts first, and the rig once the monitor's inputs are recorded, so that the monitor and the recorder
+both receive every chunk. The bag's metadata carries the monitor's start-up parameters and its changes (from its
+``/parameter_events``), so that ``frictiondamper analyse`` replays the run to the commands the monitor sent.
 The demo, the closed-loop test and the bundled ``bags/closed_loop`` go through it.
 """
 
@@ -19,8 +22,11 @@ from pathlib import Path
 
 import yaml
 
+from frictiondamper_ros.monitor.config import SPECS
+from frictiondamper_ros.monitor.recorded_parameters import ParameterChange, RecordedParameters
 from frictiondamper_ros.monitor.topics import (
     APPLIED_NORMAL_FORCE_TOPIC,
+    NODE_NAME,
     OUTPUT_TYPES,
     SQUEAL_AMPLITUDE_TOPIC,
     VIBRATION_TOPIC,
@@ -58,17 +64,44 @@ def _recorded_topics(record_vibration: bool) -> list[str]:
     return topics
 
 
-def _start_nodes(scenario: ClosedLoopScenario, directory: Path, started: list[subprocess.Popen]) -> None:
-    """squeal_monitor and wheel_rig as processes, with the scenario's parameter files written into ``directory``.
+def _start_node(module: str, parameter_file: Path, started: list[subprocess.Popen]) -> None:
+    """A node of this package as a process, appended to ``started`` as soon as it runs (so that the caller can stop
+    the first one if the second fails to start)."""
+    started.append(subprocess.Popen([sys.executable, "-m", f"frictiondamper_ros.ros.{module}", "--ros-args",
+                                     "--params-file", str(parameter_file)], stdin=subprocess.DEVNULL))
 
-    Each process is appended to ``started`` as soon as it runs, so that the caller can stop the first one if the
-    second fails to start.
-    """
-    rig_file = _parameter_file(directory, "rig", scenario.rig_values)
-    monitor_file = _parameter_file(directory, "monitor", scenario.monitor_values)
-    for module, path in (("squeal_monitor", monitor_file), ("wheel_rig", rig_file)):
-        started.append(subprocess.Popen([sys.executable, "-m", f"frictiondamper_ros.ros.{module}", "--ros-args",
-                                         "--params-file", str(path)], stdin=subprocess.DEVNULL))
+
+def _wait_for_monitor(processes: list[subprocess.Popen], recorder, start_timeout: float) -> None:
+    """Until the monitor's subscriptions are on the graph and recorded (the recorder subscribed to them), so that
+    the rig, started next, has both the monitor and the recorder as subscribers of its first chunk."""
+    inputs = {qualified(VIBRATION_TOPIC), qualified(APPLIED_NORMAL_FORCE_TOPIC)}
+    deadline = time.monotonic() + start_timeout
+    while not inputs <= set(recorder.subscribed):
+        if processes[0].poll() is not None:
+            raise NodeStartError(f"squeal_monitor exited with status {processes[0].returncode}")
+        if time.monotonic() > deadline:
+            raise NodeStartError(f"squeal_monitor did not subscribe within {start_timeout:g} s")
+        time.sleep(0.02)
+
+
+class ParameterChanges:
+    """The monitor's parameter changes while it runs, from its ``/parameter_events``: each at the time its node set
+    it (the event's stamp), for the recording's metadata (:mod:`frictiondamper_ros.monitor.recorded_parameters`)."""
+
+    def __init__(self, node, monitor_name: str) -> None:
+        from rcl_interfaces.msg import ParameterEvent
+
+        self._monitor, self.changes, self.listening = monitor_name, [], False
+        node.create_subscription(ParameterEvent, "/parameter_events", self._on_event, 100)
+
+    def _on_event(self, event) -> None:
+        from rclpy.parameter import parameter_value_to_python
+
+        if not self.listening or event.node != self._monitor:
+            return  # the monitor's own start-up declarations are its start-up values, not changes
+        values = {p.name: parameter_value_to_python(p.value) for p in event.changed_parameters if p.name in SPECS}
+        if values:
+            self.changes.append(ParameterChange(event.stamp.sec * 1_000_000_000 + event.stamp.nanosec, values))
 
 
 def _wait_for_squeal(processes: list[subprocess.Popen], recorder, topics: list[str], squeal_windows: list,
@@ -130,20 +163,29 @@ def run_closed_loop(scenario: ClosedLoopScenario, output: str | Path, *, start_t
     processes: list[subprocess.Popen] = []
     with tempfile.TemporaryDirectory() as scratch, contextlib.ExitStack() as teardown:
         try:
-            _start_nodes(scenario, Path(scratch), processes)
+            _start_node("squeal_monitor", _parameter_file(Path(scratch), "monitor", scenario.monitor_values),
+                        processes)
             node, executor = driver_node("frictiondamper_closed_loop", teardown)
             squeal_windows = []
             node.create_subscription(Float64, SQUEAL_AMPLITUDE_TOPIC, squeal_windows.append, 100)
-            client = node.create_client(SetParameters, "/squeal_monitor/set_parameters")
+            changes = ParameterChanges(node, f"/{NODE_NAME}")
+            client = node.create_client(SetParameters, f"/{NODE_NAME}/set_parameters")
             recorder = Recorder(node, output, topics, overwrite=True)
             teardown.callback(recorder.close)
             spinner = BackgroundSpinner(executor)
             teardown.callback(spinner.stop)
+            _wait_for_monitor(processes, recorder, start_timeout)
+            changes.listening = True
+            _start_node("wheel_rig", _parameter_file(Path(scratch), "rig", scenario.rig_values), processes)
             needed = round(scenario.establish * scenario.monitor.sample_rate / scenario.monitor.hop)
             _wait_for_squeal(processes, recorder, topics, squeal_windows, needed, start_timeout)
             enabled_ns = _enable_control(client)
             time.sleep(scenario.after)
+            # What the replay needs to reproduce the monitor: its start-up parameters and the changes made.
+            recorded = RecordedParameters(dict(scenario.monitor_values), tuple(changes.changes))
+            recorder.writer.add_custom_data(recorded.custom_data())
         finally:
-            codes = tuple(stop_node_process(process) for process in processes)
+            # The rig first: the monitor then has every chunk the recorder has (the replay reproduces it).
+            codes = tuple(reversed([stop_node_process(process) for process in reversed(processes)]))
     summary = recorder.close()  # closed by the teardown already: close() is idempotent and returns the summary
     return ClosedLoopRun(output, enabled_ns, codes, summary.per_topic)

@@ -45,6 +45,7 @@ from scipy import signal
 
 from frictiondamper_ros.bag import cdr
 from frictiondamper_ros.bag.writer import BagWriter
+from frictiondamper_ros.monitor.recorded_parameters import RecordedParameters
 from frictiondamper_ros.scenario.spec import Scenario
 
 __all__ = ["ChunkTruth", "SimulationSummary", "Synthesis", "mode_states", "simulate", "stream_chunks", "synthesize",
@@ -338,7 +339,9 @@ def _write_chunks(scenario: Scenario, seed: int, chunks: Iterable[tuple[ChunkTru
     mode_topics = [(f"/truth/modes/{mode.name}/frequency", f"/truth/modes/{mode.name}/amplitude")
                    for mode in scenario.modes]
     written = dropped = 0
-    custom = {"frictiondamper.scenario": scenario.name, "frictiondamper.seed": str(seed)}
+    # The monitor parameters the recording needs, which analyse uses by default (the rest: the defaults).
+    monitor = RecordedParameters({"sample_rate": float(scenario.sample_rate), "measured_quantity": "acceleration"})
+    custom = {"frictiondamper.scenario": scenario.name, "frictiondamper.seed": str(seed), **monitor.custom_data()}
     with BagWriter(output, overwrite=overwrite, custom_data=custom, staged=True) as bag:
         bag.add_topic(vibration, FLOAT32_MULTI_ARRAY)
         for name in scalar_topics:
