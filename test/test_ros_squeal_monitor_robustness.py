@@ -248,3 +248,95 @@ def test_an_integer_for_a_double_and_unknown_names_in_a_parameter_file(tmp_path)
     assert process.returncode == 0, stderr
     for unknown in ("damper.masss", "windw_size"):  # rclpy does not say which file set a value: none is named
         assert f"unknown parameter {unknown}" in stderr, stderr
+
+
+# -- parameters as ROS users expect (issue 25, 6) ---------------------------------------------------------------
+def test_use_sim_time_can_be_set_so_a_dump_loads_back(ros):
+    # `ros2 param load` of a `ros2 param dump` sets use_sim_time too: the monitor's own checks must let it through.
+    monitor, probe = ros()
+    (result,) = _set(probe, use_sim_time=True)
+    assert result.successful, result.reason
+    assert monitor.get_parameter("use_sim_time").value is True
+
+
+@pytest.mark.parametrize(("name", "value", "rule"), [("sample_rate", 10, "sample_rate must be in [1000, "),
+                                                      ("damper__mass", 20000, "damper.mass must be in (0, 10000]")])
+def test_an_integer_out_of_range_is_refused_for_its_range_not_its_type(ros, name, value, rule):
+    _, probe = ros()
+    (result,) = _set(probe, **{name: value})
+    assert not result.successful and rule in result.reason and "type" not in result.reason, result.reason
+    (result,) = _set(probe, **{name: 4000 if name == "sample_rate" else 3})  # an integer in range is taken
+    assert result.successful, result.reason
+
+
+def test_a_value_breaking_a_single_value_rule_is_refused_at_once_not_held(ros):
+    monitor, probe = ros()
+    (result,) = _set(probe, damper__mass=0.0)
+    assert not result.successful and "held" not in result.reason, result.reason
+    assert "damper.mass must be in (0, 10000]" in result.reason
+    (result,) = _set(probe, damper__normal_force=900.0)  # a following change does not apply it
+    assert result.successful and monitor.get_parameter("damper.mass").value == 2.0
+
+
+# -- start-up parameter files that are not (issue 25, 5) ---------------------------------------------------------
+def test_a_missing_parameter_file_ends_in_one_line(tmp_path):
+    missing = tmp_path / "nonexistent.yaml"
+    run = _run_node("--params-file", str(missing))
+    lines = [text for text in run.stderr.splitlines() if text.strip()]
+    assert run.returncode == 2 and "Traceback" not in run.stderr and len(lines) == 1, run.stderr
+    assert str(missing) in lines[0] and "No such file" in lines[0], lines[0]
+
+
+def test_a_file_that_is_not_a_parameter_file_is_refused(tmp_path):
+    file = tmp_path / "hello.yaml"
+    file.write_text("hello world\n")  # rcl loads it, setting nothing: the node started silently with defaults
+    run = _run_node("--params-file", str(file))
+    lines = [text for text in run.stderr.splitlines() if text.strip()]
+    assert run.returncode == 2 and len(lines) == 1, run.stderr
+    assert str(file) in lines[0] and "not a ROS 2 parameter file" in lines[0], lines[0]
+
+
+# -- the node's clock (issue 22, 5) -------------------------------------------------------------------------------
+def _sim_clock(probe):
+    from builtin_interfaces.msg import Time
+    from rosgraph_msgs.msg import Clock
+
+    publisher = probe.create_publisher(Clock, "/clock", 10)
+
+    def set_clock(monitor, seconds: float) -> None:
+        """Publish /clock until the monitor's clock reads ``seconds``."""
+        stamp = Time(sec=int(seconds), nanosec=round((seconds % 1) * 1e9))
+        assert wait_for(lambda: publisher.publish(Clock(clock=stamp))
+                        or monitor.get_clock().now().nanoseconds == round(seconds * 1e9), timeout=10)
+    return set_clock
+
+
+def test_with_use_sim_time_the_hold_follows_the_nodes_clock(ros):
+    monitor, probe = ros(overrides=[*RELAXED, Parameter("use_sim_time", value=True)])
+    set_clock = _sim_clock(probe)
+    set_clock(monitor, 1000.0)
+    (first,) = _set(probe, damper__static_friction_coefficient=0.3)  # vs dynamic 0.35: held for 1 s
+    assert not first.successful and "held" in first.reason
+    time.sleep(1.5)  # 1.5 s of wall time while the node's clock stands still: still held
+    (second,) = _set(probe, damper__dynamic_friction_coefficient=0.2)
+    assert second.successful and monitor.get_parameter("damper.static_friction_coefficient").value == 0.3
+    (first,) = _set(probe, damper__static_friction_coefficient=0.15)  # vs dynamic 0.2: held
+    assert not first.successful and "held" in first.reason
+    set_clock(monitor, 1002.0)  # 2 s of the node's clock at once: the hold has expired
+    (second,) = _set(probe, damper__dynamic_friction_coefficient=0.1)
+    assert second.successful and monitor.get_parameter("damper.static_friction_coefficient").value == 0.3
+
+
+def test_with_use_sim_time_the_status_timer_follows_the_nodes_clock(ros):
+    monitor, probe = ros(overrides=[*RELAXED, Parameter("use_sim_time", value=True)])
+    set_clock = _sim_clock(probe)
+    set_clock(monitor, 1000.0)
+    time.sleep(1.5)  # wall time alone: no period ends
+    stamps = [array.header.stamp.sec for array in probe.values("/diagnostics")]
+    assert all(stamp == 1000 for stamp in stamps), stamps  # at most the one period the clock's start closed
+    before = len(stamps)
+    for tenth in range(1, 31):  # 3 s of the node's clock in 0.1 s steps, faster than wall time
+        set_clock(monitor, 1000.0 + tenth / 10)
+    assert wait_for(lambda: len(probe.values("/diagnostics")) >= before + 3)
+    stamps = [array.header.stamp.sec + array.header.stamp.nanosec / 1e9 for array in probe.values("/diagnostics")]
+    assert stamps[before:before + 3] == pytest.approx([1001.0, 1002.0, 1003.0], abs=0.11), stamps

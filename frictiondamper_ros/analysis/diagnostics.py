@@ -17,24 +17,25 @@ from pathlib import Path
 from frictiondamper_ros.bag.cdr import decode_diagnostic_array
 from frictiondamper_ros.bag.reader import BagError, BagReader
 from frictiondamper_ros.monitor import MonitorResult
+from frictiondamper_ros.monitor import record_keys as keys
 from frictiondamper_ros.monitor.topics import NODE_NAME, WINDOWS_TOPIC, qualified
 
 #: Columns of the per-window CSV summary: (column, diagnostics key).
 CSV_COLUMNS = (
     ("stamp [s]", None),
     ("level", None),
-    ("squeal", "squeal"),
-    ("frequency [Hz]", "mode0.frequency [Hz]"),
-    ("frequency_std [Hz]", "mode0.frequency_std [Hz]"),
-    ("displacement_amplitude [m]", "mode0.displacement_amplitude [m]"),
-    ("regime", "regime"),
-    ("normalized_friction", "normalized_friction"),
-    ("energy_per_cycle [J]", "energy_per_cycle [J]"),
-    ("power [W]", "power [W]"),
-    ("power_std [W]", "power_std [W]"),
-    ("optimal_normal_force [N]", "optimal_normal_force [N]"),
-    ("optimal_normal_force_std [N]", "optimal_normal_force_std [N]"),
-    ("max_power [W]", "max_power [W]"),
+    ("squeal", keys.SQUEAL),
+    ("frequency [Hz]", keys.mode_key(0, keys.FREQUENCY)),
+    ("frequency_std [Hz]", keys.mode_key(0, keys.FREQUENCY_STD)),
+    ("displacement_amplitude [m]", keys.mode_key(0, keys.DISPLACEMENT_AMPLITUDE)),
+    ("regime", keys.REGIME),
+    ("normalized_friction", keys.NORMALIZED_FRICTION),
+    ("energy_per_cycle [J]", keys.ENERGY_PER_CYCLE),
+    ("power [W]", keys.POWER),
+    ("power_std [W]", keys.POWER_STD),
+    ("optimal_normal_force [N]", keys.OPTIMAL_NORMAL_FORCE),
+    ("optimal_normal_force_std [N]", keys.OPTIMAL_NORMAL_FORCE_STD),
+    ("max_power [W]", keys.MAX_POWER),
     ("message", None),
 )
 
@@ -50,7 +51,7 @@ class DiagnosticRecord:
 
     @property
     def squeal(self) -> bool:
-        return self.values.get("squeal") == "true" and "power [W]" in self.values
+        return self.values.get(keys.SQUEAL) == "true" and keys.POWER in self.values
 
     def number(self, key: str) -> float:
         return float(self.values.get(key, "nan"))
@@ -157,11 +158,11 @@ def summarise(records: list[DiagnosticRecord]) -> ReplaySummary:
             regimes = [r.values.get("regime", "") for r in run]
             intervals.append(SquealInterval(
                 start_ns=run[0].stamp_ns, end_ns=run[-1].stamp_ns, windows=len(run),
-                frequency=_median(r.number("mode0.frequency [Hz]") for r in run),
-                displacement_amplitude=_median(r.number("mode0.displacement_amplitude [m]") for r in run),
-                power=_median(r.number("power [W]") for r in run),
-                optimal_normal_force=_median(r.number("optimal_normal_force [N]") for r in run),
-                max_power=_median(r.number("max_power [W]") for r in run),
+                frequency=_median(r.number(keys.mode_key(0, keys.FREQUENCY)) for r in run),
+                displacement_amplitude=_median(r.number(keys.mode_key(0, keys.DISPLACEMENT_AMPLITUDE)) for r in run),
+                power=_median(r.number(keys.POWER) for r in run),
+                optimal_normal_force=_median(r.number(keys.OPTIMAL_NORMAL_FORCE) for r in run),
+                max_power=_median(r.number(keys.MAX_POWER) for r in run),
                 regime=max(set(regimes), key=regimes.count),
             ))
             run = []

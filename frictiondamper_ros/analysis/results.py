@@ -33,6 +33,7 @@ import pyarrow.compute as pc
 import pyarrow.parquet as pq
 
 from frictiondamper_ros.analysis.diagnostics import DiagnosticRecord, ReplaySummary
+from frictiondamper_ros.monitor import record_keys as keys
 
 SUMMARY_FILE = "recordings.parquet"
 WINDOWS_FOLDER = "windows"
@@ -42,35 +43,36 @@ SUMMARY_METADATA = b"frictiondamper.summary"
 
 #: Floating-point window columns: (column, diagnostics key, unit). mode0 is the strongest wheel mode.
 WINDOW_NUMBERS: tuple[tuple[str, str, str], ...] = (
-    ("tonality_db", "tonality [dB]", "dB"),
-    ("noise_std", "noise_std", "measured quantity"),
-    *((f"mode{m}_{column}", f"mode{m}.{key}", unit) for m in (0, 1) for column, key, unit in (
-        ("frequency_hz", "frequency [Hz]", "Hz"),
-        ("frequency_std_hz", "frequency_std [Hz]", "Hz"),
-        ("amplitude", "amplitude", "measured quantity"),
-        ("amplitude_std", "amplitude_std", "measured quantity"),
-        ("displacement_amplitude_m", "displacement_amplitude [m]", "m"),
-        ("displacement_amplitude_std_m", "displacement_amplitude_std [m]", "m"),
-        ("snr_db", "snr [dB]", "dB"),
+    ("tonality_db", keys.TONALITY, "dB"),
+    ("noise_std", keys.NOISE_STD, "measured quantity"),
+    *((f"mode{m}_{column}", keys.mode_key(m, key), unit) for m in (0, 1) for column, key, unit in (
+        ("frequency_hz", keys.FREQUENCY, "Hz"),
+        ("frequency_std_hz", keys.FREQUENCY_STD, "Hz"),
+        ("amplitude", keys.AMPLITUDE, "measured quantity"),
+        ("amplitude_std", keys.AMPLITUDE_STD, "measured quantity"),
+        ("displacement_amplitude_m", keys.DISPLACEMENT_AMPLITUDE, "m"),
+        ("displacement_amplitude_std_m", keys.DISPLACEMENT_AMPLITUDE_STD, "m"),
+        ("snr_db", keys.SNR, "dB"),
     )),
-    ("normalized_friction", "normalized_friction", "1"),  # f_s
-    ("frequency_ratio", "frequency_ratio", "1"),  # r
-    ("damping_ratio", "damping_ratio", "1"),  # zeta
-    ("friction_ratio", "friction_ratio", "1"),  # gamma
-    ("normalized_energy", "normalized_energy", "1"),  # e_d
-    ("energy_per_cycle_j", "energy_per_cycle [J]", "J"),
-    ("energy_per_cycle_std_j", "energy_per_cycle_std [J]", "J"),
-    ("power_w", "power [W]", "W"),
-    ("power_std_w", "power_std [W]", "W"),
-    ("optimal_normal_force_n", "optimal_normal_force [N]", "N"),
-    ("optimal_normal_force_std_n", "optimal_normal_force_std [N]", "N"),
-    ("max_power_w", "max_power [W]", "W"),
-    ("max_power_std_w", "max_power_std [W]", "W"),
-    ("full_stick_normal_force_n", "full_stick_normal_force [N]", "N"),
-    ("sliding_onset_normal_force_n", "sliding_onset_normal_force [N]", "N"),
+    ("normalized_friction", keys.NORMALIZED_FRICTION, "1"),  # f_s
+    ("frequency_ratio", keys.FREQUENCY_RATIO, "1"),  # r
+    ("damping_ratio", keys.DAMPING_RATIO, "1"),  # zeta
+    ("friction_ratio", keys.FRICTION_RATIO, "1"),  # gamma
+    ("normalized_energy", keys.NORMALIZED_ENERGY, "1"),  # e_d
+    ("energy_per_cycle_j", keys.ENERGY_PER_CYCLE, "J"),
+    ("energy_per_cycle_std_j", keys.ENERGY_PER_CYCLE_STD, "J"),
+    ("power_w", keys.POWER, "W"),
+    ("power_std_w", keys.POWER_STD, "W"),
+    ("optimal_normal_force_n", keys.OPTIMAL_NORMAL_FORCE, "N"),
+    ("optimal_normal_force_std_n", keys.OPTIMAL_NORMAL_FORCE_STD, "N"),
+    ("max_power_w", keys.MAX_POWER, "W"),
+    ("max_power_std_w", keys.MAX_POWER_STD, "W"),
+    ("full_stick_normal_force_n", keys.FULL_STICK_NORMAL_FORCE, "N"),
+    ("sliding_onset_normal_force_n", keys.SLIDING_ONSET_NORMAL_FORCE, "N"),
 )
 #: Integer window columns (the stream counters when the window was reported): (column, diagnostics key).
-WINDOW_COUNTERS = (("dropped_chunks", "dropped_chunks"), ("gaps", "gaps"), ("stream_restarts", "stream_restarts"))
+WINDOW_COUNTERS = (("dropped_chunks", keys.DROPPED_CHUNKS), ("gaps", keys.GAPS),
+                   ("stream_restarts", keys.STREAM_RESTARTS))
 
 
 def _field(name: str, kind: pa.DataType, unit: str = "", key: str = "", nullable: bool = True) -> pa.Field:

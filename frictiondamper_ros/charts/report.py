@@ -20,22 +20,23 @@ from frictiondamper_ros.charts.figure_data import (
     check_points,
 )
 from frictiondamper_ros.charts.figures import evaluate_frictions
+from frictiondamper_ros.monitor import record_keys as keys
 from frictiondamper_ros.physics import Optimum, optimum
 
 #: The time series drawn: (panel, label, key of the window record, colour, line style).
 TIMESERIES_CURVES = (
-    (0, "mode 0 frequency", "mode0.frequency [Hz]", 0, "-"),
-    (0, "mode 1 frequency", "mode1.frequency [Hz]", 1, "--"),
-    (1, "mode 0 displacement amplitude X0", "mode0.displacement_amplitude [m]", 0, "-"),
-    (2, "predicted power P", "power [W]", 0, "-"),
-    (2, "maximum power (at the optimal normal force)", "max_power [W]", 3, "--"),
-    (3, "optimal normal force", "optimal_normal_force [N]", 0, "-"),
-    (3, "continuous sliding below", "sliding_onset_normal_force [N]", 1, ":"),
-    (3, "full stick above", "full_stick_normal_force [N]", 7, ":"),
+    (0, "mode 0 frequency", keys.mode_key(0, keys.FREQUENCY), 0, "-"),
+    (0, "mode 1 frequency", keys.mode_key(1, keys.FREQUENCY), 1, "--"),
+    (1, "mode 0 displacement amplitude X0", keys.mode_key(0, keys.DISPLACEMENT_AMPLITUDE), 0, "-"),
+    (2, "predicted power P", keys.POWER, 0, "-"),
+    (2, "maximum power (at the optimal normal force)", keys.MAX_POWER, 3, "--"),
+    (3, "optimal normal force", keys.OPTIMAL_NORMAL_FORCE, 0, "-"),
+    (3, "continuous sliding below", keys.SLIDING_ONSET_NORMAL_FORCE, 1, ":"),
+    (3, "full stick above", keys.FULL_STICK_NORMAL_FORCE, 7, ":"),
 )
 #: Window values an operating point needs.
-OPERATING_POINT_KEYS = ("frequency_ratio", "damping_ratio", "friction_ratio", "normalized_friction",
-                        "normalized_energy")
+OPERATING_POINT_KEYS = (keys.FREQUENCY_RATIO, keys.DAMPING_RATIO, keys.FRICTION_RATIO, keys.NORMALIZED_FRICTION,
+                        keys.NORMALIZED_ENERGY)
 
 
 def _value(record, key: str) -> float:
@@ -47,7 +48,7 @@ def _value(record, key: str) -> float:
 
 def _predicted(record) -> bool:
     """A squeal window with a damper prediction (what the node publishes on the numeric topics)."""
-    return record.values.get("squeal") == "true" and "power [W]" in record.values
+    return record.values.get(keys.SQUEAL) == "true" and keys.POWER in record.values
 
 
 def _holes(t: np.ndarray) -> np.ndarray:
@@ -61,7 +62,7 @@ def _timeseries_curves(windows: list) -> list[Curve]:
     origin = windows[0].stamp_ns if windows else 0
     t = np.array([(r.stamp_ns - origin) / 1e9 for r in windows])
     squeal = np.array([_predicted(r) for r in windows], dtype=bool)
-    regimes = tuple(r.values.get("regime", "") if _predicted(r) else "" for r in windows)
+    regimes = tuple(r.values.get(keys.REGIME, "") if _predicted(r) else "" for r in windows)
     # Where windows are missing (a dropout, a rejected stretch) the lines break instead of bridging the hole.
     holes = _holes(t)
     t_broken = np.insert(t, holes, np.nan)
@@ -100,7 +101,7 @@ def report_timeseries(records: Sequence, title: str = "") -> FigureData:
     title : str
         Figure title suffix (e.g. the bag's name).
     """
-    windows = [r for r in records if r.values.get("kind", "window") == "window"]
+    windows = [r for r in records if r.values.get(keys.KIND, "window") == "window"]
     squealing = any(_predicted(r) for r in windows)
     notes = () if squealing else ("no squeal window with a damper prediction",)
     return FigureData(

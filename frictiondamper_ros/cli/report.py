@@ -72,6 +72,7 @@ def run(args: argparse.Namespace) -> int:
     from frictiondamper_ros.bag.reader import BagError
     from frictiondamper_ros.charts.report import report_operating_points, report_timeseries
     from frictiondamper_ros.cli.curves import write_outputs
+    from frictiondamper_ros.monitor.record_keys import KIND
 
     start = time.perf_counter()
     try:
@@ -97,7 +98,7 @@ def run(args: argparse.Namespace) -> int:
         write_csv(records, windows_csv)
     except (OSError, ValueError) as error:
         return _error(f"cannot write {args.out}: {error}")
-    windows = [r for r in records if r.values.get("kind", "window") == "window"] or records
+    windows = [r for r in records if r.values.get(KIND, "window") == "window"] or records
     if partial is not None:
         print(f"PARTIAL analysis ({partial})")
     print(summarise(records).format(origin_ns=windows[0].stamp_ns))  # times as on the charts' axis

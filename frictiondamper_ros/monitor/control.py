@@ -31,6 +31,8 @@ import math
 from dataclasses import dataclass
 from typing import Literal
 
+from frictiondamper_ros.monitor import record_keys as keys
+
 __all__ = ["MAX_STEP_INTERVAL", "ControlConfig", "ControlDecision", "ForceController"]
 
 #: Longest time step the rate limit is applied over [s].
@@ -87,9 +89,9 @@ class ControlDecision:
 
     def key_values(self) -> list[tuple[str, str]]:
         """For the window record."""
-        items = [("control.action", self.action), ("normal_force_command [N]", f"{self.command:.9g}")]
+        items = [(keys.CONTROL_ACTION, self.action), (keys.NORMAL_FORCE_COMMAND, f"{self.command:.9g}")]
         if self.target is not None:
-            items.append(("control.target [N]", f"{self.target:.9g}"))
+            items.append((keys.CONTROL_TARGET, f"{self.target:.9g}"))
         return items
 
 

@@ -21,6 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from frictiondamper_ros.monitor import record_keys as keys
 from frictiondamper_ros.monitor.pipeline import MonitorResult
 
 __all__ = ["DEFAULT_GROWTH_WINDOWS", "GrowthRate", "GrowthTracker", "log_amplitude_slope"]
@@ -52,8 +53,8 @@ class GrowthRate:
 
     def key_values(self) -> list[tuple[str, str]]:
         """For the window record."""
-        return [("growth_rate [1/s]", f"{self.rate:.6g}"), ("growth_rate_std [1/s]", f"{self.rate_std:.3g}"),
-                ("growth_windows", str(self.windows)), ("growth_span [s]", f"{self.span:.4g}")]
+        return [(keys.GROWTH_RATE, f"{self.rate:.6g}"), (keys.GROWTH_RATE_STD, f"{self.rate_std:.3g}"),
+                (keys.GROWTH_WINDOWS, str(self.windows)), (keys.GROWTH_SPAN, f"{self.span:.4g}")]
 
 
 def log_amplitude_slope(times: np.ndarray, amplitudes: np.ndarray, amplitude_stds: np.ndarray) -> GrowthRate:

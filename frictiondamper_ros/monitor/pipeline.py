@@ -18,6 +18,7 @@ from typing import Literal
 
 import numpy as np
 
+from frictiondamper_ros.monitor import record_keys as keys
 from frictiondamper_ros.monitor.config import MonitorConfig, StreamParts
 from frictiondamper_ros.monitor.layout import Dimension, LayoutError, select_channel
 from frictiondamper_ros.physics.dimensional import (
@@ -125,62 +126,62 @@ class MonitorResult:
         return self.squeal and self.prediction is not None and self.level != Level.ERROR
 
     def key_values(self) -> list[tuple[str, str]]:
-        """The numbers behind this result as (key, value) strings, for ``/diagnostics`` and CSV summaries."""
-        items: list[tuple[str, str]] = [("kind", self.kind), ("squeal", str(self.squeal).lower())]
+        """The numbers behind this result as (key, value) strings, for ``/diagnostics`` and CSV summaries (keys:
+        :mod:`~frictiondamper_ros.monitor.record_keys`)."""
+        items: list[tuple[str, str]] = [(keys.KIND, self.kind), (keys.SQUEAL, str(self.squeal).lower())]
         analysis = self.analysis
         if analysis is not None:
-            items += [("tonality [dB]", f"{analysis.tonality:.6g}"), ("noise_std", f"{analysis.noise_std:.6g}"),
-                      ("unresolved", str(analysis.unresolved).lower())]
+            items += [(keys.TONALITY, f"{analysis.tonality:.6g}"), (keys.NOISE_STD, f"{analysis.noise_std:.6g}"),
+                      (keys.UNRESOLVED, str(analysis.unresolved).lower())]
             for index, tone in enumerate(analysis.tones):
-                prefix = f"mode{index}."
                 items += [
-                    (prefix + "frequency [Hz]", f"{tone.frequency:.9g}"),
-                    (prefix + "frequency_std [Hz]", f"{tone.frequency_std:.3g}"),
-                    (prefix + "amplitude", f"{tone.amplitude:.9g}"),
-                    (prefix + "amplitude_std", f"{tone.amplitude_std:.3g}"),
-                    (prefix + "displacement_amplitude [m]", f"{tone.displacement_amplitude:.9g}"),
-                    (prefix + "displacement_amplitude_std [m]", f"{tone.displacement_amplitude_std:.3g}"),
-                    (prefix + "snr [dB]", f"{10.0 * math.log10(max(tone.snr, 1e-300)):.4g}"),
+                    (keys.mode_key(index, keys.FREQUENCY), f"{tone.frequency:.9g}"),
+                    (keys.mode_key(index, keys.FREQUENCY_STD), f"{tone.frequency_std:.3g}"),
+                    (keys.mode_key(index, keys.AMPLITUDE), f"{tone.amplitude:.9g}"),
+                    (keys.mode_key(index, keys.AMPLITUDE_STD), f"{tone.amplitude_std:.3g}"),
+                    (keys.mode_key(index, keys.DISPLACEMENT_AMPLITUDE), f"{tone.displacement_amplitude:.9g}"),
+                    (keys.mode_key(index, keys.DISPLACEMENT_AMPLITUDE_STD), f"{tone.displacement_amplitude_std:.3g}"),
+                    (keys.mode_key(index, keys.SNR), f"{10.0 * math.log10(max(tone.snr, 1e-300)):.4g}"),
                 ]
         p = self.prediction
         if p is not None:
             items += [
-                ("regime", p.regime),
-                ("normalized_friction", f"{p.f_s:.9g}"),
-                ("frequency_ratio", f"{p.r:.9g}"),
-                ("damping_ratio", f"{p.zeta:.6g}"),
-                ("friction_ratio", f"{p.gamma:.6g}"),
-                ("normalized_energy", f"{p.e_d:.9g}"),
-                ("energy_per_cycle [J]", f"{p.energy_per_cycle:.9g}"),
-                ("power [W]", f"{p.power:.9g}"),
-                ("optimal_normal_force [N]", f"{p.optimal_normal_force:.9g}"),
-                ("max_power [W]", f"{p.max_power:.9g}"),
-                ("full_stick_normal_force [N]", f"{p.full_stick_normal_force:.9g}"),
+                (keys.REGIME, p.regime),
+                (keys.NORMALIZED_FRICTION, f"{p.f_s:.9g}"),
+                (keys.FREQUENCY_RATIO, f"{p.r:.9g}"),
+                (keys.DAMPING_RATIO, f"{p.zeta:.6g}"),
+                (keys.FRICTION_RATIO, f"{p.gamma:.6g}"),
+                (keys.NORMALIZED_ENERGY, f"{p.e_d:.9g}"),
+                (keys.ENERGY_PER_CYCLE, f"{p.energy_per_cycle:.9g}"),
+                (keys.POWER, f"{p.power:.9g}"),
+                (keys.OPTIMAL_NORMAL_FORCE, f"{p.optimal_normal_force:.9g}"),
+                (keys.MAX_POWER, f"{p.max_power:.9g}"),
+                (keys.FULL_STICK_NORMAL_FORCE, f"{p.full_stick_normal_force:.9g}"),
             ]
-            optional = [("sliding_onset_normal_force [N]", p.sliding_onset_normal_force),
-                        ("sliding_branch_energy_per_cycle [J]", p.sliding_energy_per_cycle),
-                        ("sliding_branch_power [W]", p.sliding_power)]
+            optional = [(keys.SLIDING_ONSET_NORMAL_FORCE, p.sliding_onset_normal_force),
+                        (keys.SLIDING_ENERGY_PER_CYCLE, p.sliding_energy_per_cycle),
+                        (keys.SLIDING_POWER, p.sliding_power)]
             items += [(key, f"{value:.9g}") for key, value in optional if value is not None]
         u = self.uncertainty
         if u is not None:
             items += [
-                ("energy_per_cycle_std [J]", f"{u.energy_per_cycle:.3g}"),
-                ("power_std [W]", f"{u.power:.3g}"),
-                ("optimal_normal_force_std [N]", f"{u.optimal_normal_force:.3g}"),
-                ("max_power_std [W]", f"{u.max_power:.3g}"),
+                (keys.ENERGY_PER_CYCLE_STD, f"{u.energy_per_cycle:.3g}"),
+                (keys.POWER_STD, f"{u.power:.3g}"),
+                (keys.OPTIMAL_NORMAL_FORCE_STD, f"{u.optimal_normal_force:.3g}"),
+                (keys.MAX_POWER_STD, f"{u.max_power:.3g}"),
             ]
         c = self.counters
         if self.sequence_number is not None:
-            items.append(("sequence_number", str(self.sequence_number)))
+            items.append((keys.SEQUENCE_NUMBER, str(self.sequence_number)))
         items += [
-            ("chunks_received", str(c.chunks_received)),
-            ("dropped_chunks", str(c.chunks_rejected + c.chunks_lost)),
-            ("rejected_chunks", str(c.chunks_rejected)),
-            ("lost_chunks", str(c.chunks_lost)),
-            ("gaps", str(c.gaps)),
-            ("stream_restarts", str(c.stream_restarts)),
-            ("windows_analysed", str(c.windows_analysed)),
-            ("windows_rejected", str(c.windows_rejected)),
+            (keys.CHUNKS_RECEIVED, str(c.chunks_received)),
+            (keys.DROPPED_CHUNKS, str(c.chunks_rejected + c.chunks_lost)),
+            (keys.REJECTED_CHUNKS, str(c.chunks_rejected)),
+            (keys.LOST_CHUNKS, str(c.chunks_lost)),
+            (keys.GAPS, str(c.gaps)),
+            (keys.STREAM_RESTARTS, str(c.stream_restarts)),
+            (keys.WINDOWS_ANALYSED, str(c.windows_analysed)),
+            (keys.WINDOWS_REJECTED, str(c.windows_rejected)),
         ]
         return items
 

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from frictiondamper_ros.monitor import record_keys as keys
 from frictiondamper_ros.monitor.pipeline import Counters, Level, MonitorResult
 
 
@@ -71,9 +72,9 @@ class PeriodicStatus:
     def close_period(self, now_ns: int) -> PeriodStatus:
         """The status of the period that ends at ``now_ns``; the next period starts there."""
         tally, self._tally = self._tally, PeriodTally(now_ns)
-        values = [("period [s]", f"{(now_ns - tally.started_ns) / 1e9:.3g}"),
+        values = [(keys.PERIOD, f"{(now_ns - tally.started_ns) / 1e9:.3g}"),
                   *((f"windows_{level.name.lower()}", str(count)) for level, count in tally.windows.items()),
-                  ("rejected_chunks_in_period", str(tally.rejected_chunks))]
+                  (keys.REJECTED_CHUNKS_IN_PERIOD, str(tally.rejected_chunks))]
         if tally.latest_squeal is not None:
             values += _latest_numbers(tally.latest_squeal)
         if self._counters is not None:
@@ -101,18 +102,18 @@ def _message(tally: PeriodTally) -> str:
 def _latest_numbers(result: MonitorResult) -> list[tuple[str, str]]:
     """The numbers of the period's latest publishable window, under the keys the window records use."""
     p, tone = result.prediction, result.tone
-    return [("latest_squeal_stamp [s]", f"{result.stamp_ns / 1e9:.9f}"),
-            ("frequency [Hz]", f"{tone.frequency:.9g}"),
-            ("displacement_amplitude [m]", f"{tone.displacement_amplitude:.9g}"),
-            ("regime", p.regime),
-            ("power [W]", f"{p.power:.9g}"),
-            ("optimal_normal_force [N]", f"{p.optimal_normal_force:.9g}"),
-            ("max_power [W]", f"{p.max_power:.9g}")]
+    return [(keys.LATEST_SQUEAL_STAMP, f"{result.stamp_ns / 1e9:.9f}"),
+            (keys.FREQUENCY, f"{tone.frequency:.9g}"),
+            (keys.DISPLACEMENT_AMPLITUDE, f"{tone.displacement_amplitude:.9g}"),
+            (keys.REGIME, p.regime),
+            (keys.POWER, f"{p.power:.9g}"),
+            (keys.OPTIMAL_NORMAL_FORCE, f"{p.optimal_normal_force:.9g}"),
+            (keys.MAX_POWER, f"{p.max_power:.9g}")]
 
 
 def _counter_values(c: Counters) -> list[tuple[str, str]]:
-    return [("chunks_received", str(c.chunks_received)),
-            ("dropped_chunks", str(c.chunks_rejected + c.chunks_lost)),
-            ("gaps", str(c.gaps)),
-            ("stream_restarts", str(c.stream_restarts)),
-            ("windows_analysed", str(c.windows_analysed))]
+    return [(keys.CHUNKS_RECEIVED, str(c.chunks_received)),
+            (keys.DROPPED_CHUNKS, str(c.chunks_rejected + c.chunks_lost)),
+            (keys.GAPS, str(c.gaps)),
+            (keys.STREAM_RESTARTS, str(c.stream_restarts)),
+            (keys.WINDOWS_ANALYSED, str(c.windows_analysed))]

@@ -23,6 +23,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from frictiondamper_ros.monitor import MonitorConfig, MonitorPipeline
+from frictiondamper_ros.monitor import record_keys as keys
 from frictiondamper_ros.monitor.control import ControlConfig, ForceController
 from frictiondamper_ros.physics.coupled import energy_surplus
 from frictiondamper_ros.physics.dimensional import Excitation, optimal
@@ -291,8 +292,8 @@ def analyse_closed_loop(bag, detection: float, *, steady: float = 1.0) -> Closed
         for m in reader.messages(topics="/squeal_monitor/windows", deserialize=False):
             status = cdr.decode_diagnostic_array(m.data).statuses[0]
             values = dict(status.values)
-            if "power [W]" in values and values.get("squeal") == "true":
-                windows.append((m.log_time_ns, float(values["power [W]"]), float(values["power_std [W]"])))
+            if keys.POWER in values and values.get(keys.SQUEAL) == "true":
+                windows.append((m.log_time_ns, float(values[keys.POWER]), float(values[keys.POWER_STD])))
     if command_ns.size == 0:
         raise ValueError(f"{bag}: no normal-force command: control was never enabled")
     n = min(amp_ns.size, power.size, force.size)
