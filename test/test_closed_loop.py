@@ -250,3 +250,42 @@ def test_chart_of_the_bundled_recording(forecast, tmp_path):
     path = render_closed_loop(analyse_closed_loop(BAG, prediction.detection_amplitude),
                               prediction.detection_amplitude, tmp_path / "closed_loop.png")
     assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+# -- the recording replayed offline (issue 22, 2) -------------------------------------------------------------------
+
+@pytest.fixture(scope="module")
+def replayed(tmp_path_factory):
+    """``frictiondamper analyse bags/closed_loop -o OUT``: its own parameters, applied force and control change."""
+    from frictiondamper_ros.analysis import analyse_recording
+
+    output = tmp_path_factory.mktemp("replay") / "out"
+    return analyse_recording(BAG, output=output)
+
+
+def _float64_values(bag, topic: str) -> np.ndarray:
+    from frictiondamper_ros.bag import cdr
+    from frictiondamper_ros.bag.reader import BagReader
+
+    with BagReader(bag) as reader:
+        return np.array([cdr.decode_float64(m.data) for m in reader.messages(topics=[topic], deserialize=False)])
+
+
+def test_the_replay_runs_on_the_parameters_the_recording_carries(replayed):
+    scenario = load_closed_loop_scenario(BAG / "scenario.yaml")
+    assert replayed.parameters_recorded
+    assert replayed.config.sample_rate == scenario.monitor.sample_rate == 25600.0  # not the 51.2 kHz default
+    assert replayed.config.control.enabled  # the recorded change, made while the node ran
+    assert replayed.summary.levels.get(1, 0) > 0
+
+
+@pytest.mark.parametrize("topic", ["/damper/normal_force_command", "/squeal/growth_rate"])
+def test_the_replay_reproduces_what_the_node_published(replayed, topic):
+    # Both in order: the node's messages in the recording and the replay's. A value may differ where the node
+    # took a /damper/applied_normal_force message between two chunks in another order than the recorder logged
+    # them (the node and the recorder are two processes): that window is modelled at the previous or next applied
+    # force, and its optimum and the command tracking it change with it.
+    recorded, replay = _float64_values(BAG, topic), _float64_values(replayed.output, topic)
+    assert recorded.size > 40 and replay.size == recorded.size, (replay.size, recorded.size)
+    close = np.abs(replay - recorded) <= 1e-6 * np.abs(recorded)
+    assert close.mean() >= 0.95, (close.mean(), np.flatnonzero(~close))

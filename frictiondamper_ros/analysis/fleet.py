@@ -48,7 +48,7 @@ from distributed import Client, Future, KilledWorker, LocalCluster, as_completed
 
 from frictiondamper_ros import __version__
 from frictiondamper_ros.analysis.archive import Recording, analysis_key, data_digest
-from frictiondamper_ros.analysis.recording import analyse_recording
+from frictiondamper_ros.analysis.recording import analyse_recording, recorded_parameter_entries
 from frictiondamper_ros.analysis.results import (
     BAGS_FOLDER,
     SUMMARY_FILE,
@@ -102,8 +102,9 @@ class FleetSettings:
     ----------
     output : Path
         The results directory (absolute: workers write there).
-    config : MonitorConfig
-        The pipeline configuration.
+    config : MonitorConfig or None
+        The start-up configuration; None: each recording's own monitor parameters (its ``custom_data``), else the
+        defaults.
     topic : str
         The vibration topic.
     recover : bool
@@ -115,15 +116,17 @@ class FleetSettings:
     """
 
     output: Path
-    config: MonitorConfig = field(default_factory=MonitorConfig)
+    config: MonitorConfig | None = None
     topic: str = VIBRATION_TOPIC
     recover: bool = False
     bags: bool = False
     force: bool = False
 
-    def key(self, data: str) -> str:
-        """The analysis key of a recording whose data digest is ``data``."""
-        return analysis_key(data, self.config.to_parameters(), {"topic": self.topic, "recover": self.recover})
+    def key(self, data: str, recorded: dict[str, str] | None = None) -> str:
+        """The analysis key of a recording whose data digest is ``data`` and whose recorded monitor parameters
+        (``custom_data`` entries) are ``recorded``."""
+        parameters = self.config.to_parameters() if self.config is not None else {"recorded": recorded or {}}
+        return analysis_key(data, parameters, {"topic": self.topic, "recover": self.recover})
 
 
 def _replace_directory(source: Path, target: Path) -> None:
@@ -165,7 +168,7 @@ def analyse_for_fleet(recording: Recording, settings: FleetSettings) -> dict[str
     key = None
     staging = temporary_sibling(bag_path) if bag_path is not None else None  # the bag is written in there first
     try:
-        key = settings.key(data_digest(recording))
+        key = settings.key(data_digest(recording), recorded_parameter_entries(recording.path))
         if not settings.force:
             stored = stored_summary(windows_path, key)
             if stored is not None and (bag_path is None or (bag_path / "metadata.yaml").is_file()):

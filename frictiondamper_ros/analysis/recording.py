@@ -23,6 +23,7 @@ What it refuses and what it marks:
 
 from __future__ import annotations
 
+import contextlib
 import logging
 from collections.abc import Iterator
 from dataclasses import dataclass, field
@@ -45,7 +46,12 @@ from frictiondamper_ros.bag.reader import BagError, BagMessage, BagReader, Salva
 from frictiondamper_ros.bag.writer import BagWriter
 from frictiondamper_ros.monitor import MonitorConfig
 from frictiondamper_ros.monitor.layout import Dimension
-from frictiondamper_ros.monitor.recorded_parameters import ParameterChange, RecordedParameters
+from frictiondamper_ros.monitor.recorded_parameters import (
+    CHANGES_KEY,
+    PARAMETERS_KEY,
+    ParameterChange,
+    RecordedParameters,
+)
 from frictiondamper_ros.monitor.session import LogEvent, MonitorSession, SessionStep
 from frictiondamper_ros.monitor.topics import APPLIED_NORMAL_FORCE_TOPIC, OUTPUT_TYPES, VIBRATION_TOPIC, qualified
 
@@ -268,6 +274,17 @@ def recorded_parameters(reader: BagReader) -> RecordedParameters | None:
         raise BagError(f"{reader.path}: recorded monitor parameters: {error}") from None
 
 
+def recorded_parameter_entries(bag: str | Path) -> dict[str, str]:
+    """The ``custom_data`` entries that carry a recording's monitor parameters, as text (for a fleet's analysis
+    key: a recording re-parameterised is analysed again); empty when it carries none or cannot be read."""
+    try:
+        with BagReader(bag, recover=True) as reader:
+            custom = reader.custom_data
+    except BagError:
+        return {}
+    return {key: custom[key] for key in (PARAMETERS_KEY, CHANGES_KEY) if key in custom}
+
+
 @dataclass
 class _Replay:
     """What :func:`_replay` collected: the window records, the log events, the last configuration."""
@@ -282,7 +299,8 @@ def _replay(reader: BagReader, stored_topic: str, parameters: dict, changes: tup
     """Feed the recording to a :class:`MonitorSession` in log-time order: its vibration chunks, the applied normal
     force, the parameter changes; write the session's records to ``writer``."""
     config = MonitorConfig.from_parameters(parameters)
-    first = next(vibration_chunks(reader, stored_topic), None)
+    with contextlib.closing(vibration_chunks(reader, stored_topic)) as chunks:
+        first = next(chunks, None)
     session = MonitorSession(config, start_ns=first.time_ns if first is not None else 0)
     replay = _Replay(config)
     output_topics = {name: qualified(name) for name in OUTPUT_TYPES}  # each output's stored name, once

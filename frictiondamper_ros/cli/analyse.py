@@ -130,7 +130,7 @@ def run(args: argparse.Namespace) -> int:
               file=sys.stderr)
         return 1
     if args.output and (_fleet_requested(args) or len(recordings) > 1):
-        return _run_fleet(args, recordings, config or MonitorConfig())
+        return _run_fleet(args, recordings, config)
     if args.csv and len(recordings) > 1:
         return _usage("--csv takes one recording")
     return _run_in_process(args, [Path(recording.name) for recording in recordings], config)

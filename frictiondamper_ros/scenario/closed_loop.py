@@ -10,9 +10,9 @@ with N the rig's actuator (:class:`~frictiondamper_ros.scenario.rig.Actuator`) d
 window's centre, and squeal while X is above the detection amplitude (:func:`detection_amplitude`). The predicted
 suppression time is when X falls below that amplitude, counted from the moment control is enabled.
 
-:func:`run_offline` feeds the rig's chunks through :class:`~frictiondamper_ros.monitor.MonitorPipeline` and the
-controller in one process (the command reaches the actuator one chunk later, as over DDS): a deterministic twin of
-the DDS run, for tuning and tests.
+:func:`run_offline` feeds the rig's chunks through a :class:`~frictiondamper_ros.monitor.session.MonitorSession`
+(control included) in one process (the command reaches the actuator one chunk later, as over DDS): a deterministic
+twin of the DDS run, for tuning and tests.
 """
 
 from __future__ import annotations
@@ -22,9 +22,10 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from frictiondamper_ros.monitor import MonitorConfig, MonitorPipeline
+from frictiondamper_ros.monitor import MonitorConfig
 from frictiondamper_ros.monitor import record_keys as keys
-from frictiondamper_ros.monitor.control import ControlConfig, ForceController
+from frictiondamper_ros.monitor.control import ForceController
+from frictiondamper_ros.monitor.session import MonitorSession
 from frictiondamper_ros.physics.coupled import energy_surplus
 from frictiondamper_ros.physics.dimensional import Excitation, optimal
 from frictiondamper_ros.scenario.rig import Actuator, RigConfig, WheelRig
@@ -142,25 +143,26 @@ class OfflineRun:
 
 
 def run_offline(rig: RigConfig, monitor: MonitorConfig, duration: float, enable_at: float) -> OfflineRun:
-    """The rig, the pipeline (on the applied force) and the controller, enabled at ``enable_at`` [s]."""
+    """The rig and a monitor session (on the applied force), its control enabled at ``enable_at`` [s]."""
     wheel_rig = WheelRig(rig)
-    pipeline = MonitorPipeline(replace(monitor, control=ControlConfig(**{**monitor.control.__dict__,
-                                                                         "enabled": False})))
-    controller = ForceController(monitor.control)
+    session = MonitorSession(replace(monitor, control=replace(monitor.control, enabled=False)))
+    enabled = False
     rows, windows = [], []
     for _ in range(round(duration / rig.chunk_duration)):
         chunk = wheel_rig.next_chunk()
-        pipeline.use_normal_force(chunk.applied_force)
+        stamp_ns = round(chunk.end_time * 1e9)
+        session.apply_normal_force(chunk.applied_force)
         rows.append((chunk.end_time, chunk.wheel_amplitude, chunk.ring_power, chunk.applied_force,
                      wheel_rig.actuator.command))
-        for result in pipeline.process_chunk(chunk.acceleration, round(chunk.end_time * 1e9)):
+        if not enabled and chunk.end_time >= enable_at:
+            session.reconfigure(replace(monitor, control=replace(monitor.control, enabled=True)), stamp_ns)
+            enabled = True
+        for outcome in session.process_chunk(chunk.acceleration, stamp_ns).outcomes:
+            result = outcome.result
             if result.publishable:
                 windows.append((result.stamp_ns / 1e9, result.prediction.power, result.uncertainty.power))
-            if chunk.end_time >= enable_at and result.kind == "window":
-                decision = controller.update(
-                    result.stamp_ns, result.prediction.optimal_normal_force if result.publishable else None,
-                    result.prediction.regime if result.publishable else None, chunk.applied_force)
-                wheel_rig.actuator.set_command(decision.command)
+            if outcome.control is not None:
+                wheel_rig.actuator.set_command(outcome.control.command)
     t, x, p, n, c = (np.array(column) for column in zip(*rows, strict=True))
     wt, wp, ws = (np.array(column) for column in zip(*windows, strict=True)) if windows else (np.array([]),) * 3
     return OfflineRun(t, x, p, n, c, wt, wp, ws)
