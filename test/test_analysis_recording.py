@@ -122,3 +122,20 @@ def test_a_node_that_missed_the_first_chunks_is_compared_with_the_same_chunks_of
     # Compared with the whole recording instead, no window has a twin: the windows end at other chunks.
     unmatched = on_recording_clock(late, load_truth(bag), offline_records(bag, config))
     assert not any(r.values.get("matches_offline") == "true" for r in unmatched)
+
+
+@pytest.mark.parametrize("name", [*BAGS, "closed_loop"])
+def test_every_bundled_recording_carries_the_monitor_parameters_it_needs(name):
+    # bags/closed_loop is a 25.6 kHz recording while the defaults are 51.2 kHz: analyse must not need --config.
+    from frictiondamper_ros.bag.reader import BagReader
+    from frictiondamper_ros.monitor.recorded_parameters import RecordedParameters
+
+    bag = ROOT / "bags" / name
+    with BagReader(bag) as reader:
+        recorded = RecordedParameters.from_custom_data(reader.custom_data)
+    assert recorded is not None
+    scenario = (bag / "scenario.yaml").read_text()
+    assert f"sample_rate: {recorded.config().sample_rate}" in scenario
+    analysis = analyse_recording(bag)
+    assert analysis.parameters_recorded and analysis.config.sample_rate == recorded.config().sample_rate
+    assert analysis.summary.levels.get(2, 0) < analysis.summary.windows / 2  # mostly analysed, not rejected

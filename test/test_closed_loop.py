@@ -26,6 +26,7 @@ import numpy as np
 import pytest
 
 from frictiondamper_ros.monitor import MonitorConfig
+from frictiondamper_ros.monitor import record_keys as keys
 from frictiondamper_ros.monitor.control import MAX_STEP_INTERVAL, ControlConfig, ForceController
 from frictiondamper_ros.monitor.growth import GrowthTracker, log_amplitude_slope
 from frictiondamper_ros.scenario.closed_loop import (
@@ -180,7 +181,8 @@ def test_an_output_that_cannot_be_written_stops_the_nodes(tmp_path, node_process
     output.write_text("")
     with pytest.raises(BagWriterError, match=rf"^{re.escape(str(output))}: exists and is not a directory$"):
         run_closed_loop(load_closed_loop_scenario(BAG / "scenario.yaml"), output)
-    assert len(node_processes) == 2 and all(process.poll() is not None for process in node_processes)
+    # The monitor starts first, the rig only once the recorder records the monitor's inputs: here never.
+    assert len(node_processes) == 1 and all(process.poll() is not None for process in node_processes)
 
 
 def test_a_failing_recorder_stops_the_nodes_and_shuts_rclpy_down(tmp_path, node_processes, failing_recorder):
@@ -189,7 +191,7 @@ def test_a_failing_recorder_stops_the_nodes_and_shuts_rclpy_down(tmp_path, node_
     nodes = failing_recorder
     with pytest.raises(RuntimeError, match=r"^no recorder today$"):
         run_closed_loop(load_closed_loop_scenario(BAG / "scenario.yaml"), tmp_path / "run")
-    assert len(node_processes) == 2 and all(process.poll() is not None for process in node_processes)
+    assert len(node_processes) == 1 and all(process.poll() is not None for process in node_processes)
     (node,) = nodes
     assert not node.context.ok()  # the node destroyed, its context shut down
 
@@ -263,29 +265,51 @@ def replayed(tmp_path_factory):
     return analyse_recording(BAG, output=output)
 
 
-def _float64_values(bag, topic: str) -> np.ndarray:
+def _published(bag, topic: str, key: str) -> dict[int, float]:
+    """Each ``std_msgs/Float64`` on ``topic`` by the end time of its window [ns]: the node publishes a window's
+    numbers right before its record, so the n-th message is the n-th window record that carries ``key``."""
     from frictiondamper_ros.bag import cdr
     from frictiondamper_ros.bag.reader import BagReader
 
     with BagReader(bag) as reader:
-        return np.array([cdr.decode_float64(m.data) for m in reader.messages(topics=[topic], deserialize=False)])
+        values = [cdr.decode_float64(m.data) for m in reader.messages(topics=[topic], deserialize=False)]
+        stamps = [array.stamp_ns for array in (cdr.decode_diagnostic_array(m.data) for m in reader.messages(
+            topics=["/squeal_monitor/windows"], deserialize=False)) if key in dict(array.statuses[0].values)]
+    assert len(values) == len(stamps), (topic, len(values), len(stamps))
+    return dict(zip(stamps, values, strict=True))
 
 
-def test_the_replay_runs_on_the_parameters_the_recording_carries(replayed):
+def _window_stamps(bag) -> list[int]:
+    from frictiondamper_ros.analysis import read_diagnostics
+
+    return [record.stamp_ns for record in read_diagnostics(bag) if record.values.get(keys.KIND) == "window"]
+
+
+def _comparable_from(recorded: list[int], replayed: list[int], scenario) -> int:
+    """The end [ns] of the first window after which the node and the replay have the same history.
+
+    The node and the recorder are two subscribers of the rig, and one of them may miss the rig's first chunks (its
+    subscription matched later: DDS discovery took up to 3 s on a loaded machine). Before the later start of the
+    two, only one has windows; after it, the growth history and the squeal decision need ``growth.windows +
+    detection.on_windows`` windows to forget what came before.
+    """
+    later = max(recorded[0], replayed[0])
+    after = [stamp for stamp in sorted(set(recorded) & set(replayed)) if stamp >= later]
+    return after[scenario.monitor.growth_windows + scenario.monitor.on_windows]
+
+
+@pytest.mark.parametrize(("topic", "key"), [("/damper/normal_force_command", "normal_force_command [N]"),
+                                            ("/squeal/growth_rate", "growth_rate [1/s]")])
+def test_the_replay_reproduces_what_the_node_published(replayed, topic, key):
+    # Every value the node published on the topic against the replay's for the same window. A value may differ
+    # where the node took a /damper/applied_normal_force message between two chunks in another order than the
+    # recorder logged them (the node and the recorder are two processes): that window is modelled at the previous
+    # or next applied force, and its optimum and the command tracking it change with it.
     scenario = load_closed_loop_scenario(BAG / "scenario.yaml")
-    assert replayed.parameters_recorded
-    assert replayed.config.sample_rate == scenario.monitor.sample_rate == 25600.0  # not the 51.2 kHz default
-    assert replayed.config.control.enabled  # the recorded change, made while the node ran
-    assert replayed.summary.levels.get(1, 0) > 0
-
-
-@pytest.mark.parametrize("topic", ["/damper/normal_force_command", "/squeal/growth_rate"])
-def test_the_replay_reproduces_what_the_node_published(replayed, topic):
-    # Both in order: the node's messages in the recording and the replay's. A value may differ where the node
-    # took a /damper/applied_normal_force message between two chunks in another order than the recorder logged
-    # them (the node and the recorder are two processes): that window is modelled at the previous or next applied
-    # force, and its optimum and the command tracking it change with it.
-    recorded, replay = _float64_values(BAG, topic), _float64_values(replayed.output, topic)
-    assert recorded.size > 40 and replay.size == recorded.size, (replay.size, recorded.size)
-    close = np.abs(replay - recorded) <= 1e-6 * np.abs(recorded)
-    assert close.mean() >= 0.95, (close.mean(), np.flatnonzero(~close))
+    recorded, replay = _published(BAG, topic, key), _published(replayed.output, topic, key)
+    start = _comparable_from(_window_stamps(BAG), _window_stamps(replayed.output), scenario)
+    recorded = {stamp: value for stamp, value in recorded.items() if stamp >= start}
+    replay = {stamp: value for stamp, value in replay.items() if stamp >= start}
+    assert len(recorded) > 40 and len(replay) == len(recorded), (len(replay), len(recorded))
+    close = [stamp in replay and abs(replay[stamp] - value) <= 1e-6 * abs(value) for stamp, value in recorded.items()]
+    assert np.mean(close) >= 0.95, np.mean(close)

@@ -2,10 +2,10 @@ rosbag2_bagfile_information:
   version: 9
   storage_identifier: mcap
   duration:
-    nanoseconds: 7207725406
+    nanoseconds: 7593019837
   starting_time:
-    nanoseconds_since_epoch: 1797482830016318758
-  message_count: 1841
+    nanoseconds_since_epoch: 1798168193045229101
+  message_count: 1699
   topics_with_message_count:
   - topic_metadata:
       name: /squeal/amplitude
@@ -189,7 +189,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_705ba9c3d1a09df43737eb67095534de36fd426c0587779bda2bc51fe790182a
-    message_count: 114
+    message_count: 113
   - topic_metadata:
       name: /squeal_monitor/windows
       type: diagnostic_msgs/msg/DiagnosticArray
@@ -211,27 +211,12 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_5a8a36efb05fb25070fa0fb3810290c0e6cd4862b54a8fb975a1ee8dc55a333e
-    message_count: 153
+    message_count: 152
   - topic_metadata:
       name: /diagnostics
       type: diagnostic_msgs/msg/DiagnosticArray
       serialization_format: cdr
       offered_qos_profiles:
-      - history: unknown
-        depth: 0
-        reliability: reliable
-        durability: volatile
-        deadline:
-          sec: 9223372036
-          nsec: 854775807
-        lifespan:
-          sec: 9223372036
-          nsec: 854775807
-        liveliness: automatic
-        liveliness_lease_duration:
-          sec: 9223372036
-          nsec: 854775807
-        avoid_ros_namespace_conventions: false
       - history: unknown
         depth: 0
         reliability: reliable
@@ -253,24 +238,16 @@ rosbag2_bagfile_information:
       name: /damper/applied_normal_force
       type: std_msgs/msg/Float64
       serialization_format: cdr
-      offered_qos_profiles:
-      - history: unknown
-        depth: 0
-        reliability: reliable
-        durability: volatile
-        deadline:
-          sec: 9223372036
-          nsec: 854775807
-        lifespan:
-          sec: 9223372036
-          nsec: 854775807
-        liveliness: automatic
-        liveliness_lease_duration:
-          sec: 9223372036
-          nsec: 854775807
-        avoid_ros_namespace_conventions: false
+      offered_qos_profiles: []
       type_description_hash: RIHS01_705ba9c3d1a09df43737eb67095534de36fd426c0587779bda2bc51fe790182a
-    message_count: 181
+    message_count: 153
+  - topic_metadata:
+      name: /vibration
+      type: std_msgs/msg/Float32MultiArray
+      serialization_format: cdr
+      offered_qos_profiles: []
+      type_description_hash: RIHS01_0599f6f85b4bfca379873a0b4375a0aca022156bd2d7021275d116ed1fa8bfe0
+    message_count: 153
   - topic_metadata:
       name: /rig/wheel_amplitude
       type: std_msgs/msg/Float64
@@ -292,7 +269,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_705ba9c3d1a09df43737eb67095534de36fd426c0587779bda2bc51fe790182a
-    message_count: 181
+    message_count: 153
   - topic_metadata:
       name: /rig/frequency
       type: std_msgs/msg/Float64
@@ -314,7 +291,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_705ba9c3d1a09df43737eb67095534de36fd426c0587779bda2bc51fe790182a
-    message_count: 181
+    message_count: 153
   - topic_metadata:
       name: /rig/ring_power
       type: std_msgs/msg/Float64
@@ -336,29 +313,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_705ba9c3d1a09df43737eb67095534de36fd426c0587779bda2bc51fe790182a
-    message_count: 181
-  - topic_metadata:
-      name: /vibration
-      type: std_msgs/msg/Float32MultiArray
-      serialization_format: cdr
-      offered_qos_profiles:
-      - history: unknown
-        depth: 0
-        reliability: reliable
-        durability: volatile
-        deadline:
-          sec: 9223372036
-          nsec: 854775807
-        lifespan:
-          sec: 9223372036
-          nsec: 854775807
-        liveliness: automatic
-        liveliness_lease_duration:
-          sec: 9223372036
-          nsec: 854775807
-        avoid_ros_namespace_conventions: false
-      type_description_hash: RIHS01_0599f6f85b4bfca379873a0b4375a0aca022156bd2d7021275d116ed1fa8bfe0
-    message_count: 181
+    message_count: 153
   compression_format: ''
   compression_mode: ''
   relative_file_paths:
@@ -366,9 +321,11 @@ rosbag2_bagfile_information:
   files:
   - path: closed_loop_0.mcap
     starting_time:
-      nanoseconds_since_epoch: 1797482830016318758
+      nanoseconds_since_epoch: 1798168193045229101
     duration:
-      nanoseconds: 7207725406
-    message_count: 1841
-  custom_data: null
+      nanoseconds: 7593019837
+    message_count: 1699
+  custom_data:
+    frictiondamper.monitor.parameters: '{sample_rate: 25600.0, window_size: 2048, hop: 1024, gap_tolerance: 0.1, timing_jitter: 0.02, damper.mass: 2.0, damper.natural_frequency: 800.0, damper.damping_ratio: 0.0, damper.static_friction_coefficient: 0.5, damper.dynamic_friction_coefficient: 0.35, damper.normal_force: 20.0, control.enabled: false, control.min_force: 2.0, control.max_force: 3000.0, control.max_rate: 100.0, control.gain: 1.0, control.hold_time: 0.2}'
+    frictiondamper.monitor.parameter_changes: '[{log_time_ns: 1798168196115781659, parameters: {control.enabled: true}}]'
   ros_distro: jazzy
