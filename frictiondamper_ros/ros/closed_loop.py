@@ -71,10 +71,11 @@ def _start_node(module: str, parameter_file: Path, started: list[subprocess.Pope
                                      "--params-file", str(parameter_file)], stdin=subprocess.DEVNULL))
 
 
-def _wait_for_monitor(processes: list[subprocess.Popen], recorder, start_timeout: float) -> None:
-    """Until the monitor's subscriptions are on the graph and recorded (the recorder subscribed to them), so that
-    the rig, started next, has both the monitor and the recorder as subscribers of its first chunk."""
-    inputs = {qualified(VIBRATION_TOPIC), qualified(APPLIED_NORMAL_FORCE_TOPIC)}
+def _wait_for_monitor(processes: list[subprocess.Popen], recorder, topics: list[str], start_timeout: float) -> None:
+    """Until the monitor's subscriptions are on the graph and recorded (the recorder subscribed to those it
+    records), so that the rig, started next, has both the monitor and the recorder as subscribers of its first
+    chunk."""
+    inputs = {qualified(VIBRATION_TOPIC), qualified(APPLIED_NORMAL_FORCE_TOPIC)} & set(topics)
     deadline = time.monotonic() + start_timeout
     while not inputs <= set(recorder.subscribed):
         if processes[0].poll() is not None:
@@ -174,7 +175,7 @@ def run_closed_loop(scenario: ClosedLoopScenario, output: str | Path, *, start_t
             teardown.callback(recorder.close)
             spinner = BackgroundSpinner(executor)
             teardown.callback(spinner.stop)
-            _wait_for_monitor(processes, recorder, start_timeout)
+            _wait_for_monitor(processes, recorder, topics, start_timeout)
             changes.listening = True
             _start_node("wheel_rig", _parameter_file(Path(scratch), "rig", scenario.rig_values), processes)
             needed = round(scenario.establish * scenario.monitor.sample_rate / scenario.monitor.hop)
