@@ -152,7 +152,7 @@ def test_colcon_build_installs_entry_points_and_share(colcon_install, installed_
 
 
 def test_import_contracts_hold():
-    # The layers of DESIGN.md and "only ros/ and cli/ import rclpy", as .importlinter states them.
+    # The layers of docs/architecture.md and "only ros/ and cli/ import rclpy", as .importlinter states them.
     lint = Path(sys.executable).with_name("lint-imports")
     command = [str(lint)] if lint.is_file() else [sys.executable, "-m", "importlinter.cli"]
     done = subprocess.run([*command, "--config", str(ROOT / ".importlinter")], cwd=ROOT, capture_output=True,
@@ -176,7 +176,8 @@ def test_offline_analysis_and_the_command_line_start_no_ros(tmp_path):
         "('rclpy', 'std_msgs', 'diagnostic_msgs', 'rcl_interfaces', 'rosidl_runtime_py'))\n"
         "assert not loaded, loaded\n"
     )
-    subprocess.run([sys.executable, "-c", script], check=True, timeout=120, cwd=tmp_path)
+    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=120, cwd=tmp_path)
+    assert done.returncode == 0, done.stderr  # the script's own asserts name what was loaded
 
 
 def test_node_runs_as_a_module():

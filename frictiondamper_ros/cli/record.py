@@ -8,7 +8,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from frictiondamper_ros.bag.writer import DEFAULT_CHUNK_SIZE, DEFAULT_RECORD_CHUNK_DURATION, BagWriterError
+from frictiondamper_ros.bag.storage_format import DEFAULT_CHUNK_SIZE, DEFAULT_RECORD_CHUNK_DURATION
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
@@ -47,6 +47,7 @@ def run(args: argparse.Namespace) -> int:
     if not args.chunk_duration > 0:
         print(f"frictiondamper record: --chunk-duration must be > 0 s, got {args.chunk_duration}", file=sys.stderr)
         return 2
+    from frictiondamper_ros.bag.writer import BagWriterError
     from frictiondamper_ros.cli._logging import configure_logging
     from frictiondamper_ros.cli._messages import error_text
     from frictiondamper_ros.ros.executable import ros_node
