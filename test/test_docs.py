@@ -36,7 +36,7 @@ def test_every_parameter_has_a_row_with_its_default_and_range():
     rows = markdown_table(PARAMETERS).splitlines()[2:]
     assert [row.split(" | ")[0] for row in rows] == [f"| `{spec.name}`" for spec in PARAMETERS]
     mass = next(row for row in rows if row.startswith("| `damper.mass`"))
-    assert mass == "| `damper.mass` | double | `2.0` | [0.0, 10000.0] | yes | Modal mass of the ring damper [kg]. |"
+    assert mass == "| `damper.mass` | double | `2.0` | (0.0, 10000.0] | yes | Modal mass of the ring damper [kg]. |"
     table = markdown_table([ParameterSpec("mode", "a", "A | B.", choices=("a", "b"), read_only=True),
                             ParameterSpec("on", True, "Switch."), ParameterSpec("n", 3, "Count [-].", 1, 1 << 20)])
     assert table.splitlines()[2:] == ['| `mode` | string | `"a"` | `a`, `b` | no | A \\| B. |',

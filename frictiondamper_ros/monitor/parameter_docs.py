@@ -33,7 +33,7 @@ def _allowed(spec: ParameterSpec) -> str:
     kind = int if spec.kind is int else float  # a range of an integer parameter in integers
     low = "−∞" if spec.minimum is None else _number(kind(spec.minimum))
     high = "∞" if spec.maximum is None else _number(kind(spec.maximum))
-    return f"[{low}, {high}]"
+    return f"{'(' if spec.above_minimum else '['}{low}, {high}{')' if spec.below_maximum else ']'}"
 
 
 def _default(spec: ParameterSpec) -> str:
