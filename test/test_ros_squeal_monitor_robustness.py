@@ -350,3 +350,21 @@ def test_with_use_sim_time_the_status_timer_follows_the_nodes_clock(ros):
     assert wait_for(lambda: len(probe.values("/diagnostics")) >= before + 3)
     stamps = [array.header.stamp.sec + array.header.stamp.nanosec / 1e9 for array in probe.values("/diagnostics")]
     assert stamps[before:before + 3] == pytest.approx([1001.0, 1002.0, 1003.0], abs=0.11), stamps
+
+
+# -- the closed loop says what happens (issue 25, 9) ---------------------------------------------------------------
+def test_the_node_logs_squeal_detected_command_raised_and_suppressed_once_each(ros, monkeypatch):
+    # At 20 N the optimum (~970 N) is above the applied force: the command is raised.
+    monitor, probe = ros(overrides=[*RELAXED, Parameter("control.enabled", value=True),
+                                    Parameter("control.max_rate", value=2000.0),
+                                    Parameter("damper.normal_force", value=20.0)])
+    told = []
+    monkeypatch.setattr(monitor.get_logger(), "info", lambda message, **_: told.append(message))
+    rng = np.random.default_rng(8)
+    quiet = list(rng.normal(0.0, 2.0, (12, 1024)).astype(np.float32))
+    publish_all(probe, [*tone_chunks(FREQUENCY, ACCELERATION, SAMPLE_RATE, 30, noise_std=2.0, seed=9), *quiet])
+    assert wait_for(lambda: any(message.startswith("squeal suppressed") for message in told)), told
+    time.sleep(0.2)
+    story = [message.split(":")[0].split(" after")[0] for message in told
+             if message.startswith(("squeal", "normal-force command"))]
+    assert story == ["squeal detected", "normal-force command raised", "squeal suppressed"], told
