@@ -25,7 +25,9 @@ The stages after the model are :class:`WindowStage` objects, run in the order of
 stages found, replace ``context.result`` (say, re-evaluated with a calibrated damper), and add key/values to the
 window record, extra outputs and log events. **Calibration** goes between growth and control: pass it as
 ``MonitorSession(config, calibration=stage)``; it sees the growth rate (``context.growth``) and the applied force
-(``context.applied_force``), and control then acts on whatever result it leaves.
+(``context.applied_force``), and control then acts on whatever result it leaves. A stage's own output topic goes
+in :data:`~frictiondamper_ros.monitor.topics.OUTPUT_TYPES`: the node then publishes it and offline analysis writes
+it, as every other record.
 """
 
 from __future__ import annotations

@@ -45,22 +45,15 @@ from std_msgs.msg import Float32MultiArray, Float64, String
 
 from frictiondamper_ros.monitor import PARAMETERS, MonitorConfig, ParameterSpec
 from frictiondamper_ros.monitor.config import HOLD_SECONDS, SPECS, resolve_changes
-from frictiondamper_ros.monitor.outputs import NUMERIC_TOPICS
 from frictiondamper_ros.monitor.session import LogEvent, MonitorSession, SessionStep
-from frictiondamper_ros.monitor.topics import (
-    APPLIED_NORMAL_FORCE_TOPIC,
-    DIAGNOSTICS_TOPIC,
-    GROWTH_RATE_TOPIC,
-    NODE_NAME,
-    NORMAL_FORCE_COMMAND_TOPIC,
-    REGIME_TOPIC,
-    VIBRATION_TOPIC,
-    WINDOWS_TOPIC,
-)
+from frictiondamper_ros.monitor.topics import APPLIED_NORMAL_FORCE_TOPIC, NODE_NAME, OUTPUT_TYPES, VIBRATION_TOPIC
 from frictiondamper_ros.ros.executable import run_node
 
 #: Seconds between repeats of the same kind of log message.
 LOG_THROTTLE = 5.0
+#: The message class of each output type name (monitor.topics.OUTPUT_TYPES).
+MESSAGE_TYPES = {"std_msgs/msg/Float64": Float64, "std_msgs/msg/String": String,
+                 "diagnostic_msgs/msg/DiagnosticArray": DiagnosticArray}
 #: The parameters rclpy declares on every node (Jazzy), with its own rules.
 RCLPY_PARAMETERS = frozenset({"use_sim_time", "start_type_description_service"})
 
@@ -109,11 +102,9 @@ class SquealMonitor(Node):
         self.add_on_set_parameters_callback(self._validate_parameters)
         self.add_post_set_parameters_callback(self._apply_parameters)
 
-        self._outputs = {name: self._publisher(Float64, name)
-                         for name in (*NUMERIC_TOPICS, GROWTH_RATE_TOPIC, NORMAL_FORCE_COMMAND_TOPIC)}
-        self._outputs[REGIME_TOPIC] = self._publisher(String, REGIME_TOPIC)
-        self._outputs[WINDOWS_TOPIC] = self._publisher(DiagnosticArray, WINDOWS_TOPIC)
-        self._outputs[DIAGNOSTICS_TOPIC] = self._publisher(DiagnosticArray, DIAGNOSTICS_TOPIC)
+        # Every topic the session's records may name (a new stage's output: add it to OUTPUT_TYPES).
+        self._outputs = {name: self._publisher(MESSAGE_TYPES[type_name], name)
+                         for name, type_name in OUTPUT_TYPES.items()}
         # Best effort matches both reliable and best-effort publishers.
         qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=config.queue_depth,
                          reliability=ReliabilityPolicy.BEST_EFFORT)
