@@ -19,13 +19,15 @@ The adapters only convert: the node messages ↔ arrays and records → publicat
 calls and records → bag messages. So a recording made with control on replays to the commands the node sent.
 
 Where a stage plugs in
----------------------
+----------------------
 The stages after the model are :class:`WindowStage` objects, run in the order of :attr:`MonitorSession.stages`
 (:func:`window_stages`). Each gets a :class:`WindowContext` per result and may read the result and what earlier
 stages found, replace ``context.result`` (say, re-evaluated with a calibrated damper), and add key/values to the
-window record, extra outputs and log events. **Calibration** goes between growth and control: pass it as
-``MonitorSession(config, calibration=stage)``; it sees the growth rate (``context.growth``) and the applied force
-(``context.applied_force``), and control then acts on whatever result it leaves. A stage's own output topic goes
+window record, extra outputs and log events. **Calibration** goes between growth and control: its slot is the
+``calibration`` argument of :func:`window_stages` and of ``MonitorSession(config, calibration=stage)`` (a stage made
+by default there runs in the node and in offline analysis alike, neither adapter changes); it sees the growth rate
+(``context.growth``) and the applied force (``context.applied_force``), and control then acts on whatever result
+it leaves. A stage's own output topic goes
 in :data:`~frictiondamper_ros.monitor.topics.OUTPUT_TYPES`: the node then publishes it and offline analysis writes
 it, as every other record.
 """
