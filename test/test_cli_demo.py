@@ -8,7 +8,8 @@ from frictiondamper_ros.cli.main import main
 
 #: (extra arguments, the progress line's start, the node processes the mode starts)
 MODES = [pytest.param([], "replaying ", 1, id="replay"),
-         pytest.param(["--closed-loop"], "closed loop: ", 2, id="closed loop")]
+         # The closed loop starts the rig only once the recorder records the monitor's inputs: one node here.
+         pytest.param(["--closed-loop"], "closed loop: ", 1, id="closed loop")]
 
 
 @pytest.mark.parametrize(("mode", "progress_start", "nodes"), MODES)
