@@ -368,3 +368,23 @@ def test_the_node_logs_squeal_detected_command_raised_and_suppressed_once_each(r
     story = [message.split(":")[0].split(" after")[0] for message in told
              if message.startswith(("squeal", "normal-force command"))]
     assert story == ["squeal detected", "normal-force command raised", "squeal suppressed"], told
+
+
+def test_a_dump_of_every_parameter_loads_back_one_by_one(ros):
+    # `ros2 param dump` then `ros2 param load`: every listed parameter's value set back, one per request. Only the
+    # read-only ones refuse, by ROS's own rule.
+    from rcl_interfaces.msg import Parameter as ParameterMsg
+    from rcl_interfaces.srv import ListParameters, SetParameters
+
+    _, probe = ros()
+    names = call_service(probe, ListParameters, "list_parameters", ListParameters.Request()).result.names
+    values = call_service(probe, GetParameters, "get_parameters", GetParameters.Request(names=names)).values
+    refused = {}
+    for name, value in zip(names, values, strict=True):
+        request = SetParameters.Request(parameters=[ParameterMsg(name=name, value=value)])
+        (result,) = call_service(probe, SetParameters, "set_parameters", request).results
+        if not result.successful:
+            refused[name] = result.reason
+    assert {"use_sim_time", "damper.mass", "control.enabled"} <= set(names)
+    assert set(refused) <= {"queue_depth", "start_type_description_service"}, refused
+    assert all("read-only" in reason for reason in refused.values()), refused
