@@ -130,3 +130,9 @@ def test_recorded_parameters_round_trip_and_are_validated():
     bad = dataclasses.replace(recorded, values={"sample_rate": 10.0}).custom_data()
     with pytest.raises(ValueError, match="sample_rate must be in"):
         RecordedParameters.from_custom_data(bad)
+
+
+def test_a_clock_that_goes_back_restarts_the_period_schedule_without_a_status():
+    session = MonitorSession(MonitorConfig(), start_ns=T0)
+    assert not session.advance(T0 - 5_000_000_000).records  # a bag played again from its start
+    assert [r.stamp_ns for r in session.advance(T0 - 3_500_000_000).records] == [T0 - 4_000_000_000]

@@ -69,8 +69,8 @@ __all__ = [
     "window_stages",
 ]
 
-#: A clock jump of more than this many periods (a bag played again, sim time starting) closes one period up to the
-#: new time and restarts the schedule there, instead of a status for every period skipped.
+#: A clock jump ahead of more than this many periods (sim time starting) closes one period up to the new time and
+#: restarts the schedule there, instead of a status for every period skipped.
 MAX_PERIODS_PER_ADVANCE = 10
 
 
@@ -322,9 +322,10 @@ class MonitorSession:
         """The session's clock is at ``now_ns``: a ``/diagnostics`` record for every period that ended by then."""
         period_ns = _period_ns(self.config)
         records = []
-        behind = now_ns - self._period_end_ns
-        if now_ns < self._period_end_ns - period_ns or behind > MAX_PERIODS_PER_ADVANCE * period_ns:
-            records.append(self._period_record(now_ns))  # the clock jumped: one period up to now
+        if now_ns < self._period_end_ns - period_ns:  # the clock went back (a bag played again): no period ended
+            self._period_end_ns = now_ns + period_ns
+        elif now_ns - self._period_end_ns > MAX_PERIODS_PER_ADVANCE * period_ns:
+            records.append(self._period_record(now_ns))  # the clock jumped ahead: one period up to now
             self._period_end_ns = now_ns + period_ns
         while now_ns >= self._period_end_ns:
             records.append(self._period_record(self._period_end_ns))
