@@ -14,7 +14,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 #: Where FindPackageShare("frictiondamper_ros") points.
-SHARE = "/opt/ws/install/frictiondamper_ros/share/frictiondamper_ros"
+SHARE = str(ROOT)  # the checkout holds config/ as the installed share directory does: the files the launch checks
 
 
 class _Recorded:

@@ -8,7 +8,7 @@ from frictiondamper_ros.cli.main import main
 
 #: (extra arguments, the progress line's start, the node processes the mode starts)
 MODES = [pytest.param([], "replaying ", 1, id="replay"),
-         # The closed loop starts the rig only once the recorder records the monitor's inputs: one node here.
+         # The closed loop starts the rig only once its recorder is set up: one node here.
          pytest.param(["--closed-loop"], "closed loop: ", 1, id="closed loop")]
 
 
@@ -37,5 +37,5 @@ def test_an_output_the_recorder_cannot_write_exits_2_and_stops_the_nodes(tmp_pat
     assert main(["demo", *mode, "--output", str(output)]) == 2
     progress, error = capsys.readouterr().err.splitlines()  # one line after the progress line, no traceback
     assert progress.startswith(progress_start)
-    assert error.startswith(f"frictiondamper demo: cannot write {output}: [Errno 13] Permission denied")
+    assert error == f"frictiondamper demo: cannot write {output}: Permission denied"
     assert len(node_processes) == nodes and all(process.poll() is not None for process in node_processes)

@@ -181,7 +181,7 @@ def test_an_output_that_cannot_be_written_stops_the_nodes(tmp_path, node_process
     output.write_text("")
     with pytest.raises(BagWriterError, match=rf"^{re.escape(str(output))}: exists and is not a directory$"):
         run_closed_loop(load_closed_loop_scenario(BAG / "scenario.yaml"), output)
-    # The monitor starts first, the rig only once the recorder records the monitor's inputs: here never.
+    # The monitor starts first, the rig only once the recorder is set up and the monitor subscribes: here never.
     assert len(node_processes) == 1 and all(process.poll() is not None for process in node_processes)
 
 
@@ -222,7 +222,7 @@ def test_demo_with_a_chart_that_cannot_be_written_exits_2(tmp_path, capsys, monk
     monkeypatch.setattr(closed_loop, "run_closed_loop", lambda scenario, output: None)  # the bundled recording
     (tmp_path / "a_file").write_text("")
     chart = tmp_path / "a_file" / "closed_loop.png"
-    assert main(["demo", "--closed-loop", "--output", str(run), "--chart", str(chart)]) == 2
+    assert main(["demo", "--closed-loop", "--output", str(run), "--overwrite", "--chart", str(chart)]) == 2
     errors = [line for line in capsys.readouterr().err.splitlines() if line.startswith("frictiondamper demo: ")]
     assert len(errors) == 1 and str(chart) in errors[0]
 

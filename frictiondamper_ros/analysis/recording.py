@@ -37,6 +37,7 @@ from frictiondamper_ros.analysis.diagnostics import (
     ReplaySummary,
     partial_marking,
     record_of,
+    recording_marking,
     summarise,
     write_csv,
 )
@@ -44,6 +45,7 @@ from frictiondamper_ros.bag import cdr
 from frictiondamper_ros.bag.cdr import decode_float32_multi_array
 from frictiondamper_ros.bag.reader import BagError, BagMessage, BagReader, Salvage
 from frictiondamper_ros.bag.writer import BagWriter
+from frictiondamper_ros.errors import InputError
 from frictiondamper_ros.monitor import MonitorConfig
 from frictiondamper_ros.monitor.layout import Dimension
 from frictiondamper_ros.monitor.recorded_parameters import (
@@ -60,7 +62,7 @@ class NothingToAnalyseError(BagError):
     """A recording holds no vibration chunk to analyse: no message on the topic, or none salvaged."""
 
 
-class NoVibrationTopicError(NothingToAnalyseError):
+class NoVibrationTopicError(NothingToAnalyseError, InputError):
     """A recording has no vibration topic; :attr:`topics` are the topics it has (name -> type)."""
 
     def __init__(self, message: str, topics: dict[str, str]) -> None:
@@ -162,11 +164,14 @@ def vibration_topic(reader: BagReader, topic: str = VIBRATION_TOPIC) -> str:
     NoVibrationTopicError
         If the recording has no such topic (the message names the topics it has).
     NothingToAnalyseError
-        If the topic has no message (in the intact part, for a damaged recording read with ``recover``).
+        If a damaged recording read with ``recover`` has nothing salvageable at all, or the topic has no
+        message (in the intact part, for a damaged recording read with ``recover``).
     """
     topics = reader.topics
     other = topic[1:] if topic.startswith("/") else "/" + topic
     name = topic if topic in topics else other if other in topics else None
+    if name is None and reader.salvage is not None and reader.message_count == 0:
+        raise NothingToAnalyseError(f"{reader.path}: nothing salvageable ({reader.salvage})")
     if name is None:
         have = ", ".join(f"{info.name} ({info.type_name or 'no schema'})" for info in topics.values())
         raise NoVibrationTopicError(f"{reader.path}: no topic /{topic.lstrip('/')} to analyse; the bag has "
@@ -235,7 +240,7 @@ def analyse_recording(bag: str | Path, config: MonitorConfig | None = None, *, o
         recorded = recorded_parameters(reader) if use_recorded_parameters else None
         parameters = (config or (recorded.config() if recorded is not None else MonitorConfig())).to_parameters()
         salvage = reader.salvage
-        custom = partial_marking({}, str(salvage)) if salvage is not None else None
+        custom = recording_marking({} if salvage is None else partial_marking({}, str(salvage)), reader.start_time_ns)
         writer = BagWriter(output, overwrite=overwrite, staged=True, custom_data=custom) \
             if output is not None else None
         try:

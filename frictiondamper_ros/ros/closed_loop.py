@@ -4,8 +4,8 @@
 (:func:`~frictiondamper_ros.scenario.closed_loop.load_closed_loop_scenario`), records every topic they publish,
 waits for ``establish`` seconds of squeal windows at the rig's fixed force, sets ``control.enabled`` on the monitor
 (its parameter service, as ``ros2 param set`` does), records ``after`` seconds more and stops both with SIGINT.
-The monitor starts first, and the rig once the monitor's inputs are recorded, so that the monitor and the recorder
-both receive every chunk. The bag's metadata carries the monitor's start-up parameters and its changes (from its
+The monitor starts first, and the rig once the monitor subscribes, so that the monitor receives every chunk the
+rig publishes. The bag's metadata carries the monitor's start-up parameters and its changes (from its
 ``/parameter_events``), so that ``frictiondamper analyse`` replays the run to the commands the monitor sent.
 The demo, the closed-loop test and the bundled ``bags/closed_loop`` go through it.
 """
@@ -71,13 +71,12 @@ def _start_node(module: str, parameter_file: Path, started: list[subprocess.Pope
                                      "--params-file", str(parameter_file)], stdin=subprocess.DEVNULL))
 
 
-def _wait_for_monitor(processes: list[subprocess.Popen], recorder, topics: list[str], start_timeout: float) -> None:
-    """Until the monitor's subscriptions are on the graph and recorded (the recorder subscribed to those it
-    records), so that the rig, started next, has both the monitor and the recorder as subscribers of its first
-    chunk."""
-    inputs = {qualified(VIBRATION_TOPIC), qualified(APPLIED_NORMAL_FORCE_TOPIC)} & set(topics)
+def _wait_for_monitor(processes: list[subprocess.Popen], node, start_timeout: float) -> None:
+    """Until the monitor's subscriptions are on the graph, so that the rig, started next, has the monitor as a
+    subscriber of its first chunk (the recorder subscribes once the rig's publishers appear)."""
+    inputs = (qualified(VIBRATION_TOPIC), qualified(APPLIED_NORMAL_FORCE_TOPIC))
     deadline = time.monotonic() + start_timeout
-    while not inputs <= set(recorder.subscribed):
+    while not all(node.count_subscribers(topic) for topic in inputs):
         if processes[0].poll() is not None:
             raise NodeStartError(f"squeal_monitor exited with status {processes[0].returncode}")
         if time.monotonic() > deadline:
@@ -175,7 +174,7 @@ def run_closed_loop(scenario: ClosedLoopScenario, output: str | Path, *, start_t
             teardown.callback(recorder.close)
             spinner = BackgroundSpinner(executor)
             teardown.callback(spinner.stop)
-            _wait_for_monitor(processes, recorder, topics, start_timeout)
+            _wait_for_monitor(processes, node, start_timeout)
             changes.listening = True
             _start_node("wheel_rig", _parameter_file(Path(scratch), "rig", scenario.rig_values), processes)
             needed = round(scenario.establish * scenario.monitor.sample_rate / scenario.monitor.hop)

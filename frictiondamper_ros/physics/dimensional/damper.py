@@ -17,12 +17,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from frictiondamper_ros.errors import InputError, computation
 from frictiondamper_ros.physics import closed_forms as smd
+from frictiondamper_ros.physics.optimum.beyond_paper_range import tracked_optimum
 from frictiondamper_ros.physics.optimum.maximum_dissipation import optimal_friction
-from frictiondamper_ros.physics.optimum.paper_range import FrictionOptimum
+from frictiondamper_ros.physics.optimum.paper_range import FrictionOptimum, f_s2_optimum
 from frictiondamper_ros.physics.parameters import OperatingPoint, require_in_range
 from frictiondamper_ros.physics.steady_state.evaluation import Evaluation
-from frictiondamper_ros.physics.steady_state.solver import solve_steady_state
+from frictiondamper_ros.physics.steady_state.solver import continued_energy, solve_steady_state
 
 __all__ = [
     "Damper",
@@ -89,7 +91,7 @@ class Damper:
         else:
             mu_d = require_si("dynamic_friction_coefficient", self.dynamic_friction_coefficient, 0.0, math.inf)
             if mu_d > mu_s:
-                raise ValueError(
+                raise InputError(
                     f"dynamic_friction_coefficient must not exceed static_friction_coefficient "
                     f"(gamma = mu_d / mu_s in (0, 1]), got {mu_d!r} > {mu_s!r}"
                 )
@@ -160,7 +162,7 @@ def _scales(damper: Damper, excitation: Excitation) -> tuple[float, float, float
     r = damper.natural_frequency / excitation.frequency
     if not (math.isfinite(scale_n) and scale_n > 0.0 and math.isfinite(scale_e) and scale_e > 0.0
             and math.isfinite(r)):
-        raise ValueError("damper and excitation give a degenerate scale (m ω0² X0 must be finite and > 0)")
+        raise InputError("damper and excitation give a degenerate scale (m ω0² X0 must be finite and > 0)")
     return scale_n, scale_e, r, excitation.frequency
 
 
@@ -200,6 +202,7 @@ class DamperOptimum:
     nondimensional: FrictionOptimum
 
 
+@computation
 def optimal(damper: Damper, excitation: Excitation) -> DamperOptimum:
     """Optimal normal force and maximum dissipation for the damper under the excitation (Eqs. 23–25, 35–37)."""
     scale_n, scale_e, r, frequency = _scales(damper, excitation)
@@ -251,6 +254,8 @@ class DamperPrediction:
         "closed form" or "shooting".
     evaluation : Evaluation
         The full non-dimensional result.
+    optimum : FrictionOptimum
+        The non-dimensional optimum (f_opt, e_d_max) at (γ, r, ζ).
     """
 
     regime: str
@@ -272,6 +277,7 @@ class DamperPrediction:
     stable: bool
     method: str
     evaluation: Evaluation
+    optimum: FrictionOptimum
 
 
 @functools.lru_cache(maxsize=256)
@@ -279,7 +285,24 @@ def _optimum(gamma: float, r: float, zeta: float) -> FrictionOptimum:
     return optimal_friction(gamma, r, zeta)
 
 
-def predict(damper: Damper, excitation: Excitation, normal_force: float) -> DamperPrediction:
+def _damper_optimum(gamma: float, r: float, zeta: float, previous: FrictionOptimum | None, *,
+                    secant: bool = False) -> FrictionOptimum:
+    """The optimum at (γ, r, ζ), continued from ``previous`` (the same γ, ζ at a nearby r ≥ 1) where
+    :func:`~frictiondamper_ros.physics.optimum.beyond_paper_range.tracked_optimum` accepts it (about a millisecond
+    instead of a search of several; for a frequency ``secant`` step without the confirmation from rest), else
+    :func:`~frictiondamper_ros.physics.optimum.optimal_friction` (cached)."""
+    if previous is not None and previous.gamma == gamma and previous.zeta == zeta:
+        if previous.r == r:
+            return previous
+        tracked = tracked_optimum(previous, r, confirm=not secant)
+        if tracked is not None:
+            return tracked
+    return _optimum(gamma, r, zeta)
+
+
+@computation
+def predict(damper: Damper, excitation: Excitation, normal_force: float, *,
+            previous: DamperPrediction | None = None) -> DamperPrediction:
     """Regime, energy per cycle, power and optimum of the damper at one normal force.
 
     Parameters
@@ -288,6 +311,11 @@ def predict(damper: Damper, excitation: Excitation, normal_force: float) -> Damp
     excitation : Excitation
     normal_force : float
         Contact force N between damper and wheel [N], in (0, inf).
+    previous : DamperPrediction, optional
+        A prediction for the same damper at a nearby frequency (the previous analysis window): for
+        natural_frequency ≥ frequency its optimum is continued to this frequency instead of searched afresh
+        (:func:`~frictiondamper_ros.physics.optimum.beyond_paper_range.tracked_optimum`, which falls back to the
+        search where it cannot continue).
 
     Returns
     -------
@@ -299,14 +327,14 @@ def predict(damper: Damper, excitation: Excitation, normal_force: float) -> Damp
     skipped); shooting otherwise (about a millisecond, a few for the optimum, which is cached per (γ, r, ζ)).
     """
     if not isinstance(damper, Damper):
-        raise ValueError(f"damper must be a Damper, got {type(damper).__name__}")
+        raise InputError(f"damper must be a Damper, got {type(damper).__name__}")
     if not isinstance(excitation, Excitation):
-        raise ValueError(f"excitation must be an Excitation, got {type(excitation).__name__}")
+        raise InputError(f"excitation must be an Excitation, got {type(excitation).__name__}")
     force = require_si("normal_force", normal_force, 0.0, math.inf, "N")
     scale_n, scale_e, r, frequency = _scales(damper, excitation)
     point = OperatingPoint(force / scale_n, damper.gamma, r, damper.damping_ratio)
     result = solve_steady_state(point, stick_slip_threshold=False)
-    opt = _optimum(point.gamma, point.r, point.zeta)
+    opt = _damper_optimum(point.gamma, point.r, point.zeta, None if previous is None else previous.optimum)
     sliding = result.sliding
     return DamperPrediction(
         regime=result.regime,
@@ -328,6 +356,7 @@ def predict(damper: Damper, excitation: Excitation, normal_force: float) -> Damp
         stable=result.stable,
         method=result.method,
         evaluation=result,
+        optimum=opt,
     )
 
 
@@ -392,9 +421,49 @@ def _sliding_optimum_slope(gamma: float, r: float, zeta: float) -> tuple[float, 
     return d_f, d_e
 
 
+#: The optimum method of :func:`~frictiondamper_ros.physics.optimum.paper_range.f_s2_optimum`.
+_F_S2_OPTIMUM_METHOD = "closed form (f_s2, Eq. A.8 generalized)"
+
+
+def _f_s2_optimum_slope(gamma: float, r: float, zeta: float) -> tuple[float, float] | None:
+    """(d f_opt/dr, d e_max/dr) of the optimum at f_s2
+    (:func:`~frictiondamper_ros.physics.optimum.paper_range.f_s2_optimum`) by central differences of its closed
+    forms with step h = 1e-6 r (truncation ~h² ~ 1e-12, roundoff ~1e-13 / h ~ 1e-7 relative); None where the step
+    leaves (0, 1)."""
+    h = 1e-6 * r
+    if not (r - h > 0.0 and r + h < smd.PAPER_MAX_RATIO):
+        return None
+    (f_up, e_up), (f_down, e_down) = f_s2_optimum(gamma, r + h, zeta), f_s2_optimum(gamma, r - h, zeta)
+    return (f_up - f_down) / (2.0 * h), (e_up - e_down) / (2.0 * h)
+
+
+def _optimum_slope(opt: FrictionOptimum) -> tuple[float, float] | None:
+    """(d f_opt/dr, d e_max/dr) where the optimum is a closed form of r (Eq. 35, or f_s2 of Eq. A.8 generalized),
+    else None."""
+    if opt.method in _SLIDING_OPTIMUM_METHODS and not opt.ambiguous:
+        return _sliding_optimum_slope(opt.gamma, opt.r, opt.zeta)
+    if opt.method == _F_S2_OPTIMUM_METHOD:  # the design values are these closed forms, ambiguous or not
+        return _f_s2_optimum_slope(opt.gamma, opt.r, opt.zeta)
+    return None
+
+
+def _shifted_outputs(damper: Damper, excitation: Excitation, normal_force: float,
+                     base: DamperPrediction) -> tuple[float, float, float, float]:
+    """(energy_per_cycle, power, optimal_normal_force, max_power) of :func:`predict` at an excitation a secant step
+    from ``base``'s: the energy continued from ``base``'s orbit
+    (:func:`~frictiondamper_ros.physics.steady_state.continued_energy`), the optimum from ``base``'s
+    (:func:`_damper_optimum`)."""
+    scale_n, scale_e, r, frequency = _scales(damper, excitation)
+    point = OperatingPoint(normal_force / scale_n, damper.gamma, r, damper.damping_ratio)
+    e_d = continued_energy(base.evaluation, point)
+    opt = _damper_optimum(point.gamma, r, point.zeta, base.optimum, secant=True)
+    return e_d * scale_e, e_d * scale_e * frequency, opt.friction_opt * scale_n, opt.e_d_max * scale_e * frequency
+
+
 def _secant_uncertainty(damper: Damper, excitation: Excitation, normal_force: float, base: DamperPrediction,
                         frequency_std: float, displacement_amplitude_std: float) -> PredictionUncertainty:
-    """Forward differences of :func:`predict` with steps max(σ, 1e-9 × value), the contributions in quadrature."""
+    """Forward differences of :func:`predict` with steps max(σ, 1e-9 × value), the contributions in quadrature
+    (the shifted predictions continued from ``base``: :func:`_shifted_outputs`)."""
     f, x0 = excitation.frequency, excitation.displacement_amplitude
     values = (base.energy_per_cycle, base.power, base.optimal_normal_force, base.max_power)
     contributions = []
@@ -404,8 +473,7 @@ def _secant_uncertainty(damper: Damper, excitation: Excitation, normal_force: fl
         if sigma <= 0.0:
             continue
         step = (frequency - f) + (amplitude - x0)
-        shifted = predict(damper, Excitation(frequency, amplitude), normal_force)
-        moved = (shifted.energy_per_cycle, shifted.power, shifted.optimal_normal_force, shifted.max_power)
+        moved = _shifted_outputs(damper, Excitation(frequency, amplitude), normal_force, base)
         contributions.append(([(m - v) / step for m, v in zip(moved, values, strict=True)], sigma))
     return _in_quadrature(contributions)
 
@@ -421,12 +489,15 @@ def _in_quadrature(contributions) -> PredictionUncertainty:
     return PredictionUncertainty(*(math.sqrt(v) for v in variance))
 
 
+@computation
 def predict_with_uncertainty(
     damper: Damper,
     excitation: Excitation,
     normal_force: float,
     frequency_std: float,
     displacement_amplitude_std: float,
+    *,
+    previous: DamperPrediction | None = None,
 ) -> tuple[DamperPrediction, PredictionUncertainty]:
     """:func:`predict` and the first-order propagation of the excitation's 1-σ uncertainties to its outputs.
 
@@ -434,10 +505,13 @@ def predict_with_uncertainty(
     X0 independent; a zero σ contributes zero). With E = e_d m ω0² X0², f_s ∝ 1/(f² X0) and r = fn/f, the
     derivatives are exact scalings plus the non-dimensional slopes ∂e_d/∂f_s, ∂e_d/∂r (analytic for sliding,
     Eq. 34; implicit function theorem on Eqs. 27–30 for stick-slip and the stick-slip branch of "uncertain"; zero
-    when stuck) and d f_opt/dr, d e_max/dr of the closed-form sliding optimum (Eq. 35); optimal_normal_force ∝ X0
-    and max_power ∝ X0² at fixed f. Where these do not apply (natural_frequency ≥ frequency, shooting results)
-    the energy and power σ, and where the optimum is not that closed form the optimum's frequency slope, are
-    forward differences of :func:`predict` / the optimum with step max(σ, 1e-9 × value), as the monitor used to do.
+    when stuck) and d f_opt/dr, d e_max/dr of the closed-form optima (Eq. 35 analytically; f_s2 of Eq. A.8
+    generalized by central differences of its closed forms); optimal_normal_force ∝ X0 and max_power ∝ X0² at
+    fixed f. Where these do not apply (natural_frequency ≥ frequency, shooting results) the energy and power σ,
+    and where the optimum is not such a closed form the optimum's frequency slope, are forward differences of
+    :func:`predict` / the optimum with step max(σ, 1e-9 × value), as the monitor used to do; for r ≥ 1 the
+    optimum at the shifted frequency is continued from this one
+    (:func:`~frictiondamper_ros.physics.optimum.beyond_paper_range.tracked_optimum`).
 
     Parameters
     ----------
@@ -447,6 +521,9 @@ def predict_with_uncertainty(
         1-σ uncertainty of excitation.frequency [Hz], in [0, inf).
     displacement_amplitude_std : float
         1-σ uncertainty of excitation.displacement_amplitude [m], in [0, inf).
+    previous : DamperPrediction, optional
+        As for :func:`predict` (the previous window's prediction: a warm start along a sweep). The frequency secant
+        continues the optimum from this window's in any case.
 
     Returns
     -------
@@ -456,7 +533,7 @@ def predict_with_uncertainty(
     sigma_f = require_si("frequency_std", frequency_std, 0.0, math.inf, "Hz", low_inclusive=True)
     sigma_x = require_si("displacement_amplitude_std", displacement_amplitude_std, 0.0, math.inf, "m",
                          low_inclusive=True)
-    prediction = predict(damper, excitation, normal_force)
+    prediction = predict(damper, excitation, normal_force, previous=previous)
     if sigma_f == 0.0 and sigma_x == 0.0:
         return prediction, PredictionUncertainty(0.0, 0.0, 0.0, 0.0)
     gradient = _energy_gradient(prediction.evaluation)
@@ -474,9 +551,8 @@ def predict_with_uncertainty(
     de_df = scale_e / f * (2.0 * e_d - 2.0 * f_s * e_fs - r * e_r)
     frequency = (de_df, energy + f * de_df, 0.0, 0.0)
     if sigma_f > 0.0:
-        opt = _optimum(prediction.gamma, r, prediction.zeta)
-        slope = (_sliding_optimum_slope(opt.gamma, r, opt.zeta)
-                 if opt.method in _SLIDING_OPTIMUM_METHODS and not opt.ambiguous else None)
+        opt = prediction.optimum
+        slope = _optimum_slope(opt)
         if slope is not None:
             fo_r, em_r = slope
             dn_df = scale_n / f * (2.0 * opt.friction_opt - r * fo_r)
@@ -485,7 +561,7 @@ def predict_with_uncertainty(
             step = max(sigma_f, 1e-9 * f)
             shifted = Excitation(f + step, x0)
             scale_n2, scale_e2, r2, f2 = _scales(damper, shifted)
-            opt2 = _optimum(prediction.gamma, r2, prediction.zeta)
+            opt2 = _damper_optimum(prediction.gamma, r2, prediction.zeta, opt, secant=True)
             step = f2 - f
             dn_df = (opt2.friction_opt * scale_n2 - force) / step
             dp_df = (opt2.e_d_max * scale_e2 * f2 - max_power) / step

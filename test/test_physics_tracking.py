@@ -1,0 +1,154 @@
+"""The r ≥ 1 optimum continued from a nearby r (issue 24 item 1) agrees with the global search it replaces.
+
+Tolerances: both results are maxima of the same objective (the static-arrest e_d from rest) refined by bounded
+Brent with xatol = 1e-6 of full stick, or the same edge point 1e-9 under full stick. e_d is quadratic at an interior
+maximum, so an f_s error of 1e-6 × full stick leaves ~1e-12 relative in e_d: 1e-9 relative is asserted for e_d_max.
+f_opt itself is only known to xatol, and full stick / f_opt ≤ 3 at these points: 1e-5 relative.
+"""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from frictiondamper_ros.physics.dimensional import Damper, Excitation, predict, predict_with_uncertainty
+from frictiondamper_ros.physics.dimensional import damper as dimensional
+from frictiondamper_ros.physics.optimum import maximum_dissipation
+from frictiondamper_ros.physics.optimum.beyond_paper_range import TRACKING_MAX_STEP, tracked_optimum
+from frictiondamper_ros.physics.parameters import OperatingPoint
+from frictiondamper_ros.physics.steady_state import continued_energy, solve_steady_state
+
+E_TOL = 1e-9
+F_TOL = 1e-5
+
+#: (γ, r, ζ): the former worst points of bench_model.py --worst (the sweep's, 467 Hz against the default 800 Hz
+#: ring, an edge optimum; the cold grid's, r = 2.44 ζ = 0.006, whose search shoots long transients), an interior
+#: stick-slip optimum (γ = 1) and a continuous-sliding optimum in closed form (Eq. 35).
+POINTS = [
+    (0.7, 800.0 / 467.0, 0.01),
+    (0.585, 2.4362, 0.006),
+    (1.0, 2.0, 0.05),
+    (0.7, 1.2, 0.01),
+]
+
+
+def _agrees(tracked, reference) -> None:
+    assert tracked.regime == reference.regime
+    assert tracked.method == reference.method
+    assert math.isclose(tracked.e_d_max, reference.e_d_max, rel_tol=E_TOL)
+    assert math.isclose(tracked.friction_opt, reference.friction_opt, rel_tol=F_TOL)
+
+
+@pytest.mark.parametrize(("gamma", "r", "zeta"), POINTS)
+@pytest.mark.parametrize("step", [-1e-4, 5e-3])
+def test_tracked_optimum_agrees_with_the_search(gamma, r, zeta, step):
+    previous = maximum_dissipation.search_optimal_friction(gamma, r, zeta)
+    moved = r * (1.0 + step)
+    tracked = tracked_optimum(previous, moved)
+    if previous.method == "closed form (Eq. 35)" and abs(step) > 2e-4:
+        assert tracked is None  # sliding optima are continued over a frequency secant's step only
+        return
+    assert tracked is not None
+    _agrees(tracked, maximum_dissipation.search_optimal_friction(gamma, moved, zeta))
+
+
+@pytest.mark.parametrize(("gamma", "zeta", "r_start", "step"), [
+    (0.7, 0.01, 1.45, 5e-3),  # the default ring's edge optimum
+    (1.0, 0.05, 2.0, 5e-3),  # an interior stick-slip optimum
+    (0.9, 0.0, 1.3585, 1e-3),  # across r ≈ 1.359, where a stick-slip maximum overtakes the sliding one
+])
+def test_tracking_along_a_sweep(gamma, zeta, r_start, step):
+    """A chain of continuations, each from the last result (or, where tracking gives up, from the search), as
+    the monitor runs them along a slow sweep: every optimum is the search's."""
+    previous, r = maximum_dissipation.search_optimal_friction(gamma, r_start, zeta), r_start
+    for _ in range(12):
+        r *= 1.0 + step
+        reference = maximum_dissipation.search_optimal_friction(gamma, r, zeta)
+        tracked = tracked_optimum(previous, r)
+        if tracked is not None:
+            _agrees(tracked, reference)
+        previous = tracked or reference
+
+
+def test_tracking_gives_up_where_it_cannot_continue():
+    previous = maximum_dissipation.search_optimal_friction(1.0, 2.0, 0.05)
+    assert tracked_optimum(previous, 2.0 * (1.0 + 2.0 * TRACKING_MAX_STEP)) is None  # too far
+    far = maximum_dissipation.search_optimal_friction(1.0, 4.5, 0.05)  # beyond FAST_MAX_RATIO: other orbits coexist
+    assert tracked_optimum(far, 4.5 * (1.0 + 1e-4)) is None
+
+
+def test_warm_window_predicts_what_the_search_does(monkeypatch):
+    """The monitor passes the previous window's prediction: the next window's optimum and its σ match the slow path
+    (every optimum, the frequency secant's too, searched afresh). The σ are forward differences over 0.05 Hz of
+    optima found to xatol, so they agree to 1e-3 relative, not better."""
+    ring, force, amplitude = Damper(2.0, 800.0, 0.01, 0.5, 0.35), 1500.0, 3e-7
+    previous, _ = predict_with_uncertainty(ring, Excitation(467.0, amplitude), force, 0.05, 6e-10)
+    warm, warm_sigma = predict_with_uncertainty(ring, Excitation(467.5, amplitude), force, 0.05, 6e-10,
+                                                previous=previous)
+    monkeypatch.setattr(dimensional, "tracked_optimum", lambda *args, **kwargs: None)
+    maximum_dissipation._optimum_cached.cache_clear()
+    dimensional._optimum.cache_clear()
+    slow, slow_sigma = predict_with_uncertainty(ring, Excitation(467.5, amplitude), force, 0.05, 6e-10)
+    assert math.isclose(warm.max_power, slow.max_power, rel_tol=E_TOL)
+    assert math.isclose(warm.optimal_normal_force, slow.optimal_normal_force, rel_tol=F_TOL)
+    assert math.isclose(warm_sigma.max_power, slow_sigma.max_power, rel_tol=1e-3)
+    assert math.isclose(warm_sigma.optimal_normal_force, slow_sigma.optimal_normal_force, rel_tol=1e-3)
+
+
+def test_f_s2_optimum_slope_is_the_derivative_of_the_search():
+    """r < 1 with the optimum at f_s2 (γ < 1, the stick-slip e_d falling from the end of sliding): its frequency
+    slope from the closed forms (no second search) against central differences (step 1e-6 f) of the searched
+    optimum, the slow path. Both are derivatives of the same closed forms: 2e-6 relative, as for Eq. (35)."""
+    ring = Damper(2.0, 100.0, 0.088, 0.5, 0.5 * 0.6357)
+    frequency, amplitude, force, sigma_f = 3900.0, 1e-6, 100.0, 0.05
+    prediction, uncertainty = predict_with_uncertainty(ring, Excitation(frequency, amplitude), force, sigma_f, 0.0)
+    assert prediction.optimum.method == "closed form (f_s2, Eq. A.8 generalized)"
+    step = 1e-6 * frequency
+    up, down = (predict(ring, Excitation(frequency + s, amplitude), force) for s in (step, -step))
+    for name in ("optimal_normal_force", "max_power"):
+        slope = (getattr(up, name) - getattr(down, name)) / (2.0 * step)
+        assert math.isclose(getattr(uncertainty, name), abs(slope) * sigma_f, rel_tol=2e-6)
+
+
+#: r ≥ 1 stick-slip operating points (f_s, γ, r, ζ): the sweep benchmark's worst window (400 Hz against the
+#: default ring, "uncertain": a symmetric stick-slip orbit from rest and a shot dynamic branch), and stick-slip
+#: points with γ = 1 and at r ≈ 3.
+STICK_SLIP_POINTS = [
+    (0.625, 0.7, 2.0, 0.01),
+    (0.8, 1.0, 1.5, 0.05),
+    (2.5, 0.9, 3.0, 0.02),
+]
+
+
+@pytest.mark.parametrize(("f_s", "gamma", "r", "zeta"), STICK_SLIP_POINTS)
+@pytest.mark.parametrize("step", [1e-4, -2e-3])
+def test_continued_energy_is_the_steady_state_from_rest(f_s, gamma, r, zeta, step):
+    """The secant's energy continued from the base orbit against solve_steady_state() from rest at the shifted
+    point: the same symmetric orbit, both Newton solutions converged to ~1e-13, so 1e-10 relative."""
+    base = solve_steady_state(OperatingPoint(f_s, gamma, r, zeta), stick_slip_threshold=False)
+    assert (base.stick_slip or base).method == "closed form"
+    shifted = OperatingPoint(f_s * (1.0 + step), gamma, r * (1.0 - step), zeta)
+    reference = solve_steady_state(shifted, stick_slip_threshold=False)
+    assert math.isclose(continued_energy(base, shifted), reference.e_d, rel_tol=1e-10)
+
+
+@pytest.mark.parametrize(("gamma", "r", "zeta"),
+                         [(0.6357, 0.0256, 0.088), (0.526, 0.4292, 0.105), (0.458, 0.5586, 0.21)])
+def test_f_s2_scan_gives_the_bounded_search_result(gamma, r, zeta, monkeypatch):
+    """The scan that decides the f_s2 edge optimum before any Brent search returns what the search returned: the
+    same closed forms, bit for bit (the search then takes its own path, with its own Newton seeds)."""
+    from frictiondamper_ros.physics.optimum import paper_range
+
+    fast = paper_range.paper_range_optimum(gamma, r, zeta)
+    monkeypatch.setattr(paper_range, "_falls_from_f_s2", lambda *args: False)
+    slow = paper_range.paper_range_optimum(gamma, r, zeta)
+    assert (fast.friction_opt, fast.e_d_max, fast.method) == (slow.friction_opt, slow.e_d_max, slow.method)
+
+
+def test_f_s2_slope_gives_up_at_the_end_of_the_paper_range():
+    """Where the central difference would step past r = 1 (closed forms undefined), no slope: the caller falls back
+    to the forward difference of the searched optimum."""
+    r = 1.0 - 1e-7
+    assert dimensional._f_s2_optimum_slope(0.6, r, 0.05) is None
+    assert dimensional._f_s2_optimum_slope(0.6, 0.5, 0.05) is not None
