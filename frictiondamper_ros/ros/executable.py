@@ -191,8 +191,8 @@ def run_node(make_node: Callable[[], Node], name: str, args: Sequence[str] | Non
             try:
                 node = make_node()
             except (ValueError, ParameterException) as error:  # a bad parameter
-                where = f" (parameter files: {', '.join(files)})" if files else ""
-                print(f"{name}: {' '.join(str(error).split())}{where}", file=sys.stderr)
+                where = f", parameter files: {', '.join(files)}" if files else ""
+                print(f"{name}: {' '.join(str(error).split())} (at start-up{where})", file=sys.stderr)
                 return 2
             executor.add_node(node)
             spin_until(executor, stop)

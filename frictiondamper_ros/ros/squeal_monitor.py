@@ -163,14 +163,8 @@ class SquealMonitor(Node):
                                    replace_descriptor(descriptor(spec), read_only=False, ranges=False))
         values = {}
         for spec in PARAMETERS:
-            try:
-                values[spec.name] = spec.check(self.get_parameter(spec.name).value)
-            except ValueError as error:
-                raise ValueError(f"{error} (at start-up)") from None
-        try:
-            config = MonitorConfig.from_parameters(values)
-        except ValueError as error:
-            raise ValueError(f"{error} (at start-up)") from None
+            values[spec.name] = spec.check(self.get_parameter(spec.name).value)  # ValueError: does not start
+        config = MonitorConfig.from_parameters(values)
         converted = [Parameter(name, value=value) for name, value in values.items()
                      if type(self.get_parameter(name).value) is not type(value)]
         if converted:  # an integer given for a double parameter is that double
