@@ -136,3 +136,27 @@ def test_a_clock_that_goes_back_restarts_the_period_schedule_without_a_status():
     session = MonitorSession(MonitorConfig(), start_ns=T0)
     assert not session.advance(T0 - 5_000_000_000).records  # a bag played again from its start
     assert [r.stamp_ns for r in session.advance(T0 - 3_500_000_000).records] == [T0 - 4_000_000_000]
+
+
+def test_the_record_keys_are_spelled_once():
+    # The keys the monitor writes are defined in monitor/record_keys.py; the node, offline analysis, reports and
+    # fleet code read them from there. A chart's axis label that reads like a key ("power [W]") is not one.
+    import re
+    from pathlib import Path
+
+    from frictiondamper_ros.monitor import record_keys
+
+    package = Path(record_keys.__file__).parents[1]
+    labels = {"charts/design_map.py", "charts/closed_loop.py", "charts/suppression.py", "cli/curves.py",
+              "ros/wheel_rig.py"}
+    spelled = {value for name, value in vars(record_keys).items() if name.isupper() and " [" in value}
+    found = {}
+    for path in package.rglob("*.py"):
+        relative = path.relative_to(package).as_posix()
+        if relative == "monitor/record_keys.py" or relative in labels:
+            continue
+        text = path.read_text(encoding="utf-8")
+        hits = [key for key in spelled if re.search(rf'"(mode\d\.)?{re.escape(key)}"', text)]
+        if hits:
+            found[relative] = hits
+    assert not found, found

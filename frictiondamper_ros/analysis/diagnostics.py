@@ -25,18 +25,11 @@ from frictiondamper_ros.monitor.topics import NODE_NAME, WINDOWS_TOPIC, qualifie
 CSV_COLUMNS = (
     ("stamp [s]", None),
     ("level", None),
-    ("squeal", keys.SQUEAL),
-    ("frequency [Hz]", keys.mode_key(0, keys.FREQUENCY)),
-    ("frequency_std [Hz]", keys.mode_key(0, keys.FREQUENCY_STD)),
-    ("displacement_amplitude [m]", keys.mode_key(0, keys.DISPLACEMENT_AMPLITUDE)),
-    ("regime", keys.REGIME),
-    ("normalized_friction", keys.NORMALIZED_FRICTION),
-    ("energy_per_cycle [J]", keys.ENERGY_PER_CYCLE),
-    ("power [W]", keys.POWER),
-    ("power_std [W]", keys.POWER_STD),
-    ("optimal_normal_force [N]", keys.OPTIMAL_NORMAL_FORCE),
-    ("optimal_normal_force_std [N]", keys.OPTIMAL_NORMAL_FORCE_STD),
-    ("max_power [W]", keys.MAX_POWER),
+    (keys.SQUEAL, keys.SQUEAL),
+    # The strongest mode's numbers, under the record's keys without the mode prefix.
+    *((key, keys.mode_key(0, key)) for key in (keys.FREQUENCY, keys.FREQUENCY_STD, keys.DISPLACEMENT_AMPLITUDE)),
+    *((key, key) for key in (keys.REGIME, keys.NORMALIZED_FRICTION, keys.ENERGY_PER_CYCLE, keys.POWER, keys.POWER_STD,
+                             keys.OPTIMAL_NORMAL_FORCE, keys.OPTIMAL_NORMAL_FORCE_STD, keys.MAX_POWER)),
     ("message", None),
 )
 
@@ -258,11 +251,11 @@ MODE_SEPARATION = 0.05
 def _mode_groups(run: list[DiagnosticRecord]) -> list[list[DiagnosticRecord]]:
     """The windows of a run grouped by wheel mode: sorted by frequency, a gap of more than
     :data:`MODE_SEPARATION` starts a new mode; most windows first."""
-    ordered = sorted(run, key=lambda r: r.number("mode0.frequency [Hz]"))
+    ordered = sorted(run, key=lambda r: r.number(keys.mode_key(0, keys.FREQUENCY)))
     groups: list[list[DiagnosticRecord]] = []
     for record in ordered:
-        frequency = record.number("mode0.frequency [Hz]")
-        last = groups[-1][-1].number("mode0.frequency [Hz]") if groups else math.nan
+        frequency = record.number(keys.mode_key(0, keys.FREQUENCY))
+        last = groups[-1][-1].number(keys.mode_key(0, keys.FREQUENCY)) if groups else math.nan
         if groups and not frequency > last * (1.0 + MODE_SEPARATION):
             groups[-1].append(record)
         else:
@@ -271,14 +264,14 @@ def _mode_groups(run: list[DiagnosticRecord]) -> list[list[DiagnosticRecord]]:
 
 
 def _mode(windows: list[DiagnosticRecord]) -> SquealMode:
-    regimes = [r.values.get("regime", "") for r in windows]
+    regimes = [r.values.get(keys.REGIME, "") for r in windows]
     return SquealMode(
         windows=len(windows),
-        frequency=_median(r.number("mode0.frequency [Hz]") for r in windows),
-        displacement_amplitude=_median(r.number("mode0.displacement_amplitude [m]") for r in windows),
-        power=_median(r.number("power [W]") for r in windows),
-        optimal_normal_force=_median(r.number("optimal_normal_force [N]") for r in windows),
-        max_power=_median(r.number("max_power [W]") for r in windows),
+        frequency=_median(r.number(keys.mode_key(0, keys.FREQUENCY)) for r in windows),
+        displacement_amplitude=_median(r.number(keys.mode_key(0, keys.DISPLACEMENT_AMPLITUDE)) for r in windows),
+        power=_median(r.number(keys.POWER) for r in windows),
+        optimal_normal_force=_median(r.number(keys.OPTIMAL_NORMAL_FORCE) for r in windows),
+        max_power=_median(r.number(keys.MAX_POWER) for r in windows),
         regime=max(set(regimes), key=regimes.count),
     )
 
