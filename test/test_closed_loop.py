@@ -313,3 +313,42 @@ def test_the_replay_reproduces_what_the_node_published(replayed, topic, key):
     assert len(recorded) > 40 and len(replay) == len(recorded), (len(replay), len(recorded))
     close = [stamp in replay and abs(replay[stamp] - value) <= 1e-6 * abs(value) for stamp, value in recorded.items()]
     assert np.mean(close) >= 0.95, np.mean(close)
+
+
+@pytest.mark.ros  # rclpy serializes the ParameterEvent
+def test_a_recording_with_parameter_events_instead_of_metadata_changes_replays_the_same(replayed, tmp_path):
+    # As `ros2 bag record -a` records a monitor: its /parameter_events (control.enabled at the log time the bundled
+    # metadata gives) and no recorded changes. The replay is the same.
+    from builtin_interfaces.msg import Time
+    from rcl_interfaces.msg import ParameterEvent
+    from rclpy.parameter import Parameter
+    from rclpy.serialization import serialize_message
+
+    from frictiondamper_ros.analysis import analyse_recording
+    from frictiondamper_ros.bag.reader import BagReader
+    from frictiondamper_ros.bag.writer import BagWriter
+    from frictiondamper_ros.monitor.recorded_parameters import CHANGES_KEY, RecordedParameters
+
+    with BagReader(BAG) as reader:
+        recorded = RecordedParameters.from_custom_data(reader.custom_data)
+        (change,) = recorded.changes
+        custom = {key: value for key, value in reader.custom_data.items() if key != CHANGES_KEY}
+        with BagWriter(tmp_path / "events", custom_data=custom) as writer:
+            for info in reader.topics.values():
+                writer.add_topic(info.name, info.type_name, list(info.offered_qos_profiles))
+            writer.add_topic("/parameter_events", "rcl_interfaces/msg/ParameterEvent")
+            other = ParameterEvent(node="/wheel_rig", changed_parameters=[
+                Parameter("control.enabled", value=False).to_parameter_msg()])  # another node's: not the monitor's
+            event = ParameterEvent(stamp=Time(sec=change.log_time_ns // 10**9, nanosec=change.log_time_ns % 10**9),
+                                   node="/squeal_monitor", changed_parameters=[
+                                       Parameter(name, value=value).to_parameter_msg()
+                                       for name, value in change.values.items()])
+            writer.write("/parameter_events", serialize_message(event), change.log_time_ns)
+            writer.write("/parameter_events", serialize_message(other), change.log_time_ns + 1)
+            for message in reader.messages(deserialize=False):
+                writer.write(message.topic, message.data, message.log_time_ns, message.publish_time_ns)
+    analysis = analyse_recording(tmp_path / "events", output=tmp_path / "out")
+    assert analysis.config.control.enabled
+    for topic in ("/damper/normal_force_command", "/squeal/growth_rate"):
+        key = "normal_force_command [N]" if "command" in topic else "growth_rate [1/s]"
+        assert _published(tmp_path / "out", topic, key) == _published(replayed.output, topic, key), topic

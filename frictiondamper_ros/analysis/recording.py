@@ -47,6 +47,7 @@ from frictiondamper_ros.bag.reader import BagError, BagMessage, BagReader, Salva
 from frictiondamper_ros.bag.writer import BagWriter
 from frictiondamper_ros.errors import InputError
 from frictiondamper_ros.monitor import MonitorConfig
+from frictiondamper_ros.monitor.config import SPECS
 from frictiondamper_ros.monitor.layout import Dimension
 from frictiondamper_ros.monitor.recorded_parameters import (
     CHANGES_KEY,
@@ -55,7 +56,14 @@ from frictiondamper_ros.monitor.recorded_parameters import (
     RecordedParameters,
 )
 from frictiondamper_ros.monitor.session import LogEvent, MonitorSession, SessionStep
-from frictiondamper_ros.monitor.topics import APPLIED_NORMAL_FORCE_TOPIC, OUTPUT_TYPES, VIBRATION_TOPIC, qualified
+from frictiondamper_ros.monitor.topics import (
+    APPLIED_NORMAL_FORCE_TOPIC,
+    NODE_NAME,
+    OUTPUT_TYPES,
+    PARAMETER_EVENTS_TOPIC,
+    VIBRATION_TOPIC,
+    qualified,
+)
 
 
 class NothingToAnalyseError(BagError):
@@ -340,15 +348,35 @@ def _replay(reader: BagReader, stored_topic: str, parameters: dict, changes: tup
 def _inputs(reader: BagReader, stored_topic: str, changes: tuple[ParameterChange, ...]
             ) -> Iterator[Chunk | ParameterChange | BagMessage]:
     """The session's inputs in log-time order: chunks, applied-force messages, and the parameter changes (a change
-    at the log time of a message comes before it)."""
+    at the log time of a message comes before it): the metadata's, or else the monitor's recorded
+    ``/parameter_events`` (a recording made with ``ros2 bag record -a``), each at its log time."""
     pending = list(changes)
     force_topic = qualified(APPLIED_NORMAL_FORCE_TOPIC)
-    topics = [stored_topic] + ([force_topic] if force_topic in reader.topics else [])
+    wanted = [force_topic] + ([] if changes else [PARAMETER_EVENTS_TOPIC])
+    topics = [stored_topic, *(topic for topic in wanted if topic in reader.topics)]
     for item in reader.messages(topics=topics, deserialize=False):
         while pending and pending[0].log_time_ns <= item.log_time_ns:
             yield pending.pop(0)
-        yield _chunk(reader, item) if item.topic == stored_topic else item
+        if item.topic == stored_topic:
+            yield _chunk(reader, item)
+        elif item.topic == PARAMETER_EVENTS_TOPIC:
+            yield from _monitor_change(reader, item)
+        else:
+            yield item
     yield from pending
+
+
+def _monitor_change(reader: BagReader, item: BagMessage) -> Iterator[ParameterChange]:
+    """The monitor's parameter values a recorded ``/parameter_events`` message sets (those of another node: none)."""
+    try:
+        event = cdr.decode_parameter_event(item.data)
+    except ValueError as error:
+        raise BagError(f"{reader.path}: message at {item.log_time_ns} ns on {item.topic}: {error}") from None
+    if event.node.rsplit("/", 1)[-1] != NODE_NAME:
+        return
+    values = {name: value for name, value in (*event.new_parameters, *event.changed_parameters) if name in SPECS}
+    if values:
+        yield ParameterChange(item.log_time_ns, values)
 
 
 def _changed_config(reader: BagReader, parameters: dict, change: ParameterChange) -> MonitorConfig:

@@ -289,3 +289,57 @@ def decode_diagnostic_array(payload: bytes) -> DiagnosticArrayFields:
         values = tuple((cursor.string(), cursor.string()) for _ in range(cursor.unpack(_UINT32_STRUCT, 4)[0]))
         statuses.append(DiagnosticStatusFields(level, name, message, hardware_id, values))
     return DiagnosticArrayFields(sec * 1_000_000_000 + nanosec, frame_id, tuple(statuses))
+
+
+@dataclass(frozen=True)
+class ParameterEventFields:
+    """A decoded ``rcl_interfaces/msg/ParameterEvent``: ``stamp`` in ns, the node's fully qualified name, the new
+    and changed parameters as (name, value) with Python values (None: not set), the deleted parameters' names."""
+
+    stamp_ns: int
+    node: str
+    new_parameters: tuple[tuple[str, object], ...]
+    changed_parameters: tuple[tuple[str, object], ...]
+    deleted_parameters: tuple[str, ...]
+
+
+_INT64 = struct.Struct("<q")
+_BOOL_AND_TYPE = struct.Struct("<BB")
+
+
+def _parameter_value(cursor: _Cursor) -> object:
+    """One ``rcl_interfaces/msg/ParameterValue``: the field its ``type`` names (1 bool … 9 string[])."""
+    kind, boolean_value = cursor.unpack(_BOOL_AND_TYPE, 1)
+    (integer_value,) = cursor.unpack(_INT64, 8)
+    (double_value,) = cursor.unpack(_DOUBLE, 8)
+    string_value = cursor.string()
+
+    def sequence(read) -> list:
+        return [read() for _ in range(cursor.unpack(_UINT32_STRUCT, 4)[0])]
+
+    arrays = [sequence(lambda: cursor.unpack(_BYTE, 1)[0]), sequence(lambda: cursor.unpack(_BYTE, 1)[0] != 0),
+              sequence(lambda: cursor.unpack(_INT64, 8)[0]), sequence(lambda: cursor.unpack(_DOUBLE, 8)[0]),
+              sequence(cursor.string)]
+    values = [None, boolean_value != 0, integer_value, double_value, string_value, bytes(arrays[0]), *arrays[1:]]
+    if kind >= len(values):
+        raise ValueError(f"ParameterEvent payload has a parameter of unknown type {kind}")
+    return values[kind]
+
+
+def decode_parameter_event(payload: bytes) -> ParameterEventFields:
+    """Decode CDR bytes of an ``rcl_interfaces/msg/ParameterEvent`` (what a node publishes on ``/parameter_events``).
+
+    Raises
+    ------
+    ValueError
+        If the bytes are not a little-endian CDR ParameterEvent.
+    """
+    cursor = _Cursor(payload, "ParameterEvent")
+    sec, nanosec = cursor.unpack(_TIME, 4)
+    node = cursor.string()
+
+    def parameters() -> tuple[tuple[str, object], ...]:
+        return tuple((cursor.string(), _parameter_value(cursor)) for _ in range(cursor.unpack(_UINT32_STRUCT, 4)[0]))
+
+    new, changed, deleted = parameters(), parameters(), parameters()
+    return ParameterEventFields(sec * 1_000_000_000 + nanosec, node, new, changed, tuple(name for name, _ in deleted))

@@ -29,6 +29,8 @@ APPLIED_NORMAL_FORCE_TOPIC = "damper/applied_normal_force"
 WINDOWS_TOPIC = "~/windows"
 #: One summary status per period (diagnostic_msgs/DiagnosticArray), by the diagnostic_updater convention.
 DIAGNOSTICS_TOPIC = "/diagnostics"
+#: Where every ROS node announces its parameter changes (rcl_interfaces/msg/ParameterEvent).
+PARAMETER_EVENTS_TOPIC = "/parameter_events"
 
 #: The numeric outputs (std_msgs/Float64, SI units), in the order they are published.
 NUMERIC_TOPIC_NAMES: tuple[str, ...] = (SQUEAL_FREQUENCY_TOPIC, SQUEAL_AMPLITUDE_TOPIC, ENERGY_PER_CYCLE_TOPIC,
