@@ -261,6 +261,7 @@ def test_an_integer_for_a_double_and_unknown_names_in_a_parameter_file(tmp_path)
 
 
 # -- parameters as ROS users expect (issue 25, 6) ---------------------------------------------------------------
+@pytest.mark.ros
 def test_use_sim_time_can_be_set_so_a_dump_loads_back(ros):
     # `ros2 param load` of a `ros2 param dump` sets use_sim_time too: the monitor's own checks must let it through.
     monitor, probe = ros()
@@ -269,6 +270,7 @@ def test_use_sim_time_can_be_set_so_a_dump_loads_back(ros):
     assert monitor.get_parameter("use_sim_time").value is True
 
 
+@pytest.mark.ros
 @pytest.mark.parametrize(("name", "value", "rule"), [("sample_rate", 10, "sample_rate must be in [1000, "),
                                                       ("damper__mass", 20000, "damper.mass must be in (0, 10000]")])
 def test_an_integer_out_of_range_is_refused_for_its_range_not_its_type(ros, name, value, rule):
@@ -279,6 +281,7 @@ def test_an_integer_out_of_range_is_refused_for_its_range_not_its_type(ros, name
     assert result.successful, result.reason
 
 
+@pytest.mark.ros
 def test_a_value_breaking_a_single_value_rule_is_refused_at_once_not_held(ros):
     monitor, probe = ros()
     (result,) = set_parameters(probe, damper__mass=0.0)
@@ -289,6 +292,7 @@ def test_a_value_breaking_a_single_value_rule_is_refused_at_once_not_held(ros):
 
 
 # -- start-up parameter files that are not (issue 25, 5) ---------------------------------------------------------
+@pytest.mark.ros
 def test_a_missing_parameter_file_ends_in_one_line(tmp_path):
     missing = tmp_path / "nonexistent.yaml"
     run = _run_node("--params-file", str(missing))
@@ -297,6 +301,7 @@ def test_a_missing_parameter_file_ends_in_one_line(tmp_path):
     assert str(missing) in lines[0] and "No such file" in lines[0], lines[0]
 
 
+@pytest.mark.ros
 def test_a_file_that_is_not_a_parameter_file_is_refused(tmp_path):
     file = tmp_path / "hello.yaml"
     file.write_text("hello world\n")  # rcl loads it, setting nothing: the node started silently with defaults
@@ -321,6 +326,7 @@ def _sim_clock(probe):
     return set_clock
 
 
+@pytest.mark.ros
 def test_with_use_sim_time_the_hold_follows_the_nodes_clock(ros):
     monitor, probe = ros(overrides=[*RELAXED, Parameter("use_sim_time", value=True)])
     set_clock = _sim_clock(probe)
@@ -337,6 +343,7 @@ def test_with_use_sim_time_the_hold_follows_the_nodes_clock(ros):
     assert second.successful and monitor.get_parameter("damper.static_friction_coefficient").value == 0.3
 
 
+@pytest.mark.ros
 def test_with_use_sim_time_the_status_timer_follows_the_nodes_clock(ros):
     monitor, probe = ros(overrides=[*RELAXED, Parameter("use_sim_time", value=True)])
     set_clock = _sim_clock(probe)
@@ -353,6 +360,7 @@ def test_with_use_sim_time_the_status_timer_follows_the_nodes_clock(ros):
 
 
 # -- the closed loop says what happens (issue 25, 9) ---------------------------------------------------------------
+@pytest.mark.ros
 def test_the_node_logs_squeal_detected_command_raised_and_suppressed_once_each(ros, monkeypatch):
     # At 20 N the optimum (~970 N) is above the applied force: the command is raised.
     monitor, probe = ros(overrides=[*RELAXED, Parameter("control.enabled", value=True),
@@ -370,6 +378,7 @@ def test_the_node_logs_squeal_detected_command_raised_and_suppressed_once_each(r
     assert story == ["squeal detected", "normal-force command raised", "squeal suppressed"], told
 
 
+@pytest.mark.ros
 def test_a_dump_of_every_parameter_loads_back_one_by_one(ros):
     # `ros2 param dump` then `ros2 param load`: every listed parameter's value set back, one per request. Only the
     # read-only ones refuse, by ROS's own rule.
