@@ -80,3 +80,15 @@ def test_an_output_that_cannot_be_written_is_one_line(tmp_path):
     # Several recordings: a fleet run, refused before any cluster starts.
     done = run_cli(str(QUIET), str(SQUEAL), "-o", str(under_a_file), "-q")
     assert done.returncode == 2 and str(under_a_file) in _one_line(done)
+
+
+def test_the_closed_loop_recording_on_its_own_parameters_tells_its_story():
+    # bags/closed_loop is a 25.6 kHz recording (the defaults are 51.2 kHz): no --config needed, and what the node
+    # logged once at INFO (squeal detected, command raised, squeal suppressed) is told offline too.
+    done = run_cli(str(ROOT / "bags" / "closed_loop"))
+    assert done.returncode == 0, done.stderr
+    assert " 0 rejected" in done.stdout, done.stdout
+    told = [line.split(": ", 1)[1].split(":")[0].split(" after")[0].split(" (")[0]
+            for line in done.stderr.splitlines() if line.startswith("[INFO]")]
+    assert told == ["squeal detected", "normal-force control enabled", "normal-force command raised",
+                    "squeal suppressed"], done.stderr
