@@ -45,7 +45,9 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--csv", metavar="CSV", help="also write the per-window summary there (one recording only)")
     parser.add_argument("--json", action="store_true", help="print the summaries as JSON (a list, one per recording)")
     parser.add_argument("--config", metavar="YAML",
-                        help="ROS 2 parameter file for squeal_monitor (default: its parameter defaults)")
+                        help="ROS 2 parameter file for squeal_monitor (default: the parameters the recording "
+                        "carries in its metadata, else the node's defaults; a recording's parameter changes apply "
+                        "on top)")
     parser.add_argument("--topic", default=None, metavar="TOPIC", help="vibration topic (default: the node's)")
     parser.add_argument("--overwrite", action="store_true",
                         help="replace an existing output bag or CSV, write into an existing directory")
@@ -131,7 +133,8 @@ def run(args: argparse.Namespace) -> int:
 
     _check_options(args)
     try:
-        config = MonitorConfig.from_parameters(load_parameter_file(args.config) if args.config else None)
+        # Without --config, each recording's own monitor parameters (its custom_data), else the defaults.
+        config = MonitorConfig.from_parameters(load_parameter_file(args.config)) if args.config else None
     except FrictionDamperError:
         raise
     except ValueError as error:  # the configuration's own range checks
@@ -181,6 +184,10 @@ def _run_in_process(args: argparse.Namespace, bags: list[Path], config: Any) -> 
         if not args.quiet and not args.json:
             if len(bags) > 1:
                 print(f"{bag}:")
+            for event in analysis.events:  # what the node logged once at INFO (squeal detected, suppressed ...)
+                if not event.repeats:
+                    origin = analysis.start_time_ns or 0
+                    print(f"[INFO] {(event.stamp_ns - origin) / 1e9:7.3f} s: {event.message}", file=sys.stderr)
             print(analysis.format())  # times from the recording's start, after a PARTIAL line for a damaged one
     if args.json and not args.quiet:
         print(json.dumps([summary_dict(analysis) for analysis in results], allow_nan=False))
