@@ -20,7 +20,7 @@ from pathlib import Path
 
 from frictiondamper_ros.analysis.calibration import calibrate_recordings
 from frictiondamper_ros.monitor import MonitorConfig
-from frictiondamper_ros.monitor.calibration import known_parameters, split_model_parameters
+from frictiondamper_ros.monitor.calibration import known_parameters
 from frictiondamper_ros.physics.coupled import (
     CoupledSystem,
     SelfExcitation,
@@ -59,7 +59,7 @@ def bench_wheel(index: int, wheel: tuple, duration: float, folder: Path) -> bool
     bag = folder / f"wheel{index}"
     record_rig_run(params, [(0.5 * duration, second)], duration, bag)
     config = MonitorConfig.from_parameters({"damper.damping_ratio": 0.0, "damper.normal_force": first})
-    known = known_parameters(config, split_model_parameters({})[1])
+    known = known_parameters(config)
     wall, cpu = time.perf_counter(), time.process_time()
     calibration = calibrate_recordings([bag], config, known).calibration
     wall, cpu = time.perf_counter() - wall, time.process_time() - cpu

@@ -45,3 +45,18 @@
       max_rate: 200.0               # [N/s] largest rate of change of the command
       gain: 1.0                     # [-] command = gain x optimal normal force
       hold_time: 0.2                # [s] without publishable squeal before relaxing
+    # Calibration (frictiondamper_ros/monitor/calibration.py): after each squeal event, the ring's friction from the
+    # saturated amplitude and the event's negative damping from its growth, on ~/calibration and /diagnostics.
+    calibration:
+      enabled: false                # off by default: `ros2 param set /squeal_monitor calibration.enabled true`
+      events: 5                     # events the tracked friction coefficient is made of
+      forgetting: 0.7               # [-] weight per event of age; a change beyond 3 sigma restarts the track
+      apply: false                  # predictions and the command use the calibrated friction once identified
+      quiet_windows: 5              # windows without a squealing tone that end an event
+    # The wheel mode calibration takes as known (the wheel_rig's names).
+    wheel:
+      modal_mass: 20.0              # [kg] modal mass of the wheel mode at the ring
+      natural_frequency: 3200.0     # [Hz]
+      damping_ratio: 0.001          # [-] structural damping of the wheel mode
+    excitation:
+      saturation_velocity: 0.05     # [m/s] van der Pol saturation velocity of the squeal's self-excitation

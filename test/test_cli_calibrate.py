@@ -56,14 +56,13 @@ def test_the_rig_run_is_calibrated_to_its_truth(calibrated, truth):
 
 def test_the_parameter_file_loads_into_the_monitor(calibrated):
     from frictiondamper_ros.monitor import MonitorConfig, load_parameter_file
-    from frictiondamper_ros.monitor.calibration import split_model_parameters
+    from frictiondamper_ros.monitor.calibration import monitor_parameters
 
     _, result, output = calibrated
     values = load_parameter_file(output)
     assert values["damper.static_friction_coefficient"] == result["parameters"][
         "damper.static_friction_coefficient"]["value"]
-    monitor, _ = split_model_parameters(values)
-    config = MonitorConfig.from_parameters(monitor)
+    config = MonitorConfig.from_parameters(monitor_parameters(values))
     assert config.damper.static_friction_coefficient == pytest.approx(0.3, rel=0.05)
 
 

@@ -80,11 +80,15 @@ def test_settings_are_validated(changes, message):
         CalibrationSettings(**changes)
 
 
-def test_settings_from_parameters():
-    settings = CalibrationSettings.from_parameters({"calibration.enabled": True, "calibration.forgetting": 0.5})
-    assert settings == CalibrationSettings(enabled=True, forgetting=0.5)
+def test_settings_are_monitor_parameters():
+    from frictiondamper_ros.monitor.config import MonitorConfig
+
+    config = MonitorConfig.from_parameters({"calibration.enabled": True, "calibration.forgetting": 0.5,
+                                            "wheel.modal_mass": 30.0})
+    assert config.calibration == CalibrationSettings(enabled=True, forgetting=0.5)
+    assert config.model.modal_mass == 30.0 and config.to_parameters()["wheel.modal_mass"] == 30.0
     with pytest.raises(ValueError, match=r"calibration\.events"):
-        CalibrationSettings.from_parameters({"calibration.events": 0})
+        MonitorConfig.from_parameters({"calibration.events": 0})
 
 
 def test_a_failed_identification_is_a_record_with_its_reason_not_a_crash(events, monkeypatch):
@@ -99,3 +103,67 @@ def test_a_failed_identification_is_a_record_with_its_reason_not_a_crash(events,
     (record,) = feed(stage, events[0], 0.0, 9)
     assert record.static_friction.status == "not identifiable" and "no convergence" in record.static_friction.reason
     assert stage.damper is stage.known.ring  # nothing applied
+
+
+def _bag_inputs():
+    """bags/calibration's (kind, log time, payload) in log order: ("force", t, N) and ("chunk", t, samples)."""
+    from frictiondamper_ros.bag.cdr import decode_float32_multi_array, decode_float64
+    from frictiondamper_ros.bag.reader import BagReader
+
+    with BagReader(BAG) as reader:
+        items = list(reader.messages(topics=["/vibration", "/damper/applied_normal_force"], deserialize=False))
+    return [("force", m.log_time_ns, decode_float64(m.data)) if m.topic != "/vibration"
+            else ("chunk", m.log_time_ns, np.array(decode_float32_multi_array(m.data).data)) for m in items]
+
+
+BAG = __import__("pathlib").Path(__file__).resolve().parents[1] / "bags" / "calibration"
+
+
+def test_the_session_calibrates_live_and_applies_the_friction_to_the_next_event():
+    """bags/calibration twice through one MonitorSession (the monitor at μs 0.5; the rig's is 0.30), 0.5 s of quiet
+    between: after the first event a ~/calibration record and a calibration status on /diagnostics (μs within 3 σ
+    of 0.30); with calibration.apply the second event's windows are evaluated at the calibrated μs, and say so."""
+    from frictiondamper_ros.monitor import MonitorConfig, load_parameter_file
+    from frictiondamper_ros.monitor.calibration import monitor_parameters
+    from frictiondamper_ros.monitor.session import MonitorSession
+    from frictiondamper_ros.monitor.topics import CALIBRATION_TOPIC, DIAGNOSTICS_TOPIC
+
+    values = monitor_parameters(load_parameter_file(BAG / "monitor.yaml"))
+    config = MonitorConfig.from_parameters({**values, "calibration.enabled": True, "calibration.apply": True})
+    inputs = _bag_inputs()
+    session = MonitorSession(config, start_ns=inputs[0][1])
+    span = inputs[-1][1] - inputs[0][1] + 500_000_000
+    rng = np.random.default_rng(0)
+    steps = []
+    for repeat in range(2):
+        for kind, stamp, value in inputs:
+            if kind == "force":
+                session.apply_normal_force(value)
+            else:
+                steps.append(session.process_chunk(value, stamp + repeat * span))
+        end = inputs[-1][1] + repeat * span
+        for k in range(1, 26 if repeat == 0 else 1):  # 0.5 s of sensor noise only: the event ends
+            steps.append(session.process_chunk((3.0 * rng.standard_normal(1024)).astype(np.float32),
+                                               end + k * 20_000_000))
+    records = [r for s in steps for r in s.records]
+    calibrations = [r for r in records if r.topic == CALIBRATION_TOPIC]
+    assert len(calibrations) == 1
+    from frictiondamper_ros.bag.cdr import decode_diagnostic_array
+
+    status = decode_diagnostic_array(calibrations[0].payload).statuses[0]
+    values = dict(status.values)
+    mu, sigma = float(values["calibration.static_friction_coefficient"]), float(
+        values["calibration.static_friction_coefficient_std"])
+    assert abs(mu - 0.3) <= 3 * sigma and values["calibration.applied"] == "true"
+    assert any(r.topic == DIAGNOSTICS_TOPIC and r.payload == calibrations[0].payload for r in records)
+    start = inputs[0][1] + span
+    second = [o for s in steps for o in s.outcomes if o.result.publishable
+              and start + 1_000_000_000 <= o.result.stamp_ns <= start + 2_400_000_000]  # its plateau at 100 N
+    assert second
+    for outcome in second:  # f_s = μs N / (m ω² X): the force it implies at the calibrated μs is the applied 100 N
+        tone, prediction = outcome.result.tone, outcome.result.prediction
+        implied = prediction.f_s * 2.0 * (2 * np.pi * tone.frequency) ** 2 * tone.displacement_amplitude / mu
+        assert implied == pytest.approx(100.0, rel=1e-3)
+    damper = session.pipeline.config.damper
+    assert damper.static_friction_coefficient == pytest.approx(mu, rel=1e-4)
+    assert ("calibration.applied", "true") in second[-1].key_values

@@ -142,11 +142,10 @@ def _parameter_file(result: dict) -> str:
 
 def _configuration(path: str | None):
     from frictiondamper_ros.monitor import MonitorConfig, load_parameter_file
-    from frictiondamper_ros.monitor.calibration import known_parameters, split_model_parameters
+    from frictiondamper_ros.monitor.calibration import known_parameters, monitor_parameters
 
-    monitor, model = split_model_parameters(load_parameter_file(path) if path else {})
-    config = MonitorConfig.from_parameters(monitor)
-    return config, known_parameters(config, model)
+    config = MonitorConfig.from_parameters(monitor_parameters(load_parameter_file(path) if path else {}))
+    return config, known_parameters(config)
 
 
 def _write_outputs(args: argparse.Namespace, result: dict, calibrated, known) -> None:

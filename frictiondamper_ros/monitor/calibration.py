@@ -1,21 +1,23 @@
-"""Calibration in the monitor: the model parameters it needs beyond the damper's, and the live stage.
+"""Calibration in the monitor: the live stage, its settings and the wheel model it takes as known.
 
 The identification itself is :func:`frictiondamper_ros.physics.coupled.identify`. It needs the wheel mode and the
-van der Pol saturation velocity, which the monitor's own parameter table does not carry; they are named as the
-wheel_rig's (``wheel.*``, ``excitation.saturation_velocity``) so that one parameter file can describe both.
+van der Pol saturation velocity, which the monitor's parameter table carries as ``wheel.*`` and
+``excitation.saturation_velocity`` (the wheel_rig's names, so that one parameter file can describe both), and the
+stage's ``calibration.*`` settings (:class:`CalibrationSettings`; their specs are in
+:data:`~frictiondamper_ros.monitor.config.PARAMETERS`).
 """
 
 from __future__ import annotations
 
+import logging
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, replace
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from frictiondamper_ros.errors import FrictionDamperError
-from frictiondamper_ros.monitor.config import MonitorConfig, ParameterSpec
 from frictiondamper_ros.physics.coupled import (
     IDENTIFIED,
     MIN_EVENT_SNR,
@@ -31,56 +33,46 @@ from frictiondamper_ros.physics.coupled import (
 )
 from frictiondamper_ros.physics.dimensional import Damper
 
-__all__ = ["CALIBRATED_PARAMETERS", "CALIBRATION_PARAMETERS", "MODEL_PARAMETERS", "CalibrationRecord",
-           "CalibrationSettings", "CalibrationStage", "known_parameters", "split_model_parameters"]
+if TYPE_CHECKING:
+    from frictiondamper_ros.monitor.config import MonitorConfig
 
-#: The wheel-side parameters calibration takes as known (defaults: the reference wheel of the coupled model).
-MODEL_PARAMETERS: tuple[ParameterSpec, ...] = (
-    ParameterSpec("wheel.modal_mass", 20.0, "Modal mass M of the wheel mode at the ring [kg].", 1.0e-3, 1.0e5),
-    ParameterSpec("wheel.natural_frequency", 3200.0, "Natural frequency of the wheel mode [Hz].", 10.0, 1.0e5),
-    ParameterSpec("wheel.damping_ratio", 0.001, "Structural damping ratio of the wheel mode [-].", 0.0, 0.5),
-    ParameterSpec("excitation.saturation_velocity", 0.05, "Van der Pol saturation velocity v_s [m/s].",
-                  1.0e-6, 100.0),
-)
-_MODEL_SPECS = {spec.name: spec for spec in MODEL_PARAMETERS}
+__all__ = ["CALIBRATED_PARAMETERS", "CalibrationModel", "CalibrationRecord", "CalibrationSettings",
+           "CalibrationStage", "CalibrationWindowStage", "known_parameters", "monitor_parameters"]
 
 #: What a calibration identifies, by the parameter name it is written under.
 CALIBRATED_PARAMETERS = ("damper.static_friction_coefficient", "damper.dynamic_friction_coefficient",
                          "excitation.negative_damping_ratio")
+#: Of those, what is the event's, not the monitor's: a calibrated file loads into the monitor without it.
+EVENT_PARAMETERS = ("excitation.negative_damping_ratio",)
 
 
-def split_model_parameters(values: Mapping[str, Any]) -> tuple[dict[str, Any], dict[str, Any]]:
-    """(the monitor's parameters, the calibration model's, validated and with defaults) from one flat mapping;
-    ``excitation.negative_damping_ratio`` (a calibrated value) is dropped from the monitor's."""
-    model = {name: spec.check(values.get(name, spec.default)) for name, spec in _MODEL_SPECS.items()}
-    monitor = {k: v for k, v in values.items() if k not in _MODEL_SPECS and k != "excitation.negative_damping_ratio"}
-    return monitor, model
+@dataclass(frozen=True)
+class CalibrationModel:
+    """The wheel mode calibration takes as known: M [kg], f_w [Hz], ζ_w [-], and the van der Pol v_s [m/s]."""
+
+    modal_mass: float
+    natural_frequency: float
+    damping_ratio: float
+    saturation_velocity: float
 
 
-def known_parameters(config: MonitorConfig, model: Mapping[str, Any]) -> KnownParameters:
+def monitor_parameters(values: Mapping[str, Any]) -> dict[str, Any]:
+    """``values`` without the event's calibrated parameters (:data:`EVENT_PARAMETERS`), which the monitor does not
+    take: what a ``calibrate -o`` file gives
+    :meth:`~frictiondamper_ros.monitor.config.MonitorConfig.from_parameters`."""
+    return {name: value for name, value in values.items() if name not in EVENT_PARAMETERS}
+
+
+def known_parameters(config: MonitorConfig) -> KnownParameters:
     """The configured wheel and ring of a calibration (ValueError names a bad combination)."""
-    wheel = Wheel(model["wheel.modal_mass"], model["wheel.natural_frequency"], model["wheel.damping_ratio"])
-    return KnownParameters(wheel, model["excitation.saturation_velocity"], config.damper)
-
-
-#: The live stage's parameters, for the monitor's parameter table when the stage is wired into the session (names
-#: and ranges as :class:`CalibrationSettings` checks them).
-CALIBRATION_PARAMETERS: tuple[ParameterSpec, ...] = (
-    ParameterSpec("calibration.enabled", False, "Calibrate the ring's friction and the squeal's negative damping "
-                  "after each squeal event."),
-    ParameterSpec("calibration.events", 5, "Events the tracked friction coefficient is made of [-].", 1, 1000),
-    ParameterSpec("calibration.forgetting", 0.7, "Weight factor per event of age of the tracked friction "
-                  "coefficient [-], in (0, 1]; a change beyond 3 sigma restarts the track.", 1.0e-3, 1.0),
-    ParameterSpec("calibration.apply", False, "Predictions and the control command use the calibrated friction "
-                  "once it is identified."),
-    ParameterSpec("calibration.quiet_windows", 5, "Windows without a squealing tone that end an event [-].", 1,
-                  10000),
-)
+    model = config.model
+    wheel = Wheel(model.modal_mass, model.natural_frequency, model.damping_ratio)
+    return KnownParameters(wheel, model.saturation_velocity, config.damper)
 
 
 @dataclass(frozen=True)
 class CalibrationSettings:
-    """The live stage's settings (the node's ``calibration.*`` parameters once wired).
+    """The live stage's settings: the node's ``calibration.*`` parameters.
 
     Attributes
     ----------
@@ -102,13 +94,6 @@ class CalibrationSettings:
     forgetting: float = 0.7
     apply: bool = False
     quiet_windows: int = 5
-
-    @classmethod
-    def from_parameters(cls, values: Mapping[str, Any]) -> CalibrationSettings:
-        """From flat ``calibration.*`` values (missing: defaults); ValueError names what is wrong."""
-        checked = {spec.name.split(".", 1)[1]: spec.check(values.get(spec.name, spec.default))
-                   for spec in CALIBRATION_PARAMETERS}
-        return cls(**checked)
 
     def __post_init__(self) -> None:
         if not 1 <= self.events <= 1000 or not 1 <= self.quiet_windows <= 10000:
@@ -211,6 +196,10 @@ class CalibrationStage:
             return None
         return self._end_event(stamp_ns)
 
+    def flush(self, stamp_ns: int) -> CalibrationRecord | None:
+        """End the event in progress (the end of a recording): its record, or None when there is none."""
+        return self._end_event(stamp_ns) if self.settings.enabled and self._rows else None
+
     def _end_event(self, stamp_ns: int) -> CalibrationRecord:
         rows, self._rows, self._quiet = self._rows, [], 0
         columns = list(zip(*rows, strict=True))
@@ -252,3 +241,80 @@ class CalibrationStage:
         self._tracked = Estimate(mean, spread, IDENTIFIED,
                                  f"tracked over {len(self._history)} event(s), forgetting {self.settings.forgetting:g}")
         return change
+
+
+class CalibrationWindowStage:
+    """:class:`CalibrationStage` as the session's calibration stage (between growth and control).
+
+    Per analysed window it feeds the stage the dominant tone and the applied force. After each event: a
+    ``~/calibration`` record (the event's identification, the tracked μs), a calibration status on ``/diagnostics``
+    (OK identified, WARN otherwise, the reason as its message) and an INFO log line. Every window record then
+    carries the ``calibration.*`` key/values of the last event. With ``calibration.apply`` and an identified μs the
+    pipeline evaluates the next windows with the calibrated damper (:meth:`MonitorPipeline.use_damper`), so
+    predictions and the control command use it, and the records say ``calibration.applied: true``.
+
+    ``pipeline``: the session's, set by :meth:`attach` (the session is built with the stage).
+    """
+
+    def __init__(self, config: MonitorConfig) -> None:
+        self.stage = CalibrationStage(known_parameters(config), config.calibration,
+                                      config.window_size / config.sample_rate)
+        self._pipeline = None
+        self._identity = ""
+
+    def attach(self, pipeline, status_name: str = "squeal_monitor: squeal") -> None:
+        """The pipeline whose damper ``apply`` replaces, and the name of the monitor's statuses."""
+        self._pipeline, self._identity = pipeline, status_name.replace(": squeal", ": calibration")
+
+    def process(self, context) -> None:
+        result = context.result
+        if result.kind != "window" or result.analysis is None or not result.analysis.valid:
+            return
+        tone = result.analysis.tones[0] if result.analysis.tones else None
+        force = context.applied_force if context.applied_force is not None else context.config.normal_force
+        record = self.stage.observe(result.stamp_ns, tone, force)
+        if record is not None:
+            self._publish(context, record)
+            self._apply()
+        last = self.stage.last_record
+        if last is not None:
+            context.key_values += last.key_values()
+
+    def finish(self, now_ns: int) -> tuple[list[tuple[str, bytes]], list]:
+        """The end of the stream (a recording's end): the event in progress is calibrated; its outputs and log
+        events."""
+        from types import SimpleNamespace
+
+        record = self.stage.flush(now_ns)
+        context = SimpleNamespace(outputs=[], events=[])
+        if record is not None:
+            self._publish(context, record)
+            self._apply()
+        return context.outputs, context.events
+
+    def _publish(self, context, record: CalibrationRecord) -> None:
+        from frictiondamper_ros.bag import cdr
+        from frictiondamper_ros.monitor.session import LogEvent
+        from frictiondamper_ros.monitor.topics import CALIBRATION_TOPIC, DIAGNOSTICS_TOPIC
+
+        mu = record.static_friction
+        level = 0 if mu.status == IDENTIFIED else 1
+        message = (f"calibration after event {record.event}: μs {mu.value:.4g} ± {mu.sigma:.2g} ({mu.status}: "
+                   f"{mu.reason})" + (f"; {record.change}" if record.change else "")
+                   + ("; applied" if record.applied else ""))
+        status = cdr.DiagnosticStatusFields(level, self._identity or "squeal_monitor: calibration", message, "",
+                                            record.key_values())
+        payload = cdr.diagnostic_array(record.stamp_ns, [status])
+        context.outputs += [(CALIBRATION_TOPIC, payload), (DIAGNOSTICS_TOPIC, payload)]
+        context.events.append(LogEvent(logging.INFO, message, record.stamp_ns))
+
+    def _apply(self) -> None:
+        if self._pipeline is not None and self.stage.damper is not self.stage.known.ring:
+            self._pipeline.use_damper(self.stage.damper)
+
+    def reconfigure(self, before: MonitorConfig, config: MonitorConfig, now_ns: int) -> list:
+        """New settings and model; the calibrated damper outlives a parameter change while ``apply`` holds."""
+        self.stage.known = known_parameters(config)
+        self.stage.reconfigure(config.calibration)
+        self._apply()
+        return []

@@ -17,6 +17,7 @@ from typing import Any, NamedTuple
 import yaml
 
 from frictiondamper_ros.errors import InputError, MissingPathError
+from frictiondamper_ros.monitor.calibration import CalibrationModel, CalibrationSettings
 from frictiondamper_ros.monitor.control import ControlConfig
 from frictiondamper_ros.physics.dimensional import Damper
 from frictiondamper_ros.signals import ChunkTimeline, SquealDetector, StreamBuffer, ToneEstimator
@@ -135,6 +136,28 @@ PARAMETERS: tuple[ParameterSpec, ...] = (
                   0.1, 10.0),
     ParameterSpec("control.hold_time", ControlConfig.hold_time,
                   "Time without publishable squeal for which the command is held before it relaxes [s].", 0.0, 60.0),
+    # Calibration (frictiondamper_ros.monitor.calibration; the defaults are CalibrationSettings'), and the wheel mode
+    # it takes as known, named as the wheel_rig's parameters.
+    ParameterSpec("calibration.enabled", CalibrationSettings.enabled,
+                  "Calibrate the ring's friction and the squeal's negative damping after each squeal event "
+                  "(~/calibration, a calibration status on /diagnostics)."),
+    ParameterSpec("calibration.events", CalibrationSettings.events,
+                  "Events the tracked friction coefficient is made of [-].", 1, 1000),
+    ParameterSpec("calibration.forgetting", CalibrationSettings.forgetting,
+                  "Weight factor per event of age of the tracked friction coefficient [-]; a change beyond 3 sigma "
+                  "restarts the track.", 0.0, 1.0, above_minimum=True),
+    ParameterSpec("calibration.apply", CalibrationSettings.apply,
+                  "Predictions and the control command use the calibrated friction once it is identified."),
+    ParameterSpec("calibration.quiet_windows", CalibrationSettings.quiet_windows,
+                  "Windows without a squealing tone that end an event [-].", 1, 10000),
+    ParameterSpec("wheel.modal_mass", 20.0, "Modal mass M of the wheel mode at the ring [kg] (calibration's model).",
+                  1.0e-3, 1.0e5),
+    ParameterSpec("wheel.natural_frequency", 3200.0, "Natural frequency of the wheel mode [Hz] (calibration's model).",
+                  10.0, 1.0e5),
+    ParameterSpec("wheel.damping_ratio", 0.001, "Structural damping ratio of the wheel mode [-] (calibration's "
+                  "model).", 0.0, 0.5),
+    ParameterSpec("excitation.saturation_velocity", 0.05, "Van der Pol saturation velocity v_s [m/s] (calibration's "
+                  "model).", 1.0e-6, 100.0),
 )
 
 SPECS: dict[str, ParameterSpec] = {spec.name: spec for spec in PARAMETERS}
@@ -169,6 +192,11 @@ DAMPER_FIELDS = ("mass", "natural_frequency", "damping_ratio", "static_friction_
                  "dynamic_friction_coefficient")
 #: The :class:`ControlConfig` fields, each from the parameter ``control.<field>``.
 CONTROL_FIELDS = ("enabled", "min_force", "max_force", "max_rate", "gain", "hold_time")
+#: The :class:`CalibrationSettings` fields, each from the parameter ``calibration.<field>``.
+CALIBRATION_FIELDS = ("enabled", "events", "forgetting", "apply", "quiet_windows")
+#: Calibration's wheel model: parameter name -> :class:`CalibrationModel` field.
+MODEL_FIELDS = {"wheel.modal_mass": "modal_mass", "wheel.natural_frequency": "natural_frequency",
+                "wheel.damping_ratio": "damping_ratio", "excitation.saturation_velocity": "saturation_velocity"}
 
 
 def _default(name: str) -> Value:
@@ -210,6 +238,9 @@ class MonitorConfig:
     diagnostics_period: float = _default("diagnostics_period")
     growth_windows: int = _default("growth.windows")
     control: ControlConfig = field(default_factory=ControlConfig)
+    calibration: CalibrationSettings = field(default_factory=CalibrationSettings)
+    model: CalibrationModel = field(default_factory=lambda: CalibrationModel(
+        **{field_name: _default(name) for name, field_name in MODEL_FIELDS.items()}))
 
     @classmethod
     def from_parameters(cls, values: Mapping[str, Value] | None = None) -> MonitorConfig:
@@ -244,7 +275,10 @@ class MonitorConfig:
         if p["damper.normal_force"] <= 0.0:
             raise ValueError(f"damper.normal_force must be in (0, inf) N, got {p['damper.normal_force']!r}")
         control = ControlConfig(**{name: p[f"control.{name}"] for name in CONTROL_FIELDS})
+        calibration = CalibrationSettings(**{name: p[f"calibration.{name}"] for name in CALIBRATION_FIELDS})
+        model = CalibrationModel(**{field_name: p[name] for name, field_name in MODEL_FIELDS.items()})
         config = cls(band=tuple(p[name] for name in BAND_PARAMETERS), damper=damper, control=control,
+                     calibration=calibration, model=model,
                      **{attribute: p[name] for attribute, name in SCALAR_FIELDS.items()})
         # Every rule of the estimator, the stream buffer, the detector and the timeline, by building them as the
         # pipeline will: a configuration accepted here cannot fail when it is applied.
@@ -279,6 +313,8 @@ class MonitorConfig:
         values.update(zip(BAND_PARAMETERS, self.band, strict=True))
         values.update({f"damper.{name}": getattr(self.damper, name) for name in DAMPER_FIELDS})
         values.update({f"control.{name}": getattr(self.control, name) for name in CONTROL_FIELDS})
+        values.update({f"calibration.{name}": getattr(self.calibration, name) for name in CALIBRATION_FIELDS})
+        values.update({name: getattr(self.model, field_name) for name, field_name in MODEL_FIELDS.items()})
         return {spec.name: values[spec.name] for spec in PARAMETERS}
 
     def stream_settings(self) -> tuple:

@@ -23,6 +23,7 @@ from frictiondamper_ros.monitor import record_keys as keys
 from frictiondamper_ros.monitor.config import MonitorConfig, StreamParts
 from frictiondamper_ros.monitor.layout import Dimension, LayoutError, select_channel
 from frictiondamper_ros.physics.dimensional import (
+    Damper,
     DamperPrediction,
     Excitation,
     PredictionUncertainty,
@@ -270,6 +271,13 @@ class MonitorPipeline:
                 math.isfinite(normal_force) and normal_force > 0.0):
             raise ValueError(f"normal_force must be in (0, inf) N, got {normal_force!r}")
         self._config = replace(self._config, normal_force=float(normal_force))
+
+    def use_damper(self, damper: Damper) -> None:
+        """Evaluate the next windows with ``damper`` (a calibrated one), without re-evaluating the last one;
+        :meth:`reconfigure` puts its configuration's damper back."""
+        if not isinstance(damper, Damper):
+            raise ValueError(f"damper must be a Damper, got {type(damper).__name__}")
+        self._config = replace(self._config, damper=damper)
 
     # -- streaming --------------------------------------------------------------------------------------------
     def _reject_chunk(self, stamp_ns: int, message: str) -> Ingested:

@@ -41,6 +41,7 @@ from typing import Protocol
 
 import numpy as np
 
+from frictiondamper_ros.monitor.calibration import CalibrationWindowStage
 from frictiondamper_ros.monitor.config import MonitorConfig
 from frictiondamper_ros.monitor.control import ControlDecision, ForceController
 from frictiondamper_ros.monitor.growth import GrowthRate, GrowthTracker
@@ -260,7 +261,8 @@ class MonitorSession:
         The monitor's fully qualified node name, for the statuses' name (see
         :func:`~frictiondamper_ros.monitor.outputs.status_identity`).
     calibration : WindowStage, optional
-        The calibration stage, run between growth and control.
+        The calibration stage, run between growth and control (default: the monitor's own,
+        :class:`~frictiondamper_ros.monitor.calibration.CalibrationWindowStage`, idle until ``calibration.enabled``).
     """
 
     def __init__(self, config: MonitorConfig | None = None, *, start_ns: int = 0, node_name: str | None = None,
@@ -269,8 +271,13 @@ class MonitorSession:
         config = self.pipeline.config
         self._node_name = node_name
         self.identity = self._identity(config)
+        #: The calibration stage (default: :class:`~frictiondamper_ros.monitor.calibration.CalibrationWindowStage`,
+        #: idle until ``calibration.enabled``).
+        self.calibration = CalibrationWindowStage(config) if calibration is None else calibration
+        if isinstance(self.calibration, CalibrationWindowStage):
+            self.calibration.attach(self.pipeline, self.identity.name)
         #: The stages after the model, in the order they run.
-        self.stages: list[WindowStage] = window_stages(config, calibration)
+        self.stages: list[WindowStage] = window_stages(config, self.calibration)
         self.applied_force: float | None = None
         self._status = PeriodicStatus(start_ns)
         self._period_end_ns = start_ns + _period_ns(config)
@@ -333,11 +340,14 @@ class MonitorSession:
         return SessionStep(tuple(records))
 
     def finish(self, now_ns: int) -> SessionStep:
-        """The last, partial period up to ``now_ns`` (offline analysis at the end of a recording)."""
+        """The end of the stream (offline analysis at the end of a recording): the calibration stage's event in
+        progress, then the last, partial period up to ``now_ns``."""
+        outputs, events = self.calibration.finish(now_ns) if hasattr(self.calibration, "finish") else ([], [])
+        calibrated = tuple(Record(topic, now_ns, payload) for topic, payload in outputs)
         step = self.advance(now_ns)
         if now_ns > self._period_end_ns - _period_ns(self.config):
-            return SessionStep((*step.records, self._period_record(now_ns)))
-        return step
+            return SessionStep((*calibrated, *step.records, self._period_record(now_ns)), (), tuple(events))
+        return SessionStep((*calibrated, *step.records), (), tuple(events))
 
     # -- the stages after the model ------------------------------------------------------------------------
     def _through_stages(self, results: list[MonitorResult], now_ns: int) -> SessionStep:

@@ -31,6 +31,9 @@ WINDOWS_TOPIC = "~/windows"
 DIAGNOSTICS_TOPIC = "/diagnostics"
 #: Where every ROS node announces its parameter changes (rcl_interfaces/msg/ParameterEvent).
 PARAMETER_EVENTS_TOPIC = "/parameter_events"
+#: One record after each squeal event while ``calibration.enabled`` (diagnostic_msgs/DiagnosticArray, stamp = the
+#: event's end): the event's identification and the tracked friction (frictiondamper_ros.monitor.calibration).
+CALIBRATION_TOPIC = "~/calibration"
 
 #: The numeric outputs (std_msgs/Float64, SI units), in the order they are published.
 NUMERIC_TOPIC_NAMES: tuple[str, ...] = (SQUEAL_FREQUENCY_TOPIC, SQUEAL_AMPLITUDE_TOPIC, ENERGY_PER_CYCLE_TOPIC,
@@ -44,6 +47,7 @@ OUTPUT_TYPES: dict[str, str] = {
     NORMAL_FORCE_COMMAND_TOPIC: "std_msgs/msg/Float64",
     WINDOWS_TOPIC: "diagnostic_msgs/msg/DiagnosticArray",
     DIAGNOSTICS_TOPIC: "diagnostic_msgs/msg/DiagnosticArray",
+    CALIBRATION_TOPIC: "diagnostic_msgs/msg/DiagnosticArray",
 }
 
 
