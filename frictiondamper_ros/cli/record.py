@@ -1,6 +1,9 @@
 """``frictiondamper record -o BAG TOPIC... [--all]``: record topics into a rosbag2 MCAP bag.
 
-Stops cleanly (complete, indexed file and metadata.yaml) on SIGINT, SIGTERM or after ``--duration``.
+Stops cleanly (complete, indexed file and metadata.yaml) on SIGINT, SIGTERM or after ``--duration``. The bag's
+metadata carries the parameters of the squeal monitor on the graph, and their changes while recording, so that
+``frictiondamper analyse`` replays the recording with them (:mod:`frictiondamper_ros.ros.monitor_parameters`; none
+or several monitors: one line says so, and the bag carries none).
 """
 
 from __future__ import annotations
@@ -46,6 +49,7 @@ def run(args: argparse.Namespace) -> int:
         raise InputError(f"--chunk-duration must be > 0 s, got {args.chunk_duration}")
     from frictiondamper_ros.cli._logging import configure_logging
     from frictiondamper_ros.ros.executable import ros_node
+    from frictiondamper_ros.ros.monitor_parameters import MonitorParameterProbe
     from frictiondamper_ros.ros.recorder import Recorder, record_until_stopped
 
     configure_logging(args.quiet)
@@ -56,7 +60,8 @@ def run(args: argparse.Namespace) -> int:
                                 chunk_duration=args.chunk_duration)
         except OSError as error:  # -o that cannot be created: bad input (a TOPIC or -o refused is an InputError)
             raise InputError(f"cannot write {args.output}: {error.strerror or error}") from None
-        summary = record_until_stopped(recorder, stop, args.duration)
+        probe = MonitorParameterProbe(node)
+        summary = record_until_stopped(recorder, stop, args.duration, lambda: probe.finish(recorder.writer))
     if not args.quiet:
         counts = ", ".join(f"{topic} {count}" for topic, count in summary.per_topic.items()) or "no topics"
         print(f"recorded {summary.message_count} messages into {summary.path} ({counts})", file=sys.stderr)

@@ -22,8 +22,7 @@ from pathlib import Path
 
 import yaml
 
-from frictiondamper_ros.monitor.config import SPECS
-from frictiondamper_ros.monitor.recorded_parameters import ParameterChange, RecordedParameters
+from frictiondamper_ros.monitor.recorded_parameters import RecordedParameters
 from frictiondamper_ros.monitor.topics import (
     APPLIED_NORMAL_FORCE_TOPIC,
     NODE_NAME,
@@ -34,6 +33,7 @@ from frictiondamper_ros.monitor.topics import (
 )
 from frictiondamper_ros.ros.environment import ensure_loopback_domain
 from frictiondamper_ros.ros.live_replay import NodeStartError, stop_node_process
+from frictiondamper_ros.ros.monitor_parameters import ParameterChanges
 from frictiondamper_ros.scenario.closed_loop import ClosedLoopScenario
 
 #: The rig's ground truth topics (see :mod:`frictiondamper_ros.ros.wheel_rig`).
@@ -82,26 +82,6 @@ def _wait_for_monitor(processes: list[subprocess.Popen], node, start_timeout: fl
         if time.monotonic() > deadline:
             raise NodeStartError(f"squeal_monitor did not subscribe within {start_timeout:g} s")
         time.sleep(0.02)
-
-
-class ParameterChanges:
-    """The monitor's parameter changes while it runs, from its ``/parameter_events``: each at the time its node set
-    it (the event's stamp), for the recording's metadata (:mod:`frictiondamper_ros.monitor.recorded_parameters`)."""
-
-    def __init__(self, node, monitor_name: str) -> None:
-        from rcl_interfaces.msg import ParameterEvent
-
-        self._monitor, self.changes, self.listening = monitor_name, [], False
-        node.create_subscription(ParameterEvent, "/parameter_events", self._on_event, 100)
-
-    def _on_event(self, event) -> None:
-        from rclpy.parameter import parameter_value_to_python
-
-        if not self.listening or event.node != self._monitor:
-            return  # the monitor's own start-up declarations are its start-up values, not changes
-        values = {p.name: parameter_value_to_python(p.value) for p in event.changed_parameters if p.name in SPECS}
-        if values:
-            self.changes.append(ParameterChange(event.stamp.sec * 1_000_000_000 + event.stamp.nanosec, values))
 
 
 def _wait_for_squeal(processes: list[subprocess.Popen], recorder, topics: list[str], squeal_windows: list,
@@ -168,21 +148,22 @@ def run_closed_loop(scenario: ClosedLoopScenario, output: str | Path, *, start_t
             node, executor = driver_node("frictiondamper_closed_loop", teardown)
             squeal_windows = []
             node.create_subscription(Float64, SQUEAL_AMPLITUDE_TOPIC, squeal_windows.append, 100)
-            changes = ParameterChanges(node, f"/{NODE_NAME}")
+            changes = ParameterChanges(node)
             client = node.create_client(SetParameters, f"/{NODE_NAME}/set_parameters")
             recorder = Recorder(node, output, topics, overwrite=True)
             teardown.callback(recorder.close)
             spinner = BackgroundSpinner(executor)
             teardown.callback(spinner.stop)
             _wait_for_monitor(processes, node, start_timeout)
-            changes.listening = True
+            listening_ns = node.get_clock().now().nanoseconds  # later changes are the run's, not start-up
             _start_node("wheel_rig", _parameter_file(Path(scratch), "rig", scenario.rig_values), processes)
             needed = round(scenario.establish * scenario.monitor.sample_rate / scenario.monitor.hop)
             _wait_for_squeal(processes, recorder, topics, squeal_windows, needed, start_timeout)
             enabled_ns = _enable_control(client)
             time.sleep(scenario.after)
             # What the replay needs to reproduce the monitor: its start-up parameters and the changes made.
-            recorded = RecordedParameters(dict(scenario.monitor_values), tuple(changes.changes))
+            recorded = RecordedParameters(dict(scenario.monitor_values),
+                                          changes.of(f"/{NODE_NAME}", after_ns=listening_ns))
             recorder.writer.add_custom_data(recorded.custom_data())
         finally:
             # The rig first: the monitor then has every chunk the recorder has (the replay reproduces it).

@@ -25,7 +25,7 @@ from __future__ import annotations
 import logging
 import os
 import time
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from typing import Any
 
@@ -201,9 +201,11 @@ class Recorder:
         return RecordSummary(str(self.writer.path), dict(self._counts), never)
 
 
-def record_until_stopped(recorder: Recorder, stop: Any, duration: float | None = None) -> RecordSummary:
+def record_until_stopped(recorder: Recorder, stop: Any, duration: float | None = None,
+                         before_close: Callable[[], object] | None = None) -> RecordSummary:
     """Spin the recorder's node until ``stop`` is set (a :class:`~frictiondamper_ros.ros.stop_flag.StopFlag`) or
-    ``duration`` seconds passed, take what DDS already delivered, and close the bag (``frictiondamper record``)."""
+    ``duration`` seconds passed, take what DDS already delivered, call ``before_close`` (it may still add
+    ``custom_data``) and close the bag (``frictiondamper record``)."""
     from rclpy.executors import SingleThreadedExecutor
 
     executor = SingleThreadedExecutor(context=recorder.node.context)
@@ -214,6 +216,8 @@ def record_until_stopped(recorder: Recorder, stop: Any, duration: float | None =
             executor.spin_once(timeout_sec=0.05)
     finally:
         _drain(executor, recorder)
+        if before_close is not None:
+            before_close()
         summary = recorder.close()
         executor.shutdown(timeout_sec=0)
     return summary
