@@ -13,6 +13,7 @@ import pytest
 import rclpy
 import yaml
 
+from frictiondamper_ros.analysis import read_diagnostics
 from frictiondamper_ros.analysis.recording import analyse_recording
 from frictiondamper_ros.bag.reader import BagReader
 from frictiondamper_ros.monitor import record_keys as keys
@@ -111,8 +112,13 @@ def test_record_carries_the_monitor_parameters_and_analyse_uses_them(tmp_path: P
     analysis = analyse_recording(bag)  # no config: the recording's own parameters
     assert analysis.config.sample_rate == SAMPLE_RATE
     assert analysis.config.normal_force == CHANGED_FORCE  # the start-up value, then the change
+    # The command line, without --config, the same: its output bag's window records.
+    analysed = subprocess.run([sys.executable, "-m", "frictiondamper_ros.cli.main", "analyse", str(bag), "-o",
+                               str(tmp_path / "analysed")], capture_output=True, text=True, timeout=120)
+    assert analysed.returncode == 0, analysed.stderr
     strongest = keys.mode_key(0, keys.FREQUENCY)
-    frequencies = [record.number(strongest) for record in analysis.records if strongest in record.values]
+    frequencies = [record.number(strongest) for record in read_diagnostics(tmp_path / "analysed")
+                   if strongest in record.values]
     assert frequencies, "no window found the tone"
     # Within one bin (6.25 Hz) of the tone: read with the default 51.2 kHz it would be 4 kHz.
     assert all(abs(f - FREQUENCY) < SAMPLE_RATE / 4096 for f in frequencies)
