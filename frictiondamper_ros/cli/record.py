@@ -20,7 +20,8 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
         "record",
         help="record ROS 2 topics into a rosbag2 MCAP bag",
         description="Record topics into a bag directory (rosbag2 MCAP). Topics are subscribed when they appear "
-        "on the graph; Ctrl-C (SIGINT) or SIGTERM ends the recording with a complete, indexed file.",
+        "on the graph; Ctrl-C (SIGINT) or SIGTERM ends the recording with a complete, indexed file. The bag's "
+        "metadata carries the running squeal_monitor's parameters and their changes (analyse uses them).",
     )
     parser.add_argument("topics", nargs="*", metavar="TOPIC", help="topics to record")
     parser.add_argument("-o", "--output", required=True, metavar="BAG", help="bag directory to create")
