@@ -53,6 +53,7 @@
       forgetting: 0.7               # [-] weight per event of age; a change beyond 3 sigma restarts the track
       apply: false                  # predictions and the command use the calibrated friction once identified
       quiet_windows: 5              # windows without a squealing tone that end an event
+      delay: 2.0                    # [s] stream time after an event's end at which its calibration is applied
     # The wheel mode calibration takes as known (the wheel_rig's names).
     wheel:
       modal_mass: 20.0              # [kg] modal mass of the wheel mode at the ring

@@ -3,6 +3,10 @@ drops, the calibrated damper only with ``apply``, nothing without a status."""
 
 from __future__ import annotations
 
+import math
+import threading
+import time
+from concurrent.futures import Executor, Future, ThreadPoolExecutor
 from types import SimpleNamespace
 
 import numpy as np
@@ -18,7 +22,9 @@ def events():
     return [truth_windows(mu, 1.0, 0.0014, [(0.0, 100.0)], 1.6) for mu in (0.5, 0.3, 0.3)]
 
 
-def feed(stage: CalibrationStage, truth, start: float, seed: int, quiet: int = 6) -> list:
+def feed(stage: CalibrationStage, truth, start: float, seed: int, quiet: int | None = None) -> list:
+    """The event's windows, then enough windows without a tone that its calibration is due."""
+    quiet = stage.settings.quiet_windows + math.ceil(stage.settings.delay / HOP) + 1 if quiet is None else quiet
     t, x, f, n = truth
     rng = np.random.default_rng(seed)
     records = []
@@ -121,8 +127,9 @@ BAG = __import__("pathlib").Path(__file__).resolve().parents[1] / "bags" / "cali
 
 def test_the_session_calibrates_live_and_applies_the_friction_to_the_next_event():
     """bags/calibration twice through one MonitorSession (the monitor at μs 0.5; the rig's is 0.30), 0.5 s of quiet
-    between: after the first event a ~/calibration record and a calibration status on /diagnostics (μs within 3 σ
-    of 0.30); with calibration.apply the second event's windows are evaluated at the calibrated μs, and say so."""
+    plus calibration.delay between: after the first event a ~/calibration record and a calibration status on
+    /diagnostics (μs within 3 σ of 0.30); with calibration.apply the second event's windows are evaluated at the
+    calibrated μs, and say so."""
     from frictiondamper_ros.monitor import MonitorConfig, load_parameter_file
     from frictiondamper_ros.monitor.calibration import monitor_parameters
     from frictiondamper_ros.monitor.session import MonitorSession
@@ -132,7 +139,7 @@ def test_the_session_calibrates_live_and_applies_the_friction_to_the_next_event(
     config = MonitorConfig.from_parameters({**values, "calibration.enabled": True, "calibration.apply": True})
     inputs = _bag_inputs()
     session = MonitorSession(config, start_ns=inputs[0][1])
-    span = inputs[-1][1] - inputs[0][1] + 500_000_000
+    span = inputs[-1][1] - inputs[0][1] + round((0.5 + config.calibration.delay) * 1e9)
     rng = np.random.default_rng(0)
     steps = []
     for repeat in range(2):
@@ -142,7 +149,8 @@ def test_the_session_calibrates_live_and_applies_the_friction_to_the_next_event(
             else:
                 steps.append(session.process_chunk(value, stamp + repeat * span))
         end = inputs[-1][1] + repeat * span
-        for k in range(1, 26 if repeat == 0 else 1):  # 0.5 s of sensor noise only: the event ends
+        gap = math.ceil((0.5 + config.calibration.delay) / 0.02)  # the event ends, and its calibration is due
+        for k in range(1, gap + 1 if repeat == 0 else 1):  # sensor noise only
             steps.append(session.process_chunk((3.0 * rng.standard_normal(1024)).astype(np.float32),
                                                end + k * 20_000_000))
     records = [r for s in steps for r in s.records]
@@ -167,3 +175,103 @@ def test_the_session_calibrates_live_and_applies_the_friction_to_the_next_event(
     damper = session.pipeline.config.damper
     assert damper.static_friction_coefficient == pytest.approx(mu, rel=1e-4)
     assert ("calibration.applied", "true") in second[-1].key_values
+
+
+class ImmediateExecutor(Executor):
+    """The fastest worker there can be: the job is done before :meth:`submit` returns."""
+
+    def submit(self, fn, /, *args, **kwargs):
+        future = Future()
+        future.set_result(fn(*args, **kwargs))
+        return future
+
+
+class GatedExecutor(ThreadPoolExecutor):
+    """A worker that starts each job only once :attr:`gate` is set (then sleeps ``lag`` [s]): as slow as a test
+    wants, without a clock in the assertion."""
+
+    def __init__(self, lag: float = 0.0, open_gate: bool = True) -> None:
+        super().__init__(max_workers=1)
+        self.gate, self.lag = threading.Event(), lag
+        if open_gate:
+            self.gate.set()
+
+    def submit(self, fn, /, *args, **kwargs):
+        def job():
+            self.gate.wait()
+            time.sleep(self.lag)
+            return fn(*args, **kwargs)
+
+        return super().submit(job)
+
+
+def test_the_identification_runs_off_the_window_path_and_is_due_at_a_stream_time(events):
+    """The worker blocked: the window that ends the event and every window before event end + delay return at once
+    (the identification cannot have run in them); the record comes at the first window ≥ end + delay."""
+    executor = GatedExecutor(open_gate=False)
+    stage = CalibrationStage(known(gamma=1.0), CalibrationSettings(enabled=True, delay=1.0), HOP, executor)
+    t, x, f, n = events[0]
+    for k in range(t.size):
+        tone = SimpleNamespace(displacement_amplitude=x[k], displacement_amplitude_std=SIGMA, frequency=f[k])
+        assert stage.observe(round(t[k] * 1e9), tone, n[k]) is None
+    quiet = [round((t[-1] + (k + 1) * HOP) * 1e9) for k in range(5 + 30)]
+    end = quiet[4]  # the 5th window without a tone ends the event
+    assert [stage.observe(stamp, None, n[-1]) for stamp in quiet[:5]] == [None] * 5 and stage.pending_event == 1
+    due = next(stamp for stamp in quiet if stamp >= end + 1_000_000_000)
+    assert all(stage.observe(stamp, None, n[-1]) is None for stamp in quiet[5:] if stamp < due)
+    assert stage.pending_event == 1 and stage.last_record is None
+    executor.gate.set()
+    record = stage.observe(due, None, n[-1])
+    assert record is not None and record.event == 1 and record.stamp_ns == end and stage.pending_event is None
+    assert record.static_friction.value == pytest.approx(0.5, rel=0.02)
+    executor.shutdown()
+
+
+def _session_calibrations(executor) -> tuple[list, list]:
+    """bags/calibration, then 3 s of sensor noise, through a MonitorSession with calibration on (μs configured 0.5,
+    the rig's 0.30), its identifications on ``executor``: every record and every log event."""
+    from frictiondamper_ros.monitor import MonitorConfig, load_parameter_file
+    from frictiondamper_ros.monitor.calibration import CalibrationWindowStage, monitor_parameters
+    from frictiondamper_ros.monitor.session import MonitorSession
+
+    values = monitor_parameters(load_parameter_file(BAG / "monitor.yaml"))
+    config = MonitorConfig.from_parameters({**values, "calibration.enabled": True, "calibration.apply": True,
+                                            "calibration.delay": 0.5})
+    inputs = _bag_inputs()
+    session = MonitorSession(config, start_ns=inputs[0][1], calibration=CalibrationWindowStage(config, executor))
+    rng = np.random.default_rng(0)
+    steps = []
+    for kind, stamp, value in inputs:
+        if kind == "force":
+            session.apply_normal_force(value)
+        else:
+            steps.append(session.process_chunk(value, stamp))
+    for k in range(1, 151):
+        steps.append(session.process_chunk((3.0 * rng.standard_normal(1024)).astype(np.float32),
+                                           inputs[-1][1] + k * 20_000_000))
+    return [r for s in steps for r in s.records], [e for s in steps for e in s.events]
+
+
+def test_offline_records_are_the_same_whether_the_worker_is_fast_or_slow():
+    """The same recording with an instant worker and with one 1.5 s slower than calibration.delay (0.5 s): the same
+    records, byte for byte, at the same log times (~/calibration, /diagnostics and every window's calibration.*
+    key/values); only the slow run warns that the monitor waited."""
+    import logging
+
+    from frictiondamper_ros.monitor.topics import CALIBRATION_TOPIC
+
+    fast_records, fast_events = _session_calibrations(ImmediateExecutor())
+    slow = GatedExecutor(lag=1.5)
+    slow_records, slow_events = _session_calibrations(slow)
+    slow.shutdown()
+    assert [r for r in fast_records if r.topic == CALIBRATION_TOPIC]  # the event was calibrated
+    assert [(r.topic, r.stamp_ns, r.payload) for r in fast_records] == [
+        (r.topic, r.stamp_ns, r.payload) for r in slow_records]
+    warnings = [e.message for e in slow_events if e.level == logging.WARNING and "calibration.delay" in e.message]
+    assert len(warnings) == 1 and "waited" in warnings[0]
+    assert not [e for e in fast_events if "calibration.delay" in e.message]
+
+
+def test_the_delay_is_validated():
+    with pytest.raises(ValueError, match=r"calibration\.delay"):
+        CalibrationSettings(delay=-1.0)

@@ -11,7 +11,9 @@ from __future__ import annotations
 
 import logging
 import math
+import time
 from collections.abc import Mapping
+from concurrent.futures import Executor, Future, ThreadPoolExecutor
 from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING, Any
 
@@ -87,6 +89,11 @@ class CalibrationSettings:
         Predictions and control use the calibrated μs (μd at the configured ratio) once it is identified.
     quiet_windows : int
         Consecutive windows without a squealing tone that end an event, ≥ 1.
+    delay : float
+        Stream time [s] after an event's end at which its calibration is applied: the first window stamped at or
+        after it. The identification (0.3–0.8 s on a 2-core machine) runs meanwhile on a background worker, off the
+        window path; the default leaves more than twice the worst of that. Being stream time, the point is the same
+        live and offline, so a replay gives the live records; a machine slower than the delay waits there (a WARN).
     """
 
     enabled: bool = False
@@ -94,12 +101,15 @@ class CalibrationSettings:
     forgetting: float = 0.7
     apply: bool = False
     quiet_windows: int = 5
+    delay: float = 2.0
 
     def __post_init__(self) -> None:
         if not 1 <= self.events <= 1000 or not 1 <= self.quiet_windows <= 10000:
             raise ValueError("calibration.events and calibration.quiet_windows must be at least 1")
         if not 0.0 < self.forgetting <= 1.0:
             raise ValueError(f"calibration.forgetting must be in (0, 1], got {self.forgetting!r}")
+        if not 0.0 <= self.delay <= 60.0:
+            raise ValueError(f"calibration.delay must be in [0, 60] s, got {self.delay!r}")
 
 
 @dataclass(frozen=True)
@@ -146,12 +156,23 @@ class CalibrationStage:
     ``quiet_windows`` without one end the event, which is identified on its own windows (ζ_n of an earlier event for
     one without onset). Its μs joins the tracked value (:class:`CalibrationSettings`). :attr:`damper` is the damper
     predictions should use: the calibrated one with ``apply`` and an identified μs, else the configured one. Nothing
-    is ever reported without its status. An identification costs ≈ 0.3 s per event: live, run :meth:`observe`'s
-    event end off the per-window path (the session's worker), not inside one window's budget.
+    is ever reported without its status.
+
+    An identification costs 0.3–0.8 s, far more than a hop, so it runs on ``executor`` (default: one background
+    thread), and its record comes from :meth:`observe` at the first window stamped ≥ the event's end +
+    ``calibration.delay``, or at the next event's end if that is sooner. There the stage waits for the worker if it
+    is not done (:attr:`last_wait` [s] says how long), so the records depend on the stream alone, never on the
+    machine's speed; until then the previous record stands.
     """
 
-    def __init__(self, known: KnownParameters, settings: CalibrationSettings, window_duration: float) -> None:
+    def __init__(self, known: KnownParameters, settings: CalibrationSettings, window_duration: float,
+                 executor: Executor | None = None) -> None:
         self.known, self.settings, self.window_duration = known, settings, float(window_duration)
+        self._executor = executor
+        #: (due stamp [ns], the event's end [ns], its number, the identification in progress), or None
+        self._pending: tuple[int, int, int, Future] | None = None
+        #: Wall time [s] the last record waited for its identification at its due window (0 when it was ready).
+        self.last_wait = 0.0
         self._rows: list[tuple[float, float, float, float, float, str]] = []
         self._quiet = 0
         self._events = 0
@@ -175,9 +196,16 @@ class CalibrationStage:
             self._rows.clear()
             self._quiet = 0
 
+    @property
+    def pending_event(self) -> int | None:
+        """The number of the event being identified, whose record is not out yet, or None."""
+        return None if self._pending is None else self._pending[2]
+
     def observe(self, stamp_ns: int, tone, normal_force: float, flag: str = "") -> CalibrationRecord | None:
-        """One analysed window (``tone``: a :class:`~frictiondamper_ros.signals.Tone` or None); a record when it
-        ends an event."""
+        """One analysed window (``tone``: a :class:`~frictiondamper_ros.signals.Tone` or None); a record when an
+        event's calibration is due (:class:`CalibrationStage`)."""
+        if self._pending is not None and stamp_ns >= self._pending[0]:
+            return self._collect()
         if not self.settings.enabled:
             return None
         loud = tone is not None and tone.displacement_amplitude > MIN_EVENT_SNR * tone.displacement_amplitude_std
@@ -194,30 +222,42 @@ class CalibrationStage:
                                tone.frequency, float(normal_force), flag))
         if self._quiet < self.settings.quiet_windows:
             return None
-        return self._end_event(stamp_ns)
+        earlier = self._collect() if self._pending is not None else None  # the next event needs its ζ_n
+        self._end_event(stamp_ns)
+        return earlier
 
-    def flush(self, stamp_ns: int) -> CalibrationRecord | None:
-        """End the event in progress (the end of a recording): its record, or None when there is none."""
-        return self._end_event(stamp_ns) if self.settings.enabled and self._rows else None
+    def flush(self, stamp_ns: int) -> list[CalibrationRecord]:
+        """The end of a recording: the pending record and the event in progress's, waited for (none, one or two)."""
+        records = [self._collect()] if self._pending is not None else []
+        if self.settings.enabled and self._rows:
+            self._end_event(stamp_ns)
+            records.append(self._collect())
+        return records
 
-    def _end_event(self, stamp_ns: int) -> CalibrationRecord:
+    def _end_event(self, stamp_ns: int) -> None:
+        """Hand the event's windows to the worker; its record is due ``calibration.delay`` later."""
         rows, self._rows, self._quiet = self._rows, [], 0
         columns = list(zip(*rows, strict=True))
         series = WindowSeries(*(np.asarray(c, dtype=float) for c in columns[:5]), self.window_duration,
                               tuple(columns[5]))
         self._events += 1
-        try:
-            calibration = identify(series, self.known, self._zeta)
-        except FrictionDamperError as error:  # never a crash of the monitor, never a number without its status
-            reason = f"calibration failed: {error}"
-            unknown = Estimate(math.nan, math.nan, NOT_IDENTIFIABLE, reason)
-            calibration = Calibration((), unknown, unknown, unknown,
-                                      FitQuality(math.nan, math.nan, math.nan, NOT_IDENTIFIABLE, reason), (reason,))
+        if self._executor is None:
+            self._executor = ThreadPoolExecutor(max_workers=1, thread_name_prefix="calibration")
+        future = self._executor.submit(_identified, series, self.known, self._zeta)
+        self._pending = (stamp_ns + round(self.settings.delay * 1e9), stamp_ns, self._events, future)
+
+    def _collect(self) -> CalibrationRecord:
+        """The pending event's record (waiting for the worker if it is not done): μs tracked, ζ_n kept."""
+        _, stamp_ns, event, future = self._pending
+        self._pending = None
+        ready, start = future.done(), time.perf_counter()
+        calibration = future.result()
+        self.last_wait = 0.0 if ready else time.perf_counter() - start
         if calibration.negative_damping.status in (IDENTIFIED, POOR_FIT):
             self._zeta = calibration.negative_damping
         change = self._track(calibration.static_friction)
         applied = self.damper is not self.known.ring
-        self.last_record = CalibrationRecord(stamp_ns, self._events, calibration,
+        self.last_record = CalibrationRecord(stamp_ns, event, calibration,
                                              self._tracked or calibration.static_friction, self._zeta, applied,
                                              change)
         return self.last_record
@@ -243,22 +283,37 @@ class CalibrationStage:
         return change
 
 
+def _identified(series: WindowSeries, known: KnownParameters, zeta: Estimate | None) -> Calibration:
+    """The worker's job: :func:`identify`, a failure turned into a record with its reason (never a crash of the
+    monitor, never a number without its status)."""
+    try:
+        return identify(series, known, zeta)
+    except FrictionDamperError as error:
+        reason = f"calibration failed: {error}"
+        unknown = Estimate(math.nan, math.nan, NOT_IDENTIFIABLE, reason)
+        return Calibration((), unknown, unknown, unknown,
+                           FitQuality(math.nan, math.nan, math.nan, NOT_IDENTIFIABLE, reason), (reason,))
+
+
 class CalibrationWindowStage:
     """:class:`CalibrationStage` as the session's calibration stage (between growth and control).
 
-    Per analysed window it feeds the stage the dominant tone and the applied force. After each event: a
+    Per analysed window it feeds the stage the dominant tone and the applied force. After each event, at the window
+    its calibration is due (``calibration.delay`` after its end; a WARN log line when the worker was late): a
     ``~/calibration`` record (the event's identification, the tracked μs), a calibration status on ``/diagnostics``
     (OK identified, WARN otherwise, the reason as its message) and an INFO log line. Every window record then
-    carries the ``calibration.*`` key/values of the last event. With ``calibration.apply`` and an identified μs the
+    carries the ``calibration.*`` key/values of the last event, and ``calibration.pending`` (the event's number)
+    while one is being identified. With ``calibration.apply`` and an identified μs the
     pipeline evaluates the next windows with the calibrated damper (:meth:`MonitorPipeline.use_damper`), so
     predictions and the control command use it, and the records say ``calibration.applied: true``.
 
-    ``pipeline``: the session's, set by :meth:`attach` (the session is built with the stage).
+    ``pipeline``: the session's, set by :meth:`attach` (the session is built with the stage). ``executor``: where
+    identifications run (:class:`CalibrationStage`).
     """
 
-    def __init__(self, config: MonitorConfig) -> None:
+    def __init__(self, config: MonitorConfig, executor: Executor | None = None) -> None:
         self.stage = CalibrationStage(known_parameters(config), config.calibration,
-                                      config.window_size / config.sample_rate)
+                                      config.window_size / config.sample_rate, executor)
         self._pipeline = None
         self._identity = ""
 
@@ -274,25 +329,26 @@ class CalibrationWindowStage:
         force = context.applied_force if context.applied_force is not None else context.config.normal_force
         record = self.stage.observe(result.stamp_ns, tone, force)
         if record is not None:
-            self._publish(context, record)
+            self._publish(context, record, result.stamp_ns)
             self._apply()
         last = self.stage.last_record
         if last is not None:
             context.key_values += last.key_values()
+        if self.stage.pending_event is not None:
+            context.key_values.append(("calibration.pending", str(self.stage.pending_event)))
 
     def finish(self, now_ns: int) -> tuple[list[tuple[str, bytes]], list]:
         """The end of the stream (a recording's end): the event in progress is calibrated; its outputs and log
         events."""
         from types import SimpleNamespace
 
-        record = self.stage.flush(now_ns)
         context = SimpleNamespace(outputs=[], events=[])
-        if record is not None:
-            self._publish(context, record)
+        for record in self.stage.flush(now_ns):
+            self._publish(context, record, now_ns)
             self._apply()
         return context.outputs, context.events
 
-    def _publish(self, context, record: CalibrationRecord) -> None:
+    def _publish(self, context, record: CalibrationRecord, now_ns: int) -> None:
         from frictiondamper_ros.bag import cdr
         from frictiondamper_ros.monitor.session import LogEvent
         from frictiondamper_ros.monitor.topics import CALIBRATION_TOPIC, DIAGNOSTICS_TOPIC
@@ -304,9 +360,13 @@ class CalibrationWindowStage:
                    + ("; applied" if record.applied else ""))
         status = cdr.DiagnosticStatusFields(level, self._identity or "squeal_monitor: calibration", message, "",
                                             record.key_values())
-        payload = cdr.diagnostic_array(record.stamp_ns, [status])
+        payload = cdr.diagnostic_array(now_ns, [status])
         context.outputs += [(CALIBRATION_TOPIC, payload), (DIAGNOSTICS_TOPIC, payload)]
-        context.events.append(LogEvent(logging.INFO, message, record.stamp_ns))
+        context.events.append(LogEvent(logging.INFO, message, now_ns))
+        if self.stage.last_wait > 0.0:
+            context.events.append(LogEvent(logging.WARNING, (
+                f"calibration of event {record.event} took longer than calibration.delay "
+                f"({self.stage.settings.delay:g} s): the monitor waited {self.stage.last_wait:.3g} s for it"), now_ns))
 
     def _apply(self) -> None:
         if self._pipeline is not None and self.stage.damper is not self.stage.known.ring:

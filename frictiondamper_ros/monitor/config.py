@@ -150,6 +150,9 @@ PARAMETERS: tuple[ParameterSpec, ...] = (
                   "Predictions and the control command use the calibrated friction once it is identified."),
     ParameterSpec("calibration.quiet_windows", CalibrationSettings.quiet_windows,
                   "Windows without a squealing tone that end an event [-].", 1, 10000),
+    ParameterSpec("calibration.delay", CalibrationSettings.delay,
+                  "Stream time after an event's end at which its calibration is applied [s]; identified meanwhile "
+                  "off the window path (a WARN when the machine needed longer).", 0.0, 60.0),
     ParameterSpec("wheel.modal_mass", 20.0, "Modal mass M of the wheel mode at the ring [kg] (calibration's model).",
                   1.0e-3, 1.0e5),
     ParameterSpec("wheel.natural_frequency", 3200.0, "Natural frequency of the wheel mode [Hz] (calibration's model).",
@@ -193,7 +196,7 @@ DAMPER_FIELDS = ("mass", "natural_frequency", "damping_ratio", "static_friction_
 #: The :class:`ControlConfig` fields, each from the parameter ``control.<field>``.
 CONTROL_FIELDS = ("enabled", "min_force", "max_force", "max_rate", "gain", "hold_time")
 #: The :class:`CalibrationSettings` fields, each from the parameter ``calibration.<field>``.
-CALIBRATION_FIELDS = ("enabled", "events", "forgetting", "apply", "quiet_windows")
+CALIBRATION_FIELDS = ("enabled", "events", "forgetting", "apply", "quiet_windows", "delay")
 #: Calibration's wheel model: parameter name -> :class:`CalibrationModel` field.
 MODEL_FIELDS = {"wheel.modal_mass": "modal_mass", "wheel.natural_frequency": "natural_frequency",
                 "wheel.damping_ratio": "damping_ratio", "excitation.saturation_velocity": "saturation_velocity"}
