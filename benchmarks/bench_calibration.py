@@ -7,7 +7,15 @@ predicted residual amplitude at two forces the recording never applied against t
 onset there (target within 10 %), and the CPU and wall time of calibrating the recording (pipeline + identification,
 target ≤ 2 s for 10 s of recording).
 
-    python benchmarks/bench_calibration.py [--duration 10]
+Then the live stage's per-window cost (issue 24 item 1: a window's model work p99 ≤ 2 ms, max ≤ 10 ms):
+bags/calibration and 3 s of sensor noise fed to a MonitorSession at real time (each chunk at its stamp), calibration
+on, the calibration stage's ``process`` timed per window. Once with the identification in the window that ends the
+event (an executor that runs it at once: the former behaviour), once on the background worker applied
+``calibration.delay`` later; printed: p50/p99/max of each, the ratio of the worker's max to the former in-window
+max, and whether the due window had to wait. The whole window (process_chunk) is timed as well, since the worker
+thread shares the interpreter with the window path.
+
+    python benchmarks/bench_calibration.py [--duration 10] [--live-only]
 """
 
 from __future__ import annotations
@@ -16,11 +24,14 @@ import argparse
 import math
 import tempfile
 import time
+from concurrent.futures import Executor, Future
 from pathlib import Path
+
+import numpy as np
 
 from frictiondamper_ros.analysis.calibration import calibrate_recordings
 from frictiondamper_ros.monitor import MonitorConfig
-from frictiondamper_ros.monitor.calibration import known_parameters
+from frictiondamper_ros.monitor.calibration import CalibrationWindowStage, known_parameters, monitor_parameters
 from frictiondamper_ros.physics.coupled import (
     CoupledSystem,
     SelfExcitation,
@@ -83,10 +94,101 @@ def bench_wheel(index: int, wheel: tuple, duration: float, folder: Path) -> bool
     return bool(ok)
 
 
+BAG = Path(__file__).resolve().parents[1] / "bags" / "calibration"
+
+
+class InWindowExecutor(Executor):
+    """The former stage: the identification runs inside :meth:`submit`, i.e. in the window that ends the event."""
+
+    def submit(self, fn, /, *args, **kwargs):
+        future = Future()
+        future.set_result(fn(*args, **kwargs))
+        return future
+
+
+class TimedCalibration(CalibrationWindowStage):
+    """The monitor's calibration stage, its ``process`` timed per window [s]."""
+
+    def __init__(self, config, executor=None) -> None:
+        super().__init__(config, executor)
+        self.costs: list[float] = []
+        self.waits: list[float] = []
+
+    def process(self, context) -> None:
+        start = time.perf_counter()
+        super().process(context)
+        self.costs.append(time.perf_counter() - start)
+        if self.stage.last_record is not None and len(self.waits) < self.stage.last_record.event:
+            self.waits.append(self.stage.last_wait)
+
+
+def live_inputs() -> list:
+    """bags/calibration's force changes and chunks in log order, then 3 s of 3 m/s² sensor noise."""
+    from frictiondamper_ros.bag.cdr import decode_float32_multi_array, decode_float64
+    from frictiondamper_ros.bag.reader import BagReader
+
+    with BagReader(BAG) as reader:
+        items = list(reader.messages(topics=["/vibration", "/damper/applied_normal_force"], deserialize=False))
+    inputs = [("force", m.log_time_ns, decode_float64(m.data)) if m.topic != "/vibration"
+              else ("chunk", m.log_time_ns, np.array(decode_float32_multi_array(m.data).data)) for m in items]
+    rng = np.random.default_rng(0)
+    last = [item for item in inputs if item[0] == "chunk"][-1]
+    chunk = last[2].size
+    period = round(chunk / 51200.0 * 1e9)
+    return inputs + [("chunk", last[1] + k * period, (3.0 * rng.standard_normal(chunk)).astype(np.float32))
+                     for k in range(1, round(3.0e9 / period) + 1)]
+
+
+def live_run(executor) -> tuple[TimedCalibration, list[float]]:
+    """The inputs through a MonitorSession at real time; the timed stage and each process_chunk's cost [s]."""
+    from frictiondamper_ros.monitor import load_parameter_file
+    from frictiondamper_ros.monitor.session import MonitorSession
+
+    values = monitor_parameters(load_parameter_file(BAG / "monitor.yaml"))
+    config = MonitorConfig.from_parameters({**values, "calibration.enabled": True, "calibration.apply": True})
+    inputs = live_inputs()
+    stage = TimedCalibration(config, executor)
+    session = MonitorSession(config, start_ns=inputs[0][1], calibration=stage)
+    origin, first = time.perf_counter(), inputs[0][1]
+    windows = []
+    for kind, stamp, value in inputs:
+        time.sleep(max(0.0, (stamp - first) / 1e9 - (time.perf_counter() - origin)))
+        if kind == "force":
+            session.apply_normal_force(value)
+            continue
+        start = time.perf_counter()
+        session.process_chunk(value, stamp)
+        windows.append(time.perf_counter() - start)
+    return stage, windows
+
+
+def percentiles(costs: list[float]) -> str:
+    ms = 1e3 * np.asarray(costs)
+    return f"p50 {np.percentile(ms, 50):.3f} ms, p99 {np.percentile(ms, 99):.3f} ms, max {ms.max():.2f} ms"
+
+
+def bench_live() -> None:
+    former, former_windows = live_run(InWindowExecutor())
+    worker, worker_windows = live_run(None)
+    print(f"calibration stage per window, identification in the window ({len(former.costs)} windows): "
+          f"{percentiles(former.costs)}")
+    print(f"calibration stage per window, on the worker, applied calibration.delay later: "
+          f"{percentiles(worker.costs)}; waited at the due window: "
+          + ", ".join(f"{w:.3g} s" for w in worker.waits))
+    print(f"  ratio worker/in-window: max {max(worker.costs) / max(former.costs):.4f}, "
+          f"p99 {np.percentile(worker.costs, 99) / np.percentile(former.costs, 99):.3f}")
+    print(f"whole window (process_chunk): in-window {percentiles(former_windows)}; "
+          f"worker {percentiles(worker_windows)}")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--duration", type=float, default=10.0, help="recording length [s] (default 10)")
+    parser.add_argument("--live-only", action="store_true", help="only the live stage's per-window cost")
     args = parser.parse_args()
+    bench_live()
+    if args.live_only:
+        return
     with tempfile.TemporaryDirectory() as folder:
         results = [bench_wheel(k, wheel, args.duration, Path(folder)) for k, wheel in enumerate(WHEELS)]
     print(f"targets met on {sum(results)} of {len(results)} wheels")

@@ -22,6 +22,11 @@ def events():
     return [truth_windows(mu, 1.0, 0.0014, [(0.0, 100.0)], 1.6) for mu in (0.5, 0.3, 0.3)]
 
 
+#: The stage-level tests' worker: a thread in this process (the monitor's default worker process would cost each
+#: stage a Python start-up, and monkeypatch would not reach it); the session test below runs the default.
+WORKER = ThreadPoolExecutor(max_workers=1)
+
+
 def feed(stage: CalibrationStage, truth, start: float, seed: int, quiet: int | None = None) -> list:
     """The event's windows, then enough windows without a tone that its calibration is due."""
     quiet = stage.settings.quiet_windows + math.ceil(stage.settings.delay / HOP) + 1 if quiet is None else quiet
@@ -40,7 +45,7 @@ def feed(stage: CalibrationStage, truth, start: float, seed: int, quiet: int | N
 def test_a_drop_in_friction_is_followed_within_two_events(events):
     """μs 0.5 → 0.3 between events: the second event's record already tracks 0.3 (the jump is > 3 σ, so the track
     restarts and says so), the third agrees."""
-    stage = CalibrationStage(known(gamma=1.0), CalibrationSettings(enabled=True, apply=True), HOP)
+    stage = CalibrationStage(known(gamma=1.0), CalibrationSettings(enabled=True, apply=True), HOP, WORKER)
     records = [feed(stage, truth, 10.0 * k, k) for k, truth in enumerate(events)]
     assert [len(r) for r in records] == [1, 1, 1]
     first, second, third = (r[0] for r in records)
@@ -54,22 +59,22 @@ def test_a_drop_in_friction_is_followed_within_two_events(events):
 
 
 def test_without_apply_the_configured_damper_stays(events):
-    stage = CalibrationStage(known(gamma=1.0), CalibrationSettings(enabled=True, apply=False), HOP)
+    stage = CalibrationStage(known(gamma=1.0), CalibrationSettings(enabled=True, apply=False), HOP, WORKER)
     (record,) = feed(stage, events[1], 0.0, 1)
     assert record.static_friction.value == pytest.approx(0.3, rel=0.02) and not record.applied
     assert stage.damper is stage.known.ring
 
 
 def test_disabled_or_quiet_gives_no_record(events):
-    off = CalibrationStage(known(gamma=1.0), CalibrationSettings(enabled=False), HOP)
+    off = CalibrationStage(known(gamma=1.0), CalibrationSettings(enabled=False), HOP, WORKER)
     assert feed(off, events[0], 0.0, 2) == []
-    on = CalibrationStage(known(gamma=1.0), CalibrationSettings(enabled=True), HOP)
+    on = CalibrationStage(known(gamma=1.0), CalibrationSettings(enabled=True), HOP, WORKER)
     assert [on.observe(k * 40_000_000, None, 100.0) for k in range(20)] == [None] * 20
 
 
 def test_an_event_without_onset_uses_the_earlier_zeta_and_says_so(events):
     """The second event cut to its plateau: ζ_n is the first event's, and μs still comes with a status."""
-    stage = CalibrationStage(known(gamma=1.0), CalibrationSettings(enabled=True), HOP)
+    stage = CalibrationStage(known(gamma=1.0), CalibrationSettings(enabled=True), HOP, WORKER)
     feed(stage, events[0], 0.0, 3)
     t, x, f, n = events[1]
     late = t > 1.0
@@ -105,7 +110,7 @@ def test_a_failed_identification_is_a_record_with_its_reason_not_a_crash(events,
         raise ComputationError("no convergence")
 
     monkeypatch.setattr(module, "identify", failing)
-    stage = CalibrationStage(known(gamma=1.0), CalibrationSettings(enabled=True, apply=True), HOP)
+    stage = CalibrationStage(known(gamma=1.0), CalibrationSettings(enabled=True, apply=True), HOP, WORKER)
     (record,) = feed(stage, events[0], 0.0, 9)
     assert record.static_friction.status == "not identifiable" and "no convergence" in record.static_friction.reason
     assert stage.damper is stage.known.ring  # nothing applied
@@ -275,3 +280,19 @@ def test_offline_records_are_the_same_whether_the_worker_is_fast_or_slow():
 def test_the_delay_is_validated():
     with pytest.raises(ValueError, match=r"calibration\.delay"):
         CalibrationSettings(delay=-1.0)
+
+
+def test_a_dead_worker_is_a_record_with_its_reason_not_a_crash(events):
+    """The worker process killed mid-identification (BrokenExecutor): the event's record says so, nothing applied."""
+    from concurrent.futures import BrokenExecutor
+
+    class Dead(Executor):
+        def submit(self, fn, /, *args, **kwargs):
+            future = Future()
+            future.set_exception(BrokenExecutor("a child process terminated abruptly"))
+            return future
+
+    stage = CalibrationStage(known(gamma=1.0), CalibrationSettings(enabled=True, apply=True), HOP, Dead())
+    (record,) = feed(stage, events[0], 0.0, 9)
+    assert record.static_friction.status == "not identifiable" and "worker failed" in record.static_friction.reason
+    assert stage.damper is stage.known.ring

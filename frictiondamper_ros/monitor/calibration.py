@@ -11,9 +11,10 @@ from __future__ import annotations
 
 import logging
 import math
+import multiprocessing
 import time
 from collections.abc import Mapping
-from concurrent.futures import Executor, Future, ThreadPoolExecutor
+from concurrent.futures import BrokenExecutor, Executor, Future, ProcessPoolExecutor
 from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING, Any
 
@@ -158,17 +159,18 @@ class CalibrationStage:
     predictions should use: the calibrated one with ``apply`` and an identified μs, else the configured one. Nothing
     is ever reported without its status.
 
-    An identification costs 0.3–0.8 s, far more than a hop, so it runs on ``executor`` (default: one background
-    thread), and its record comes from :meth:`observe` at the first window stamped ≥ the event's end +
-    ``calibration.delay``, or at the next event's end if that is sooner. There the stage waits for the worker if it
-    is not done (:attr:`last_wait` [s] says how long), so the records depend on the stream alone, never on the
-    machine's speed; until then the previous record stands.
+    An identification costs 0.3–0.8 s, far more than a hop, so it runs on ``executor`` (default: one worker
+    process, started when calibration is enabled; a worker thread would hold the window path's interpreter lock,
+    which stretched single windows to 200 ms), and its record comes from :meth:`observe` at the first window stamped
+    ≥ the event's end + ``calibration.delay``, or at the next event's end if that is sooner. There the stage waits
+    for the worker if it is not done (:attr:`last_wait` [s] says how long), so the records depend on the stream
+    alone, never on the machine's speed; until then the previous record stands.
     """
 
     def __init__(self, known: KnownParameters, settings: CalibrationSettings, window_duration: float,
                  executor: Executor | None = None) -> None:
         self.known, self.settings, self.window_duration = known, settings, float(window_duration)
-        self._executor = executor
+        self._executor, self._own_executor = executor, executor is None
         #: (due stamp [ns], the event's end [ns], its number, the identification in progress), or None
         self._pending: tuple[int, int, int, Future] | None = None
         #: Wall time [s] the last record waited for its identification at its due window (0 when it was ready).
@@ -180,6 +182,13 @@ class CalibrationStage:
         self._tracked: Estimate | None = None
         self._zeta: Estimate | None = None
         self.last_record: CalibrationRecord | None = None
+        self._start_worker()
+
+    def _start_worker(self) -> None:
+        """The default worker process, started (and its imports done) as soon as calibration is enabled."""
+        if self._executor is None and self.settings.enabled:
+            self._executor = ProcessPoolExecutor(max_workers=1, mp_context=multiprocessing.get_context("spawn"))
+            self._executor.submit(_ready)
 
     @property
     def damper(self) -> Damper:
@@ -192,6 +201,7 @@ class CalibrationStage:
 
     def reconfigure(self, settings: CalibrationSettings) -> None:
         self.settings = settings
+        self._start_worker()
         if not settings.enabled:
             self._rows.clear()
             self._quiet = 0
@@ -241,8 +251,7 @@ class CalibrationStage:
         series = WindowSeries(*(np.asarray(c, dtype=float) for c in columns[:5]), self.window_duration,
                               tuple(columns[5]))
         self._events += 1
-        if self._executor is None:
-            self._executor = ThreadPoolExecutor(max_workers=1, thread_name_prefix="calibration")
+        self._start_worker()
         future = self._executor.submit(_identified, series, self.known, self._zeta)
         self._pending = (stamp_ns + round(self.settings.delay * 1e9), stamp_ns, self._events, future)
 
@@ -251,7 +260,12 @@ class CalibrationStage:
         _, stamp_ns, event, future = self._pending
         self._pending = None
         ready, start = future.done(), time.perf_counter()
-        calibration = future.result()
+        try:
+            calibration = future.result()
+        except BrokenExecutor as error:  # the worker died (killed, out of memory): this event is lost, not the node
+            calibration = _failed(f"calibration worker failed: {error}")
+            if self._own_executor:
+                self._executor = None
         self.last_wait = 0.0 if ready else time.perf_counter() - start
         if calibration.negative_damping.status in (IDENTIFIED, POOR_FIT):
             self._zeta = calibration.negative_damping
@@ -289,10 +303,19 @@ def _identified(series: WindowSeries, known: KnownParameters, zeta: Estimate | N
     try:
         return identify(series, known, zeta)
     except FrictionDamperError as error:
-        reason = f"calibration failed: {error}"
-        unknown = Estimate(math.nan, math.nan, NOT_IDENTIFIABLE, reason)
-        return Calibration((), unknown, unknown, unknown,
-                           FitQuality(math.nan, math.nan, math.nan, NOT_IDENTIFIABLE, reason), (reason,))
+        return _failed(f"calibration failed: {error}")
+
+
+def _failed(reason: str) -> Calibration:
+    """A calibration of nothing, every estimate not identifiable for ``reason``."""
+    unknown = Estimate(math.nan, math.nan, NOT_IDENTIFIABLE, reason)
+    return Calibration((), unknown, unknown, unknown,
+                       FitQuality(math.nan, math.nan, math.nan, NOT_IDENTIFIABLE, reason), (reason,))
+
+
+def _ready() -> bool:
+    """The worker's first job: nothing, so that its start and its imports are done before the first event ends."""
+    return True
 
 
 class CalibrationWindowStage:
