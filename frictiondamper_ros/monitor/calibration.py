@@ -12,6 +12,7 @@ from __future__ import annotations
 import logging
 import math
 import multiprocessing
+import signal
 import time
 from collections.abc import Mapping
 from concurrent.futures import BrokenExecutor, Executor, Future, ProcessPoolExecutor
@@ -187,7 +188,8 @@ class CalibrationStage:
     def _start_worker(self) -> None:
         """The default worker process, started (and its imports done) as soon as calibration is enabled."""
         if self._executor is None and self.settings.enabled:
-            self._executor = ProcessPoolExecutor(max_workers=1, mp_context=multiprocessing.get_context("spawn"))
+            self._executor = ProcessPoolExecutor(max_workers=1, mp_context=multiprocessing.get_context("spawn"),
+                                                 initializer=_leave_interrupts_to_the_monitor)
             self._executor.submit(_ready)
 
     @property
@@ -311,6 +313,11 @@ def _failed(reason: str) -> Calibration:
     unknown = Estimate(math.nan, math.nan, NOT_IDENTIFIABLE, reason)
     return Calibration((), unknown, unknown, unknown,
                        FitQuality(math.nan, math.nan, math.nan, NOT_IDENTIFIABLE, reason), (reason,))
+
+
+def _leave_interrupts_to_the_monitor() -> None:
+    """The worker ignores Ctrl-C (the terminal sends it to the whole process group): the monitor shuts it down."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 def _ready() -> bool:
