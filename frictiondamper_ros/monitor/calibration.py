@@ -11,17 +11,16 @@ from __future__ import annotations
 
 import logging
 import math
-import multiprocessing
-import signal
 import time
 from collections.abc import Mapping
-from concurrent.futures import BrokenExecutor, Executor, Future, ProcessPoolExecutor
+from concurrent.futures import BrokenExecutor, Executor, Future
 from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from frictiondamper_ros.errors import FrictionDamperError
+from frictiondamper_ros.monitor.calibration_worker import WorkerProcess
 from frictiondamper_ros.physics.coupled import (
     IDENTIFIED,
     MIN_EVENT_SNR,
@@ -161,7 +160,8 @@ class CalibrationStage:
     is ever reported without its status.
 
     An identification costs 0.3–0.8 s, far more than a hop, so it runs on ``executor`` (default: one worker
-    process, started when calibration is enabled; a worker thread would hold the window path's interpreter lock,
+    process, :class:`~frictiondamper_ros.monitor.calibration_worker.WorkerProcess`, started when calibration is
+    enabled; a worker thread would hold the window path's interpreter lock,
     which stretched single windows to 200 ms), and its record comes from :meth:`observe` at the first window stamped
     ≥ the event's end + ``calibration.delay``, or at the next event's end if that is sooner. There the stage waits
     for the worker if it is not done (:attr:`last_wait` [s] says how long), so the records depend on the stream
@@ -188,8 +188,7 @@ class CalibrationStage:
     def _start_worker(self) -> None:
         """The default worker process, started (and its imports done) as soon as calibration is enabled."""
         if self._executor is None and self.settings.enabled:
-            self._executor = ProcessPoolExecutor(max_workers=1, mp_context=multiprocessing.get_context("spawn"),
-                                                 initializer=_leave_interrupts_to_the_monitor)
+            self._executor = WorkerProcess()
             self._executor.submit(_ready)
 
     @property
@@ -313,11 +312,6 @@ def _failed(reason: str) -> Calibration:
     unknown = Estimate(math.nan, math.nan, NOT_IDENTIFIABLE, reason)
     return Calibration((), unknown, unknown, unknown,
                        FitQuality(math.nan, math.nan, math.nan, NOT_IDENTIFIABLE, reason), (reason,))
-
-
-def _leave_interrupts_to_the_monitor() -> None:
-    """The worker ignores Ctrl-C (the terminal sends it to the whole process group): the monitor shuts it down."""
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 def _ready() -> bool:
