@@ -384,7 +384,7 @@ class CalibrationWindowStage:
                    + ("; applied" if record.applied else ""))
         status = cdr.DiagnosticStatusFields(level, self._identity or "squeal_monitor: calibration", message, "",
                                             record.key_values())
-        payload = cdr.diagnostic_array(now_ns, [status])
+        payload = cdr.diagnostic_array(record.stamp_ns, [status])  # about the event: stamped at its end
         context.outputs += [(CALIBRATION_TOPIC, payload), (DIAGNOSTICS_TOPIC, payload)]
         context.events.append(LogEvent(logging.INFO, message, now_ns))
         if self.stage.last_wait > 0.0:
