@@ -125,3 +125,18 @@ def test_window_series_validation():
         WindowSeries(np.zeros(3), np.zeros(3), np.zeros(3), np.zeros(3), np.zeros(3), HOP)
     with pytest.raises(ValueError, match="window_duration"):
         WindowSeries(np.arange(3.0), np.zeros(3), np.zeros(3), np.zeros(3), np.zeros(3), 0.0)
+
+
+def test_a_squeal_that_dies_at_the_end_of_its_plateau_is_still_balanced():
+    """As every live event ends: the plateau at 100 N, then the squeal decays (here halving per window, as the
+    rig's did when its self-excitation stopped) until it is gone. The decay is no part of the plateau: μs within
+    3 σ of the truth (the decay tail once made the plateau 'never settled')."""
+    t, x, f, n = truth_windows(0.3, 1.0, 0.0014, [(0.0, 100.0)], 2.0)
+    tail = 6
+    decay = x[-1] * 0.5 ** np.arange(1, tail + 1)
+    truth = (np.concatenate([t, t[-1] + HOP * np.arange(1, tail + 1)]), np.concatenate([x, decay]),
+             np.concatenate([f, np.full(tail, f[-1])]), np.concatenate([n, np.full(tail, n[-1])]))
+    result = identify(noisy(truth, 5), known(gamma=1.0))
+    mu = result.static_friction
+    assert mu.status == "identified", mu.reason
+    assert abs(mu.value - 0.3) <= max(3 * mu.sigma, 0.01 * 0.3)

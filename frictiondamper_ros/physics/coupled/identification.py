@@ -256,8 +256,12 @@ def _force_segments(series: WindowSeries, run: np.ndarray) -> list[np.ndarray]:
 
 
 def _plateau_windows(series: WindowSeries, segment: np.ndarray) -> np.ndarray | None:
-    """The longest tail of a force segment whose ln X spread is below PLATEAU_SPREAD (None if too short)."""
+    """The longest tail of a force segment whose ln X spread is below PLATEAU_SPREAD (None if too short), a
+    trailing decay (the squeal dying, as every live event ends) left out: windows after the last one within
+    PLATEAU_SPREAD of the segment's peak."""
     log_x = np.log(series.amplitude[segment])
+    end = int(np.flatnonzero(log_x >= log_x.max() - PLATEAU_SPREAD)[-1]) + 1
+    segment, log_x = segment[:end], log_x[:end]
     start = segment.size - MIN_PLATEAU_WINDOWS
     if start < 0 or np.ptp(log_x[start:]) > PLATEAU_SPREAD:
         return None
