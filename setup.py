@@ -24,6 +24,8 @@ setup(
     name=package_name,
     version="0.1.0",
     packages=find_packages(exclude=["test", "test.*", "benchmarks"]),
+    # The message definitions the bag writer needs without ROS (bag/interfaces/README.md), with their licence.
+    package_data={"frictiondamper_ros.bag": ["interfaces/LICENSE", "interfaces/README.md", "interfaces/*/msg/*"]},
     data_files=[
         ("share/ament_index/resource_index/packages", ["resource/" + package_name]),
         ("share/" + package_name, ["package.xml"]),

@@ -73,13 +73,21 @@ class MessageDefinition:
     text: str
 
 
+#: The definitions of the types this package writes (std_msgs, diagnostic_msgs, builtin_interfaces; Apache-2.0,
+#: see ``interfaces/README.md``), for installs without the ROS message packages.
+SHIPPED_INTERFACES = Path(__file__).resolve().parent / "interfaces"
+
+
 def package_share_directory(package: str) -> Path:
-    """Return ``share/<package>`` from the ament index, else from ``sys.prefix/share``.
+    """Return ``share/<package>`` from the ament index, else from ``sys.prefix/share``, else the shipped copy.
+
+    The installed ROS package wins, so a bag written on a ROS machine carries that machine's definitions; the copy
+    under :data:`SHIPPED_INTERFACES` is the same text as Jazzy's and serves the pure (``pip install``) installs.
 
     Raises
     ------
     DefinitionNotFoundError
-        If neither location has the package.
+        If no location has the package.
     """
     if os.environ.get("AMENT_PREFIX_PATH"):
         try:
@@ -94,7 +102,10 @@ def package_share_directory(package: str) -> Path:
     candidate = Path(sys.prefix, "share", package)
     if candidate.is_dir():
         return candidate
-    raise DefinitionNotFoundError(f"package {package} not found (no ament index entry, no {candidate})")
+    if (SHIPPED_INTERFACES / package).is_dir():
+        return SHIPPED_INTERFACES / package
+    raise DefinitionNotFoundError(
+        f"package {package} not found (no ament index entry, no {candidate}, not among the shipped definitions)")
 
 
 @lru_cache(maxsize=256)

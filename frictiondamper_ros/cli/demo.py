@@ -15,6 +15,7 @@ import tempfile
 from pathlib import Path
 
 from frictiondamper_ros.bag.writer import BagWriterError
+from frictiondamper_ros.ros.environment import require_ros
 
 PACKAGE = "frictiondamper_ros"
 
@@ -147,6 +148,7 @@ def run_closed_loop(args: argparse.Namespace) -> int:
 
 
 def run(args: argparse.Namespace) -> int:
+    require_ros()
     if args.closed_loop:
         return run_closed_loop(args)
     if not args.rate > 0:

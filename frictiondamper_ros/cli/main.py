@@ -12,6 +12,7 @@ import sys
 from collections.abc import Sequence
 
 from frictiondamper_ros import __version__
+from frictiondamper_ros.ros.environment import RosNotInstalledError
 
 #: Subcommand modules, in the order ``--help`` lists them.
 SUBCOMMANDS: tuple[str, ...] = ("simulate", "record", "play", "analyse", "info", "demo", "evaluate", "optimum",
@@ -41,6 +42,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         return int(args.func(args))
     except KeyboardInterrupt:
         return 130
+    except RosNotInstalledError as error:  # demo, play, record on a machine without ROS: like a missing extra
+        print(f"frictiondamper {args.command}: {error}", file=sys.stderr)
+        return 2
     except BrokenPipeError:  # e.g. `frictiondamper ... | head`
         return 0
 

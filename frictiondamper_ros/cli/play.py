@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 import sys
 
+from frictiondamper_ros.ros.environment import require_ros
+
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
     parser = subparsers.add_parser(
@@ -32,6 +34,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    require_ros()
     for name, value, low in (("--rate", args.rate, 0.0), ("--start-offset", args.start_offset, None),
                              ("--delay", args.delay, None)):
         if (low is not None and not value > low) or (low is None and not value >= 0):

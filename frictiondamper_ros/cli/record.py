@@ -11,6 +11,7 @@ import time
 from typing import Any
 
 from frictiondamper_ros.bag.writer import DEFAULT_CHUNK_SIZE, DEFAULT_RECORD_CHUNK_DURATION, BagWriterError
+from frictiondamper_ros.ros.environment import require_ros
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
@@ -50,6 +51,7 @@ def _drain(executor: Any, recorder: Any, quiet_period: float = 0.2, limit: float
 
 
 def run(args: argparse.Namespace) -> int:
+    require_ros()
     if not args.topics and not args.all_topics:
         print("frictiondamper record: give at least one TOPIC or --all", file=sys.stderr)
         return 2

@@ -2,7 +2,30 @@
 
 from __future__ import annotations
 
+import importlib.util
 import os
+
+#: What the commands that talk DDS import: the client library and the message packages of the topics.
+ROS_MODULES = ("rclpy", "std_msgs", "diagnostic_msgs", "rcl_interfaces")
+#: How to get them, as the README says.
+INSTALL_ROS = 'source /opt/ros/jazzy/setup.bash, or pip install "frictiondamper_ros[ros]"'
+
+
+class RosNotInstalledError(RuntimeError):
+    """A command needs ROS 2 (rclpy and the message packages) and this Python has not got it."""
+
+
+def require_ros() -> None:
+    """Check, before anything starts or is written, that ROS 2 can be imported.
+
+    Raises
+    ------
+    RosNotInstalledError
+        Naming the missing modules and how to install them (:data:`INSTALL_ROS`), in one line.
+    """
+    missing = [name for name in ROS_MODULES if importlib.util.find_spec(name) is None]
+    if missing:
+        raise RosNotInstalledError(f"needs ROS 2 Jazzy ({', '.join(missing)} not installed): {INSTALL_ROS}")
 
 
 def ensure_loopback_domain() -> None:
