@@ -44,6 +44,7 @@ setup(
         "fleet": FLEET,
         "test": [
             *FLEET,  # so that CI runs the fleet tests
+            "matplotlib>=3.7",  # and the chart tests, without the ros extra too
             "pytest>=7",
             "hypothesis>=6",
             "catkin_pkg>=1.0",

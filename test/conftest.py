@@ -1,5 +1,6 @@
 """Test-wide set-up: keep DDS on loopback with a domain of this process's own, before rclpy is imported."""
 
+import importlib.util
 import os
 import shutil
 import subprocess
@@ -15,6 +16,15 @@ os.environ.setdefault("ROS_DOMAIN_ID", str(1 + os.getpid() % 100))
 os.environ.setdefault("RCUTILS_LOGGING_BUFFERED_STREAM", "1")
 
 ROOT = Path(__file__).resolve().parents[1]
+
+
+def pytest_collection_modifyitems(config, items):
+    """Without rclpy, the tests marked ``ros`` are skipped saying why (``-m "not ros"`` deselects them instead)."""
+    if importlib.util.find_spec("rclpy") is None:
+        skip = pytest.mark.skip(reason='needs ROS 2 Jazzy (rclpy): pip install -e ".[ros,test]" or source ROS')
+        for item in items:
+            if item.get_closest_marker("ros") is not None:
+                item.add_marker(skip)
 
 
 @pytest.fixture(scope="session")

@@ -11,6 +11,7 @@ import numpy as np
 
 from frictiondamper_ros.analysis import DiagnosticRecord, vibration_chunks
 from frictiondamper_ros.analysis.diagnostics import record_of
+from frictiondamper_ros.bag import cdr
 from frictiondamper_ros.bag.reader import BagReader
 from frictiondamper_ros.monitor import MonitorConfig, MonitorPipeline
 from frictiondamper_ros.physics.dimensional import Excitation, predict
@@ -55,8 +56,11 @@ def load_truth(bag: str | Path) -> Truth:
     with BagReader(bag) as reader:
         start_ns = reader.start_time_ns
         chunk_end_ns = np.array([m.log_time_ns for m in reader.messages(topics=["/vibration"], deserialize=False)])
-        for item in reader.messages(topics=[t for t in reader.topics if t.startswith("/truth/")]):
-            columns.setdefault(item.topic, {})[item.publish_time_ns] = float(item.message.data)
+        truth_topics = [t for t in reader.topics if t.startswith("/truth/")]
+        decoders = {t: cdr.decode_boolean if reader.topics[t].type_name == "std_msgs/msg/Bool" else cdr.decode_float64
+                    for t in truth_topics}
+        for item in reader.messages(topics=truth_topics, deserialize=False):  # bytes: no ROS needed
+            columns.setdefault(item.topic, {})[item.publish_time_ns] = float(decoders[item.topic](item.data))
     centres = np.array(sorted(columns["/truth/frequency"]))
     mode_topics = sorted(t for t in columns if t.startswith("/truth/modes/") and t.endswith("/amplitude"))
 

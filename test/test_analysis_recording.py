@@ -49,6 +49,7 @@ def test_offline_analysis_reports_the_dropout_as_a_gap():
     assert analysis.summary.gaps == 1 and analysis.output is None
 
 
+@pytest.mark.ros
 @pytest.mark.parametrize("name", BAGS)
 def test_dds_replay_into_the_node_matches_ground_truth(name, tmp_path):
     # The node as users run it (its own process, the bundled parameter file), the bag played over loopback DDS at
@@ -81,6 +82,7 @@ def test_dds_replay_into_the_node_matches_ground_truth(name, tmp_path):
     assert (checked > 20) == bool(truth.intervals()), checked
 
 
+@pytest.mark.ros
 def test_dds_replay_into_an_output_that_cannot_be_written_stops_the_node(tmp_path, node_processes):
     from frictiondamper_ros.bag.writer import BagWriterError
 
@@ -91,6 +93,7 @@ def test_dds_replay_into_an_output_that_cannot_be_written_stops_the_node(tmp_pat
     assert len(node_processes) == 1 and node_processes[0].poll() is not None
 
 
+@pytest.mark.ros
 def test_dds_replay_with_a_failing_recorder_stops_the_node_and_shuts_rclpy_down(tmp_path, node_processes,
                                                                                 failing_recorder):
     nodes = failing_recorder

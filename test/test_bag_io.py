@@ -5,18 +5,21 @@ from __future__ import annotations
 import array
 import logging
 import shutil
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 import yaml
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from mcap.reader import make_reader
 from mcap.writer import Writer
-from rclpy.serialization import serialize_message
 from rosbags.highlevel import AnyReader
-from std_msgs.msg import Float32MultiArray, Float64, MultiArrayDimension, String
+
+try:  # message objects, in the tests marked ros (deselected, or skipped by conftest, without ROS)
+    from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+    from rclpy.serialization import serialize_message
+    from std_msgs.msg import Float32MultiArray, Float64, MultiArrayDimension, String
+except ImportError:
+    pass
 
 from frictiondamper_ros.bag import schema, yaml_text
 from frictiondamper_ros.bag.qos import (
@@ -34,8 +37,8 @@ RULE = "=" * 80 + "\n"
 
 
 def msg_text(package: str, name: str) -> str:
-    """The installed .msg file, byte for byte."""
-    return (Path(sys.prefix) / "share" / package / "msg" / f"{name}.msg").read_bytes().decode("utf-8")
+    """The installed .msg file (the shipped copy without ROS, see test_without_ros.py), byte for byte."""
+    return (schema.package_share_directory(package) / "msg" / f"{name}.msg").read_bytes().decode("utf-8")
 
 
 # -- schema text ----------------------------------------------------------------------------------------------------
@@ -214,6 +217,7 @@ def assert_same_message(actual, expected):
             assert a == e, name
 
 
+@pytest.mark.ros
 def test_rosbags_reads_back_what_bagwriter_wrote(tmp_path):
     bag = tmp_path / "round_trip"
     messages = write_sample_bag(bag)
@@ -225,6 +229,7 @@ def test_rosbags_reads_back_what_bagwriter_wrote(tmp_path):
         assert_same_message(actual, expected)
 
 
+@pytest.mark.ros
 def test_bagreader_reads_back_bytes_times_and_messages(tmp_path):
     bag = tmp_path / "round_trip"
     messages = write_sample_bag(bag)
@@ -245,6 +250,7 @@ def test_bagreader_reads_back_bytes_times_and_messages(tmp_path):
     assert all(m.message is None for m in window)
 
 
+@pytest.mark.ros
 def test_mcap_file_is_rosbag2_shaped(tmp_path):
     bag = tmp_path / "shape"
     write_sample_bag(bag)
@@ -269,6 +275,7 @@ def test_mcap_file_is_rosbag2_shaped(tmp_path):
     assert publish_times == [p for _, _, _, p in sample_messages()]
 
 
+@pytest.mark.ros
 def test_metadata_yaml_parses_and_counts_match(tmp_path):
     bag = tmp_path / "meta"
     messages = write_sample_bag(bag)
@@ -297,6 +304,7 @@ def test_metadata_yaml_parses_and_counts_match(tmp_path):
         assert reader.duration == max(log_times) - min(log_times) + 1  # rosbags counts the end inclusively
 
 
+@pytest.mark.ros
 def test_file_list_is_read_from_the_yaml(tmp_path):
     # The reader takes the file list from the parsed metadata.yaml, whatever its YAML layout.
     bag = tmp_path / "meta"
@@ -331,9 +339,10 @@ def test_empty_bag_metadata_is_like_rosbag2(tmp_path):
     assert info["message_count"] == 0 and info["duration"]["nanoseconds"] == 0
     assert info["starting_time"]["nanoseconds_since_epoch"] == 2**63 - 1  # time_point::max(), as rosbag2
     reader = BagReader(tmp_path / "empty")
-    assert reader.message_count == 0 and reader.start_time_ns is None and list(reader.messages()) == []
+    assert reader.message_count == 0 and reader.start_time_ns is None and list(reader.messages(deserialize=False)) == []
 
 
+@pytest.mark.ros
 def test_same_writes_give_the_same_bytes(tmp_path):
     # The same bytes written twice give the same files. (Messages are serialized once: serialize_message leaves
     # CDR alignment padding uninitialised, e.g. after DiagnosticStatus.level, so its output can differ.)
@@ -348,6 +357,7 @@ def test_same_writes_give_the_same_bytes(tmp_path):
         assert (tmp_path / "a" / "bag" / name).read_bytes() == (tmp_path / "b" / "bag" / name).read_bytes()
 
 
+@pytest.mark.ros
 def test_writer_refuses_bad_use(tmp_path):
     bag = tmp_path / "bag"
     write_sample_bag(bag)
@@ -386,6 +396,7 @@ def chunked_bag(tmp_path) -> tuple[Path, list]:
 
 
 
+@pytest.mark.ros
 def test_each_message_is_its_own_bytes(chunked_bag):
     # 40 chunks through the mcap readers: each message is its own bytes object, the same on every read.
     bag, _ = chunked_bag
@@ -395,6 +406,7 @@ def test_each_message_is_its_own_bytes(chunked_bag):
     assert [(m.topic, m.log_time_ns, m.data) for m in second] == [(m.topic, m.log_time_ns, m.data) for m in first]
 
 
+@pytest.mark.ros
 @pytest.mark.parametrize("keep", [0.3, 0.6, 0.995])
 def test_truncated_file_error_names_file_and_recover_reads_a_prefix(chunked_bag, tmp_path, keep, caplog):
     bag, messages = chunked_bag
@@ -416,6 +428,7 @@ def test_truncated_file_error_names_file_and_recover_reads_a_prefix(chunked_bag,
     assert reader.message_count == len(read)
 
 
+@pytest.mark.ros
 def test_corrupted_chunk_error_and_recovery(chunked_bag, tmp_path, caplog):
     bag, messages = chunked_bag
     path = bag / "chunked_0.mcap"
@@ -454,6 +467,7 @@ def test_not_mcap_is_a_clear_error(tmp_path, content, match):
         BagReader(tmp_path / "emptydir")
 
 
+@pytest.mark.ros
 def test_unknown_message_type_is_skipped_with_a_warning(tmp_path, caplog):
     path = tmp_path / "unknown.mcap"
     with open(path, "wb") as stream:
@@ -477,6 +491,7 @@ def test_unknown_message_type_is_skipped_with_a_warning(tmp_path, caplog):
     assert len(list(reader.messages(deserialize=False))) == 6  # as bytes, every topic comes through
 
 
+@pytest.mark.ros
 def test_random_damage_gives_bag_errors_only(chunked_bag, tmp_path):
     # Fuzz: flipped bytes and cuts anywhere must end in BagError or a successful read, never another exception;
     # recover=True reads every file whose header survived. (Seeded: the same 120 damaged files every run.)
@@ -504,6 +519,7 @@ def test_random_damage_gives_bag_errors_only(chunked_bag, tmp_path):
             assert not (message and recover) or damaged[:8] != data[:8] or "deserialize" in message
 
 
+@pytest.mark.ros
 @pytest.mark.parametrize("shuffle", [False, True])
 def test_messages_come_in_log_time_order(tmp_path, shuffle):
     # In order (chunks follow each other: read chunk by chunk) and shuffled (chunks overlap in time: merged by the
@@ -529,6 +545,7 @@ def test_messages_come_in_log_time_order(tmp_path, shuffle):
                                                      if i % 2 and T0 + 50_000 <= t < T0 + 100_000)
 
 
+@pytest.mark.ros
 @pytest.mark.parametrize("dims", [[], [("samples", 5, 5)], [("chan", 2, 6), ("samples", 3, 1)], [("é", 0, 0)]])
 def test_float32_multi_array_decoder_agrees_with_rclpy(dims):
     from frictiondamper_ros.bag.cdr import decode_float32_multi_array

@@ -405,9 +405,9 @@ def window_values(k: int) -> tuple[list[tuple[str, str]], bool]:
 
 @pytest.fixture(scope="module")
 def output_bag(tmp_path_factory) -> Path:
-    """A small output bag: 14 window records (DiagnosticArray on /squeal_monitor/windows), as the node writes them."""
-    from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-
+    """A small output bag: 14 window records (DiagnosticArray on /squeal_monitor/windows), as the node writes them
+    (its CDR encoder, bag/cdr.py, which test_monitor_outputs.py checks against rclpy and rosbags)."""
+    from frictiondamper_ros.bag.cdr import DiagnosticStatusFields, diagnostic_array
     from frictiondamper_ros.bag.writer import BagWriter
     from frictiondamper_ros.monitor.topics import NODE_NAME, WINDOWS_TOPIC, qualified
 
@@ -417,13 +417,10 @@ def output_bag(tmp_path_factory) -> Path:
         writer.add_topic(windows_topic, "diagnostic_msgs/msg/DiagnosticArray")
         for k in range(14):
             values, squeal = window_values(k)
-            status = DiagnosticStatus(level=bytes([1 if squeal else 0]), name=f"{NODE_NAME}: squeal",
-                                      message="squeal" if squeal else "quiet", hardware_id="/vibration",
-                                      values=[KeyValue(key=key, value=value) for key, value in values])
-            array = DiagnosticArray(status=[status])
+            status = DiagnosticStatusFields(1 if squeal else 0, f"{NODE_NAME}: squeal",
+                                            "squeal" if squeal else "quiet", "/vibration", values)
             stamp = T0 + k * HOP
-            array.header.stamp.sec, array.header.stamp.nanosec = divmod(stamp, 1_000_000_000)
-            writer.write(windows_topic, array, stamp)
+            writer.write(windows_topic, diagnostic_array(stamp, [status]), stamp)
     return path
 
 

@@ -6,6 +6,7 @@ import pytest
 
 from frictiondamper_ros.cli.main import main
 
+pytestmark = pytest.mark.ros  # the nodes over loopback DDS (without ROS: test_without_ros.py)
 #: (extra arguments, the progress line's start, the node processes the mode starts)
 MODES = [pytest.param([], "replaying ", 1, id="replay"),
          pytest.param(["--closed-loop"], "closed loop: ", 2, id="closed loop")]

@@ -163,6 +163,7 @@ def check_recording(summary, scenario, forecast) -> None:
     assert summary.last_squeal_time <= summary.suppression_time + SUPPRESSION_TOLERANCE
 
 
+@pytest.mark.ros
 def test_closed_loop_over_dds_suppresses_the_squeal(forecast, tmp_path):
     from frictiondamper_ros.ros.closed_loop import run_closed_loop
 
@@ -172,6 +173,7 @@ def test_closed_loop_over_dds_suppresses_the_squeal(forecast, tmp_path):
     check_recording(analyse_closed_loop(tmp_path / "run", prediction.detection_amplitude), scenario, prediction)
 
 
+@pytest.mark.ros
 def test_an_output_that_cannot_be_written_stops_the_nodes(tmp_path, node_processes):
     from frictiondamper_ros.bag.writer import BagWriterError
     from frictiondamper_ros.ros.closed_loop import run_closed_loop
@@ -183,6 +185,7 @@ def test_an_output_that_cannot_be_written_stops_the_nodes(tmp_path, node_process
     assert len(node_processes) == 2 and all(process.poll() is not None for process in node_processes)
 
 
+@pytest.mark.ros
 def test_a_failing_recorder_stops_the_nodes_and_shuts_rclpy_down(tmp_path, node_processes, failing_recorder):
     from frictiondamper_ros.ros.closed_loop import run_closed_loop
 
@@ -194,6 +197,7 @@ def test_a_failing_recorder_stops_the_nodes_and_shuts_rclpy_down(tmp_path, node_
     assert not node.context.ok()  # the node destroyed, its context shut down
 
 
+@pytest.mark.ros
 def test_a_node_that_cannot_start_stops_the_other(tmp_path, node_processes, monkeypatch):
     from frictiondamper_ros.ros.closed_loop import run_closed_loop
 
@@ -210,6 +214,7 @@ def test_a_node_that_cannot_start_stops_the_other(tmp_path, node_processes, monk
     assert len(node_processes) == 1 and node_processes[0].poll() is not None
 
 
+@pytest.mark.ros
 def test_demo_with_a_chart_that_cannot_be_written_exits_2(tmp_path, capsys, monkeypatch):
     pytest.importorskip("matplotlib")
     from frictiondamper_ros.cli.main import main

@@ -4,10 +4,14 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from diagnostic_msgs.msg import DiagnosticArray
-from rclpy.serialization import deserialize_message, serialize_message
 from rosbags.typesys import Stores, get_typestore
-from std_msgs.msg import Float64, String
+
+try:  # rclpy's reading of the bytes, in the tests marked ros (deselected, or skipped by conftest, without ROS)
+    from diagnostic_msgs.msg import DiagnosticArray
+    from rclpy.serialization import deserialize_message, serialize_message
+    from std_msgs.msg import Float64, String
+except ImportError:
+    pass
 
 from frictiondamper_ros.bag import cdr
 from frictiondamper_ros.monitor import MonitorConfig, MonitorPipeline
@@ -33,6 +37,7 @@ def squeal_results():
     return results
 
 
+@pytest.mark.ros
 @pytest.mark.parametrize("text", ["", "a", "abc", "abcd", "stick-slip", "µ ≥ 0"])
 def test_string_decodes_in_rclpy_and_rosbags(text):
     payload = cdr.string(text)
@@ -43,11 +48,13 @@ def test_string_decodes_in_rclpy_and_rosbags(text):
     assert payload == reference[:len(payload)]
 
 
+@pytest.mark.ros
 def test_float64_is_serialize_message_byte_for_byte():
     for value in (0.0, -1.5, 6.02e23, float("inf")):
         assert cdr.float64(value) == serialize_message(Float64(data=value))
 
 
+@pytest.mark.ros
 def test_window_records_decode_to_the_results_key_values():
     for result in squeal_results():
         payloads = output_payloads(result, status_identity(hardware_id="wheel_3"))

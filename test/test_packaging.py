@@ -11,6 +11,8 @@ from importlib.metadata import version as installed_version
 from pathlib import Path
 from unittest import mock
 
+import pytest
+
 ROOT = Path(__file__).resolve().parents[1]
 PACKAGE = "frictiondamper_ros"
 
@@ -179,6 +181,7 @@ def test_offline_analysis_and_the_command_line_start_no_ros(tmp_path):
     subprocess.run([sys.executable, "-c", script], check=True, timeout=120, cwd=tmp_path)
 
 
+@pytest.mark.ros
 def test_node_runs_as_a_module():
     # `python -m frictiondamper_ros.ros.squeal_monitor` is how live replay starts the node: it reaches the node's
     # parameter validation (dynamic friction above static) and exits with its status 2, naming the rule.

@@ -12,11 +12,15 @@ import time
 from pathlib import Path
 
 import pytest
-import rclpy
-from rclpy.executors import SingleThreadedExecutor
 
-from frictiondamper_ros.ros.executable import POLL_SECONDS, init, spin_until, stop_on_signals
-from frictiondamper_ros.ros.stop_flag import StopFlag
+pytestmark = pytest.mark.ros  # every test here needs rclpy or DDS
+pytest.importorskip("rclpy", reason="needs ROS 2 Jazzy (the ros extra)")
+
+import rclpy  # noqa: E402
+from rclpy.executors import SingleThreadedExecutor  # noqa: E402
+
+from frictiondamper_ros.ros.executable import POLL_SECONDS, init, spin_until, stop_on_signals  # noqa: E402
+from frictiondamper_ros.ros.stop_flag import StopFlag  # noqa: E402
 
 
 @pytest.fixture

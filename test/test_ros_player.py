@@ -16,15 +16,19 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-import rclpy
-from mcap.writer import Writer
-from rclpy.executors import SingleThreadedExecutor
-from rclpy.qos import QoSProfile
-from rclpy.serialization import serialize_message
-from std_msgs.msg import Float64, String
 
-from frictiondamper_ros.bag.writer import BagWriter
-from frictiondamper_ros.ros.player import BagPlayer
+pytestmark = pytest.mark.ros  # every test here needs rclpy or DDS
+pytest.importorskip("rclpy", reason="needs ROS 2 Jazzy (the ros extra)")
+
+import rclpy  # noqa: E402
+from mcap.writer import Writer  # noqa: E402
+from rclpy.executors import SingleThreadedExecutor  # noqa: E402
+from rclpy.qos import QoSProfile  # noqa: E402
+from rclpy.serialization import serialize_message  # noqa: E402
+from std_msgs.msg import Float64, String  # noqa: E402
+
+from frictiondamper_ros.bag.writer import BagWriter  # noqa: E402
+from frictiondamper_ros.ros.player import BagPlayer  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 T0 = 1_772_439_300_000_000_000

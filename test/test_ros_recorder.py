@@ -12,15 +12,20 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-import rclpy
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-from mcap.reader import make_reader
-from rclpy.duration import Duration
-from rclpy.qos import QoSProfile
-from rosbags.highlevel import AnyReader
-from std_msgs.msg import Float32MultiArray, Float64, MultiArrayDimension, String
 
-from frictiondamper_ros.bag.reader import BagError, BagReader
+pytestmark = pytest.mark.ros  # every test here needs rclpy or DDS
+pytest.importorskip("rclpy", reason="needs ROS 2 Jazzy (the ros extra)")
+
+import rclpy  # noqa: E402
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue  # noqa: E402
+from mcap.reader import make_reader  # noqa: E402
+from rclpy.duration import Duration  # noqa: E402
+from rclpy.qos import QoSProfile  # noqa: E402
+from rosbags.highlevel import AnyReader  # noqa: E402
+from std_msgs.msg import Float32MultiArray, Float64, MultiArrayDimension, String  # noqa: E402
+
+from frictiondamper_ros.bag.reader import BagError, BagReader  # noqa: E402
+from frictiondamper_ros.bag.writer import DEFAULT_CHUNK_SIZE  # noqa: E402
 
 TOPICS = {"/rec/vibration": Float32MultiArray, "/rec/value": Float64, "/rec/text": String,
           "/rec/diagnostics": DiagnosticArray}
@@ -183,26 +188,33 @@ def test_kill_9_leaves_a_recoverable_file(tmp_path, publisher):
     assert len(recovered) <= len(expected)
 
 
-def test_kill_9_with_default_chunks_loses_at_most_the_last_1_25_s(tmp_path, publisher):
-    # A sensor stream (1024 float32 samples at 50 Hz, ~200 kB/s): far below the 1 MiB chunk size in 3 s, so by
-    # size alone a SIGKILL lost everything. Chunks also end by log time: only the last ~1.25 s may be lost.
+def recovered_messages(bag: Path) -> list:
+    """What ``recover`` reads back from a bag being written (nothing while its first chunk is not on disk)."""
+    try:
+        return list(BagReader(bag, recover=True).messages())
+    except (BagError, FileNotFoundError):
+        return []
+
+
+def test_kill_9_with_default_chunks_loses_only_the_open_chunk(tmp_path, publisher):
+    # A sensor stream (1024 float32 samples at 50 Hz, ~200 kB/s) far below the 1 MiB chunk size: by size alone a
+    # SIGKILL lost everything. Chunks also end by log time (DEFAULT_RECORD_CHUNK_DURATION), so a chunk is on disk
+    # before one chunk's worth of bytes was sent, and a kill then leaves an intact prefix. The condition is on the
+    # data sent, not on a wall-clock bound; how many seconds of tail a kill loses is benchmarks/bench_recorder.py's.
     _, publishers = publisher
     bag = tmp_path / "killed"
     vibration = {"/rec/vibration": publishers["/rec/vibration"]}
     process = start_recorder(bag, "/rec/vibration")
     wait_for_subscriptions(vibration, process)
-    sent_at = []
-    start = time.monotonic()
-    while time.monotonic() - start < 3.0:
-        vibration["/rec/vibration"].publish(make_message("/rec/vibration", len(sent_at)))
-        sent_at.append(time.monotonic())
+    chunk_by_size = DEFAULT_CHUNK_SIZE // (4 * 1024)  # messages of 4 KiB that fill a chunk by size alone
+    sent = 0
+    while sent < chunk_by_size - 1 and not (sent % 10 == 0 and recovered_messages(bag)):
+        vibration["/rec/vibration"].publish(make_message("/rec/vibration", sent))
+        sent += 1
         time.sleep(0.02)
     os.kill(process.pid, signal.SIGKILL)
-    killed_at = time.monotonic()
     process.communicate(timeout=30)
-    recovered = list(BagReader(bag, recover=True).messages())
-    expected = [make_message("/rec/vibration", i) for i in range(len(sent_at))]
-    assert all(same(m.message, e) for m, e in zip(recovered, expected, strict=False))  # a prefix, intact
-    # The bound (1.25 s) plus 0.35 s for callback and timer latency on a loaded machine.
-    older = sum(1 for t in sent_at if t < killed_at - 1.6)
-    assert len(recovered) >= older > 50, (len(recovered), older, len(sent_at))
+    recovered = recovered_messages(bag)
+    assert recovered, f"no chunk on disk after {sent} messages ({sent * 4} KiB)"
+    expected = [make_message("/rec/vibration", i) for i in range(sent)]
+    assert len(recovered) <= sent and all(same(m.message, e) for m, e in zip(recovered, expected, strict=False))

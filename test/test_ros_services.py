@@ -11,14 +11,18 @@ from __future__ import annotations
 import threading
 
 import pytest
-import rclpy
-from rcl_interfaces.msg import ParameterValue
-from rcl_interfaces.srv import GetParameters
-from rclpy.callback_groups import ReentrantCallbackGroup
-from rclpy.executors import MultiThreadedExecutor
 
-from frictiondamper_ros.ros import services
-from frictiondamper_ros.ros.executable import BackgroundSpinner, init
+pytestmark = pytest.mark.ros  # every test here needs rclpy or DDS
+pytest.importorskip("rclpy", reason="needs ROS 2 Jazzy (the ros extra)")
+
+import rclpy  # noqa: E402
+from rcl_interfaces.msg import ParameterValue  # noqa: E402
+from rcl_interfaces.srv import GetParameters  # noqa: E402
+from rclpy.callback_groups import ReentrantCallbackGroup  # noqa: E402
+from rclpy.executors import MultiThreadedExecutor  # noqa: E402
+
+from frictiondamper_ros.ros import services  # noqa: E402
+from frictiondamper_ros.ros.executable import BackgroundSpinner, init  # noqa: E402
 
 #: How long the server sits on the first request [s]: far beyond the test's whole timeout.
 FIRST_REQUEST_BLOCKS = 30.0

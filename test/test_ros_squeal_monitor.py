@@ -8,27 +8,31 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-import rclpy
-from hypothesis import HealthCheck, given, settings
-from hypothesis import strategies as st
-from rcl_interfaces.msg import Parameter as ParameterMsg
-from rcl_interfaces.msg import ParameterType, ParameterValue
-from rcl_interfaces.srv import (
+
+pytestmark = pytest.mark.ros  # every test here needs rclpy or DDS
+pytest.importorskip("rclpy", reason="needs ROS 2 Jazzy (the ros extra)")
+
+import rclpy  # noqa: E402
+from hypothesis import HealthCheck, given, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+from rcl_interfaces.msg import Parameter as ParameterMsg  # noqa: E402
+from rcl_interfaces.msg import ParameterType, ParameterValue  # noqa: E402
+from rcl_interfaces.srv import (  # noqa: E402
     DescribeParameters,
     GetParameters,
     ListParameters,
     SetParameters,
     SetParametersAtomically,
 )
-from rclpy.parameter import Parameter
-from std_msgs.msg import Float32MultiArray, MultiArrayDimension, MultiArrayLayout
+from rclpy.parameter import Parameter  # noqa: E402
+from std_msgs.msg import Float32MultiArray, MultiArrayDimension, MultiArrayLayout  # noqa: E402
 
-from frictiondamper_ros.monitor import PARAMETERS, MonitorConfig, load_parameter_file
-from frictiondamper_ros.physics.dimensional import Excitation, predict
-from frictiondamper_ros.ros import services
-from frictiondamper_ros.ros.squeal_monitor import SquealMonitor
+from frictiondamper_ros.monitor import PARAMETERS, MonitorConfig, load_parameter_file  # noqa: E402
+from frictiondamper_ros.physics.dimensional import Excitation, predict  # noqa: E402
+from frictiondamper_ros.ros import services  # noqa: E402
+from frictiondamper_ros.ros.squeal_monitor import SquealMonitor  # noqa: E402
 
-from ros_harness import OUTPUT_TOPICS, WINDOWS, Probe, Spinner, tone_chunks, wait_for
+from ros_harness import OUTPUT_TOPICS, WINDOWS, Probe, Spinner, tone_chunks, wait_for  # noqa: E402
 
 SAMPLE_RATE = 51200.0
 FREQUENCY = 3150.0  # Hz, between FFT bins of a 4096 window

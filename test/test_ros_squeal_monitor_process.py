@@ -9,13 +9,17 @@ import time
 from pathlib import Path
 
 import pytest
-import rclpy
 
-from frictiondamper_ros.monitor import MonitorConfig, load_parameter_file
-from frictiondamper_ros.physics.dimensional import Excitation, predict
-from frictiondamper_ros.ros import services
+pytestmark = pytest.mark.ros  # every test here needs rclpy or DDS
+pytest.importorskip("rclpy", reason="needs ROS 2 Jazzy (the ros extra)")
 
-from ros_harness import Probe, Spinner, tone_chunks, wait_for
+import rclpy  # noqa: E402
+
+from frictiondamper_ros.monitor import MonitorConfig, load_parameter_file  # noqa: E402
+from frictiondamper_ros.physics.dimensional import Excitation, predict  # noqa: E402
+from frictiondamper_ros.ros import services  # noqa: E402
+
+from ros_harness import Probe, Spinner, tone_chunks, wait_for  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 CONFIG_FILE = ROOT / "config" / "squeal_monitor.yaml"

@@ -10,18 +10,22 @@ import time
 
 import numpy as np
 import pytest
-import rclpy
-import test_ros_squeal_monitor
-from rcl_interfaces.srv import GetParameters
-from rclpy.node import Node
-from rclpy.parameter import Parameter
-from rclpy.qos import QoSProfile, ReliabilityPolicy
-from std_msgs.msg import Float32MultiArray
-from test_ros_squeal_monitor import ACCELERATION, FREQUENCY, RELAXED, SAMPLE_RATE, _call, _publish_all, _set
 
-from frictiondamper_ros.monitor import MonitorConfig
+pytestmark = pytest.mark.ros  # every test here needs rclpy or DDS
+pytest.importorskip("rclpy", reason="needs ROS 2 Jazzy (the ros extra)")
 
-from ros_harness import OUTPUT_TOPICS, WINDOWS, Probe, Spinner, tone_chunks, wait_for
+import rclpy  # noqa: E402
+import test_ros_squeal_monitor  # noqa: E402
+from rcl_interfaces.srv import GetParameters  # noqa: E402
+from rclpy.node import Node  # noqa: E402
+from rclpy.parameter import Parameter  # noqa: E402
+from rclpy.qos import QoSProfile, ReliabilityPolicy  # noqa: E402
+from std_msgs.msg import Float32MultiArray  # noqa: E402
+from test_ros_squeal_monitor import ACCELERATION, FREQUENCY, RELAXED, SAMPLE_RATE, _call, _publish_all, _set  # noqa: E402
+
+from frictiondamper_ros.monitor import MonitorConfig  # noqa: E402
+
+from ros_harness import OUTPUT_TOPICS, WINDOWS, Probe, Spinner, tone_chunks, wait_for  # noqa: E402
 
 ros = test_ros_squeal_monitor.ros  # the fixture: the monitor and a probe in one context
 

@@ -11,8 +11,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from rclpy.serialization import deserialize_message, serialize_message
-from std_msgs.msg import Bool, Float32MultiArray, Float64, MultiArrayDimension
 
 from frictiondamper_ros.bag import cdr
 from frictiondamper_ros.bag.reader import BagReader
@@ -188,6 +186,7 @@ def test_dropout_is_a_real_gap_in_chunk_times():
     assert truth_times == list(times)
 
 
+@pytest.mark.ros
 def test_bag_timestamps_and_truth_messages(tmp_path):
     scenario = parse_scenario(SMALL)
     synthesis = synthesize(scenario)
@@ -216,9 +215,10 @@ def test_bag_timestamps_and_truth_messages(tmp_path):
 def test_bundled_squeal_is_railway_plausible():
     for name in BUNDLED:
         reader = BagReader(BAGS / name)
-        frequency = [m.message.data for m in reader.messages(topics="truth/frequency")]
-        displacement = [m.message.data for m in reader.messages(topics="truth/displacement_amplitude")]
-        squeal = [m.message.data for m in reader.messages(topics="truth/squeal")]
+        frequency = [cdr.decode_float64(m.data) for m in reader.messages(topics="truth/frequency", deserialize=False)]
+        displacement = [cdr.decode_float64(m.data)
+                        for m in reader.messages(topics="truth/displacement_amplitude", deserialize=False)]
+        squeal = [cdr.decode_boolean(m.data) for m in reader.messages(topics="truth/squeal", deserialize=False)]
         steady = [x for x, s in zip(displacement, squeal, strict=True) if s and x > 0.5e-6]
         if name == "rolling_no_squeal":
             assert not any(squeal) and all(math.isnan(f) for f in frequency)
@@ -229,7 +229,11 @@ def test_bundled_squeal_is_railway_plausible():
 
 # -- encoding -------------------------------------------------------------------------------------------------------
 
+@pytest.mark.ros
 def test_cdr_encoders_match_rclpy():
+    from rclpy.serialization import deserialize_message, serialize_message
+    from std_msgs.msg import Bool, Float32MultiArray, Float64, MultiArrayDimension
+
     data = np.random.default_rng(0).standard_normal(1024).astype(np.float32)
     message = Float32MultiArray()
     message.layout.dim = [MultiArrayDimension(label="samples", size=1024, stride=1024)]
