@@ -126,10 +126,16 @@ def test_console_scripts_install_under_lib_package():
     assert "install_scripts=$base/lib/frictiondamper_ros" in text
 
 
-def test_readme_shows_the_ci_test_command():
-    ci_lines = [line for line in (ROOT / ".ci" / "run").read_text().splitlines() if "pytest" in line]
-    assert len(ci_lines) == 1
-    assert f"\n{ci_lines[0]}\n" in (ROOT / "README.md").read_text()
+def test_readme_shows_the_ci_test_commands():
+    # .ci/run runs the pure suite (no ros extra, -m "not ros") and the README's test command, each shown in the
+    # README as it is run.
+    runs = [line for line in (ROOT / ".ci" / "run").read_text().splitlines()
+            if "-m pytest" in line and not line.lstrip().startswith("#")]
+    assert len(runs) == 2, runs
+    pure, whole = runs
+    readme = (ROOT / "README.md").read_text()
+    assert pure == '.venv-pure/bin/python -m pytest -q -m "not ros"' and f"\n{pure}\n" in readme
+    assert ".[ros,plot,test]" in whole and f"\n{whole}\n" in readme
 
 
 def test_colcon_build_installs_entry_points_and_share(colcon_install, installed_env, tmp_path):
