@@ -230,6 +230,31 @@ def test_demo_with_a_chart_that_cannot_be_written_exits_2(tmp_path, capsys, monk
     assert len(errors) == 1 and str(chart) in errors[0]
 
 
+def test_a_rig_behind_real_time_is_timed_by_its_own_clock(tmp_path):
+    # A loaded machine: from 1.5 s of its own time on, the rig publishes 0.5 s late (time is not stretched, chunks
+    # are late). The squeal dies at 2.0 s of rig time, 1.0 s after the first command reached the rig (logged when
+    # the rig was at 1.0 s). On the recording's log times that would read 1.5 s; the forecast is in the rig's time.
+    from frictiondamper_ros.bag import cdr
+    from frictiondamper_ros.bag.writer import BagWriter
+
+    t0, chunk, detection = 1_800_000_000_000_000_000, 0.04, 1e-8
+    topics = ["/rig/time", "/rig/wheel_amplitude", "/rig/ring_power", "/damper/applied_normal_force",
+              "/damper/normal_force_command"]
+    with BagWriter(tmp_path / "late") as bag:
+        for topic in topics:
+            bag.add_topic(topic, "std_msgs/msg/Float64")
+        for k in range(1, 101):
+            data_time = k * chunk
+            log_ns = t0 + round((data_time + (0.5 if data_time > 1.5 else 0.0)) * 1e9)
+            for topic, value in zip(topics[:4], (data_time, 1e-6 if data_time < 2.0 - 1e-9 else 1e-10, 0.1, 20.0),
+                                    strict=True):
+                bag.write(topic, cdr.float64(value), log_ns)
+            if k == 25:  # the rig at 1.0 s: the first command arrives
+                bag.write("/damper/normal_force_command", cdr.float64(30.0), log_ns + 5_000_000)
+    summary = analyse_closed_loop(tmp_path / "late", detection)
+    assert summary.suppression_time == pytest.approx(1.0, abs=chunk + 1e-9)
+
+
 def test_bundled_recording_is_what_its_scenario_says(forecast):
     from frictiondamper_ros.bag import cdr
     from frictiondamper_ros.bag.reader import BagReader

@@ -3,7 +3,8 @@
 :func:`run_closed_loop` starts both nodes with the parameters of a closed-loop scenario
 (:func:`~frictiondamper_ros.scenario.closed_loop.load_closed_loop_scenario`), records every topic they publish,
 waits for ``establish`` seconds of squeal windows at the rig's fixed force, sets ``control.enabled`` on the monitor
-(its parameter service, as ``ros2 param set`` does), records ``after`` seconds more and stops both with SIGINT.
+(its parameter service, as ``ros2 param set`` does), records ``after`` seconds more of the rig's own time (its
+``rig/time``: a rig behind real time on a loaded machine is waited for, not cut short) and stops both with SIGINT.
 The demo, the closed-loop test and the bundled ``bags/closed_loop`` go through it.
 """
 
@@ -31,7 +32,11 @@ from frictiondamper_ros.ros.live_replay import NodeStartError, stop_node_process
 from frictiondamper_ros.scenario.closed_loop import ClosedLoopScenario
 
 #: The rig's ground truth topics (see :mod:`frictiondamper_ros.ros.wheel_rig`).
-RIG_TOPICS = (APPLIED_NORMAL_FORCE_TOPIC, "rig/wheel_amplitude", "rig/frequency", "rig/ring_power")
+RIG_TIME_TOPIC = "rig/time"
+RIG_TOPICS = (RIG_TIME_TOPIC, APPLIED_NORMAL_FORCE_TOPIC, "rig/wheel_amplitude", "rig/frequency", "rig/ring_power")
+#: Wall-clock seconds allowed per second of the rig's time after enabling, and on top: a rig at a tenth of real
+#: time still finishes; one that stopped does not hang the run.
+RIG_TIME_ALLOWANCE = (10.0, 30.0)
 
 
 @dataclass(frozen=True)
@@ -86,6 +91,23 @@ def _wait_for_squeal(processes: list[subprocess.Popen], recorder, topics: list[s
         time.sleep(0.02)
 
 
+def _wait_for_rig_time(processes: list[subprocess.Popen], rig_time: list[float], until: float) -> None:
+    """Until the rig's clock (its latest ``rig/time``) reached ``until`` [s]; NodeStartError on an exit or the
+    deadline (:data:`RIG_TIME_ALLOWANCE`)."""
+    start = rig_time[-1] if rig_time else 0.0
+    per_second, extra = RIG_TIME_ALLOWANCE
+    timeout = per_second * max(0.0, until - start) + extra
+    deadline = time.monotonic() + timeout
+    while not rig_time or rig_time[-1] < until:
+        for process in processes:
+            if process.poll() is not None:
+                raise NodeStartError(f"{process.args[2]} exited with status {process.returncode}")
+        if time.monotonic() > deadline:
+            raise NodeStartError(f"the rig's clock reached {rig_time[-1] if rig_time else 0.0:.2f} s, not "
+                                 f"{until:.2f} s, within {timeout:g} s")
+        time.sleep(0.02)
+
+
 def _enable_control(client) -> int:
     """Set ``control.enabled`` through the monitor's parameter service; the wall-clock time [ns] of the request."""
     from rcl_interfaces.srv import SetParameters
@@ -132,8 +154,9 @@ def run_closed_loop(scenario: ClosedLoopScenario, output: str | Path, *, start_t
         try:
             _start_nodes(scenario, Path(scratch), processes)
             node, executor = driver_node("frictiondamper_closed_loop", teardown)
-            squeal_windows = []
+            squeal_windows, rig_time = [], []
             node.create_subscription(Float64, SQUEAL_AMPLITUDE_TOPIC, squeal_windows.append, 100)
+            node.create_subscription(Float64, RIG_TIME_TOPIC, lambda message: rig_time.append(message.data), 100)
             client = node.create_client(SetParameters, "/squeal_monitor/set_parameters")
             recorder = Recorder(node, output, topics, overwrite=True)
             teardown.callback(recorder.close)
@@ -142,7 +165,7 @@ def run_closed_loop(scenario: ClosedLoopScenario, output: str | Path, *, start_t
             needed = round(scenario.establish * scenario.monitor.sample_rate / scenario.monitor.hop)
             _wait_for_squeal(processes, recorder, topics, squeal_windows, needed, start_timeout)
             enabled_ns = _enable_control(client)
-            time.sleep(scenario.after)
+            _wait_for_rig_time(processes, rig_time, (rig_time[-1] if rig_time else 0.0) + scenario.after)
         finally:
             codes = tuple(stop_node_process(process) for process in processes)
     summary = recorder.close()  # closed by the teardown already: close() is idempotent and returns the summary

@@ -3,8 +3,9 @@
 Publishes, one chunk every ``chunk_samples / sample_rate`` seconds of wall-clock time
     ``vibration`` (std_msgs/Float32MultiArray): the accelerometer, ``chunk_samples`` samples [m/s², float32], one
     layout dimension ``samples``; its DDS source timestamp is the publication, right after the chunk's last sample
-    is due. Then the chunk's truth (std_msgs/Float64): ``damper/applied_normal_force`` [N], ``rig/wheel_amplitude``
-    [m], ``rig/frequency`` [Hz], ``rig/ring_power`` [W] (:mod:`frictiondamper_ros.scenario.rig`).
+    is due. Then the chunk's truth (std_msgs/Float64): ``rig/time`` [s] (the chunk's end on the rig's own clock,
+    which a late chunk does not stretch), ``damper/applied_normal_force`` [N], ``rig/wheel_amplitude`` [m],
+    ``rig/frequency`` [Hz], ``rig/ring_power`` [W] (:mod:`frictiondamper_ros.scenario.rig`).
 Subscribes
     ``damper/normal_force_command`` (std_msgs/Float64) [N]: through the actuator (lag, rate and force limits); NaN
     is refused, values outside the actuator's limits are clamped, each with a (throttled) warning.
@@ -46,7 +47,8 @@ from frictiondamper_ros.scenario.rig import RIG_NODE_NAME, RIG_PARAMETERS, RigCo
 WHEEL_AMPLITUDE_TOPIC = "rig/wheel_amplitude"  # m
 FREQUENCY_TOPIC = "rig/frequency"  # Hz
 RING_POWER_TOPIC = "rig/ring_power"  # W
-TRUTH_TOPICS = (APPLIED_NORMAL_FORCE_TOPIC, WHEEL_AMPLITUDE_TOPIC, FREQUENCY_TOPIC, RING_POWER_TOPIC)
+RIG_TIME_TOPIC = "rig/time"  # s, first: the chunk's truth is logged after its time
+TRUTH_TOPICS = (RIG_TIME_TOPIC, APPLIED_NORMAL_FORCE_TOPIC, WHEEL_AMPLITUDE_TOPIC, FREQUENCY_TOPIC, RING_POWER_TOPIC)
 
 
 class WheelRigNode(Node):
@@ -119,8 +121,8 @@ class WheelRigNode(Node):
         while self._rig.chunks_produced < due:
             chunk = self._rig.next_chunk()
             self._vibration.publish(cdr.float32_multi_array(chunk.acceleration, "samples"))
-            for name, value in zip(TRUTH_TOPICS, (chunk.applied_force, chunk.wheel_amplitude, chunk.frequency,
-                                                  chunk.ring_power), strict=True):
+            for name, value in zip(TRUTH_TOPICS, (chunk.end_time, chunk.applied_force, chunk.wheel_amplitude,
+                                                  chunk.frequency, chunk.ring_power), strict=True):
                 self._truth[name].publish(cdr.float64(value))
 
     def _publish_status(self) -> None:

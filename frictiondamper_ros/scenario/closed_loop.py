@@ -272,6 +272,22 @@ class ClosedLoopSummary:
         ])
 
 
+def _rig_time(log_ns: np.ndarray, rig_time: np.ndarray | None):
+    """Log time [ns] -> the rig's own time [s]: that of the last chunk it had published by then.
+
+    A rig behind real time publishes late chunks late ("time is not stretched"): on log times its squeal would
+    last longer than it did. Recordings without ``/rig/time`` (before it existed) keep their log times [s].
+    """
+    if rig_time is None or rig_time.size == 0:
+        return lambda ns: np.asarray(ns, dtype=np.int64) / 1e9
+
+    def convert(ns: np.ndarray) -> np.ndarray:
+        index = np.searchsorted(log_ns, np.asarray(ns, dtype=np.int64), side="right") - 1
+        return rig_time[np.clip(index, 0, rig_time.size - 1)]
+
+    return convert
+
+
 def analyse_closed_loop(bag, detection: float, *, steady: float = 1.0) -> ClosedLoopSummary:
     """Read a closed-loop recording (rig truth, commands, the monitor's window records) into a summary."""
     from frictiondamper_ros.bag import cdr
@@ -287,6 +303,7 @@ def analyse_closed_loop(bag, detection: float, *, steady: float = 1.0) -> Closed
         amp_ns, amplitude = series(reader, "/rig/wheel_amplitude")
         _, power = series(reader, "/rig/ring_power")
         _, force = series(reader, "/damper/applied_normal_force")
+        rig_clock = series(reader, "/rig/time") if "/rig/time" in reader.topics else None
         windows = []
         for m in reader.messages(topics="/squeal_monitor/windows", deserialize=False):
             status = cdr.decode_diagnostic_array(m.data).statuses[0]
@@ -295,13 +312,15 @@ def analyse_closed_loop(bag, detection: float, *, steady: float = 1.0) -> Closed
                 windows.append((m.log_time_ns, float(values["power [W]"]), float(values["power_std [W]"])))
     if command_ns.size == 0:
         raise ValueError(f"{bag}: no normal-force command: control was never enabled")
-    n = min(amp_ns.size, power.size, force.size)
+    n = min(amp_ns.size, power.size, force.size, *(() if rig_clock is None else (rig_clock[0].size,)))
     amp_ns, amplitude, power, force = amp_ns[:n], amplitude[:n], power[:n], force[:n]
     enabled = int(command_ns[0])
-    t = (amp_ns - enabled) / 1e9
+    to_time = _rig_time(amp_ns, None if rig_clock is None else rig_clock[1][:n])
+    enabled_time = to_time(np.array([enabled]))[0]
+    t = to_time(amp_ns) - enabled_time  # chunk k's truth follows its /rig/time: the chunk's own end time
     before = (t > -steady) & (t <= 0.0)
     after = t > t[-1] - 0.5
-    w_t = np.array([(w[0] - enabled) / 1e9 for w in windows])
+    w_t = to_time(np.array([w[0] for w in windows], dtype=np.int64)) - enabled_time
     w_p = np.array([w[1] for w in windows])
     w_s = np.array([w[2] for w in windows])
     steady_windows = (w_t > -steady) & (w_t <= 0.0)
@@ -317,4 +336,4 @@ def analyse_closed_loop(bag, detection: float, *, steady: float = 1.0) -> Closed
         float(np.nanmean(amplitude[after])), float(np.mean(force[after])), suppression,
         float(w_t[w_t > 0].max()) if np.any(w_t > 0) else -math.inf,
         float(command.min()), float(command.max()), int(command.size),
-        t, amplitude, force, power, (command_ns - enabled) / 1e9, command, w_t, w_p)
+        t, amplitude, force, power, to_time(command_ns) - enabled_time, command, w_t, w_p)
