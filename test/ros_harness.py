@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import threading
 import time
 from collections import defaultdict
@@ -42,6 +43,8 @@ class Probe(Node):
                          else ReliabilityPolicy.BEST_EFFORT)
         self.vibration = self.create_publisher(Float32MultiArray, "vibration", qos)
         self.received: dict[str, list] = defaultdict(list)
+        self._arrival: dict[str, list[float]] = defaultdict(list)  # time.monotonic() of each received message
+        self._last_publish = -math.inf  # time.monotonic() of the latest
         self._lock = threading.Lock()
         for name in OUTPUT_TOPICS:
             kind = String if name == "damper/regime" else Float64
@@ -53,6 +56,7 @@ class Probe(Node):
         def record(message) -> None:
             with self._lock:
                 self.received[name].append(message)
+                self._arrival[name].append(time.monotonic())
         return record
 
     def publish(self, samples: np.ndarray, layout=None) -> None:
@@ -61,11 +65,14 @@ class Probe(Node):
         if layout is not None:
             message.layout = layout
         self.vibration.publish(message)
+        self._last_publish = time.monotonic()
 
     def warm_up(self, sample_rate: float = 51200.0, timeout: float = 20.0) -> bool:
         """Publish quiet chunks until the monitor answers with a window record, so discovery is complete both ways.
 
-        Returns once an answer came and then a second passed (a gap: the monitor restarts its stream if its
+        Returns once an answer came, the monitor said in its periodic ``/diagnostics`` status that a whole period
+        passed without data (so it has processed every chunk it got: no late record of the warm-up comes after
+        the clear), and a second passed since the last chunk (a gap: the monitor restarts its stream if its
         gap_tolerance is below a second), with the records cleared.
         """
         rng = np.random.default_rng(99)
@@ -75,9 +82,19 @@ class Probe(Node):
                 self.publish(rng.normal(0.0, 1.0, 1024))
             wait_for(lambda: self.count(WINDOWS) > 0, timeout=0.3)
         answered = self.count(WINDOWS) > 0
-        time.sleep(1.0)
+        if answered:
+            wait_for(lambda: self.drained(), timeout=timeout)
+        wait_for(lambda: time.monotonic() - self._last_publish > 1.0, timeout=2.0)  # the gap, on the stream's clock
         self.clear()
         return answered
+
+    def drained(self) -> bool:
+        """A /diagnostics status published after the last chunk says that its period had no data."""
+        with self._lock:
+            arrays = [array for array, received in zip(self.received["/diagnostics"],
+                                                       self._arrival["/diagnostics"], strict=True)
+                      if received > self._last_publish]
+        return any(status.message.startswith("no data") for array in arrays for status in array.status)
 
     def count(self, name: str) -> int:
         with self._lock:
@@ -90,6 +107,7 @@ class Probe(Node):
     def clear(self) -> None:
         with self._lock:
             self.received.clear()
+            self._arrival.clear()
 
     def diagnostics(self, topic: str = WINDOWS) -> list:
         """(level, message, {key: value}) of every status received on ``topic`` (default: the window records)."""

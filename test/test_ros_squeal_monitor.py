@@ -25,6 +25,7 @@ from rcl_interfaces.srv import (  # noqa: E402
     SetParametersAtomically,
 )
 from rclpy.parameter import Parameter  # noqa: E402
+from rclpy.serialization import serialize_message  # noqa: E402
 from std_msgs.msg import Float32MultiArray, MultiArrayDimension, MultiArrayLayout  # noqa: E402
 
 from frictiondamper_ros.monitor import PARAMETERS, MonitorConfig, load_parameter_file  # noqa: E402
@@ -297,7 +298,8 @@ def test_fuzz_chunk_callback(bare_monitor, chunks, monkeypatch):
         now += 20_000_000 + jitter
         message = Float32MultiArray(layout=MultiArrayLayout(dim=dims, data_offset=offset))
         message.data = np.asarray(data, dtype=np.float32).tobytes()
-        bare_monitor._on_chunk(message, {"source_timestamp": now, "received_timestamp": now})
+        # The subscription is raw: the callback gets the serialized message.
+        bare_monitor._on_chunk(serialize_message(message), {"source_timestamp": now, "received_timestamp": now})
     assert not caught, caught  # every bad input is handled by the pipeline, not by the catch-all
     for result in published:
         if result.publishable:

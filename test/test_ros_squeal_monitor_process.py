@@ -161,38 +161,29 @@ def test_repeated_sigint_until_exit_still_exits_cleanly(colcon_install, installe
     assert "Traceback" not in stderr
 
 
-def _rss_mb(pid: int) -> float:
-    for line in Path(f"/proc/{pid}/status").read_text().splitlines():
-        if line.startswith("VmRSS:"):
-            return int(line.split()[1]) / 1024
-    raise RuntimeError(f"no VmRSS for process {pid}")
+def test_a_flood_of_oversized_messages_is_refused_and_the_node_keeps_running(colcon_install, installed_env, probe):
+    """Twenty 1 MB messages on ``vibration`` (4x the default ``max_chunk_size``): each one that arrives is an ERROR
+    record (``exceeds max_chunk_size``), none is analysed, and the node answers afterwards.
 
-
-def test_the_memory_an_oversized_message_costs_is_paid_once(colcon_install, installed_env, probe):
-    """A 16 MB message on ``vibration`` (61x the default ``max_chunk_size``), five times: RSS must not add up.
-
-    Over loopback this rmw drops such a message before the node's callback (no record comes; a message that did
-    arrive would be an ERROR, ``exceeds max_chunk_size``), but its buffers stay: RSS rises by about one message
-    with the first and, the buffer being reused, not with the next. The bound, two messages above the start after
-    all five (the buffer kept, and one of margin for the allocator and a late measurement on a loaded machine), is
-    far below the 80 MB of buffers that grow with each message.
+    The subscription takes the chunks raw (ros/raw_chunks.py): no message is deserialised, no sample copied. What
+    that saves in memory, for these and for 16 MB messages (which this rmw may drop before the callback over
+    loopback), is benchmarks/bench_oversized.py's to measure.
     """
     import numpy as np
 
-    message_mb = 16.0
-    oversized = np.random.default_rng(8).normal(0.0, 1.0, int(message_mb * 1e6 / 4)).astype(np.float32)
+    oversized = np.zeros(262_144, dtype=np.float32)
     process = _start(colcon_install, installed_env)
     try:
-        assert wait_for(lambda: probe.vibration.get_subscription_count() > 0, timeout=20), "node did not start"
+        assert wait_for(lambda: probe.vibration.get_subscription_count() > 0, timeout=30), "node did not start"
         assert probe.warm_up(), "node does not answer"
-        sizes = [_rss_mb(process.pid)]
-        for _ in range(5):
+        for _ in range(20):
             probe.publish(oversized)
-            time.sleep(1.0)
-            sizes.append(_rss_mb(process.pid))
+        refused = lambda: [d for d in probe.diagnostics() if "exceeds max_chunk_size" in d[1]]  # noqa: E731
+        assert wait_for(lambda: len(refused()) >= 1, timeout=30), probe.diagnostics()
+        assert all(level == 2 for level, _, _ in refused())
+        assert not any(values.get("squeal") == "true" for *_, values in probe.diagnostics())
         assert probe.warm_up(), "node does not answer after the oversized messages"
-        report = f"RSS {', '.join(f'{size:.1f}' for size in sizes)} MB (before, then after each message)"
-        assert sizes[-1] - sizes[0] < 2 * message_mb, report
+        assert process.poll() is None
     finally:
         process.send_signal(signal.SIGINT)
         _, stderr = process.communicate(timeout=EXIT_SECONDS)

@@ -32,7 +32,6 @@ import time
 from collections.abc import Sequence
 from pathlib import Path
 
-import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, SetParametersResult
 from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
@@ -66,6 +65,7 @@ from frictiondamper_ros.monitor.topics import (
     WINDOWS_TOPIC,
 )
 from frictiondamper_ros.ros.executable import run_node
+from frictiondamper_ros.ros.raw_chunks import decode_raw_chunk
 
 #: Seconds between repeats of the same kind of log message.
 LOG_THROTTLE = 5.0
@@ -127,8 +127,9 @@ class SquealMonitor(Node):
                          reliability=ReliabilityPolicy.BEST_EFFORT)
         warning = self._incompatible_qos_warning(VIBRATION_TOPIC, "publisher")
         events = SubscriptionEventCallbacks(incompatible_qos=warning, use_default_callbacks=False)
+        # Raw: the chunk's CDR bytes, never copied into a message (ros/raw_chunks.py bounds oversized ones).
         self._subscription = self.create_subscription(Float32MultiArray, VIBRATION_TOPIC, self._on_chunk, qos,
-                                                      event_callbacks=events)
+                                                      event_callbacks=events, raw=True)
         self._set_up_control()
         self._identity = status_identity(self.get_fully_qualified_name(), self._pipeline.config.hardware_id)
         self._status = PeriodicStatus(self._now_ns())
@@ -268,15 +269,14 @@ class SquealMonitor(Node):
             self._rollback_timer = None
 
     # -- data -------------------------------------------------------------------------------------------------
-    def _on_chunk(self, message: Float32MultiArray, info: dict) -> None:
+    def _on_chunk(self, raw: bytes, info: dict) -> None:
         stamp_ns = info.get("source_timestamp") or info.get("received_timestamp") or self.get_clock().now().nanoseconds
         try:
-            data = np.frombuffer(message.data, dtype=np.float32)
-            dims = [(d.label, d.size, d.stride) for d in message.layout.dim]
+            data, dims, data_offset = decode_raw_chunk(raw, self._pipeline.config.max_chunk_size)
             # rclpy (Jazzy) has no publisher GID in the message info: the pipeline tells publishers apart by their
             # sequence numbers; a future rclpy's GID is used as it is.
             gid = info.get("publisher_gid")
-            results = self._pipeline.process_chunk(data, int(stamp_ns), dims, message.layout.data_offset,
+            results = self._pipeline.process_chunk(data, int(stamp_ns), dims, data_offset,
                                                    info.get("publication_sequence_number") or None,
                                                    bytes(gid) if gid is not None else None)
         except Exception as error:  # the node must keep running whatever arrives
