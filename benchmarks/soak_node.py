@@ -1,19 +1,22 @@
-"""Soak of the squeal_monitor node: bags/curve_squeal looped at 4x real time, the node's RSS every 30 s.
+"""Soak of the squeal_monitor node: bags/curve_squeal looped at 4x real time; RSS, CPU share, nothing lost.
 
 The node runs as its own process (``python -m frictiondamper_ros.ros.squeal_monitor`` with the bundled parameter
 file), the bag is played over loopback DDS by :class:`~frictiondamper_ros.ros.player.BagPlayer` in this process.
 At 4x the chunk times advance 4x faster than the sample rate says, so the chunk-time checks are switched off
 (``sample_rate_tolerance:=0``) and the gap tolerance raised: every window then goes through the whole analysis
-and model, which is the path whose memory is soaked. After the soak, ``--large`` publishes messages of 10^6, 10^7 and
-2x10^7 samples (rejected by max_chunk_size) to check that the subscription's buffers do not keep growing with message
-size.
+and model, which is the path whose memory is soaked. Reported (benchmarks/soak_common.py): the node's RSS every
+``--interval`` s, flat within 5 MB after the warm-up or not, its CPU share; nothing lost: every chunk published
+reached the node (its last window record's ``chunks_received``, short of at most one hop's chunks after the last
+window) and none was lost in a sequence gap (``lost_chunks``). After the soak, ``--large`` publishes messages of
+10^6, 10^7 and 2x10^7 samples (rejected by max_chunk_size) to show what the subscription's buffers keep.
 
-Run: ``.venv/bin/python benchmarks/soak_node.py [--minutes 10] [--interval 30] [--large]``.
+Run: ``nice .venv/bin/python benchmarks/soak_node.py [--minutes 60] [--interval 30] [--large]``.
 """
 
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import subprocess
 import sys
@@ -30,44 +33,83 @@ import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import QoSProfile, ReliabilityPolicy
+from soak_common import ResourceLog, machine, rss_mb, sample_until
 from std_msgs.msg import Float32MultiArray
 
+from frictiondamper_ros.monitor import MonitorConfig, load_parameter_file
 from frictiondamper_ros.ros.player import BagPlayer
 
 ROOT = Path(__file__).resolve().parents[1]
+CONFIG = ROOT / "config" / "squeal_monitor.yaml"
 
 
-def rss_mb(pid: int) -> float:
-    """Resident set size of a process [MB], from /proc/<pid>/status."""
-    for line in Path(f"/proc/{pid}/status").read_text().splitlines():
-        if line.startswith("VmRSS:"):
-            return int(line.split()[1]) / 1024.0
-    raise RuntimeError(f"no VmRSS for {pid}")
+class WindowCounter:
+    """Counts the node's window records by level and keeps the latest record's counters."""
+
+    def __init__(self) -> None:
+        self.levels: Counter[int] = Counter()
+        self.last: dict[str, str] = {}
+        self._lock = threading.Lock()
+
+    def __call__(self, array: DiagnosticArray) -> None:
+        with self._lock:
+            for status in array.status:
+                self.levels[status.level[0] if isinstance(status.level, bytes) else int(status.level)] += 1
+                self.last = {kv.key: kv.value for kv in status.values}
+
+    def row(self) -> str:
+        with self._lock:
+            return (f"windows {sum(self.levels.values()):7d} (OK {self.levels[0]}, WARN {self.levels[1]}, ERROR "
+                    f"{self.levels[2]}), chunks received {self.last.get('chunks_received', '-')}")
+
+    def counters(self) -> dict[str, str]:
+        with self._lock:
+            return dict(self.last)
+
+
+def _large_messages(node, pid: int) -> None:
+    publisher = node.create_publisher(Float32MultiArray, "vibration",
+                                      QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE))
+    time.sleep(1.0)
+    print(f"{'message [samples]':>18} {'RSS after [MB]':>15}")
+    for size in (10**6, 10**7, 10**7, 2 * 10**7, 10**7):
+        message = Float32MultiArray()
+        message.data = np.zeros(size, np.float32).tobytes()
+        publisher.publish(message)
+        del message
+        time.sleep(3.0)
+        print(f"{size:18d} {rss_mb(pid):15.1f}", flush=True)
+
+
+def _nothing_lost(published: int, counters: dict[str, str]) -> bool:
+    config = MonitorConfig.from_parameters(load_parameter_file(CONFIG))
+    tail = math.ceil(config.hop / 1024)  # chunks after the last window: no record counts them yet
+    received, lost = int(counters.get("chunks_received", 0)), int(counters.get("lost_chunks", 0))
+    ok = lost == 0 and 0 <= published - received <= tail
+    print(f"chunks published {published}, received by the node {received} (up to {tail} after its last window "
+          f"uncounted), lost in sequence gaps {lost}, rejected {counters.get('rejected_chunks', '-')}: "
+          f"{'nothing lost' if ok else 'LOST'}")
+    return ok
 
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--minutes", type=float, default=10.0)
     parser.add_argument("--interval", type=float, default=30.0, help="seconds between RSS samples")
+    parser.add_argument("--warm-up", type=float, default=60.0, help="seconds before RSS must stay flat")
     parser.add_argument("--rate", type=float, default=4.0, help="playback speed factor")
     parser.add_argument("--large", action="store_true", help="then publish 10^6..2x10^7-sample messages")
     args = parser.parse_args()
+    print(f"soak_node: {args.minutes:g} min at {args.rate:g}x; {machine()}")
 
     node_process = subprocess.Popen(
-        [sys.executable, "-m", "frictiondamper_ros.ros.squeal_monitor", "--ros-args", "--params-file",
-         str(ROOT / "config" / "squeal_monitor.yaml"), "-p", "sample_rate_tolerance:=0.0", "-p", "gap_tolerance:=1.0"],
+        [sys.executable, "-m", "frictiondamper_ros.ros.squeal_monitor", "--ros-args", "--params-file", str(CONFIG),
+         "-p", "sample_rate_tolerance:=0.0", "-p", "gap_tolerance:=1.0"],
         stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
     rclpy.init()
     node = rclpy.create_node("soak_probe")
-    levels: Counter[int] = Counter()
-    lock = threading.Lock()
-
-    def count(array: DiagnosticArray) -> None:
-        with lock:
-            for status in array.status:
-                levels[status.level[0] if isinstance(status.level, bytes) else int(status.level)] += 1
-
-    node.create_subscription(DiagnosticArray, "/squeal_monitor/windows", count, 1000)
+    windows = WindowCounter()
+    node.create_subscription(DiagnosticArray, "/squeal_monitor/windows", windows, 1000)
     executor = SingleThreadedExecutor()
     executor.add_node(node)
     spinning = threading.Event()
@@ -76,49 +118,27 @@ def main() -> int:
                                daemon=True)
     spinner.start()
     player = BagPlayer(ROOT / "bags" / "curve_squeal", node, rate=args.rate, loop=True, topics=["/vibration"])
+    results = []
     try:
         if not player.wait_for_subscribers(30.0):
             print("the node did not subscribe within 30 s", file=sys.stderr)
             return 1
         time.sleep(1.0)
-        start_rss = rss_mb(node_process.pid)
-        playing = threading.Thread(target=player.play, daemon=True)
-        t0 = time.monotonic()
+        playing = threading.Thread(target=lambda: results.append(player.play()), daemon=True)
+        log = ResourceLog({"squeal_monitor": node_process.pid}, warm_up=args.warm_up)
         playing.start()
-        print(f"{'t [s]':>7} {'RSS [MB]':>9} {'windows':>8} {'OK':>7} {'WARN':>7} {'ERROR':>6}")
-        print(f"{0:7.0f} {start_rss:9.1f} {0:8d} {0:7d} {0:7d} {0:6d}", flush=True)
-        samples = [start_rss]
-        deadline = t0 + args.minutes * 60.0
-        next_sample = t0 + args.interval
-        while next_sample <= deadline + 1e-6:
-            time.sleep(max(0.0, next_sample - time.monotonic()))
-            if node_process.poll() is not None:
-                print(f"the node exited with {node_process.returncode}", file=sys.stderr)
-                return 1
-            rss = rss_mb(node_process.pid)
-            samples.append(rss)
-            with lock:
-                ok, warn, error = levels[0], levels[1], levels[2]
-            print(f"{next_sample - t0:7.0f} {rss:9.1f} {ok + warn + error:8d} {ok:7d} {warn:7d} {error:6d}",
-                  flush=True)
-            next_sample += args.interval
+        log.header()
+        alive = lambda: None if node_process.poll() is None else f"the node exited with {node_process.returncode}"  # noqa: E731
+        if not sample_until(log, args.minutes, args.interval, alive, windows.row):
+            return 1
         player.stop()
-        playing.join(timeout=5)
-        after_warm_up = samples[min(2, len(samples) - 1)]
-        print(f"RSS start {samples[0]:.1f} MB, at 60 s {after_warm_up:.1f} MB, end {samples[-1]:.1f} MB, "
-              f"max {max(samples):.1f} MB; growth after warm-up {samples[-1] - after_warm_up:+.1f} MB")
+        playing.join(timeout=10)
+        time.sleep(2.0)  # the last chunks' windows reach the probe
+        flat = log.summary()
+        lost_nothing = _nothing_lost(results[0].per_topic["/vibration"] if results else -1, windows.counters())
         if args.large:
-            publisher = node.create_publisher(Float32MultiArray, "vibration",
-                                              QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE))
-            time.sleep(1.0)
-            print(f"{'message [samples]':>18} {'RSS after [MB]':>15}")
-            for size in (10**6, 10**7, 10**7, 2 * 10**7, 10**7):
-                message = Float32MultiArray()
-                message.data = np.zeros(size, np.float32).tobytes()
-                publisher.publish(message)
-                del message
-                time.sleep(3.0)
-                print(f"{size:18d} {rss_mb(node_process.pid):15.1f}", flush=True)
+            _large_messages(node, node_process.pid)
+        return 0 if flat and lost_nothing else 1
     finally:
         player.stop()
         node_process.terminate()
@@ -131,7 +151,6 @@ def main() -> int:
         executor.shutdown()
         node.destroy_node()
         rclpy.try_shutdown()
-    return 0
 
 
 if __name__ == "__main__":

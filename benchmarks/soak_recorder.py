@@ -1,0 +1,114 @@
+"""Soak of ``frictiondamper record``: a vibration stream and its truth for ``--minutes``; RSS, CPU, nothing lost.
+
+This process publishes, over loopback DDS with reliable QoS, ``--rate`` chunks per second of 1024 float32 samples
+on ``/soak/vibration`` (4 kB each) and one Float64 per chunk on ``/soak/value``; ``frictiondamper record`` runs as
+its own process into a temporary bag. Reported (benchmarks/soak_common.py): the recorder's RSS every
+``--interval`` s, flat within 5 MB after the warm-up or not, its CPU share; after SIGINT, nothing lost: the bag
+holds every message published (publishers wait until the recorder acknowledged each), bit for bit by sequence.
+
+Run: ``nice .venv/bin/python benchmarks/soak_recorder.py [--minutes 60] [--rate 200]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import signal
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+from pathlib import Path
+
+os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+os.environ.setdefault("ROS_DOMAIN_ID", str(101 - os.getpid() % 40))
+
+import numpy as np
+import rclpy
+from rclpy.duration import Duration
+from rclpy.qos import QoSProfile
+from soak_common import ResourceLog, machine, sample_until
+from std_msgs.msg import Float32MultiArray, Float64
+
+from frictiondamper_ros.bag import cdr
+from frictiondamper_ros.bag.reader import BagReader
+
+TOPICS = ("/soak/vibration", "/soak/value")
+
+
+def publish(vibration, value, rate: float, stop: threading.Event, sent: list[int]) -> None:
+    """``rate`` chunks per second until ``stop``: chunk k holds k in every sample, the value topic k."""
+    start, k = time.monotonic(), 0
+    while not stop.is_set():
+        chunk = Float32MultiArray()
+        chunk.data = np.full(1024, k, np.float32).tobytes()
+        vibration.publish(chunk)
+        value.publish(Float64(data=float(k)))
+        k += 1
+        sent[0] = k
+        time.sleep(max(0.0, start + k / rate - time.monotonic()))
+    for publisher in (vibration, value):
+        publisher.wait_for_all_acked(Duration(seconds=30))
+
+
+def check(bag: Path, sent: int) -> bool:
+    """Every chunk 0..sent-1 on both topics, in order, each the right content."""
+    reader = BagReader(bag)
+    chunks = [cdr.decode_float32_multi_array(m.data).data for m in reader.messages(topics=TOPICS[0],
+                                                                                     deserialize=False)]
+    values = [cdr.decode_float64(m.data) for m in reader.messages(topics=TOPICS[1], deserialize=False)]
+    ok = (len(chunks) == len(values) == sent and all(float(c[0]) == k and float(c[-1]) == k
+                                                      for k, c in enumerate(chunks))
+          and values == [float(k) for k in range(sent)])
+    print(f"published {sent} chunks + {sent} values; recorded {len(chunks)} + {len(values)}: "
+          f"{'nothing lost' if ok else 'LOST or wrong'}")
+    return ok
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--minutes", type=float, default=10.0)
+    parser.add_argument("--rate", type=float, default=200.0, help="chunks per second (4x a 51.2 kHz sensor)")
+    parser.add_argument("--interval", type=float, default=30.0, help="seconds between RSS samples")
+    parser.add_argument("--warm-up", type=float, default=60.0, help="seconds before RSS must stay flat")
+    args = parser.parse_args()
+    print(f"soak_recorder: {args.minutes:g} min at {args.rate:g} chunks/s; {machine()}")
+    with tempfile.TemporaryDirectory() as scratch:
+        bag = Path(scratch) / "soak"
+        recorder = subprocess.Popen([sys.executable, "-m", "frictiondamper_ros.cli.main", "record", "-o", str(bag),
+                                     *TOPICS], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+        rclpy.init()
+        node = rclpy.create_node("soak_source")
+        stop, sent = threading.Event(), [0]
+        try:
+            publishers = (node.create_publisher(Float32MultiArray, TOPICS[0], QoSProfile(depth=1000)),
+                          node.create_publisher(Float64, TOPICS[1], QoSProfile(depth=1000)))
+            deadline = time.monotonic() + 30
+            while not all(p.get_subscription_count() for p in publishers) and time.monotonic() < deadline:
+                time.sleep(0.1)
+            time.sleep(1.0)  # the recorder's subscriptions matched; let its readers finish matching ours
+            source = threading.Thread(target=publish, args=(*publishers, args.rate, stop, sent), daemon=True)
+            log = ResourceLog({"recorder": recorder.pid}, warm_up=args.warm_up)
+            source.start()
+            log.header()
+            alive = lambda: None if recorder.poll() is None else f"the recorder exited: {recorder.stderr.read()}"  # noqa: E731
+            running = sample_until(log, args.minutes, args.interval, alive, lambda: f"published {sent[0]}")
+            stop.set()
+            source.join(timeout=60)
+            if not running:
+                return 1
+            recorder.send_signal(signal.SIGINT)
+            recorder.communicate(timeout=60)
+            flat = log.summary()
+            return 0 if check(bag, sent[0]) and flat else 1
+        finally:
+            stop.set()
+            if recorder.poll() is None:
+                recorder.kill()
+            node.destroy_node()
+            rclpy.try_shutdown()
+
+
+if __name__ == "__main__":
+    sys.exit(main())
