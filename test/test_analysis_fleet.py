@@ -152,6 +152,7 @@ def test_fleet_equals_one_recording_at_a_time_and_resumes(archive, client, tmp_p
     assert pq.read_table(out / SUMMARY_FILE).num_rows == 2  # the summary is the last run's
 
 
+@pytest.mark.slow
 def test_command_line(archive, tmp_path):
     folder, _, _ = archive
     out = tmp_path / "out"
@@ -222,6 +223,7 @@ def _taken(port: int) -> Iterator[None]:
         yield
 
 
+@pytest.mark.slow
 def test_a_task_whose_worker_dies_is_retried(archive, tmp_path):
     _, truth, _ = archive
     recordings = find_recordings([truth[0].path, truth[1].path])
@@ -258,6 +260,7 @@ def test_a_task_whose_worker_dies_is_retried(archive, tmp_path):
     assert [p.name for p in (out / "windows").iterdir()] == [Path(done["windows_file"]).name]
 
 
+@pytest.mark.slow
 def test_a_dead_worker_the_scheduler_still_lists_gets_no_task(archive, tmp_path):
     """For a moment after its tasks failed, the scheduler may still list a dead worker, and the driver counted its
     threads as free: under load it sent the innocent recording to the next worker with the killer, and lost it

@@ -49,6 +49,7 @@ def test_offline_analysis_reports_the_dropout_as_a_gap():
     assert analysis.summary.gaps == 1 and analysis.output is None
 
 
+@pytest.mark.slow
 @pytest.mark.ros
 @pytest.mark.parametrize("name", BAGS)
 def test_dds_replay_into_the_node_matches_ground_truth(name, tmp_path):

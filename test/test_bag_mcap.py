@@ -320,6 +320,7 @@ def test_info_of_files_of_any_layout_and_of_damage(tmp_path):
     assert json.loads(salvaged.stdout)["damage"][0]["kind"] == "truncated"
 
 
+@pytest.mark.slow
 def test_a_damaged_message_index_loses_and_invents_nothing(tmp_path):
     # Selected topics are read through the message indexes, which no CRC covers: whichever byte of a chunk's
     # message index records is damaged, each entry is checked against its message and a chunk whose index

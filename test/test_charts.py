@@ -72,6 +72,7 @@ def all_charts(tmp_path_factory) -> Path:
 # Files
 
 
+@pytest.mark.slow
 def test_every_png_written_nonempty_at_its_stated_size(all_charts):
     expected = {f"fig{n}": charts.paper_figure(n, coarse=True).pixel_size for n in (4, 5, 7, 8, 9, 10)}
     assert expected["fig5"] == (1200, 750)  # the default size, 8 × 5 in at 150 dpi (docs/figures/README.md)
@@ -104,6 +105,7 @@ def test_nothing_to_draw_and_map_without_excitation_exit_2(tmp_path, capsys):
 # Figure values
 
 
+@pytest.mark.slow
 def test_fig5_peak_threshold_and_curve_equal_the_physics_core_and_the_paper(all_charts):
     _, rows = read_csv(all_charts / "fig5.csv")
     peak = marker_row(rows, "optimum")
@@ -132,6 +134,7 @@ def test_fig5_peak_threshold_and_curve_equal_the_physics_core_and_the_paper(all_
     np.testing.assert_allclose(e_sim, [evaluate(OperatingPoint(x)).e_d for x in f_sim], rtol=1e-9)
 
 
+@pytest.mark.slow
 def test_fig9_band_limits_and_both_branches(all_charts):
     _, rows = read_csv(all_charts / "fig9.csv")
     for gamma in charts.FIGURE9_GAMMAS:
@@ -197,6 +200,7 @@ def test_fig9_band_limits_and_both_branches(all_charts):
     assert opt_07 < moving_base.sliding_threshold(0.7) and moving_base.sliding_threshold(0.5) < opt_05
 
 
+@pytest.mark.slow
 def test_fig4_half_and_full_cycle_converge_to_one(all_charts):
     _, rows = read_csv(all_charts / "fig4.csv")
     labels = {r["curve"] for r in rows if r["kind"] == "curve"}
@@ -208,6 +212,7 @@ def test_fig4_half_and_full_cycle_converge_to_one(all_charts):
         assert last < 0.1 * first + 1e-6 and last < 0.02, label
 
 
+@pytest.mark.slow
 def test_fig7_ratio_equals_eq38_over_eq35_and_crosses_one_only_for_high_damping(all_charts):
     _, rows = read_csv(all_charts / "fig7.csv")
     for zeta in charts.FIGURE7_DAMPING:
@@ -219,6 +224,7 @@ def test_fig7_ratio_equals_eq38_over_eq35_and_crosses_one_only_for_high_damping(
     assert float(marker_row(rows, "identity")["f_th_over_f_opt"]) == 1.0
 
 
+@pytest.mark.slow
 def test_fig8_maximum_equals_optimum_and_marks_the_numerical_range(all_charts):
     _, rows = read_csv(all_charts / "fig8.csv")
     for zeta in charts.FIGURE8_DAMPING:
@@ -249,6 +255,7 @@ def test_fig8_maximum_equals_optimum_and_marks_the_numerical_range(all_charts):
     assert r9[max(r9)] > 4 / math.pi
 
 
+@pytest.mark.slow
 def test_fig10_multipliers_equal_the_closed_form_orbits_and_stop_at_the_threshold(all_charts):
     _, rows = read_csv(all_charts / "fig10.csv")
     for zeta in charts.FIGURE10_DAMPING:
@@ -276,6 +283,7 @@ def test_fig10_multipliers_equal_the_closed_form_orbits_and_stop_at_the_threshol
                 assert smd.friction_threshold(stop, zeta) > friction
 
 
+@pytest.mark.slow
 def test_design_map_equals_the_dimensional_layer(all_charts):
     damper = Damper(2.0, 800.0, 0.01, 0.5, 0.35)  # config/squeal_monitor.yaml
     excitation = Excitation.from_acceleration_amplitude(2000.0, 2000.0)
@@ -296,6 +304,7 @@ def test_design_map_equals_the_dimensional_layer(all_charts):
         assert value == pytest.approx(optimal(changed, excitation).max_power, rel=EXACT)
 
 
+@pytest.mark.slow
 def test_suppression_map_equals_the_energy_balance(tmp_path):
     """`curves --figure suppression`: X_res, catch and saturated amplitudes are suppression_point's at every N of the
     CSV; the tracking end point and verdict are suppression_condition's; the simulated X_res lies 0 … 15 % above
@@ -361,6 +370,7 @@ def run_without_matplotlib(*args: str) -> subprocess.CompletedProcess:
                           env={**os.environ, "PYTHONPATH": str(ROOT)})
 
 
+@pytest.mark.slow
 def test_missing_matplotlib_gives_a_clear_message_and_status_2(tmp_path):
     result = run_without_matplotlib("curves", "--figure", "5", "--coarse", "--out", str(tmp_path))
     assert result.returncode == 2

@@ -163,6 +163,7 @@ def check_recording(summary, scenario, forecast) -> None:
     assert summary.last_squeal_time <= summary.suppression_time + SUPPRESSION_TOLERANCE
 
 
+@pytest.mark.slow
 @pytest.mark.ros
 def test_closed_loop_over_dds_suppresses_the_squeal(forecast, tmp_path):
     from frictiondamper_ros.ros.closed_loop import run_closed_loop

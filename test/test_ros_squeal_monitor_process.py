@@ -53,6 +53,7 @@ def probe():
 EXIT_SECONDS = 10.0
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("stop_signals", [(signal.SIGINT,), (signal.SIGTERM,), (signal.SIGINT, signal.SIGINT)],
                          ids=["SIGINT", "SIGTERM", "SIGINTx2"])
 def test_installed_executable_runs_and_stops_cleanly(colcon_install, installed_env, probe, stop_signals):
@@ -161,6 +162,7 @@ def test_repeated_sigint_until_exit_still_exits_cleanly(colcon_install, installe
     assert "Traceback" not in stderr
 
 
+@pytest.mark.slow
 def test_a_flood_of_oversized_messages_is_refused_and_the_node_keeps_running(colcon_install, installed_env, probe):
     """Twenty 1 MB messages on ``vibration`` (4x the default ``max_chunk_size``): each one that arrives is an ERROR
     record (``exceeds max_chunk_size``), none is analysed, and the node answers afterwards.

@@ -1,10 +1,10 @@
-"""`frictiondamper simulate` streams: bounded memory, the same samples as one synthesis, clear exit codes."""
+"""`frictiondamper simulate` streams: the same samples as one synthesis, clear exit codes (its bounded memory:
+benchmarks/bench_simulate_memory.py)."""
 
 from __future__ import annotations
 
 import subprocess
 import sys
-from pathlib import Path
 
 import numpy as np
 import yaml
@@ -32,27 +32,6 @@ def test_blocks_join_into_the_whole_synthesis(tmp_path):
     simulate(scenario, tmp_path / "streamed")
     write_bag(whole, tmp_path / "whole")
     assert_same_recording(tmp_path / "streamed", tmp_path / "whole")
-
-
-def peak_rss_mb(scenario_file: Path, out: Path) -> float:
-    """Peak resident memory [MB] of one `frictiondamper simulate` run in a fresh interpreter."""
-    code = ("import resource, sys\nfrom frictiondamper_ros.cli.main import main\n"
-            f"assert main(['simulate', {str(scenario_file)!r}, '-o', {str(out)!r}]) == 0\n"
-            "print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024)")
-    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300, check=True)
-    return float(done.stdout.split()[-1])
-
-
-def test_memory_does_not_grow_with_the_duration(tmp_path):
-    short, long = ({**SMALL, "segments": [{"duration": duration, "modes": {"a": {"frequency": 3000.0,
-                                                                                 "amplitude": 300.0}}}]}
-                   for duration in (1.0, 60.0))
-    for name, node in (("short", short), ("long", long)):
-        (tmp_path / f"{name}.yaml").write_text(yaml.safe_dump(node))
-    baseline = peak_rss_mb(tmp_path / "short.yaml", tmp_path / "short")
-    peak = peak_rss_mb(tmp_path / "long.yaml", tmp_path / "long")
-    # 60 s is 3.1 M samples: held whole (float64 signal, noise, phases, mode states) that was ~270 MB more.
-    assert peak - baseline < 40, (baseline, peak)
 
 
 def test_exit_codes_and_messages(tmp_path):
