@@ -120,7 +120,7 @@ def test_quiet_input_publishes_only_ok_diagnostics(ros):
     rng = np.random.default_rng(5)
     _publish_all(probe, list(rng.normal(0, 1.0, (12, 1024)).astype(np.float32)))
     assert wait_for(lambda: probe.count(WINDOWS) >= _windows_expected(12))
-    time.sleep(0.2)
+    assert wait_for(probe.drained, timeout=30)  # every chunk processed: an output would have come by now
     assert all(probe.count(name) == 0 for name in OUTPUT_TOPICS)
     assert {level for level, _, _ in probe.diagnostics()} == {0}
 
@@ -243,7 +243,7 @@ def test_change_is_applied_at_once_on_the_last_estimate(ros):
     monitor, probe = ros()
     _publish_all(probe, tone_chunks(FREQUENCY, ACCELERATION, SAMPLE_RATE, 8))
     assert wait_for(lambda: probe.count("damper/power") >= 2)
-    time.sleep(0.2)
+    assert wait_for(probe.drained, timeout=30)  # every chunk's outputs are in: the next one is the change's
     before = probe.count("damper/power")
     (result,) = _set(probe, damper__normal_force=700.0)
     assert result.successful

@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 import signal
 import subprocess
+import threading
 import time
 from pathlib import Path
 
@@ -127,14 +128,20 @@ def test_a_subscriber_with_incompatible_qos_gets_a_warning(colcon_install, insta
     from std_msgs.msg import Float64
 
     process = _start(colcon_install, installed_env)
+    lines: list[str] = []
+    reader = threading.Thread(target=lambda: lines.extend(process.stderr), daemon=True)  # until the pipe closes
+    reader.start()
     try:
-        assert wait_for(lambda: probe.vibration.get_subscription_count() > 0, timeout=20), "node did not start"
+        assert wait_for(lambda: probe.vibration.get_subscription_count() > 0, timeout=30), "node did not start"
         probe.create_subscription(Float64, "damper/power", lambda message: None,
                                   QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL))
-        time.sleep(2.0)  # discovery both ways, and the event
+        # Discovery both ways, then the node's event callback: waited for in what the node says.
+        wait_for(lambda: any("incompatible QoS" in line for line in list(lines)), timeout=30)
     finally:
         process.send_signal(signal.SIGINT)
-        _, stderr = process.communicate(timeout=EXIT_SECONDS)
+        process.wait(timeout=EXIT_SECONDS)
+        reader.join(timeout=EXIT_SECONDS)
+    stderr = "".join(lines)
     assert "on damper/power has incompatible QoS" in stderr and "DURABILITY" in stderr, stderr
 
 

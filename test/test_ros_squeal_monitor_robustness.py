@@ -72,11 +72,12 @@ def test_disabling_the_rate_check_clears_its_error(ros):
     assert probe.diagnostics()[-1][0] == 2
     (result,) = _set(probe, sample_rate_tolerance=0.0)
     assert result.successful
-    time.sleep(0.2)
-    probe.clear()
     _publish_all(probe, tone_chunks(FREQUENCY, ACCELERATION, SAMPLE_RATE, 12, seed=3))
-    assert wait_for(lambda: probe.count(WINDOWS) >= 5)
-    assert 2 not in [level for level, _, _ in probe.diagnostics()], probe.diagnostics()[-1][1]
+    # The windows of the 12 new chunks, told from late ones of the 60 by the node's chunk count (no clock).
+    after = lambda: [(level, message) for level, message, values in probe.diagnostics()  # noqa: E731
+                     if int(values.get("chunks_received", 0)) > 60]
+    assert wait_for(lambda: len(after()) >= 5)
+    assert 2 not in [level for level, _ in after()], after()[-1][1]
 
 
 # -- 3 --------------------------------------------------------------------------------------------------------
@@ -112,7 +113,7 @@ def test_two_publishers_on_vibration_are_an_error_not_losses(ros):
             time.sleep(0.002)
         assert wait_for(lambda: any("several publishers on vibration" in message
                                     for _, message, _ in probe.diagnostics()))
-        time.sleep(0.3)
+        assert wait_for(probe.drained, timeout=30)  # every chunk's record is in
         records = probe.diagnostics()
         assert all(values["lost_chunks"] == "0" for _, _, values in records)
         assert all(probe.count(name) == 0 for name in OUTPUT_TOPICS)
