@@ -2,8 +2,8 @@
 
 Closed form where the optimum lies in continuous sliding: Eqs. (23), (24) at r = 0, (35) into (32), (34) for
 r < 1 (Eqs. 36, 37 at ζ = 0), with f_d = γ f_s; elsewhere a bounded Brent search over the closed-form stick-slip
-solutions (Figs. 7, 8), or the edge f_s2 of Eq. (A.8) (Eq. A.9 at r = 0). :mod:`.beyond_paper_optimum` searches
-r ≥ 1; :func:`.friction_optimum.optimum` is the entry point.
+solutions (Figs. 7, 8), or the edge f_s2 of Eq. (A.8) (Eq. A.9 at r = 0). :mod:`.beyond_paper_range` searches
+r ≥ 1; :func:`.maximum_dissipation.optimal_friction` is the entry point.
 
 References
 ----------
@@ -13,16 +13,16 @@ I. López, J. M. Busturia, H. Nijmeijer, "Energy dissipation of a friction dampe
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from scipy.optimize import minimize_scalar
 
-from frictiondamper_ros.physics import moving_base
-from frictiondamper_ros.physics import spring_mass_damper as smd
+from frictiondamper_ros.physics import closed_forms as smd
+from frictiondamper_ros.physics.closed_forms import moving_base
 from frictiondamper_ros.physics.parameters import OperatingPoint
-from frictiondamper_ros.physics.periodic_orbits import periodic_orbit
+from frictiondamper_ros.physics.simulation.periodic_orbits import periodic_orbit
 
-__all__ = ["BELOW_FULL_STICK", "BranchOptimum", "Optimum", "paper_range_optimum"]
+__all__ = ["BELOW_FULL_STICK", "BranchOptimum", "FrictionOptimum", "f_s2_optimum", "paper_range_optimum"]
 
 
 @dataclass(frozen=True)
@@ -39,16 +39,19 @@ class BranchOptimum:
         Regime at the optimum ("sliding" or "stick-slip").
     method : str
         "closed form (Eq. …)" or "numerical (…)".
+    orbit_seed : tuple of float or None
+        As for :class:`FrictionOptimum` (the r ≥ 1 searches on the symmetric stick-slip orbit; not compared).
     """
 
     friction_opt: float
     e_d_max: float
     regime: str
     method: str
+    orbit_seed: tuple[float, float, float] | None = field(default=None, compare=False, repr=False)
 
 
 @dataclass(frozen=True)
-class Optimum:
+class FrictionOptimum:
     """Friction maximizing the dissipation for given (γ, r, ζ), Eqs. (23), (24), (35)–(37), (A.9), Figs. 7–9.
 
     Attributes
@@ -62,16 +65,16 @@ class Optimum:
     regime : str
         Regime at the optimum.
     method : str
-        "closed form (Eqs. 23, 24)" (r = 0), "closed form (Eq. 35)", "closed form (Eq. A.9)", "closed form (f_s2,
-        Eq. A.8 generalized)", "numerical (stick-slip)" (bounded search on the closed-form stick-slip solutions),
-        "closed form (Eq. 34, just below full stick)"; for r ≥ 1 "numerical (closed forms)", "numerical (closed
-        forms, confirmed by the transient from rest)" (or "… by shooting"), "numerical (closed forms, from the
-        transient from rest)", "numerical (lock-up map, from the transient from rest)" (symmetric orbits with four
-        or more lock-ups per period, r ≳ 4) or "numerical (shooting)" (see :func:`optimum`). Where e_d(f_s) rises up
-        to full stick (γ < 1: the damper breaks away at f_s but slips under γ f_s; or f_s2 ≥ full stick — γ < 1
-        with little damping, e.g. γ = 0.3, ζ = 0 from r ≈ 0.35, γ ≤ 0.78 near r = 1 — continuous sliding up
-        to there), the supremum is not attained — at full stick a damper at rest never
-        slips — and ``friction_opt`` is 1e-9 (relative) below full stick, with the e_d there.
+        "closed form (Eqs. 23, 24)" (r = 0), "closed form (Eq. 35)", "closed form (Eq. A.9)", "closed form (f_s2, Eq.
+        A.8 generalized)", "numerical (stick-slip)" (bounded search on the closed-form stick-slip solutions), "closed
+        form (Eq. 34, just below full stick)"; for r ≥ 1 "numerical (closed forms)", "numerical (closed forms, confirmed
+        by the transient from rest)" (or "… by shooting"), "numerical (closed forms, from the transient from rest)",
+        "numerical (lock-up map, from the transient from rest)" (symmetric orbits with four or more lock-ups per period,
+        r ≳ 4) or "numerical (shooting)" (see :func:`optimal_friction`). Where e_d(f_s) rises up to full stick (γ < 1:
+        the damper breaks away at f_s but slips under γ f_s; or f_s2 ≥ full stick — γ < 1 with little damping, e.g. γ =
+        0.3, ζ = 0 from r ≈ 0.35, γ ≤ 0.78 near r = 1 — continuous sliding up to there), the supremum is not attained —
+        at full stick a damper at rest never slips — and ``friction_opt`` is 1e-9 (relative) below full stick, with the
+        e_d there.
     ambiguous : bool
         True when γ < 1 and the continuous-sliding optimum lies in the uncertain band (γ < 2/π at r = 0, Eq. A.10):
         the two branches then have different optima.
@@ -85,6 +88,10 @@ class Optimum:
         static-arrest curve lies below the dynamic one everywhere, so its maximum is achieved whichever law holds.
         "stick-slip" names that static-arrest branch (a damper starting at rest); where f_s2 ≥ full stick it slides
         up to full stick, and ``stick_slip_branch.regime`` is "sliding".
+    orbit_seed : tuple of float or None
+        (τ1, τ2, x1) of a symmetric stick-slip orbit at or next to the optimum, kept by
+        :func:`~frictiondamper_ros.physics.optimum.beyond_paper_range.tracked_optimum` as the Newton seed of the
+        next continuation (not compared).
     """
 
     gamma: float
@@ -98,6 +105,7 @@ class Optimum:
     sliding_branch: BranchOptimum | None = None
     stick_slip_branch: BranchOptimum | None = None
     design_branch: str = "unique"
+    orbit_seed: tuple[float, float, float] | None = field(default=None, compare=False, repr=False)
 
 
 def _static_energy(f_s: float, gamma: float, r: float, zeta: float, seed: list) -> float:
@@ -128,6 +136,32 @@ def _sliding_edge_energy(f_d: float, r: float, zeta: float) -> float:
 BELOW_FULL_STICK = 1e-9
 
 
+#: Points of the scan of [f_s2, full stick) that decides, before any Brent search, that the stick-slip e_d falls
+#: from its value at f_s2 (the edge optimum of Eq. A.9 and its generalization): the same number as the r ≥ 1 scan.
+_EDGE_SCAN_POINTS = 16
+
+
+def _falls_from_f_s2(e_lo: float, gamma: float, r: float, zeta: float, f_lo: float, top: float,
+                     seed: list) -> bool:
+    """Whether the static-arrest e_d falls from ``e_lo`` at f_s2: lower just above f_s2 (1e-6 of the range, where
+    a bounded Brent search on a curve falling there converges to f_s2 in ~35 solves) and at every point of an
+    even scan of the range, so that the maximum is e_lo at f_s2 for any curve that Brent would have refined (a
+    curve rising again above e_lo between scan points, narrower than 1/16 of the range, is not told apart: Brent,
+    started at the golden-section points, would not find such a peak either). 17 solves instead of ~35."""
+    width = top - f_lo
+    if not _static_energy(f_lo + 1e-6 * width, gamma, r, zeta, seed) < e_lo:
+        return False
+    return all(_static_energy(f_lo + width * k / _EDGE_SCAN_POINTS, gamma, r, zeta, seed) < e_lo
+               for k in range(1, _EDGE_SCAN_POINTS))
+
+
+def f_s2_optimum(gamma: float, r: float, zeta: float) -> tuple[float, float]:
+    """(f_s2, e_d there) for 0 < r < 1: the optimum "closed form (f_s2, Eq. A.8 generalized)", where the
+    stick-slip e_d falls from the end of continuous sliding (Eq. A.8 generalized, e_d of Eq. 34 with f_d = γ f_s2)."""
+    f_s2 = smd.sliding_threshold(gamma, r, zeta)
+    return f_s2, _sliding_edge_energy(gamma * f_s2, r, zeta)
+
+
 def _stick_slip_optimum(gamma: float, r: float, zeta: float, f_lo: float, f_hi: float) -> BranchOptimum:
     """Maximum over [f_s2, full stick) of the static-arrest e_d (stick-slip), by bounded Brent search.
 
@@ -141,6 +175,9 @@ def _stick_slip_optimum(gamma: float, r: float, zeta: float, f_lo: float, f_hi: 
     seed: list = [None]
     width = f_hi - f_lo
     top = f_hi * (1.0 - BELOW_FULL_STICK)
+    if _falls_from_f_s2(e_lo, gamma, r, zeta, f_lo, top, [None]):  # its own seed: Brent's path stays as it was
+        method = "closed form (Eq. A.9)" if r == 0.0 else "closed form (f_s2, Eq. A.8 generalized)"
+        return BranchOptimum(f_lo, e_lo, "stick-slip", method)
     result = minimize_scalar(
         lambda f: -_static_energy(f, gamma, r, zeta, seed),
         bounds=(f_lo + 1e-9 * width, top),
@@ -159,7 +196,7 @@ def _stick_slip_optimum(gamma: float, r: float, zeta: float, f_lo: float, f_hi: 
 
 
 def _sliding_edge_optimum(gamma: float, r: float, zeta: float, full: float) -> BranchOptimum:
-    """f_s2 ≥ full stick (γ < 1 with little damping, see :class:`Optimum`): a damper at rest slides continuously
+    """f_s2 ≥ full stick (γ < 1 with little damping, see :class:`FrictionOptimum`): a damper at rest slides continuously
     up to full stick.
 
     The sliding e_d(γ f_s) rises up to there (its own optimum lies beyond), so the maximum is its value just below
@@ -170,7 +207,7 @@ def _sliding_edge_optimum(gamma: float, r: float, zeta: float, full: float) -> B
     return BranchOptimum(f_opt, e_d, "sliding", "closed form (Eq. 34, just below full stick)")
 
 
-def paper_range_optimum(gamma: float, r: float, zeta: float) -> Optimum:
+def paper_range_optimum(gamma: float, r: float, zeta: float) -> FrictionOptimum:
     """r < 1: the static-arrest e_d(f_s) is continuous sliding below min(f_s2, full stick), stick-slip up to full
     stick, zero above. The sliding part peaks at Eq. (35) (unimodal in τ1, Eq. 34), the rest by Brent search."""
     so = smd.sliding_optimum(r, zeta)
@@ -179,15 +216,15 @@ def paper_range_optimum(gamma: float, r: float, zeta: float) -> Optimum:
     full = smd.full_stick_threshold(r, zeta)
     f_so = so.f_d / gamma
     if so.in_sliding and f_so < min(f_s2, full):
-        return Optimum(gamma, r, zeta, f_so, so.e_d, "sliding", sliding_method)
+        return FrictionOptimum(gamma, r, zeta, f_so, so.e_d, "sliding", sliding_method)
     if f_s2 < full:
         design = _stick_slip_optimum(gamma, r, zeta, f_s2, full)
     else:
         design = _sliding_edge_optimum(gamma, r, zeta, full)
     if gamma == 1.0 or not so.in_sliding:
-        return Optimum(gamma, r, zeta, design.friction_opt, design.e_d_max, design.regime, design.method)
+        return FrictionOptimum(gamma, r, zeta, design.friction_opt, design.e_d_max, design.regime, design.method)
     slide = BranchOptimum(f_so, so.e_d, "sliding", sliding_method + " with f_d = γ f_s")
-    return Optimum(
+    return FrictionOptimum(
         gamma, r, zeta, design.friction_opt, design.e_d_max, design.regime, design.method, ambiguous=True,
         sliding_branch=slide, stick_slip_branch=design, design_branch="stick-slip",
     )

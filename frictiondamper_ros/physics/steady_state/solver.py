@@ -1,4 +1,5 @@
-"""The damper at one operating point: regime, e_d, switching instants, thresholds and stability (:func:`evaluate`).
+"""The damper at one operating point: regime, e_d, switching instants, thresholds and stability
+(:func:`solve_steady_state`).
 
 Symbols (López, Busturia & Nijmeijer 2004; errata box): τ = ω0 t; ``f_s`` normalized static friction
 μs N / (m ω0² X0) and ``gamma`` = μd/μs (Eq. A.1); ``r`` = ωn/ω0; ``zeta`` the damping ratio; ``e_d`` the energy per
@@ -32,7 +33,7 @@ and where it reaches the symmetric two-lock-up orbit, that orbit from the same b
 with the transient; for the optimum search also symmetric orbits with more lock-ups per period, r ≳ 4, by
 Newton on the half-period lock-up map). Elsewhere (other orbits, or a failed Newton solve) the exact simulator's
 Newton shooting
-(:func:`.periodic_orbits.periodic_orbit`) is used. Floquet multipliers come from the monodromy
+(:func:`~frictiondamper_ros.physics.simulation.periodic_orbit`) is used. Floquet multipliers come from the monodromy
 matrix built from the switching instants with the saltation matrices of Appendix B (Eqs. 12, 13, 15, B.3).
 
 References
@@ -42,8 +43,10 @@ I. López, J. M. Busturia, H. Nijmeijer, "Energy dissipation of a friction dampe
 
 from __future__ import annotations
 
-from frictiondamper_ros.physics import spring_mass_damper as smd
-from frictiondamper_ros.physics.evaluation import (
+from frictiondamper_ros.physics import closed_forms as smd
+from frictiondamper_ros.physics.parameters import OperatingPoint
+from frictiondamper_ros.physics.simulation.periodic_orbits import periodic_orbit
+from frictiondamper_ros.physics.steady_state.evaluation import (
     ARREST_MARGIN,
     Evaluation,
     orbit_evaluation,
@@ -53,12 +56,15 @@ from frictiondamper_ros.physics.evaluation import (
     uncertain_evaluation,
     with_dynamic_branch,
 )
-from frictiondamper_ros.physics.lockup import symmetric_orbit_from_rest
-from frictiondamper_ros.physics.parameters import OperatingPoint
-from frictiondamper_ros.physics.periodic_orbits import periodic_orbit
-from frictiondamper_ros.physics.regimes import PAPER_MAX_RATIO, RegimeThresholds, regime_thresholds
+from frictiondamper_ros.physics.steady_state.lockup import symmetric_orbit_from_rest
+from frictiondamper_ros.physics.steady_state.regimes import (
+    PAPER_MAX_RATIO,
+    UNKNOWN_THRESHOLDS,
+    RegimeThresholds,
+    regime_thresholds,
+)
 
-__all__ = ["evaluate"]
+__all__ = ["continued_energy", "solve_steady_state"]
 
 
 def _shooting(point: OperatingPoint, th: RegimeThresholds) -> Evaluation:
@@ -100,7 +106,7 @@ def _closed_form(point: OperatingPoint, th: RegimeThresholds) -> Evaluation:
     return sliding_evaluation(point, sol, th, "either")
 
 
-def evaluate(point: OperatingPoint, *, stick_slip_threshold: bool = True) -> Evaluation:
+def solve_steady_state(point: OperatingPoint, *, stick_slip_threshold: bool = True) -> Evaluation:
     """Regime, energy per cycle, switching instants, thresholds and Floquet multipliers at one operating point.
 
     Parameters
@@ -130,3 +136,26 @@ def evaluate(point: OperatingPoint, *, stick_slip_threshold: bool = True) -> Eva
         return _closed_form(point, th)
     except smd.ClosedFormError:
         return _shooting(point, th)
+
+
+def continued_energy(nearby: Evaluation, point: OperatingPoint) -> float:
+    """The top-level (static-arrest) e_d at ``point``, continued from the evaluation ``nearby`` of a point close to
+    it (the same damper: the steps of a forward difference, ~1e-4 relative).
+
+    For r ≥ 1, where ``nearby``'s static-arrest result is the symmetric stick-slip orbit (Eqs. 27–30), that orbit
+    is solved for at ``point`` by Newton's method seeded with it (tens of microseconds) and kept when valid and
+    stable: the orbit the motion from rest reaches moves continuously with the parameters, so a small step stays
+    on it, while ``solve_steady_state`` would run the transient from rest again and, for γ < 1, shoot the dynamic-arrest
+    branch, which the top-level e_d does not use (milliseconds). Elsewhere :func:`solve_steady_state` (its e_d).
+    """
+    branch = nearby.stick_slip if nearby.regime == "uncertain" else nearby
+    if (branch is not None and branch.regime == "stick-slip" and branch.method == "closed form"
+            and point.r >= PAPER_MAX_RATIO and point.f_s < smd.full_stick_threshold(point.r, point.zeta)):
+        try:
+            sol = smd.stick_slip_solution(point.f_s, point.gamma, point.r, point.zeta,
+                                          seed=(branch.tau1, branch.tau2, branch.x1))
+            if stick_slip_evaluation(point, sol, UNKNOWN_THRESHOLDS, "static").stable:
+                return sol.e_d
+        except (smd.ClosedFormError, ValueError):  # no valid orbit there, or one grazing a switching boundary
+            pass
+    return solve_steady_state(point, stick_slip_threshold=False).e_d

@@ -17,12 +17,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from frictiondamper_ros.physics import spring_mass_damper as smd
-from frictiondamper_ros.physics.evaluation import Evaluation
-from frictiondamper_ros.physics.friction_optimum import optimum
-from frictiondamper_ros.physics.paper_optimum import Optimum
+from frictiondamper_ros.physics import closed_forms as smd
+from frictiondamper_ros.physics.optimum.beyond_paper_range import tracked_optimum
+from frictiondamper_ros.physics.optimum.maximum_dissipation import optimal_friction
+from frictiondamper_ros.physics.optimum.paper_range import FrictionOptimum, f_s2_optimum
 from frictiondamper_ros.physics.parameters import OperatingPoint, require_in_range
-from frictiondamper_ros.physics.steady_state import evaluate
+from frictiondamper_ros.physics.steady_state.evaluation import Evaluation
+from frictiondamper_ros.physics.steady_state.solver import continued_energy, solve_steady_state
 
 __all__ = [
     "Damper",
@@ -171,7 +172,8 @@ class DamperOptimum:
     Attributes
     ----------
     optimal_normal_force : float
-        [N]; the conservative design value when ``ambiguous`` (see :class:`~.model.Optimum`).
+        [N]; the conservative design value when ``ambiguous`` (see
+        :class:`~frictiondamper_ros.physics.optimum.FrictionOptimum`).
     max_energy_per_cycle : float
         [J] at the optimal normal force.
     max_power : float
@@ -184,7 +186,7 @@ class DamperOptimum:
         γ < 1 with the sliding optimum in the uncertain band: see the branch fields.
     sliding_branch_normal_force, sliding_branch_max_power : float or None
         Optimum of the continuous-sliding branch (dynamic arrest) when ambiguous [N], [W].
-    nondimensional : Optimum
+    nondimensional : FrictionOptimum
         The non-dimensional result (f_s, e_d).
     """
 
@@ -196,13 +198,13 @@ class DamperOptimum:
     ambiguous: bool
     sliding_branch_normal_force: float | None
     sliding_branch_max_power: float | None
-    nondimensional: Optimum
+    nondimensional: FrictionOptimum
 
 
 def optimal(damper: Damper, excitation: Excitation) -> DamperOptimum:
     """Optimal normal force and maximum dissipation for the damper under the excitation (Eqs. 23–25, 35–37)."""
     scale_n, scale_e, r, frequency = _scales(damper, excitation)
-    opt = optimum(damper.gamma, r, damper.damping_ratio)
+    opt = optimal_friction(damper.gamma, r, damper.damping_ratio)
     slide = opt.sliding_branch
     return DamperOptimum(
         optimal_normal_force=opt.friction_opt * scale_n,
@@ -250,6 +252,8 @@ class DamperPrediction:
         "closed form" or "shooting".
     evaluation : Evaluation
         The full non-dimensional result.
+    optimum : FrictionOptimum
+        The non-dimensional optimum (f_opt, e_d_max) at (γ, r, ζ).
     """
 
     regime: str
@@ -271,14 +275,31 @@ class DamperPrediction:
     stable: bool
     method: str
     evaluation: Evaluation
+    optimum: FrictionOptimum
 
 
 @functools.lru_cache(maxsize=256)
-def _optimum(gamma: float, r: float, zeta: float) -> Optimum:
-    return optimum(gamma, r, zeta)
+def _optimum(gamma: float, r: float, zeta: float) -> FrictionOptimum:
+    return optimal_friction(gamma, r, zeta)
 
 
-def predict(damper: Damper, excitation: Excitation, normal_force: float) -> DamperPrediction:
+def _damper_optimum(gamma: float, r: float, zeta: float, previous: FrictionOptimum | None, *,
+                    secant: bool = False) -> FrictionOptimum:
+    """The optimum at (γ, r, ζ), continued from ``previous`` (the same γ, ζ at a nearby r ≥ 1) where
+    :func:`~frictiondamper_ros.physics.optimum.beyond_paper_range.tracked_optimum` accepts it (about a millisecond
+    instead of a search of several; for a frequency ``secant`` step without the confirmation from rest), else
+    :func:`~frictiondamper_ros.physics.optimum.optimal_friction` (cached)."""
+    if previous is not None and previous.gamma == gamma and previous.zeta == zeta:
+        if previous.r == r:
+            return previous
+        tracked = tracked_optimum(previous, r, confirm=not secant)
+        if tracked is not None:
+            return tracked
+    return _optimum(gamma, r, zeta)
+
+
+def predict(damper: Damper, excitation: Excitation, normal_force: float, *,
+            previous: DamperPrediction | None = None) -> DamperPrediction:
     """Regime, energy per cycle, power and optimum of the damper at one normal force.
 
     Parameters
@@ -287,6 +308,11 @@ def predict(damper: Damper, excitation: Excitation, normal_force: float) -> Damp
     excitation : Excitation
     normal_force : float
         Contact force N between damper and wheel [N], in (0, inf).
+    previous : DamperPrediction, optional
+        A prediction for the same damper at a nearby frequency (the previous analysis window): for
+        natural_frequency ≥ frequency its optimum is continued to this frequency instead of searched afresh
+        (:func:`~frictiondamper_ros.physics.optimum.beyond_paper_range.tracked_optimum`, which falls back to the
+        search where it cannot continue).
 
     Returns
     -------
@@ -304,8 +330,8 @@ def predict(damper: Damper, excitation: Excitation, normal_force: float) -> Damp
     force = require_si("normal_force", normal_force, 0.0, math.inf, "N")
     scale_n, scale_e, r, frequency = _scales(damper, excitation)
     point = OperatingPoint(force / scale_n, damper.gamma, r, damper.damping_ratio)
-    result = evaluate(point, stick_slip_threshold=False)
-    opt = _optimum(point.gamma, point.r, point.zeta)
+    result = solve_steady_state(point, stick_slip_threshold=False)
+    opt = _damper_optimum(point.gamma, point.r, point.zeta, None if previous is None else previous.optimum)
     sliding = result.sliding
     return DamperPrediction(
         regime=result.regime,
@@ -327,6 +353,7 @@ def predict(damper: Damper, excitation: Excitation, normal_force: float) -> Damp
         stable=result.stable,
         method=result.method,
         evaluation=result,
+        optimum=opt,
     )
 
 
@@ -391,9 +418,49 @@ def _sliding_optimum_slope(gamma: float, r: float, zeta: float) -> tuple[float, 
     return d_f, d_e
 
 
+#: The optimum method of :func:`~frictiondamper_ros.physics.optimum.paper_range.f_s2_optimum`.
+_F_S2_OPTIMUM_METHOD = "closed form (f_s2, Eq. A.8 generalized)"
+
+
+def _f_s2_optimum_slope(gamma: float, r: float, zeta: float) -> tuple[float, float] | None:
+    """(d f_opt/dr, d e_max/dr) of the optimum at f_s2
+    (:func:`~frictiondamper_ros.physics.optimum.paper_range.f_s2_optimum`) by central differences of its closed
+    forms with step h = 1e-6 r (truncation ~h² ~ 1e-12, roundoff ~1e-13 / h ~ 1e-7 relative); None where the step
+    leaves (0, 1)."""
+    h = 1e-6 * r
+    if not (r - h > 0.0 and r + h < smd.PAPER_MAX_RATIO):
+        return None
+    (f_up, e_up), (f_down, e_down) = f_s2_optimum(gamma, r + h, zeta), f_s2_optimum(gamma, r - h, zeta)
+    return (f_up - f_down) / (2.0 * h), (e_up - e_down) / (2.0 * h)
+
+
+def _optimum_slope(opt: FrictionOptimum) -> tuple[float, float] | None:
+    """(d f_opt/dr, d e_max/dr) where the optimum is a closed form of r (Eq. 35, or f_s2 of Eq. A.8 generalized),
+    else None."""
+    if opt.method in _SLIDING_OPTIMUM_METHODS and not opt.ambiguous:
+        return _sliding_optimum_slope(opt.gamma, opt.r, opt.zeta)
+    if opt.method == _F_S2_OPTIMUM_METHOD:  # the design values are these closed forms, ambiguous or not
+        return _f_s2_optimum_slope(opt.gamma, opt.r, opt.zeta)
+    return None
+
+
+def _shifted_outputs(damper: Damper, excitation: Excitation, normal_force: float,
+                     base: DamperPrediction) -> tuple[float, float, float, float]:
+    """(energy_per_cycle, power, optimal_normal_force, max_power) of :func:`predict` at an excitation a secant step
+    from ``base``'s: the energy continued from ``base``'s orbit
+    (:func:`~frictiondamper_ros.physics.steady_state.continued_energy`), the optimum from ``base``'s
+    (:func:`_damper_optimum`)."""
+    scale_n, scale_e, r, frequency = _scales(damper, excitation)
+    point = OperatingPoint(normal_force / scale_n, damper.gamma, r, damper.damping_ratio)
+    e_d = continued_energy(base.evaluation, point)
+    opt = _damper_optimum(point.gamma, r, point.zeta, base.optimum, secant=True)
+    return e_d * scale_e, e_d * scale_e * frequency, opt.friction_opt * scale_n, opt.e_d_max * scale_e * frequency
+
+
 def _secant_uncertainty(damper: Damper, excitation: Excitation, normal_force: float, base: DamperPrediction,
                         frequency_std: float, displacement_amplitude_std: float) -> PredictionUncertainty:
-    """Forward differences of :func:`predict` with steps max(σ, 1e-9 × value), the contributions in quadrature."""
+    """Forward differences of :func:`predict` with steps max(σ, 1e-9 × value), the contributions in quadrature
+    (the shifted predictions continued from ``base``: :func:`_shifted_outputs`)."""
     f, x0 = excitation.frequency, excitation.displacement_amplitude
     values = (base.energy_per_cycle, base.power, base.optimal_normal_force, base.max_power)
     contributions = []
@@ -403,8 +470,7 @@ def _secant_uncertainty(damper: Damper, excitation: Excitation, normal_force: fl
         if sigma <= 0.0:
             continue
         step = (frequency - f) + (amplitude - x0)
-        shifted = predict(damper, Excitation(frequency, amplitude), normal_force)
-        moved = (shifted.energy_per_cycle, shifted.power, shifted.optimal_normal_force, shifted.max_power)
+        moved = _shifted_outputs(damper, Excitation(frequency, amplitude), normal_force, base)
         contributions.append(([(m - v) / step for m, v in zip(moved, values, strict=True)], sigma))
     return _in_quadrature(contributions)
 
@@ -426,6 +492,8 @@ def predict_with_uncertainty(
     normal_force: float,
     frequency_std: float,
     displacement_amplitude_std: float,
+    *,
+    previous: DamperPrediction | None = None,
 ) -> tuple[DamperPrediction, PredictionUncertainty]:
     """:func:`predict` and the first-order propagation of the excitation's 1-σ uncertainties to its outputs.
 
@@ -433,10 +501,13 @@ def predict_with_uncertainty(
     X0 independent; a zero σ contributes zero). With E = e_d m ω0² X0², f_s ∝ 1/(f² X0) and r = fn/f, the
     derivatives are exact scalings plus the non-dimensional slopes ∂e_d/∂f_s, ∂e_d/∂r (analytic for sliding,
     Eq. 34; implicit function theorem on Eqs. 27–30 for stick-slip and the stick-slip branch of "uncertain"; zero
-    when stuck) and d f_opt/dr, d e_max/dr of the closed-form sliding optimum (Eq. 35); optimal_normal_force ∝ X0
-    and max_power ∝ X0² at fixed f. Where these do not apply (natural_frequency ≥ frequency, shooting results)
-    the energy and power σ, and where the optimum is not that closed form the optimum's frequency slope, are
-    forward differences of :func:`predict` / the optimum with step max(σ, 1e-9 × value), as the monitor used to do.
+    when stuck) and d f_opt/dr, d e_max/dr of the closed-form optima (Eq. 35 analytically; f_s2 of Eq. A.8
+    generalized by central differences of its closed forms); optimal_normal_force ∝ X0 and max_power ∝ X0² at
+    fixed f. Where these do not apply (natural_frequency ≥ frequency, shooting results) the energy and power σ,
+    and where the optimum is not such a closed form the optimum's frequency slope, are forward differences of
+    :func:`predict` / the optimum with step max(σ, 1e-9 × value), as the monitor used to do; for r ≥ 1 the
+    optimum at the shifted frequency is continued from this one
+    (:func:`~frictiondamper_ros.physics.optimum.beyond_paper_range.tracked_optimum`).
 
     Parameters
     ----------
@@ -446,6 +517,9 @@ def predict_with_uncertainty(
         1-σ uncertainty of excitation.frequency [Hz], in [0, inf).
     displacement_amplitude_std : float
         1-σ uncertainty of excitation.displacement_amplitude [m], in [0, inf).
+    previous : DamperPrediction, optional
+        As for :func:`predict` (the previous window's prediction: a warm start along a sweep). The frequency secant
+        continues the optimum from this window's in any case.
 
     Returns
     -------
@@ -455,7 +529,7 @@ def predict_with_uncertainty(
     sigma_f = require_si("frequency_std", frequency_std, 0.0, math.inf, "Hz", low_inclusive=True)
     sigma_x = require_si("displacement_amplitude_std", displacement_amplitude_std, 0.0, math.inf, "m",
                          low_inclusive=True)
-    prediction = predict(damper, excitation, normal_force)
+    prediction = predict(damper, excitation, normal_force, previous=previous)
     if sigma_f == 0.0 and sigma_x == 0.0:
         return prediction, PredictionUncertainty(0.0, 0.0, 0.0, 0.0)
     gradient = _energy_gradient(prediction.evaluation)
@@ -473,9 +547,8 @@ def predict_with_uncertainty(
     de_df = scale_e / f * (2.0 * e_d - 2.0 * f_s * e_fs - r * e_r)
     frequency = (de_df, energy + f * de_df, 0.0, 0.0)
     if sigma_f > 0.0:
-        opt = _optimum(prediction.gamma, r, prediction.zeta)
-        slope = (_sliding_optimum_slope(opt.gamma, r, opt.zeta)
-                 if opt.method in _SLIDING_OPTIMUM_METHODS and not opt.ambiguous else None)
+        opt = prediction.optimum
+        slope = _optimum_slope(opt)
         if slope is not None:
             fo_r, em_r = slope
             dn_df = scale_n / f * (2.0 * opt.friction_opt - r * fo_r)
@@ -484,7 +557,7 @@ def predict_with_uncertainty(
             step = max(sigma_f, 1e-9 * f)
             shifted = Excitation(f + step, x0)
             scale_n2, scale_e2, r2, f2 = _scales(damper, shifted)
-            opt2 = _optimum(prediction.gamma, r2, prediction.zeta)
+            opt2 = _damper_optimum(prediction.gamma, r2, prediction.zeta, opt, secant=True)
             step = f2 - f
             dn_df = (opt2.friction_opt * scale_n2 - force) / step
             dp_df = (opt2.e_d_max * scale_e2 * f2 - max_power) / step

@@ -1,7 +1,8 @@
 """The friction of maximum dissipation beyond the paper's range (r ≥ 1), where no closed form gives the stick-slip
 branch and coexisting orbits make the steady state depend on the initial state.
 
-The objective is the static-arrest e_d of a damper starting at rest, as :func:`.steady_state.evaluate` reports it.
+The objective is the static-arrest e_d of a damper starting at rest, as
+:func:`~frictiondamper_ros.physics.steady_state.solve_steady_state` reports it.
 Three searches, fastest first (each a scan of (0, full stick) and a bounded Brent refinement of the best bracket):
 
 1. :func:`continued_optimum` (r ≤ ``FAST_MAX_RATIO``): continuous sliding in closed form, the symmetric stick-slip
@@ -23,21 +24,32 @@ from collections.abc import Callable, Sequence
 import numpy as np
 from scipy.optimize import minimize_scalar
 
-from frictiondamper_ros.physics import spring_mass_damper as smd
-from frictiondamper_ros.physics.evaluation import stick_slip_evaluation
-from frictiondamper_ros.physics.lockup import (
+from frictiondamper_ros.physics import closed_forms as smd
+from frictiondamper_ros.physics.optimum.paper_range import BELOW_FULL_STICK, BranchOptimum, FrictionOptimum
+from frictiondamper_ros.physics.parameters import OperatingPoint
+from frictiondamper_ros.physics.simulation.periodic_orbits import (
+    PeriodicOrbit,
+    PeriodicOrbitNotFoundError,
+    periodic_orbit,
+)
+from frictiondamper_ros.physics.steady_state.evaluation import stick_slip_evaluation
+from frictiondamper_ros.physics.steady_state.lockup import (
     LockupOrbit,
     first_period_reaches,
     lockup_orbit,
     symmetric_orbit_from_rest,
     whole_slip_seeds,
 )
-from frictiondamper_ros.physics.paper_optimum import BELOW_FULL_STICK, BranchOptimum, Optimum
-from frictiondamper_ros.physics.parameters import OperatingPoint
-from frictiondamper_ros.physics.periodic_orbits import PeriodicOrbit, PeriodicOrbitNotFoundError, periodic_orbit
-from frictiondamper_ros.physics.regimes import UNKNOWN_THRESHOLDS
+from frictiondamper_ros.physics.steady_state.regimes import UNKNOWN_THRESHOLDS
 
-__all__ = ["FAST_MAX_RATIO", "beyond_paper_optimum", "continued_optimum", "from_rest_optimum", "shooting_optimum"]
+__all__ = [
+    "FAST_MAX_RATIO",
+    "beyond_paper_optimum",
+    "continued_optimum",
+    "from_rest_optimum",
+    "shooting_optimum",
+    "tracked_optimum",
+]
 
 TWO_PI = 2.0 * math.pi
 
@@ -127,9 +139,9 @@ class _ContinuedStaticEnergy:
     provides the next seed. (A warm start from the previous orbit was tried: it is no faster than from rest there.)
     """
 
-    def __init__(self, gamma: float, r: float, zeta: float) -> None:
+    def __init__(self, gamma: float, r: float, zeta: float, seed: tuple[float, float, float] | None = None) -> None:
         self.gamma, self.r, self.zeta = gamma, r, zeta
-        self.seed: tuple[float, float, float] | None = None
+        self.seed = seed
         self.tried_continuation = False
         self.methods: dict[float, str] = {}  # "sliding", "stick-slip" or "shooting" per f_s evaluated
 
@@ -182,28 +194,32 @@ def continued_optimum(gamma: float, r: float, zeta: float) -> BranchOptimum | No
     method = curve.methods[f_best]
     if method == "sliding":  # the closed form is the steady state from rest
         return BranchOptimum(f_best, e_best, "sliding", "numerical (closed forms)")
-    e_rest, regime, confirmation, _ = _from_rest_steady_state(f_best, gamma, r, zeta)
+    known = curve.seed if method == "stick-slip" else None  # the orbit Brent ended on: the hint of the confirmation
+    e_rest, regime, confirmation, _ = _from_rest_steady_state(f_best, gamma, r, zeta, known)
     if abs(e_rest - e_best) > 1e-9 * (1.0 + e_best):  # not the orbit from rest (cannot happen for shooting)
         return None
     if method == "shooting":
         return BranchOptimum(f_best, e_rest, regime, "numerical (shooting)")
     how = "shooting" if confirmation == "shooting" else "the transient from rest"
-    return BranchOptimum(f_best, e_rest, regime, f"numerical (closed forms, confirmed by {how})")
+    return BranchOptimum(f_best, e_rest, regime, f"numerical (closed forms, confirmed by {how})", known)
 
 
 # --------------------------------------------------------------------------------------------------------------------
 # 2. The steady state from rest at every point
 
 
-def _from_rest_steady_state(f_s: float, gamma: float, r: float,
-                            zeta: float) -> tuple[float, str, str, LockupOrbit | None]:
+def _from_rest_steady_state(f_s: float, gamma: float, r: float, zeta: float,
+                            known: tuple[float, float, float] | None = None
+                            ) -> tuple[float, str, str, LockupOrbit | None]:
     """(e_d, regime, method, lock-up orbit or None) of the static-arrest steady state of a damper at rest, r ≥ 1,
     without the sliding closed form: the symmetric two-lock-up orbit reached by the transient from rest
-    (:func:`.lockup.symmetric_orbit_from_rest`, ~0.2 ms, method "from rest"), else the symmetric orbit with more
-    lock-ups it reaches (:func:`.lockup.lockup_orbit`, ~0.3 ms at r = 5.5, "lock-up map", returned as a seed),
+    (:func:`~frictiondamper_ros.physics.steady_state.lockup.symmetric_orbit_from_rest`, ~0.2 ms, method "from rest"),
+    else the symmetric orbit with more lock-ups it reaches
+    (:func:`~frictiondamper_ros.physics.steady_state.lockup.lockup_orbit`, ~0.3 ms at r = 5.5, "lock-up map", returned
+    as a seed),
     else the simulator's shooting from rest (~1 ms, "shooting"); e_d = -inf when that finds no stable orbit."""
     point = OperatingPoint(f_s, gamma, r, zeta)
-    fast = symmetric_orbit_from_rest(point, UNKNOWN_THRESHOLDS, static_only=True, lockup_orbits=True)
+    fast = symmetric_orbit_from_rest(point, UNKNOWN_THRESHOLDS, static_only=True, lockup_orbits=True, known=known)
     if isinstance(fast, LockupOrbit):
         return fast.e_d, fast.regime, "lock-up map", fast
     if fast is not None:
@@ -396,7 +412,148 @@ def shooting_optimum(gamma: float, r: float, zeta: float) -> BranchOptimum:
     return BranchOptimum(f_best, from_rest.e_d, from_rest.regime, "numerical (shooting)")
 
 
-def beyond_paper_optimum(gamma: float, r: float, zeta: float) -> Optimum:
+# --------------------------------------------------------------------------------------------------------------------
+# 4. Tracking: the optimum continued from a nearby r
+
+#: Largest relative change of r that :func:`tracked_optimum` continues over (a slow sweep moves r by ~1e-3 per
+#: window, a frequency secant by ~1e-4); beyond it the caller searches afresh.
+TRACKING_MAX_STEP = 0.02
+#: The same for a continuous-sliding optimum (Eq. 35), whose rival, an interior stick-slip maximum, is not tracked:
+#: along a sweep with steps of 1e-3 (γ = 0.9, ζ = 0, past r ≈ 1.359 where that rival overtakes) the tracked sliding
+#: optimum stayed up to 2.7e-3 (relative) below the global maximum (test_tracking_along_a_sweep), so only a frequency
+#: secant's step (σ_f / f ~ 1e-4) is continued: its forward difference straddles a crossover only within 2e-4 of it.
+SLIDING_TRACKING_MAX_STEP = 2e-4
+#: Half-width of the local Brent bracket around the predicted f_opt, relative to full stick: the global search's
+#: bracket is two scan steps (2/16 of full stick); this one is narrower where r moved less, never below 1e-4.
+_TRACKING_BRACKET = 1.0 / _SCAN_POINTS
+
+
+def _sliding_optimum_candidate(gamma: float, r: float, zeta: float, full: float) -> BranchOptimum | None:
+    """The continuous-sliding optimum of Eq. (35) where it lies below full stick and is the steady state from rest
+    there (the test of :func:`beyond_paper_optimum`), else None."""
+    try:
+        so = smd.sliding_optimum(r, zeta)
+    except smd.ClosedFormError:
+        return None
+    f_opt = so.f_d / gamma
+    if not (so.in_sliding and f_opt < full):
+        return None
+    try:
+        if smd.sliding_solution(so.f_d, r, zeta).arrest_force > f_opt:
+            return BranchOptimum(f_opt, so.e_d, "sliding", "closed form (Eq. 35)")
+    except smd.ClosedFormError:
+        pass
+    return None
+
+
+def _optimum_seed(previous: FrictionOptimum) -> tuple[float, float, float] | None:
+    """(τ1, τ2, x1) of the symmetric stick-slip orbit at the previous optimum reached from rest (a Newton seed)."""
+    point = OperatingPoint(previous.friction_opt, previous.gamma, previous.r, previous.zeta)
+    orbit = symmetric_orbit_from_rest(point, UNKNOWN_THRESHOLDS, static_only=True)
+    return None if orbit is None else (orbit.tau1, orbit.tau2, orbit.x1)
+
+
+def _tracked_stick_slip(previous: FrictionOptimum, r: float, full: float, curve: _ContinuedStaticEnergy,
+                        confirm: bool) -> BranchOptimum | None:
+    """The static-arrest stick-slip maximum near the previous one: at the edge under full stick when it was there
+    and e_d still rises there, else bounded Brent on a bracket around f_opt scaled with full stick (None when the
+    maximum lies on the bracket's end: it moved further than the bracket, or it is not a local maximum there)."""
+    gamma, zeta = previous.gamma, previous.zeta
+    full_before = smd.full_stick_threshold(previous.r, zeta)
+    top = full * (1.0 - BELOW_FULL_STICK)
+    if previous.friction_opt >= full_before * (1.0 - 2.0 * BELOW_FULL_STICK):  # the edge
+        e_top = curve(top)
+        if not e_top >= curve(top - 1e-6 * full):
+            return None
+        f_best, e_best = top, e_top
+    else:
+        center = previous.friction_opt / full_before * full
+        half = full * min(_TRACKING_BRACKET, max(1e-4, 20.0 * abs(r - previous.r) / previous.r))
+        lo, hi = max(center - half, 1e-3 * full), min(center + half, top)
+        xatol = 1e-6 * full
+        result = minimize_scalar(lambda f: -curve(float(f)), bounds=(lo, hi), method="bounded",
+                                 options={"xatol": xatol})
+        f_best, e_best = float(result.x), float(-result.fun)
+        if min(f_best - lo, hi - f_best) < 3.0 * xatol or not math.isfinite(e_best):
+            return None
+    method = curve.methods.get(f_best)
+    if method == "sliding":
+        return BranchOptimum(f_best, e_best, "sliding", "numerical (closed forms)")
+    if method == "stick-slip" and not confirm:
+        return BranchOptimum(f_best, e_best, "stick-slip", previous.method)
+    known = curve.seed if method == "stick-slip" else None  # the orbit Brent ended on: the hint of the confirmation
+    e_rest, regime, confirmation, _ = _from_rest_steady_state(f_best, gamma, r, zeta, known)
+    if abs(e_rest - e_best) > 1e-9 * (1.0 + e_best):
+        return None
+    if method == "shooting":
+        return BranchOptimum(f_best, e_rest, regime, "numerical (shooting)")
+    how = "shooting" if confirmation == "shooting" else "the transient from rest"
+    return BranchOptimum(f_best, e_rest, regime, f"numerical (closed forms, confirmed by {how})")
+
+
+def tracked_optimum(previous: FrictionOptimum, r: float, *, confirm: bool = True) -> FrictionOptimum | None:
+    """r ≥ 1: the optimum at (γ, r, ζ) continued from ``previous`` (same γ, ζ) at a nearby ratio, without the global
+    scan: a warm start for a slowly varying frequency (a sweep, a frequency secant).
+
+    The candidates are those of the global search's winner and its usual rival: the continuous-sliding optimum of
+    Eq. (35) (closed form) and the stick-slip maximum near the previous one (:func:`_tracked_stick_slip`: the edge
+    under full stick, or a local Brent on the same objective with the same tolerance as the global refinement,
+    confirmed from rest in the same way). The result is accepted only when it is of the same kind (sliding closed
+    form, stick-slip edge, interior stick-slip maximum) as ``previous``: a change of kind is where another maximum
+    may have overtaken, so there (and for r > ``FAST_MAX_RATIO``, |Δr|/r > ``TRACKING_MAX_STEP``, or the local
+    maximum not found) None is returned and the caller searches afresh. Checked against the global search at the
+    former worst points and along chains of continuations in the tests (same f_opt and e_d_max to the search's
+    tolerance), and along sweeps r = 1 → 4 of five dampers (γ 0.5–1, ζ 0–0.1, steps 1e-4 to 1e-2: no mismatch).
+
+    The Newton seed is the stick-slip orbit near the previous optimum (``previous.orbit_seed``, which each result
+    carries on; for a searched ``previous`` the orbit from rest at its optimum is solved for, ~0.2 ms).
+
+    ``confirm=False`` skips the confirmation from rest of a stick-slip result (and keeps ``previous.method``): for
+    a frequency secant's step (|Δr|/r ≲ 1e-3) from a confirmed optimum, where the orbit from rest moves
+    continuously with r except across a basin boundary, where a forward difference means nothing anyway.
+    """
+    try:
+        return _tracked(previous, r, confirm)
+    except (ValueError, PeriodicOrbitNotFoundError):  # e.g. an orbit grazing a switching boundary: search afresh
+        return None
+
+
+def _tracked(previous: FrictionOptimum, r: float, confirm: bool) -> FrictionOptimum | None:
+    """The body of :func:`tracked_optimum`."""
+    if not (previous.r >= smd.PAPER_MAX_RATIO and r >= smd.PAPER_MAX_RATIO and r <= FAST_MAX_RATIO
+            and previous.r <= FAST_MAX_RATIO and abs(r - previous.r) <= TRACKING_MAX_STEP * previous.r):
+        return None
+    gamma, zeta = previous.gamma, previous.zeta
+    full = smd.full_stick_threshold(r, zeta)
+    seed = None
+    if previous.method == "closed form (Eq. 35)":
+        if abs(r - previous.r) > SLIDING_TRACKING_MAX_STEP * previous.r:
+            return None
+        branch = _sliding_optimum_candidate(gamma, r, zeta, full)
+        if branch is None:
+            return None
+        # γ < 1: the stick-slip maximum at the edge under full stick is what overtakes the sliding one as r grows
+        # (γ = 1: e_d vanishes at the edge, and the maximum moves continuously into stick-slip, where the closed
+        # form's in_sliding test fails).
+        if gamma < 1.0 and _ContinuedStaticEnergy(gamma, r, zeta)(full * (1.0 - BELOW_FULL_STICK)) > branch.e_d_max * (
+                1.0 - 1e-9):
+            return None
+    elif previous.method.startswith("numerical (closed forms") and previous.regime == "stick-slip":
+        curve = _ContinuedStaticEnergy(gamma, r, zeta, previous.orbit_seed or _optimum_seed(previous))
+        branch = _tracked_stick_slip(previous, r, full, curve, confirm)
+        seed = curve.seed
+        if branch is None or branch.regime != previous.regime:
+            return None
+        sliding = _sliding_optimum_candidate(gamma, r, zeta, full)
+        if sliding is not None and sliding.e_d_max >= branch.e_d_max * (1.0 - 1e-9):
+            return None
+    else:
+        return None
+    return FrictionOptimum(gamma, r, zeta, branch.friction_opt, branch.e_d_max, branch.regime, branch.method,
+                   orbit_seed=seed)
+
+
+def beyond_paper_optimum(gamma: float, r: float, zeta: float) -> FrictionOptimum:
     """r ≥ 1: the best of :func:`continued_optimum`, :func:`from_rest_optimum` and :func:`shooting_optimum` (the
     first that finds one), unless the continuous-sliding optimum of Eq. (35) lies below full stick, is the steady
     state from rest there, and dissipates at least as much (to 1e-9 relative)."""
@@ -413,4 +570,5 @@ def beyond_paper_optimum(gamma: float, r: float, zeta: float) -> Optimum:
                 branch = BranchOptimum(f_opt, so.e_d, "sliding", "closed form (Eq. 35)")
         except smd.ClosedFormError:
             pass
-    return Optimum(gamma, r, zeta, branch.friction_opt, branch.e_d_max, branch.regime, branch.method)
+    return FrictionOptimum(gamma, r, zeta, branch.friction_opt, branch.e_d_max, branch.regime, branch.method,
+                           orbit_seed=branch.orbit_seed)
