@@ -9,11 +9,12 @@ from pathlib import Path
 import pytest
 import yaml
 from no_ros import run_without_ros
-from test_scenario import SMALL
 
 from frictiondamper_ros.bag import schema
 from frictiondamper_ros.bag.reader import BagReader
 from frictiondamper_ros.cli.main import main
+
+from scenario_checks import SMALL
 
 ROOT = Path(__file__).resolve().parents[1]
 CURVE_SQUEAL = ROOT / "bags" / "curve_squeal"
