@@ -166,10 +166,20 @@ def check_recording(summary, scenario, forecast) -> None:
 @pytest.mark.slow
 @pytest.mark.ros
 def test_closed_loop_over_dds_suppresses_the_squeal(forecast, tmp_path):
+    # On a loaded machine the rig falls behind real time and publishes its late chunks late, in bursts: the
+    # monitor rightly calls their times off the sample rate and does not analyse those windows, so the controller
+    # sees no squeal and relaxes (measured: 295 of 364 windows refused with a concurrent run beside this one). The
+    # timing checks are the pipeline tests' subject; here the monitor judges the samples alone (the chunk-time
+    # checks off, a gap only beyond 1 s), and the suppression is timed on the rig's own clock (rig/time).
+    from dataclasses import replace
+
     from frictiondamper_ros.ros.closed_loop import run_closed_loop
 
     scenario, prediction = forecast
-    run = run_closed_loop(scenario, tmp_path / "run", record_vibration=False)
+    untimed = replace(scenario, monitor_values={**scenario.monitor_values, "sample_rate_tolerance": 0.0,
+                                                "gap_tolerance": 1.0})
+    assert untimed.monitor.sample_rate_tolerance == 0.0  # the parameter names are the config's
+    run = run_closed_loop(untimed, tmp_path / "run", record_vibration=False)
     assert run.returncodes == (0, 0)
     check_recording(analyse_closed_loop(tmp_path / "run", prediction.detection_amplitude), scenario, prediction)
 
