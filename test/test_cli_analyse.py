@@ -36,7 +36,7 @@ def test_outputs_csv_and_summary(tmp_path, capsys):
     out, table = tmp_path / "out", tmp_path / "summary.csv"
     done = run_cli(str(QUIET), "-o", str(out), "--csv", str(table))
     assert done.returncode == 0, done.stderr
-    assert "windows analysed" in done.stdout and "no squeal detected" in done.stdout
+    assert "windows: " in done.stdout and "no squeal detected" in done.stdout
     assert (out / "metadata.yaml").is_file() and table.read_text().startswith("stamp [s],")
     assert Done(capsys, str(QUIET), "-o", str(out)).returncode == 2  # the output bag exists: bad input, as for record
     assert Done(capsys, str(QUIET), "-o", str(out), "--overwrite").returncode == 0
@@ -75,7 +75,7 @@ def test_bad_use(capsys, tmp_path):
     assert Done(capsys, str(QUIET), str(SQUEAL), "--csv", str(never)).returncode == 2  # one CSV, one recording
     assert not never.exists()
     assert Done(capsys, str(QUIET), "--force").returncode == 2  # fleet options need -o OUT
-    assert Done(capsys, str(ROOT / "bags" / "nope")).returncode == 1
+    assert Done(capsys, str(ROOT / "bags" / "nope")).returncode == 2  # a missing path: bad input, in every command
     assert Done(capsys).returncode == 2  # argparse: BAG is required
 
 
@@ -96,3 +96,15 @@ def test_an_output_that_cannot_be_written_is_one_line(tmp_path, capsys):
     # Several recordings: a fleet run, refused before any cluster starts.
     done = Done(capsys, str(QUIET), str(SQUEAL), "-o", str(under_a_file), "-q")
     assert done.returncode == 2 and str(under_a_file) in _one_line(done)
+
+
+def test_the_closed_loop_recording_on_its_own_parameters_tells_its_story():
+    # bags/closed_loop is a 25.6 kHz recording (the defaults are 51.2 kHz): no --config needed, and what the node
+    # logged once at INFO (squeal detected, command raised, squeal suppressed) is told offline too.
+    done = run_cli(str(ROOT / "bags" / "closed_loop"))
+    assert done.returncode == 0, done.stderr
+    assert " 0 rejected" in done.stdout, done.stdout
+    told = [line.split(": ", 1)[1].split(":")[0].split(" after")[0].split(" (")[0]
+            for line in done.stderr.splitlines() if line.startswith("[INFO]")]
+    assert told == ["squeal detected", "normal-force control enabled", "normal-force command raised",
+                    "squeal suppressed"], done.stderr

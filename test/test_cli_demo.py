@@ -9,7 +9,8 @@ from frictiondamper_ros.cli.main import main
 pytestmark = pytest.mark.ros  # the nodes over loopback DDS (without ROS: test_without_ros.py)
 #: (extra arguments, the progress line's start, the node processes the mode starts)
 MODES = [pytest.param([], "replaying ", 1, id="replay"),
-         pytest.param(["--closed-loop"], "closed loop: ", 2, id="closed loop")]
+         # The closed loop starts the rig only once its recorder is set up: one node here.
+         pytest.param(["--closed-loop"], "closed loop: ", 1, id="closed loop")]
 
 
 @pytest.mark.parametrize(("mode", "progress_start", "nodes"), MODES)
@@ -37,5 +38,5 @@ def test_an_output_the_recorder_cannot_write_exits_2_and_stops_the_nodes(tmp_pat
     assert main(["demo", *mode, "--output", str(output)]) == 2
     progress, error = capsys.readouterr().err.splitlines()  # one line after the progress line, no traceback
     assert progress.startswith(progress_start)
-    assert error.startswith(f"frictiondamper demo: cannot write {output}: [Errno 13] Permission denied")
+    assert error == f"frictiondamper demo: cannot write {output}: Permission denied"
     assert len(node_processes) == nodes and all(process.poll() is not None for process in node_processes)

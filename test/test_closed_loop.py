@@ -26,6 +26,7 @@ import numpy as np
 import pytest
 
 from frictiondamper_ros.monitor import MonitorConfig
+from frictiondamper_ros.monitor import record_keys as keys
 from frictiondamper_ros.monitor.control import MAX_STEP_INTERVAL, ControlConfig, ForceController
 from frictiondamper_ros.monitor.growth import GrowthTracker, log_amplitude_slope
 from frictiondamper_ros.scenario.closed_loop import (
@@ -193,7 +194,8 @@ def test_an_output_that_cannot_be_written_stops_the_nodes(tmp_path, node_process
     output.write_text("")
     with pytest.raises(BagWriterError, match=rf"^{re.escape(str(output))}: exists and is not a directory$"):
         run_closed_loop(load_closed_loop_scenario(BAG / "scenario.yaml"), output)
-    assert len(node_processes) == 2 and all(process.poll() is not None for process in node_processes)
+    # The monitor starts first, the rig only once the recorder is set up and the monitor subscribes: here never.
+    assert len(node_processes) == 1 and all(process.poll() is not None for process in node_processes)
 
 
 @pytest.mark.ros
@@ -203,7 +205,7 @@ def test_a_failing_recorder_stops_the_nodes_and_shuts_rclpy_down(tmp_path, node_
     nodes = failing_recorder
     with pytest.raises(RuntimeError, match=r"^no recorder today$"):
         run_closed_loop(load_closed_loop_scenario(BAG / "scenario.yaml"), tmp_path / "run")
-    assert len(node_processes) == 2 and all(process.poll() is not None for process in node_processes)
+    assert len(node_processes) == 1 and all(process.poll() is not None for process in node_processes)
     (node,) = nodes
     assert not node.context.ok()  # the node destroyed, its context shut down
 
@@ -236,7 +238,7 @@ def test_demo_with_a_chart_that_cannot_be_written_exits_2(tmp_path, capsys, monk
     monkeypatch.setattr(closed_loop, "run_closed_loop", lambda scenario, output: None)  # the bundled recording
     (tmp_path / "a_file").write_text("")
     chart = tmp_path / "a_file" / "closed_loop.png"
-    assert main(["demo", "--closed-loop", "--output", str(run), "--chart", str(chart)]) == 2
+    assert main(["demo", "--closed-loop", "--output", str(run), "--overwrite", "--chart", str(chart)]) == 2
     errors = [line for line in capsys.readouterr().err.splitlines() if line.startswith("frictiondamper demo: ")]
     assert len(errors) == 1 and str(chart) in errors[0]
 
@@ -291,3 +293,103 @@ def test_chart_of_the_bundled_recording(forecast, tmp_path):
     path = render_closed_loop(analyse_closed_loop(BAG, prediction.detection_amplitude),
                               prediction.detection_amplitude, tmp_path / "closed_loop.png")
     assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+# -- the recording replayed offline (issue 22, 2) -------------------------------------------------------------------
+
+@pytest.fixture(scope="module")
+def replayed(tmp_path_factory):
+    """``frictiondamper analyse bags/closed_loop -o OUT``: its own parameters, applied force and control change."""
+    from frictiondamper_ros.analysis import analyse_recording
+
+    output = tmp_path_factory.mktemp("replay") / "out"
+    return analyse_recording(BAG, output=output)
+
+
+def _published(bag, topic: str, key: str) -> dict[int, float]:
+    """Each ``std_msgs/Float64`` on ``topic`` by the end time of its window [ns]: the node publishes a window's
+    numbers right before its record, so the n-th message is the n-th window record that carries ``key``."""
+    from frictiondamper_ros.bag import cdr
+    from frictiondamper_ros.bag.reader import BagReader
+
+    with BagReader(bag) as reader:
+        values = [cdr.decode_float64(m.data) for m in reader.messages(topics=[topic], deserialize=False)]
+        stamps = [array.stamp_ns for array in (cdr.decode_diagnostic_array(m.data) for m in reader.messages(
+            topics=["/squeal_monitor/windows"], deserialize=False)) if key in dict(array.statuses[0].values)]
+    assert len(values) == len(stamps), (topic, len(values), len(stamps))
+    return dict(zip(stamps, values, strict=True))
+
+
+def _window_stamps(bag) -> list[int]:
+    from frictiondamper_ros.analysis import read_diagnostics
+
+    return [record.stamp_ns for record in read_diagnostics(bag) if record.values.get(keys.KIND) == "window"]
+
+
+def _comparable_from(recorded: list[int], replayed: list[int], scenario) -> int:
+    """The end [ns] of the first window after which the node and the replay have the same history.
+
+    The node and the recorder are two subscribers of the rig, and one of them may miss the rig's first chunks (its
+    subscription matched later: DDS discovery took up to 3 s on a loaded machine). Before the later start of the
+    two, only one has windows; after it, the growth history and the squeal decision need ``growth.windows +
+    detection.on_windows`` windows to forget what came before.
+    """
+    later = max(recorded[0], replayed[0])
+    after = [stamp for stamp in sorted(set(recorded) & set(replayed)) if stamp >= later]
+    return after[scenario.monitor.growth_windows + scenario.monitor.on_windows]
+
+
+@pytest.mark.parametrize(("topic", "key"), [("/damper/normal_force_command", "normal_force_command [N]"),
+                                            ("/squeal/growth_rate", "growth_rate [1/s]")])
+def test_the_replay_reproduces_what_the_node_published(replayed, topic, key):
+    # Every value the node published on the topic against the replay's for the same window. A value may differ
+    # where the node took a /damper/applied_normal_force message between two chunks in another order than the
+    # recorder logged them (the node and the recorder are two processes): that window is modelled at the previous
+    # or next applied force, and its optimum and the command tracking it change with it.
+    scenario = load_closed_loop_scenario(BAG / "scenario.yaml")
+    recorded, replay = _published(BAG, topic, key), _published(replayed.output, topic, key)
+    start = _comparable_from(_window_stamps(BAG), _window_stamps(replayed.output), scenario)
+    recorded = {stamp: value for stamp, value in recorded.items() if stamp >= start}
+    replay = {stamp: value for stamp, value in replay.items() if stamp >= start}
+    assert len(recorded) > 40 and len(replay) == len(recorded), (len(replay), len(recorded))
+    close = [stamp in replay and abs(replay[stamp] - value) <= 1e-6 * abs(value) for stamp, value in recorded.items()]
+    assert np.mean(close) >= 0.95, np.mean(close)
+
+
+@pytest.mark.ros  # rclpy serializes the ParameterEvent
+def test_a_recording_with_parameter_events_instead_of_metadata_changes_replays_the_same(replayed, tmp_path):
+    # As `ros2 bag record -a` records a monitor: its /parameter_events (control.enabled at the log time the bundled
+    # metadata gives) and no recorded changes. The replay is the same.
+    from builtin_interfaces.msg import Time
+    from rcl_interfaces.msg import ParameterEvent
+    from rclpy.parameter import Parameter
+    from rclpy.serialization import serialize_message
+
+    from frictiondamper_ros.analysis import analyse_recording
+    from frictiondamper_ros.bag.reader import BagReader
+    from frictiondamper_ros.bag.writer import BagWriter
+    from frictiondamper_ros.monitor.recorded_parameters import CHANGES_KEY, RecordedParameters
+
+    with BagReader(BAG) as reader:
+        recorded = RecordedParameters.from_custom_data(reader.custom_data)
+        (change,) = recorded.changes
+        custom = {key: value for key, value in reader.custom_data.items() if key != CHANGES_KEY}
+        with BagWriter(tmp_path / "events", custom_data=custom) as writer:
+            for info in reader.topics.values():
+                writer.add_topic(info.name, info.type_name, list(info.offered_qos_profiles))
+            writer.add_topic("/parameter_events", "rcl_interfaces/msg/ParameterEvent")
+            other = ParameterEvent(node="/wheel_rig", changed_parameters=[
+                Parameter("control.enabled", value=False).to_parameter_msg()])  # another node's: not the monitor's
+            event = ParameterEvent(stamp=Time(sec=change.log_time_ns // 10**9, nanosec=change.log_time_ns % 10**9),
+                                   node="/squeal_monitor", changed_parameters=[
+                                       Parameter(name, value=value).to_parameter_msg()
+                                       for name, value in change.values.items()])
+            writer.write("/parameter_events", serialize_message(event), change.log_time_ns)
+            writer.write("/parameter_events", serialize_message(other), change.log_time_ns + 1)
+            for message in reader.messages(deserialize=False):
+                writer.write(message.topic, message.data, message.log_time_ns, message.publish_time_ns)
+    analysis = analyse_recording(tmp_path / "events", output=tmp_path / "out")
+    assert analysis.config.control.enabled
+    for topic in ("/damper/normal_force_command", "/squeal/growth_rate"):
+        key = "normal_force_command [N]" if "command" in topic else "growth_rate [1/s]"
+        assert _published(tmp_path / "out", topic, key) == _published(replayed.output, topic, key), topic

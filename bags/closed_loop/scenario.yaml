@@ -1,6 +1,6 @@
 # Closed loop over loopback DDS: wheel_rig squeals at a fixed normal force, squeal_monitor measures it, then its
 # normal-force control is enabled and the squeal dies. Recorded by:
-#   frictiondamper demo --closed-loop -o bags/closed_loop
+#   frictiondamper demo --closed-loop -o bags/closed_loop --overwrite
 # The rig's mode is 1.6 kHz at 25.6 kHz (not the 3.2 kHz reference wheel at 51.2 kHz): the event-driven simulator
 # costs per stick/slip switch, two per wheel cycle, and at 1.6 kHz it keeps ~3x real time on a loaded 2-core
 # machine next to the monitor (the reference wheel: 1.4-2.4x, too close to 1 for a robust test).
@@ -25,6 +25,7 @@ monitor:                # squeal_monitor parameters (the rest: config/squeal_mon
   window_size: 2048
   hop: 1024
   gap_tolerance: 0.1
+  timing_jitter: 0.02   # [s] the rig publishes from a timer of half a chunk (20 ms): chunk times trail by up to that
   damper: {mass: 2.0, natural_frequency: 800.0, damping_ratio: 0.0, static_friction_coefficient: 0.5,
            dynamic_friction_coefficient: 0.35, normal_force: 20.0}
   control: {enabled: false, min_force: 2.0, max_force: 3000.0, max_rate: 100.0, gain: 1.0, hold_time: 0.2}

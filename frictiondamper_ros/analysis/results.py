@@ -33,6 +33,7 @@ import pyarrow.compute as pc
 import pyarrow.parquet as pq
 
 from frictiondamper_ros.analysis.diagnostics import DiagnosticRecord, ReplaySummary
+from frictiondamper_ros.monitor import record_keys as keys
 
 SUMMARY_FILE = "recordings.parquet"
 WINDOWS_FOLDER = "windows"
@@ -42,35 +43,36 @@ SUMMARY_METADATA = b"frictiondamper.summary"
 
 #: Floating-point window columns: (column, diagnostics key, unit). mode0 is the strongest wheel mode.
 WINDOW_NUMBERS: tuple[tuple[str, str, str], ...] = (
-    ("tonality_db", "tonality [dB]", "dB"),
-    ("noise_std", "noise_std", "measured quantity"),
-    *((f"mode{m}_{column}", f"mode{m}.{key}", unit) for m in (0, 1) for column, key, unit in (
-        ("frequency_hz", "frequency [Hz]", "Hz"),
-        ("frequency_std_hz", "frequency_std [Hz]", "Hz"),
-        ("amplitude", "amplitude", "measured quantity"),
-        ("amplitude_std", "amplitude_std", "measured quantity"),
-        ("displacement_amplitude_m", "displacement_amplitude [m]", "m"),
-        ("displacement_amplitude_std_m", "displacement_amplitude_std [m]", "m"),
-        ("snr_db", "snr [dB]", "dB"),
+    ("tonality_db", keys.TONALITY, "dB"),
+    ("noise_std", keys.NOISE_STD, "measured quantity"),
+    *((f"mode{m}_{column}", keys.mode_key(m, key), unit) for m in (0, 1) for column, key, unit in (
+        ("frequency_hz", keys.FREQUENCY, "Hz"),
+        ("frequency_std_hz", keys.FREQUENCY_STD, "Hz"),
+        ("amplitude", keys.AMPLITUDE, "measured quantity"),
+        ("amplitude_std", keys.AMPLITUDE_STD, "measured quantity"),
+        ("displacement_amplitude_m", keys.DISPLACEMENT_AMPLITUDE, "m"),
+        ("displacement_amplitude_std_m", keys.DISPLACEMENT_AMPLITUDE_STD, "m"),
+        ("snr_db", keys.SNR, "dB"),
     )),
-    ("normalized_friction", "normalized_friction", "1"),  # f_s
-    ("frequency_ratio", "frequency_ratio", "1"),  # r
-    ("damping_ratio", "damping_ratio", "1"),  # zeta
-    ("friction_ratio", "friction_ratio", "1"),  # gamma
-    ("normalized_energy", "normalized_energy", "1"),  # e_d
-    ("energy_per_cycle_j", "energy_per_cycle [J]", "J"),
-    ("energy_per_cycle_std_j", "energy_per_cycle_std [J]", "J"),
-    ("power_w", "power [W]", "W"),
-    ("power_std_w", "power_std [W]", "W"),
-    ("optimal_normal_force_n", "optimal_normal_force [N]", "N"),
-    ("optimal_normal_force_std_n", "optimal_normal_force_std [N]", "N"),
-    ("max_power_w", "max_power [W]", "W"),
-    ("max_power_std_w", "max_power_std [W]", "W"),
-    ("full_stick_normal_force_n", "full_stick_normal_force [N]", "N"),
-    ("sliding_onset_normal_force_n", "sliding_onset_normal_force [N]", "N"),
+    ("normalized_friction", keys.NORMALIZED_FRICTION, "1"),  # f_s
+    ("frequency_ratio", keys.FREQUENCY_RATIO, "1"),  # r
+    ("damping_ratio", keys.DAMPING_RATIO, "1"),  # zeta
+    ("friction_ratio", keys.FRICTION_RATIO, "1"),  # gamma
+    ("normalized_energy", keys.NORMALIZED_ENERGY, "1"),  # e_d
+    ("energy_per_cycle_j", keys.ENERGY_PER_CYCLE, "J"),
+    ("energy_per_cycle_std_j", keys.ENERGY_PER_CYCLE_STD, "J"),
+    ("power_w", keys.POWER, "W"),
+    ("power_std_w", keys.POWER_STD, "W"),
+    ("optimal_normal_force_n", keys.OPTIMAL_NORMAL_FORCE, "N"),
+    ("optimal_normal_force_std_n", keys.OPTIMAL_NORMAL_FORCE_STD, "N"),
+    ("max_power_w", keys.MAX_POWER, "W"),
+    ("max_power_std_w", keys.MAX_POWER_STD, "W"),
+    ("full_stick_normal_force_n", keys.FULL_STICK_NORMAL_FORCE, "N"),
+    ("sliding_onset_normal_force_n", keys.SLIDING_ONSET_NORMAL_FORCE, "N"),
 )
 #: Integer window columns (the stream counters when the window was reported): (column, diagnostics key).
-WINDOW_COUNTERS = (("dropped_chunks", "dropped_chunks"), ("gaps", "gaps"), ("stream_restarts", "stream_restarts"))
+WINDOW_COUNTERS = (("dropped_chunks", keys.DROPPED_CHUNKS), ("gaps", keys.GAPS),
+                   ("stream_restarts", keys.STREAM_RESTARTS))
 
 
 def _field(name: str, kind: pa.DataType, unit: str = "", key: str = "", nullable: bool = True) -> pa.Field:
@@ -102,8 +104,12 @@ INTERVAL_TYPE = pa.struct([
 SUMMARY_SCHEMA = pa.schema([
     _field("recording", pa.string(), nullable=False),
     _field("path", pa.string(), nullable=False),
-    _field("status", pa.string(), nullable=False),  # "analysed", "skipped" (done before, same key) or "failed"
+    # "analysed", "unanalysable" (no window could be analysed: error says why), "skipped" (analysed before, same key)
+    # or "failed" (not read: error says why)
+    _field("status", pa.string(), nullable=False),
     _field("error", pa.string()),
+    _field("partial", pa.bool_()),  # only the intact part of a damaged recording was analysed (with --recover)
+    _field("salvage", pa.string()),  # what was read and lost of a partial one
     _field("key", pa.string()),
     _field("start_time", pa.timestamp("ns", tz="UTC")),
     _field("duration_s", pa.float64(), "s"),
@@ -182,8 +188,10 @@ def _finite(value: float) -> float | None:
 
 def summary_row(*, recording: str, path: str, key: str, summary: ReplaySummary, windows: pa.Table,
                 start_time_ns: int | None, end_time_ns: int | None, windows_file: str, output_bag: str | None,
-                analysis_s: float, version: str) -> dict[str, Any]:
-    """One analysed recording's row of :data:`SUMMARY_SCHEMA` (JSON-ready: times as ns integers, no NaN)."""
+                analysis_s: float, version: str, salvage: str | None = None) -> dict[str, Any]:
+    """One analysed recording's row of :data:`SUMMARY_SCHEMA` (JSON-ready: times as ns integers, no NaN): status
+    ``unanalysable`` (the reason in ``error``, no squeal fraction) when no window could be analysed, ``partial``
+    with the ``salvage`` text for the intact part of a damaged recording."""
     origin = start_time_ns or 0
     analysed = windows.filter(pc.equal(windows["kind"], "window"))
     predicted = analysed.filter(pc.and_(analysed["squeal"], pc.is_valid(analysed["power_w"])))
@@ -191,12 +199,14 @@ def summary_row(*, recording: str, path: str, key: str, summary: ReplaySummary, 
     force = predicted["optimal_normal_force_n"].to_pylist()
     squeal_windows = summary.levels.get(1, 0)
     return {
-        "recording": recording, "path": path, "status": "analysed", "error": None, "key": key,
+        "recording": recording, "path": path, "status": "unanalysable" if summary.unanalysable else "analysed",
+        "error": summary.verdict() if summary.unanalysable else None, "partial": salvage is not None,
+        "salvage": salvage, "key": key,
         "start_time": start_time_ns,
         "duration_s": None if start_time_ns is None or end_time_ns is None else (end_time_ns - start_time_ns) / 1e9,
         "windows": summary.windows, "quiet_windows": summary.levels.get(0, 0), "squeal_windows": squeal_windows,
         "rejected_windows": summary.levels.get(2, 0), "dropped_chunks": summary.dropped_chunks, "gaps": summary.gaps,
-        "squeal_fraction": squeal_windows / summary.windows if summary.windows else None,
+        "squeal_fraction": None if summary.unanalysable else squeal_windows / summary.windows,
         "squeal_interval_count": len(summary.intervals),
         "squeal_intervals": [
             {"start_s": (i.start_ns - origin) / 1e9, "end_s": (i.end_ns - origin) / 1e9, "windows": i.windows,

@@ -42,6 +42,7 @@ from frictiondamper_ros.bag.qos import QosProfile, dump_qos_profiles
 from frictiondamper_ros.bag.schema import message_definition, type_description_hash
 from frictiondamper_ros.bag.storage_format import DEFAULT_CHUNK_SIZE, DEFAULT_RECORD_CHUNK_DURATION, METADATA_VERSION
 from frictiondamper_ros.bag.typesupport import message_serialization, normalize_type_name, type_name_of
+from frictiondamper_ros.errors import InputError
 
 __all__ = [
     "DEFAULT_CHUNK_SIZE",
@@ -57,7 +58,7 @@ _TIME_LIMIT = 2**64  # MCAP times are uint64 [ns]
 _NEVER = 2**63 - 1  # rosbag2's starting_time of a bag without messages (time_point::max())
 
 
-class BagWriterError(RuntimeError):
+class BagWriterError(InputError, RuntimeError):
     """The bag cannot be written as asked (existing bag, unknown topic, closed writer)."""
 
 
@@ -370,6 +371,13 @@ class BagWriter:
             "custom_data": self._custom_data,
             "ros_distro": self._ros_distro,
         }
+
+    def add_custom_data(self, entries: dict[str, str]) -> None:
+        """Add ``custom_data`` entries (metadata.yaml's and the file's ``rosbag2`` record), any time before
+        :meth:`close`: what a recording learns while it runs (the monitor's parameter changes)."""
+        if self._closed:
+            raise BagWriterError(f"{self.path}: closed: custom_data can no longer change")
+        self._custom_data = {**(self._custom_data or {}), **entries}
 
     def close(self) -> None:
         """Finish the MCAP file (summary, indexes, statistics, footer) and write ``metadata.yaml``. Idempotent."""
