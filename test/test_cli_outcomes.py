@@ -199,6 +199,7 @@ def test_every_writing_command_has_overwrite():
     assert missing == []
 
 
+@pytest.mark.ros
 def test_demo_keeps_an_existing_output(tmp_path, capsys):
     (tmp_path / "notes.txt").write_text("mine")
     assert main(["demo", "-o", str(tmp_path)]) == 2  # before any node starts
@@ -214,7 +215,8 @@ def test_temporary_names_never_show(tmp_path):
 
 @pytest.mark.parametrize("command", [
     ["analyse", "{missing}"], ["info", "{missing}"], ["report", "{missing}", "--out", "{tmp}/r"],
-    ["play", "{missing}"], ["simulate", "{missing}", "-o", "{tmp}/s"], ["analyse", "{bag}", "--config", "{missing}"],
+    pytest.param(["play", "{missing}"], marks=pytest.mark.ros),  # without ROS, play says it needs ROS first
+    ["simulate", "{missing}", "-o", "{tmp}/s"], ["analyse", "{bag}", "--config", "{missing}"],
     ["evaluate", "--config", "{missing}", "--frequency", "2000", "--displacement-amplitude", "1e-6"],
 ])
 def test_a_missing_path_is_status_2_in_one_line(command, tmp_path, capsys):
@@ -325,6 +327,7 @@ def test_squeal_prints_readable_amplitudes(capsys):
     assert not re.search(r"\d\.\d{6,}", text), text  # 4 significant digits, not 16
 
 
+@pytest.mark.ros
 def test_play_says_how_many_loops():
     from frictiondamper_ros.cli.play import published_text
     from frictiondamper_ros.ros.player import PlaybackResult
