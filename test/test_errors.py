@@ -35,6 +35,7 @@ def _package_exceptions() -> list[type[BaseException]]:
     return found
 
 
+@pytest.mark.ros
 def test_every_error_of_the_package_has_the_one_root_and_a_kind():
     classes = _package_exceptions()
     assert len(classes) >= 13  # the 13 of issue 22 and the kinds themselves

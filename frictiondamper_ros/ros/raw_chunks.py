@@ -18,6 +18,7 @@ from typing import NamedTuple
 import numpy as np
 
 from frictiondamper_ros.bag import cdr
+from frictiondamper_ros.errors import InputError
 
 #: Bytes a Float32MultiArray may hold besides its samples: encapsulation, dimension labels, sizes, offsets.
 LAYOUT_ALLOWANCE_BYTES = 64 * 1024
@@ -25,7 +26,7 @@ LAYOUT_ALLOWANCE_BYTES = 64 * 1024
 MAX_DIMENSIONS = 4
 
 
-class OversizedMessageError(ValueError):
+class OversizedMessageError(InputError):
     """A vibration message beyond :func:`message_bound` with a layout too large to decode: refused undecoded."""
 
 
