@@ -25,7 +25,7 @@ from frictiondamper_ros.errors import (
 
 #: Subcommand modules, in the order ``--help`` lists them.
 SUBCOMMANDS: tuple[str, ...] = ("simulate", "record", "play", "analyse", "info", "demo", "evaluate", "optimum",
-                                "curves", "report", "squeal")
+                                "curves", "report", "squeal", "calibrate")
 
 
 #: Exit status of each kind of error, the first that matches counting. A recording is bad input when the path names

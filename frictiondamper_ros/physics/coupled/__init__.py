@@ -22,20 +22,41 @@ cycle is π c_n ω X² (1 − ¾ (ωX)² / v_s²). A falling creep-force charact
 Modules: :mod:`.model` (parameters, validation, the exact phase propagators, from the kernel's
 :func:`~frictiondamper_ros.physics.kernel.oscillator_basis`), :mod:`.simulation`
 (:class:`CoupledSimulator`, streaming: ``advance(duration, sample_rate)`` → samples + friction energy),
-:mod:`.balance` (the paper's closed forms in the energy balance, limit cycles and stability, the suppression
-condition), :mod:`.runs` (simulated counterparts: settled cycles, moving-base comparison, force tracking).
+:mod:`.reaction` (the ring's first-harmonic reaction and the loaded wheel frequency), :mod:`.balance` (the
+paper's closed forms in the harmonic energy balance, limit cycles and stability, the suppression condition),
+:mod:`.runs` (simulated counterparts: settled cycles, moving-base comparison, force tracking).
 """
 
 from frictiondamper_ros.physics.coupled.balance import (
     PredictedLimitCycle,
     SuppressionCondition,
     SuppressionPoint,
+    checked_suppression_point,
     energy_surplus,
     free_squeal_amplitude,
     predicted_limit_cycles,
+    simulated_suppression_point,
     suppression_condition,
     suppression_point,
     with_normal_force,
+)
+from frictiondamper_ros.physics.coupled.identification import (
+    HELD,
+    IDENTIFIED,
+    MIN_EVENT_SNR,
+    NOT_IDENTIFIABLE,
+    POOR_FIT,
+    Calibration,
+    Estimate,
+    FitQuality,
+    KnownParameters,
+    Plateau,
+    Predictions,
+    SquealEvent,
+    WindowSeries,
+    calibrated_predictions,
+    identify,
+    onset_amplitude,
 )
 from frictiondamper_ros.physics.coupled.model import (
     CoupledSystem,
@@ -64,30 +85,48 @@ REFERENCE_EXCITATION = SelfExcitation(negative_damping_ratio=0.004, saturation_v
 REFERENCE_RING = Damper(2.0, 800.0, 0.0, 0.5, 0.35)
 
 __all__ = [
+    "HELD",
+    "IDENTIFIED",
+    "MIN_EVENT_SNR",
+    "NOT_IDENTIFIABLE",
+    "POOR_FIT",
     "REFERENCE_EXCITATION",
     "REFERENCE_RING",
     "REFERENCE_WHEEL",
+    "Calibration",
     "CoupledSamples",
     "CoupledSimulator",
     "CoupledState",
     "CoupledSystem",
+    "Estimate",
+    "FitQuality",
+    "KnownParameters",
     "MovingBaseComparison",
+    "Plateau",
     "PredictedLimitCycle",
+    "Predictions",
     "SelfExcitation",
     "SimulatedLimitCycle",
+    "SquealEvent",
     "SuppressionCondition",
     "SuppressionPoint",
     "TrackingRun",
     "Wheel",
     "WheelCycle",
+    "WindowSeries",
+    "calibrated_predictions",
+    "checked_suppression_point",
     "compare_moving_base",
     "energy_input_per_cycle",
     "energy_surplus",
     "free_squeal_amplitude",
+    "identify",
+    "onset_amplitude",
     "predicted_limit_cycles",
     "require_below_nyquist",
     "settle",
     "simulate_limit_cycle",
+    "simulated_suppression_point",
     "suppression_condition",
     "suppression_point",
     "track_optimal_force",

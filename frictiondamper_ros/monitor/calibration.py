@@ -1,0 +1,320 @@
+"""Calibration in the monitor: the live stage, its settings and the wheel model it takes as known.
+
+The identification itself is :func:`frictiondamper_ros.physics.coupled.identify`. It needs the wheel mode and the
+van der Pol saturation velocity, which the monitor's parameter table carries as ``wheel.*`` and
+``excitation.saturation_velocity`` (the wheel_rig's names, so that one parameter file can describe both), and the
+stage's ``calibration.*`` settings (:class:`CalibrationSettings`; their specs are in
+:data:`~frictiondamper_ros.monitor.config.PARAMETERS`).
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, replace
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from frictiondamper_ros.errors import FrictionDamperError
+from frictiondamper_ros.physics.coupled import (
+    IDENTIFIED,
+    MIN_EVENT_SNR,
+    NOT_IDENTIFIABLE,
+    POOR_FIT,
+    Calibration,
+    Estimate,
+    FitQuality,
+    KnownParameters,
+    Wheel,
+    WindowSeries,
+    identify,
+)
+from frictiondamper_ros.physics.dimensional import Damper
+
+if TYPE_CHECKING:
+    from frictiondamper_ros.monitor.config import MonitorConfig
+
+__all__ = ["CALIBRATED_PARAMETERS", "CalibrationModel", "CalibrationRecord", "CalibrationSettings",
+           "CalibrationStage", "CalibrationWindowStage", "known_parameters", "monitor_parameters"]
+
+#: What a calibration identifies, by the parameter name it is written under.
+CALIBRATED_PARAMETERS = ("damper.static_friction_coefficient", "damper.dynamic_friction_coefficient",
+                         "excitation.negative_damping_ratio")
+#: Of those, what is the event's, not the monitor's: a calibrated file loads into the monitor without it.
+EVENT_PARAMETERS = ("excitation.negative_damping_ratio",)
+
+
+@dataclass(frozen=True)
+class CalibrationModel:
+    """The wheel mode calibration takes as known: M [kg], f_w [Hz], ζ_w [-], and the van der Pol v_s [m/s]."""
+
+    modal_mass: float
+    natural_frequency: float
+    damping_ratio: float
+    saturation_velocity: float
+
+
+def monitor_parameters(values: Mapping[str, Any]) -> dict[str, Any]:
+    """``values`` without the event's calibrated parameters (:data:`EVENT_PARAMETERS`), which the monitor does not
+    take: what a ``calibrate -o`` file gives
+    :meth:`~frictiondamper_ros.monitor.config.MonitorConfig.from_parameters`."""
+    return {name: value for name, value in values.items() if name not in EVENT_PARAMETERS}
+
+
+def known_parameters(config: MonitorConfig) -> KnownParameters:
+    """The configured wheel and ring of a calibration (ValueError names a bad combination)."""
+    model = config.model
+    wheel = Wheel(model.modal_mass, model.natural_frequency, model.damping_ratio)
+    return KnownParameters(wheel, model.saturation_velocity, config.damper)
+
+
+@dataclass(frozen=True)
+class CalibrationSettings:
+    """The live stage's settings: the node's ``calibration.*`` parameters.
+
+    Attributes
+    ----------
+    enabled : bool
+        Collect windows and calibrate after each event.
+    events : int
+        Events whose μs the tracked value is made of (the most recent), ≥ 1.
+    forgetting : float
+        Weight factor per event of age in (0, 1]: the tracked μs is Σ λ^age μ_i / σ_i² over Σ λ^age / σ_i²,
+        so slow drift is followed; a new event more than 3 σ off the tracked value restarts it (a change).
+    apply : bool
+        Predictions and control use the calibrated μs (μd at the configured ratio) once it is identified.
+    quiet_windows : int
+        Consecutive windows without a squealing tone that end an event, ≥ 1.
+    """
+
+    enabled: bool = False
+    events: int = 5
+    forgetting: float = 0.7
+    apply: bool = False
+    quiet_windows: int = 5
+
+    def __post_init__(self) -> None:
+        if not 1 <= self.events <= 1000 or not 1 <= self.quiet_windows <= 10000:
+            raise ValueError("calibration.events and calibration.quiet_windows must be at least 1")
+        if not 0.0 < self.forgetting <= 1.0:
+            raise ValueError(f"calibration.forgetting must be in (0, 1], got {self.forgetting!r}")
+
+
+@dataclass(frozen=True)
+class CalibrationRecord:
+    """What the stage says after an event: that event's identification and the tracked values.
+
+    Attributes: ``stamp_ns`` (the event's end), ``event`` (its number since start), ``calibration`` (that event's
+    :class:`~frictiondamper_ros.physics.coupled.Calibration`), ``static_friction`` (tracked μs across events),
+    ``negative_damping`` (the event's ζ_n, or the last identified one), ``applied`` (whether predictions use μs now),
+    ``change`` (a one-line note when μs jumped, "" otherwise).
+    """
+
+    stamp_ns: int
+    event: int
+    calibration: Calibration
+    static_friction: Estimate
+    negative_damping: Estimate | None
+    applied: bool
+    change: str
+
+    def key_values(self) -> list[tuple[str, str]]:
+        """The record as (key, value) strings for ``/diagnostics`` and ``~/calibration``."""
+        mu, zeta = self.static_friction, self.negative_damping
+        items = [("calibration.event", str(self.event)), ("calibration.applied", str(self.applied).lower()),
+                 ("calibration.static_friction_coefficient", f"{mu.value:.6g}"),
+                 ("calibration.static_friction_coefficient_std", f"{mu.sigma:.3g}"),
+                 ("calibration.static_friction_status", mu.status),
+                 ("calibration.static_friction_reason", mu.reason),
+                 ("calibration.fit", self.calibration.fit.status)]
+        if zeta is not None:
+            items += [("calibration.negative_damping_ratio", f"{zeta.value:.6g}"),
+                      ("calibration.negative_damping_ratio_std", f"{zeta.sigma:.3g}"),
+                      ("calibration.negative_damping_status", zeta.status)]
+        if self.change:
+            items.append(("calibration.change", self.change))
+        return items
+
+
+class CalibrationStage:
+    """ROS-free live calibration: windows in, a :class:`CalibrationRecord` after each squeal event.
+
+    Feed every analysed window with :meth:`observe` (its time, the dominant tone or None, the applied force). Windows
+    with a tone above :data:`~frictiondamper_ros.physics.coupled.identification.MIN_EVENT_SNR` σ are collected;
+    ``quiet_windows`` without one end the event, which is identified on its own windows (ζ_n of an earlier event for
+    one without onset). Its μs joins the tracked value (:class:`CalibrationSettings`). :attr:`damper` is the damper
+    predictions should use: the calibrated one with ``apply`` and an identified μs, else the configured one. Nothing
+    is ever reported without its status. An identification costs ≈ 0.3 s per event: live, run :meth:`observe`'s
+    event end off the per-window path (the session's worker), not inside one window's budget.
+    """
+
+    def __init__(self, known: KnownParameters, settings: CalibrationSettings, window_duration: float) -> None:
+        self.known, self.settings, self.window_duration = known, settings, float(window_duration)
+        self._rows: list[tuple[float, float, float, float, float, str]] = []
+        self._quiet = 0
+        self._events = 0
+        self._history: list[Estimate] = []  # per-event μs, oldest first, since the last change
+        self._tracked: Estimate | None = None
+        self._zeta: Estimate | None = None
+        self.last_record: CalibrationRecord | None = None
+
+    @property
+    def damper(self) -> Damper:
+        """The damper to predict with: μs tracked (μd at the configured ratio) with ``apply``, else configured."""
+        mu = self._tracked
+        if not (self.settings.apply and mu is not None and mu.status == IDENTIFIED):
+            return self.known.ring
+        return replace(self.known.ring, static_friction_coefficient=mu.value,
+                       dynamic_friction_coefficient=self.known.ring.gamma * mu.value)
+
+    def reconfigure(self, settings: CalibrationSettings) -> None:
+        self.settings = settings
+        if not settings.enabled:
+            self._rows.clear()
+            self._quiet = 0
+
+    def observe(self, stamp_ns: int, tone, normal_force: float, flag: str = "") -> CalibrationRecord | None:
+        """One analysed window (``tone``: a :class:`~frictiondamper_ros.signals.Tone` or None); a record when it
+        ends an event."""
+        if not self.settings.enabled:
+            return None
+        loud = tone is not None and tone.displacement_amplitude > MIN_EVENT_SNR * tone.displacement_amplitude_std
+        if loud:
+            self._rows.append((stamp_ns / 1e9, tone.displacement_amplitude, tone.displacement_amplitude_std,
+                               tone.frequency, float(normal_force), flag))
+            self._quiet = 0
+            return None
+        if not self._rows:
+            return None
+        self._quiet += 1
+        if tone is not None:  # a tone below the event threshold still belongs to the event's tail
+            self._rows.append((stamp_ns / 1e9, tone.displacement_amplitude, tone.displacement_amplitude_std,
+                               tone.frequency, float(normal_force), flag))
+        if self._quiet < self.settings.quiet_windows:
+            return None
+        return self._end_event(stamp_ns)
+
+    def flush(self, stamp_ns: int) -> CalibrationRecord | None:
+        """End the event in progress (the end of a recording): its record, or None when there is none."""
+        return self._end_event(stamp_ns) if self.settings.enabled and self._rows else None
+
+    def _end_event(self, stamp_ns: int) -> CalibrationRecord:
+        rows, self._rows, self._quiet = self._rows, [], 0
+        columns = list(zip(*rows, strict=True))
+        series = WindowSeries(*(np.asarray(c, dtype=float) for c in columns[:5]), self.window_duration,
+                              tuple(columns[5]))
+        self._events += 1
+        try:
+            calibration = identify(series, self.known, self._zeta)
+        except FrictionDamperError as error:  # never a crash of the monitor, never a number without its status
+            reason = f"calibration failed: {error}"
+            unknown = Estimate(math.nan, math.nan, NOT_IDENTIFIABLE, reason)
+            calibration = Calibration((), unknown, unknown, unknown,
+                                      FitQuality(math.nan, math.nan, math.nan, NOT_IDENTIFIABLE, reason), (reason,))
+        if calibration.negative_damping.status in (IDENTIFIED, POOR_FIT):
+            self._zeta = calibration.negative_damping
+        change = self._track(calibration.static_friction)
+        applied = self.damper is not self.known.ring
+        self.last_record = CalibrationRecord(stamp_ns, self._events, calibration,
+                                             self._tracked or calibration.static_friction, self._zeta, applied,
+                                             change)
+        return self.last_record
+
+    def _track(self, mu: Estimate) -> str:
+        """Join an event's μs to the tracked value; returns a change note when it restarted the track."""
+        if mu.status != IDENTIFIED or not (math.isfinite(mu.sigma) and mu.sigma > 0.0):
+            return ""
+        change = ""
+        tracked = self._tracked
+        if tracked is not None and abs(mu.value - tracked.value) > 3.0 * math.hypot(mu.sigma, tracked.sigma):
+            change = f"μs changed from {tracked.value:.4g} to {mu.value:.4g} (> 3 σ): tracking restarted"
+            self._history = []
+        self._history = [*self._history, mu][-self.settings.events:]
+        ages = np.arange(len(self._history))[::-1]
+        weights = self.settings.forgetting ** ages / np.array([e.sigma for e in self._history]) ** 2
+        values = np.array([e.value for e in self._history])
+        mean = float(np.sum(weights * values) / np.sum(weights))
+        spread = math.sqrt(float(np.sum(weights**2 * np.array([e.sigma for e in self._history]) ** 2))) / float(
+            np.sum(weights))
+        self._tracked = Estimate(mean, spread, IDENTIFIED,
+                                 f"tracked over {len(self._history)} event(s), forgetting {self.settings.forgetting:g}")
+        return change
+
+
+class CalibrationWindowStage:
+    """:class:`CalibrationStage` as the session's calibration stage (between growth and control).
+
+    Per analysed window it feeds the stage the dominant tone and the applied force. After each event: a
+    ``~/calibration`` record (the event's identification, the tracked μs), a calibration status on ``/diagnostics``
+    (OK identified, WARN otherwise, the reason as its message) and an INFO log line. Every window record then
+    carries the ``calibration.*`` key/values of the last event. With ``calibration.apply`` and an identified μs the
+    pipeline evaluates the next windows with the calibrated damper (:meth:`MonitorPipeline.use_damper`), so
+    predictions and the control command use it, and the records say ``calibration.applied: true``.
+
+    ``pipeline``: the session's, set by :meth:`attach` (the session is built with the stage).
+    """
+
+    def __init__(self, config: MonitorConfig) -> None:
+        self.stage = CalibrationStage(known_parameters(config), config.calibration,
+                                      config.window_size / config.sample_rate)
+        self._pipeline = None
+        self._identity = ""
+
+    def attach(self, pipeline, status_name: str = "squeal_monitor: squeal") -> None:
+        """The pipeline whose damper ``apply`` replaces, and the name of the monitor's statuses."""
+        self._pipeline, self._identity = pipeline, status_name.replace(": squeal", ": calibration")
+
+    def process(self, context) -> None:
+        result = context.result
+        if result.kind != "window" or result.analysis is None or not result.analysis.valid:
+            return
+        tone = result.analysis.tones[0] if result.analysis.tones else None
+        force = context.applied_force if context.applied_force is not None else context.config.normal_force
+        record = self.stage.observe(result.stamp_ns, tone, force)
+        if record is not None:
+            self._publish(context, record)
+            self._apply()
+        last = self.stage.last_record
+        if last is not None:
+            context.key_values += last.key_values()
+
+    def finish(self, now_ns: int) -> tuple[list[tuple[str, bytes]], list]:
+        """The end of the stream (a recording's end): the event in progress is calibrated; its outputs and log
+        events."""
+        from types import SimpleNamespace
+
+        record = self.stage.flush(now_ns)
+        context = SimpleNamespace(outputs=[], events=[])
+        if record is not None:
+            self._publish(context, record)
+            self._apply()
+        return context.outputs, context.events
+
+    def _publish(self, context, record: CalibrationRecord) -> None:
+        from frictiondamper_ros.bag import cdr
+        from frictiondamper_ros.monitor.session import LogEvent
+        from frictiondamper_ros.monitor.topics import CALIBRATION_TOPIC, DIAGNOSTICS_TOPIC
+
+        mu = record.static_friction
+        level = 0 if mu.status == IDENTIFIED else 1
+        message = (f"calibration after event {record.event}: μs {mu.value:.4g} ± {mu.sigma:.2g} ({mu.status}: "
+                   f"{mu.reason})" + (f"; {record.change}" if record.change else "")
+                   + ("; applied" if record.applied else ""))
+        status = cdr.DiagnosticStatusFields(level, self._identity or "squeal_monitor: calibration", message, "",
+                                            record.key_values())
+        payload = cdr.diagnostic_array(record.stamp_ns, [status])
+        context.outputs += [(CALIBRATION_TOPIC, payload), (DIAGNOSTICS_TOPIC, payload)]
+        context.events.append(LogEvent(logging.INFO, message, record.stamp_ns))
+
+    def _apply(self) -> None:
+        if self._pipeline is not None and self.stage.damper is not self.stage.known.ring:
+            self._pipeline.use_damper(self.stage.damper)
+
+    def reconfigure(self, before: MonitorConfig, config: MonitorConfig, now_ns: int) -> list:
+        """New settings and model; the calibrated damper outlives a parameter change while ``apply`` holds."""
+        self.stage.known = known_parameters(config)
+        self.stage.reconfigure(config.calibration)
+        self._apply()
+        return []
