@@ -73,6 +73,7 @@ def all_charts(tmp_path_factory) -> Path:
 # Files
 
 
+@pytest.mark.slow
 def test_every_png_written_nonempty_at_its_stated_size(all_charts):
     expected = {f"fig{n}": charts.paper_figure(n, coarse=True).pixel_size for n in (4, 5, 7, 8, 9, 10)}
     assert expected["fig5"] == (1200, 750)  # the default size, 8 × 5 in at 150 dpi (docs/figures/README.md)
@@ -105,6 +106,7 @@ def test_nothing_to_draw_and_map_without_excitation_exit_2(tmp_path, capsys):
 # Figure values
 
 
+@pytest.mark.slow
 def test_fig5_peak_threshold_and_curve_equal_the_physics_core_and_the_paper(all_charts):
     _, rows = read_csv(all_charts / "fig5.csv")
     peak = marker_row(rows, "optimum")
@@ -133,6 +135,7 @@ def test_fig5_peak_threshold_and_curve_equal_the_physics_core_and_the_paper(all_
     np.testing.assert_allclose(e_sim, [solve_steady_state(OperatingPoint(x)).e_d for x in f_sim], rtol=1e-9)
 
 
+@pytest.mark.slow
 def test_fig9_band_limits_and_both_branches(all_charts):
     _, rows = read_csv(all_charts / "fig9.csv")
     for gamma in charts.FIGURE9_GAMMAS:
@@ -198,6 +201,7 @@ def test_fig9_band_limits_and_both_branches(all_charts):
     assert opt_07 < moving_base.sliding_threshold(0.7) and moving_base.sliding_threshold(0.5) < opt_05
 
 
+@pytest.mark.slow
 def test_fig4_half_and_full_cycle_converge_to_one(all_charts):
     _, rows = read_csv(all_charts / "fig4.csv")
     labels = {r["curve"] for r in rows if r["kind"] == "curve"}
@@ -209,6 +213,7 @@ def test_fig4_half_and_full_cycle_converge_to_one(all_charts):
         assert last < 0.1 * first + 1e-6 and last < 0.02, label
 
 
+@pytest.mark.slow
 def test_fig7_ratio_equals_eq38_over_eq35_and_crosses_one_only_for_high_damping(all_charts):
     _, rows = read_csv(all_charts / "fig7.csv")
     for zeta in charts.FIGURE7_DAMPING:
@@ -220,6 +225,7 @@ def test_fig7_ratio_equals_eq38_over_eq35_and_crosses_one_only_for_high_damping(
     assert float(marker_row(rows, "identity")["f_th_over_f_opt"]) == 1.0
 
 
+@pytest.mark.slow
 def test_fig8_maximum_equals_optimum_and_marks_the_numerical_range(all_charts):
     _, rows = read_csv(all_charts / "fig8.csv")
     for zeta in charts.FIGURE8_DAMPING:
@@ -250,6 +256,7 @@ def test_fig8_maximum_equals_optimum_and_marks_the_numerical_range(all_charts):
     assert r9[max(r9)] > 4 / math.pi
 
 
+@pytest.mark.slow
 def test_fig10_multipliers_equal_the_closed_form_orbits_and_stop_at_the_threshold(all_charts):
     _, rows = read_csv(all_charts / "fig10.csv")
     for zeta in charts.FIGURE10_DAMPING:
@@ -277,6 +284,7 @@ def test_fig10_multipliers_equal_the_closed_form_orbits_and_stop_at_the_threshol
                 assert smd.friction_threshold(stop, zeta) > friction
 
 
+@pytest.mark.slow
 def test_design_map_equals_the_dimensional_layer(all_charts):
     damper = Damper(2.0, 800.0, 0.01, 0.5, 0.35)  # config/squeal_monitor.yaml
     excitation = Excitation.from_acceleration_amplitude(2000.0, 2000.0)
@@ -297,6 +305,7 @@ def test_design_map_equals_the_dimensional_layer(all_charts):
         assert value == pytest.approx(optimal(changed, excitation).max_power, rel=EXACT)
 
 
+@pytest.mark.slow
 def test_suppression_map_equals_the_energy_balance(tmp_path):
     """`curves --figure suppression`: X_res, catch and saturated amplitudes are suppression_point's at every N of the
     CSV; the tracking end point and verdict are suppression_condition's; the simulated X_res lies 0 … 15 % above
@@ -362,6 +371,7 @@ def run_without_matplotlib(*args: str) -> subprocess.CompletedProcess:
                           env={**os.environ, "PYTHONPATH": str(ROOT)})
 
 
+@pytest.mark.slow
 def test_missing_matplotlib_gives_a_clear_message_and_status_2(tmp_path):
     result = run_without_matplotlib("curves", "--figure", "5", "--coarse", "--out", str(tmp_path))
     assert result.returncode == 2
@@ -406,9 +416,9 @@ def window_values(k: int) -> tuple[list[tuple[str, str]], bool]:
 
 @pytest.fixture(scope="module")
 def output_bag(tmp_path_factory) -> Path:
-    """A small output bag: 14 window records (DiagnosticArray on /squeal_monitor/windows), as the node writes them."""
-    from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-
+    """A small output bag: 14 window records (DiagnosticArray on /squeal_monitor/windows), as the node writes them
+    (its CDR encoder, bag/cdr.py, which test_monitor_outputs.py checks against rclpy and rosbags)."""
+    from frictiondamper_ros.bag.cdr import DiagnosticStatusFields, diagnostic_array
     from frictiondamper_ros.bag.writer import BagWriter
     from frictiondamper_ros.monitor.topics import NODE_NAME, WINDOWS_TOPIC, qualified
 
@@ -418,13 +428,10 @@ def output_bag(tmp_path_factory) -> Path:
         writer.add_topic(windows_topic, "diagnostic_msgs/msg/DiagnosticArray")
         for k in range(14):
             values, squeal = window_values(k)
-            status = DiagnosticStatus(level=bytes([1 if squeal else 0]), name=f"{NODE_NAME}: squeal",
-                                      message="squeal" if squeal else "quiet", hardware_id="/vibration",
-                                      values=[KeyValue(key=key, value=value) for key, value in values])
-            array = DiagnosticArray(status=[status])
+            status = DiagnosticStatusFields(1 if squeal else 0, f"{NODE_NAME}: squeal",
+                                            "squeal" if squeal else "quiet", "/vibration", values)
             stamp = T0 + k * HOP
-            array.header.stamp.sec, array.header.stamp.nanosec = divmod(stamp, 1_000_000_000)
-            writer.write(windows_topic, array, stamp)
+            writer.write(windows_topic, diagnostic_array(stamp, [status]), stamp)
     return path
 
 

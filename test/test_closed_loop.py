@@ -164,15 +164,28 @@ def check_recording(summary, scenario, forecast) -> None:
     assert summary.last_squeal_time <= summary.suppression_time + SUPPRESSION_TOLERANCE
 
 
+@pytest.mark.slow
+@pytest.mark.ros
 def test_closed_loop_over_dds_suppresses_the_squeal(forecast, tmp_path):
+    # On a loaded machine the rig falls behind real time and publishes its late chunks late, in bursts: the
+    # monitor rightly calls their times off the sample rate and does not analyse those windows, so the controller
+    # sees no squeal and relaxes (measured: 295 of 364 windows refused with a concurrent run beside this one). The
+    # timing checks are the pipeline tests' subject; here the monitor judges the samples alone (the chunk-time
+    # checks off, a gap only beyond 1 s), and the suppression is timed on the rig's own clock (rig/time).
+    from dataclasses import replace
+
     from frictiondamper_ros.ros.closed_loop import run_closed_loop
 
     scenario, prediction = forecast
-    run = run_closed_loop(scenario, tmp_path / "run", record_vibration=False)
+    untimed = replace(scenario, monitor_values={**scenario.monitor_values, "sample_rate_tolerance": 0.0,
+                                                "gap_tolerance": 1.0})
+    assert untimed.monitor.sample_rate_tolerance == 0.0  # the parameter names are the config's
+    run = run_closed_loop(untimed, tmp_path / "run", record_vibration=False)
     assert run.returncodes == (0, 0)
     check_recording(analyse_closed_loop(tmp_path / "run", prediction.detection_amplitude), scenario, prediction)
 
 
+@pytest.mark.ros
 def test_an_output_that_cannot_be_written_stops_the_nodes(tmp_path, node_processes):
     from frictiondamper_ros.bag.writer import BagWriterError
     from frictiondamper_ros.ros.closed_loop import run_closed_loop
@@ -185,6 +198,7 @@ def test_an_output_that_cannot_be_written_stops_the_nodes(tmp_path, node_process
     assert len(node_processes) == 1 and all(process.poll() is not None for process in node_processes)
 
 
+@pytest.mark.ros
 def test_a_failing_recorder_stops_the_nodes_and_shuts_rclpy_down(tmp_path, node_processes, failing_recorder):
     from frictiondamper_ros.ros.closed_loop import run_closed_loop
 
@@ -196,6 +210,7 @@ def test_a_failing_recorder_stops_the_nodes_and_shuts_rclpy_down(tmp_path, node_
     assert not node.context.ok()  # the node destroyed, its context shut down
 
 
+@pytest.mark.ros
 def test_a_node_that_cannot_start_stops_the_other(tmp_path, node_processes, monkeypatch):
     from frictiondamper_ros.ros.closed_loop import run_closed_loop
 
@@ -212,6 +227,7 @@ def test_a_node_that_cannot_start_stops_the_other(tmp_path, node_processes, monk
     assert len(node_processes) == 1 and node_processes[0].poll() is not None
 
 
+@pytest.mark.ros
 def test_demo_with_a_chart_that_cannot_be_written_exits_2(tmp_path, capsys, monkeypatch):
     pytest.importorskip("matplotlib")
     from frictiondamper_ros.cli.main import main
@@ -225,6 +241,31 @@ def test_demo_with_a_chart_that_cannot_be_written_exits_2(tmp_path, capsys, monk
     assert main(["demo", "--closed-loop", "--output", str(run), "--overwrite", "--chart", str(chart)]) == 2
     errors = [line for line in capsys.readouterr().err.splitlines() if line.startswith("frictiondamper demo: ")]
     assert len(errors) == 1 and str(chart) in errors[0]
+
+
+def test_a_rig_behind_real_time_is_timed_by_its_own_clock(tmp_path):
+    # A loaded machine: from 1.5 s of its own time on, the rig publishes 0.5 s late (time is not stretched, chunks
+    # are late). The squeal dies at 2.0 s of rig time, 1.0 s after the first command reached the rig (logged when
+    # the rig was at 1.0 s). On the recording's log times that would read 1.5 s; the forecast is in the rig's time.
+    from frictiondamper_ros.bag import cdr
+    from frictiondamper_ros.bag.writer import BagWriter
+
+    t0, chunk, detection = 1_800_000_000_000_000_000, 0.04, 1e-8
+    topics = ["/rig/time", "/rig/wheel_amplitude", "/rig/ring_power", "/damper/applied_normal_force",
+              "/damper/normal_force_command"]
+    with BagWriter(tmp_path / "late") as bag:
+        for topic in topics:
+            bag.add_topic(topic, "std_msgs/msg/Float64")
+        for k in range(1, 101):
+            data_time = k * chunk
+            log_ns = t0 + round((data_time + (0.5 if data_time > 1.5 else 0.0)) * 1e9)
+            for topic, value in zip(topics[:4], (data_time, 1e-6 if data_time < 2.0 - 1e-9 else 1e-10, 0.1, 20.0),
+                                    strict=True):
+                bag.write(topic, cdr.float64(value), log_ns)
+            if k == 25:  # the rig at 1.0 s: the first command arrives
+                bag.write("/damper/normal_force_command", cdr.float64(30.0), log_ns + 5_000_000)
+    summary = analyse_closed_loop(tmp_path / "late", detection)
+    assert summary.suppression_time == pytest.approx(1.0, abs=chunk + 1e-9)
 
 
 def test_bundled_recording_is_what_its_scenario_says(forecast):

@@ -8,23 +8,28 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-import rclpy
-from hypothesis import HealthCheck, given, settings
-from hypothesis import strategies as st
-from rcl_interfaces.msg import ParameterType
-from rcl_interfaces.srv import (
+
+pytestmark = pytest.mark.ros  # every test here needs rclpy or DDS
+pytest.importorskip("rclpy", reason="needs ROS 2 Jazzy (the ros extra)")
+
+import rclpy  # noqa: E402
+from hypothesis import HealthCheck, given, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+from rcl_interfaces.msg import ParameterType  # noqa: E402
+from rcl_interfaces.srv import (  # noqa: E402
     DescribeParameters,
     GetParameters,
     ListParameters,
 )
-from rclpy.parameter import Parameter
-from std_msgs.msg import Float32MultiArray, MultiArrayDimension, MultiArrayLayout
+from rclpy.parameter import Parameter  # noqa: E402
+from rclpy.serialization import serialize_message  # noqa: E402
+from std_msgs.msg import Float32MultiArray, MultiArrayDimension, MultiArrayLayout  # noqa: E402
 
-from frictiondamper_ros.monitor import PARAMETERS, MonitorConfig, load_parameter_file
-from frictiondamper_ros.physics.dimensional import Excitation, predict
-from frictiondamper_ros.ros.squeal_monitor import SquealMonitor
+from frictiondamper_ros.monitor import PARAMETERS, MonitorConfig, load_parameter_file  # noqa: E402
+from frictiondamper_ros.physics.dimensional import Excitation, predict  # noqa: E402
+from frictiondamper_ros.ros.squeal_monitor import SquealMonitor  # noqa: E402
 
-from ros_harness import (
+from ros_harness import (  # noqa: E402
     ACCELERATION,
     FREQUENCY,
     OUTPUT_TOPICS,
@@ -86,7 +91,7 @@ def test_quiet_input_publishes_only_ok_diagnostics(ros):
     rng = np.random.default_rng(5)
     publish_all(probe, list(rng.normal(0, 1.0, (12, 1024)).astype(np.float32)))
     assert wait_for(lambda: probe.count(WINDOWS) >= _windows_expected(12))
-    time.sleep(0.2)
+    assert wait_for(probe.drained, timeout=30)  # every chunk processed: an output would have come by now
     assert all(probe.count(name) == 0 for name in OUTPUT_TOPICS)
     assert {level for level, _, _ in probe.diagnostics()} == {0}
 
@@ -189,7 +194,7 @@ def test_change_is_applied_at_once_on_the_last_estimate(ros):
     monitor, probe = ros()
     publish_all(probe, tone_chunks(FREQUENCY, ACCELERATION, SAMPLE_RATE, 8))
     assert wait_for(lambda: probe.count("damper/power") >= 2)
-    time.sleep(0.2)
+    assert wait_for(probe.drained, timeout=30)  # every chunk's outputs are in: the next one is the change's
     before = probe.count("damper/power")
     (result,) = set_parameters(probe, damper__normal_force=700.0)
     assert result.successful
@@ -244,7 +249,8 @@ def test_fuzz_chunk_callback(bare_monitor, chunks, monkeypatch):
         now += 20_000_000 + jitter
         message = Float32MultiArray(layout=MultiArrayLayout(dim=dims, data_offset=offset))
         message.data = np.asarray(data, dtype=np.float32).tobytes()
-        bare_monitor._on_chunk(message, {"source_timestamp": now, "received_timestamp": now})
+        # The subscription is raw: the callback gets the serialized message.
+        bare_monitor._on_chunk(serialize_message(message), {"source_timestamp": now, "received_timestamp": now})
     assert not caught, caught  # every bad input is handled by the pipeline, not by the catch-all
     for result in (outcome.result for step in published for outcome in step.outcomes):
         if result.publishable:

@@ -10,16 +10,20 @@ import time
 
 import numpy as np
 import pytest
-import rclpy
-from rcl_interfaces.srv import GetParameters
-from rclpy.node import Node
-from rclpy.parameter import Parameter
-from rclpy.qos import QoSProfile, ReliabilityPolicy
-from std_msgs.msg import Float32MultiArray
 
-from frictiondamper_ros.monitor import MonitorConfig
+pytestmark = pytest.mark.ros  # every test here needs rclpy or DDS
+pytest.importorskip("rclpy", reason="needs ROS 2 Jazzy (the ros extra)")
 
-from ros_harness import (
+import rclpy  # noqa: E402
+from rcl_interfaces.srv import GetParameters  # noqa: E402
+from rclpy.node import Node  # noqa: E402
+from rclpy.parameter import Parameter  # noqa: E402
+from rclpy.qos import QoSProfile, ReliabilityPolicy  # noqa: E402
+from std_msgs.msg import Float32MultiArray  # noqa: E402
+
+from frictiondamper_ros.monitor import MonitorConfig  # noqa: E402
+
+from ros_harness import (  # noqa: E402
     ACCELERATION,
     FREQUENCY,
     OUTPUT_TOPICS,
@@ -78,11 +82,12 @@ def test_disabling_the_rate_check_clears_its_error(ros):
     assert probe.diagnostics()[-1][0] == 2
     (result,) = set_parameters(probe, sample_rate_tolerance=0.0)
     assert result.successful
-    time.sleep(0.2)
-    probe.clear()
     publish_all(probe, tone_chunks(FREQUENCY, ACCELERATION, SAMPLE_RATE, 12, seed=3))
-    assert wait_for(lambda: probe.count(WINDOWS) >= 5)
-    assert 2 not in [level for level, _, _ in probe.diagnostics()], probe.diagnostics()[-1][1]
+    # The windows of the 12 new chunks, told from late ones of the 60 by the node's chunk count (no clock).
+    after = lambda: [(level, message) for level, message, values in probe.diagnostics()  # noqa: E731
+                     if int(values.get("chunks_received", 0)) > 60]
+    assert wait_for(lambda: len(after()) >= 5)
+    assert 2 not in [level for level, _ in after()], after()[-1][1]
 
 
 # -- 3 --------------------------------------------------------------------------------------------------------
@@ -118,7 +123,7 @@ def test_two_publishers_on_vibration_are_an_error_not_losses(ros):
             time.sleep(0.002)
         assert wait_for(lambda: any("several publishers on vibration" in message
                                     for _, message, _ in probe.diagnostics()))
-        time.sleep(0.3)
+        assert wait_for(probe.drained, timeout=30)  # every chunk's record is in
         records = probe.diagnostics()
         assert all(values["lost_chunks"] == "0" for _, _, values in records)
         assert all(probe.count(name) == 0 for name in OUTPUT_TOPICS)

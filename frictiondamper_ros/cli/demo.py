@@ -14,6 +14,7 @@ import sys
 from pathlib import Path
 
 from frictiondamper_ros.errors import InputError, MissingPathError, RecordingError
+from frictiondamper_ros.ros.environment import require_ros
 
 PACKAGE = "frictiondamper_ros"
 
@@ -153,6 +154,7 @@ def run_closed_loop_demo(args: argparse.Namespace) -> int:
 
 
 def run(args: argparse.Namespace) -> int:
+    require_ros()
     import tempfile
 
     if args.closed_loop:

@@ -6,6 +6,7 @@ import argparse
 import sys
 
 from frictiondamper_ros.errors import InputError
+from frictiondamper_ros.ros.environment import require_ros
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
@@ -59,6 +60,7 @@ def published_text(result, *, loop: bool) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
+    require_ros()
     for name, value, low in (("--rate", args.rate, 0.0), ("--start-offset", args.start_offset, None),
                              ("--delay", args.delay, None)):
         if (low is not None and not value > low) or (low is None and not value >= 0):

@@ -13,6 +13,7 @@ import sys
 
 from frictiondamper_ros.bag.storage_format import DEFAULT_CHUNK_SIZE, DEFAULT_RECORD_CHUNK_DURATION
 from frictiondamper_ros.errors import InputError
+from frictiondamper_ros.ros.environment import require_ros
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
@@ -40,6 +41,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    require_ros()
     if not args.topics and not args.all_topics:
         raise InputError("give at least one TOPIC or --all")
     if args.duration is not None and not args.duration > 0:

@@ -34,7 +34,6 @@ from __future__ import annotations
 import logging
 import sys
 
-import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, SetParametersResult
 from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
@@ -48,6 +47,7 @@ from frictiondamper_ros.monitor.config import HOLD_SECONDS, SPECS, resolve_chang
 from frictiondamper_ros.monitor.session import LogEvent, MonitorSession, SessionStep
 from frictiondamper_ros.monitor.topics import APPLIED_NORMAL_FORCE_TOPIC, NODE_NAME, OUTPUT_TYPES, VIBRATION_TOPIC
 from frictiondamper_ros.ros.executable import run_node
+from frictiondamper_ros.ros.raw_chunks import decode_raw_chunk
 
 #: Seconds between repeats of the same kind of log message.
 LOG_THROTTLE = 5.0
@@ -110,8 +110,9 @@ class SquealMonitor(Node):
                          reliability=ReliabilityPolicy.BEST_EFFORT)
         warning = self._incompatible_qos_warning(VIBRATION_TOPIC, "publisher")
         events = SubscriptionEventCallbacks(incompatible_qos=warning, use_default_callbacks=False)
+        # Raw: the chunk's CDR bytes, never copied into a message (ros/raw_chunks.py bounds oversized ones).
         self._subscription = self.create_subscription(Float32MultiArray, VIBRATION_TOPIC, self._on_chunk, qos,
-                                                      event_callbacks=events)
+                                                      event_callbacks=events, raw=True)
         self._applied_subscription = self.create_subscription(Float64, APPLIED_NORMAL_FORCE_TOPIC,
                                                               self._on_applied_force, 10)
         self._status_timer = self.create_timer(config.diagnostics_period, self._on_status_timer)
@@ -261,16 +262,15 @@ class SquealMonitor(Node):
             self._rollback_timer = None
 
     # -- data -------------------------------------------------------------------------------------------------
-    def _on_chunk(self, message: Float32MultiArray, info: dict) -> None:
+    def _on_chunk(self, raw: bytes, info: dict) -> None:
         now_ns = self._now_ns()
         stamp_ns = info.get("source_timestamp") or info.get("received_timestamp") or now_ns
         try:
-            data = np.frombuffer(message.data, dtype=np.float32)
-            dims = [(d.label, d.size, d.stride) for d in message.layout.dim]
+            data, dims, data_offset = decode_raw_chunk(raw, self._session.config.max_chunk_size)
             # rclpy (Jazzy) has no publisher GID in the message info: the pipeline tells publishers apart by their
             # sequence numbers; a future rclpy's GID is used as it is.
             gid = info.get("publisher_gid")
-            step = self._session.process_chunk(data, int(stamp_ns), dims, message.layout.data_offset,
+            step = self._session.process_chunk(data, int(stamp_ns), dims, data_offset,
                                                info.get("publication_sequence_number") or None,
                                                bytes(gid) if gid is not None else None, now_ns=now_ns)
         except Exception as error:  # the node must keep running whatever arrives
