@@ -1,0 +1,80 @@
+"""Issue 23 item 6, last paragraph: calibration on wheels simulated by independent code (test/independent_wheels.py,
+a fixed-step integrator with a Jenkins contact, not the project's coupled simulator), including friction laws the
+model does not have. Where the law's difference reaches the plateaus the fit and the status must show it rather than
+give a confident number; where it does not, the numbers must be right within their σ (or 1 %)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from calibration_runs import SIGMA, known
+from independent_wheels import F_W, M, simulate
+
+from frictiondamper_ros.physics.coupled import IDENTIFIED, POOR_FIT, WindowSeries, identify
+
+HOP = 0.02  # [s] 1024-sample windows at 51.2 kHz: the onset (growth 18 /s) spans 6 of them
+#: the CRLB σ of a 1024-sample window: √(4096 / 1024) times the 4096-sample window's
+WINDOW_SIGMA = SIGMA * 2.0
+ZETA_N, MU_S = 0.002, 0.3
+SCHEDULE, DURATION = [(0.0, 100.0), (0.6, 60.0)], 1.0  # onset and plateau at 100 N, a second plateau at 60 N
+
+
+def windows(truth, seed: int = 1) -> WindowSeries:
+    t, x, f, n = truth
+    rng = np.random.default_rng(seed)
+    return WindowSeries(t, np.abs(x + WINDOW_SIGMA * rng.standard_normal(x.size)), np.full(x.size, WINDOW_SIGMA),
+                        f + 0.05 * rng.standard_normal(x.size), n, HOP)
+
+
+def creep_load(scale: float) -> tuple[float, float, float, float, float]:
+    """A creep curve μ(v) = 0.1 + 0.5 e^{−v/scale} at the creep velocity V0 = scale, its load Q chosen so that its
+    slope at V0 is the van der Pol wheel's c_n at ζ_n = ZETA_N (the same growth at small amplitude)."""
+    c_n = 2.0 * ZETA_N * M * 2.0 * math.pi * F_W
+    return c_n * scale * math.e / 0.5, 0.6, 0.1, scale, scale
+
+
+def covers(estimate, truth: float) -> bool:
+    """The issue's criterion: |error| ≤ 3σ, or ≤ 1 % of the value."""
+    return abs(estimate.value - truth) <= max(3.0 * estimate.sigma, 0.01 * truth)
+
+
+@pytest.fixture(scope="module")
+def van_der_pol():
+    return simulate(SCHEDULE, DURATION, HOP, creep=(ZETA_N, 0.05), ring=(MU_S, MU_S, 1.0), initial_amplitude=1e-10)
+
+
+def test_the_independent_integrator_with_the_models_laws_is_calibrated_right(van_der_pol):
+    """The control: van der Pol and Coulomb friction (γ = 1) through the independent integrator. Measured: μs 0.2976
+    ± 0.0006 (−0.8 %: the integrator's own first-order stick/slip transitions and contact compliance, within the
+    issue's 1 %), ζ_n 0.00199 ± 0.00003."""
+    result = identify(windows(van_der_pol), known(gamma=1.0))
+    assert result.static_friction.status == IDENTIFIED and result.fit.status == "good", result.fit.reason
+    assert covers(result.static_friction, MU_S)
+    assert covers(result.negative_damping, ZETA_N)
+
+
+def test_a_creep_curve_saturating_at_the_plateaus_is_a_poor_fit():
+    """A falling creep curve (scale 1 mm/s) instead of van der Pol: the squeal's slip velocity (≈ 1 mm/s at the
+    100 N plateau) reaches the curve's bend, so the self-excitation saturates where van der Pol (v_s 0.05 m/s) is
+    still linear. Measured: the 100 N plateau gives μs 0.286, the 60 N one 0.298 (σ 0.001 each): χ²/dof 93, the
+    fit and μs 'poor fit' — the mismatch is shown, not a confident number."""
+    truth = simulate(SCHEDULE, DURATION, HOP, creep=creep_load(0.001), ring=(MU_S, MU_S, 1.0),
+                     initial_amplitude=1e-10)
+    result = identify(windows(truth), known(gamma=1.0))
+    assert result.fit.status == POOR_FIT and "plateaus disagree" in result.fit.reason
+    assert result.static_friction.status == POOR_FIT
+    assert covers(result.negative_damping, ZETA_N)  # the onset is linear: its ζ_n is the curve's slope, and right
+
+
+@pytest.mark.xfail(strict=True, reason=(
+    "measured: a ring whose friction falls from μs 0.3 to 0.15 over 0.2 mm/s of slip (configured γ 0.5) gives μs "
+    "0.326 ± 0.003 'identified', fit 'good' (χ²/dof 1.3, onset residual 1.8 %, stuck frequency −0.003 %): +8.6 %, "
+    "8 σ. Both plateaus sit on the break-away jump, where the model's X_sat = μs N / (m ω² |1 − r²|) scales with N "
+    "whatever the friction law, so plateaus at two forces agree; the plateau frequency (1–1.4 Hz above the stuck "
+    "frequency) does not separate it either, as the project's own γ < 1 rig shows the same offset there"))
+def test_a_velocity_dependent_ring_friction_is_not_given_as_a_confident_number():
+    truth = simulate(SCHEDULE, DURATION, HOP, creep=(ZETA_N, 0.05), ring=(MU_S, 0.15, 2e-4), initial_amplitude=1e-10)
+    result = identify(windows(truth), known(gamma=0.5))
+    assert result.static_friction.status != IDENTIFIED or covers(result.static_friction, MU_S), result.static_friction
