@@ -68,13 +68,21 @@ def test_a_creep_curve_saturating_at_the_plateaus_is_a_poor_fit():
     assert covers(result.negative_damping, ZETA_N)  # the onset is linear: its ζ_n is the curve's slope, and right
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "measured: a ring whose friction falls from μs 0.3 to 0.15 over 0.2 mm/s of slip (configured γ 0.5) gives μs "
-    "0.326 ± 0.003 'identified', fit 'good' (χ²/dof 1.3, onset residual 1.8 %, stuck frequency −0.003 %): +8.6 %, "
-    "8 σ. Both plateaus sit on the break-away jump, where the model's X_sat = μs N / (m ω² |1 − r²|) scales with N "
-    "whatever the friction law, so plateaus at two forces agree; the plateau frequency (1–1.4 Hz above the stuck "
-    "frequency) does not separate it either, as the project's own γ < 1 rig shows the same offset there"))
-def test_a_velocity_dependent_ring_friction_is_not_given_as_a_confident_number():
-    truth = simulate(SCHEDULE, DURATION, HOP, creep=(ZETA_N, 0.05), ring=(MU_S, 0.15, 2e-4), initial_amplitude=1e-10)
-    result = identify(windows(truth), known(gamma=0.5))
-    assert result.static_friction.status != IDENTIFIED or covers(result.static_friction, MU_S), result.static_friction
+@pytest.fixture(scope="module")
+def falling_ring():
+    """A ring whose friction falls from μs 0.3 to 0.15 over 0.2 mm/s of slip (the squeal's slip speeds reach
+    ≈ 1 mm/s), configured γ 0.5, on the van der Pol wheel."""
+    return simulate(SCHEDULE, DURATION, HOP, creep=(ZETA_N, 0.05), ring=(MU_S, 0.15, 2e-4), initial_amplitude=1e-10)
+
+
+@pytest.mark.parametrize("seed", [1, 2, 3])
+def test_a_velocity_dependent_ring_friction_is_not_given_as_a_confident_number(falling_ring, seed):
+    """Both plateaus sit on the break-away jump, where the model's X_sat = μs N / (m ω² |1 − r²|): each is read as
+    μs ≈ 0.326 (+8.6 %), σ 0.0033 of which the balance's 1 % model error is nearly all. That error is common to the
+    plateaus, so their agreement is judged on the noise alone (σ ≈ 0.0008–0.001): 0.323 at 100 N against 0.3285 at
+    60 N is χ²/dof 20.7 (seed 1; 9.2–28.8 over seeds 1–8), a poor fit. Before that change: 'identified', fit 'good'
+    (χ²/dof 1.3), 8 σ off. Not caught (measured): the same ring with its fall over 0.5 mm/s, μs 0.332 ± 0.0033,
+    χ²/dof 2.6–15 over seeds 1–8, half of them still 'identified'."""
+    result = identify(windows(falling_ring, seed), known(gamma=0.5))
+    assert result.static_friction.status == POOR_FIT and "plateaus disagree" in result.fit.reason, result.fit
+    assert result.dynamic_friction.status == POOR_FIT

@@ -20,7 +20,8 @@ An *event* is a run of windows with a tone well above the noise. In it:
   event's ζ_n, on the root whose limit cycle is stable. σ(μs) is propagated from σ(X_sat) and σ(ζ_n) by central
   differences.
 
-Across events μs is the inverse-variance mean of the plateaus' values (the damper's property); their χ² is the
+Across events μs is the inverse-variance mean of the plateaus' values (the damper's property); their χ² (against
+the noise alone: the balance's model error is common to the plateaus, so it cannot hide their disagreement) is the
 goodness of fit together with the onset fits' normalised residuals. One plateau's X_sat fixes one combination of μs
 and μd. Where plateaus weigh them differently (one on the break-away jump, where X_sat = μs N / (m ω² |1 − r²|)
 whatever μd; one sliding, where it is μd that counts), μs and γ = μd/μs are fitted together from each plateau's
@@ -464,6 +465,13 @@ def _plateau(series: WindowSeries, known: KnownParameters, zeta: Estimate | None
                    float(np.median(series.frequency[index])), mu, math.nan if zeta is None else zeta.value)
 
 
+def _noise_sigma(estimate: Estimate) -> float:
+    """σ of a plateau's μs from the noise alone: the balance's common MODEL_ERROR taken out in quadrature."""
+    if "σ includes the balance's" not in estimate.reason:
+        return estimate.sigma
+    return math.sqrt(max(estimate.sigma**2 - (MODEL_ERROR * estimate.value) ** 2, (1e-3 * estimate.sigma) ** 2))
+
+
 def _common_friction(events: list[SquealEvent], known: KnownParameters) -> tuple[Estimate, float]:
     """The inverse-variance mean μs over every identified plateau, and the χ²/dof of their agreement."""
     values = [p.static_friction for e in events for p in e.plateaus if p.static_friction.status == IDENTIFIED
@@ -476,7 +484,10 @@ def _common_friction(events: list[SquealEvent], known: KnownParameters) -> tuple
     weights = 1.0 / np.array([v.sigma for v in values]) ** 2
     mean = float(np.sum(weights * mu) / np.sum(weights))
     sigma = 1.0 / math.sqrt(float(np.sum(weights)))
-    chi2 = float(np.sum(weights * (mu - mean) ** 2)) / (mu.size - 1) if mu.size > 1 else math.nan
+    # agreement is judged on the noise alone: the balance's model error is common to the plateaus (it does not
+    # average, below), so it cannot hide a disagreement between them
+    noise = 1.0 / np.array([_noise_sigma(v) for v in values]) ** 2
+    chi2 = float(np.sum(noise * (mu - mean) ** 2)) / (mu.size - 1) if mu.size > 1 else math.nan
     if mu.size > 1 and chi2 > POOR_CHI2:
         return Estimate(mean, sigma * math.sqrt(chi2), POOR_FIT,
                         f"{mu.size} plateaus disagree (χ²/dof {chi2:.3g}): the model or its configured wheel does "
