@@ -10,17 +10,18 @@ import threading
 from pathlib import Path
 
 import pytest
-import rclpy
 import yaml
 
-from frictiondamper_ros.analysis import read_diagnostics
-from frictiondamper_ros.analysis.recording import analyse_recording
-from frictiondamper_ros.bag.reader import BagReader
-from frictiondamper_ros.monitor import record_keys as keys
-from frictiondamper_ros.monitor.recorded_parameters import RecordedParameters
-from frictiondamper_ros.monitor.topics import NODE_NAME
+rclpy = pytest.importorskip("rclpy", reason="needs ROS 2 Jazzy (the ros extra)")
 
-from ros_harness import Probe, Spinner, set_parameters, tone_chunks, wait_for
+from frictiondamper_ros.analysis import read_diagnostics  # noqa: E402
+from frictiondamper_ros.analysis.recording import analyse_recording  # noqa: E402
+from frictiondamper_ros.bag.reader import BagReader  # noqa: E402
+from frictiondamper_ros.monitor import record_keys as keys  # noqa: E402
+from frictiondamper_ros.monitor.recorded_parameters import RecordedParameters  # noqa: E402
+from frictiondamper_ros.monitor.topics import NODE_NAME  # noqa: E402
+
+from ros_harness import Probe, Spinner, set_parameters, tone_chunks, wait_for  # noqa: E402
 
 pytestmark = pytest.mark.ros
 
