@@ -323,6 +323,43 @@ def test_a_cluster_left_without_workers_fails_the_rest_instead_of_waiting_foreve
     assert all(row["error"].startswith("no worker") for row in run.rows), [row["error"] for row in run.rows]
 
 
+@pytest.mark.slow
+def test_a_task_sent_to_a_worker_that_is_gone_fails_instead_of_waiting_forever(archive, tmp_path, monkeypatch):
+    """Under load the scheduler may list a worker that is gone a moment later (a nanny's restart that failed): a
+    task sent then has no worker, and Dask keeps it queued for one forever. The driver waited on it with no bound
+    (a loaded run of test_a_task_whose_worker_dies_is_retried hung there for 10 minutes). Now, after
+    ``WORKER_WAIT_SECONDS`` without a worker, the tasks in flight and the recordings not run are failed rows. The
+    stale listing is the first count of live threads, with the cluster already scaled to zero."""
+    import threading
+
+    from frictiondamper_ros.analysis import fleet
+
+    _, truth, _ = archive
+    recordings = find_recordings([truth[0].path, truth[1].path])
+    monkeypatch.setattr(fleet, "WORKER_WAIT_SECONDS", 1.0)
+    counts = iter([1])
+    real_count = fleet._Dispatch.live_threads
+    monkeypatch.setattr(fleet._Dispatch, "live_threads", lambda self: next(counts, None) or real_count(self))
+    client = start_client(workers=1)
+    outcome: dict[str, object] = {}
+    try:
+        client.cluster.scale(0)
+        deadline = time.monotonic() + 30
+        while client.nthreads() and time.monotonic() < deadline:
+            time.sleep(0.05)
+        assert not client.nthreads(), "the worker did not go"
+        runner = threading.Thread(target=lambda: outcome.update(
+            run=analyse_fleet(recordings, FleetSettings(tmp_path / "out"), client)), daemon=True)
+        runner.start()
+        runner.join(timeout=60)  # generous for a loaded machine; the hang was forever
+        assert not runner.is_alive(), "the run waits on a task without a worker forever"
+    finally:
+        close_client(client)
+    run = outcome["run"]
+    assert [row["status"] for row in run.rows] == ["failed", "failed"] and run.progress.failed == 2
+    assert all(row["error"].startswith("no worker") for row in run.rows), [row["error"] for row in run.rows]
+
+
 def _all_exit(processes: list, within: float) -> bool:
     """Whether ``processes`` all end (or are zombies: exited, not yet reaped by whoever inherited them) in time."""
     deadline = time.monotonic() + within

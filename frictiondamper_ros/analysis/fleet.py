@@ -392,7 +392,10 @@ class _Dispatch:
                     yield from self._not_run_rows()
                     return
                 continue
-            future = next(self.finished)
+            future = self._next_finished()
+            if future is None:  # no worker for WORKER_WAIT_SECONDS: the tasks in flight would wait forever
+                yield from self._not_run_rows()
+                return
             index = self.in_flight.pop(future)
             try:
                 row = future.result()
@@ -418,8 +421,27 @@ class _Dispatch:
             time.sleep(0.1)
         return True
 
+    def _next_finished(self) -> Future | None:
+        """The next task to end, or None once no worker has been there for :data:`WORKER_WAIT_SECONDS`.
+
+        Dask keeps a task whose worker went, before it started, queued until a worker joins, with no bound: one
+        sent to a worker listed a moment before it went (a nanny's failed restart, under load) never ends."""
+        deadline = None
+        while not self.finished.has_ready():
+            if self.live_threads():
+                deadline = None
+            elif deadline is None:
+                deadline = time.monotonic() + WORKER_WAIT_SECONDS
+            elif time.monotonic() >= deadline:
+                return None
+            time.sleep(0.1)
+        return next(self.finished)
+
     def _not_run_rows(self) -> Iterator[tuple[int, dict[str, Any]]]:
-        """A failed row for each recording still waiting to run."""
+        """A failed row for each recording in flight without a worker or still waiting to run."""
+        self.client.cancel(list(self.in_flight))
+        self.to_run.extendleft(reversed(list(self.in_flight.values())))
+        self.in_flight.clear()
         while self.to_run:
             index = self.to_run.popleft()
             yield index, self._failure(index, f"no worker: every worker died and none joined within "
