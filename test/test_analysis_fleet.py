@@ -292,17 +292,11 @@ def test_a_dead_worker_the_scheduler_still_lists_gets_no_task(archive, tmp_path)
     assert done["status"] == "analysed", done["error"]
 
 
-def test_a_cluster_left_without_workers_fails_the_rest_instead_of_waiting_forever(archive, tmp_path, monkeypatch):
-    """Every worker gone and none coming back (a nanny that could not restart its worker, a cluster scaled to
-    zero): the run waits ``WORKER_WAIT_SECONDS`` for one, then reports each recording not run as failed. It used
-    to wait for a worker with no bound. The thread's 60 s join is for a loaded machine; the hang was forever."""
+def _run_without_workers(recordings: list[Recording], out: Path):
+    """``analyse_fleet`` of ``recordings`` on a one-worker cluster scaled to zero first, in a thread given 60 s (for
+    a loaded machine; the hangs these tests reproduce were forever); returns the run, asserting it ended."""
     import threading
 
-    from frictiondamper_ros.analysis import fleet
-
-    _, truth, _ = archive
-    recordings = find_recordings([truth[0].path, truth[1].path])
-    monkeypatch.setattr(fleet, "WORKER_WAIT_SECONDS", 1.0)
     client = start_client(workers=1)
     outcome: dict[str, object] = {}
     try:
@@ -312,15 +306,30 @@ def test_a_cluster_left_without_workers_fails_the_rest_instead_of_waiting_foreve
             time.sleep(0.05)
         assert not client.nthreads(), "the worker did not go"
         runner = threading.Thread(target=lambda: outcome.update(
-            run=analyse_fleet(recordings, FleetSettings(tmp_path / "out"), client)), daemon=True)
+            run=analyse_fleet(recordings, FleetSettings(out), client)), daemon=True)
         runner.start()
         runner.join(timeout=60)
-        assert not runner.is_alive(), "the run waits for a worker forever"
+        assert not runner.is_alive(), "the run waits without a worker forever"
     finally:
         close_client(client)
-    run = outcome["run"]
-    assert [row["status"] for row in run.rows] == ["failed", "failed"] and run.progress.failed == 2
+    return outcome["run"]
+
+
+def _assert_no_worker_rows(run, count: int) -> None:
+    assert [row["status"] for row in run.rows] == ["failed"] * count and run.progress.failed == count
     assert all(row["error"].startswith("no worker") for row in run.rows), [row["error"] for row in run.rows]
+
+
+def test_a_cluster_left_without_workers_fails_the_rest_instead_of_waiting_forever(archive, tmp_path, monkeypatch):
+    """Every worker gone and none coming back (a nanny that could not restart its worker, a cluster scaled to
+    zero): the run waits ``WORKER_WAIT_SECONDS`` for one, then reports each recording not run as failed. It used
+    to wait for a worker with no bound."""
+    from frictiondamper_ros.analysis import fleet
+
+    _, truth, _ = archive
+    monkeypatch.setattr(fleet, "WORKER_WAIT_SECONDS", 1.0)
+    run = _run_without_workers(find_recordings([truth[0].path, truth[1].path]), tmp_path / "out")
+    _assert_no_worker_rows(run, 2)
 
 
 @pytest.mark.slow
@@ -330,34 +339,15 @@ def test_a_task_sent_to_a_worker_that_is_gone_fails_instead_of_waiting_forever(a
     (a loaded run of test_a_task_whose_worker_dies_is_retried hung there for 10 minutes). Now, after
     ``WORKER_WAIT_SECONDS`` without a worker, the tasks in flight and the recordings not run are failed rows. The
     stale listing is the first count of live threads, with the cluster already scaled to zero."""
-    import threading
-
     from frictiondamper_ros.analysis import fleet
 
     _, truth, _ = archive
-    recordings = find_recordings([truth[0].path, truth[1].path])
     monkeypatch.setattr(fleet, "WORKER_WAIT_SECONDS", 1.0)
     counts = iter([1])
     real_count = fleet._Dispatch.live_threads
     monkeypatch.setattr(fleet._Dispatch, "live_threads", lambda self: next(counts, None) or real_count(self))
-    client = start_client(workers=1)
-    outcome: dict[str, object] = {}
-    try:
-        client.cluster.scale(0)
-        deadline = time.monotonic() + 30
-        while client.nthreads() and time.monotonic() < deadline:
-            time.sleep(0.05)
-        assert not client.nthreads(), "the worker did not go"
-        runner = threading.Thread(target=lambda: outcome.update(
-            run=analyse_fleet(recordings, FleetSettings(tmp_path / "out"), client)), daemon=True)
-        runner.start()
-        runner.join(timeout=60)  # generous for a loaded machine; the hang was forever
-        assert not runner.is_alive(), "the run waits on a task without a worker forever"
-    finally:
-        close_client(client)
-    run = outcome["run"]
-    assert [row["status"] for row in run.rows] == ["failed", "failed"] and run.progress.failed == 2
-    assert all(row["error"].startswith("no worker") for row in run.rows), [row["error"] for row in run.rows]
+    run = _run_without_workers(find_recordings([truth[0].path, truth[1].path]), tmp_path / "out")
+    _assert_no_worker_rows(run, 2)
 
 
 def _all_exit(processes: list, within: float) -> bool:
