@@ -20,6 +20,7 @@ import math
 import os
 import subprocess
 import sys
+import tempfile
 import threading
 import time
 from collections import Counter
@@ -102,10 +103,13 @@ def main() -> int:
     args = parser.parse_args()
     print(f"soak_node: {args.minutes:g} min at {args.rate:g}x; {machine()}")
 
+    # The node's log goes to a file: a pipe nobody reads fills up (the looped bag's squeal episodes log INFO lines)
+    # and then blocks the node inside its logger, which stalled the first 60-minute soak after 30 minutes.
+    node_log = tempfile.TemporaryFile(mode="w+")  # noqa: SIM115 (open for the whole run; closed at exit)
     node_process = subprocess.Popen(
         [sys.executable, "-m", "frictiondamper_ros.ros.squeal_monitor", "--ros-args", "--params-file", str(CONFIG),
          "-p", "sample_rate_tolerance:=0.0", "-p", "gap_tolerance:=1.0"],
-        stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+        stdout=subprocess.DEVNULL, stderr=node_log, text=True)
     rclpy.init()
     node = rclpy.create_node("soak_probe")
     windows = WindowCounter()

@@ -66,6 +66,12 @@ def check(bag: Path, sent: int) -> bool:
     return ok
 
 
+def _log_text(log) -> str:
+    """What a process wrote to its log file so far."""
+    log.seek(0)
+    return log.read()
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--minutes", type=float, default=10.0)
@@ -74,10 +80,11 @@ def main() -> int:
     parser.add_argument("--warm-up", type=float, default=60.0, help="seconds before RSS must stay flat")
     args = parser.parse_args()
     print(f"soak_recorder: {args.minutes:g} min at {args.rate:g} chunks/s; {machine()}")
-    with tempfile.TemporaryDirectory() as scratch:
+    # The recorder's log goes to a file: a pipe nobody reads would fill up and block it.
+    with tempfile.TemporaryDirectory() as scratch, tempfile.TemporaryFile(mode="w+") as recorder_log:
         bag = Path(scratch) / "soak"
         recorder = subprocess.Popen([sys.executable, "-m", "frictiondamper_ros.cli.main", "record", "-o", str(bag),
-                                     *TOPICS], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+                                     *TOPICS], stdout=subprocess.DEVNULL, stderr=recorder_log, text=True)
         rclpy.init()
         node = rclpy.create_node("soak_source")
         stop, sent = threading.Event(), [0]
@@ -92,7 +99,7 @@ def main() -> int:
             log = ResourceLog({"recorder": recorder.pid}, warm_up=args.warm_up)
             source.start()
             log.header()
-            alive = lambda: None if recorder.poll() is None else f"the recorder exited: {recorder.stderr.read()}"  # noqa: E731
+            alive = lambda: None if recorder.poll() is None else f"the recorder exited: {_log_text(recorder_log)}"  # noqa: E731
             running = sample_until(log, args.minutes, args.interval, alive, lambda: f"published {sent[0]}")
             stop.set()
             source.join(timeout=60)
