@@ -172,6 +172,21 @@ RELAXED = [Parameter("sample_rate_tolerance", value=0.0), Parameter("gap_toleran
 
 
 @contextlib.contextmanager
+def spinning_probe():
+    """A probe in a fresh context, spinning in the background; yields it, then destroys it and the context."""
+    context = rclpy.Context()
+    rclpy.init(context=context)
+    probe = Probe(context)
+    spinner = Spinner(context, probe)
+    try:
+        yield probe
+    finally:
+        spinner.stop()
+        probe.destroy_node()
+        context.try_shutdown()
+
+
+@contextlib.contextmanager
 def running_monitor():
     """A fresh context; yields ``start(overrides, reliable, namespace)``, which starts the monitor and a probe
     spinning in the background and returns them once each has discovered the other. Both are destroyed after."""

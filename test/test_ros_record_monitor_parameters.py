@@ -21,7 +21,7 @@ from frictiondamper_ros.monitor import record_keys as keys  # noqa: E402
 from frictiondamper_ros.monitor.recorded_parameters import RecordedParameters  # noqa: E402
 from frictiondamper_ros.monitor.topics import NODE_NAME  # noqa: E402
 
-from ros_harness import Probe, Spinner, set_parameters, tone_chunks, wait_for  # noqa: E402
+from ros_harness import set_parameters, spinning_probe, tone_chunks, wait_for  # noqa: E402
 
 pytestmark = pytest.mark.ros
 
@@ -54,14 +54,8 @@ class Lines:
 
 @pytest.fixture
 def probe():
-    context = rclpy.Context()
-    rclpy.init(context=context)
-    node = Probe(context)
-    spinner = Spinner(context, node)
-    yield node
-    spinner.stop()
-    node.destroy_node()
-    context.try_shutdown()
+    with spinning_probe() as node:
+        yield node
 
 
 def _start(arguments: list[str]) -> subprocess.Popen:

@@ -14,13 +14,11 @@ import pytest
 pytestmark = pytest.mark.ros  # every test here needs rclpy or DDS
 pytest.importorskip("rclpy", reason="needs ROS 2 Jazzy (the ros extra)")
 
-import rclpy  # noqa: E402
-
 from frictiondamper_ros.monitor import MonitorConfig, load_parameter_file  # noqa: E402
 from frictiondamper_ros.physics.dimensional import Excitation, predict  # noqa: E402
 from frictiondamper_ros.ros import services  # noqa: E402
 
-from ros_harness import Probe, Spinner, tone_chunks, wait_for  # noqa: E402
+from ros_harness import spinning_probe, tone_chunks, wait_for  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 CONFIG_FILE = ROOT / "config" / "squeal_monitor.yaml"
@@ -39,14 +37,8 @@ def _start(colcon_install, installed_env):
 
 @pytest.fixture
 def probe():
-    context = rclpy.Context()
-    rclpy.init(context=context)
-    node = Probe(context)
-    spinner = Spinner(context, node)
-    yield node
-    spinner.stop()
-    node.destroy_node()
-    context.try_shutdown()
+    with spinning_probe() as node:
+        yield node
 
 
 #: Seconds a stopped node may take to exit: 5x the 2 s target that benchmarks/bench_shutdown.py measures, for a
