@@ -52,17 +52,45 @@ def publish(vibration, value, rate: float, stop: threading.Event, sent: list[int
         publisher.wait_for_all_acked(Duration(seconds=30))
 
 
-def check(bag: Path, sent: int) -> bool:
-    """Every chunk 0..sent-1 on both topics, in order, each the right content."""
+def missing_ranges(received: list[int], sent: int) -> list[tuple[int, int]]:
+    """The sequence numbers in 0..sent-1 not in ``received``, as inclusive ranges ``(first, last)``."""
+    have = set(received)
+    ranges: list[tuple[int, int]] = []
+    for k in range(sent):
+        if k in have:
+            continue
+        if ranges and ranges[-1][1] == k - 1:
+            ranges[-1] = (ranges[-1][0], k)
+        else:
+            ranges.append((k, k))
+    return ranges
+
+
+def _describe(ranges: list[tuple[int, int]], rate: float) -> str:
+    """``first-last (t0-t1 s)`` for each missing range, t from the first chunk published at ``rate``."""
+    return ", ".join(f"{a}-{b} ({a / rate:.2f}-{b / rate:.2f} s)" if a != b else f"{a} ({a / rate:.2f} s)"
+                     for a, b in ranges) or "none"
+
+
+def check(bag: Path, sent: int, rate: float) -> bool:
+    """Every chunk 0..sent-1 on both topics, in order, each the right content; the missing ones by number."""
     reader = BagReader(bag)
     chunks = [cdr.decode_float32_multi_array(m.data).data for m in reader.messages(topics=TOPICS[0],
                                                                                      deserialize=False)]
     values = [cdr.decode_float64(m.data) for m in reader.messages(topics=TOPICS[1], deserialize=False)]
-    ok = (len(chunks) == len(values) == sent and all(float(c[0]) == k and float(c[-1]) == k
-                                                      for k, c in enumerate(chunks))
-          and values == [float(k) for k in range(sent)])
+    chunk_numbers = [int(c[0]) for c in chunks]
+    value_numbers = [int(v) for v in values]
+    intact = all(float(c[0]) == float(c[-1]) == k for k, c in zip(chunk_numbers, chunks, strict=True))
+    ok = (chunk_numbers == list(range(sent)) and value_numbers == list(range(sent)) and intact)
     print(f"published {sent} chunks + {sent} values; recorded {len(chunks)} + {len(values)}: "
           f"{'nothing lost' if ok else 'LOST or wrong'}")
+    if not ok:
+        for topic, numbers in ((TOPICS[0], chunk_numbers), (TOPICS[1], value_numbers)):
+            print(f"  {topic}: missing {_describe(missing_ranges(numbers, sent), rate)}; "
+                  f"{'in order' if numbers == sorted(numbers) else 'OUT OF ORDER'}; "
+                  f"{len(numbers) - len(set(numbers))} duplicates")
+        if not intact:
+            print("  some chunk's samples do not all hold its number")
     return ok
 
 
@@ -108,7 +136,7 @@ def main() -> int:
             recorder.send_signal(signal.SIGINT)
             recorder.communicate(timeout=60)
             flat = log.summary()
-            return 0 if check(bag, sent[0]) and flat else 1
+            return 0 if check(bag, sent[0], args.rate) and flat else 1
         finally:
             stop.set()
             if recorder.poll() is None:

@@ -6,8 +6,16 @@ time = the DDS source timestamp. Topics are subscribed as soon as a publisher of
 and the publishers' QoS are discovered there), so the recorder can start before the publishers; a topic on the
 graph through its subscribers only (a monitor waiting for ``/vibration``) waits, so that every recorded topic
 carries the QoS its publishers offered. The QoS requested
-follows rosbag2 (reliable only if every publisher is, transient-local only if every one is), with a deeper
-history (100) because a Python callback can fall behind for a moment.
+follows rosbag2 (reliable only if every publisher is, transient-local only if every one is), with a deep
+history (:data:`QOS_DEPTH`, 1000 messages per topic).
+
+**Why so deep.** A reliable reader acknowledges a sample once it is in the reader's history, not once a callback
+took it; a keep-last history then drops its oldest sample for every new one beyond its depth. A Python callback
+that falls behind for a moment (a loaded machine, a collection, a chunk being compressed) therefore lost messages
+that DDS reported delivered: with a depth of 100, a 500-message burst the recorder did not spin through came out
+as its last 100 (``test_ros_recorder_backlog.py``), and the 60-minute soak lost 30 chunks at 100 messages/s. At
+1000 the recorder may fall 10 s behind a 100 message/s topic before it loses anything; what that costs is memory
+only while it is behind (the history holds at most 1000 messages per topic: 4 MB of 4 kB chunks).
 
 :meth:`Recorder.close` finishes the file (indexes, statistics, metadata.yaml); the CLI calls it on SIGINT and
 SIGTERM. A recorder killed outright leaves every finished chunk on disk, readable with ``recover=True``.
@@ -43,7 +51,8 @@ from frictiondamper_ros.ros.qos import from_rclpy, to_rclpy
 __all__ = ["RecordSummary", "Recorder", "record_until_stopped"]
 
 _LOG = logging.getLogger(__name__)
-QOS_DEPTH = 100
+#: Reader history depth [messages per topic] (see the module docstring).
+QOS_DEPTH = 1000
 
 
 @dataclass(frozen=True)
