@@ -26,6 +26,7 @@ os.environ.setdefault("ROS_DOMAIN_ID", str(101 - os.getpid() % 40))
 
 import numpy as np
 import rclpy
+from mcap.reader import make_reader
 from rclpy.duration import Duration
 from rclpy.qos import QoSProfile
 from soak_common import ResourceLog, machine, sample_until
@@ -66,10 +67,25 @@ def missing_ranges(received: list[int], sent: int) -> list[tuple[int, int]]:
     return ranges
 
 
-def _describe(ranges: list[tuple[int, int]], rate: float) -> str:
-    """``first-last (t0-t1 s)`` for each missing range, t from the first chunk published at ``rate``."""
-    return ", ".join(f"{a}-{b} ({a / rate:.2f}-{b / rate:.2f} s)" if a != b else f"{a} ({a / rate:.2f} s)"
-                     for a, b in ranges) or "none"
+def _describe(ranges: list[tuple[int, int]], rate: float, shown: int = 20) -> str:
+    """``first-last (t0-t1 s)`` for the first ``shown`` missing ranges, t from the first chunk published at
+    ``rate``; then how many ranges and numbers there are in all."""
+    if not ranges:
+        return "none"
+    text = ", ".join(f"{a}-{b} ({a / rate:.2f}-{b / rate:.2f} s)" if a != b else f"{a} ({a / rate:.2f} s)"
+                     for a, b in ranges[:shown])
+    total = sum(b - a + 1 for a, b in ranges)
+    more = f", ... ({len(ranges) - shown} more ranges)" if len(ranges) > shown else ""
+    return f"{text}{more}; {total} in {len(ranges)} ranges, last {ranges[-1][1]} ({ranges[-1][1] / rate:.2f} s)"
+
+
+def _chunk_line(bag: Path) -> str:
+    """How many MCAP chunks the bag has and its size: the writer keeps one chunk index per chunk until close."""
+    (path,) = bag.glob("*.mcap")
+    with open(path, "rb") as stream:
+        summary = make_reader(stream).get_summary()
+    chunks = len(summary.chunk_indexes) if summary is not None else -1
+    return f"{chunks} MCAP chunks, {path.stat().st_size / 1e6:.1f} MB"
 
 
 def check(bag: Path, sent: int, rate: float) -> bool:
@@ -83,7 +99,7 @@ def check(bag: Path, sent: int, rate: float) -> bool:
     intact = all(float(c[0]) == float(c[-1]) == k for k, c in zip(chunk_numbers, chunks, strict=True))
     ok = (chunk_numbers == list(range(sent)) and value_numbers == list(range(sent)) and intact)
     print(f"published {sent} chunks + {sent} values; recorded {len(chunks)} + {len(values)}: "
-          f"{'nothing lost' if ok else 'LOST or wrong'}")
+          f"{'nothing lost' if ok else 'LOST or wrong'}; {_chunk_line(bag)}")
     if not ok:
         for topic, numbers in ((TOPICS[0], chunk_numbers), (TOPICS[1], value_numbers)):
             print(f"  {topic}: missing {_describe(missing_ranges(numbers, sent), rate)}; "
