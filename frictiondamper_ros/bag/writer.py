@@ -19,6 +19,13 @@ A chunk is finished when it reaches ``chunk_size`` bytes or, with ``chunk_durati
 log time (or :meth:`BagWriter.end_chunk` finds it that old): what a kill can lose is bounded in time as well as
 in bytes.
 
+**Memory.** What the writer keeps grows with the number of chunks, not of messages: the ``mcap`` library keeps one
+chunk index per finished chunk for the summary it writes on :meth:`BagWriter.close` (rosbag2's C++ writer keeps
+the same, for the same footer). In Python that is ~620 bytes per chunk (a dataclass, its dict of message-index
+offsets and their integers), RSS and traced heap alike (``benchmarks/bench_writer_memory.py``: 615-621 B per chunk
+at 100 and at 200 messages/s, 3 and 1.5 B per message). With 1 s chunks that is ~2.2 MB per hour of recording;
+per-chunk message indexes and per-message state are freed as each chunk is written.
+
 A *staged* writer (``staged=True``, for results derived from other files) writes a hidden
 ``.NAME_0.mcap.partial`` and gives it its name, with metadata.yaml, only when :meth:`BagWriter.close` finishes
 it; :meth:`BagWriter.abort` (and leaving the ``with`` block on an exception) deletes it. A failed run leaves no
@@ -180,6 +187,7 @@ class BagWriter:
         self._start_ns = _NEVER
         self._end_ns = 0
         self._message_count = 0
+        self._chunk_count = 0
         self._closed = False
 
     def _prepare_directory(self, overwrite: bool) -> list[Path]:
@@ -302,6 +310,7 @@ class BagWriter:
         self._writer.add_message(entry.channel_id, log_time=log_time_ns, data=data, publish_time=publish)
         if self._sink.bytes_written != written:  # the message filled the chunk, which went out
             self._chunk_first_ns = None
+            self._chunk_count += 1
         elif self._chunk_first_ns is None:
             self._chunk_first_ns = log_time_ns
         elif self._chunk_duration_ns is not None and log_time_ns - self._chunk_first_ns >= self._chunk_duration_ns:
@@ -320,6 +329,7 @@ class BagWriter:
             return False
         self._writer.flush()
         self._chunk_first_ns = None
+        self._chunk_count += 1
         return True
 
     # -- closing ------------------------------------------------------------------------------------------------
@@ -330,6 +340,12 @@ class BagWriter:
     @property
     def message_count(self) -> int:
         return self._message_count
+
+    @property
+    def chunk_count(self) -> int:
+        """Chunks written to the file so far (the open one not counted). The writer keeps one chunk index per
+        chunk until :meth:`close` writes them into the summary: see "Memory" in the module docstring."""
+        return self._chunk_count
 
     def _check_open(self) -> None:
         if self._closed:
