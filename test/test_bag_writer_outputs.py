@@ -73,3 +73,29 @@ def test_the_existing_bag_error_names_no_python_argument(tmp_path):
     with pytest.raises(BagExistsError, match="a bag already exists there") as caught:
         BagWriter(tmp_path / "bag")
     assert "overwrite=True" not in str(caught.value)
+
+
+def test_chunk_count_is_the_number_of_chunk_indexes_in_the_summary(tmp_path):
+    """``chunk_count`` counts chunks ended by size, by log time and by ``end_chunk`` (what the writer's memory
+    grows with), and the open chunk once ``close`` writes it."""
+    from mcap.reader import make_reader
+
+    from frictiondamper_ros.bag import cdr
+    from frictiondamper_ros.bag.writer import BagWriter
+
+    writer = BagWriter(tmp_path / "bag", chunk_size=4096, chunk_duration_ns=10)
+    writer.add_topic("/v", "std_msgs/msg/Float64")
+    for k in range(300):  # ~40-byte message records, all at one log time: 4 kB chunks end by size ...
+        writer.write("/v", cdr.float64(float(k)), log_time_ns=1)
+    for k in range(4):  # ... these by log time (each message 10 ns after the open chunk's first ends it) ...
+        writer.write("/v", cdr.float64(float(k)), log_time_ns=100 + 10 * k)
+    by_size_and_time = writer.chunk_count
+    writer.write("/v", cdr.float64(0.0), log_time_ns=135)  # opens a chunk (130 ended the last) ...
+    assert writer.end_chunk()  # ... that ends by hand
+    ended = writer.chunk_count
+    writer.write("/v", cdr.float64(0.0), log_time_ns=300)  # left open: close writes it
+    writer.close()
+    with open(writer.file_path, "rb") as stream:
+        chunk_indexes = make_reader(stream).get_summary().chunk_indexes
+    assert by_size_and_time >= 4  # at least 2 by size (300 x ~40 B > 8 kB) and 2 by log time
+    assert ended == by_size_and_time + 1 == len(chunk_indexes) - 1
