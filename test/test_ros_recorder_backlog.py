@@ -1,7 +1,8 @@
 """A recorder that falls behind a reliable stream for a moment (a loaded machine, a slow callback) loses nothing:
 its readers keep a backlog deeper than a burst of a few seconds. With a reader history of 100 (before), the DDS
 acknowledged every sample of a 500-message burst and then dropped the oldest 400 from the reader's history
-before the recorder's callbacks could take them (the 60-minute soak's 30 missing chunks were of that kind)."""
+before the recorder's callbacks could take them: acknowledged, then lost, as the first 60-minute soak's 30 chunks
+most likely were (that run did not record which ones went missing)."""
 
 from __future__ import annotations
 

@@ -13,7 +13,8 @@ history (:data:`QOS_DEPTH`, 1000 messages per topic).
 took it; a keep-last history then drops its oldest sample for every new one beyond its depth. A Python callback
 that falls behind for a moment (a loaded machine, a collection, a chunk being compressed) therefore lost messages
 that DDS reported delivered: with a depth of 100, a 500-message burst the recorder did not spin through came out
-as its last 100 (``test_ros_recorder_backlog.py``), and the 60-minute soak lost 30 chunks at 100 messages/s. At
+as its last 100 (``test_ros_recorder_backlog.py``); the first 60-minute soak, with the test suite and CPU
+burners beside it, lost 30 chunks that DDS had acknowledged, most likely so (where they went was not recorded). At
 1000 the recorder may fall 10 s behind a 100 message/s topic before it loses anything; what that costs is memory
 only while it is behind (the history holds at most 1000 messages per topic: 4 MB of 4 kB chunks).
 
