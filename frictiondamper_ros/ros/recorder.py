@@ -15,8 +15,9 @@ that falls behind for a moment (a loaded machine, a collection, a chunk being co
 that DDS reported delivered: with a depth of 100, a 500-message burst the recorder did not spin through came out
 as its last 100 (``test_ros_recorder_backlog.py``); the first 60-minute soak, with the test suite and CPU
 burners beside it, lost 30 chunks that DDS had acknowledged, most likely so (where they went was not recorded). At
-1000 the recorder may fall 10 s behind a 100 message/s topic before it loses anything; what that costs is memory
-only while it is behind (the history holds at most 1000 messages per topic: 4 MB of 4 kB chunks).
+1000 the recorder may fall 10 s behind a 100 message/s topic before it loses anything; what that costs is memory,
+at most 1000 messages per topic in the history (4 MB of 4 kB chunks), which the transport may keep allocated once
+a backlog has used it.
 
 :meth:`Recorder.close` finishes the file (indexes, statistics, metadata.yaml); the CLI calls it on SIGINT and
 SIGTERM. A recorder killed outright leaves every finished chunk on disk, readable with ``recover=True``.
