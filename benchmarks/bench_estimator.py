@@ -109,6 +109,60 @@ def monte_carlo(n: int, eta_db: float, trials: int, rng: np.random.Generator, *,
     }
 
 
+def fisher_bounds(n: int, omegas: np.ndarray, amplitudes: np.ndarray, phases: np.ndarray,
+                  sigma: float) -> tuple[np.ndarray, np.ndarray]:
+    """√CRLB of each component's frequency [rad/sample] and amplitude for a sum of real tones plus an offset in
+    white noise of σ, from the exact Fisher matrix (Kay 1993, §3.9): tones a few bins apart couple, so the
+    single-tone bound would flatter the estimator."""
+    m = np.arange(n) - 0.5 * (n - 1)
+    angle = omegas[:, None] * m + phases[:, None]
+    columns = [np.cos(angle), -amplitudes[:, None] * m * np.sin(angle), -amplitudes[:, None] * np.sin(angle)]
+    jacobian = np.vstack([np.vstack(columns), np.ones((1, n))]).T  # (N, 3K + 1): A_i, ω_i, φ_i, offset
+    covariance = np.linalg.inv(jacobian.T @ jacobian) * sigma**2
+    k = omegas.size
+    diagonal = np.sqrt(np.diag(covariance))
+    return diagonal[k : 2 * k], diagonal[:k]
+
+
+def monte_carlo_components(n: int, eta_db: float, trials: int, rng: np.random.Generator) -> dict:
+    """Two modes (the second 10.5 dB weaker, 6-30 bins away) and the first's −18 dB second harmonic: each
+    component's frequency RMSE (and the modes' amplitude RMSE) over √(mean exact CRLB), and the trials in which
+    the estimator did not report both modes and the harmonic within a bin (outliers, left out of the RMSE)."""
+    estimator = ToneEstimator(FS, window_size=n)
+    k_lo, k_hi = estimator.search_bins(n)
+    sigma = math.sqrt(1.0 / (2.0 * 10.0 ** (eta_db / 10.0)))
+    bin_omega = 2.0 * math.pi / n
+    t = np.arange(n) - 0.5 * (n - 1)
+    squared = np.zeros(5)  # f1, f2, f_harmonic, A1, A2
+    bound2 = np.zeros(5)
+    outliers = 0
+    for _ in range(trials):
+        k1 = rng.uniform(k_lo + 40, 0.5 * k_hi - 10)  # room for the harmonic below the band's top
+        k2 = k1 + rng.choice([-1.0, 1.0]) * rng.uniform(6.0, 30.0)
+        omegas = np.array([k1, k2, 2.0 * k1]) * bin_omega
+        amplitudes = np.array([1.0, 0.3, 0.125])
+        phases = rng.uniform(-np.pi, np.pi, 3)
+        x = (amplitudes[:, None] * np.cos(omegas[:, None] * t + phases[:, None])).sum(axis=0)
+        analysis = estimator.analyse(x + sigma * rng.standard_normal(n))
+        found = {round(tone.frequency / FS * n): tone for tone in analysis.tones}
+        hertz = FS / (2.0 * math.pi)
+        modes = [min(analysis.tones, key=lambda tone, w=w: abs(tone.frequency - w * hertz), default=None)
+                 for w in omegas[:2]]
+        harmonics = [h for tone in analysis.tones for h in tone.harmonics]
+        harmonic = min(harmonics, key=lambda h: abs(h - omegas[2] * hertz), default=None)
+        estimates = [None if mode is None else mode.frequency for mode in modes] + [harmonic]
+        if len(found) != 2 or any(e is None or abs(e - w * hertz) > FS / n for e, w in zip(estimates, omegas)):
+            outliers += 1
+            continue
+        frequency_bounds, amplitude_bounds = fisher_bounds(n, omegas, amplitudes, phases, sigma)
+        errors = [e - w * hertz for e, w in zip(estimates, omegas)] + [modes[0].amplitude - 1.0,
+                                                                        modes[1].amplitude - 0.3]
+        squared += np.square(errors)
+        bound2 += np.square(np.concatenate((frequency_bounds * hertz, amplitude_bounds[:2])))
+    ratios = np.sqrt(squared / np.maximum(bound2, 1e-300))
+    return {"n": n, "eta_db": eta_db, "ratios": ratios, "outliers": outliers / trials}
+
+
 def cost_windows(n: int, kind: str = "tone", count: int = 60) -> list[np.ndarray]:
     """Windows for the cost: one tone at mixed SNR ("tone"), plus a harmonic ("harmonic"), a second mode ("two"), or
     both ("two+harmonic": issue 24's two tones with a harmonic of the first)."""
