@@ -17,8 +17,15 @@ the monitor pipeline runs (``StreamBuffer`` in 1024-sample chunks, ``ToneEstimat
 over a stream at 51.2 kHz with the pipeline's default window 4096 and hop 2048 (and 2048 / 1024), as stream seconds
 per CPU second, for a squeal tone and for one with a harmonic.
 
+Two modes and a harmonic (issue 24 item 5): the second mode 10.5 dB weaker, 6 to 30 bins away, and the first's
+−18 dB second harmonic, η of the first from 10 to 40 dB; each component's RMSE over its √CRLB from the exact Fisher
+matrix of the three tones (tones a few bins apart couple: the single-tone bound would flatter the estimator).
+
 Targets (issue 4): RMSE ≤ 1.05 √CRLB wherever η·N ≥ 20 dB with ≤ 1 % outliers; ≤ 1.1 with the second tone;
-≤ 5 rfft-equivalents per window; ≥ 200× real time.
+≤ 5 rfft-equivalents per window on one tone; ≥ 200× real time. Issue 24 item 5: ≤ 1.05 √CRLB for each component
+of two modes with a harmonic, in ≤ 6 rfft-equivalents per window; the cost is also given over only those windows
+of the mixed-SNR set in which all three were fitted (in the noisiest ones the harmonic or the second mode is below
+the CFAR threshold and the window takes the cheaper one- or two-component path).
 
 Run: ``.venv/bin/python benchmarks/bench_estimator.py [--trials 3000] [--seed 1] [--passes 41]`` (about half a
 minute by default). A Monte Carlo ratio from T trials has a standard error of about 1/√(2T) (1.3 % at 3000).
@@ -46,6 +53,11 @@ FS = 51200.0
 SIZES = (2048, 4096)
 SNRS_DB = (-10, -5, 0, 5, 10, 20, 30, 40)
 BATCH = 250
+#: Cost cases: kind of window, label, target [rfft-equivalents] (issue 4: one tone; issue 24 item 5: two tones with
+#: a harmonic, which the mixed-SNR set flatters, so the windows where all three were fitted count too).
+COST_CASES = (("tone", "one tone", 5.0), ("harmonic", "with a -18 dB harmonic", None),
+              ("two", "with a second mode", None), ("two+harmonic", "two tones, a harmonic", 6.0),
+              ("two+harmonic, all fitted", "two tones, a harmonic, fitted", 6.0))
 
 
 def bounds(n: int, eta: float) -> tuple[float, float]:
@@ -124,43 +136,50 @@ def fisher_bounds(n: int, omegas: np.ndarray, amplitudes: np.ndarray, phases: np
     return diagonal[k : 2 * k], diagonal[:k]
 
 
+def component_estimates(analysis, omegas: np.ndarray) -> list | None:
+    """The reported (f1, f2, f_harmonic [Hz], A1, A2) nearest the true (ω1, ω2, 2ω1) [rad/sample], or None unless
+    both modes and the harmonic are reported, each within a bin."""
+    hertz = FS / (2.0 * math.pi)
+    if len(analysis.tones) != 2:
+        return None
+    modes = [min(analysis.tones, key=lambda tone, w=w: abs(tone.frequency - w * hertz)) for w in omegas[:2]]
+    harmonics = [h for tone in analysis.tones for h in tone.harmonics]
+    if modes[0] is modes[1] or not harmonics:
+        return None
+    frequencies = [modes[0].frequency, modes[1].frequency, min(harmonics, key=lambda h: abs(h - omegas[2] * hertz))]
+    if any(abs(f - w * hertz) > FS / analysis.window_size for f, w in zip(frequencies, omegas, strict=True)):
+        return None
+    return [*frequencies, modes[0].amplitude, modes[1].amplitude]
+
+
 def monte_carlo_components(n: int, eta_db: float, trials: int, rng: np.random.Generator) -> dict:
-    """Two modes (the second 10.5 dB weaker, 6-30 bins away) and the first's −18 dB second harmonic: each
-    component's frequency RMSE (and the modes' amplitude RMSE) over √(mean exact CRLB), and the trials in which
-    the estimator did not report both modes and the harmonic within a bin (outliers, left out of the RMSE)."""
+    """Two modes (the second 10.5 dB weaker, 6–30 bins away) and the first's −18 dB second harmonic, random phases,
+    per-sample SNR η of the first: the RMSE of each component's frequency (and of the modes' amplitudes) over
+    √(mean exact CRLB), and the share of trials in which the estimator did not report both modes and the harmonic
+    within a bin (outliers, left out of the RMSE)."""
     estimator = ToneEstimator(FS, window_size=n)
     k_lo, k_hi = estimator.search_bins(n)
     sigma = math.sqrt(1.0 / (2.0 * 10.0 ** (eta_db / 10.0)))
-    bin_omega = 2.0 * math.pi / n
+    hertz = FS / (2.0 * math.pi)
+    amplitudes = np.array([1.0, 0.3, 0.125])
     t = np.arange(n) - 0.5 * (n - 1)
-    squared = np.zeros(5)  # f1, f2, f_harmonic, A1, A2
-    bound2 = np.zeros(5)
+    squared, bound2 = np.zeros(5), np.zeros(5)  # f1, f2, f_harmonic, A1, A2
     outliers = 0
     for _ in range(trials):
-        k1 = rng.uniform(k_lo + 40, 0.5 * k_hi - 10)  # room for the harmonic below the band's top
+        k1 = rng.uniform(k_lo + 40, 0.5 * k_hi - 10)  # the harmonic below the band's top
         k2 = k1 + rng.choice([-1.0, 1.0]) * rng.uniform(6.0, 30.0)
-        omegas = np.array([k1, k2, 2.0 * k1]) * bin_omega
-        amplitudes = np.array([1.0, 0.3, 0.125])
+        omegas = np.array([k1, k2, 2.0 * k1]) * (2.0 * math.pi / n)
         phases = rng.uniform(-np.pi, np.pi, 3)
         x = (amplitudes[:, None] * np.cos(omegas[:, None] * t + phases[:, None])).sum(axis=0)
-        analysis = estimator.analyse(x + sigma * rng.standard_normal(n))
-        found = {round(tone.frequency / FS * n): tone for tone in analysis.tones}
-        hertz = FS / (2.0 * math.pi)
-        modes = [min(analysis.tones, key=lambda tone, w=w: abs(tone.frequency - w * hertz), default=None)
-                 for w in omegas[:2]]
-        harmonics = [h for tone in analysis.tones for h in tone.harmonics]
-        harmonic = min(harmonics, key=lambda h: abs(h - omegas[2] * hertz), default=None)
-        estimates = [None if mode is None else mode.frequency for mode in modes] + [harmonic]
-        if len(found) != 2 or any(e is None or abs(e - w * hertz) > FS / n for e, w in zip(estimates, omegas)):
+        estimates = component_estimates(estimator.analyse(x + sigma * rng.standard_normal(n)), omegas)
+        if estimates is None:
             outliers += 1
             continue
         frequency_bounds, amplitude_bounds = fisher_bounds(n, omegas, amplitudes, phases, sigma)
-        errors = [e - w * hertz for e, w in zip(estimates, omegas)] + [modes[0].amplitude - 1.0,
-                                                                        modes[1].amplitude - 0.3]
-        squared += np.square(errors)
+        squared += np.square(np.array(estimates) - np.concatenate((omegas * hertz, amplitudes[:2])))
         bound2 += np.square(np.concatenate((frequency_bounds * hertz, amplitude_bounds[:2])))
-    ratios = np.sqrt(squared / np.maximum(bound2, 1e-300))
-    return {"n": n, "eta_db": eta_db, "ratios": ratios, "outliers": outliers / trials}
+    return {"n": n, "eta_db": eta_db, "ratios": np.sqrt(squared / np.maximum(bound2, 1e-300)),
+            "outliers": outliers / trials}
 
 
 def cost_windows(n: int, kind: str = "tone", count: int = 60) -> list[np.ndarray]:
@@ -181,11 +200,26 @@ def cost_windows(n: int, kind: str = "tone", count: int = 60) -> list[np.ndarray
     return windows
 
 
-def cost(n: int, passes: int, kind: str = "tone") -> tuple[float, float, float, float]:
-    """CPU seconds per window of the analysis and of numpy's rfft (medians over interleaved passes), and the 10 % and
-    90 % quantiles of the per-pass ratio."""
+def all_fitted(analysis) -> bool:
+    """Whether an analysis reports two modes and a harmonic (the windows whose noise hid neither)."""
+    return len(analysis.tones) == 2 and any(tone.harmonics for tone in analysis.tones)
+
+
+def cost_window_set(n: int, kind: str) -> list[np.ndarray]:
+    """``cost_windows`` for ``kind``; for "two+harmonic, all fitted" only those of "two+harmonic" in which the
+    estimator reported both modes and the harmonic: at the noisiest windows' SNR the harmonic or the second mode is
+    below the CFAR threshold and the window takes a cheaper path, which the mixed set's mean hides."""
+    if kind != "two+harmonic, all fitted":
+        return cost_windows(n, kind)
     estimator = ToneEstimator(FS, window_size=n)
-    xs = cost_windows(n, kind)
+    return [x for x in cost_windows(n, "two+harmonic") if all_fitted(estimator.analyse(x))]
+
+
+def cost(n: int, passes: int, kind: str = "tone") -> tuple[float, float, float, float, int]:
+    """CPU seconds per window of the analysis and of numpy's rfft (medians over interleaved passes), the 10 % and
+    90 % quantiles of the per-pass ratio, and the number of windows."""
+    estimator = ToneEstimator(FS, window_size=n)
+    xs = cost_window_set(n, kind)
     for x in xs:  # plans, work arrays and caches
         estimator.analyse(x)
         np.fft.rfft(x)
@@ -201,7 +235,7 @@ def cost(n: int, passes: int, kind: str = "tone") -> tuple[float, float, float, 
         analyse_times.append((time.thread_time() - start) / len(xs))
     ratios = np.array(analyse_times) / np.array(fft_times)
     return (float(np.median(analyse_times)), float(np.median(fft_times)), float(np.quantile(ratios, 0.1)),
-            float(np.quantile(ratios, 0.9)))
+            float(np.quantile(ratios, 0.9)), len(xs))
 
 
 def real_time(n: int, hop: int, harmonic: bool, seconds: float = 10.0, runs: int = 5,
@@ -258,7 +292,7 @@ def load_estimator(checkout: str) -> type:
 def compare_cost(baseline: type, n: int, passes: int, kind: str = "tone") -> tuple[float, float]:
     """Best-of-``passes`` CPU seconds per window of ``baseline``'s estimator and of this one, timed alternately in
     the same passes (so both see the same load), over the same windows."""
-    xs = cost_windows(n, kind)
+    xs = cost_window_set(n, kind)
     estimators = (baseline(FS, window_size=n), ToneEstimator(FS, window_size=n))
     for estimator in estimators:  # plans, work arrays and caches
         for x in xs:
@@ -279,10 +313,10 @@ def main_baseline(checkout: str, passes: int) -> int:
     print(f"Cost per window, A/B in one process: base {baseline.analyse.__code__.co_filename}, new "
           f"{ToneEstimator.analyse.__code__.co_filename}; CPU time of this thread, best of {passes} alternating "
           "passes over 60 windows")
-    for kind, label in (("tone", "one tone"), ("harmonic", "with a -18 dB harmonic"), ("two", "with a second mode")):
+    for kind, label, _ in COST_CASES:
         for n in SIZES:
             base, new = compare_cost(baseline, n, passes, kind)
-            print(f"  {label:23s} N={n}: base {base * 1e6:6.1f} us, new {new * 1e6:6.1f} us, new/base {new / base:.3f}")
+            print(f"  {label:29s} N={n}: base {base * 1e6:6.1f} us, new {new * 1e6:6.1f} us, new/base {new / base:.3f}")
     return 0
 
 
@@ -332,17 +366,32 @@ def main() -> int:
                   f"{r['a_rmse']:>6.3f} {r['a_bias']:>+7.3f} | {r['outliers']:>6.2%} | {r['hann']:>6.2f}"
                   + ("" if ok else "  <- above target"))
     print()
+    print("Two modes (the second 10.5 dB weaker, 6-30 bins away) and the first's -18 dB harmonic; each component's "
+          "RMSE over the exact (Fisher) √CRLB; target <= 1.05")
+    header2 = f"{'N':>5} {'η dB':>5} | {'f1':>6} {'f2':>6} {'f 2·f1':>6} | {'A1':>6} {'A2':>6} | {'outl.':>6}"
+    print(header2)
+    print("-" * len(header2))
+    for n in SIZES:
+        for eta_db in (10, 20, 30, 40):
+            r = monte_carlo_components(n, eta_db, args.trials // 2, rng)
+            ok = bool(np.all(r["ratios"] <= 1.05)) and r["outliers"] <= 0.01
+            if not ok:
+                failures.append(f"two modes and a harmonic N={n} η={eta_db} dB")
+            print(f"{n:>5} {eta_db:>5} | " + " ".join(f"{v:>6.3f}" for v in r["ratios"][:3]) + " | "
+                  + " ".join(f"{v:>6.3f}" for v in r["ratios"][3:]) + f" | {r['outliers']:>6.2%}"
+                  + ("" if ok else "  <- above target"))
+    print()
     print(f"Cost per window: CPU time of this thread, median of {args.passes} interleaved passes over 60 windows, "
           "as a multiple of numpy.fft.rfft of the same windows in the same passes (10-90 % of the per-pass ratio)")
-    for kind, label in (("tone", "one tone (target)"), ("harmonic", "with a -18 dB harmonic"),
-                        ("two", "with a second mode"), ("two+harmonic", "two tones, a harmonic")):
+    for kind, label, target in COST_CASES:
         for n in SIZES:
-            per_window, per_fft, low, high = cost(n, args.passes, kind)
+            per_window, per_fft, low, high, count = cost(n, args.passes, kind)
             ratio = per_window / per_fft
-            print(f"  {label:23s} N={n}: {per_window * 1e6:6.1f} us/window, rfft {per_fft * 1e6:5.1f} us: "
-                  f"{ratio:4.2f} rfft-equivalents ({low:.2f}-{high:.2f})")
-            if kind == "tone" and ratio > 5.0:
-                failures.append(f"cost N={n}: {ratio:.2f} rfft-equivalents")
+            print(f"  {label:29s} N={n}: {per_window * 1e6:6.1f} us/window, rfft {per_fft * 1e6:5.1f} us: "
+                  f"{ratio:5.2f} rfft-equivalents ({low:.2f}-{high:.2f})" + (f", {count} windows" if count != 60
+                                                                             else ""))
+            if target is not None and ratio > target:
+                failures.append(f"cost {label} N={n}: {ratio:.2f} rfft-equivalents (target {target:g})")
     print("Real time at 51.2 kHz (StreamBuffer + ToneEstimator + SquealDetector, 1024-sample chunks, CPU time; "
           "squeal half the time; median of 5 runs of 10 s, lowest-highest)")
     for n, hop in ((4096, 2048), (2048, 1024)):
