@@ -364,3 +364,63 @@ def test_hann_spectrum_in_place_is_numpys_rfft(n):
     scale = np.abs(expected).max()
     assert np.allclose(buffers.spectrum / scale, expected / scale, rtol=0, atol=1e-13)
     assert np.allclose(buffers.residual_power, np.abs(expected) ** 2, rtol=1e-12, atol=1e-12 * scale**2)
+
+
+def test_two_modes_and_a_harmonic_are_recovered():
+    # Issue 24 item 5's case: two modes 9.3 bins apart and the first's -18 dB second harmonic, 47 dB per sample.
+    n = 4096
+    bin_width = FS / n
+    f1, f2 = 2500.0, 2500.0 + 9.3 * bin_width
+    components = [(f1, 1.0, 0.3), (f2, 0.3, -1.0), (2 * f1, 0.125, 2.0)]
+    analysis = ToneEstimator(FS, window_size=n).analyse(tones(n, components, noise=3e-3, seed=7))
+    assert analysis.reason is None and not analysis.unresolved
+    first, second = analysis.tones
+    # 5 σ of the reported CRLB: a fit biased by the other components' leakage (tens of σ when one is left out)
+    # fails, noise alone exceeds it about once in 10⁶.
+    for tone, (frequency, amplitude, _) in zip((first, second), components[:2], strict=True):
+        assert tone.frequency == pytest.approx(frequency, abs=5 * tone.frequency_std)
+        assert tone.amplitude == pytest.approx(amplitude, abs=5 * tone.amplitude_std)
+    # The harmonic is fitted jointly (its σ at -18 dB is 8× the mode's, ~3e-4 Hz); a tenth of a bin (1.25 Hz)
+    # is what the 3-bin seed alone guarantees, so this only checks it is the harmonic, not its leakage.
+    assert first.harmonics == pytest.approx([2 * f1], abs=0.1) and second.harmonics == ()
+
+
+def test_close_modes_with_a_harmonic_are_still_unresolved():
+    # A harmonic must not hide a blend: two modes within 1.2 bins stay one tone, flagged unresolved.
+    n = 4096
+    bin_width = FS / n
+    f = 3000.0
+    for separation in (0.5, 1.2):
+        components = [(f, 1.0, 0.0), (f + separation * bin_width, 0.5, 1.0), (2 * f, 0.125, 2.0)]
+        analysis = ToneEstimator(FS, window_size=n).analyse(tones(n, components, noise=1e-3, seed=4))
+        assert analysis.unresolved and "unresolved" in analysis.reason, separation
+        assert len(analysis.tones) == 1
+
+
+def _bench_estimator():
+    import importlib.util
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parents[1] / "benchmarks" / "bench_estimator.py"
+    spec = importlib.util.spec_from_file_location("bench_estimator", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_benchmark_fisher_bounds_are_kays_for_one_tone_and_couple_for_close_tones():
+    # The benchmark's exact CRLB (Fisher matrix of tones + offset) against Kay's single-tone closed form, which a
+    # lone tone between bins attains up to O(1/N) terms of the offset and the Dirichlet kernel (rtol 1e-2).
+    bench = _bench_estimator()
+    n, sigma = 4096, 0.05
+    eta = 1.0 / (2.0 * sigma**2)
+    frequency_bound, amplitude_bound = bench.fisher_bounds(n, np.array([0.3 + 0.4 * 2 * np.pi / n]), np.ones(1),
+                                                           np.array([0.7]), sigma)
+    assert frequency_bound[0] == pytest.approx(math.sqrt(12.0 / (eta * n * (n * n - 1.0))), rel=1e-2)
+    assert amplitude_bound[0] == pytest.approx(math.sqrt(2.0 * sigma**2 / n), rel=1e-2)
+    # A weaker tone one bin away couples (the bound of the strong one rises by ~30 %), 6 bins away hardly (< 1 %):
+    # why the benchmark uses the Fisher matrix rather than the single-tone bound.
+    alone, _ = bench.fisher_bounds(n, np.array([0.3]), np.ones(1), np.array([0.7]), sigma)
+    ratios = [bench.fisher_bounds(n, np.array([0.3, 0.3 + bins * 2 * np.pi / n]), np.array([1.0, 0.5]),
+                                  np.array([0.7, -0.4]), sigma)[0][0] / alone[0] for bins in (1.0, 6.0)]
+    assert ratios[0] > 1.2 and 1.0 < ratios[1] < 1.01
