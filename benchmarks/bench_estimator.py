@@ -39,8 +39,10 @@ unlike the medians above: on a shared machine the best pass is the one least dis
 from __future__ import annotations
 
 import argparse
+import cProfile
 import importlib
 import math
+import pstats
 import sys
 import time
 from pathlib import Path
@@ -265,6 +267,29 @@ def real_time(n: int, hop: int, harmonic: bool, seconds: float = 10.0, runs: int
     return float(np.median(factors)), min(factors), max(factors)
 
 
+#: The estimator's costly steps, as (label, module file, function): their call counts per window are the cost in
+#: operations, which load on a shared machine cannot change (unlike the timed ratio above).
+OPERATIONS = (("FFTs", "~", "r2r_fftpack"), ("moment passes", "moments.py", "__init__"),
+              ("Newton steps", "tone_fit.py", "_fit_terms"), ("residual spectra", "residual.py", "residual_spectrum"),
+              ("joint solves", "tone_fit.py", "joint_amplitudes"))
+
+
+def operation_counts(n: int, kind: str) -> tuple[dict[str, float], int]:
+    """Calls per window of each of ``OPERATIONS`` over ``cost_window_set(n, kind)`` (exact counts by cProfile;
+    ``joint_amplitudes`` returns at once for a lone tone, so only windows with several fits count there), and the
+    number of windows."""
+    estimator = ToneEstimator(FS, window_size=n)
+    xs = cost_window_set(n, kind)
+    profile = cProfile.Profile()
+    profile.runcall(lambda: [estimator.analyse(x) for x in xs])
+    calls = pstats.Stats(profile).stats  # (file, line, function) -> (primitive calls, calls, ...)
+    counts = {}
+    for label, file, function in OPERATIONS:
+        counts[label] = sum(value[1] for (path, _, name), value in calls.items()
+                            if path.endswith(file) and function in name) / len(xs)
+    return counts, len(xs)
+
+
 def load_estimator(checkout: str) -> type:
     """``ToneEstimator`` of another checkout (the directory that holds its ``frictiondamper_ros``), imported beside
     this one: its ``frictiondamper_ros`` modules are imported afresh from ``checkout``, then this checkout's are put
@@ -392,6 +417,11 @@ def main() -> int:
                                                                              else ""))
             if target is not None and ratio > target:
                 failures.append(f"cost {label} N={n}: {ratio:.2f} rfft-equivalents (target {target:g})")
+    print("Operations per window (exact call counts, the same on any machine and load)")
+    for kind, label, _ in COST_CASES:
+        for n in SIZES:
+            counts, count = operation_counts(n, kind)
+            print(f"  {label:29s} N={n}: " + ", ".join(f"{value:4.2f} {name}" for name, value in counts.items()))
     print("Real time at 51.2 kHz (StreamBuffer + ToneEstimator + SquealDetector, 1024-sample chunks, CPU time; "
           "squeal half the time; median of 5 runs of 10 s, lowest-highest)")
     for n, hop in ((4096, 2048), (2048, 1024)):
