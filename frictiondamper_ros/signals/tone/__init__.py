@@ -24,7 +24,10 @@ Cost (``benchmarks/bench_estimator.py``): a window with one tone and nothing els
 numpy rffts of the same length at N = 2048 and three and a half at 4096: one rfft, one pass of block moments,
 usually one Newton step (plus a chord step below ~30 dB SNR) in Python floats, the tone's Hann spectrum over ±16 bins
 and the block CFAR, all in preallocated per-thread arrays (numpy's per-call overhead, not arithmetic, is most of it
-at N = 2048). A harmonic or a second mode adds the joint fit, about as much again.
+at N = 2048). A harmonic or a second mode adds the joint fit: a moment pass, a residual spectrum and about three
+(harmonic) to six (second mode) Newton steps in block-coordinate sweeps, about twice the one-tone cost; two modes
+with a harmonic take three moment passes, three residual spectra and about fifteen Newton steps, about four times
+it (``docs/benchmarks.md`` has the measured figures and operation counts).
 
 References
 ----------
