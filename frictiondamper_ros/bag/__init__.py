@@ -11,8 +11,9 @@ does, does not bring in the reader.
 
 from __future__ import annotations
 
-import importlib
 from typing import TYPE_CHECKING
+
+from frictiondamper_ros.lazy_api import lazy_api
 
 #: Each name of the API -> the module that defines it.
 _API = {
@@ -33,13 +34,4 @@ if TYPE_CHECKING:
 __all__ = ["BagError", "BagMessage", "BagReader", "BagWriter", "BagWriterError", "QosProfile", "TopicInfo"]
 
 
-def __getattr__(name: str) -> object:
-    if name not in _API:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    value = getattr(importlib.import_module(f"{__name__}.{_API[name]}"), name)
-    globals()[name] = value
-    return value
-
-
-def __dir__() -> list[str]:
-    return sorted({*globals(), *_API})
+__getattr__, __dir__ = lazy_api(__name__, _API)

@@ -26,8 +26,9 @@ package.
 
 from __future__ import annotations
 
-import importlib
 from typing import TYPE_CHECKING
+
+from frictiondamper_ros.lazy_api import lazy_api
 
 #: Each name of the top-level API -> the subpackage that defines it. Loaded on first use (PEP 562), so that
 #: ``import frictiondamper_ros.physics.parameters`` (the CLI's argument checks) does not load scipy.optimize.
@@ -76,16 +77,7 @@ if TYPE_CHECKING:
     )
 
 
-def __getattr__(name: str) -> object:
-    if name not in _API:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    value = getattr(importlib.import_module(f"{__name__}.{_API[name]}"), name)
-    globals()[name] = value
-    return value
-
-
-def __dir__() -> list[str]:
-    return sorted({*globals(), *_API})
+__getattr__, __dir__ = lazy_api(__name__, _API)
 
 
 __all__ = [
