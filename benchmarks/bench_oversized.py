@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import signal
 import subprocess
 import sys
 import threading
@@ -28,7 +29,7 @@ import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import QoSProfile, ReliabilityPolicy
-from soak_common import machine, rss_mb
+from soak_common import machine, rss_mb, stop_process
 from std_msgs.msg import Float32MultiArray
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -93,11 +94,7 @@ def main() -> int:
         print(f"node {'still running' if alive else f'exited with {node_process.returncode}'}")
         return 0 if alive else 1
     finally:
-        node_process.terminate()
-        try:
-            node_process.wait(timeout=10)
-        except subprocess.TimeoutExpired:
-            node_process.kill()
+        stop_process(node_process, signal.SIGTERM, timeout=10)
         executor.shutdown()
         node.destroy_node()
         rclpy.try_shutdown()

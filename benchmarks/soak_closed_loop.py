@@ -31,7 +31,7 @@ import rclpy
 import yaml
 from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.executors import SingleThreadedExecutor
-from soak_common import ResourceLog, machine, sample_until
+from soak_common import ResourceLog, machine, sample_until, stop_process
 
 from frictiondamper_ros.scenario.closed_loop import load_closed_loop_scenario
 
@@ -121,12 +121,7 @@ def main() -> int:
             return 0 if flat and ok else 1
         finally:
             for process in processes:
-                if process.poll() is None:
-                    process.send_signal(signal.SIGINT)
-                    try:
-                        process.wait(timeout=20)
-                    except subprocess.TimeoutExpired:
-                        process.kill()
+                stop_process(process)
             executor.shutdown()
             node.destroy_node()
             rclpy.try_shutdown()

@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import os
 import platform
+import signal
+import subprocess
 import sys
 import time
 from dataclasses import dataclass, field
@@ -96,3 +98,15 @@ def sample_until(log: ResourceLog, minutes: float, interval: float, alive, extra
         log.sample(extra())
         next_sample += interval
     return True
+
+
+def stop_process(process: subprocess.Popen, how: int = signal.SIGINT, timeout: float = 20.0) -> None:
+    """Stop a process under test: ``how`` (SIGINT lets a node finish its outputs), then kill it after ``timeout``."""
+    if process.poll() is not None:
+        return
+    process.send_signal(how)
+    try:
+        process.communicate(timeout=timeout)
+    except subprocess.TimeoutExpired:
+        process.kill()
+        process.communicate()

@@ -18,6 +18,7 @@ from __future__ import annotations
 import argparse
 import math
 import os
+import signal
 import subprocess
 import sys
 import tempfile
@@ -34,7 +35,7 @@ import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import QoSProfile, ReliabilityPolicy
-from soak_common import ResourceLog, machine, rss_mb, sample_until
+from soak_common import ResourceLog, machine, rss_mb, sample_until, stop_process
 from std_msgs.msg import Float32MultiArray
 
 from frictiondamper_ros.monitor import MonitorConfig, load_parameter_file
@@ -145,11 +146,7 @@ def main() -> int:
         return 0 if flat and lost_nothing else 1
     finally:
         player.stop()
-        node_process.terminate()
-        try:
-            node_process.communicate(timeout=10)
-        except subprocess.TimeoutExpired:
-            node_process.kill()
+        stop_process(node_process, signal.SIGTERM, timeout=10)
         spinning.clear()
         spinner.join(timeout=2)
         executor.shutdown()
