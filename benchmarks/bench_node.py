@@ -37,10 +37,11 @@ os.environ.setdefault("ROS_DOMAIN_ID", str(101 - os.getpid() % 40))
 import numpy as np
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rclpy.serialization import deserialize_message
+from ros_spinning import spin_in_background
 from std_msgs.msg import Float32MultiArray
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -200,14 +201,7 @@ def main() -> int:
 
     rclpy.init()
     bench = Bench()
-    executor = SingleThreadedExecutor()
-    executor.add_node(bench)
-    def spin() -> None:
-        with contextlib.suppress(ExternalShutdownException):  # rclpy.try_shutdown() at the end
-            executor.spin()
-
-    spinner = threading.Thread(target=spin, daemon=True)
-    spinner.start()
+    executor, spinner = spin_in_background(bench)
 
     # 1. Real time: latency and CPU share, with the node's default timing checks on; the echo baseline first.
     chunks = signal_chunks(int(args.seconds / CHUNK_SECONDS))

@@ -22,7 +22,6 @@ private domain; set ROS_DOMAIN_ID to choose it).
 from __future__ import annotations
 
 import argparse
-import contextlib
 import os
 import subprocess
 import sys
@@ -122,9 +121,9 @@ def report_offline(bag: Path, config: MonitorConfig) -> int:
 def replay_over_dds(bag: Path, expected: int, hop: float, log: Path) -> None:
     import rclpy
     from diagnostic_msgs.msg import DiagnosticArray
-    from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
     from rclpy.qos import QoSProfile, ReliabilityPolicy
     from rclpy.serialization import deserialize_message
+    from ros_spinning import spin_in_background
 
     from frictiondamper_ros.bag.reader import BagReader
     from frictiondamper_ros.ros.player import BagPlayer
@@ -149,14 +148,7 @@ def replay_over_dds(bag: Path, expected: int, hop: float, log: Path) -> None:
 
     probe.create_subscription(DiagnosticArray, "/squeal_monitor/windows", on_window,
                               QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE), raw=True)
-    executor = SingleThreadedExecutor()
-    executor.add_node(probe)
-    def spin() -> None:
-        with contextlib.suppress(ExternalShutdownException):  # rclpy.try_shutdown() at the end
-            executor.spin()
-
-    spinner = threading.Thread(target=spin, daemon=True)
-    spinner.start()
+    executor, spinner = spin_in_background(probe)
     try:
         player = BagPlayer(BagReader(bag), probe, topics=["/vibration"])
         if not player.wait_for_subscribers(30.0, topics=["/vibration"]):
@@ -172,6 +164,7 @@ def replay_over_dds(bag: Path, expected: int, hop: float, log: Path) -> None:
             print(f"  (the node ended with {node_process.returncode}: {log.read_text()[-500:]!r})")
         rclpy.try_shutdown()
         spinner.join(timeout=5)
+        executor.shutdown()
     with lock:
         late = np.array([(received - stamp) / 1e9 for stamp, received in arrivals])
     print(f"over DDS at real time: {late.size}/{expected} windows received, node's lost_chunks {lost[0]}")
