@@ -27,8 +27,9 @@ of two modes with a harmonic, in ≤ 6 rfft-equivalents per window; the cost is 
 of the mixed-SNR set in which all three were fitted (in the noisiest ones the harmonic or the second mode is below
 the CFAR threshold and the window takes the cheaper one- or two-component path).
 
-Run: ``.venv/bin/python benchmarks/bench_estimator.py [--trials 3000] [--seed 1] [--passes 41]`` (about half a
-minute by default). A Monte Carlo ratio from T trials has a standard error of about 1/√(2T) (1.3 % at 3000).
+Run: ``.venv/bin/python benchmarks/bench_estimator.py [--trials 3000] [--seed 1] [--passes 41]`` (80 s by default at
+load average 5 on the 2-core machine). A Monte Carlo ratio from T trials has a standard error of about 1/√(2T)
+(1.3 % at 3000).
 
 A/B: ``--baseline CHECKOUT [--passes 15]`` only compares the cost per window with the estimator of another checkout
 (a directory holding ``frictiondamper_ros``, e.g. ``/work/base``), both in this process, timed in alternating
