@@ -38,8 +38,9 @@ from frictiondamper_ros.bag.reader import BagReader
 TOPICS = ("/soak/vibration", "/soak/value")
 
 
-def publish(vibration, value, rate: float, stop: threading.Event, sent: list[int]) -> None:
-    """``rate`` chunks per second until ``stop``: chunk k holds k in every sample, the value topic k."""
+def publish(vibration, value, rate: float, stop: threading.Event, sent: list[int], acked: list[bool]) -> None:
+    """``rate`` chunks per second until ``stop``: chunk k holds k in every sample, the value topic k; then wait
+    until the recorder acknowledged every one (``acked``: whether each publisher's wait succeeded)."""
     start, k = time.monotonic(), 0
     while not stop.is_set():
         chunk = Float32MultiArray()
@@ -49,8 +50,7 @@ def publish(vibration, value, rate: float, stop: threading.Event, sent: list[int
         k += 1
         sent[0] = k
         time.sleep(max(0.0, start + k / rate - time.monotonic()))
-    for publisher in (vibration, value):
-        publisher.wait_for_all_acked(Duration(seconds=30))
+    acked[:] = [publisher.wait_for_all_acked(Duration(seconds=30)) for publisher in (vibration, value)]
 
 
 def missing_ranges(received: list[int], sent: int) -> list[tuple[int, int]]:
@@ -131,7 +131,7 @@ def main() -> int:
                                      *TOPICS], stdout=subprocess.DEVNULL, stderr=recorder_log, text=True)
         rclpy.init()
         node = rclpy.create_node("soak_source")
-        stop, sent = threading.Event(), [0]
+        stop, sent, acked = threading.Event(), [0], []
         try:
             publishers = (node.create_publisher(Float32MultiArray, TOPICS[0], QoSProfile(depth=1000)),
                           node.create_publisher(Float64, TOPICS[1], QoSProfile(depth=1000)))
@@ -139,7 +139,7 @@ def main() -> int:
             while not all(p.get_subscription_count() for p in publishers) and time.monotonic() < deadline:
                 time.sleep(0.1)
             time.sleep(1.0)  # the recorder's subscriptions matched; let its readers finish matching ours
-            source = threading.Thread(target=publish, args=(*publishers, args.rate, stop, sent), daemon=True)
+            source = threading.Thread(target=publish, args=(*publishers, args.rate, stop, sent, acked), daemon=True)
             log = ResourceLog({"recorder": recorder.pid}, warm_up=args.warm_up)
             source.start()
             log.header()
@@ -149,6 +149,8 @@ def main() -> int:
             source.join(timeout=60)
             if not running:
                 return 1
+            # A sample acknowledged is in the recorder's reader history; SIGINT then drains what is left there.
+            print(f"publishers: every sample acknowledged before SIGINT: {acked == [True, True]} ({acked})")
             recorder.send_signal(signal.SIGINT)
             recorder.communicate(timeout=60)
             flat = log.summary()
