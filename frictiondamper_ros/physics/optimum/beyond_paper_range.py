@@ -32,7 +32,7 @@ from frictiondamper_ros.physics.simulation.periodic_orbits import (
     PeriodicOrbitNotFoundError,
     periodic_orbit,
 )
-from frictiondamper_ros.physics.steady_state.evaluation import stick_slip_evaluation
+from frictiondamper_ros.physics.steady_state.evaluation import stick_slip_stable
 from frictiondamper_ros.physics.steady_state.lockup import (
     LockupOrbit,
     first_period_reaches,
@@ -172,7 +172,7 @@ class _ContinuedStaticEnergy:
             sol = smd.stick_slip_solution(point.f_s, point.gamma, point.r, point.zeta, seed=self.seed)
         except smd.ClosedFormError:
             return None
-        if not stick_slip_evaluation(point, sol, UNKNOWN_THRESHOLDS, "static").stable:
+        if not stick_slip_stable(point, sol):
             return None
         self.seed = (sol.tau1, sol.tau2, sol.x1)
         return sol.e_d

@@ -37,6 +37,7 @@ __all__ = [
     "orbit_segments",
     "sliding_evaluation",
     "stick_slip_evaluation",
+    "stick_slip_stable",
     "stuck_evaluation",
     "uncertain_evaluation",
     "with_dynamic_branch",
@@ -201,14 +202,25 @@ def sliding_evaluation(
     )
 
 
+def _stick_slip_multipliers(point: OperatingPoint, sol: smd.StickSlipSolution) -> tuple[float, float, tuple]:
+    """(τ1, τ2, Floquet multipliers) of the symmetric stick-slip orbit ``sol``, τ1 in [0, 2π) (Eqs. 12, 13, 15)."""
+    tau1, tau2 = _normalized_phase(sol.tau1, sol.tau2)
+    sc = kernel.slip_constants(point.r, point.zeta)
+    return tau1, tau2, kernel.multipliers(kernel.stick_slip_orbit_monodromy(sc, point.f_d, tau1, tau2, sol.x1, sol.x2))
+
+
+def stick_slip_stable(point: OperatingPoint, sol: smd.StickSlipSolution) -> bool:
+    """``stick_slip_evaluation(point, sol, ...).stable`` without building the :class:`Evaluation` (half the time: the
+    continuations of the r ≥ 1 optimum and of the frequency secant ask only this, several times a window)."""
+    return kernel.is_stable(_stick_slip_multipliers(point, sol)[2], point.r == 0.0)
+
+
 def stick_slip_evaluation(
     point: OperatingPoint, sol: smd.StickSlipSolution, th: RegimeThresholds, arrest: str
 ) -> Evaluation:
     """Evaluation of the symmetric stick-slip closed form ``sol`` (Eqs. 26–30) under the arrest law ``arrest``."""
-    tau1, tau2 = _normalized_phase(sol.tau1, sol.tau2)
-    sc = kernel.slip_constants(point.r, point.zeta)
-    monodromy = kernel.stick_slip_orbit_monodromy(sc, point.f_d, tau1, tau2, sol.x1, sol.x2)
-    multipliers = np.array(kernel.multipliers(monodromy))
+    tau1, tau2, values = _stick_slip_multipliers(point, sol)
+    multipliers = np.array(values)
     return Evaluation(
         point=point, regime="stick-slip", e_d=sol.e_d, tau1=tau1, tau2=tau2,
         switching_instants=(tau1, tau2, tau1 + math.pi, tau2 + math.pi), x1=sol.x1, x2=sol.x2,

@@ -53,6 +53,7 @@ from frictiondamper_ros.physics.steady_state.evaluation import (
     orbit_evaluation,
     sliding_evaluation,
     stick_slip_evaluation,
+    stick_slip_stable,
     stuck_evaluation,
     uncertain_evaluation,
     with_dynamic_branch,
@@ -60,7 +61,6 @@ from frictiondamper_ros.physics.steady_state.evaluation import (
 from frictiondamper_ros.physics.steady_state.lockup import symmetric_orbit_from_rest
 from frictiondamper_ros.physics.steady_state.regimes import (
     PAPER_MAX_RATIO,
-    UNKNOWN_THRESHOLDS,
     RegimeThresholds,
     regime_thresholds,
 )
@@ -157,7 +157,7 @@ def continued_energy(nearby: Evaluation, point: OperatingPoint) -> float:
         try:
             sol = smd.stick_slip_solution(point.f_s, point.gamma, point.r, point.zeta,
                                           seed=(branch.tau1, branch.tau2, branch.x1))
-            if stick_slip_evaluation(point, sol, UNKNOWN_THRESHOLDS, "static").stable:
+            if stick_slip_stable(point, sol):
                 return sol.e_d
         except (smd.ClosedFormError, ValueError):  # no valid orbit there, or one grazing a switching boundary
             pass
