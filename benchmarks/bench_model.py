@@ -103,10 +103,22 @@ def main() -> None:
     parser.add_argument("--worst", action="store_true",
                         help="only the per-window cost over the configurable range (cold grid and slow sweep)")
     parser.add_argument("--points", type=int, default=1500, help="cold grid size for --worst")
+    parser.add_argument("--repeats", type=int, default=1,
+                        help="--worst: each window's cost is the least of this many cold runs of it (1: one run)")
+    parser.add_argument("--baseline", metavar="PATH",
+                        help="--worst: only the seeded cold grid, here and on the package at PATH (e.g. a checkout of "
+                             "main) in a worker process, window by window in turn, so both see the same load")
+    parser.add_argument("--serve-windows", action="store_true", help=argparse.SUPPRESS)  # the --baseline worker
     args = parser.parse_args()
     repeats = 3 if args.quick else 7
+    if args.serve_windows:
+        serve_windows(args.points, args.repeats)
+        return
+    if args.worst and args.baseline:
+        bench_against_baseline(args.points, args.repeats, args.baseline)
+        return
     if args.worst:
-        bench_worst(args.points)
+        bench_worst(args.points, args.repeats)
         return
     if args.uncertainty_only:
         bench_uncertainty(repeats)
@@ -290,17 +302,18 @@ def _percentiles(costs: list[float]) -> tuple[float, float, float]:
             ordered[-1])
 
 
-def bench_worst(points: int) -> None:
+def bench_worst(points: int, repeats: int = 1) -> None:
     """Per-window model cost over the configurable range: a seeded random cold grid (log-uniform where the range
     spans decades), and a slow sweep 400 -> 1200 Hz (0.5 Hz per 40 ms hop) with the monitor's default damper, each
     on the former model path (:func:`former_model_path`) and now, in this one run; the cold grid now both without
     and with the damper's precomputed optima, window by window in turn (:func:`_seeded_cold_grid`), and what
     precomputing them costs per damper."""
-    print("per-window model work (predict_with_uncertainty incl. the optimum), thread CPU time")
+    print("per-window model work (predict_with_uncertainty incl. the optimum), thread CPU time"
+          + ("" if repeats == 1 else f", least of {repeats} cold runs per window"))
     print("targets: p99 <= 2 ms, max <= 10 ms")
     with former_model_path():
         before, where = _cold_grid(points)
-    after, seeded = _seeded_cold_grid(where)
+    after, seeded = _seeded_cold_grid(where, repeats)
     _report("cold grid, former path", before, where)
     _report("cold grid, now, no precomputed optima", after, where)
     _ratios(before, after)
@@ -317,7 +330,8 @@ def bench_worst(points: int) -> None:
 
 def _ratios(before: list[float], after: list[float]) -> None:
     ratios = [b / a for b, a in zip(_percentiles(before), _percentiles(after), strict=True)]
-    print(f"  former / now: p50 {ratios[0]:.1f}x, p99 {ratios[1]:.1f}x, max {ratios[2]:.1f}x")
+    print(f"  former / now: p50 {ratios[0]:.2f}x, p99 {ratios[1]:.2f}x, max {ratios[2]:.2f}x, "
+          f"total {sum(before) / sum(after):.2f}x")
 
 
 def _draws(points: int) -> list[tuple]:
@@ -347,31 +361,93 @@ def _cold_grid(points: int) -> tuple[list[float], list[tuple]]:
 BAND = (CONFIGURABLE_RANGE["frequency"][0], CONFIGURABLE_RANGE["frequency"][1])
 
 
-def _seeded_cold_grid(where: list[tuple]) -> tuple[list[float], list[float]]:
+def _seed_node(damper: Damper, frequency: float):
+    """The node of the damper's full table of precomputed optima (:func:`~frictiondamper_ros.physics.dimensional.
+    damper_optimum_seeds` over :data:`BAND`) that a window at ``frequency`` is offered, built alone on that table's
+    grid (the same seed as the whole table, in a fraction of the time); None outside the table's range of r."""
+    from frictiondamper_ros.physics.optimum import seeds as optimum_seeds
+
+    low = max(1.0, damper.natural_frequency / BAND[1])
+    r = damper.natural_frequency / frequency
+    if not low <= r <= optimum_seeds.FAST_MAX_RATIO * optimum_seeds.NODE_RATIO:
+        return None
+    k = round(math.log(r / low) / math.log(optimum_seeds.NODE_RATIO))
+    r_node = min(low * optimum_seeds.NODE_RATIO**k, optimum_seeds.FAST_MAX_RATIO)
+    return optimum_seeds.optimum_seeds(damper.gamma, damper.damping_ratio, r_node, r_node)
+
+
+def _seeded_window_cost(damper: Damper, frequency: float, amplitude: float, force: float, seeds,
+                        repeats: int = 1) -> float:
+    """Least thread CPU time of ``repeats`` cold runs (every lru_cache emptied first) of one window's model work
+    with the damper's precomputed optima ``seeds`` (None: without)."""
+    excitation = Excitation(frequency, amplitude)
+    costs = []
+    for _ in range(repeats):
+        clear_model_caches()
+        start = time.thread_time()
+        predict_with_uncertainty(damper, excitation, force, 0.05, 2e-3 * amplitude, seeds=seeds)
+        costs.append(time.thread_time() - start)
+    return min(costs)
+
+
+def _seeded_cold_grid(where: list[tuple], repeats: int = 1) -> tuple[list[float], list[float]]:
     """The cold grid's windows (``where``) now, without and with the damper's precomputed optima passed as
     ``seeds``, in turn (so both see the same machine load); the seeds are built untimed (configuration, not window,
     work), and every lru_cache is emptied before each window as in :func:`_cold_grid`. Only the node the damper's
     full table (:func:`~frictiondamper_ros.physics.dimensional.damper_optimum_seeds` over :data:`BAND`) offers at
     the window's r is built, on that table's own grid, so the window sees the same seed as with the whole table in
     a fraction of the benchmark's time; the table's cost per damper is measured by :func:`_report_seed_cost`."""
-    from frictiondamper_ros.physics.optimum import seeds as optimum_seeds
-
     plain, seeded = [], []
     for damper, frequency, amplitude, force in where:
-        low = max(1.0, damper.natural_frequency / BAND[1])
-        r = damper.natural_frequency / frequency
-        node = None
-        if low <= r <= optimum_seeds.FAST_MAX_RATIO * optimum_seeds.NODE_RATIO:
-            k = round(math.log(r / low) / math.log(optimum_seeds.NODE_RATIO))
-            r_node = min(low * optimum_seeds.NODE_RATIO**k, optimum_seeds.FAST_MAX_RATIO)
-            node = optimum_seeds.optimum_seeds(damper.gamma, damper.damping_ratio, r_node, r_node)
-        excitation = Excitation(frequency, amplitude)
+        node = _seed_node(damper, frequency)
         for seeds, costs in ((None, plain), (node, seeded)):
-            clear_model_caches()
-            start = time.thread_time()
-            predict_with_uncertainty(damper, excitation, force, 0.05, 2e-3 * amplitude, seeds=seeds)
-            costs.append(time.thread_time() - start)
+            costs.append(_seeded_window_cost(damper, frequency, amplitude, force, seeds, repeats))
     return plain, seeded
+
+
+def serve_windows(points: int, repeats: int) -> None:
+    """The ``--baseline`` worker: for each window index read from stdin, the cost of that window of the seeded cold
+    grid (:func:`_seeded_window_cost`, with its node of precomputed optima) on the package this process imports,
+    one line [s] on stdout."""
+    where = _draws(points)
+    for line in sys.stdin:
+        damper, frequency, amplitude, force = where[int(line)]
+        cost = _seeded_window_cost(damper, frequency, amplitude, force, _seed_node(damper, frequency), repeats)
+        print(repr(cost), flush=True)
+
+
+def bench_against_baseline(points: int, repeats: int, baseline: str) -> None:
+    """The seeded cold grid (precomputed optima) here and, in a worker process importing the package at
+    ``baseline``, window by window in turn (which goes first alternates), so that both see the same machine load:
+    p50, p99, max of each and their ratios."""
+    import os
+    import subprocess
+
+    environment = dict(os.environ, PYTHONPATH=str(Path(baseline).resolve()))
+    worker = subprocess.Popen(
+        [sys.executable, str(Path(__file__).resolve()), "--serve-windows", "--points", str(points),
+         "--repeats", str(repeats)], stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True, env=environment)
+    where = _draws(points)
+    here, there = [], []
+    try:
+        for index, (damper, frequency, amplitude, force) in enumerate(where):
+            node = _seed_node(damper, frequency)
+            if index % 2:
+                here.append(_seeded_window_cost(damper, frequency, amplitude, force, node, repeats))
+            worker.stdin.write(f"{index}\n")
+            worker.stdin.flush()
+            there.append(float(worker.stdout.readline()))
+            if not index % 2:
+                here.append(_seeded_window_cost(damper, frequency, amplitude, force, node, repeats))
+    finally:
+        worker.stdin.close()
+        worker.wait()
+    least = "" if repeats == 1 else f", least of {repeats} cold runs per window"
+    print(f"per-window model work with the damper's precomputed optima, thread CPU time{least}")
+    print("targets: p99 <= 2 ms, max <= 10 ms")
+    _report(f"cold grid, baseline {baseline}", there, where)
+    _report("cold grid, now", here, where)
+    _ratios(there, here)
 
 
 def _report_seed_cost(where: list[tuple]) -> None:

@@ -195,7 +195,8 @@ def _check_half_cycle(f_d: float, r: float, zeta: float, tau1: float, x1: float,
         raise ClosedFormError("relative velocity changes sign inside the slip phase")
 
 
-def sliding_solution(f_d: float, r: float, zeta: float = 0.0) -> SlidingSolution:
+def sliding_solution(f_d: float, r: float, zeta: float = 0.0, *,
+                     static_friction: float | None = None) -> SlidingSolution:
     """Continuous sliding with friction f_d: τ1 from Eq. (32), e_d from Eq. (34).
 
     Parameters
@@ -204,6 +205,10 @@ def sliding_solution(f_d: float, r: float, zeta: float = 0.0) -> SlidingSolution
         Normalized friction force while slipping (f_r for γ = 1, γ f_s otherwise); > 0.
     r, zeta : float
         Frequency ratio ωn/ω0 ≥ 0 and damping ratio in [0, 1).
+    static_friction : float, optional
+        f_s: only the solution that passes its reversals under static arrest (``arrest_force`` > f_s), the steady
+        state from rest where it exists; tested before the 63-point check of the half cycle, which then runs only
+        where it decides (the r ≥ 1 optimum tries sliding first at every f_s it evaluates).
 
     Returns
     -------
@@ -216,7 +221,8 @@ def sliding_solution(f_d: float, r: float, zeta: float = 0.0) -> SlidingSolution
     ClosedFormError
         If no symmetric sliding solution with one friction reversal per half cycle exists (|f_d| ≥ |B|, the
         reversal would stick even with dynamic friction, or the relative velocity vanishes inside the half cycle;
-        the last is checked at 63 points for r > 0 and is what limits the solution for r ≥ 1).
+        the last is checked at 63 points for r > 0 and is what limits the solution for r ≥ 1), or, with
+        ``static_friction``, when the reversal would stick under it.
     """
     if not (type(f_d) is float and type(r) is float and type(zeta) is float and 0.0 < f_d < math.inf
             and 0.0 <= r < math.inf and 0.0 <= zeta < 1.0):  # the checks below, inline for plain valid floats
@@ -232,6 +238,8 @@ def sliding_solution(f_d: float, r: float, zeta: float = 0.0) -> SlidingSolution
     arrest = sin1 - 2.0 * zeta * r * cos1 - r * r * x1
     if arrest <= f_d:
         raise ClosedFormError("no continuous sliding: the friction reversal would stick (beyond Eq. 38)")
+    if static_friction is not None and arrest <= static_friction:
+        raise ClosedFormError("no continuous sliding from rest: the reversal sticks under static friction")
     if r > 0.0:
         _check_half_cycle(f_d, r, zeta, tau1, x1, math.pi)
     return SlidingSolution(f_d=f_d, tau1=tau1, x1=x1, e_d=4.0 * f_d * (sin1 - x1), arrest_force=arrest)

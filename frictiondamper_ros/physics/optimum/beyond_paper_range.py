@@ -78,10 +78,9 @@ def _sliding_energy(f_s: float, gamma: float, r: float, zeta: float) -> float | 
     under static friction: then it is the steady state the simulator reaches from rest (checked in
     test_physics_model.py). None elsewhere."""
     try:
-        sol = smd.sliding_solution(gamma * f_s, r, zeta)
+        return smd.sliding_solution(gamma * f_s, r, zeta, static_friction=f_s).e_d
     except smd.ClosedFormError:
         return None
-    return sol.e_d if sol.arrest_force > f_s else None
 
 
 def _scan_grid(full: float) -> list[float]:
@@ -439,11 +438,10 @@ def _sliding_optimum_candidate(gamma: float, r: float, zeta: float, full: float)
     if not (so.in_sliding and f_opt < full):
         return None
     try:
-        if smd.sliding_solution(so.f_d, r, zeta).arrest_force > f_opt:
-            return BranchOptimum(f_opt, so.e_d, "sliding", "closed form (Eq. 35)")
+        smd.sliding_solution(so.f_d, r, zeta, static_friction=f_opt)
     except smd.ClosedFormError:
-        pass
-    return None
+        return None
+    return BranchOptimum(f_opt, so.e_d, "sliding", "closed form (Eq. 35)")
 
 
 def _optimum_seed(previous: FrictionOptimum) -> tuple[float, float, float] | None:
@@ -611,8 +609,8 @@ def beyond_paper_optimum(gamma: float, r: float, zeta: float) -> FrictionOptimum
     if so is not None and so.in_sliding and so.f_d / gamma < full and so.e_d >= branch.e_d_max * (1.0 - 1e-9):
         f_opt = so.f_d / gamma
         try:
-            if smd.sliding_solution(so.f_d, r, zeta).arrest_force > f_opt:
-                branch = BranchOptimum(f_opt, so.e_d, "sliding", "closed form (Eq. 35)")
+            smd.sliding_solution(so.f_d, r, zeta, static_friction=f_opt)
+            branch = BranchOptimum(f_opt, so.e_d, "sliding", "closed form (Eq. 35)")
         except smd.ClosedFormError:
             pass
     return FrictionOptimum(gamma, r, zeta, branch.friction_opt, branch.e_d_max, branch.regime, branch.method,

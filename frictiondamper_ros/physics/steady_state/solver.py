@@ -101,10 +101,7 @@ def _closed_form(point: OperatingPoint, th: RegimeThresholds) -> Evaluation:
         return uncertain_evaluation(stick, slide)
     # r ≥ 1: the symmetric continuous-sliding solution, where it exists and passes its reversals under static
     # friction, is the steady state the simulator reaches (checked in test_physics_model.py); anything else shoots.
-    sol = smd.sliding_solution(f_d, r, zeta)
-    if sol.arrest_force <= f_s:
-        raise smd.ClosedFormError("the sliding reversal sticks under static friction")
-    return sliding_evaluation(point, sol, th, "either")
+    return sliding_evaluation(point, smd.sliding_solution(f_d, r, zeta, static_friction=f_s), th, "either")
 
 
 def solve_steady_state(point: OperatingPoint, *, stick_slip_threshold: bool = True) -> Evaluation:
