@@ -66,6 +66,8 @@ IDENTITY: Matrix2 = (1.0, 0.0, 0.0, 1.0)
 SERIES_LIMIT = 0.1
 #: Terms of that series: the next term is below (r·t)^17 / 17! < 1e-31 relative at the limit.
 _SERIES_TERMS = 16
+#: 0!, 1!, …, (_SERIES_TERMS + 1)!: the denominators of the series (exact floats).
+_FACTORIALS = tuple(float(math.factorial(i)) for i in range(_SERIES_TERMS + 2))
 
 
 # ------------------------------------------------------------------------------------------------------------------
@@ -103,7 +105,7 @@ def slip_constants(r: float, zeta: float) -> SlipConstants:
     d = [0.0, 1.0]
     for _ in range(_SERIES_TERMS + 1):
         d.append(-c * d[-1] - k * d[-2])
-    fact = [math.factorial(i) for i in range(_SERIES_TERMS + 2)]
+    fact = _FACTORIALS
     g_series = _without_leading_zeros(d[i] / fact[i] for i in range(_SERIES_TERMS, -1, -1))
     gp_series = _without_leading_zeros(d[i + 1] / fact[i] for i in range(_SERIES_TERMS, -1, -1))
     # ∫₀ᵗ g, with its t⁰ term

@@ -41,7 +41,7 @@ def sliding_energy_gradient(f_d: float, gamma: float, r: float, zeta: float) -> 
 
 
 def stick_slip_energy_gradient(
-    f_s: float, gamma: float, r: float, zeta: float, tau1: float, tau2: float, x1: float
+    f_s: float, gamma: float, r: float, zeta: float, tau1: float, tau2: float, x1: float, *, ratio: bool = True
 ) -> tuple[float, float]:
     """(∂e_d/∂f_s, ∂e_d/∂r) of the stick-slip solution (τ1, τ2, x1) of Eqs. (27)–(30), (33).
 
@@ -49,7 +49,9 @@ def stick_slip_energy_gradient(
     with e_d = 2 f_d (R3 + 2 sin τ1 − 2 x1) (Eq. 33 with x2 eliminated through the symmetry residual R3 of Eq. 29):
     de_d/dp = ∂e_d/∂p − λ · ∂R/∂p with Jᵀ λ = ∂e_d/∂u. J (analytic) and ∂R/∂f_s are exact; ∂R/∂r is a central
     difference of R at the fixed root (relative step 1e-5, ~1e-10 relative error). The caller passes a validated
-    root (:func:`stick_slip_solution`).
+    root (:func:`stick_slip_solution`). ``ratio=False`` returns NaN for ∂e_d/∂r without computing it, for callers
+    that need ∂e_d/∂f_s alone (the r ≥ 1 optimum's root of it): the two residuals at r ± step need the slip
+    constants of two new ratios, built afresh (~0.1 ms) the first time at each r.
     """
     f_d = gamma * f_s
     u = (tau1, tau2, x1)
@@ -66,6 +68,8 @@ def stick_slip_energy_gradient(
     grad_fs = de_dfs - (lam[0] * dr_dfs[0] + lam[1] * dr_dfs[1] + lam[2] * dr_dfs[2])
     if r == 0.0:
         return grad_fs, 0.0
+    if not ratio:
+        return grad_fs, math.nan
     step = _RATIO_STEP * r
     hi, _ = _stick_slip_residual(u, f_s, f_d, r + step, zeta)
     lo, _ = _stick_slip_residual(u, f_s, f_d, r - step, zeta)

@@ -141,6 +141,7 @@ class _ContinuedStaticEnergy:
     def __init__(self, gamma: float, r: float, zeta: float, seed: tuple[float, float, float] | None = None) -> None:
         self.gamma, self.r, self.zeta = gamma, r, zeta
         self.seed = seed
+        self.curvature: float | None = None  # ∂²e_d/∂f_s² at the maximum, where tracked_optimum found it as a root
         self.tried_continuation = False
         self.methods: dict[float, str] = {}  # "sliding", "stick-slip" or "shooting" per f_s evaluated
 
@@ -455,12 +456,15 @@ def _optimum_seed(previous: FrictionOptimum) -> tuple[float, float, float] | Non
 _SECANT_ITERATIONS = 8
 
 
-def _stationary_point(curve: _ContinuedStaticEnergy, start: float, lo: float, hi: float,
-                      xatol: float) -> tuple[float, float] | None:
-    """(e_d, f_s) of the maximum of ``curve`` near ``start`` as the root of ∂e_d/∂f_s of the continued stick-slip
-    orbit (implicit function theorem, :func:`~frictiondamper_ros.physics.closed_forms.stick_slip_energy_gradient`)
-    by the secant method: about four solves instead of Brent's nine to fifteen. The root is located to 1e-3 of
-    ``xatol`` (e_d is quadratic there: an f_s error δ leaves ~δ² in e_d, far below Brent's own 1e-6 of full stick).
+def _stationary_point(curve: _ContinuedStaticEnergy, start: float, lo: float, hi: float, xatol: float,
+                      curvature: float | None = None) -> tuple[float, float, float] | None:
+    """(e_d, f_s, ∂²e_d/∂f_s²) of the maximum of ``curve`` near ``start`` as the root of ∂e_d/∂f_s of the continued
+    stick-slip orbit (implicit function theorem,
+    :func:`~frictiondamper_ros.physics.closed_forms.stick_slip_energy_gradient`) by the secant method: about four
+    solves instead of Brent's nine to fifteen. The root is located to 1e-3 of ``xatol`` (e_d is quadratic there: an
+    f_s error δ leaves ~δ² in e_d, far below Brent's own 1e-6 of full stick); the curvature returned is the last
+    secant slope. ``curvature`` (< 0, that of the maximum at a nearby r) makes the first step a Newton step instead
+    of a difference over 10 ``xatol``: at a frequency secant's step (|Δr|/r ≲ 1e-4) three solves instead of five.
     None, for the caller's Brent on the same bracket, unless every point is the stick-slip closed form, the
     iterations stay in (lo, hi) and the gradient falls through the root (a maximum)."""
 
@@ -471,17 +475,28 @@ def _stationary_point(curve: _ContinuedStaticEnergy, start: float, lo: float, hi
         if not math.isfinite(values[f]) or curve.methods[f] != "stick-slip" or curve.seed is None:
             return None
         try:
-            return smd.stick_slip_energy_gradient(f, curve.gamma, curve.r, curve.zeta, *curve.seed)[0]
+            return smd.stick_slip_energy_gradient(f, curve.gamma, curve.r, curve.zeta, *curve.seed, ratio=False)[0]
         except (ValueError, ArithmeticError):  # a singular Jacobian: Brent instead
             return None
 
-    f0, f1 = start, min(start + 10.0 * xatol, hi)
-    if not lo < f0 < f1:
+    f0 = start
+    if not lo < f0 < hi:
         return None
     g0 = gradient(f0)
-    g1 = None if g0 is None else gradient(f1)
+    if g0 is None:
+        return None
+    f1 = min(start + 10.0 * xatol, hi)
+    if curvature is not None and curvature < 0.0:
+        f1 = f0 - g0 / curvature
+        if abs(f1 - f0) <= 1e-3 * xatol:  # already at the root
+            return values[f0], f0, curvature
+        if not lo < f1 < hi:
+            return None
+    if f1 == f0:
+        return None
+    g1 = gradient(f1)
     for _ in range(_SECANT_ITERATIONS):
-        if g0 is None or g1 is None or g1 == g0 or (g1 - g0) / (f1 - f0) >= 0.0:
+        if g1 is None or g1 == g0 or (g1 - g0) / (f1 - f0) >= 0.0:
             return None
         f2 = f1 - g1 * (f1 - f0) / (g1 - g0)
         if not lo < f2 < hi:
@@ -489,7 +504,7 @@ def _stationary_point(curve: _ContinuedStaticEnergy, start: float, lo: float, hi
         f0, g0, f1 = f1, g1, f2
         g1 = gradient(f1)
         if abs(f1 - f0) <= 1e-3 * xatol and g1 is not None:
-            return values[f1], f1
+            return values[f1], f1, (g1 - g0) / (f1 - f0)
     return None
 
 
@@ -511,12 +526,12 @@ def _tracked_stick_slip(previous: FrictionOptimum, r: float, full: float, curve:
         half = full * min(_TRACKING_BRACKET, max(1e-4, 20.0 * abs(r - previous.r) / previous.r))
         lo, hi = max(center - half, 1e-3 * full), min(center + half, top)
         xatol = 1e-6 * full
-        found = _stationary_point(curve, center, lo, hi, xatol)
+        found = _stationary_point(curve, center, lo, hi, xatol, previous.energy_curvature)
         if found is None:
             result = minimize_scalar(lambda f: -curve(float(f)), bounds=(lo, hi), method="bounded",
                                      options={"xatol": xatol})
-            found = float(-result.fun), float(result.x)
-        e_best, f_best = found
+            found = float(-result.fun), float(result.x), None
+        e_best, f_best, curve.curvature = found
         if min(f_best - lo, hi - f_best) < 3.0 * xatol or not math.isfinite(e_best):
             return None
     method = curve.methods.get(f_best)
@@ -568,7 +583,7 @@ def _tracked(previous: FrictionOptimum, r: float, confirm: bool) -> FrictionOpti
         return None
     gamma, zeta = previous.gamma, previous.zeta
     full = smd.full_stick_threshold(r, zeta)
-    seed = None
+    seed = curvature = None
     if previous.method == "closed form (Eq. 35)":
         if abs(r - previous.r) > SLIDING_TRACKING_MAX_STEP * previous.r:
             return None
@@ -584,7 +599,7 @@ def _tracked(previous: FrictionOptimum, r: float, confirm: bool) -> FrictionOpti
     elif previous.method.startswith("numerical (closed forms") and previous.regime == "stick-slip":
         curve = _ContinuedStaticEnergy(gamma, r, zeta, previous.orbit_seed or _optimum_seed(previous))
         branch = _tracked_stick_slip(previous, r, full, curve, confirm)
-        seed = curve.seed
+        seed, curvature = curve.seed, curve.curvature
         if branch is None or branch.regime != previous.regime:
             return None
         sliding = _sliding_optimum_candidate(gamma, r, zeta, full)
@@ -593,7 +608,7 @@ def _tracked(previous: FrictionOptimum, r: float, confirm: bool) -> FrictionOpti
     else:
         return None
     return FrictionOptimum(gamma, r, zeta, branch.friction_opt, branch.e_d_max, branch.regime, branch.method,
-                   orbit_seed=seed)
+                           orbit_seed=seed, energy_curvature=curvature)
 
 
 def beyond_paper_optimum(gamma: float, r: float, zeta: float) -> FrictionOptimum:

@@ -92,6 +92,10 @@ class FrictionOptimum:
         (τ1, τ2, x1) of a symmetric stick-slip orbit at or next to the optimum, kept by
         :func:`~frictiondamper_ros.physics.optimum.beyond_paper_range.tracked_optimum` as the Newton seed of the
         next continuation (not compared).
+    energy_curvature : float or None
+        ∂²e_d/∂f_s² at a stick-slip maximum located as the root of ∂e_d/∂f_s (the last secant slope of
+        :func:`~frictiondamper_ros.physics.optimum.beyond_paper_range.tracked_optimum`), its Newton step at a
+        nearby r (not compared).
     """
 
     gamma: float
@@ -106,6 +110,7 @@ class FrictionOptimum:
     stick_slip_branch: BranchOptimum | None = None
     design_branch: str = "unique"
     orbit_seed: tuple[float, float, float] | None = field(default=None, compare=False, repr=False)
+    energy_curvature: float | None = field(default=None, compare=False, repr=False)
 
 
 def _static_energy(f_s: float, gamma: float, r: float, zeta: float, seed: list) -> float:
