@@ -241,15 +241,40 @@ def _slip_end(
         return s * (cos(tau) - v), s * (-sin(tau) - (force - k * x - c * v))
 
     weights = _scan_weights(sc, tau_s, x0, v0, s, force)
+    dip = _dip_depth(sc, x0, v0, force)
     m = 0
     while True:
         t, values, slopes, last_chunk = _scan_samples(sc, m, weights, t_max, su_and_derivative)
-        t_zero = _first_zero_in_chunk(t, values, slopes, m == 0 and from_zero, su, sdu, su_and_derivative, noise)
+        t_zero = _first_zero_in_chunk(t, values, slopes, m == 0 and from_zero, su, sdu, su_and_derivative, noise,
+                                      dip)
         if t_zero is not None:
             return tau_s + t_zero
         if last_chunk:
             return None
         m += 1
+
+
+#: Relative margin of :func:`_dip_depth` (its bound is exact arithmetic; this covers the rounding of s·u itself).
+_DIP_MARGIN = 1e-9
+
+
+def _dip_depth(sc: SlipConstants, x0: float, v0: float, force: float) -> float:
+    """How far, at most, s·u can dip below the smaller of its values at the two ends of one scan interval (step h)
+    of a slip phase from (x0, v0) under ``force``: M h² / 8 with M ≥ max |u''| over the phase (at the minimum
+    u' = 0, so u there is within M d² / 2 of each end at distance d, one of which is ≤ h / 2). A dip between two
+    scan points whose smaller value exceeds this cannot reach zero, and is not located (:func:`_first_zero_in_chunk`).
+
+    M from the energy E = ½ v² + ½ r² (x − f/r²)² of the slip oscillator (Eq. A.1), which its damping (ζ ≥ 0)
+    never increases: |v| ≤ √(2E₀), |v'| ≤ √(2E₀) (r + 2ζr), |v''| = |r² v + 2ζr v'| ≤ √(2E₀) (r² + 2ζr (r + 2ζr)),
+    and u'' = −cos τ − v''. Infinite (every dip located) for r = 0, where E is not bounded so."""
+    k, c = sc.k, sc.c
+    if k == 0.0:
+        return math.inf
+    amplitude = math.sqrt(v0 * v0 + (k * x0 - force) ** 2 / k)  # √(2E₀)
+    root_k = sc.r
+    curvature = 1.0 + amplitude * (k + c * (root_k + c))
+    step = _scan_step(sc.r)
+    return curvature * step * step / 8.0 * (1.0 + _DIP_MARGIN) + _DIP_MARGIN
 
 
 def _scan_weights(sc: SlipConstants, tau_s: float, x0: float, v0: float, s: int, force: float) -> np.ndarray:
@@ -303,13 +328,15 @@ def _first_zero_in_chunk(
     sdu,
     su_and_derivative,
     noise: float,
+    dip: float = math.inf,
 ) -> float | None:
     """First zero of s·u on one chunk of scan samples (:func:`_scan_samples`), or None when s·u stays positive.
 
     In the order of t: a local minimum of s·u strictly inside an interval (a sign change of s·u', located by
-    Brent's method) that reaches zero — a zero the scan points step over — or the first sign change of s·u itself;
-    either is then refined by :func:`_bracketed_root`. ``starts_at_zero`` (the first chunk of a slip that starts at
-    u = 0) discards the start as a root; a slip that never has s·u > 0 is degenerate (grazing) and ends at once (0).
+    Brent's method unless both ends exceed ``dip``, the most it can dip below them: :func:`_dip_depth`) that
+    reaches zero — a zero the scan points step over — or the first sign change of s·u itself; either is then
+    refined by :func:`_bracketed_root`. ``starts_at_zero`` (the first chunk of a slip that starts at u = 0)
+    discards the start as a root; a slip that never has s·u > 0 is degenerate (grazing) and ends at once (0).
     """
     if starts_at_zero:
         values[0] = 0.0
@@ -325,7 +352,7 @@ def _first_zero_in_chunk(
                 fa = su(a_t)
             return _bracketed_root(su_and_derivative, a_t, t[j], fa, u_j, noise)
         i = j - 1
-        if i >= lo_index and slopes[i] < 0.0 < slopes[j]:
+        if i >= lo_index and slopes[i] < 0.0 < slopes[j] and min(values[i], u_j) <= dip:
             t_min = brentq(sdu, t[i], t[j], xtol=_BRENT_XTOL)
             u_min = su(t_min)
             if u_min <= 0.0:
