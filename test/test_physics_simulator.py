@@ -548,3 +548,35 @@ def test_transient_period_up_to_a_lockup_is_the_prefix_of_the_period():
         assert len(short) == cut + 1 and mark.kind == "stick" and mark.duration == 0.0
         assert mark.tau_start == whole[cut].tau_start and mark.x_start == whole[cut].x_start
         assert mark.v_start == pytest.approx(math.cos(mark.tau_start), abs=1e-15)
+
+
+@pytest.mark.parametrize(("r", "zeta"), [(3.84, 0.008), (2.0, 0.0), (5.5, 0.05), (1.3, 0.1), (0.5, 0.02)])
+def test_dip_depth_bounds_the_relative_velocity_between_scan_points(r: float, zeta: float) -> None:
+    """The slip-end scan skips locating a dip of s·u between two scan points whose smaller value exceeds
+    events._dip_depth: on dense samples of the slip motion (solve_ivp on x'' + 2ζr x' + r² x = f, independent of
+    the kernel's closed form), no dip of u or −u on any scan interval goes deeper than that below its ends."""
+    from scipy.integrate import solve_ivp
+
+    from frictiondamper_ros.physics.kernel import slip_constants
+    from frictiondamper_ros.physics.simulation import events
+
+    sc = slip_constants(r, zeta)
+    step = events._scan_step(r)
+    intervals, per_interval = 96, 40
+    rng = np.random.default_rng(24)
+    deepest = 0.0
+    for _ in range(6):
+        x0, v0, tau_s = rng.uniform(-3.0, 3.0), rng.uniform(-3.0, 3.0), rng.uniform(0.0, TWO_PI)
+        force = rng.choice([-1.0, 1.0]) * rng.uniform(0.05, 2.0)
+        t = np.linspace(0.0, intervals * step, intervals * per_interval + 1)
+        motion = solve_ivp(lambda _, y, f=force: (y[1], f - r * r * y[0] - 2.0 * zeta * r * y[1]), (0.0, t[-1]),
+                           (x0, v0), t_eval=t, rtol=1e-11, atol=1e-12)
+        u = np.cos(tau_s + t) - motion.y[1]
+        dip = events._dip_depth(sc, x0, v0, force)
+        for f in (u, -u):
+            pieces = f[:-1].reshape(intervals, per_interval)
+            ends = np.minimum(pieces[:, 0], f[per_interval::per_interval])
+            depth = ends - pieces.min(axis=1)
+            deepest = max(deepest, float(depth.max() / dip))
+            assert np.all(depth <= dip + 1e-9)
+    assert deepest > 1e-3  # the samples do dip between scan points: the bound is tested, not vacuous
