@@ -15,7 +15,10 @@ periods within 1e-11) is what limits the slowly converging case (multiplier 0.91
 (absolute; e_d = 4e-5 there), 1e-9 would leave 3.5e-9. The |de_d| column shows the agreement reached.
 
 Run: ``.venv/bin/python benchmarks/bench_model.py [--quick]``. Targets: every evaluation ≥ 1000× faster than brute
-force; optimum search ≤ 5 ms.
+force; optimum search ≤ 5 ms. ``--worst``: the per-window cost over the configurable range (issue 24); with
+``--baseline PATH`` its seeded cold grid here and on another checkout (e.g. ``/work/main``) window by window in turn,
+for before/after ratios under the same load; ``--repeats N`` takes each window's least of N cold runs (a shared
+machine's bursts of load otherwise decide the tail).
 """
 
 from __future__ import annotations
@@ -328,9 +331,9 @@ def bench_worst(points: int, repeats: int = 1) -> None:
     _ratios(before, after)
 
 
-def _ratios(before: list[float], after: list[float]) -> None:
+def _ratios(before: list[float], after: list[float], name: str = "former") -> None:
     ratios = [b / a for b, a in zip(_percentiles(before), _percentiles(after), strict=True)]
-    print(f"  former / now: p50 {ratios[0]:.2f}x, p99 {ratios[1]:.2f}x, max {ratios[2]:.2f}x, "
+    print(f"  {name} / now: p50 {ratios[0]:.2f}x, p99 {ratios[1]:.2f}x, max {ratios[2]:.2f}x, "
           f"total {sum(before) / sum(after):.2f}x")
 
 
@@ -407,19 +410,22 @@ def _seeded_cold_grid(where: list[tuple], repeats: int = 1) -> tuple[list[float]
 
 def serve_windows(points: int, repeats: int) -> None:
     """The ``--baseline`` worker: for each window index read from stdin, the cost of that window of the seeded cold
-    grid (:func:`_seeded_window_cost`, with its node of precomputed optima) on the package this process imports,
-    one line [s] on stdout."""
-    where = _draws(points)
+    grid (:func:`_seeded_window_cost`, with its node of precomputed optima), for each line "sweep" that of the slow
+    sweep's next window, on the package this process imports; one line [s] on stdout."""
+    where, sweep, previous = _draws(points), iter(_sweep_windows()), None
     for line in sys.stdin:
-        damper, frequency, amplitude, force = where[int(line)]
-        cost = _seeded_window_cost(damper, frequency, amplitude, force, _seed_node(damper, frequency), repeats)
+        if line.strip() == "sweep":  # the next window of the slow sweep, passed the previous one's prediction
+            cost, previous = _window_cost(*next(sweep), previous)
+        else:
+            damper, frequency, amplitude, force = where[int(line)]
+            cost = _seeded_window_cost(damper, frequency, amplitude, force, _seed_node(damper, frequency), repeats)
         print(repr(cost), flush=True)
 
 
 def bench_against_baseline(points: int, repeats: int, baseline: str) -> None:
-    """The seeded cold grid (precomputed optima) here and, in a worker process importing the package at
-    ``baseline``, window by window in turn (which goes first alternates), so that both see the same machine load:
-    p50, p99, max of each and their ratios."""
+    """The seeded cold grid (precomputed optima) and the slow sweep here and, in a worker process importing the
+    package at ``baseline``, window by window in turn (on the grid which goes first alternates), so that both see the
+    same machine load: p50, p99, max of each and their ratios."""
     import os
     import subprocess
 
@@ -427,27 +433,37 @@ def bench_against_baseline(points: int, repeats: int, baseline: str) -> None:
     worker = subprocess.Popen(
         [sys.executable, str(Path(__file__).resolve()), "--serve-windows", "--points", str(points),
          "--repeats", str(repeats)], stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True, env=environment)
-    where = _draws(points)
-    here, there = [], []
+    def worker_cost(request: str) -> float:
+        worker.stdin.write(request + "\n")
+        worker.stdin.flush()
+        return float(worker.stdout.readline())
+
+    where, sweep = _draws(points), _sweep_windows()
+    here, there, sweep_here, sweep_there, previous = [], [], [], [], None
     try:
         for index, (damper, frequency, amplitude, force) in enumerate(where):
             node = _seed_node(damper, frequency)
             if index % 2:
                 here.append(_seeded_window_cost(damper, frequency, amplitude, force, node, repeats))
-            worker.stdin.write(f"{index}\n")
-            worker.stdin.flush()
-            there.append(float(worker.stdout.readline()))
+            there.append(worker_cost(str(index)))
             if not index % 2:
                 here.append(_seeded_window_cost(damper, frequency, amplitude, force, node, repeats))
+        for window in sweep:
+            sweep_there.append(worker_cost("sweep"))
+            cost, previous = _window_cost(*window, previous)
+            sweep_here.append(cost)
     finally:
         worker.stdin.close()
         worker.wait()
-    least = "" if repeats == 1 else f", least of {repeats} cold runs per window"
-    print(f"per-window model work with the damper's precomputed optima, thread CPU time{least}")
+    least = "" if repeats == 1 else f", least of {repeats} cold runs per grid window"
+    print(f"per-window model work (the grid with the damper's precomputed optima), thread CPU time{least}")
     print("targets: p99 <= 2 ms, max <= 10 ms")
     _report(f"cold grid, baseline {baseline}", there, where)
     _report("cold grid, now", here, where)
-    _ratios(there, here)
+    _ratios(there, here, "baseline")
+    _report(f"slow sweep 400-1200 Hz, baseline {baseline}", sweep_there, sweep)
+    _report("slow sweep 400-1200 Hz, now", sweep_here, sweep)
+    _ratios(sweep_there, sweep_here, "baseline")
 
 
 def _report_seed_cost(where: list[tuple]) -> None:
@@ -467,15 +483,22 @@ def _report_seed_cost(where: list[tuple]) -> None:
           f"dampers: p50 {p50:.2f} s, max {worst:.2f} s ({max(nodes)} nodes at most)")
 
 
-def _slow_sweep() -> tuple[list[float], list[tuple]]:
+def _sweep_windows() -> list[tuple]:
+    """(damper, frequency [Hz], X0 [m], N [N]) of the slow sweep's windows, in order."""
     ring, force, amplitude = Damper(2.0, 800.0, 0.01, 0.5, 0.35), 1500.0, 3e-7
-    costs, where = [], []
-    frequency, previous = 400.0, None
+    windows, frequency = [], 400.0
     while frequency <= 1200.0:
-        cost, previous = _window_cost(ring, frequency, amplitude, force, previous)
-        costs.append(cost)
-        where.append((ring, frequency, amplitude, force))
+        windows.append((ring, frequency, amplitude, force))
         frequency += 0.5
+    return windows
+
+
+def _slow_sweep() -> tuple[list[float], list[tuple]]:
+    costs, previous = [], None
+    where = _sweep_windows()
+    for window in where:
+        cost, previous = _window_cost(*window, previous)
+        costs.append(cost)
     return costs, where
 
 
