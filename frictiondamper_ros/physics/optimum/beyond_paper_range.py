@@ -18,6 +18,7 @@ I. López, J. M. Busturia, H. Nijmeijer, "Energy dissipation of a friction dampe
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Callable, Sequence
 
@@ -49,6 +50,7 @@ __all__ = [
     "from_rest_optimum",
     "shooting_optimum",
     "tracked_optimum",
+    "with_curvature",
 ]
 
 TWO_PI = 2.0 * math.pi
@@ -487,11 +489,11 @@ def _stationary_point(curve: _ContinuedStaticEnergy, start: float, lo: float, hi
         return None
     f1 = min(start + 10.0 * xatol, hi)
     if curvature is not None and curvature < 0.0:
-        f1 = f0 - g0 / curvature
-        if abs(f1 - f0) <= 1e-3 * xatol:  # already at the root
+        newton = f0 - g0 / curvature
+        if abs(newton - f0) <= 1e-3 * xatol:  # already at the root
             return values[f0], f0, curvature
-        if not lo < f1 < hi:
-            return None
+        if lo < newton < hi:
+            f1 = newton
     if f1 == f0:
         return None
     g1 = gradient(f1)
@@ -506,6 +508,28 @@ def _stationary_point(curve: _ContinuedStaticEnergy, start: float, lo: float, hi
         if abs(f1 - f0) <= 1e-3 * xatol and g1 is not None:
             return values[f1], f1, (g1 - g0) / (f1 - f0)
     return None
+
+
+def with_curvature(optimum: FrictionOptimum) -> FrictionOptimum:
+    """``optimum`` with its ``energy_curvature`` ∂²e_d/∂f_s² where it is an interior stick-slip maximum on the
+    continued symmetric orbit (the kind :func:`tracked_optimum` continues, with its ``orbit_seed``): a central
+    difference of ∂e_d/∂f_s over ±1e-4 of full stick (truncation ~1e-8, roundoff ~1e-9 relative: only the first
+    Newton step of a later tracking uses it, and the secant iterations that follow decide the root). Unchanged
+    elsewhere, or where either neighbour is not that orbit. For precomputed optima (:mod:`.seeds`): two solves
+    there save one in each window that starts from them."""
+    if (optimum.energy_curvature is not None or optimum.regime != "stick-slip" or optimum.orbit_seed is None
+            or not optimum.method.startswith("numerical (closed forms")):
+        return optimum
+    full = smd.full_stick_threshold(optimum.r, optimum.zeta)
+    h = 1e-4 * full
+    gradients = []
+    for f in (optimum.friction_opt - h, optimum.friction_opt + h):
+        curve = _ContinuedStaticEnergy(optimum.gamma, optimum.r, optimum.zeta, optimum.orbit_seed)
+        if not (0.0 < f < full and math.isfinite(curve(f)) and curve.methods[f] == "stick-slip"):
+            return optimum
+        gradients.append(smd.stick_slip_energy_gradient(f, optimum.gamma, optimum.r, optimum.zeta, *curve.seed,
+                                                        ratio=False)[0])
+    return dataclasses.replace(optimum, energy_curvature=(gradients[1] - gradients[0]) / (2.0 * h))
 
 
 def _tracked_stick_slip(previous: FrictionOptimum, r: float, full: float, curve: _ContinuedStaticEnergy,
