@@ -467,3 +467,35 @@ def test_eq25_maximum_and_reduced_mass():
     assert direct == pytest.approx(prediction.max_energy_per_cycle, rel=1e-6)
     with pytest.raises(ValueError, match=r"wheel_mass must be in \(0, inf\) kg, got -1"):
         reduced_mass(-1, 2)
+
+
+def test_sliding_half_cycle_test_matches_the_relative_velocity_of_the_slip() -> None:
+    """sliding_solution tests its half cycle on one comparison (the relative velocity of continuous sliding is
+    f_d P(t) − sin τ1 sin t at fixed (r, ζ), sliding._sliding_half_cycle_slope); the decision must be the one its 63
+    sample points give, here from the slip motion by solve_ivp (x'' + 2ζr x' + r² x = −f_d from x1 = q f_d and
+    cos τ1 = f_d / B at τ1, Eqs. 31, 32), on both sides of r = 1."""
+    from frictiondamper_ros.physics.closed_forms.sliding import _sliding_half_cycle_slope
+
+    rng = np.random.default_rng(24)
+    t = np.arange(1, 64) / 64.0 * math.pi
+    decided = {True: 0, False: 0}
+    for _ in range(100):
+        r = float(rng.choice([rng.uniform(0.05, 1.0), rng.uniform(1.0, 6.0)]))
+        zeta = float(rng.uniform(0.0, 0.3))
+        try:
+            b = smd.B(r, zeta)
+        except smd.ClosedFormError:
+            continue
+        f_d = abs(b) * float(rng.uniform(0.01, 0.99))
+        tau1 = math.acos(f_d / b)
+        x1 = (smd.C(r, zeta) - 2.0 * zeta * r - b) / (b * r * r) * f_d  # q f_d, q from C = B (1 + r² q) + 2ζr
+        k, c = r * r, 2.0 * zeta * r
+        motion = solve_ivp(lambda _, y, f=f_d, k=k, c=c: (y[1], -f - k * y[0] - c * y[1]), (0.0, math.pi),
+                           (x1, math.cos(tau1)), t_eval=t, rtol=1e-10, atol=1e-11)
+        relative = np.cos(tau1 + t) - motion.y[1]
+        if abs(relative.max()) < 1e-7:
+            continue  # grazing: within the integration error of zero
+        passes = bool(relative.max() < 0.0)
+        assert (f_d * _sliding_half_cycle_slope(r, zeta) < math.sin(tau1)) == passes, (r, zeta, f_d)
+        decided[passes] += 1
+    assert min(decided.values()) >= 15, decided  # both outcomes occur in the sample

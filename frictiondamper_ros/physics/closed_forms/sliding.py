@@ -195,6 +195,24 @@ def _check_half_cycle(f_d: float, r: float, zeta: float, tau1: float, x1: float,
         raise ClosedFormError("relative velocity changes sign inside the slip phase")
 
 
+@functools.lru_cache(maxsize=1024)
+def _sliding_half_cycle_slope(r: float, zeta: float) -> float:
+    """max_k P(t_k) / sin t_k over the 63 points t_k = πk/64 of :func:`_check_half_cycle`, for continuous sliding
+    (r > 0): with cos τ1 = f_d / B and x1 = q f_d (Eqs. 31, 32) the relative velocity there is
+    f_d P(t) − sin τ1 sin t, P(t) = (cos t − Re E) / B + K Im E, K = (r² q + ζr / B + 1) / ωd and E = e^{(−ζr + iωd) t}
+    (the expansion of :func:`_check_half_cycle`), so it is negative at every point iff f_d · this < sin τ1: one
+    comparison per solution instead of 63 complex exponentials (cached per (r, ζ); the r ≥ 1 optimum tries sliding
+    first at every f_s it evaluates)."""
+    b, q = _half_cycle_constants(r, zeta)
+    a = zeta * r
+    omega_d = r * math.sqrt(1.0 - zeta * zeta)
+    t = _CHECK_FRACTIONS * math.pi
+    decay = np.exp(-a * t)
+    k = (r * r * q + a / b + 1.0) / omega_d
+    slope = ((np.cos(t) - decay * np.cos(omega_d * t)) / b + k * decay * np.sin(omega_d * t)) / np.sin(t)
+    return float(slope.max())
+
+
 def sliding_solution(f_d: float, r: float, zeta: float = 0.0, *,
                      static_friction: float | None = None) -> SlidingSolution:
     """Continuous sliding with friction f_d: τ1 from Eq. (32), e_d from Eq. (34).
@@ -240,8 +258,8 @@ def sliding_solution(f_d: float, r: float, zeta: float = 0.0, *,
         raise ClosedFormError("no continuous sliding: the friction reversal would stick (beyond Eq. 38)")
     if static_friction is not None and arrest <= static_friction:
         raise ClosedFormError("no continuous sliding from rest: the reversal sticks under static friction")
-    if r > 0.0:
-        _check_half_cycle(f_d, r, zeta, tau1, x1, math.pi)
+    if r > 0.0 and f_d * _sliding_half_cycle_slope(r, zeta) >= sin1:  # _check_half_cycle over the half cycle
+        raise ClosedFormError("relative velocity changes sign inside the slip phase")
     return SlidingSolution(f_d=f_d, tau1=tau1, x1=x1, e_d=4.0 * f_d * (sin1 - x1), arrest_force=arrest)
 
 
