@@ -527,8 +527,11 @@ def with_curvature(optimum: FrictionOptimum) -> FrictionOptimum:
         curve = _ContinuedStaticEnergy(optimum.gamma, optimum.r, optimum.zeta, optimum.orbit_seed)
         if not (0.0 < f < full and math.isfinite(curve(f)) and curve.methods[f] == "stick-slip"):
             return optimum
-        gradients.append(smd.stick_slip_energy_gradient(f, optimum.gamma, optimum.r, optimum.zeta, *curve.seed,
-                                                        ratio=False)[0])
+        try:
+            gradients.append(smd.stick_slip_energy_gradient(f, optimum.gamma, optimum.r, optimum.zeta, *curve.seed,
+                                                            ratio=False)[0])
+        except (ValueError, ArithmeticError):  # a singular Jacobian: no curvature, the tracking steps as before
+            return optimum
     return dataclasses.replace(optimum, energy_curvature=(gradients[1] - gradients[0]) / (2.0 * h))
 
 
