@@ -12,7 +12,7 @@ import pytest
 from calibration_runs import SIGMA, known
 from independent_wheels import F_W, M, simulate
 
-from frictiondamper_ros.physics.coupled import IDENTIFIED, POOR_FIT, WindowSeries, identify
+from frictiondamper_ros.physics.coupled import IDENTIFIED, MISMATCH, POOR_FIT, WindowSeries, identify
 
 HOP = 0.02  # [s] 1024-sample windows at 51.2 kHz: the onset (growth 18 /s) spans 6 of them
 #: the CRLB σ of a 1024-sample window: √(4096 / 1024) times the 4096-sample window's
@@ -81,8 +81,27 @@ def test_a_velocity_dependent_ring_friction_is_not_given_as_a_confident_number(f
     μs ≈ 0.326 (+8.6 %), σ 0.0033 of which the balance's 1 % model error is nearly all. That error is common to the
     plateaus, so their agreement is judged on the noise alone (σ ≈ 0.0008–0.001): 0.323 at 100 N against 0.3285 at
     60 N is χ²/dof 20.7 (seed 1; 9.2–28.8 over seeds 1–8), a poor fit. Before that change: 'identified', fit 'good'
-    (χ²/dof 1.3), 8 σ off. Not caught (measured): the same ring with its fall over 0.5 mm/s, μs 0.332 ± 0.0033,
-    χ²/dof 2.6–15 over seeds 1–8, half of them still 'identified'."""
+    (χ²/dof 1.3), 8 σ off."""
     result = identify(windows(falling_ring, seed), known(gamma=0.5))
     assert result.static_friction.status == POOR_FIT and "plateaus disagree" in result.fit.reason, result.fit
     assert result.dynamic_friction.status == POOR_FIT
+
+
+@pytest.fixture(scope="module")
+def slowly_falling_ring():
+    """The same fall, 0.3 to 0.15, over 0.5 mm/s of slip: near the plateaus' slip speeds the friction is nearly
+    constant, so X_sat/N differs by only ≈ 1 % between the forces (2–4 σ of the noise)."""
+    return simulate(SCHEDULE, DURATION, HOP, creep=(ZETA_N, 0.05), ring=(MU_S, 0.15, 5e-4), initial_amplitude=1e-10)
+
+
+@pytest.mark.parametrize("seed", range(1, 9))
+def test_a_slowly_falling_ring_friction_is_not_given_as_a_confident_number(slowly_falling_ring, seed):
+    """The plateaus alone read μs 0.331–0.333 ± 0.0033 (+10 %), χ²/dof 2.6–15 over seeds 1–8: 4 of 8 seeds were
+    'identified', a confident wrong number. What shows the law is the frequency: a rate-independent friction's limit
+    cycles at two forces are scaled copies (X ∝ N), one frequency; here the 100 N plateau rings 0.1 Hz above the
+    60 N one, 3.0–6.1 σ of the windows' scatter over the seeds (the model's own rig: |z| ≤ 1.1)."""
+    result = identify(windows(slowly_falling_ring, seed), known(gamma=0.5))
+    assert result.static_friction.status == POOR_FIT, result.static_friction
+    assert result.dynamic_friction.status == POOR_FIT
+    assert result.fit.status == POOR_FIT and result.fit.friction_law.status == MISMATCH, result.fit
+    assert result.fit.friction_law.reason.startswith("friction law mismatch"), result.fit.friction_law

@@ -41,14 +41,18 @@ from frictiondamper_ros.physics.coupled.balance import (
     with_normal_force,
 )
 from frictiondamper_ros.physics.coupled.identification import (
+    CONSISTENT,
     HELD,
     IDENTIFIED,
     MIN_EVENT_SNR,
+    MISMATCH,
+    NOT_CHECKED,
     NOT_IDENTIFIABLE,
     POOR_FIT,
     Calibration,
     Estimate,
     FitQuality,
+    FrictionLawCheck,
     KnownParameters,
     Plateau,
     Predictions,
@@ -85,9 +89,12 @@ REFERENCE_EXCITATION = SelfExcitation(negative_damping_ratio=0.004, saturation_v
 REFERENCE_RING = Damper(2.0, 800.0, 0.0, 0.5, 0.35)
 
 __all__ = [
+    "CONSISTENT",
     "HELD",
     "IDENTIFIED",
     "MIN_EVENT_SNR",
+    "MISMATCH",
+    "NOT_CHECKED",
     "NOT_IDENTIFIABLE",
     "POOR_FIT",
     "REFERENCE_EXCITATION",
@@ -100,6 +107,7 @@ __all__ = [
     "CoupledSystem",
     "Estimate",
     "FitQuality",
+    "FrictionLawCheck",
     "KnownParameters",
     "MovingBaseComparison",
     "Plateau",

@@ -39,6 +39,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 from scipy.optimize import brentq, least_squares
+from scipy.stats import chi2 as chi2_distribution
 
 from frictiondamper_ros.errors import computation
 from frictiondamper_ros.physics.coupled.balance import (
@@ -52,14 +53,19 @@ from frictiondamper_ros.physics.coupled.reaction import ClosedFormOutOfRangeErro
 from frictiondamper_ros.physics.dimensional import Damper
 
 __all__ = [
+    "CONSISTENT",
+    "FALSE_ALARM",
     "HELD",
     "IDENTIFIED",
     "MIN_EVENT_SNR",
+    "MISMATCH",
+    "NOT_CHECKED",
     "NOT_IDENTIFIABLE",
     "POOR_FIT",
     "Calibration",
     "Estimate",
     "FitQuality",
+    "FrictionLawCheck",
     "KnownParameters",
     "Plateau",
     "Predictions",
@@ -71,6 +77,8 @@ __all__ = [
 ]
 
 IDENTIFIED, HELD, NOT_IDENTIFIABLE, POOR_FIT = "identified", "held", "not identifiable", "poor fit"
+#: The friction-law check's statuses (:class:`FrictionLawCheck`).
+CONSISTENT, MISMATCH, NOT_CHECKED = "consistent", "mismatch", "not checked"
 #: A window counts as squeal when its amplitude exceeds this many CRLB σ.
 MIN_EVENT_SNR = 8.0
 #: Windows further apart than this many median hops split events.
@@ -82,8 +90,16 @@ PLATEAU_SPREAD = 0.06
 MIN_PLATEAU_WINDOWS, MIN_ONSET_WINDOWS = 4, 4
 #: The onset must start at least this factor below the first plateau to show the growth.
 MIN_ONSET_RANGE = 4.0
-#: χ²/dof, onset residual RMS [-] and stuck-frequency mismatch [-] beyond which the fit is called poor.
+#: Onset χ²/dof (after the overlap scaling), onset residual RMS [-] and stuck-frequency mismatch [-] beyond which
+#: the fit is called poor.
 POOR_CHI2, POOR_RESIDUAL, POOR_FREQUENCY = 9.0, 0.1, 0.005
+#: The plateaus' tests (their μs' agreement, the friction-law check) call an honest recording — the model's own
+#: friction law, noise only — a poor fit with this probability each: their χ² limits are the χ² distribution's
+#: upper 1 % quantiles for their degrees of freedom (6.63 for two plateaus).
+FALSE_ALARM = 0.01
+#: The friction-law check takes the plateaus where the van der Pol input is linear to this fraction, ¾ (ω X/v_s)²:
+#: there a rate-independent friction's limit cycles at two forces are scaled copies of one another (X ∝ N).
+HOMOGENEITY = 0.01
 #: Relative model error of a plateau's μs where the harmonic balance is not within 1 % of the simulator there
 #: (an irregular stick/slip alternation at break-away, a light wheel): measured up to 1 % in bench_calibration.py.
 MODEL_ERROR = 0.01
@@ -176,6 +192,7 @@ class Plateau:
     frequency: float
     static_friction: Estimate
     negative_damping_ratio: float = math.nan  # the ζ_n its balance used (its event's, or an earlier one's)
+    frequency_sigma: float = math.nan  # σ [Hz] of ``frequency``, the mean over the windows after the force settled
 
 
 @dataclass(frozen=True)
@@ -199,14 +216,38 @@ class SquealEvent:
 
 
 @dataclass(frozen=True)
+class FrictionLawCheck:
+    """Whether the plateaus are the scaled copies a rate-independent (Coulomb) ring friction makes.
+
+    Under such a friction, with the van der Pol input linear (:data:`HOMOGENEITY`), the equations of motion are
+    homogeneous in (X, N): the limit cycle at λN is λ times the one at N, so every plateau has one X/N (one μs) and
+    one frequency. A friction with a velocity scale (falling with the slip speed) breaks that: μs and frequency drift
+    with the force. ``chi2`` is that of the plateaus' μs (noise σ) and frequencies (window scatter σ) about their
+    means, on ``dof`` = 2 (n − 1) degrees of freedom; ``status`` is :data:`MISMATCH` above ``limit``, the
+    :data:`FALSE_ALARM` quantile, :data:`CONSISTENT` below, :data:`NOT_CHECKED` with fewer than two such plateaus.
+    """
+
+    chi2: float
+    dof: int
+    limit: float
+    status: str
+    reason: str
+
+
+_UNCHECKED = FrictionLawCheck(math.nan, 0, math.nan, NOT_CHECKED, "no plateau to check the friction law on")
+
+
+@dataclass(frozen=True)
 class FitQuality:
-    """Goodness of fit: plateau χ²/dof of the common μs, onset RMS relative residual, stuck-frequency mismatch."""
+    """Goodness of fit: plateau χ²/dof of the common μs, onset RMS relative residual, stuck-frequency mismatch, and
+    the friction-law check on the plateaus' μs and frequencies."""
 
     chi2_per_dof: float
     onset_residual: float
     frequency_mismatch: float
     status: str
     reason: str
+    friction_law: FrictionLawCheck = _UNCHECKED
 
 
 @dataclass(frozen=True)
@@ -435,7 +476,8 @@ def _event(series: WindowSeries, known: KnownParameters, run: np.ndarray, previo
         zeta, growth, residual, log_x0 = _fit_onset(series, known, onset, scale)
         fitted = (float(series.time[onset[0]]), float(series.time[onset[-1]]), log_x0)
     used = zeta if zeta.status in (IDENTIFIED, POOR_FIT) else previous
-    plateaus = [_plateau(series, known, used, p, scale) for _, p in plateaus_idx if p is not None]
+    plateaus = [_plateau(series, known, used, p, scale, float(series.time[seg[0]])) for seg, p in plateaus_idx
+                if p is not None]
     if used is not zeta and used is not None:
         plateaus = [replace(p, static_friction=replace(p.static_friction, reason=p.static_friction.reason
                                                        + "; ζ_n assumed from the previous event")) for p in plateaus]
@@ -445,8 +487,19 @@ def _event(series: WindowSeries, known: KnownParameters, run: np.ndarray, previo
                       tuple(plateaus), residual, tuple(problems), fitted)
 
 
+def _settled_frequency(series: WindowSeries, index: np.ndarray, segment_start: float, scale: float) -> tuple[float,
+                                                                                                           float]:
+    """Mean frequency [Hz] ± σ (the windows' scatter, overlap-scaled) of a plateau's windows more than a window
+    duration after its force segment began (those hold the force change's transient: 4 Hz off in a 20 ms window)."""
+    settled = index[series.time[index] >= segment_start + series.window_duration]
+    frequency = series.frequency[settled if settled.size >= MIN_PLATEAU_WINDOWS else index]
+    if frequency.size < 2:
+        return float(np.mean(frequency)), math.nan
+    return float(np.mean(frequency)), float(np.std(frequency, ddof=1)) / math.sqrt(frequency.size) * scale
+
+
 def _plateau(series: WindowSeries, known: KnownParameters, zeta: Estimate | None, index: np.ndarray,
-             scale: float) -> Plateau:
+             scale: float, segment_start: float) -> Plateau:
     x = series.amplitude[index]
     weights = 1.0 / series.amplitude_sigma[index] ** 2
     mean = float(np.sum(weights * x) / np.sum(weights))
@@ -461,8 +514,9 @@ def _plateau(series: WindowSeries, known: KnownParameters, zeta: Estimate | None
         mu = _unknown("no onset seen in this or an earlier event: ζ_n unknown, so μs not identifiable")
     else:
         mu = _plateau_friction(known, zeta, mean, sigma, force)
-    return Plateau(float(series.time[index[0]]), float(series.time[index[-1]]), force, mean, sigma,
-                   float(np.median(series.frequency[index])), mu, math.nan if zeta is None else zeta.value)
+    frequency, frequency_sigma = _settled_frequency(series, index, segment_start, scale)
+    return Plateau(float(series.time[index[0]]), float(series.time[index[-1]]), force, mean, sigma, frequency, mu,
+                   math.nan if zeta is None else zeta.value, frequency_sigma)
 
 
 def _noise_sigma(estimate: Estimate) -> float:
@@ -472,14 +526,63 @@ def _noise_sigma(estimate: Estimate) -> float:
     return math.sqrt(max(estimate.sigma**2 - (MODEL_ERROR * estimate.value) ** 2, (1e-3 * estimate.sigma) ** 2))
 
 
-def _common_friction(events: list[SquealEvent], known: KnownParameters) -> tuple[Estimate, float]:
-    """The inverse-variance mean μs over every identified plateau, and the χ²/dof of their agreement."""
+def _linear_input(known: KnownParameters, plateau: Plateau) -> bool:
+    """Whether the van der Pol input is linear to HOMOGENEITY at the plateau: ¾ (ω X / v_s)²."""
+    speed = 2.0 * math.pi * plateau.frequency * plateau.amplitude / known.saturation_velocity
+    return 0.75 * speed**2 <= HOMOGENEITY
+
+
+def _spread(values: np.ndarray, sigmas: np.ndarray) -> float:
+    """χ² of ``values`` about their inverse-variance mean."""
+    weights = 1.0 / sigmas**2
+    return float(np.sum(weights * (values - np.sum(weights * values) / np.sum(weights)) ** 2))
+
+
+def _friction_law(events: list[SquealEvent], known: KnownParameters) -> FrictionLawCheck:
+    """The plateaus' μs and frequencies against the one of each a rate-independent friction gives
+    (:class:`FrictionLawCheck`)."""
+    identified = [p for e in events for p in e.plateaus if p.static_friction.status == IDENTIFIED
+                  and p.static_friction.sigma > 0.0 and p.frequency_sigma > 0.0]
+    plateaus = [p for p in identified if _linear_input(known, p)]
+    if len(plateaus) < 2:
+        why = ("the van der Pol input is not linear at the plateaus (their limit cycles need not scale with N)"
+               if len(identified) >= 2 else "fewer than two plateaus with μs and a frequency (it takes two forces)")
+        return replace(_UNCHECKED, reason=f"friction law not checked: {why}")
+    mu = np.array([p.static_friction.value for p in plateaus])
+    mu_chi2 = _spread(mu, np.array([_noise_sigma(p.static_friction) for p in plateaus]))
+    frequency = np.array([p.frequency for p in plateaus])
+    frequency_chi2 = _spread(frequency, np.array([p.frequency_sigma for p in plateaus]))
+    dof = 2 * (len(plateaus) - 1)
+    total, limit = mu_chi2 + frequency_chi2, float(chi2_distribution.isf(FALSE_ALARM, dof))
+    forces = ", ".join(f"{p.frequency:.2f} Hz at {p.normal_force:.4g} N" for p in plateaus)
+    if len(plateaus) == 2:
+        parts = (f"the plateaus' frequencies differ by {abs(frequency[0] - frequency[1]):.2g} Hz "
+                 f"({math.sqrt(frequency_chi2):.1f} σ) and their μs by {math.sqrt(mu_chi2):.1f} σ")
+    else:
+        parts = f"the plateaus' frequencies spread χ² {frequency_chi2:.3g}, their μs χ² {mu_chi2:.3g}"
+    statistic = f"χ² {total:.3g} on {dof} dof, limit {limit:.3g} at {FALSE_ALARM:.0%} false alarm"
+    if total > limit:
+        return FrictionLawCheck(total, dof, limit, MISMATCH,
+                                f"friction law mismatch: {parts} ({forces}), where a rate-independent ring friction "
+                                f"gives one of each ({statistic}): does the ring's friction depend on the slip "
+                                f"speed?")
+    return FrictionLawCheck(total, dof, limit, CONSISTENT,
+                            f"consistent with a rate-independent ring friction: {parts} ({statistic})")
+
+
+def _chi2_limit(dof: int) -> float:
+    """χ²/dof above which ``dof`` degrees of freedom of noise alone are exceeded with probability FALSE_ALARM."""
+    return float(chi2_distribution.isf(FALSE_ALARM, dof)) / dof
+
+
+def _common_friction(events: list[SquealEvent], known: KnownParameters) -> tuple[Estimate, float, int]:
+    """The inverse-variance mean μs over every identified plateau, the χ²/dof of their agreement and its dof."""
     values = [p.static_friction for e in events for p in e.plateaus if p.static_friction.status == IDENTIFIED
               and math.isfinite(p.static_friction.sigma) and p.static_friction.sigma > 0.0]
     if not values:
         reasons = [p.static_friction.reason for e in events for p in e.plateaus] + [q for e in events
                                                                                      for q in e.problems]
-        return _unknown(reasons[0] if reasons else "no plateau seen: μs not identifiable"), math.nan
+        return _unknown(reasons[0] if reasons else "no plateau seen: μs not identifiable"), math.nan, 0
     mu = np.array([v.value for v in values])
     weights = 1.0 / np.array([v.sigma for v in values]) ** 2
     mean = float(np.sum(weights * mu) / np.sum(weights))
@@ -487,19 +590,21 @@ def _common_friction(events: list[SquealEvent], known: KnownParameters) -> tuple
     # agreement is judged on the noise alone: the balance's model error is common to the plateaus (it does not
     # average, below), so it cannot hide a disagreement between them
     noise = 1.0 / np.array([_noise_sigma(v) for v in values]) ** 2
-    chi2 = float(np.sum(noise * (mu - mean) ** 2)) / (mu.size - 1) if mu.size > 1 else math.nan
-    if mu.size > 1 and chi2 > POOR_CHI2:
+    dof = mu.size - 1
+    chi2 = float(np.sum(noise * (mu - mean) ** 2)) / dof if dof else math.nan
+    if dof and chi2 > _chi2_limit(dof):
         return Estimate(mean, sigma * math.sqrt(chi2), POOR_FIT,
-                        f"{mu.size} plateaus disagree (χ²/dof {chi2:.3g}): the model or its configured wheel does "
-                        f"not fit"), chi2
+                        f"{mu.size} plateaus disagree (χ²/dof {chi2:.3g} > {_chi2_limit(dof):.3g}): the model or its "
+                        f"configured wheel does not fit"), chi2, dof
     if any("σ includes the balance's" in v.reason for v in values):
         sigma = max(sigma, MODEL_ERROR * mean)  # the balance's error is common to the plateaus: it does not average
     where = "one plateau" if mu.size == 1 else f"{mu.size} plateaus"
     return Estimate(mean, sigma, IDENTIFIED, f"energy balance at {where}"
-                    + (" (one force only: drift and the model are not checked)" if mu.size == 1 else "")), chi2
+                    + (" (one force only: drift and the model are not checked)" if mu.size == 1 else "")), chi2, dof
 
 
-def _fit_quality(events: list[SquealEvent], known: KnownParameters, chi2: float) -> FitQuality:
+def _fit_quality(events: list[SquealEvent], known: KnownParameters, chi2: float, dof: int,
+                 law: FrictionLawCheck) -> FitQuality:
     stuck = [e.stuck_frequency for e in events if math.isfinite(e.stuck_frequency)]
     mismatch = float(np.median(stuck)) / known.stuck_frequency - 1.0 if stuck else math.nan
     residuals = [e.onset_residual for e in events if math.isfinite(e.onset_residual)]
@@ -510,10 +615,12 @@ def _fit_quality(events: list[SquealEvent], known: KnownParameters, chi2: float)
                         f"{known.stuck_frequency:.1f} Hz: check wheel.modal_mass, the wheel and ring frequencies")
     if math.isfinite(residual) and residual > POOR_RESIDUAL:
         problems.append(f"the onset deviates from the stuck wheel's growth by {residual:.1%} RMS")
-    if math.isfinite(chi2) and chi2 > POOR_CHI2:
-        problems.append(f"the plateaus disagree on μs (χ²/dof {chi2:.3g})")
+    if dof and math.isfinite(chi2) and chi2 > _chi2_limit(dof):
+        problems.append(f"the plateaus disagree on μs (χ²/dof {chi2:.3g} > {_chi2_limit(dof):.3g})")
+    if law.status == MISMATCH:
+        problems.append(law.reason)
     status = POOR_FIT if problems else "good"
-    return FitQuality(chi2, residual, mismatch, status, "; ".join(problems) or "residuals within the noise")
+    return FitQuality(chi2, residual, mismatch, status, "; ".join(problems) or "residuals within the noise", law)
 
 
 #: μd is reported as identified when the plateaus fix γ = μd/μs to this 1-σ or better.
@@ -559,8 +666,9 @@ def _joint_step(rows: list[tuple[float, float, float]]):
     return float(mu), float(delta), covariance, design @ np.array([mu, delta]) - values / sigmas
 
 
-def _joint_friction(events: list[SquealEvent], known: KnownParameters) -> tuple[Estimate, Estimate, float] | None:
-    """(μs, μd, χ²/dof) fitted together where the plateaus' balances depend differently on γ = μd/μs (a plateau on
+def _joint_friction(events: list[SquealEvent],
+                    known: KnownParameters) -> tuple[Estimate, Estimate, float, int] | None:
+    """(μs, μd, χ²/dof, dof) fitted together where the plateaus' balances depend differently on γ = μd/μs (a plateau on
     the break-away jump fixes μs alone, a sliding one μd); None where they do not fix γ to ± MAX_GAMMA_SIGMA."""
     rows, gamma, mu = _gamma_sensitivity(known, events), known.ring.gamma, None
     for _ in range(_JOINT_ITERATIONS):
@@ -574,7 +682,8 @@ def _joint_friction(events: list[SquealEvent], known: KnownParameters) -> tuple[
         if abs(delta) < 0.1 * gamma_sigma:
             break
         rows = _gamma_sensitivity(_with_gamma(known, gamma), events, mu)
-    chi2 = float(residual @ residual) / (len(rows) - 2) if len(rows) > 2 else math.nan
+    dof = len(rows) - 2
+    chi2 = float(residual @ residual) / dof if dof else math.nan
     mu_sigma = math.sqrt(max(covariance[0, 0], 0.0))
     if any("σ includes the balance's" in p.static_friction.reason for e in events for p in e.plateaus):
         mu_sigma = max(mu_sigma, MODEL_ERROR * mu)
@@ -583,7 +692,7 @@ def _joint_friction(events: list[SquealEvent], known: KnownParameters) -> tuple[
     check = "" if len(rows) > 2 else " (two plateaus for two coefficients: the model is not checked)"
     return (Estimate(mu, mu_sigma, IDENTIFIED, f"energy balance at {where}{check}"),
             Estimate(gamma * mu, mu_d_sigma, IDENTIFIED,
-                     f"energy balance at {where}: μd/μs = {gamma:.3g} ± {gamma_sigma:.2g}{check}"), chi2)
+                     f"energy balance at {where}: μd/μs = {gamma:.3g} ± {gamma_sigma:.2g}{check}"), chi2, dof)
 
 
 def _held_ratio(known: KnownParameters, mu_s: Estimate) -> Estimate:
@@ -613,11 +722,11 @@ def identify(series: WindowSeries, known: KnownParameters, previous: Estimate | 
             previous = event.negative_damping
     joint = _joint_friction(events, known)
     if joint is None:
-        mu_s, chi2 = _common_friction(events, known)
+        mu_s, chi2, dof = _common_friction(events, known)
         mu_d = _held_ratio(known, mu_s)
     else:
-        mu_s, mu_d, chi2 = joint
-    fit = _fit_quality(events, known, chi2)
+        mu_s, mu_d, chi2, dof = joint
+    fit = _fit_quality(events, known, chi2, dof, _friction_law(events, known))
     if fit.status == POOR_FIT:
         mu_s, mu_d = (replace(e, status=POOR_FIT, reason=f"{e.reason}; {fit.reason}") if e.status in
                       (IDENTIFIED, HELD) else e for e in (mu_s, mu_d))
