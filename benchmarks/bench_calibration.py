@@ -2,7 +2,8 @@
 
 Each wheel: the wheel rig (reference wheel, 2 kg / 800 Hz ring, 3 m/s² RMS sensor noise) from onset at a first
 force, the force changed halfway, written to a bag; the monitor configured with μs = 0.5, μd = 0.35 (γ = 0.7).
-Printed per wheel: μs and ζ_n against the rig's (targets: within 5 % and 10 %, |error| ≤ 3σ or ≤ 1 %), the
+Printed per wheel: μs and ζ_n against the rig's (targets: within 5 % and 10 %, |error| ≤ 3σ or ≤ 1 %), the fit's
+and the friction-law check's status (an honest wheel must be 'good' and 'consistent'), the
 predicted residual amplitude at two forces the recording never applied against the rig's settled squeal from
 onset there (target within 10 %), and the CPU and wall time of calibrating the recording (pipeline + identification,
 target ≤ 2 s for 10 s of recording).
@@ -76,13 +77,15 @@ def bench_wheel(index: int, wheel: tuple, duration: float, folder: Path) -> bool
     wall, cpu = time.perf_counter() - wall, time.process_time() - cpu
     mu, zeta = calibration.static_friction, calibration.negative_damping
     ok = mu.status == "identified" and zeta.status == "identified"
+    ok &= calibration.fit.friction_law.status == "consistent"  # the rig's friction is rate-independent
     mu_err, zeta_err = mu.value / mu_s - 1.0, zeta.value / zeta_n - 1.0
     ok &= abs(mu_err) <= 0.05 and abs(zeta_err) <= 0.10
     ok &= covered(mu.value - mu_s, mu.sigma, mu_s) and covered(zeta.value - zeta_n, zeta.sigma, zeta_n)
     print(f"wheel {index}: μs {mu.value:.4f} ± {mu.sigma:.2g} (rig {mu_s}, {mu_err:+.2%}, "
           f"{abs(mu.value - mu_s) / mu.sigma:.1f} σ) [{mu.status}]; ζ_n {zeta.value:.5f} ± {zeta.sigma:.2g} "
           f"(rig {zeta_n}, {zeta_err:+.2%}, {abs(zeta.value - zeta_n) / zeta.sigma:.1f} σ) [{zeta.status}]; "
-          f"fit {calibration.fit.status}")
+          f"fit {calibration.fit.status}; friction law {calibration.fit.friction_law.status} "
+          f"(χ² {calibration.fit.friction_law.chi2:.3g}, limit {calibration.fit.friction_law.limit:.3g})")
     print(f"         calibrating {duration:g} s of recording: {wall:.2f} s wall, {cpu:.2f} s CPU")
     for force in unapplied:
         predicted = calibrated_predictions(calibration, known, force, math.nan).residual_amplitude

@@ -5,13 +5,17 @@ give a confident number; where it does not, the numbers must be right within the
 
 from __future__ import annotations
 
+import json
 import math
+from concurrent.futures import Executor, Future
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
 from calibration_runs import SIGMA, known
 from independent_wheels import F_W, M, simulate
 
+from frictiondamper_ros.monitor.calibration import CalibrationSettings, CalibrationStage
 from frictiondamper_ros.physics.coupled import IDENTIFIED, MISMATCH, POOR_FIT, WindowSeries, identify
 
 HOP = 0.02  # [s] 1024-sample windows at 51.2 kHz: the onset (growth 18 /s) spans 6 of them
@@ -105,3 +109,58 @@ def test_a_slowly_falling_ring_friction_is_not_given_as_a_confident_number(slowl
     assert result.dynamic_friction.status == POOR_FIT
     assert result.fit.status == POOR_FIT and result.fit.friction_law.status == MISMATCH, result.fit
     assert result.fit.friction_law.reason.startswith("friction law mismatch"), result.fit.friction_law
+
+
+@pytest.fixture(scope="module")
+def slowly_falling_calibration(slowly_falling_ring):
+    return identify(windows(slowly_falling_ring, 1), known(gamma=0.5))
+
+
+@pytest.mark.parametrize("form", ["table", "json"])
+def test_calibrate_shows_the_friction_law_mismatch(slowly_falling_ring, slowly_falling_calibration, monkeypatch,
+                                                   capsys, form):
+    """The CLI's report of that recording (its pipeline stage replaced by the windows above): the friction law's
+    status and reason in the table and under fit.friction_law in --json, μs 'poor fit', nothing written as valid."""
+    import frictiondamper_ros.analysis.calibration as analysis
+    from frictiondamper_ros.cli.main import main
+
+    calibrated = SimpleNamespace(bags=["independent-wheel"], force_from_topic=False,
+                                 series=windows(slowly_falling_ring, 1), calibration=slowly_falling_calibration)
+    monkeypatch.setattr(analysis, "calibrate_recordings", lambda bags, config, known: calibrated)
+    assert main(["calibrate", "independent-wheel", *(["--json"] if form == "json" else [])]) == 0
+    out = capsys.readouterr().out
+    if form == "table":
+        assert "friction law mismatch: the plateaus' frequencies differ by" in out, out
+        assert "damper.static_friction_coefficient" in out and "poor fit" in out
+        return
+    result = json.loads(out)
+    law = result["fit"]["friction_law"]
+    assert law["status"] == MISMATCH and law["dof"] == 2 and law["chi2"] > law["limit"], law
+    assert result["parameters"]["damper.static_friction_coefficient"]["status"] == POOR_FIT
+    assert all(p["frequency_sigma"] > 0.0 for e in result["events"] for p in e["plateaus"])
+
+
+def test_the_live_record_carries_the_friction_law_mismatch(slowly_falling_ring):
+    """The same windows through the live stage: its ~/calibration record (and /diagnostics line) says mismatch and
+    why, and the tracked μs is not the event's poor-fit number."""
+    stage = CalibrationStage(known(gamma=0.5), CalibrationSettings(enabled=True, apply=True), HOP, _InWindow())
+    series = windows(slowly_falling_ring, 1)
+    for k in range(series.time.size):
+        tone = SimpleNamespace(displacement_amplitude=series.amplitude[k], displacement_amplitude_std=WINDOW_SIGMA,
+                               frequency=series.frequency[k])
+        assert stage.observe(round(series.time[k] * 1e9), tone, series.normal_force[k]) is None
+    (record,) = stage.flush(round((series.time[-1] + HOP) * 1e9))
+    keys = dict(record.key_values())
+    assert keys["calibration.friction_law"] == MISMATCH, keys
+    assert keys["calibration.friction_law_reason"].startswith("friction law mismatch")
+    assert keys["calibration.fit"] == POOR_FIT and keys["calibration.static_friction_status"] != IDENTIFIED
+    assert stage.damper is stage.known.ring  # apply on, yet nothing calibrated to apply
+
+
+class _InWindow(Executor):
+    """Runs the identification at once (the stage's worker process would cost a Python start-up)."""
+
+    def submit(self, fn, /, *args, **kwargs):
+        future = Future()
+        future.set_result(fn(*args, **kwargs))
+        return future

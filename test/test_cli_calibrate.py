@@ -51,6 +51,8 @@ def test_the_rig_run_is_calibrated_to_its_truth(calibrated, truth):
     (event,) = result["events"]
     assert [p["applied_force"] for p in event["plateaus"]] == pytest.approx([100.0, 60.0], rel=1e-3)
     assert result["fit"]["status"] == "good"
+    law = result["fit"]["friction_law"]  # the rig's Coulomb ring: its plateaus are scaled copies
+    assert law["status"] == "consistent" and law["dof"] == 2 and law["chi2"] <= law["limit"], law
     assert result["predictions"]["residual_amplitude"] == pytest.approx(event["plateaus"][0]["amplitude"], rel=0.05)
 
 
@@ -85,6 +87,7 @@ def test_a_modulated_squeal_is_nothing_identifiable(capsys):
     assert main(["calibrate", str(BAGS / "curve_squeal")]) == 1
     out = capsys.readouterr().out
     assert "never settled" in out and "poor fit" in out
+    assert "friction law not checked: fewer than two plateaus" in out, out
 
 
 @pytest.mark.parametrize("args", [["/nonexistent/bag"], [str(RUN), "--config", "/nonexistent.yaml"]],

@@ -59,9 +59,15 @@ def _event(event) -> dict:
         "negative_damping_ratio": _estimate(event.negative_damping),
         "plateaus": [{"start": p.start, "end": p.end, "applied_force": p.normal_force, "amplitude": p.amplitude,
                       "amplitude_sigma": p.amplitude_sigma, "frequency": p.frequency,
+                      "frequency_sigma": _number(p.frequency_sigma),
                       "static_friction_coefficient": _estimate(p.static_friction)} for p in event.plateaus],
         "problems": list(event.problems),
     }
+
+
+def _friction_law(check) -> dict:
+    return {"chi2": _number(check.chi2), "dof": check.dof, "limit": _number(check.limit), "status": check.status,
+            "reason": check.reason}
 
 
 def _result(calibrated, config, known, predictions) -> dict:
@@ -80,7 +86,8 @@ def _result(calibrated, config, known, predictions) -> dict:
         "parameters": parameters,
         "events": [_event(e) for e in c.events],
         "fit": {"chi2_per_dof": _number(fit.chi2_per_dof), "onset_residual": _number(fit.onset_residual),
-                "frequency_mismatch": _number(fit.frequency_mismatch), "status": fit.status, "reason": fit.reason},
+                "frequency_mismatch": _number(fit.frequency_mismatch), "status": fit.status, "reason": fit.reason,
+                "friction_law": _friction_law(fit.friction_law)},
         "predictions": {
             "normal_force": predictions.normal_force,
             "residual_amplitude": predictions.residual_amplitude,
@@ -120,6 +127,7 @@ def _print_text(result: dict) -> None:
             print(f"  problem: {problem}")
     fit = result["fit"]
     print(f"fit: {fit['status']}: {fit['reason']}")
+    print(fit["friction_law"]["reason"])  # it starts with the check's name and status
     p = result["predictions"]
     if p["residual_amplitude"] is not None:
         print(f"predicted residual amplitude at {p['normal_force']:.4g} N: {p['residual_amplitude']:.4g} m")

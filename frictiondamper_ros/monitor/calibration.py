@@ -139,7 +139,10 @@ class CalibrationRecord:
                  ("calibration.static_friction_coefficient_std", f"{mu.sigma:.3g}"),
                  ("calibration.static_friction_status", mu.status),
                  ("calibration.static_friction_reason", mu.reason),
-                 ("calibration.fit", self.calibration.fit.status)]
+                 ("calibration.fit", self.calibration.fit.status),
+                 ("calibration.fit_reason", self.calibration.fit.reason),
+                 ("calibration.friction_law", self.calibration.fit.friction_law.status),
+                 ("calibration.friction_law_reason", self.calibration.fit.friction_law.reason)]
         if zeta is not None:
             items += [("calibration.negative_damping_ratio", f"{zeta.value:.6g}"),
                       ("calibration.negative_damping_ratio_std", f"{zeta.sigma:.3g}"),

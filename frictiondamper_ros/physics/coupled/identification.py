@@ -28,6 +28,17 @@ whatever μd; one sliding, where it is μd that counts), μs and γ = μd/μs ar
 sensitivity ∂μs_i/∂γ, and μd is identified when γ is fixed to ± MAX_GAMMA_SIGMA; otherwise μd is γ μs held at the
 configured ratio, and says so. Every number carries a status and a reason (:class:`Estimate`).
 
+The plateaus alone cannot tell a friction law the model does not have: μs from X_sat at two forces fits any law
+whose X_sat ∝ N. What does tell is that a rate-independent ring friction (Coulomb, any γ), with the van der Pol
+input linear at the plateaus (:data:`HOMOGENEITY`), makes the equations of motion homogeneous in (X, N): the limit
+cycle at λN is λ times the one at N, one μs and one *frequency* at every force. A friction with a velocity scale
+(falling with the slip speed) moves both with the force. :class:`FrictionLawCheck` is the χ² of the plateaus' μs
+(noise σ) and mean frequencies (σ from the windows' scatter) about their means, against the χ² quantile at
+:data:`FALSE_ALARM`; above it the fit is poor and says "friction law mismatch". Measured (test/independent_wheels.py,
+test_calibration_independent_wheels.py, 20 noise seeds): a ring falling 0.3 → 0.15 over 0.5 mm/s gives χ² 10.4–42
+on 2 dof (limit 9.21), over 0.2 mm/s 40–89; the model's own rig (five wheels, γ 0.6–1, 100 runs) at most 7.1, the
+independent integrator with Coulomb friction at most 4.8.
+
 References: Feeny & Liang, JSV 195 (1996) (decrement of Coulomb plus viscous damping); Meehan & Liu, JSV 413 (2018)
 (energy-balance squeal amplitude); López, Busturia & Nijmeijer, JSV 278 (2004) (the ring's dissipation).
 """
@@ -234,7 +245,7 @@ class FrictionLawCheck:
     reason: str
 
 
-_UNCHECKED = FrictionLawCheck(math.nan, 0, math.nan, NOT_CHECKED, "no plateau to check the friction law on")
+_UNCHECKED = FrictionLawCheck(math.nan, 0, math.nan, NOT_CHECKED, "friction law not checked: no plateau")
 
 
 @dataclass(frozen=True)
@@ -567,7 +578,7 @@ def _friction_law(events: list[SquealEvent], known: KnownParameters) -> Friction
                                 f"gives one of each ({statistic}): does the ring's friction depend on the slip "
                                 f"speed?")
     return FrictionLawCheck(total, dof, limit, CONSISTENT,
-                            f"consistent with a rate-independent ring friction: {parts} ({statistic})")
+                            f"friction law consistent with a rate-independent ring friction: {parts} ({statistic})")
 
 
 def _chi2_limit(dof: int) -> float:
