@@ -30,6 +30,16 @@ def test_two_forces_identify_the_rings_friction_and_the_negative_damping(two_for
     assert result.fit.status == "good", result.fit.reason
 
 
+def test_an_honest_onset_is_not_a_poor_fit_for_its_noisy_first_windows(two_forces):
+    """Noise seed 3: the onset's first windows sit 8–20 σ above the noise, so ln X there scatters by 5–12 %; the RMS
+    relative residual, 10.4 %, crossed the former 10 % limit and called the rig's own wheel a poor fit. What says a
+    growth is not the stuck wheel's is its whitened χ² (here 0.2 per dof; a modulated squeal's 1.3e3)."""
+    result = identify(noisy(two_forces, 3), known(gamma=1.0))
+    assert result.fit.onset_residual > 0.1  # the noise-dominated number the former limit used
+    assert result.fit.status == "good", result.fit.reason
+    assert result.static_friction.status == "identified"
+
+
 @pytest.mark.slow
 def test_reported_sigma_agrees_with_the_spread_over_noise_seeds(two_forces):
     """σ of ζ_n and μs against their standard deviation over 60 noise seeds: ratio within 0.8–1.25 (the sample

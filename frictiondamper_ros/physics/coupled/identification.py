@@ -101,9 +101,11 @@ PLATEAU_SPREAD = 0.06
 MIN_PLATEAU_WINDOWS, MIN_ONSET_WINDOWS = 4, 4
 #: The onset must start at least this factor below the first plateau to show the growth.
 MIN_ONSET_RANGE = 4.0
-#: Onset χ²/dof (after the overlap scaling), onset residual RMS [-] and stuck-frequency mismatch [-] beyond which
-#: the fit is called poor.
-POOR_CHI2, POOR_RESIDUAL, POOR_FREQUENCY = 9.0, 0.1, 0.005
+#: Onset χ²/dof (whitened by the windows' σ, after the overlap scaling) and stuck-frequency mismatch [-] beyond which
+#: the fit is called poor. The onset's limit allows the growth law's own shape error: honest onsets measured at most
+#: 2.6 (the rig, 100 runs) and 3.5 (the independent integrator, 20), a modulated squeal's 1.3e3. (Its RMS relative
+#: residual is reported, not judged: the first windows, 8–20 σ above the noise, scatter by 5–12 % on their own.)
+POOR_CHI2, POOR_FREQUENCY = 9.0, 0.005
 #: The plateaus' tests (their μs' agreement, the friction-law check) call an honest recording — the model's own
 #: friction law, noise only — a poor fit with this probability each: their χ² limits are the χ² distribution's
 #: upper 1 % quantiles for their degrees of freedom (6.63 for two plateaus).
@@ -624,8 +626,8 @@ def _fit_quality(events: list[SquealEvent], known: KnownParameters, chi2: float,
     if math.isfinite(mismatch) and abs(mismatch) > POOR_FREQUENCY:
         problems.append(f"the onset's stuck frequency is {mismatch:+.2%} off the configured wheel + ring's "
                         f"{known.stuck_frequency:.1f} Hz: check wheel.modal_mass, the wheel and ring frequencies")
-    if math.isfinite(residual) and residual > POOR_RESIDUAL:
-        problems.append(f"the onset deviates from the stuck wheel's growth by {residual:.1%} RMS")
+    problems += [f"the onset at {e.onset_time:.3g} s: {e.negative_damping.reason}" for e in events
+                 if e.negative_damping.status == POOR_FIT]
     if dof and math.isfinite(chi2) and chi2 > _chi2_limit(dof):
         problems.append(f"the plateaus disagree on μs (χ²/dof {chi2:.3g} > {_chi2_limit(dof):.3g})")
     if law.status == MISMATCH:
