@@ -84,8 +84,9 @@ def test_a_velocity_dependent_ring_friction_is_not_given_as_a_confident_number(f
     """Both plateaus sit on the break-away jump, where the model's X_sat = μs N / (m ω² |1 − r²|): each is read as
     μs ≈ 0.326 (+8.6 %), σ 0.0033 of which the balance's 1 % model error is nearly all. That error is common to the
     plateaus, so their agreement is judged on the noise alone (σ ≈ 0.0008–0.001): 0.323 at 100 N against 0.3285 at
-    60 N is χ²/dof 20.7 (seed 1; 9.2–28.8 over seeds 1–8), a poor fit. Before that change: 'identified', fit 'good'
-    (χ²/dof 1.3), 8 σ off."""
+    60 N is χ²/dof 20.7 (seed 1; 9.2–28.8 over seeds 1–8, against the 1 % false-alarm limit 6.63), a poor fit.
+    Before that change: 'identified', fit 'good' (χ²/dof 1.3), 8 σ off. The friction-law check adds the plateaus'
+    frequencies: χ² 40–89 on 2 dof (limit 9.21) over seeds 1–20."""
     result = identify(windows(falling_ring, seed), known(gamma=0.5))
     assert result.static_friction.status == POOR_FIT and "plateaus disagree" in result.fit.reason, result.fit
     assert result.dynamic_friction.status == POOR_FIT
