@@ -87,7 +87,7 @@ def test_a_modulated_squeal_is_nothing_identifiable(capsys):
     assert main(["calibrate", str(BAGS / "curve_squeal")]) == 1
     out = capsys.readouterr().out
     assert "never settled" in out and "poor fit" in out
-    assert "friction law not checked: fewer than two plateaus" in out, out
+    assert "friction law not checked: no event with two plateaus" in out, out
 
 
 @pytest.mark.parametrize("args", [["/nonexistent/bag"], [str(RUN), "--config", "/nonexistent.yaml"]],

@@ -99,6 +99,9 @@ FORCE_CHANGE = 0.01
 #: A plateau: its last windows' ln X varies (max − min) by less than this.
 PLATEAU_SPREAD = 0.06
 MIN_PLATEAU_WINDOWS, MIN_ONSET_WINDOWS = 4, 4
+#: A plateau's frequency σ is taken from the scatter of at least this many windows (from 4 it is itself uncertain by
+#: ±40 %, which would make the friction-law check's false alarms several times its stated rate).
+MIN_FREQUENCY_WINDOWS = 8
 #: The onset must start at least this factor below the first plateau to show the growth.
 MIN_ONSET_RANGE = 4.0
 #: Onset χ²/dof (whitened by the windows' σ, after the overlap scaling) and stuck-frequency mismatch [-] beyond which
@@ -502,11 +505,12 @@ def _event(series: WindowSeries, known: KnownParameters, run: np.ndarray, previo
 
 def _settled_frequency(series: WindowSeries, index: np.ndarray, segment_start: float, scale: float) -> tuple[float,
                                                                                                            float]:
-    """Mean frequency [Hz] ± σ (the windows' scatter, overlap-scaled) of a plateau's windows more than a window
-    duration after its force segment began (those hold the force change's transient: 4 Hz off in a 20 ms window)."""
+    """Mean frequency [Hz] ± σ (the windows' scatter, overlap-scaled; none from fewer than MIN_FREQUENCY_WINDOWS)
+    of a plateau's windows more than a window duration after its force segment began (those hold the force change's
+    transient: 4 Hz off in a 20 ms window)."""
     settled = index[series.time[index] >= segment_start + series.window_duration]
     frequency = series.frequency[settled if settled.size >= MIN_PLATEAU_WINDOWS else index]
-    if frequency.size < 2:
+    if frequency.size < MIN_FREQUENCY_WINDOWS:
         return float(np.mean(frequency)), math.nan
     return float(np.mean(frequency)), float(np.std(frequency, ddof=1)) / math.sqrt(frequency.size) * scale
 
@@ -551,25 +555,30 @@ def _spread(values: np.ndarray, sigmas: np.ndarray) -> float:
     return float(np.sum(weights * (values - np.sum(weights * values) / np.sum(weights)) ** 2))
 
 
+def _law_plateaus(events: list[SquealEvent], known: KnownParameters) -> list[list[Plateau]]:
+    """Per event with two or more: its plateaus with an identified μs, a frequency σ and a linear input."""
+    groups = [[p for p in e.plateaus if p.static_friction.status == IDENTIFIED and p.static_friction.sigma > 0.0
+               and p.frequency_sigma > 0.0 and _linear_input(known, p)] for e in events]
+    return [g for g in groups if len(g) >= 2]
+
+
 def _friction_law(events: list[SquealEvent], known: KnownParameters) -> FrictionLawCheck:
-    """The plateaus' μs and frequencies against the one of each a rate-independent friction gives
-    (:class:`FrictionLawCheck`)."""
-    identified = [p for e in events for p in e.plateaus if p.static_friction.status == IDENTIFIED
-                  and p.static_friction.sigma > 0.0 and p.frequency_sigma > 0.0]
-    plateaus = [p for p in identified if _linear_input(known, p)]
-    if len(plateaus) < 2:
-        why = ("the van der Pol input is not linear at the plateaus (their limit cycles need not scale with N)"
-               if len(identified) >= 2 else "fewer than two plateaus with μs and a frequency (it takes two forces)")
-        return replace(_UNCHECKED, reason=f"friction law not checked: {why}")
-    mu = np.array([p.static_friction.value for p in plateaus])
-    mu_chi2 = _spread(mu, np.array([_noise_sigma(p.static_friction) for p in plateaus]))
-    frequency = np.array([p.frequency for p in plateaus])
-    frequency_chi2 = _spread(frequency, np.array([p.frequency_sigma for p in plateaus]))
-    dof = 2 * (len(plateaus) - 1)
+    """The plateaus' μs and frequencies against the one of each a rate-independent friction gives, within each event
+    (between events the wheel's frequency and the ring's μs may drift) (:class:`FrictionLawCheck`)."""
+    groups = _law_plateaus(events, known)
+    if not groups:
+        return replace(_UNCHECKED, reason="friction law not checked: no event with two plateaus (two forces) that "
+                                          "have μs, a settled frequency and a linear van der Pol input")
+    mu_chi2 = sum(_spread(np.array([p.static_friction.value for p in g]),
+                          np.array([_noise_sigma(p.static_friction) for p in g])) for g in groups)
+    frequency_chi2 = sum(_spread(np.array([p.frequency for p in g]), np.array([p.frequency_sigma for p in g]))
+                         for g in groups)
+    plateaus = [p for g in groups for p in g]
+    dof = 2 * (len(plateaus) - len(groups))
     total, limit = mu_chi2 + frequency_chi2, float(chi2_distribution.isf(FALSE_ALARM, dof))
     forces = ", ".join(f"{p.frequency:.2f} Hz at {p.normal_force:.4g} N" for p in plateaus)
     if len(plateaus) == 2:
-        parts = (f"the plateaus' frequencies differ by {abs(frequency[0] - frequency[1]):.2g} Hz "
+        parts = (f"the plateaus' frequencies differ by {abs(plateaus[0].frequency - plateaus[1].frequency):.2g} Hz "
                  f"({math.sqrt(frequency_chi2):.1f} σ) and their μs by {math.sqrt(mu_chi2):.1f} σ")
     else:
         parts = f"the plateaus' frequencies spread χ² {frequency_chi2:.3g}, their μs χ² {mu_chi2:.3g}"
