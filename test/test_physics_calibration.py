@@ -43,12 +43,20 @@ def test_an_honest_onset_is_not_a_poor_fit_for_its_noisy_first_windows(two_force
 @pytest.mark.slow
 def test_reported_sigma_agrees_with_the_spread_over_noise_seeds(two_forces):
     """σ of ζ_n and μs against their standard deviation over 60 noise seeds: ratio within 0.8–1.25 (the sample
-    standard deviation of 60 draws is itself uncertain by 1/√120 ≈ 9 %, so 0.8–1.25 is ±2.5 of that)."""
+    standard deviation of 60 draws is itself uncertain by 1/√120 ≈ 9 %, so 0.8–1.25 is ±2.5 of that); and the
+    friction-law check on these honest runs."""
     results = [identify(noisy(two_forces, seed), known(gamma=1.0)) for seed in range(60)]
     for pick in (lambda r: r.static_friction, lambda r: r.events[0].negative_damping):
         values = np.array([pick(r).value for r in results])
         sigmas = np.array([pick(r).sigma for r in results])
         assert 0.8 <= np.median(sigmas) / np.std(values, ddof=1) <= 1.25
+    # the model's own wheel, noise only: the friction-law check's χ² (2 dof) must behave as noise does — mean ≈ 2
+    # (measured 1.65: the frequency σ from the windows' scatter is slightly conservative), and false alarms at its
+    # stated 1 % (60 draws: more than 3 has probability 0.3 %; measured 0, largest χ² 6.3 against 9.21)
+    laws = [r.fit.friction_law for r in results]
+    assert all(law.dof == 2 for law in laws)
+    assert np.mean([law.chi2 for law in laws]) <= 3.0
+    assert sum(law.status == "mismatch" for law in laws) <= 3
 
 
 def test_a_sliding_plateau_and_a_break_away_plateau_separate_the_dynamic_friction():
