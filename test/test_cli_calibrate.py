@@ -74,6 +74,16 @@ def test_an_existing_output_is_bad_input(calibrated, capsys):
     assert "exists" in capsys.readouterr().err
 
 
+def test_the_configuration_the_numbers_rest_on_is_said(calibrated, capsys):
+    """ζ_n is the growth plus the configured damping: without --config the defaults (here a ring damped at 1 %, the
+    rig's at 0) give another ζ_n, so the output names its configuration and says when it is only assumed."""
+    _, result, _ = calibrated
+    assert result["configuration"].startswith(f"configuration: {RUN / 'monitor.yaml'} (wheel 20 kg, 3200 Hz")
+    assert main(["calibrate", str(RUN)]) == 0
+    first = capsys.readouterr().out.splitlines()[0]
+    assert first.startswith("configuration: the package defaults, no --config") and "assumed, not measured" in first
+
+
 def test_no_squeal_exits_1_and_says_so(capsys):
     assert main(["calibrate", str(BAGS / "rolling_no_squeal"), "--json"]) == 1
     result = json.loads(capsys.readouterr().out)

@@ -70,7 +70,7 @@ def _friction_law(check) -> dict:
             "reason": check.reason}
 
 
-def _result(calibrated, config, known, predictions) -> dict:
+def _result(calibrated, config, known, predictions, config_path: str | None = None) -> dict:
     c = calibrated.calibration
     configured = {"damper.static_friction_coefficient": config.damper.static_friction_coefficient,
                   "damper.dynamic_friction_coefficient": config.damper.dynamic_friction_coefficient,
@@ -82,6 +82,7 @@ def _result(calibrated, config, known, predictions) -> dict:
     fit = c.fit
     return {
         "bags": [str(b) for b in calibrated.bags],
+        "configuration": _configuration_note(config_path, known),
         "force_source": "/damper/applied_normal_force" if calibrated.force_from_topic else "damper.normal_force",
         "parameters": parameters,
         "events": [_event(e) for e in c.events],
@@ -108,7 +109,20 @@ def _format_value(entry: dict) -> str:
     return f"{entry['value']:.5g}{sigma}"
 
 
+def _configuration_note(path: str | None, known) -> str:
+    """Where the wheel and ring the numbers rest on come from: ζ_n is the growth plus the configured damping of
+    the wheel and the stuck ring, μs the plateaus' energy balance with their masses, so defaults are assumptions."""
+    wheel, ring = known.wheel, known.ring
+    values = (f"wheel {wheel.modal_mass:g} kg, {wheel.natural_frequency:g} Hz, ζ {wheel.damping_ratio:g}; ring "
+              f"{ring.mass:g} kg, {ring.natural_frequency:g} Hz, ζ {ring.damping_ratio:g}")
+    if path:
+        return f"configuration: {path} ({values})"
+    return (f"configuration: the package defaults, no --config ({values}): assumed, not measured; ζ_n rests on the "
+            "damping ratios, μs on the masses: pass the wheel's parameter file with --config")
+
+
 def _print_text(result: dict) -> None:
+    print(result["configuration"])
     print(f"force from {result['force_source']}; {len(result['events'])} event(s)")
     print(f"{'parameter':38s} {'value ± σ':24s} {'configured':>10s}  status: reason")
     for name, entry in result["parameters"].items():
@@ -188,7 +202,7 @@ def run(args: argparse.Namespace) -> int:
     series = calibrated.series
     largest = float(series.amplitude.max()) if series.amplitude.size else math.nan
     predictions = calibrated_predictions(calibrated.calibration, known, config.normal_force, largest)
-    result = _result(calibrated, config, known, predictions)
+    result = _result(calibrated, config, known, predictions, args.config)
     if args.json:
         print(json.dumps(result, indent=2))
     else:
