@@ -47,6 +47,8 @@ def test_the_rig_run_is_calibrated_to_its_truth(calibrated, truth):
         assert error <= max(3 * entry["sigma"], 0.01 * true), (name, entry, true)
     mu_d = result["parameters"]["damper.dynamic_friction_coefficient"]
     assert mu_d["status"] == "held" and "configured ratio" in mu_d["reason"]
+    # the balance weighs μd as well: μs identified with μd held says the ratio it rests on
+    assert result["parameters"]["damper.static_friction_coefficient"]["reason"].endswith("μd/μs = 0.7 as configured")
     assert result["parameters"]["damper.static_friction_coefficient"]["configured"] == 0.5
     (event,) = result["events"]
     assert [p["applied_force"] for p in event["plateaus"]] == pytest.approx([100.0, 60.0], rel=1e-3)

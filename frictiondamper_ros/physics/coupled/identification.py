@@ -746,6 +746,8 @@ def identify(series: WindowSeries, known: KnownParameters, previous: Estimate | 
     if joint is None:
         mu_s, chi2, dof = _common_friction(events, known)
         mu_d = _held_ratio(known, mu_s)
+        if mu_s.status == IDENTIFIED:  # the balance weighs μd too: μs is as right as the configured ratio
+            mu_s = replace(mu_s, reason=f"{mu_s.reason}, with μd/μs = {known.ring.gamma:.3g} as configured")
     else:
         mu_s, mu_d, chi2, dof = joint
     fit = _fit_quality(events, known, chi2, dof, _friction_law(events, known))
