@@ -42,6 +42,21 @@ def test_slip_basis_array_matches_scalar(r: float, zeta: float) -> None:
     np.testing.assert_allclose(vector, scalar, rtol=1e-13, atol=1e-15)
 
 
+@pytest.mark.parametrize(("r", "zeta", "small"), [(2.155, 0.04, 1), (0.7, 0.0, 3), (0.05, 0.1, 8), (1.3, 0.09, 9)])
+def test_slip_basis_array_series_points_one_by_one_or_as_an_array_are_the_same(r: float, zeta: float,
+                                                                              small: int) -> None:
+    # A few series points (the scan grid's t = 0) are evaluated as floats, more as one array: the same IEEE products
+    # and sums in the same order, so the same bits (exact equality), and the closed-form points untouched.
+    sc = kernel.slip_constants(r, zeta)
+    t = np.concatenate([np.linspace(0.0, 0.99 * kernel.SERIES_LIMIT / r, small),
+                        np.linspace(1.01 * kernel.SERIES_LIMIT / r, 7.0, 20)])
+    series = np.array(kernel._basis_from_series(sc, t[:small]))
+    closed = np.array(kernel.oscillator_basis(sc.a, sc.omega_d, sc.rho, sc.k, t[small:], np.exp, np.sin, np.cos))
+    vector = np.array(kernel.slip_basis_array(sc, t))
+    assert np.array_equal(vector[:, :small], series)
+    assert np.array_equal(vector[:, small:], closed)
+
+
 @pytest.mark.parametrize(("r", "zeta", "force"), [(0.0, 0.0, 0.7), (0.3, 0.0, -0.4), (0.9, 0.5, 0.8), (3.0, 0.05, -2)])
 def test_slip_state_solves_the_slip_equation(r: float, zeta: float, force: float) -> None:
     # Eq. (A.1) integrated by DOP853 at rtol = atol = 1e-12: agreement to 1e-9 (the integrator's global error).

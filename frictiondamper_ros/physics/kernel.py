@@ -167,15 +167,27 @@ def slip_basis(sc: SlipConstants, t: float) -> tuple[float, float, float, float]
     return oscillator_basis(sc.a, sc.omega_d, sc.rho, sc.k, t)
 
 
+#: Up to this many series points of :func:`slip_basis_array` are evaluated one by one: the series' ~50 Horner steps
+#: cost ~1 µs each as numpy calls, whatever the array's size (the simulator's first scan chunk has one such point,
+#: t = 0, for r ≥ 1), against ~2 µs per point as floats. The same IEEE products and sums either way: the same bits.
+_SCALAR_SERIES_POINTS = 8
+
+
 def slip_basis_array(sc: SlipConstants, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """:func:`slip_basis` (Eqs. 26, B.2) on an array of elapsed times, with the same series cut-off."""
     t = np.asarray(t, dtype=float)
     small = sc.r * t < SERIES_LIMIT
-    if small.all():
+    count = int(np.count_nonzero(small))
+    if count == t.size:
         return tuple(np.broadcast_to(b, t.shape).copy() for b in _basis_from_series(sc, t))
+    if count == 0:
+        return oscillator_basis(sc.a, sc.omega_d, sc.rho, sc.k, t, np.exp, np.sin, np.cos)
     out = np.empty((4, *t.shape))
     out[:, ~small] = oscillator_basis(sc.a, sc.omega_d, sc.rho, sc.k, t[~small], np.exp, np.sin, np.cos)
-    if small.any():
+    if count <= _SCALAR_SERIES_POINTS:
+        for index in zip(*np.nonzero(small), strict=True):
+            out[(slice(None), *index)] = _basis_from_series(sc, float(t[index]))
+    else:
         out[:, small] = _basis_from_series(sc, t[small])
     return out[0], out[1], out[2], out[3]
 
