@@ -464,9 +464,10 @@ def _stationary_point(curve: _ContinuedStaticEnergy, start: float, lo: float, hi
     stick-slip orbit (implicit function theorem,
     :func:`~frictiondamper_ros.physics.closed_forms.stick_slip_energy_gradient`) by the secant method: about four
     solves instead of Brent's nine to fifteen. The root is located to 1e-3 of ``xatol`` (e_d is quadratic there: an
-    f_s error δ leaves ~δ² in e_d, far below Brent's own 1e-6 of full stick); the curvature returned is the last
-    secant slope. ``curvature`` (< 0, that of the maximum at a nearby r) makes the first step a Newton step instead
-    of a difference over 10 ``xatol``: at a frequency secant's step (|Δr|/r ≲ 1e-4) three solves instead of five.
+    f_s error δ leaves ~δ² in e_d, far below Brent's own 1e-6 of full stick), and the step that lands within it is
+    not solved again; the curvature returned is the last secant slope. ``curvature`` (< 0, that of the maximum at a
+    nearby r) makes the first step a Newton step instead of a difference over 10 ``xatol``: at a frequency secant's
+    step (|Δr|/r ≲ 1e-4) two solves instead of five.
     None, for the caller's Brent on the same bracket, unless every point is the stick-slip closed form, the
     iterations stay in (lo, hi) and the gradient falls through the root (a maximum)."""
 
@@ -500,13 +501,18 @@ def _stationary_point(curve: _ContinuedStaticEnergy, start: float, lo: float, hi
     for _ in range(_SECANT_ITERATIONS):
         if g1 is None or g1 == g0 or (g1 - g0) / (f1 - f0) >= 0.0:
             return None
-        f2 = f1 - g1 * (f1 - f0) / (g1 - g0)
+        slope = (g1 - g0) / (f1 - f0)
+        f2 = f1 - g1 / slope
         if not lo < f2 < hi:
             return None
+        if abs(f2 - f1) <= 1e-3 * xatol:
+            # Converged: f2 is the root, and e_d there is e_d(f1) + g1 (f2 − f1) to within |curvature| δ² / 2 with
+            # δ ≤ 1e-3 xatol (~1e-18 of e_d), so no solve at f2. The orbit (``curve.seed``) stays f1's, a Newton
+            # seed 1e-9 of full stick away.
+            curve.methods[f2] = curve.methods[f1]
+            return values[f1] + g1 * (f2 - f1), f2, slope
         f0, g0, f1 = f1, g1, f2
         g1 = gradient(f1)
-        if abs(f1 - f0) <= 1e-3 * xatol and g1 is not None:
-            return values[f1], f1, (g1 - g0) / (f1 - f0)
     return None
 
 
