@@ -121,6 +121,7 @@ def _symmetric_orbit_from_rest(point: OperatingPoint, th: RegimeThresholds, stat
     ambiguous = False
     tau, x, v, stuck = 0.0, 0.0, 1.0, True
     misses = 0
+    solutions: dict[tuple[float, float, float], smd.StickSlipSolution | None] = {}  # Newton's result per seed
     for period in range(_FROM_REST_PERIODS):
         # The first period only up to its second lock-up (not for lock-up orbits, whose transients need longer).
         segments = transient_period(point, tau, x, v, stuck, max_lockups=0 if lockup_orbits or period else 2)
@@ -139,8 +140,11 @@ def _symmetric_orbit_from_rest(point: OperatingPoint, th: RegimeThresholds, stat
             if misses == _FROM_REST_MISSES:  # another kind of orbit (more lock-ups): leave it to shooting now
                 return None
             continue
-        sol = _orbit_reached(point, last, seeds[-1] if known is None else known)
-        if sol is not None:
+        seed = seeds[-1] if known is None else known
+        if seed not in solutions:  # ``known`` is solved for once, not again in every period the transient runs
+            solutions[seed] = _symmetric_solution(point, seed)
+        sol = solutions[seed]
+        if sol is not None and _orbit_reached(point, last, sol):
             return _accepted_evaluation(point, th, sol, ambiguous, static_only)
     return None
 
@@ -163,14 +167,18 @@ def _lockup_forces(sc: kernel.SlipConstants, segments: Sequence[Segment]) -> lis
             for before, after in itertools.pairwise(segments) if before.kind == "slip" and after.kind == "stick"]
 
 
-def _orbit_reached(point: OperatingPoint, last: Segment, seed: tuple[float, float, float]):
-    """The symmetric stick-slip solution (Newton from ``seed``) if the transient, ending with ``last``, has reached
-    it: the state at the end within ``FROM_REST_CLOSENESS`` of the orbit's (at the orbit's lock-up when the period
-    ended at one, else at the same τ in the same phase). None otherwise."""
+def _symmetric_solution(point: OperatingPoint, seed: tuple[float, float, float]) -> smd.StickSlipSolution | None:
+    """The symmetric stick-slip solution at ``point`` by Newton's method from ``seed``, None where there is none."""
     try:
-        sol = smd.stick_slip_solution(point.f_s, point.gamma, point.r, point.zeta, seed=seed)
+        return smd.stick_slip_solution(point.f_s, point.gamma, point.r, point.zeta, seed=seed)
     except smd.ClosedFormError:
         return None
+
+
+def _orbit_reached(point: OperatingPoint, last: Segment, sol: smd.StickSlipSolution) -> bool:
+    """Whether the transient, ending with ``last``, has reached the symmetric stick-slip orbit ``sol``: the state at
+    the end within ``FROM_REST_CLOSENESS`` of the orbit's (at the orbit's lock-up when the period ended at one, else
+    at the same τ in the same phase)."""
     tau, x, v = last.tau_end, last.x_end, last.v_end
     if last.duration == 0.0:  # ended at a lock-up: compare with the orbit's lock-up (τ2, x2) or its mirror
         sign = 1.0 if abs((tau - sol.tau2 + math.pi) % TWO_PI - math.pi) <= 0.5 * math.pi else -1.0
@@ -178,14 +186,12 @@ def _orbit_reached(point: OperatingPoint, last: Segment, seed: tuple[float, floa
         shift = (tau - tau_o + math.pi) % TWO_PI - math.pi
         x_o, v_o = sign * sol.x2, math.cos(tau - shift)
         if abs(shift) > FROM_REST_CLOSENESS:
-            return None
+            return False
     else:
         x_o, v_o, s_o = _orbit_state(point, sol, tau)
         if (0 if last.kind == "stick" else last.direction) != s_o:
-            return None
-    if max(abs(x - x_o), abs(v - v_o)) > FROM_REST_CLOSENESS * (1.0 + abs(x) + abs(v)):
-        return None
-    return sol
+            return False
+    return not max(abs(x - x_o), abs(v - v_o)) > FROM_REST_CLOSENESS * (1.0 + abs(x) + abs(v))
 
 
 def _accepted_evaluation(point: OperatingPoint, th: RegimeThresholds, sol: smd.StickSlipSolution, ambiguous: bool,
