@@ -229,3 +229,28 @@ def test_the_local_maximum_by_the_energy_gradient_is_brents(monkeypatch):
     monkeypatch.setattr(beyond_paper_range, "_stationary_point", lambda *args: None)  # the former local Brent
     by_brent = tracked_optimum(previous, 2.0 * (1.0 + 5e-3))
     _agrees(by_gradient, by_brent)
+
+
+@pytest.mark.parametrize(("gamma", "r", "zeta"), [(0.783, 1.02, 0.0185), (0.8, 1.05, 0.02)])
+@pytest.mark.parametrize("step", [-1e-4, 1.5e-4])
+def test_a_sliding_optimum_carries_the_orbit_under_full_stick_it_is_compared_with(gamma, r, zeta, step):
+    # A continuous-sliding optimum (Eq. 35, γ < 1) is tracked only after the stick-slip orbit just under full stick,
+    # its rival, is solved for: from the edge orbit the node carries (with_edge_seed) instead of from scratch. That
+    # orbit is the simulator's (Newton shooting from rest: e_d to 1e-9, both converged to ~1e-13), and the tracked
+    # optimum is the same as without it (the seed changes only where Newton starts: 1e-9 on the carried orbit).
+    from frictiondamper_ros.physics import closed_forms as smd
+    from frictiondamper_ros.physics.optimum.beyond_paper_range import BELOW_FULL_STICK, with_edge_seed
+    from frictiondamper_ros.physics.simulation import periodic_orbit
+
+    node = maximum_dissipation.search_optimal_friction(gamma, r, zeta)
+    assert node.method == "closed form (Eq. 35)" and node.orbit_seed is None
+    seeded = with_edge_seed(node)
+    top = smd.full_stick_threshold(r, zeta) * (1.0 - BELOW_FULL_STICK)
+    edge = smd.stick_slip_solution(top, gamma, r, zeta, seed=seeded.orbit_seed)
+    exact = periodic_orbit(OperatingPoint(top, gamma, r, zeta), arrest="static")
+    assert math.isclose(edge.e_d, exact.e_d, rel_tol=1e-9)
+    with_seed, without = tracked_optimum(seeded, r * (1.0 + step)), tracked_optimum(node, r * (1.0 + step))
+    assert with_seed is not None and without is not None
+    assert (with_seed.friction_opt, with_seed.e_d_max, with_seed.method) == (
+        without.friction_opt, without.e_d_max, without.method)
+    assert with_seed.orbit_seed == pytest.approx(without.orbit_seed, rel=1e-9, abs=1e-12)

@@ -51,6 +51,7 @@ __all__ = [
     "shooting_optimum",
     "tracked_optimum",
     "with_curvature",
+    "with_edge_seed",
 ]
 
 TWO_PI = 2.0 * math.pi
@@ -541,6 +542,23 @@ def with_curvature(optimum: FrictionOptimum) -> FrictionOptimum:
     return dataclasses.replace(optimum, energy_curvature=(gradients[1] - gradients[0]) / (2.0 * h))
 
 
+def with_edge_seed(optimum: FrictionOptimum) -> FrictionOptimum:
+    """A continuous-sliding optimum (Eq. 35) at r ≥ 1 with γ < 1 with its ``orbit_seed``: the static-arrest
+    stick-slip orbit just under full stick, the rival that :func:`tracked_optimum` compares it with, solved there
+    from its Newton seed instead of by a continuation from f_s2. Unchanged elsewhere, or where that orbit is not the
+    symmetric two-lock-up closed form (shooting decides there, with or without a seed). For precomputed optima
+    (:mod:`.seeds`)."""
+    if (optimum.method != "closed form (Eq. 35)" or optimum.gamma >= 1.0 or optimum.orbit_seed is not None
+            or not smd.PAPER_MAX_RATIO <= optimum.r <= FAST_MAX_RATIO):
+        return optimum
+    edge = _ContinuedStaticEnergy(optimum.gamma, optimum.r, optimum.zeta)
+    top = smd.full_stick_threshold(optimum.r, optimum.zeta) * (1.0 - BELOW_FULL_STICK)
+    edge(top)
+    if edge.methods[top] != "stick-slip":  # no symmetric two-lock-up orbit there: the tracking shoots, as without
+        return optimum
+    return dataclasses.replace(optimum, orbit_seed=edge.seed)
+
+
 def _tracked_stick_slip(previous: FrictionOptimum, r: float, full: float, curve: _ContinuedStaticEnergy,
                         confirm: bool) -> BranchOptimum | None:
     """The static-arrest stick-slip maximum near the previous one: at the edge under full stick when it was there
@@ -626,9 +644,14 @@ def _tracked(previous: FrictionOptimum, r: float, confirm: bool) -> FrictionOpti
         # γ < 1: the stick-slip maximum at the edge under full stick is what overtakes the sliding one as r grows
         # (γ = 1: e_d vanishes at the edge, and the maximum moves continuously into stick-slip, where the closed
         # form's in_sliding test fails).
-        if gamma < 1.0 and _ContinuedStaticEnergy(gamma, r, zeta)(full * (1.0 - BELOW_FULL_STICK)) > branch.e_d_max * (
-                1.0 - 1e-9):
-            return None
+        # The edge's orbit is continued from ``previous.orbit_seed`` where it carries one (:func:`with_edge_seed`)
+        # and carried on in the result: a Newton solve instead of a continuation from f_s2 (~0.3 ms).
+        if gamma < 1.0:
+            top = full * (1.0 - BELOW_FULL_STICK)
+            edge = _ContinuedStaticEnergy(gamma, r, zeta, previous.orbit_seed)
+            if edge(top) > branch.e_d_max * (1.0 - 1e-9):
+                return None
+            seed = edge.seed if edge.methods[top] == "stick-slip" else None
     elif previous.method.startswith("numerical (closed forms") and previous.regime == "stick-slip":
         curve = _ContinuedStaticEnergy(gamma, r, zeta, previous.orbit_seed or _optimum_seed(previous))
         branch = _tracked_stick_slip(previous, r, full, curve, confirm)

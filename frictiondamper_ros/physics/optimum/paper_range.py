@@ -89,7 +89,8 @@ class FrictionOptimum:
         "stick-slip" names that static-arrest branch (a damper starting at rest); where f_s2 ≥ full stick it slides
         up to full stick, and ``stick_slip_branch.regime`` is "sliding".
     orbit_seed : tuple of float or None
-        (τ1, τ2, x1) of a symmetric stick-slip orbit at or next to the optimum, kept by
+        (τ1, τ2, x1) of a symmetric stick-slip orbit at or next to the optimum (for a continuous-sliding optimum of
+        Eq. 35 with γ < 1 at r ≥ 1, the orbit just under full stick that it is compared with), kept by
         :func:`~frictiondamper_ros.physics.optimum.beyond_paper_range.tracked_optimum` as the Newton seed of the
         next continuation (not compared).
     energy_curvature : float or None

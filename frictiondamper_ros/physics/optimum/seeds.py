@@ -9,7 +9,8 @@ every r of the range lies within ``tracked_optimum``'s step of a node.
 
 A stick-slip node also carries the curvature of e_d(f_s) at its maximum
 (:func:`~frictiondamper_ros.physics.optimum.beyond_paper_range.with_curvature`), the first Newton step of the
-tracking from it.
+tracking from it; a continuous-sliding node (γ < 1) the orbit just under full stick that the tracking compares it
+with (:func:`~frictiondamper_ros.physics.optimum.beyond_paper_range.with_edge_seed`).
 
 Error bound: none is introduced. A node is never returned as the optimum at another r; it is only the previous
 optimum that ``tracked_optimum`` continues from, with the same local refinement and confirmation from rest as
@@ -25,7 +26,12 @@ from dataclasses import dataclass
 
 from frictiondamper_ros.errors import NUMERIC_FAILURES, ComputationError
 from frictiondamper_ros.physics import closed_forms as smd
-from frictiondamper_ros.physics.optimum.beyond_paper_range import FAST_MAX_RATIO, TRACKING_MAX_STEP, with_curvature
+from frictiondamper_ros.physics.optimum.beyond_paper_range import (
+    FAST_MAX_RATIO,
+    TRACKING_MAX_STEP,
+    with_curvature,
+    with_edge_seed,
+)
 from frictiondamper_ros.physics.optimum.maximum_dissipation import search_optimal_friction
 from frictiondamper_ros.physics.optimum.paper_range import FrictionOptimum
 
@@ -69,7 +75,7 @@ def optimum_seeds(gamma: float, zeta: float, r_low: float, r_high: float) -> Opt
     nodes = []
     for r in dict.fromkeys(min(low * NODE_RATIO**k, FAST_MAX_RATIO) for k in range(count)):
         try:
-            nodes.append(with_curvature(search_optimal_friction(gamma, r, zeta)))
+            nodes.append(with_edge_seed(with_curvature(search_optimal_friction(gamma, r, zeta))))
         except (*NUMERIC_FAILURES, ComputationError):  # no node there: a window at that r searches, as before
             continue
     return OptimumSeeds(gamma, zeta, tuple(nodes))
