@@ -5,14 +5,18 @@ give a confident number; where it does not, the numbers must be right within the
 
 from __future__ import annotations
 
+import json
 import math
+from concurrent.futures import Executor, Future
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
 from calibration_runs import SIGMA, known
 from independent_wheels import F_W, M, simulate
 
-from frictiondamper_ros.physics.coupled import IDENTIFIED, POOR_FIT, WindowSeries, identify
+from frictiondamper_ros.monitor.calibration import CalibrationSettings, CalibrationStage
+from frictiondamper_ros.physics.coupled import IDENTIFIED, MISMATCH, POOR_FIT, WindowSeries, identify
 
 HOP = 0.02  # [s] 1024-sample windows at 51.2 kHz: the onset (growth 18 /s) spans 6 of them
 #: the CRLB σ of a 1024-sample window: √(4096 / 1024) times the 4096-sample window's
@@ -80,9 +84,84 @@ def test_a_velocity_dependent_ring_friction_is_not_given_as_a_confident_number(f
     """Both plateaus sit on the break-away jump, where the model's X_sat = μs N / (m ω² |1 − r²|): each is read as
     μs ≈ 0.326 (+8.6 %), σ 0.0033 of which the balance's 1 % model error is nearly all. That error is common to the
     plateaus, so their agreement is judged on the noise alone (σ ≈ 0.0008–0.001): 0.323 at 100 N against 0.3285 at
-    60 N is χ²/dof 20.7 (seed 1; 9.2–28.8 over seeds 1–8), a poor fit. Before that change: 'identified', fit 'good'
-    (χ²/dof 1.3), 8 σ off. Not caught (measured): the same ring with its fall over 0.5 mm/s, μs 0.332 ± 0.0033,
-    χ²/dof 2.6–15 over seeds 1–8, half of them still 'identified'."""
+    60 N is χ²/dof 20.7 (seed 1; 9.2–28.8 over seeds 1–8, against the 1 % false-alarm limit 6.63), a poor fit.
+    Before that change: 'identified', fit 'good' (χ²/dof 1.3), 8 σ off. The friction-law check adds the plateaus'
+    frequencies: χ² 40–89 on 2 dof (limit 9.21) over seeds 1–20."""
     result = identify(windows(falling_ring, seed), known(gamma=0.5))
     assert result.static_friction.status == POOR_FIT and "plateaus disagree" in result.fit.reason, result.fit
     assert result.dynamic_friction.status == POOR_FIT
+
+
+@pytest.fixture(scope="module")
+def slowly_falling_ring():
+    """The same fall, 0.3 to 0.15, over 0.5 mm/s of slip: near the plateaus' slip speeds the friction is nearly
+    constant, so X_sat/N differs by only ≈ 1 % between the forces (2–4 σ of the noise)."""
+    return simulate(SCHEDULE, DURATION, HOP, creep=(ZETA_N, 0.05), ring=(MU_S, 0.15, 5e-4), initial_amplitude=1e-10)
+
+
+@pytest.mark.parametrize("seed", range(1, 9))
+def test_a_slowly_falling_ring_friction_is_not_given_as_a_confident_number(slowly_falling_ring, seed):
+    """The plateaus alone read μs 0.331–0.333 ± 0.0033 (+10 %), χ²/dof 2.6–15 over seeds 1–8: 4 of 8 seeds were
+    'identified', a confident wrong number. What shows the law is the frequency: a rate-independent friction's limit
+    cycles at two forces are scaled copies (X ∝ N), one frequency; here the 100 N plateau rings 0.1 Hz above the
+    60 N one, 3.0–6.1 σ of the windows' scatter over the seeds (the model's own rig: |z| ≤ 1.1)."""
+    result = identify(windows(slowly_falling_ring, seed), known(gamma=0.5))
+    assert result.static_friction.status == POOR_FIT, result.static_friction
+    assert result.dynamic_friction.status == POOR_FIT
+    assert result.fit.status == POOR_FIT and result.fit.friction_law.status == MISMATCH, result.fit
+    assert result.fit.friction_law.reason.startswith("friction law mismatch"), result.fit.friction_law
+
+
+@pytest.fixture(scope="module")
+def slowly_falling_calibration(slowly_falling_ring):
+    return identify(windows(slowly_falling_ring, 1), known(gamma=0.5))
+
+
+@pytest.mark.parametrize("form", ["table", "json"])
+def test_calibrate_shows_the_friction_law_mismatch(slowly_falling_ring, slowly_falling_calibration, monkeypatch,
+                                                   capsys, form):
+    """The CLI's report of that recording (its pipeline stage replaced by the windows above): the friction law's
+    status and reason in the table and under fit.friction_law in --json, μs 'poor fit', nothing written as valid."""
+    import frictiondamper_ros.analysis.calibration as analysis
+    from frictiondamper_ros.cli.main import main
+
+    calibrated = SimpleNamespace(bags=["independent-wheel"], force_from_topic=False,
+                                 series=windows(slowly_falling_ring, 1), calibration=slowly_falling_calibration)
+    monkeypatch.setattr(analysis, "calibrate_recordings", lambda bags, config, known: calibrated)
+    assert main(["calibrate", "independent-wheel", *(["--json"] if form == "json" else [])]) == 0
+    out = capsys.readouterr().out
+    if form == "table":
+        assert "friction law mismatch: the plateaus' frequencies differ by" in out, out
+        assert "damper.static_friction_coefficient" in out and "poor fit" in out
+        return
+    result = json.loads(out)
+    law = result["fit"]["friction_law"]
+    assert law["status"] == MISMATCH and law["dof"] == 2 and law["chi2"] > law["limit"], law
+    assert result["parameters"]["damper.static_friction_coefficient"]["status"] == POOR_FIT
+    assert all(p["frequency_sigma"] > 0.0 for e in result["events"] for p in e["plateaus"])
+
+
+def test_the_live_record_carries_the_friction_law_mismatch(slowly_falling_ring):
+    """The same windows through the live stage: its ~/calibration record (and /diagnostics line) says mismatch and
+    why, and the tracked μs is not the event's poor-fit number."""
+    stage = CalibrationStage(known(gamma=0.5), CalibrationSettings(enabled=True, apply=True), HOP, _InWindow())
+    series = windows(slowly_falling_ring, 1)
+    for k in range(series.time.size):
+        tone = SimpleNamespace(displacement_amplitude=series.amplitude[k], displacement_amplitude_std=WINDOW_SIGMA,
+                               frequency=series.frequency[k])
+        assert stage.observe(round(series.time[k] * 1e9), tone, series.normal_force[k]) is None
+    (record,) = stage.flush(round((series.time[-1] + HOP) * 1e9))
+    keys = dict(record.key_values())
+    assert keys["calibration.friction_law"] == MISMATCH, keys
+    assert keys["calibration.friction_law_reason"].startswith("friction law mismatch")
+    assert keys["calibration.fit"] == POOR_FIT and keys["calibration.static_friction_status"] != IDENTIFIED
+    assert stage.damper is stage.known.ring  # apply on, yet nothing calibrated to apply
+
+
+class _InWindow(Executor):
+    """Runs the identification at once (the stage's worker process would cost a Python start-up)."""
+
+    def submit(self, fn, /, *args, **kwargs):
+        future = Future()
+        future.set_result(fn(*args, **kwargs))
+        return future

@@ -47,10 +47,14 @@ def test_the_rig_run_is_calibrated_to_its_truth(calibrated, truth):
         assert error <= max(3 * entry["sigma"], 0.01 * true), (name, entry, true)
     mu_d = result["parameters"]["damper.dynamic_friction_coefficient"]
     assert mu_d["status"] == "held" and "configured ratio" in mu_d["reason"]
+    # the balance weighs μd as well: μs identified with μd held says the ratio it rests on
+    assert result["parameters"]["damper.static_friction_coefficient"]["reason"].endswith("μd/μs = 0.7 as configured")
     assert result["parameters"]["damper.static_friction_coefficient"]["configured"] == 0.5
     (event,) = result["events"]
     assert [p["applied_force"] for p in event["plateaus"]] == pytest.approx([100.0, 60.0], rel=1e-3)
     assert result["fit"]["status"] == "good"
+    law = result["fit"]["friction_law"]  # the rig's Coulomb ring: its plateaus are scaled copies
+    assert law["status"] == "consistent" and law["dof"] == 2 and law["chi2"] <= law["limit"], law
     assert result["predictions"]["residual_amplitude"] == pytest.approx(event["plateaus"][0]["amplitude"], rel=0.05)
 
 
@@ -72,6 +76,16 @@ def test_an_existing_output_is_bad_input(calibrated, capsys):
     assert "exists" in capsys.readouterr().err
 
 
+def test_the_configuration_the_numbers_rest_on_is_said(calibrated, capsys):
+    """ζ_n is the growth plus the configured damping: without --config the defaults (here a ring damped at 1 %, the
+    rig's at 0) give another ζ_n, so the output names its configuration and says when it is only assumed."""
+    _, result, _ = calibrated
+    assert result["configuration"].startswith(f"configuration: {RUN / 'monitor.yaml'} (wheel 20 kg, 3200 Hz")
+    assert main(["calibrate", str(RUN)]) == 0
+    first = capsys.readouterr().out.splitlines()[0]
+    assert first.startswith("configuration: the package defaults, no --config") and "assumed, not measured" in first
+
+
 def test_no_squeal_exits_1_and_says_so(capsys):
     assert main(["calibrate", str(BAGS / "rolling_no_squeal"), "--json"]) == 1
     result = json.loads(capsys.readouterr().out)
@@ -85,6 +99,7 @@ def test_a_modulated_squeal_is_nothing_identifiable(capsys):
     assert main(["calibrate", str(BAGS / "curve_squeal")]) == 1
     out = capsys.readouterr().out
     assert "never settled" in out and "poor fit" in out
+    assert "friction law not checked: no event with two plateaus" in out, out
 
 
 @pytest.mark.parametrize("args", [["/nonexistent/bag"], [str(RUN), "--config", "/nonexistent.yaml"]],

@@ -18,6 +18,7 @@ I. López, J. M. Busturia, H. Nijmeijer, "Energy dissipation of a friction dampe
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Callable, Sequence
 
@@ -32,7 +33,7 @@ from frictiondamper_ros.physics.simulation.periodic_orbits import (
     PeriodicOrbitNotFoundError,
     periodic_orbit,
 )
-from frictiondamper_ros.physics.steady_state.evaluation import stick_slip_evaluation
+from frictiondamper_ros.physics.steady_state.evaluation import stick_slip_stable
 from frictiondamper_ros.physics.steady_state.lockup import (
     LockupOrbit,
     first_period_reaches,
@@ -49,6 +50,8 @@ __all__ = [
     "from_rest_optimum",
     "shooting_optimum",
     "tracked_optimum",
+    "with_curvature",
+    "with_edge_seed",
 ]
 
 TWO_PI = 2.0 * math.pi
@@ -78,10 +81,9 @@ def _sliding_energy(f_s: float, gamma: float, r: float, zeta: float) -> float | 
     under static friction: then it is the steady state the simulator reaches from rest (checked in
     test_physics_model.py). None elsewhere."""
     try:
-        sol = smd.sliding_solution(gamma * f_s, r, zeta)
+        return smd.sliding_solution(gamma * f_s, r, zeta, static_friction=f_s).e_d
     except smd.ClosedFormError:
         return None
-    return sol.e_d if sol.arrest_force > f_s else None
 
 
 def _scan_grid(full: float) -> list[float]:
@@ -142,6 +144,7 @@ class _ContinuedStaticEnergy:
     def __init__(self, gamma: float, r: float, zeta: float, seed: tuple[float, float, float] | None = None) -> None:
         self.gamma, self.r, self.zeta = gamma, r, zeta
         self.seed = seed
+        self.curvature: float | None = None  # ∂²e_d/∂f_s² at the maximum, where tracked_optimum found it as a root
         self.tried_continuation = False
         self.methods: dict[float, str] = {}  # "sliding", "stick-slip" or "shooting" per f_s evaluated
 
@@ -172,7 +175,7 @@ class _ContinuedStaticEnergy:
             sol = smd.stick_slip_solution(point.f_s, point.gamma, point.r, point.zeta, seed=self.seed)
         except smd.ClosedFormError:
             return None
-        if not stick_slip_evaluation(point, sol, UNKNOWN_THRESHOLDS, "static").stable:
+        if not stick_slip_stable(point, sol):
             return None
         self.seed = (sol.tau1, sol.tau2, sol.x1)
         return sol.e_d
@@ -439,11 +442,10 @@ def _sliding_optimum_candidate(gamma: float, r: float, zeta: float, full: float)
     if not (so.in_sliding and f_opt < full):
         return None
     try:
-        if smd.sliding_solution(so.f_d, r, zeta).arrest_force > f_opt:
-            return BranchOptimum(f_opt, so.e_d, "sliding", "closed form (Eq. 35)")
+        smd.sliding_solution(so.f_d, r, zeta, static_friction=f_opt)
     except smd.ClosedFormError:
-        pass
-    return None
+        return None
+    return BranchOptimum(f_opt, so.e_d, "sliding", "closed form (Eq. 35)")
 
 
 def _optimum_seed(previous: FrictionOptimum) -> tuple[float, float, float] | None:
@@ -457,12 +459,16 @@ def _optimum_seed(previous: FrictionOptimum) -> tuple[float, float, float] | Non
 _SECANT_ITERATIONS = 8
 
 
-def _stationary_point(curve: _ContinuedStaticEnergy, start: float, lo: float, hi: float,
-                      xatol: float) -> tuple[float, float] | None:
-    """(e_d, f_s) of the maximum of ``curve`` near ``start`` as the root of ∂e_d/∂f_s of the continued stick-slip
-    orbit (implicit function theorem, :func:`~frictiondamper_ros.physics.closed_forms.stick_slip_energy_gradient`)
-    by the secant method: about four solves instead of Brent's nine to fifteen. The root is located to 1e-3 of
-    ``xatol`` (e_d is quadratic there: an f_s error δ leaves ~δ² in e_d, far below Brent's own 1e-6 of full stick).
+def _stationary_point(curve: _ContinuedStaticEnergy, start: float, lo: float, hi: float, xatol: float,
+                      curvature: float | None = None) -> tuple[float, float, float] | None:
+    """(e_d, f_s, ∂²e_d/∂f_s²) of the maximum of ``curve`` near ``start`` as the root of ∂e_d/∂f_s of the continued
+    stick-slip orbit (implicit function theorem,
+    :func:`~frictiondamper_ros.physics.closed_forms.stick_slip_energy_gradient`) by the secant method: about four
+    solves instead of Brent's nine to fifteen. The root is located to 1e-3 of ``xatol`` (e_d is quadratic there: an
+    f_s error δ leaves ~δ² in e_d, far below Brent's own 1e-6 of full stick), and the step that lands within it is
+    not solved again; the curvature returned is the last secant slope. ``curvature`` (< 0, that of the maximum at a
+    nearby r) makes the first step a Newton step instead of a difference over 10 ``xatol``: at a frequency secant's
+    step (|Δr|/r ≲ 1e-4) two solves instead of five.
     None, for the caller's Brent on the same bracket, unless every point is the stick-slip closed form, the
     iterations stay in (lo, hi) and the gradient falls through the root (a maximum)."""
 
@@ -473,26 +479,84 @@ def _stationary_point(curve: _ContinuedStaticEnergy, start: float, lo: float, hi
         if not math.isfinite(values[f]) or curve.methods[f] != "stick-slip" or curve.seed is None:
             return None
         try:
-            return smd.stick_slip_energy_gradient(f, curve.gamma, curve.r, curve.zeta, *curve.seed)[0]
+            return smd.stick_slip_energy_gradient(f, curve.gamma, curve.r, curve.zeta, *curve.seed, ratio=False)[0]
         except (ValueError, ArithmeticError):  # a singular Jacobian: Brent instead
             return None
 
-    f0, f1 = start, min(start + 10.0 * xatol, hi)
-    if not lo < f0 < f1:
+    f0 = start
+    if not lo < f0 < hi:
         return None
     g0 = gradient(f0)
-    g1 = None if g0 is None else gradient(f1)
+    if g0 is None:
+        return None
+    f1 = min(start + 10.0 * xatol, hi)
+    if curvature is not None and curvature < 0.0:
+        newton = f0 - g0 / curvature
+        if abs(newton - f0) <= 1e-3 * xatol:  # already at the root
+            return values[f0], f0, curvature
+        if lo < newton < hi:
+            f1 = newton
+    if f1 == f0:
+        return None
+    g1 = gradient(f1)
     for _ in range(_SECANT_ITERATIONS):
-        if g0 is None or g1 is None or g1 == g0 or (g1 - g0) / (f1 - f0) >= 0.0:
+        if g1 is None or g1 == g0 or (g1 - g0) / (f1 - f0) >= 0.0:
             return None
-        f2 = f1 - g1 * (f1 - f0) / (g1 - g0)
+        slope = (g1 - g0) / (f1 - f0)
+        f2 = f1 - g1 / slope
         if not lo < f2 < hi:
             return None
+        if abs(f2 - f1) <= 1e-3 * xatol:
+            # Converged: f2 is the root, and e_d there is e_d(f1) + g1 (f2 − f1) to within |curvature| δ² / 2 with
+            # δ ≤ 1e-3 xatol (~1e-18 of e_d), so no solve at f2. The orbit (``curve.seed``) stays f1's, a Newton
+            # seed 1e-9 of full stick away.
+            curve.methods[f2] = curve.methods[f1]
+            return values[f1] + g1 * (f2 - f1), f2, slope
         f0, g0, f1 = f1, g1, f2
         g1 = gradient(f1)
-        if abs(f1 - f0) <= 1e-3 * xatol and g1 is not None:
-            return values[f1], f1
     return None
+
+
+def with_curvature(optimum: FrictionOptimum) -> FrictionOptimum:
+    """``optimum`` with its ``energy_curvature`` ∂²e_d/∂f_s² where it is an interior stick-slip maximum on the
+    continued symmetric orbit (the kind :func:`tracked_optimum` continues, with its ``orbit_seed``): a central
+    difference of ∂e_d/∂f_s over ±1e-4 of full stick (truncation ~1e-8, roundoff ~1e-9 relative: only the first
+    Newton step of a later tracking uses it, and the secant iterations that follow decide the root). Unchanged
+    elsewhere, or where either neighbour is not that orbit. For precomputed optima (:mod:`.seeds`): two solves
+    there save one in each window that starts from them."""
+    if (optimum.energy_curvature is not None or optimum.regime != "stick-slip" or optimum.orbit_seed is None
+            or not optimum.method.startswith("numerical (closed forms")):
+        return optimum
+    full = smd.full_stick_threshold(optimum.r, optimum.zeta)
+    h = 1e-4 * full
+    gradients = []
+    for f in (optimum.friction_opt - h, optimum.friction_opt + h):
+        curve = _ContinuedStaticEnergy(optimum.gamma, optimum.r, optimum.zeta, optimum.orbit_seed)
+        if not (0.0 < f < full and math.isfinite(curve(f)) and curve.methods[f] == "stick-slip"):
+            return optimum
+        try:
+            gradients.append(smd.stick_slip_energy_gradient(f, optimum.gamma, optimum.r, optimum.zeta, *curve.seed,
+                                                            ratio=False)[0])
+        except (ValueError, ArithmeticError):  # a singular Jacobian: no curvature, the tracking steps as before
+            return optimum
+    return dataclasses.replace(optimum, energy_curvature=(gradients[1] - gradients[0]) / (2.0 * h))
+
+
+def with_edge_seed(optimum: FrictionOptimum) -> FrictionOptimum:
+    """A continuous-sliding optimum (Eq. 35) at r ≥ 1 with γ < 1 with its ``orbit_seed``: the static-arrest
+    stick-slip orbit just under full stick, the rival that :func:`tracked_optimum` compares it with, solved there
+    from its Newton seed instead of by a continuation from f_s2. Unchanged elsewhere, or where that orbit is not the
+    symmetric two-lock-up closed form (shooting decides there, with or without a seed). For precomputed optima
+    (:mod:`.seeds`)."""
+    if (optimum.method != "closed form (Eq. 35)" or optimum.gamma >= 1.0 or optimum.orbit_seed is not None
+            or not smd.PAPER_MAX_RATIO <= optimum.r <= FAST_MAX_RATIO):
+        return optimum
+    edge = _ContinuedStaticEnergy(optimum.gamma, optimum.r, optimum.zeta)
+    top = smd.full_stick_threshold(optimum.r, optimum.zeta) * (1.0 - BELOW_FULL_STICK)
+    edge(top)
+    if edge.methods[top] != "stick-slip":  # no symmetric two-lock-up orbit there: the tracking shoots, as without
+        return optimum
+    return dataclasses.replace(optimum, orbit_seed=edge.seed)
 
 
 def _tracked_stick_slip(previous: FrictionOptimum, r: float, full: float, curve: _ContinuedStaticEnergy,
@@ -513,12 +577,12 @@ def _tracked_stick_slip(previous: FrictionOptimum, r: float, full: float, curve:
         half = full * min(_TRACKING_BRACKET, max(1e-4, 20.0 * abs(r - previous.r) / previous.r))
         lo, hi = max(center - half, 1e-3 * full), min(center + half, top)
         xatol = 1e-6 * full
-        found = _stationary_point(curve, center, lo, hi, xatol)
+        found = _stationary_point(curve, center, lo, hi, xatol, previous.energy_curvature)
         if found is None:
             result = minimize_scalar(lambda f: -curve(float(f)), bounds=(lo, hi), method="bounded",
                                      options={"xatol": xatol})
-            found = float(-result.fun), float(result.x)
-        e_best, f_best = found
+            found = float(-result.fun), float(result.x), None
+        e_best, f_best, curve.curvature = found
         if min(f_best - lo, hi - f_best) < 3.0 * xatol or not math.isfinite(e_best):
             return None
     method = curve.methods.get(f_best)
@@ -570,7 +634,7 @@ def _tracked(previous: FrictionOptimum, r: float, confirm: bool) -> FrictionOpti
         return None
     gamma, zeta = previous.gamma, previous.zeta
     full = smd.full_stick_threshold(r, zeta)
-    seed = None
+    seed = curvature = None
     if previous.method == "closed form (Eq. 35)":
         if abs(r - previous.r) > SLIDING_TRACKING_MAX_STEP * previous.r:
             return None
@@ -580,13 +644,18 @@ def _tracked(previous: FrictionOptimum, r: float, confirm: bool) -> FrictionOpti
         # γ < 1: the stick-slip maximum at the edge under full stick is what overtakes the sliding one as r grows
         # (γ = 1: e_d vanishes at the edge, and the maximum moves continuously into stick-slip, where the closed
         # form's in_sliding test fails).
-        if gamma < 1.0 and _ContinuedStaticEnergy(gamma, r, zeta)(full * (1.0 - BELOW_FULL_STICK)) > branch.e_d_max * (
-                1.0 - 1e-9):
-            return None
+        # The edge's orbit is continued from ``previous.orbit_seed`` where it carries one (:func:`with_edge_seed`)
+        # and carried on in the result: a Newton solve instead of a continuation from f_s2 (~0.3 ms).
+        if gamma < 1.0:
+            top = full * (1.0 - BELOW_FULL_STICK)
+            edge = _ContinuedStaticEnergy(gamma, r, zeta, previous.orbit_seed)
+            if edge(top) > branch.e_d_max * (1.0 - 1e-9):
+                return None
+            seed = edge.seed if edge.methods[top] == "stick-slip" else None
     elif previous.method.startswith("numerical (closed forms") and previous.regime == "stick-slip":
         curve = _ContinuedStaticEnergy(gamma, r, zeta, previous.orbit_seed or _optimum_seed(previous))
         branch = _tracked_stick_slip(previous, r, full, curve, confirm)
-        seed = curve.seed
+        seed, curvature = curve.seed, curve.curvature
         if branch is None or branch.regime != previous.regime:
             return None
         sliding = _sliding_optimum_candidate(gamma, r, zeta, full)
@@ -595,7 +664,7 @@ def _tracked(previous: FrictionOptimum, r: float, confirm: bool) -> FrictionOpti
     else:
         return None
     return FrictionOptimum(gamma, r, zeta, branch.friction_opt, branch.e_d_max, branch.regime, branch.method,
-                   orbit_seed=seed)
+                           orbit_seed=seed, energy_curvature=curvature)
 
 
 def beyond_paper_optimum(gamma: float, r: float, zeta: float) -> FrictionOptimum:
@@ -611,8 +680,8 @@ def beyond_paper_optimum(gamma: float, r: float, zeta: float) -> FrictionOptimum
     if so is not None and so.in_sliding and so.f_d / gamma < full and so.e_d >= branch.e_d_max * (1.0 - 1e-9):
         f_opt = so.f_d / gamma
         try:
-            if smd.sliding_solution(so.f_d, r, zeta).arrest_force > f_opt:
-                branch = BranchOptimum(f_opt, so.e_d, "sliding", "closed form (Eq. 35)")
+            smd.sliding_solution(so.f_d, r, zeta, static_friction=f_opt)
+            branch = BranchOptimum(f_opt, so.e_d, "sliding", "closed form (Eq. 35)")
         except smd.ClosedFormError:
             pass
     return FrictionOptimum(gamma, r, zeta, branch.friction_opt, branch.e_d_max, branch.regime, branch.method,

@@ -53,6 +53,7 @@ from frictiondamper_ros.physics.steady_state.evaluation import (
     orbit_evaluation,
     sliding_evaluation,
     stick_slip_evaluation,
+    stick_slip_stable,
     stuck_evaluation,
     uncertain_evaluation,
     with_dynamic_branch,
@@ -60,7 +61,6 @@ from frictiondamper_ros.physics.steady_state.evaluation import (
 from frictiondamper_ros.physics.steady_state.lockup import symmetric_orbit_from_rest
 from frictiondamper_ros.physics.steady_state.regimes import (
     PAPER_MAX_RATIO,
-    UNKNOWN_THRESHOLDS,
     RegimeThresholds,
     regime_thresholds,
 )
@@ -101,10 +101,7 @@ def _closed_form(point: OperatingPoint, th: RegimeThresholds) -> Evaluation:
         return uncertain_evaluation(stick, slide)
     # r ≥ 1: the symmetric continuous-sliding solution, where it exists and passes its reversals under static
     # friction, is the steady state the simulator reaches (checked in test_physics_model.py); anything else shoots.
-    sol = smd.sliding_solution(f_d, r, zeta)
-    if sol.arrest_force <= f_s:
-        raise smd.ClosedFormError("the sliding reversal sticks under static friction")
-    return sliding_evaluation(point, sol, th, "either")
+    return sliding_evaluation(point, smd.sliding_solution(f_d, r, zeta, static_friction=f_s), th, "either")
 
 
 def solve_steady_state(point: OperatingPoint, *, stick_slip_threshold: bool = True) -> Evaluation:
@@ -157,7 +154,7 @@ def continued_energy(nearby: Evaluation, point: OperatingPoint) -> float:
         try:
             sol = smd.stick_slip_solution(point.f_s, point.gamma, point.r, point.zeta,
                                           seed=(branch.tau1, branch.tau2, branch.x1))
-            if stick_slip_evaluation(point, sol, UNKNOWN_THRESHOLDS, "static").stable:
+            if stick_slip_stable(point, sol):
                 return sol.e_d
         except (smd.ClosedFormError, ValueError):  # no valid orbit there, or one grazing a switching boundary
             pass
