@@ -50,7 +50,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 from scipy.optimize import brentq, least_squares
-from scipy.stats import chi2 as chi2_distribution
+from scipy.special import chdtri  # the χ² quantile: scipy.stats would cost the monitor 0.36 s of import
 
 from frictiondamper_ros.errors import computation
 from frictiondamper_ros.physics.coupled.balance import (
@@ -575,7 +575,7 @@ def _friction_law(events: list[SquealEvent], known: KnownParameters) -> Friction
                          for g in groups)
     plateaus = [p for g in groups for p in g]
     dof = 2 * (len(plateaus) - len(groups))
-    total, limit = mu_chi2 + frequency_chi2, float(chi2_distribution.isf(FALSE_ALARM, dof))
+    total, limit = mu_chi2 + frequency_chi2, float(chdtri(dof, FALSE_ALARM))
     forces = ", ".join(f"{p.frequency:.2f} Hz at {p.normal_force:.4g} N" for p in plateaus)
     if len(plateaus) == 2:
         parts = (f"the plateaus' frequencies differ by {abs(plateaus[0].frequency - plateaus[1].frequency):.2g} Hz "
@@ -594,7 +594,7 @@ def _friction_law(events: list[SquealEvent], known: KnownParameters) -> Friction
 
 def _chi2_limit(dof: int) -> float:
     """χ²/dof above which ``dof`` degrees of freedom of noise alone are exceeded with probability FALSE_ALARM."""
-    return float(chi2_distribution.isf(FALSE_ALARM, dof)) / dof
+    return float(chdtri(dof, FALSE_ALARM)) / dof
 
 
 def _common_friction(events: list[SquealEvent], known: KnownParameters) -> tuple[Estimate, float, int]:
