@@ -162,6 +162,16 @@ def wait_for(condition: Callable[[], bool], timeout: float = 10.0, interval: flo
     return condition()
 
 
+def spin_until(executor, condition: Callable[[], bool], timeout: float = 30.0) -> bool:
+    """Spin ``executor`` in this thread until ``condition()`` holds (True) or ``timeout`` s passed (False)."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        executor.spin_once(timeout_sec=0.05)
+        if condition():
+            return True
+    return False
+
+
 # -- the monitor in a context of its own, for test_ros_squeal_monitor*.py (conftest's ``ros`` fixture) ---------------
 SAMPLE_RATE = 51200.0
 FREQUENCY = 3150.0  # Hz, between FFT bins of a 4096 window

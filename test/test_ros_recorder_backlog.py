@@ -6,8 +6,6 @@ most likely were (that run did not record which ones went missing)."""
 
 from __future__ import annotations
 
-import time
-
 import pytest
 
 rclpy = pytest.importorskip("rclpy")
@@ -21,18 +19,11 @@ from frictiondamper_ros.bag import cdr  # noqa: E402
 from frictiondamper_ros.bag.reader import BagReader  # noqa: E402
 from frictiondamper_ros.ros.recorder import Recorder  # noqa: E402
 
+from ros_harness import spin_until  # noqa: E402
+
 pytestmark = pytest.mark.ros
 TOPIC = "/backlog_check/value"
 BURST = 500  # messages published while the recorder does not spin: 5 s of the soak's 100 messages/s
-
-
-def spin_until(executor, condition, timeout: float = 30.0) -> bool:
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        executor.spin_once(timeout_sec=0.05)
-        if condition():
-            return True
-    return False
 
 
 def test_a_burst_the_recorder_did_not_spin_through_is_recorded_whole(tmp_path):

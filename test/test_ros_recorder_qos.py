@@ -3,8 +3,6 @@ subscriber first (a monitor waiting for /vibration): it waits for a publisher in
 
 from __future__ import annotations
 
-import time
-
 import pytest
 
 rclpy = pytest.importorskip("rclpy")
@@ -16,17 +14,10 @@ from std_msgs.msg import Float64  # noqa: E402
 from frictiondamper_ros.bag.reader import BagReader  # noqa: E402
 from frictiondamper_ros.ros.recorder import Recorder  # noqa: E402
 
+from ros_harness import spin_until  # noqa: E402
+
 pytestmark = pytest.mark.ros
 TOPIC = "/qos_check/late"
-
-
-def spin_until(executor, condition, timeout: float = 15.0) -> bool:
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        executor.spin_once(timeout_sec=0.05)
-        if condition():
-            return True
-    return False
 
 
 def test_a_topic_seen_first_through_its_subscriber_is_recorded_with_its_publishers_qos(tmp_path):
