@@ -14,7 +14,6 @@ Run: ``nice .venv/bin/python benchmarks/soak_closed_loop.py [--minutes 60] [--in
 
 from __future__ import annotations
 
-import argparse
 import os
 import signal
 import subprocess
@@ -31,7 +30,7 @@ import rclpy
 import yaml
 from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.executors import SingleThreadedExecutor
-from soak_common import ResourceLog, machine, sample_until, stop_process
+from soak_common import ResourceLog, machine, sample_until, soak_arguments, stop_process
 
 from frictiondamper_ros.scenario.closed_loop import load_closed_loop_scenario
 
@@ -69,10 +68,7 @@ def _start(directory: Path) -> list[subprocess.Popen]:
 
 
 def main() -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--minutes", type=float, default=10.0)
-    parser.add_argument("--interval", type=float, default=30.0, help="seconds between RSS samples")
-    parser.add_argument("--warm-up", type=float, default=60.0, help="seconds before RSS must stay flat")
+    parser = soak_arguments(__doc__.splitlines()[0])
     args = parser.parse_args()
     print(f"soak_closed_loop: {args.minutes:g} min; {machine()}")
     rclpy.init()

@@ -7,6 +7,7 @@ from ``warm_up`` seconds on), and the CPU share (CPU seconds / wall seconds, 1.0
 
 from __future__ import annotations
 
+import argparse
 import os
 import platform
 import signal
@@ -110,3 +111,13 @@ def stop_process(process: subprocess.Popen, how: int = signal.SIGINT, timeout: f
     except subprocess.TimeoutExpired:
         process.kill()
         process.communicate()
+
+
+def soak_arguments(description: str) -> argparse.ArgumentParser:
+    """The options every soak takes: its length, the RSS sampling interval and the warm-up before RSS must stay
+    flat (:class:`ResourceLog`); a script adds its own."""
+    parser = argparse.ArgumentParser(description=description)
+    parser.add_argument("--minutes", type=float, default=10.0)
+    parser.add_argument("--interval", type=float, default=30.0, help="seconds between RSS samples")
+    parser.add_argument("--warm-up", type=float, default=60.0, help="seconds before RSS must stay flat")
+    return parser

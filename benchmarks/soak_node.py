@@ -15,7 +15,6 @@ Run: ``nice .venv/bin/python benchmarks/soak_node.py [--minutes 60] [--interval 
 
 from __future__ import annotations
 
-import argparse
 import math
 import os
 import signal
@@ -35,7 +34,7 @@ import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import QoSProfile, ReliabilityPolicy
-from soak_common import ResourceLog, machine, rss_mb, sample_until, stop_process
+from soak_common import ResourceLog, machine, rss_mb, sample_until, soak_arguments, stop_process
 from std_msgs.msg import Float32MultiArray
 
 from frictiondamper_ros.monitor import MonitorConfig, load_parameter_file
@@ -95,10 +94,7 @@ def _nothing_lost(published: int, counters: dict[str, str]) -> bool:
 
 
 def main() -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--minutes", type=float, default=10.0)
-    parser.add_argument("--interval", type=float, default=30.0, help="seconds between RSS samples")
-    parser.add_argument("--warm-up", type=float, default=60.0, help="seconds before RSS must stay flat")
+    parser = soak_arguments(__doc__.splitlines()[0])
     parser.add_argument("--rate", type=float, default=4.0, help="playback speed factor")
     parser.add_argument("--large", action="store_true", help="then publish 10^6..2x10^7-sample messages")
     args = parser.parse_args()

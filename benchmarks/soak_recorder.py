@@ -11,7 +11,6 @@ Run: ``nice .venv/bin/python benchmarks/soak_recorder.py [--minutes 60] [--rate 
 
 from __future__ import annotations
 
-import argparse
 import os
 import signal
 import subprocess
@@ -29,7 +28,7 @@ import rclpy
 from mcap.reader import make_reader
 from rclpy.duration import Duration
 from rclpy.qos import QoSProfile
-from soak_common import ResourceLog, machine, sample_until
+from soak_common import ResourceLog, machine, sample_until, soak_arguments
 from std_msgs.msg import Float32MultiArray, Float64
 
 from frictiondamper_ros.bag import cdr
@@ -117,11 +116,8 @@ def _log_text(log) -> str:
 
 
 def main() -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--minutes", type=float, default=10.0)
+    parser = soak_arguments(__doc__.splitlines()[0])
     parser.add_argument("--rate", type=float, default=200.0, help="chunks per second (4x a 51.2 kHz sensor)")
-    parser.add_argument("--interval", type=float, default=30.0, help="seconds between RSS samples")
-    parser.add_argument("--warm-up", type=float, default=60.0, help="seconds before RSS must stay flat")
     args = parser.parse_args()
     print(f"soak_recorder: {args.minutes:g} min at {args.rate:g} chunks/s; {machine()}")
     # The recorder's log goes to a file: a pipe nobody reads would fill up and block it.
