@@ -8,8 +8,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from frictiondamper_ros.monitor.config import PARAMETERS
 from frictiondamper_ros.monitor.parameter_docs import markdown_table, replace_between_markers
+from frictiondamper_ros.monitor.parameter_table import PARAMETERS
 from frictiondamper_ros.scenario.rig import RIG_PARAMETERS
 
 DOCUMENT = Path(__file__).resolve().parent / "parameters.md"

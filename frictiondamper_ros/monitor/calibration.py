@@ -3,8 +3,8 @@
 The identification itself is :func:`frictiondamper_ros.physics.coupled.identify`. It needs the wheel mode and the
 van der Pol saturation velocity, which the monitor's parameter table carries as ``wheel.*`` and
 ``excitation.saturation_velocity`` (the wheel_rig's names, so that one parameter file can describe both), and the
-stage's ``calibration.*`` settings (:class:`CalibrationSettings`; their specs are in
-:data:`~frictiondamper_ros.monitor.config.PARAMETERS`).
+stage's ``calibration.*`` settings (:class:`~frictiondamper_ros.monitor.calibration_settings.CalibrationSettings`;
+their specs are in :data:`~frictiondamper_ros.monitor.parameter_table.PARAMETERS`).
 """
 
 from __future__ import annotations
@@ -20,6 +20,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from frictiondamper_ros.errors import FrictionDamperError
+from frictiondamper_ros.monitor.calibration_settings import CalibrationSettings
 from frictiondamper_ros.monitor.calibration_worker import WorkerProcess
 from frictiondamper_ros.physics.coupled import (
     IDENTIFIED,
@@ -71,46 +72,6 @@ def known_parameters(config: MonitorConfig) -> KnownParameters:
     model = config.model
     wheel = Wheel(model.modal_mass, model.natural_frequency, model.damping_ratio)
     return KnownParameters(wheel, model.saturation_velocity, config.damper)
-
-
-@dataclass(frozen=True)
-class CalibrationSettings:
-    """The live stage's settings: the node's ``calibration.*`` parameters.
-
-    Attributes
-    ----------
-    enabled : bool
-        Collect windows and calibrate after each event.
-    events : int
-        Events whose μs the tracked value is made of (the most recent), ≥ 1.
-    forgetting : float
-        Weight factor per event of age in (0, 1]: the tracked μs is Σ λ^age μ_i / σ_i² over Σ λ^age / σ_i²,
-        so slow drift is followed; a new event more than 3 σ off the tracked value restarts it (a change).
-    apply : bool
-        Predictions and control use the calibrated μs (μd at the configured ratio) once it is identified.
-    quiet_windows : int
-        Consecutive windows without a squealing tone that end an event, ≥ 1.
-    delay : float
-        Stream time [s] after an event's end at which its calibration is applied: the first window stamped at or
-        after it. The identification (0.3–0.8 s on a 2-core machine) runs meanwhile on a background worker, off the
-        window path; the default leaves more than twice the worst of that. Being stream time, the point is the same
-        live and offline, so a replay gives the live records; a machine slower than the delay waits there (a WARN).
-    """
-
-    enabled: bool = False
-    events: int = 5
-    forgetting: float = 0.7
-    apply: bool = False
-    quiet_windows: int = 5
-    delay: float = 2.0
-
-    def __post_init__(self) -> None:
-        if not 1 <= self.events <= 1000 or not 1 <= self.quiet_windows <= 10000:
-            raise ValueError("calibration.events and calibration.quiet_windows must be at least 1")
-        if not 0.0 < self.forgetting <= 1.0:
-            raise ValueError(f"calibration.forgetting must be in (0, 1], got {self.forgetting!r}")
-        if not 0.0 <= self.delay <= 60.0:
-            raise ValueError(f"calibration.delay must be in [0, 60] s, got {self.delay!r}")
 
 
 @dataclass(frozen=True)

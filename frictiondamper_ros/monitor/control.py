@@ -43,7 +43,7 @@ Action = Literal["track", "hold", "relax"]
 
 @dataclass(frozen=True)
 class ControlConfig:
-    """Validated control settings (see the ``control.*`` parameters of :mod:`frictiondamper_ros.monitor.config`).
+    """Validated control settings (the ``control.*`` parameters of :mod:`frictiondamper_ros.monitor.parameter_table`).
 
     Attributes
     ----------

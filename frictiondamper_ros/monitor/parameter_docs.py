@@ -1,8 +1,8 @@
 """A node's parameter table as Markdown, for the documentation (docs/parameters.md, written by
 docs/update_parameter_tables.py and checked against the code by test/test_docs.py).
 
-Any :class:`~frictiondamper_ros.monitor.config.ParameterSpec` table renders: the monitor's
-(:data:`~frictiondamper_ros.monitor.config.PARAMETERS`) and the wheel rig's (``scenario.rig.RIG_PARAMETERS``).
+Any :class:`~frictiondamper_ros.monitor.parameter_table.ParameterSpec` table renders: the monitor's
+(:data:`~frictiondamper_ros.monitor.parameter_table.PARAMETERS`) and the wheel rig's (``scenario.rig.RIG_PARAMETERS``).
 """
 
 from __future__ import annotations
@@ -10,7 +10,7 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable
 
-from frictiondamper_ros.monitor.config import ParameterSpec
+from frictiondamper_ros.monitor.parameter_table import ParameterSpec
 
 __all__ = ["ROS_TYPES", "markdown_table", "replace_between_markers"]
 

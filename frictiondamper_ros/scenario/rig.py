@@ -12,8 +12,8 @@ of time constant τ towards the command, N ← N + (N_cmd − N)(1 − e^{−Δt
 max_rate · Δt, inside [min_force, max_force]. A command that is NaN or infinite is refused (the previous one stays);
 one below min_force or above max_force is clamped; both with a warning message for the caller to log.
 
-Parameters: :data:`RIG_PARAMETERS` (the same :class:`~frictiondamper_ros.monitor.config.ParameterSpec` table as the
-monitor's, so the node declares, validates and documents them the same way); :meth:`RigConfig.from_parameters`
+Parameters: :data:`RIG_PARAMETERS` (the same :class:`~frictiondamper_ros.monitor.parameter_table.ParameterSpec` table as
+the monitor's, so the node declares, validates and documents them the same way); :meth:`RigConfig.from_parameters`
 checks the whole set, including the coupled model's own rules.
 """
 
@@ -26,7 +26,7 @@ from typing import Any
 
 import numpy as np
 
-from frictiondamper_ros.monitor.config import ParameterSpec, Value
+from frictiondamper_ros.monitor.parameter_table import ParameterSpec, Value
 from frictiondamper_ros.physics.coupled import (
     CoupledSimulator,
     CoupledSystem,
