@@ -21,7 +21,20 @@ def test_a_name_imports_its_submodule_only_when_it_is_read():
     assert out == "False True frictiondamper_ros.bag.reader True"
 
 
-@pytest.mark.parametrize("package", ["frictiondamper_ros.bag", "frictiondamper_ros.physics"])
+PACKAGES = ["frictiondamper_ros.bag", "frictiondamper_ros.monitor", "frictiondamper_ros.physics"]
+
+
+@pytest.mark.parametrize("package", PACKAGES)
+def test_every_public_name_is_the_object_its_module_defines(package):
+    out = _run(f"import importlib, {package} as package\n"
+               "for name in package.__all__:\n"
+               "    value = getattr(package, name)\n"
+               "    home = importlib.import_module(f'{package.__name__}.{package._API[name]}')\n"
+               "    print(name, value is getattr(home, name))")
+    assert out.split("\n") == [f"{name} True" for name in __import__(package, fromlist=["__all__"]).__all__]
+
+
+@pytest.mark.parametrize("package", PACKAGES)
 def test_dir_lists_the_api_and_an_unknown_name_is_an_attribute_error(package):
     module = __import__(package, fromlist=["__all__"])
     assert set(module.__all__) <= set(dir(module))
