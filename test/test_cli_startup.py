@@ -19,7 +19,27 @@ HEAVY = ("scipy.optimize", "rclpy", "matplotlib")
 PROBE = """
 import json, sys
 {body}
-print(json.dumps(sorted(name for name in sys.modules if name.split(".")[0] in {{"scipy", "rclpy", "matplotlib"}})))
+print(json.dumps(sorted(sys.modules)))
+"""
+#: What ``frictiondamper record`` must not load before it records: the monitor's parameter probe needs the parameter
+#: table, not the physics, the signal processing or the optimizer they import.
+PHYSICS = ("scipy.optimize", "frictiondamper_ros.physics", "frictiondamper_ros.signals")
+#: ``frictiondamper record`` up to the point where it starts its node (ros_node stopped there): what it loaded.
+RECORD_UNTIL_ROS_NODE = """
+from frictiondamper_ros.ros import executable
+
+class Started(Exception):
+    pass
+
+def ros_node(*args, **kwargs):
+    raise Started
+
+executable.ros_node = ros_node
+from frictiondamper_ros.cli.main import main
+try:
+    main(["record", "-o", "never_written", "/vibration"])
+except Started:
+    pass
 """
 
 
@@ -29,8 +49,8 @@ def loaded_after(body: str) -> set[str]:
     return set(json.loads(done.stdout.strip().splitlines()[-1]))
 
 
-def heavy(modules: set[str]) -> list[str]:
-    return sorted(m for m in modules if any(m == h or m.startswith(h + ".") for h in HEAVY))
+def heavy(modules: set[str], kinds: tuple[str, ...] = HEAVY) -> list[str]:
+    return sorted(m for m in modules if any(m == h or m.startswith(h + ".") for h in kinds))
 
 
 @pytest.mark.parametrize("body", [
@@ -50,3 +70,18 @@ def test_the_probe_sees_what_is_loaded():
     """The check fails where the heavy modules are loaded: the physics' top-level API on first use does load
     scipy.optimize, and the probe reports it."""
     assert "scipy.optimize" in heavy(loaded_after("from frictiondamper_ros.physics import solve_steady_state"))
+
+
+def test_the_monitor_parameter_probe_loads_no_physics():
+    """The recorder's probe reads the monitor's parameter table (names, types, ranges) and the recorded-parameters
+    format; validating a whole configuration, which needs the physics, waits until a recording is finished."""
+    body = "import frictiondamper_ros.ros.monitor_parameters, frictiondamper_ros.monitor.recorded_parameters"
+    assert heavy(loaded_after(body), PHYSICS) == []
+
+
+@pytest.mark.ros
+def test_record_loads_no_physics_before_it_records(tmp_path):
+    loaded = loaded_after(f"import os\nos.chdir({str(tmp_path)!r})\n{RECORD_UNTIL_ROS_NODE}")
+    assert "frictiondamper_ros.ros.monitor_parameters" in loaded  # the probe was reached
+    assert heavy(loaded, PHYSICS) == []
+    assert not (tmp_path / "never_written").exists()

@@ -17,11 +17,14 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import yaml
 
-from frictiondamper_ros.monitor.config import MonitorConfig, Value
+from frictiondamper_ros.monitor.parameter_table import Value
+
+if TYPE_CHECKING:
+    from frictiondamper_ros.monitor.config import MonitorConfig
 
 __all__ = ["CHANGES_KEY", "PARAMETERS_KEY", "ParameterChange", "RecordedParameters"]
 
@@ -45,7 +48,13 @@ class RecordedParameters:
     changes: tuple[ParameterChange, ...] = ()
 
     def config(self) -> MonitorConfig:
-        """The start-up configuration (ValueError names what is wrong)."""
+        """The start-up configuration (ValueError names what is wrong).
+
+        Validating a whole configuration builds its stages, which needs the physics and the signal processing: they
+        load here, when a recording is checked or analysed, not when the recorder that writes one starts.
+        """
+        from frictiondamper_ros.monitor.config import MonitorConfig
+
         return MonitorConfig.from_parameters(self.values)
 
     def custom_data(self) -> dict[str, str]:

@@ -20,7 +20,7 @@ import time
 from dataclasses import dataclass, field
 from typing import Any
 
-from frictiondamper_ros.monitor.config import SPECS
+from frictiondamper_ros.monitor.parameter_table import SPECS
 from frictiondamper_ros.monitor.recorded_parameters import ParameterChange, RecordedParameters
 from frictiondamper_ros.monitor.topics import NODE_NAME, OUTPUT_TYPES, PARAMETER_EVENTS_TOPIC, WINDOWS_TOPIC
 from frictiondamper_ros.ros.services import RESEND_SECONDS
