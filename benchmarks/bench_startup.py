@@ -8,6 +8,8 @@ Run: ``.venv/bin/python benchmarks/bench_startup.py [--repeats N]``. Each round 
 - ``frictiondamper record -o BAG --duration 0.1 /vibration``: rclpy and a node, 0.1 s of recording a topic nobody
   publishes, its parameter probe (no monitor on the graph: run it in a ROS_DOMAIN_ID of your own, with
   ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST), the bag closed and rclpy shut down,
+- ``record until node``: the same command in ``python -c``, stopped where it would start its node (what the recorder
+  imports before it records, no DDS),
 
 each as a fresh process, timed by wall clock from spawn to exit, its peak resident memory (``ru_maxrss``) taken from
 ``wait4``: Linux counts it from the fork, so it is never below this script's own peak (printed with the table), and
@@ -24,9 +26,9 @@ editable checkout under ``PYTHONDONTWRITEBYTECODE`` recompiles every module at e
 with bytecode written to a temporary ``PYTHONPYCACHEPREFIX`` (filled by the warm-up round), unless
 ``--no-bytecode-cache`` asks for the environment as it is.
 
-``--baseline-tree DIR`` adds the same four commands run from another source tree of the package (e.g. an older
-commit unpacked by ``git archive``), as ``python -m frictiondamper_ros.cli.main`` with ``PYTHONPATH=DIR``: a before
-and after in one run.
+``--baseline-tree DIR`` adds the same five commands run from another source tree of the package (e.g. an older
+commit unpacked by ``git archive``), as ``python -m frictiondamper_ros.cli.main`` (or ``-c``) with ``PYTHONPATH=DIR``:
+a before and after in one run.
 """
 
 from __future__ import annotations
@@ -48,6 +50,28 @@ ROOT = Path(__file__).resolve().parents[1]
 BAG = ROOT / "bags" / "curve_squeal"
 #: ``record``'s arguments after ``-o BAG``: a short recording of a topic nobody publishes, replaced at every run.
 RECORD = ["--overwrite", "--duration", "0.1", "-q", "/vibration"]
+#: ``frictiondamper record -o BAG`` up to where it starts its node (``ros_node`` replaced by a stop, nothing
+#: written): the recorder's start-up alone, without DDS.
+RECORD_START = """
+from frictiondamper_ros.ros import executable
+
+
+class Started(Exception):
+    pass
+
+
+def ros_node(*args, **kwargs):
+    raise Started
+
+
+executable.ros_node = ros_node
+from frictiondamper_ros.cli.main import main
+
+try:
+    main(["record", "-o", {bag!r}, "/vibration"])
+except Started:
+    pass
+"""
 #: Allowed start-up beyond the bare interpreter [s] (issue 24).
 TARGETS = {"--version": 0.15, "--help": 0.15, "info": 0.30}
 
@@ -69,12 +93,14 @@ def cases(scratch: Path, baseline: Path | None = None) -> dict[str, list[str]]:
         "--help": [*cli, "--help"],
         "info": [*cli, "info", str(BAG)],
         "record": [*cli, "record", "-o", str(scratch / "record"), *RECORD],
+        "record until node": [sys.executable, "-c", RECORD_START.format(bag=str(scratch / "never_written"))],
     }
-    if baseline is not None:  # PYTHONPATH is set for these by run_once
+    if baseline is not None:  # run_once sets PYTHONPATH for these
         old = [sys.executable, "-m", "frictiondamper_ros.cli.main"]
         table |= {"baseline --version": [*old, "--version"], "baseline --help": [*old, "--help"],
                   "baseline info": [*old, "info", str(BAG)],
-                  "baseline record": [*old, "record", "-o", str(scratch / "baseline_record"), *RECORD]}
+                  "baseline record": [*old, "record", "-o", str(scratch / "baseline_record"), *RECORD],
+                  "baseline record until node": table["record until node"]}
     return table
 
 
@@ -86,9 +112,10 @@ class Run(NamedTuple):
 
 
 def run_once(argv: list[str], env: dict[str, str] | None = None, baseline: Path | None = None) -> Run:
+    """Run ``argv`` once; from the source tree ``baseline`` when given."""
     cwd = None
-    if baseline is not None and argv[1:3] == ["-m", "frictiondamper_ros.cli.main"]:
-        # -m puts the working directory first on sys.path: run there, so that the baseline tree is what imports
+    if baseline is not None:
+        # -m and -c put the working directory first on sys.path: run there, so that the baseline tree is what imports
         env, cwd = (dict(os.environ) if env is None else env) | {"PYTHONPATH": str(baseline)}, baseline
     start = time.perf_counter()
     child = subprocess.Popen(argv, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env, cwd=cwd)
@@ -107,18 +134,19 @@ def measure(repeats: int, scratch: Path, env: dict[str, str] | None = None, base
     runs: dict[str, list[Run]] = {name: [] for name in table}
     order = list(table)
     rng = random.Random(seed)
+    tree = {name: baseline if name.startswith("baseline ") else None for name in table}
     for name in order:  # one warm-up each: the first start after an edit also compiles .pyc files
-        run_once(table[name], env, baseline)
+        run_once(table[name], env, tree[name])
     for _ in range(repeats):
         rng.shuffle(order)
         for name in order:
-            runs[name].append(run_once(table[name], env, baseline))
+            runs[name].append(run_once(table[name], env, tree[name]))
     return runs
 
 
 def report(runs: dict[str, list[Run]]) -> bool:
     base = statistics.median(run.seconds for run in runs["python -c pass"])
-    print(f"{'command':20s} {'median [s]':>10s} {'- pass [s]':>11s} {'ratio':>7s} {'peak RSS [MB]':>14s} "
+    print(f"{'command':26s} {'median [s]':>10s} {'- pass [s]':>11s} {'ratio':>7s} {'peak RSS [MB]':>14s} "
           f"{'target':>8s}")
     ok = True
     for name, samples in runs.items():
@@ -130,7 +158,7 @@ def report(runs: dict[str, list[Run]]) -> bool:
         if target is not None:
             verdict = f"<= {target:.2f}" + (" ok" if extra <= target else " MISSED")
             ok &= extra <= target
-        print(f"{name:20s} {median:10.3f} {extra:11.3f} {median / base:7.2f} {rss:14.1f} {verdict:>8s}")
+        print(f"{name:26s} {median:10.3f} {extra:11.3f} {median / base:7.2f} {rss:14.1f} {verdict:>8s}")
     floor = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     print(f"({len(runs['python -c pass'])} interleaved rounds; commands: {' '.join(command_line())}; peak RSS "
           f"counts from the fork: at least this script's {floor:.1f} MB)")
