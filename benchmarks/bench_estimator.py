@@ -31,6 +31,10 @@ Run: ``.venv/bin/python benchmarks/bench_estimator.py [--trials 3000] [--seed 1]
 load average 5 on the 2-core machine). A Monte Carlo ratio from T trials has a standard error of about 1/√(2T)
 (1.3 % at 3000).
 
+Floor: ``--floor`` times the stages of a window with two modes and a harmonic each once, with the estimator's own
+functions (``stage_floor``), beside the whole analysis of one tone and of the three components: what the cost of
+this design cannot go below however few Newton steps, sweeps and residual spectra it took.
+
 A/B: ``--baseline CHECKOUT [--passes 15]`` only compares the cost per window with the estimator of another checkout
 (a directory holding ``frictiondamper_ros``, e.g. ``/work/base``), both in this process, timed in alternating
 passes over the same windows; it prints the best pass of each in microseconds per window and their ratio (best-of,
@@ -51,6 +55,8 @@ from pathlib import Path
 import numpy as np
 
 from frictiondamper_ros.signals import SquealDetector, StreamBuffer, ToneEstimator
+from frictiondamper_ros.signals.tone import moments, report, residual, spectrum, tone_fit
+from frictiondamper_ros.signals.tone.results import DISPLACEMENT_ORDER
 
 FS = 51200.0
 SIZES = (2048, 4096)
@@ -291,6 +297,126 @@ def operation_counts(n: int, kind: str) -> tuple[dict[str, float], int]:
     return counts, len(xs)
 
 
+#: The stages of a window with two modes and a harmonic, each run once (no Newton iteration, no sweep): what this
+#: design cannot do with less (``stage_floor``). The CFAR finds the weaker components only once the strongest is
+#: subtracted, hence two residual spectra.
+FLOOR_STAGES = ("mean removal and Hann spectrum (one rfft)",
+                "residual spectrum of the first mode (finds the other two)", "three moment passes",
+                "one Newton step per component, the other two held", "one joint amplitude solve",
+                "one residual spectrum of the three fits, with its CFAR", "the report of two modes and a harmonic")
+#: Runs of each stage per window and pass (its time is their mean: a stage takes a few microseconds).
+FLOOR_REPEATS = 10
+
+
+def _floor_fits(n: int, x: np.ndarray, parts) -> list | None:
+    """The three components of ``x`` as ``ToneFit``s from the frequencies the estimator reports, swept to the joint
+    optimum (where one Newton step ends each search), with their joint amplitudes; None unless all three are
+    reported."""
+    analysis = ToneEstimator(FS, window_size=n).analyse(x)
+    if not all_fitted(analysis):
+        return None
+    grid, basis, buffers = parts["grid"], parts["basis"], parts["moments"]
+    radians = 2.0 * math.pi / FS
+    modes = [tone_fit.ToneFit.at_seed(basis, buffers, tone.frequency * radians, grid.omega_lo, grid.omega_hi)
+             for tone in analysis.tones]
+    parent = next(mode for mode, tone in zip(modes, analysis.tones, strict=True) if tone.harmonics)
+    harmonic_hz = next(tone.harmonics[0] for tone in analysis.tones if tone.harmonics)
+    harmonic = tone_fit.ToneFit.at_seed(basis, buffers, harmonic_hz * radians, grid.edge_lo, grid.edge_hi, parent)
+    fits = [*modes, harmonic]
+    np.subtract(x, x.mean(), buffers.centred)
+    for fit in fits:
+        fit.moments = moments.Moments(basis, buffers, fit.omega)
+    tone_fit.sweep(basis, buffers, fits, tone_fit.NewtonConstants.for_length(n), sweeps=8)  # to the fixed point
+    tone_fit.joint_amplitudes(fits, n)
+    return fits
+
+
+def stage_floor(n: int, passes: int) -> tuple[list[float], float, int]:
+    """CPU seconds per window of each of ``FLOOR_STAGES`` (medians over passes interleaved with numpy's rfft of the
+    same windows, as ``cost``), the rfft's, and the number of windows: the "two tones, a harmonic, fitted" windows
+    with the estimator's own stage functions, each stage once. Their sum is the least this design's window can
+    cost, whatever the number of Newton steps, sweeps and residual spectra the estimator takes."""
+    grid = spectrum.SpectrumGrid(n, FS, (400.0, 10_000.0))
+    basis = moments.MomentBasis(n)
+    parts = {"grid": grid, "basis": basis, "moments": moments.MomentBuffers(basis)}
+    spectra = spectrum.SpectrumBuffers(grid, parts["moments"].centred)
+    estimator = ToneEstimator(FS, window_size=n)
+    peak_ratio = 10.0 ** (estimator.peak_threshold / 10.0)
+    tables = residual.ResidualTables(grid, peak_ratio)
+    residual_buffers = residual.ResidualBuffers(tables, spectra)
+    newton = tone_fit.NewtonConstants.for_length(n)
+    settings = report.ReportSettings(FS, DISPLACEMENT_ORDER["acceleration"],
+                                     10.0 ** (estimator.detection_threshold / 10.0), 1.0 / peak_ratio)
+    windows = [(x, fits) for x in cost_windows(n, "two+harmonic") if (fits := _floor_fits(n, x, parts))]
+
+    def front(x, fits):
+        centred = parts["moments"].centred
+        np.subtract(x, x.dot(grid.ones) / n, centred)
+        centred.dot(centred)
+        spectrum.hann_power_spectrum(grid, spectra)
+
+    def residual_first(x, fits):
+        residual.residual_spectrum(grid, tables, residual_buffers, spectra, fits[:1], measured=True)
+
+    def moment_passes(x, fits):
+        for fit in fits:
+            fit.moments = moments.Moments(basis, parts["moments"], fit.omega)
+
+    def newton_steps(x, fits):
+        for i, fit in enumerate(fits):
+            tone_fit.refine_frequency(basis, parts["moments"], fit, fits[:i] + fits[i + 1 :], newton)
+
+    def joint(x, fits):
+        tone_fit.joint_amplitudes(fits, n)
+
+    def residual_step(x, fits):
+        residual.residual_spectrum(grid, tables, residual_buffers, spectra, fits, measured=True)
+
+    def report_step(x, fits):
+        report.report(grid, spectra.squares, spectra.residual_power, residual_buffers.threshold, fits[:2], fits[2:],
+                      1e-4, 1e-30, False, settings)
+
+    stages = (front, residual_first, moment_passes, newton_steps, joint, residual_step, report_step)
+    for x, fits in windows:  # plans, work arrays, and each fit's state for the steps that follow
+        for stage in stages:
+            stage(x, fits)
+    times: list[list[float]] = [[] for _ in stages]
+    fft_times = []
+    for _ in range(passes):
+        start = time.thread_time()
+        for x, _fits in windows:
+            np.fft.rfft(x)
+        fft_times.append((time.thread_time() - start) / len(windows))
+        totals = [0.0] * len(stages)
+        for x, fits in windows:  # each stage on its own window's spectrum, repeated (none changes its inputs)
+            for i, stage in enumerate(stages):
+                start = time.thread_time()
+                for _ in range(FLOOR_REPEATS):
+                    stage(x, fits)
+                totals[i] += (time.thread_time() - start) / FLOOR_REPEATS
+        for elapsed, total in zip(times, totals, strict=True):
+            elapsed.append(total / len(windows))
+    return [float(np.median(t)) for t in times], float(np.median(fft_times)), len(windows)
+
+
+def main_floor(passes: int) -> int:
+    """The stage floor of two modes with a harmonic against issue 24's ≤ 6 rfft-equivalents."""
+    print("Floor of a window with two modes and a harmonic: each stage once, with the estimator's own functions "
+          f"(CPU time of this thread, median of {passes} passes interleaved with numpy.fft.rfft of the same windows)")
+    for n in SIZES:
+        stage_times, per_fft, count = stage_floor(n, passes)
+        for label, seconds in zip(FLOOR_STAGES, stage_times, strict=True):
+            print(f"  N={n} {label:57s} {seconds * 1e6:6.1f} us  {seconds / per_fft:5.2f} rfft-equivalents")
+        total = sum(stage_times)
+        print(f"  N={n} {'sum (' + str(count) + ' windows; rfft ' + format(per_fft * 1e6, '.1f') + ' us)':57s} "
+              f"{total * 1e6:6.1f} us  {total / per_fft:5.2f} rfft-equivalents (issue 24: <= 6)")
+        for kind, label in (("tone", "whole analysis, one tone"), ("two+harmonic, all fitted",
+                                                                    "whole analysis, two modes and a harmonic")):
+            per_window, per_fft, _, _, _ = cost(n, passes, kind)
+            print(f"  N={n} {label:57s} {per_window * 1e6:6.1f} us  {per_window / per_fft:5.2f} rfft-equivalents")
+    return 0
+
+
 def load_estimator(checkout: str) -> type:
     """``ToneEstimator`` of another checkout (the directory that holds its ``frictiondamper_ros``), imported beside
     this one: its ``frictiondamper_ros`` modules are imported afresh from ``checkout``, then this checkout's are put
@@ -354,9 +480,13 @@ def main() -> int:
     parser.add_argument("--baseline", metavar="CHECKOUT",
                         help="only compare the cost with the estimator of another checkout (e.g. /work/base), in "
                              "this process: best of --passes alternating passes, microseconds per window and ratio")
+    parser.add_argument("--floor", action="store_true",
+                        help="only the stage floor of two modes with a harmonic (each stage once) in rfft-equivalents")
     args = parser.parse_args()
     if args.baseline:
         return main_baseline(args.baseline, args.passes or 15)
+    if args.floor:
+        return main_floor(args.passes or 41)
     args.passes = args.passes or 41
     rng = np.random.default_rng(args.seed)
     failures = []

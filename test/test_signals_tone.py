@@ -424,3 +424,30 @@ def test_benchmark_fisher_bounds_are_kays_for_one_tone_and_couple_for_close_tone
     ratios = [bench.fisher_bounds(n, np.array([0.3, 0.3 + bins * 2 * np.pi / n]), np.array([1.0, 0.5]),
                                   np.array([0.7, -0.4]), sigma)[0][0] / alone[0] for bins in (1.0, 6.0)]
     assert ratios[0] > 1.2 and 1.0 < ratios[1] < 1.01
+
+
+def test_the_benchmark_floor_takes_each_stage_once(monkeypatch):
+    # bench_estimator --floor claims one Newton step per component: its fits sit at the joint optimum,
+    # so refine_frequency with the other two held stops after its first evaluation (counted here), and the
+    # frequencies do not move by more than Newton's stopping step.
+    from frictiondamper_ros.signals.tone import moments, spectrum, tone_fit
+
+    bench = _bench_estimator()
+    n = 4096
+    grid = spectrum.SpectrumGrid(n, FS, (400.0, 10_000.0))
+    basis = moments.MomentBasis(n)
+    parts = {"grid": grid, "basis": basis, "moments": moments.MomentBuffers(basis)}
+    x = next(x for x in bench.cost_windows(n, "two+harmonic") if bench.all_fitted(ToneEstimator(FS, window_size=n)
+                                                                                   .analyse(x)))
+    fits = bench._floor_fits(n, x, parts)
+    evaluations = []
+    fit_terms = tone_fit._fit_terms
+    monkeypatch.setattr(tone_fit, "_fit_terms", lambda *args: evaluations.append(1) or fit_terms(*args))
+    newton = tone_fit.NewtonConstants.for_length(n)
+    before = [fit.omega for fit in fits]
+    for i, fit in enumerate(fits):
+        tone_fit.refine_frequency(basis, parts["moments"], fit, fits[:i] + fits[i + 1 :], newton)
+    assert len(fits) == 3 and len(evaluations) == 3
+    assert max(abs(fit.omega - omega) for fit, omega in zip(fits, before, strict=True)) < newton.tolerance
+    stage_times, per_fft, count = bench.stage_floor(n, passes=1)
+    assert len(stage_times) == len(bench.FLOOR_STAGES) and count > 0 and per_fft > 0.0
