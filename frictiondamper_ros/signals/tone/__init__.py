@@ -20,14 +20,16 @@ phase decouples and the cosine and sine columns are orthogonal), one module per 
 ``estimator`` holds ``ToneEstimator``, which validates its parameters, caches the per-length tables and runs the
 steps; ``screening`` rejects unusable windows (NaN/Inf, constant, saturated).
 
-Cost (``benchmarks/bench_estimator.py``): a window with one tone and nothing else standing out costs about five
-numpy rffts of the same length at N = 2048 and three and a half at 4096: one rfft, one pass of block moments,
-usually one Newton step (plus a chord step below ~30 dB SNR) in Python floats, the tone's Hann spectrum over ±16 bins
-and the block CFAR, all in preallocated per-thread arrays (numpy's per-call overhead, not arithmetic, is most of it
-at N = 2048). A harmonic or a second mode adds the joint fit: a moment pass, a residual spectrum and about three
-(harmonic) to six (second mode) Newton steps in block-coordinate sweeps, about twice the one-tone cost; two modes
-with a harmonic take three moment passes, three residual spectra and about fifteen Newton steps, about four times
-it (``docs/benchmarks.md`` has the measured figures and operation counts).
+Cost (``benchmarks/bench_estimator.py``, CPU time over one ``numpy.fft.rfft`` of the same window): a window with one
+tone and nothing else standing out costs about six rffts at N = 2048 and four and a half at 4096 (measured 6.1 and
+4.3 on a quiet 2-core machine): one rfft, one pass of block moments, usually one Newton step (plus a chord step
+below ~30 dB SNR) in Python floats, the tone's Hann spectrum over ±16 bins and the block CFAR, all in preallocated
+per-thread arrays (numpy's per-call overhead, not arithmetic, is most of it at N = 2048). A harmonic or a second
+mode adds the joint fit: a moment pass, a residual spectrum and about three (harmonic) to six (second mode) Newton
+steps in block-coordinate sweeps, about twice the one-tone cost; two modes with a harmonic take three moment
+passes, three residual spectra and about fifteen Newton steps, about four and a half times it, against a floor of
+8.1 rffts at 4096 for those stages taken once each (``--floor``; ``docs/benchmarks.md`` has the measured figures
+and operation counts).
 
 References
 ----------
