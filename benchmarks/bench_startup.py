@@ -46,32 +46,13 @@ import time
 from pathlib import Path
 from typing import NamedTuple
 
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "test"))  # test/record_start.py
+from record_start import record_until_node
+
 ROOT = Path(__file__).resolve().parents[1]
 BAG = ROOT / "bags" / "curve_squeal"
 #: ``record``'s arguments after ``-o BAG``: a short recording of a topic nobody publishes, replaced at every run.
 RECORD = ["--overwrite", "--duration", "0.1", "-q", "/vibration"]
-#: ``frictiondamper record -o BAG`` up to where it starts its node (``ros_node`` replaced by a stop, nothing
-#: written): the recorder's start-up alone, without DDS.
-RECORD_START = """
-from frictiondamper_ros.ros import executable
-
-
-class Started(Exception):
-    pass
-
-
-def ros_node(*args, **kwargs):
-    raise Started
-
-
-executable.ros_node = ros_node
-from frictiondamper_ros.cli.main import main
-
-try:
-    main(["record", "-o", {bag!r}, "/vibration"])
-except Started:
-    pass
-"""
 #: Allowed start-up beyond the bare interpreter [s] (issue 24).
 TARGETS = {"--version": 0.15, "--help": 0.15, "info": 0.30}
 
@@ -93,7 +74,7 @@ def cases(scratch: Path, baseline: Path | None = None) -> dict[str, list[str]]:
         "--help": [*cli, "--help"],
         "info": [*cli, "info", str(BAG)],
         "record": [*cli, "record", "-o", str(scratch / "record"), *RECORD],
-        "record until node": [sys.executable, "-c", RECORD_START.format(bag=str(scratch / "never_written"))],
+        "record until node": [sys.executable, "-c", record_until_node(str(scratch / "never_written"))],
     }
     if baseline is not None:  # run_once sets PYTHONPATH for these
         old = [sys.executable, "-m", "frictiondamper_ros.cli.main"]

@@ -12,6 +12,8 @@ from pathlib import Path
 
 import pytest
 
+from record_start import record_until_node
+
 BAGS = Path(__file__).resolve().parents[1] / "bags"
 #: What a bare start must not load: the optimizer (physics), ROS and the plotting library.
 HEAVY = ("scipy.optimize", "rclpy", "matplotlib")
@@ -24,23 +26,6 @@ print(json.dumps(sorted(sys.modules)))
 #: What ``frictiondamper record`` must not load before it records: the monitor's parameter probe needs the parameter
 #: table, not the physics, the signal processing or the optimizer they import.
 PHYSICS = ("scipy.optimize", "frictiondamper_ros.physics", "frictiondamper_ros.signals")
-#: ``frictiondamper record`` up to the point where it starts its node (ros_node stopped there): what it loaded.
-RECORD_UNTIL_ROS_NODE = """
-from frictiondamper_ros.ros import executable
-
-class Started(Exception):
-    pass
-
-def ros_node(*args, **kwargs):
-    raise Started
-
-executable.ros_node = ros_node
-from frictiondamper_ros.cli.main import main
-try:
-    main(["record", "-o", "never_written", "/vibration"])
-except Started:
-    pass
-"""
 
 
 def loaded_after(body: str) -> set[str]:
@@ -81,7 +66,7 @@ def test_the_monitor_parameter_probe_loads_no_physics():
 
 @pytest.mark.ros
 def test_record_loads_no_physics_before_it_records(tmp_path):
-    loaded = loaded_after(f"import os\nos.chdir({str(tmp_path)!r})\n{RECORD_UNTIL_ROS_NODE}")
+    loaded = loaded_after(record_until_node(str(tmp_path / "never_written")))
     assert "frictiondamper_ros.ros.monitor_parameters" in loaded  # the probe was reached
     assert heavy(loaded, PHYSICS) == []
     assert not (tmp_path / "never_written").exists()
