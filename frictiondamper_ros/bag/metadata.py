@@ -5,6 +5,7 @@
 from __future__ import annotations
 
 import logging
+import re
 from pathlib import Path
 from typing import Any
 
@@ -19,6 +20,13 @@ from frictiondamper_ros.bag.storage_format import METADATA_VERSION
 __all__ = ["bag_files", "mcap_custom_data"]
 
 _LOG = logging.getLogger(__name__)
+_FILE_NUMBER = re.compile(r"^(.*)_(\d+)$")
+
+
+def _file_order(path: Path) -> tuple[str, int, str]:
+    """Sort key of a bag's ``.mcap`` files: a split bag's ``NAME_2`` before ``NAME_10``, as rosbag2 numbers them."""
+    match = _FILE_NUMBER.match(path.stem)
+    return (match[1], int(match[2]), path.name) if match else (path.stem, -1, path.name)
 
 
 def _read_metadata(metadata_path: Path) -> dict[str, Any] | None:
@@ -68,7 +76,7 @@ def bag_files(path: Path) -> tuple[list[Path], Any]:
         if missing:
             raise BagError(f"{path}: metadata.yaml lists missing file(s) {', '.join(missing)}")
     else:
-        files = sorted(path.glob("*.mcap"))
+        files = sorted(path.glob("*.mcap"), key=_file_order)
         if files and not metadata_path.exists():
             _LOG.warning("%s: no metadata.yaml; reading the .mcap files in the directory (%s)", path,
                          ", ".join(file.name for file in files))
