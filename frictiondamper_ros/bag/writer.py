@@ -47,6 +47,7 @@ bag, and an existing bag it was to replace untouched. A staged bag is not split 
 from __future__ import annotations
 
 import contextlib
+import math
 import os
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -72,6 +73,7 @@ __all__ = [
     "BagExistsError",
     "BagWriter",
     "BagWriterError",
+    "check_split_limits",
     "normalize_topic_name",
 ]
 
@@ -82,13 +84,14 @@ MIN_SPLIT_SIZE = 1024
 _COMPRESSIONS = {"zstd": CompressionType.ZSTD, "lz4": CompressionType.LZ4, "none": CompressionType.NONE}
 
 
-def _check_split_limits(max_bagfile_size: int, max_bagfile_duration_ns: int, staged: bool) -> None:
-    if max_bagfile_size != 0 and not max_bagfile_size >= MIN_SPLIT_SIZE:
-        raise ValueError(f"max_bagfile_size must be 0 (no split) or >= {MIN_SPLIT_SIZE} bytes, got {max_bagfile_size}")
-    if not max_bagfile_duration_ns >= 0:
-        raise ValueError(f"max_bagfile_duration_ns must be 0 (no split) or > 0 ns, got {max_bagfile_duration_ns}")
-    if staged and (max_bagfile_size or max_bagfile_duration_ns):
-        raise ValueError("a staged bag is not split: give max_bagfile_size and max_bagfile_duration_ns 0")
+def check_split_limits(max_size: int, max_duration: float, *, size_name: str = "max_bagfile_size",
+                       duration_name: str = "max_bagfile_duration_ns", duration_unit: str = "ns") -> None:
+    """Refuse, in one line naming the caller's option, a split size that is neither 0 nor at least
+    :data:`MIN_SPLIT_SIZE` [bytes] (rosbag2's MCAP minimum), or a split duration that is negative or not finite."""
+    if isinstance(max_size, bool) or not isinstance(max_size, int) or (max_size != 0 and max_size < MIN_SPLIT_SIZE):
+        raise InputError(f"{size_name} must be 0 (no split) or >= {MIN_SPLIT_SIZE} bytes, got {max_size}")
+    if isinstance(max_duration, bool) or not (math.isfinite(max_duration) and max_duration >= 0):
+        raise InputError(f"{duration_name} must be 0 (no split) or > 0 {duration_unit}, got {max_duration}")
 
 
 class BagWriterError(InputError, RuntimeError):
@@ -222,7 +225,9 @@ class BagWriter:
             raise ValueError(f"chunk_duration_ns must be > 0 ns, got {chunk_duration_ns}")
         if compression not in _COMPRESSIONS:
             raise ValueError(f"compression must be one of zstd, lz4, none, got {compression!r}")
-        _check_split_limits(max_bagfile_size, max_bagfile_duration_ns, staged)
+        check_split_limits(max_bagfile_size, max_bagfile_duration_ns)
+        if staged and (max_bagfile_size or max_bagfile_duration_ns):
+            raise ValueError("a staged bag is not split: give max_bagfile_size and max_bagfile_duration_ns 0")
         self.path = Path(path)
         if not self.path.name or self.path.name in (".", ".."):
             raise ValueError(f"path must name a bag directory, got {str(path)!r}")

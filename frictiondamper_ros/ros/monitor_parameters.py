@@ -170,6 +170,15 @@ class MonitorParameterProbe:
             _LOG.info("%s", note)
         return note
 
+    def add_known(self, writer: Any) -> bool:
+        """Add the one monitor's parameters as known now (start-up values, changes so far) to ``writer``'s
+        ``custom_data``, and go on asking: what a file of a split bag carries when it closes. Returns whether
+        there were any (:meth:`finish` says why not)."""
+        _, recorded = self._outcome()
+        if recorded is not None:
+            writer.add_custom_data(recorded.custom_data())
+        return recorded is not None
+
     def _outcome(self) -> tuple[str, RecordedParameters | None]:
         without = "the bag carries no monitor parameters"
         if not self._queries:

@@ -22,6 +22,11 @@ a backlog has used it.
 :meth:`Recorder.close` finishes the file (indexes, statistics, metadata.yaml); the CLI calls it on SIGINT and
 SIGTERM. A recorder killed outright leaves every finished chunk on disk, readable with ``recover=True``.
 
+**Splitting.** With ``max_bag_size`` or ``max_bag_duration`` (``ros2 bag record -b`` / ``-d``) the bag is split
+into ``NAME_0.mcap``, ``NAME_1.mcap``, ... as rosbag2 does (:mod:`frictiondamper_ros.bag.writer`, "Splitting"):
+each closed file is complete and indexed, and the writer's chunk indexes, which grow with the recording
+(docs/soak.md), are those of one file. A kill can damage only the file being written.
+
 **What a SIGKILL can lose.** A chunk ends when it reaches ``chunk_size`` bytes, when a message arrives
 ``chunk_duration`` (default 1 s) of log time after the chunk's first one, or when a timer (every
 ``chunk_duration / 4``) finds the open chunk's first message ``chunk_duration`` old; each ended chunk is written to
@@ -45,6 +50,7 @@ from frictiondamper_ros.bag.writer import (
     DEFAULT_CHUNK_SIZE,
     DEFAULT_RECORD_CHUNK_DURATION,
     BagWriter,
+    check_split_limits,
     normalize_topic_name,
 )
 from frictiondamper_ros.errors import InputError
@@ -64,6 +70,7 @@ class RecordSummary:
     path: str
     per_topic: dict[str, int]
     never_seen: tuple[str, ...]
+    files: tuple[str, ...] = ()
 
     @property
     def message_count(self) -> int:
@@ -92,6 +99,12 @@ class Recorder:
         ``1.25 chunk_duration`` of messages (see the module docstring).
     discovery_period : float
         How often the graph is polled for new topics [s].
+    max_bag_size : int
+        Split to a new file once the file holds this many bytes [bytes]; 0: no split by size (see the module
+        docstring).
+    max_bag_duration : float
+        Split to a new file when a message is more than this much log time after the file's first [s]; 0: no
+        split by duration.
     """
 
     def __init__(
@@ -105,6 +118,8 @@ class Recorder:
         chunk_size: int = DEFAULT_CHUNK_SIZE,
         chunk_duration: float = DEFAULT_RECORD_CHUNK_DURATION,
         discovery_period: float = 0.1,
+        max_bag_size: int = 0,
+        max_bag_duration: float = 0.0,
     ) -> None:
         self.node = node
         self.requested = tuple(dict.fromkeys(normalize_topic_name(t) for t in topics))
@@ -114,11 +129,15 @@ class Recorder:
             raise InputError(f"discovery_period must be > 0 s, got {discovery_period}")
         if not chunk_duration > 0:
             raise InputError(f"chunk_duration must be > 0 s, got {chunk_duration}")
+        check_split_limits(max_bag_size, max_bag_duration, size_name="max_bag_size",
+                           duration_name="max_bag_duration", duration_unit="s")
         self.all_topics = all_topics
         self._chunk_duration_ns = max(round(chunk_duration * 1e9), 1)
         self.writer = BagWriter(output, overwrite=overwrite, chunk_size=chunk_size,
                                 chunk_duration_ns=self._chunk_duration_ns,
-                                ros_distro=os.environ.get("ROS_DISTRO", "jazzy"))
+                                ros_distro=os.environ.get("ROS_DISTRO", "jazzy"), max_bagfile_size=max_bag_size,
+                                max_bagfile_duration_ns=max(round(max_bag_duration * 1e9), 1) if max_bag_duration
+                                else 0)
         self._subscriptions: dict[str, Any] = {}
         self._unrecordable: set[str] = set()
         self._counts: dict[str, int] = {}
@@ -209,7 +228,9 @@ class Recorder:
                 self.node.destroy_subscription(subscription)
             self.writer.close()
         never = tuple(name for name in self.requested if name not in self._subscriptions)
-        return RecordSummary(str(self.writer.path), dict(self._counts), never)
+        return RecordSummary(str(self.writer.path), dict(self._counts), never,
+                             tuple(str(path) for path in self.writer.file_paths))
+
 
 
 def record_until_stopped(recorder: Recorder, stop: Any, duration: float | None = None,

@@ -1,0 +1,92 @@
+"""`frictiondamper record --max-bag-size/--max-bag-duration`: bad values refused in one line (exit 2) before anything
+starts, and a split recording over loopback DDS that `info` reads as one bag."""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+
+from frictiondamper_ros.cli.main import main
+
+needs_rclpy = pytest.mark.skipif(importlib.util.find_spec("rclpy") is None, reason="record needs ROS 2 (rclpy)")
+
+
+@needs_rclpy
+@pytest.mark.parametrize(("option", "value", "message"), [
+    ("--max-bag-size", "1023", "--max-bag-size must be 0 (no split) or >= 1024 bytes, got 1023"),
+    ("-b", "-5", "--max-bag-size must be 0 (no split) or >= 1024 bytes, got -5"),
+    ("--max-bag-duration", "-1", "--max-bag-duration must be 0 (no split) or > 0 s, got -1.0"),
+    ("-d", "nan", "--max-bag-duration must be 0 (no split) or > 0 s, got nan"),
+    ("-d", "inf", "--max-bag-duration must be 0 (no split) or > 0 s, got inf"),
+])
+def test_a_bad_split_limit_is_one_line_and_exit_2(tmp_path, capsys, option, value, message):
+    bag = tmp_path / "bag"
+    assert main(["record", "-o", str(bag), "/x", option, value]) == 2
+    assert capsys.readouterr().err.splitlines() == [f"frictiondamper record: {message}"]
+    assert not bag.exists()  # refused before the node or the bag
+
+
+@needs_rclpy
+def test_a_split_limit_that_is_not_a_number_is_a_usage_error(tmp_path, capsys):
+    with pytest.raises(SystemExit) as exited:
+        main(["record", "-o", str(tmp_path / "bag"), "/x", "--max-bag-size", "1k"])
+    assert exited.value.code == 2 and "--max-bag-size: invalid int value: '1k'" in capsys.readouterr().err
+
+
+def test_help_names_the_split_options_with_their_units(capsys):
+    with pytest.raises(SystemExit):
+        main(["record", "--help"])
+    text = " ".join(capsys.readouterr().out.split())
+    assert "-b BYTES, --max-bag-size BYTES" in text and "-d SECONDS, --max-bag-duration SECONDS" in text
+
+
+@pytest.mark.ros
+def test_record_with_a_duration_limit_over_dds_gives_a_split_bag_info_reads(tmp_path, capsys):
+    rclpy = pytest.importorskip("rclpy")
+    from rclpy.duration import Duration
+    from rclpy.qos import QoSProfile
+    from std_msgs.msg import Float64
+
+    from frictiondamper_ros.bag.reader import BagReader
+
+    bag = tmp_path / "split"
+    process = subprocess.Popen([sys.executable, "-m", "frictiondamper_ros.cli.main", "record", "-o", str(bag),
+                                "/split/value", "-d", "0.5", "--chunk-duration", "0.25"],
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    context = rclpy.Context()
+    rclpy.init(context=context)
+    try:
+        node = rclpy.create_node("split_source", context=context)
+        publisher = node.create_publisher(Float64, "/split/value", QoSProfile(depth=100))
+        deadline = time.monotonic() + 60
+        while not publisher.get_subscription_count():
+            assert process.poll() is None and time.monotonic() < deadline, process.communicate()
+            time.sleep(0.05)
+        time.sleep(0.5)  # the recorder's reader matched ours
+        for i in range(40):  # 2 s at 20 Hz: four files of 0.5 s at least
+            publisher.publish(Float64(data=float(i)))
+            time.sleep(0.05)
+        assert publisher.wait_for_all_acked(Duration(seconds=30))
+        process.send_signal(signal.SIGINT)
+        _, err = process.communicate(timeout=60)
+    finally:
+        if process.poll() is None:
+            process.kill()
+        rclpy.try_shutdown(context=context)
+    assert process.returncode == 0, err
+    capsys.readouterr()
+    assert main(["info", str(bag), "--json"]) == 0
+    info = json.loads(capsys.readouterr().out)
+    names = [f"split_{i}.mcap" for i in range(len(info["files"]))]
+    assert len(names) >= 3 and [p.split("/")[-1] for p in (f["path"] for f in info["files"])] == names
+    assert info["message_count"] == 40 and [t["count"] for t in info["topics"]] == [40]
+    assert all(f["reading"] == "seeking" for f in info["files"])  # every file complete and indexed
+    values = [m.message.data for m in BagReader(bag).messages()]
+    assert values == [float(i) for i in range(40)]
+    assert f"recorded 40 messages into {bag} ({len(names)} files, /split/value 40)" in err
