@@ -5,8 +5,10 @@ on ``/soak/vibration`` (4 kB each) and one Float64 per chunk on ``/soak/value``;
 its own process into a temporary bag. Reported (benchmarks/soak_common.py): the recorder's RSS every
 ``--interval`` s, flat within 5 MB after the warm-up or not, its CPU share; after SIGINT, nothing lost: the bag
 holds every message published (publishers wait until the recorder acknowledged each), bit for bit by sequence.
+With ``--max-bag-duration`` / ``--max-bag-size`` the recorder splits the bag (``record -d`` / ``-b``) and the check
+reads it across its files; also printed: the RSS slope after the warm-up (least squares, MB per hour).
 
-Run: ``nice .venv/bin/python benchmarks/soak_recorder.py [--minutes 60] [--rate 200]``.
+Run: ``nice .venv/bin/python benchmarks/soak_recorder.py [--minutes 60] [--rate 200] [--max-bag-duration 60]``.
 """
 
 from __future__ import annotations
@@ -79,12 +81,24 @@ def _describe(ranges: list[tuple[int, int]], rate: float, shown: int = 20) -> st
 
 
 def _chunk_line(bag: Path) -> str:
-    """How many MCAP chunks the bag has and its size: the writer keeps one chunk index per chunk until close."""
-    (path,) = bag.glob("*.mcap")
-    with open(path, "rb") as stream:
-        summary = make_reader(stream).get_summary()
-    chunks = len(summary.chunk_indexes) if summary is not None else -1
-    return f"{chunks} MCAP chunks, {path.stat().st_size / 1e6:.1f} MB"
+    """How many MCAP chunks and files the bag has and its size: the writer keeps one chunk index per chunk of the
+    file it writes until it closes that file."""
+    chunks, size, files = 0, 0, BagReader(bag).files
+    for path in files:
+        with open(path, "rb") as stream:
+            summary = make_reader(stream).get_summary()
+        chunks += len(summary.chunk_indexes) if summary is not None else 0
+        size += path.stat().st_size
+    return f"{chunks} MCAP chunks in {len(files)} file(s), {size / 1e6:.1f} MB"
+
+
+def rss_slope(log: ResourceLog, name: str) -> float:
+    """Least-squares slope of ``name``'s RSS after the warm-up [MB per hour] (nan with fewer than 2 samples)."""
+    warm = [(t, rss) for t, rss in zip(log.times, log.rss[name], strict=True) if t >= log.warm_up]
+    if len(warm) < 2:
+        return float("nan")
+    times, values = np.array(warm).T
+    return float(np.polyfit(times, values, 1)[0]) * 3600.0
 
 
 def check(bag: Path, sent: int, rate: float) -> bool:
@@ -118,13 +132,20 @@ def _log_text(log) -> str:
 def main() -> int:
     parser = soak_arguments(__doc__.splitlines()[0])
     parser.add_argument("--rate", type=float, default=200.0, help="chunks per second (4x a 51.2 kHz sensor)")
+    parser.add_argument("--max-bag-duration", type=float, default=0.0, metavar="SECONDS",
+                        help="split the bag every SECONDS of log time (record -d; default 0: no split)")
+    parser.add_argument("--max-bag-size", type=int, default=0, metavar="BYTES",
+                        help="split the bag at BYTES per file (record -b; default 0: no split)")
     args = parser.parse_args()
-    print(f"soak_recorder: {args.minutes:g} min at {args.rate:g} chunks/s; {machine()}")
+    split = [*(["--max-bag-duration", f"{args.max_bag_duration:g}"] if args.max_bag_duration else []),
+             *(["--max-bag-size", str(args.max_bag_size)] if args.max_bag_size else [])]
+    print(f"soak_recorder: {args.minutes:g} min at {args.rate:g} chunks/s, {' '.join(split) or 'no split'}; "
+          f"{machine()}")
     # The recorder's log goes to a file: a pipe nobody reads would fill up and block it.
     with tempfile.TemporaryDirectory() as scratch, tempfile.TemporaryFile(mode="w+") as recorder_log:
         bag = Path(scratch) / "soak"
         recorder = subprocess.Popen([sys.executable, "-m", "frictiondamper_ros.cli.main", "record", "-o", str(bag),
-                                     *TOPICS], stdout=subprocess.DEVNULL, stderr=recorder_log, text=True)
+                                     *TOPICS, *split], stdout=subprocess.DEVNULL, stderr=recorder_log, text=True)
         rclpy.init()
         node = rclpy.create_node("soak_source")
         stop, sent, acked = threading.Event(), [0], []
@@ -150,6 +171,7 @@ def main() -> int:
             recorder.send_signal(signal.SIGINT)
             recorder.communicate(timeout=60)
             flat = log.summary()
+            print(f"recorder: RSS slope after warm-up {rss_slope(log, 'recorder'):+.2f} MB/h")
             return 0 if check(bag, sent[0], args.rate) and flat else 1
         finally:
             stop.set()
