@@ -90,3 +90,46 @@ def test_record_with_a_duration_limit_over_dds_gives_a_split_bag_info_reads(tmp_
     values = [m.message.data for m in BagReader(bag).messages()]
     assert values == [float(i) for i in range(40)]
     assert f"recorded 40 messages into {bag} ({len(names)} files, /split/value 40)" in err
+
+
+@pytest.mark.ros
+def test_every_file_of_a_split_recording_carries_the_monitor_parameters(tmp_path):
+    """Each file closed at a split gets the parameters known then; the last one and metadata.yaml the change."""
+    pytest.importorskip("rclpy")
+    from rclpy.duration import Duration
+
+    from frictiondamper_ros.bag.reader import BagReader
+    from frictiondamper_ros.monitor.recorded_parameters import RecordedParameters
+
+    from ros_harness import running_monitor, set_parameters, tone_chunks, wait_for
+
+    bag = tmp_path / "split"
+    with running_monitor() as start:
+        _, probe = start()
+        recorder = subprocess.Popen([sys.executable, "-m", "frictiondamper_ros.cli.main", "record", "-o", str(bag),
+                                     "/vibration", "-d", "0.3"], stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
+                                    stderr=subprocess.PIPE, text=True)
+        try:
+            assert wait_for(lambda: probe.vibration.get_subscription_count() >= 2, timeout=30)
+            time.sleep(1.0)  # the probe's parameter answers arrive (the last file is checked for them anyway)
+            chunks = tone_chunks(2000.0, 300.0, 51200.0, 12)
+            for burst in range(3):  # three bursts 0.5 s apart: a file each
+                if burst == 2:
+                    (result,) = set_parameters(probe, damper__normal_force=1750.0)
+                    assert result.successful, result.reason
+                for chunk in chunks[4 * burst:4 * burst + 4]:
+                    probe.publish(chunk)
+                time.sleep(0.5)
+            assert probe.vibration.wait_for_all_acked(Duration(seconds=30))
+        finally:
+            recorder.send_signal(signal.SIGINT)
+            _, err = recorder.communicate(timeout=60)
+    assert recorder.returncode == 0, err
+    files = BagReader(bag).files
+    assert len(files) == 3, err
+    alone = [RecordedParameters.from_custom_data(BagReader(path).custom_data) for path in files]
+    assert all(recorded is not None for recorded in alone), err
+    final = RecordedParameters.from_custom_data(BagReader(bag).custom_data)
+    assert alone[-1] == final and [change.values for change in final.changes] == [{"damper.normal_force": 1750.0}]
+    assert alone[0].values == final.values and not alone[0].changes  # closed before the change
+
