@@ -7,9 +7,11 @@ real time, chunks ended every ``chunk_duration`` of log time as the recorder end
 and prints after a minute's warm-up and every ``--every`` minutes of recording: the process's RSS, the Python heap
 that tracemalloc traces (with ``--trace``; it slows the run), and the growth per chunk and per message since the
 warm-up. Growth per chunk and not per message is the summary's chunk indexes (one per chunk, kept by the mcap
-library for the footer); compare two ``--rate`` values: the chunks per minute stay, the messages double.
+library for the footer); compare two ``--rate`` values: the chunks per minute stay, the messages double. With
+``--max-bag-duration`` the writer splits the bag (``record -d``): the closed files' indexes are freed.
 
-Run: ``.venv/bin/python benchmarks/bench_writer_memory.py [--minutes 60] [--rate 100] [--trace]``.
+Run: ``.venv/bin/python benchmarks/bench_writer_memory.py [--minutes 60] [--rate 100] [--trace]
+[--max-bag-duration 60]``.
 """
 
 from __future__ import annotations
@@ -42,6 +44,8 @@ def main() -> None:
     parser.add_argument("--rate", type=float, default=100.0, help="vibration chunks (and values) per second")
     parser.add_argument("--every", type=float, default=10.0, help="minutes of recording between samples")
     parser.add_argument("--trace", action="store_true", help="also trace the Python heap (slower)")
+    parser.add_argument("--max-bag-duration", type=float, default=0.0, metavar="SECONDS",
+                        help="split the bag every SECONDS of log time (default 0: one file)")
     args = parser.parse_args()
     if args.trace:
         tracemalloc.start()
@@ -51,10 +55,11 @@ def main() -> None:
     every = max(round(args.every * 60 * args.rate), 1)
     warm = round(WARM_UP_S * args.rate)  # growth is counted from here: buffers and the first chunks are warm-up
     print(f"bench_writer_memory: {args.minutes:g} min at {args.rate:g} chunks/s, chunk_duration "
-          f"{DEFAULT_RECORD_CHUNK_DURATION:g} s")
+          f"{DEFAULT_RECORD_CHUNK_DURATION:g} s, split every {args.max_bag_duration:g} s (0: none)")
     print(f"{'recorded':>9}  {'messages':>9}  {'chunks':>7}  {'RSS':>8}  {'traced':>8}  per chunk  per message")
     with tempfile.TemporaryDirectory() as scratch:
-        writer = BagWriter(Path(scratch) / "bag", chunk_duration_ns=chunk_ns)
+        writer = BagWriter(Path(scratch) / "bag", chunk_duration_ns=chunk_ns,
+                           max_bagfile_duration_ns=round(args.max_bag_duration * 1e9))
         writer.add_topic("/soak/vibration", "std_msgs/msg/Float32MultiArray")
         writer.add_topic("/soak/value", "std_msgs/msg/Float64")
         chunks, first = 0, (0, 0, rss_mb(), 0.0)
