@@ -254,3 +254,30 @@ def test_a_sliding_optimum_carries_the_orbit_under_full_stick_it_is_compared_wit
     assert (with_seed.friction_opt, with_seed.e_d_max, with_seed.method) == (
         without.friction_opt, without.e_d_max, without.method)
     assert with_seed.orbit_seed == pytest.approx(without.orbit_seed, rel=1e-9, abs=1e-12)
+
+
+@pytest.mark.parametrize(("gamma", "r", "zeta"), [(1.0, 2.0, 0.05), (0.9, 1.5, 0.03), (0.8, 3.2, 0.07)])
+@pytest.mark.parametrize("step", [1e-4, -1e-4, 2e-4])
+def test_stepped_optimum_is_the_converged_tracking_to_its_bound(gamma, r, zeta, step):
+    """A frequency secant's optimum as one Newton step (stepped_optimum) against the converged secant iterations of
+    tracked_optimum from the same interior stick-slip maximum: what the optimum's σ use is the forward difference
+    over the step, asserted to 1e-4 of that difference for f_opt (measured ≤ 4e-5, quadratic in the step) and to
+    1e-8 of it for e_d_max (measured ≤ 4e-9; e_d is flat at the maximum)."""
+    from frictiondamper_ros.physics.optimum.beyond_paper_range import stepped_optimum, with_curvature
+
+    previous = with_curvature(maximum_dissipation.search_optimal_friction(gamma, r, zeta))
+    moved = r * (1.0 + step)
+    converged, stepped = tracked_optimum(previous, moved, confirm=False), stepped_optimum(previous, moved)
+    assert converged is not None and stepped is not None
+    assert (stepped.regime, stepped.method) == (converged.regime, converged.method)
+    assert abs(stepped.friction_opt - converged.friction_opt) <= 1e-4 * abs(converged.friction_opt
+                                                                           - previous.friction_opt)
+    assert abs(stepped.e_d_max - converged.e_d_max) <= 1e-8 * abs(converged.e_d_max - previous.e_d_max)
+
+
+def test_stepped_optimum_declines_beyond_a_secant_step():
+    from frictiondamper_ros.physics.optimum.beyond_paper_range import STEPPED_MAX_STEP, stepped_optimum, with_curvature
+
+    previous = with_curvature(maximum_dissipation.search_optimal_friction(1.0, 2.0, 0.05))
+    assert stepped_optimum(previous, 2.0 * (1.0 + 2.0 * STEPPED_MAX_STEP)) is None
+    assert stepped_optimum(previous, 2.0 * (1.0 + 0.5 * STEPPED_MAX_STEP)) is not None

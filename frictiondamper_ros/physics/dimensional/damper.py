@@ -19,7 +19,7 @@ import numpy as np
 
 from frictiondamper_ros.errors import InputError, computation
 from frictiondamper_ros.physics import closed_forms as smd
-from frictiondamper_ros.physics.optimum.beyond_paper_range import tracked_optimum
+from frictiondamper_ros.physics.optimum.beyond_paper_range import stepped_optimum, tracked_optimum
 from frictiondamper_ros.physics.optimum.maximum_dissipation import optimal_friction
 from frictiondamper_ros.physics.optimum.paper_range import FrictionOptimum, f_s2_optimum
 from frictiondamper_ros.physics.optimum.seeds import OptimumSeeds, optimum_seeds
@@ -291,13 +291,18 @@ def _damper_optimum(gamma: float, r: float, zeta: float, previous: FrictionOptim
                     secant: bool = False, seeds: OptimumSeeds | None = None) -> FrictionOptimum:
     """The optimum at (γ, r, ζ), continued from ``previous`` (the same γ, ζ at a nearby r ≥ 1) where
     :func:`~frictiondamper_ros.physics.optimum.beyond_paper_range.tracked_optimum` accepts it (about a millisecond
-    instead of a search of several; for a frequency ``secant`` step without the confirmation from rest), else from
-    the nearest node of ``seeds`` (the damper's precomputed optima, same γ, ζ) in the same way, else
+    instead of a search of several; for a frequency ``secant`` step without the confirmation from rest, and from an
+    interior stick-slip maximum as one Newton step,
+    :func:`~frictiondamper_ros.physics.optimum.beyond_paper_range.stepped_optimum`), else from the nearest node of
+    ``seeds`` (the damper's precomputed optima, same γ, ζ) in the same way, else
     :func:`~frictiondamper_ros.physics.optimum.optimal_friction` (cached)."""
     for start in (previous, None if seeds is None or (seeds.gamma, seeds.zeta) != (gamma, zeta) else seeds.nearest(r)):
         if start is not None and start.gamma == gamma and start.zeta == zeta:
             if start.r == r:
                 return start
+            stepped = stepped_optimum(start, r) if secant else None
+            if stepped is not None:
+                return stepped
             tracked = tracked_optimum(start, r, confirm=not secant)
             if tracked is not None:
                 return tracked

@@ -49,6 +49,7 @@ __all__ = [
     "continued_optimum",
     "from_rest_optimum",
     "shooting_optimum",
+    "stepped_optimum",
     "tracked_optimum",
     "with_curvature",
     "with_edge_seed",
@@ -665,6 +666,59 @@ def _tracked(previous: FrictionOptimum, r: float, confirm: bool) -> FrictionOpti
         return None
     return FrictionOptimum(gamma, r, zeta, branch.friction_opt, branch.e_d_max, branch.regime, branch.method,
                            orbit_seed=seed, energy_curvature=curvature)
+
+
+#: Largest relative change of r over which :func:`stepped_optimum` takes one Newton step: a frequency secant's
+#: (σ_f / f ≲ 1.25e-4 for the tone estimator's 0.05 Hz at 400 Hz and up), as for ``SLIDING_TRACKING_MAX_STEP``.
+STEPPED_MAX_STEP = 2e-4
+
+
+def stepped_optimum(previous: FrictionOptimum, r: float) -> FrictionOptimum | None:
+    """The interior stick-slip maximum at a frequency secant's r (|Δr|/r ≤ ``STEPPED_MAX_STEP``) as one Newton step
+    on ∂e_d/∂f_s from ``previous`` (same γ, ζ): the continued orbit solved once, at f_opt scaled with full stick,
+    and f_opt − g/c, e_d − g²/(2c) with g = ∂e_d/∂f_s there (implicit function theorem) and c =
+    ``previous.energy_curvature``. One solve instead of the ~3 of :func:`tracked_optimum`'s converged secant
+    iterations, for the optimum's frequency slope (a forward difference over the step), not as an optimum of its own.
+
+    Error bound: the step Δ = −g/c is ~|Δr|/r × f_opt; the Newton step leaves an f_opt error of order
+    |∂³e_d/∂f_s³| Δ² / (2|c|) (the change of curvature) plus |Δ| δc/|c| (c itself is a secant slope), quadratic in
+    the step: against the converged tracking 3e-9 to 6e-9 relative at |Δr|/r = 1e-4 and at most 2.3e-8 at 2e-4
+    (γ 0.8–1, r 1.5–3.2, test_physics_tracking.py), at most 4e-5 of the forward difference of f_opt over the step;
+    e_d_max, flat there, within 2e-12 (at most 4e-9 of its difference). On the cold grid of
+    ``benchmarks/bench_model.py --worst`` the σ of the optimal normal force move by at most 1.6e-6 relative and
+    those of the maximum power by 8e-11. The sliding optimum of Eq. (35) is checked as a rival as in
+    :func:`tracked_optimum`. None (the caller tracks instead) unless ``previous`` is such a maximum (not the edge
+    under full stick), with an orbit seed and a negative curvature, and the orbit at the new point is the valid,
+    stable symmetric stick-slip closed form.
+    """
+    if not (previous.regime == "stick-slip" and previous.method.startswith("numerical (closed forms")
+            and previous.orbit_seed is not None and previous.energy_curvature is not None
+            and previous.energy_curvature < 0.0 and min(r, previous.r) >= smd.PAPER_MAX_RATIO
+            and max(r, previous.r) <= FAST_MAX_RATIO and abs(r - previous.r) <= STEPPED_MAX_STEP * previous.r):
+        return None
+    gamma, zeta, curvature = previous.gamma, previous.zeta, previous.energy_curvature
+    full_before = smd.full_stick_threshold(previous.r, zeta)
+    if previous.friction_opt >= full_before * (1.0 - 2.0 * BELOW_FULL_STICK):  # the edge: tracked_optimum
+        return None
+    full = smd.full_stick_threshold(r, zeta)
+    center = previous.friction_opt / full_before * full
+    curve = _ContinuedStaticEnergy(gamma, r, zeta, previous.orbit_seed)
+    e_center = curve(center)
+    if curve.methods[center] != "stick-slip" or not math.isfinite(e_center):
+        return None
+    try:
+        slope = smd.stick_slip_energy_gradient(center, gamma, r, zeta, *curve.seed, ratio=False)[0]
+    except (ValueError, ArithmeticError):  # a singular Jacobian: tracked_optimum's Brent instead
+        return None
+    f_opt = center - slope / curvature
+    if not 0.0 < f_opt < full * (1.0 - BELOW_FULL_STICK):
+        return None
+    e_max = e_center - 0.5 * slope * slope / curvature
+    sliding = _sliding_optimum_candidate(gamma, r, zeta, full)
+    if sliding is not None and sliding.e_d_max >= e_max * (1.0 - 1e-9):
+        return None
+    return FrictionOptimum(gamma, r, zeta, f_opt, e_max, "stick-slip", previous.method, orbit_seed=curve.seed,
+                           energy_curvature=curvature)
 
 
 def beyond_paper_optimum(gamma: float, r: float, zeta: float) -> FrictionOptimum:
