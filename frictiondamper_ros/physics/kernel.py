@@ -170,6 +170,8 @@ def slip_basis(sc: SlipConstants, t: float) -> tuple[float, float, float, float]
 #: Up to this many series points of :func:`slip_basis_array` are evaluated one by one: the series' ~50 Horner steps
 #: cost ~1 µs each as numpy calls, whatever the array's size (the simulator's first scan chunk has one such point,
 #: t = 0, for r ≥ 1), against ~2 µs per point as floats. The same IEEE products and sums either way: the same bits.
+#: Those few are overwritten in the closed form's arrays, computed at every point (finite there: r > 0, ω_d > 0),
+#: instead of masking both: ~10 µs instead of ~27 for a scan chunk of 17 points, each closed-form value the same.
 _SCALAR_SERIES_POINTS = 8
 
 
@@ -182,13 +184,15 @@ def slip_basis_array(sc: SlipConstants, t: np.ndarray) -> tuple[np.ndarray, np.n
         return tuple(np.broadcast_to(b, t.shape).copy() for b in _basis_from_series(sc, t))
     if count == 0:
         return oscillator_basis(sc.a, sc.omega_d, sc.rho, sc.k, t, np.exp, np.sin, np.cos)
+    if count <= _SCALAR_SERIES_POINTS:
+        basis = oscillator_basis(sc.a, sc.omega_d, sc.rho, sc.k, t, np.exp, np.sin, np.cos)
+        for index in zip(*np.nonzero(small), strict=True):
+            for array, value in zip(basis, _basis_from_series(sc, float(t[index])), strict=True):
+                array[index] = value
+        return basis
     out = np.empty((4, *t.shape))
     out[:, ~small] = oscillator_basis(sc.a, sc.omega_d, sc.rho, sc.k, t[~small], np.exp, np.sin, np.cos)
-    if count <= _SCALAR_SERIES_POINTS:
-        for index in zip(*np.nonzero(small), strict=True):
-            out[(slice(None), *index)] = _basis_from_series(sc, float(t[index]))
-    else:
-        out[:, small] = _basis_from_series(sc, t[small])
+    out[:, small] = _basis_from_series(sc, t[small])
     return out[0], out[1], out[2], out[3]
 
 
