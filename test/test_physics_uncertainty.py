@@ -172,3 +172,21 @@ def test_closed_form_gradients_against_central_differences():
         # Central differences (step 1e-6) of solutions converged to 1e-13: ~1e-7 absolute.
         assert grad == pytest.approx((d_f, d_r), rel=1e-5, abs=1e-6), (kind, gamma, r, zeta, f_s)
         checked[kind] += 1
+
+
+@pytest.mark.parametrize(("damper", "f_s", "regime"), [
+    (Damper(1.0, 1500.0, 0.04, 0.5, 0.45), 1.6, "stick-slip"),  # r = 1.875, γ = 0.9
+    (Damper(1.0, 1500.0, 0.04, 0.5, 0.45), 0.3, "sliding"),
+    (Damper(1.0, 1500.0, 0.04, 0.5), 1.2, "stick-slip"),  # γ = 1
+])
+def test_beyond_the_paper_range_the_closed_form_energy_sigma_is_the_derivative(damper, f_s, regime):
+    """r ≥ 1 closed forms (the orbit the transient from rest reached): the energy and power σ are the implicit-
+    function derivative of that orbit, not a forward difference over σ; against central differences of predict()
+    (which reaches the same orbit from rest at each step) to the same 2e-6 as for r < 1 (measured ~2e-10)."""
+    frequency = 800.0
+    excitation = Excitation(frequency, amplitude_for(damper, frequency, f_s, 100.0))
+    sigma_f, sigma_x = 0.3, 1e-2 * excitation.displacement_amplitude
+    prediction, uncertainty = predict_with_uncertainty(damper, excitation, 100.0, sigma_f, sigma_x)
+    assert (prediction.regime, prediction.method) == (regime, "closed form") and prediction.r >= 1.0
+    reference = central_difference(damper, excitation, 100.0, sigma_f, sigma_x)
+    np.testing.assert_allclose(as_array(uncertainty)[:2], reference[:2], rtol=2e-6, atol=0.0)

@@ -414,11 +414,19 @@ _SLIDING_OPTIMUM_METHODS = ("closed form (Eq. 35)", "closed form (Eqs. 23, 24)")
 
 
 def _energy_gradient(result: Evaluation) -> tuple[float, float] | None:
-    """(∂e_d/∂f_s, ∂e_d/∂r) of the top-level e_d where it is a closed form of r < 1, else None."""
+    """(∂e_d/∂f_s, ∂e_d/∂r) of the top-level e_d where it is a closed form, else None.
+
+    For r ≥ 1 too: there the closed form is the symmetric orbit (or continuous sliding) that the transient from rest
+    reached, and the forward difference it replaces continued that same orbit over the step
+    (:func:`~frictiondamper_ros.physics.steady_state.continued_energy`, two Newton solves): the derivative of the
+    same branch, without the step's O(σ) error: against central differences ~2e-10 (test_physics_uncertainty.py);
+    on the cold grid of ``benchmarks/bench_model.py --worst`` the energy and power σ of its r ≥ 1 closed forms move
+    by at most 4.8e-3 relative from the forward difference's (that difference's own error, σ |Q''| / (2 |Q'|)), and
+    the maximum power's σ by 1e-3 (X0² scaled exactly instead of differenced over σ_X = 2e-3 X0)."""
     p = result.point
     if result.regime == "stuck":
         return 0.0, 0.0
-    if result.method != "closed form" or p.r >= smd.PAPER_MAX_RATIO:
+    if result.method != "closed form":
         return None
     branch = result.stick_slip if result.regime == "uncertain" else result
     if branch is None or branch.method != "closed form":
