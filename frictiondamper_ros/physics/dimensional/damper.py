@@ -542,11 +542,13 @@ def predict_with_uncertainty(
     Eq. 34; implicit function theorem on Eqs. 27–30 for stick-slip and the stick-slip branch of "uncertain"; zero
     when stuck) and d f_opt/dr, d e_max/dr of the closed-form optima (Eq. 35 analytically; f_s2 of Eq. A.8
     generalized by central differences of its closed forms); optimal_normal_force ∝ X0 and max_power ∝ X0² at
-    fixed f. Where these do not apply (natural_frequency ≥ frequency, shooting results) the energy and power σ,
-    and where the optimum is not such a closed form the optimum's frequency slope, are forward differences of
-    :func:`predict` / the optimum with step max(σ, 1e-9 × value), as the monitor used to do; for r ≥ 1 the
-    optimum at the shifted frequency is continued from this one
-    (:func:`~frictiondamper_ros.physics.optimum.beyond_paper_range.tracked_optimum`).
+    fixed f; for natural_frequency ≥ frequency as well, where the closed form is the orbit the transient from
+    rest reached. Where these do not apply (shooting results) the energy and power σ, and where the optimum is not
+    such a closed form the optimum's frequency slope, are forward differences of :func:`predict` / the optimum with
+    step max(σ, 1e-9 × value), as the monitor used to do; for r ≥ 1 the optimum at the shifted frequency is
+    continued from this one (:func:`~frictiondamper_ros.physics.optimum.beyond_paper_range.tracked_optimum`; an
+    interior stick-slip maximum by one Newton step,
+    :func:`~frictiondamper_ros.physics.optimum.beyond_paper_range.stepped_optimum`).
 
     Parameters
     ----------
