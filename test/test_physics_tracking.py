@@ -281,3 +281,17 @@ def test_stepped_optimum_declines_beyond_a_secant_step():
     previous = with_curvature(maximum_dissipation.search_optimal_friction(1.0, 2.0, 0.05))
     assert stepped_optimum(previous, 2.0 * (1.0 + 2.0 * STEPPED_MAX_STEP)) is None
     assert stepped_optimum(previous, 2.0 * (1.0 + 0.5 * STEPPED_MAX_STEP)) is not None
+
+
+@pytest.mark.parametrize("step", [1e-4, -1e-4])
+def test_stepped_optimum_at_the_edge_is_the_tracked_one(step):
+    """An edge optimum under full stick (the default ring at 467 Hz, γ = 0.7): the frequency secant's step solves
+    the orbit at the new edge once, from the same seed as tracked_optimum, so the same point and e_d bit for bit."""
+    from frictiondamper_ros.physics.optimum.beyond_paper_range import stepped_optimum
+
+    previous = maximum_dissipation.search_optimal_friction(0.7, 800.0 / 467.0, 0.01)
+    moved = previous.r * (1.0 + step)
+    converged, stepped = tracked_optimum(previous, moved, confirm=False), stepped_optimum(previous, moved)
+    assert converged is not None and stepped is not None
+    assert (stepped.friction_opt, stepped.e_d_max, stepped.method) == (converged.friction_opt, converged.e_d_max,
+                                                                       converged.method)

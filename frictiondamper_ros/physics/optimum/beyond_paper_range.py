@@ -674,11 +674,65 @@ STEPPED_MAX_STEP = 2e-4
 
 
 def stepped_optimum(previous: FrictionOptimum, r: float) -> FrictionOptimum | None:
-    """The interior stick-slip maximum at a frequency secant's r (|Δr|/r ≤ ``STEPPED_MAX_STEP``) as one Newton step
-    on ∂e_d/∂f_s from ``previous`` (same γ, ζ): the continued orbit solved once, at f_opt scaled with full stick,
-    and f_opt − g/c, e_d − g²/(2c) with g = ∂e_d/∂f_s there (implicit function theorem) and c =
-    ``previous.energy_curvature``. One solve instead of the ~3 of :func:`tracked_optimum`'s converged secant
-    iterations, for the optimum's frequency slope (a forward difference over the step), not as an optimum of its own.
+    """The stick-slip maximum at a frequency secant's r (|Δr|/r ≤ ``STEPPED_MAX_STEP``) from ``previous`` (same
+    γ, ζ, a confirmed stick-slip maximum on the continued symmetric orbit) with one solve of that orbit, for the
+    optimum's frequency slope (a forward difference over the step), not as an optimum of its own: instead of the
+    ~3 solves of :func:`tracked_optimum`'s converged secant iterations (:func:`_newton_step`) or its 2 at the edge
+    under full stick (:func:`_edge_step`). The sliding optimum of Eq. (35) is checked as a rival as in
+    :func:`tracked_optimum`. None (the caller tracks instead) unless ``previous`` is such a maximum with an orbit
+    seed and the orbit at the new point is the valid, stable symmetric stick-slip closed form."""
+    if not (previous.regime == "stick-slip" and previous.method.startswith("numerical (closed forms")
+            and previous.orbit_seed is not None and min(r, previous.r) >= smd.PAPER_MAX_RATIO
+            and max(r, previous.r) <= FAST_MAX_RATIO and abs(r - previous.r) <= STEPPED_MAX_STEP * previous.r):
+        return None
+    gamma, zeta = previous.gamma, previous.zeta
+    full = smd.full_stick_threshold(r, zeta)
+    curve = _ContinuedStaticEnergy(gamma, r, zeta, previous.orbit_seed)
+    if previous.friction_opt >= smd.full_stick_threshold(previous.r, zeta) * (1.0 - 2.0 * BELOW_FULL_STICK):
+        found = _edge_step(curve, full)
+    else:
+        found = _newton_step(curve, previous, full)
+    if found is None:
+        return None
+    f_opt, e_max, curvature = found
+    sliding = _sliding_optimum_candidate(gamma, r, zeta, full)
+    if sliding is not None and sliding.e_d_max >= e_max * (1.0 - 1e-9):
+        return None
+    return FrictionOptimum(gamma, r, zeta, f_opt, e_max, "stick-slip", previous.method, orbit_seed=curve.seed,
+                           energy_curvature=curvature)
+
+
+def _stick_slip_slope(curve: _ContinuedStaticEnergy, f_s: float) -> tuple[float, float] | None:
+    """(e_d, ∂e_d/∂f_s) of ``curve`` at f_s where it is the continued stick-slip closed form (implicit function
+    theorem, :func:`~frictiondamper_ros.physics.closed_forms.stick_slip_energy_gradient`), else None."""
+    e_d = curve(f_s)
+    if curve.methods[f_s] != "stick-slip" or not math.isfinite(e_d):
+        return None
+    try:
+        return e_d, smd.stick_slip_energy_gradient(f_s, curve.gamma, curve.r, curve.zeta, *curve.seed,
+                                                   ratio=False)[0]
+    except (ValueError, ArithmeticError):  # a singular Jacobian: tracked_optimum's Brent instead
+        return None
+
+
+def _edge_step(curve: _ContinuedStaticEnergy, full: float) -> tuple[float, float, None] | None:
+    """(f_opt, e_d_max, None) of the maximum at the edge under full stick: the point and the e_d that
+    :func:`tracked_optimum` returns there (the same solve from the same seed: the same bits), with its test that e_d
+    still rises at the edge, e_d(top) ≥ e_d(top − 1e-6 full stick), taken as ∂e_d/∂f_s ≥ 0 at the top (one solve
+    instead of two; the two tests differ only where the slope there is within ~|∂²e_d/∂f_s²| · 5e-7 full stick of
+    zero, where the maximum leaves the edge within the step anyway)."""
+    top = full * (1.0 - BELOW_FULL_STICK)
+    found = _stick_slip_slope(curve, top)
+    if found is None or not found[1] >= 0.0:
+        return None
+    return top, found[0], None
+
+
+def _newton_step(curve: _ContinuedStaticEnergy, previous: FrictionOptimum,
+                 full: float) -> tuple[float, float, float] | None:
+    """(f_opt, e_d_max, curvature) of an interior maximum as one Newton step on ∂e_d/∂f_s from f_opt of
+    ``previous`` scaled with full stick: f_opt − g/c, e_d − g²/(2c) with g = ∂e_d/∂f_s there and c =
+    ``previous.energy_curvature`` (None unless c < 0).
 
     Error bound: the step Δ = −g/c is ~|Δr|/r × f_opt; the Newton step leaves an f_opt error of order
     |∂³e_d/∂f_s³| Δ² / (2|c|) (the change of curvature) plus |Δ| δc/|c| (c itself is a secant slope), quadratic in
@@ -686,39 +740,19 @@ def stepped_optimum(previous: FrictionOptimum, r: float) -> FrictionOptimum | No
     (γ 0.8–1, r 1.5–3.2, test_physics_tracking.py), at most 4e-5 of the forward difference of f_opt over the step;
     e_d_max, flat there, within 2e-12 (at most 4e-9 of its difference). On the cold grid of
     ``benchmarks/bench_model.py --worst`` the σ of the optimal normal force move by at most 1.6e-6 relative and
-    those of the maximum power by 8e-11. The sliding optimum of Eq. (35) is checked as a rival as in
-    :func:`tracked_optimum`. None (the caller tracks instead) unless ``previous`` is such a maximum (not the edge
-    under full stick), with an orbit seed and a negative curvature, and the orbit at the new point is the valid,
-    stable symmetric stick-slip closed form.
-    """
-    if not (previous.regime == "stick-slip" and previous.method.startswith("numerical (closed forms")
-            and previous.orbit_seed is not None and previous.energy_curvature is not None
-            and previous.energy_curvature < 0.0 and min(r, previous.r) >= smd.PAPER_MAX_RATIO
-            and max(r, previous.r) <= FAST_MAX_RATIO and abs(r - previous.r) <= STEPPED_MAX_STEP * previous.r):
+    those of the maximum power by 8e-11."""
+    curvature = previous.energy_curvature
+    if curvature is None or not curvature < 0.0:
         return None
-    gamma, zeta, curvature = previous.gamma, previous.zeta, previous.energy_curvature
-    full_before = smd.full_stick_threshold(previous.r, zeta)
-    if previous.friction_opt >= full_before * (1.0 - 2.0 * BELOW_FULL_STICK):  # the edge: tracked_optimum
+    center = previous.friction_opt / smd.full_stick_threshold(previous.r, previous.zeta) * full
+    found = _stick_slip_slope(curve, center)
+    if found is None:
         return None
-    full = smd.full_stick_threshold(r, zeta)
-    center = previous.friction_opt / full_before * full
-    curve = _ContinuedStaticEnergy(gamma, r, zeta, previous.orbit_seed)
-    e_center = curve(center)
-    if curve.methods[center] != "stick-slip" or not math.isfinite(e_center):
-        return None
-    try:
-        slope = smd.stick_slip_energy_gradient(center, gamma, r, zeta, *curve.seed, ratio=False)[0]
-    except (ValueError, ArithmeticError):  # a singular Jacobian: tracked_optimum's Brent instead
-        return None
+    e_center, slope = found
     f_opt = center - slope / curvature
     if not 0.0 < f_opt < full * (1.0 - BELOW_FULL_STICK):
         return None
-    e_max = e_center - 0.5 * slope * slope / curvature
-    sliding = _sliding_optimum_candidate(gamma, r, zeta, full)
-    if sliding is not None and sliding.e_d_max >= e_max * (1.0 - 1e-9):
-        return None
-    return FrictionOptimum(gamma, r, zeta, f_opt, e_max, "stick-slip", previous.method, orbit_seed=curve.seed,
-                           energy_curvature=curvature)
+    return f_opt, e_center - 0.5 * slope * slope / curvature, curvature
 
 
 def beyond_paper_optimum(gamma: float, r: float, zeta: float) -> FrictionOptimum:
