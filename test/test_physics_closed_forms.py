@@ -499,3 +499,50 @@ def test_sliding_half_cycle_test_matches_the_relative_velocity_of_the_slip() -> 
         assert (f_d * _sliding_half_cycle_slope(r, zeta) < math.sin(tau1)) == passes, (r, zeta, f_d)
         decided[passes] += 1
     assert min(decided.values()) >= 15, decided  # both outcomes occur in the sample
+
+
+def test_batched_half_cycle_test_gives_the_single_verdicts():
+    """The 63-point slip test for many roots at once (the f_s2 scan's) against the one for a single root, on real
+    stick-slip roots and on slips moved towards and across the sign change of the relative velocity (τ1, x1, span
+    perturbed): the same verdict each time (the values differ at most in their last bit, see _half_cycles_hold)."""
+    from frictiondamper_ros.physics.closed_forms.sliding import _check_half_cycle, _half_cycle_terms, _half_cycles_hold
+
+    rng = np.random.default_rng(24)
+    verdicts = {True: 0, False: 0}
+    for _ in range(400):
+        gamma, r, zeta = rng.uniform(0.5, 1.0), rng.uniform(0.02, 0.98), rng.uniform(0.0, 0.3)
+        f_lo, f_hi = smd.sliding_threshold(gamma, r, zeta), smd.full_stick_threshold(r, zeta)
+        if not f_lo < f_hi:
+            continue
+        sol = smd.stick_slip_solution(f_lo + rng.uniform(0.05, 0.95) * (f_hi - f_lo), gamma, r, zeta)
+        f_d = gamma * sol.f_s
+        tau1, x1, span = (sol.tau1 + rng.normal(0.0, 0.05), sol.x1 * (1.0 + rng.normal(0.0, 0.1)),
+                          (sol.tau2 - sol.tau1) * (1.0 + abs(rng.normal(0.0, 0.1))))
+        try:
+            _check_half_cycle(f_d, r, zeta, tau1, x1, span)
+            single = True
+        except smd.ClosedFormError:
+            single = False
+        assert _half_cycles_hold([_half_cycle_terms(f_d, r, zeta, tau1, x1, span)]) is single
+        verdicts[single] += 1
+    assert min(verdicts.values()) > 50  # both verdicts are exercised
+
+
+@pytest.mark.parametrize(("gamma", "r", "zeta"), [(0.6357, 0.0256, 0.088), (0.54, 0.2664, 0.0414), (1.0, 0.7, 0.05)])
+def test_continued_stick_slip_energies_are_the_chained_solutions(gamma, r, zeta):
+    """The f_s2 scan's batch against stick_slip_solution seeded with each previous root: the same e_d, bit for bit,
+    up to and including the first that is not below the bound."""
+    f_lo, f_hi = smd.sliding_threshold(gamma, r, zeta), smd.full_stick_threshold(r, zeta)
+    frictions = [f_lo + (f_hi - f_lo) * k / 16 for k in range(1, 16)]
+    first = smd.stick_slip_solution(f_lo + 1e-6 * (f_hi - f_lo), gamma, r, zeta)
+    seed, chained = (first.tau1, first.tau2, first.x1), []
+    for f_s in frictions:
+        sol = smd.stick_slip_solution(f_s, gamma, r, zeta, seed=seed)
+        seed = (sol.tau1, sol.tau2, sol.x1)
+        chained.append(sol.e_d)
+    start = (first.tau1, first.tau2, first.x1)
+    assert smd.continued_stick_slip_energies(frictions, gamma, r, zeta, start, math.inf) == chained
+    bound = chained[5]  # stops at the first e_d not below it
+    stop = next(k for k, e in enumerate(chained) if not e < bound)
+    assert smd.continued_stick_slip_energies(frictions, gamma, r, zeta, start, bound) == chained[:stop + 1]
+    assert smd.continued_stick_slip_energies(frictions, gamma, 1.2, zeta, start, math.inf) is None  # r < 1 only

@@ -35,6 +35,7 @@ from frictiondamper_ros.physics.closed_forms.sliding import (
 )
 from frictiondamper_ros.physics.closed_forms.stick_slip import (
     StickSlipSolution,
+    continued_stick_slip_energies,
     stick_slip_solution,
     stick_slip_threshold,
 )
@@ -47,6 +48,7 @@ __all__ = [
     "SlidingOptimum",
     "SlidingSolution",
     "StickSlipSolution",
+    "continued_stick_slip_energies",
     "friction_threshold",
     "full_stick_threshold",
     "half_cycle_constants_slope",

@@ -179,20 +179,41 @@ def _check_half_cycle(f_d: float, r: float, zeta: float, tau1: float, x1: float,
     velocity is Re(e^{iτ1} e^{it} − (cos τ1 − i c) E), c = (−r² x1 − ζr cos τ1 − f_d) / ωd: one complex exponential
     of the 2 × 63 exponents and one product, instead of a dozen real array operations.
     """
-    a = zeta * r
     omega_d = r * math.sqrt(1.0 - zeta * zeta)
-    c1 = math.cos(tau1)
     if omega_d <= 0.0:  # r = 0: x' = cos τ1 − f_d t
+        c1 = math.cos(tau1)
         t = _CHECK_FRACTIONS * span
         if np.any(np.cos(tau1 + t) - c1 + f_d * t >= 0.0):
             raise ClosedFormError("relative velocity changes sign inside the slip phase")
         return
-    coef = (-r * r * x1 - a * c1 - f_d) / omega_d
-    waves = np.exp(np.multiply.outer(np.array([complex(0.0, span), complex(-a * span, omega_d * span)]),
-                                     _CHECK_FRACTIONS))
-    relative = np.array([complex(c1, math.sin(tau1)), complex(-c1, coef)]).dot(waves).real
+    w1, w2, z1, z2 = _half_cycle_terms(f_d, r, zeta, tau1, x1, span)
+    waves = np.exp(np.multiply.outer(np.array([z1, z2]), _CHECK_FRACTIONS))
+    relative = np.array([w1, w2]).dot(waves).real
     if (relative >= 0.0).any():
         raise ClosedFormError("relative velocity changes sign inside the slip phase")
+
+
+def _half_cycle_terms(f_d: float, r: float, zeta: float, tau1: float, x1: float,
+                      span: float) -> tuple[complex, complex, complex, complex]:
+    """(w1, w2, z1, z2) with the relative velocity cos τ − x' = Re(w1 e^{z1 s} + w2 e^{z2 s}) at τ = τ1 + s · span
+    of the slip of :func:`_check_half_cycle` (r > 0): w1 = e^{iτ1}, w2 = −cos τ1 + i c, z1 = i span,
+    z2 = (−ζr + iω_d) span."""
+    a = zeta * r
+    omega_d = r * math.sqrt(1.0 - zeta * zeta)
+    c1 = math.cos(tau1)
+    coef = (-r * r * x1 - a * c1 - f_d) / omega_d
+    return complex(c1, math.sin(tau1)), complex(-c1, coef), complex(0.0, span), complex(-a * span, omega_d * span)
+
+
+def _half_cycles_hold(terms: list[tuple[complex, complex, complex, complex]]) -> bool:
+    """Whether the relative velocity stays negative at the 63 check points of every slip of ``terms``
+    (:func:`_half_cycle_terms`, r > 0): the test of :func:`_check_half_cycle` for many slips with one complex
+    exponential (~1 µs a slip instead of ~11). The exponentials are the same; each value is the same two products
+    summed, not a BLAS dot, so it may differ in its last bit, and the verdict is the same unless a value lies
+    within rounding (~1e-16) of zero."""
+    stacked = np.array(terms)
+    waves = np.exp(stacked[:, 2:, None] * _CHECK_FRACTIONS)
+    return bool(((stacked[:, :2, None] * waves).sum(axis=1).real < 0.0).all())
 
 
 @functools.lru_cache(maxsize=1024)

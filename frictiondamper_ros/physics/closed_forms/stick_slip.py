@@ -27,6 +27,8 @@ from frictiondamper_ros.physics.closed_forms.sliding import (  # package-private
     _check_ratio,
     _check_zeta,
     _half_cycle_constants,
+    _half_cycle_terms,
+    _half_cycles_hold,
     _static_sliding_limit,
     friction_threshold,
     full_stick_threshold,
@@ -239,11 +241,12 @@ def _newton(
 
 
 def _check_stick_slip(
-    u: tuple[float, float, float], f_s: float, f_d: float, r: float, zeta: float
+    u: tuple[float, float, float], f_s: float, f_d: float, r: float, zeta: float, *, half_cycle: bool = True
 ) -> tuple[float, float]:
     """Validity of a Newton root: slip without an earlier zero of the relative velocity, stick held on [τ2, τ1 + π].
 
     Returns (x2, |F_req(τ2)|); raises ClosedFormError if the root is not the physical stick-slip solution.
+    ``half_cycle=False`` leaves the slip's 63-point test to the caller (:func:`_half_cycles_hold` for many roots).
     """
     tau1, tau2, x1 = u
     span = tau2 - tau1
@@ -251,7 +254,8 @@ def _check_stick_slip(
     if not (0.0 < span <= math.pi + tol):
         raise ClosedFormError("stick-slip root has a slip phase outside (0, π]")
     # Relative velocity cos τ − x' must stay negative inside the slip (block faster than the base).
-    _check_half_cycle(f_d, r, zeta, tau1, x1, span)
+    if half_cycle:
+        _check_half_cycle(f_d, r, zeta, tau1, x1, span)
     dx, _, _ = _slip_end(f_d, r, zeta, tau1, x1, span)
     x2 = x1 + dx
     # Stick on [τ2, τ1 + π]: F_req(τ) = (r² − 1) sin τ + 2ζr cos τ + r² (x2 − sin τ2) must keep |F_req| ≤ f_s.
@@ -352,6 +356,34 @@ def stick_slip_solution(
     tau1, tau2, x1 = u
     e_d = 2.0 * f_d * (x2 - x1 - (math.sin(tau2) - math.sin(tau1)))
     return StickSlipSolution(f_s, gamma, tau1, tau2, x1, x2, e_d, arrest)
+
+
+def continued_stick_slip_energies(
+    frictions: list[float], gamma: float, r: float, zeta: float, seed: tuple[float, float, float], below: float
+) -> list[float] | None:
+    """e_d of the stick-slip solutions along ``frictions`` (0 < r < 1), each Newton solve seeded with the previous
+    root (the first with ``seed``), up to the first e_d that is not ``below`` (included): what
+    :func:`stick_slip_solution` gives from those seeds, with the 63-point test of every slip in one batch
+    (:func:`_half_cycles_hold`, the same verdicts but within rounding of zero) instead of one per root, and
+    without its per-call validation (~15 µs a point instead of ~30). None where any solve or test fails: there
+    :func:`stick_slip_solution` tries its other seeds, so the caller solves point by point instead."""
+    if not 0.0 < r < PAPER_MAX_RATIO:
+        return None
+    energies, terms = [], []
+    u = seed
+    for f_s in frictions:
+        f_d = gamma * f_s
+        try:
+            u = _newton(u, f_s, f_d, r, zeta)
+            x2, _ = _check_stick_slip(u, f_s, f_d, r, zeta, half_cycle=False)
+        except ClosedFormError:
+            return None
+        tau1, tau2, x1 = u
+        terms.append(_half_cycle_terms(f_d, r, zeta, tau1, x1, tau2 - tau1))
+        energies.append(2.0 * f_d * (x2 - x1 - (math.sin(tau2) - math.sin(tau1))))
+        if not energies[-1] < below:
+            break
+    return energies if _half_cycles_hold(terms) else None
 
 
 def stick_slip_threshold(gamma: float, r: float, zeta: float = 0.0) -> float | None:

@@ -153,12 +153,18 @@ def _falls_from_f_s2(e_lo: float, gamma: float, r: float, zeta: float, f_lo: flo
     a bounded Brent search on a curve falling there converges to f_s2 in ~35 solves) and at every point of an
     even scan of the range, so that the maximum is e_lo at f_s2 for any curve that Brent would have refined (a
     curve rising again above e_lo between scan points, narrower than 1/16 of the range, is not told apart: Brent,
-    started at the golden-section points, would not find such a peak either). 17 solves instead of ~35."""
+    started at the golden-section points, would not find such a peak either). 17 solves instead of ~35; the scan's
+    Newton solves continued from the first one's root with their slips tested in one batch
+    (:func:`~frictiondamper_ros.physics.closed_forms.continued_stick_slip_energies`), else one by one."""
     width = top - f_lo
     if not _static_energy(f_lo + 1e-6 * width, gamma, r, zeta, seed) < e_lo:
         return False
-    return all(_static_energy(f_lo + width * k / _EDGE_SCAN_POINTS, gamma, r, zeta, seed) < e_lo
-               for k in range(1, _EDGE_SCAN_POINTS))
+    grid = [f_lo + width * k / _EDGE_SCAN_POINTS for k in range(1, _EDGE_SCAN_POINTS)]
+    if seed[0] is not None:
+        energies = smd.continued_stick_slip_energies(grid, gamma, r, zeta, seed[0], e_lo)
+        if energies is not None:
+            return len(energies) == len(grid) and energies[-1] < e_lo
+    return all(_static_energy(f_s, gamma, r, zeta, seed) < e_lo for f_s in grid)
 
 
 def f_s2_optimum(gamma: float, r: float, zeta: float) -> tuple[float, float]:
