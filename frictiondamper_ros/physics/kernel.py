@@ -106,10 +106,10 @@ def slip_constants(r: float, zeta: float) -> SlipConstants:
     for _ in range(_SERIES_TERMS + 1):
         d.append(-c * d[-1] - k * d[-2])
     fact = _FACTORIALS
-    g_series = _without_leading_zeros(d[i] / fact[i] for i in range(_SERIES_TERMS, -1, -1))
-    gp_series = _without_leading_zeros(d[i + 1] / fact[i] for i in range(_SERIES_TERMS, -1, -1))
+    g_series = _without_leading_zeros([d[i] / fact[i] for i in range(_SERIES_TERMS, -1, -1)])
+    gp_series = _without_leading_zeros([d[i + 1] / fact[i] for i in range(_SERIES_TERMS, -1, -1)])
     # ∫₀ᵗ g, with its t⁰ term
-    G1_series = _without_leading_zeros((*(d[i - 1] / fact[i] for i in range(_SERIES_TERMS + 1, 0, -1)), 0.0))
+    G1_series = _without_leading_zeros([*(d[i - 1] / fact[i] for i in range(_SERIES_TERMS + 1, 0, -1)), 0.0])
     root = math.sqrt(1.0 - zeta * zeta)
     return SlipConstants(
         r, zeta, k, c, zeta * r, r * root, zeta / root, g_series, gp_series, G1_series,
@@ -117,12 +117,13 @@ def slip_constants(r: float, zeta: float) -> SlipConstants:
     )
 
 
-def _without_leading_zeros(poly) -> tuple[float, ...]:
+def _without_leading_zeros(poly: list[float]) -> tuple[float, ...]:
     """``poly`` (highest power first) without its exactly-zero highest terms: the same Horner value, fewer steps
     (at r = 0 every term above t² vanishes, so g = t, g' = 1, G1 = t²/2 take one to three steps instead of 17)."""
-    poly = tuple(poly)
-    first = next((i for i, coefficient in enumerate(poly) if coefficient != 0.0), len(poly) - 1)
-    return poly[first:]
+    for first, coefficient in enumerate(poly):
+        if coefficient != 0.0:
+            return tuple(poly[first:])
+    return tuple(poly[-1:])
 
 
 def _series(poly: Sequence[float], t):
