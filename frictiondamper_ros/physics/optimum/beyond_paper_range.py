@@ -170,6 +170,17 @@ class _ContinuedStaticEnergy:
         self.seed = _orbit_seed(orbit) or self.seed
         return orbit.e_d, "shooting"
 
+    def stick_slip(self, f_s: float) -> float | None:
+        """:meth:`__call__` where its value is the continued stick-slip orbit (no sliding from rest there, and the
+        orbit valid and stable from the last seed), else None without shooting (the caller falls back to a path that
+        evaluates the curve in full)."""
+        if self.seed is None or _sliding_energy(f_s, self.gamma, self.r, self.zeta) is not None:
+            return None
+        e_d = self._continued(OperatingPoint(f_s, self.gamma, self.r, self.zeta))
+        if e_d is not None:
+            self.methods[f_s] = "stick-slip"
+        return e_d
+
     def _continued(self, point: OperatingPoint) -> float | None:
         """e_d of the symmetric orbit from the last solution (else from the static limit of sliding), if stable."""
         try:
@@ -704,9 +715,10 @@ def stepped_optimum(previous: FrictionOptimum, r: float) -> FrictionOptimum | No
 
 def _stick_slip_slope(curve: _ContinuedStaticEnergy, f_s: float) -> tuple[float, float] | None:
     """(e_d, ∂e_d/∂f_s) of ``curve`` at f_s where it is the continued stick-slip closed form (implicit function
-    theorem, :func:`~frictiondamper_ros.physics.closed_forms.stick_slip_energy_gradient`), else None."""
-    e_d = curve(f_s)
-    if curve.methods[f_s] != "stick-slip" or not math.isfinite(e_d):
+    theorem, :func:`~frictiondamper_ros.physics.closed_forms.stick_slip_energy_gradient`), else None (without the
+    shooting that :meth:`_ContinuedStaticEnergy.__call__` would run there: the caller's tracking runs it)."""
+    e_d = curve.stick_slip(f_s)
+    if e_d is None or not math.isfinite(e_d):
         return None
     try:
         return e_d, smd.stick_slip_energy_gradient(f_s, curve.gamma, curve.r, curve.zeta, *curve.seed,
