@@ -190,3 +190,17 @@ def test_beyond_the_paper_range_the_closed_form_energy_sigma_is_the_derivative(d
     assert (prediction.regime, prediction.method) == (regime, "closed form") and prediction.r >= 1.0
     reference = central_difference(damper, excitation, 100.0, sigma_f, sigma_x)
     np.testing.assert_allclose(as_array(uncertainty)[:2], reference[:2], rtol=2e-6, atol=0.0)
+
+
+@pytest.mark.parametrize("frequency", [790.0, 700.0, 650.0])
+def test_continuous_sliding_optimum_slope_beyond_the_paper_range(frequency):
+    """r ≥ 1 with the optimum in continuous sliding (Eq. 35) and B < 0 (the default ring below 800 Hz): its
+    frequency slope from the closed forms, as for r < 1, instead of a forward difference over σ_f; against central
+    differences of predict() (whose optimum is that closed form at each step) to 2e-6, as for r < 1 (measured
+    ≤ 7e-8)."""
+    excitation = Excitation(frequency, amplitude_for(RING, frequency, 50.0))
+    sigma_f = 0.3
+    prediction, uncertainty = predict_with_uncertainty(RING, excitation, NORMAL_FORCE, sigma_f, 0.0)
+    assert prediction.optimum.method == "closed form (Eq. 35)" and smd.B(prediction.r, RING.damping_ratio) < 0.0
+    reference = central_difference(RING, excitation, NORMAL_FORCE, sigma_f, 0.0)
+    np.testing.assert_allclose(as_array(uncertainty)[2:], reference[2:], rtol=2e-6, atol=0.0)

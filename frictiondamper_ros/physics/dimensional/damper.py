@@ -440,18 +440,21 @@ def _energy_gradient(result: Evaluation) -> tuple[float, float] | None:
 
 def _sliding_optimum_slope(gamma: float, r: float, zeta: float) -> tuple[float, float] | None:
     """(d f_opt/dr, d e_max/dr) of the closed-form sliding optimum, Eq. (35) into (32), (34), with f_s = f_d / γ;
-    None unless B > 0 (every r < 1)."""
+    None where B = 0. B > 0 for every r < 1; B < 0 occurs for r ≥ 1, where Eq. (35) is the optimum too (the same
+    closed forms, e_max with |B|)."""
     b, q, db, dq = smd.half_cycle_constants_slope(r, zeta)
-    if b <= 0.0:
+    if b == 0.0:
         return None
     # f_d = B cos θ, tan 2θ = −1/(Bq) (Eq. 35), e_max = 2|B|√(1 + B²q²) − 2B²q; differentiated through B and q.
     bq = b * q
     root = math.hypot(1.0, bq)
     theta = 0.5 * (math.atan2(2.0 * b, -2.0 * b * bq) % (2.0 * math.pi))
     d_bq = db * q + b * dq
-    d_theta = 0.5 * d_bq / (1.0 + bq * bq)  # 2θ = atan2(1, −Bq) for B > 0: d(2θ) = d(Bq) / (1 + (Bq)²)
+    # 2θ = atan2(2B, −2B²q): d(2θ) = (x dy − y dx) / (x² + y²) = 4B² d(Bq) / (4B² (1 + (Bq)²)), either sign of B
+    d_theta = 0.5 * d_bq / (1.0 + bq * bq)
     d_f = (db * math.cos(theta) - b * math.sin(theta) * d_theta) / gamma
-    d_e = 2.0 * (db * root + b * bq * d_bq / root) - 2.0 * (db * bq + b * d_bq)
+    sign = 1.0 if b > 0.0 else -1.0  # d|B| = sign(B) dB
+    d_e = 2.0 * sign * (db * root + b * bq * d_bq / root) - 2.0 * (db * bq + b * d_bq)
     return d_f, d_e
 
 
