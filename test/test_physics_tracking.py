@@ -295,3 +295,16 @@ def test_stepped_optimum_at_the_edge_is_the_tracked_one(step):
     assert converged is not None and stepped is not None
     assert (stepped.friction_opt, stepped.e_d_max, stepped.method) == (converged.friction_opt, converged.e_d_max,
                                                                        converged.method)
+
+
+@pytest.mark.parametrize(("gamma", "r", "zeta"), [(1.0, 2.0, 0.05), (0.9, 1.5, 0.03)])
+def test_precomputed_friction_slope_is_the_derivative_of_the_search(gamma, r, zeta):
+    """with_curvature's d f_opt/dr (the tracking's first point from a node) against central differences of the
+    searched optimum over ±1e-3 r: the searched f_opt is known to 1e-6 of full stick (xatol), so 1e-2 relative."""
+    from frictiondamper_ros.physics.optimum.beyond_paper_range import with_curvature
+
+    node = with_curvature(maximum_dissipation.search_optimal_friction(gamma, r, zeta))
+    assert node.friction_slope is not None and node.energy_curvature < 0.0
+    step = 1e-3 * r
+    up, down = (maximum_dissipation.search_optimal_friction(gamma, r + s, zeta) for s in (step, -step))
+    assert math.isclose(node.friction_slope, (up.friction_opt - down.friction_opt) / (2.0 * step), rel_tol=1e-2)

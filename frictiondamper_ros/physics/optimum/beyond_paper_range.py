@@ -530,28 +530,39 @@ def _stationary_point(curve: _ContinuedStaticEnergy, start: float, lo: float, hi
 
 
 def with_curvature(optimum: FrictionOptimum) -> FrictionOptimum:
-    """``optimum`` with its ``energy_curvature`` ∂²e_d/∂f_s² where it is an interior stick-slip maximum on the
-    continued symmetric orbit (the kind :func:`tracked_optimum` continues, with its ``orbit_seed``): a central
-    difference of ∂e_d/∂f_s over ±1e-4 of full stick (truncation ~1e-8, roundoff ~1e-9 relative: only the first
-    Newton step of a later tracking uses it, and the secant iterations that follow decide the root). Unchanged
-    elsewhere, or where either neighbour is not that orbit. For precomputed optima (:mod:`.seeds`): two solves
-    there save one in each window that starts from them."""
+    """``optimum`` with its ``energy_curvature`` c = ∂²e_d/∂f_s² and its ``friction_slope`` d f_opt/dr where it is an
+    interior stick-slip maximum on the continued symmetric orbit (the kind :func:`tracked_optimum` continues, with
+    its ``orbit_seed``): central differences of g = ∂e_d/∂f_s over ±1e-4 of full stick and over ±1e-4 r, and
+    d f_opt/dr = −(∂g/∂r) / c (implicit function theorem on g = 0; truncation ~1e-8, roundoff ~1e-9 relative: they
+    only place the first points of a later tracking, whose secant iterations decide the root). Unchanged elsewhere,
+    or where a neighbour is not that orbit (then the slope alone is left out where only it fails). For precomputed
+    optima (:mod:`.seeds`): four solves there save one or two in each window that starts from them."""
     if (optimum.energy_curvature is not None or optimum.regime != "stick-slip" or optimum.orbit_seed is None
             or not optimum.method.startswith("numerical (closed forms")):
         return optimum
-    full = smd.full_stick_threshold(optimum.r, optimum.zeta)
-    h = 1e-4 * full
-    gradients = []
-    for f in (optimum.friction_opt - h, optimum.friction_opt + h):
-        curve = _ContinuedStaticEnergy(optimum.gamma, optimum.r, optimum.zeta, optimum.orbit_seed)
-        if not (0.0 < f < full and math.isfinite(curve(f)) and curve.methods[f] == "stick-slip"):
-            return optimum
-        try:
-            gradients.append(smd.stick_slip_energy_gradient(f, optimum.gamma, optimum.r, optimum.zeta, *curve.seed,
-                                                            ratio=False)[0])
-        except (ValueError, ArithmeticError):  # a singular Jacobian: no curvature, the tracking steps as before
-            return optimum
-    return dataclasses.replace(optimum, energy_curvature=(gradients[1] - gradients[0]) / (2.0 * h))
+    f_opt, r = optimum.friction_opt, optimum.r
+    h = 1e-4 * smd.full_stick_threshold(r, optimum.zeta)
+    low, high = (_continued_gradient(optimum, f, r) for f in (f_opt - h, f_opt + h))
+    if low is None or high is None:
+        return optimum
+    curvature = (high - low) / (2.0 * h)
+    step = 1e-4 * r
+    below, above = (_continued_gradient(optimum, f_opt, ratio) for ratio in (r - step, r + step))
+    slope = None if below is None or above is None or curvature == 0.0 else -(above - below) / (2.0 * step) / curvature
+    return dataclasses.replace(optimum, energy_curvature=curvature, friction_slope=slope)
+
+
+def _continued_gradient(optimum: FrictionOptimum, f_s: float, r: float) -> float | None:
+    """∂e_d/∂f_s at (f_s, r) of the symmetric orbit continued from ``optimum.orbit_seed`` (same γ, ζ), None where
+    that orbit is not the curve's value there (or below 0, above full stick, a singular Jacobian)."""
+    curve = _ContinuedStaticEnergy(optimum.gamma, r, optimum.zeta, optimum.orbit_seed)
+    if not (0.0 < f_s < smd.full_stick_threshold(r, optimum.zeta) and math.isfinite(curve(f_s))
+            and curve.methods[f_s] == "stick-slip"):
+        return None
+    try:
+        return smd.stick_slip_energy_gradient(f_s, optimum.gamma, r, optimum.zeta, *curve.seed, ratio=False)[0]
+    except (ValueError, ArithmeticError):
+        return None
 
 
 def with_edge_seed(optimum: FrictionOptimum) -> FrictionOptimum:
@@ -585,7 +596,8 @@ def _tracked_stick_slip(previous: FrictionOptimum, r: float, full: float, curve:
             return None
         f_best, e_best = top, e_top
     else:
-        center = previous.friction_opt / full_before * full
+        center = (previous.friction_opt / full_before * full if previous.friction_slope is None
+                  else previous.friction_opt + previous.friction_slope * (r - previous.r))
         half = full * min(_TRACKING_BRACKET, max(1e-4, 20.0 * abs(r - previous.r) / previous.r))
         lo, hi = max(center - half, 1e-3 * full), min(center + half, top)
         xatol = 1e-6 * full

@@ -97,6 +97,10 @@ class FrictionOptimum:
         ∂²e_d/∂f_s² at a stick-slip maximum located as the root of ∂e_d/∂f_s (the last secant slope of
         :func:`~frictiondamper_ros.physics.optimum.beyond_paper_range.tracked_optimum`), its Newton step at a
         nearby r (not compared).
+    friction_slope : float or None
+        d f_opt/dr there, where precomputed
+        (:func:`~frictiondamper_ros.physics.optimum.beyond_paper_range.with_curvature`): the tracking's first point
+        at a nearby r (not compared).
     """
 
     gamma: float
@@ -112,6 +116,7 @@ class FrictionOptimum:
     design_branch: str = "unique"
     orbit_seed: tuple[float, float, float] | None = field(default=None, compare=False, repr=False)
     energy_curvature: float | None = field(default=None, compare=False, repr=False)
+    friction_slope: float | None = field(default=None, compare=False, repr=False)
 
 
 def _static_energy(f_s: float, gamma: float, r: float, zeta: float, seed: list) -> float:
