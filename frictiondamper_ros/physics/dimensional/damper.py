@@ -421,8 +421,9 @@ def _energy_gradient(result: Evaluation) -> tuple[float, float] | None:
     (:func:`~frictiondamper_ros.physics.steady_state.continued_energy`, two Newton solves): the derivative of the
     same branch, without the step's O(σ) error: against central differences ~2e-10 (test_physics_uncertainty.py);
     on the cold grid of ``benchmarks/bench_model.py --worst`` the energy and power σ of its r ≥ 1 closed forms move
-    by at most 4.8e-3 relative from the forward difference's (that difference's own error, σ |Q''| / (2 |Q'|)), and
-    the maximum power's σ by 1e-3 (X0² scaled exactly instead of differenced over σ_X = 2e-3 X0)."""
+    by at most 4.8e-3 relative from the forward difference's (that difference's own error, σ |Q''| / (2 |Q'|); up to
+    1.7e-2 on a second grid of 3000 points, where the derivative matched central differences to 6e-11), and the
+    maximum power's σ by 1e-3 (X0² scaled exactly instead of differenced over σ_X = 2e-3 X0)."""
     p = result.point
     if result.regime == "stuck":
         return 0.0, 0.0
