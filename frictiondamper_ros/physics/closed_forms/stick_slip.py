@@ -365,7 +365,7 @@ def continued_stick_slip_energies(
     root (the first with ``seed``), up to the first e_d that is not ``below`` (included): what
     :func:`stick_slip_solution` gives from those seeds, with the 63-point test of every slip in one batch
     (:func:`_half_cycles_hold`, the same verdicts but within rounding of zero) instead of one per root, and
-    without its per-call validation (~15 µs a point instead of ~30). None where any solve or test fails: there
+    without its per-call validation (~31 µs a point instead of ~46). None where any solve or test fails: there
     :func:`stick_slip_solution` tries its other seeds, so the caller solves point by point instead."""
     if not 0.0 < r < PAPER_MAX_RATIO:
         return None

@@ -291,8 +291,8 @@ def _damper_optimum(gamma: float, r: float, zeta: float, previous: FrictionOptim
                     secant: bool = False, seeds: OptimumSeeds | None = None) -> FrictionOptimum:
     """The optimum at (γ, r, ζ), continued from ``previous`` (the same γ, ζ at a nearby r ≥ 1) where
     :func:`~frictiondamper_ros.physics.optimum.beyond_paper_range.tracked_optimum` accepts it (about a millisecond
-    instead of a search of several; for a frequency ``secant`` step without the confirmation from rest, and from an
-    interior stick-slip maximum as one Newton step,
+    instead of a search of several; for a frequency ``secant`` step without the confirmation from rest, and from a
+    stick-slip maximum with one solve,
     :func:`~frictiondamper_ros.physics.optimum.beyond_paper_range.stepped_optimum`), else from the nearest node of
     ``seeds`` (the damper's precomputed optima, same γ, ζ) in the same way, else
     :func:`~frictiondamper_ros.physics.optimum.optimal_friction` (cached)."""
@@ -550,9 +550,8 @@ def predict_with_uncertainty(
     rest reached. Where these do not apply (shooting results) the energy and power σ, and where the optimum is not
     such a closed form the optimum's frequency slope, are forward differences of :func:`predict` / the optimum with
     step max(σ, 1e-9 × value), as the monitor used to do; for r ≥ 1 the optimum at the shifted frequency is
-    continued from this one (:func:`~frictiondamper_ros.physics.optimum.beyond_paper_range.tracked_optimum`; an
-    interior stick-slip maximum by one Newton step,
-    :func:`~frictiondamper_ros.physics.optimum.beyond_paper_range.stepped_optimum`).
+    continued from this one (:func:`~frictiondamper_ros.physics.optimum.beyond_paper_range.tracked_optimum`; a
+    stick-slip maximum with one solve, :func:`~frictiondamper_ros.physics.optimum.beyond_paper_range.stepped_optimum`).
 
     Parameters
     ----------
