@@ -241,6 +241,23 @@ def test_symmetric_orbit_from_rest_beyond_r_1_is_the_shooting_orbit():
     assert used >= 25 and either >= 20
 
 
+@pytest.mark.parametrize("point", [P(1.6287, 0.911, 1.845, 0.037), P(4.7361, 0.962, 2.622, 0.045),
+                                   P(1.5839, 0.863, 2.038, 0.088)])
+def test_symmetric_orbit_from_rest_solves_once_when_the_transient_reaches_it_a_period_later(point, monkeypatch):
+    """A transient that reaches, one period later, the orbit solved from its first period's seed is accepted on that
+    orbit (one Newton solve, not a second from the later seed: ~60 µs of a ~450 µs steady state of the cold grid);
+    the e_d is that of the shooting orbit (test above), and within 1e-13 of the solve from the later seed (two
+    Newton roots of one orbit, each at residual < 1e-13)."""
+    from frictiondamper_ros.physics.steady_state import lockup, regimes
+
+    solves = []
+    solve = lockup._symmetric_solution
+    monkeypatch.setattr(lockup, "_symmetric_solution", lambda *args: solves.append(args) or solve(*args))
+    result = lockup.symmetric_orbit_from_rest(point, regimes.regime_thresholds(point, False))
+    assert result is not None and result.regime == "stick-slip" and len(solves) == 1
+    assert result.e_d == pytest.approx(periodic_orbit(point, arrest="static").e_d, rel=1e-9)
+
+
 def test_lockup_orbit_from_rest_is_the_shooting_orbit():
     """Symmetric stick-slip orbits with more lock-ups per period (r ≳ 4), by a transient from rest and Newton on the
     half-period lock-up map (lockup.lockup_orbit), against the simulator's Newton shooting from rest on random

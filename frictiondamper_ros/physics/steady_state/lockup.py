@@ -104,7 +104,11 @@ def symmetric_orbit_from_rest(point: OperatingPoint, th: RegimeThresholds, stati
     seed in place of the transient's own (whose solve from the first, partial period often falls back to a
     continuation of a millisecond): Newton starts on the solution and the same closeness test decides. When the
     transient reaches no orbit that way, the search is repeated as without ``known``; so the result differs from
-    that search only where the transient passed close to two symmetric orbits, the known one later.
+    that search only where the transient passed close to two symmetric orbits, the known one later. Without
+    ``known``, an orbit solved for from an earlier period's seed that the transient reaches in a later period is
+    accepted there without a solve from the later period's seed (the same closeness test; on the cold grid of
+    ``benchmarks/bench_model.py --worst`` 13 of 1500 windows' energies moved by at most 1.1e-14 relative, 1.1e-13 on a
+    second grid of 3000 points: two Newton roots of the same orbit).
     """
     if known is not None:
         orbit = _symmetric_orbit_from_rest(point, th, static_only, lockup_orbits, known)
@@ -142,6 +146,12 @@ def _symmetric_orbit_from_rest(point: OperatingPoint, th: RegimeThresholds, stat
             continue
         seed = seeds[-1] if known is None else known
         if seed not in solutions:  # ``known`` is solved for once, not again in every period the transient runs
+            # An orbit solved for from an earlier period's seed that the transient has reached now is accepted without
+            # a solve from this period's seed (the same orbit: Newton's root from the other seed, e_d within ~1e-13).
+            earlier = next((sol for sol in solutions.values() if sol is not None and _orbit_reached(point, last, sol)),
+                           None)
+            if earlier is not None:
+                return _accepted_evaluation(point, th, earlier, ambiguous, static_only)
             solutions[seed] = _symmetric_solution(point, seed)
         sol = solutions[seed]
         if sol is not None and _orbit_reached(point, last, sol):
