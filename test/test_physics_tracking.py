@@ -254,3 +254,57 @@ def test_a_sliding_optimum_carries_the_orbit_under_full_stick_it_is_compared_wit
     assert (with_seed.friction_opt, with_seed.e_d_max, with_seed.method) == (
         without.friction_opt, without.e_d_max, without.method)
     assert with_seed.orbit_seed == pytest.approx(without.orbit_seed, rel=1e-9, abs=1e-12)
+
+
+@pytest.mark.parametrize(("gamma", "r", "zeta"), [(1.0, 2.0, 0.05), (0.9, 1.5, 0.03), (0.8, 3.2, 0.07)])
+@pytest.mark.parametrize("step", [1e-4, -1e-4, 2e-4])
+def test_stepped_optimum_is_the_converged_tracking_to_its_bound(gamma, r, zeta, step):
+    """A frequency secant's optimum as one Newton step (stepped_optimum) against the converged secant iterations of
+    tracked_optimum from the same interior stick-slip maximum: what the optimum's σ use is the forward difference
+    over the step, asserted to 1e-4 of that difference for f_opt (measured ≤ 4e-5, quadratic in the step) and to
+    1e-8 of it for e_d_max (measured ≤ 4e-9; e_d is flat at the maximum)."""
+    from frictiondamper_ros.physics.optimum.beyond_paper_range import stepped_optimum, with_curvature
+
+    previous = with_curvature(maximum_dissipation.search_optimal_friction(gamma, r, zeta))
+    moved = r * (1.0 + step)
+    converged, stepped = tracked_optimum(previous, moved, confirm=False), stepped_optimum(previous, moved)
+    assert converged is not None and stepped is not None
+    assert (stepped.regime, stepped.method) == (converged.regime, converged.method)
+    assert abs(stepped.friction_opt - converged.friction_opt) <= 1e-4 * abs(converged.friction_opt
+                                                                           - previous.friction_opt)
+    assert abs(stepped.e_d_max - converged.e_d_max) <= 1e-8 * abs(converged.e_d_max - previous.e_d_max)
+
+
+def test_stepped_optimum_declines_beyond_a_secant_step():
+    from frictiondamper_ros.physics.optimum.beyond_paper_range import STEPPED_MAX_STEP, stepped_optimum, with_curvature
+
+    previous = with_curvature(maximum_dissipation.search_optimal_friction(1.0, 2.0, 0.05))
+    assert stepped_optimum(previous, 2.0 * (1.0 + 2.0 * STEPPED_MAX_STEP)) is None
+    assert stepped_optimum(previous, 2.0 * (1.0 + 0.5 * STEPPED_MAX_STEP)) is not None
+
+
+@pytest.mark.parametrize("step", [1e-4, -1e-4])
+def test_stepped_optimum_at_the_edge_is_the_tracked_one(step):
+    """An edge optimum under full stick (the default ring at 467 Hz, γ = 0.7): the frequency secant's step solves
+    the orbit at the new edge once, from the same seed as tracked_optimum, so the same point and e_d bit for bit."""
+    from frictiondamper_ros.physics.optimum.beyond_paper_range import stepped_optimum
+
+    previous = maximum_dissipation.search_optimal_friction(0.7, 800.0 / 467.0, 0.01)
+    moved = previous.r * (1.0 + step)
+    converged, stepped = tracked_optimum(previous, moved, confirm=False), stepped_optimum(previous, moved)
+    assert converged is not None and stepped is not None
+    assert (stepped.friction_opt, stepped.e_d_max, stepped.method) == (converged.friction_opt, converged.e_d_max,
+                                                                       converged.method)
+
+
+@pytest.mark.parametrize(("gamma", "r", "zeta"), [(1.0, 2.0, 0.05), (0.9, 1.5, 0.03)])
+def test_precomputed_friction_slope_is_the_derivative_of_the_search(gamma, r, zeta):
+    """with_curvature's d f_opt/dr (the tracking's first point from a node) against central differences of the
+    searched optimum over ±1e-3 r: the searched f_opt is known to 1e-6 of full stick (xatol), so 1e-2 relative."""
+    from frictiondamper_ros.physics.optimum.beyond_paper_range import with_curvature
+
+    node = with_curvature(maximum_dissipation.search_optimal_friction(gamma, r, zeta))
+    assert node.friction_slope is not None and node.energy_curvature < 0.0
+    step = 1e-3 * r
+    up, down = (maximum_dissipation.search_optimal_friction(gamma, r + s, zeta) for s in (step, -step))
+    assert math.isclose(node.friction_slope, (up.friction_opt - down.friction_opt) / (2.0 * step), rel_tol=1e-2)

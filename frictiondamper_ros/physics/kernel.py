@@ -106,10 +106,10 @@ def slip_constants(r: float, zeta: float) -> SlipConstants:
     for _ in range(_SERIES_TERMS + 1):
         d.append(-c * d[-1] - k * d[-2])
     fact = _FACTORIALS
-    g_series = _without_leading_zeros(d[i] / fact[i] for i in range(_SERIES_TERMS, -1, -1))
-    gp_series = _without_leading_zeros(d[i + 1] / fact[i] for i in range(_SERIES_TERMS, -1, -1))
+    g_series = _without_leading_zeros([d[i] / fact[i] for i in range(_SERIES_TERMS, -1, -1)])
+    gp_series = _without_leading_zeros([d[i + 1] / fact[i] for i in range(_SERIES_TERMS, -1, -1)])
     # ∫₀ᵗ g, with its t⁰ term
-    G1_series = _without_leading_zeros((*(d[i - 1] / fact[i] for i in range(_SERIES_TERMS + 1, 0, -1)), 0.0))
+    G1_series = _without_leading_zeros([*(d[i - 1] / fact[i] for i in range(_SERIES_TERMS + 1, 0, -1)), 0.0])
     root = math.sqrt(1.0 - zeta * zeta)
     return SlipConstants(
         r, zeta, k, c, zeta * r, r * root, zeta / root, g_series, gp_series, G1_series,
@@ -117,12 +117,13 @@ def slip_constants(r: float, zeta: float) -> SlipConstants:
     )
 
 
-def _without_leading_zeros(poly) -> tuple[float, ...]:
+def _without_leading_zeros(poly: list[float]) -> tuple[float, ...]:
     """``poly`` (highest power first) without its exactly-zero highest terms: the same Horner value, fewer steps
     (at r = 0 every term above t² vanishes, so g = t, g' = 1, G1 = t²/2 take one to three steps instead of 17)."""
-    poly = tuple(poly)
-    first = next((i for i, coefficient in enumerate(poly) if coefficient != 0.0), len(poly) - 1)
-    return poly[first:]
+    for first, coefficient in enumerate(poly):
+        if coefficient != 0.0:
+            return tuple(poly[first:])
+    return tuple(poly[-1:])
 
 
 def _series(poly: Sequence[float], t):
@@ -170,6 +171,8 @@ def slip_basis(sc: SlipConstants, t: float) -> tuple[float, float, float, float]
 #: Up to this many series points of :func:`slip_basis_array` are evaluated one by one: the series' ~50 Horner steps
 #: cost ~1 µs each as numpy calls, whatever the array's size (the simulator's first scan chunk has one such point,
 #: t = 0, for r ≥ 1), against ~2 µs per point as floats. The same IEEE products and sums either way: the same bits.
+#: Those few are overwritten in the closed form's arrays, computed at every point (finite there: r > 0, ω_d > 0),
+#: instead of masking both: ~10 µs instead of ~27 for a scan chunk of 17 points, each closed-form value the same.
 _SCALAR_SERIES_POINTS = 8
 
 
@@ -182,13 +185,15 @@ def slip_basis_array(sc: SlipConstants, t: np.ndarray) -> tuple[np.ndarray, np.n
         return tuple(np.broadcast_to(b, t.shape).copy() for b in _basis_from_series(sc, t))
     if count == 0:
         return oscillator_basis(sc.a, sc.omega_d, sc.rho, sc.k, t, np.exp, np.sin, np.cos)
+    if count <= _SCALAR_SERIES_POINTS:
+        basis = oscillator_basis(sc.a, sc.omega_d, sc.rho, sc.k, t, np.exp, np.sin, np.cos)
+        for index in zip(*np.nonzero(small), strict=True):
+            for array, value in zip(basis, _basis_from_series(sc, float(t[index])), strict=True):
+                array[index] = value
+        return basis
     out = np.empty((4, *t.shape))
     out[:, ~small] = oscillator_basis(sc.a, sc.omega_d, sc.rho, sc.k, t[~small], np.exp, np.sin, np.cos)
-    if count <= _SCALAR_SERIES_POINTS:
-        for index in zip(*np.nonzero(small), strict=True):
-            out[(slice(None), *index)] = _basis_from_series(sc, float(t[index]))
-    else:
-        out[:, small] = _basis_from_series(sc, t[small])
+    out[:, small] = _basis_from_series(sc, t[small])
     return out[0], out[1], out[2], out[3]
 
 

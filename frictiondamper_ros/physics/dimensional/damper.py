@@ -19,7 +19,7 @@ import numpy as np
 
 from frictiondamper_ros.errors import InputError, computation
 from frictiondamper_ros.physics import closed_forms as smd
-from frictiondamper_ros.physics.optimum.beyond_paper_range import tracked_optimum
+from frictiondamper_ros.physics.optimum.beyond_paper_range import stepped_optimum, tracked_optimum
 from frictiondamper_ros.physics.optimum.maximum_dissipation import optimal_friction
 from frictiondamper_ros.physics.optimum.paper_range import FrictionOptimum, f_s2_optimum
 from frictiondamper_ros.physics.optimum.seeds import OptimumSeeds, optimum_seeds
@@ -291,13 +291,18 @@ def _damper_optimum(gamma: float, r: float, zeta: float, previous: FrictionOptim
                     secant: bool = False, seeds: OptimumSeeds | None = None) -> FrictionOptimum:
     """The optimum at (γ, r, ζ), continued from ``previous`` (the same γ, ζ at a nearby r ≥ 1) where
     :func:`~frictiondamper_ros.physics.optimum.beyond_paper_range.tracked_optimum` accepts it (about a millisecond
-    instead of a search of several; for a frequency ``secant`` step without the confirmation from rest), else from
-    the nearest node of ``seeds`` (the damper's precomputed optima, same γ, ζ) in the same way, else
+    instead of a search of several; for a frequency ``secant`` step without the confirmation from rest, and from a
+    stick-slip maximum with one solve,
+    :func:`~frictiondamper_ros.physics.optimum.beyond_paper_range.stepped_optimum`), else from the nearest node of
+    ``seeds`` (the damper's precomputed optima, same γ, ζ) in the same way, else
     :func:`~frictiondamper_ros.physics.optimum.optimal_friction` (cached)."""
     for start in (previous, None if seeds is None or (seeds.gamma, seeds.zeta) != (gamma, zeta) else seeds.nearest(r)):
         if start is not None and start.gamma == gamma and start.zeta == zeta:
             if start.r == r:
                 return start
+            stepped = stepped_optimum(start, r) if secant else None
+            if stepped is not None:
+                return stepped
             tracked = tracked_optimum(start, r, confirm=not secant)
             if tracked is not None:
                 return tracked
@@ -409,11 +414,20 @@ _SLIDING_OPTIMUM_METHODS = ("closed form (Eq. 35)", "closed form (Eqs. 23, 24)")
 
 
 def _energy_gradient(result: Evaluation) -> tuple[float, float] | None:
-    """(∂e_d/∂f_s, ∂e_d/∂r) of the top-level e_d where it is a closed form of r < 1, else None."""
+    """(∂e_d/∂f_s, ∂e_d/∂r) of the top-level e_d where it is a closed form, else None.
+
+    For r ≥ 1 too: there the closed form is the symmetric orbit (or continuous sliding) that the transient from rest
+    reached, and the forward difference it replaces continued that same orbit over the step
+    (:func:`~frictiondamper_ros.physics.steady_state.continued_energy`, two Newton solves): the derivative of the
+    same branch, without the step's O(σ) error: against central differences ~2e-10 (test_physics_uncertainty.py);
+    on the cold grid of ``benchmarks/bench_model.py --worst`` the energy and power σ of its r ≥ 1 closed forms move
+    by at most 4.8e-3 relative from the forward difference's (that difference's own error, σ |Q''| / (2 |Q'|); up to
+    1.7e-2 on a second grid of 3000 points, where the derivative matched central differences to 6e-11), and the
+    maximum power's σ by 1e-3 (X0² scaled exactly instead of differenced over σ_X = 2e-3 X0)."""
     p = result.point
     if result.regime == "stuck":
         return 0.0, 0.0
-    if result.method != "closed form" or p.r >= smd.PAPER_MAX_RATIO:
+    if result.method != "closed form":
         return None
     branch = result.stick_slip if result.regime == "uncertain" else result
     if branch is None or branch.method != "closed form":
@@ -427,18 +441,21 @@ def _energy_gradient(result: Evaluation) -> tuple[float, float] | None:
 
 def _sliding_optimum_slope(gamma: float, r: float, zeta: float) -> tuple[float, float] | None:
     """(d f_opt/dr, d e_max/dr) of the closed-form sliding optimum, Eq. (35) into (32), (34), with f_s = f_d / γ;
-    None unless B > 0 (every r < 1)."""
+    None where B = 0. B > 0 for every r < 1; B < 0 occurs for r ≥ 1, where Eq. (35) is the optimum too (the same
+    closed forms, e_max with |B|)."""
     b, q, db, dq = smd.half_cycle_constants_slope(r, zeta)
-    if b <= 0.0:
+    if b == 0.0:
         return None
     # f_d = B cos θ, tan 2θ = −1/(Bq) (Eq. 35), e_max = 2|B|√(1 + B²q²) − 2B²q; differentiated through B and q.
     bq = b * q
     root = math.hypot(1.0, bq)
     theta = 0.5 * (math.atan2(2.0 * b, -2.0 * b * bq) % (2.0 * math.pi))
     d_bq = db * q + b * dq
-    d_theta = 0.5 * d_bq / (1.0 + bq * bq)  # 2θ = atan2(1, −Bq) for B > 0: d(2θ) = d(Bq) / (1 + (Bq)²)
+    # 2θ = atan2(2B, −2B²q): d(2θ) = (x dy − y dx) / (x² + y²) = 4B² d(Bq) / (4B² (1 + (Bq)²)), either sign of B
+    d_theta = 0.5 * d_bq / (1.0 + bq * bq)
     d_f = (db * math.cos(theta) - b * math.sin(theta) * d_theta) / gamma
-    d_e = 2.0 * (db * root + b * bq * d_bq / root) - 2.0 * (db * bq + b * d_bq)
+    sign = 1.0 if b > 0.0 else -1.0  # d|B| = sign(B) dB
+    d_e = 2.0 * sign * (db * root + b * bq * d_bq / root) - 2.0 * (db * bq + b * d_bq)
     return d_f, d_e
 
 
@@ -529,11 +546,12 @@ def predict_with_uncertainty(
     Eq. 34; implicit function theorem on Eqs. 27–30 for stick-slip and the stick-slip branch of "uncertain"; zero
     when stuck) and d f_opt/dr, d e_max/dr of the closed-form optima (Eq. 35 analytically; f_s2 of Eq. A.8
     generalized by central differences of its closed forms); optimal_normal_force ∝ X0 and max_power ∝ X0² at
-    fixed f. Where these do not apply (natural_frequency ≥ frequency, shooting results) the energy and power σ,
-    and where the optimum is not such a closed form the optimum's frequency slope, are forward differences of
-    :func:`predict` / the optimum with step max(σ, 1e-9 × value), as the monitor used to do; for r ≥ 1 the
-    optimum at the shifted frequency is continued from this one
-    (:func:`~frictiondamper_ros.physics.optimum.beyond_paper_range.tracked_optimum`).
+    fixed f; for natural_frequency ≥ frequency as well, where the closed form is the orbit the transient from
+    rest reached. Where these do not apply (shooting results) the energy and power σ, and where the optimum is not
+    such a closed form the optimum's frequency slope, are forward differences of :func:`predict` / the optimum with
+    step max(σ, 1e-9 × value), as the monitor used to do; for r ≥ 1 the optimum at the shifted frequency is
+    continued from this one (:func:`~frictiondamper_ros.physics.optimum.beyond_paper_range.tracked_optimum`; a
+    stick-slip maximum with one solve, :func:`~frictiondamper_ros.physics.optimum.beyond_paper_range.stepped_optimum`).
 
     Parameters
     ----------

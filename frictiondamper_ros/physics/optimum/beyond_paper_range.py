@@ -49,6 +49,7 @@ __all__ = [
     "continued_optimum",
     "from_rest_optimum",
     "shooting_optimum",
+    "stepped_optimum",
     "tracked_optimum",
     "with_curvature",
     "with_edge_seed",
@@ -168,6 +169,17 @@ class _ContinuedStaticEnergy:
             return -math.inf, "shooting"
         self.seed = _orbit_seed(orbit) or self.seed
         return orbit.e_d, "shooting"
+
+    def stick_slip(self, f_s: float) -> float | None:
+        """:meth:`__call__` where its value is the continued stick-slip orbit (no sliding from rest there, and the
+        orbit valid and stable from the last seed), else None without shooting (the caller falls back to a path that
+        evaluates the curve in full)."""
+        if self.seed is None or _sliding_energy(f_s, self.gamma, self.r, self.zeta) is not None:
+            return None
+        e_d = self._continued(OperatingPoint(f_s, self.gamma, self.r, self.zeta))
+        if e_d is not None:
+            self.methods[f_s] = "stick-slip"
+        return e_d
 
     def _continued(self, point: OperatingPoint) -> float | None:
         """e_d of the symmetric orbit from the last solution (else from the static limit of sliding), if stable."""
@@ -518,28 +530,39 @@ def _stationary_point(curve: _ContinuedStaticEnergy, start: float, lo: float, hi
 
 
 def with_curvature(optimum: FrictionOptimum) -> FrictionOptimum:
-    """``optimum`` with its ``energy_curvature`` ∂²e_d/∂f_s² where it is an interior stick-slip maximum on the
-    continued symmetric orbit (the kind :func:`tracked_optimum` continues, with its ``orbit_seed``): a central
-    difference of ∂e_d/∂f_s over ±1e-4 of full stick (truncation ~1e-8, roundoff ~1e-9 relative: only the first
-    Newton step of a later tracking uses it, and the secant iterations that follow decide the root). Unchanged
-    elsewhere, or where either neighbour is not that orbit. For precomputed optima (:mod:`.seeds`): two solves
-    there save one in each window that starts from them."""
+    """``optimum`` with its ``energy_curvature`` c = ∂²e_d/∂f_s² and its ``friction_slope`` d f_opt/dr where it is an
+    interior stick-slip maximum on the continued symmetric orbit (the kind :func:`tracked_optimum` continues, with
+    its ``orbit_seed``): central differences of g = ∂e_d/∂f_s over ±1e-4 of full stick and over ±1e-4 r, and
+    d f_opt/dr = −(∂g/∂r) / c (implicit function theorem on g = 0; truncation ~1e-8, roundoff ~1e-9 relative: they
+    only place the first points of a later tracking, whose secant iterations decide the root). Unchanged elsewhere,
+    or where a neighbour is not that orbit (then the slope alone is left out where only it fails). For precomputed
+    optima (:mod:`.seeds`): four solves there save one or two in each window that starts from them."""
     if (optimum.energy_curvature is not None or optimum.regime != "stick-slip" or optimum.orbit_seed is None
             or not optimum.method.startswith("numerical (closed forms")):
         return optimum
-    full = smd.full_stick_threshold(optimum.r, optimum.zeta)
-    h = 1e-4 * full
-    gradients = []
-    for f in (optimum.friction_opt - h, optimum.friction_opt + h):
-        curve = _ContinuedStaticEnergy(optimum.gamma, optimum.r, optimum.zeta, optimum.orbit_seed)
-        if not (0.0 < f < full and math.isfinite(curve(f)) and curve.methods[f] == "stick-slip"):
-            return optimum
-        try:
-            gradients.append(smd.stick_slip_energy_gradient(f, optimum.gamma, optimum.r, optimum.zeta, *curve.seed,
-                                                            ratio=False)[0])
-        except (ValueError, ArithmeticError):  # a singular Jacobian: no curvature, the tracking steps as before
-            return optimum
-    return dataclasses.replace(optimum, energy_curvature=(gradients[1] - gradients[0]) / (2.0 * h))
+    f_opt, r = optimum.friction_opt, optimum.r
+    h = 1e-4 * smd.full_stick_threshold(r, optimum.zeta)
+    low, high = (_continued_gradient(optimum, f, r) for f in (f_opt - h, f_opt + h))
+    if low is None or high is None:
+        return optimum
+    curvature = (high - low) / (2.0 * h)
+    step = 1e-4 * r
+    below, above = (_continued_gradient(optimum, f_opt, ratio) for ratio in (r - step, r + step))
+    slope = None if below is None or above is None or curvature == 0.0 else -(above - below) / (2.0 * step) / curvature
+    return dataclasses.replace(optimum, energy_curvature=curvature, friction_slope=slope)
+
+
+def _continued_gradient(optimum: FrictionOptimum, f_s: float, r: float) -> float | None:
+    """∂e_d/∂f_s at (f_s, r) of the symmetric orbit continued from ``optimum.orbit_seed`` (same γ, ζ), None where
+    that orbit is not the curve's value there (or below 0, above full stick, a singular Jacobian)."""
+    curve = _ContinuedStaticEnergy(optimum.gamma, r, optimum.zeta, optimum.orbit_seed)
+    if not (0.0 < f_s < smd.full_stick_threshold(r, optimum.zeta) and math.isfinite(curve(f_s))
+            and curve.methods[f_s] == "stick-slip"):
+        return None
+    try:
+        return smd.stick_slip_energy_gradient(f_s, optimum.gamma, r, optimum.zeta, *curve.seed, ratio=False)[0]
+    except (ValueError, ArithmeticError):
+        return None
 
 
 def with_edge_seed(optimum: FrictionOptimum) -> FrictionOptimum:
@@ -573,7 +596,8 @@ def _tracked_stick_slip(previous: FrictionOptimum, r: float, full: float, curve:
             return None
         f_best, e_best = top, e_top
     else:
-        center = previous.friction_opt / full_before * full
+        center = (previous.friction_opt / full_before * full if previous.friction_slope is None
+                  else previous.friction_opt + previous.friction_slope * (r - previous.r))
         half = full * min(_TRACKING_BRACKET, max(1e-4, 20.0 * abs(r - previous.r) / previous.r))
         lo, hi = max(center - half, 1e-3 * full), min(center + half, top)
         xatol = 1e-6 * full
@@ -665,6 +689,94 @@ def _tracked(previous: FrictionOptimum, r: float, confirm: bool) -> FrictionOpti
         return None
     return FrictionOptimum(gamma, r, zeta, branch.friction_opt, branch.e_d_max, branch.regime, branch.method,
                            orbit_seed=seed, energy_curvature=curvature)
+
+
+#: Largest relative change of r over which :func:`stepped_optimum` takes one Newton step: a frequency secant's
+#: (σ_f / f ≲ 1.25e-4 for the tone estimator's 0.05 Hz at 400 Hz and up), as for ``SLIDING_TRACKING_MAX_STEP``.
+STEPPED_MAX_STEP = 2e-4
+
+
+def stepped_optimum(previous: FrictionOptimum, r: float) -> FrictionOptimum | None:
+    """The stick-slip maximum at a frequency secant's r (|Δr|/r ≤ ``STEPPED_MAX_STEP``) from ``previous`` (same
+    γ, ζ, a confirmed stick-slip maximum on the continued symmetric orbit) with one solve of that orbit, for the
+    optimum's frequency slope (a forward difference over the step), not as an optimum of its own: instead of the
+    ~3 solves of :func:`tracked_optimum`'s converged secant iterations (:func:`_newton_step`) or its 2 at the edge
+    under full stick (:func:`_edge_step`). The sliding optimum of Eq. (35) is checked as a rival as in
+    :func:`tracked_optimum`. None (the caller tracks instead) unless ``previous`` is such a maximum with an orbit
+    seed and the orbit at the new point is the valid, stable symmetric stick-slip closed form."""
+    if not (previous.regime == "stick-slip" and previous.method.startswith("numerical (closed forms")
+            and previous.orbit_seed is not None and min(r, previous.r) >= smd.PAPER_MAX_RATIO
+            and max(r, previous.r) <= FAST_MAX_RATIO and abs(r - previous.r) <= STEPPED_MAX_STEP * previous.r):
+        return None
+    gamma, zeta = previous.gamma, previous.zeta
+    full = smd.full_stick_threshold(r, zeta)
+    curve = _ContinuedStaticEnergy(gamma, r, zeta, previous.orbit_seed)
+    if previous.friction_opt >= smd.full_stick_threshold(previous.r, zeta) * (1.0 - 2.0 * BELOW_FULL_STICK):
+        found = _edge_step(curve, full)
+    else:
+        found = _newton_step(curve, previous, full)
+    if found is None:
+        return None
+    f_opt, e_max, curvature = found
+    sliding = _sliding_optimum_candidate(gamma, r, zeta, full)
+    if sliding is not None and sliding.e_d_max >= e_max * (1.0 - 1e-9):
+        return None
+    return FrictionOptimum(gamma, r, zeta, f_opt, e_max, "stick-slip", previous.method, orbit_seed=curve.seed,
+                           energy_curvature=curvature)
+
+
+def _stick_slip_slope(curve: _ContinuedStaticEnergy, f_s: float) -> tuple[float, float] | None:
+    """(e_d, ∂e_d/∂f_s) of ``curve`` at f_s where it is the continued stick-slip closed form (implicit function
+    theorem, :func:`~frictiondamper_ros.physics.closed_forms.stick_slip_energy_gradient`), else None (without the
+    shooting that :meth:`_ContinuedStaticEnergy.__call__` would run there: the caller's tracking runs it)."""
+    e_d = curve.stick_slip(f_s)
+    if e_d is None or not math.isfinite(e_d):
+        return None
+    try:
+        return e_d, smd.stick_slip_energy_gradient(f_s, curve.gamma, curve.r, curve.zeta, *curve.seed,
+                                                   ratio=False)[0]
+    except (ValueError, ArithmeticError):  # a singular Jacobian: tracked_optimum's Brent instead
+        return None
+
+
+def _edge_step(curve: _ContinuedStaticEnergy, full: float) -> tuple[float, float, None] | None:
+    """(f_opt, e_d_max, None) of the maximum at the edge under full stick: the point and the e_d that
+    :func:`tracked_optimum` returns there (the same solve from the same seed: the same bits), with its test that e_d
+    still rises at the edge, e_d(top) ≥ e_d(top − 1e-6 full stick), taken as ∂e_d/∂f_s ≥ 0 at the top (one solve
+    instead of two; the two tests differ only where the slope there is within ~|∂²e_d/∂f_s²| · 5e-7 full stick of
+    zero, where the maximum leaves the edge within the step anyway)."""
+    top = full * (1.0 - BELOW_FULL_STICK)
+    found = _stick_slip_slope(curve, top)
+    if found is None or not found[1] >= 0.0:
+        return None
+    return top, found[0], None
+
+
+def _newton_step(curve: _ContinuedStaticEnergy, previous: FrictionOptimum,
+                 full: float) -> tuple[float, float, float] | None:
+    """(f_opt, e_d_max, curvature) of an interior maximum as one Newton step on ∂e_d/∂f_s from f_opt of
+    ``previous`` scaled with full stick: f_opt − g/c, e_d − g²/(2c) with g = ∂e_d/∂f_s there and c =
+    ``previous.energy_curvature`` (None unless c < 0).
+
+    Error bound: the step Δ = −g/c is ~|Δr|/r × f_opt; the Newton step leaves an f_opt error of order
+    |∂³e_d/∂f_s³| Δ² / (2|c|) (the change of curvature) plus |Δ| δc/|c| (c itself is a secant slope), quadratic in
+    the step: against the converged tracking 3e-9 to 6e-9 relative at |Δr|/r = 1e-4 and at most 2.3e-8 at 2e-4
+    (γ 0.8–1, r 1.5–3.2, test_physics_tracking.py), at most 4e-5 of the forward difference of f_opt over the step;
+    e_d_max, flat there, within 2e-12 (at most 4e-9 of its difference). On the cold grid of
+    ``benchmarks/bench_model.py --worst`` the σ of the optimal normal force move by at most 1.6e-6 relative and
+    those of the maximum power by 8e-11."""
+    curvature = previous.energy_curvature
+    if curvature is None or not curvature < 0.0:
+        return None
+    center = previous.friction_opt / smd.full_stick_threshold(previous.r, previous.zeta) * full
+    found = _stick_slip_slope(curve, center)
+    if found is None:
+        return None
+    e_center, slope = found
+    f_opt = center - slope / curvature
+    if not 0.0 < f_opt < full * (1.0 - BELOW_FULL_STICK):
+        return None
+    return f_opt, e_center - 0.5 * slope * slope / curvature, curvature
 
 
 def beyond_paper_optimum(gamma: float, r: float, zeta: float) -> FrictionOptimum:
