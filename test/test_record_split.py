@@ -8,6 +8,7 @@ import json
 import signal
 import subprocess
 import sys
+import threading
 import time
 
 import pytest
@@ -132,4 +133,64 @@ def test_every_file_of_a_split_recording_carries_the_monitor_parameters(tmp_path
     final = RecordedParameters.from_custom_data(BagReader(bag).custom_data)
     assert alone[-1] == final and [change.values for change in final.changes] == [{"damper.normal_force": 1750.0}]
     assert alone[0].values == final.values and not alone[0].changes  # closed before the change
+
+
+
+@pytest.mark.ros
+def test_play_publishes_a_split_bag_as_the_unsplit_one(tmp_path):
+    """``frictiondamper play``'s BagPlayer over loopback: the same messages, per topic in order, and the same
+    schedule, from the split bag as from the unsplit one."""
+    rclpy = pytest.importorskip("rclpy")
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.qos import QoSProfile
+    from std_msgs.msg import Bool, Float64
+
+    from frictiondamper_ros.bag import cdr
+    from frictiondamper_ros.bag.reader import BagReader
+    from frictiondamper_ros.bag.writer import BagWriter
+    from frictiondamper_ros.ros.player import BagPlayer
+
+    def write(bag, **split):
+        with BagWriter(bag, **split) as writer:
+            writer.add_topic("/play_split/x", "std_msgs/msg/Float64")
+            writer.add_topic("/play_split/flag", "std_msgs/msg/Bool")
+            for i in range(60):  # 1.2 s at 50 Hz: six files of 0.2 s
+                t = 1_772_439_300_000_000_000 + i * 20_000_000
+                writer.write("/play_split/x", cdr.float64(float(i)), t)
+                writer.write("/play_split/flag", cdr.boolean(i % 3 == 0), t + 1)
+        return bag
+
+    bags = [write(tmp_path / "whole"), write(tmp_path / "split", max_bagfile_duration_ns=200_000_000)]
+    context = rclpy.Context()
+    rclpy.init(context=context)
+    try:
+        node = rclpy.create_node("play_split_source", context=context)
+        listener = rclpy.create_node("play_split_listener", context=context)
+        received: list[tuple[str, bytes]] = []
+        for topic, kind in (("/play_split/x", Float64), ("/play_split/flag", Bool)):
+            listener.create_subscription(kind, topic, lambda data, t=topic: received.append((t, bytes(data))),
+                                         QoSProfile(depth=1000), raw=True)
+        executor = SingleThreadedExecutor(context=context)
+        executor.add_node(listener)
+        played = []
+        for bag in bags:
+            received.clear()
+            player = BagPlayer(bag, node, rate=4.0, record_timing=True)
+            assert player.wait_for_subscribers(30.0)
+            results = []
+            thread = threading.Thread(target=lambda: results.append(player.play()))  # noqa: B023 - joined below
+            thread.start()
+            deadline = time.monotonic() + 30
+            while (thread.is_alive() or len(received) < 120) and time.monotonic() < deadline:
+                executor.spin_once(timeout_sec=0.02)
+            thread.join()
+            (result,) = results
+            played.append((sorted(received, key=lambda m: m[0]), [(t.topic, t.log_time_ns) for t in result.timings]))
+        executor.shutdown(timeout_sec=0)
+    finally:
+        rclpy.try_shutdown(context=context)
+    assert len(BagReader(bags[1]).files) == 6
+    (whole_messages, whole_schedule), (split_messages, split_schedule) = played
+    assert len(whole_messages) == 120 and split_messages == whole_messages  # sorted by topic: per topic in order
+    assert split_schedule == whole_schedule
 
