@@ -46,6 +46,7 @@ setup(
             *FLEET,  # so that CI runs the fleet tests
             "matplotlib>=3.7",  # and the chart tests, without the ros extra too
             "pytest>=7",
+            "pytest-xdist>=3.5",  # the README's test command runs the suite in two workers (-n 2)
             "hypothesis>=6",
             "catkin_pkg>=1.0",
             "colcon-common-extensions>=0.3",

@@ -13,6 +13,11 @@ os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
 # A domain per test process so parallel runs (developers, CI) never see each other's topics. Domain IDs 0..101 are
 # safe with Fast DDS's default port mapping; 1..100 here.
 os.environ.setdefault("ROS_DOMAIN_ID", str(1 + os.getpid() % 100))
+# Under pytest-xdist (``-n``) each worker takes the next domain after the run's (gw0 keeps it): workers never see
+# each other's nodes either ("another monitor on the domain" is a test case).
+_WORKER = os.environ.get("PYTEST_XDIST_WORKER", "")
+if _WORKER.startswith("gw"):
+    os.environ["ROS_DOMAIN_ID"] = str(1 + (int(os.environ["ROS_DOMAIN_ID"]) - 1 + int(_WORKER[2:])) % 100)
 os.environ.setdefault("RCUTILS_LOGGING_BUFFERED_STREAM", "1")
 
 ROOT = Path(__file__).resolve().parents[1]

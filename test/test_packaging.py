@@ -134,7 +134,7 @@ def test_readme_shows_the_ci_test_commands():
     assert len(runs) == 2, runs
     pure, whole = runs
     readme = (ROOT / "README.md").read_text()
-    assert pure == '.venv-pure/bin/python -m pytest -q -m "not ros and not slow"' and f"\n{pure}\n" in readme
+    assert pure == '.venv-pure/bin/python -m pytest -q -n 2 -m "not ros and not slow"' and f"\n{pure}\n" in readme
     assert ".[ros,plot,test]" in whole and f"\n{whole}\n" in readme
 
 
