@@ -3,11 +3,18 @@
 import importlib.util
 import os
 import shutil
+import signal
 import subprocess
 import sys
 from pathlib import Path
 
 import pytest
+
+# The tests send Ctrl-C (SIGINT) to the commands they start, as a terminal does to its foreground job. A suite
+# started as a background job without job control (bash's `cmd &` in a script) inherits SIGINT ignored, and an
+# ignored signal stays ignored across exec: its children would never see the Ctrl-C. A handler resets on exec.
+if signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
+    signal.signal(signal.SIGINT, signal.default_int_handler)
 
 os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
 # A domain per test process so parallel runs (developers, CI) never see each other's topics. Domain IDs 0..101 are
