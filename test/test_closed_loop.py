@@ -166,6 +166,7 @@ def check_recording(summary, scenario, forecast) -> None:
 
 @pytest.mark.slow
 @pytest.mark.ros
+@pytest.mark.realtime  # the suppression time is the monitor's reaction time: another test beside it shifts it
 def test_closed_loop_over_dds_suppresses_the_squeal(forecast, tmp_path):
     # On a loaded machine the rig falls behind real time and publishes its late chunks late, in bursts: the
     # monitor rightly calls their times off the sample rate and does not analyse those windows, so the controller
