@@ -354,8 +354,13 @@ def stick_slip_solution(
         except ClosedFormError as exc:
             raise ClosedFormError(f"stick-slip solution not found: {'; '.join([*errors, str(exc)])}") from None
     tau1, tau2, x1 = u
-    e_d = 2.0 * f_d * (x2 - x1 - (math.sin(tau2) - math.sin(tau1)))
-    return StickSlipSolution(f_s, gamma, tau1, tau2, x1, x2, e_d, arrest)
+    return StickSlipSolution(f_s, gamma, tau1, tau2, x1, x2, _energy_per_cycle(f_d, tau1, tau2, x1, x2), arrest)
+
+
+def _energy_per_cycle(f_d: float, tau1: float, tau2: float, x1: float, x2: float) -> float:
+    """Normalized energy per cycle of a symmetric stick-slip orbit, e_d = 2 f_d [x2 − x1 − (sin τ2 − sin τ1)]
+    (Eq. 33)."""
+    return 2.0 * f_d * (x2 - x1 - (math.sin(tau2) - math.sin(tau1)))
 
 
 def continued_stick_slip_energies(
@@ -380,7 +385,7 @@ def continued_stick_slip_energies(
             return None
         tau1, tau2, x1 = u
         terms.append(_half_cycle_terms(f_d, r, zeta, tau1, x1, tau2 - tau1))
-        energies.append(2.0 * f_d * (x2 - x1 - (math.sin(tau2) - math.sin(tau1))))
+        energies.append(_energy_per_cycle(f_d, tau1, tau2, x1, x2))
         if not energies[-1] < below:
             break
     return energies if _half_cycles_hold(terms) else None
