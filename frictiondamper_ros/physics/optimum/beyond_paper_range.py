@@ -555,14 +555,10 @@ def with_curvature(optimum: FrictionOptimum) -> FrictionOptimum:
 def _continued_gradient(optimum: FrictionOptimum, f_s: float, r: float) -> float | None:
     """∂e_d/∂f_s at (f_s, r) of the symmetric orbit continued from ``optimum.orbit_seed`` (same γ, ζ), None where
     that orbit is not the curve's value there (or below 0, above full stick, a singular Jacobian)."""
-    curve = _ContinuedStaticEnergy(optimum.gamma, r, optimum.zeta, optimum.orbit_seed)
-    if not (0.0 < f_s < smd.full_stick_threshold(r, optimum.zeta) and math.isfinite(curve(f_s))
-            and curve.methods[f_s] == "stick-slip"):
+    if not 0.0 < f_s < smd.full_stick_threshold(r, optimum.zeta):
         return None
-    try:
-        return smd.stick_slip_energy_gradient(f_s, optimum.gamma, r, optimum.zeta, *curve.seed, ratio=False)[0]
-    except (ValueError, ArithmeticError):
-        return None
+    found = _stick_slip_slope(_ContinuedStaticEnergy(optimum.gamma, r, optimum.zeta, optimum.orbit_seed), f_s)
+    return None if found is None else found[1]
 
 
 def with_edge_seed(optimum: FrictionOptimum) -> FrictionOptimum:
