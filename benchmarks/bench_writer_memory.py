@@ -17,25 +17,19 @@ Run: ``.venv/bin/python benchmarks/bench_writer_memory.py [--minutes 60] [--rate
 from __future__ import annotations
 
 import argparse
+import os
 import tempfile
 import tracemalloc
 from pathlib import Path
 
 import numpy as np
+from soak_common import rss_mb
 
 from frictiondamper_ros.bag import cdr
 from frictiondamper_ros.bag.writer import DEFAULT_RECORD_CHUNK_DURATION, BagWriter
 
 START_NS = 1_700_000_000_000_000_000
 WARM_UP_S = 60.0  # [s of recording], as the soak's warm-up
-
-
-def rss_mb() -> float:
-    """This process's resident set size [MB] (/proc/self/status VmRSS)."""
-    for line in Path("/proc/self/status").read_text().splitlines():
-        if line.startswith("VmRSS:"):
-            return int(line.split()[1]) / 1024.0
-    raise RuntimeError("no VmRSS")
 
 
 def main() -> None:
@@ -62,10 +56,10 @@ def main() -> None:
                            max_bagfile_duration_ns=round(args.max_bag_duration * 1e9))
         writer.add_topic("/soak/vibration", "std_msgs/msg/Float32MultiArray")
         writer.add_topic("/soak/value", "std_msgs/msg/Float64")
-        chunks, first = 0, (0, 0, rss_mb(), 0.0)
+        chunks, first = 0, (0, 0, rss_mb(os.getpid()), 0.0)
         for k in range(total + 1):
             if k % every == 0 or k == warm:
-                rss = rss_mb()
+                rss = rss_mb(os.getpid())
                 traced = tracemalloc.get_traced_memory()[0] / 1e6 if args.trace else float("nan")
                 if k == warm:
                     first = (k, chunks, rss, traced)
