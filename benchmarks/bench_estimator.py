@@ -308,14 +308,15 @@ FLOOR_STAGES = ("mean removal and Hann spectrum (one rfft)",
 FLOOR_REPEATS = 10
 
 
-def _floor_fits(n: int, x: np.ndarray, parts) -> list | None:
+def _floor_fits(x: np.ndarray, grid: spectrum.SpectrumGrid, basis: moments.MomentBasis,
+                buffers: moments.MomentBuffers) -> list | None:
     """The three components of ``x`` as ``ToneFit``s from the frequencies the estimator reports, swept to the joint
     optimum (where one Newton step ends each search), with their joint amplitudes; None unless all three are
     reported."""
+    n = grid.n
     analysis = ToneEstimator(FS, window_size=n).analyse(x)
     if not all_fitted(analysis):
         return None
-    grid, basis, buffers = parts["grid"], parts["basis"], parts["moments"]
     radians = 2.0 * math.pi / FS
     modes = [tone_fit.ToneFit.at_seed(basis, buffers, tone.frequency * radians, grid.omega_lo, grid.omega_hi)
              for tone in analysis.tones]
@@ -336,23 +337,22 @@ def stage_floor(n: int, passes: int) -> tuple[list[float], float, int]:
     same windows, as ``cost``), the rfft's, and the number of windows: the "two tones, a harmonic, fitted" windows
     with the estimator's own stage functions, each stage once. Their sum is the least this design's window can
     cost, whatever the number of Newton steps, sweeps and residual spectra the estimator takes."""
-    grid = spectrum.SpectrumGrid(n, FS, (400.0, 10_000.0))
-    basis = moments.MomentBasis(n)
-    parts = {"grid": grid, "basis": basis, "moments": moments.MomentBuffers(basis)}
-    spectra = spectrum.SpectrumBuffers(grid, parts["moments"].centred)
     estimator = ToneEstimator(FS, window_size=n)
+    grid = spectrum.SpectrumGrid(n, FS, estimator.band)
+    basis = moments.MomentBasis(n)
+    buffers = moments.MomentBuffers(basis)
+    spectra = spectrum.SpectrumBuffers(grid, buffers.centred)
     peak_ratio = 10.0 ** (estimator.peak_threshold / 10.0)
     tables = residual.ResidualTables(grid, peak_ratio)
     residual_buffers = residual.ResidualBuffers(tables, spectra)
     newton = tone_fit.NewtonConstants.for_length(n)
     settings = report.ReportSettings(FS, DISPLACEMENT_ORDER["acceleration"],
                                      10.0 ** (estimator.detection_threshold / 10.0), 1.0 / peak_ratio)
-    windows = [(x, fits) for x in cost_windows(n, "two+harmonic") if (fits := _floor_fits(n, x, parts))]
+    windows = [(x, fits) for x in cost_windows(n, "two+harmonic") if (fits := _floor_fits(x, grid, basis, buffers))]
 
     def front(x, fits):
-        centred = parts["moments"].centred
-        np.subtract(x, x.dot(grid.ones) / n, centred)
-        centred.dot(centred)
+        np.subtract(x, x.dot(grid.ones) / n, buffers.centred)
+        buffers.centred.dot(buffers.centred)
         spectrum.hann_power_spectrum(grid, spectra)
 
     def residual_first(x, fits):
@@ -360,11 +360,11 @@ def stage_floor(n: int, passes: int) -> tuple[list[float], float, int]:
 
     def moment_passes(x, fits):
         for fit in fits:
-            fit.moments = moments.Moments(basis, parts["moments"], fit.omega)
+            fit.moments = moments.Moments(basis, buffers, fit.omega)
 
     def newton_steps(x, fits):
         for i, fit in enumerate(fits):
-            tone_fit.refine_frequency(basis, parts["moments"], fit, fits[:i] + fits[i + 1 :], newton)
+            tone_fit.refine_frequency(basis, buffers, fit, fits[:i] + fits[i + 1 :], newton)
 
     def joint(x, fits):
         tone_fit.joint_amplitudes(fits, n)

@@ -434,19 +434,19 @@ def test_the_benchmark_floor_takes_each_stage_once(monkeypatch):
 
     bench = _bench_estimator()
     n = 4096
-    grid = spectrum.SpectrumGrid(n, FS, (400.0, 10_000.0))
+    grid = spectrum.SpectrumGrid(n, FS, ToneEstimator(FS, window_size=n).band)
     basis = moments.MomentBasis(n)
-    parts = {"grid": grid, "basis": basis, "moments": moments.MomentBuffers(basis)}
+    buffers = moments.MomentBuffers(basis)
     x = next(x for x in bench.cost_windows(n, "two+harmonic") if bench.all_fitted(ToneEstimator(FS, window_size=n)
                                                                                    .analyse(x)))
-    fits = bench._floor_fits(n, x, parts)
+    fits = bench._floor_fits(x, grid, basis, buffers)
     evaluations = []
     fit_terms = tone_fit._fit_terms
     monkeypatch.setattr(tone_fit, "_fit_terms", lambda *args: evaluations.append(1) or fit_terms(*args))
     newton = tone_fit.NewtonConstants.for_length(n)
     before = [fit.omega for fit in fits]
     for i, fit in enumerate(fits):
-        tone_fit.refine_frequency(basis, parts["moments"], fit, fits[:i] + fits[i + 1 :], newton)
+        tone_fit.refine_frequency(basis, buffers, fit, fits[:i] + fits[i + 1 :], newton)
     assert len(fits) == 3 and len(evaluations) == 3
     assert max(abs(fit.omega - omega) for fit, omega in zip(fits, before, strict=True)) < newton.tolerance
     stage_times, per_fft, count = bench.stage_floor(n, passes=1)
