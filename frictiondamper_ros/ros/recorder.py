@@ -232,7 +232,6 @@ class Recorder:
                              tuple(str(path) for path in self.writer.file_paths))
 
 
-
 def record_until_stopped(recorder: Recorder, stop: Any, duration: float | None = None,
                          before_close: Callable[[], object] | None = None) -> RecordSummary:
     """Spin the recorder's node until ``stop`` is set (a :class:`~frictiondamper_ros.ros.stop_flag.StopFlag`) or
