@@ -70,3 +70,19 @@ def test_record_loads_no_physics_before_it_records(tmp_path):
     assert "frictiondamper_ros.ros.monitor_parameters" in loaded  # the probe was reached
     assert heavy(loaded, PHYSICS) == []
     assert not (tmp_path / "never_written").exists()
+
+
+def test_the_probe_validates_a_monitors_values_once_and_says_why_they_are_invalid(monkeypatch):
+    """A split recording asks the probe at every file it closes: the start-up values (which do not change) are
+    validated as a configuration once, and an invalid one is named."""
+    from frictiondamper_ros.monitor import config
+    from frictiondamper_ros.ros.monitor_parameters import _Query
+
+    calls = []
+    validate = config.MonitorConfig.from_parameters
+    monkeypatch.setattr(config.MonitorConfig, "from_parameters",
+                        staticmethod(lambda values: calls.append(values) or validate(values)))
+    good = _Query("/squeal_monitor", None, None, values={"sample_rate": 51200.0})
+    assert [good.configuration_error() for _ in range(3)] == [None, None, None] and len(calls) == 1
+    bad = _Query("/squeal_monitor", None, None, values={"sample_rate": -1.0})
+    assert "sample_rate" in bad.configuration_error() and bad.configuration_error() and len(calls) == 2

@@ -86,6 +86,19 @@ class _Query:
     values: dict | None = None
     error: str | None = None
     pending_names: list[str] = field(default_factory=list)
+    checked: bool = False  #: ``values`` validated as a configuration (once: it builds the stages, loads the physics)
+    invalid: str | None = None  #: why they are not a valid configuration, once checked
+
+    def configuration_error(self) -> str | None:
+        """Why ``values`` (given) are not a valid monitor configuration (None if they are), validated on the first
+        call: a split recording asks at every file it closes."""
+        if not self.checked:
+            try:
+                RecordedParameters(self.values).config()
+            except ValueError as error:
+                self.invalid = str(error)
+            self.checked = True
+        return self.invalid
 
 
 class MonitorParameterProbe:
@@ -188,10 +201,9 @@ class MonitorParameterProbe:
         ((name, query),) = self._queries.items()
         if query.values is None:
             return f"{name} did not give its parameters ({query.error or 'no answer'}): {without}", None
+        invalid = query.configuration_error()
+        if invalid is not None:
+            return f"{name}'s parameters are not a valid configuration ({invalid}): {without}", None
         recorded = RecordedParameters(query.values, self.changes.of(name, after_ns=query.asked_ns))
-        try:
-            recorded.config()
-        except ValueError as error:
-            return f"{name}'s parameters are not a valid configuration ({error}): {without}", None
         return (f"recorded {name}'s {len(query.values)} parameters and {len(recorded.changes)} change(s) into "
                 "the bag's metadata"), recorded
